@@ -1,0 +1,103 @@
+/* fixed.h: the fixed-point formats of devreach's firmware, with their units and ranges.
+ *
+ * firmware/ has no float and no double. Every physical quantity is a signed 32-bit integer in
+ * Q15.16 (16 fractional bits, resolution 2^-16 ~ 1.53e-5, range [-32768, 32768) of its unit);
+ * the type name says the unit and the format. Arithmetic saturates at INT32_MIN/INT32_MAX
+ * instead of wrapping. Conversions to and from other units are integer-only.
+ *
+ * | type              | unit                | format | range used                     |
+ * |-------------------|---------------------|--------|--------------------------------|
+ * | dr_q16_t          | none                | Q15.16 | generic                        |
+ * | dr_rad_q16_t      | rad (angle)         | Q15.16 | joints and head: [-pi, pi]     |
+ * | dr_radps_q16_t    | rad/s (velocity)    | Q15.16 | +-100 rad/s                    |
+ * | dr_act_q16_t      | activation (1)      | Q15.16 | [0, 1] = [0, 65536]            |
+ * | dr_nmprad_q16_t   | N m / rad (stiff.)  | Q15.16 | [0, 1000]                      |
+ * | dr_nmsprad_q16_t  | N m s / rad (damp.) | Q15.16 | [0, 100]                       |
+ * | dr_nm_q16_t       | N m (torque)        | Q15.16 | +-1000, clamped per joint      |
+ * | dr_us_t           | microseconds        | uint32 | wraps after 71.6 min; compare  |
+ * |                   |                     |        | with dr_us_elapsed()           |
+ */
+#ifndef DR_FIXED_H
+#define DR_FIXED_H
+
+#include <stdint.h>
+
+typedef int32_t dr_q16_t;
+typedef int32_t dr_rad_q16_t;
+typedef int32_t dr_radps_q16_t;
+typedef int32_t dr_act_q16_t;
+typedef int32_t dr_nmprad_q16_t;
+typedef int32_t dr_nmsprad_q16_t;
+typedef int32_t dr_nm_q16_t;
+typedef uint32_t dr_us_t;
+
+#define DR_Q16_ONE ((dr_q16_t)65536)
+#define DR_Q16_HALF ((dr_q16_t)32768)
+#define DR_Q16_MAX INT32_MAX
+#define DR_Q16_MIN INT32_MIN
+#define DR_ACT_Q16_ONE DR_Q16_ONE
+/* pi in Q15.16, rounded: 3.14159265 * 65536 = 205887.4 */
+#define DR_RAD_Q16_PI ((dr_rad_q16_t)205887)
+#define DR_RAD_Q16_2PI ((dr_rad_q16_t)411775)
+
+/* Integer constant x (in the unit of the type) as Q15.16. Compile-time only. */
+#define DR_Q16_INT(x) ((dr_q16_t)((x) * 65536))
+/* Rational constant num/den as Q15.16, rounded to nearest. Compile-time only. */
+#define DR_Q16_RATIO(num, den) ((dr_q16_t)(((int64_t)(num) * 65536 * 2 + (den)) / (2 * (den))))
+
+/* sat32(x) = clamp(x, INT32_MIN, INT32_MAX). */
+static inline int32_t dr_sat32(int64_t x)
+{
+    return x > INT32_MAX ? INT32_MAX : (x < INT32_MIN ? INT32_MIN : (int32_t)x);
+}
+
+/* a + b, saturated. */
+static inline dr_q16_t dr_q16_add(dr_q16_t a, dr_q16_t b)
+{
+    return dr_sat32((int64_t)a + b);
+}
+
+/* a - b, saturated. */
+static inline dr_q16_t dr_q16_sub(dr_q16_t a, dr_q16_t b)
+{
+    return dr_sat32((int64_t)a - b);
+}
+
+/* a * b in Q15.16, rounded to nearest (ties away from zero), saturated. */
+static inline dr_q16_t dr_q16_mul(dr_q16_t a, dr_q16_t b)
+{
+    int64_t p = (int64_t)a * b;
+    p += (p >= 0) ? 32768 : -32768;
+    return dr_sat32(p / 65536);
+}
+
+/* a / b in Q15.16, rounded to nearest, saturated; b == 0 gives +-DR_Q16_MAX (0 for a == 0). */
+static inline dr_q16_t dr_q16_div(dr_q16_t a, dr_q16_t b)
+{
+    if (b == 0)
+        return a > 0 ? DR_Q16_MAX : (a < 0 ? DR_Q16_MIN : 0);
+    int64_t n = (int64_t)a * 65536;
+    int64_t half = (b > 0 ? b : -(int64_t)b) / 2;
+    n += ((n >= 0) == (b > 0)) ? (b > 0 ? half : -half) : (b > 0 ? -half : half);
+    return dr_sat32(n / b);
+}
+
+/* clamp(x, lo, hi). */
+static inline int32_t dr_clamp32(int32_t x, int32_t lo, int32_t hi)
+{
+    return x < lo ? lo : (x > hi ? hi : x);
+}
+
+/* |x|, saturated (|INT32_MIN| gives INT32_MAX). */
+static inline int32_t dr_abs32(int32_t x)
+{
+    return x == INT32_MIN ? INT32_MAX : (x < 0 ? -x : x);
+}
+
+/* Microseconds from `since` to `now`, correct across one wrap of the 32-bit clock. */
+static inline uint32_t dr_us_elapsed(dr_us_t now, dr_us_t since)
+{
+    return (uint32_t)(now - since);
+}
+
+#endif

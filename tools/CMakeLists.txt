@@ -1,0 +1,1 @@
+# tools/: command-line tools, the experiment, DBC, LCM types.
