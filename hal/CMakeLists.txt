@@ -1,3 +1,13 @@
-# hal/: the contract headers and the ports.
+# hal/: the contract headers (this folder) and the ports (one folder each).
 add_library(dr_hal_contract INTERFACE)
 target_include_directories(dr_hal_contract INTERFACE ${PROJECT_SOURCE_DIR})
+if(DR_TARGET_CORTEXM)
+  set(_ports cortexm)
+else()
+  set(_ports template inproc linux)
+endif()
+foreach(sub ${_ports})
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
+    add_subdirectory(${sub})
+  endif()
+endforeach()
