@@ -1,0 +1,375 @@
+"""plot.py: PNG plots of a recorded devreach session (an LCM log). Run it as tools/lcmlog/plot.
+
+  tools/lcmlog/plot LOG                       every plot (same as: plot all LOG)
+  tools/lcmlog/plot trajectory LOG            hand path in the plane and joint angles vs time
+  tools/lcmlog/plot activations LOG           ramped activations C_t (Eq. 11) and joint torques
+  tools/lcmlog/plot map LOG                   the motor-motor map filling in (Eq. 16)
+  tools/lcmlog/plot trials LOG                the reaching error trial after trial
+  tools/lcmlog/plot info LOG                  what the log holds (events per channel, time span)
+
+PNGs go to --out-dir (default: <LOG without .lcm>-plots/). Exit status: 0 done, 2 bad command
+line, 3 a log that cannot be used (missing, not an LCM log, truncated, unknown channels, other
+types), 4 the log lacks the channel a plot needs.
+"""
+
+import argparse
+import math
+import os
+import sys
+
+import devreach_log as dl
+
+EXIT_BAD_LOG = 3
+EXIT_NO_DATA = 4
+
+PLOTS = ("trajectory", "activations", "map", "trials")
+
+
+class NoData(Exception):
+    """The log lacks what a plot needs."""
+
+
+def _plt():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def _t0(s):
+    """The earliest message utime of the session (us), the origin of every time axis."""
+    ts = [m.utime for ch in s.events for _, m in s.events[ch]]
+    return min(ts) if ts else 0
+
+
+def _secs(msgs, t0):
+    return [(m.utime - t0) * 1e-6 for m in msgs]
+
+
+def _title(fig, what, s):
+    fig.suptitle("devreach: %s\n%s" % (what, os.path.basename(s.path)), fontsize=12)
+
+
+def plot_trajectory(s, out, args):
+    """Hand path in the plane (DEVREACH_SIM_TRUTH) or in joint space, and q(t)."""
+    plt = _plt()
+    truth = s.messages("DEVREACH_SIM_TRUTH")
+    status = s.messages("DEVREACH_STATUS")
+    if not truth and not status:
+        raise NoData("no DEVREACH_SIM_TRUTH or DEVREACH_STATUS events: no trajectory to draw")
+    t0 = _t0(s)
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(13, 5.5))
+    _title(fig, "arm trajectory", s)
+    if truth:
+        x = [m.hand_mm[0] for m in truth]
+        y = [m.hand_mm[1] for m in truth]
+        sc = ax1.scatter(x, y, c=_secs(truth, t0), s=4, cmap="viridis")
+        ax1.plot(x, y, color="0.7", linewidth=0.5, zorder=0)
+        tx = {}
+        for m in truth:
+            tx.setdefault((round(m.target_mm[0], 3), round(m.target_mm[1], 3)), m.trial)
+        ax1.scatter([p[0] for p in tx], [p[1] for p in tx], marker="x", color="red", s=60,
+                    label="targets (%d)" % len(tx))
+        ax1.plot([0], [0], marker="o", color="black", label="shoulder")
+        ax1.set_xlabel("hand x (mm, shoulder frame)")
+        ax1.set_ylabel("hand y (mm, shoulder frame)")
+        ax1.set_title("hand path in the plane (simulator's truth)")
+        ax1.set_aspect("equal", adjustable="datalim")
+        ax1.legend(loc="best", fontsize=8)
+    else:
+        q0 = [m.q_rad[0] for m in status]
+        q1 = [m.q_rad[1] for m in status]
+        sc = ax1.scatter(q0, q1, c=_secs(status, t0), s=4, cmap="viridis")
+        ax1.set_xlabel("shoulder angle q1 (rad)")
+        ax1.set_ylabel("elbow angle q2 (rad)")
+        ax1.set_title("joint-space path (no DEVREACH_SIM_TRUTH in the log)")
+    fig.colorbar(sc, ax=ax1, label="time (s)")
+    ax1.grid(True, alpha=0.3)
+
+    src = status if status else truth
+    ts = _secs(src, t0)
+    ax2.plot(ts, [m.q_rad[0] for m in src], label="shoulder q1")
+    ax2.plot(ts, [m.q_rad[1] for m in src], label="elbow q2")
+    ax2.set_xlabel("time (s)")
+    ax2.set_ylabel("joint angle (rad)")
+    ax2.set_title("joint angles (%s)" % ("DEVREACH_STATUS" if status else "DEVREACH_SIM_TRUTH"))
+    ax2.grid(True, alpha=0.3)
+    ax2.legend(loc="best", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out, dpi=100)
+    plt.close(fig)
+
+
+def plot_activations(s, out, args):
+    """C_t of the four primitives (Eq. 11) and the commanded torques vs time."""
+    plt = _plt()
+    status = s.messages("DEVREACH_STATUS")
+    if not status:
+        raise NoData("no DEVREACH_STATUS events: no activations to draw")
+    t0 = _t0(s)
+    ts = _secs(status, t0)
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(12, 7), sharex=True)
+    _title(fig, "activations and torques", s)
+    for i in range(4):
+        ax1.plot(ts, [m.c[i] for m in status], label="C%d" % (i + 1), linewidth=1)
+    trials = s.messages("DEVREACH_TRIAL")
+    if 0 < len(trials) <= 60:
+        for m in trials:
+            ax1.axvline((m.utime - t0) * 1e-6, color="0.85", linewidth=0.8, zorder=0)
+    ax1.set_ylabel("ramped activation C_t (1)")
+    ax1.set_title("activations of the four motor primitives (Eq. 11)"
+                  + ("; grey: end of a trial" if 0 < len(trials) <= 60 else ""))
+    ax1.grid(True, alpha=0.3)
+    ax1.legend(loc="upper right", fontsize=8, ncol=4)
+    ax2.plot(ts, [m.torque_nm[0] for m in status], label="shoulder")
+    ax2.plot(ts, [m.torque_nm[1] for m in status], label="elbow")
+    ax2.set_xlabel("time (s)")
+    ax2.set_ylabel("commanded torque (N m)")
+    ax2.set_title("joint torques")
+    ax2.grid(True, alpha=0.3)
+    ax2.legend(loc="upper right", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out, dpi=100)
+    plt.close(fig)
+
+
+def _map_shape(args):
+    n_pan = args.map_pan or args.map_size
+    n_tilt = args.map_tilt or args.map_size
+    return n_pan, n_tilt
+
+
+def plot_map(s, out, args):
+    """Visited cells vs time and the visit counts of the map at four moments (Eq. 16)."""
+    plt = _plt()
+    import numpy as np
+    cells = s.messages("DEVREACH_MAP_CELL")
+    if not cells:
+        raise NoData("no DEVREACH_MAP_CELL events: no map to draw")
+    n_pan, n_tilt = _map_shape(args)
+    n = n_pan * n_tilt
+    bad = [m.index for m in cells if not 0 <= m.index < n]
+    if bad:
+        raise NoData("DEVREACH_MAP_CELL index %d is outside a %d x %d map (%d such events): "
+                     "pass the firmware's map size with --map-size (or --map-pan, --map-tilt)"
+                     % (bad[0], n_pan, n_tilt, len(bad)))
+    t0 = _t0(s)
+    ts = _secs(cells, t0)
+    seen = set()
+    visited = []
+    for m in cells:
+        seen.add(m.index)
+        visited.append(len(seen))
+    fig = plt.figure(figsize=(14, 7.5))
+    _title(fig, "motor-motor map filling in", s)
+    gs = fig.add_gridspec(2, 4, height_ratios=[1, 1.3])
+    ax = fig.add_subplot(gs[0, :])
+    ax.step(ts, visited, where="post", label="cells updated in this log (DEVREACH_MAP_CELL)")
+    status = s.messages("DEVREACH_STATUS")
+    if status:
+        ax.plot(_secs(status, t0), [m.visited_cells for m in status], linestyle="--",
+                label="visited cells reported by the firmware (DEVREACH_STATUS)")
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("visited cells (of %d)" % n)
+    ax.set_title("cells visited over time")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="lower right", fontsize=8)
+    grids = []
+    tmax = ts[-1]
+    marks = [tmax * f for f in (0.25, 0.5, 0.75, 1.0)]
+    grid = np.zeros((n_tilt, n_pan))
+    j = 0
+    for mark in marks:
+        while j < len(cells) and ts[j] <= mark:
+            m = cells[j]
+            grid[m.index // n_pan, m.index % n_pan] = m.visits
+            j += 1
+        grids.append(grid.copy())
+    vmax = max(1.0, float(grids[-1].max()))
+    im = None
+    for k, (mark, g) in enumerate(zip(marks, grids)):
+        a = fig.add_subplot(gs[1, k])
+        im = a.imshow(np.ma.masked_equal(g, 0), origin="lower", cmap="viridis", vmin=0,
+                      vmax=vmax, interpolation="nearest",
+                      extent=(-0.5, n_pan - 0.5, -0.5, n_tilt - 0.5))
+        a.set_facecolor("0.92")
+        a.set_title("t = %.1f s: %d cells" % (mark, int((g > 0).sum())), fontsize=10)
+        a.set_xlabel("pan cell index")
+        if k == 0:
+            a.set_ylabel("tilt cell index")
+    fig.subplots_adjust(left=0.06, right=0.9, top=0.88, bottom=0.08, hspace=0.45, wspace=0.3)
+    bottom = fig.axes[-1].get_position()
+    cax = fig.add_axes((0.92, bottom.y0, 0.012, bottom.height))
+    fig.colorbar(im, cax=cax, label="visits (grey: never updated)")
+    fig.savefig(out, dpi=100)
+    plt.close(fig)
+
+
+def plot_trials(s, out, args):
+    """Reaching error |hand - target| in head angles per trial, and the settle time."""
+    plt = _plt()
+    trials = s.messages("DEVREACH_TRIAL")
+    if not trials:
+        raise NoData("no DEVREACH_TRIAL events: no trials to draw")
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(12, 7), sharex=True)
+    _title(fig, "trial errors", s)
+    seen = [m for m in trials if not (m.hand_pan_rad == 0.0 and m.hand_tilt_rad == 0.0)]
+    unseen = len(trials) - len(seen)
+
+    def err(m):
+        return math.hypot(m.hand_pan_rad - m.target_pan_rad, m.hand_tilt_rad - m.target_tilt_rad)
+
+    modes = {0: ("train", "tab:blue", "o"), 1: ("evaluate", "tab:orange", "s"),
+             2: ("track", "tab:green", "^")}
+    for mode, (name, color, marker) in modes.items():
+        ms = [m for m in seen if m.mode == mode]
+        if ms:
+            ax1.scatter([m.trial for m in ms], [err(m) for m in ms], s=14, color=color,
+                        marker=marker, label="%s (%d)" % (name, len(ms)))
+    other = [m for m in seen if m.mode not in modes]
+    if other:
+        ax1.scatter([m.trial for m in other], [err(m) for m in other], s=14, color="0.5",
+                    label="mode ? (%d)" % len(other))
+    timeouts = [m for m in seen if not m.settled]
+    if timeouts:
+        ax1.scatter([m.trial for m in timeouts], [err(m) for m in timeouts], s=60,
+                    facecolors="none", edgecolors="red", label="settle timeout (%d)" % len(timeouts))
+    if len(seen) >= 2:
+        w = max(1, min(20, len(seen) // 5))
+        es = [err(m) for m in seen]
+        mean = [sum(es[max(0, i - w + 1):i + 1]) / len(es[max(0, i - w + 1):i + 1])
+                for i in range(len(es))]
+        ax1.plot([m.trial for m in seen], mean, color="black", linewidth=1.2,
+                 label="running mean of %d" % w)
+    ax1.set_ylabel("error |hand - target| (rad of head angle)")
+    ax1.set_title("reaching error per trial" +
+                  ("; %d trials without a hand fixation left out" % unseen if unseen else ""))
+    ax1.set_ylim(bottom=0)
+    ax1.grid(True, alpha=0.3)
+    ax1.legend(loc="upper right", fontsize=8)
+    ax2.plot([m.trial for m in trials], [m.duration_us * 1e-3 for m in trials], marker=".",
+             linestyle="-", linewidth=0.6)
+    ax2.set_xlabel("trial")
+    ax2.set_ylabel("command to settle (ms)")
+    ax2.set_title("reach duration")
+    ax2.grid(True, alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(out, dpi=100)
+    plt.close(fig)
+
+
+DRAW = {"trajectory": plot_trajectory, "activations": plot_activations, "map": plot_map,
+        "trials": plot_trials}
+
+
+def info(s, args):
+    t0 = _t0(s)
+    ts = [m.utime for ch in s.events for _, m in s.events[ch]]
+    print("%s: %d events, message time %.3f s" % (s.path, s.n_events,
+                                                   (max(ts) - t0) * 1e-6 if ts else 0.0))
+    for ch, n in sorted(s.counts().items()):
+        print("  %-20s %8d  devreach.%s" % (ch, n, dl.CHANNELS[ch]))
+    for ch, n in sorted(s.unknown.items()):
+        print("  %-20s %8d  (not a devreach channel, skipped)" % (ch, n))
+    return 0
+
+
+def _out_dir(args):
+    if args.out_dir:
+        return args.out_dir
+    stem = args.log[:-4] if args.log.endswith(".lcm") else args.log
+    return stem + "-plots"
+
+
+def run(args):
+    try:
+        s = dl.read_log(args.log, skip_unknown=args.skip_unknown,
+                        allow_truncated=args.allow_truncated)
+    except dl.LogError as e:
+        print("plot: error: %s" % e, file=sys.stderr)
+        return EXIT_BAD_LOG
+    for w in s.warnings:
+        print("plot: warning: %s" % w, file=sys.stderr)
+    if args.cmd == "info":
+        return info(s, args)
+    names = PLOTS if args.cmd == "all" else (args.cmd,)
+    out_dir = _out_dir(args)
+    os.makedirs(out_dir, exist_ok=True)
+    made, missing = [], []
+    for name in names:
+        out = os.path.join(out_dir, name + ".png")
+        try:
+            DRAW[name](s, out, args)
+            made.append(out)
+            print(out)
+        except NoData as e:
+            missing.append(name)
+            print("plot: %s: %s" % ("skipped " + name if args.cmd == "all" else "error", e),
+                  file=sys.stderr)
+    if not made:
+        return EXIT_NO_DATA
+    return 0
+
+
+HELP = {
+    "all": "every plot: trajectory, activations, map, trials (the ones the log has data for)",
+    "trajectory": "hand path in the plane (DEVREACH_SIM_TRUTH; joint space without it) and "
+                  "joint angles vs time (DEVREACH_STATUS)",
+    "activations": "ramped activations C_t of the four primitives (Eq. 11) and the joint "
+                   "torques vs time (DEVREACH_STATUS)",
+    "map": "the motor-motor map filling in: visited cells vs time and the visit counts at "
+           "25/50/75/100%% of the session (DEVREACH_MAP_CELL, Eq. 16)",
+    "trials": "reaching error |hand - target| in head angles per trial, by mode, and the "
+              "reach duration (DEVREACH_TRIAL)",
+    "info": "print the events per channel and the time span of the log",
+}
+
+
+def parser():
+    p = argparse.ArgumentParser(
+        prog="tools/lcmlog/plot",
+        description="PNG plots of a recorded devreach session (an LCM log written by "
+                    "lcm-logger, e.g. by tools/lcmlog/record). 'plot LOG' makes every plot.",
+        epilog="exit status: 0 done, 2 bad command line, 3 unusable log (missing, not an LCM "
+               "log, truncated, unknown channels, other LCM types), 4 no data for the plot",
+        formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = p.add_subparsers(dest="cmd", metavar="COMMAND")
+    for name in ("all",) + PLOTS + ("info",):
+        sp = sub.add_parser(name, help=HELP[name], description=HELP[name] + ".")
+        sp.add_argument("log", metavar="LOG", help="the LCM log file")
+        sp.add_argument("-o", "--out-dir", metavar="DIR",
+                        help="where the PNGs go (default: LOG without .lcm, plus -plots)")
+        sp.add_argument("--skip-unknown", action="store_true",
+                        help="ignore channels that are not devreach's instead of failing")
+        sp.add_argument("--allow-truncated", action="store_true",
+                        help="use the complete events of a truncated log instead of failing")
+        if name in ("all", "map"):
+            sp.add_argument("--map-size", type=int, default=32, metavar="N",
+                            help="cells per side of the map (default 32: firmware default)")
+            sp.add_argument("--map-pan", type=int, default=0, metavar="N",
+                            help="pan cells (default: --map-size)")
+            sp.add_argument("--map-tilt", type=int, default=0, metavar="N",
+                            help="tilt cells (default: --map-size)")
+    return p
+
+
+def main(argv=None):
+    argv = list(sys.argv[1:] if argv is None else argv)
+    cmds = ("all",) + PLOTS + ("info",)
+    if argv and argv[0] not in cmds and argv[0] not in ("-h", "--help"):
+        argv.insert(0, "all")  # plot LOG == plot all LOG
+    p = parser()
+    args = p.parse_args(argv)
+    if not args.cmd:
+        p.print_help(sys.stderr)
+        return 2
+    if hasattr(args, "map_size"):
+        for k in ("map_size", "map_pan", "map_tilt"):
+            v = getattr(args, k)
+            if v < 0 or v > 4096 or (k == "map_size" and v == 0):
+                p.error("--%s must be between 1 and 4096" % k.replace("_", "-"))
+    return run(args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
