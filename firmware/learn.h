@@ -1,0 +1,130 @@
+/* learn.h: the learning procedure of section 3.3 as an event-driven state machine.
+ *
+ *   REST --TARGET fixation--> REACH: C = f^(q_target) + n (Eq. 15, train) or f^(q) (evaluate),
+ *        ramped from the current C over reach_ramp_steps ticks (Eq. 11)
+ *   REACH --settled (|qd_j| < settle_speed for settle_time_us after the ramp) or
+ *        settle_timeout_us after the command--> LOOK_HAND, HAND gaze requested
+ *   LOOK_HAND --HAND fixation--> map update at the hand's gaze with the C issued (Eq. 16, train
+ *        only), trial record; or hand_timeout_us --> trial record without update
+ *   --> RETURN: ramp to c_rest over return_ramp_steps, settle (or return_timeout_us)
+ *   --> REST, TARGET gaze requested ("ready for the next target"; also once at start-up).
+ * Track mode: every accepted TARGET fixation re-issues C = f^(q) at once (ramping from the
+ * current C), no HAND request, no update (Figs. 12, 13). A mode change takes effect at the next
+ * REST (from track: the arm first returns to rest). Idle: the arm is held disarmed at REST.
+ *
+ * Phases are dr_phase_t and modes dr_mode_t (firmware/core.h), stored as uint8_t here. */
+#ifndef DR_LEARN_H
+#define DR_LEARN_H
+
+#include <stdint.h>
+
+#include "firmware/dims.h"
+#include "firmware/field.h"
+#include "firmware/fixed.h"
+#include "firmware/map.h"
+#include "firmware/prng.h"
+#include "firmware/ramp.h"
+#include "hal/fixation.h"
+#include "hal/telemetry.h"
+
+#define DR_MAX_REFLEX 4
+
+/* Fixation rejection codes (dr_core_on_fixation's negative returns). */
+#define DR_EFIX_KIND (-40)       /* kind is neither TARGET nor HAND */
+#define DR_EFIX_ORDER (-41)      /* seq not newer than the last accepted one */
+#define DR_EFIX_STALE (-42)      /* t_us older than the last accepted fixation's */
+#define DR_EFIX_RANGE (-43)      /* pan or tilt outside the map's ranges */
+#define DR_EFIX_CONFIDENCE (-44) /* confidence outside [min_confidence, 1] */
+
+/* Learning configuration (const after start-up). Times in us, steps in control ticks. */
+typedef struct {
+    uint8_t mode;                    /* initial dr_mode_t (default DR_MODE_TRAIN) */
+    dr_act_q16_t noise_amp;          /* Eq. 15 amplitude: n uniform in [-amp, amp] (0.1) */
+    uint32_t reach_ramp_steps;       /* Eq. 11 n_steps of a reach (300: 300 ms at 1 kHz) */
+    uint32_t return_ramp_steps;      /* n_steps of the return to rest (300) */
+    dr_radps_q16_t settle_speed;     /* settled: every |qd_j| below this (0.05 rad/s) ... */
+    uint32_t settle_time_us;         /* ... for this long (150 ms) */
+    uint32_t settle_timeout_us;      /* give up settling a reach, from the command (2.5 s) */
+    uint32_t return_timeout_us;      /* give up settling at rest, from the return (2.5 s) */
+    uint32_t hand_timeout_us;        /* wait for the HAND fixation (1 s) */
+    uint32_t target_rerequest_us;    /* repeat the TARGET request at REST (0 = never) */
+    dr_act_q16_t c_rest[DR_N_PRIMS]; /* rest activation (posture near (200, 0) mm) */
+    dr_q16_t min_confidence;         /* fixations below this are rejected (0) */
+    uint8_t n_reflex;                /* ATNR reflex cells (3), 0..DR_MAX_REFLEX */
+    uint16_t reflex_visits;          /* visit count given to a reflex cell (1) */
+    dr_rad_q16_t reflex_pan[DR_MAX_REFLEX];  /* head posture of reflex k (rad) */
+    dr_rad_q16_t reflex_tilt[DR_MAX_REFLEX];
+    dr_act_q16_t reflex_c[DR_MAX_REFLEX][DR_N_PRIMS]; /* its activation vector */
+} dr_learn_cfg_t;
+
+/* Fixation counters. */
+typedef struct {
+    uint32_t accepted;      /* used by the learning loop */
+    uint32_t ignored;       /* valid but not wanted in this phase */
+    uint32_t rej_kind, rej_order, rej_stale, rej_range, rej_confidence;
+} dr_fix_counters_t;
+
+/* Learning-loop state. */
+typedef struct {
+    uint8_t mode;              /* dr_mode_t in force */
+    uint8_t pending_mode;      /* dr_mode_t to apply at the next REST */
+    uint8_t phase;             /* dr_phase_t */
+    uint8_t calm;              /* 1 while every |qd| < settle_speed (after the ramp) */
+    uint8_t settled;           /* the reach settled (1) or timed out (0) */
+    uint8_t gaze_request;      /* to emit at the next tick: 0 or 1 + hal_gaze_kind_t */
+    uint8_t have_seq;          /* a fixation was accepted before */
+    uint8_t trial_pending;     /* .trial to emit at the next tick */
+    uint8_t cell_pending;      /* .cell to emit at the next tick */
+    dr_us_t now_us;            /* time of the last tick */
+    dr_us_t t_phase_us;        /* when this phase began (command time in REACH) */
+    dr_us_t t_calm_us;         /* when the arm became calm */
+    dr_us_t t_request_us;      /* when the last gaze request was made */
+    uint32_t duration_us;      /* command to settle of the last reach */
+    uint32_t last_seq;         /* last accepted fixation's seq */
+    dr_us_t last_fix_t_us;     /* and its t_us (sender's clock) */
+    dr_act_q16_t c_issued[DR_N_PRIMS]; /* C = f^(q) + n of the reach */
+    dr_rad_q16_t target_pan, target_tilt;
+    uint32_t trials;           /* trial records emitted */
+    uint32_t train_trials;     /* training trials completed (map updated) */
+    dr_fix_counters_t fix;
+    hal_trial_t trial;
+    hal_map_cell_t cell;
+} dr_learn_t;
+
+/* Defaults (see the fields). c_rest and the reflexes come from dr_field_direction of postures
+ * in field.h's geometry: rest q = (-1.231, 2.462) rad; reflexes at head (pan, tilt) =
+ * (0.278, -0.833), (0.664, -0.854), (1.026, -0.803) rad with arm postures at (350, 100),
+ * (275, 215), (200, 330) mm, i.e. q = (-0.641, 1.838), (-0.286, 1.900), (0.154, 1.744) rad;
+ * each direction is scaled so sum(C) = 1. Needs the field's configuration for that. */
+void dr_learn_cfg_default(dr_learn_cfg_t *cfg, const dr_field_cfg_t *fcfg);
+
+/* 0 if usable, else a negative DR_ECFG_* code (core_types.h). The reflex postures must lie in
+ * the map's ranges. */
+int dr_learn_cfg_check(const dr_learn_cfg_t *cfg, const dr_map_cfg_t *mcfg);
+
+/* Phase REST, mode cfg->mode, the map emptied but for the reflex cells (section 3.1), the
+ * ramp at c_rest, a TARGET gaze request pending. */
+void dr_learn_init(dr_learn_t *l, const dr_learn_cfg_t *cfg, dr_map_t *map,
+                   const dr_map_cfg_t *mcfg, dr_ramp_t *ramp);
+
+/* Hand one fixation (validated here: kind, order, staleness, range, confidence; rejections are
+ * counted). Returns 1 accepted, 0 ignored in this phase/mode, < 0 a DR_EFIX_* code. */
+int dr_learn_on_fixation(dr_learn_t *l, dr_ramp_t *ramp, dr_map_t *map, dr_prng_t *prng,
+                         const dr_learn_cfg_t *cfg, const dr_map_cfg_t *mcfg,
+                         const hal_fixation_t *fix);
+
+/* One control tick at now_us with joint speeds qd (rad/s): advances the ramp (Eq. 11), detects
+ * settling and timeouts, moves between phases. Not called in SAFE. */
+void dr_learn_step(dr_learn_t *l, dr_ramp_t *ramp, const dr_learn_cfg_t *cfg, dr_us_t now_us,
+                   const dr_radps_q16_t qd[DR_N_JOINTS]);
+
+/* Request a mode change (applied at the next REST; from track, start the return at once). */
+void dr_learn_set_mode(dr_learn_t *l, const dr_learn_cfg_t *cfg, dr_ramp_t *ramp, uint8_t mode);
+
+/* Enter SAFE: the phase becomes DR_PHASE_SAFE, the ramp is zeroed (no activation). */
+void dr_learn_enter_safe(dr_learn_t *l, dr_ramp_t *ramp);
+
+/* Leave SAFE: ramp from zero to c_rest (RETURN), then REST with a TARGET request. */
+void dr_learn_leave_safe(dr_learn_t *l, const dr_learn_cfg_t *cfg, dr_ramp_t *ramp);
+
+#endif

@@ -1,0 +1,123 @@
+/* map.h: the motor-motor map C = f^(q) (paper section 3, Eq. 10) and its learning rule (Eq. 16).
+ *
+ * A uniform grid over the head's (pan, tilt) joint angles, n_pan x n_tilt cells (default 32x32),
+ * row-major: index = tilt_index * n_pan + pan_index. Each cell holds C (4 activations), a visit
+ * count n_v and the running mean of the gaze (pan, tilt) of its samples. Read-outs:
+ *   DR_READOUT_NEAREST       the value of the nearest visited cell (the paper);
+ *   DR_READOUT_BILINEAR      bilinear interpolation over the visited ones of the 4 cells around
+ *                            q, renormalised (nearest visited cell if none of the 4 is);
+ *   DR_READOUT_LOCAL_LINEAR  devreach's best learner (learner findings): weighted local-linear
+ *                            regression of the direction C/sum(C) on the cells' mean gaze over
+ *                            the visited cells within DR_MAP_LL_RADIUS cells, the correction
+ *                            shrunk so no activation goes below zero, times the weighted mean
+ *                            of sum(C) (nearest visited cell if the window is empty).
+ * Update (Eq. 16): f_{i+1} = f_i (n_v - 1)/n_v + C/n_v, i.e. f += r (C - f) with r = 1/n_v, or
+ * r = max(1/n_v, lr_floor) with the optional learning-rate floor; optional residual spreading:
+ * each visited neighbour k within spread_radius cells gets f_k += g exp(-d^2/2 s^2) (C - f^(q)),
+ * f^(q) the read-out at the hand's gaze before the update (findings' adaptation recipe).
+ * The nearest-visited index of every cell is kept up to date when a cell is first visited, so
+ * the nearest read-out is O(1).
+ *
+ * Storage: 16 bytes per cell (C as Q0.16 uint16, visits uint16, mean gaze as int16 offsets
+ * from the cell centre in Q1.14 cell widths, nearest index uint16): 16 KB at 32x32. */
+#ifndef DR_MAP_H
+#define DR_MAP_H
+
+#include <stdint.h>
+
+#include "firmware/dims.h"
+#include "firmware/fixed.h"
+
+/* Largest grid side (compile-time; 32 on the target, a host build may define 64). */
+#ifndef DR_MAP_MAX_DIM
+#define DR_MAP_MAX_DIM 32
+#endif
+#define DR_MAP_MAX_CELLS (DR_MAP_MAX_DIM * DR_MAP_MAX_DIM)
+#define DR_MAP_NONE 0xFFFFu      /* no cell / no visited cell */
+#define DR_MAP_LL_RADIUS 2       /* local-linear window: (2 R + 1)^2 cells */
+#define DR_MAP_C_MAX 65535       /* largest stored activation: 1 - 2^-16 */
+
+#define DR_EMAP_RANGE (-30) /* (pan, tilt) outside the map's ranges */
+#define DR_EMAP_EMPTY (-31) /* no visited cell to read from */
+#define DR_EMAP_INDEX (-32) /* cell index outside the grid */
+
+typedef enum {
+    DR_READOUT_NEAREST = 0,
+    DR_READOUT_BILINEAR = 1,
+    DR_READOUT_LOCAL_LINEAR = 2
+} dr_readout_t;
+
+/* Map configuration (const after start-up). The ranges are the head's joint ranges. */
+typedef struct {
+    uint16_t n_pan, n_tilt;          /* grid size, 2..DR_MAP_MAX_DIM each */
+    dr_rad_q16_t pan_min, pan_max;   /* pan range (rad), min < max */
+    dr_rad_q16_t tilt_min, tilt_max; /* tilt range (rad), min < max */
+    uint8_t readout;                 /* dr_readout_t */
+    dr_q16_t lr_floor;               /* Eq. 16 rate floor in [0, 1]; 0 = off (the paper) */
+    dr_q16_t spread_gain;            /* residual spreading gain in [0, 1]; 0 = off (default) */
+    dr_q16_t spread_sigma;           /* spreading kernel sigma (cells), > 0 */
+    uint8_t spread_radius;           /* spreading reach (cells), 0..4 */
+} dr_map_cfg_t;
+
+/* One cell. */
+typedef struct {
+    uint16_t c[DR_N_PRIMS]; /* C (activation, Q0.16: 65535 ~ 1) */
+    uint16_t visits;        /* n_v, saturating at 65535; 0 = empty */
+    int16_t gaze[2];        /* mean (pan, tilt) of the samples minus the cell centre, Q1.14
+                               cell widths (within +-0.5 cell) */
+    uint16_t nearest;       /* index of the nearest visited cell, DR_MAP_NONE if none */
+} dr_map_cell_t;
+
+/* The map (mutable state). */
+typedef struct {
+    dr_map_cell_t cell[DR_MAP_MAX_CELLS];
+    uint16_t n_visited; /* cells with visits > 0 */
+} dr_map_t;
+
+/* Defaults: 32x32, pan [-1.2, 1.2] rad, tilt [-1.4, -0.3] rad, nearest read-out, no floor,
+ * no spreading (gain 0.2, sigma 1.5 cells, radius 3 when turned on). */
+void dr_map_cfg_default(dr_map_cfg_t *cfg);
+
+/* 0 if usable, else a negative DR_ECFG_* code (core_types.h). */
+int dr_map_cfg_check(const dr_map_cfg_t *cfg);
+
+/* Empty every cell (visits 0, nearest NONE). */
+void dr_map_reset(dr_map_t *map, const dr_map_cfg_t *cfg);
+
+/* Cell index of (pan, tilt) (rad): floor((p - min) n / (max - min)), max mapped into the last
+ * cell. Returns the row-major index, or DR_EMAP_RANGE outside [min, max]. */
+int dr_map_index(const dr_map_cfg_t *cfg, dr_rad_q16_t pan, dr_rad_q16_t tilt);
+
+/* Centre (rad) of cell index idx: min + (i + 1/2)(max - min)/n per axis. */
+void dr_map_cell_center(dr_rad_q16_t *pan, dr_rad_q16_t *tilt, const dr_map_cfg_t *cfg,
+                        uint16_t idx);
+
+/* Read f^(q) at (pan, tilt) (rad) with cfg->readout into c (activations, Q15.16). Returns the
+ * index of the cell the value came from (the query's cell for the interpolating read-outs),
+ * DR_EMAP_RANGE or DR_EMAP_EMPTY (c zeroed). */
+int dr_map_read(dr_act_q16_t c[DR_N_PRIMS], const dr_map_t *map, const dr_map_cfg_t *cfg,
+                dr_rad_q16_t pan, dr_rad_q16_t tilt);
+
+/* As dr_map_read with an explicit read-out (dr_readout_t). */
+int dr_map_read_with(dr_act_q16_t c[DR_N_PRIMS], const dr_map_t *map, const dr_map_cfg_t *cfg,
+                     dr_rad_q16_t pan, dr_rad_q16_t tilt, uint8_t readout);
+
+/* Eq. 16 at the cell of (pan, tilt) with sample C (activations clamped to [0, 1]), rate
+ * r = max(1/n_v, lr_floor); the cell's mean gaze moves by the same rate; then the optional
+ * residual spreading. Returns the updated cell's index or DR_EMAP_RANGE. */
+int dr_map_update(dr_map_t *map, const dr_map_cfg_t *cfg, dr_rad_q16_t pan, dr_rad_q16_t tilt,
+                  const dr_act_q16_t c[DR_N_PRIMS]);
+
+/* Set cell idx to C with the given visit count (>= 1) and its mean gaze at the cell centre
+ * (the ATNR reflexes of section 3.1, and the loader). Returns 0 or DR_EMAP_INDEX. */
+int dr_map_set(dr_map_t *map, const dr_map_cfg_t *cfg, uint16_t idx,
+               const dr_act_q16_t c[DR_N_PRIMS], uint16_t visits);
+
+/* Recompute every cell's nearest-visited index and n_visited from the visit counts (after
+ * loading cells directly). */
+void dr_map_rebuild_nearest(dr_map_t *map, const dr_map_cfg_t *cfg);
+
+/* The cell's C as Q15.16 activations. */
+void dr_map_cell_c(dr_act_q16_t c[DR_N_PRIMS], const dr_map_cell_t *cell);
+
+#endif
