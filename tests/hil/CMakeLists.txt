@@ -1,0 +1,42 @@
+# Hardware-in-the-loop tests (label hil): devreach-fw and devreach-sim as two processes on a
+# SocketCAN vcan bus, LCM udpm between them. Each ctest entry runs tests/hil/hil-run with one case
+# (tests/hil/cases/<case>.sh): directly when this host can create vcan interfaces, otherwise in a
+# QEMU VM (TCG) on a Debian kernel with CAN modules, fetched once into build/hil-cache.
+# Exit 77 is a skip (neither path works); under CI=true hil-run fails instead.
+find_program(DR_HIL_BASH bash REQUIRED)
+
+# The LCM probe the cases use (pub/sub between two processes, decoded status/trial dump).
+add_executable(hil_lcm hil_lcm.c)
+target_link_libraries(hil_lcm PRIVATE dr_warnings dr_lcmtypes PkgConfig::LCM)
+
+set(DR_HIL_CACHE ${PROJECT_SOURCE_DIR}/build/hil-cache CACHE PATH
+    "Where tests/hil/hil-run caches the Debian kernel and the VM's initramfs")
+set(_run ${DR_HIL_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/hil-run --build-dir ${CMAKE_BINARY_DIR}
+         --cache ${DR_HIL_CACHE})
+
+# Fetch and unpack the kernel once, before the cases (or check the host has vcan).
+add_test(NAME hil_prepare COMMAND ${_run} --prepare)
+set_tests_properties(hil_prepare PROPERTIES LABELS hil TIMEOUT 300 FIXTURES_SETUP hil_vm
+                     RUN_SERIAL TRUE)
+
+# dr_hil_case(<case> [NEEDS target...] [TIMEOUT s]): one ctest entry hil_<case>. When a target it
+# NEEDS is not part of this build, the case is not registered (and configure says so).
+function(dr_hil_case name)
+  cmake_parse_arguments(H "" "TIMEOUT" "NEEDS" ${ARGN})
+  foreach(t ${H_NEEDS})
+    if(NOT TARGET ${t})
+      message(STATUS "hil: case ${name} not registered: target ${t} does not exist yet")
+      return()
+    endif()
+  endforeach()
+  if(NOT H_TIMEOUT)
+    set(H_TIMEOUT 120)
+  endif()
+  math(EXPR _vm_timeout "${H_TIMEOUT} - 10")
+  add_test(NAME hil_${name} COMMAND ${_run} --timeout ${_vm_timeout} ${name})
+  set_tests_properties(hil_${name} PROPERTIES LABELS hil TIMEOUT ${H_TIMEOUT}
+                       SKIP_RETURN_CODE 77 RUN_SERIAL TRUE FIXTURES_REQUIRED hil_vm)
+endfunction()
+
+dr_hil_case(smoke_can TIMEOUT 60)
+dr_hil_case(smoke_lcm NEEDS hil_lcm TIMEOUT 60)
