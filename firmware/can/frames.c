@@ -1,0 +1,305 @@
+/* frames.c: the codec tables built from frames.def, the generic pack/unpack, and devreach's
+ * own typed frames (see frames.h). */
+#include "firmware/can/frames.h"
+
+const dr_msg_desc_t dr_msg_desc[DR_MSG_COUNT] = {
+#define DR_MSG(sym, id, dlc, per_node, sender, receivers, comment)                                \
+    {#sym, (id), (dlc), (per_node), (uint8_t)DR_SIG_FIRST_##sym, sender, receivers, comment},
+#define DR_SIG(msg, name, start, len, kind, fn, fd, mn, mx, fw, fs, unit, comment)
+#include "firmware/can/frames.def"
+#undef DR_MSG
+#undef DR_SIG
+};
+
+const dr_sig_desc_t dr_sig_desc[DR_SIG_COUNT] = {
+#define DR_MSG(sym, id, dlc, per_node, sender, receivers, comment)
+#define DR_SIG(msg, name, start, len, kind, fn, fd, mn, mx, fw, fs, unit, comment)                \
+    {#name, (uint8_t)DR_MSG_##msg, (start), (len), (kind), (fw), (fn), (fd), (mn), (mx), (fs),    \
+     unit, comment},
+#include "firmware/can/frames.def"
+#undef DR_MSG
+#undef DR_SIG
+};
+
+/* n = first(m + 1) - first(m). */
+unsigned dr_msg_nsigs(dr_msg_id_t m)
+{
+    if ((unsigned)m >= DR_MSG_COUNT)
+        return 0u;
+    unsigned next = (unsigned)m + 1u < DR_MSG_COUNT ? dr_msg_desc[m + 1].first_sig
+                                                    : (unsigned)DR_SIG_COUNT;
+    return next - dr_msg_desc[m].first_sig;
+}
+
+/* id = per_node ? node << 5 | cmd : id. */
+uint32_t dr_msg_can_id(dr_msg_id_t m, uint8_t node)
+{
+    const dr_msg_desc_t *d = &dr_msg_desc[m];
+    return d->per_node ? DR_ODRV_ID(node & 0x3Fu, d->id) : d->id;
+}
+
+/* Linear search: own ids first (exact), then ODrive cmd ids on driver nodes. */
+int dr_msg_find(uint32_t can_id, uint8_t *node)
+{
+    if (can_id > 0x7FFu)
+        return DR_CAN_EID;
+    for (unsigned m = 0; m < DR_MSG_COUNT; m++)
+        if (!dr_msg_desc[m].per_node && dr_msg_desc[m].id == can_id)
+            return (int)m;
+    uint8_t n = DR_ODRV_NODE_OF(can_id);
+    if (n == DR_NODE_CONTROLLER || n == DR_NODE_HEAD)
+        return DR_CAN_EID;
+    for (unsigned m = 0; m < DR_MSG_COUNT; m++)
+        if (dr_msg_desc[m].per_node && dr_msg_desc[m].id == DR_ODRV_CMD_OF(can_id)) {
+            if (node)
+                *node = n;
+            return (int)m;
+        }
+    return DR_CAN_EID;
+}
+
+/* round(n / d) for d > 0, ties away from zero. */
+static int64_t div_round(int64_t n, int64_t d)
+{
+    return n >= 0 ? (n + d / 2) / d : -((-n + d / 2) / d);
+}
+
+static int64_t clamp64(int64_t x, int64_t lo, int64_t hi)
+{
+    return x < lo ? lo : (x > hi ? hi : x);
+}
+
+/* raw = fw (RAW) or round(fw * fac_den / (fac_num * 2^16)) (Q16), clamped to [min, max];
+ * float kind: the bits of float32(fw / f32_scale) with fw clamped to [min, max] * f32_scale. */
+static uint32_t sig_to_raw(const dr_sig_desc_t *s, int64_t fw, int *clamped)
+{
+    if (s->kind == DR_SK_F) {
+        int64_t lo = s->min * s->f32_scale, hi = s->max * s->f32_scale;
+        int64_t v = clamp64(fw, lo, hi);
+        v = clamp64(v, INT32_MIN, INT32_MAX);
+        *clamped += v != fw;
+        uint32_t bits;
+        if (s->f32_scale == DR_Q16_ONE)
+            (void)dr_q16_to_f32(&bits, (dr_q16_t)v);
+        else
+            (void)dr_q16_to_f32_div(&bits, (dr_q16_t)v, s->f32_scale);
+        return bits;
+    }
+    int64_t raw = fw;
+    if (s->fw == DR_FW_Q16)
+        raw = div_round(fw * s->fac_den, (int64_t)s->fac_num * 65536);
+    int64_t r = clamp64(raw, s->min, s->max);
+    *clamped += r != raw;
+    return (uint32_t)(uint64_t)r;
+}
+
+/* Inverse of sig_to_raw with checks: DR_CAN_OK, ENAN, EINF, ERANGE. */
+static int sig_from_raw(const dr_sig_desc_t *s, uint32_t raw, int64_t *fw)
+{
+    if (s->kind == DR_SK_F) {
+        dr_q16_t q;
+        int rc = dr_f32_to_q16_scaled(&q, raw, s->f32_scale);
+        if (rc == DR_F32_ENAN)
+            return DR_CAN_ENAN;
+        if (rc == DR_F32_EINF)
+            return DR_CAN_EINF;
+        if (rc != DR_F32_OK || q < s->min * s->f32_scale || q > s->max * s->f32_scale)
+            return DR_CAN_ERANGE;
+        *fw = q;
+        return DR_CAN_OK;
+    }
+    int64_t v;
+    if (s->kind == DR_SK_S && s->len < 64u && (raw >> (s->len - 1u)) & 1u)
+        v = (int64_t)raw - ((int64_t)1 << s->len); /* sign-extend */
+    else
+        v = (int64_t)raw;
+    if (v < s->min || v > s->max)
+        return DR_CAN_ERANGE;
+    if (s->fw == DR_FW_Q16)
+        v = dr_sat32(div_round(v * s->fac_num * 65536, s->fac_den));
+    *fw = v;
+    return DR_CAN_OK;
+}
+
+/* Payload as a little-endian 64-bit word; signal = bits [start, start + len). */
+int dr_msg_pack(hal_can_frame_t *f, dr_msg_id_t m, uint8_t node, const int64_t *fw)
+{
+    if ((unsigned)m >= DR_MSG_COUNT)
+        return DR_CAN_EARG;
+    const dr_msg_desc_t *d = &dr_msg_desc[m];
+    uint64_t word = 0;
+    int clamped = 0;
+    unsigned n = dr_msg_nsigs(m);
+    for (unsigned i = 0; i < n; i++) {
+        const dr_sig_desc_t *s = &dr_sig_desc[d->first_sig + i];
+        uint64_t mask = s->len >= 64u ? ~0ull : ((1ull << s->len) - 1u);
+        word |= ((uint64_t)sig_to_raw(s, fw[i], &clamped) & mask) << s->start;
+    }
+    f->id = dr_msg_can_id(m, node);
+    f->dlc = d->dlc;
+    f->flags = 0;
+    for (unsigned b = 0; b < 8u; b++)
+        f->data[b] = b < d->dlc ? (uint8_t)(word >> (8u * b)) : 0u;
+    return clamped;
+}
+
+int dr_msg_unpack(int64_t *fw, dr_msg_id_t m, const hal_can_frame_t *f)
+{
+    if ((unsigned)m >= DR_MSG_COUNT)
+        return DR_CAN_EARG;
+    const dr_msg_desc_t *d = &dr_msg_desc[m];
+    if (f->flags & (HAL_CAN_EFF | HAL_CAN_RTR | HAL_CAN_ERR))
+        return DR_CAN_EKIND;
+    uint32_t want = d->per_node ? DR_ODRV_ID(DR_ODRV_NODE_OF(f->id), d->id) : d->id;
+    if (f->id != want)
+        return DR_CAN_EID;
+    if (f->dlc != d->dlc)
+        return DR_CAN_EDLC;
+    uint64_t word = 0;
+    for (unsigned b = 0; b < d->dlc && b < 8u; b++)
+        word |= (uint64_t)f->data[b] << (8u * b);
+    unsigned n = dr_msg_nsigs(m);
+    for (unsigned i = 0; i < n; i++) {
+        const dr_sig_desc_t *s = &dr_sig_desc[d->first_sig + i];
+        uint64_t mask = s->len >= 64u ? ~0ull : ((1ull << s->len) - 1u);
+        int rc = sig_from_raw(s, (uint32_t)((word >> s->start) & mask), &fw[i]);
+        if (rc != DR_CAN_OK)
+            return rc;
+    }
+    return DR_CAN_OK;
+}
+
+/* ---- own frames ---- */
+
+int dr_frm_ctrl_hb_encode(hal_can_frame_t *f, const dr_frm_ctrl_hb_t *hb)
+{
+    int64_t v[DR_MSG_MAX_SIGS] = {0};
+    v[DR_SIGI(CTRL_HEARTBEAT, Mode)] = hb->mode;
+    v[DR_SIGI(CTRL_HEARTBEAT, Phase)] = hb->phase;
+    v[DR_SIGI(CTRL_HEARTBEAT, Faults)] = hb->faults;
+    v[DR_SIGI(CTRL_HEARTBEAT, Trials)] = hb->trials;
+    return dr_msg_pack(f, DR_MSG_CTRL_HEARTBEAT, 0, v);
+}
+
+int dr_frm_ctrl_hb_decode(dr_frm_ctrl_hb_t *hb, const hal_can_frame_t *f)
+{
+    int64_t v[DR_MSG_MAX_SIGS];
+    int rc = dr_msg_unpack(v, DR_MSG_CTRL_HEARTBEAT, f);
+    if (rc != DR_CAN_OK)
+        return rc;
+    hb->mode = (uint8_t)v[DR_SIGI(CTRL_HEARTBEAT, Mode)];
+    hb->phase = (uint8_t)v[DR_SIGI(CTRL_HEARTBEAT, Phase)];
+    hb->faults = (uint16_t)v[DR_SIGI(CTRL_HEARTBEAT, Faults)];
+    hb->trials = (uint32_t)v[DR_SIGI(CTRL_HEARTBEAT, Trials)];
+    return DR_CAN_OK;
+}
+
+int dr_frm_status_encode(hal_can_frame_t f[3], const hal_arm_status_t *s)
+{
+    int64_t v[DR_MSG_MAX_SIGS] = {0};
+    int c = 0;
+    v[DR_SIGI(CTRL_STATUS_JOINTS, Q_Shoulder)] = s->q[0];
+    v[DR_SIGI(CTRL_STATUS_JOINTS, Q_Elbow)] = s->q[1];
+    v[DR_SIGI(CTRL_STATUS_JOINTS, Qd_Shoulder)] = s->qd[0];
+    v[DR_SIGI(CTRL_STATUS_JOINTS, Qd_Elbow)] = s->qd[1];
+    c += dr_msg_pack(&f[0], DR_MSG_CTRL_STATUS_JOINTS, 0, v);
+    for (unsigned i = 0; i < 4u; i++)
+        v[DR_SIGI(CTRL_STATUS_ACT, C1) + i] = s->c[i];
+    c += dr_msg_pack(&f[1], DR_MSG_CTRL_STATUS_ACT, 0, v);
+    v[DR_SIGI(CTRL_STATUS_TORQUE, Torque_Shoulder)] = s->torque[0];
+    v[DR_SIGI(CTRL_STATUS_TORQUE, Torque_Elbow)] = s->torque[1];
+    v[DR_SIGI(CTRL_STATUS_TORQUE, Can_Rejected)] = s->can_rejected > 65535u ? 65535 : s->can_rejected;
+    v[DR_SIGI(CTRL_STATUS_TORQUE, Fix_Rejected)] = s->fix_rejected > 65535u ? 65535 : s->fix_rejected;
+    c += dr_msg_pack(&f[2], DR_MSG_CTRL_STATUS_TORQUE, 0, v);
+    return c;
+}
+
+int dr_frm_status_decode(hal_arm_status_t *s, const hal_can_frame_t *f)
+{
+    int64_t v[DR_MSG_MAX_SIGS];
+    int m = dr_msg_find(f->id, 0);
+    int rc;
+    switch (m) {
+    case DR_MSG_CTRL_STATUS_JOINTS:
+        if ((rc = dr_msg_unpack(v, DR_MSG_CTRL_STATUS_JOINTS, f)) != DR_CAN_OK)
+            return rc;
+        s->q[0] = (dr_rad_q16_t)v[DR_SIGI(CTRL_STATUS_JOINTS, Q_Shoulder)];
+        s->q[1] = (dr_rad_q16_t)v[DR_SIGI(CTRL_STATUS_JOINTS, Q_Elbow)];
+        s->qd[0] = (dr_radps_q16_t)v[DR_SIGI(CTRL_STATUS_JOINTS, Qd_Shoulder)];
+        s->qd[1] = (dr_radps_q16_t)v[DR_SIGI(CTRL_STATUS_JOINTS, Qd_Elbow)];
+        return DR_CAN_OK;
+    case DR_MSG_CTRL_STATUS_ACT:
+        if ((rc = dr_msg_unpack(v, DR_MSG_CTRL_STATUS_ACT, f)) != DR_CAN_OK)
+            return rc;
+        for (unsigned i = 0; i < 4u; i++)
+            s->c[i] = (dr_act_q16_t)v[DR_SIGI(CTRL_STATUS_ACT, C1) + i];
+        return DR_CAN_OK;
+    case DR_MSG_CTRL_STATUS_TORQUE:
+        if ((rc = dr_msg_unpack(v, DR_MSG_CTRL_STATUS_TORQUE, f)) != DR_CAN_OK)
+            return rc;
+        s->torque[0] = (dr_nm_q16_t)v[DR_SIGI(CTRL_STATUS_TORQUE, Torque_Shoulder)];
+        s->torque[1] = (dr_nm_q16_t)v[DR_SIGI(CTRL_STATUS_TORQUE, Torque_Elbow)];
+        s->can_rejected = (uint32_t)v[DR_SIGI(CTRL_STATUS_TORQUE, Can_Rejected)];
+        s->fix_rejected = (uint32_t)v[DR_SIGI(CTRL_STATUS_TORQUE, Fix_Rejected)];
+        return DR_CAN_OK;
+    default:
+        return DR_CAN_EID;
+    }
+}
+
+int dr_frm_gaze_encode(hal_can_frame_t *f, uint8_t look_at, uint32_t seq)
+{
+    int64_t v[DR_MSG_MAX_SIGS] = {0};
+    v[DR_SIGI(GAZE_REQUEST, Look_At)] = look_at;
+    v[DR_SIGI(GAZE_REQUEST, Seq)] = seq;
+    return dr_msg_pack(f, DR_MSG_GAZE_REQUEST, 0, v);
+}
+
+int dr_frm_gaze_decode(uint8_t *look_at, uint32_t *seq, const hal_can_frame_t *f)
+{
+    int64_t v[DR_MSG_MAX_SIGS];
+    int rc = dr_msg_unpack(v, DR_MSG_GAZE_REQUEST, f);
+    if (rc != DR_CAN_OK)
+        return rc;
+    *look_at = (uint8_t)v[DR_SIGI(GAZE_REQUEST, Look_At)];
+    *seq = (uint32_t)v[DR_SIGI(GAZE_REQUEST, Seq)];
+    return DR_CAN_OK;
+}
+
+int dr_frm_fix_encode(hal_can_frame_t *f, const hal_fixation_t *fx)
+{
+    int64_t v[DR_MSG_MAX_SIGS] = {0};
+    v[DR_SIGI(HEAD_FIXATION, Kind)] = fx->kind;
+    v[DR_SIGI(HEAD_FIXATION, Seq)] = fx->seq & 0xFFu;
+    v[DR_SIGI(HEAD_FIXATION, Pan)] = fx->pan;
+    v[DR_SIGI(HEAD_FIXATION, Tilt)] = fx->tilt;
+    v[DR_SIGI(HEAD_FIXATION, Confidence)] = fx->confidence;
+    return dr_msg_pack(f, DR_MSG_HEAD_FIXATION, 0, v);
+}
+
+uint32_t dr_frm_seq_extend(uint32_t last, uint8_t seq8)
+{
+    if (last == DR_FRM_SEQ_NONE)
+        return seq8;
+    uint32_t d = (uint32_t)(seq8 - (uint8_t)last) & 0xFFu;
+    return d < 128u ? last + d : last - (256u - d);
+}
+
+int dr_frm_fix_decode(hal_fixation_t *fx, const hal_can_frame_t *f, dr_us_t now_us,
+                      uint32_t *seq_state)
+{
+    int64_t v[DR_MSG_MAX_SIGS];
+    int rc = dr_msg_unpack(v, DR_MSG_HEAD_FIXATION, f);
+    if (rc != DR_CAN_OK)
+        return rc;
+    uint32_t seq = dr_frm_seq_extend(*seq_state, (uint8_t)v[DR_SIGI(HEAD_FIXATION, Seq)]);
+    if (*seq_state == DR_FRM_SEQ_NONE || (int32_t)(seq - *seq_state) > 0)
+        *seq_state = seq;
+    fx->t_us = now_us;
+    fx->seq = seq;
+    fx->kind = (uint8_t)v[DR_SIGI(HEAD_FIXATION, Kind)];
+    fx->pan = (dr_rad_q16_t)v[DR_SIGI(HEAD_FIXATION, Pan)];
+    fx->tilt = (dr_rad_q16_t)v[DR_SIGI(HEAD_FIXATION, Tilt)];
+    fx->confidence = (dr_q16_t)v[DR_SIGI(HEAD_FIXATION, Confidence)];
+    return DR_CAN_OK;
+}

@@ -1,0 +1,112 @@
+/* test_drv.c: firmware/can/drv.c: the per-axis driver state machine with the ODrive profile:
+ * arming with retries, ARMED on the closed-loop heartbeat, heartbeat loss, axis error,
+ * disarm, clear. */
+#include "firmware/can/drv.h"
+#include "firmware/can/odrive.h"
+#include "tests/testlib.h"
+
+static dr_drv_event_t hb(uint8_t node, int closed, uint32_t err)
+{
+    dr_drv_event_t ev = {0};
+    ev.kind = DR_DRV_EV_HEARTBEAT;
+    ev.node = node;
+    ev.closed_loop = (uint8_t)closed;
+    ev.error = err;
+    return ev;
+}
+
+int main(void)
+{
+    dr_axis_cfg_t cfg;
+    dr_axis_cfg_default(&cfg);
+    CHECK_EQ(cfg.hb_timeout_us, 300000u);
+    const dr_drv_profile_t *p = &dr_odrv_profile;
+    dr_axis_t ax;
+    hal_can_frame_t out[8];
+    dr_us_t t = 1000;
+    dr_axis_init(&ax, 1, t);
+    CHECK_EQ(ax.state, DR_AXIS_DISARMED);
+    CHECK_EQ(dr_axis_step(out, 8, &cfg, p, &ax, 0, t), 0u);
+
+    /* arm: 3 frames, then nothing until retry, then again */
+    CHECK_EQ(dr_axis_step(out, 8, &cfg, p, &ax, 1, t), 3u);
+    CHECK_EQ(out[2].id, DR_ODRV_ID(1, DR_ODRV_SET_AXIS_STATE));
+    CHECK_EQ(ax.state, DR_AXIS_ARMING);
+    dr_drv_event_t ev = hb(1, 0, 0);
+    dr_axis_on_event(&ax, &ev, t + 100000);
+    CHECK_EQ(dr_axis_step(out, 8, &cfg, p, &ax, 1, t + 100000), 0u);
+    dr_axis_on_event(&ax, &ev, t + 200000);
+    CHECK_EQ(dr_axis_step(out, 8, &cfg, p, &ax, 1, t + 200000), 3u); /* retry */
+    ev = hb(0, 1, 0); /* another node's heartbeat changes nothing */
+    dr_axis_on_event(&ax, &ev, t + 250000);
+    CHECK_EQ(dr_axis_step(out, 8, &cfg, p, &ax, 1, t + 250000), 0u);
+    CHECK_EQ(ax.state, DR_AXIS_ARMING);
+    ev = hb(1, 1, 0);
+    dr_axis_on_event(&ax, &ev, t + 300000);
+    CHECK_EQ(dr_axis_step(out, 8, &cfg, p, &ax, 1, t + 300000), 0u);
+    CHECK_EQ(ax.state, DR_AXIS_ARMED);
+    CHECK_EQ(ax.faults, 0);
+
+    /* driver fell back to idle: re-arm */
+    ev = hb(1, 0, 0);
+    dr_axis_on_event(&ax, &ev, t + 400000);
+    CHECK_EQ(dr_axis_step(out, 8, &cfg, p, &ax, 1, t + 400000), 3u);
+    CHECK_EQ(ax.state, DR_AXIS_ARMING);
+    ev = hb(1, 1, 0);
+    dr_axis_on_event(&ax, &ev, t + 450000);
+    dr_axis_step(out, 8, &cfg, p, &ax, 1, t + 450000);
+    CHECK_EQ(ax.state, DR_AXIS_ARMED);
+
+    /* heartbeat lost: fault, disarm frames once, then silence */
+    CHECK_EQ(dr_axis_step(out, 8, &cfg, p, &ax, 1, t + 450000 + 300000), 0u);
+    CHECK_EQ(ax.state, DR_AXIS_ARMED);
+    CHECK_EQ(dr_axis_step(out, 8, &cfg, p, &ax, 1, t + 450000 + 300001), 2u);
+    CHECK_EQ(out[1].data[0], DR_ODRV_AXIS_STATE_IDLE);
+    CHECK_EQ(ax.state, DR_AXIS_FAULT);
+    CHECK_EQ(ax.faults, DR_AXIS_FAULT_HEARTBEAT);
+    CHECK_EQ(ax.hb_lost, 1u);
+    CHECK_EQ(dr_axis_step(out, 8, &cfg, p, &ax, 1, t + 900000), 0u);
+    /* a heartbeat comes back: the fault stays latched until cleared */
+    dr_axis_on_event(&ax, &ev, t + 950000);
+    CHECK_EQ(dr_axis_step(out, 8, &cfg, p, &ax, 1, t + 950000), 0u);
+    CHECK_EQ(ax.state, DR_AXIS_FAULT);
+    dr_axis_clear(&ax, t + 960000);
+    CHECK_EQ(ax.state, DR_AXIS_DISARMED);
+    /* clear-errors then the arm frames */
+    CHECK_EQ(dr_axis_step(out, 8, &cfg, p, &ax, 1, t + 960000), 4u);
+    CHECK_EQ(out[0].id, DR_ODRV_ID(1, DR_ODRV_CLEAR_ERRORS));
+    CHECK_EQ(ax.state, DR_AXIS_ARMING);
+
+    /* axis error while armed */
+    dr_axis_on_event(&ax, &ev, t + 970000);
+    dr_axis_step(out, 8, &cfg, p, &ax, 1, t + 970000);
+    CHECK_EQ(ax.state, DR_AXIS_ARMED);
+    ev = hb(1, 1, DR_ODRV_ERROR_WATCHDOG_TIMER_EXPIRED);
+    dr_axis_on_event(&ax, &ev, t + 980000);
+    CHECK_EQ(dr_axis_step(out, 8, &cfg, p, &ax, 1, t + 980000), 2u);
+    CHECK_EQ(ax.faults, DR_AXIS_FAULT_ERROR);
+    CHECK_EQ(ax.axis_error, DR_ODRV_ERROR_WATCHDOG_TIMER_EXPIRED);
+    CHECK_EQ(ax.error_faults, 1u);
+
+    /* disarm on request */
+    dr_axis_clear(&ax, t + 990000);
+    ev = hb(1, 1, 0);
+    dr_axis_on_event(&ax, &ev, t + 990000);
+    dr_axis_step(out, 8, &cfg, p, &ax, 1, t + 990000);
+    dr_axis_on_event(&ax, &ev, t + 995000);
+    dr_axis_step(out, 8, &cfg, p, &ax, 1, t + 995000);
+    CHECK_EQ(ax.state, DR_AXIS_ARMED);
+    CHECK_EQ(dr_axis_step(out, 8, &cfg, p, &ax, 0, t + 996000), 2u);
+    CHECK_EQ(ax.state, DR_AXIS_DISARMED);
+    /* the output array bound is respected */
+    CHECK_EQ(dr_axis_step(out, 2, &cfg, p, &ax, 1, t + 997000), 0u);
+
+    /* watchdog across the 32-bit clock wrap */
+    dr_axis_init(&ax, 0, 0xFFFFFF00u);
+    dr_axis_step(out, 8, &cfg, p, &ax, 1, 0xFFFFFF00u);
+    dr_axis_step(out, 8, &cfg, p, &ax, 1, 1000u);
+    CHECK_EQ(ax.faults, 0);
+    dr_axis_step(out, 8, &cfg, p, &ax, 1, 400000u);
+    CHECK_EQ(ax.faults, DR_AXIS_FAULT_HEARTBEAT);
+    return dr_test_end();
+}
