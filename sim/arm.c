@@ -1,0 +1,330 @@
+/* arm.c: ODE world of the two-link arm, friction, stops and libccd contacts with the torso. */
+#include "sim/arm.h"
+
+#include <ccd/ccd.h>
+#include <ccd/vec3.h>
+#include <math.h>
+#include <string.h>
+
+#define MM 0.001
+
+static int g_ode_ready;
+
+/* A convex shape for libccd: a capsule (segment a-b, radius r), a vertical cylinder (centre c,
+ * radius r, half height h) or an axis-aligned box (centre c, half sizes e). Metres. */
+typedef struct {
+    int kind; /* 0 capsule, 1 cylinder, 2 box */
+    double a[3], b[3], c[3], e[3];
+    double r, h;
+} shape_t;
+
+static void support(const void *obj, const ccd_vec3_t *dir, ccd_vec3_t *out)
+{
+    const shape_t *s = obj;
+    double d[3] = {ccdVec3X(dir), ccdVec3Y(dir), ccdVec3Z(dir)};
+    double n = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    double p[3];
+    if (s->kind == 0) {
+        double da = d[0] * s->a[0] + d[1] * s->a[1] + d[2] * s->a[2];
+        double db = d[0] * s->b[0] + d[1] * s->b[1] + d[2] * s->b[2];
+        const double *e = da > db ? s->a : s->b;
+        for (int i = 0; i < 3; i++)
+            p[i] = e[i] + (n > 0 ? s->r * d[i] / n : 0);
+    } else if (s->kind == 1) {
+        double nxy = sqrt(d[0] * d[0] + d[1] * d[1]);
+        p[0] = s->c[0] + (nxy > 0 ? s->r * d[0] / nxy : 0);
+        p[1] = s->c[1] + (nxy > 0 ? s->r * d[1] / nxy : 0);
+        p[2] = s->c[2] + (d[2] >= 0 ? s->h : -s->h);
+    } else {
+        for (int i = 0; i < 3; i++)
+            p[i] = s->c[i] + (d[i] >= 0 ? s->e[i] : -s->e[i]);
+    }
+    ccdVec3Set(out, p[0], p[1], p[2]);
+}
+
+static void center(const void *obj, ccd_vec3_t *out)
+{
+    const shape_t *s = obj;
+    if (s->kind == 0)
+        ccdVec3Set(out, 0.5 * (s->a[0] + s->b[0]), 0.5 * (s->a[1] + s->b[1]),
+                   0.5 * (s->a[2] + s->b[2]));
+    else
+        ccdVec3Set(out, s->c[0], s->c[1], s->c[2]);
+}
+
+static void ccd_setup(ccd_t *c)
+{
+    CCD_INIT(c);
+    c->support1 = support;
+    c->support2 = support;
+    c->center1 = center;
+    c->center2 = center;
+    c->max_iterations = 100;
+    c->mpr_tolerance = 1e-7;
+    c->epa_tolerance = 1e-7;
+}
+
+/* World point of a body-frame offset (x along the link, z) */
+static void body_point(double out[3], dBodyID b, double x, double z)
+{
+    dVector3 w;
+    dBodyGetRelPointPos(b, x, 0, z, w);
+    out[0] = w[0];
+    out[1] = w[1];
+    out[2] = w[2];
+}
+
+/* The link's visible segment in its body frame: from the joint to the tip (minus the marker
+ * for the forearm), x measured from the body's centre of mass (m). */
+static void link_span(const sim_arm_t *a, int j, double *x0, double *x1)
+{
+    const sim_plant_t *p = a->plant;
+    double len = p->link_mm[j] * MM;
+    double tip = j == 1 ? len - (p->marker_radius_mm + p->link_radius_mm) * MM : len;
+    if (tip < 0.2 * len)
+        tip = 0.2 * len;
+    *x0 = -a->com_m[j];
+    *x1 = tip - a->com_m[j];
+}
+
+int sim_arm_init(sim_arm_t *a, const sim_plant_t *p)
+{
+    memset(a, 0, sizeof *a);
+    a->plant = p;
+    if (!g_ode_ready) {
+        if (!dInitODE2(0))
+            return -1;
+        g_ode_ready = 1;
+    }
+    a->world = dWorldCreate();
+    dWorldSetGravity(a->world, 0, 0, 0);
+    a->contacts = dJointGroupCreate(0);
+    double z = p->link_z_mm * MM;
+    double l1 = p->link_mm[0] * MM, l2 = p->link_mm[1] * MM;
+    /* upper arm */
+    a->com_m[0] = p->com_frac[0] * l1;
+    /* forearm + hand point mass: combined centre of mass and inertia about it */
+    double m2 = p->mass_kg[1], mh = p->hand_kg;
+    double c2 = p->com_frac[1] * l2;
+    double cc = (m2 * c2 + mh * l2) / (m2 + mh);
+    a->com_m[1] = cc;
+    double i2 = p->inertia_kgm2[1] + m2 * (c2 - cc) * (c2 - cc) + mh * (l2 - cc) * (l2 - cc);
+    double mass[2] = {p->mass_kg[0], m2 + mh};
+    double iz[2] = {p->inertia_kgm2[0], i2};
+    for (int j = 0; j < 2; j++) {
+        a->body[j] = dBodyCreate(a->world);
+        dMass m;
+        dMassSetZero(&m);
+        dMassSetParameters(&m, mass[j], 0, 0, 0, iz[j], iz[j], iz[j], 0, 0, 0);
+        dBodySetMass(a->body[j], &m);
+        dBodySetGyroscopicMode(a->body[j], 0);
+    }
+    /* build at q = 0 (both links along +x), then attach hinges there */
+    dBodySetPosition(a->body[0], a->com_m[0], 0, z);
+    dBodySetPosition(a->body[1], l1 + a->com_m[1], 0, z);
+    a->hinge[0] = dJointCreateHinge(a->world, 0);
+    dJointAttach(a->hinge[0], a->body[0], 0);
+    dJointSetHingeAnchor(a->hinge[0], 0, 0, z);
+    dJointSetHingeAxis(a->hinge[0], 0, 0, 1);
+    a->hinge[1] = dJointCreateHinge(a->world, 0);
+    dJointAttach(a->hinge[1], a->body[1], a->body[0]);
+    dJointSetHingeAnchor(a->hinge[1], l1, 0, z);
+    dJointSetHingeAxis(a->hinge[1], 0, 0, (double)p->elbow_dir);
+    for (int j = 0; j < 2; j++) {
+        dJointSetHingeParam(a->hinge[j], dParamLoStop, p->q_min_rad[j]);
+        dJointSetHingeParam(a->hinge[j], dParamHiStop, p->q_max_rad[j]);
+        dJointSetHingeParam(a->hinge[j], dParamBounce, 0.0);
+    }
+    /* geoms (no space: the camera and the contact code test them one by one) */
+    dMatrix3 r;
+    dRFromAxisAndAngle(r, 0, 1, 0, 1.57079632679489662); /* capsule axis (local z) along the link (x) */
+    for (int j = 0; j < 2; j++) {
+        double x0, x1;
+        link_span(a, j, &x0, &x1);
+        a->link_geom[j] = dCreateCapsule(0, p->link_radius_mm * MM, x1 - x0);
+        dGeomSetBody(a->link_geom[j], a->body[j]);
+        dGeomSetOffsetPosition(a->link_geom[j], 0.5 * (x0 + x1), 0, 0);
+        dGeomSetOffsetRotation(a->link_geom[j], r);
+    }
+    a->marker_geom = dCreateCylinder(0, p->marker_radius_mm * MM, p->marker_height_mm * MM);
+    dGeomSetBody(a->marker_geom, a->body[1]);
+    dGeomSetOffsetPosition(a->marker_geom, l2 - a->com_m[1], 0,
+                           0.5 * p->marker_height_mm * MM - z);
+    sim_arm_set_state(a, p->q_rest_rad, NULL);
+    return 0;
+}
+
+void sim_arm_free(sim_arm_t *a)
+{
+    if (!a->world)
+        return;
+    for (int j = 0; j < 2; j++)
+        dGeomDestroy(a->link_geom[j]);
+    dGeomDestroy(a->marker_geom);
+    dJointGroupDestroy(a->contacts);
+    dWorldDestroy(a->world);
+    a->world = 0;
+}
+
+void sim_arm_set_state(sim_arm_t *a, const double q_rad[2], const double qd_radps[2])
+{
+    const sim_plant_t *p = a->plant;
+    double z = p->link_z_mm * MM, l1 = p->link_mm[0] * MM;
+    double s = (double)p->elbow_dir;
+    double a1 = q_rad[0], a2 = q_rad[0] + s * q_rad[1];
+    double w1 = qd_radps ? qd_radps[0] : 0, w2 = qd_radps ? qd_radps[0] + s * qd_radps[1] : 0;
+    dMatrix3 r;
+    dRFromAxisAndAngle(r, 0, 0, 1, a1);
+    dBodySetRotation(a->body[0], r);
+    dBodySetPosition(a->body[0], a->com_m[0] * cos(a1), a->com_m[0] * sin(a1), z);
+    dBodySetLinearVel(a->body[0], -w1 * a->com_m[0] * sin(a1), w1 * a->com_m[0] * cos(a1), 0);
+    dBodySetAngularVel(a->body[0], 0, 0, w1);
+    double ex = l1 * cos(a1), ey = l1 * sin(a1);
+    double evx = -w1 * l1 * sin(a1), evy = w1 * l1 * cos(a1);
+    dRFromAxisAndAngle(r, 0, 0, 1, a2);
+    dBodySetRotation(a->body[1], r);
+    dBodySetPosition(a->body[1], ex + a->com_m[1] * cos(a2), ey + a->com_m[1] * sin(a2), z);
+    dBodySetLinearVel(a->body[1], evx - w2 * a->com_m[1] * sin(a2),
+                      evy + w2 * a->com_m[1] * cos(a2), 0);
+    dBodySetAngularVel(a->body[1], 0, 0, w2);
+}
+
+/* Contacts of forearm capsule and hand marker with the torso box, through libccd's MPR. */
+static void torso_contacts(sim_arm_t *a)
+{
+    const sim_plant_t *p = a->plant;
+    shape_t box = {0};
+    box.kind = 2;
+    box.c[0] = 0.5 * (p->body_min_mm[0] + p->body_max_mm[0]) * MM;
+    box.c[1] = 0.5 * (p->body_min_mm[1] + p->body_max_mm[1]) * MM;
+    box.c[2] = 0.5 * p->body_height_mm * MM;
+    box.e[0] = 0.5 * (p->body_max_mm[0] - p->body_min_mm[0]) * MM;
+    box.e[1] = 0.5 * (p->body_max_mm[1] - p->body_min_mm[1]) * MM;
+    box.e[2] = 0.5 * p->body_height_mm * MM;
+    shape_t sh[2] = {{0}, {0}};
+    double x0, x1;
+    link_span(a, 1, &x0, &x1);
+    sh[0].kind = 0;
+    body_point(sh[0].a, a->body[1], x0, 0);
+    body_point(sh[0].b, a->body[1], x1, 0);
+    sh[0].r = p->link_radius_mm * MM;
+    sh[1].kind = 1;
+    double l2 = p->link_mm[1] * MM;
+    body_point(sh[1].c, a->body[1], l2 - a->com_m[1], 0);
+    sh[1].c[2] = 0.5 * p->marker_height_mm * MM;
+    sh[1].r = p->marker_radius_mm * MM;
+    sh[1].h = 0.5 * p->marker_height_mm * MM;
+    for (int k = 0; k < 2; k++) {
+        /* cheap reject on the plane's bounding boxes first */
+        double lo[2], hi[2];
+        for (int i = 0; i < 2; i++) {
+            double u = k == 0 ? fmin(sh[0].a[i], sh[0].b[i]) : sh[1].c[i];
+            double v = k == 0 ? fmax(sh[0].a[i], sh[0].b[i]) : sh[1].c[i];
+            lo[i] = u - sh[k].r;
+            hi[i] = v + sh[k].r;
+        }
+        if (hi[0] < box.c[0] - box.e[0] || lo[0] > box.c[0] + box.e[0] ||
+            hi[1] < box.c[1] - box.e[1] || lo[1] > box.c[1] + box.e[1])
+            continue;
+        ccd_t c;
+        ccd_setup(&c);
+        ccd_real_t depth;
+        ccd_vec3_t dir, pos;
+        if (ccdMPRPenetration(&box, &sh[k], &c, &depth, &dir, &pos) != 0)
+            continue;
+        double n[3] = {ccdVec3X(&dir), ccdVec3Y(&dir), 0};
+        double nn = sqrt(n[0] * n[0] + n[1] * n[1]);
+        if (nn < 1e-9)
+            continue;
+        if (depth / MM > a->max_depth_mm)
+            a->max_depth_mm = depth / MM;
+        dContact ct;
+        memset(&ct, 0, sizeof ct);
+        ct.surface.mode = dContactSoftERP | dContactSoftCFM;
+        ct.surface.mu = 0;
+        ct.surface.soft_erp = 0.2;
+        ct.surface.soft_cfm = 1e-5;
+        ct.geom.pos[0] = ccdVec3X(&pos);
+        ct.geom.pos[1] = ccdVec3Y(&pos);
+        ct.geom.pos[2] = p->link_z_mm * MM;
+        ct.geom.normal[0] = n[0] / nn;
+        ct.geom.normal[1] = n[1] / nn;
+        ct.geom.normal[2] = 0;
+        ct.geom.depth = depth;
+        dJointID j = dJointCreateContact(a->world, a->contacts, &ct);
+        dJointAttach(j, a->body[1], 0);
+        a->contacts_made++;
+    }
+}
+
+void sim_arm_step(sim_arm_t *a, const double tau_nm[2])
+{
+    const sim_plant_t *p = a->plant;
+    for (int j = 0; j < 2; j++) {
+        double qd = dJointGetHingeAngleRate(a->hinge[j]);
+        double t = tau_nm[j] - p->viscous_nmsprad[j] * qd -
+                   p->coulomb_nm[j] * tanh(qd / p->coulomb_vel_radps);
+        a->applied_nm[j] = t;
+        dJointAddHingeTorque(a->hinge[j], t);
+    }
+    torso_contacts(a);
+    dWorldStep(a->world, p->dt_s);
+    dJointGroupEmpty(a->contacts);
+}
+
+void sim_arm_q(const sim_arm_t *a, double q_rad[2])
+{
+    for (int j = 0; j < 2; j++)
+        q_rad[j] = dJointGetHingeAngle(a->hinge[j]);
+}
+
+void sim_arm_qd(const sim_arm_t *a, double qd_radps[2])
+{
+    for (int j = 0; j < 2; j++)
+        qd_radps[j] = dJointGetHingeAngleRate(a->hinge[j]);
+}
+
+void sim_arm_hand_mm(const sim_arm_t *a, double xy_mm[2])
+{
+    double h[3];
+    body_point(h, a->body[1], a->plant->link_mm[1] * MM - a->com_m[1], 0);
+    xy_mm[0] = h[0] / MM;
+    xy_mm[1] = h[1] / MM;
+}
+
+double sim_arm_kinetic_j(const sim_arm_t *a)
+{
+    double e = 0;
+    for (int j = 0; j < 2; j++) {
+        dMass m;
+        dBodyGetMass(a->body[j], &m);
+        const dReal *v = dBodyGetLinearVel(a->body[j]);
+        const dReal *w = dBodyGetAngularVel(a->body[j]);
+        e += 0.5 * m.mass * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+        e += 0.5 * m.I[10] * w[2] * w[2] + 0.5 * m.I[0] * w[0] * w[0] + 0.5 * m.I[5] * w[1] * w[1];
+    }
+    return e;
+}
+
+int sim_arm_hand_on_target(const sim_arm_t *a, const double xy_mm[2], double size_mm)
+{
+    const sim_plant_t *p = a->plant;
+    shape_t box = {0}, disc = {0};
+    box.kind = 2;
+    box.c[0] = xy_mm[0] * MM;
+    box.c[1] = xy_mm[1] * MM;
+    box.c[2] = 0.5 * p->target_height_mm * MM;
+    box.e[0] = box.e[1] = 0.5 * size_mm * MM;
+    box.e[2] = 0.5 * p->target_height_mm * MM;
+    disc.kind = 1;
+    double h[2];
+    sim_arm_hand_mm(a, h);
+    disc.c[0] = h[0] * MM;
+    disc.c[1] = h[1] * MM;
+    disc.c[2] = 0.5 * p->marker_height_mm * MM;
+    disc.r = p->marker_radius_mm * MM;
+    disc.h = 0.5 * p->marker_height_mm * MM;
+    ccd_t c;
+    ccd_setup(&c);
+    return ccdGJKIntersect(&box, &disc, &c) ? 1 : 0;
+}

@@ -1,0 +1,61 @@
+/* arm.h: the ODE model of the arm (paper section 3): two links on two hinge joints with
+ * vertical axes, so that the arm moves in the horizontal plane; the table carries its weight
+ * (no gravity in the model). Joint friction is viscous plus Coulomb, applied as joint torques:
+ * tau_f = -b qd - tau_c tanh(qd / v_c). Joint stops are ODE hinge stops. Contacts between the
+ * forearm or the hand and the torso are found with libccd (MPR) and resolved by ODE contact
+ * joints. Torques reach the joints through dJointAddHingeTorque, one fixed step at a time.
+ *
+ * ODE works in SI units inside; this API speaks millimetres and radians (sim/plant.h frame).
+ * The firmware never sees any of this: it only sees the drivers' encoder estimates. */
+#ifndef SIM_ARM_H
+#define SIM_ARM_H
+
+#include <ode/ode.h>
+
+#include "sim/plant.h"
+
+typedef struct {
+    const sim_plant_t *plant;
+    dWorldID world;
+    dJointGroupID contacts;
+    dBodyID body[2];      /* upper arm, forearm (with the hand's mass) */
+    dJointID hinge[2];    /* shoulder (world, upper arm), elbow (upper arm, forearm) */
+    dGeomID link_geom[2]; /* grey capsules (camera and contacts) */
+    dGeomID marker_geom;  /* red disc on the hand */
+    double com_m[2];      /* centre of mass of each body along its link (m) */
+    double applied_nm[2]; /* torques applied at the last step (commanded + friction) */
+    unsigned long contacts_made; /* contact joints created so far */
+    double max_depth_mm;  /* deepest torso penetration seen (mm) */
+} sim_arm_t;
+
+/* Create the ODE world for plant p (kept by pointer: it must outlive the arm) at its rest
+ * posture. 0 on success, -1 if ODE could not be initialised. */
+int sim_arm_init(sim_arm_t *a, const sim_plant_t *p);
+
+/* Destroy the ODE objects. */
+void sim_arm_free(sim_arm_t *a);
+
+/* Put the arm at joint angles q (rad) with speeds qd (rad/s, may be NULL for zero). */
+void sim_arm_set_state(sim_arm_t *a, const double q_rad[2], const double qd_radps[2]);
+
+/* One physics step of plant->dt_s with joint torques tau (N m) from the drivers:
+ * A(q) qdd + B(q, qd) = tau - b qd - tau_c tanh(qd / v_c) + contact forces (Eq. 13). */
+void sim_arm_step(sim_arm_t *a, const double tau_nm[2]);
+
+/* Joint angles (rad). */
+void sim_arm_q(const sim_arm_t *a, double q_rad[2]);
+
+/* Joint speeds (rad/s). */
+void sim_arm_qd(const sim_arm_t *a, double qd_radps[2]);
+
+/* Hand position in the plane (mm), from ODE's bodies (not from the kinematics). */
+void sim_arm_hand_mm(const sim_arm_t *a, double xy_mm[2]);
+
+/* Kinetic energy of the arm (J): sum of 1/2 m v^2 + 1/2 w I w over both bodies. */
+double sim_arm_kinetic_j(const sim_arm_t *a);
+
+/* 1 if the hand's marker disc overlaps the target square centred at xy (side size_mm), found
+ * with libccd's GJK; 0 otherwise. */
+int sim_arm_hand_on_target(const sim_arm_t *a, const double xy_mm[2], double size_mm);
+
+#endif

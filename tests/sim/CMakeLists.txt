@@ -1,0 +1,5 @@
+# Tests of sim/ (label sim). One program per source file of sim/.
+set(_plants ${PROJECT_SOURCE_DIR}/sim/plants)
+dr_add_test(NAME test_sim_plant SOURCES test_plant.c LABELS sim LIBS dr_sim
+            ARGS ${_plants}/default.ini TIMEOUT 30)
+dr_add_test(NAME test_sim_arm SOURCES test_arm.c LABELS sim LIBS dr_sim TIMEOUT 60)

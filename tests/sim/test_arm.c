@@ -1,0 +1,146 @@
+/* test_arm.c: sim/arm.c: passive dynamics of the ODE arm. A spring field tau = -k (q - q*)
+ * (Eq. 1 with one actuator per joint) drives it to q*; energy decays with damping and does not
+ * grow without it; stops and the torso hold. */
+#include <math.h>
+#include <stdio.h>
+
+#include "sim/arm.h"
+#include "tests/testlib.h"
+
+static double spring_energy(const double q[2], const double qs[2], double k)
+{
+    return 0.5 * k * ((q[0] - qs[0]) * (q[0] - qs[0]) + (q[1] - qs[1]) * (q[1] - qs[1]));
+}
+
+/* Run n steps of the spring field; return the largest energy growth over any step (J). */
+static double run_spring(sim_arm_t *a, const double qs[2], double k, int n, double *e_end)
+{
+    double q[2], tau[2];
+    sim_arm_q(a, q);
+    double e_prev = sim_arm_kinetic_j(a) + spring_energy(q, qs, k);
+    double grow = 0;
+    for (int i = 0; i < n; i++) {
+        for (int j = 0; j < 2; j++)
+            tau[j] = -k * (q[j] - qs[j]);
+        sim_arm_step(a, tau);
+        sim_arm_q(a, q);
+        double e = sim_arm_kinetic_j(a) + spring_energy(q, qs, k);
+        if (e - e_prev > grow)
+            grow = e - e_prev;
+        e_prev = e;
+    }
+    *e_end = e_prev;
+    return grow;
+}
+
+int main(void)
+{
+    sim_plant_t p;
+    sim_plant_default(&p);
+    sim_arm_t a;
+    CHECK_EQ(sim_arm_init(&a, &p), 0);
+
+    /* the ODE arm matches the kinematics at rest and elsewhere */
+    double q[2], qd[2], h[2], hk[2];
+    sim_arm_q(&a, q);
+    CHECK_NEAR(q[0], p.q_rest_rad[0], 1e-9);
+    CHECK_NEAR(q[1], p.q_rest_rad[1], 1e-9);
+    sim_arm_hand_mm(&a, h);
+    sim_plant_fk(hk, NULL, &p, q);
+    CHECK_NEAR(h[0], hk[0], 1e-6);
+    CHECK_NEAR(h[1], hk[1], 1e-6);
+
+    /* spring equilibrium is reached (within the Coulomb band tau_c / k) */
+    const double qs[2] = {0.9, 1.6};
+    const double k = 6.0;
+    double e0, e1;
+    sim_arm_q(&a, q);
+    e0 = spring_energy(q, qs, k);
+    double grow = run_spring(&a, qs, k, 6000, &e1);
+    sim_arm_q(&a, q);
+    sim_arm_qd(&a, qd);
+    printf("damped: q = %.4f %.4f (q* %.2f %.2f), E %.4f -> %.6f J, max growth %.2e J\n", q[0],
+           q[1], qs[0], qs[1], e0, e1, grow);
+    CHECK_NEAR(q[0], qs[0], 0.02);
+    CHECK_NEAR(q[1], qs[1], 0.02);
+    CHECK(fabs(qd[0]) < 1e-2 && fabs(qd[1]) < 1e-2);
+    CHECK(e1 < 0.01 * e0);
+    CHECK(grow < 1e-6 * e0); /* friction only takes energy */
+    sim_arm_hand_mm(&a, h);
+    sim_plant_fk(hk, NULL, &p, q);
+    CHECK_NEAR(h[0], hk[0], 0.5);
+    CHECK_NEAR(h[1], hk[1], 0.5);
+    sim_arm_free(&a);
+
+    /* without friction the energy does not grow (it oscillates; ODE's step is semi-implicit) */
+    sim_plant_t pf = p;
+    pf.viscous_nmsprad[0] = pf.viscous_nmsprad[1] = 0;
+    pf.coulomb_nm[0] = pf.coulomb_nm[1] = 0;
+    CHECK_EQ(sim_arm_init(&a, &pf), 0);
+    sim_arm_q(&a, q);
+    e0 = spring_energy(q, qs, k);
+    double emax = e0, emin = e0, first = 0, last = 0;
+    double tau[2];
+    for (int i = 0; i < 6000; i++) {
+        for (int j = 0; j < 2; j++)
+            tau[j] = -k * (q[j] - qs[j]);
+        sim_arm_step(&a, tau);
+        sim_arm_q(&a, q);
+        double e = sim_arm_kinetic_j(&a) + spring_energy(q, qs, k);
+        if (e > emax)
+            emax = e;
+        if (e < emin)
+            emin = e;
+        if (i < 1000 && e > first)
+            first = e;
+        if (i >= 5000 && e > last)
+            last = e;
+    }
+    printf("undamped: E0 %.5f J, range [%.5f, %.5f] J over 6 s, peak 1st s %.5f, 6th s %.5f\n",
+           e0, emin, emax, first, last);
+    /* bounded oscillation of the step's energy error, no drift upwards */
+    CHECK(emax < e0 * 1.02);
+    CHECK(last <= first * 1.001);
+    CHECK(emin > e0 * 0.9); /* and it is not lost either */
+    sim_arm_free(&a);
+
+    /* stops: a constant torque pushes the joints onto their stops and no further */
+    CHECK_EQ(sim_arm_init(&a, &p), 0);
+    const double push[2] = {2.0, 2.0};
+    for (int i = 0; i < 3000; i++)
+        sim_arm_step(&a, push);
+    sim_arm_q(&a, q);
+    printf("stops: q = %.4f %.4f (max %.2f %.2f)\n", q[0], q[1], p.q_max_rad[0], p.q_max_rad[1]);
+    CHECK(q[0] <= p.q_max_rad[0] + 0.02 && q[0] > p.q_max_rad[0] - 0.05);
+    CHECK(q[1] <= p.q_max_rad[1] + 0.02 && q[1] > p.q_max_rad[1] - 0.05);
+    sim_arm_free(&a);
+
+    /* torso: driving the hand into the body is stopped by libccd contacts */
+    CHECK_EQ(sim_arm_init(&a, &p), 0);
+    const double in_body[2] = {-0.45, 2.7}; /* its kinematic hand lies inside the torso */
+    sim_plant_fk(hk, NULL, &p, in_body);
+    CHECK(hk[0] > p.body_min_mm[0] && hk[0] < p.body_max_mm[0] && hk[1] > p.body_min_mm[1] &&
+          hk[1] < p.body_max_mm[1]);
+    sim_arm_q(&a, q);
+    for (int i = 0; i < 4000; i++) {
+        for (int j = 0; j < 2; j++)
+            tau[j] = -8.0 * (q[j] - in_body[j]) - 0.5 * 0;
+        sim_arm_step(&a, tau);
+        sim_arm_q(&a, q);
+    }
+    sim_arm_hand_mm(&a, h);
+    printf("torso: hand at (%.1f, %.1f), contacts %lu, deepest %.2f mm\n", h[0], h[1],
+           a.contacts_made, a.max_depth_mm);
+    CHECK(a.contacts_made > 0);
+    CHECK(a.max_depth_mm < 10.0);
+    sim_arm_free(&a);
+
+    /* hand on target: GJK overlap of the marker and the square */
+    CHECK_EQ(sim_arm_init(&a, &p), 0);
+    sim_arm_hand_mm(&a, h);
+    double t1[2] = {h[0] + 40, h[1]}, t2[2] = {h[0] + 90, h[1]};
+    CHECK_EQ(sim_arm_hand_on_target(&a, t1, 50), 1);
+    CHECK_EQ(sim_arm_hand_on_target(&a, t2, 50), 0);
+    sim_arm_free(&a);
+    return dr_test_end();
+}
