@@ -3,3 +3,7 @@ set(_plants ${PROJECT_SOURCE_DIR}/sim/plants)
 dr_add_test(NAME test_sim_plant SOURCES test_plant.c LABELS sim LIBS dr_sim
             ARGS ${_plants}/default.ini TIMEOUT 30)
 dr_add_test(NAME test_sim_arm SOURCES test_arm.c LABELS sim LIBS dr_sim TIMEOUT 60)
+if(TARGET dr_can)
+  dr_add_test(NAME test_sim_drivers SOURCES test_drivers.c LABELS sim LIBS dr_sim dr_can
+              TIMEOUT 30)
+endif()

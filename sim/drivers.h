@@ -1,0 +1,113 @@
+/* drivers.h: virtual ODrive motor drivers (prefix sim_drv_), one per joint, speaking ODrive
+ * "CANSimple" exactly as a board does: standard ids node << 5 | cmd, little-endian payloads,
+ * IEEE float32 fields written with memcpy of a float (only the constants of
+ * firmware/can/odrive_proto.h are shared with the firmware, not its integer codec).
+ *
+ * Host -> driver: Set_Axis_State (DLC 4), Set_Controller_Mode (DLC 8), Set_Input_Torque
+ * (DLC 4, N m), Clear_Errors (DLC 0 or 1), Estop (DLC 0), RTR Get_Encoder_Estimates.
+ * Driver -> host: Heartbeat (DLC 8: u32 axis_error, u8 axis_state, u8 procedure_result,
+ * u8 traj_done) at drivers.heartbeat_rate_hz, Get_Encoder_Estimates (DLC 8: f32 pos turns,
+ * f32 vel turns/s) at drivers.encoder_rate_hz.
+ *
+ * Axis: IDLE until Set_Axis_State(CLOSED_LOOP_CONTROL) (refused while an error is latched);
+ * the torque reaches the joint only in CLOSED_LOOP_CONTROL with control mode TORQUE, clamped to
+ * the axis limit. Command watchdog: in closed loop, no Set_Input_Torque for drivers.watchdog_ms
+ * latches WATCHDOG_TIMER_EXPIRED, drops to IDLE and zero torque until Clear_Errors. Bad frames
+ * (wrong DLC, NaN or infinite torque, unknown command) are counted, never applied. */
+#ifndef SIM_DRIVERS_H
+#define SIM_DRIVERS_H
+
+#include <stdint.h>
+
+#include "firmware/can/odrive_proto.h"
+#include "hal/can.h"
+#include "sim/plant.h"
+
+/* ODrive 0.6 ODriveError bit raised by Estop (not in odrive_proto.h, which lists only what the
+ * firmware reads). */
+#define SIM_DRV_ERROR_ESTOP_REQUESTED 0x02000000u
+
+typedef struct {
+    uint8_t node;             /* CAN node id */
+    double torque_limit_nm;   /* |torque| applied at most */
+    uint32_t enc_period_us;   /* encoder estimates period */
+    uint32_t hb_period_us;    /* heartbeat period */
+    uint32_t watchdog_us;     /* command watchdog (0: off) */
+    double encoder_cpr;       /* counts per joint turn (0: exact) */
+} sim_drv_cfg_t;
+
+typedef struct {
+    uint32_t rx;              /* frames addressed to this node */
+    uint32_t tx;              /* frames sent */
+    uint32_t tx_dropped;      /* send refused by the port */
+    uint32_t torque_cmds;     /* Set_Input_Torque accepted */
+    uint32_t rejected;        /* wrong DLC, non-finite value, unknown state */
+    uint32_t unknown;         /* unknown or unsupported command ids */
+    uint32_t clamped;         /* torque commands clamped to the limit */
+    uint32_t refused;         /* closed loop requested while an error was latched */
+    uint32_t watchdog_trips;
+} sim_drv_stats_t;
+
+typedef struct {
+    sim_drv_cfg_t cfg;
+    uint32_t axis_state;      /* DR_ODRV_AXIS_STATE_* */
+    uint32_t axis_error;      /* latched ODriveError bits */
+    uint32_t control_mode, input_mode;
+    double torque_cmd_nm;     /* last accepted, clamped command */
+    dr_us_t last_cmd_us;      /* when the watchdog was last fed */
+    dr_us_t next_enc_us, next_hb_us;
+    uint8_t enc_requested;    /* an RTR asked for estimates */
+    uint8_t cmd_since_step;   /* a torque command arrived since the last physics step */
+    sim_drv_stats_t stats;
+} sim_drv_t;
+
+/* The drivers of both joints on one port (one SocketCAN socket or one in-process bus node). */
+typedef struct {
+    sim_drv_t drv[SIM_N_JOINTS];
+    hal_can_t *can;
+    uint32_t foreign;         /* frames for other nodes, ignored */
+} sim_drv_bank_t;
+
+/* Driver configuration of joint j from the plant's [drivers] section. */
+void sim_drv_cfg_from_plant(sim_drv_cfg_t *cfg, const sim_plant_t *p, int j);
+
+/* Reset one driver: IDLE, no error, zero torque; first frames due at now_us. */
+void sim_drv_init(sim_drv_t *d, const sim_drv_cfg_t *cfg, dr_us_t now_us);
+
+/* Handle one frame addressed to d's node (the caller checked the node id) at now_us. */
+void sim_drv_handle(sim_drv_t *d, const hal_can_frame_t *f, dr_us_t now_us);
+
+/* Watchdog check at now_us: trips when the axis is in closed loop and starving. */
+void sim_drv_tick(sim_drv_t *d, dr_us_t now_us);
+
+/* The torque the axis applies now (N m): the command in closed loop + torque mode, else 0. */
+double sim_drv_torque(const sim_drv_t *d);
+
+/* Encode this driver's heartbeat into *f. */
+void sim_drv_heartbeat_frame(const sim_drv_t *d, hal_can_frame_t *f);
+
+/* Encode encoder estimates for joint angle q (rad) and speed qd (rad/s) into *f: turns =
+ * rad / 2 pi, quantised to cfg.encoder_cpr. */
+void sim_drv_estimates_frame(const sim_drv_t *d, hal_can_frame_t *f, double q_rad,
+                             double qd_radps);
+
+/* Bank: both drivers from plant p on port can, at now_us. */
+void sim_drv_bank_init(sim_drv_bank_t *b, const sim_plant_t *p, hal_can_t *can, dr_us_t now_us);
+
+/* Take every waiting frame from the port and dispatch it, then run the watchdogs. Returns the
+ * number of frames taken. */
+int sim_drv_bank_poll(sim_drv_bank_t *b, dr_us_t now_us);
+
+/* Joint torques the drivers apply (N m). */
+void sim_drv_bank_torque(const sim_drv_bank_t *b, double tau_nm[SIM_N_JOINTS]);
+
+/* Send what is due at now_us: encoder estimates (period or RTR) and heartbeats. Returns the
+ * number of frames sent. */
+int sim_drv_bank_publish(sim_drv_bank_t *b, dr_us_t now_us, const double q_rad[SIM_N_JOINTS],
+                         const double qd_radps[SIM_N_JOINTS]);
+
+/* 1 when every axis in closed loop got a torque command since the last call (lockstep gate);
+ * clears the marks. With no axis in closed loop, returns 1. */
+int sim_drv_bank_commands_in(sim_drv_bank_t *b);
+
+#endif

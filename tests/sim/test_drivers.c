@@ -1,0 +1,214 @@
+/* test_drivers.c: sim/drivers.c against the firmware's own ODrive codec (firmware/can/odrive.h,
+ * integer float32): the virtual drivers' frames decode, the firmware's commands drive them; the
+ * axis state machine, torque limit, bad frames, rates and the command watchdog. */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "firmware/can/odrive.h"
+#include "sim/bus.h"
+#include "sim/drivers.h"
+#include "tests/testlib.h"
+
+static sim_bus_t bus;
+static sim_drv_bank_t bank;
+static hal_can_t *host;
+
+static void host_send(const hal_can_frame_t *f)
+{
+    CHECK_EQ(hal_can_send(host, f), HAL_OK);
+}
+
+static void arm(uint8_t node, dr_us_t now)
+{
+    hal_can_frame_t f;
+    dr_odrv_encode_set_controller_mode(&f, node, DR_ODRV_CONTROL_MODE_TORQUE,
+                                       DR_ODRV_INPUT_MODE_PASSTHROUGH);
+    host_send(&f);
+    dr_odrv_encode_set_input_torque(&f, node, 0);
+    host_send(&f);
+    dr_odrv_encode_set_axis_state(&f, node, DR_ODRV_AXIS_STATE_CLOSED_LOOP_CONTROL);
+    host_send(&f);
+    sim_drv_bank_poll(&bank, now);
+}
+
+static void torque(uint8_t node, double nm, dr_us_t now)
+{
+    hal_can_frame_t f;
+    dr_odrv_encode_set_input_torque(&f, node, (dr_nm_q16_t)lround(nm * 65536.0));
+    host_send(&f);
+    sim_drv_bank_poll(&bank, now);
+}
+
+/* Drain the host's queue; decode everything with the firmware codec. Returns the last
+ * heartbeat of node (state in *hb) and counts frames per kind. */
+static void drain(uint8_t node, dr_odrv_heartbeat_t *hb, dr_odrv_estimates_t *est, int *n_hb,
+                  int *n_est)
+{
+    hal_can_frame_t f;
+    while (hal_can_recv(host, &f) == 1) {
+        uint8_t nd = 0xFF;
+        if (DR_ODRV_CMD_OF(f.id) == DR_ODRV_HEARTBEAT) {
+            dr_odrv_heartbeat_t h;
+            CHECK_EQ(dr_odrv_decode_heartbeat(&h, &nd, &f), DR_CAN_OK);
+            if (nd == node) {
+                if (hb)
+                    *hb = h;
+                if (n_hb)
+                    (*n_hb)++;
+            }
+        } else if (DR_ODRV_CMD_OF(f.id) == DR_ODRV_GET_ENCODER_ESTIMATES) {
+            dr_odrv_estimates_t e;
+            CHECK_EQ(dr_odrv_decode_estimates(&e, &nd, &f), DR_CAN_OK);
+            if (nd == node) {
+                if (est)
+                    *est = e;
+                if (n_est)
+                    (*n_est)++;
+            }
+        } else {
+            CHECK(0); /* drivers send nothing else */
+        }
+    }
+}
+
+int main(void)
+{
+    sim_plant_t p;
+    sim_plant_default(&p);
+    sim_bus_init(&bus, 2);
+    host = sim_bus_port(&bus, 0);
+    sim_drv_bank_init(&bank, &p, sim_bus_port(&bus, 1), 0);
+    const uint8_t n0 = (uint8_t)p.node_id[0], n1 = (uint8_t)p.node_id[1];
+    const double q[2] = {1.2345, -0.5432}, qd[2] = {0.75, -2.5};
+
+    /* at start: heartbeats say IDLE with no error; estimates decode to q, qd */
+    dr_odrv_heartbeat_t hb;
+    dr_odrv_estimates_t est;
+    int nhb = 0, nest = 0;
+    sim_drv_bank_publish(&bank, 0, q, qd);
+    memset(&hb, 0xAA, sizeof hb);
+    drain(n1, &hb, &est, &nhb, &nest);
+    CHECK_EQ(nhb, 1);
+    CHECK_EQ(nest, 1);
+    CHECK_EQ(hb.axis_state, DR_ODRV_AXIS_STATE_IDLE);
+    CHECK_EQ(hb.axis_error, 0);
+    CHECK_NEAR(est.pos / 65536.0, q[1], 6.2832 / p.encoder_cpr + 1e-4);
+    CHECK_NEAR(est.vel / 65536.0, qd[1], 1e-4);
+
+    /* torque before closed loop is not applied */
+    torque(n0, 1.0, 1000);
+    CHECK_NEAR(sim_drv_torque(&bank.drv[0]), 0, 0);
+
+    /* the firmware's arm sequence closes the loop; torques pass, clamped to the limit */
+    arm(n0, 2000);
+    arm(n1, 2000);
+    CHECK_EQ(bank.drv[0].axis_state, DR_ODRV_AXIS_STATE_CLOSED_LOOP_CONTROL);
+    torque(n0, 1.5, 3000);
+    torque(n1, -0.25, 3000);
+    double tau[2];
+    sim_drv_bank_torque(&bank, tau);
+    CHECK_NEAR(tau[0], 1.5, 1e-4);
+    CHECK_NEAR(tau[1], -0.25, 1e-4);
+    torque(n0, 10.0, 4000);
+    CHECK_NEAR(sim_drv_torque(&bank.drv[0]), p.torque_limit_nm[0], 1e-9);
+    CHECK_EQ(bank.drv[0].stats.clamped, 1);
+    torque(n1, -10.0, 4000);
+    CHECK_NEAR(sim_drv_torque(&bank.drv[1]), -p.torque_limit_nm[1], 1e-9);
+
+    /* bad frames are counted, never applied */
+    hal_can_frame_t f;
+    memset(&f, 0, sizeof f);
+    f.id = DR_ODRV_ID(n0, DR_ODRV_SET_INPUT_TORQUE);
+    f.dlc = 2;
+    host_send(&f);
+    f.dlc = 4;
+    f.data[0] = 0x00; /* quiet NaN, little-endian 0x7FC00000 */
+    f.data[1] = 0x00;
+    f.data[2] = 0xC0;
+    f.data[3] = 0x7F;
+    host_send(&f);
+    f.id = DR_ODRV_ID(n0, 0x1Fu);
+    host_send(&f);
+    f.id = DR_ODRV_ID(0x20u, DR_ODRV_SET_INPUT_TORQUE); /* another node */
+    host_send(&f);
+    sim_drv_bank_poll(&bank, 5000);
+    CHECK_EQ(bank.drv[0].stats.rejected, 2);
+    CHECK_EQ(bank.drv[0].stats.unknown, 1);
+    CHECK_EQ(bank.foreign, 1);
+    CHECK_NEAR(sim_drv_torque(&bank.drv[0]), p.torque_limit_nm[0], 1e-9);
+
+    /* rates over one second: heartbeat 10 Hz, estimates 1 kHz per node; heartbeat shows 8 */
+    drain(n0, NULL, NULL, NULL, NULL);
+    nhb = nest = 0;
+    for (dr_us_t t = 10000; t < 1010000; t += 1000) {
+        if (t % 20000 == 0) {
+            torque(n0, 0.5, t);
+            torque(n1, 0.5, t);
+        }
+        sim_drv_bank_poll(&bank, t);
+        sim_drv_bank_publish(&bank, t, q, qd);
+        drain(n0, &hb, NULL, &nhb, &nest);
+    }
+    printf("1 s: %d heartbeats, %d estimates from node %u\n", nhb, nest, n0);
+    CHECK_EQ(nhb, 10);
+    CHECK_EQ(nest, 1000);
+    CHECK_EQ(hb.axis_state, DR_ODRV_AXIS_STATE_CLOSED_LOOP_CONTROL);
+    CHECK_EQ(bank.drv[0].stats.watchdog_trips, 0);
+
+    /* watchdog: commands stop at t0; the axis trips after watchdog_ms, not before */
+    dr_us_t t0 = 1010000;
+    torque(n0, 0.5, t0);
+    torque(n1, 0.5, t0);
+    dr_us_t wd = (dr_us_t)(p.watchdog_ms * 1000);
+    sim_drv_bank_poll(&bank, t0 + wd);
+    CHECK_EQ(bank.drv[0].axis_state, DR_ODRV_AXIS_STATE_CLOSED_LOOP_CONTROL);
+    torque(n1, 0.5, t0 + wd); /* the elbow keeps being fed */
+    sim_drv_bank_poll(&bank, t0 + wd + 1000);
+    CHECK_EQ(bank.drv[0].axis_state, DR_ODRV_AXIS_STATE_IDLE);
+    CHECK_EQ(bank.drv[0].axis_error, DR_ODRV_ERROR_WATCHDOG_TIMER_EXPIRED);
+    CHECK_EQ(bank.drv[1].axis_state, DR_ODRV_AXIS_STATE_CLOSED_LOOP_CONTROL);
+    CHECK_NEAR(sim_drv_torque(&bank.drv[0]), 0, 0);
+    CHECK_EQ(bank.drv[0].stats.watchdog_trips, 1);
+    /* the heartbeat reports it through the firmware codec */
+    drain(n0, NULL, NULL, NULL, NULL);
+    bank.drv[0].next_hb_us = t0 + wd + 2000;
+    sim_drv_bank_publish(&bank, t0 + wd + 2000, q, qd);
+    drain(n0, &hb, NULL, NULL, NULL);
+    CHECK_EQ(hb.axis_error, DR_ODRV_ERROR_WATCHDOG_TIMER_EXPIRED);
+    CHECK_EQ(hb.axis_state, DR_ODRV_AXIS_STATE_IDLE);
+    /* commands do nothing until Clear_Errors; re-arming is refused while the error is latched */
+    torque(n0, 1.0, t0 + wd + 3000);
+    CHECK_NEAR(sim_drv_torque(&bank.drv[0]), 0, 0);
+    arm(n0, t0 + wd + 4000);
+    CHECK_EQ(bank.drv[0].axis_state, DR_ODRV_AXIS_STATE_IDLE);
+    CHECK_EQ(bank.drv[0].stats.refused, 1);
+    dr_odrv_encode_clear_errors(&f, n0);
+    host_send(&f);
+    sim_drv_bank_poll(&bank, t0 + wd + 5000);
+    CHECK_EQ(bank.drv[0].axis_error, 0);
+    arm(n0, t0 + wd + 6000);
+    torque(n0, 1.0, t0 + wd + 6000);
+    CHECK_NEAR(sim_drv_torque(&bank.drv[0]), 1.0, 1e-4);
+
+    /* Estop latches ESTOP_REQUESTED and idles the axis */
+    dr_odrv_encode_estop(&f, n1);
+    host_send(&f);
+    sim_drv_bank_poll(&bank, t0 + wd + 7000);
+    CHECK_EQ(bank.drv[1].axis_state, DR_ODRV_AXIS_STATE_IDLE);
+    CHECK(bank.drv[1].axis_error & SIM_DRV_ERROR_ESTOP_REQUESTED);
+
+    /* RTR Get_Encoder_Estimates is answered at the next publish, off-schedule */
+    drain(n0, NULL, NULL, NULL, NULL);
+    memset(&f, 0, sizeof f);
+    f.id = DR_ODRV_ID(n1, DR_ODRV_GET_ENCODER_ESTIMATES);
+    f.flags = HAL_CAN_RTR;
+    host_send(&f);
+    sim_drv_bank_poll(&bank, t0 + wd + 7100);
+    bank.drv[0].next_enc_us = bank.drv[1].next_enc_us = t0 + wd + 50000;
+    nest = 0;
+    sim_drv_bank_publish(&bank, t0 + wd + 7100, q, qd);
+    drain(n1, NULL, &est, NULL, &nest);
+    CHECK_EQ(nest, 1);
+    return dr_test_end();
+}
