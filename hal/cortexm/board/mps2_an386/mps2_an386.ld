@@ -1,0 +1,53 @@
+/* mps2_an386.ld: QEMU's mps2-an386 (Cortex-M4, AN386 FPGA image) for the target test vectors
+ * and the benchmark: ZBT SSRAM1 at 0x00000000 (4 MB; used as "flash", code and constants),
+ * SSRAM2/3 at 0x20000000 (4 MB; data, bss, stack). QEMU loads the ELF and takes SP and PC from
+ * the vector table at 0. */
+MEMORY
+{
+  FLASH (rx)  : ORIGIN = 0x00000000, LENGTH = 4M
+  RAM   (rwx) : ORIGIN = 0x20000000, LENGTH = 4M
+}
+
+ENTRY(hal_cm_reset_handler)
+_stack_size = 0x4000;
+
+SECTIONS
+{
+  .isr_vector : { . = ALIGN(4); KEEP(*(.isr_vector)) . = ALIGN(4); } > FLASH
+  .text :
+  {
+    *(.text .text.*)
+    *(.rodata .rodata.*)
+    . = ALIGN(4);
+  } > FLASH
+  .ARM.exidx : { *(.ARM.exidx* .gnu.linkonce.armexidx.*) } > FLASH
+
+  _sidata = LOADADDR(.data);
+  .data :
+  {
+    . = ALIGN(4);
+    _sdata = .;
+    *(.data .data.*)
+    . = ALIGN(4);
+    _edata = .;
+  } > RAM AT > FLASH
+
+  .bss (NOLOAD) :
+  {
+    . = ALIGN(4);
+    _sbss = .;
+    *(.bss .bss.*)
+    *(COMMON)
+    . = ALIGN(4);
+    _ebss = .;
+  } > RAM
+
+  .stack (NOLOAD) :
+  {
+    . = ALIGN(8);
+    _sstack = .;
+    . = . + _stack_size;
+    . = ALIGN(8);
+    _estack = .;
+  } > RAM
+}

@@ -1,0 +1,55 @@
+/* stm32f407.ld: STM32F405/407 (1 MB flash, 128 KB SRAM1+2), devreach's board image.
+ * Flash sectors 0-9 (0x08000000-0x080BFFFF, 768 KB) hold the image; sectors 10 and 11
+ * (0x080C0000, 0x080E0000, 128 KB each) are the map's two slots (hal/cortexm/flash_f4.c), so
+ * the FLASH region stops before them and flashing the image never erases the map.
+ * RAM use = .data + .bss + the stack reserve (the size report's data + bss). */
+MEMORY
+{
+  FLASH (rx)  : ORIGIN = 0x08000000, LENGTH = 768K
+  RAM   (rwx) : ORIGIN = 0x20000000, LENGTH = 128K
+}
+
+ENTRY(hal_cm_reset_handler)
+_stack_size = 0x800;
+
+SECTIONS
+{
+  .isr_vector : { . = ALIGN(4); KEEP(*(.isr_vector)) . = ALIGN(4); } > FLASH
+  .text :
+  {
+    *(.text .text.*)
+    *(.rodata .rodata.*)
+    . = ALIGN(4);
+  } > FLASH
+  .ARM.exidx : { *(.ARM.exidx* .gnu.linkonce.armexidx.*) } > FLASH
+
+  _sidata = LOADADDR(.data);
+  .data :
+  {
+    . = ALIGN(4);
+    _sdata = .;
+    *(.data .data.*)
+    . = ALIGN(4);
+    _edata = .;
+  } > RAM AT > FLASH
+
+  .bss (NOLOAD) :
+  {
+    . = ALIGN(4);
+    _sbss = .;
+    *(.bss .bss.*)
+    *(COMMON)
+    . = ALIGN(4);
+    _ebss = .;
+  } > RAM
+
+  .stack (NOLOAD) :
+  {
+    . = ALIGN(8);
+    _sstack = .;
+    . = . + _stack_size;
+    . = ALIGN(8);
+    _estack = .;
+  } > RAM
+
+}

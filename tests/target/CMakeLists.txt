@@ -1,0 +1,45 @@
+# tests/target/: the core under QEMU mps2-an386 (label target) and the host tests of the
+# Cortex-M port's pure parts (label unit).
+#
+# One vector source set (tv*.c) is compiled twice:
+#   - in the cortex-m4 build (added from hal/cortexm/CMakeLists.txt): dr-qemu-vectors.elf,
+#     which prints every group through semihosting;
+#   - in the host build: test_target_vectors, which computes the same groups, runs QEMU on that
+#     image and compares the outputs byte for byte.
+# The host build gets the image from its own cortex-m4 ExternalProject (hal/cortexm/host.cmake).
+set(_tv_sources tv.c tv_fixed.c)
+set(_tv_libs)
+if(TARGET dr_core)
+  list(APPEND _tv_sources tv_core.c)
+  list(APPEND _tv_libs dr_core)
+endif()
+
+if(DR_TARGET_CORTEXM)
+  add_executable(dr-qemu-vectors ${_tv_sources} qemu_vectors_main.c)
+  target_link_libraries(dr-qemu-vectors PRIVATE ${_tv_libs})
+  if(TARGET dr_core)
+    target_compile_definitions(dr-qemu-vectors PRIVATE DR_TV_WITH_CORE=1)
+  endif()
+  dr_cm_image(dr-qemu-vectors mps2_an386)
+  return()
+endif()
+
+include(${PROJECT_SOURCE_DIR}/hal/cortexm/host.cmake)
+
+dr_add_test(NAME test_target_vectors
+  SOURCES test_target_vectors.c ${_tv_sources}
+  LIBS ${_tv_libs}
+  LABELS target
+  ARGS --qemu ${DR_QEMU_SYSTEM_ARM} --image ${DR_QEMU_VECTORS_ELF}
+       --dump ${CMAKE_CURRENT_BINARY_DIR}/vectors.txt
+  TIMEOUT 300)
+if(TARGET dr_core)
+  target_compile_definitions(test_target_vectors PRIVATE DR_TV_WITH_CORE=1)
+endif()
+set_tests_properties(test_target_vectors PROPERTIES SKIP_RETURN_CODE 77)
+add_dependencies(test_target_vectors dr_cortexm4_images)
+
+# Pure parts of the bxCAN driver, on the host (label unit).
+dr_add_test(NAME test_bxcan_calc
+  SOURCES test_bxcan_calc.c ${PROJECT_SOURCE_DIR}/hal/cortexm/bxcan_calc.c
+  LABELS unit)
