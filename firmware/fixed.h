@@ -100,4 +100,38 @@ static inline uint32_t dr_us_elapsed(dr_us_t now, dr_us_t since)
     return (uint32_t)(now - since);
 }
 
+/* exp(-x) for x >= 0 in Q15.16 (x < 0 is taken as 0): x = n ln2 + r, r in [0, ln2),
+ * exp(-r) by its Taylor series to r^6 (error < 2^-16), then shifted right by n; 0 for
+ * x >= 17 ln2. Within 2 LSB (3e-5) of the exact value. */
+static inline dr_q16_t dr_q16_exp_neg(dr_q16_t x)
+{
+    const int64_t ln2 = 45426; /* ln 2 * 65536 */
+    if (x <= 0)
+        return DR_Q16_ONE;
+    int64_t n = x / ln2;
+    if (n >= 17)
+        return 0;
+    int64_t r = x - n * ln2; /* Q16, [0, ln2) */
+    /* Horner in Q30: 1 - r (1 - r/2 (1 - r/3 (1 - r/4 (1 - r/5 (1 - r/6))))) */
+    int64_t rq = r << 14; /* Q30 */
+    int64_t one = (int64_t)1 << 30;
+    int64_t t = one;
+    for (int k = 6; k >= 1; k--)
+        t = one - ((rq * t) >> 30) / k;
+    int64_t res = (t + ((int64_t)1 << 13)) >> 14; /* Q16 */
+    return (dr_q16_t)((res + ((n > 0) ? ((int64_t)1 << (n - 1)) : 0)) >> n);
+}
+
+/* a * b / c with a 64-bit intermediate, rounded to nearest, saturated; c == 0 gives
+ * +-DR_Q16_MAX (0 if a * b == 0). Unit: that of a * b / c. */
+static inline int32_t dr_muldiv32(int32_t a, int32_t b, int32_t c)
+{
+    int64_t p = (int64_t)a * b;
+    if (c == 0)
+        return p > 0 ? DR_Q16_MAX : (p < 0 ? DR_Q16_MIN : 0);
+    int64_t h = (c > 0 ? (int64_t)c : -(int64_t)c) / 2;
+    p += ((p >= 0) == (c > 0)) ? (c > 0 ? h : -h) : (c > 0 ? -h : h);
+    return dr_sat32(p / c);
+}
+
 #endif

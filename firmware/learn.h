@@ -118,8 +118,9 @@ int dr_learn_on_fixation(dr_learn_t *l, dr_ramp_t *ramp, dr_map_t *map, dr_prng_
 void dr_learn_step(dr_learn_t *l, dr_ramp_t *ramp, const dr_learn_cfg_t *cfg, dr_us_t now_us,
                    const dr_radps_q16_t qd[DR_N_JOINTS]);
 
-/* Request a mode change (applied at the next REST; from track, start the return at once). */
-void dr_learn_set_mode(dr_learn_t *l, const dr_learn_cfg_t *cfg, dr_ramp_t *ramp, uint8_t mode);
+/* Request a mode change (dr_mode_t; unknown values are ignored). It is applied at the next
+ * REST; in track mode the next dr_learn_step starts the return to rest. */
+void dr_learn_set_mode(dr_learn_t *l, uint8_t mode);
 
 /* Enter SAFE: the phase becomes DR_PHASE_SAFE, the ramp is zeroed (no activation). */
 void dr_learn_enter_safe(dr_learn_t *l, dr_ramp_t *ramp);

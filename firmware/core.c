@@ -1,0 +1,204 @@
+/* core.c: the firmware core: dr_core_* of core.h, tying field, ramp, map, PRNG, learning loop
+ * and safety together. dr_core_step is a pure function of (cfg, state, in). */
+#include "firmware/core.h"
+
+void dr_core_cfg_default(dr_core_cfg_t *cfg)
+{
+    cfg->control_hz = 1000u;
+    cfg->seed = 1u;
+    dr_field_cfg_default(&cfg->field);
+    dr_map_cfg_default(&cfg->map);
+    dr_learn_cfg_default(&cfg->learn, &cfg->field);
+    dr_safety_cfg_default(&cfg->safety);
+}
+
+/* steps' = max(1, steps * hz' / hz). */
+static uint32_t core_rescale(uint32_t steps, uint32_t hz_new, uint32_t hz_old)
+{
+    uint64_t s = hz_old ? ((uint64_t)steps * hz_new + hz_old / 2u) / hz_old : steps;
+    return s == 0u ? 1u : (s > 1000000u ? 1000000u : (uint32_t)s);
+}
+
+void dr_core_cfg_set_rate(dr_core_cfg_t *cfg, uint32_t control_hz)
+{
+    cfg->learn.reach_ramp_steps = core_rescale(cfg->learn.reach_ramp_steps, control_hz,
+                                               cfg->control_hz);
+    cfg->learn.return_ramp_steps = core_rescale(cfg->learn.return_ramp_steps, control_hz,
+                                                cfg->control_hz);
+    cfg->control_hz = control_hz;
+}
+
+int dr_core_cfg_check(const dr_core_cfg_t *cfg)
+{
+    int rc;
+    if (!cfg)
+        return DR_ECFG_NULL;
+    if (cfg->control_hz < 10u || cfg->control_hz > 10000u)
+        return DR_ECFG_RATE;
+    if ((rc = dr_field_cfg_check(&cfg->field)) != 0)
+        return rc;
+    if ((rc = dr_map_cfg_check(&cfg->map)) != 0)
+        return rc;
+    if ((rc = dr_learn_cfg_check(&cfg->learn, &cfg->map)) != 0)
+        return rc;
+    return dr_safety_cfg_check(&cfg->safety);
+}
+
+int dr_core_init(dr_core_t *st, const dr_core_cfg_t *cfg)
+{
+    int rc = dr_core_cfg_check(cfg);
+    if (rc != 0 || !st)
+        return rc ? rc : DR_ECFG_NULL;
+    dr_learn_init(&st->learn, &cfg->learn, &st->map, &cfg->map, &st->ramp);
+    dr_prng_seed(&st->prng, cfg->seed);
+    dr_safety_reset(&st->safety);
+    st->cnt.ticks = st->cnt.watchdog_trips = st->cnt.joint_limit_trips = 0;
+    st->cnt.app_fault_trips = st->cnt.torque_clamps = st->cnt.guard_ticks = 0;
+    st->cnt.safe_entries = st->cnt.map_updates = 0;
+    st->faults = 0;
+    st->leave_safe = 0;
+    st->now_us = 0;
+    for (int j = 0; j < DR_N_JOINTS; j++) {
+        st->q[j] = 0;
+        st->qd[j] = 0;
+        st->torque[j] = 0;
+    }
+    return 0;
+}
+
+int dr_core_on_fixation(dr_core_t *st, const dr_core_cfg_t *cfg, const hal_fixation_t *fix)
+{
+    if (!st || !cfg || !fix)
+        return DR_ECFG_NULL;
+    uint32_t before = st->learn.train_trials;
+    int rc = dr_learn_on_fixation(&st->learn, &st->ramp, &st->map, &st->prng, &cfg->learn,
+                                  &cfg->map, fix);
+    st->cnt.map_updates += st->learn.train_trials - before;
+    return rc;
+}
+
+/* Latch new fault bits; enter SAFE on the first. */
+static void core_fault(dr_core_t *st, uint16_t bits)
+{
+    uint16_t fresh = (uint16_t)(bits & ~st->faults);
+    if (!fresh)
+        return;
+    if (fresh & DR_FAULT_FEEDBACK_WATCHDOG)
+        st->cnt.watchdog_trips++;
+    if (fresh & DR_FAULT_JOINT_LIMIT)
+        st->cnt.joint_limit_trips++;
+    if (fresh & (uint16_t)~(DR_FAULT_FEEDBACK_WATCHDOG | DR_FAULT_JOINT_LIMIT))
+        st->cnt.app_fault_trips++;
+    st->faults = (uint16_t)(st->faults | fresh);
+}
+
+/* tick: watchdog -> faults -> learning loop (Eq. 11 ramp) -> field (Eq. 6) -> safety. */
+void dr_core_step(dr_core_out_t *out, const dr_core_cfg_t *cfg, dr_core_t *st,
+                  const dr_core_in_t *in)
+{
+    dr_safety_report_t rep;
+    out->armed = 0;
+    out->gaze_request = 0;
+    out->trial_done = 0;
+    out->cell_updated = 0;
+    for (int j = 0; j < DR_N_JOINTS; j++)
+        out->torque[j] = 0;
+
+    st->now_us = in->now_us;
+    st->cnt.ticks++;
+    for (int j = 0; j < DR_N_JOINTS; j++) {
+        if (in->joints_fresh & (1u << j)) {
+            st->q[j] = in->q[j];
+            st->qd[j] = in->qd[j];
+        }
+    }
+    if (st->leave_safe) {
+        st->leave_safe = 0;
+        dr_safety_reset(&st->safety);
+        if (st->learn.phase == DR_PHASE_SAFE) {
+            st->learn.now_us = in->now_us;
+            dr_learn_leave_safe(&st->learn, &cfg->learn, &st->ramp);
+        }
+    }
+    if (dr_safety_feedback(&st->safety, &cfg->safety, in->joints_fresh, in->now_us))
+        core_fault(st, DR_FAULT_FEEDBACK_WATCHDOG);
+    if (in->app_faults)
+        core_fault(st, in->app_faults);
+
+    int all_q = st->safety.have_q == (1u << DR_N_JOINTS) - 1u;
+    if (!st->faults) {
+        dr_learn_step(&st->learn, &st->ramp, &cfg->learn, in->now_us, st->qd);
+        if (all_q && !(st->learn.mode == DR_MODE_IDLE && st->learn.phase == DR_PHASE_REST)) {
+            dr_field_torque(out->torque, &cfg->field, st->ramp.c, st->q, st->qd);
+            dr_safety_apply(out->torque, &rep, &cfg->safety, st->q);
+            if (rep.clamped)
+                st->cnt.torque_clamps++;
+            if (rep.guarded)
+                st->cnt.guard_ticks++;
+            if (rep.past_hard)
+                core_fault(st, DR_FAULT_JOINT_LIMIT);
+            else
+                out->armed = 1;
+        }
+    }
+    if (st->faults) {
+        if (st->learn.phase != DR_PHASE_SAFE) {
+            st->learn.now_us = in->now_us;
+            dr_learn_enter_safe(&st->learn, &st->ramp);
+            st->cnt.safe_entries++;
+        }
+        out->armed = 0;
+        for (int j = 0; j < DR_N_JOINTS; j++)
+            out->torque[j] = 0;
+    }
+    for (int j = 0; j < DR_N_JOINTS; j++)
+        st->torque[j] = out->torque[j];
+
+    out->gaze_request = st->learn.gaze_request;
+    st->learn.gaze_request = 0;
+    if (st->learn.trial_pending) {
+        out->trial_done = 1;
+        out->trial = st->learn.trial;
+        st->learn.trial_pending = 0;
+    }
+    if (st->learn.cell_pending) {
+        out->cell_updated = 1;
+        out->cell = st->learn.cell;
+        st->learn.cell_pending = 0;
+    }
+}
+
+void dr_core_set_mode(dr_core_t *st, dr_mode_t mode)
+{
+    dr_learn_set_mode(&st->learn, (uint8_t)mode);
+}
+
+void dr_core_clear_faults(dr_core_t *st)
+{
+    st->faults = 0;
+    st->leave_safe = 1;
+}
+
+void dr_core_status(hal_arm_status_t *out, const dr_core_t *st)
+{
+    const dr_fix_counters_t *f = &st->learn.fix;
+    out->t_us = st->now_us;
+    out->mode = st->learn.mode;
+    out->phase = st->learn.phase;
+    out->faults = st->faults;
+    for (int j = 0; j < DR_N_JOINTS; j++) {
+        out->q[j] = st->q[j];
+        out->qd[j] = st->qd[j];
+        out->torque[j] = st->torque[j];
+    }
+    for (int m = 0; m < DR_N_PRIMS; m++)
+        out->c[m] = st->ramp.c[m];
+    out->trials = st->learn.train_trials;
+    out->visited_cells = st->map.n_visited;
+    out->can_rx = out->can_tx = out->can_rejected = out->can_unknown = 0;
+    out->fix_accepted = f->accepted;
+    out->fix_rejected = f->rej_kind + f->rej_order + f->rej_stale + f->rej_range +
+                        f->rej_confidence;
+    out->watchdog_trips = st->cnt.watchdog_trips;
+    out->torque_clamps = st->cnt.torque_clamps;
+}

@@ -1,0 +1,352 @@
+/* learn.c: the learning procedure of section 3.3 (see learn.h for the state machine). */
+#include "firmware/learn.h"
+
+#include "firmware/core.h"
+
+/* Head postures (rad) and arm postures (rad) of the default ATNR reflexes, and the rest
+ * posture: see learn.h. */
+static const dr_rad_q16_t k_reflex_head[3][2] = {
+    {DR_Q16_RATIO(278, 1000), DR_Q16_RATIO(-833, 1000)},
+    {DR_Q16_RATIO(664, 1000), DR_Q16_RATIO(-854, 1000)},
+    {DR_Q16_RATIO(1026, 1000), DR_Q16_RATIO(-803, 1000)}};
+static const dr_rad_q16_t k_reflex_arm[3][2] = {
+    {DR_Q16_RATIO(-641, 1000), DR_Q16_RATIO(1838, 1000)},
+    {DR_Q16_RATIO(-286, 1000), DR_Q16_RATIO(1900, 1000)},
+    {DR_Q16_RATIO(154, 1000), DR_Q16_RATIO(1744, 1000)}};
+static const dr_rad_q16_t k_rest_arm[2] = {DR_Q16_RATIO(-1231, 1000), DR_Q16_RATIO(2462, 1000)};
+
+void dr_learn_cfg_default(dr_learn_cfg_t *cfg, const dr_field_cfg_t *fcfg)
+{
+    cfg->mode = DR_MODE_TRAIN;
+    cfg->noise_amp = DR_Q16_RATIO(1, 10);
+    cfg->reach_ramp_steps = 300u;
+    cfg->return_ramp_steps = 300u;
+    cfg->settle_speed = DR_Q16_RATIO(5, 100);
+    cfg->settle_time_us = 150000u;
+    cfg->settle_timeout_us = 2500000u;
+    cfg->return_timeout_us = 2500000u;
+    cfg->hand_timeout_us = 1000000u;
+    cfg->target_rerequest_us = 0u;
+    cfg->min_confidence = 0;
+    cfg->n_reflex = 3;
+    cfg->reflex_visits = 1;
+    if (dr_field_direction(cfg->c_rest, fcfg, k_rest_arm) != 0)
+        for (int m = 0; m < DR_N_PRIMS; m++)
+            cfg->c_rest[m] = DR_Q16_ONE / DR_N_PRIMS;
+    for (int k = 0; k < DR_MAX_REFLEX; k++) {
+        int kk = k < 3 ? k : 2;
+        cfg->reflex_pan[k] = k_reflex_head[kk][0];
+        cfg->reflex_tilt[k] = k_reflex_head[kk][1];
+        if (dr_field_direction(cfg->reflex_c[k], fcfg, k_reflex_arm[kk]) != 0)
+            for (int m = 0; m < DR_N_PRIMS; m++)
+                cfg->reflex_c[k][m] = DR_Q16_ONE / DR_N_PRIMS;
+    }
+}
+
+/* 0 if every c_m in [0, 1] and sum > 0. */
+static int learn_act_ok(const dr_act_q16_t c[DR_N_PRIMS])
+{
+    int64_t s = 0;
+    for (int m = 0; m < DR_N_PRIMS; m++) {
+        if (c[m] < 0 || c[m] > DR_ACT_Q16_ONE)
+            return 0;
+        s += c[m];
+    }
+    return s > 0;
+}
+
+int dr_learn_cfg_check(const dr_learn_cfg_t *cfg, const dr_map_cfg_t *mcfg)
+{
+    if (!cfg || !mcfg)
+        return DR_ECFG_NULL;
+    if (cfg->mode > DR_MODE_IDLE)
+        return DR_ECFG_LEARN_MODE;
+    if (cfg->noise_amp < 0 || cfg->noise_amp > DR_ACT_Q16_ONE)
+        return DR_ECFG_LEARN_NOISE;
+    if (cfg->reach_ramp_steps == 0u || cfg->reach_ramp_steps > 1000000u ||
+        cfg->return_ramp_steps == 0u || cfg->return_ramp_steps > 1000000u)
+        return DR_ECFG_LEARN_RAMP;
+    if (cfg->settle_speed <= 0 || cfg->settle_time_us == 0u || cfg->settle_timeout_us == 0u ||
+        cfg->return_timeout_us == 0u || cfg->hand_timeout_us == 0u ||
+        cfg->settle_time_us >= cfg->settle_timeout_us ||
+        cfg->settle_timeout_us > 0x7FFFFFFFu || cfg->return_timeout_us > 0x7FFFFFFFu ||
+        cfg->hand_timeout_us > 0x7FFFFFFFu || cfg->target_rerequest_us > 0x7FFFFFFFu)
+        return DR_ECFG_LEARN_TIMING;
+    if (cfg->min_confidence < 0 || cfg->min_confidence > DR_Q16_ONE)
+        return DR_ECFG_LEARN_CONFIDENCE;
+    if (!learn_act_ok(cfg->c_rest))
+        return DR_ECFG_LEARN_ACT;
+    if (cfg->n_reflex > DR_MAX_REFLEX)
+        return DR_ECFG_LEARN_REFLEX;
+    for (int k = 0; k < cfg->n_reflex; k++) {
+        if (!learn_act_ok(cfg->reflex_c[k]))
+            return DR_ECFG_LEARN_ACT;
+        if (dr_map_index(mcfg, cfg->reflex_pan[k], cfg->reflex_tilt[k]) < 0)
+            return DR_ECFG_LEARN_REFLEX;
+    }
+    return 0;
+}
+
+void dr_learn_init(dr_learn_t *l, const dr_learn_cfg_t *cfg, dr_map_t *map,
+                   const dr_map_cfg_t *mcfg, dr_ramp_t *ramp)
+{
+    dr_map_reset(map, mcfg);
+    for (int k = 0; k < cfg->n_reflex && k < DR_MAX_REFLEX; k++) {
+        int idx = dr_map_index(mcfg, cfg->reflex_pan[k], cfg->reflex_tilt[k]);
+        if (idx >= 0)
+            (void)dr_map_set(map, mcfg, (uint16_t)idx, cfg->reflex_c[k], cfg->reflex_visits);
+    }
+    dr_ramp_reset(ramp, cfg->c_rest);
+    l->mode = cfg->mode;
+    l->pending_mode = cfg->mode;
+    l->phase = DR_PHASE_REST;
+    l->calm = 0;
+    l->settled = 0;
+    l->gaze_request = (uint8_t)(1 + HAL_GAZE_TARGET);
+    l->have_seq = 0;
+    l->trial_pending = 0;
+    l->cell_pending = 0;
+    l->now_us = 0;
+    l->t_phase_us = 0;
+    l->t_calm_us = 0;
+    l->t_request_us = 0;
+    l->duration_us = 0;
+    l->last_seq = 0;
+    l->last_fix_t_us = 0;
+    for (int m = 0; m < DR_N_PRIMS; m++)
+        l->c_issued[m] = 0;
+    l->target_pan = l->target_tilt = 0;
+    l->trials = 0;
+    l->train_trials = 0;
+    l->fix.accepted = l->fix.ignored = 0;
+    l->fix.rej_kind = l->fix.rej_order = l->fix.rej_stale = 0;
+    l->fix.rej_range = l->fix.rej_confidence = 0;
+}
+
+/* Enter a phase at the last tick's time. */
+static void learn_enter(dr_learn_t *l, uint8_t phase)
+{
+    l->phase = phase;
+    l->t_phase_us = l->now_us;
+    l->calm = 0;
+}
+
+static void learn_request(dr_learn_t *l, uint8_t kind)
+{
+    l->gaze_request = (uint8_t)(1 + kind);
+    l->t_request_us = l->now_us;
+}
+
+/* C = clamp(f^(q) + n, 0, 1) (Eq. 15), ramped from the current C (Eq. 11). */
+static void learn_issue(dr_learn_t *l, dr_ramp_t *ramp, const dr_map_t *map, dr_prng_t *prng,
+                        const dr_learn_cfg_t *cfg, const dr_map_cfg_t *mcfg,
+                        const hal_fixation_t *fix, int noisy)
+{
+    dr_act_q16_t f[DR_N_PRIMS], n[DR_N_PRIMS] = {0};
+    if (dr_map_read(f, map, mcfg, fix->pan, fix->tilt) < 0)
+        for (int m = 0; m < DR_N_PRIMS; m++)
+            f[m] = cfg->c_rest[m];
+    if (noisy)
+        dr_prng_noise(n, prng, cfg->noise_amp);
+    for (int m = 0; m < DR_N_PRIMS; m++)
+        l->c_issued[m] = dr_clamp32(dr_q16_add(f[m], n[m]), 0, DR_ACT_Q16_ONE);
+    l->target_pan = fix->pan;
+    l->target_tilt = fix->tilt;
+    dr_ramp_start(ramp, l->c_issued, cfg->reach_ramp_steps);
+    learn_enter(l, DR_PHASE_REACH);
+}
+
+/* Trial record of the reach that just ended (section 3.3 steps 2-5). */
+static void learn_trial(dr_learn_t *l, const hal_fixation_t *hand, int cell, uint16_t visits)
+{
+    hal_trial_t *t = &l->trial;
+    t->t_us = l->now_us;
+    t->trial = ++l->trials;
+    t->mode = l->mode;
+    t->settled = l->settled;
+    t->updated = (uint8_t)(cell >= 0);
+    t->target_pan = l->target_pan;
+    t->target_tilt = l->target_tilt;
+    t->hand_pan = hand ? hand->pan : 0;
+    t->hand_tilt = hand ? hand->tilt : 0;
+    for (int m = 0; m < DR_N_PRIMS; m++)
+        t->c_issued[m] = l->c_issued[m];
+    t->cell = cell >= 0 ? (uint16_t)cell : (uint16_t)0xFFFFu;
+    t->cell_visits = cell >= 0 ? visits : 0;
+    t->duration_us = l->duration_us;
+    l->trial_pending = 1;
+}
+
+static void learn_start_return(dr_learn_t *l, dr_ramp_t *ramp, const dr_learn_cfg_t *cfg)
+{
+    dr_ramp_start(ramp, cfg->c_rest, cfg->return_ramp_steps);
+    learn_enter(l, DR_PHASE_RETURN);
+}
+
+/* Validation: kind, order, staleness, confidence, range (counted). */
+static int learn_validate(dr_learn_t *l, const dr_learn_cfg_t *cfg, const dr_map_cfg_t *mcfg,
+                          const hal_fixation_t *fix)
+{
+    if (fix->kind != HAL_FIX_TARGET && fix->kind != HAL_FIX_HAND) {
+        l->fix.rej_kind++;
+        return DR_EFIX_KIND;
+    }
+    if (l->have_seq && (int32_t)(fix->seq - l->last_seq) <= 0) {
+        l->fix.rej_order++;
+        return DR_EFIX_ORDER;
+    }
+    if (l->have_seq && (int32_t)(fix->t_us - l->last_fix_t_us) < 0) {
+        l->fix.rej_stale++;
+        return DR_EFIX_STALE;
+    }
+    if (fix->confidence < cfg->min_confidence || fix->confidence > DR_Q16_ONE) {
+        l->fix.rej_confidence++;
+        return DR_EFIX_CONFIDENCE;
+    }
+    if (dr_map_index(mcfg, fix->pan, fix->tilt) < 0) {
+        l->fix.rej_range++;
+        return DR_EFIX_RANGE;
+    }
+    l->have_seq = 1;
+    l->last_seq = fix->seq;
+    l->last_fix_t_us = fix->t_us;
+    return 0;
+}
+
+int dr_learn_on_fixation(dr_learn_t *l, dr_ramp_t *ramp, dr_map_t *map, dr_prng_t *prng,
+                         const dr_learn_cfg_t *cfg, const dr_map_cfg_t *mcfg,
+                         const hal_fixation_t *fix)
+{
+    int rc = learn_validate(l, cfg, mcfg, fix);
+    if (rc < 0)
+        return rc;
+    int used = 0;
+    if (l->phase == DR_PHASE_REST)
+        l->mode = l->pending_mode;
+    if (l->phase == DR_PHASE_SAFE || l->mode == DR_MODE_IDLE) {
+        used = 0;
+    } else if (fix->kind == HAL_FIX_TARGET) {
+        if (l->mode == DR_MODE_TRACK && l->pending_mode == DR_MODE_TRACK &&
+            (l->phase == DR_PHASE_REST || l->phase == DR_PHASE_REACH)) {
+            learn_issue(l, ramp, map, prng, cfg, mcfg, fix, 0);
+            used = 1;
+        } else if (l->mode != DR_MODE_TRACK && l->phase == DR_PHASE_REST) {
+            learn_issue(l, ramp, map, prng, cfg, mcfg, fix, l->mode == DR_MODE_TRAIN);
+            used = 1;
+        }
+    } else if (l->phase == DR_PHASE_LOOK_HAND) {
+        int cell = -1;
+        uint16_t visits = 0;
+        if (l->mode == DR_MODE_TRAIN) {
+            cell = dr_map_update(map, mcfg, fix->pan, fix->tilt, l->c_issued);
+            if (cell >= 0) {
+                const dr_map_cell_t *mc = &map->cell[cell];
+                visits = mc->visits;
+                l->cell.index = (uint16_t)cell;
+                l->cell.visits = visits;
+                dr_map_cell_c(l->cell.c, mc);
+                l->cell_pending = 1;
+                l->train_trials++;
+            }
+        }
+        learn_trial(l, fix, cell, visits);
+        learn_start_return(l, ramp, cfg);
+        used = 1;
+    }
+    if (used)
+        l->fix.accepted++;
+    else
+        l->fix.ignored++;
+    return used;
+}
+
+/* all |qd_j| < settle_speed */
+static int learn_calm_now(const dr_learn_cfg_t *cfg, const dr_radps_q16_t qd[DR_N_JOINTS])
+{
+    for (int j = 0; j < DR_N_JOINTS; j++)
+        if (dr_abs32(qd[j]) >= cfg->settle_speed)
+            return 0;
+    return 1;
+}
+
+/* Settled: ramp done and calm for settle_time_us (tracks l->calm / t_calm_us). */
+static int learn_settled(dr_learn_t *l, const dr_ramp_t *ramp, const dr_learn_cfg_t *cfg,
+                         const dr_radps_q16_t qd[DR_N_JOINTS])
+{
+    if (!dr_ramp_done(ramp) || !learn_calm_now(cfg, qd)) {
+        l->calm = 0;
+        return 0;
+    }
+    if (!l->calm) {
+        l->calm = 1;
+        l->t_calm_us = l->now_us;
+    }
+    return dr_us_elapsed(l->now_us, l->t_calm_us) >= cfg->settle_time_us;
+}
+
+void dr_learn_step(dr_learn_t *l, dr_ramp_t *ramp, const dr_learn_cfg_t *cfg, dr_us_t now_us,
+                   const dr_radps_q16_t qd[DR_N_JOINTS])
+{
+    l->now_us = now_us;
+    (void)dr_ramp_step(ramp);
+    uint32_t in_phase = dr_us_elapsed(now_us, l->t_phase_us);
+    switch (l->phase) {
+    case DR_PHASE_REST:
+        l->mode = l->pending_mode;
+        if (cfg->target_rerequest_us && l->mode != DR_MODE_IDLE &&
+            dr_us_elapsed(now_us, l->t_request_us) >= cfg->target_rerequest_us)
+            learn_request(l, HAL_GAZE_TARGET);
+        break;
+    case DR_PHASE_REACH:
+        if (l->mode == DR_MODE_TRACK) {
+            if (l->pending_mode != DR_MODE_TRACK)
+                learn_start_return(l, ramp, cfg);
+            break;
+        }
+        if (learn_settled(l, ramp, cfg, qd) || in_phase >= cfg->settle_timeout_us) {
+            l->settled = (uint8_t)(in_phase < cfg->settle_timeout_us);
+            l->duration_us = in_phase;
+            learn_enter(l, DR_PHASE_LOOK_HAND);
+            learn_request(l, HAL_GAZE_HAND);
+        }
+        break;
+    case DR_PHASE_LOOK_HAND:
+        if (in_phase >= cfg->hand_timeout_us) {
+            learn_trial(l, 0, -1, 0);
+            learn_start_return(l, ramp, cfg);
+        }
+        break;
+    case DR_PHASE_RETURN:
+        if (learn_settled(l, ramp, cfg, qd) || in_phase >= cfg->return_timeout_us) {
+            learn_enter(l, DR_PHASE_REST);
+            l->mode = l->pending_mode;
+            if (l->mode != DR_MODE_IDLE)
+                learn_request(l, HAL_GAZE_TARGET);
+        }
+        break;
+    default:
+        break;
+    }
+}
+
+void dr_learn_set_mode(dr_learn_t *l, uint8_t mode)
+{
+    if (mode > DR_MODE_IDLE)
+        return;
+    l->pending_mode = mode;
+}
+
+void dr_learn_enter_safe(dr_learn_t *l, dr_ramp_t *ramp)
+{
+    const dr_act_q16_t zero[DR_N_PRIMS] = {0};
+    dr_ramp_reset(ramp, zero);
+    learn_enter(l, DR_PHASE_SAFE);
+    l->gaze_request = 0;
+}
+
+void dr_learn_leave_safe(dr_learn_t *l, const dr_learn_cfg_t *cfg, dr_ramp_t *ramp)
+{
+    const dr_act_q16_t zero[DR_N_PRIMS] = {0};
+    dr_ramp_reset(ramp, zero);
+    learn_start_return(l, ramp, cfg);
+}

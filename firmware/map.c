@@ -1,0 +1,390 @@
+/* map.c: the motor-motor map (Eqs. 10, 16) and its read-outs. */
+#include "firmware/map.h"
+
+#include "firmware/core.h"
+
+#define Q14 16384
+#define MAP_HALF_CELL 8192
+/* Local-linear ridge (cells^2, Q14): keeps the 2x2 system invertible with 1 or 2 samples. */
+#define MAP_LL_RIDGE 1638
+/* Local-linear weight cap on a cell's visit count. */
+#define MAP_LL_VISIT_CAP 16
+/* 256 exp(-d2 / (2 1.5^2)) for the squared cell distance d2 = 0..8 (local-linear kernel). */
+static const uint16_t k_ll_kernel[9] = {256, 205, 164, 131, 105, 84, 67, 53, 43};
+
+void dr_map_cfg_default(dr_map_cfg_t *cfg)
+{
+    cfg->n_pan = 32;
+    cfg->n_tilt = 32;
+    cfg->pan_min = DR_Q16_RATIO(-12, 10);
+    cfg->pan_max = DR_Q16_RATIO(12, 10);
+    cfg->tilt_min = DR_Q16_RATIO(-14, 10);
+    cfg->tilt_max = DR_Q16_RATIO(-3, 10);
+    cfg->readout = DR_READOUT_NEAREST;
+    cfg->lr_floor = 0;
+    cfg->spread_gain = 0;
+    cfg->spread_sigma = DR_Q16_RATIO(3, 2);
+    cfg->spread_radius = 3;
+}
+
+int dr_map_cfg_check(const dr_map_cfg_t *cfg)
+{
+    if (!cfg)
+        return DR_ECFG_NULL;
+    if (cfg->n_pan < 2 || cfg->n_pan > DR_MAP_MAX_DIM || cfg->n_tilt < 2 ||
+        cfg->n_tilt > DR_MAP_MAX_DIM)
+        return DR_ECFG_MAP_DIMS;
+    if (cfg->pan_min >= cfg->pan_max || cfg->tilt_min >= cfg->tilt_max ||
+        (int64_t)cfg->pan_max - cfg->pan_min > DR_RAD_Q16_2PI ||
+        (int64_t)cfg->tilt_max - cfg->tilt_min > DR_RAD_Q16_2PI)
+        return DR_ECFG_MAP_RANGE;
+    if (cfg->readout > DR_READOUT_LOCAL_LINEAR)
+        return DR_ECFG_MAP_READOUT;
+    if (cfg->lr_floor < 0 || cfg->lr_floor > DR_Q16_ONE || cfg->spread_gain < 0 ||
+        cfg->spread_gain > DR_Q16_ONE || cfg->spread_radius > 4 ||
+        (cfg->spread_gain > 0 && cfg->spread_sigma <= 0))
+        return DR_ECFG_MAP_LR;
+    return 0;
+}
+
+void dr_map_reset(dr_map_t *map, const dr_map_cfg_t *cfg)
+{
+    (void)cfg;
+    for (uint32_t k = 0; k < DR_MAP_MAX_CELLS; k++) {
+        dr_map_cell_t *c = &map->cell[k];
+        for (int j = 0; j < DR_N_PRIMS; j++)
+            c->c[j] = 0;
+        c->visits = 0;
+        c->gaze[0] = c->gaze[1] = 0;
+        c->nearest = DR_MAP_NONE;
+    }
+    map->n_visited = 0;
+}
+
+/* u = (x - min) n 2^14 / (max - min): position in cell widths, Q14; -1 outside [min, max]. */
+static int32_t map_axis_pos(dr_rad_q16_t x, dr_rad_q16_t lo, dr_rad_q16_t hi, uint16_t n)
+{
+    if (x < lo || x > hi)
+        return -1;
+    int64_t span = (int64_t)hi - lo;
+    return (int32_t)((((int64_t)x - lo) * n * Q14) / span);
+}
+
+/* cell index along an axis from a Q14 position (max mapped into the last cell). */
+static int map_axis_index(int32_t u, uint16_t n)
+{
+    int i = u / Q14;
+    return i >= n ? n - 1 : i;
+}
+
+/* Q14 positions of (pan, tilt); 0 or DR_EMAP_RANGE. */
+static int map_pos(int32_t *u, int32_t *v, const dr_map_cfg_t *cfg, dr_rad_q16_t pan,
+                   dr_rad_q16_t tilt)
+{
+    *u = map_axis_pos(pan, cfg->pan_min, cfg->pan_max, cfg->n_pan);
+    *v = map_axis_pos(tilt, cfg->tilt_min, cfg->tilt_max, cfg->n_tilt);
+    return (*u < 0 || *v < 0) ? DR_EMAP_RANGE : 0;
+}
+
+int dr_map_index(const dr_map_cfg_t *cfg, dr_rad_q16_t pan, dr_rad_q16_t tilt)
+{
+    int32_t u, v;
+    if (map_pos(&u, &v, cfg, pan, tilt))
+        return DR_EMAP_RANGE;
+    return map_axis_index(v, cfg->n_tilt) * cfg->n_pan + map_axis_index(u, cfg->n_pan);
+}
+
+/* centre = min + (2 i + 1)(max - min) / (2 n). */
+void dr_map_cell_center(dr_rad_q16_t *pan, dr_rad_q16_t *tilt, const dr_map_cfg_t *cfg,
+                        uint16_t idx)
+{
+    int ip = idx % cfg->n_pan, it = idx / cfg->n_pan;
+    *pan = (dr_rad_q16_t)(cfg->pan_min +
+                          ((2 * ip + 1) * ((int64_t)cfg->pan_max - cfg->pan_min)) / (2 * cfg->n_pan));
+    *tilt = (dr_rad_q16_t)(cfg->tilt_min + ((2 * it + 1) * ((int64_t)cfg->tilt_max - cfg->tilt_min)) /
+                                               (2 * cfg->n_tilt));
+}
+
+void dr_map_cell_c(dr_act_q16_t c[DR_N_PRIMS], const dr_map_cell_t *cell)
+{
+    for (int j = 0; j < DR_N_PRIMS; j++)
+        c[j] = cell->c[j];
+}
+
+/* Squared distance (rad^2, Q32) between cells a and b with cell widths wp, wt (Q16 rad). */
+static int64_t map_dist2(const dr_map_cfg_t *cfg, int a, int b, int64_t wp, int64_t wt)
+{
+    int64_t dx = (int64_t)(a % cfg->n_pan - b % cfg->n_pan) * wp;
+    int64_t dy = (int64_t)(a / cfg->n_pan - b / cfg->n_pan) * wt;
+    return dx * dx + dy * dy;
+}
+
+/* Cell k became visited: every cell closer to k than to its nearest takes k (ties: keep). */
+static void map_add_nearest(dr_map_t *map, const dr_map_cfg_t *cfg, int k)
+{
+    int n = cfg->n_pan * cfg->n_tilt;
+    int64_t wp = ((int64_t)cfg->pan_max - cfg->pan_min) / cfg->n_pan;
+    int64_t wt = ((int64_t)cfg->tilt_max - cfg->tilt_min) / cfg->n_tilt;
+    for (int m = 0; m < n; m++) {
+        uint16_t cur = map->cell[m].nearest;
+        if (cur == DR_MAP_NONE ||
+            map_dist2(cfg, m, k, wp, wt) < map_dist2(cfg, m, cur, wp, wt))
+            map->cell[m].nearest = (uint16_t)k;
+    }
+}
+
+void dr_map_rebuild_nearest(dr_map_t *map, const dr_map_cfg_t *cfg)
+{
+    int n = cfg->n_pan * cfg->n_tilt;
+    map->n_visited = 0;
+    for (int m = 0; m < n; m++)
+        map->cell[m].nearest = DR_MAP_NONE;
+    for (int k = 0; k < n; k++) {
+        if (map->cell[k].visits) {
+            map->n_visited++;
+            map_add_nearest(map, cfg, k);
+        }
+    }
+}
+
+/* Nearest visited cell (the paper): O(1) through the nearest index. */
+static int map_read_nearest(dr_act_q16_t c[DR_N_PRIMS], const dr_map_t *map, int idx)
+{
+    uint16_t k = map->cell[idx].nearest;
+    if (k == DR_MAP_NONE)
+        return DR_EMAP_EMPTY;
+    dr_map_cell_c(c, &map->cell[k]);
+    return k;
+}
+
+/* Bilinear over the visited ones of the 4 cells around (u, v), renormalised. */
+static int map_read_bilinear(dr_act_q16_t c[DR_N_PRIMS], const dr_map_t *map,
+                             const dr_map_cfg_t *cfg, int32_t u, int32_t v, int idx)
+{
+    int32_t fu = u - MAP_HALF_CELL, fv = v - MAP_HALF_CELL; /* cell centres at integers */
+    int32_t i0 = fu >= 0 ? fu / Q14 : -1, j0 = fv >= 0 ? fv / Q14 : -1;
+    int64_t tu = fu - (int64_t)i0 * Q14, tv = fv - (int64_t)j0 * Q14; /* [0, 2^14) */
+    int64_t sw = 0, swc[DR_N_PRIMS] = {0};
+    for (int dj = 0; dj < 2; dj++) {
+        for (int di = 0; di < 2; di++) {
+            int i = dr_clamp32(i0 + di, 0, cfg->n_pan - 1);
+            int j = dr_clamp32(j0 + dj, 0, cfg->n_tilt - 1);
+            const dr_map_cell_t *cell = &map->cell[j * cfg->n_pan + i];
+            if (!cell->visits)
+                continue;
+            int64_t w = (di ? tu : Q14 - tu) * (dj ? tv : Q14 - tv); /* Q28 */
+            sw += w;
+            for (int m = 0; m < DR_N_PRIMS; m++)
+                swc[m] += w * cell->c[m];
+        }
+    }
+    if (sw == 0)
+        return map_read_nearest(c, map, idx);
+    for (int m = 0; m < DR_N_PRIMS; m++)
+        c[m] = (dr_act_q16_t)((swc[m] + sw / 2) / sw);
+    return idx;
+}
+
+/* Local-linear regression of C/sum(C) on the mean gaze over the window (see map.h). */
+static int map_read_local_linear(dr_act_q16_t c[DR_N_PRIMS], const dr_map_t *map,
+                                 const dr_map_cfg_t *cfg, int32_t u, int32_t v, int idx)
+{
+    int iq = idx % cfg->n_pan, jq = idx / cfg->n_pan;
+    int64_t w[(2 * DR_MAP_LL_RADIUS + 1) * (2 * DR_MAP_LL_RADIUS + 1)];
+    int64_t x[sizeof w / sizeof w[0]], y[sizeof w / sizeof w[0]];
+    int32_t d[sizeof w / sizeof w[0]][DR_N_PRIMS];
+    int32_t sum_c[sizeof w / sizeof w[0]];
+    int n = 0;
+    int64_t W = 0, sx = 0, sy = 0, sd[DR_N_PRIMS] = {0}, ss = 0;
+    for (int dj = -DR_MAP_LL_RADIUS; dj <= DR_MAP_LL_RADIUS; dj++) {
+        for (int di = -DR_MAP_LL_RADIUS; di <= DR_MAP_LL_RADIUS; di++) {
+            int i = iq + di, j = jq + dj;
+            if (i < 0 || j < 0 || i >= cfg->n_pan || j >= cfg->n_tilt)
+                continue;
+            const dr_map_cell_t *cell = &map->cell[j * cfg->n_pan + i];
+            int32_t s = 0;
+            for (int m = 0; m < DR_N_PRIMS; m++)
+                s += cell->c[m];
+            if (!cell->visits || s <= 0)
+                continue;
+            uint16_t vis = cell->visits < MAP_LL_VISIT_CAP ? cell->visits : MAP_LL_VISIT_CAP;
+            w[n] = (int64_t)k_ll_kernel[di * di + dj * dj] * vis;
+            x[n] = (int64_t)i * Q14 + MAP_HALF_CELL + cell->gaze[0] - u; /* Q14 cells */
+            y[n] = (int64_t)j * Q14 + MAP_HALF_CELL + cell->gaze[1] - v;
+            for (int m = 0; m < DR_N_PRIMS; m++)
+                d[n][m] = (int32_t)(((int64_t)cell->c[m] * 65536 + s / 2) / s); /* Q16 */
+            sum_c[n] = s;
+            W += w[n];
+            sx += w[n] * x[n];
+            sy += w[n] * y[n];
+            ss += w[n] * s;
+            for (int m = 0; m < DR_N_PRIMS; m++)
+                sd[m] += w[n] * d[n][m];
+            n++;
+        }
+    }
+    if (n == 0)
+        return map_read_nearest(c, map, idx);
+    int64_t mx = sx / W, my = sy / W, msum = (ss + W / 2) / W, md[DR_N_PRIMS];
+    for (int m = 0; m < DR_N_PRIMS; m++)
+        md[m] = (sd[m] + W / 2) / W;
+    /* centred second moments: Cxx, Cxy, Cyy (Q14 cells^2), Cxd, Cyd (Q16 cells) */
+    int64_t cxx = 0, cxy = 0, cyy = 0, cxd[DR_N_PRIMS] = {0}, cyd[DR_N_PRIMS] = {0};
+    for (int k = 0; k < n; k++) {
+        int64_t ex = x[k] - mx, ey = y[k] - my;
+        cxx += w[k] * ex * ex;
+        cxy += w[k] * ex * ey;
+        cyy += w[k] * ey * ey;
+        for (int m = 0; m < DR_N_PRIMS; m++) {
+            cxd[m] += w[k] * ex * (d[k][m] - md[m]);
+            cyd[m] += w[k] * ey * (d[k][m] - md[m]);
+        }
+    }
+    (void)sum_c;
+    cxx = cxx / W / Q14 + MAP_LL_RIDGE;
+    cyy = cyy / W / Q14 + MAP_LL_RIDGE;
+    cxy = cxy / W / Q14;
+    int64_t det = cxx * cyy - cxy * cxy; /* Q28, >= ridge^2 > 0 */
+    int64_t pred[DR_N_PRIMS], corr[DR_N_PRIMS];
+    for (int m = 0; m < DR_N_PRIMS; m++) {
+        int64_t a = cxd[m] / W / Q14, b = cyd[m] / W / Q14;    /* Q16 */
+        int64_t gx = ((cyy * a - cxy * b) * Q14) / det;        /* Q16 per cell */
+        int64_t gy = ((cxx * b - cxy * a) * Q14) / det;
+        corr[m] = -(gx * mx + gy * my) / Q14;                   /* Q16: d at the query */
+    }
+    /* shrink the correction so that no activation goes below zero */
+    int64_t lam = 65536;
+    for (int m = 0; m < DR_N_PRIMS; m++) {
+        if (corr[m] < 0 && md[m] + corr[m] < 0) {
+            int64_t l = (md[m] * 65536) / -corr[m];
+            if (l < lam)
+                lam = l;
+        }
+    }
+    int64_t psum = 0;
+    for (int m = 0; m < DR_N_PRIMS; m++) {
+        pred[m] = md[m] + (corr[m] * lam) / 65536;
+        if (pred[m] < 0)
+            pred[m] = 0;
+        psum += pred[m];
+    }
+    if (psum <= 0)
+        return map_read_nearest(c, map, idx);
+    for (int m = 0; m < DR_N_PRIMS; m++) {
+        int64_t cm = (pred[m] * msum + psum / 2) / psum;
+        c[m] = (dr_act_q16_t)(cm > DR_MAP_C_MAX ? DR_MAP_C_MAX : cm);
+    }
+    return idx;
+}
+
+int dr_map_read_with(dr_act_q16_t c[DR_N_PRIMS], const dr_map_t *map, const dr_map_cfg_t *cfg,
+                     dr_rad_q16_t pan, dr_rad_q16_t tilt, uint8_t readout)
+{
+    int32_t u, v;
+    int rc;
+    for (int m = 0; m < DR_N_PRIMS; m++)
+        c[m] = 0;
+    if (map_pos(&u, &v, cfg, pan, tilt))
+        return DR_EMAP_RANGE;
+    int idx = map_axis_index(v, cfg->n_tilt) * cfg->n_pan + map_axis_index(u, cfg->n_pan);
+    if (map->cell[idx].nearest == DR_MAP_NONE)
+        return DR_EMAP_EMPTY;
+    if (readout == DR_READOUT_BILINEAR)
+        rc = map_read_bilinear(c, map, cfg, u, v, idx);
+    else if (readout == DR_READOUT_LOCAL_LINEAR)
+        rc = map_read_local_linear(c, map, cfg, u, v, idx);
+    else
+        rc = map_read_nearest(c, map, idx);
+    return rc;
+}
+
+int dr_map_read(dr_act_q16_t c[DR_N_PRIMS], const dr_map_t *map, const dr_map_cfg_t *cfg,
+                dr_rad_q16_t pan, dr_rad_q16_t tilt)
+{
+    return dr_map_read_with(c, map, cfg, pan, tilt, cfg->readout);
+}
+
+/* x + r (target - x) in Q16 rate r, rounded. */
+static int32_t map_blend(int32_t x, int32_t target, int32_t r)
+{
+    int64_t p = ((int64_t)target - x) * r;
+    return (int32_t)(x + (p >= 0 ? p + 32768 : p - 32768) / 65536);
+}
+
+int dr_map_update(dr_map_t *map, const dr_map_cfg_t *cfg, dr_rad_q16_t pan, dr_rad_q16_t tilt,
+                  const dr_act_q16_t c[DR_N_PRIMS])
+{
+    int32_t u, v;
+    if (map_pos(&u, &v, cfg, pan, tilt))
+        return DR_EMAP_RANGE;
+    int ip = map_axis_index(u, cfg->n_pan), it = map_axis_index(v, cfg->n_tilt);
+    int idx = it * cfg->n_pan + ip;
+    int32_t cs[DR_N_PRIMS], res[DR_N_PRIMS];
+    int spread = 0;
+    for (int m = 0; m < DR_N_PRIMS; m++)
+        cs[m] = dr_clamp32(c[m], 0, DR_MAP_C_MAX);
+    if (cfg->spread_gain > 0 && map->n_visited > 0) {
+        dr_act_q16_t f[DR_N_PRIMS];
+        if (dr_map_read(f, map, cfg, pan, tilt) >= 0) {
+            spread = 1;
+            for (int m = 0; m < DR_N_PRIMS; m++)
+                res[m] = cs[m] - f[m];
+        }
+    }
+    dr_map_cell_t *cell = &map->cell[idx];
+    int first = cell->visits == 0;
+    if (cell->visits < 0xFFFFu)
+        cell->visits++;
+    int32_t r = (int32_t)(65536u / cell->visits); /* 1/n_v, Q16 */
+    if (r < cfg->lr_floor)
+        r = cfg->lr_floor;
+    int32_t gu = u - ip * Q14 - MAP_HALF_CELL, gv = v - it * Q14 - MAP_HALF_CELL;
+    for (int m = 0; m < DR_N_PRIMS; m++)
+        cell->c[m] = (uint16_t)dr_clamp32(map_blend(cell->c[m], cs[m], r), 0, DR_MAP_C_MAX);
+    cell->gaze[0] = (int16_t)dr_clamp32(map_blend(cell->gaze[0], gu, r), -Q14, Q14);
+    cell->gaze[1] = (int16_t)dr_clamp32(map_blend(cell->gaze[1], gv, r), -Q14, Q14);
+    if (first) {
+        map->n_visited++;
+        map_add_nearest(map, cfg, idx);
+    }
+    if (spread) {
+        int rad = cfg->spread_radius;
+        int64_t s2 = (int64_t)cfg->spread_sigma * cfg->spread_sigma / 65536; /* Q16 cells^2 */
+        for (int dj = -rad; dj <= rad; dj++) {
+            for (int di = -rad; di <= rad; di++) {
+                int i = ip + di, j = it + dj;
+                if ((di == 0 && dj == 0) || i < 0 || j < 0 || i >= cfg->n_pan ||
+                    j >= cfg->n_tilt)
+                    continue;
+                dr_map_cell_t *nb = &map->cell[j * cfg->n_pan + i];
+                if (!nb->visits)
+                    continue;
+                /* g exp(-d^2 / (2 sigma^2)) */
+                int64_t e = ((int64_t)(di * di + dj * dj) * 65536 * 65536) / (2 * s2 + 1);
+                dr_q16_t k = dr_q16_mul(cfg->spread_gain, dr_q16_exp_neg(dr_sat32(e)));
+                for (int m = 0; m < DR_N_PRIMS; m++)
+                    nb->c[m] = (uint16_t)dr_clamp32(map_blend(nb->c[m], nb->c[m] + res[m], k),
+                                                    0, DR_MAP_C_MAX);
+            }
+        }
+    }
+    return idx;
+}
+
+int dr_map_set(dr_map_t *map, const dr_map_cfg_t *cfg, uint16_t idx,
+               const dr_act_q16_t c[DR_N_PRIMS], uint16_t visits)
+{
+    if (idx >= cfg->n_pan * cfg->n_tilt)
+        return DR_EMAP_INDEX;
+    dr_map_cell_t *cell = &map->cell[idx];
+    int first = cell->visits == 0;
+    for (int m = 0; m < DR_N_PRIMS; m++)
+        cell->c[m] = (uint16_t)dr_clamp32(c[m], 0, DR_MAP_C_MAX);
+    cell->visits = visits ? visits : 1u;
+    cell->gaze[0] = cell->gaze[1] = 0;
+    if (first) {
+        map->n_visited++;
+        map_add_nearest(map, cfg, idx);
+    }
+    return 0;
+}
