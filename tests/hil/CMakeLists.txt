@@ -40,3 +40,5 @@ endfunction()
 
 dr_hil_case(smoke_can TIMEOUT 60)
 dr_hil_case(smoke_lcm NEEDS hil_lcm TIMEOUT 60)
+dr_hil_case(runner_host_path NEEDS hil_lcm TIMEOUT 90)
+dr_hil_case(runner_no_path TIMEOUT 60)

@@ -1,0 +1,121 @@
+# tests/hil/lib.sh: helpers of the hil cases (POSIX sh; sourced by tests/hil/cases/*.sh).
+# A case runs with HIL_CAN, HIL_LCM, HIL_BUILD, HIL_SRC, HIL_OUT, HIL_PY, HIL_MODE set by
+# tests/hil/hil-run. Every helper that fails says why on stdout (the console ctest shows).
+
+HIL_FW="$HIL_BUILD/tools/fw/devreach-fw"
+HIL_SIM="$HIL_BUILD/sim/devreach-sim"
+HIL_PROBE="$HIL_BUILD/tests/hil/hil_lcm"
+HIL_FAILS=0
+HIL_PIDS=""
+
+# hil_note TEXT: one line of the case's narrative.
+hil_note() { echo "[$(date +%H:%M:%S.%N | cut -c1-12)] $*"; }
+
+# hil_fail TEXT: record a failed check (the case goes on; hil_end gives the verdict).
+hil_fail() { echo "FAIL: $*"; HIL_FAILS=$((HIL_FAILS + 1)); }
+
+# hil_ok TEXT: record a passed check.
+hil_ok() { echo "ok: $*"; }
+
+# hil_need FILE...: the executables the case needs; exit 1 naming the missing one.
+hil_need() {
+  for f in "$@"; do
+    [ -x "$f" ] || { echo "FAIL: $f is not built (cmake --build $HIL_BUILD)"; exit 1; }
+  done
+}
+
+# hil_now_us: wall clock in microseconds (the clock candump -L and hil_lcm dump stamp with).
+hil_now_us() { echo $(( $(date +%s%N) / 1000 )); }
+
+# hil_bg LOG CMD...: start CMD in the background, stdout and stderr into LOG; sets HIL_LAST_PID.
+hil_bg() {
+  log=$1
+  shift
+  "$@" > "$log" 2>&1 &
+  HIL_LAST_PID=$!
+  HIL_PIDS="$HIL_PIDS $HIL_LAST_PID"
+}
+
+# hil_alive PID: 0 when the process still runs (and is no zombie).
+hil_alive() {
+  kill -0 "$1" 2>/dev/null || return 1
+  st=$(sed -n 's/^State:[[:space:]]*\([A-Z]\).*/\1/p' "/proc/$1/status" 2>/dev/null)
+  [ "$st" != Z ]
+}
+
+# hil_stop PID [SIGNAL]: stop one process we started (default TERM, then KILL after 3 s).
+hil_stop() {
+  pid=$1
+  sig=${2:-TERM}
+  kill -s "$sig" "$pid" 2>/dev/null || return 0
+  n=0
+  while hil_alive "$pid" && [ $n -lt 30 ]; do sleep 0.1; n=$((n + 1)); done
+  hil_alive "$pid" && kill -s KILL "$pid" 2>/dev/null
+  wait "$pid" 2>/dev/null || true
+}
+
+# hil_stop_all: stop every process hil_bg started (used at the end and on exit).
+hil_stop_all() {
+  for p in $HIL_PIDS; do hil_stop "$p"; done
+  HIL_PIDS=""
+}
+trap 'hil_stop_all' EXIT
+
+# hil_wait_exit PID SECONDS: wait for PID to end by itself; sets HIL_RC (124 on timeout, after
+# which the process is killed).
+hil_wait_exit() {
+  pid=$1
+  n=0
+  lim=$(($2 * 10))
+  while hil_alive "$pid" && [ $n -lt $lim ]; do sleep 0.1; n=$((n + 1)); done
+  if hil_alive "$pid"; then
+    hil_stop "$pid" KILL
+    HIL_RC=124
+    return 0
+  fi
+  HIL_RC=0
+  wait "$pid" 2>/dev/null || HIL_RC=$?
+}
+
+# hil_wait_grep FILE REGEX SECONDS: wait until FILE has a line matching REGEX (grep -E).
+hil_wait_grep() {
+  n=0
+  lim=$(($3 * 10))
+  while [ $n -lt $lim ]; do
+    grep -Eq "$2" "$1" 2>/dev/null && return 0
+    sleep 0.1
+    n=$((n + 1))
+  done
+  return 1
+}
+
+# hil_candump FILE: record the bus (candump -L) into FILE in the background; sets HIL_DUMP_PID.
+hil_candump() {
+  candump -L "$HIL_CAN" > "$1" 2>"$1.err" &
+  HIL_DUMP_PID=$!
+  HIL_PIDS="$HIL_PIDS $HIL_DUMP_PID"
+}
+
+# hil_lcmdump FILE SECONDS: record devreach's LCM traffic, decoded, into FILE; sets HIL_LCM_PID.
+hil_lcmdump() {
+  "$HIL_PROBE" dump "$HIL_LCM" "$2" > "$1" 2>"$1.err" &
+  HIL_LCM_PID=$!
+  HIL_PIDS="$HIL_PIDS $HIL_LCM_PID"
+}
+
+# hil_tail FILE [N]: the last N lines (default 15) of a log, indented, for the console.
+hil_tail() {
+  echo "--- $1 (last ${2:-15} lines)"
+  tail -n "${2:-15}" "$1" 2>/dev/null | sed 's/^/    /'
+}
+
+# hil_end NAME: stop what is left, print the verdict, exit 0 when no check failed.
+hil_end() {
+  hil_stop_all
+  if [ "$HIL_FAILS" -eq 0 ]; then
+    echo "$1: ok"
+    exit 0
+  fi
+  echo "$1: $HIL_FAILS check(s) failed"
+  exit 1
+}
