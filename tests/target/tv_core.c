@@ -9,6 +9,10 @@
 #include "firmware/ramp.h"
 #include "tests/target/tv.h"
 
+#ifdef DR_TV_TRACE /* host debugging only: gcc -DDR_TV_TRACE */
+#include <stdio.h>
+#endif
+
 #define Q(num, den) DR_Q16_RATIO(num, den)
 
 static uint32_t u(int32_t v)
@@ -280,15 +284,22 @@ typedef struct {
     dr_rad_q16_t q[2];
     dr_radps_q16_t qd[2];
     dr_q16_t inv_inertia; /* 1/(kg m^2) */
+    dr_nmsprad_q16_t friction; /* viscous joint friction (N m s/rad) */
     dr_q16_t dt;          /* s */
+    dr_rad_q16_t stop_lo[2], stop_hi[2]; /* mechanical stops (rad): the joint halts there */
 } plant_t;
 
-/* Semi-implicit Euler: qd += tau / I dt, q += qd dt (all Q15.16). */
+/* Semi-implicit Euler: qd += (tau - b qd) / I dt, q += qd dt, stops (all Q15.16). */
 static void plant_step(plant_t *p, const dr_nm_q16_t tau[2])
 {
     for (unsigned j = 0; j < 2; j++) {
-        p->qd[j] = dr_q16_add(p->qd[j], dr_q16_mul(dr_q16_mul(tau[j], p->inv_inertia), p->dt));
+        dr_nm_q16_t t = dr_q16_sub(tau[j], dr_q16_mul(p->friction, p->qd[j]));
+        p->qd[j] = dr_q16_add(p->qd[j], dr_q16_mul(dr_q16_mul(t, p->inv_inertia), p->dt));
         p->q[j] = dr_q16_add(p->q[j], dr_q16_mul(p->qd[j], p->dt));
+        if (p->q[j] < p->stop_lo[j] || p->q[j] > p->stop_hi[j]) {
+            p->q[j] = dr_clamp32(p->q[j], p->stop_lo[j], p->stop_hi[j]);
+            p->qd[j] = 0;
+        }
     }
 }
 
@@ -359,8 +370,13 @@ static void core_session(dr_tv_t *tv, const char *name, const char *status_name,
     dr_tv_begin(tv, name);
     dr_tv_u32(tv, u(dr_core_init(&st, &cfg)));
     uint32_t dt_us = 1000000u / rate_hz;
-    plant_t p = { { -Q(1231, 1000), Q(2462, 1000) }, { 0, 0 }, DR_Q16_INT(20),
-                  DR_Q16_RATIO(1, (int32_t)rate_hz) };
+    plant_t p = { { -Q(1231, 1000), Q(2462, 1000) }, { 0, 0 }, Q(25, 2), Q(4, 10),
+                  DR_Q16_RATIO(1, (int32_t)rate_hz), { 0, 0 }, { 0, 0 } };
+    for (unsigned j = 0; j < 2; j++) {
+        p.stop_lo[j] = cfg.safety.q_min[j] - Q(2, 100);
+        p.stop_hi[j] = cfg.safety.q_max[j] + Q(2, 100);
+    }
+    uint32_t safe_ticks = 0;
     uint32_t seq = 0, n_target = 0, n_hand = 0;
     int64_t fix_at = -1; /* tick of the next scripted fixation */
     hal_fixation_t next = { 0 };
@@ -398,7 +414,9 @@ static void core_session(dr_tv_t *tv, const char *name, const char *status_name,
             dr_core_set_mode(&st, DR_MODE_EVALUATE);
         if (k == (3u * n_ticks) / 4u)
             dr_core_set_mode(&st, DR_MODE_TRACK);
-        if (k == gap_from + gap_len + 20u * rate_hz / 1000u + 1u)
+        /* the operator clears faults 0.3 s into every SAFE */
+        safe_ticks = st.learn.phase == DR_PHASE_SAFE ? safe_ticks + 1u : 0u;
+        if (safe_ticks == 300u * rate_hz / 1000u)
             dr_core_clear_faults(&st);
         dr_core_in_t in = { 0 };
         in.now_us = now;
@@ -411,6 +429,15 @@ static void core_session(dr_tv_t *tv, const char *name, const char *status_name,
         dr_core_out_t out;
         dr_core_step(&out, &cfg, &st, &in);
         emit_out(tv, &out);
+#ifdef DR_TV_TRACE
+        static uint8_t last_phase = 255;
+        if (st.learn.phase != last_phase || out.trial_done || out.gaze_request)
+            printf("%s k=%u phase %u->%u gaze %u trial %u cell %u q=%d,%d qd=%d,%d tau=%d,%d f=%x\n",
+                   name, k, last_phase, st.learn.phase, out.gaze_request, out.trial_done,
+                   out.cell_updated, p.q[0], p.q[1], p.qd[0], p.qd[1], out.torque[0],
+                   out.torque[1], st.faults);
+        last_phase = st.learn.phase;
+#endif
         plant_step(&p, out.torque);
         if (out.gaze_request == 1u + HAL_GAZE_TARGET ||
             (st.learn.mode == DR_MODE_TRACK && k % (400u * rate_hz / 1000u + 1u) == 0u)) {
