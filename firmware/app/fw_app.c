@@ -1,0 +1,332 @@
+/* fw_app.c: the firmware application: core + CAN codec + HAL (see fw_app.h). */
+#include "firmware/app/fw_app.h"
+
+#include "firmware/can/frames.h"
+#include "firmware/can/odrive.h"
+#include "firmware/persist.h"
+
+_Static_assert(DR_AXIS_FAULT_HEARTBEAT == DR_FAULT_DRIVER_HEARTBEAT, "drv.h fault bits");
+_Static_assert(DR_AXIS_FAULT_ERROR == DR_FAULT_DRIVER_ERROR, "drv.h fault bits");
+
+#define ALL_JOINTS ((uint8_t)((1u << DR_N_JOINTS) - 1u))
+
+void dr_app_cfg_default(dr_app_cfg_t *cfg)
+{
+    *cfg = (dr_app_cfg_t){0};
+    cfg->node[0] = DR_NODE_SHOULDER;
+    cfg->node[1] = DR_NODE_ELBOW;
+    cfg->profile = &dr_odrv_profile;
+    dr_axis_cfg_default(&cfg->axis);
+    cfg->status_period_us = 20000u;
+    cfg->can_hb_period_us = 1000000u;
+    cfg->can_status_period_us = 100000u;
+    cfg->can_fixations = 0;
+    cfg->can_gaze = 0;
+}
+
+int dr_app_init(dr_app_t *app, const dr_app_cfg_t *cfg, const dr_core_cfg_t *core_cfg,
+                const hal_t *hal)
+{
+    if (!app || !cfg || !core_cfg || !hal || !hal->can || !hal->clock || !hal->fix ||
+        !hal->tlm || !cfg->profile)
+        return HAL_EINVAL;
+    *app = (dr_app_t){0};
+    app->cfg = cfg;
+    app->core_cfg = core_cfg;
+    app->hal = hal;
+    int rc = dr_core_init(&app->core, core_cfg);
+    if (rc != 0)
+        return rc;
+    dr_us_t now = hal_clock_now_us(hal->clock);
+    for (unsigned j = 0; j < DR_N_JOINTS; j++)
+        dr_axis_init(&app->axis[j], cfg->node[j], now);
+    app->can_state = HAL_CAN_ACTIVE;
+    app->last_status_us = now;
+    app->last_hb_us = now;
+    app->last_can_status_us = now;
+    app->fix_seq_state = DR_FRM_SEQ_NONE;
+    return 0;
+}
+
+/* Count one rejected frame by its DR_CAN_E* code. */
+static void count_reject(dr_app_t *app, int rc)
+{
+    switch (rc) {
+    case DR_CAN_EDLC: app->cnt.rej_dlc++; break;
+    case DR_CAN_ENAN: app->cnt.rej_nan++; break;
+    case DR_CAN_EINF: app->cnt.rej_inf++; break;
+    case DR_CAN_ERANGE: app->cnt.rej_range++; break;
+    case DR_CAN_EKIND: app->cnt.rej_kind++; break;
+    default: app->cnt.rej_other++; break;
+    }
+}
+
+static uint32_t rejected_total(const dr_app_t *app)
+{
+    const dr_app_counters_t *c = &app->cnt;
+    return c->rej_dlc + c->rej_nan + c->rej_inf + c->rej_range + c->rej_kind + c->rej_other;
+}
+
+static int joint_of_node(const dr_app_t *app, uint8_t node)
+{
+    for (unsigned j = 0; j < DR_N_JOINTS; j++)
+        if (app->cfg->node[j] == node)
+            return (int)j;
+    return -1;
+}
+
+static void give_fixation(dr_app_t *app, const hal_fixation_t *fx)
+{
+    int r = dr_core_on_fixation(&app->core, app->core_cfg, fx);
+    if (r > 0)
+        app->cnt.fix_accepted++;
+    else if (r == 0)
+        app->cnt.fix_ignored++;
+    else
+        app->cnt.fix_rejected++;
+}
+
+/* One received frame: driver profile first, then devreach's own frames, else unknown. */
+static void on_frame(dr_app_t *app, const hal_can_frame_t *f, dr_us_t now_us)
+{
+    if (f->flags & HAL_CAN_ERR) {
+        app->cnt.can_err_frames++;
+        return;
+    }
+    dr_drv_event_t ev;
+    int rc = app->cfg->profile->decode(&ev, f);
+    if (rc < 0) {
+        count_reject(app, rc);
+        return;
+    }
+    if (rc > 0) {
+        int j = joint_of_node(app, ev.node);
+        if (j < 0) {
+            app->cnt.can_ignored++; /* a driver that is not ours */
+            return;
+        }
+        if (ev.kind == DR_DRV_EV_HEARTBEAT) {
+            dr_axis_on_event(&app->axis[j], &ev, now_us);
+        } else if (ev.kind == DR_DRV_EV_ESTIMATE) {
+            app->q[j] = ev.pos;
+            app->qd[j] = ev.vel;
+            app->fresh |= (uint8_t)(1u << j);
+        }
+        return;
+    }
+    int m = dr_msg_find(f->id, 0);
+    if (m < 0 || (f->flags & HAL_CAN_EFF)) {
+        app->cnt.can_unknown++;
+        return;
+    }
+    if (m == DR_MSG_HEAD_FIXATION && app->cfg->can_fixations) {
+        hal_fixation_t fx;
+        rc = dr_frm_fix_decode(&fx, f, now_us, &app->fix_seq_state);
+        if (rc != DR_CAN_OK) {
+            count_reject(app, rc);
+            return;
+        }
+        give_fixation(app, &fx);
+        return;
+    }
+    app->cnt.can_ignored++; /* known, but another node's business */
+}
+
+void dr_app_poll(dr_app_t *app, dr_us_t now_us)
+{
+    const hal_t *h = app->hal;
+    hal_can_poll(h->can, now_us);
+    for (unsigned i = 0; i < DR_APP_MAX_RX_PER_POLL; i++) {
+        hal_can_frame_t f;
+        int rc = hal_can_recv(h->can, &f);
+        if (rc <= 0)
+            break;
+        app->cnt.can_rx++;
+        on_frame(app, &f, now_us);
+    }
+    for (unsigned i = 0; i < DR_APP_MAX_FIX_PER_POLL; i++) {
+        hal_fixation_t fx;
+        int rc = hal_fix_poll(h->fix, &fx, &app->cnt.fix_port_rejected);
+        if (rc <= 0)
+            break;
+        give_fixation(app, &fx);
+    }
+    hal_can_state_t st = hal_can_state(h->can, 0);
+    if (st == HAL_CAN_BUS_OFF && app->can_state != HAL_CAN_BUS_OFF) {
+        app->cnt.bus_off++;
+        app->pending |= DR_FAULT_BUS_OFF;
+        hal_log(h->log, HAL_LOG_ERROR, "can: bus-off", (int32_t)app->cnt.bus_off);
+    }
+    app->can_state = st;
+}
+
+int dr_app_tick_ready(const dr_app_t *app)
+{
+    return (app->fresh & ALL_JOINTS) == ALL_JOINTS;
+}
+
+static void send(dr_app_t *app, const hal_can_frame_t *f)
+{
+    if (hal_can_send(app->hal->can, f) == HAL_OK)
+        app->cnt.can_tx++;
+    else
+        app->cnt.can_tx_fail++;
+}
+
+void dr_app_status(hal_arm_status_t *out, const dr_app_t *app)
+{
+    dr_core_status(out, &app->core);
+    out->can_rx = app->cnt.can_rx;
+    out->can_tx = app->cnt.can_tx;
+    out->can_rejected = rejected_total(app);
+    out->can_unknown = app->cnt.can_unknown;
+    out->fix_rejected += app->cnt.fix_port_rejected;
+}
+
+/* Controller heartbeat and status frames on CAN, at their rates (heartbeat also on change). */
+static void can_reports(dr_app_t *app, const hal_arm_status_t *s, dr_us_t now_us)
+{
+    const dr_app_cfg_t *cfg = app->cfg;
+    if (cfg->can_hb_period_us) {
+        int changed = !app->hb_sent || s->mode != app->hb_mode || s->phase != app->hb_phase ||
+                      s->faults != app->hb_faults;
+        if (changed || dr_us_elapsed(now_us, app->last_hb_us) >= cfg->can_hb_period_us) {
+            dr_frm_ctrl_hb_t hb = {s->mode, s->phase, s->faults, s->trials};
+            hal_can_frame_t f;
+            (void)dr_frm_ctrl_hb_encode(&f, &hb);
+            send(app, &f);
+            app->last_hb_us = now_us;
+            app->hb_mode = s->mode;
+            app->hb_phase = s->phase;
+            app->hb_faults = s->faults;
+            app->hb_sent = 1;
+        }
+    }
+    if (cfg->can_status_period_us &&
+        dr_us_elapsed(now_us, app->last_can_status_us) >= cfg->can_status_period_us) {
+        hal_can_frame_t f[3];
+        (void)dr_frm_status_encode(f, s);
+        for (unsigned i = 0; i < 3u; i++)
+            send(app, &f[i]);
+        app->last_can_status_us = now_us;
+    }
+}
+
+void dr_app_tick(dr_app_t *app, dr_us_t now_us)
+{
+    const hal_t *h = app->hal;
+    const dr_app_cfg_t *cfg = app->cfg;
+    dr_core_in_t in = {0};
+    dr_core_out_t out;
+    uint16_t faults = app->pending;
+    for (unsigned j = 0; j < DR_N_JOINTS; j++)
+        faults |= app->axis[j].faults;
+    if ((app->fresh & ALL_JOINTS) != ALL_JOINTS)
+        app->cnt.lockstep_incomplete++;
+    in.now_us = now_us;
+    in.joints_fresh = app->fresh;
+    for (unsigned j = 0; j < DR_N_JOINTS; j++) {
+        in.q[j] = app->q[j];
+        in.qd[j] = app->qd[j];
+    }
+    in.app_faults = (uint16_t)(faults & ~app->raised);
+    app->raised |= faults;
+    app->pending = 0;
+    app->fresh = 0;
+    dr_core_step(&out, app->core_cfg, &app->core, &in);
+    app->cnt.ticks++;
+    app->armed = out.armed;
+
+    /* drivers: state machines, then the torques to the armed ones */
+    for (unsigned j = 0; j < DR_N_JOINTS; j++) {
+        hal_can_frame_t fr[2u * DR_DRV_MAX_FRAMES];
+        unsigned n = dr_axis_step(fr, 2u * DR_DRV_MAX_FRAMES, &cfg->axis, cfg->profile,
+                                  &app->axis[j], out.armed, now_us);
+        for (unsigned k = 0; k < n; k++)
+            send(app, &fr[k]);
+        if (out.armed && app->axis[j].state == DR_AXIS_ARMED) {
+            hal_can_frame_t t;
+            (void)cfg->profile->torque(&t, cfg->node[j], out.torque[j]);
+            send(app, &t);
+        }
+    }
+
+    if (out.gaze_request) {
+        uint8_t look = (uint8_t)(out.gaze_request - 1u);
+        app->gaze_seq++;
+        (void)hal_tlm_gaze_request(h->tlm, look, app->gaze_seq);
+        if (cfg->can_gaze) {
+            hal_can_frame_t f;
+            (void)dr_frm_gaze_encode(&f, look, app->gaze_seq);
+            send(app, &f);
+        }
+    }
+    if (out.trial_done)
+        (void)hal_tlm_trial(h->tlm, &out.trial);
+    if (out.cell_updated)
+        (void)hal_tlm_map_cell(h->tlm, &out.cell);
+
+    int want_status = cfg->status_period_us &&
+                      dr_us_elapsed(now_us, app->last_status_us) >= cfg->status_period_us;
+    if (want_status || cfg->can_hb_period_us || cfg->can_status_period_us) {
+        hal_arm_status_t s;
+        dr_app_status(&s, app);
+        s.t_us = now_us;
+        if (want_status) {
+            (void)hal_tlm_arm_status(h->tlm, &s);
+            app->last_status_us = now_us;
+        }
+        can_reports(app, &s, now_us);
+    }
+}
+
+int dr_app_save_map(dr_app_t *app)
+{
+    if (!app->hal->storage)
+        return HAL_ENOSYS;
+    return dr_persist_save(app->hal->storage, &app->core_cfg->map, &app->core.map,
+                           &app->map_generation);
+}
+
+int dr_app_load_map(dr_app_t *app)
+{
+    if (!app->hal->storage)
+        return HAL_ENOSYS;
+    return dr_persist_load(&app->core.map, &app->core_cfg->map, app->hal->storage,
+                           &app->map_generation);
+}
+
+int dr_app_shutdown(dr_app_t *app, dr_us_t now_us)
+{
+    int sent = 0;
+    for (unsigned j = 0; j < DR_N_JOINTS; j++) {
+        hal_can_frame_t fr[DR_DRV_MAX_FRAMES];
+        unsigned n = app->cfg->profile->disarm(fr, DR_DRV_MAX_FRAMES, app->cfg->node[j]);
+        for (unsigned k = 0; k < n; k++)
+            if (hal_can_send(app->hal->can, &fr[k]) == HAL_OK) {
+                app->cnt.can_tx++;
+                sent++;
+            } else {
+                app->cnt.can_tx_fail++;
+            }
+        app->axis[j].state = DR_AXIS_DISARMED;
+        app->axis[j].closed_loop = 0;
+    }
+    app->armed = 0;
+    hal_log(app->hal->log, HAL_LOG_INFO, "app: drivers disarmed", (int32_t)now_us);
+    return sent;
+}
+
+void dr_app_clear_faults(dr_app_t *app, dr_us_t now_us)
+{
+    dr_core_clear_faults(&app->core);
+    for (unsigned j = 0; j < DR_N_JOINTS; j++)
+        dr_axis_clear(&app->axis[j], now_us);
+    app->raised = 0;
+    app->pending = 0;
+}
+
+void dr_app_set_mode(dr_app_t *app, dr_mode_t mode)
+{
+    dr_core_set_mode(&app->core, mode);
+}
