@@ -1,0 +1,19 @@
+# Tests of tools/experiment (devreach-experiment):
+#   test_exp_cfg         (unit) flags, learner configuration, statistics
+#   test_exp_run         (sim)  a short end-to-end run: the error falls from the reflex-only map,
+#                               results.json matches results.schema.json, the CSVs exist
+#   test_exp_adapt       (sim)  --change-body on a short run fills the adaptation report
+dr_add_test(NAME test_exp_cfg SOURCES test_exp_cfg.c LABELS unit LIBS dr_experiment_base)
+if(TARGET dr_experiment)
+  set(_py ${PROJECT_SOURCE_DIR}/.venv/bin/python)
+  if(NOT EXISTS ${_py})
+    set(_py python3)
+  endif()
+  foreach(t run adapt)
+    dr_add_test(NAME test_exp_${t} SOURCES test_exp_${t}.c LABELS sim LIBS dr_experiment
+                TIMEOUT 180)
+    target_compile_definitions(test_exp_${t} PRIVATE
+      DR_SOURCE_DIR="${PROJECT_SOURCE_DIR}" DR_TEST_PYTHON="${_py}"
+      DR_TEST_OUT="${CMAKE_CURRENT_BINARY_DIR}/out_${t}")
+  endforeach()
+endif()

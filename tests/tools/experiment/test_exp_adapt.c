@@ -1,0 +1,68 @@
+/* test_exp_adapt.c: the adaptation path of the experiment (--change-body, exp_run.c): a short
+ * run that trains 10 trials, lengthens the forearm by 10 %, trains 20 more with an evaluation
+ * every 10, and reports the adaptation fields (results.json's "adaptation" entry, schema
+ * checked). */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "tests/testlib.h"
+#include "tools/experiment/exp.h"
+
+static exp_opts_t o;
+static exp_run_t r;
+
+int main(void)
+{
+    const char *out = DR_TEST_OUT;
+    char *argv[] = {"devreach-experiment", "--trials", "10", "--checkpoints", "0,10",
+                    "--reaches", "2", "--change-body", "forearm=1.1@10", "--adapt-trials",
+                    "20", "--adapt-every", "10", "--out", (char *)out, "--no-oracle",
+                    "--no-plots", "--no-track", "--no-progress", "--quiet", NULL};
+    int argc = (int)(sizeof argv / sizeof argv[0]) - 1;
+    CHECK_EQ(exp_cli_parse(&o, argc, argv, stderr), 0);
+    CHECK_EQ(o.change.enabled, 1);
+    CHECK_EQ(o.change.link, 1);
+    char sub[EXP_PATH_MAX];
+    snprintf(sub, sizeof sub, "%s/csv", out);
+    CHECK_EQ(exp_mkdirs(sub), 0);
+    CHECK_EQ(exp_run_inproc(&o, &r), 0);
+    const exp_result_t *res = &r.results[0];
+    CHECK(res->has_adapt);
+    CHECK_EQ(res->n_adapt, 3); /* 0, 10 and 20 trials after the change */
+    CHECK_EQ(res->adapt_trials[0], 0);
+    CHECK_EQ(res->adapt_trials[1], 10);
+    CHECK_EQ(res->adapt_trials[2], 20);
+    CHECK(res->adapt_pre_mm > 0.0);
+    CHECK(res->adapt_post_mm > 0.0);
+    CHECK_NEAR(res->adapt_post_mm, res->adapt_mean_mm[0], 1e-9);
+    for (int k = 0; k < res->n_adapt; k++)
+        CHECK(res->adapt_mean_mm[k] > 0.0);
+    /* recovered_after is either -1 (never) or one of the evaluation points after the change */
+    CHECK(res->adapt_recovered_after == -1 || res->adapt_recovered_after == 10 ||
+          res->adapt_recovered_after == 20);
+    if (res->adapt_recovered_after > 0) {
+        int k = res->adapt_recovered_after / 10;
+        CHECK(res->adapt_mean_mm[k] <= 1.3 * res->adapt_pre_mm);
+    }
+    printf("test_exp_adapt: %.1f mm before the change, %.1f right after, %.1f / %.1f after 10 / "
+           "20 trials; recovered after %d\n",
+           res->adapt_pre_mm, res->adapt_mean_mm[0], res->adapt_mean_mm[1],
+           res->adapt_mean_mm[2], res->adapt_recovered_after);
+
+    r.wall_s = 1.0;
+    CHECK_EQ(exp_write_results_json(&o, &r), 0);
+    char cmd[4 * EXP_PATH_MAX];
+    snprintf(cmd, sizeof cmd,
+             "%s " DR_SOURCE_DIR "/tools/experiment/validate.py " DR_SOURCE_DIR
+             "/tools/experiment/results.schema.json %s/results.json",
+             DR_TEST_PYTHON, out);
+    CHECK_EQ(system(cmd), 0);
+    snprintf(cmd, sizeof cmd,
+             "%s -c \"import json,sys; a=json.load(open('%s/results.json'))['adaptation']; "
+             "sys.exit(0 if a and a['link']=='forearm' and abs(a['scale']-1.1)<1e-9 and "
+             "a['at_trial']==10 and len(a['curve'])==3 and 'recovered_after_trials' in a else 1)\"",
+             DR_TEST_PYTHON, out);
+    CHECK_EQ(system(cmd), 0);
+    return dr_test_end();
+}

@@ -1,0 +1,93 @@
+"""test_lcm_spy: tools/lcm-spy starts Debian's lcm-spy on Java 17 under Xvfb and shows every
+devreach channel decoded.
+
+The fixture publisher (tests/tools/lcm_fixture_pub.c) publishes every devreach type on its
+channel; tools/lcm-spy runs under xvfb-run with the SpyProbe agent (tests/tools/java/SpyProbe.java)
+that reads lcm-spy's channel table from its window. Checked: lcm-spy's class-path scan found
+the devreach types ("Found N LCM types"), and each of the six channels appears in the window
+with its devreach type, messages counted and none undecodable. Negative control: with a jar
+without the types, the channels appear but with no type, and the probe does not report OK.
+"""
+
+import os
+import re
+import shutil
+import sys
+
+import toolstest as t
+
+SPY = os.path.join(t.TOP, "tools/lcm-spy")
+
+
+def spy(url, jar, timeout_s, channels):
+    probe = t.env("DR_SPYPROBE_JAR")
+    spec = ",".join("%s:%s" % (ch, cls) for ch, cls in channels.items())
+    return t.run(["xvfb-run", "-a", SPY, "--lcm-url=" + url], timeout=timeout_s + 40,
+                 env_extra={"DR_LCMTYPES_JAR": jar,
+                            "JAVA_TOOL_OPTIONS":
+                                "-javaagent:%s=channels=%s;timeout=%d" % (probe, spec, timeout_s)})
+
+
+def rows(stdout, tag):
+    out = {}
+    for line in stdout.splitlines():
+        f = line.split("\t")
+        if f[0] == tag and len(f) >= 3:
+            out[f[1]] = f[2:]
+    return out
+
+
+def main():
+    work = t.workdir()
+    if not shutil.which("xvfb-run"):
+        t.check(False, "xvfb-run is installed (tools/bootstrap: xvfb)")
+        return t.end()
+    types_jar = t.env("DR_LCMTYPES_JAR")
+    url = t.lcm_url()
+    pub = t.start([t.env("DR_FIXTURE_PUB"), "--url", url, "--rounds", "0", "--period-ms", "20"])
+    try:
+        p = spy(url, types_jar, 40, t.CHANNELS)
+        out = p.stdout
+        t.check(p.returncode == 0 and "SPYPROBE: OK" in out,
+                "lcm-spy shows every devreach channel decoded", out + p.stderr[-3000:])
+        m = re.search(r"Found (\d+) LCM types", out)
+        t.check(m is not None and int(m.group(1)) >= len(t.CHANNELS),
+                "lcm-spy's class-path scan found the devreach types", out)
+        t.check("Unrecognized option" not in p.stderr, "Java 17 accepts the launch",
+                p.stderr[-2000:])
+        t.check("types jar " + types_jar in p.stderr, "the launcher says which jar it uses",
+                p.stderr[-2000:])
+        final = rows(out, "SPYFINAL")
+        for ch, cls in t.CHANNELS.items():
+            r = final.get(ch)
+            t.check(r is not None and r[0] == cls.split(".")[-1] and int(r[1]) > 0
+                    and r[-1].strip() == "0",
+                    "%s listed as %s with messages, none undecodable" % (ch, cls), r)
+
+        # Negative control: the probe's jar holds no LCM type.
+        p = spy(url, t.env("DR_SPYPROBE_JAR"), 6, t.CHANNELS)
+        t.check(p.returncode == 3 and "SPYPROBE: TIMEOUT" in p.stdout,
+                "without the types the probe does not report the channels decoded", p.stdout)
+        seen = rows(p.stdout, "SPYROW")
+        t.check(set(t.CHANNELS) <= set(seen) and
+                all(seen[ch][0].strip() != cls.split(".")[-1] for ch, cls in t.CHANNELS.items()),
+                "without the types the channels appear, undecoded", p.stdout)
+    finally:
+        t.stop(pub, timeout=5)
+
+    p = t.run([SPY, "--print-jar"], env_extra={"DR_LCMTYPES_JAR": types_jar})
+    t.check(p.returncode == 0 and p.stdout.strip() == types_jar, "--print-jar", p.stdout)
+    p = t.run([SPY, "--print-jar"], env_extra={"DR_LCMTYPES_JAR": os.path.join(work, "no.jar")})
+    t.check(p.returncode == 1 and "no such file" in p.stderr, "a missing DR_LCMTYPES_JAR is named",
+            p.stderr)
+    p = t.run([SPY, "--help"])
+    t.check(p.returncode == 0 and "tools/lcm-spy" in p.stdout, "--help", p.stdout)
+    # What the launcher works around (informational: Debian may fix its script one day).
+    r = t.run(["/usr/bin/lcm-spy", "--help"], timeout=20, env_extra={"JDK_JAVA_OPTIONS": ""})
+    print("stock /usr/bin/lcm-spy without the workaround: rc %d%s" % (
+        r.returncode, " (Unrecognized option: -Xincgc)" if "Unrecognized option" in r.stderr else ""))
+    return t.end()
+
+
+if __name__ == "__main__":
+    sys.exit(main())

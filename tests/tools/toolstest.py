@@ -1,0 +1,143 @@
+"""toolstest: the small harness of tests/tools/*.py (the Python drivers of the lcm-label tests).
+
+Like tests/testlib.h: check(cond, what) records a check and prints the failures, end() prints
+"<prog>: N passed, N failed" and returns the exit status. Paths come from the environment that
+tests/tools/CMakeLists.txt gives each test (DR_TOP, DR_FIXTURE_PUB, DR_LCMTYPES_JAR, ...).
+"""
+
+import os
+import random
+import signal
+import subprocess
+import sys
+import time
+
+_passed = 0
+_failed = 0
+
+TOP = os.environ.get("DR_TOP", os.path.abspath(os.path.join(os.path.dirname(__file__), "..", "..")))
+CHANNELS = {
+    "DEVREACH_FIXATION": "devreach.fixation_t",
+    "DEVREACH_GAZE": "devreach.gaze_request_t",
+    "DEVREACH_STATUS": "devreach.arm_status_t",
+    "DEVREACH_TRIAL": "devreach.trial_t",
+    "DEVREACH_MAP_CELL": "devreach.map_cell_t",
+    "DEVREACH_SIM_TRUTH": "devreach.sim_truth_t",
+}
+
+
+def env(name):
+    v = os.environ.get(name)
+    if not v:
+        print("toolstest: %s is not set (run the test through ctest)" % name, file=sys.stderr)
+        sys.exit(2)
+    return v
+
+
+def check(cond, what, detail=""):
+    """Record one check; print it when it fails. Returns cond."""
+    global _passed, _failed
+    if cond:
+        _passed += 1
+    else:
+        _failed += 1
+        print("FAIL: %s%s" % (what, ("\n      " + str(detail).replace("\n", "\n      "))
+                              if detail else ""))
+    return bool(cond)
+
+
+def end():
+    print("%s: %d passed, %d failed" % (os.path.basename(sys.argv[0]), _passed, _failed))
+    return 0 if _failed == 0 and _passed > 0 else 1
+
+
+def workdir():
+    """A fresh ./work folder (the ctest working directory holds the previous run's files)."""
+    import shutil
+    w = os.path.join(os.getcwd(), "work")
+    shutil.rmtree(w, ignore_errors=True)
+    os.makedirs(w)
+    return w
+
+
+def lcm_url():
+    """A udpm URL on a port of its own, so tests running at the same time do not hear each other."""
+    port = random.Random(os.getpid() * 1000003 + time.time_ns()).randrange(20000, 60000)
+    return "udpm://239.255.76.67:%d?ttl=0" % port
+
+
+def run(argv, timeout=60, env_extra=None, **kw):
+    """Run argv to completion; returns CompletedProcess with text stdout and stderr."""
+    e = dict(os.environ)
+    if env_extra:
+        e.update(env_extra)
+    try:
+        return subprocess.run(argv, capture_output=True, text=True, timeout=timeout, env=e, **kw)
+    except subprocess.TimeoutExpired as t:
+        return subprocess.CompletedProcess(argv, -999, t.stdout or "", (t.stderr or "") +
+                                           "\n[toolstest: timed out after %ds]" % timeout)
+
+
+def start(argv, env_extra=None, **kw):
+    e = dict(os.environ)
+    if env_extra:
+        e.update(env_extra)
+    return subprocess.Popen(argv, env=e, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True, **kw)
+
+
+def stop(p, sig=signal.SIGINT, timeout=10):
+    """Send sig to p and collect it: returns (returncode, stdout, stderr)."""
+    if p.poll() is None:
+        p.send_signal(sig)
+    try:
+        out, err = p.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        p.kill()
+        out, err = p.communicate()
+    return p.returncode, out, err
+
+
+def wait_for_file(path, timeout=5.0):
+    t = time.time() + timeout
+    while time.time() < t:
+        if os.path.exists(path):
+            return True
+        time.sleep(0.05)
+    return False
+
+
+def read_events(path):
+    """[(channel, data)] of an LCM log, read with the PyPI lcm module's EventLog."""
+    import lcm
+    log = lcm.EventLog(path, "r")
+    out = [(ev.channel, bytes(ev.data)) for ev in log]
+    log.close()
+    return out
+
+
+def fixture_log(path, rounds):
+    """Write the fixture session (tests/tools/lcm_fixture_pub.c) straight into a log."""
+    r = run([env("DR_FIXTURE_PUB"), "--log", path, "--rounds", str(rounds)])
+    if r.returncode != 0:
+        print("toolstest: lcm_fixture_pub --log failed: %s" % r.stderr, file=sys.stderr)
+        sys.exit(1)
+    return path
+
+
+def record(path, rounds, period_ms=2, url=None):
+    """Record `rounds` fixture rounds published on LCM with tools/lcmlog/record (lcm-logger).
+    Returns (recorder's returncode, its stderr)."""
+    url = url or lcm_url()
+    if os.path.exists(path):
+        os.remove(path)
+    rec = start([os.path.join(TOP, "tools/lcmlog/record"), "-o", path, "--url", url])
+    wait_for_file(path)
+    time.sleep(0.3)
+    pub = run([env("DR_FIXTURE_PUB"), "--url", url, "--rounds", str(rounds),
+               "--period-ms", str(period_ms)])
+    time.sleep(0.3)
+    rc, _, err = stop(rec)
+    if pub.returncode != 0:
+        print("toolstest: publisher failed: %s" % pub.stderr, file=sys.stderr)
+    return rc, err
