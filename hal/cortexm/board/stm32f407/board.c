@@ -14,7 +14,7 @@ static int wait_bit(volatile uint32_t *reg, uint32_t bit)
 }
 
 /* SYSCLK = f_in / M * N / P = 168 MHz; APB1 = /4, APB2 = /2 (RM0090 section 6.3.2). */
-int dr_board_clock_init(void)
+uint32_t dr_board_clock_init(void)
 {
     RCC_CR |= RCC_CR_HSION;
     (void)wait_bit(&RCC_CR, RCC_CR_HSIRDY);
@@ -29,13 +29,13 @@ int dr_board_clock_init(void)
     RCC_PLLCFGR = m | (336u << 6) | (0u << 16) | (hse ? RCC_PLLCFGR_SRC_HSE : 0u) | (7u << 24);
     RCC_CR |= RCC_CR_PLLON;
     if (!wait_bit(&RCC_CR, RCC_CR_PLLRDY))
-        return hse; /* stay on HSI 16 MHz: the caller sees SysTick/CAN init fail at 168 MHz */
+        return 16000000u; /* stay on HSI 16 MHz */
     RCC_CFGR = (RCC_CFGR & ~0x3u) | RCC_CFGR_SW_PLL;
     for (uint32_t i = 0; i < SPIN && (RCC_CFGR & RCC_CFGR_SWS_MASK) != RCC_CFGR_SWS_PLL; i++) {
     }
     if (!hse)
         RCC_CR &= ~RCC_CR_HSEON;
-    return hse;
+    return (RCC_CFGR & RCC_CFGR_SWS_MASK) == RCC_CFGR_SWS_PLL ? DR_BOARD_SYSCLK_HZ : 16000000u;
 }
 
 /* PB8/PB9: MODER 10 (AF), AFRH AF9, very high speed, pull-up on RX. */

@@ -12,8 +12,9 @@
 #define DR_BOARD_SYSCLK_HZ 168000000u
 #define DR_BOARD_APB1_HZ 42000000u
 
-/* Clock tree as above. Returns 1 when running from HSE, 0 from HSI. */
-int dr_board_clock_init(void);
+/* Clock tree as above. Returns SYSCLK in Hz: DR_BOARD_SYSCLK_HZ, or 16 MHz (HSI, no PLL)
+ * when the PLL did not lock. APB1 = SYSCLK / 4 either way. */
+uint32_t dr_board_clock_init(void);
 
 /* GPIOB 8/9 to CAN1 (AF9), CAN1 clock on and reset released. */
 void dr_board_can_pins(void);

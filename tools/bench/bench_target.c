@@ -1,0 +1,124 @@
+/* bench_target.c: the Cortex-M4 benchmark (not a test; see target.cmake).
+ *
+ * 1. Runs dr-qemu-bench.elf under
+ *      qemu-system-arm -M mps2-an386 -icount shift=0 -semihosting-config enable=on,target=native
+ *    (deterministic: one instruction = 1 ns of virtual time) and prints what it reports:
+ *    instructions per control tick (mean, worst case with the map read-out and update included)
+ *    for each read-out, and the read-outs alone.
+ * 2. Runs arm-none-eabi-size on the board image devreach-stm32f407.elf: flash = text + data,
+ *    RAM = data + bss (the stack reserve is in bss).
+ * 3. Prints PASS/FAIL against the budgets: worst tick <= 2000 instructions, flash <= 48 KB,
+ *    RAM <= 24 KB. Exit status 0 when every budget passes, 1 otherwise, 2 on a usage error.
+ * Usage: bench_target [--qemu PATH] [--image ELF] [--board ELF] [--size PATH] */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define BUDGET_TICK_INSNS 2000UL
+#define BUDGET_FLASH 49152UL
+#define BUDGET_RAM 24576UL
+
+static unsigned long field(const char *line, const char *key)
+{
+    char k[64];
+    snprintf(k, sizeof k, " %s=", key);
+    const char *p = strstr(line, k);
+    return p ? strtoul(p + strlen(k), NULL, 10) : 0UL;
+}
+
+int main(int argc, char **argv)
+{
+    const char *qemu = DR_QEMU_DEFAULT, *image = DR_BENCH_ELF_DEFAULT;
+    const char *board = DR_BOARD_ELF_DEFAULT, *size = DR_SIZE_DEFAULT;
+    for (int i = 1; i < argc; i++) {
+        if (i + 1 < argc && !strcmp(argv[i], "--qemu"))
+            qemu = argv[++i];
+        else if (i + 1 < argc && !strcmp(argv[i], "--image"))
+            image = argv[++i];
+        else if (i + 1 < argc && !strcmp(argv[i], "--board"))
+            board = argv[++i];
+        else if (i + 1 < argc && !strcmp(argv[i], "--size"))
+            size = argv[++i];
+        else {
+            fprintf(stderr, "usage: %s [--qemu PATH] [--image ELF] [--board ELF] [--size PATH]\n",
+                    argv[0]);
+            return 2;
+        }
+    }
+    int ok = 1;
+    char cmd[8192], line[1024];
+
+    /* 1. instructions per tick */
+    snprintf(cmd, sizeof cmd,
+             "'%s' -M mps2-an386 -icount shift=0 -nographic -monitor none -serial none "
+             "-semihosting-config enable=on,target=native -kernel '%s'",
+             qemu, image);
+    printf("== %s\n", cmd);
+    fflush(stdout);
+    FILE *p = popen(cmd, "r");
+    unsigned long worst = 0, n_tick_lines = 0;
+    int done = 0;
+    char worst_name[128] = "?";
+    if (p) {
+        while (fgets(line, sizeof line, p)) {
+            fputs(line, stdout);
+            if (!strncmp(line, "tick ", 5)) {
+                unsigned long w = field(line, "worst_insns");
+                n_tick_lines++;
+                if (w >= worst) {
+                    worst = w;
+                    const char *r = strstr(line, "readout=");
+                    if (r)
+                        sscanf(r + 8, "%127s", worst_name);
+                }
+            }
+            if (!strncmp(line, "done", 4))
+                done = 1;
+        }
+        int st = pclose(p);
+        if (st != 0)
+            done = 0;
+    }
+    if (!done || n_tick_lines == 0) {
+        printf("FAIL  the benchmark image did not run to the end (%s)\n", image);
+        ok = 0;
+    } else {
+        int pass = worst <= BUDGET_TICK_INSNS;
+        printf("%s  control tick, worst case (map read-out and update included): %lu "
+               "instructions (readout %s), budget %lu\n",
+               pass ? "PASS" : "FAIL", worst, worst_name, BUDGET_TICK_INSNS);
+        ok &= pass;
+    }
+
+    /* 2. size report of the board image */
+    snprintf(cmd, sizeof cmd, "'%s' --format=berkeley '%s'", size, board);
+    printf("== %s\n", cmd);
+    fflush(stdout);
+    p = popen(cmd, "r");
+    unsigned long text = 0, data = 0, bss = 0;
+    int got = 0;
+    if (p) {
+        while (fgets(line, sizeof line, p)) {
+            fputs(line, stdout);
+            if (sscanf(line, "%lu %lu %lu", &text, &data, &bss) == 3)
+                got = 1;
+        }
+        if (pclose(p) != 0)
+            got = 0;
+    }
+    if (!got) {
+        printf("FAIL  no size report for the board image (%s)\n", board);
+        ok = 0;
+    } else {
+        unsigned long flash = text + data, ram = data + bss;
+        int pf = flash <= BUDGET_FLASH, pr = ram <= BUDGET_RAM;
+        printf("%s  flash (text + data): %lu bytes = %.1f KB, budget 48 KB\n", pf ? "PASS" : "FAIL",
+               flash, (double)flash / 1024.0);
+        printf("%s  RAM (data + bss, stack included): %lu bytes = %.1f KB, budget 24 KB "
+               "(32x32 map)\n",
+               pr ? "PASS" : "FAIL", ram, (double)ram / 1024.0);
+        ok &= pf & pr;
+    }
+    printf("%s\n", ok ? "bench_target: all budgets PASS" : "bench_target: some budget FAILS");
+    return ok ? 0 : 1;
+}

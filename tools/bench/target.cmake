@@ -1,0 +1,27 @@
+# tools/bench/target.cmake: the Cortex-M4 benchmark (not a test).
+#   cortex-m4 build (included from hal/cortexm/CMakeLists.txt): dr-qemu-bench.elf, the
+#     mps2-an386 image that times the core's control tick;
+#   host build (included by tools/bench/CMakeLists.txt): bench_target, which runs that image
+#     under qemu -icount shift=0, reads the board image's size report, and prints the figures
+#     with PASS/FAIL against the budgets (2,000 instructions per tick worst case, flash 48 KB,
+#     RAM 24 KB with a 32x32 map). Run: build/<preset>/tools/bench/bench_target
+if(DR_TARGET_CORTEXM)
+  if(TARGET dr_core)
+    add_executable(dr-qemu-bench ${PROJECT_SOURCE_DIR}/tools/bench/bench_target_image.c)
+    target_link_libraries(dr-qemu-bench PRIVATE dr_core)
+    set_target_properties(dr-qemu-bench PROPERTIES
+      RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tools/bench)
+    dr_cm_image(dr-qemu-bench mps2_an386)
+  endif()
+  return()
+endif()
+
+include(${PROJECT_SOURCE_DIR}/hal/cortexm/host.cmake)
+add_executable(bench_target ${CMAKE_CURRENT_LIST_DIR}/bench_target.c)
+target_link_libraries(bench_target PRIVATE dr_warnings)
+target_compile_definitions(bench_target PRIVATE
+  DR_QEMU_DEFAULT="${DR_QEMU_SYSTEM_ARM}"
+  DR_BENCH_ELF_DEFAULT="${DR_QEMU_BENCH_ELF}"
+  DR_BOARD_ELF_DEFAULT="${DR_BOARD_ELF}"
+  DR_SIZE_DEFAULT="${DR_ARM_SIZE}")
+add_dependencies(bench_target dr_cortexm4_images)
