@@ -271,8 +271,8 @@ int sim_plant_check(const sim_plant_t *p, char *err, size_t errlen)
         errf(err, errlen, "key 'camera.fovea_deg': must be below camera.fov_deg");
         return -1;
     }
-    if ((long)p->rings * p->sectors > 65536) {
-        errf(err, errlen, "key 'camera.rings': rings x sectors must be at most 65536");
+    if ((long)p->rings * p->sectors > 4096) {
+        errf(err, errlen, "key 'camera.rings': rings x sectors must be at most 4096");
         return -1;
     }
     if (!(p->train_r_mm[0] < p->train_r_mm[1])) {

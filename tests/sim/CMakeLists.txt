@@ -7,3 +7,5 @@ if(TARGET dr_can)
   dr_add_test(NAME test_sim_drivers SOURCES test_drivers.c LABELS sim LIBS dr_sim dr_can
               TIMEOUT 30)
 endif()
+dr_add_test(NAME test_sim_retina SOURCES test_retina.c LABELS sim LIBS dr_sim TIMEOUT 60)
+dr_add_test(NAME test_sim_head SOURCES test_head.c LABELS sim LIBS dr_sim TIMEOUT 60)

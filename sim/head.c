@@ -1,0 +1,126 @@
+/* head.c: antagonist head actuators and the image-error gaze loop (Fig. 8). */
+#include "sim/head.h"
+
+#include <math.h>
+#include <string.h>
+
+#define DEG 0.017453292519943295
+
+static double range_of(const sim_plant_t *p, int ax, double *lo)
+{
+    const double *r = ax == 0 ? p->pan_range_rad : p->tilt_range_rad;
+    *lo = r[0];
+    return r[1] - r[0];
+}
+
+static double clamp01(double x)
+{
+    return x < 0 ? 0 : (x > 1 ? 1 : x);
+}
+
+void sim_head_init(sim_head_t *h, const sim_plant_t *p)
+{
+    memset(h, 0, sizeof *h);
+    h->p = p;
+    for (int ax = 0; ax < 2; ax++) {
+        double lo, span = range_of(p, ax, &lo);
+        h->q[ax] = p->head_rest_rad[ax];
+        h->a[ax] = clamp01((p->head_rest_rad[ax] - lo) / span);
+    }
+    h->err_deg = -1;
+}
+
+void sim_head_ep(const sim_head_t *h, double ep_rad[2])
+{
+    for (int ax = 0; ax < 2; ax++) {
+        double lo, span = range_of(h->p, ax, &lo);
+        ep_rad[ax] = lo + h->a[ax] * span;
+    }
+}
+
+void sim_head_step(sim_head_t *h, double dt_s)
+{
+    double ep[2];
+    sim_head_ep(h, ep);
+    double k = 1.0 - exp(-dt_s / h->p->head_tau_s);
+    for (int ax = 0; ax < 2; ax++) {
+        double dq = (ep[ax] - h->q[ax]) * k;
+        h->q[ax] += dq;
+        h->qd[ax] = dq / dt_s;
+    }
+}
+
+void sim_head_look(sim_head_t *h, int cls, int kind, int track, double t_s)
+{
+    h->mode = track ? SIM_HEAD_TRACK : SIM_HEAD_SEEK;
+    h->cls = cls;
+    h->kind = kind;
+    h->t_start_s = t_s;
+    h->t_pub_s = -1e9;
+    h->err_deg = -1;
+}
+
+void sim_head_stop(sim_head_t *h)
+{
+    h->mode = SIM_HEAD_IDLE;
+}
+
+int sim_head_frame(sim_head_t *h, const sim_blob_t *blob, double t_s)
+{
+    const sim_plant_t *p = h->p;
+    if (h->mode == SIM_HEAD_IDLE)
+        return 0;
+    if (!blob) {
+        /* not in view: drift back towards the rest posture to search from there */
+        h->err_deg = -1;
+        h->frames_unseen++;
+        for (int ax = 0; ax < 2; ax++) {
+            double lo, span = range_of(p, ax, &lo);
+            double a_rest = clamp01((p->head_rest_rad[ax] - lo) / span);
+            h->a[ax] += 0.2 * (a_rest - h->a[ax]);
+        }
+        if (h->mode == SIM_HEAD_SEEK && t_s - h->t_start_s > p->seek_timeout_s) {
+            h->timeouts++;
+            h->mode = SIM_HEAD_IDLE;
+        }
+        return 0;
+    }
+    double e[2] = {-atan(blob->x) / cos(h->q[1]), atan(blob->y)};
+    h->err_deg = atan(sqrt(blob->x * blob->x + blob->y * blob->y)) / DEG;
+    double speed = sqrt(h->qd[0] * h->qd[0] + h->qd[1] * h->qd[1]) / DEG;
+    int fixated = h->err_deg < p->fix_error_deg && speed < p->fix_speed_degps;
+    /* agonist up, antagonist down by the same amount, proportional to the error */
+    for (int ax = 0; ax < 2; ax++) {
+        double lo, span = range_of(p, ax, &lo);
+        h->a[ax] = clamp01(h->a[ax] + p->gaze_gain * e[ax] / span);
+    }
+    if (h->mode == SIM_HEAD_TRACK) {
+        if (t_s - h->t_pub_s >= 1.0 / p->track_rate_hz - 1e-9) {
+            h->t_pub_s = t_s;
+            h->fixations++;
+            return 1;
+        }
+        return 0;
+    }
+    if (fixated) {
+        h->fixations++;
+        h->mode = SIM_HEAD_IDLE;
+        return 1;
+    }
+    if (t_s - h->t_start_s > p->seek_timeout_s) {
+        h->timeouts++;
+        h->mode = SIM_HEAD_IDLE;
+    }
+    return 0;
+}
+
+void sim_head_angles_out(const sim_head_t *h, sim_rng_t *rng, double *pan_rad, double *tilt_rad)
+{
+    double n0 = 0, n1 = 0;
+    if (rng && h->p->angle_noise_deg > 0) {
+        n0 = h->p->angle_noise_deg * DEG * sim_rng_normal(rng);
+        n1 = h->p->angle_noise_deg * DEG * sim_rng_normal(rng);
+    }
+    *pan_rad = h->q[0] + n0;
+    *tilt_rad = h->q[1] + n1;
+}

@@ -1,0 +1,301 @@
+/* world.c: arm + drivers + head + camera + scenario + ground truth, stepped in lockstep. */
+#include "sim/world.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <string.h>
+
+#define MM 0.001
+
+static void errf(char *err, size_t n, const char *fmt, ...)
+{
+    if (!err || n == 0)
+        return;
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(err, n, fmt, ap);
+    va_end(ap);
+}
+
+void sim_world_cfg_default(sim_world_cfg_t *cfg)
+{
+    memset(cfg, 0, sizeof *cfg);
+    sim_plant_default(&cfg->plant);
+    cfg->scenario.kind = SIM_SCEN_TRAIN;
+    cfg->scenario.count = 134;
+    cfg->seed = 1;
+}
+
+static double t_s(const sim_world_t *w)
+{
+    return (double)w->steps * w->plant.dt_s;
+}
+
+static void place_target(sim_world_t *w)
+{
+    const sim_plant_t *p = &w->plant;
+    if (w->scen.has_target)
+        dGeomSetPosition(w->target_geom, w->scen.target_mm[0] * MM, w->scen.target_mm[1] * MM,
+                         0.5 * p->target_height_mm * MM);
+    else /* not presented yet: far off the table */
+        dGeomSetPosition(w->target_geom, 100.0, 100.0, -10.0);
+}
+
+int sim_world_init(sim_world_t *w, const sim_world_cfg_t *cfg, char *err, size_t errlen)
+{
+    memset(w, 0, sizeof *w);
+    w->cfg = *cfg;
+    w->plant = cfg->plant;
+    const sim_plant_t *p = &w->plant;
+    char cerr[256];
+    if (sim_plant_check(p, cerr, sizeof cerr) != 0) {
+        errf(err, errlen, "plant: %s", cerr);
+        return -1;
+    }
+    if (cfg->scenario.kind < SIM_SCEN_TRAIN || cfg->scenario.kind > SIM_SCEN_TRACK ||
+        cfg->scenario.count < 1) {
+        errf(err, errlen, "scenario: bad kind %d or count %d", cfg->scenario.kind,
+             cfg->scenario.count);
+        return -1;
+    }
+    sim_rng_seed(&w->rng, cfg->seed);
+    if (sim_arm_init(&w->arm, p) != 0) {
+        errf(err, errlen, "ODE could not be initialised");
+        return -1;
+    }
+    hal_can_t *can = cfg->can;
+    if (!can) {
+        sim_bus_init(&w->bus, 2);
+        can = sim_bus_port(&w->bus, 1);
+    }
+    w->dt_us = (uint32_t)lround(p->dt_s * 1e6);
+    sim_drv_bank_init(&w->drv, p, can, 0);
+    sim_head_init(&w->head, p);
+    if (sim_retina_init(&w->retina, p) != 0) {
+        errf(err, errlen, "camera: too many receptors");
+        sim_arm_free(&w->arm);
+        return -1;
+    }
+    w->target_geom = dCreateBox(0, p->target_mm * MM, p->target_mm * MM,
+                                p->target_height_mm * MM);
+    w->torso_geom = dCreateBox(0, (p->body_max_mm[0] - p->body_min_mm[0]) * MM,
+                               (p->body_max_mm[1] - p->body_min_mm[1]) * MM,
+                               p->body_height_mm * MM);
+    dGeomSetPosition(w->torso_geom, 0.5 * (p->body_min_mm[0] + p->body_max_mm[0]) * MM,
+                     0.5 * (p->body_min_mm[1] + p->body_max_mm[1]) * MM,
+                     0.5 * p->body_height_mm * MM);
+    sim_scene_t *s = &w->scene;
+    s->obj[s->n++] = (sim_scene_obj_t){w->arm.link_geom[0], SIM_CLS_GREY};
+    s->obj[s->n++] = (sim_scene_obj_t){w->arm.link_geom[1], SIM_CLS_GREY};
+    s->obj[s->n++] = (sim_scene_obj_t){w->arm.marker_geom, SIM_CLS_RED};
+    s->obj[s->n++] = (sim_scene_obj_t){w->torso_geom, SIM_CLS_GREY};
+    s->obj[s->n++] = (sim_scene_obj_t){w->target_geom, SIM_CLS_GREEN};
+    double steps_per_s = 1.0 / p->dt_s;
+    w->cam_every = (uint32_t)lround(steps_per_s / p->camera_rate_hz);
+    if (w->cam_every == 0)
+        w->cam_every = 1;
+    w->truth_every = p->truth_rate_hz > 0 ? (uint32_t)lround(steps_per_s / p->truth_rate_hz) : 0;
+    if (p->truth_rate_hz > 0 && w->truth_every == 0)
+        w->truth_every = 1;
+    sim_scen_init(&w->scen, p, &cfg->scenario);
+    place_target(w);
+    if (cfg->truth_csv)
+        sim_truth_header(cfg->truth_csv);
+    if (cfg->reach_csv)
+        sim_reach_header(cfg->reach_csv);
+    /* the first estimates are on the bus before the firmware's first tick */
+    double q[2], qd[2];
+    sim_arm_q(&w->arm, q);
+    sim_arm_qd(&w->arm, qd);
+    sim_drv_bank_publish(&w->drv, 0, q, qd);
+    return 0;
+}
+
+void sim_world_free(sim_world_t *w)
+{
+    if (w->target_geom)
+        dGeomDestroy(w->target_geom);
+    if (w->torso_geom)
+        dGeomDestroy(w->torso_geom);
+    w->target_geom = w->torso_geom = 0;
+    sim_retina_free(&w->retina);
+    sim_arm_free(&w->arm);
+}
+
+hal_can_t *sim_world_host_can(sim_world_t *w)
+{
+    return w->cfg.can ? NULL : sim_bus_port(&w->bus, 0);
+}
+
+dr_us_t sim_world_now_us(const sim_world_t *w)
+{
+    return (dr_us_t)(w->steps * w->dt_us);
+}
+
+uint32_t sim_world_dt_us(const sim_world_t *w)
+{
+    return w->dt_us;
+}
+
+int sim_world_done(const sim_world_t *w)
+{
+    return w->scen.done;
+}
+
+void sim_world_set_scenario(sim_world_t *w, const sim_scenario_t *sc)
+{
+    sim_scen_init(&w->scen, &w->plant, sc);
+    w->n_reach = 0;
+    w->err_sum_mm = w->err_sq_mm2 = 0;
+    w->trial = 0;
+    sim_head_stop(&w->head);
+    place_target(w);
+}
+
+void sim_world_truth(const sim_world_t *w, sim_truth_t *o)
+{
+    memset(o, 0, sizeof *o);
+    o->t_us = sim_world_now_us(w);
+    o->trial = w->trial;
+    sim_arm_q(&w->arm, o->q_rad);
+    sim_arm_qd(&w->arm, o->qd_radps);
+    sim_arm_hand_mm(&w->arm, o->hand_mm);
+    o->target_mm[0] = w->scen.has_target ? w->scen.target_mm[0] : NAN;
+    o->target_mm[1] = w->scen.has_target ? w->scen.target_mm[1] : NAN;
+    o->pan_rad = w->head.q[0];
+    o->tilt_rad = w->head.q[1];
+    o->tau_nm[0] = w->tau_nm[0];
+    o->tau_nm[1] = w->tau_nm[1];
+    o->gaze = w->head.mode;
+}
+
+static void record_reach(sim_world_t *w, int trial)
+{
+    sim_reach_t r;
+    memset(&r, 0, sizeof r);
+    r.t_us = sim_world_now_us(w);
+    r.trial = trial;
+    r.target_index = w->scen.target_index;
+    r.target_mm[0] = w->scen.target_mm[0];
+    r.target_mm[1] = w->scen.target_mm[1];
+    sim_arm_hand_mm(&w->arm, r.hand_mm);
+    sim_arm_q(&w->arm, r.q_rad);
+    double dx = r.hand_mm[0] - r.target_mm[0], dy = r.hand_mm[1] - r.target_mm[1];
+    r.error_mm = sqrt(dx * dx + dy * dy);
+    r.on_target = sim_arm_hand_on_target(&w->arm, r.target_mm, w->plant.target_mm);
+    w->reach[w->n_reach % SIM_REACH_KEEP] = r;
+    w->n_reach++;
+    w->err_sum_mm += r.error_mm;
+    w->err_sq_mm2 += r.error_mm * r.error_mm;
+    if (w->cfg.reach_csv)
+        sim_reach_row(w->cfg.reach_csv, &r);
+    if (w->cfg.on_reach)
+        w->cfg.on_reach(w->cfg.reach_ctx, &r);
+}
+
+int sim_world_gaze_request(sim_world_t *w, int kind, dr_us_t now_us)
+{
+    (void)now_us;
+    if (w->cfg.no_camera)
+        return 0;
+    int track = w->scen.sc.kind == SIM_SCEN_TRACK;
+    if (kind == 0) {
+        if (!sim_scen_on_target_request(&w->scen, &w->rng, t_s(w)))
+            return 0;
+        if (!track)
+            w->trial = w->scen.presented;
+        else
+            w->trial = 1;
+        place_target(w);
+        if (!(track && w->head.mode == SIM_HEAD_TRACK))
+            sim_head_look(&w->head, SIM_CLS_GREEN, 0, track, t_s(w));
+        return 1;
+    }
+    if (kind == 1) {
+        if (w->scen.done)
+            return 0;
+        int trial = sim_scen_on_hand_request(&w->scen);
+        if (trial > 0)
+            record_reach(w, trial);
+        if (!track)
+            sim_head_look(&w->head, SIM_CLS_RED, 1, 0, t_s(w));
+        return 1;
+    }
+    return 0;
+}
+
+static void camera_frame(sim_world_t *w)
+{
+    sim_head_t *h = &w->head;
+    sim_retina_render(&w->retina, &w->scene, w->plant.head_mm, h->q[0], h->q[1], &w->rng);
+    w->frames++;
+    sim_blob_t b;
+    int seen = sim_retina_blob(&w->retina, h->cls, &b);
+    int kind = h->kind;
+    if (sim_head_frame(h, seen ? &b : NULL, t_s(w))) {
+        sim_fixation_t f;
+        f.t_us = sim_world_now_us(w);
+        f.seq = ++w->fix_seq;
+        f.kind = kind;
+        sim_head_angles_out(h, &w->rng, &f.pan_rad, &f.tilt_rad);
+        f.confidence = b.confidence;
+        if (w->cfg.on_fixation)
+            w->cfg.on_fixation(w->cfg.fix_ctx, &f);
+    }
+}
+
+void sim_world_step(sim_world_t *w, dr_us_t now_us)
+{
+    const sim_plant_t *p = &w->plant;
+    sim_drv_bank_poll(&w->drv, now_us);
+    double tau[2];
+    sim_drv_bank_torque(&w->drv, tau);
+    if (p->torque_noise_nm > 0)
+        for (int j = 0; j < 2; j++)
+            if (tau[j] != 0)
+                tau[j] += p->torque_noise_nm * sim_rng_normal(&w->rng);
+    w->tau_nm[0] = tau[0];
+    w->tau_nm[1] = tau[1];
+    sim_arm_step(&w->arm, tau);
+    w->steps++;
+    if (!w->cfg.no_camera) {
+        sim_head_step(&w->head, p->dt_s);
+        sim_scen_update(&w->scen, t_s(w));
+        if (w->scen.sc.kind == SIM_SCEN_TRACK)
+            place_target(w);
+        if (w->head.mode != SIM_HEAD_IDLE && w->steps % w->cam_every == 0)
+            camera_frame(w);
+    }
+    if (w->cfg.truth_csv && w->truth_every && w->steps % w->truth_every == 0) {
+        sim_truth_t t;
+        sim_world_truth(w, &t);
+        sim_truth_row(w->cfg.truth_csv, &t);
+    }
+    double q[2], qd[2];
+    sim_arm_q(&w->arm, q);
+    sim_arm_qd(&w->arm, qd);
+    sim_drv_bank_publish(&w->drv, now_us + w->dt_us, q, qd);
+}
+
+int sim_world_n_reaches(const sim_world_t *w)
+{
+    return w->n_reach;
+}
+
+const sim_reach_t *sim_world_reach(const sim_world_t *w, int i)
+{
+    if (i < 0 || i >= w->n_reach || i < w->n_reach - SIM_REACH_KEEP)
+        return NULL;
+    return &w->reach[i % SIM_REACH_KEEP];
+}
+
+void sim_world_error_stats(const sim_world_t *w, double *mean_mm, double *sd_mm)
+{
+    int n = w->n_reach;
+    double m = n > 0 ? w->err_sum_mm / n : 0;
+    double v = n > 1 ? (w->err_sq_mm2 - n * m * m) / (n - 1) : 0;
+    if (mean_mm)
+        *mean_mm = m;
+    if (sd_mm)
+        *sd_mm = v > 0 ? sqrt(v) : 0;
+}

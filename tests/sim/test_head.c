@@ -1,0 +1,130 @@
+/* test_head.c: sim/head.c through the world: gaze control fixates the calibrated targets and
+ * the hand; the fixation point of the published angles lands on them within the retina's
+ * resolution; a hand out of view gives no fixation; tracking publishes at its rate. */
+#include <math.h>
+#include <stdio.h>
+
+#include "sim/world.h"
+#include "tests/testlib.h"
+
+static sim_fixation_t last;
+static int n_fix;
+
+static void on_fix(void *ctx, const sim_fixation_t *f)
+{
+    (void)ctx;
+    last = *f;
+    n_fix++;
+}
+
+/* Step until a fixation arrives or max_s pass; returns the seconds it took (or -1). */
+static double wait_fix(sim_world_t *w, double max_s)
+{
+    int n0 = n_fix;
+    dr_us_t t0 = sim_world_now_us(w);
+    while (n_fix == n0 && sim_world_now_us(w) - t0 < (dr_us_t)(max_s * 1e6))
+        sim_world_step(w, sim_world_now_us(w));
+    return n_fix > n0 ? (sim_world_now_us(w) - t0) * 1e-6 : -1;
+}
+
+int main(void)
+{
+    static sim_world_t w;
+    sim_world_cfg_t cfg;
+    sim_world_cfg_default(&cfg);
+    cfg.scenario.kind = SIM_SCEN_EVALUATE;
+    cfg.scenario.count = 2;
+    cfg.on_fixation = on_fix;
+    char err[256];
+    CHECK_EQ(sim_world_init(&w, &cfg, err, sizeof err), 0);
+    const sim_plant_t *p = &w.plant;
+
+    /* TARGET: each calibrated target twice; the published angles point at its centre */
+    double worst = 0, sum = 0;
+    uint32_t seq = 0;
+    for (int i = 0; i < 6; i++) {
+        CHECK_EQ(sim_world_gaze_request(&w, 0, sim_world_now_us(&w)), 1);
+        double t = wait_fix(&w, 2.0);
+        CHECK(t > 0 && t < 1.0);
+        CHECK_EQ(last.kind, 0);
+        CHECK(last.seq == seq + 1);
+        seq = last.seq;
+        double xy[2];
+        CHECK_EQ(sim_head_point(xy, p, last.pan_rad, last.tilt_rad, p->target_height_mm), 0);
+        double e = hypot(xy[0] - w.scen.target_mm[0], xy[1] - w.scen.target_mm[1]);
+        printf("TARGET %d at (%.0f, %.0f): fixated in %.3f s, point error %.2f mm, conf %.2f\n",
+               w.scen.target_index + 1, w.scen.target_mm[0], w.scen.target_mm[1], t, e,
+               last.confidence);
+        CHECK(e < 8.0);
+        CHECK(last.confidence > 0.95);
+        sum += e;
+        if (e > worst)
+            worst = e;
+        /* only one fixation per request */
+        CHECK(wait_fix(&w, 0.3) < 0);
+    }
+    printf("fixation point error: mean %.2f mm, worst %.2f mm\n", sum / 6, worst);
+
+    /* HAND: records the reach, then fixates the marker */
+    CHECK_EQ(sim_world_gaze_request(&w, 1, sim_world_now_us(&w)), 1);
+    CHECK_EQ(sim_world_n_reaches(&w), 1);
+    double t = wait_fix(&w, 2.0);
+    CHECK(t > 0);
+    CHECK_EQ(last.kind, 1);
+    double hand[2], xy[2];
+    sim_arm_hand_mm(&w.arm, hand);
+    CHECK_EQ(sim_head_point(xy, p, last.pan_rad, last.tilt_rad, p->marker_height_mm), 0);
+    printf("HAND at (%.1f, %.1f): fixated in %.3f s, point error %.2f mm\n", hand[0], hand[1], t,
+           hypot(xy[0] - hand[0], xy[1] - hand[1]));
+    CHECK(hypot(xy[0] - hand[0], xy[1] - hand[1]) < 8.0);
+    const sim_reach_t *r = sim_world_reach(&w, 0);
+    CHECK(r != NULL);
+    if (r) {
+        CHECK_NEAR(r->error_mm, hypot(r->hand_mm[0] - r->target_mm[0],
+                                      r->hand_mm[1] - r->target_mm[1]), 1e-9);
+        CHECK_NEAR(r->hand_mm[0], hand[0], 1e-6);
+    }
+    sim_world_free(&w);
+
+    /* a hand out of the field of view: nothing is published, the request times out */
+    cfg.plant.fov_deg = 16;
+    cfg.plant.fovea_deg = 1;
+    cfg.plant.head_rest_rad[0] = 1.1;
+    n_fix = 0;
+    CHECK_EQ(sim_world_init(&w, &cfg, err, sizeof err), 0);
+    CHECK_EQ(sim_world_gaze_request(&w, 1, 0), 1);
+    CHECK(wait_fix(&w, cfg.plant.seek_timeout_s + 0.5) < 0);
+    CHECK_EQ(w.head.timeouts, 1);
+    CHECK_EQ(w.head.mode, SIM_HEAD_IDLE);
+    sim_world_free(&w);
+
+    /* tracking: fixations at head.track_rate_hz while the target moves at 80 mm/s */
+    sim_world_cfg_default(&cfg);
+    cfg.scenario.kind = SIM_SCEN_TRACK;
+    cfg.on_fixation = on_fix;
+    n_fix = 0;
+    CHECK_EQ(sim_world_init(&w, &cfg, err, sizeof err), 0);
+    CHECK_EQ(sim_world_gaze_request(&w, 0, 0), 1);
+    double worst_track = 0;
+    int n_prev = 0;
+    while (!sim_world_done(&w) && sim_world_now_us(&w) < 8000000) {
+        sim_world_step(&w, sim_world_now_us(&w));
+        if (n_fix != n_prev && sim_world_now_us(&w) > 1000000) {
+            sim_head_point(xy, &w.plant, last.pan_rad, last.tilt_rad, w.plant.target_height_mm);
+            double e = hypot(xy[0] - w.scen.target_mm[0], xy[1] - w.scen.target_mm[1]);
+            if (e > worst_track)
+                worst_track = e;
+        }
+        n_prev = n_fix;
+    }
+    double path = hypot(w.plant.track_to_mm[0] - w.plant.track_from_mm[0],
+                        w.plant.track_to_mm[1] - w.plant.track_from_mm[1]);
+    double dur = path / w.plant.track_speed_mmps + 1.0;
+    printf("tracking: done %d after %.2f s, %d fixations (%.1f Hz), worst lag %.1f mm\n",
+           sim_world_done(&w), sim_world_now_us(&w) * 1e-6, n_fix, n_fix / dur, worst_track);
+    CHECK(sim_world_done(&w));
+    CHECK_NEAR(n_fix / dur, w.plant.track_rate_hz, 0.6);
+    CHECK(worst_track < 25.0);
+    sim_world_free(&w);
+    return dr_test_end();
+}
