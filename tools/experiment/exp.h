@@ -1,0 +1,240 @@
+/* exp.h: devreach-experiment, the developmental reaching experiment of Metta, Sandini & Konczak
+ * (1999) section 3 end to end: the firmware core on the in-process HAL port, the simulator as a
+ * library, lockstep. Host code (doubles are fine here; nothing here is firmware).
+ *
+ * Protocol (sections 3.3, 3.4): for each seed, evaluate the reflex-only map, train, evaluate at
+ * each checkpoint (default 0, 51, 134 trials as in Table 1). An evaluation is the 3 calibrated
+ * targets x N reaches (default 10), noise off, map frozen; the error is the Euclidean distance in
+ * mm between the hand and the target centre when the reach has settled (the simulator's ground
+ * truth at the moment the firmware asks for the HAND gaze).
+ *
+ * The oracle floor (a diagnostic on the simulator's side, never given to the firmware during
+ * training): a map of the same size filled from the simulator's ground-truth inverse kinematics,
+ * evaluated like the learned maps.
+ *
+ * Modules (prefix exp_):
+ *   exp_cli.c      flags -> exp_opts_t, --help
+ *   exp_cfg.c      --map-config key=value parser, --change-body parser, list parsers
+ *   exp_stats.c    mean / s.d. accumulators
+ *   exp_json.c     a small JSON writer
+ *   exp_out.c      results.json, table.md, CSVs
+ *   exp_run.c      the lockstep experiment (firmware core + dr_app + hal/inproc + dr_sim)
+ *   exp_oracle.c   the oracle map from ground-truth IK
+ *   exp_progress.c the progress bar on stderr
+ *   main.c         devreach-experiment */
+#ifndef EXP_H
+#define EXP_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+
+#define EXP_MAX_CHECKPOINTS 32
+#define EXP_MAX_SEEDS 64
+#define EXP_N_TARGETS 3
+#define EXP_MAX_REACHES 100 /* per target per evaluation */
+#define EXP_MAX_ADAPT_POINTS 128
+#define EXP_PATH_MAX 1024
+
+/* Read-out of the motor-motor map (mirrors firmware/map.h's DR_READOUT_*). */
+typedef enum {
+    EXP_READOUT_NEAREST = 0,     /* nearest visited cell (paper, section 3) */
+    EXP_READOUT_BILINEAR = 1,    /* bilinear over visited cells */
+    EXP_READOUT_LOCAL_LINEAR = 2 /* local-linear regression of C/sum(C) on the mean gaze */
+} exp_readout_t;
+
+/* The learner: the map's configuration that --map-config sets (a key=value list or file).
+ * Keys: grid=NxM (pan x tilt cells), readout=nearest|bilinear|local-linear, lr_floor (Eq. 16's
+ * 1/n_v floored at this, 0 = the paper's plain running mean), noise (Eq. 15's uniform noise
+ * amplitude, a fraction of the activation range [0, 1]), spread_gain, spread_sigma (residual
+ * spreading to visited neighbours, sigma in cells; gain 0 = off). */
+typedef struct {
+    char name[32];        /* "devreach" or "paper" or "custom" */
+    int grid_pan;         /* cells along pan */
+    int grid_tilt;        /* cells along tilt */
+    exp_readout_t readout;
+    double lr_floor;      /* [0, 1] */
+    double noise;         /* [0, 1] amplitude of n in Eq. 15 */
+    double spread_gain;   /* [0, 1) */
+    double spread_sigma;  /* cells, > 0 */
+} exp_learner_t;
+
+/* One body change: scale a link's length by `scale` after `at_trial` training trials. */
+typedef struct {
+    int enabled;
+    int link;             /* 0 upper arm, 1 forearm */
+    double scale;         /* e.g. 1.1 */
+    int at_trial;         /* training trials before the change */
+    int every;            /* evaluate every this many trials after the change */
+    int extra_trials;     /* training trials after the change */
+    double recover_ratio; /* "back" = within this factor of the pre-change error (1.3) */
+} exp_change_t;
+
+/* Every flag of devreach-experiment. */
+typedef struct {
+    int trials;                               /* total training trials per seed */
+    int n_checkpoints;
+    int checkpoints[EXP_MAX_CHECKPOINTS];     /* ascending training-trial counts */
+    int n_seeds;
+    uint32_t seeds[EXP_MAX_SEEDS];
+    int reaches;                              /* per target per evaluation (10) */
+    char plant[EXP_PATH_MAX];                 /* "" = the simulator's default plant */
+    char out[EXP_PATH_MAX];                   /* output folder */
+    exp_learner_t learner;                    /* the learner (devreach's best by default) */
+    int compare;                              /* also run the paper's learner beside it */
+    int oracle;                               /* run the oracle floor (1) */
+    int plots;                                /* run report.py (1) */
+    int track;                                /* Fig. 13 tracking runs (1) */
+    int progress;                             /* progress bar on stderr (1 if a tty) */
+    int quiet;
+    int direct;                               /* --direct: core on the ODE arm, ideal head */
+    exp_change_t change;
+    char can_iface[64];                       /* --can IFACE: two processes */
+    char lcm_url[256];
+    char python[EXP_PATH_MAX];                /* interpreter for report.py */
+    char report_py[EXP_PATH_MAX];             /* path of report.py */
+    char bin_dir[EXP_PATH_MAX];               /* build tree root (for --can) */
+} exp_opts_t;
+
+/* ---- exp_cfg.c ---- */
+
+/* Fill *l with devreach's best learner (see SCHEMA.md for the measured choice). */
+void exp_learner_default(exp_learner_t *l);
+/* Fill *l with the paper's learner: 16x16, nearest visited cell, Eq. 16, noise 0.1. */
+void exp_learner_paper(exp_learner_t *l);
+/* Apply one --map-config argument to *l: an existing file of key=value lines (# comments) or an
+ * inline comma-separated list. 0 on success; -1 with a message in err naming the bad key. */
+int exp_learner_parse(exp_learner_t *l, const char *arg, char *err, size_t errlen);
+/* Parse "forearm=1.1@134" (or upperarm=..., link1=, link2=) into *c. 0 or -1 with err. */
+int exp_change_parse(exp_change_t *c, const char *arg, char *err, size_t errlen);
+/* Parse a list "1,2,5" or a range "1-10" (or both, "1-3,7") of positive integers into out.
+ * Returns the count, or -1 with err (empty, not a number, too many, out of [lo, hi]). */
+int exp_parse_int_list(int *out, int max, const char *arg, int lo, int hi, char *err,
+                       size_t errlen);
+/* Name of a read-out ("nearest", "bilinear", "local-linear"). */
+const char *exp_readout_name(exp_readout_t r);
+
+/* ---- exp_cli.c ---- */
+
+/* Parse argv into *o (defaults first). Returns 0 to run, 1 when --help was printed, -1 on a bad
+ * flag (message printed on err with the program name). */
+int exp_cli_parse(exp_opts_t *o, int argc, char **argv, FILE *err);
+/* Print the usage text. */
+void exp_cli_usage(FILE *f, const char *prog);
+
+/* ---- exp_stats.c ---- */
+
+typedef struct {
+    long n;
+    double sum, sum2, min, max;
+} exp_acc_t;
+
+/* Reset an accumulator. */
+void exp_acc_reset(exp_acc_t *a);
+/* Add one sample. */
+void exp_acc_add(exp_acc_t *a, double x);
+/* Mean (0 when empty). */
+double exp_acc_mean(const exp_acc_t *a);
+/* Sample standard deviation, sqrt(sum (x - m)^2 / (n - 1)) (0 when n < 2). */
+double exp_acc_sd(const exp_acc_t *a);
+
+/* ---- results (exp_out.c) ---- */
+
+typedef struct {
+    double x_mm, y_mm;
+} exp_xy_t;
+
+/* One evaluation: 3 targets x reaches, per seed pooled. */
+typedef struct {
+    int trials;                               /* training trials before this evaluation */
+    exp_acc_t all;                            /* every reach's error (mm) */
+    exp_acc_t per_target[EXP_N_TARGETS];
+    int n_seed_means;
+    double seed_mean_mm[EXP_MAX_SEEDS];       /* one mean per seed */
+    long timeouts;                            /* reaches that ended by the settle timeout */
+    long missing;                             /* reaches with no ground-truth record */
+} exp_eval_t;
+
+/* One learner's whole result. */
+typedef struct {
+    exp_learner_t learner;
+    int n_checkpoints;
+    exp_eval_t checkpoints[EXP_MAX_CHECKPOINTS];
+    int has_oracle;
+    exp_eval_t oracle;
+    exp_acc_t train_miss;                     /* hand-target distance during training (mm) */
+    /* adaptation (first seed only) */
+    int has_adapt;
+    double adapt_pre_mm;                      /* the evaluation just before the change */
+    double adapt_post_mm;                     /* the first evaluation after the change */
+    int n_adapt;
+    int adapt_trials[EXP_MAX_ADAPT_POINTS];   /* trials after the change */
+    double adapt_mean_mm[EXP_MAX_ADAPT_POINTS];
+    double adapt_sd_mm[EXP_MAX_ADAPT_POINTS];
+    int adapt_recovered_after;                /* trials after the change, -1 never */
+    double wall_s;
+} exp_result_t;
+
+/* The plant's description as the results file reports it (filled from the sim's plant). */
+typedef struct {
+    char file[EXP_PATH_MAX];                  /* "" default */
+    double link_mm[2];
+    double head_mm[3];
+    exp_xy_t rest_mm;
+    exp_xy_t targets_mm[EXP_N_TARGETS];
+    double pan_range_rad[2], tilt_range_rad[2];
+} exp_plant_info_t;
+
+/* Everything one run of devreach-experiment produced. */
+typedef struct {
+    exp_plant_info_t plant;
+    int n_results;                            /* 1, or 2 with --compare */
+    exp_result_t results[2];
+    double wall_s;
+    int mode_can;                             /* 0 in-process, 1 --can */
+} exp_run_t;
+
+/* The paper's Table 1: trials 0, 51, 134: mean +- s.d. (mm). */
+extern const int exp_paper_trials[3];
+extern const double exp_paper_mean_mm[3];
+extern const double exp_paper_sd_mm[3];
+
+/* Write results.json into o->out. 0 or -1 (errno message on stderr). */
+int exp_write_results_json(const exp_opts_t *o, const exp_run_t *r);
+/* Write table.md (Table 1 beside the paper's figures, and the oracle floor). Also prints it on f
+ * when f is not NULL. 0 or -1. */
+int exp_write_table(const exp_opts_t *o, const exp_run_t *r, FILE *f);
+/* Join dir and name into out (size EXP_PATH_MAX). 0 or -1 when too long. */
+int exp_path(char *out, const char *dir, const char *name);
+/* mkdir -p. 0 or -1. */
+int exp_mkdirs(const char *dir);
+
+/* ---- exp_progress.c ---- */
+
+typedef struct {
+    int enabled;
+    long total, done;
+    double t0;
+    char label[64];
+    int last_width;
+} exp_progress_t;
+
+/* Start a progress bar of `total` units (reaches) on stderr. */
+void exp_progress_start(exp_progress_t *p, int enabled, long total);
+/* Set the label and advance by `n` units; redraws at most every 1 %. */
+void exp_progress_step(exp_progress_t *p, const char *label, long n);
+/* Finish the bar (newline). */
+void exp_progress_end(exp_progress_t *p);
+/* Monotonic wall time in seconds. */
+double exp_now_s(void);
+
+/* ---- exp_run.c ---- */
+
+/* Run the whole experiment in one process (lockstep). Fills *r. CSVs for the plots are written
+ * into o->out. 0 on success, -1 with a message on stderr. */
+int exp_run_inproc(const exp_opts_t *o, exp_run_t *r);
+/* --can IFACE: devreach-fw and devreach-sim as two processes. 0 or -1 (clear error when the
+ * interface does not exist). */
+int exp_run_can(const exp_opts_t *o, exp_run_t *r);
+
+#endif

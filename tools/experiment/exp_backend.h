@@ -1,0 +1,76 @@
+/* exp_backend.h: what the experiment's driver (exp_run.c) needs from a world: the firmware and
+ * the simulated body, stepped in lockstep, with scenarios and ground-truth reach records.
+ *
+ * Backends:
+ *   exp_stack.c   the default: the firmware application (dr_app: core + ODrive codec) on the
+ *                 hal/inproc port, the simulator (dr_sim: ODE arm, virtual ODrive drivers on the
+ *                 in-process CAN bus, head and log-polar camera, scenarios) as a library
+ *   exp_direct.c  --direct: the firmware core (dr_core) stepped on the ODE arm (sim_arm) with
+ *                 an ideal head (ground-truth head angles + fixation noise), no CAN, no camera.
+ *                 A fast diagnostic of the learner alone. */
+#ifndef EXP_BACKEND_H
+#define EXP_BACKEND_H
+
+#include "firmware/core.h"
+#include "sim/plant.h"
+#include "tools/experiment/exp.h"
+
+typedef enum {
+    EXP_SC_TRAIN = 0, /* random targets; n = training trials (map updates) to run */
+    EXP_SC_EVAL = 1,  /* the 3 calibrated targets, n reaches each (blocks), evaluate mode */
+    EXP_SC_TRACK = 2  /* the moving target of Fig. 13, track mode */
+} exp_sc_t;
+
+/* One finished reach, ground truth measured when the firmware asked for the HAND gaze. */
+typedef struct {
+    int target;           /* 0..2 evaluation target, -1 a training target */
+    double target_mm[2];
+    double hand_mm[2];
+    double error_mm;      /* |hand - target| */
+    int settled;          /* the reach settled (0: the settle timeout ended it) */
+    int updated;          /* the map was updated (training) */
+    int measured;         /* 1 if the ground truth was recorded (HAND gaze requested) */
+} exp_rec_t;
+
+/* One sample of the ground truth and of the firmware's command, for the trajectory plots. */
+typedef struct {
+    double t_s;
+    double q_rad[2];      /* joint angles (truth) */
+    double qv_rad[2];     /* virtual trajectory: the equilibrium of C_t (Eq. 12) */
+    double hand_mm[2];
+    double tau_nm[2];     /* commanded torques */
+    double target_mm[2];  /* the current target's centre */
+    int phase;            /* dr_phase_t */
+} exp_sample_t;
+
+typedef struct {
+    const char *name;
+    void *ctx;
+    /* Start a scenario (the core's mode is set to match). 0 or -1. */
+    int (*start)(void *ctx, exp_sc_t sc, int n);
+    /* One lockstep step (1 physics step, the firmware ticks when its encoder estimates are in).
+     * 1 while the scenario runs, 0 when it is done, -1 on a fault (message on stderr). */
+    int (*step)(void *ctx);
+    /* Take one finished reach: 1 filled, 0 none. */
+    int (*poll)(void *ctx, exp_rec_t *rec);
+    /* The firmware core's state and configuration (the map lives there). */
+    dr_core_t *(*core)(void *ctx);
+    const dr_core_cfg_t *(*cfg)(void *ctx);
+    /* The current sample. */
+    void (*sample)(void *ctx, exp_sample_t *s);
+    /* Scale link `link` (0 upper arm, 1 forearm) by `scale` (the body changes; the firmware
+     * is not told). 0 or -1. */
+    int (*change_body)(void *ctx, int link, double scale);
+    /* Simulated seconds so far. */
+    double (*sim_time)(void *ctx);
+    void (*destroy)(void *ctx);
+} exp_backend_t;
+
+/* Create the direct backend for plant p and firmware cfg (copied), seed. 0 or -1. */
+int exp_direct_create(exp_backend_t *be, const sim_plant_t *p, const dr_core_cfg_t *cfg,
+                      uint32_t seed);
+/* Create the full-stack backend (dr_app on hal/inproc + dr_sim). 0 or -1. */
+int exp_stack_create(exp_backend_t *be, const sim_plant_t *p, const dr_core_cfg_t *cfg,
+                     uint32_t seed);
+
+#endif

@@ -1,0 +1,328 @@
+/* exp_cfg.c: the learner's --map-config parser, --change-body and integer lists. */
+#include <ctype.h>
+#include <errno.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include "tools/experiment/exp.h"
+
+/* devreach's best learner, chosen from measurements (SCHEMA.md, "Choosing the learner"). */
+void exp_learner_default(exp_learner_t *l)
+{
+    memset(l, 0, sizeof *l);
+    snprintf(l->name, sizeof l->name, "devreach");
+    l->grid_pan = 32;
+    l->grid_tilt = 32;
+    l->readout = EXP_READOUT_LOCAL_LINEAR;
+    l->lr_floor = 0.0;
+    l->noise = 0.1;
+    l->spread_gain = 0.0;
+    l->spread_sigma = 1.5;
+}
+
+/* The paper's learner: 16x16 table, nearest visited cell, Eq. 16, noise +-10 %. */
+void exp_learner_paper(exp_learner_t *l)
+{
+    memset(l, 0, sizeof *l);
+    snprintf(l->name, sizeof l->name, "paper");
+    l->grid_pan = 16;
+    l->grid_tilt = 16;
+    l->readout = EXP_READOUT_NEAREST;
+    l->lr_floor = 0.0;
+    l->noise = 0.1;
+    l->spread_gain = 0.0;
+    l->spread_sigma = 1.5;
+}
+
+const char *exp_readout_name(exp_readout_t r)
+{
+    switch (r) {
+    case EXP_READOUT_NEAREST: return "nearest";
+    case EXP_READOUT_BILINEAR: return "bilinear";
+    case EXP_READOUT_LOCAL_LINEAR: return "local-linear";
+    }
+    return "?";
+}
+
+static char *trim(char *s)
+{
+    while (*s && isspace((unsigned char)*s))
+        s++;
+    size_t n = strlen(s);
+    while (n > 0 && isspace((unsigned char)s[n - 1]))
+        s[--n] = '\0';
+    return s;
+}
+
+/* Parse a finite double in [lo, hi]. 0 or -1. */
+static int parse_double(const char *s, double lo, double hi, double *out)
+{
+    char *end = NULL;
+    errno = 0;
+    double v = strtod(s, &end);
+    if (errno != 0 || end == s || *end != '\0' || !(v >= lo && v <= hi))
+        return -1;
+    *out = v;
+    return 0;
+}
+
+/* Parse an int in [lo, hi]. 0 or -1. */
+static int parse_int(const char *s, int lo, int hi, int *out)
+{
+    char *end = NULL;
+    errno = 0;
+    long v = strtol(s, &end, 10);
+    if (errno != 0 || end == s || *end != '\0' || v < lo || v > hi)
+        return -1;
+    *out = (int)v;
+    return 0;
+}
+
+/* One key=value pair. */
+static int learner_kv(exp_learner_t *l, char *key, char *val, char *err, size_t errlen)
+{
+    key = trim(key);
+    val = trim(val);
+    if (strcmp(key, "grid") == 0) {
+        char *x = strchr(val, 'x');
+        if (!x)
+            x = strchr(val, 'X');
+        int a, b;
+        if (x) {
+            *x = '\0';
+            if (parse_int(trim(val), 2, 64, &a) != 0 || parse_int(trim(x + 1), 2, 64, &b) != 0) {
+                snprintf(err, errlen, "map-config: grid wants NxM with 2 <= N, M <= 64");
+                return -1;
+            }
+        } else {
+            if (parse_int(val, 2, 64, &a) != 0) {
+                snprintf(err, errlen, "map-config: grid wants NxM with 2 <= N, M <= 64");
+                return -1;
+            }
+            b = a;
+        }
+        l->grid_pan = a;
+        l->grid_tilt = b;
+    } else if (strcmp(key, "readout") == 0) {
+        if (strcmp(val, "nearest") == 0)
+            l->readout = EXP_READOUT_NEAREST;
+        else if (strcmp(val, "bilinear") == 0)
+            l->readout = EXP_READOUT_BILINEAR;
+        else if (strcmp(val, "local-linear") == 0 || strcmp(val, "local_linear") == 0)
+            l->readout = EXP_READOUT_LOCAL_LINEAR;
+        else {
+            snprintf(err, errlen,
+                     "map-config: readout '%s' (want nearest, bilinear or local-linear)", val);
+            return -1;
+        }
+    } else if (strcmp(key, "lr_floor") == 0) {
+        if (parse_double(val, 0.0, 1.0, &l->lr_floor) != 0) {
+            snprintf(err, errlen, "map-config: lr_floor '%s' (want a number in [0, 1])", val);
+            return -1;
+        }
+    } else if (strcmp(key, "noise") == 0) {
+        if (parse_double(val, 0.0, 1.0, &l->noise) != 0) {
+            snprintf(err, errlen, "map-config: noise '%s' (want a number in [0, 1])", val);
+            return -1;
+        }
+    } else if (strcmp(key, "spread_gain") == 0) {
+        if (parse_double(val, 0.0, 0.99, &l->spread_gain) != 0) {
+            snprintf(err, errlen, "map-config: spread_gain '%s' (want a number in [0, 0.99])",
+                     val);
+            return -1;
+        }
+    } else if (strcmp(key, "spread_sigma") == 0) {
+        if (parse_double(val, 0.1, 10.0, &l->spread_sigma) != 0) {
+            snprintf(err, errlen, "map-config: spread_sigma '%s' (want cells in [0.1, 10])",
+                     val);
+            return -1;
+        }
+    } else if (strcmp(key, "learner") == 0 || strcmp(key, "preset") == 0) {
+        if (strcmp(val, "paper") == 0)
+            exp_learner_paper(l);
+        else if (strcmp(val, "devreach") == 0 || strcmp(val, "best") == 0)
+            exp_learner_default(l);
+        else {
+            snprintf(err, errlen, "map-config: %s '%s' (want paper or devreach)", key, val);
+            return -1;
+        }
+        return 0;
+    } else {
+        snprintf(err, errlen,
+                 "map-config: unknown key '%s' (keys: learner, grid, readout, lr_floor, noise, "
+                 "spread_gain, spread_sigma)",
+                 key);
+        return -1;
+    }
+    return 0;
+}
+
+/* Apply a list of key=value items separated by any of the `sep` characters; items are counted
+ * from 1 (lines of a file, empty ones included). */
+static int learner_list(exp_learner_t *l, char *text, const char *sep, const char *where,
+                        char *err, size_t errlen)
+{
+    int line = 0;
+    char *tok = text;
+    while (tok) {
+        char *next = strpbrk(tok, sep);
+        if (next)
+            *next++ = '\0';
+        line++;
+        char *hash = strchr(tok, '#');
+        if (hash)
+            *hash = '\0';
+        char *t = trim(tok);
+        tok = next;
+        if (*t == '\0')
+            continue;
+        char *eq = strchr(t, '=');
+        if (!eq) {
+            snprintf(err, errlen, "map-config: %s %d: '%s' is not key=value", where, line, t);
+            return -1;
+        }
+        *eq = '\0';
+        char sub[256];
+        if (learner_kv(l, t, eq + 1, sub, sizeof sub) != 0) {
+            snprintf(err, errlen, "%s (%s %d)", sub, where, line);
+            return -1;
+        }
+    }
+    return 0;
+}
+
+int exp_learner_parse(exp_learner_t *l, const char *arg, char *err, size_t errlen)
+{
+    struct stat st;
+    exp_learner_t tmp = *l;
+    int rc;
+    if (strchr(arg, '=') == NULL || (stat(arg, &st) == 0 && S_ISREG(st.st_mode))) {
+        FILE *f = fopen(arg, "r");
+        if (!f) {
+            snprintf(err, errlen, "map-config: cannot open '%s': %s", arg, strerror(errno));
+            return -1;
+        }
+        char buf[8192];
+        size_t n = fread(buf, 1, sizeof buf - 1, f);
+        int toolong = !feof(f);
+        fclose(f);
+        if (toolong) {
+            snprintf(err, errlen, "map-config: '%s' is longer than %zu bytes", arg,
+                     sizeof buf - 1);
+            return -1;
+        }
+        buf[n] = '\0';
+        if (memchr(buf, '\0', n) != NULL) {
+            snprintf(err, errlen, "map-config: '%s' is not a text file", arg);
+            return -1;
+        }
+        rc = learner_list(&tmp, buf, "\n", "line", err, errlen);
+    } else {
+        char buf[1024];
+        if (strlen(arg) >= sizeof buf) {
+            snprintf(err, errlen, "map-config: inline list too long");
+            return -1;
+        }
+        snprintf(buf, sizeof buf, "%s", arg);
+        rc = learner_list(&tmp, buf, ",;", "item", err, errlen);
+    }
+    if (rc != 0)
+        return -1;
+    if (strcmp(tmp.name, "devreach") == 0 || strcmp(tmp.name, "paper") == 0) {
+        exp_learner_t ref;
+        if (strcmp(tmp.name, "paper") == 0)
+            exp_learner_paper(&ref);
+        else
+            exp_learner_default(&ref);
+        if (memcmp(&ref, &tmp, sizeof ref) != 0)
+            snprintf(tmp.name, sizeof tmp.name, "custom");
+    }
+    *l = tmp;
+    return 0;
+}
+
+int exp_change_parse(exp_change_t *c, const char *arg, char *err, size_t errlen)
+{
+    char buf[128];
+    if (strlen(arg) >= sizeof buf) {
+        snprintf(err, errlen, "change-body: too long");
+        return -1;
+    }
+    snprintf(buf, sizeof buf, "%s", arg);
+    char *eq = strchr(buf, '=');
+    char *at = strchr(buf, '@');
+    if (!eq || !at || at < eq) {
+        snprintf(err, errlen,
+                 "change-body: '%s' (want LINK=SCALE@TRIALS, e.g. forearm=1.1@134; LINK is "
+                 "upperarm or forearm)",
+                 arg);
+        return -1;
+    }
+    *eq = '\0';
+    *at = '\0';
+    const char *link = trim(buf);
+    if (strcmp(link, "forearm") == 0 || strcmp(link, "link2") == 0)
+        c->link = 1;
+    else if (strcmp(link, "upperarm") == 0 || strcmp(link, "link1") == 0)
+        c->link = 0;
+    else {
+        snprintf(err, errlen, "change-body: link '%s' (want upperarm or forearm)", link);
+        return -1;
+    }
+    if (parse_double(trim(eq + 1), 0.5, 2.0, &c->scale) != 0) {
+        snprintf(err, errlen, "change-body: scale '%s' (want a number in [0.5, 2])", eq + 1);
+        return -1;
+    }
+    if (parse_int(trim(at + 1), 0, 100000, &c->at_trial) != 0) {
+        snprintf(err, errlen, "change-body: trials '%s' (want an integer >= 0)", at + 1);
+        return -1;
+    }
+    c->enabled = 1;
+    return 0;
+}
+
+int exp_parse_int_list(int *out, int max, const char *arg, int lo, int hi, char *err,
+                       size_t errlen)
+{
+    char buf[1024];
+    if (strlen(arg) >= sizeof buf) {
+        snprintf(err, errlen, "list too long");
+        return -1;
+    }
+    snprintf(buf, sizeof buf, "%s", arg);
+    int n = 0;
+    char *save = NULL;
+    for (char *tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save)) {
+        char *t = trim(tok);
+        char *dash = strchr(t + (t[0] == '-' ? 1 : 0), '-');
+        int a, b;
+        if (dash) {
+            *dash = '\0';
+            if (parse_int(trim(t), lo, hi, &a) != 0 || parse_int(trim(dash + 1), lo, hi, &b) != 0 ||
+                b < a) {
+                snprintf(err, errlen, "'%s' is not a range A-B of integers in [%d, %d]", arg, lo,
+                         hi);
+                return -1;
+            }
+        } else {
+            if (parse_int(t, lo, hi, &a) != 0) {
+                snprintf(err, errlen, "'%s' is not a list of integers in [%d, %d]", arg, lo, hi);
+                return -1;
+            }
+            b = a;
+        }
+        for (int v = a; v <= b; v++) {
+            if (n >= max) {
+                snprintf(err, errlen, "'%s' has more than %d values", arg, max);
+                return -1;
+            }
+            out[n++] = v;
+        }
+    }
+    if (n == 0) {
+        snprintf(err, errlen, "empty list");
+        return -1;
+    }
+    return n;
+}

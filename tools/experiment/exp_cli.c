@@ -1,0 +1,319 @@
+/* exp_cli.c: devreach-experiment's flags. */
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "tools/experiment/exp.h"
+
+#ifndef DR_SOURCE_DIR
+#define DR_SOURCE_DIR "."
+#endif
+#ifndef DR_BINARY_DIR
+#define DR_BINARY_DIR "build/release"
+#endif
+
+void exp_cli_usage(FILE *f, const char *prog)
+{
+    fprintf(f,
+            "usage: %s [flags]\n"
+            "The developmental reaching experiment of Metta, Sandini & Konczak (1999), section 3:\n"
+            "the firmware core learns to reach on the simulated arm from three ATNR reflexes.\n"
+            "One process, lockstep (firmware core on the in-process HAL port, simulator as a\n"
+            "library). For each seed: evaluate the reflex-only map, train, evaluate at each\n"
+            "checkpoint; an evaluation is the 3 calibrated targets x 10 reaches, noise off, map\n"
+            "frozen. The oracle floor is the same evaluation with a map filled from the\n"
+            "simulator's ground-truth inverse kinematics.\n"
+            "\n"
+            "Protocol:\n"
+            "  --trials N            training trials per seed (default: the last checkpoint, 134)\n"
+            "  --checkpoints LIST    evaluate after these trial counts (default 0,51,134; 0 is\n"
+            "                        always evaluated)\n"
+            "  --seeds LIST          seeds, a list and/or ranges: 1 (default), 1,2,3, 1-10\n"
+            "  --reaches N           reaches per target per evaluation (default 10, 1..%d)\n"
+            "Body and learner:\n"
+            "  --plant FILE          the simulator's plant file (default sim/plants/default.ini)\n"
+            "  --map-config ARG      the learner: a file of key=value lines or an inline list,\n"
+            "                        e.g. grid=16x16,readout=nearest,noise=0.1. Keys: learner\n"
+            "                        (paper|devreach), grid=NxM, readout=nearest|bilinear|\n"
+            "                        local-linear, lr_floor, noise, spread_gain, spread_sigma.\n"
+            "                        Repeatable; later keys win. Default: devreach's best learner.\n"
+            "  --paper               the paper's learner (16x16, nearest visited cell, Eq. 16,\n"
+            "                        noise 0.1), same as --map-config learner=paper\n"
+            "  --compare             also run the paper's learner and print both side by side\n"
+            "  --change-body SPEC    LINK=SCALE@TRIALS, e.g. forearm=1.1@134: scale a link after\n"
+            "                        TRIALS training trials (first seed), keep training and\n"
+            "                        evaluating, report the trials until the error is back\n"
+            "  --adapt-trials N      training trials after the change (default 100)\n"
+            "  --adapt-every K       evaluate every K trials after the change (default 10)\n"
+            "Output:\n"
+            "  --out DIR             output folder (default out/experiment): table.md,\n"
+            "                        results.json (tools/experiment/SCHEMA.md), report/*.png, CSVs\n"
+            "  --no-oracle           skip the oracle floor\n"
+            "  --no-track            skip the tracking runs (Fig. 13)\n"
+            "  --no-plots            skip the PNG report (tools/experiment/report.py)\n"
+            "  --python PATH         interpreter for report.py (default .venv/bin/python)\n"
+            "  --no-progress         no progress bar on stderr\n"
+            "  --quiet               print nothing but errors\n"
+            "  --direct              diagnostic: the firmware core stepped directly on the ODE\n"
+            "                        arm with an ideal head (no CAN, no camera); fast\n"
+            "Two processes:\n"
+            "  --can IFACE           run devreach-fw and devreach-sim as two processes over\n"
+            "                        SocketCAN IFACE (e.g. vcan0) and LCM udpm\n"
+            "  --lcm URL             LCM URL for --can (default udpm://239.255.76.67:7667?ttl=0)\n"
+            "  -h, --help            this text\n",
+            prog, EXP_MAX_REACHES);
+}
+
+static void defaults(exp_opts_t *o)
+{
+    memset(o, 0, sizeof *o);
+    o->trials = -1;
+    o->n_checkpoints = 0;
+    o->n_seeds = 1;
+    o->seeds[0] = 1;
+    o->reaches = 10;
+    snprintf(o->out, sizeof o->out, "out/experiment");
+    exp_learner_default(&o->learner);
+    o->oracle = 1;
+    o->plots = 1;
+    o->track = 1;
+    o->progress = isatty(2);
+    o->change.every = 10;
+    o->change.extra_trials = 100;
+    o->change.recover_ratio = 1.3;
+    snprintf(o->lcm_url, sizeof o->lcm_url, "udpm://239.255.76.67:7667?ttl=0");
+    snprintf(o->python, sizeof o->python, "%s/.venv/bin/python", DR_SOURCE_DIR);
+    if (access(o->python, X_OK) != 0)
+        snprintf(o->python, sizeof o->python, "python3");
+    snprintf(o->report_py, sizeof o->report_py, "%s/tools/experiment/report.py", DR_SOURCE_DIR);
+    snprintf(o->bin_dir, sizeof o->bin_dir, "%s", DR_BINARY_DIR);
+}
+
+static int cmp_int(const void *a, const void *b)
+{
+    int x = *(const int *)a, y = *(const int *)b;
+    return (x > y) - (x < y);
+}
+
+static int copy_str(char *dst, size_t n, const char *src, const char *flag, FILE *err,
+                    const char *prog)
+{
+    if (strlen(src) >= n || src[0] == '\0') {
+        fprintf(err, "%s: %s: %s\n", prog, flag, src[0] ? "too long" : "empty");
+        return -1;
+    }
+    snprintf(dst, n, "%s", src);
+    return 0;
+}
+
+int exp_cli_parse(exp_opts_t *o, int argc, char **argv, FILE *err)
+{
+    const char *prog = argc > 0 ? argv[0] : "devreach-experiment";
+    const char *p = strrchr(prog, '/');
+    if (p)
+        prog = p + 1;
+    defaults(o);
+    char msg[512];
+    int have_ck = 0;
+    int ck[EXP_MAX_CHECKPOINTS];
+    int nck = 0;
+    int paper_flag = 0;
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        const char *v = NULL;
+        char flag[64];
+        /* --flag=value or --flag value */
+        const char *eq = strncmp(a, "--", 2) == 0 ? strchr(a, '=') : NULL;
+        if (eq) {
+            size_t n = (size_t)(eq - a);
+            if (n >= sizeof flag)
+                n = sizeof flag - 1;
+            memcpy(flag, a, n);
+            flag[n] = '\0';
+            v = eq + 1;
+        } else {
+            snprintf(flag, sizeof flag, "%s", a);
+        }
+#define NEED_VALUE()                                                                               \
+    do {                                                                                           \
+        if (!v) {                                                                                  \
+            if (i + 1 >= argc) {                                                                   \
+                fprintf(err, "%s: %s needs a value (try --help)\n", prog, flag);                   \
+                return -1;                                                                         \
+            }                                                                                      \
+            v = argv[++i];                                                                         \
+        }                                                                                          \
+    } while (0)
+#define NO_VALUE()                                                                                 \
+    do {                                                                                           \
+        if (v) {                                                                                   \
+            fprintf(err, "%s: %s takes no value\n", prog, flag);                                   \
+            return -1;                                                                             \
+        }                                                                                          \
+    } while (0)
+        if (strcmp(flag, "-h") == 0 || strcmp(flag, "--help") == 0) {
+            exp_cli_usage(stdout, prog);
+            return 1;
+        } else if (strcmp(flag, "--trials") == 0) {
+            NEED_VALUE();
+            int t[1];
+            if (exp_parse_int_list(t, 1, v, 0, 100000, msg, sizeof msg) != 1) {
+                fprintf(err, "%s: --trials: want one integer in [0, 100000], got '%s'\n", prog,
+                        v);
+                return -1;
+            }
+            o->trials = t[0];
+        } else if (strcmp(flag, "--checkpoints") == 0) {
+            NEED_VALUE();
+            nck = exp_parse_int_list(ck, EXP_MAX_CHECKPOINTS - 1, v, 0, 100000, msg, sizeof msg);
+            if (nck < 0) {
+                fprintf(err, "%s: --checkpoints: %s\n", prog, msg);
+                return -1;
+            }
+            have_ck = 1;
+        } else if (strcmp(flag, "--seeds") == 0) {
+            NEED_VALUE();
+            int s[EXP_MAX_SEEDS];
+            int n = exp_parse_int_list(s, EXP_MAX_SEEDS, v, 1, 1000000000, msg, sizeof msg);
+            if (n < 0) {
+                fprintf(err, "%s: --seeds: %s\n", prog, msg);
+                return -1;
+            }
+            o->n_seeds = n;
+            for (int k = 0; k < n; k++)
+                o->seeds[k] = (uint32_t)s[k];
+        } else if (strcmp(flag, "--reaches") == 0) {
+            NEED_VALUE();
+            int t[1];
+            if (exp_parse_int_list(t, 1, v, 1, EXP_MAX_REACHES, msg, sizeof msg) != 1) {
+                fprintf(err, "%s: --reaches: want one integer in [1, %d], got '%s'\n", prog,
+                        EXP_MAX_REACHES, v);
+                return -1;
+            }
+            o->reaches = t[0];
+        } else if (strcmp(flag, "--plant") == 0) {
+            NEED_VALUE();
+            if (copy_str(o->plant, sizeof o->plant, v, flag, err, prog) != 0)
+                return -1;
+            if (access(v, R_OK) != 0) {
+                fprintf(err, "%s: --plant: cannot read '%s'\n", prog, v);
+                return -1;
+            }
+        } else if (strcmp(flag, "--map-config") == 0) {
+            NEED_VALUE();
+            if (exp_learner_parse(&o->learner, v, msg, sizeof msg) != 0) {
+                fprintf(err, "%s: --map-config: %s\n", prog, msg);
+                return -1;
+            }
+        } else if (strcmp(flag, "--paper") == 0) {
+            NO_VALUE();
+            exp_learner_paper(&o->learner);
+            paper_flag = 1;
+        } else if (strcmp(flag, "--compare") == 0) {
+            NO_VALUE();
+            o->compare = 1;
+        } else if (strcmp(flag, "--change-body") == 0) {
+            NEED_VALUE();
+            if (exp_change_parse(&o->change, v, msg, sizeof msg) != 0) {
+                fprintf(err, "%s: --change-body: %s\n", prog, msg);
+                return -1;
+            }
+        } else if (strcmp(flag, "--adapt-trials") == 0) {
+            NEED_VALUE();
+            int t[1];
+            if (exp_parse_int_list(t, 1, v, 1, 100000, msg, sizeof msg) != 1) {
+                fprintf(err, "%s: --adapt-trials: want one integer >= 1, got '%s'\n", prog, v);
+                return -1;
+            }
+            o->change.extra_trials = t[0];
+        } else if (strcmp(flag, "--adapt-every") == 0) {
+            NEED_VALUE();
+            int t[1];
+            if (exp_parse_int_list(t, 1, v, 1, 100000, msg, sizeof msg) != 1) {
+                fprintf(err, "%s: --adapt-every: want one integer >= 1, got '%s'\n", prog, v);
+                return -1;
+            }
+            o->change.every = t[0];
+        } else if (strcmp(flag, "--out") == 0) {
+            NEED_VALUE();
+            if (copy_str(o->out, sizeof o->out - 64, v, flag, err, prog) != 0)
+                return -1;
+        } else if (strcmp(flag, "--no-oracle") == 0) {
+            NO_VALUE();
+            o->oracle = 0;
+        } else if (strcmp(flag, "--no-track") == 0) {
+            NO_VALUE();
+            o->track = 0;
+        } else if (strcmp(flag, "--no-plots") == 0) {
+            NO_VALUE();
+            o->plots = 0;
+        } else if (strcmp(flag, "--python") == 0) {
+            NEED_VALUE();
+            if (copy_str(o->python, sizeof o->python, v, flag, err, prog) != 0)
+                return -1;
+        } else if (strcmp(flag, "--progress") == 0) {
+            NO_VALUE();
+            o->progress = 1;
+        } else if (strcmp(flag, "--no-progress") == 0) {
+            NO_VALUE();
+            o->progress = 0;
+        } else if (strcmp(flag, "--quiet") == 0) {
+            NO_VALUE();
+            o->quiet = 1;
+            o->progress = 0;
+        } else if (strcmp(flag, "--direct") == 0) {
+            NO_VALUE();
+            o->direct = 1;
+        } else if (strcmp(flag, "--can") == 0) {
+            NEED_VALUE();
+            if (copy_str(o->can_iface, sizeof o->can_iface, v, flag, err, prog) != 0)
+                return -1;
+        } else if (strcmp(flag, "--lcm") == 0) {
+            NEED_VALUE();
+            if (copy_str(o->lcm_url, sizeof o->lcm_url, v, flag, err, prog) != 0)
+                return -1;
+        } else {
+            fprintf(err, "%s: unknown flag '%s' (try --help)\n", prog, a);
+            return -1;
+        }
+#undef NEED_VALUE
+#undef NO_VALUE
+    }
+    (void)paper_flag;
+
+    /* Checkpoints and trials. */
+    if (!have_ck) {
+        static const int def[3] = {0, 51, 134};
+        nck = 0;
+        for (int k = 0; k < 3; k++)
+            if (o->trials < 0 || def[k] <= o->trials)
+                ck[nck++] = def[k];
+        if (o->trials >= 0 && (nck == 0 || ck[nck - 1] != o->trials))
+            ck[nck++] = o->trials;
+    }
+    qsort(ck, (size_t)nck, sizeof ck[0], cmp_int);
+    o->n_checkpoints = 0;
+    if (nck == 0 || ck[0] != 0)
+        o->checkpoints[o->n_checkpoints++] = 0;
+    for (int k = 0; k < nck; k++)
+        if (o->n_checkpoints == 0 || o->checkpoints[o->n_checkpoints - 1] != ck[k])
+            o->checkpoints[o->n_checkpoints++] = ck[k];
+    int last = o->checkpoints[o->n_checkpoints - 1];
+    if (o->trials < 0)
+        o->trials = last;
+    if (o->trials < last) {
+        fprintf(err, "%s: --trials %d is below the last checkpoint %d\n", prog, o->trials, last);
+        return -1;
+    }
+    if (o->change.enabled && o->change.at_trial < o->trials) {
+        fprintf(err,
+                "%s: --change-body after %d trials comes before the end of the protocol (%d "
+                "trials): the change is made after it, on the first seed (use @%d or more)\n",
+                prog, o->change.at_trial, o->trials, o->trials);
+        return -1;
+    }
+    if (o->compare && strcmp(o->learner.name, "paper") == 0) {
+        /* --compare beside the paper's learner: compare with devreach's best instead. */
+    }
+    return 0;
+}
