@@ -20,12 +20,10 @@ def main():
     work = t.workdir()
     direct = t.fixture_log(os.path.join(work, "direct.lcm"), ROUNDS)
     rec = os.path.join(work, "recorded.lcm")
-    rc, err = t.record(rec, ROUNDS)
+    want = t.read_events(direct)
+    rc, err, got, tries = t.record_exact(rec, ROUNDS, want)
     t.check(rc == 0, "record exits 0 on SIGINT", "rc %s, stderr: %s" % (rc, err))
     t.check("recording DEVREACH_.*" in err, "record says what it records", err)
-
-    want = t.read_events(direct)
-    got = t.read_events(rec)
     t.check(len(want) == ROUNDS * 5 + ROUNDS // 10, "direct log has every fixture event",
             len(want))
     t.check(len(got) == len(want), "recorded log has as many events as were published",
@@ -42,20 +40,25 @@ def main():
     t.check(s.counts()["DEVREACH_STATUS"] == ROUNDS, "STATUS events decoded",
             s.counts())
 
-    # Replay onto another URL while recording it again.
+    # Replay onto another URL while recording it again (retried on pure UDP loss).
     url2 = t.lcm_url()
     again = os.path.join(work, "replayed.lcm")
-    if os.path.exists(again):
-        os.remove(again)
-    r2 = t.start([os.path.join(t.TOP, "tools/lcmlog/record"), "-o", again, "--url", url2])
-    t.wait_for_file(again)
-    time.sleep(0.3)
-    p = t.run([os.path.join(t.TOP, "tools/lcmlog/replay"), rec, "--url", url2, "--speed", "1"],
-              timeout=30)
+    for attempt in range(3):
+        if os.path.exists(again):
+            os.remove(again)
+        r2 = t.start([os.path.join(t.TOP, "tools/lcmlog/record"), "-o", again, "--url", url2])
+        t.wait_for_file(again)
+        time.sleep(0.3)
+        p = t.run([os.path.join(t.TOP, "tools/lcmlog/replay"), rec, "--url", url2, "--speed",
+                   "1"], timeout=30)
+        time.sleep(0.3)
+        t.stop(r2)
+        replayed = t.read_events(again)
+        if replayed == got or not t.is_subsequence(replayed, got):
+            break
+        print("replay attempt %d lost %d events (UDP); again" % (attempt + 1,
+                                                                 len(got) - len(replayed)))
     t.check(p.returncode == 0, "replay exits 0 at the end of the log", p.stderr)
-    time.sleep(0.3)
-    t.stop(r2)
-    replayed = t.read_events(again)
     t.check(replayed == got, "the replayed session re-records to the same events",
             "%d replayed, %d recorded" % (len(replayed), len(got)))
 

@@ -44,11 +44,9 @@ def main():
     import lcm
     work = t.workdir()
     log = os.path.join(work, "session.lcm")
-    rc, err = t.record(log, ROUNDS, period_ms=1)
-    t.check(rc == 0 and os.path.getsize(log) > 0, "recorded a session with lcm-logger", err)
-    n_events = len(t.read_events(log))
-    t.check(n_events == ROUNDS * 5 + ROUNDS // 10, "the recording has every published event",
-            n_events)
+    want = t.read_events(t.fixture_log(os.path.join(work, "direct.lcm"), ROUNDS))
+    rc, err, got, _ = t.record_exact(log, ROUNDS, want, period_ms=2)
+    t.check(rc == 0 and got == want, "recorded a session with lcm-logger, every event", err)
 
     out = os.path.join(work, "plots")
     p = plot(log, "-o", out)

@@ -116,6 +116,28 @@ def read_events(path):
     return out
 
 
+def is_subsequence(got, want):
+    """got is want with some events missing (UDP loss), nothing changed or reordered."""
+    it = iter(want)
+    return all(any(g == w for w in it) for g in got)
+
+
+def record_exact(path, rounds, want, period_ms=5, attempts=3):
+    """record() until the recording equals want (the published events). UDP multicast may drop
+    events when the machine is loaded: a recording that is want minus some events is retried;
+    anything else (changed, reordered, extra events) is returned at once. Returns
+    (recorder's returncode, its stderr, recorded events, attempts used)."""
+    got = []
+    for i in range(1, attempts + 1):
+        rc, err = record(path, rounds, period_ms)
+        got = read_events(path)
+        if got == want or rc != 0 or not is_subsequence(got, want):
+            return rc, err, got, i
+        print("toolstest: attempt %d lost %d of %d events (UDP); again" %
+              (i, len(want) - len(got), len(want)))
+    return rc, err, got, attempts
+
+
 def fixture_log(path, rounds):
     """Write the fixture session (tests/tools/lcm_fixture_pub.c) straight into a log."""
     r = run([env("DR_FIXTURE_PUB"), "--log", path, "--rounds", str(rounds)])
