@@ -1,0 +1,145 @@
+/* test_world.c: sim/world.c in lockstep with a scripted firmware stand-in (oracle.c):
+ * scenarios present their targets on TARGET requests and record reaches on HAND requests;
+ * lockstep determinism: the same seed gives byte-identical ground-truth logs, another seed
+ * does not. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "oracle.h"
+#include "sim/world.h"
+#include "tests/testlib.h"
+
+static sim_world_t w;
+
+/* Run scenario sc with seed in lockstep until done (or max_s); logs go to the two files.
+ * Returns the number of reaches. */
+static int run(const sim_scenario_t *sc, uint64_t seed, FILE *truth, FILE *reach, double max_s,
+               double *mean_err)
+{
+    sim_world_cfg_t cfg;
+    sim_world_cfg_default(&cfg);
+    cfg.scenario = *sc;
+    cfg.seed = seed;
+    cfg.truth_csv = truth;
+    cfg.reach_csv = reach;
+    static oracle_t o;
+    cfg.on_fixation = oracle_on_fixation;
+    cfg.fix_ctx = &o;
+    char err[256];
+    if (sim_world_init(&w, &cfg, err, sizeof err) != 0) {
+        printf("%s\n", err);
+        return -1;
+    }
+    oracle_init(&o, &w, sim_world_host_can(&w));
+    dr_us_t now = 0;
+    while (!sim_world_done(&w) && now < (dr_us_t)(max_s * 1e6)) {
+        oracle_tick(&o, now);
+        sim_world_step(&w, now);
+        now += sim_world_dt_us(&w);
+    }
+    int n = sim_world_n_reaches(&w);
+    sim_world_error_stats(&w, mean_err, NULL);
+    printf("%s:%d seed %llu: done %d at %.2f s, %d reaches, mean error %.2f mm, %lu frames, "
+           "%lu fixations, watchdog trips %u\n",
+           sim_scenario_name(sc->kind), sc->count, (unsigned long long)seed, sim_world_done(&w),
+           now * 1e-6, n, *mean_err, w.frames, o.fixations,
+           w.drv.drv[0].stats.watchdog_trips + w.drv.drv[1].stats.watchdog_trips);
+    return n;
+}
+
+static long slurp(FILE *f, char **out)
+{
+    fflush(f);
+    long n = ftell(f);
+    rewind(f);
+    *out = malloc((size_t)n + 1);
+    if (!*out)
+        return -1;
+    size_t got = fread(*out, 1, (size_t)n, f);
+    (*out)[got] = '\0';
+    return (long)got;
+}
+
+int main(void)
+{
+    double err;
+    /* evaluation: 3 calibrated targets, 2 reaches each, in turn; the oracle hits them */
+    sim_scenario_t ev = {SIM_SCEN_EVALUATE, 2};
+    FILE *rf = tmpfile();
+    CHECK_EQ(run(&ev, 3, NULL, rf, 60, &err), 6);
+    CHECK(sim_world_done(&w));
+    for (int i = 0; i < 6; i++) {
+        const sim_reach_t *r = sim_world_reach(&w, i);
+        CHECK(r != NULL);
+        if (!r)
+            continue;
+        CHECK_EQ(r->trial, i + 1);
+        CHECK_EQ(r->target_index, i % 3);
+        CHECK_NEAR(r->target_mm[0], w.plant.eval_mm[i % 3][0], 1e-9);
+        CHECK(r->error_mm < 15.0);
+        CHECK_EQ(r->on_target, 1);
+    }
+    CHECK(err < 10.0);
+    CHECK_EQ(w.drv.drv[0].stats.watchdog_trips, 0);
+    char *rtxt = NULL;
+    slurp(rf, &rtxt);
+    int lines = 0;
+    for (char *c = rtxt; c && *c; c++)
+        lines += *c == '\n';
+    CHECK_EQ(lines, 7); /* header + 6 reaches */
+    free(rtxt);
+    fclose(rf);
+    sim_world_free(&w);
+
+    /* determinism: training, same seed twice, then another seed */
+    sim_scenario_t tr = {SIM_SCEN_TRAIN, 3};
+    FILE *a = tmpfile(), *ar = tmpfile(), *b = tmpfile(), *br = tmpfile(), *c = tmpfile(),
+         *cr = tmpfile();
+    CHECK(a && b && c && ar && br && cr);
+    CHECK_EQ(run(&tr, 42, a, ar, 60, &err), 3);
+    sim_world_free(&w);
+    CHECK_EQ(run(&tr, 42, b, br, 60, &err), 3);
+    sim_world_free(&w);
+    CHECK_EQ(run(&tr, 43, c, cr, 60, &err), 3);
+    sim_world_free(&w);
+    char *ta, *tb, *tc, *ra, *rb, *rc;
+    long na = slurp(a, &ta), nb = slurp(b, &tb), nc = slurp(c, &tc);
+    long nra = slurp(ar, &ra), nrb = slurp(br, &rb), nrc = slurp(cr, &rc);
+    printf("truth logs: %ld, %ld, %ld bytes; reach logs %ld, %ld, %ld bytes\n", na, nb, nc, nra,
+           nrb, nrc);
+    CHECK(na > 10000);
+    CHECK_EQ(na, nb);
+    CHECK(na == nb && memcmp(ta, tb, (size_t)na) == 0);
+    CHECK(nra == nrb && memcmp(ra, rb, (size_t)nra) == 0);
+    CHECK(!(na == nc && memcmp(ta, tc, (size_t)na) == 0));
+    CHECK(!(nra == nrc && memcmp(ra, rc, (size_t)nra) == 0));
+    free(ta);
+    free(tb);
+    free(tc);
+    free(ra);
+    free(rb);
+    free(rc);
+    fclose(a);
+    fclose(b);
+    fclose(c);
+    fclose(ar);
+    fclose(br);
+    fclose(cr);
+
+    /* bad scenario strings are refused with a message */
+    sim_scenario_t sc;
+    char msg[128];
+    CHECK_EQ(sim_scenario_parse(&sc, "train:51", msg, sizeof msg), 0);
+    CHECK_EQ(sc.kind, SIM_SCEN_TRAIN);
+    CHECK_EQ(sc.count, 51);
+    CHECK_EQ(sim_scenario_parse(&sc, "evaluate", msg, sizeof msg), 0);
+    CHECK_EQ(sc.count, 10);
+    CHECK_EQ(sim_scenario_parse(&sc, "train:0", msg, sizeof msg), -1);
+    CHECK_EQ(sim_scenario_parse(&sc, "train:5x", msg, sizeof msg), -1);
+    CHECK_EQ(sim_scenario_parse(&sc, "dance", msg, sizeof msg), -1);
+    CHECK(strstr(msg, "dance") != NULL);
+    CHECK_EQ(sim_scenario_parse(&sc, "track:3", msg, sizeof msg), -1);
+    return dr_test_end();
+}
