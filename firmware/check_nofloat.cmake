@@ -4,7 +4,7 @@ execute_process(COMMAND ${NM} -u ${LIB} OUTPUT_VARIABLE _undef RESULT_VARIABLE _
 if(NOT _rc EQUAL 0)
   message(FATAL_ERROR "check_nofloat: ${NM} -u ${LIB} failed (${_rc})")
 endif()
-string(REGEX MATCHALL "__aeabi_[fd][a-z0-9_]*|__[a-z]+[sd]f[0-9]?i?[0-9]?" _hits "${_undef}")
+string(REGEX MATCHALL "__aeabi_[fd][a-z0-9_]*|__aeabi_u?[il]2[fd]|__[a-z]+[sd]f[0-9]?i?[0-9]?" _hits "${_undef}")
 if(_hits)
   list(REMOVE_DUPLICATES _hits)
   message(FATAL_ERROR "check_nofloat: ${LIB} references soft-float helpers: ${_hits}")

@@ -136,6 +136,7 @@ int dr_field_direction(dr_act_q16_t d[DR_N_PRIMS], const dr_field_cfg_t *cfg,
 {
     int ia[DR_N_JOINTS], ib[DR_N_JOINTS];
     int64_t s[DR_N_JOINTS];
+    dr_act_q16_t out[DR_N_PRIMS];
     uint8_t seen = 0;
     for (int p = 0; p < DR_N_PRIMS; p++)
         d[p] = 0;
@@ -176,16 +177,18 @@ int dr_field_direction(dr_act_q16_t d[DR_N_PRIMS], const dr_field_cfg_t *cfg,
             f[j] = on_a ? s[j] : 65536 - s[j];
         }
         seen = (uint8_t)(seen | (1u << code));
-        d[p] = (dr_act_q16_t)((f[0] * f[1] + 32768) >> 16);
+        out[p] = (dr_act_q16_t)((f[0] * f[1] + 32768) >> 16);
     }
     /* make sum(d) exactly 1 by correcting the largest component (rounding, <= 2 LSB) */
     int32_t sum = 0;
     int big = 0;
     for (int p = 0; p < DR_N_PRIMS; p++) {
-        sum += d[p];
-        if (d[p] > d[big])
+        sum += out[p];
+        if (out[p] > out[big])
             big = p;
     }
-    d[big] += DR_ACT_Q16_ONE - sum;
+    out[big] += DR_ACT_Q16_ONE - sum;
+    for (int p = 0; p < DR_N_PRIMS; p++)
+        d[p] = out[p];
     return 0;
 }

@@ -42,8 +42,11 @@ typedef uint32_t dr_us_t;
 
 /* Integer constant x (in the unit of the type) as Q15.16. Compile-time only. */
 #define DR_Q16_INT(x) ((dr_q16_t)((x) * 65536))
-/* Rational constant num/den as Q15.16, rounded to nearest. Compile-time only. */
-#define DR_Q16_RATIO(num, den) ((dr_q16_t)(((int64_t)(num) * 65536 * 2 + (den)) / (2 * (den))))
+/* Rational constant num/den (den > 0) as Q15.16, rounded to nearest, ties away from zero
+ * (for either sign of num). Compile-time only. */
+#define DR_Q16_RATIO(num, den)                                                                     \
+    ((dr_q16_t)(((int64_t)(num) * 65536 * 2 + ((num) >= 0 ? (int64_t)(den) : -(int64_t)(den))) /  \
+                (2 * (int64_t)(den))))
 
 /* sat32(x) = clamp(x, INT32_MIN, INT32_MAX). */
 static inline int32_t dr_sat32(int64_t x)

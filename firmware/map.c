@@ -119,7 +119,8 @@ static int64_t map_dist2(const dr_map_cfg_t *cfg, int a, int b, int64_t wp, int6
     return dx * dx + dy * dy;
 }
 
-/* Cell k became visited: every cell closer to k than to its nearest takes k (ties: keep). */
+/* Cell k became visited: every cell closer to k than to its nearest takes k; on a tie the
+ * lower index wins, so the table depends only on the set of visited cells. */
 static void map_add_nearest(dr_map_t *map, const dr_map_cfg_t *cfg, int k)
 {
     int n = cfg->n_pan * cfg->n_tilt;
@@ -127,8 +128,12 @@ static void map_add_nearest(dr_map_t *map, const dr_map_cfg_t *cfg, int k)
     int64_t wt = ((int64_t)cfg->tilt_max - cfg->tilt_min) / cfg->n_tilt;
     for (int m = 0; m < n; m++) {
         uint16_t cur = map->cell[m].nearest;
-        if (cur == DR_MAP_NONE ||
-            map_dist2(cfg, m, k, wp, wt) < map_dist2(cfg, m, cur, wp, wt))
+        if (cur == DR_MAP_NONE) {
+            map->cell[m].nearest = (uint16_t)k;
+            continue;
+        }
+        int64_t dk = map_dist2(cfg, m, k, wp, wt), dc = map_dist2(cfg, m, cur, wp, wt);
+        if (dk < dc || (dk == dc && k < cur))
             map->cell[m].nearest = (uint16_t)k;
     }
 }
@@ -311,6 +316,13 @@ static int32_t map_blend(int32_t x, int32_t target, int32_t r)
     return (int32_t)(x + (p >= 0 ? p + 32768 : p - 32768) / 65536);
 }
 
+/* x + (target - x) / n, rounded to nearest. */
+static int32_t map_avg(int32_t x, int32_t target, int32_t n)
+{
+    int64_t d = (int64_t)target - x;
+    return (int32_t)(x + (d >= 0 ? d + n / 2 : d - n / 2) / n);
+}
+
 int dr_map_update(dr_map_t *map, const dr_map_cfg_t *cfg, dr_rad_q16_t pan, dr_rad_q16_t tilt,
                   const dr_act_q16_t c[DR_N_PRIMS])
 {
@@ -335,14 +347,22 @@ int dr_map_update(dr_map_t *map, const dr_map_cfg_t *cfg, dr_rad_q16_t pan, dr_r
     int first = cell->visits == 0;
     if (cell->visits < 0xFFFFu)
         cell->visits++;
-    int32_t r = (int32_t)(65536u / cell->visits); /* 1/n_v, Q16 */
-    if (r < cfg->lr_floor)
-        r = cfg->lr_floor;
     int32_t gu = u - ip * Q14 - MAP_HALF_CELL, gv = v - it * Q14 - MAP_HALF_CELL;
-    for (int m = 0; m < DR_N_PRIMS; m++)
-        cell->c[m] = (uint16_t)dr_clamp32(map_blend(cell->c[m], cs[m], r), 0, DR_MAP_C_MAX);
-    cell->gaze[0] = (int16_t)dr_clamp32(map_blend(cell->gaze[0], gu, r), -Q14, Q14);
-    cell->gaze[1] = (int16_t)dr_clamp32(map_blend(cell->gaze[1], gv, r), -Q14, Q14);
+    if ((int64_t)cfg->lr_floor * cell->visits <= 65536) {
+        /* Eq. 16 as written: f (n_v - 1)/n_v + C/n_v = f + (C - f)/n_v, rounded once */
+        int32_t nv = cell->visits;
+        for (int m = 0; m < DR_N_PRIMS; m++)
+            cell->c[m] = (uint16_t)dr_clamp32(map_avg(cell->c[m], cs[m], nv), 0, DR_MAP_C_MAX);
+        cell->gaze[0] = (int16_t)dr_clamp32(map_avg(cell->gaze[0], gu, nv), -Q14, Q14);
+        cell->gaze[1] = (int16_t)dr_clamp32(map_avg(cell->gaze[1], gv, nv), -Q14, Q14);
+    } else {
+        /* the floor: f + r (C - f) with r = lr_floor > 1/n_v */
+        int32_t r = cfg->lr_floor;
+        for (int m = 0; m < DR_N_PRIMS; m++)
+            cell->c[m] = (uint16_t)dr_clamp32(map_blend(cell->c[m], cs[m], r), 0, DR_MAP_C_MAX);
+        cell->gaze[0] = (int16_t)dr_clamp32(map_blend(cell->gaze[0], gu, r), -Q14, Q14);
+        cell->gaze[1] = (int16_t)dr_clamp32(map_blend(cell->gaze[1], gv, r), -Q14, Q14);
+    }
     if (first) {
         map->n_visited++;
         map_add_nearest(map, cfg, idx);
