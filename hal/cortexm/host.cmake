@@ -8,7 +8,6 @@
 # the target test always compares against images built from the same sources as the host side.
 # Without arm-none-eabi-gcc no images are built and the target test reports the image missing
 # (a failure under CI=true, a skip otherwise).
-include_guard(GLOBAL)
 include(ExternalProject)
 
 find_program(DR_ARM_GCC arm-none-eabi-gcc)
@@ -22,7 +21,9 @@ if(NOT DR_QEMU_SYSTEM_ARM)
   set(DR_QEMU_SYSTEM_ARM qemu-system-arm-NOTFOUND)
 endif()
 
-if(DR_ARM_GCC)
+if(TARGET dr_cortexm4_images)
+  # already defined by an earlier include (the variables above are set again per directory)
+elseif(DR_ARM_GCC)
   ExternalProject_Add(dr_cortexm4_images
     SOURCE_DIR ${PROJECT_SOURCE_DIR}
     BINARY_DIR ${DR_M4_BINARY_DIR}

@@ -7,6 +7,7 @@
  * name what differs, the first differing line is printed. Usage:
  *   test_target_vectors --qemu PATH --image ELF [--dump FILE] [--host-only]
  * A missing QEMU or image is a failure under CI=true and a skip (exit 77) otherwise. */
+#define _POSIX_C_SOURCE 200809L
 #include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>

@@ -93,6 +93,9 @@ typedef struct {
 
 typedef struct {
     uint32_t sum, worst_coarse, worst_exact, worst_tick, n_fix_ticks, trials;
+    uint32_t worst_fix_insns;      /* of the worst tick: the fixation handling part */
+    uint32_t worst_kind;           /* of the worst tick: 0 no fixation, 1 TARGET, 2 HAND */
+    uint32_t worst_plain_coarse;   /* worst tick without a fixation (timer ticks) */
     cand_t cand[N_CAND];
 } result_t;
 
@@ -119,7 +122,7 @@ static void session(result_t *r, int exact)
     int64_t fix_at = -1;
     hal_fixation_t next = { 0 };
     if (!exact) {
-        r->sum = r->worst_coarse = r->n_fix_ticks = 0;
+        r->sum = r->worst_coarse = r->n_fix_ticks = r->worst_plain_coarse = 0;
         for (unsigned i = 0; i < N_CAND; i++)
             r->cand[i] = (cand_t){ 0xFFFFFFFFu, 0 };
     }
@@ -159,6 +162,11 @@ static void session(result_t *r, int exact)
                 __asm__ volatile("" ::: "memory");
             }
             uint32_t t2 = t_now();
+            for (unsigned i = 0; i < REPS && have_fix; i++) {
+                memcpy(&st, &backup, sizeof st);
+                (void)dr_core_on_fixation(&st, &cfg, &next);
+            }
+            uint32_t t3 = t_now();
             /* the last repetition left st as one tick from backup: continue from there */
             memcpy(&st, &backup, sizeof st);
             if (have_fix)
@@ -169,6 +177,11 @@ static void session(result_t *r, int exact)
             if (insns > r->worst_exact) {
                 r->worst_exact = insns;
                 r->worst_tick = k;
+                r->worst_kind = have_fix ? 1u + next.kind : 0u;
+                r->worst_fix_insns =
+                    have_fix ? (uint32_t)(((uint64_t)((t3 - t2) - (t2 - t1)) * 40u + REPS / 2u) /
+                                          REPS)
+                             : 0u;
             }
         } else {
             uint32_t t0 = t_now();
@@ -181,6 +194,8 @@ static void session(result_t *r, int exact)
                 r->n_fix_ticks += (uint32_t)have_fix;
                 if (dt_ticks > r->worst_coarse)
                     r->worst_coarse = dt_ticks;
+                if (!have_fix && dt_ticks > r->worst_plain_coarse)
+                    r->worst_plain_coarse = dt_ticks;
                 unsigned lo = 0;
                 for (unsigned i = 1; i < N_CAND; i++)
                     if (r->cand[i].ticks < r->cand[lo].ticks)
@@ -232,6 +247,9 @@ static void bench_readout(const char *name, uint8_t readout, int spread)
     put_kv("worst_insns_coarse", r.worst_coarse * 40u);
     put_kv("worst_insns", r.worst_exact);
     put_kv("worst_tick", r.worst_tick);
+    put_kv("worst_fixation_kind", r.worst_kind);
+    put_kv("worst_fixation_part_insns", r.worst_fix_insns);
+    put_kv("worst_without_fixation_insns_coarse", r.worst_plain_coarse * 40u);
     hal_sh_puts("\n");
 }
 

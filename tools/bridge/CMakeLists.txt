@@ -1,0 +1,19 @@
+# tools/bridge: devreach-bridge, LCM <-> CAN for the flash target (see bridge_conv.h).
+#   dr_bridge_conv   the conversions (unit-tested by tests/target/test_bridge_conv.c)
+#   devreach-bridge  the process (SocketCAN through hal/linux's dr_hal_linux, liblcm)
+add_library(dr_bridge_conv STATIC bridge_conv.c)
+target_include_directories(dr_bridge_conv PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(dr_bridge_conv PUBLIC dr_can dr_lcmtypes dr_hal_contract m PRIVATE dr_warnings)
+
+dr_add_test(NAME test_bridge_conv
+  SOURCES ${PROJECT_SOURCE_DIR}/tests/target/test_bridge_conv.c
+  LIBS dr_bridge_conv
+  LABELS unit)
+
+if(TARGET dr_hal_linux)
+  add_executable(devreach-bridge devreach_bridge.c)
+  target_link_libraries(devreach-bridge PRIVATE dr_bridge_conv dr_hal_linux dr_lcmtypes
+                        PkgConfig::LCM dr_warnings)
+else()
+  message(STATUS "tools/bridge: dr_hal_linux not defined yet: no devreach-bridge executable")
+endif()
