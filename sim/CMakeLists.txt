@@ -11,8 +11,4 @@ set(DR_SIM_PLANTS_DIR ${CMAKE_CURRENT_SOURCE_DIR}/plants CACHE INTERNAL "sim/pla
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/main.c)
   add_executable(devreach-sim main.c)
   target_link_libraries(devreach-sim PRIVATE dr_sim dr_lcmtypes PkgConfig::LCM dr_warnings)
-  if(TARGET dr_hal_linux)
-    target_link_libraries(devreach-sim PRIVATE dr_hal_linux)
-    target_compile_definitions(devreach-sim PRIVATE SIM_HAVE_HAL_LINUX=1)
-  endif()
 endif()

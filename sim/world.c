@@ -299,3 +299,25 @@ void sim_world_error_stats(const sim_world_t *w, double *mean_mm, double *sd_mm)
     if (sd_mm)
         *sd_mm = v > 0 ? sqrt(v) : 0;
 }
+
+static int32_t q16(double x)
+{
+    double v = floor(x * 65536.0 + 0.5);
+    if (v > 2147483647.0)
+        v = 2147483647.0;
+    if (v < -2147483648.0)
+        v = -2147483648.0;
+    return (int32_t)v;
+}
+
+void sim_fixation_to_hal(hal_fixation_t *out, const sim_fixation_t *f)
+{
+    memset(out, 0, sizeof *out);
+    out->t_us = f->t_us;
+    out->seq = f->seq;
+    out->kind = (uint8_t)f->kind;
+    out->pan = q16(f->pan_rad);
+    out->tilt = q16(f->tilt_rad);
+    double c = f->confidence < 0 ? 0 : (f->confidence > 1 ? 1 : f->confidence);
+    out->confidence = q16(c);
+}

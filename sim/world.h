@@ -22,6 +22,7 @@
 #include <stdio.h>
 
 #include "hal/can.h"
+#include "hal/fixation.h"
 #include "sim/arm.h"
 #include "sim/bus.h"
 #include "sim/drivers.h"
@@ -129,6 +130,10 @@ int sim_world_n_reaches(const sim_world_t *w);
 
 /* Reach i (0-based, among the last SIM_REACH_KEEP); NULL if not kept. */
 const sim_reach_t *sim_world_reach(const sim_world_t *w, int i);
+
+/* Convert a fixation to the HAL's fixed-point record (rad x 65536 rounded, confidence in
+ * [0, 1] x 65536), e.g. for hal/inproc/fixq.h: hal_fixq_push(&q, &h). */
+void sim_fixation_to_hal(hal_fixation_t *out, const sim_fixation_t *f);
 
 /* Mean and standard deviation of the reach errors of this scenario (mm). */
 void sim_world_error_stats(const sim_world_t *w, double *mean_mm, double *sd_mm);

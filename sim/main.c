@@ -1,0 +1,319 @@
+/* main.c: devreach-sim, the simulator process: the virtual drivers on a SocketCAN interface,
+ * the head on LCM (fixations out on DEVREACH_FIXATION, gaze requests in on DEVREACH_GAZE,
+ * ground truth out on DEVREACH_SIM_TRUTH and to CSV files). See usage() and sim/README.md. */
+#define _DEFAULT_SOURCE
+#include <errno.h>
+#include <lcm/lcm.h>
+#include <math.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/select.h>
+#include <time.h>
+
+#include "devreach_fixation_t.h"
+#include "devreach_gaze_request_t.h"
+#include "devreach_sim_truth_t.h"
+#include "sim/socketcan.h"
+#include "sim/world.h"
+
+static volatile sig_atomic_t g_stop;
+
+static void on_signal(int sig)
+{
+    (void)sig;
+    g_stop = 1;
+}
+
+static void usage(FILE *f)
+{
+    fputs("usage: devreach-sim --can IFACE [options]\n"
+          "The simulated robot of Metta, Sandini & Konczak (1999), section 3: an ODE arm whose\n"
+          "two virtual ODrive drivers speak CANSimple on IFACE, and a pan/tilt head with a\n"
+          "log-polar camera that publishes fixations on LCM. The firmware never sees its ground\n"
+          "truth; that goes to DEVREACH_SIM_TRUTH and the CSV files only.\n"
+          "\n"
+          "  --can IFACE       SocketCAN interface of the drivers (e.g. vcan0); required\n"
+          "  --lcm URL         LCM provider (default: $LCM_DEFAULT_URL or LCM's default)\n"
+          "  --plant FILE      plant file (default: built-in, = sim/plants/default.ini)\n"
+          "  --scenario S      train[:N] (default train:134), evaluate[:R] (3 targets x R,\n"
+          "                    default 10) or track (8 cm/s from (350,100) to (200,330) mm)\n"
+          "  --seed N          seed of the simulator's PRNG (default 1)\n"
+          "  --realtime        pace physics by the wall clock; default is lockstep: a step runs\n"
+          "                    once every armed axis got its torque command for it\n"
+          "  --truth FILE      ground-truth samples CSV (sim.truth_rate_hz rows/s)\n"
+          "  --reaches FILE    one CSV row per reach (at each HAND gaze request)\n"
+          "  --truth-hz HZ     DEVREACH_SIM_TRUTH rate (default 50, 0: off)\n"
+          "  --duration S      stop after S simulated seconds (default: when the scenario ends)\n"
+          "  --print-plant     print the default plant file (every key documented) and exit\n"
+          "  --help            this text\n"
+          "\n"
+          "Exit status: 0 scenario done (or --duration reached), 1 runtime error, 2 bad usage.\n",
+          f);
+}
+
+typedef struct {
+    sim_world_t *w;
+    lcm_t *lcm;
+    int32_t last_gaze_seq;
+    int have_seq;
+    unsigned long gaze_rx, gaze_bad;
+} app_t;
+
+static void on_fix(void *ctx, const sim_fixation_t *f)
+{
+    app_t *a = ctx;
+    devreach_fixation_t m;
+    memset(&m, 0, sizeof m);
+    m.utime = (int64_t)f->t_us;
+    m.seq = (int32_t)f->seq;
+    m.kind = (int8_t)f->kind;
+    m.pan_rad = f->pan_rad;
+    m.tilt_rad = f->tilt_rad;
+    m.confidence = f->confidence;
+    if (a->lcm)
+        devreach_fixation_t_publish(a->lcm, "DEVREACH_FIXATION", &m);
+}
+
+static void on_gaze(const lcm_recv_buf_t *rbuf, const char *ch, const devreach_gaze_request_t *m,
+                    void *ctx)
+{
+    (void)rbuf;
+    (void)ch;
+    app_t *a = ctx;
+    if (m->look_at != DEVREACH_GAZE_REQUEST_T_TARGET && m->look_at != DEVREACH_GAZE_REQUEST_T_HAND) {
+        a->gaze_bad++;
+        fprintf(stderr, "devreach-sim: ignored gaze request with look_at %d\n", m->look_at);
+        return;
+    }
+    if (a->have_seq && m->seq == a->last_gaze_seq)
+        return; /* a repeat of the same request */
+    a->have_seq = 1;
+    a->last_gaze_seq = m->seq;
+    a->gaze_rx++;
+    sim_world_gaze_request(a->w, m->look_at, sim_world_now_us(a->w));
+}
+
+static double wall_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
+}
+
+static void handle_lcm(lcm_t *l, int timeout_us)
+{
+    if (!l)
+        return;
+    int fd = lcm_get_fileno(l);
+    for (;;) {
+        fd_set rs;
+        FD_ZERO(&rs);
+        FD_SET(fd, &rs);
+        struct timeval tv = {0, timeout_us};
+        if (select(fd + 1, &rs, NULL, NULL, &tv) <= 0)
+            return;
+        lcm_handle(l);
+        timeout_us = 0;
+    }
+}
+
+static int parse_double(const char *s, double *out)
+{
+    char *end = NULL;
+    errno = 0;
+    double v = strtod(s, &end);
+    if (end == s || *end || errno || !isfinite(v))
+        return -1;
+    *out = v;
+    return 0;
+}
+
+int main(int argc, char **argv)
+{
+    const char *iface = NULL, *url = NULL, *plant_path = NULL, *truth_path = NULL,
+               *reach_path = NULL;
+    const char *scen = "train:134";
+    unsigned long long seed = 1;
+    int realtime = 0;
+    double duration = 0, truth_hz = 50;
+    for (int i = 1; i < argc; i++) {
+        const char *o = argv[i];
+        int more = i + 1 < argc;
+        if (!strcmp(o, "--help") || !strcmp(o, "-h")) {
+            usage(stdout);
+            return 0;
+        } else if (!strcmp(o, "--print-plant")) {
+            sim_plant_write_ini(stdout);
+            return 0;
+        } else if (!strcmp(o, "--realtime")) {
+            realtime = 1;
+        } else if (more && !strcmp(o, "--can")) {
+            iface = argv[++i];
+        } else if (more && !strcmp(o, "--lcm")) {
+            url = argv[++i];
+        } else if (more && !strcmp(o, "--plant")) {
+            plant_path = argv[++i];
+        } else if (more && !strcmp(o, "--scenario")) {
+            scen = argv[++i];
+        } else if (more && !strcmp(o, "--truth")) {
+            truth_path = argv[++i];
+        } else if (more && !strcmp(o, "--reaches")) {
+            reach_path = argv[++i];
+        } else if (more && !strcmp(o, "--seed")) {
+            char *end = NULL;
+            errno = 0;
+            seed = strtoull(argv[++i], &end, 10);
+            if (end == argv[i] || *end || errno || argv[i][0] == '-') {
+                fprintf(stderr, "devreach-sim: --seed wants a non-negative integer, not '%s'\n",
+                        argv[i]);
+                return 2;
+            }
+        } else if (more && !strcmp(o, "--duration")) {
+            if (parse_double(argv[++i], &duration) || duration < 0) {
+                fprintf(stderr, "devreach-sim: --duration wants seconds >= 0, not '%s'\n", argv[i]);
+                return 2;
+            }
+        } else if (more && !strcmp(o, "--truth-hz")) {
+            if (parse_double(argv[++i], &truth_hz) || truth_hz < 0 || truth_hz > 1000) {
+                fprintf(stderr, "devreach-sim: --truth-hz wants 0..1000, not '%s'\n", argv[i]);
+                return 2;
+            }
+        } else {
+            static const char *const with_value[] = {"--can",   "--lcm",      "--plant",
+                                                     "--scenario", "--truth", "--reaches",
+                                                     "--seed",  "--duration", "--truth-hz"};
+            int needs = 0;
+            for (size_t k = 0; k < sizeof with_value / sizeof with_value[0]; k++)
+                needs |= !strcmp(o, with_value[k]);
+            fprintf(stderr, "devreach-sim: %s '%s' (see --help)\n",
+                    needs ? "missing value for option" : "unknown option", o);
+            return 2;
+        }
+    }
+    if (!iface) {
+        fprintf(stderr, "devreach-sim: no CAN interface: give --can IFACE (e.g. vcan0)\n");
+        return 2;
+    }
+    char err[512];
+    sim_world_cfg_t cfg;
+    sim_world_cfg_default(&cfg);
+    if (plant_path && sim_plant_load(plant_path, &cfg.plant, err, sizeof err) != 0) {
+        fprintf(stderr, "devreach-sim: %s\n", err);
+        return 2;
+    }
+    if (sim_scenario_parse(&cfg.scenario, scen, err, sizeof err) != 0) {
+        fprintf(stderr, "devreach-sim: --scenario: %s\n", err);
+        return 2;
+    }
+    cfg.seed = seed;
+    static sim_socketcan_t sc;
+    if (sim_socketcan_open(&sc, iface, err, sizeof err) != 0) {
+        fprintf(stderr, "devreach-sim: %s\n", err);
+        return 1;
+    }
+    cfg.can = &sc.port;
+    FILE *tf = NULL, *rf = NULL;
+    if (truth_path && !(tf = fopen(truth_path, "w"))) {
+        fprintf(stderr, "devreach-sim: --truth %s: %s\n", truth_path, strerror(errno));
+        return 1;
+    }
+    if (reach_path && !(rf = fopen(reach_path, "w"))) {
+        fprintf(stderr, "devreach-sim: --reaches %s: %s\n", reach_path, strerror(errno));
+        return 1;
+    }
+    cfg.truth_csv = tf;
+    cfg.reach_csv = rf;
+    static app_t app;
+    app.lcm = lcm_create(url);
+    if (!app.lcm) {
+        fprintf(stderr, "devreach-sim: cannot open LCM '%s'\n", url ? url : "(default)");
+        return 1;
+    }
+    cfg.on_fixation = on_fix;
+    cfg.fix_ctx = &app;
+    static sim_world_t w;
+    if (sim_world_init(&w, &cfg, err, sizeof err) != 0) {
+        fprintf(stderr, "devreach-sim: %s\n", err);
+        return 1;
+    }
+    app.w = &w;
+    devreach_gaze_request_t_subscribe(app.lcm, "DEVREACH_GAZE", on_gaze, &app);
+    signal(SIGINT, on_signal);
+    signal(SIGTERM, on_signal);
+    fprintf(stderr, "devreach-sim: %s on %s, scenario %s, seed %llu, %s\n",
+            plant_path ? plant_path : "default plant", iface, scen, seed,
+            realtime ? "real time" : "lockstep");
+
+    const double dt = w.plant.dt_s;
+    const uint64_t truth_every = truth_hz > 0 ? (uint64_t)llround(1.0 / (truth_hz * dt)) : 0;
+    double t0 = wall_s(), wait_start = t0;
+    unsigned long forced = 0;
+    while (!g_stop && !sim_world_done(&w) &&
+           (duration <= 0 || sim_world_now_us(&w) * 1e-6 < duration)) {
+        handle_lcm(app.lcm, 0);
+        if (realtime) {
+            double due = t0 + (double)(w.steps + 1) * dt, now = wall_s();
+            if (now < due) {
+                handle_lcm(app.lcm, (int)((due - now) * 1e6));
+                continue;
+            }
+        } else {
+            /* lockstep: take the commands now on the bus; step once every armed axis has its
+             * command. Disarmed, the world runs at wall-clock pace; a firmware that stops
+             * sending is waited for 100 ms, then time goes on (its drivers' watchdogs trip). */
+            sim_drv_bank_poll(&w.drv, sim_world_now_us(&w));
+            int armed = 0;
+            for (int j = 0; j < SIM_N_JOINTS; j++)
+                armed |= w.drv.drv[j].axis_state == DR_ODRV_AXIS_STATE_CLOSED_LOOP_CONTROL;
+            double now = wall_s();
+            if (armed) {
+                if (!sim_drv_bank_commands_in(&w.drv)) {
+                    if (now - wait_start < 0.1) {
+                        handle_lcm(app.lcm, 50);
+                        continue;
+                    }
+                    forced++;
+                }
+            } else if (now < wait_start + dt) {
+                handle_lcm(app.lcm, (int)((wait_start + dt - now) * 1e6));
+                continue;
+            }
+            wait_start = wall_s();
+        }
+        sim_world_step(&w, sim_world_now_us(&w));
+        if (truth_every && w.steps % truth_every == 0) {
+            sim_truth_t t;
+            sim_world_truth(&w, &t);
+            devreach_sim_truth_t m;
+            memset(&m, 0, sizeof m);
+            m.utime = (int64_t)t.t_us;
+            for (int j = 0; j < 2; j++) {
+                m.q_rad[j] = t.q_rad[j];
+                m.hand_mm[j] = t.hand_mm[j];
+                m.target_mm[j] = t.target_mm[j];
+            }
+            m.head_pan_rad = t.pan_rad;
+            m.head_tilt_rad = t.tilt_rad;
+            m.trial = t.trial;
+            devreach_sim_truth_t_publish(app.lcm, "DEVREACH_SIM_TRUTH", &m);
+        }
+    }
+    double mean, sd;
+    sim_world_error_stats(&w, &mean, &sd);
+    fprintf(stderr,
+            "devreach-sim: %.2f s simulated in %.2f s, %d reaches, error %.1f +- %.1f mm, "
+            "%lu gaze requests (%lu bad), %lu forced steps, watchdog trips %u/%u\n",
+            sim_world_now_us(&w) * 1e-6, wall_s() - t0, sim_world_n_reaches(&w), mean, sd,
+            app.gaze_rx, app.gaze_bad, forced, w.drv.drv[0].stats.watchdog_trips,
+            w.drv.drv[1].stats.watchdog_trips);
+    if (tf)
+        fclose(tf);
+    if (rf)
+        fclose(rf);
+    sim_world_free(&w);
+    lcm_destroy(app.lcm);
+    sim_socketcan_close(&sc);
+    return 0;
+}
