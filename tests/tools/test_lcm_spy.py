@@ -5,7 +5,9 @@ The fixture publisher (tests/tools/lcm_fixture_pub.c) publishes every devreach t
 channel; tools/lcm-spy runs under xvfb-run with the SpyProbe agent (tests/tools/java/SpyProbe.java)
 that reads lcm-spy's channel table from its window. Checked: lcm-spy's class-path scan found
 the devreach types ("Found N LCM types"), and each of the six channels appears in the window
-with its devreach type, messages counted and none undecodable. Negative control: with a jar
+with its devreach type, messages counted and none undecodable; lcm-spy's last decoded object of
+each channel holds the values the fixture published, and each channel's viewer window opens.
+Negative control: with a jar
 without the types, the channels appear but with no type, and the probe does not report OK.
 """
 
@@ -63,6 +65,30 @@ def main():
             t.check(r is not None and r[0] == cls.split(".")[-1] and int(r[1]) > 0
                     and r[-1].strip() == "0",
                     "%s listed as %s with messages, none undecodable" % (ch, cls), r)
+
+        # lcm-spy's own decoded objects: the fixture's fields, recomputed from utime.
+        last = {}
+        for l in out.splitlines():
+            f = l.split("\t")
+            if f[0] == "SPYLAST" and len(f) == 4:
+                last[f[1]] = (f[2], dict(kv.split("=", 1) for kv in f[3].split(";")))
+        for ch, cls in t.CHANNELS.items():
+            got = last.get(ch)
+            t.check(got is not None and got[0] == cls, "lcm-spy decoded %s into %s" % (ch, cls),
+                    got)
+            if got is None:
+                continue
+            v = got[1]
+            k = (int(v["utime"]) - 1000000) // 20000
+            want = {"DEVREACH_FIXATION": ("seq", k), "DEVREACH_GAZE": ("seq", k),
+                    "DEVREACH_STATUS": ("trials", k // 10), "DEVREACH_TRIAL": ("trial", k // 10),
+                    "DEVREACH_MAP_CELL": ("index", (k * 37) % 1024),
+                    "DEVREACH_SIM_TRUTH": ("trial", k // 10)}[ch]
+            t.check(v.get(want[0]) == str(want[1]),
+                    "%s.%s in lcm-spy is the value the fixture published" % (ch, want[0]), v)
+        windows = [l.split("\t", 1)[1] for l in out.splitlines() if l.startswith("SPYWINDOW\t")]
+        t.check(all(ch in windows for ch in t.CHANNELS),
+                "lcm-spy opens a viewer window for each channel", windows)
 
         # Negative control: the probe's jar holds no LCM type.
         p = spy(url, t.env("DR_SPYPROBE_JAR"), 6, t.CHANNELS)

@@ -7,6 +7,8 @@
 // class's simple name: fixation_t for devreach.fixation_t) with at least one
 // message and no undecodable one (status 0: "SPYPROBE: OK"), or after the timeout (status 3).
 //   ARGS: channels=CH1:type1,CH2:type2,...;timeout=SECONDS
+// Before exiting it prints lcm-spy's last decoded object of each channel (SPYLAST lines, its
+// public fields) and opens each channel's viewer window as a double click does (SPYWINDOW).
 // So tests/tools/test_lcm_spy.py checks what a person sees in lcm-spy's window, through the
 // launcher, and not only that a process started.
 
@@ -76,6 +78,114 @@ public class SpyProbe {
         return out[0];
     }
 
+    // lcm-spy's own objects: the last message it decoded on each channel (ChannelData.last),
+    // printed field by field as SPYLAST lines, and the viewer window it opens on a double
+    // click (Spy.createViewer), listed as SPYWINDOW lines. Reached by reflection from the
+    // table's model (lcm.util.TableSorter -> Spy$ChannelTableModel -> Spy) of Debian's 1.3.1.
+    static Object fieldOf(Object o, String name) throws Exception {
+        for (Class<?> c = o.getClass(); c != null; c = c.getSuperclass()) {
+            try {
+                java.lang.reflect.Field f = c.getDeclaredField(name);
+                f.setAccessible(true);
+                return f.get(o);
+            } catch (NoSuchFieldException e) {
+                // try the superclass
+            }
+        }
+        throw new NoSuchFieldException(name);
+    }
+
+    static Object findSpy() throws Exception {
+        final Object[] model = new Object[1];
+        SwingUtilities.invokeAndWait(() -> {
+            for (Window w : Window.getWindows()) {
+                JTable t = findTable(w);
+                if (t != null && model[0] == null)
+                    model[0] = t.getModel();
+            }
+        });
+        Object m = model[0];
+        for (int depth = 0; m != null && depth < 4; depth++) {
+            if (m.getClass().getName().equals("lcm.spy.Spy"))
+                return m;
+            Object next = null;
+            for (Class<?> c = m.getClass(); c != null && next == null; c = c.getSuperclass()) {
+                for (java.lang.reflect.Field f : c.getDeclaredFields()) {
+                    f.setAccessible(true);
+                    Object v = f.get(m);
+                    if (v == null || v == m)
+                        continue;
+                    if (f.getName().startsWith("this$") || v instanceof TableModel) {
+                        next = v;
+                        if (v.getClass().getName().equals("lcm.spy.Spy"))
+                            break;
+                    }
+                }
+            }
+            m = next;
+        }
+        return null;
+    }
+
+    static String describe(Object o) throws Exception {
+        StringBuilder b = new StringBuilder();
+        for (java.lang.reflect.Field f : o.getClass().getFields()) {
+            if (java.lang.reflect.Modifier.isStatic(f.getModifiers()))
+                continue;
+            Object v = f.get(o);
+            String sv;
+            if (v instanceof double[])
+                sv = java.util.Arrays.toString((double[]) v);
+            else if (v instanceof long[])
+                sv = java.util.Arrays.toString((long[]) v);
+            else if (v instanceof int[])
+                sv = java.util.Arrays.toString((int[]) v);
+            else
+                sv = String.valueOf(v);
+            b.append(b.length() == 0 ? "" : ";").append(f.getName()).append('=').append(sv);
+        }
+        return b.toString();
+    }
+
+    static void inspect(Map<String, String> want) {
+        try {
+            Object spy = findSpy();
+            if (spy == null) {
+                System.out.println("SPYPROBE: lcm-spy's Spy object not found");
+                return;
+            }
+            Map<?, ?> channels = (Map<?, ?>) fieldOf(spy, "channelMap");
+            java.lang.reflect.Method viewer =
+                spy.getClass().getDeclaredMethod("createViewer", Class.forName("lcm.spy.ChannelData"));
+            viewer.setAccessible(true);
+            for (String ch : want.keySet()) {
+                Object cd = channels.get(ch);
+                Object last = cd == null ? null : fieldOf(cd, "last");
+                System.out.println("SPYLAST\t" + ch + "\t"
+                                   + (last == null ? "null" : last.getClass().getName() + "\t"
+                                                                  + describe(last)));
+                if (cd != null) {
+                    final Object fcd = cd;
+                    SwingUtilities.invokeAndWait(() -> {
+                        try {
+                            viewer.invoke(spy, fcd);
+                        } catch (ReflectiveOperationException e) {
+                            System.out.println("SPYPROBE: createViewer failed: " + e);
+                        }
+                    });
+                }
+            }
+            Thread.sleep(700);
+            SwingUtilities.invokeAndWait(() -> {
+                for (Window w : Window.getWindows())
+                    if (w.isShowing() && w instanceof java.awt.Frame)
+                        System.out.println("SPYWINDOW\t" + ((java.awt.Frame) w).getTitle());
+            });
+        } catch (Exception e) {
+            System.out.println("SPYPROBE: inspecting lcm-spy failed: " + e);
+        }
+    }
+
     static int col(String[] header, String name) {
         for (int i = 0; i < header.length; i++)
             if (header[i] != null && header[i].trim().equalsIgnoreCase(name))
@@ -130,6 +240,7 @@ public class SpyProbe {
                 if (ok == want.size()) {
                     for (int r = 1; r < rows.length; r++)
                         System.out.println("SPYFINAL\t" + String.join("\t", rows[r]));
+                    inspect(want);
                     System.out.println("SPYPROBE: OK " + ok + " channels decoded");
                     System.out.flush();
                     System.exit(0);
