@@ -1,0 +1,8 @@
+# Tests of hal/linux: SocketCAN without a kernel and files (unit); LCM over memq and udpm (lcm).
+dr_add_test(NAME test_can_socketcan SOURCES test_can_socketcan.c LABELS unit LIBS dr_hal_linux)
+dr_add_test(NAME test_storage_file SOURCES test_storage_file.c LABELS unit
+            LIBS dr_hal_linux dr_core)
+dr_add_test(NAME test_lcm_port_memq SOURCES test_lcm_port.c LABELS lcm LIBS dr_hal_linux
+            ARGS "memq://" TIMEOUT 30)
+add_test(NAME test_lcm_port_udpm COMMAND test_lcm_port_memq "udpm://239.255.76.67:7667?ttl=0")
+set_tests_properties(test_lcm_port_udpm PROPERTIES LABELS lcm TIMEOUT 30)

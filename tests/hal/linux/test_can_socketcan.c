@@ -1,0 +1,94 @@
+/* test_can_socketcan.c: hal/linux/can_socketcan.c without a SocketCAN kernel: error-frame
+ * classification, filter translation, the open errors (no such interface, no PF_CAN, bad
+ * name) and the behaviour of a port that is not open. vcan itself is tested in tests/hil. */
+#include <linux/can.h>
+#include <linux/can/error.h>
+#include <string.h>
+
+#include "hal/linux/can_socketcan.h"
+#include "tests/testlib.h"
+
+int main(void)
+{
+    uint8_t d[8] = {0};
+    uint32_t ovr = 0;
+    /* classification */
+    CHECK_EQ(hal_socketcan_classify(CAN_ERR_FLAG | CAN_ERR_BUSOFF, d, HAL_CAN_ACTIVE, &ovr),
+             HAL_CAN_BUS_OFF);
+    CHECK_EQ(hal_socketcan_classify(CAN_ERR_FLAG | CAN_ERR_RESTARTED, d, HAL_CAN_BUS_OFF, &ovr),
+             HAL_CAN_ACTIVE);
+    d[1] = CAN_ERR_CRTL_TX_PASSIVE;
+    CHECK_EQ(hal_socketcan_classify(CAN_ERR_FLAG | CAN_ERR_CRTL, d, HAL_CAN_ACTIVE, &ovr),
+             HAL_CAN_PASSIVE);
+    d[1] = CAN_ERR_CRTL_RX_WARNING;
+    CHECK_EQ(hal_socketcan_classify(CAN_ERR_FLAG | CAN_ERR_CRTL, d, HAL_CAN_ACTIVE, &ovr),
+             HAL_CAN_WARNING);
+    d[1] = CAN_ERR_CRTL_ACTIVE;
+    CHECK_EQ(hal_socketcan_classify(CAN_ERR_FLAG | CAN_ERR_CRTL, d, HAL_CAN_PASSIVE, &ovr),
+             HAL_CAN_ACTIVE);
+    d[1] = CAN_ERR_CRTL_RX_OVERFLOW;
+    CHECK_EQ(hal_socketcan_classify(CAN_ERR_FLAG | CAN_ERR_CRTL, d, HAL_CAN_WARNING, &ovr),
+             HAL_CAN_WARNING);
+    CHECK_EQ(ovr, 1u);
+    d[1] = 0;
+    d[6] = 130; /* tx error counter */
+    CHECK_EQ(hal_socketcan_classify(CAN_ERR_FLAG | CAN_ERR_CNT, d, HAL_CAN_ACTIVE, NULL),
+             HAL_CAN_PASSIVE);
+    d[6] = 100;
+    CHECK_EQ(hal_socketcan_classify(CAN_ERR_FLAG | CAN_ERR_CNT, d, HAL_CAN_ACTIVE, NULL),
+             HAL_CAN_WARNING);
+    d[6] = 3;
+    CHECK_EQ(hal_socketcan_classify(CAN_ERR_FLAG | CAN_ERR_CNT, d, HAL_CAN_PASSIVE, NULL),
+             HAL_CAN_ACTIVE);
+    CHECK_EQ(hal_socketcan_classify(CAN_ERR_FLAG | CAN_ERR_CNT, d, HAL_CAN_BUS_OFF, NULL),
+             HAL_CAN_BUS_OFF);
+    /* protocol / ACK errors alone do not change the state */
+    memset(d, 0, sizeof d);
+    CHECK_EQ(hal_socketcan_classify(CAN_ERR_FLAG | CAN_ERR_PROT | CAN_ERR_ACK, d, HAL_CAN_ACTIVE,
+                                    NULL), HAL_CAN_ACTIVE);
+    /* bus-off wins over everything in the same frame */
+    d[1] = CAN_ERR_CRTL_TX_PASSIVE;
+    CHECK_EQ(hal_socketcan_classify(CAN_ERR_FLAG | CAN_ERR_CRTL | CAN_ERR_BUSOFF, d,
+                                    HAL_CAN_ACTIVE, NULL), HAL_CAN_BUS_OFF);
+
+    /* filter translation */
+    uint32_t k[HAL_SOCKETCAN_MAX_FILTERS][2];
+    CHECK_EQ(hal_socketcan_filters_to_kernel(k, NULL, 0), 1);
+    CHECK_EQ(k[0][0], 0u);
+    CHECK_EQ(k[0][1], 0u);
+    hal_can_filter_t f[2] = {{0x029, 0x01F}, {0x201 | 0x80000000u, 0xFFFFFFFFu}};
+    CHECK_EQ(hal_socketcan_filters_to_kernel(k, f, 2), 2);
+    CHECK_EQ(k[0][0], 0x009u);
+    CHECK_EQ(k[0][1], 0x01Fu);
+    CHECK_EQ(k[1][1], CAN_EFF_MASK); /* no flag bits: SFF and EFF frames both match */
+    CHECK_EQ(k[1][0], 0x201u);
+    CHECK((k[1][1] & (CAN_EFF_FLAG | CAN_RTR_FLAG | CAN_ERR_FLAG)) == 0u);
+    CHECK_EQ(hal_socketcan_filters_to_kernel(k, f, HAL_SOCKETCAN_MAX_FILTERS + 1), HAL_EINVAL);
+
+    /* open errors */
+    hal_socketcan_t s;
+    CHECK_EQ(hal_socketcan_open(&s, "nosuchcan7"), HAL_ENODEV);
+    CHECK_EQ(s.fd, -1);
+    CHECK(strlen(hal_socketcan_strerror(HAL_ENODEV)) > 0);
+    CHECK_EQ(hal_socketcan_open(&s, ""), HAL_EINVAL);
+    CHECK_EQ(hal_socketcan_open(&s, "a_name_longer_than_ifnamsiz"), HAL_EINVAL);
+    int rc = hal_socketcan_open(&s, "lo"); /* exists but is no CAN interface */
+    CHECK(rc == HAL_ENOSYS || rc == HAL_ENODEV);
+    CHECK(strstr(hal_socketcan_strerror(HAL_ENOSYS), "SocketCAN") != NULL);
+
+    /* a port that is not open: down, sends refused and counted, nothing received */
+    hal_can_frame_t fr = {.id = 0x123, .dlc = 1};
+    CHECK_EQ(hal_can_state(&s.can, NULL), HAL_CAN_DOWN);
+    CHECK_EQ(hal_can_send(&s.can, &fr), HAL_ENETDOWN);
+    fr.dlc = 9;
+    CHECK_EQ(hal_can_send(&s.can, &fr), HAL_EINVAL);
+    CHECK_EQ(hal_can_recv(&s.can, &fr), 0);
+    hal_can_stats_t st;
+    hal_can_state(&s.can, &st);
+    CHECK_EQ(st.tx_dropped, 1u);
+    CHECK_EQ(hal_can_set_filters(&s.can, f, 2), HAL_OK);
+    CHECK_EQ(hal_can_set_filters(&s.can, f, HAL_SOCKETCAN_MAX_FILTERS + 1), HAL_EINVAL);
+    hal_can_poll(&s.can, 0);
+    hal_socketcan_close(&s);
+    return dr_test_end();
+}

@@ -1,0 +1,190 @@
+/* test_lcm_port.c: hal/linux/lcm_port.c over a real LCM (memq:// and udpm:// on loopback, the
+ * URL is argv[1]): every devreach type published and received with its values; the fixation
+ * input's rejections (non-finite, kind, range) counted and reported. */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "devreach_sim_truth_t.h"
+#include "hal/linux/clock_posix.h"
+#include "hal/linux/lcm_port.h"
+#include "tests/testlib.h"
+
+static devreach_gaze_request_t g_gaze;
+static devreach_arm_status_t g_status;
+static devreach_trial_t g_trial;
+static devreach_map_cell_t g_cell;
+static devreach_sim_truth_t g_truth;
+static int g_n[5];
+
+static void on_gaze(const lcm_recv_buf_t *r, const char *c, const devreach_gaze_request_t *m,
+                    void *u)
+{
+    (void)r; (void)c; (void)u;
+    g_gaze = *m;
+    g_n[0]++;
+}
+static void on_status(const lcm_recv_buf_t *r, const char *c, const devreach_arm_status_t *m,
+                      void *u)
+{
+    (void)r; (void)c; (void)u;
+    g_status = *m;
+    g_n[1]++;
+}
+static void on_trial(const lcm_recv_buf_t *r, const char *c, const devreach_trial_t *m, void *u)
+{
+    (void)r; (void)c; (void)u;
+    g_trial = *m;
+    g_n[2]++;
+}
+static void on_cell(const lcm_recv_buf_t *r, const char *c, const devreach_map_cell_t *m,
+                    void *u)
+{
+    (void)r; (void)c; (void)u;
+    g_cell = *m;
+    g_n[3]++;
+}
+static void on_truth(const lcm_recv_buf_t *r, const char *c, const devreach_sim_truth_t *m,
+                     void *u)
+{
+    (void)r; (void)c; (void)u;
+    g_truth = *m;
+    g_n[4]++;
+}
+
+/* Pump until `count` reaches want or ~2 s pass. */
+static void wait_for(hal_lcm_t *p, int *count, int want)
+{
+    for (int i = 0; i < 200 && *count < want; i++)
+        hal_lcm_pump(p, 10);
+}
+
+int main(int argc, char **argv)
+{
+    const char *url = argc > 1 ? argv[1] : "memq://";
+    static hal_lcm_t p;
+    CHECK_EQ(hal_lcm_open(&p, url), HAL_OK);
+    if (!p.lcm)
+        return dr_test_end();
+    CHECK(hal_lcm_fileno(&p) >= 0 || strncmp(url, "memq", 4) == 0);
+    devreach_gaze_request_t_subscribe(p.lcm, HAL_LCM_CH_GAZE, on_gaze, NULL);
+    devreach_arm_status_t_subscribe(p.lcm, HAL_LCM_CH_STATUS, on_status, NULL);
+    devreach_trial_t_subscribe(p.lcm, HAL_LCM_CH_TRIAL, on_trial, NULL);
+    devreach_map_cell_t_subscribe(p.lcm, HAL_LCM_CH_MAP_CELL, on_cell, NULL);
+    devreach_sim_truth_t_subscribe(p.lcm, "DEVREACH_SIM_TRUTH", on_truth, NULL);
+
+    /* fixation in: a good one, then each rejection */
+    devreach_fixation_t fm = {.utime = 123456789, .seq = 42, .kind = DEVREACH_FIXATION_T_HAND,
+                              .pan_rad = 0.5, .tilt_rad = -0.75, .confidence = 0.875};
+    CHECK_EQ(devreach_fixation_t_publish(p.lcm, HAL_LCM_CH_FIXATION, &fm), 0);
+    hal_fixation_t fx;
+    uint32_t rej = 0;
+    int got = 0;
+    for (int i = 0; i < 200 && !got; i++) {
+        got = hal_fix_poll(&p.fix, &fx, &rej);
+        if (!got)
+            hal_lcm_pump(&p, 10);
+    }
+    CHECK_EQ(got, 1);
+    CHECK_EQ(fx.t_us, 123456789u);
+    CHECK_EQ(fx.seq, 42u);
+    CHECK_EQ(fx.kind, HAL_FIX_HAND);
+    CHECK_EQ(fx.pan, 32768);
+    CHECK_EQ(fx.tilt, -49152);
+    CHECK_EQ(fx.confidence, 57344);
+    devreach_fixation_t badm[5];
+    for (int i = 0; i < 5; i++)
+        badm[i] = fm;
+    badm[0].pan_rad = NAN;
+    badm[1].confidence = INFINITY;
+    badm[2].kind = 7;
+    badm[3].tilt_rad = 3.2;
+    badm[4].confidence = 1.5;
+    for (int i = 0; i < 5; i++)
+        devreach_fixation_t_publish(p.lcm, HAL_LCM_CH_FIXATION, &badm[i]);
+    for (int i = 0; i < 200 && p.received < 6u; i++)
+        hal_lcm_pump(&p, 10);
+    CHECK_EQ(p.received, 6u);
+    CHECK_EQ(hal_fix_poll(&p.fix, &fx, &rej), 0);
+    CHECK_EQ(rej, 5u);
+    CHECK_EQ(p.rej_nonfinite, 2u);
+    CHECK_EQ(p.rej_kind, 1u);
+    CHECK_EQ(p.rej_range, 2u);
+    /* conversion helpers both ways */
+    devreach_fixation_t back;
+    hal_fixation_t h2;
+    hal_lcm_fixation_to_msg(&back, &fx);
+    CHECK_EQ(hal_lcm_fixation_from_msg(&h2, &back), HAL_LCM_OK);
+    CHECK_EQ(h2.pan, fx.pan);
+    CHECK_EQ(hal_lcm_fixation_from_msg(&h2, &badm[0]), HAL_LCM_ENONFINITE);
+
+    /* telemetry out through the port's hal_tlm_t */
+    CHECK_EQ(hal_tlm_gaze_request(&p.tlm, HAL_GAZE_HAND, 77), HAL_OK);
+    hal_arm_status_t s = {0};
+    s.mode = 1;
+    s.phase = 2;
+    s.faults = 0x12;
+    s.q[0] = 65536;
+    s.qd[1] = -32768;
+    s.c[3] = 16384;
+    s.torque[0] = -3 * 65536;
+    s.trials = 134;
+    s.can_rx = 1000;
+    s.can_unknown = 3;
+    s.fix_rejected = 4;
+    CHECK_EQ(hal_tlm_arm_status(&p.tlm, &s), HAL_OK);
+    hal_trial_t t = {0};
+    t.trial = 51;
+    t.settled = 1;
+    t.updated = 1;
+    t.target_pan = 65536 / 4;
+    t.hand_tilt = -65536 / 2;
+    t.c_issued[1] = 65536 / 8;
+    t.cell = 0xFFFF;
+    t.duration_us = 850000;
+    CHECK_EQ(hal_tlm_trial(&p.tlm, &t), HAL_OK);
+    hal_map_cell_t c = {.index = 300, .visits = 9, .c = {65536, 0, 32768, 8192}};
+    CHECK_EQ(hal_tlm_map_cell(&p.tlm, &c), HAL_OK);
+    devreach_sim_truth_t tr = {.utime = 5, .q_rad = {0.1, 0.2}, .hand_mm = {300, 120},
+                               .target_mm = {310, 100}, .head_pan_rad = 0.3,
+                               .head_tilt_rad = -0.4, .trial = 8};
+    CHECK_EQ(devreach_sim_truth_t_publish(p.lcm, "DEVREACH_SIM_TRUTH", &tr), 0);
+    for (int k = 0; k < 5; k++)
+        wait_for(&p, &g_n[k], 1);
+    CHECK_EQ(g_n[0], 1);
+    CHECK_EQ(g_gaze.seq, 77);
+    CHECK_EQ(g_gaze.look_at, DEVREACH_GAZE_REQUEST_T_HAND);
+    CHECK(g_gaze.utime > 0);
+    CHECK_EQ(g_n[1], 1);
+    CHECK_EQ(g_status.mode, 1);
+    CHECK_EQ(g_status.phase, 2);
+    CHECK_EQ(g_status.faults, 0x12);
+    CHECK_NEAR(g_status.q_rad[0], 1.0, 1e-12);
+    CHECK_NEAR(g_status.qd_radps[1], -0.5, 1e-12);
+    CHECK_NEAR(g_status.c[3], 0.25, 1e-12);
+    CHECK_NEAR(g_status.torque_nm[0], -3.0, 1e-12);
+    CHECK_EQ(g_status.trials, 134);
+    CHECK_EQ(g_status.can_rx, 1000);
+    CHECK_EQ(g_status.can_unknown, 3);
+    CHECK_EQ(g_status.fix_rejected, 4);
+    CHECK_EQ(g_n[2], 1);
+    CHECK_EQ(g_trial.trial, 51);
+    CHECK_EQ(g_trial.settled, 1);
+    CHECK_NEAR(g_trial.target_pan_rad, 0.25, 1e-12);
+    CHECK_NEAR(g_trial.hand_tilt_rad, -0.5, 1e-12);
+    CHECK_NEAR(g_trial.c_issued[1], 0.125, 1e-12);
+    CHECK_EQ(g_trial.cell, -1);
+    CHECK_EQ(g_trial.duration_us, 850000);
+    CHECK_EQ(g_n[3], 1);
+    CHECK_EQ(g_cell.index, 300);
+    CHECK_EQ(g_cell.visits, 9);
+    CHECK_NEAR(g_cell.c[2], 0.5, 1e-12);
+    CHECK_EQ(g_n[4], 1);
+    CHECK_NEAR(g_truth.hand_mm[0], 300.0, 1e-12);
+    CHECK_EQ(g_truth.trial, 8);
+    CHECK_EQ(p.published, 4u);
+    CHECK_EQ(p.publish_failed, 0u);
+    hal_lcm_close(&p);
+    printf("url %s\n", url);
+    return dr_test_end();
+}
