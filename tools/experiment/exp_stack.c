@@ -1,14 +1,311 @@
-/* exp_stack.c: the full-stack backend (dr_app on hal/inproc + dr_sim's world). */
+/* exp_stack.c: the default world of the experiment: the firmware application (dr_app: core +
+ * ODrive codec + driver state machines) on the hal/inproc port, and the simulator (dr_sim's
+ * sim_world: ODE arm, two virtual ODrive drivers, head and log-polar camera, scenarios) as a
+ * library, on one in-process CAN bus (node 0 the firmware, node 1 the simulator's drivers), in
+ * lockstep:
+ *
+ *   dr_app_poll -> (a full set of encoder estimates) dr_app_tick -> its gaze requests to
+ *   sim_world_gaze_request -> sim_world_step -> time += dt.
+ *
+ * Fixations come from the simulated head through hal/inproc's fixation queue (doubles ->
+ * Q15.16 here, as the LCM port does); the firmware's telemetry (gaze requests, trials) goes to
+ * hal/inproc's telemetry sink. The ground truth of each reach is the world's sim_reach_t; the
+ * firmware sees none of it. */
+#include <stdlib.h>
+#include <string.h>
+
+#include "firmware/app/fw_app.h"
+#include "firmware/can/odrive.h"
+#include "hal/inproc/inproc.h"
+#include "sim/world.h"
 #include "tools/experiment/exp_backend.h"
+#include "tools/experiment/exp_fw.h"
+
+#define MAX_RECS 16
+#define TARGET_REREQUEST_US 2000000u /* > the head's seek timeout: a lost target is re-asked */
+
+typedef struct {
+    sim_plant_t plant;
+    sim_world_cfg_t wcfg;
+    sim_world_t world;
+    hal_bus_t bus;
+    hal_clock_sim_t clk;
+    hal_fixq_t fixq;
+    hal_tlmq_t tlmq;
+    hal_t hal;
+    dr_app_cfg_t acfg;
+    dr_core_cfg_t cfg;
+    dr_app_t app;
+    dr_us_t now_us;
+    exp_sc_t sc;
+    int n_goal, n_updates, done;
+    uint32_t fix_dropped;
+    /* the reach being measured (world's record at the HAND request) */
+    exp_rec_t cur;
+    exp_rec_t recs[MAX_RECS];
+    int n_recs;
+    uint32_t lost_recs;
+    int eval_index;      /* evaluation reaches presented (for the target of each) */
+} stack_t;
+
+static void on_fixation(void *ctx, const sim_fixation_t *f)
+{
+    stack_t *s = ctx;
+    hal_fixation_t h;
+    memset(&h, 0, sizeof h);
+    h.t_us = f->t_us;
+    h.seq = f->seq;
+    h.kind = (uint8_t)f->kind;
+    h.pan = exp_q16(f->pan_rad);
+    h.tilt = exp_q16(f->tilt_rad);
+    h.confidence = exp_q16(f->confidence);
+    if (hal_fixq_push(&s->fixq, &h) != HAL_OK)
+        s->fix_dropped++;
+}
+
+static void on_reach(void *ctx, const sim_reach_t *r)
+{
+    stack_t *s = ctx;
+    memset(&s->cur, 0, sizeof s->cur);
+    s->cur.target = s->sc == EXP_SC_EVAL ? r->target_index : -1;
+    s->cur.target_mm[0] = r->target_mm[0];
+    s->cur.target_mm[1] = r->target_mm[1];
+    s->cur.hand_mm[0] = r->hand_mm[0];
+    s->cur.hand_mm[1] = r->hand_mm[1];
+    s->cur.error_mm = r->error_mm;
+    s->cur.measured = 1;
+}
+
+static void on_gaze(void *user, uint8_t look_at, uint32_t seq)
+{
+    stack_t *s = user;
+    (void)seq;
+    if (s->done)
+        return;
+    int acted = sim_world_gaze_request(&s->world, look_at, s->now_us);
+    if (!acted && look_at == HAL_GAZE_TARGET && sim_world_done(&s->world))
+        s->done = s->sc != EXP_SC_TRAIN || s->n_updates >= s->n_goal;
+}
+
+static void on_trial(void *user, const hal_trial_t *t)
+{
+    stack_t *s = user;
+    exp_rec_t r = s->cur;
+    if (!r.measured) {
+        memset(&r, 0, sizeof r);
+        r.target = -1;
+    }
+    r.settled = t->settled;
+    r.updated = t->updated;
+    if (s->n_recs < MAX_RECS)
+        s->recs[s->n_recs++] = r;
+    else
+        s->lost_recs++;
+    if (t->updated)
+        s->n_updates++;
+    s->cur.measured = 0;
+}
+
+static void set_world_scenario(stack_t *s, int kind, int count)
+{
+    sim_scenario_t sc = {kind, count > 0 ? count : 1};
+    sim_world_set_scenario(&s->world, &sc);
+}
+
+static int s_start(void *ctx, exp_sc_t sc, int n)
+{
+    stack_t *s = ctx;
+    s->sc = sc;
+    s->n_goal = n;
+    s->n_updates = 0;
+    s->done = 0;
+    s->n_recs = 0;
+    s->cur.measured = 0;
+    dr_app_set_mode(&s->app, sc == EXP_SC_TRAIN  ? DR_MODE_TRAIN
+                             : sc == EXP_SC_EVAL ? DR_MODE_EVALUATE
+                                                 : DR_MODE_TRACK);
+    set_world_scenario(s, sc == EXP_SC_TRAIN  ? SIM_SCEN_TRAIN
+                          : sc == EXP_SC_EVAL ? SIM_SCEN_EVALUATE
+                                              : SIM_SCEN_TRACK,
+                       n);
+    return 0;
+}
+
+static int s_step(void *ctx)
+{
+    stack_t *s = ctx;
+    if (s->done)
+        return 0;
+    hal_clock_sim_set(&s->clk, s->now_us);
+    hal_bus_advance(&s->bus, s->now_us);
+    dr_app_poll(&s->app, s->now_us);
+    if (dr_app_tick_ready(&s->app))
+        dr_app_tick(&s->app, s->now_us);
+    sim_world_step(&s->world, s->now_us);
+    s->now_us += sim_world_dt_us(&s->world);
+    /* training: the world's N targets are done but some trials did not update the map
+     * (the hand was not seen): present the remaining ones */
+    if (s->sc == EXP_SC_TRAIN && sim_world_done(&s->world) && s->n_updates < s->n_goal &&
+        s->app.core.learn.phase == DR_PHASE_REST)
+        set_world_scenario(s, SIM_SCEN_TRAIN, s->n_goal - s->n_updates);
+    if (s->sc == EXP_SC_TRACK && sim_world_done(&s->world)) {
+        s->done = 1;
+        dr_app_set_mode(&s->app, DR_MODE_TRAIN);
+    }
+    if (s->app.core.learn.phase == DR_PHASE_SAFE) {
+        fprintf(stderr,
+                "\ndevreach-experiment: the firmware went to its safe state (faults 0x%04x)\n",
+                (unsigned)s->app.core.faults);
+        return -1;
+    }
+    return s->done ? 0 : 1;
+}
+
+static int s_poll(void *ctx, exp_rec_t *rec)
+{
+    stack_t *s = ctx;
+    if (s->n_recs == 0)
+        return 0;
+    *rec = s->recs[0];
+    memmove(&s->recs[0], &s->recs[1], sizeof s->recs[0] * (size_t)(s->n_recs - 1));
+    s->n_recs--;
+    return 1;
+}
+
+static dr_core_t *s_core(void *ctx)
+{
+    return &((stack_t *)ctx)->app.core;
+}
+
+static const dr_core_cfg_t *s_cfg(void *ctx)
+{
+    return &((stack_t *)ctx)->cfg;
+}
+
+static void s_sample(void *ctx, exp_sample_t *o)
+{
+    stack_t *s = ctx;
+    sim_truth_t t;
+    sim_world_truth(&s->world, &t);
+    memset(o, 0, sizeof *o);
+    o->t_s = (double)t.t_us * 1e-6;
+    o->q_rad[0] = t.q_rad[0];
+    o->q_rad[1] = t.q_rad[1];
+    o->hand_mm[0] = t.hand_mm[0];
+    o->hand_mm[1] = t.hand_mm[1];
+    o->target_mm[0] = t.target_mm[0];
+    o->target_mm[1] = t.target_mm[1];
+    o->tau_nm[0] = exp_d(s->app.core.torque[0]);
+    o->tau_nm[1] = exp_d(s->app.core.torque[1]);
+    dr_rad_q16_t eq[DR_N_JOINTS] = {exp_q16(t.q_rad[0]), exp_q16(t.q_rad[1])};
+    dr_field_equilibrium(eq, &s->cfg.field, s->app.core.ramp.c);
+    o->qv_rad[0] = exp_d(eq[0]);
+    o->qv_rad[1] = exp_d(eq[1]);
+    o->phase = s->app.core.learn.phase;
+}
+
+/* The body changes under the firmware: a new ODE arm with the scaled link at the same posture
+ * (sim_world has no API for it: the world's arm and the camera scene's arm geoms are replaced
+ * here, the rest of the world is untouched). */
+static int s_change_body(void *ctx, int link, double scale)
+{
+    stack_t *s = ctx;
+    sim_world_t *w = &s->world;
+    double q[2], qd[2];
+    sim_arm_q(&w->arm, q);
+    sim_arm_qd(&w->arm, qd);
+    sim_arm_free(&w->arm);
+    w->plant.link_mm[link] *= scale;
+    if (sim_arm_init(&w->arm, &w->plant) != 0)
+        return -1;
+    sim_arm_set_state(&w->arm, q, qd);
+    for (int k = 0; k < w->scene.n; k++) {
+        if (k == 0)
+            w->scene.obj[k].geom = w->arm.link_geom[0];
+        else if (k == 1)
+            w->scene.obj[k].geom = w->arm.link_geom[1];
+        else if (k == 2)
+            w->scene.obj[k].geom = w->arm.marker_geom;
+    }
+    return 0;
+}
+
+static double s_time(void *ctx)
+{
+    return (double)((stack_t *)ctx)->now_us * 1e-6;
+}
+
+static void s_destroy(void *ctx)
+{
+    stack_t *s = ctx;
+    sim_world_free(&s->world);
+    free(s);
+}
 
 int exp_stack_create(exp_backend_t *be, const sim_plant_t *p, const dr_core_cfg_t *cfg,
                      uint32_t seed)
 {
-    (void)be;
-    (void)p;
-    (void)cfg;
-    (void)seed;
-    fprintf(stderr, "devreach-experiment: the full-stack world (dr_app + dr_sim) is not built "
-                    "yet; use --direct\n");
-    return -1;
+    stack_t *s = calloc(1, sizeof *s);
+    if (!s)
+        return -1;
+    s->plant = *p;
+    s->cfg = *cfg;
+    s->cfg.learn.target_rerequest_us = TARGET_REREQUEST_US;
+    if (hal_bus_init(&s->bus, 2, seed) != 0) {
+        free(s);
+        return -1;
+    }
+    sim_world_cfg_default(&s->wcfg);
+    s->wcfg.plant = *p;
+    s->wcfg.scenario.kind = SIM_SCEN_EVALUATE;
+    s->wcfg.scenario.count = 1;
+    s->wcfg.seed = seed;
+    s->wcfg.can = hal_bus_node(&s->bus, 1);
+    s->wcfg.on_fixation = on_fixation;
+    s->wcfg.fix_ctx = s;
+    s->wcfg.on_reach = on_reach;
+    s->wcfg.reach_ctx = s;
+    char err[256];
+    if (sim_world_init(&s->world, &s->wcfg, err, sizeof err) != 0) {
+        fprintf(stderr, "devreach-experiment: simulator: %s\n", err);
+        free(s);
+        return -1;
+    }
+    /* the world starts with a scenario; the experiment sets its own at each phase */
+    s->done = 1;
+    hal_tlmq_callbacks_t cb;
+    memset(&cb, 0, sizeof cb);
+    cb.on_gaze = on_gaze;
+    cb.on_trial = on_trial;
+    cb.user = s;
+    s->hal.can = hal_bus_node(&s->bus, 0);
+    s->hal.clock = hal_clock_sim_init(&s->clk, 0);
+    s->hal.storage = NULL;
+    s->hal.fix = hal_fixq_init(&s->fixq);
+    s->hal.tlm = hal_tlmq_init(&s->tlmq, &cb);
+    s->hal.log = NULL;
+    dr_app_cfg_default(&s->acfg);
+    s->acfg.node[0] = (uint8_t)p->node_id[0];
+    s->acfg.node[1] = (uint8_t)p->node_id[1];
+    int rc = dr_app_init(&s->app, &s->acfg, &s->cfg, &s->hal);
+    if (rc != 0) {
+        fprintf(stderr, "devreach-experiment: the firmware rejected its configuration (%d)\n",
+                rc);
+        sim_world_free(&s->world);
+        free(s);
+        return -1;
+    }
+    memset(be, 0, sizeof *be);
+    be->name = "stack";
+    be->ctx = s;
+    be->start = s_start;
+    be->step = s_step;
+    be->poll = s_poll;
+    be->core = s_core;
+    be->cfg = s_cfg;
+    be->sample = s_sample;
+    be->change_body = s_change_body;
+    be->sim_time = s_time;
+    be->destroy = s_destroy;
+    return 0;
 }
