@@ -106,6 +106,24 @@ def main():
     p = t.run([SPY, "--print-jar"], env_extra={"DR_LCMTYPES_JAR": os.path.join(work, "no.jar")})
     t.check(p.returncode == 1 and "no such file" in p.stderr, "a missing DR_LCMTYPES_JAR is named",
             p.stderr)
+    # No jar in build/: the launcher makes one (lcm-gen -j, javac) in its cache folder.
+    clone = os.path.join(work, "clone")
+    os.makedirs(os.path.join(clone, "tools", "lcmtypes"))
+    shutil.copy(SPY, os.path.join(clone, "tools", "lcm-spy"))
+    for f in os.listdir(os.path.join(t.TOP, "tools", "lcmtypes")):
+        if f.endswith(".lcm"):
+            shutil.copy(os.path.join(t.TOP, "tools", "lcmtypes", f),
+                        os.path.join(clone, "tools", "lcmtypes"))
+    cache_env = {"XDG_CACHE_HOME": os.path.join(work, "cache"), "DR_LCMTYPES_JAR": ""}
+    p = t.run([os.path.join(clone, "tools", "lcm-spy"), "--print-jar"], env_extra=cache_env)
+    jar = p.stdout.strip()
+    t.check(p.returncode == 0 and jar.startswith(os.path.join(work, "cache")) and
+            os.path.isfile(jar), "without a build the launcher makes the types jar", p.stderr)
+    if os.path.isfile(jar):
+        import zipfile
+        names = set(zipfile.ZipFile(jar).namelist())
+        t.check(all("devreach/%s.class" % c.split(".")[1] in names for c in t.CHANNELS.values()),
+                "the jar it made holds the six devreach classes", sorted(names))
     p = t.run([SPY, "--help"])
     t.check(p.returncode == 0 and "tools/lcm-spy" in p.stdout, "--help", p.stdout)
     # What the launcher works around (informational: Debian may fix its script one day).
