@@ -1,0 +1,367 @@
+/* test_core.c: firmware/core.c, the whole core at 1 kHz against a two-joint plant simulated
+ * here in double precision (inertia 0.05 kg m^2 and viscous friction 0.5 N m s/rad per joint,
+ * no coupling): a training trial end to end with its gaze requests, trial and cell records;
+ * the feedback watchdog, the joint-limit fault, app faults, latching and clearing; torque
+ * saturation; evaluate and idle; status counters; bit-for-bit determinism; configuration. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "firmware/core.h"
+#include "tests/testlib.h"
+
+typedef struct {
+    double q[2], qd[2];
+} plant_t;
+
+static dr_core_cfg_t g_cfg;
+static dr_core_t g_core, g_core2;
+static dr_core_out_t g_out;
+static plant_t g_plant;
+static dr_us_t g_now;
+static uint32_t g_seq;
+static int g_feedback = 1;   /* joint estimates arrive */
+static uint16_t g_app_faults;
+static int g_gaze, g_trials, g_cells;
+static hal_trial_t g_last_trial;
+static hal_map_cell_t g_last_cell;
+
+static double d16(int32_t x)
+{
+    return (double)x / 65536.0;
+}
+
+static int32_t q16(double x)
+{
+    return (int32_t)lround(x * 65536.0);
+}
+
+static void plant_set(double q0, double q1)
+{
+    g_plant.q[0] = q0;
+    g_plant.q[1] = q1;
+    g_plant.qd[0] = g_plant.qd[1] = 0.0;
+}
+
+/* one 1 ms tick: core step on the plant's state, then the plant integrates the torque */
+static void tick(void)
+{
+    g_now += 1000u;
+    dr_core_in_t in;
+    memset(&in, 0, sizeof in);
+    in.now_us = g_now;
+    in.joints_fresh = g_feedback ? 3u : 0u;
+    for (int j = 0; j < 2; j++) {
+        in.q[j] = q16(g_plant.q[j]);
+        in.qd[j] = q16(g_plant.qd[j]);
+    }
+    in.app_faults = g_app_faults;
+    dr_core_step(&g_out, &g_cfg, &g_core, &in);
+    if (g_out.gaze_request)
+        g_gaze = g_out.gaze_request;
+    if (g_out.trial_done) {
+        g_trials++;
+        g_last_trial = g_out.trial;
+    }
+    if (g_out.cell_updated) {
+        g_cells++;
+        g_last_cell = g_out.cell;
+    }
+    for (int j = 0; j < 2; j++) {
+        double tau = g_out.armed ? d16(g_out.torque[j]) : 0.0;
+        double acc = (tau - 0.5 * g_plant.qd[j]) / 0.05;
+        g_plant.qd[j] += acc * 0.001;
+        g_plant.q[j] += g_plant.qd[j] * 0.001;
+    }
+}
+
+static int run_until_phase(uint8_t phase, int max)
+{
+    for (int i = 1; i <= max; i++) {
+        tick();
+        if (g_core.learn.phase == phase)
+            return i;
+    }
+    return -1;
+}
+
+static int fix(uint8_t kind, dr_rad_q16_t pan, dr_rad_q16_t tilt)
+{
+    hal_fixation_t f = {g_now, ++g_seq, kind, pan, tilt, DR_Q16_ONE};
+    return dr_core_on_fixation(&g_core, &g_cfg, &f);
+}
+
+static void reset(void)
+{
+    dr_core_cfg_default(&g_cfg);
+    CHECK_EQ(dr_core_init(&g_core, &g_cfg), 0);
+    plant_set(-1.231, 2.462); /* rest posture */
+    g_now = 0;
+    g_seq = 0;
+    g_feedback = 1;
+    g_app_faults = 0;
+    g_gaze = g_trials = g_cells = 0;
+}
+
+static void test_trial(void)
+{
+    reset();
+    tick();
+    CHECK_EQ(g_gaze, 1 + HAL_GAZE_TARGET); /* ready at start-up */
+    CHECK_EQ(g_out.armed, 1);
+    for (int i = 0; i < 200; i++)
+        tick();
+    CHECK(fabs(g_plant.q[0] + 1.231) < 2e-3 && fabs(g_plant.q[1] - 2.462) < 2e-3);
+    const dr_rad_q16_t tp = g_cfg.learn.reflex_pan[0], tt = g_cfg.learn.reflex_tilt[0];
+    CHECK_EQ(fix(HAL_FIX_TARGET, tp, tt), 1);
+    g_gaze = 0;
+    int n = run_until_phase(DR_PHASE_LOOK_HAND, 4000);
+    CHECK(n > 0);
+    CHECK_EQ(g_gaze, 1 + HAL_GAZE_HAND);
+    /* the arm came to rest at the equilibrium point of the issued C (Eq. 12) */
+    dr_rad_q16_t qe[2];
+    CHECK_EQ(dr_field_equilibrium(qe, &g_cfg.field, g_core.learn.c_issued), 0);
+    printf("core: settled after %d ms at (%.4f, %.4f), EP (%.4f, %.4f)\n", n, g_plant.q[0],
+           g_plant.q[1], d16(qe[0]), d16(qe[1]));
+    CHECK(g_core.learn.settled == 1);
+    CHECK(fabs(g_plant.q[0] - d16(qe[0])) < 0.01 && fabs(g_plant.q[1] - d16(qe[1])) < 0.01);
+    CHECK_EQ(g_trials, 0);
+    dr_rad_q16_t hp = tp - DR_Q16_RATIO(1, 10), ht = tt + DR_Q16_RATIO(1, 20);
+    CHECK_EQ(fix(HAL_FIX_HAND, hp, ht), 1);
+    tick();
+    CHECK_EQ(g_trials, 1);
+    CHECK_EQ(g_cells, 1);
+    CHECK_EQ(g_last_trial.updated, 1);
+    CHECK_EQ(g_last_trial.trial, 1u);
+    CHECK_EQ(g_last_trial.cell, dr_map_index(&g_cfg.map, hp, ht));
+    CHECK_EQ(g_last_cell.index, g_last_trial.cell);
+    CHECK_EQ(g_last_cell.visits, 1);
+    for (int m = 0; m < DR_N_PRIMS; m++)
+        CHECK_EQ(g_last_cell.c[m], dr_clamp32(g_last_trial.c_issued[m], 0, 65535));
+    CHECK_EQ(g_core.learn.phase, DR_PHASE_RETURN);
+    g_gaze = 0;
+    CHECK(run_until_phase(DR_PHASE_REST, 4000) > 0);
+    CHECK_EQ(g_gaze, 1 + HAL_GAZE_TARGET);
+    CHECK(fabs(g_plant.q[0] + 1.231) < 0.01 && fabs(g_plant.q[1] - 2.462) < 0.01);
+    hal_arm_status_t st;
+    dr_core_status(&st, &g_core);
+    CHECK_EQ(st.trials, 1u);
+    CHECK_EQ(st.visited_cells, 4u);
+    CHECK_EQ(st.fix_accepted, 2u);
+    CHECK_EQ(st.fix_rejected, 0u);
+    CHECK_EQ(st.phase, DR_PHASE_REST);
+    CHECK_EQ(st.mode, DR_MODE_TRAIN);
+    CHECK_EQ(st.faults, 0);
+    CHECK_EQ(st.t_us, g_now);
+    CHECK(memcmp(st.c, g_cfg.learn.c_rest, sizeof st.c) == 0);
+    CHECK_EQ(g_core.cnt.map_updates, 1u);
+    /* torques stayed within the limit all along */
+    CHECK(g_core.cnt.torque_clamps == 0u);
+}
+
+static void test_watchdog(void)
+{
+    reset();
+    for (int i = 0; i < 100; i++)
+        tick();
+    g_feedback = 0;
+    int k = 0;
+    while (g_core.learn.phase != DR_PHASE_SAFE && k < 1000) {
+        tick();
+        k++;
+    }
+    CHECK_EQ(k, 51); /* the estimate is older than 50 ms at the 51st silent tick */
+    CHECK_EQ(g_out.armed, 0);
+    CHECK(g_out.torque[0] == 0 && g_out.torque[1] == 0);
+    CHECK(g_core.faults & DR_FAULT_FEEDBACK_WATCHDOG);
+    CHECK_EQ(g_core.cnt.watchdog_trips, 1u);
+    CHECK_EQ(fix(HAL_FIX_TARGET, 0, -DR_Q16_ONE), 0); /* ignored in SAFE */
+    /* latched: feedback back, still SAFE */
+    g_feedback = 1;
+    for (int i = 0; i < 100; i++)
+        tick();
+    CHECK_EQ(g_core.learn.phase, DR_PHASE_SAFE);
+    CHECK_EQ(g_out.armed, 0);
+    hal_arm_status_t st;
+    dr_core_status(&st, &g_core);
+    CHECK_EQ(st.watchdog_trips, 1u);
+    CHECK(st.faults & DR_FAULT_FEEDBACK_WATCHDOG);
+    /* cleared: return to rest from zero activation, then REST with a TARGET request */
+    dr_core_clear_faults(&g_core);
+    g_gaze = 0;
+    tick();
+    CHECK_EQ(g_core.learn.phase, DR_PHASE_RETURN);
+    CHECK_EQ(g_out.armed, 1);
+    CHECK(run_until_phase(DR_PHASE_REST, 4000) > 0);
+    CHECK_EQ(g_gaze, 1 + HAL_GAZE_TARGET);
+    /* cleared without feedback: trips again after the watchdog time */
+    g_feedback = 0;
+    dr_core_clear_faults(&g_core);
+    for (int i = 0; i < 60; i++)
+        tick();
+    CHECK_EQ(g_core.learn.phase, DR_PHASE_SAFE);
+    CHECK_EQ(g_core.cnt.watchdog_trips, 2u);
+    CHECK_EQ(g_core.cnt.safe_entries, 2u);
+}
+
+static void test_faults(void)
+{
+    /* an app fault (lost driver heartbeat) latches SAFE even when it goes away */
+    reset();
+    tick();
+    g_app_faults = DR_FAULT_DRIVER_HEARTBEAT;
+    tick();
+    g_app_faults = 0;
+    tick();
+    CHECK_EQ(g_core.learn.phase, DR_PHASE_SAFE);
+    CHECK(g_core.faults & DR_FAULT_DRIVER_HEARTBEAT);
+    CHECK_EQ(g_core.cnt.app_fault_trips, 1u);
+    CHECK_EQ(g_out.armed, 0);
+    dr_core_clear_faults(&g_core);
+    tick();
+    CHECK_EQ(g_core.faults, 0);
+    CHECK_EQ(g_out.armed, 1);
+    /* a joint past its hard limit */
+    reset();
+    tick();
+    plant_set(g_cfg.safety.q_max[0] / 65536.0 + g_cfg.safety.limit_margin / 65536.0 + 0.01, 2.0);
+    tick();
+    CHECK_EQ(g_core.learn.phase, DR_PHASE_SAFE);
+    CHECK(g_core.faults & DR_FAULT_JOINT_LIMIT);
+    CHECK_EQ(g_core.cnt.joint_limit_trips, 1u);
+    CHECK(g_out.torque[0] == 0 && g_out.armed == 0);
+    /* torque saturation: a low limit and a far start */
+    reset();
+    g_cfg.safety.torque_max[0] = g_cfg.safety.torque_max[1] = DR_Q16_INT(2);
+    CHECK_EQ(dr_core_cfg_check(&g_cfg), 0);
+    plant_set(0.5, 1.0);
+    int within = 1;
+    for (int i = 0; i < 300; i++) {
+        tick();
+        within &= abs(g_out.torque[0]) <= DR_Q16_INT(2) && abs(g_out.torque[1]) <= DR_Q16_INT(2);
+    }
+    CHECK(within);
+    CHECK(g_core.cnt.torque_clamps > 0u);
+    hal_arm_status_t st;
+    dr_core_status(&st, &g_core);
+    CHECK_EQ(st.torque_clamps, g_core.cnt.torque_clamps);
+    /* no torque before the first joint estimate */
+    reset();
+    g_feedback = 0;
+    tick();
+    CHECK_EQ(g_out.armed, 0);
+    CHECK(g_out.torque[0] == 0 && g_out.torque[1] == 0);
+    CHECK_EQ(g_gaze, 1 + HAL_GAZE_TARGET);
+}
+
+static void test_modes(void)
+{
+    reset();
+    tick();
+    dr_core_set_mode(&g_core, DR_MODE_IDLE);
+    tick();
+    CHECK_EQ(g_core.learn.mode, DR_MODE_IDLE);
+    CHECK_EQ(g_out.armed, 0);
+    CHECK_EQ(fix(HAL_FIX_TARGET, 0, -DR_Q16_ONE), 0);
+    dr_core_set_mode(&g_core, DR_MODE_EVALUATE);
+    tick();
+    CHECK_EQ(g_out.armed, 1);
+    CHECK_EQ(fix(HAL_FIX_TARGET, DR_Q16_RATIO(1, 2), -DR_Q16_RATIO(8, 10)), 1);
+    CHECK(run_until_phase(DR_PHASE_LOOK_HAND, 4000) > 0);
+    CHECK_EQ(fix(HAL_FIX_HAND, DR_Q16_RATIO(1, 2), -DR_Q16_RATIO(8, 10)), 1);
+    tick();
+    CHECK_EQ(g_trials, 1);
+    CHECK_EQ(g_cells, 0);
+    CHECK_EQ(g_last_trial.updated, 0);
+    CHECK_EQ(g_core.map.n_visited, 3);
+    /* rejected fixations are counted in the status */
+    hal_fixation_t bad = {g_now, g_seq, HAL_FIX_TARGET, 0, -DR_Q16_ONE, DR_Q16_ONE};
+    CHECK_EQ(dr_core_on_fixation(&g_core, &g_cfg, &bad), DR_EFIX_ORDER);
+    bad.seq = g_seq + 100;
+    bad.pan = DR_Q16_INT(3);
+    CHECK_EQ(dr_core_on_fixation(&g_core, &g_cfg, &bad), DR_EFIX_RANGE);
+    hal_arm_status_t st;
+    dr_core_status(&st, &g_core);
+    CHECK_EQ(st.fix_rejected, 2u);
+    CHECK_EQ(dr_core_on_fixation(&g_core, &g_cfg, 0), DR_ECFG_NULL);
+}
+
+/* same inputs -> same outputs, bit for bit (what the target tests compare across platforms) */
+static void test_determinism(void)
+{
+    dr_core_cfg_default(&g_cfg);
+    CHECK_EQ(dr_core_init(&g_core, &g_cfg), 0);
+    CHECK_EQ(dr_core_init(&g_core2, &g_cfg), 0);
+    uint32_t x = 99u, diff = 0;
+    dr_core_out_t a, b;
+    for (int i = 0; i < 5000; i++) {
+        dr_core_in_t in;
+        memset(&in, 0, sizeof in);
+        x = x * 1664525u + 1013904223u;
+        in.now_us = (dr_us_t)(1000 * (i + 1));
+        in.joints_fresh = (x >> 28) ? 3u : 1u;
+        in.q[0] = q16(-1.2 + 0.0002 * (i % 500));
+        in.q[1] = q16(2.4 - 0.0002 * (i % 700));
+        in.qd[0] = (int32_t)((x >> 8) & 0x3FFFu) - 0x2000;
+        in.qd[1] = (i % 3000) > 1500 ? 0 : 1000;
+        if (i % 700 == 10) {
+            hal_fixation_t f = {in.now_us, (uint32_t)i, (uint8_t)((i / 700) % 2),
+                                q16(0.3 + 0.1 * (i % 5)), q16(-0.8), DR_Q16_ONE};
+            diff += dr_core_on_fixation(&g_core, &g_cfg, &f) !=
+                    dr_core_on_fixation(&g_core2, &g_cfg, &f);
+        }
+        dr_core_step(&a, &g_cfg, &g_core, &in);
+        dr_core_step(&b, &g_cfg, &g_core2, &in);
+        diff += a.torque[0] != b.torque[0] || a.torque[1] != b.torque[1] || a.armed != b.armed ||
+                a.gaze_request != b.gaze_request || a.trial_done != b.trial_done ||
+                a.cell_updated != b.cell_updated;
+    }
+    CHECK_EQ(diff, 0u);
+    CHECK(memcmp(&g_core.map, &g_core2.map, sizeof g_core.map) == 0);
+}
+
+static void test_cfg(void)
+{
+    dr_core_cfg_t c;
+    dr_core_cfg_default(&c);
+    CHECK_EQ(dr_core_cfg_check(&c), 0);
+    CHECK_EQ(c.control_hz, 1000u);
+    CHECK_EQ(c.learn.reach_ramp_steps, 300u);
+    CHECK_EQ(c.safety.watchdog_us, 50000u);
+    CHECK_EQ(c.learn.settle_timeout_us, 2500000u);
+    CHECK_EQ(c.learn.hand_timeout_us, 1000000u);
+    printf("core: sizeof(dr_core_t) = %u bytes, dr_core_cfg_t = %u bytes\n",
+           (unsigned)sizeof(dr_core_t), (unsigned)sizeof(dr_core_cfg_t));
+    CHECK(sizeof(dr_core_t) <= 20u * 1024u);
+    dr_core_cfg_set_rate(&c, 50u); /* the paper's 50 Hz */
+    CHECK_EQ(c.control_hz, 50u);
+    CHECK_EQ(c.learn.reach_ramp_steps, 15u);
+    CHECK_EQ(dr_core_cfg_check(&c), 0);
+    c.control_hz = 5u;
+    CHECK_EQ(dr_core_cfg_check(&c), DR_ECFG_RATE);
+    dr_core_cfg_default(&c);
+    c.map.n_pan = 0;
+    CHECK_EQ(dr_core_cfg_check(&c), DR_ECFG_MAP_DIMS);
+    CHECK_EQ(dr_core_init(&g_core, &c), DR_ECFG_MAP_DIMS);
+    dr_core_cfg_default(&c);
+    c.safety.watchdog_us = 0;
+    CHECK_EQ(dr_core_init(&g_core, &c), DR_ECFG_SAFETY_WATCHDOG);
+    dr_core_cfg_default(&c);
+    c.field.kappa[0] = -1;
+    CHECK_EQ(dr_core_cfg_check(&c), DR_ECFG_FIELD_KAPPA);
+    CHECK_EQ(dr_core_cfg_check(0), DR_ECFG_NULL);
+    dr_core_cfg_default(&c);
+    CHECK_EQ(dr_core_init(0, &c), DR_ECFG_NULL);
+}
+
+int main(void)
+{
+    test_trial();
+    test_watchdog();
+    test_faults();
+    test_modes();
+    test_determinism();
+    test_cfg();
+    return dr_test_end();
+}

@@ -1,0 +1,359 @@
+/* test_learn.c: firmware/learn.c, the learning loop of section 3.3 as a state machine, driven
+ * tick by tick at 1 kHz with joint speeds given by the test: transitions, gaze requests,
+ * settling and its timeout, the HAND timeout, evaluate and track modes, fixation rejections,
+ * the ATNR start (section 3.1). */
+#include <stdio.h>
+#include <string.h>
+
+#include "firmware/core.h"
+#include "firmware/learn.h"
+#include "tests/testlib.h"
+
+static dr_core_cfg_t g_cfg;
+static dr_map_t g_map;
+static dr_learn_t g_l;
+static dr_ramp_t g_ramp;
+static dr_prng_t g_prng;
+static dr_us_t g_now;
+static uint32_t g_seq;
+static int g_gaze;        /* last gaze request seen (0 none) */
+static dr_us_t g_gaze_t;  /* when */
+
+static const dr_radps_q16_t k_still[2] = {0, 0};
+
+/* one 1 ms tick with joint speeds qd; records the gaze request the core would emit */
+static void tick(const dr_radps_q16_t qd[2])
+{
+    g_now += 1000u;
+    dr_learn_step(&g_l, &g_ramp, &g_cfg.learn, g_now, qd);
+    if (g_l.gaze_request) {
+        g_gaze = g_l.gaze_request;
+        g_gaze_t = g_now;
+        g_l.gaze_request = 0;
+    }
+}
+
+static void ticks(int n, const dr_radps_q16_t qd[2])
+{
+    for (int i = 0; i < n; i++)
+        tick(qd);
+}
+
+/* run until phase (or max ticks); returns ticks taken or -1 */
+static int run_until(uint8_t phase, int max, const dr_radps_q16_t qd[2])
+{
+    for (int i = 1; i <= max; i++) {
+        tick(qd);
+        if (g_l.phase == phase)
+            return i;
+    }
+    return -1;
+}
+
+static int fix(uint8_t kind, dr_rad_q16_t pan, dr_rad_q16_t tilt)
+{
+    hal_fixation_t f = {g_now, ++g_seq, kind, pan, tilt, DR_Q16_ONE};
+    return dr_learn_on_fixation(&g_l, &g_ramp, &g_map, &g_prng, &g_cfg.learn, &g_cfg.map, &f);
+}
+
+static void reset(void)
+{
+    dr_core_cfg_default(&g_cfg);
+    dr_learn_init(&g_l, &g_cfg.learn, &g_map, &g_cfg.map, &g_ramp);
+    dr_prng_seed(&g_prng, 5u);
+    g_now = 0;
+    g_seq = 0;
+    g_gaze = 0;
+    tick(k_still);
+}
+
+static void test_start(void)
+{
+    reset();
+    /* ATNR start: three reflex cells, everything else empty; TARGET requested at start-up */
+    CHECK_EQ(g_gaze, 1 + HAL_GAZE_TARGET);
+    CHECK_EQ(g_l.phase, DR_PHASE_REST);
+    CHECK_EQ(g_l.mode, DR_MODE_TRAIN);
+    CHECK_EQ(g_map.n_visited, 3);
+    int visited = 0, ok = 1;
+    for (int k = 0; k < 32 * 32; k++)
+        visited += g_map.cell[k].visits > 0;
+    CHECK_EQ(visited, 3);
+    for (int r = 0; r < 3; r++) {
+        int idx = dr_map_index(&g_cfg.map, g_cfg.learn.reflex_pan[r], g_cfg.learn.reflex_tilt[r]);
+        ok &= idx >= 0 && g_map.cell[idx].visits == 1;
+        for (int m = 0; m < DR_N_PRIMS; m++)
+            ok &= idx >= 0 && g_map.cell[idx].c[m] ==
+                                  (uint16_t)dr_clamp32(g_cfg.learn.reflex_c[r][m], 0, 65535);
+    }
+    CHECK(ok);
+    /* the ramp sits on the rest activation */
+    CHECK(memcmp(g_ramp.c, g_cfg.learn.c_rest, sizeof g_ramp.c) == 0);
+}
+
+static void test_train_trial(void)
+{
+    reset();
+    const dr_rad_q16_t tp = g_cfg.learn.reflex_pan[1], tt = g_cfg.learn.reflex_tilt[1];
+    dr_act_q16_t f[DR_N_PRIMS];
+    dr_map_read(f, &g_map, &g_cfg.map, tp, tt);
+    CHECK_EQ(fix(HAL_FIX_HAND, tp, tt), 0); /* a HAND fixation at REST is ignored */
+    CHECK_EQ(g_l.fix.ignored, 1u);
+    dr_us_t t_cmd = g_now;
+    CHECK_EQ(fix(HAL_FIX_TARGET, tp, tt), 1);
+    CHECK_EQ(g_l.phase, DR_PHASE_REACH);
+    /* C = f^(q) + n (Eq. 15), |n| <= amp, within [0, 1] */
+    int noisy = 0, bounded = 1;
+    for (int m = 0; m < DR_N_PRIMS; m++) {
+        int32_t n = g_l.c_issued[m] - f[m];
+        bounded &= (n >= -g_cfg.learn.noise_amp && n <= g_cfg.learn.noise_amp) ||
+                   g_l.c_issued[m] == 0;
+        noisy |= n != 0;
+    }
+    CHECK(bounded && noisy);
+    CHECK_EQ(fix(HAL_FIX_TARGET, tp, tt), 0); /* busy: ignored */
+    /* the ramp reaches C after reach_ramp_steps ticks exactly */
+    ticks((int)g_cfg.learn.reach_ramp_steps - 1, k_still);
+    CHECK(!dr_ramp_done(&g_ramp));
+    tick(k_still);
+    CHECK(dr_ramp_done(&g_ramp));
+    CHECK(memcmp(g_ramp.c, g_l.c_issued, sizeof g_ramp.c) == 0);
+    /* still arm: settled settle_time after the ramp ended -> LOOK_HAND, HAND requested */
+    g_gaze = 0;
+    int n = run_until(DR_PHASE_LOOK_HAND, 3000, k_still);
+    CHECK_EQ(n, 150);
+    CHECK_EQ(g_gaze, 1 + HAL_GAZE_HAND);
+    CHECK_EQ(g_l.settled, 1);
+    CHECK_EQ(g_l.duration_us, g_now - t_cmd);
+    /* the HAND fixation updates the cell of that head posture with the C issued (Eq. 16) */
+    dr_rad_q16_t hp = tp + DR_Q16_RATIO(1, 5), ht = tt - DR_Q16_RATIO(1, 20);
+    int hidx = dr_map_index(&g_cfg.map, hp, ht);
+    CHECK(hidx >= 0 && g_map.cell[hidx].visits == 0);
+    CHECK_EQ(fix(HAL_FIX_HAND, hp, ht), 1);
+    CHECK_EQ(g_map.cell[hidx].visits, 1);
+    for (int m = 0; m < DR_N_PRIMS; m++)
+        CHECK_EQ(g_map.cell[hidx].c[m], dr_clamp32(g_l.c_issued[m], 0, 65535));
+    CHECK_EQ(g_map.n_visited, 4);
+    CHECK(g_l.trial_pending && g_l.cell_pending);
+    CHECK_EQ(g_l.trial.trial, 1u);
+    CHECK_EQ(g_l.trial.updated, 1);
+    CHECK_EQ(g_l.trial.settled, 1);
+    CHECK_EQ(g_l.trial.cell, hidx);
+    CHECK_EQ(g_l.trial.cell_visits, 1);
+    CHECK_EQ(g_l.trial.target_pan, tp);
+    CHECK_EQ(g_l.trial.hand_tilt, ht);
+    CHECK_EQ(g_l.cell.index, hidx);
+    CHECK_EQ(g_l.train_trials, 1u);
+    /* return to rest: ramp to c_rest, settle, then REST with a TARGET request */
+    CHECK_EQ(g_l.phase, DR_PHASE_RETURN);
+    g_gaze = 0;
+    n = run_until(DR_PHASE_REST, 3000, k_still);
+    CHECK_EQ(n, (int)g_cfg.learn.return_ramp_steps + 150);
+    CHECK_EQ(g_gaze, 1 + HAL_GAZE_TARGET);
+    CHECK(memcmp(g_ramp.c, g_cfg.learn.c_rest, sizeof g_ramp.c) == 0);
+    CHECK_EQ(g_l.fix.accepted, 2u);
+}
+
+static void test_timeouts(void)
+{
+    reset();
+    const dr_radps_q16_t moving[2] = {0, g_cfg.learn.settle_speed}; /* never under */
+    const dr_radps_q16_t slow[2] = {-g_cfg.learn.settle_speed + 1, g_cfg.learn.settle_speed - 1};
+    CHECK_EQ(fix(HAL_FIX_TARGET, g_cfg.learn.reflex_pan[0], g_cfg.learn.reflex_tilt[0]), 1);
+    /* the arm keeps moving: LOOK_HAND after settle_timeout, settled = 0 */
+    int n = run_until(DR_PHASE_LOOK_HAND, 5000, moving);
+    CHECK_EQ(n, (int)(g_cfg.learn.settle_timeout_us / 1000u));
+    CHECK_EQ(g_l.settled, 0);
+    /* no HAND fixation: after hand_timeout a trial without update, then RETURN */
+    n = run_until(DR_PHASE_RETURN, 5000, slow);
+    CHECK_EQ(n, (int)(g_cfg.learn.hand_timeout_us / 1000u));
+    CHECK(g_l.trial_pending);
+    CHECK_EQ(g_l.trial.updated, 0);
+    CHECK_EQ(g_l.trial.cell, 0xFFFF);
+    CHECK_EQ(g_l.trial.hand_pan, 0);
+    CHECK_EQ(g_map.n_visited, 3);
+    /* speeds just under the threshold count as still */
+    n = run_until(DR_PHASE_REST, 5000, slow);
+    CHECK_EQ(n, (int)g_cfg.learn.return_ramp_steps + 150);
+    /* calm interrupted: the settle clock restarts */
+    CHECK_EQ(fix(HAL_FIX_TARGET, g_cfg.learn.reflex_pan[0], g_cfg.learn.reflex_tilt[0]), 1);
+    ticks((int)g_cfg.learn.reach_ramp_steps + 100, k_still);
+    tick(moving);
+    n = run_until(DR_PHASE_LOOK_HAND, 5000, k_still);
+    CHECK_EQ(n, 151); /* first calm tick + 150 ms */
+    /* a return that never settles gives up after return_timeout */
+    CHECK_EQ(fix(HAL_FIX_HAND, 0, -DR_Q16_ONE), 1);
+    n = run_until(DR_PHASE_REST, 5000, moving);
+    CHECK_EQ(n, (int)(g_cfg.learn.return_timeout_us / 1000u));
+}
+
+static void test_evaluate(void)
+{
+    reset();
+    dr_learn_set_mode(&g_l, DR_MODE_EVALUATE);
+    tick(k_still);
+    CHECK_EQ(g_l.mode, DR_MODE_EVALUATE);
+    const dr_rad_q16_t tp = DR_Q16_RATIO(1, 2), tt = -DR_Q16_RATIO(7, 10);
+    dr_act_q16_t f[DR_N_PRIMS];
+    dr_map_read(f, &g_map, &g_cfg.map, tp, tt);
+    CHECK_EQ(fix(HAL_FIX_TARGET, tp, tt), 1);
+    CHECK(memcmp(f, g_l.c_issued, sizeof f) == 0); /* noise off */
+    g_gaze = 0;
+    CHECK(run_until(DR_PHASE_LOOK_HAND, 3000, k_still) > 0);
+    CHECK_EQ(g_gaze, 1 + HAL_GAZE_HAND); /* evaluate asks for the hand too */
+    CHECK_EQ(fix(HAL_FIX_HAND, tp, tt), 1);
+    CHECK_EQ(g_map.n_visited, 3); /* map frozen */
+    CHECK(g_l.trial_pending && !g_l.cell_pending);
+    CHECK_EQ(g_l.trial.updated, 0);
+    CHECK_EQ(g_l.trial.mode, DR_MODE_EVALUATE);
+    CHECK_EQ(g_l.trial.hand_pan, tp);
+    CHECK_EQ(g_l.train_trials, 0u);
+}
+
+static void test_track(void)
+{
+    reset();
+    dr_learn_set_mode(&g_l, DR_MODE_TRACK);
+    /* applied at REST, even before the next tick */
+    const dr_rad_q16_t p0 = g_cfg.learn.reflex_pan[0], t0 = g_cfg.learn.reflex_tilt[0];
+    const dr_rad_q16_t p2 = g_cfg.learn.reflex_pan[2], t2 = g_cfg.learn.reflex_tilt[2];
+    CHECK_EQ(fix(HAL_FIX_TARGET, p0, t0), 1);
+    CHECK_EQ(g_l.mode, DR_MODE_TRACK);
+    dr_act_q16_t f0[DR_N_PRIMS], f2[DR_N_PRIMS];
+    dr_map_read(f0, &g_map, &g_cfg.map, p0, t0);
+    dr_map_read(f2, &g_map, &g_cfg.map, p2, t2);
+    CHECK(memcmp(f0, g_l.c_issued, sizeof f0) == 0);
+    ticks(100, k_still);
+    dr_act_q16_t mid[DR_N_PRIMS];
+    memcpy(mid, g_ramp.c, sizeof mid);
+    /* a new target mid-ramp re-issues C at once, ramping from the current C */
+    CHECK_EQ(fix(HAL_FIX_TARGET, p2, t2), 1);
+    CHECK(memcmp(f2, g_l.c_issued, sizeof f2) == 0);
+    CHECK(memcmp(mid, g_ramp.c_init, sizeof mid) == 0);
+    CHECK_EQ(g_ramp.step, 0u);
+    /* settled: no HAND request, no trial, phase stays REACH */
+    g_gaze = 0;
+    ticks(3000, k_still);
+    CHECK_EQ(g_gaze, 0);
+    CHECK_EQ(g_l.phase, DR_PHASE_REACH);
+    CHECK(!g_l.trial_pending);
+    CHECK_EQ(fix(HAL_FIX_HAND, p2, t2), 0);
+    CHECK_EQ(g_map.n_visited, 3);
+    /* leaving track: back to rest first, then the new mode at REST */
+    dr_learn_set_mode(&g_l, DR_MODE_TRAIN);
+    CHECK_EQ(fix(HAL_FIX_TARGET, p0, t0), 0); /* no re-issue once a change is pending */
+    tick(k_still);
+    CHECK_EQ(g_l.phase, DR_PHASE_RETURN);
+    CHECK(run_until(DR_PHASE_REST, 3000, k_still) > 0);
+    CHECK_EQ(g_l.mode, DR_MODE_TRAIN);
+    CHECK_EQ(g_gaze, 1 + HAL_GAZE_TARGET);
+    /* idle: fixations ignored, no TARGET request */
+    dr_learn_set_mode(&g_l, DR_MODE_IDLE);
+    dr_learn_set_mode(&g_l, 9); /* unknown: ignored */
+    tick(k_still);
+    CHECK_EQ(g_l.mode, DR_MODE_IDLE);
+    CHECK_EQ(fix(HAL_FIX_TARGET, p0, t0), 0);
+    CHECK_EQ(g_l.phase, DR_PHASE_REST);
+}
+
+static void test_rejections(void)
+{
+    reset();
+    hal_fixation_t f = {5000u, 10u, HAL_FIX_HAND, 0, -DR_Q16_ONE, DR_Q16_ONE};
+    CHECK_EQ(dr_learn_on_fixation(&g_l, &g_ramp, &g_map, &g_prng, &g_cfg.learn, &g_cfg.map, &f), 0);
+    hal_fixation_t b = f;
+    b.kind = 7;
+    b.seq = 11;
+    CHECK_EQ(dr_learn_on_fixation(&g_l, &g_ramp, &g_map, &g_prng, &g_cfg.learn, &g_cfg.map, &b), DR_EFIX_KIND);
+    b = f; /* same seq */
+    CHECK_EQ(dr_learn_on_fixation(&g_l, &g_ramp, &g_map, &g_prng, &g_cfg.learn, &g_cfg.map, &b), DR_EFIX_ORDER);
+    b.seq = 9;
+    CHECK_EQ(dr_learn_on_fixation(&g_l, &g_ramp, &g_map, &g_prng, &g_cfg.learn, &g_cfg.map, &b), DR_EFIX_ORDER);
+    b.seq = 11;
+    b.t_us = 4999u;
+    CHECK_EQ(dr_learn_on_fixation(&g_l, &g_ramp, &g_map, &g_prng, &g_cfg.learn, &g_cfg.map, &b), DR_EFIX_STALE);
+    b.t_us = 6000u;
+    b.pan = g_cfg.map.pan_max + 1;
+    CHECK_EQ(dr_learn_on_fixation(&g_l, &g_ramp, &g_map, &g_prng, &g_cfg.learn, &g_cfg.map, &b), DR_EFIX_RANGE);
+    b.pan = 0;
+    b.tilt = INT32_MIN;
+    CHECK_EQ(dr_learn_on_fixation(&g_l, &g_ramp, &g_map, &g_prng, &g_cfg.learn, &g_cfg.map, &b), DR_EFIX_RANGE);
+    b.tilt = -DR_Q16_ONE;
+    b.confidence = DR_Q16_ONE + 1;
+    CHECK_EQ(dr_learn_on_fixation(&g_l, &g_ramp, &g_map, &g_prng, &g_cfg.learn, &g_cfg.map, &b), DR_EFIX_CONFIDENCE);
+    b.confidence = -1;
+    CHECK_EQ(dr_learn_on_fixation(&g_l, &g_ramp, &g_map, &g_prng, &g_cfg.learn, &g_cfg.map, &b), DR_EFIX_CONFIDENCE);
+    CHECK_EQ(g_l.fix.rej_kind, 1u);
+    CHECK_EQ(g_l.fix.rej_order, 2u);
+    CHECK_EQ(g_l.fix.rej_stale, 1u);
+    CHECK_EQ(g_l.fix.rej_range, 2u);
+    CHECK_EQ(g_l.fix.rej_confidence, 2u);
+    CHECK_EQ(g_l.phase, DR_PHASE_REST);
+    /* seq is compared across its wrap at 2^32 */
+    b.confidence = DR_Q16_HALF;
+    b.kind = HAL_FIX_TARGET;
+    b.seq = 0x7FFFFFFFu;
+    CHECK_EQ(dr_learn_on_fixation(&g_l, &g_ramp, &g_map, &g_prng, &g_cfg.learn, &g_cfg.map, &b), 1);
+    b.kind = HAL_FIX_HAND;
+    b.seq = 0xFFFFFFF0u;
+    CHECK_EQ(dr_learn_on_fixation(&g_l, &g_ramp, &g_map, &g_prng, &g_cfg.learn, &g_cfg.map, &b), 0);
+    b.seq = 5u;
+    CHECK_EQ(dr_learn_on_fixation(&g_l, &g_ramp, &g_map, &g_prng, &g_cfg.learn, &g_cfg.map, &b), 0);
+    b.seq = 3u;
+    CHECK_EQ(dr_learn_on_fixation(&g_l, &g_ramp, &g_map, &g_prng, &g_cfg.learn, &g_cfg.map, &b), DR_EFIX_ORDER);
+    CHECK_EQ(g_l.fix.ignored, 3u);
+}
+
+static void test_cfg(void)
+{
+    dr_core_cfg_t c;
+    dr_core_cfg_default(&c);
+    CHECK_EQ(dr_learn_cfg_check(&c.learn, &c.map), 0);
+    dr_learn_cfg_t b = c.learn;
+    b.mode = 4;
+    CHECK_EQ(dr_learn_cfg_check(&b, &c.map), DR_ECFG_LEARN_MODE);
+    b = c.learn;
+    b.noise_amp = -1;
+    CHECK_EQ(dr_learn_cfg_check(&b, &c.map), DR_ECFG_LEARN_NOISE);
+    b = c.learn;
+    b.reach_ramp_steps = 0;
+    CHECK_EQ(dr_learn_cfg_check(&b, &c.map), DR_ECFG_LEARN_RAMP);
+    b = c.learn;
+    b.settle_time_us = b.settle_timeout_us;
+    CHECK_EQ(dr_learn_cfg_check(&b, &c.map), DR_ECFG_LEARN_TIMING);
+    b = c.learn;
+    b.c_rest[2] = DR_Q16_ONE + 1;
+    CHECK_EQ(dr_learn_cfg_check(&b, &c.map), DR_ECFG_LEARN_ACT);
+    b = c.learn;
+    b.reflex_c[1][0] = b.reflex_c[1][1] = b.reflex_c[1][2] = b.reflex_c[1][3] = 0;
+    CHECK_EQ(dr_learn_cfg_check(&b, &c.map), DR_ECFG_LEARN_ACT);
+    b = c.learn;
+    b.reflex_pan[0] = c.map.pan_max + 1;
+    CHECK_EQ(dr_learn_cfg_check(&b, &c.map), DR_ECFG_LEARN_REFLEX);
+    b = c.learn;
+    b.n_reflex = DR_MAX_REFLEX + 1;
+    CHECK_EQ(dr_learn_cfg_check(&b, &c.map), DR_ECFG_LEARN_REFLEX);
+    b = c.learn;
+    b.min_confidence = DR_Q16_ONE + 1;
+    CHECK_EQ(dr_learn_cfg_check(&b, &c.map), DR_ECFG_LEARN_CONFIDENCE);
+    /* default rest and reflex activations put the equilibrium where learn.h says (1e-3 rad) */
+    dr_rad_q16_t q[2];
+    CHECK_EQ(dr_field_equilibrium(q, &c.field, c.learn.c_rest), 0);
+    CHECK_NEAR(q[0] / 65536.0, -1.231, 1e-3);
+    CHECK_NEAR(q[1] / 65536.0, 2.462, 1e-3);
+    CHECK_EQ(dr_field_equilibrium(q, &c.field, c.learn.reflex_c[2]), 0);
+    CHECK_NEAR(q[0] / 65536.0, 0.154, 1e-3);
+    CHECK_NEAR(q[1] / 65536.0, 1.744, 1e-3);
+}
+
+int main(void)
+{
+    test_start();
+    test_train_trial();
+    test_timeouts();
+    test_evaluate();
+    test_track();
+    test_rejections();
+    test_cfg();
+    return dr_test_end();
+}
