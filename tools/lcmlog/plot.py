@@ -205,54 +205,94 @@ def plot_map(s, out, args):
     plt.close(fig)
 
 
+# The paper's Table 1: endpoint error (mm, mean and s.d.) after 0, 51 and 134 training trials.
+PAPER_TABLE1 = ((0, 77.8, 15.0), (51, 39.5, 12.0), (134, 28.8, 8.9))
+
+MODES = {0: ("train", "tab:blue", "o"), 1: ("evaluate", "tab:orange", "s"),
+         2: ("track", "tab:green", "^")}
+
+
+def _error_panel(ax, trials, err, ylabel, title):
+    """Scatter err(m) per trial by mode, timeouts circled, with a running mean."""
+    for mode, (name, color, marker) in MODES.items():
+        ms = [m for m in trials if m.mode == mode]
+        if ms:
+            ax.scatter([m.trial for m in ms], [err(m) for m in ms], s=14, color=color,
+                       marker=marker, label="%s (%d)" % (name, len(ms)))
+    other = [m for m in trials if m.mode not in MODES]
+    if other:
+        ax.scatter([m.trial for m in other], [err(m) for m in other], s=14, color="0.5",
+                   label="mode ? (%d)" % len(other))
+    timeouts = [m for m in trials if not m.settled]
+    if timeouts:
+        ax.scatter([m.trial for m in timeouts], [err(m) for m in timeouts], s=60,
+                   facecolors="none", edgecolors="red", label="settle timeout (%d)" % len(timeouts))
+    if len(trials) >= 2:
+        w = max(1, min(20, len(trials) // 5))
+        es = [err(m) for m in trials]
+        mean = [sum(es[max(0, i - w + 1):i + 1]) / len(es[max(0, i - w + 1):i + 1])
+                for i in range(len(es))]
+        ax.plot([m.trial for m in trials], mean, color="black", linewidth=1.2,
+                label="running mean of %d" % w)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.set_ylim(bottom=0)
+    ax.grid(True, alpha=0.3)
+
+
+def _truth_at_trials(s, trials):
+    """For each trial, the last DEVREACH_SIM_TRUTH at or before its utime (None if none)."""
+    import bisect
+    truth = s.messages("DEVREACH_SIM_TRUTH")
+    ts = [m.utime for m in truth]
+    out = []
+    for m in trials:
+        i = bisect.bisect_right(ts, m.utime) - 1
+        out.append(truth[i] if i >= 0 else None)
+    return out
+
+
 def plot_trials(s, out, args):
-    """Reaching error |hand - target| in head angles per trial, and the settle time."""
+    """Per trial: endpoint error (mm, simulator's truth, the paper's Table 1 measure) when the
+    log has DEVREACH_SIM_TRUTH, error |hand - target| in head angles, and the reach duration."""
     plt = _plt()
     trials = s.messages("DEVREACH_TRIAL")
     if not trials:
         raise NoData("no DEVREACH_TRIAL events: no trials to draw")
-    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(12, 7), sharex=True)
+    truth = _truth_at_trials(s, trials)
+    with_mm = [(m, tr) for m, tr in zip(trials, truth) if tr is not None]
+    n = 3 if with_mm else 2
+    fig, axes = plt.subplots(n, 1, figsize=(12, 3.4 * n + 0.6), sharex=True)
     _title(fig, "trial errors", s)
+    k = 0
+    if with_mm:
+        mm = {id(m): math.hypot(tr.hand_mm[0] - tr.target_mm[0], tr.hand_mm[1] - tr.target_mm[1])
+              for m, tr in with_mm}
+        ax = axes[0]
+        _error_panel(ax, [m for m, _ in with_mm], lambda m: mm[id(m)],
+                     "endpoint error (mm)",
+                     "distance hand - target at the end of each reach (simulator's truth)")
+        ax.errorbar([p[0] for p in PAPER_TABLE1], [p[1] for p in PAPER_TABLE1],
+                    yerr=[p[2] for p in PAPER_TABLE1], fmt="D", color="purple", capsize=4,
+                    label="paper, Table 1: evaluation after 0, 51, 134 training trials")
+        ax.legend(loc="upper right", fontsize=8)
+        k = 1
     seen = [m for m in trials if not (m.hand_pan_rad == 0.0 and m.hand_tilt_rad == 0.0)]
     unseen = len(trials) - len(seen)
-
-    def err(m):
-        return math.hypot(m.hand_pan_rad - m.target_pan_rad, m.hand_tilt_rad - m.target_tilt_rad)
-
-    modes = {0: ("train", "tab:blue", "o"), 1: ("evaluate", "tab:orange", "s"),
-             2: ("track", "tab:green", "^")}
-    for mode, (name, color, marker) in modes.items():
-        ms = [m for m in seen if m.mode == mode]
-        if ms:
-            ax1.scatter([m.trial for m in ms], [err(m) for m in ms], s=14, color=color,
-                        marker=marker, label="%s (%d)" % (name, len(ms)))
-    other = [m for m in seen if m.mode not in modes]
-    if other:
-        ax1.scatter([m.trial for m in other], [err(m) for m in other], s=14, color="0.5",
-                    label="mode ? (%d)" % len(other))
-    timeouts = [m for m in seen if not m.settled]
-    if timeouts:
-        ax1.scatter([m.trial for m in timeouts], [err(m) for m in timeouts], s=60,
-                    facecolors="none", edgecolors="red", label="settle timeout (%d)" % len(timeouts))
-    if len(seen) >= 2:
-        w = max(1, min(20, len(seen) // 5))
-        es = [err(m) for m in seen]
-        mean = [sum(es[max(0, i - w + 1):i + 1]) / len(es[max(0, i - w + 1):i + 1])
-                for i in range(len(es))]
-        ax1.plot([m.trial for m in seen], mean, color="black", linewidth=1.2,
-                 label="running mean of %d" % w)
-    ax1.set_ylabel("error |hand - target| (rad of head angle)")
-    ax1.set_title("reaching error per trial" +
-                  ("; %d trials without a hand fixation left out" % unseen if unseen else ""))
-    ax1.set_ylim(bottom=0)
-    ax1.grid(True, alpha=0.3)
-    ax1.legend(loc="upper right", fontsize=8)
-    ax2.plot([m.trial for m in trials], [m.duration_us * 1e-3 for m in trials], marker=".",
-             linestyle="-", linewidth=0.6)
-    ax2.set_xlabel("trial")
-    ax2.set_ylabel("command to settle (ms)")
-    ax2.set_title("reach duration")
-    ax2.grid(True, alpha=0.3)
+    _error_panel(axes[k], seen,
+                 lambda m: math.hypot(m.hand_pan_rad - m.target_pan_rad,
+                                      m.hand_tilt_rad - m.target_tilt_rad),
+                 "|hand - target| (rad of head angle)",
+                 "error seen by the head: fixation of the hand vs of the target" +
+                 ("; %d trials without a hand fixation left out" % unseen if unseen else ""))
+    axes[k].legend(loc="upper right", fontsize=8)
+    ax = axes[-1]
+    ax.plot([m.trial for m in trials], [m.duration_us * 1e-3 for m in trials], marker=".",
+            linestyle="-", linewidth=0.6)
+    ax.set_xlabel("trial")
+    ax.set_ylabel("command to settle (ms)")
+    ax.set_title("reach duration")
+    ax.grid(True, alpha=0.3)
     fig.tight_layout()
     fig.savefig(out, dpi=100)
     plt.close(fig)
@@ -319,8 +359,9 @@ HELP = {
                    "torques vs time (DEVREACH_STATUS)",
     "map": "the motor-motor map filling in: visited cells vs time and the visit counts at "
            "25/50/75/100%% of the session (DEVREACH_MAP_CELL, Eq. 16)",
-    "trials": "reaching error |hand - target| in head angles per trial, by mode, and the "
-              "reach duration (DEVREACH_TRIAL)",
+    "trials": "per trial, by mode: the endpoint error in mm at the end of the reach (from "
+              "DEVREACH_SIM_TRUTH, the paper's Table 1 measure, with its values), the error "
+              "|hand - target| in head angles, and the reach duration (DEVREACH_TRIAL)",
     "info": "print the events per channel and the time span of the log",
 }
 
