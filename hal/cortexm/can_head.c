@@ -126,8 +126,8 @@ static int tlm_gaze(void *ctx, uint8_t look_at, uint32_t seq)
 {
     hal_cm_head_t *h = ctx;
     hal_can_frame_t f;
-    if (dr_frm_gaze_encode(&f, look_at, seq) < 0)
-        return HAL_EINVAL;
+    if (look_at > HAL_GAZE_HAND || dr_frm_gaze_encode(&f, look_at, seq) < 0)
+        return HAL_EINVAL; /* the encoder would clamp it: refuse instead */
     return send_counted(h, &f);
 }
 

@@ -43,3 +43,11 @@ add_dependencies(test_target_vectors dr_cortexm4_images)
 dr_add_test(NAME test_bxcan_calc
   SOURCES test_bxcan_calc.c ${PROJECT_SOURCE_DIR}/hal/cortexm/bxcan_calc.c
   LABELS unit)
+
+# The CAN head port of the board (fixations in, gaze and status out), on the host (label unit).
+if(TARGET dr_can)
+  dr_add_test(NAME test_can_head
+    SOURCES test_can_head.c ${PROJECT_SOURCE_DIR}/hal/cortexm/can_head.c
+    LIBS dr_can
+    LABELS unit)
+endif()

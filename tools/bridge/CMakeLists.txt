@@ -10,7 +10,7 @@ dr_add_test(NAME test_bridge_conv
   LIBS dr_bridge_conv
   LABELS unit)
 
-if(TARGET dr_hal_linux)
+if(TARGET dr_hal_linux AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/devreach_bridge.c)
   add_executable(devreach-bridge devreach_bridge.c)
   target_link_libraries(devreach-bridge PRIVATE dr_bridge_conv dr_hal_linux dr_lcmtypes
                         PkgConfig::LCM dr_warnings)
