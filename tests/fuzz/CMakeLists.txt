@@ -1,0 +1,59 @@
+# tests/fuzz: fuzz harnesses of every decoder of outside data (tests/fuzz/README.md).
+#   Normal host build (gcc): fuzz_<name>_replay, ctest label unit: the seed corpus
+#     (corpus/<name>/), every found crash (regress/<name>/) and a bounded deterministic set of
+#     mutations through the harness; fuzz_mkseeds regenerates corpus/ from the encoders.
+#   -DDR_FUZZ=ON (clang, build/fuzz, configured by tools/fuzz-soak): fuzz_<name>, libFuzzer
+#     executables with ASan and UBSan.
+option(DR_FUZZ "Build the libFuzzer harnesses (clang) instead of their replay tests" OFF)
+set(DR_FUZZ_MUTATIONS 10000 CACHE STRING "mutated inputs per replay test")
+
+set(_fz ${CMAKE_CURRENT_SOURCE_DIR})
+
+# dr_fuzz_harness(<name> SOURCES <extra sources...> LIBS <libs...>): fuzz_<name>.c + the rest.
+function(dr_fuzz_harness name)
+  cmake_parse_arguments(H "" "" "SOURCES;LIBS" ${ARGN})
+  foreach(lib ${H_LIBS})
+    if(NOT TARGET ${lib} AND NOT lib STREQUAL "m")
+      message(STATUS "tests/fuzz: ${name} skipped (no target ${lib} yet)")
+      return()
+    endif()
+  endforeach()
+  if(DR_FUZZ)
+    add_executable(fuzz_${name} ${_fz}/fuzz_${name}.c ${H_SOURCES})
+    target_include_directories(fuzz_${name} PRIVATE ${PROJECT_SOURCE_DIR})
+    target_link_libraries(fuzz_${name} PRIVATE dr_warnings ${H_LIBS})
+    target_compile_options(fuzz_${name} PRIVATE -fsanitize=fuzzer,address,undefined
+                           -fno-omit-frame-pointer)
+    target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+    set_property(GLOBAL APPEND PROPERTY DR_FUZZ_HARNESSES ${name})
+  else()
+    dr_add_test(NAME fuzz_${name}_replay
+      SOURCES ${_fz}/fuzz_${name}.c ${_fz}/replay_main.c ${H_SOURCES}
+      LABELS unit
+      LIBS ${H_LIBS}
+      ARGS --mutations ${DR_FUZZ_MUTATIONS} ${_fz}/corpus/${name} ${_fz}/regress/${name}
+      TIMEOUT 120)
+  endif()
+endfunction()
+
+dr_fuzz_harness(can LIBS dr_can)
+dr_fuzz_harness(f32 LIBS dr_can m)
+dr_fuzz_harness(lcm LIBS dr_lcmtypes)
+dr_fuzz_harness(map_load LIBS dr_core dr_hal_inproc)
+dr_fuzz_harness(plant SOURCES ${PROJECT_SOURCE_DIR}/sim/plant.c LIBS m)
+
+if(DR_FUZZ)
+  get_property(_h GLOBAL PROPERTY DR_FUZZ_HARNESSES)
+  set(_t "")
+  foreach(n ${_h})
+    list(APPEND _t fuzz_${n})
+  endforeach()
+  add_custom_target(dr_fuzz DEPENDS ${_t})
+  # the list tools/fuzz-soak runs
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/harnesses.txt "${_h}\n")
+elseif(TARGET dr_lcmtypes AND TARGET dr_can AND TARGET dr_core)
+  add_executable(fuzz_mkseeds ${_fz}/mkseeds.c ${PROJECT_SOURCE_DIR}/sim/plant.c)
+  target_include_directories(fuzz_mkseeds PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(fuzz_mkseeds PRIVATE dr_warnings dr_can dr_core dr_hal_inproc
+                        dr_lcmtypes m)
+endif()

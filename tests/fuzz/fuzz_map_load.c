@@ -1,0 +1,194 @@
+/* fuzz_map_load.c: the map file loader (firmware/persist.c, dr_persist_load) on arbitrary slot
+ * contents, through the RAM storage of hal/inproc (storage_mem.c).
+ *
+ * Input: byte 0 flags, bytes 1..2 the grid (n_pan = 2 + b1 % 7, n_tilt = 2 + b2 % 7), byte 3
+ * the read-out, bytes 4..7 the seed of the reference map; the rest is split in two halves, one
+ * per slot. Flags:
+ *   bit 0  structured: both slots first hold valid images (two saves of the reference map) and
+ *          the halves are XORed over them (all-zero input: two good maps); otherwise the
+ *          halves are the slots' bytes and the remainder is erased (0xFF);
+ *   bit 1  fix slot 0's CRC after the bytes are placed (so header and cell fields are fuzzed
+ *          behind a valid CRC), bit 2 the same for slot 1.
+ * Properties:
+ *   - the result is 0 or one of DR_EPERSIST_MAGIC, VERSION, CRC, DIMS, EMPTY (the RAM storage
+ *     never fails, so never IO);
+ *   - a failed load leaves the map bit-identical;
+ *   - a good load comes from a slot that dr_persist_check accepts with the generation returned;
+ *     n_visited is the number of visited cells, every nearest index points at a visited cell
+ *     of the grid (NONE only in an empty map), cells beyond the grid are empty;
+ *   - every read-out of the loaded map at every cell centre and at a few points from the input
+ *     returns a cell of the grid or DR_EMAP_EMPTY, with activations in [0, 4];
+ *   - saving the loaded map into fresh storage and loading it back gives the same cells. */
+#include <string.h>
+
+#include "firmware/crc32.h"
+#include "firmware/map.h"
+#include "firmware/persist.h"
+#include "hal/inproc/storage_mem.h"
+#include "tests/fuzz/fuzz.h"
+
+#define HDR 8u
+#define SLOT_EXTRA 16u
+#define MAX_SLOT (DR_PERSIST_HEADER_SIZE + DR_PERSIST_CELL_SIZE * 64u + 4u + SLOT_EXTRA)
+
+static uint32_t get32le(const uint8_t *p)
+{
+    return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
+}
+
+/* Rewrite the CRC of the image in slot bytes s (size n) for the cell count its header says. */
+static void fix_crc(uint8_t *s, uint32_t n)
+{
+    uint32_t cells = get32le(s + 36);
+    if (cells > (n - DR_PERSIST_HEADER_SIZE - 4u) / DR_PERSIST_CELL_SIZE)
+        return;
+    uint32_t len = DR_PERSIST_HEADER_SIZE + cells * DR_PERSIST_CELL_SIZE;
+    uint32_t crc = dr_crc32(s, len);
+    for (unsigned i = 0; i < 4u; i++)
+        s[len + i] = (uint8_t)(crc >> (8u * i));
+}
+
+static void ref_map(dr_map_t *m, const dr_map_cfg_t *cfg, uint32_t seed)
+{
+    dr_map_reset(m, cfg);
+    uint32_t x = seed | 1u;
+    unsigned n = (unsigned)cfg->n_pan * cfg->n_tilt;
+    for (unsigned i = 0; i < n; i++) {
+        x ^= x << 13;
+        x ^= x >> 17;
+        x ^= x << 5;
+        if (x & 1u) {
+            dr_act_q16_t c[DR_N_PRIMS];
+            for (unsigned k = 0; k < DR_N_PRIMS; k++)
+                c[k] = (dr_act_q16_t)((x >> (4u * k)) & 0xFFFFu);
+            FUZZ_CHECK(dr_map_set(m, cfg, (uint16_t)i, c, (uint16_t)(1u + (x >> 24))) == 0);
+        }
+    }
+}
+
+static void check_map(const dr_map_t *m, const dr_map_cfg_t *cfg)
+{
+    unsigned n = (unsigned)cfg->n_pan * cfg->n_tilt, visited = 0;
+    for (unsigned i = 0; i < n; i++)
+        visited += m->cell[i].visits > 0;
+    FUZZ_CHECK(m->n_visited == visited);
+    for (unsigned i = 0; i < n; i++) {
+        uint16_t nn = m->cell[i].nearest;
+        if (visited == 0)
+            FUZZ_CHECK(nn == DR_MAP_NONE);
+        else
+            FUZZ_CHECK(nn < n && m->cell[nn].visits > 0);
+    }
+    for (unsigned i = n; i < DR_MAP_MAX_CELLS; i++)
+        FUZZ_CHECK(m->cell[i].visits == 0);
+}
+
+static void check_read(const dr_map_t *m, const dr_map_cfg_t *cfg, dr_rad_q16_t pan,
+                       dr_rad_q16_t tilt)
+{
+    int n = (int)cfg->n_pan * cfg->n_tilt;
+    for (uint8_t r = 0; r < 3u; r++) {
+        dr_act_q16_t c[DR_N_PRIMS];
+        int rc = dr_map_read_with(c, m, cfg, pan, tilt, r);
+        int inside = pan >= cfg->pan_min && pan <= cfg->pan_max && tilt >= cfg->tilt_min &&
+                     tilt <= cfg->tilt_max;
+        if (!inside) {
+            FUZZ_CHECK(rc == DR_EMAP_RANGE);
+            continue;
+        }
+        if (m->n_visited == 0) {
+            FUZZ_CHECK(rc == DR_EMAP_EMPTY);
+            continue;
+        }
+        FUZZ_CHECK(rc >= 0 && rc < n);
+        for (unsigned k = 0; k < DR_N_PRIMS; k++)
+            FUZZ_CHECK(c[k] >= 0 && c[k] <= 4 * DR_ACT_Q16_ONE);
+    }
+}
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
+{
+    uint8_t flags = fuzz_u8(data, size, 0);
+    dr_map_cfg_t cfg;
+    dr_map_cfg_default(&cfg);
+    cfg.n_pan = (uint16_t)(2u + fuzz_u8(data, size, 1) % 7u);
+    cfg.n_tilt = (uint16_t)(2u + fuzz_u8(data, size, 2) % 7u);
+    cfg.readout = (uint8_t)(fuzz_u8(data, size, 3) % 3u);
+    FUZZ_CHECK(dr_map_cfg_check(&cfg) == 0);
+    uint32_t seed = fuzz_u32(data, size, 4);
+
+    static uint8_t buf[2 * MAX_SLOT];
+    uint32_t slot_size = dr_persist_size(&cfg) + SLOT_EXTRA;
+    FUZZ_CHECK(slot_size <= MAX_SLOT);
+    hal_storage_mem_t mem;
+    hal_storage_t *st = hal_storage_mem_init(&mem, buf, slot_size);
+    static dr_map_t ref;
+    ref_map(&ref, &cfg, seed);
+    if (flags & 1u) {
+        uint32_t g = 0;
+        FUZZ_CHECK(dr_persist_save(st, &cfg, &ref, &g) == 0);
+        FUZZ_CHECK(dr_persist_save(st, &cfg, &ref, &g) == 0 && g == 2u);
+    }
+    const uint8_t *body = size > HDR ? data + HDR : data;
+    size_t blen = size > HDR ? size - HDR : 0u, half = (blen + 1u) / 2u;
+    for (unsigned k = 0; k < 2u; k++) {
+        uint8_t *s = hal_storage_mem_slot(&mem, k);
+        size_t from = k ? half : 0u, to = k ? blen : half;
+        for (size_t i = from; i < to && i - from < slot_size; i++) {
+            if (flags & 1u)
+                s[i - from] ^= body[i];
+            else
+                s[i - from] = body[i];
+        }
+        if (flags & (2u << k))
+            fix_crc(s, slot_size);
+    }
+
+    static dr_map_t map, before;
+    ref_map(&map, &cfg, ~seed);
+    before = map;
+    uint32_t gen = 0xDEADBEEFu;
+    int rc = dr_persist_load(&map, &cfg, st, &gen);
+    FUZZ_CHECK(rc == 0 || rc == DR_EPERSIST_MAGIC || rc == DR_EPERSIST_VERSION ||
+               rc == DR_EPERSIST_CRC || rc == DR_EPERSIST_DIMS || rc == DR_EPERSIST_EMPTY);
+    if (rc != 0) {
+        FUZZ_CHECK(memcmp(&map, &before, sizeof map) == 0);
+        FUZZ_CHECK(gen == 0xDEADBEEFu);
+        return 0;
+    }
+    uint32_t g0 = 0, g1 = 0;
+    int ok0 = dr_persist_check(st, &cfg, 0, &g0) == 0, ok1 = dr_persist_check(st, &cfg, 1, &g1) == 0;
+    FUZZ_CHECK((ok0 && g0 == gen) || (ok1 && g1 == gen));
+    if (ok0 && ok1)
+        FUZZ_CHECK((int32_t)(gen - g0) >= 0 && (int32_t)(gen - g1) >= 0);
+    check_map(&map, &cfg);
+
+    unsigned n = (unsigned)cfg.n_pan * cfg.n_tilt;
+    for (unsigned i = 0; i < n; i++) {
+        dr_rad_q16_t pan, tilt;
+        dr_map_cell_center(&pan, &tilt, &cfg, (uint16_t)i);
+        check_read(&map, &cfg, pan, tilt);
+    }
+    for (size_t off = HDR; off + 8u <= size && off < HDR + 64u; off += 8u)
+        check_read(&map, &cfg, (dr_rad_q16_t)fuzz_u32(data, size, off) % (2 * DR_RAD_Q16_PI),
+                   (dr_rad_q16_t)fuzz_u32(data, size, off + 4u) % (2 * DR_RAD_Q16_PI));
+    check_read(&map, &cfg, cfg.pan_min, cfg.tilt_min);
+    check_read(&map, &cfg, cfg.pan_max, cfg.tilt_max);
+
+    /* round trip through fresh storage */
+    static uint8_t buf2[2 * MAX_SLOT];
+    hal_storage_mem_t mem2;
+    hal_storage_t *st2 = hal_storage_mem_init(&mem2, buf2, slot_size);
+    uint32_t g2 = gen;
+    FUZZ_CHECK(dr_persist_save(st2, &cfg, &map, &g2) == 0);
+    static dr_map_t back;
+    dr_map_reset(&back, &cfg);
+    FUZZ_CHECK(dr_persist_load(&back, &cfg, st2, NULL) == 0);
+    for (unsigned i = 0; i < n; i++) {
+        FUZZ_CHECK(memcmp(back.cell[i].c, map.cell[i].c, sizeof map.cell[i].c) == 0);
+        FUZZ_CHECK(back.cell[i].visits == map.cell[i].visits);
+        FUZZ_CHECK(back.cell[i].gaze[0] == map.cell[i].gaze[0]);
+        FUZZ_CHECK(back.cell[i].gaze[1] == map.cell[i].gaze[1]);
+    }
+    return 0;
+}

@@ -1,0 +1,292 @@
+/* mkseeds.c: writes the seed corpora of tests/fuzz/corpus/ from the project's own encoders, so
+ * the seeds are valid inputs the fuzzer then mutates (plus a few known-bad ones).
+ *
+ *   build/<dir>/tests/fuzz/fuzz_mkseeds tests/fuzz/corpus
+ *
+ * Not a test: run it when a frame, an LCM type, the map format or the plant keys change, and
+ * commit the result. */
+#define _POSIX_C_SOURCE 200809L
+
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include "devreach_arm_status_t.h"
+#include "devreach_fixation_t.h"
+#include "devreach_gaze_request_t.h"
+#include "devreach_map_cell_t.h"
+#include "devreach_sim_truth_t.h"
+#include "devreach_trial_t.h"
+#include "firmware/can/frames.h"
+#include "firmware/can/odrive.h"
+#include "firmware/persist.h"
+#include "hal/inproc/storage_mem.h"
+#include "sim/plant.h"
+
+static const char *root;
+
+static void put(const char *sub, const char *name, const void *data, size_t n)
+{
+    char path[1024];
+    snprintf(path, sizeof path, "%s/%s", root, sub);
+    if (mkdir(path, 0755) != 0 && errno != EEXIST) {
+        perror(path);
+        exit(1);
+    }
+    snprintf(path, sizeof path, "%s/%s/%s", root, sub, name);
+    FILE *f = fopen(path, "wb");
+    if (!f || fwrite(data, 1, n, f) != n || fclose(f) != 0) {
+        perror(path);
+        exit(1);
+    }
+}
+
+/* One 14-byte frame record of fuzz_can.c. */
+static size_t rec(uint8_t *o, const hal_can_frame_t *f)
+{
+    for (unsigned i = 0; i < 4u; i++)
+        o[i] = (uint8_t)(f->id >> (8u * i));
+    o[4] = f->dlc;
+    o[5] = f->flags;
+    memcpy(o + 6, f->data, 8);
+    return 14u;
+}
+
+static void can_seeds(void)
+{
+    static uint8_t all[64 * 14];
+    size_t na = 0;
+    hal_can_frame_t f;
+    uint8_t r[14];
+    char name[64];
+    int k = 0;
+#define SEED(expr)                                                                                 \
+    do {                                                                                           \
+        (void)(expr);                                                                              \
+        snprintf(name, sizeof name, "frame_%02d", k++);                                            \
+        put("can", name, r, rec(r, &f));                                                          \
+        na += rec(all + na, &f);                                                                   \
+    } while (0)
+    dr_odrv_heartbeat_t hb = {0, DR_ODRV_AXIS_STATE_CLOSED_LOOP_CONTROL, 0, 1};
+    SEED(dr_odrv_encode_heartbeat(&f, DR_NODE_SHOULDER, &hb));
+    dr_odrv_estimates_t e = {DR_RAD_Q16_PI / 3, -DR_Q16_ONE / 2};
+    SEED(dr_odrv_encode_estimates(&f, DR_NODE_ELBOW, &e));
+    SEED(dr_odrv_encode_set_axis_state(&f, DR_NODE_SHOULDER, 8u));
+    SEED(dr_odrv_encode_set_controller_mode(&f, DR_NODE_ELBOW, 1u, 1u));
+    SEED(dr_odrv_encode_set_input_torque(&f, DR_NODE_SHOULDER, 3 * DR_Q16_ONE / 2));
+    SEED(dr_odrv_encode_set_input_torque(&f, DR_NODE_ELBOW, -50 * DR_Q16_ONE));
+    SEED(dr_odrv_encode_clear_errors(&f, DR_NODE_ELBOW));
+    SEED(dr_odrv_encode_estop(&f, DR_NODE_SHOULDER));
+    dr_frm_ctrl_hb_t ch = {0, 1, 0, 42};
+    SEED(dr_frm_ctrl_hb_encode(&f, &ch));
+    hal_arm_status_t st;
+    memset(&st, 0, sizeof st);
+    st.q[0] = DR_Q16_ONE / 3;
+    st.qd[1] = -DR_Q16_ONE;
+    st.c[2] = DR_Q16_ONE / 4;
+    st.torque[0] = 2 * DR_Q16_ONE;
+    st.can_rejected = 7;
+    hal_can_frame_t s3[3];
+    (void)dr_frm_status_encode(s3, &st);
+    for (unsigned i = 0; i < 3u; i++)
+        SEED(f = s3[i]);
+    SEED(dr_frm_gaze_encode(&f, 1u, 1234u));
+    hal_fixation_t fx = {0};
+    fx.kind = 1;
+    fx.seq = 300;
+    fx.pan = DR_Q16_ONE / 5;
+    fx.tilt = -DR_Q16_ONE;
+    fx.confidence = DR_Q16_ONE;
+    SEED(dr_frm_fix_encode(&f, &fx));
+    /* known-bad: NaN torque, infinite estimate, RTR, 29-bit, wrong DLC, error frame */
+    (void)dr_odrv_encode_set_input_torque(&f, DR_NODE_SHOULDER, 0);
+    SEED((f.data[0] = 0x00, f.data[1] = 0x00, f.data[2] = 0xC0, f.data[3] = 0x7F));
+    (void)dr_odrv_encode_estimates(&f, DR_NODE_ELBOW, &e);
+    SEED((f.data[4] = 0x00, f.data[5] = 0x00, f.data[6] = 0x80, f.data[7] = 0xFF));
+    (void)dr_odrv_encode_estimates(&f, DR_NODE_ELBOW, &e);
+    SEED(f.flags = HAL_CAN_RTR);
+    SEED(f.flags = HAL_CAN_EFF);
+    SEED(f.dlc = 7);
+    SEED((f.flags = HAL_CAN_ERR, f.dlc = 8));
+    put("can", "all_frames", all, na);
+#undef SEED
+}
+
+static size_t f32rec(uint8_t *o, uint32_t a, uint32_t s, uint32_t v)
+{
+    uint32_t w[3] = {a, s, v};
+    for (unsigned j = 0; j < 3u; j++)
+        for (unsigned i = 0; i < 4u; i++)
+            o[4u * j + i] = (uint8_t)(w[j] >> (8u * i));
+    return 12u;
+}
+
+static void f32_seeds(void)
+{
+    static const uint32_t v[][3] = {
+        {0x3F800000u, 65536u, 1u},           /* 1.0 */
+        {0xBF800000u, 411775u, (uint32_t)-1}, /* -1.0, 2 pi */
+        {0x7FC00000u, 65536u, 0u},           /* NaN */
+        {0x7F800000u, 65536u, 0x7FFFFFFFu},  /* +inf */
+        {0xFF800000u, 0x80000000u, 0x80000000u}, /* -inf, INT32_MIN */
+        {0x00000001u, 65536u, 3u},           /* smallest subnormal */
+        {0x7F7FFFFFu, 1u, 16777217u},        /* largest float */
+        {0x46FFFE00u, 65536u, 33554435u},    /* 32767.0 */
+        {0x47000000u, 65536u, 5u},           /* 32768.0: saturates */
+        {0x37000000u, 65536u, 7u},           /* 2^-17: a tie at Q16 */
+        {0x00010000u, 0u, 9u},               /* scale / divisor 0 */
+    };
+    static uint8_t all[sizeof v / sizeof v[0] * 12u];
+    size_t na = 0;
+    for (unsigned i = 0; i < sizeof v / sizeof v[0]; i++) {
+        uint8_t r[12];
+        char name[32];
+        snprintf(name, sizeof name, "value_%02u", i);
+        put("f32", name, r, f32rec(r, v[i][0], v[i][1], v[i][2]));
+        na += f32rec(all + na, v[i][0], v[i][1], v[i][2]);
+    }
+    put("f32", "all_values", all, na);
+}
+
+static void lcm_seeds(void)
+{
+    static uint8_t b[4096];
+    int n;
+    devreach_fixation_t fx = {123456789, 7, 1, 0.25, -0.8, 0.9};
+    n = devreach_fixation_t_encode(b, 0, sizeof b, &fx);
+    put("lcm", "fixation", b, (size_t)n);
+    fx.pan_rad = NAN; /* the port must reject it */
+    n = devreach_fixation_t_encode(b, 0, sizeof b, &fx);
+    put("lcm", "fixation_nan", b, (size_t)n);
+    devreach_gaze_request_t g = {5, 9, 1};
+    n = devreach_gaze_request_t_encode(b, 0, sizeof b, &g);
+    put("lcm", "gaze_request", b, (size_t)n);
+    devreach_map_cell_t c = {1, 37, 3, {0.1, 0.2, 0.3, 0.4}};
+    n = devreach_map_cell_t_encode(b, 0, sizeof b, &c);
+    put("lcm", "map_cell", b, (size_t)n);
+    devreach_trial_t t;
+    memset(&t, 0, sizeof t);
+    t.trial = 51;
+    t.settled = 1;
+    t.updated = 1;
+    t.c_issued[0] = 0.5;
+    t.cell = 100;
+    n = devreach_trial_t_encode(b, 0, sizeof b, &t);
+    put("lcm", "trial", b, (size_t)n);
+    devreach_arm_status_t a;
+    memset(&a, 0, sizeof a);
+    a.mode = 1;
+    a.q_rad[0] = 0.3;
+    a.can_rx = 1000;
+    n = devreach_arm_status_t_encode(b, 0, sizeof b, &a);
+    put("lcm", "arm_status", b, (size_t)n);
+    devreach_sim_truth_t s;
+    memset(&s, 0, sizeof s);
+    s.hand_mm[0] = 200;
+    s.trial = 3;
+    n = devreach_sim_truth_t_encode(b, 0, sizeof b, &s);
+    put("lcm", "sim_truth", b, (size_t)n);
+}
+
+static void map_seeds(void)
+{
+    /* structured, all-zero body: two valid maps (header 8 bytes: flags, grid, read-out, seed) */
+    uint8_t h[8] = {1, 2, 1, 0, 0x11, 0x22, 0x33, 0x44};
+    put("map_load", "two_good_slots", h, sizeof h);
+    static uint8_t b[8 + 2 * 1024];
+    memcpy(b, h, sizeof h);
+    memset(b + 8, 0, 2 * 1024);
+    b[8 + 100] = 0x01; /* slot 0 torn at a cell: slot 1 must be used */
+    put("map_load", "slot0_bitflip", b, 8 + 2 * 800);
+    b[0] = 3; /* the same flip behind a fixed CRC: a valid but changed map */
+    put("map_load", "slot0_bitflip_crcfixed", b, 8 + 2 * 800);
+    /* unstructured: a real image (grid 4x3) as slot 0's bytes, slot 1 erased-ish */
+    dr_map_cfg_t cfg;
+    dr_map_cfg_default(&cfg);
+    cfg.n_pan = 4;
+    cfg.n_tilt = 3;
+    static dr_map_t m;
+    dr_map_reset(&m, &cfg);
+    dr_act_q16_t c[DR_N_PRIMS] = {DR_Q16_ONE / 2, DR_Q16_ONE / 4, 0, DR_Q16_ONE / 8};
+    (void)dr_map_set(&m, &cfg, 5, c, 3);
+    static uint8_t sb[2 * 512];
+    hal_storage_mem_t mem;
+    hal_storage_t *st = hal_storage_mem_init(&mem, sb, 512);
+    uint32_t g = 0;
+    if (dr_persist_save(st, &cfg, &m, &g) != 0) {
+        fprintf(stderr, "mkseeds: save failed\n");
+        exit(1);
+    }
+    uint32_t size = dr_persist_size(&cfg);
+    uint8_t h2[8] = {0, 2, 1, 2, 0, 0, 0, 0};
+    memcpy(b, h2, sizeof h2);
+    memcpy(b + 8, hal_storage_mem_slot(&mem, 0), size);
+    memset(b + 8 + size, 0xFF, size);
+    put("map_load", "raw_image_4x3", b, 8 + 2 * (size_t)size);
+    b[0] = 6; /* both CRCs fixed: slot 1 (0xFF) stays erased */
+    b[8 + 8] = 5; /* n_pan 5 in the header behind a fixed CRC: DIMS */
+    put("map_load", "raw_image_dims", b, 8 + 2 * (size_t)size);
+    uint8_t e[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+    put("map_load", "empty", e, sizeof e);
+}
+
+static void plant_seeds(void)
+{
+    char *buf = NULL;
+    size_t len = 0;
+    FILE *f = open_memstream(&buf, &len);
+    if (!f)
+        exit(1);
+    sim_plant_write_ini(f);
+    fclose(f);
+    /* fuzz_plant.c: an even length parses with keys optional, an odd one requires them all */
+    char *b2 = malloc(len + 2u);
+    if (!b2)
+        exit(1);
+    memcpy(b2, buf, len);
+    b2[len] = '\n';
+    b2[len + 1u] = '\n';
+    size_t even = len % 2u ? len + 1u : len;
+    put("plant", "default_ini", b2, even);
+    put("plant", "default_ini_all", b2, even + 1u);
+    free(b2);
+    free(buf);
+    static const char *small[] = {
+        "[arm]\nlink_mm = 300, 300\nmass_kg = 1.0, 0.8\n",
+        "[drivers]\ntorque_limit_nm = 5, 5\nnode_id = 1, 2\n",
+        "[sim]\ndt_s = 0.001 ; 1 kHz\n# a comment\n",
+        "[arm]\nlink_mm = 1e999, 300\n",
+        "[arm]\nq_min_rad = 1, 1\nq_max_rad = 0, 0\n",
+        "[camera]\nrings = 2.5\n",
+        "[head\nposition_mm = 0, 0, 0\n",
+        "arm.link_mm = nan, 300\n",
+    };
+    for (unsigned i = 0; i < sizeof small / sizeof small[0]; i++) {
+        char name[32];
+        snprintf(name, sizeof name, "small_%02u.ini", i);
+        put("plant", name, small[i], strlen(small[i]));
+    }
+}
+
+int main(int argc, char **argv)
+{
+    if (argc != 2) {
+        fprintf(stderr, "usage: %s CORPUS_DIR (tests/fuzz/corpus)\n", argv[0]);
+        return 2;
+    }
+    root = argv[1];
+    if (mkdir(root, 0755) != 0 && errno != EEXIST) {
+        perror(root);
+        return 1;
+    }
+    can_seeds();
+    f32_seeds();
+    lcm_seeds();
+    map_seeds();
+    plant_seeds();
+    printf("seeds written under %s\n", root);
+    return 0;
+}
