@@ -28,6 +28,54 @@ void sim_head_init(sim_head_t *h, const sim_plant_t *p)
         h->a[ax] = clamp01((p->head_rest_rad[ax] - lo) / span);
     }
     h->err_deg = -1;
+    h->search_pos = -1;
+    /* search grid over the head's ranges (a margin of half a step inside) */
+    double step = p->search_step_deg * DEG;
+    int np = (int)floor((p->pan_range_rad[1] - p->pan_range_rad[0]) / step);
+    int nt = (int)floor((p->tilt_range_rad[1] - p->tilt_range_rad[0]) / step);
+    if (np < 1)
+        np = 1;
+    if (nt < 1)
+        nt = 1;
+    for (int i = 0; i < np; i++)
+        for (int j = 0; j < nt && h->n_search < SIM_HEAD_SEARCH_MAX; j++) {
+            double pan0 = 0.5 * (p->pan_range_rad[0] + p->pan_range_rad[1]) - 0.5 * (np - 1) * step;
+            double tilt0 =
+                0.5 * (p->tilt_range_rad[0] + p->tilt_range_rad[1]) - 0.5 * (nt - 1) * step;
+            h->search[h->n_search][0] = pan0 + i * step;
+            h->search[h->n_search][1] = tilt0 + j * step;
+            h->n_search++;
+        }
+}
+
+static void set_ep(sim_head_t *h, const double ep[2])
+{
+    for (int ax = 0; ax < 2; ax++) {
+        double lo, span = range_of(h->p, ax, &lo);
+        h->a[ax] = clamp01((ep[ax] - lo) / span);
+    }
+}
+
+/* Visiting order: nearest posture to the current gaze first (angular distance on the sphere
+ * approximated by cos(tilt)-weighted pan and tilt differences); insertion sort, deterministic. */
+static void start_search(sim_head_t *h)
+{
+    double d[SIM_HEAD_SEARCH_MAX];
+    for (int i = 0; i < h->n_search; i++) {
+        double dp = (h->search[i][0] - h->q[0]) * cos(h->q[1]);
+        double dt = h->search[i][1] - h->q[1];
+        d[i] = dp * dp + dt * dt;
+        int k = i;
+        while (k > 0 && d[h->search_order[k - 1]] > d[i]) {
+            h->search_order[k] = h->search_order[k - 1];
+            k--;
+        }
+        h->search_order[k] = i;
+    }
+    h->search_pos = 0;
+    h->search_frames = 0;
+    if (h->n_search > 0)
+        set_ep(h, h->search[h->search_order[0]]);
 }
 
 void sim_head_ep(const sim_head_t *h, double ep_rad[2])
@@ -58,6 +106,7 @@ void sim_head_look(sim_head_t *h, int cls, int kind, int track, double t_s)
     h->t_start_s = t_s;
     h->t_pub_s = -1e9;
     h->err_deg = -1;
+    h->search_pos = -1;
 }
 
 void sim_head_stop(sim_head_t *h)
@@ -71,13 +120,16 @@ int sim_head_frame(sim_head_t *h, const sim_blob_t *blob, double t_s)
     if (h->mode == SIM_HEAD_IDLE)
         return 0;
     if (!blob) {
-        /* not in view: drift back towards the rest posture to search from there */
+        /* not in view: search the grid of postures */
         h->err_deg = -1;
         h->frames_unseen++;
-        for (int ax = 0; ax < 2; ax++) {
-            double lo, span = range_of(p, ax, &lo);
-            double a_rest = clamp01((p->head_rest_rad[ax] - lo) / span);
-            h->a[ax] += 0.2 * (a_rest - h->a[ax]);
+        if (h->search_pos < 0) {
+            start_search(h);
+        } else if (++h->search_frames >= p->search_dwell) {
+            h->search_pos = (h->search_pos + 1) % (h->n_search > 0 ? h->n_search : 1);
+            h->search_frames = 0;
+            if (h->n_search > 0)
+                set_ep(h, h->search[h->search_order[h->search_pos]]);
         }
         if (h->mode == SIM_HEAD_SEEK && t_s - h->t_start_s > p->seek_timeout_s) {
             h->timeouts++;
@@ -85,6 +137,7 @@ int sim_head_frame(sim_head_t *h, const sim_blob_t *blob, double t_s)
         }
         return 0;
     }
+    h->search_pos = -1;
     double e[2] = {-atan(blob->x) / cos(h->q[1]), atan(blob->y)};
     h->err_deg = atan(sqrt(blob->x * blob->x + blob->y * blob->y)) / DEG;
     double speed = sqrt(h->qd[0] * h->qd[0] + h->qd[1] * h->qd[1]) / DEG;

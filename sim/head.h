@@ -8,7 +8,12 @@
  * a += g e / (hi - lo), with e = -atan(x) / cos(tilt) for pan and atan(y) for tilt (the
  * pre-calibrated image-to-motor mapping of section 3). The head has fixated when the image
  * error is under head.fix_error_deg and it moves slower than head.fix_speed_degps: the
- * fixation's noise is the retina's resolution (plus head.angle_noise_deg if set). */
+ * fixation's noise is the retina's resolution (plus head.angle_noise_deg if set).
+ *
+ * Search: the log-polar periphery is too coarse to resolve a 5 cm target 40 degrees off the
+ * axis, so while the blob is not seen the head visits a grid of postures (head.search_step_deg
+ * apart over its ranges, nearest to the current gaze first), head.search_dwell frames each,
+ * until the blob appears; a seek gives up after head.seek_timeout_s. */
 #ifndef SIM_HEAD_H
 #define SIM_HEAD_H
 
@@ -17,6 +22,8 @@
 #include "sim/rng.h"
 
 typedef enum { SIM_HEAD_IDLE = 0, SIM_HEAD_SEEK = 1, SIM_HEAD_TRACK = 2 } sim_head_mode_t;
+
+#define SIM_HEAD_SEARCH_MAX 128
 
 typedef struct {
     const sim_plant_t *p;
@@ -29,6 +36,11 @@ typedef struct {
     double t_start_s;    /* when the gaze request came */
     double t_pub_s;      /* last fixation published (tracking) */
     double err_deg;      /* last image error (deg), -1 if the blob was not seen */
+    double search[SIM_HEAD_SEARCH_MAX][2]; /* search postures (pan, tilt) */
+    int n_search;
+    int search_pos;      /* index in the visiting order, -1: not searching */
+    int search_order[SIM_HEAD_SEARCH_MAX];
+    int search_frames;   /* frames spent at the current posture */
     unsigned long fixations, timeouts, frames_unseen;
 } sim_head_t;
 

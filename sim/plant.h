@@ -2,10 +2,12 @@
  *
  * Frame: millimetres, shoulder at the origin of the horizontal plane (z = 0 is the table), x
  * forward, y to the side, z up. Joint angles: q[0] shoulder from +x, counter-clockwise positive;
- * q[1] elbow relative to the upper arm, measured in the sense arm.elbow_dir gives (+1:
- * counter-clockwise, -1: clockwise; the default -1 makes the firmware's positive elbow range
- * [0.1, 2.6] rad a flexion that keeps the elbow on the +y side, so that the paper's workspace,
- * rest near (200, 0) and targets towards (200, 330), lies inside the joint ranges).
+ * q[1] elbow relative to the upper arm, counter-clockwise positive (arm.elbow_dir = +1; -1
+ * mirrors the elbow). Rest near (200, 0) mm is q = (-1.231, 2.462) rad with the elbow on the
+ * -y side; the paper's targets (350, 100)..(200, 330) mm need shoulder [-0.64, 0.15] and elbow
+ * [1.74, 1.84] rad. The joint stops sit just outside the firmware's actuator resting positions
+ * (firmware/field.h: shoulder [-1.5, 0.6], elbow [1.0, 2.8] rad), the torso behind the
+ * shoulder, the head above it, so that the workspace lies well inside the head's ranges.
  *
  * Plant file: INI text, "[section]" lines and "key = value" lines; '#' or ';' start a comment.
  * A key's full name is "section.key". Vectors are comma-separated ("300, 300"). Every key has a
@@ -60,6 +62,8 @@ typedef struct {
     double fix_error_deg;       /* head.fix_error_deg: image error under which it fixates */
     double fix_speed_degps;     /* head.fix_speed_degps: head speed under which it fixates */
     double seek_timeout_s;      /* head.seek_timeout_s: give up a gaze request after this */
+    double search_step_deg;     /* head.search_step_deg: spacing of the search postures */
+    int search_dwell;           /* head.search_dwell: camera frames at each search posture */
     double track_rate_hz;       /* head.track_rate_hz: TARGET fixations while tracking */
     double angle_noise_deg;     /* head.angle_noise_deg: extra noise on published angles */
     /* [camera] */

@@ -51,7 +51,7 @@ int main(void)
     CHECK_NEAR(h[1], hk[1], 1e-6);
 
     /* spring equilibrium is reached (within the Coulomb band tau_c / k) */
-    const double qs[2] = {0.9, 1.6};
+    const double qs[2] = {-0.8, 2.0};
     const double k = 6.0;
     double e0, e1;
     sim_arm_q(&a, q);
@@ -104,20 +104,24 @@ int main(void)
     CHECK(emin > e0 * 0.9); /* and it is not lost either */
     sim_arm_free(&a);
 
-    /* stops: a constant torque pushes the joints onto their stops and no further */
-    CHECK_EQ(sim_arm_init(&a, &p), 0);
-    const double push[2] = {2.0, 2.0};
-    for (int i = 0; i < 3000; i++)
-        sim_arm_step(&a, push);
-    sim_arm_q(&a, q);
-    printf("stops: q = %.4f %.4f (max %.2f %.2f)\n", q[0], q[1], p.q_max_rad[0], p.q_max_rad[1]);
-    CHECK(q[0] <= p.q_max_rad[0] + 0.02 && q[0] > p.q_max_rad[0] - 0.05);
-    CHECK(q[1] <= p.q_max_rad[1] + 0.02 && q[1] > p.q_max_rad[1] - 0.05);
-    sim_arm_free(&a);
+    /* stops: a constant torque pushes the joints onto their stops and no further (two
+     * pushes that keep the hand off the torso: shoulder up with elbow down, and reverse) */
+    for (int kk = 0; kk < 2; kk++) {
+        CHECK_EQ(sim_arm_init(&a, &p), 0);
+        const double push[2] = {kk ? -2.0 : 2.0, kk ? 2.0 : -2.0};
+        for (int i = 0; i < 3000; i++)
+            sim_arm_step(&a, push);
+        sim_arm_q(&a, q);
+        double s0 = kk ? p.q_min_rad[0] : p.q_max_rad[0], s1 = kk ? p.q_max_rad[1] : p.q_min_rad[1];
+        printf("stops: q = %.4f %.4f (stops %.2f %.2f)\n", q[0], q[1], s0, s1);
+        CHECK(fabs(q[0] - s0) < 0.02);
+        CHECK(fabs(q[1] - s1) < 0.02);
+        sim_arm_free(&a);
+    }
 
     /* torso: driving the hand into the body is stopped by libccd contacts */
     CHECK_EQ(sim_arm_init(&a, &p), 0);
-    const double in_body[2] = {-0.45, 2.7}; /* its kinematic hand lies inside the torso */
+    const double in_body[2] = {0.65, 2.85}; /* its kinematic hand lies inside the torso */
     sim_plant_fk(hk, NULL, &p, in_body);
     CHECK(hk[0] > p.body_min_mm[0] && hk[0] < p.body_max_mm[0] && hk[1] > p.body_min_mm[1] &&
           hk[1] < p.body_max_mm[1]);

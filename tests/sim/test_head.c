@@ -86,16 +86,19 @@ int main(void)
     }
     sim_world_free(&w);
 
-    /* a hand out of the field of view: nothing is published, the request times out */
+    /* a hand the head cannot bring into view (outside its pan range by more than the field of
+     * view): it searches, publishes nothing, and the request times out */
     cfg.plant.fov_deg = 16;
     cfg.plant.fovea_deg = 1;
-    cfg.plant.head_rest_rad[0] = 1.1;
+    cfg.plant.pan_range_rad[0] = 0.6;
+    cfg.plant.head_rest_rad[0] = 0.9;
     n_fix = 0;
     CHECK_EQ(sim_world_init(&w, &cfg, err, sizeof err), 0);
     CHECK_EQ(sim_world_gaze_request(&w, 1, 0), 1);
     CHECK(wait_fix(&w, cfg.plant.seek_timeout_s + 0.5) < 0);
     CHECK_EQ(w.head.timeouts, 1);
     CHECK_EQ(w.head.mode, SIM_HEAD_IDLE);
+    CHECK(w.head.frames_unseen > 10); /* it did search */
     sim_world_free(&w);
 
     /* tracking: fixations at head.track_rate_hz while the target moves at 80 mm/s */

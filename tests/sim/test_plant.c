@@ -3,8 +3,13 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "firmware/field.h"
 #include "sim/plant.h"
 #include "tests/testlib.h"
+
+/* The firmware's actuator resting positions (firmware/field.h), rad: the ends of the joint
+ * ranges the firmware's field can reach. The plant's stops must enclose them. */
+#define Q16_TO_D(x) ((double)(x) / 65536.0)
 
 static int parse(const char *text, unsigned flags, char *err, size_t n)
 {
@@ -93,9 +98,20 @@ int main(int argc, char **argv)
         sim_plant_fk(h, NULL, &d, q);
         CHECK_NEAR(h[0], pts[i][0], 1e-9);
         CHECK_NEAR(h[1], pts[i][1], 1e-9);
-        /* inside the firmware's actuator ranges [-0.35, 2.0] x [0.1, 2.6] */
-        CHECK(q[0] > -0.35 && q[0] < 2.0 && q[1] > 0.1 && q[1] < 2.6);
+        /* inside the firmware's actuator ranges */
+        CHECK(q[0] > Q16_TO_D(DR_FIELD_Q0_SHOULDER_LO) && q[0] < Q16_TO_D(DR_FIELD_Q0_SHOULDER_HI));
+        CHECK(q[1] > Q16_TO_D(DR_FIELD_Q0_ELBOW_LO) && q[1] < Q16_TO_D(DR_FIELD_Q0_ELBOW_HI));
     }
+    /* the plant's stops enclose the firmware's actuator ranges */
+    CHECK(d.q_min_rad[0] < Q16_TO_D(DR_FIELD_Q0_SHOULDER_LO));
+    CHECK(d.q_max_rad[0] > Q16_TO_D(DR_FIELD_Q0_SHOULDER_HI));
+    CHECK(d.q_min_rad[1] < Q16_TO_D(DR_FIELD_Q0_ELBOW_LO));
+    CHECK(d.q_max_rad[1] > Q16_TO_D(DR_FIELD_Q0_ELBOW_HI));
+    /* training targets lie inside the firmware's ranges too (stops shrunk by the margin) */
+    CHECK(d.q_min_rad[0] + d.train_margin_rad >= Q16_TO_D(DR_FIELD_Q0_SHOULDER_LO));
+    CHECK(d.q_max_rad[0] - d.train_margin_rad <= Q16_TO_D(DR_FIELD_Q0_SHOULDER_HI));
+    CHECK(d.q_min_rad[1] + d.train_margin_rad >= Q16_TO_D(DR_FIELD_Q0_ELBOW_LO));
+    CHECK(d.q_max_rad[1] - d.train_margin_rad <= Q16_TO_D(DR_FIELD_Q0_ELBOW_HI));
     const double far[2] = {700, 0};
     CHECK_EQ(sim_plant_ik(q, &d, far, 0.0), -1);
 
