@@ -6,3 +6,6 @@ dr_add_test(NAME test_lcm_port_memq SOURCES test_lcm_port.c LABELS lcm LIBS dr_h
             ARGS "memq://" TIMEOUT 30)
 add_test(NAME test_lcm_port_udpm COMMAND test_lcm_port_memq "udpm://239.255.76.67:7667?ttl=0")
 set_tests_properties(test_lcm_port_udpm PROPERTIES LABELS lcm TIMEOUT 30)
+foreach(t test_can_socketcan test_storage_file test_lcm_port_memq)
+  target_compile_definitions(${t} PRIVATE _GNU_SOURCE)
+endforeach()

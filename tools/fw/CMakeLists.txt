@@ -1,0 +1,10 @@
+# tools/fw: devreach-fw, the Linux firmware process (dr_app on hal/linux).
+add_executable(devreach-fw devreach_fw.c)
+target_compile_definitions(devreach-fw PRIVATE _GNU_SOURCE)
+target_link_libraries(devreach-fw PRIVATE dr_app dr_hal_linux dr_warnings)
+
+# Its command line (label unit); the source mirrors this folder under tests/tools/fw/.
+dr_add_test(NAME test_devreach_fw SOURCES ${PROJECT_SOURCE_DIR}/tests/tools/fw/test_devreach_fw.c
+            LABELS unit ARGS $<TARGET_FILE:devreach-fw> TIMEOUT 30)
+target_compile_definitions(test_devreach_fw PRIVATE _GNU_SOURCE)
+add_dependencies(test_devreach_fw devreach-fw)

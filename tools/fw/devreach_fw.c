@@ -1,0 +1,299 @@
+/* devreach_fw.c: devreach-fw, the Linux firmware process: the firmware application (dr_app) on
+ * hal/linux: SocketCAN to the motor drivers, LCM for fixations and telemetry, two files for
+ * the map. A status line every second on stdout; SIGINT or SIGTERM saves the map and disarms
+ * the drivers. Bad flags: one line on stderr, exit 2; a CAN interface or LCM URL that cannot be
+ * opened: one line, exit 1. See usage() for the flags. */
+#include <errno.h>
+#include <poll.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "firmware/app/fw_app.h"
+#include "firmware/can/odrive.h"
+#include "firmware/persist.h"
+#include "hal/linux/linux.h"
+
+#define PROG "devreach-fw"
+
+static volatile sig_atomic_t g_stop;
+
+static void on_signal(int sig)
+{
+    g_stop = sig;
+}
+
+static void usage(FILE *out)
+{
+    fprintf(out,
+            "usage: " PROG " --can IFACE [options]\n"
+            "The devreach firmware on Linux: drives two ODrive (CANSimple) motor drivers, nodes 0\n"
+            "(shoulder) and 1 (elbow), on a SocketCAN interface; takes fixations from LCM\n"
+            "(DEVREACH_FIXATION) and publishes DEVREACH_GAZE, DEVREACH_STATUS, DEVREACH_TRIAL and\n"
+            "DEVREACH_MAP_CELL; prints a status line every second. SIGINT/SIGTERM save the map\n"
+            "and disarm the drivers.\n"
+            "\n"
+            "  --can IFACE      SocketCAN interface (vcan0, can0); required\n"
+            "  --lcm URL        LCM URL (default: LCM's default, $LCM_DEFAULT_URL or\n"
+            "                   udpm://239.255.76.67:7667?ttl=0)\n"
+            "  --map FILE       keep the motor-motor map in FILE.0 and FILE.1 (loaded at start,\n"
+            "                   saved at exit); default: no persistence\n"
+            "  --mode MODE      train (default), evaluate or track\n"
+            "  --rate HZ        control rate, 10..10000 (default 1000)\n"
+            "  --lockstep       tick when a complete set of encoder estimates has arrived\n"
+            "                   (deterministic, as fast as they come) instead of on the clock\n"
+            "  --can-fixations  also accept HEAD_FIXATION frames on CAN (no-LCM heads)\n"
+            "  --duration S     exit after S seconds (default: run until a signal)\n"
+            "  --quiet          no status line\n"
+            "  --help           this text\n"
+            "\n"
+            "Watch it: candump -L IFACE (frames: tools/devreach.dbc), lcm-spy (tools/lcm-spy).\n");
+}
+
+typedef struct {
+    const char *can, *lcm, *map;
+    int mode;
+    unsigned rate;
+    int lockstep, can_fix, quiet;
+    double duration;
+} opts_t;
+
+static int bad_flag(const char *fmt, const char *arg)
+{
+    fprintf(stderr, PROG ": ");
+    fprintf(stderr, fmt, arg);
+    fprintf(stderr, " (try --help)\n");
+    return 2;
+}
+
+/* 0 ok, 1 help printed, 2 bad flags. */
+static int parse(opts_t *o, int argc, char **argv)
+{
+    *o = (opts_t){.mode = DR_MODE_TRAIN, .rate = 1000};
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        const char *v = i + 1 < argc ? argv[i + 1] : NULL;
+        int needs = !strcmp(a, "--can") || !strcmp(a, "--lcm") || !strcmp(a, "--map") ||
+                    !strcmp(a, "--mode") || !strcmp(a, "--rate") || !strcmp(a, "--duration");
+        if (needs && !v)
+            return bad_flag("%s needs a value", a);
+        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
+            usage(stdout);
+            return 1;
+        } else if (!strcmp(a, "--can")) {
+            o->can = v;
+        } else if (!strcmp(a, "--lcm")) {
+            o->lcm = v;
+        } else if (!strcmp(a, "--map")) {
+            o->map = v;
+        } else if (!strcmp(a, "--mode")) {
+            if (!strcmp(v, "train"))
+                o->mode = DR_MODE_TRAIN;
+            else if (!strcmp(v, "evaluate"))
+                o->mode = DR_MODE_EVALUATE;
+            else if (!strcmp(v, "track"))
+                o->mode = DR_MODE_TRACK;
+            else
+                return bad_flag("--mode '%s': use train, evaluate or track", v);
+        } else if (!strcmp(a, "--rate")) {
+            char *end;
+            errno = 0;
+            unsigned long r = strtoul(v, &end, 10);
+            if (errno || *end || end == v || v[0] == '-' || r < 10 || r > 10000)
+                return bad_flag("--rate '%s': an integer from 10 to 10000 Hz", v);
+            o->rate = (unsigned)r;
+        } else if (!strcmp(a, "--duration")) {
+            char *end;
+            double d = strtod(v, &end);
+            if (*end || end == v || !(d > 0.0) || d > 1e7)
+                return bad_flag("--duration '%s': seconds, > 0", v);
+            o->duration = d;
+        } else if (!strcmp(a, "--lockstep")) {
+            o->lockstep = 1;
+        } else if (!strcmp(a, "--can-fixations")) {
+            o->can_fix = 1;
+        } else if (!strcmp(a, "--quiet")) {
+            o->quiet = 1;
+        } else {
+            return bad_flag("unknown flag '%s'", a);
+        }
+        if (needs)
+            i++;
+    }
+    if (!o->can)
+        return bad_flag("%s", "--can IFACE is required");
+    return 0;
+}
+
+static const char *mode_name(unsigned m)
+{
+    static const char *const n[] = {"train", "evaluate", "track", "idle"};
+    return m < 4u ? n[m] : "?";
+}
+
+static const char *phase_name(unsigned p)
+{
+    static const char *const n[] = {"rest", "reach", "look-hand", "return", "safe"};
+    return p < 5u ? n[p] : "?";
+}
+
+static const char *can_state_name(hal_can_state_t s)
+{
+    static const char *const n[] = {"active", "warning", "passive", "bus-off", "down"};
+    return (unsigned)s < 5u ? n[s] : "?";
+}
+
+static void status_line(const dr_app_t *app, double t_s, uint32_t ticks_per_s)
+{
+    hal_arm_status_t s;
+    dr_app_status(&s, app);
+    printf("t=%.1fs mode=%s phase=%s faults=0x%04x trials=%u q=(%.3f,%.3f) tau=(%.2f,%.2f) "
+           "drv=(%u,%u) can=%s rx=%u tx=%u rej=%u unk=%u fix=%u/%u ticks/s=%u\n",
+           t_s, mode_name(s.mode), phase_name(s.phase), (unsigned)s.faults, (unsigned)s.trials,
+           s.q[0] / 65536.0, s.q[1] / 65536.0, s.torque[0] / 65536.0, s.torque[1] / 65536.0,
+           (unsigned)app->axis[0].state, (unsigned)app->axis[1].state,
+           can_state_name(app->can_state), (unsigned)s.can_rx, (unsigned)s.can_tx,
+           (unsigned)s.can_rejected, (unsigned)s.can_unknown, (unsigned)s.fix_accepted,
+           (unsigned)s.fix_rejected, (unsigned)ticks_per_s);
+    fflush(stdout);
+}
+
+static hal_socketcan_t g_can;
+static hal_lcm_t g_lcm;
+static hal_storage_file_t g_sto;
+static hal_log_stderr_t g_log;
+static dr_core_cfg_t g_ccfg;
+static dr_app_cfg_t g_acfg;
+static dr_app_t g_app;
+
+int main(int argc, char **argv)
+{
+    opts_t o;
+    int rc = parse(&o, argc, argv);
+    if (rc == 1)
+        return 0;
+    if (rc)
+        return rc;
+
+    dr_core_cfg_default(&g_ccfg);
+    dr_core_cfg_set_rate(&g_ccfg, o.rate);
+    if ((rc = dr_core_cfg_check(&g_ccfg)) != 0) {
+        fprintf(stderr, PROG ": the core rejects the configuration (code %d)\n", rc);
+        return 2;
+    }
+    dr_app_cfg_default(&g_acfg);
+    g_acfg.can_fixations = (uint8_t)o.can_fix;
+
+    rc = hal_socketcan_open(&g_can, o.can);
+    if (rc != HAL_OK) {
+        fprintf(stderr, PROG ": --can %s: %s\n", o.can, hal_socketcan_strerror(rc));
+        return 1;
+    }
+    if (hal_lcm_open(&g_lcm, o.lcm) != HAL_OK) {
+        fprintf(stderr, PROG ": --lcm %s: cannot open LCM\n", o.lcm ? o.lcm : "(default)");
+        hal_socketcan_close(&g_can);
+        return 1;
+    }
+    hal_t hal = {
+        .can = &g_can.can,
+        .clock = hal_clock_posix(),
+        .storage = NULL,
+        .fix = &g_lcm.fix,
+        .tlm = &g_lcm.tlm,
+        .log = hal_log_stderr_init(&g_log, PROG, HAL_LOG_INFO),
+    };
+    if (o.map) {
+        if (hal_storage_file_open(&g_sto, o.map, dr_persist_size(&g_ccfg.map)) != HAL_OK) {
+            fprintf(stderr, PROG ": --map %s: cannot read the map files\n", o.map);
+            return 1;
+        }
+        hal.storage = &g_sto.storage;
+    }
+    if ((rc = dr_app_init(&g_app, &g_acfg, &g_ccfg, &hal)) != 0) {
+        fprintf(stderr, PROG ": cannot start the firmware (code %d)\n", rc);
+        return 1;
+    }
+    dr_app_set_mode(&g_app, (dr_mode_t)o.mode);
+    if (o.map) {
+        rc = dr_app_load_map(&g_app);
+        if (rc == 0)
+            fprintf(stderr, PROG ": map loaded from %s (generation %u, %u cells visited)\n",
+                    o.map, (unsigned)g_app.map_generation, (unsigned)g_app.core.map.n_visited);
+        else if (rc == DR_EPERSIST_EMPTY || rc == DR_EPERSIST_MAGIC)
+            fprintf(stderr, PROG ": no map in %s yet: starting with the reflexes only\n", o.map);
+        else
+            fprintf(stderr, PROG ": map in %s unusable (code %d): starting with the reflexes "
+                            "only; the next save writes the older slot\n", o.map, rc);
+    }
+
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+
+    fprintf(stderr, PROG ": running on %s at %u Hz (%s), mode %s\n", o.can, o.rate,
+            o.lockstep ? "lockstep" : "real time", mode_name((unsigned)o.mode));
+    const uint32_t period = 1000000u / o.rate;
+    const dr_us_t t0 = hal_clock_now_us(hal.clock);
+    dr_us_t next_tick = t0 + period, last_tick = t0, next_status = t0 + 1000000u;
+    uint32_t ticks_at_status = 0;
+    struct pollfd pfd[2] = {{g_can.fd, POLLIN, 0}, {hal_lcm_fileno(&g_lcm), POLLIN, 0}};
+    while (!g_stop) {
+        dr_us_t now = hal_clock_now_us(hal.clock);
+        dr_app_poll(&g_app, now);
+        if (o.lockstep) {
+            /* tick on a complete set; after two periods without one, tick anyway so the core's
+             * feedback watchdog and the driver heartbeat checks keep running */
+            if (dr_app_tick_ready(&g_app) || dr_us_elapsed(now, last_tick) >= 2u * period) {
+                dr_app_tick(&g_app, now);
+                last_tick = now;
+            } else {
+                pfd[0].fd = g_can.fd;
+                (void)poll(pfd, 2, 1);
+            }
+        } else {
+            if ((int32_t)(now - next_tick) >= 0) {
+                dr_app_tick(&g_app, now);
+                next_tick += period;
+                if ((int32_t)(now - next_tick) > (int32_t)(10u * period))
+                    next_tick = now + period; /* fell far behind: don't burst */
+            } else {
+                (void)hal_clock_wait_until(hal.clock, next_tick);
+            }
+        }
+        if ((int32_t)(now - next_status) >= 0) {
+            if (!o.quiet)
+                status_line(&g_app, (double)dr_us_elapsed(now, t0) / 1e6,
+                            g_app.cnt.ticks - ticks_at_status);
+            ticks_at_status = g_app.cnt.ticks;
+            next_status += 1000000u;
+        }
+        if (o.duration > 0.0 && (double)dr_us_elapsed(now, t0) >= o.duration * 1e6)
+            break;
+    }
+
+    dr_us_t now = hal_clock_now_us(hal.clock);
+    int n = dr_app_shutdown(&g_app, now);
+    fprintf(stderr, PROG ": %s: drivers disarmed (%d frames)\n",
+            g_stop == SIGINT ? "SIGINT" : (g_stop == SIGTERM ? "SIGTERM" : "done"), n);
+    int exit_code = 0;
+    if (o.map) {
+        rc = dr_app_save_map(&g_app);
+        if (rc == 0) {
+            fprintf(stderr, PROG ": map saved to %s (generation %u)\n", o.map,
+                    (unsigned)g_app.map_generation);
+        } else {
+            fprintf(stderr, PROG ": saving the map to %s failed (code %d)\n", o.map, rc);
+            exit_code = 1;
+        }
+        hal_storage_file_close(&g_sto);
+    }
+    if (!o.quiet)
+        status_line(&g_app, (double)dr_us_elapsed(now, t0) / 1e6, 0);
+    hal_lcm_close(&g_lcm);
+    hal_socketcan_close(&g_can);
+    return exit_code;
+}
