@@ -19,6 +19,9 @@ SECTIONS
   {
     *(.text .text.*)
     *(.rodata .rodata.*)
+    /* const tables holding pointers: GCC names them .data.rel.ro; they are read-only, so
+       flash, not RAM */
+    *(.data.rel.ro .data.rel.ro.*)
     . = ALIGN(4);
   } > FLASH
   .ARM.exidx : { *(.ARM.exidx* .gnu.linkonce.armexidx.*) } > FLASH
