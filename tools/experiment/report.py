@@ -53,7 +53,7 @@ def save(fig, out, name):
 
 def learner_label(m):
     g = m["grid"]
-    return "%s (%dx%d %s)" % (m["learner"], g[0], g[1], m["readout"])
+    return "devreach, %s learner (%dx%d %s)" % (m["learner"], g[0], g[1], m["readout"])
 
 
 # ---------------------------------------------------------------- Figs. 6 and 10: map planes
@@ -89,6 +89,13 @@ def fig_map_planes(out, res):
                                    pan_deg[0] - dp, pan_deg[1] + dp], aspect="auto",
                            interpolation="nearest")
             ax.set_facecolor("#f3e9d2")
+            if title.startswith("before"):
+                sel = vis > 0
+                ax.scatter(np.degrees(tilt[sel]), np.degrees(pan[sel]), s=90,
+                           facecolors="none", edgecolors="r", linewidths=1.2,
+                           label="visited cells (ATNR reflexes)")
+                if k == 0:
+                    ax.legend(loc="lower left", fontsize=7)
             ax.set_title("C%d, %s" % (k + 1, title), fontsize=9)
             ax.set_xlabel("head tilt (deg)")
             if k == 0:
@@ -206,8 +213,10 @@ def fig_reach(out, rows, targets):
     b.quiver(x[k][ok], y[k][ok], fx[ok], fy[ok], color="0.4", angles="xy", width=0.003,
              label="force (N)")
     b.plot(x[-1], y[-1], "bx", ms=10, mew=2, label="final end point")
-    b.plot(tr["tx_mm"][0], tr["ty_mm"][0], "s", mfc="none", mec="g", ms=12, mew=2,
-           label="target")
+    half = 25.0
+    b.add_patch(plt.Rectangle((tr["tx_mm"][0] - half, tr["ty_mm"][0] - half), 2 * half,
+                              2 * half, fill=False, ec="g", lw=1.5, label="target (5 x 5 cm)"))
+    b.plot(tr["tx_mm"][0], tr["ty_mm"][0], "g+", ms=12, mew=2, label="target centre")
     b.set_aspect("equal")
     b.set_xlabel("x, forward (mm)")
     b.set_ylabel("y, to the side (mm)")
@@ -225,13 +234,14 @@ def fig_three(out, rows, res):
     if rows is None:
         return None
     tags = [t for t in ("before", "after") if any(r["tag"] == t for r in rows)]
-    fig, axes = plt.subplots(1, len(tags), figsize=(6 * len(tags), 5.4), squeeze=False)
+    fig, axes = plt.subplots(1, len(tags), figsize=(5 * len(tags), 5.8), squeeze=False)
+    styles = {1: "-", 2: "--", 3: "-."}
     for ax, tag in zip(axes[0], tags):
         for t in (1, 2, 3):
             tr = traj_select(rows, tag, t)
             if tr is None:
                 continue
-            ax.plot(tr["x_mm"], tr["y_mm"], "-", color="C%d" % t, lw=1.5,
+            ax.plot(tr["x_mm"], tr["y_mm"], styles[t], color="C%d" % t, lw=1.8,
                     label="reach to target %d" % t)
             ax.plot(tr["x_mm"][-1], tr["y_mm"][-1], "o", mfc="none", mec="C%d" % t, ms=10,
                     mew=2)
@@ -309,7 +319,7 @@ def fig_curve(out, res):
         color = "C%d" % i
         ax.errorbar([c["trials"] for c in cks], [c["mean_mm"] for c in cks],
                     yerr=[c["sd_mm"] for c in cks], fmt="o-", color=color, capsize=4,
-                    label="devreach, " + learner_label(m))
+                    label=learner_label(m))
         if orc:
             ax.axhline(orc["mean_mm"], color=color, ls=":", lw=1.5,
                        label="oracle floor, %dx%d %s: %.1f mm" % (m["grid"][0], m["grid"][1],
@@ -326,7 +336,7 @@ def fig_curve(out, res):
             w = max(1, min(15, len(e) // 5))
             run = np.convolve(e, np.ones(w) / w, mode="valid")
             ax.plot(t[w - 1:], run, "-", color="0.6", lw=1,
-                    label="training reaches (noise on), running mean of %d" % w)
+                    label="training reaches (noise on, random targets), running mean of %d" % w)
     ax.set_xlabel("training trials")
     ax.set_ylabel("reaching error (mm), mean ± s.d.")
     ax.set_ylim(bottom=0)

@@ -1,0 +1,81 @@
+/* bench_experiment.c: prints the figures of the developmental reaching experiment (see
+ * tools/bench/experiment.cmake): the wall time of the default run against its 30 s budget, and
+ * the errors after 0, 51 and 134 trials of the paper's learner and of devreach's best beside
+ * the paper's Table 1 and the oracle floors, over the seeds given (default 1-10). */
+#include <stdio.h>
+#include <string.h>
+
+#include "tools/experiment/exp.h"
+
+static exp_opts_t o;
+static exp_run_t r;
+
+static int run(const char *seeds, int compare, const char *out)
+{
+    char *argv[16];
+    int argc = 0;
+    argv[argc++] = "bench_experiment";
+    argv[argc++] = "--seeds";
+    argv[argc++] = (char *)seeds;
+    argv[argc++] = "--out";
+    argv[argc++] = (char *)out;
+    argv[argc++] = "--no-plots";
+    argv[argc++] = "--quiet";
+    if (compare)
+        argv[argc++] = "--compare";
+    argv[argc] = NULL;
+    if (exp_cli_parse(&o, argc, argv, stderr) != 0)
+        return -1;
+    char sub[EXP_PATH_MAX];
+    if (exp_path(sub, out, "csv") != 0 || exp_mkdirs(sub) != 0)
+        return -1;
+    memset(&r, 0, sizeof r);
+    double t0 = exp_now_s();
+    if (exp_run_inproc(&o, &r) != 0)
+        return -1;
+    r.wall_s = exp_now_s() - t0;
+    return 0;
+}
+
+static void row(const char *name, const exp_result_t *res)
+{
+    printf("  %-44s", name);
+    for (int k = 0; k < res->n_checkpoints; k++)
+        printf(" %6.1f +- %5.1f", exp_acc_mean(&res->checkpoints[k].all),
+               exp_acc_sd(&res->checkpoints[k].all));
+    if (res->has_oracle)
+        printf("   oracle %5.1f +- %4.1f   last/oracle %.2f", exp_acc_mean(&res->oracle.all),
+               exp_acc_sd(&res->oracle.all),
+               exp_acc_mean(&res->checkpoints[res->n_checkpoints - 1].all) /
+                   exp_acc_mean(&res->oracle.all));
+    printf("\n");
+}
+
+int main(int argc, char **argv)
+{
+    const char *seeds = argc > 1 ? argv[1] : "1-10";
+    if (run("1", 0, "out/bench_experiment/default") != 0)
+        return 1;
+    printf("bench_experiment: default run (1 seed, %d trials, %zu evaluations + oracle, tracking, "
+           "full stack): %.2f s wall (budget 30 s: %s)\n",
+           o.trials, (size_t)o.n_checkpoints, r.wall_s, r.wall_s < 30.0 ? "PASS" : "FAIL");
+    if (run(seeds, 1, "out/bench_experiment/compare") != 0)
+        return 1;
+    printf("bench_experiment: seeds %s, 3 targets x %d reaches per evaluation, %.1f s wall\n",
+           seeds, o.reaches, r.wall_s);
+    printf("  %-44s", "trials");
+    for (int k = 0; k < r.results[0].n_checkpoints; k++)
+        printf(" %15d", r.results[0].checkpoints[k].trials);
+    printf("\n  %-44s", "paper (1999), Table 1");
+    for (int k = 0; k < 3; k++)
+        printf(" %6.1f +- %5.1f", exp_paper_mean_mm[k], exp_paper_sd_mm[k]);
+    printf("\n");
+    for (int i = 0; i < r.n_results; i++) {
+        char name[96];
+        const exp_learner_t *l = &r.results[i].learner;
+        snprintf(name, sizeof name, "%s learner (%dx%d %s, noise %.2g)", l->name, l->grid_pan,
+                 l->grid_tilt, exp_readout_name(l->readout), l->noise);
+        row(name, &r.results[i]);
+    }
+    return 0;
+}
