@@ -12,6 +12,7 @@ without the types, the channels appear but with no type, and the probe does not 
 """
 
 import os
+import random
 import re
 import shutil
 import sys
@@ -24,7 +25,10 @@ SPY = os.path.join(t.TOP, "tools/lcm-spy")
 def spy(url, jar, timeout_s, channels):
     probe = t.env("DR_SPYPROBE_JAR")
     spec = ",".join("%s:%s" % (ch, cls) for ch, cls in channels.items())
-    return t.run(["xvfb-run", "-a", SPY, "--lcm-url=" + url], timeout=timeout_s + 40,
+    # -a -n N: a free display from a random N on, so parallel xvfb-runs rarely race for one
+    server = str(random.randrange(100, 5000))
+    return t.run(["xvfb-run", "-a", "-n", server, SPY, "--lcm-url=" + url],
+                 timeout=timeout_s + 40,
                  env_extra={"DR_LCMTYPES_JAR": jar,
                             "JAVA_TOOL_OPTIONS":
                                 "-javaagent:%s=channels=%s;timeout=%d" % (probe, spec, timeout_s)})
@@ -51,7 +55,8 @@ def main():
         p = spy(url, types_jar, 40, t.CHANNELS)
         out = p.stdout
         t.check(p.returncode == 0 and "SPYPROBE: OK" in out,
-                "lcm-spy shows every devreach channel decoded", out + p.stderr[-3000:])
+                "lcm-spy shows every devreach channel decoded",
+                "rc %d\n%s%s" % (p.returncode, out, p.stderr[-3000:]))
         m = re.search(r"Found (\d+) LCM types", out)
         t.check(m is not None and int(m.group(1)) >= len(t.CHANNELS),
                 "lcm-spy's class-path scan found the devreach types", out)
@@ -93,7 +98,8 @@ def main():
         # Negative control: the probe's jar holds no LCM type.
         p = spy(url, t.env("DR_SPYPROBE_JAR"), 6, t.CHANNELS)
         t.check(p.returncode == 3 and "SPYPROBE: TIMEOUT" in p.stdout,
-                "without the types the probe does not report the channels decoded", p.stdout)
+                "without the types the probe does not report the channels decoded",
+                "rc %d\n%s\n%s" % (p.returncode, p.stdout, p.stderr[-1500:]))
         seen = rows(p.stdout, "SPYROW")
         t.check(set(t.CHANNELS) <= set(seen) and
                 all(seen[ch][0].strip() != cls.split(".")[-1] for ch, cls in t.CHANNELS.items()),

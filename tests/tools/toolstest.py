@@ -74,7 +74,9 @@ def run(argv, timeout=60, env_extra=None, **kw):
     try:
         return subprocess.run(argv, capture_output=True, text=True, timeout=timeout, env=e, **kw)
     except subprocess.TimeoutExpired as t:
-        return subprocess.CompletedProcess(argv, -999, t.stdout or "", (t.stderr or "") +
+        def text(b):
+            return b.decode("utf-8", "replace") if isinstance(b, bytes) else (b or "")
+        return subprocess.CompletedProcess(argv, -999, text(t.stdout), text(t.stderr) +
                                            "\n[toolstest: timed out after %ds]" % timeout)
 
 

@@ -55,9 +55,22 @@ public class SpyProbe {
         return null;
     }
 
+    // The table as lcm-spy shows it (header row first), or null when there is none yet. Read on
+    // the Swing thread; a read that races lcm-spy's own update of the table is retried later.
     static String[][] snapshot() throws Exception {
         final String[][][] out = new String[1][][];
         SwingUtilities.invokeAndWait(() -> {
+            try {
+                read(out);
+            } catch (RuntimeException e) {
+                out[0] = null;
+            }
+        });
+        return out[0];
+    }
+
+    static void read(String[][][] out) {
+        {
             for (Window w : Window.getWindows()) {
                 if (!w.isShowing())
                     continue;
@@ -74,8 +87,7 @@ public class SpyProbe {
                 out[0] = rows;
                 return;
             }
-        });
-        return out[0];
+        }
     }
 
     // lcm-spy's own objects: the last message it decoded on each channel (ChannelData.last),
@@ -218,7 +230,8 @@ public class SpyProbe {
                     String ch = rows[r][cCh];
                     String line = String.join("\t", rows[r]);
                     // print a row again when its channel's type or error count changes
-                    String key = rows[r][cType] + "|" + (cBad >= 0 ? rows[r][cBad] : "");
+                    String key = rows[r][cType] + "|"
+                                 + (cBad >= 0 && rows[r][cBad].trim().equals("0") ? "ok" : "bad");
                     if (!key.equals(printed.get(ch))) {
                         System.out.println("SPYROW\t" + line);
                         printed.put(ch, key);
