@@ -152,6 +152,29 @@ void sim_world_set_scenario(sim_world_t *w, const sim_scenario_t *sc)
     place_target(w);
 }
 
+int sim_world_set_link_mm(sim_world_t *w, int link, double mm)
+{
+    if (link < 0 || link > 1 || !(mm >= 10 && mm <= 2000))
+        return -1;
+    double q[2], qd[2];
+    sim_arm_q(&w->arm, q);
+    sim_arm_qd(&w->arm, qd);
+    dGeomID old[3] = {w->arm.link_geom[0], w->arm.link_geom[1], w->arm.marker_geom};
+    sim_arm_free(&w->arm);
+    w->plant.link_mm[link] = mm;
+    if (sim_arm_init(&w->arm, &w->plant) != 0)
+        return -1;
+    sim_arm_set_state(&w->arm, q, qd);
+    dGeomID neu[3] = {w->arm.link_geom[0], w->arm.link_geom[1], w->arm.marker_geom};
+    for (int k = 0; k < w->scene.n; k++)
+        for (int i = 0; i < 3; i++)
+            if (w->scene.obj[k].geom == old[i]) {
+                w->scene.obj[k].geom = neu[i];
+                break;
+            }
+    return 0;
+}
+
 void sim_world_truth(const sim_world_t *w, sim_truth_t *o)
 {
     memset(o, 0, sizeof *o);

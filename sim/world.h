@@ -121,6 +121,12 @@ int sim_world_done(const sim_world_t *w);
 /* Switch to another scenario now (the arm stays where it is; reach records restart). */
 void sim_world_set_scenario(sim_world_t *w, const sim_scenario_t *sc);
 
+/* Change the body under the firmware (the learner findings' adaptation test: a link 10 %
+ * longer): link 0 upper arm or 1 forearm gets length mm; the ODE arm is rebuilt at the same
+ * joint angles and speeds, the camera sees the new links. 0, or -1 on a bad link or length
+ * (10..2000 mm) or an ODE failure. */
+int sim_world_set_link_mm(sim_world_t *w, int link, double mm);
+
 /* The current ground truth. */
 void sim_world_truth(const sim_world_t *w, sim_truth_t *out);
 

@@ -128,6 +128,38 @@ int main(void)
     fclose(br);
     fclose(cr);
 
+    /* the body changes: a forearm 10 % longer; the arm keeps its posture, the hand moves out,
+     * the camera sees the new marker */
+    {
+        sim_world_cfg_t cfg;
+        sim_world_cfg_default(&cfg);
+        char e2[128];
+        CHECK_EQ(sim_world_init(&w, &cfg, e2, sizeof e2), 0);
+        double q0[2], q1[2], h0[2], h1[2], hk[2];
+        sim_arm_q(&w.arm, q0);
+        sim_arm_hand_mm(&w.arm, h0);
+        CHECK_EQ(sim_world_set_link_mm(&w, 1, 330.0), 0);
+        CHECK_EQ(sim_world_set_link_mm(&w, 2, 330.0), -1);
+        CHECK_EQ(sim_world_set_link_mm(&w, 1, -5.0), -1);
+        sim_arm_q(&w.arm, q1);
+        sim_arm_hand_mm(&w.arm, h1);
+        sim_plant_fk(hk, NULL, &w.plant, q1);
+        CHECK_NEAR(q1[0], q0[0], 1e-9);
+        CHECK_NEAR(q1[1], q0[1], 1e-9);
+        CHECK_NEAR(h1[0], hk[0], 1e-6);
+        CHECK_NEAR(h1[1], hk[1], 1e-6);
+        CHECK(hypot(h1[0] - h0[0], h1[1] - h0[1]) > 5.0);
+        /* the head finds the marker where it now is */
+        double pan, tilt, xyz[3] = {h1[0], h1[1], w.plant.marker_height_mm}, ixy[2];
+        sim_head_angles(&pan, &tilt, &w.plant, xyz);
+        sim_retina_render(&w.retina, &w.scene, w.plant.head_mm, pan, tilt, NULL);
+        sim_blob_t bl;
+        CHECK_EQ(sim_retina_blob(&w.retina, SIM_CLS_RED, &bl), 1);
+        sim_retina_project(ixy, w.plant.head_mm, pan, tilt, xyz);
+        CHECK(hypot(bl.x - ixy[0], bl.y - ixy[1]) < 0.01);
+        sim_world_free(&w);
+    }
+
     /* bad scenario strings are refused with a message */
     sim_scenario_t sc;
     char msg[128];
