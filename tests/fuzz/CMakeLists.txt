@@ -9,9 +9,10 @@ set(DR_FUZZ_MUTATIONS 10000 CACHE STRING "mutated inputs per replay test")
 
 set(_fz ${CMAKE_CURRENT_SOURCE_DIR})
 
-# dr_fuzz_harness(<name> SOURCES <extra sources...> LIBS <libs...>): fuzz_<name>.c + the rest.
+# dr_fuzz_harness(<name> SOURCES <extra sources...> LIBS <libs...> DEFS <defines...>):
+# fuzz_<name>.c + the rest.
 function(dr_fuzz_harness name)
-  cmake_parse_arguments(H "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(H "" "" "SOURCES;LIBS;DEFS" ${ARGN})
   foreach(lib ${H_LIBS})
     if(NOT TARGET ${lib} AND NOT lib STREQUAL "m")
       message(STATUS "tests/fuzz: ${name} skipped (no target ${lib} yet)")
@@ -25,6 +26,7 @@ function(dr_fuzz_harness name)
     target_compile_options(fuzz_${name} PRIVATE -fsanitize=fuzzer,address,undefined
                            -fno-omit-frame-pointer)
     target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+    target_compile_definitions(fuzz_${name} PRIVATE ${H_DEFS})
     set_property(GLOBAL APPEND PROPERTY DR_FUZZ_HARNESSES ${name})
   else()
     dr_add_test(NAME fuzz_${name}_replay
@@ -33,12 +35,19 @@ function(dr_fuzz_harness name)
       LIBS ${H_LIBS}
       ARGS --mutations ${DR_FUZZ_MUTATIONS} ${_fz}/corpus/${name} ${_fz}/regress/${name}
       TIMEOUT 120)
+    target_compile_definitions(fuzz_${name}_replay PRIVATE ${H_DEFS})
   endif()
 endfunction()
 
 dr_fuzz_harness(can LIBS dr_can)
 dr_fuzz_harness(f32 LIBS dr_can m)
-dr_fuzz_harness(lcm LIBS dr_lcmtypes)
+# the LCM decoders, and hal/linux's fixation intake when that port is built
+if(TARGET dr_hal_linux)
+  dr_fuzz_harness(lcm LIBS dr_lcmtypes dr_hal_linux DEFS DR_FUZZ_HAVE_HAL_LINUX=1)
+  dr_fuzz_harness(socketcan LIBS dr_hal_linux)
+else()
+  dr_fuzz_harness(lcm LIBS dr_lcmtypes)
+endif()
 dr_fuzz_harness(map_load LIBS dr_core dr_hal_inproc)
 dr_fuzz_harness(plant SOURCES ${PROJECT_SOURCE_DIR}/sim/plant.c LIBS m)
 

@@ -5,7 +5,15 @@
  *   - decode returns < 0 or the number of bytes it read, never more than it was given;
  *   - a payload that decodes encodes back to exactly the bytes it was read from (encoded size
  *     equal, bytes equal), and the re-encoded payload decodes to the same size again;
- *   - decode_cleanup after every successful decode (ASan: no leak, no double free). */
+ *   - decode_cleanup after every successful decode (ASan: no leak, no double free).
+ * With hal/linux (DR_FUZZ_HAVE_HAL_LINUX), also the firmware's LCM intake, hal/linux/lcm_port.c:
+ *   - hal_lcm_fixation_from_msg on every decoded fixation: HAL_LCM_OK with kind 0/1, |pan|,
+ *     |tilt| <= pi and confidence in [0, 1] in Q15.16, or a HAL_LCM_E* code with the output
+ *     untouched, and the code agrees with the message (non-finite, kind, range);
+ *   - the whole receive path: the bytes published on DEVREACH_FIXATION of an in-process LCM
+ *     ("memq://"), hal_lcm_pump, hal_fix_poll: every message received is either queued or
+ *     counted as rejected (received == polled + rejected), and what is polled is in range. */
+#include <math.h>
 #include <string.h>
 
 #include "devreach_arm_status_t.h"
@@ -15,6 +23,9 @@
 #include "devreach_sim_truth_t.h"
 #include "devreach_trial_t.h"
 #include "tests/fuzz/fuzz.h"
+#ifdef DR_FUZZ_HAVE_HAL_LINUX
+#include "hal/linux/lcm_port.h"
+#endif
 
 #define MAX_MSG 4096
 
@@ -50,6 +61,72 @@ FUZZ_LCM_TYPE(devreach_map_cell_t)
 FUZZ_LCM_TYPE(devreach_sim_truth_t)
 FUZZ_LCM_TYPE(devreach_trial_t)
 
+#ifdef DR_FUZZ_HAVE_HAL_LINUX
+#define PI_Q16 205888 /* round(pi * 65536) + 1: the largest |angle| after rounding */
+
+static void check_fix_values(const hal_fixation_t *f)
+{
+    FUZZ_CHECK(f->kind <= 1u);
+    FUZZ_CHECK(f->pan >= -PI_Q16 && f->pan <= PI_Q16);
+    FUZZ_CHECK(f->tilt >= -PI_Q16 && f->tilt <= PI_Q16);
+    FUZZ_CHECK(f->confidence >= 0 && f->confidence <= DR_Q16_ONE);
+}
+
+static void check_port_convert(const uint8_t *data, int size)
+{
+    devreach_fixation_t m;
+    if (devreach_fixation_t_decode(data, 0, size, &m) < 0)
+        return;
+    hal_fixation_t f, before;
+    memset(&f, 0x5A, sizeof f);
+    before = f;
+    int rc = hal_lcm_fixation_from_msg(&f, &m);
+    int finite = isfinite(m.pan_rad) && isfinite(m.tilt_rad) && isfinite(m.confidence);
+    int kind_ok = m.kind == 0 || m.kind == 1;
+    if (!finite)
+        FUZZ_CHECK(rc == HAL_LCM_ENONFINITE);
+    else if (!kind_ok)
+        FUZZ_CHECK(rc == HAL_LCM_EKIND);
+    else
+        FUZZ_CHECK(rc == HAL_LCM_OK || rc == HAL_LCM_ERANGE);
+    if (rc == HAL_LCM_OK) {
+        check_fix_values(&f);
+        FUZZ_CHECK(f.seq == (uint32_t)m.seq);
+    } else {
+        FUZZ_CHECK(memcmp(&f, &before, sizeof f) == 0);
+    }
+    devreach_fixation_t_decode_cleanup(&m);
+}
+
+/* The receive path over LCM's in-process provider, opened once. */
+static void check_port_path(const uint8_t *data, int size)
+{
+    static hal_lcm_t port;
+    static int state; /* 0 not opened, 1 open, -1 unavailable */
+    static uint32_t polled, rejected;
+    if (state == 0)
+        state = hal_lcm_open(&port, "memq://") == HAL_OK ? 1 : -1;
+    if (state < 0)
+        return;
+    FUZZ_CHECK(lcm_publish(port.lcm, HAL_LCM_CH_FIXATION, data, (unsigned)size) == 0);
+    FUZZ_CHECK(hal_lcm_pump(&port, 0) >= 0);
+    for (;;) {
+        hal_fixation_t f;
+        uint32_t rej = 0;
+        int rc = hal_fix_poll(&port.fix, &f, &rej);
+        FUZZ_CHECK(rc == 0 || rc == 1);
+        rejected += rej;
+        if (rc == 0)
+            break;
+        polled++;
+        check_fix_values(&f);
+    }
+    FUZZ_CHECK(port.received == polled + rejected);
+    FUZZ_CHECK(port.rej_nonfinite + port.rej_range + port.rej_kind + port.rej_overflow ==
+               rejected);
+}
+#endif
+
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
     if (size > MAX_MSG)
@@ -61,5 +138,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     check_devreach_map_cell_t(data, n);
     check_devreach_sim_truth_t(data, n);
     check_devreach_trial_t(data, n);
+#ifdef DR_FUZZ_HAVE_HAL_LINUX
+    check_port_convert(data, n);
+    check_port_path(data, n);
+#endif
     return 0;
 }

@@ -271,6 +271,28 @@ static void plant_seeds(void)
     }
 }
 
+/* fuzz_socketcan.c: 13-byte error-frame records (can_id, data[8], state). */
+static void socketcan_seeds(void)
+{
+    static const uint8_t recs[][13] = {
+        {0x40, 0, 0, 0x20, 0, 0, 0, 0, 0, 0, 0, 0, 0},       /* bus-off */
+        {0x04, 0, 0, 0x20, 0, 0x04, 0, 0, 0, 0, 0, 0, 0},    /* controller: rx warning */
+        {0x04, 0, 0, 0x20, 0, 0x20, 0, 0, 0, 0, 0, 0, 1},    /* controller: tx passive */
+        {0x04, 0, 0, 0x20, 0, 0x01, 0, 0, 0, 0, 0, 0, 0},    /* controller: rx overflow */
+        {0x00, 0x01, 0, 0x20, 0, 0, 0, 0, 0, 0, 0, 0, 3},    /* restarted */
+        {0x00, 0x02, 0, 0x20, 0, 0, 0, 0, 0, 0, 130, 12, 0}, /* error counters: passive */
+        {0x20, 0, 0, 0x20, 0, 0, 0, 0, 0, 0, 0, 0, 0},       /* no ACK */
+    };
+    uint8_t all[sizeof recs];
+    for (unsigned i = 0; i < sizeof recs / sizeof recs[0]; i++) {
+        char name[32];
+        snprintf(name, sizeof name, "errframe_%02u", i);
+        put("socketcan", name, recs[i], sizeof recs[i]);
+        memcpy(all + 13u * i, recs[i], 13);
+    }
+    put("socketcan", "all_errframes", all, sizeof all);
+}
+
 int main(int argc, char **argv)
 {
     if (argc != 2) {
@@ -287,6 +309,7 @@ int main(int argc, char **argv)
     lcm_seeds();
     map_seeds();
     plant_seeds();
+    socketcan_seeds();
     printf("seeds written under %s\n", root);
     return 0;
 }
