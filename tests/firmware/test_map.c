@@ -396,6 +396,22 @@ static void test_small_grid(void)
     CHECK_EQ(c[3], 4);
 }
 
+/* the largest grid the build allows (64x64 when a host build raises DR_MAP_MAX_DIM) */
+static void test_max_grid(void)
+{
+    dr_map_cfg_t cfg;
+    dr_map_cfg_default(&cfg);
+    cfg.n_pan = cfg.n_tilt = DR_MAP_MAX_DIM;
+    CHECK_EQ(dr_map_cfg_check(&cfg), 0);
+    dr_map_reset(&g_map, &cfg);
+    CHECK_EQ(dr_map_index(&cfg, cfg.pan_max, cfg.tilt_max), DR_MAP_MAX_CELLS - 1);
+    const dr_act_q16_t v[DR_N_PRIMS] = {9, 8, 7, 6};
+    CHECK_EQ(dr_map_update(&g_map, &cfg, cfg.pan_max, cfg.tilt_max, v), DR_MAP_MAX_CELLS - 1);
+    dr_act_q16_t c[DR_N_PRIMS];
+    CHECK_EQ(dr_map_read(c, &g_map, &cfg, cfg.pan_min, cfg.tilt_min), DR_MAP_MAX_CELLS - 1);
+    CHECK_EQ(c[0], 9);
+}
+
 int main(void)
 {
     dr_map_cfg_t cfg;
@@ -403,7 +419,8 @@ int main(void)
     CHECK_EQ(cfg.n_pan, 32);
     CHECK_EQ(cfg.n_tilt, 32);
     CHECK_EQ(sizeof(dr_map_cell_t), 16u);
-    CHECK(sizeof(dr_map_t) <= 16u * 1024u + 16u);
+    /* 16 bytes a cell: 16 KB at the target's 32x32 maximum */
+    CHECK(sizeof(dr_map_t) <= 16u * DR_MAP_MAX_CELLS + 16u);
     test_cfg(&cfg);
     test_index(&cfg);
     test_nearest(&cfg);
@@ -412,5 +429,6 @@ int main(void)
     test_local_linear(&cfg);
     test_spread(cfg);
     test_small_grid();
+    test_max_grid();
     return dr_test_end();
 }
