@@ -126,10 +126,15 @@ def devreach_dbc_part(work):
     t.check(p.returncode == 0, "every message of tools/devreach.dbc decodes", p.stdout + p.stderr)
     t.check(len(out) == len(want), "one line per message", len(out))
     for (m, vals), o in zip(want, out):
-        ok = (" %s: " % m.name in o or o.endswith(" %s: " % m.name.rstrip()))
+        ok = " %s:" % m.name in o and o.split()[2] == ("%08X" if m.is_extended_frame
+                                                       else "%03X") % m.frame_id
+        sigs = {sg.name: sg for sg in m.signals}
         for k, v in vals.items():
-            ok = ok and ("%s = " % k) in o
-        t.check(ok, "%s decoded with all its signals" % m.name, o)
+            shown = ("%.6g" % v) if isinstance(v, float) else str(v)
+            unit = sigs[k].unit
+            ok = ok and ("%s = %s%s" % (k, shown, " " + unit if unit else "")) in o
+        t.check(ok, "%s decoded with every signal's value and unit" % m.name,
+                "%s\nwant %s" % (o, vals))
 
 
 def main():
