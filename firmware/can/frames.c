@@ -139,7 +139,7 @@ int dr_msg_pack(hal_can_frame_t *f, dr_msg_id_t m, uint8_t node, const int64_t *
     f->dlc = d->dlc;
     f->flags = 0;
     for (unsigned b = 0; b < 8u; b++)
-        f->data[b] = b < d->dlc ? (uint8_t)(word >> (8u * b)) : 0u;
+        f->data[b] = (uint8_t)(b < d->dlc ? (word >> (8u * b)) & 0xFFu : 0u);
     return clamped;
 }
 

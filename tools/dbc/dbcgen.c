@@ -185,11 +185,15 @@ int main(int argc, char **argv)
         }
         if (n == b.n && !memcmp(f, b.p, n)) {
             printf("%s equals the DBC generated from frames.def\n", argv[2]);
+            free(f);
+            free(b.p);
             return 0;
         }
         size_t i = 0, line = 1;
         while (i < n && i < b.n && f[i] == b.p[i])
             line += f[i++] == '\n';
+        free(f);
+        free(b.p);
         fprintf(stderr, "dr_dbcgen: %s differs from frames.def at line %zu: regenerate it with "
                         "`cmake --build <build> --target dr_dbc_update`\n", argv[2], line);
         return 1;

@@ -67,11 +67,17 @@ int main(int argc, char **argv)
     if (!p.lcm)
         return dr_test_end();
     CHECK(hal_lcm_fileno(&p) >= 0 || strncmp(url, "memq", 4) == 0);
-    devreach_gaze_request_t_subscribe(p.lcm, HAL_LCM_CH_GAZE, on_gaze, NULL);
-    devreach_arm_status_t_subscribe(p.lcm, HAL_LCM_CH_STATUS, on_status, NULL);
-    devreach_trial_t_subscribe(p.lcm, HAL_LCM_CH_TRIAL, on_trial, NULL);
-    devreach_map_cell_t_subscribe(p.lcm, HAL_LCM_CH_MAP_CELL, on_cell, NULL);
-    devreach_sim_truth_t_subscribe(p.lcm, "DEVREACH_SIM_TRUTH", on_truth, NULL);
+    devreach_gaze_request_t_subscription_t *s0 =
+        devreach_gaze_request_t_subscribe(p.lcm, HAL_LCM_CH_GAZE, on_gaze, NULL);
+    devreach_arm_status_t_subscription_t *s1 =
+        devreach_arm_status_t_subscribe(p.lcm, HAL_LCM_CH_STATUS, on_status, NULL);
+    devreach_trial_t_subscription_t *s2 =
+        devreach_trial_t_subscribe(p.lcm, HAL_LCM_CH_TRIAL, on_trial, NULL);
+    devreach_map_cell_t_subscription_t *s3 =
+        devreach_map_cell_t_subscribe(p.lcm, HAL_LCM_CH_MAP_CELL, on_cell, NULL);
+    devreach_sim_truth_t_subscription_t *s4 =
+        devreach_sim_truth_t_subscribe(p.lcm, "DEVREACH_SIM_TRUTH", on_truth, NULL);
+    CHECK(s0 && s1 && s2 && s3 && s4);
 
     /* fixation in: a good one, then each rejection */
     devreach_fixation_t fm = {.utime = 123456789, .seq = 42, .kind = DEVREACH_FIXATION_T_HAND,
@@ -184,6 +190,11 @@ int main(int argc, char **argv)
     CHECK_EQ(g_truth.trial, 8);
     CHECK_EQ(p.published, 4u);
     CHECK_EQ(p.publish_failed, 0u);
+    devreach_gaze_request_t_unsubscribe(p.lcm, s0);
+    devreach_arm_status_t_unsubscribe(p.lcm, s1);
+    devreach_trial_t_unsubscribe(p.lcm, s2);
+    devreach_map_cell_t_unsubscribe(p.lcm, s3);
+    devreach_sim_truth_t_unsubscribe(p.lcm, s4);
     hal_lcm_close(&p);
     printf("url %s\n", url);
     return dr_test_end();
