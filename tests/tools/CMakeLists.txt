@@ -33,6 +33,14 @@ function(dr_tool_test name)
                        ENVIRONMENT "${_env};${A_ENV}")
 endfunction()
 
+# devreach-fw's telemetry through hal/linux/lcm_port.c, without a CAN bus.
+if(TARGET dr_hal_linux)
+  add_executable(fw_lcm_pub fw_lcm_pub.c)
+  target_link_libraries(fw_lcm_pub PRIVATE dr_warnings dr_hal_linux)
+  target_include_directories(fw_lcm_pub PRIVATE ${PROJECT_SOURCE_DIR})
+  set(_fw_env DR_FW_LCM_PUB=$<TARGET_FILE:fw_lcm_pub>)
+endif()
+
 dr_tool_test(test_lcm_record)
 dr_tool_test(test_lcmlog_plot)
 dr_tool_test(test_candecode)
@@ -61,6 +69,12 @@ if(DR_LCMTYPES_JAR AND Java_JAVAC_EXECUTABLE)
   dr_tool_test(test_lcm_java_decode ENV DR_JAVA=${_java} DR_LCM_JAR=${DR_LCM_JAR}
                DR_LCMTYPES_JAR=${DR_LCMTYPES_JAR} DR_JAVA_TEST_CLASSES=${_jc})
   dr_tool_test(test_lcm_spy ENV DR_LCMTYPES_JAR=${DR_LCMTYPES_JAR} DR_SPYPROBE_JAR=${_probe})
+  set(_java_env DR_JAVA=${_java} DR_LCM_JAR=${DR_LCM_JAR} DR_LCMTYPES_JAR=${DR_LCMTYPES_JAR}
+                DR_JAVA_TEST_CLASSES=${_jc})
 else()
   message(WARNING "tests/tools: no Java compiler or no types jar: no Java decoding / lcm-spy tests")
+endif()
+
+if(TARGET fw_lcm_pub)
+  dr_tool_test(test_fw_lcm ENV ${_fw_env} ${_java_env})
 endif()
