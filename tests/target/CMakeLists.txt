@@ -10,7 +10,7 @@
 set(_tv_sources tv.c tv_fixed.c)
 set(_tv_libs)
 if(TARGET dr_core)
-  list(APPEND _tv_sources tv_core.c)
+  list(APPEND _tv_sources tv_core.c tv_recorded.c)
   list(APPEND _tv_libs dr_core)
 endif()
 

@@ -47,6 +47,46 @@ void dr_tv_fixed(dr_tv_t *tv);
 /* Groups of the firmware core (tv_core.c): field, ramp, prng, map, core learning loop. */
 void dr_tv_core(dr_tv_t *tv);
 
+/* ---- the recorded session (tv_recorded.c) ---- */
+#ifdef DR_TV_WITH_CORE
+#include "hal/fixation.h"
+
+#define DR_TV_OP_FIXATION 0u    /* hand .fix to dr_core_on_fixation */
+#define DR_TV_OP_SET_MODE 1u    /* dr_core_set_mode(.fix.kind) */
+#define DR_TV_OP_CLEAR_FAULTS 2u
+
+/* The core's inputs at one tick (rad, rad/s in Q15.16; bit j of fresh: joint j estimated). */
+typedef struct {
+    int32_t q[2];
+    int32_t qd[2];
+    uint8_t fresh;
+} dr_tv_rec_tick_t;
+
+/* An event handed to the core before the step of tick `tick`. */
+typedef struct {
+    uint32_t tick;
+    uint8_t op;             /* DR_TV_OP_* */
+    hal_fixation_t fix;
+} dr_tv_rec_event_t;
+
+/* A recording in progress (host only: test_target_vectors --record). */
+typedef struct {
+    uint32_t rate_hz;
+    dr_tv_rec_tick_t *ticks;
+    uint32_t n_ticks, cap_ticks; /* cap_ticks: the session's length */
+    dr_tv_rec_event_t *ev;
+    uint32_t n_ev, cap_ev;
+} dr_tv_rec_t;
+
+/* Run the closed-loop session at r->rate_hz for r->cap_ticks ticks, recording its inputs. */
+void dr_tv_record(dr_tv_rec_t *r);
+
+/* The committed recording (tests/target/tv_recorded.c). */
+extern const uint32_t dr_tv_recorded_rate_hz, dr_tv_recorded_n_ticks, dr_tv_recorded_n_events;
+extern const dr_tv_rec_tick_t dr_tv_recorded_ticks[];
+extern const dr_tv_rec_event_t dr_tv_recorded_events[];
+#endif
+
 /* Every group, in order: what both builds run. */
 void dr_tv_all(dr_tv_t *tv);
 

@@ -358,8 +358,31 @@ static void emit_status(dr_tv_t *tv, const dr_core_t *st)
  * (one trial left without it: the hand timeout), bad fixations (stale, repeated seq, out of
  * range, low confidence, bad kind), a feedback gap (watchdog -> SAFE -> cleared), mode changes
  * to evaluate and track. Every tick's outputs are emitted. */
-static void core_session(dr_tv_t *tv, const char *name, const char *status_name, uint32_t rate_hz, uint8_t readout,
-                         uint32_t n_ticks)
+/* Inputs of the session as they are handed to the core (for dr_tv_record). */
+static dr_tv_rec_t *rec;
+
+static int give_fix(dr_core_t *st, const dr_core_cfg_t *cfg, uint32_t k, const hal_fixation_t *f)
+{
+    if (rec && rec->n_ev < rec->cap_ev)
+        rec->ev[rec->n_ev++] = (dr_tv_rec_event_t){ k, DR_TV_OP_FIXATION, *f };
+    return dr_core_on_fixation(st, cfg, f);
+}
+
+static void give_op(dr_core_t *st, uint32_t k, uint8_t op, uint8_t mode)
+{
+    if (rec && rec->n_ev < rec->cap_ev) {
+        dr_tv_rec_event_t e = { k, op, { 0 } };
+        e.fix.kind = mode;
+        rec->ev[rec->n_ev++] = e;
+    }
+    if (op == DR_TV_OP_SET_MODE)
+        dr_core_set_mode(st, (dr_mode_t)mode);
+    else
+        dr_core_clear_faults(st);
+}
+
+static void core_session(dr_tv_t *tv, const char *name, const char *status_name, uint32_t rate_hz,
+                         uint8_t readout, uint32_t n_ticks)
 {
     static dr_core_cfg_t cfg;
     static dr_core_t st;
@@ -387,37 +410,37 @@ static void core_session(dr_tv_t *tv, const char *name, const char *status_name,
             next.t_us = now;
             next.seq = ++seq;
             dr_tv_u32(tv, 0xF1F1F1F1u);
-            dr_tv_u32(tv, u(dr_core_on_fixation(&st, &cfg, &next)));
+            dr_tv_u32(tv, u(give_fix(&st, &cfg, k, &next)));
             fix_at = -1;
             if (next.kind == HAL_FIX_TARGET && n_target % 4u == 2u) {
                 /* rejections: repeated seq, stale time, out of range, confidence, kind */
                 hal_fixation_t bad = next;
-                dr_tv_u32(tv, u(dr_core_on_fixation(&st, &cfg, &bad)));
+                dr_tv_u32(tv, u(give_fix(&st, &cfg, k, &bad)));
                 bad.seq = ++seq;
                 bad.t_us = now - 5000u;
-                dr_tv_u32(tv, u(dr_core_on_fixation(&st, &cfg, &bad)));
+                dr_tv_u32(tv, u(give_fix(&st, &cfg, k, &bad)));
                 bad = next;
                 bad.seq = ++seq;
                 bad.pan = Q(3, 1);
-                dr_tv_u32(tv, u(dr_core_on_fixation(&st, &cfg, &bad)));
+                dr_tv_u32(tv, u(give_fix(&st, &cfg, k, &bad)));
                 bad.pan = next.pan;
                 bad.seq = ++seq;
                 bad.confidence = -1;
-                dr_tv_u32(tv, u(dr_core_on_fixation(&st, &cfg, &bad)));
+                dr_tv_u32(tv, u(give_fix(&st, &cfg, k, &bad)));
                 bad.confidence = DR_Q16_ONE;
                 bad.seq = ++seq;
                 bad.kind = 7;
-                dr_tv_u32(tv, u(dr_core_on_fixation(&st, &cfg, &bad)));
+                dr_tv_u32(tv, u(give_fix(&st, &cfg, k, &bad)));
             }
         }
         if (k == n_ticks / 2u)
-            dr_core_set_mode(&st, DR_MODE_EVALUATE);
+            give_op(&st, k, DR_TV_OP_SET_MODE, DR_MODE_EVALUATE);
         if (k == (3u * n_ticks) / 4u)
-            dr_core_set_mode(&st, DR_MODE_TRACK);
+            give_op(&st, k, DR_TV_OP_SET_MODE, DR_MODE_TRACK);
         /* the operator clears faults 0.3 s into every SAFE */
         safe_ticks = st.learn.phase == DR_PHASE_SAFE ? safe_ticks + 1u : 0u;
         if (safe_ticks == 300u * rate_hz / 1000u)
-            dr_core_clear_faults(&st);
+            give_op(&st, k, DR_TV_OP_CLEAR_FAULTS, 0);
         dr_core_in_t in = { 0 };
         in.now_us = now;
         int gap = k >= gap_from && k < gap_from + gap_len;
@@ -427,6 +450,10 @@ static void core_session(dr_tv_t *tv, const char *name, const char *status_name,
         in.qd[0] = p.qd[0];
         in.qd[1] = p.qd[1];
         dr_core_out_t out;
+        if (rec && rec->n_ticks < rec->cap_ticks)
+            rec->ticks[rec->n_ticks++] = (dr_tv_rec_tick_t){ { in.q[0], in.q[1] },
+                                                             { in.qd[0], in.qd[1] },
+                                                             in.joints_fresh };
         dr_core_step(&out, &cfg, &st, &in);
         emit_out(tv, &out);
 #ifdef DR_TV_TRACE
@@ -465,6 +492,63 @@ static void core_session(dr_tv_t *tv, const char *name, const char *status_name,
     dr_tv_end(tv);
 }
 
+/* The recorded session replayed open loop: the same joint states and events, tick by tick,
+ * whatever the core answers (tv_recorded.c; re-record with test_target_vectors --record). */
+static void core_replay(dr_tv_t *tv, const char *name, uint8_t readout)
+{
+    static dr_core_cfg_t cfg;
+    static dr_core_t st;
+    dr_core_cfg_default(&cfg);
+    if (dr_tv_recorded_rate_hz != cfg.control_hz)
+        dr_core_cfg_set_rate(&cfg, dr_tv_recorded_rate_hz);
+    cfg.map.readout = readout;
+    dr_tv_begin(tv, name);
+    dr_tv_u32(tv, dr_tv_recorded_n_ticks);
+    dr_tv_u32(tv, dr_tv_recorded_n_events);
+    dr_tv_u32(tv, u(dr_core_init(&st, &cfg)));
+    uint32_t dt_us = 1000000u / dr_tv_recorded_rate_hz, e = 0;
+    for (uint32_t k = 0; k < dr_tv_recorded_n_ticks; k++) {
+        for (; e < dr_tv_recorded_n_events && dr_tv_recorded_events[e].tick == k; e++) {
+            const dr_tv_rec_event_t *ev = &dr_tv_recorded_events[e];
+            if (ev->op == DR_TV_OP_FIXATION)
+                dr_tv_u32(tv, u(dr_core_on_fixation(&st, &cfg, &ev->fix)));
+            else if (ev->op == DR_TV_OP_SET_MODE)
+                dr_core_set_mode(&st, (dr_mode_t)ev->fix.kind);
+            else
+                dr_core_clear_faults(&st);
+        }
+        const dr_tv_rec_tick_t *t = &dr_tv_recorded_ticks[k];
+        dr_core_in_t in = { 0 };
+        in.now_us = 1000u + k * dt_us;
+        in.joints_fresh = t->fresh;
+        in.q[0] = t->q[0];
+        in.q[1] = t->q[1];
+        in.qd[0] = t->qd[0];
+        in.qd[1] = t->qd[1];
+        dr_core_out_t out;
+        dr_core_step(&out, &cfg, &st, &in);
+        emit_out(tv, &out);
+    }
+    dr_tv_end(tv);
+}
+
+static void null_sink(void *ctx, const char *s, uint32_t n)
+{
+    (void)ctx;
+    (void)s;
+    (void)n;
+}
+
+void dr_tv_record(dr_tv_rec_t *r)
+{
+    dr_tv_t tv;
+    dr_tv_init(&tv, null_sink, 0);
+    r->n_ticks = r->n_ev = 0;
+    rec = r;
+    core_session(&tv, "record", "record_status", r->rate_hz, DR_READOUT_NEAREST, r->cap_ticks);
+    rec = 0;
+}
+
 void dr_tv_core(dr_tv_t *tv)
 {
     tv_field(tv);
@@ -473,6 +557,8 @@ void dr_tv_core(dr_tv_t *tv)
     tv_map(tv);
     core_session(tv, "core_100hz_nearest", "core_100hz_nearest_status", 100u, DR_READOUT_NEAREST, 6000u);
     core_session(tv, "core_100hz_bilinear", "core_100hz_bilinear_status", 100u, DR_READOUT_BILINEAR, 3000u);
+    core_replay(tv, "core_replay_nearest", DR_READOUT_NEAREST);
+    core_replay(tv, "core_replay_local_linear", DR_READOUT_LOCAL_LINEAR);
     core_session(tv, "core_1khz_local_linear", "core_1khz_local_linear_status",
                  1000u, DR_READOUT_LOCAL_LINEAR, 12000u);
 }
