@@ -82,16 +82,13 @@ static int mailbox_write(uint32_t base, const hal_can_frame_t *f)
     if ((tsr & (7u * CAN_TSR_TME0)) == 0u)
         return HAL_EAGAIN;
     uint32_t m = (tsr >> CAN_TSR_CODE_SHIFT) & 3u; /* CODE: next empty mailbox */
-    uint32_t tir = (f->flags & HAL_CAN_EFF) ? ((f->id & 0x1FFFFFFFu) << 3) | CAN_TIR_IDE
-                                           : (f->id & 0x7FFu) << 21;
-    if (f->flags & HAL_CAN_RTR)
-        tir |= CAN_TIR_RTR;
-    CAN_TDTR(base, m) = f->dlc;
-    CAN_TDLR(base, m) = (uint32_t)f->data[0] | (uint32_t)f->data[1] << 8 |
-                        (uint32_t)f->data[2] << 16 | (uint32_t)f->data[3] << 24;
-    CAN_TDHR(base, m) = (uint32_t)f->data[4] | (uint32_t)f->data[5] << 8 |
-                        (uint32_t)f->data[6] << 16 | (uint32_t)f->data[7] << 24;
-    CAN_TIR(base, m) = tir | CAN_TIR_TXRQ;
+    uint32_t r[4];
+    if (hal_bxcan_mailbox_image(r, f) != HAL_OK)
+        return HAL_EINVAL;
+    CAN_TDTR(base, m) = r[1];
+    CAN_TDLR(base, m) = r[2];
+    CAN_TDHR(base, m) = r[3];
+    CAN_TIR(base, m) = r[0] | CAN_TIR_TXRQ;
     return HAL_OK;
 }
 
@@ -141,30 +138,15 @@ void hal_bxcan_rx_isr(hal_bxcan_t *d)
         CAN_RF0R(base) = CAN_RF0R_FOVR;
     }
     while (CAN_RF0R(base) & CAN_RF0R_FMP_MASK) {
-        uint32_t rir = CAN_RIR(base, 0), rdtr = CAN_RDTR(base, 0);
-        uint32_t lo = CAN_RDLR(base, 0), hi = CAN_RDHR(base, 0);
+        uint32_t r[4] = { CAN_RIR(base, 0), CAN_RDTR(base, 0), CAN_RDLR(base, 0),
+                          CAN_RDHR(base, 0) };
         CAN_RF0R(base) = CAN_RF0R_RFOM;
         uint32_t head = d->rx_head;
         if (head - d->rx_tail >= HAL_BXCAN_RX_RING) {
             d->rx_overrun_isr++;
             continue;
         }
-        hal_can_frame_t *f = &d->rx[head % HAL_BXCAN_RX_RING];
-        f->flags = 0u;
-        if (rir & CAN_TIR_IDE) {
-            f->id = rir >> 3;
-            f->flags |= HAL_CAN_EFF;
-        } else {
-            f->id = rir >> 21;
-        }
-        if (rir & CAN_TIR_RTR)
-            f->flags |= HAL_CAN_RTR;
-        uint32_t dlc = rdtr & 0xFu;
-        f->dlc = (uint8_t)(dlc > 8u ? 8u : dlc);
-        for (unsigned i = 0; i < 4u; i++) {
-            f->data[i] = (uint8_t)(lo >> (8u * i));
-            f->data[4u + i] = (uint8_t)(hi >> (8u * i));
-        }
+        hal_bxcan_fifo_frame(&d->rx[head % HAL_BXCAN_RX_RING], r);
         d->rx_head = head + 1u;
     }
 }

@@ -170,6 +170,42 @@ int hal_bxcan_filter_match(const hal_bxcan_bank_t *banks, unsigned n_banks, uint
     return 0;
 }
 
+/* STID << 21 or EXID << 3 | IDE, RTR; DLC; data little-endian in two words. */
+int hal_bxcan_mailbox_image(uint32_t r[4], const hal_can_frame_t *f)
+{
+    int ext = (f->flags & HAL_CAN_EFF) != 0u;
+    if (f->dlc > 8u || f->id > (ext ? 0x1FFFFFFFu : 0x7FFu))
+        return HAL_EINVAL;
+    r[0] = ext ? (f->id << 3) | F32_IDE : f->id << 21;
+    if (f->flags & HAL_CAN_RTR)
+        r[0] |= F32_RTR;
+    r[1] = f->dlc;
+    r[2] = (uint32_t)f->data[0] | (uint32_t)f->data[1] << 8 | (uint32_t)f->data[2] << 16 |
+           (uint32_t)f->data[3] << 24;
+    r[3] = (uint32_t)f->data[4] | (uint32_t)f->data[5] << 8 | (uint32_t)f->data[6] << 16 |
+           (uint32_t)f->data[7] << 24;
+    return HAL_OK;
+}
+
+void hal_bxcan_fifo_frame(hal_can_frame_t *f, const uint32_t r[4])
+{
+    f->flags = 0u;
+    if (r[0] & F32_IDE) {
+        f->id = r[0] >> 3;
+        f->flags |= HAL_CAN_EFF;
+    } else {
+        f->id = r[0] >> 21;
+    }
+    if (r[0] & F32_RTR)
+        f->flags |= HAL_CAN_RTR;
+    uint32_t dlc = r[1] & 0xFu;
+    f->dlc = (uint8_t)(dlc > 8u ? 8u : dlc);
+    for (unsigned i = 0; i < 4u; i++) {
+        f->data[i] = (uint8_t)(r[2] >> (8u * i));
+        f->data[4u + i] = (uint8_t)(r[3] >> (8u * i));
+    }
+}
+
 /* wait = min(base * 2^attempt, max). */
 uint32_t hal_bxcan_backoff_us(uint32_t attempt, uint32_t base_us, uint32_t max_us)
 {

@@ -64,6 +64,15 @@ int hal_bxcan_filter_layout(hal_bxcan_bank_t *banks, unsigned max_banks,
 int hal_bxcan_filter_match(const hal_bxcan_bank_t *banks, unsigned n_banks, uint32_t id, int ext,
                            int rtr);
 
+/* Mailbox image of frame f: r[0] = CAN_TIxR without TXRQ (STID[31:21] or EXID[31:3], IDE[2],
+ * RTR[1]), r[1] = CAN_TDTxR (DLC[3:0]), r[2] = CAN_TDLxR (data 0..3, little-endian),
+ * r[3] = CAN_TDHxR (data 4..7). HAL_OK, or HAL_EINVAL for a DLC > 8 or an id too wide. */
+int hal_bxcan_mailbox_image(uint32_t r[4], const hal_can_frame_t *f);
+
+/* The frame in a receive FIFO's registers r[0..3] = CAN_RIxR, CAN_RDTxR, CAN_RDLxR, CAN_RDHxR
+ * (a DLC field above 8 is read as 8, as the bus transfers at most 8 bytes). */
+void hal_bxcan_fifo_frame(hal_can_frame_t *f, const uint32_t r[4]);
+
 /* Bus-off recovery back-off: the wait (us) before restart attempt number `attempt` (0 first):
  * base_us doubled per attempt, capped at max_us. */
 uint32_t hal_bxcan_backoff_us(uint32_t attempt, uint32_t base_us, uint32_t max_us);

@@ -2,6 +2,7 @@
  * on the host: bit timing, filter layout (against the contract's (id & mask) == (f.id & mask)
  * rule, through a model of the hardware's matching), back-off and state decoding. */
 #include <stdio.h>
+#include <string.h>
 
 #include "hal/cortexm/bxcan_calc.h"
 #include "tests/testlib.h"
@@ -148,8 +149,54 @@ static void test_backoff_state(void)
     CHECK_EQ(hal_bxcan_state_from_esr(0x70u | (96u << 16)), HAL_CAN_ACTIVE); /* LEC, TEC only */
 }
 
+static void test_mailbox(void)
+{
+    uint32_t r[4];
+    hal_can_frame_t f = { .id = 0x221, .dlc = 8, .flags = 0,
+                          .data = { 0x11, 0x22, 0x33, 0x44, 0x55, 0x66, 0x77, 0x88 } };
+    CHECK_EQ(hal_bxcan_mailbox_image(r, &f), HAL_OK);
+    CHECK_EQ(r[0], 0x221u << 21); /* STID[31:21], IDE 0, RTR 0, TXRQ left to the driver */
+    CHECK_EQ(r[1], 8);
+    CHECK_EQ(r[2], 0x44332211u);
+    CHECK_EQ(r[3], 0x88776655u);
+    f.id = 0x1ABCDEF1u;
+    f.flags = HAL_CAN_EFF | HAL_CAN_RTR;
+    f.dlc = 0;
+    CHECK_EQ(hal_bxcan_mailbox_image(r, &f), HAL_OK);
+    CHECK_EQ(r[0], (0x1ABCDEF1u << 3) | 0x4u | 0x2u);
+    /* every kind of frame survives the mailbox -> FIFO register images */
+    for (uint32_t k = 0; k < 4000u; k++) {
+        hal_can_frame_t a = { 0 }, b;
+        a.flags = (uint8_t)((k & 1u) ? HAL_CAN_EFF : 0u) | (uint8_t)((k & 2u) ? HAL_CAN_RTR : 0u);
+        a.id = (k * 2654435761u) & ((a.flags & HAL_CAN_EFF) ? 0x1FFFFFFFu : 0x7FFu);
+        a.dlc = (uint8_t)(k % 9u);
+        for (unsigned i = 0; i < 8u; i++)
+            a.data[i] = (uint8_t)(k * 31u + i * 7u);
+        CHECK_EQ(hal_bxcan_mailbox_image(r, &a), HAL_OK);
+        hal_bxcan_fifo_frame(&b, r);
+        if (b.id != a.id || b.flags != a.flags || b.dlc != a.dlc ||
+            memcmp(a.data, b.data, 8) != 0)
+            CHECK(0);
+    }
+    /* refused: DLC 9, an 11-bit frame with a 12-bit id, a 30-bit extended id */
+    f = (hal_can_frame_t){ .id = 1, .dlc = 9 };
+    CHECK_EQ(hal_bxcan_mailbox_image(r, &f), HAL_EINVAL);
+    f = (hal_can_frame_t){ .id = 0x800, .dlc = 1 };
+    CHECK_EQ(hal_bxcan_mailbox_image(r, &f), HAL_EINVAL);
+    f = (hal_can_frame_t){ .id = 0x20000000u, .dlc = 1, .flags = HAL_CAN_EFF };
+    CHECK_EQ(hal_bxcan_mailbox_image(r, &f), HAL_EINVAL);
+    /* a DLC field of 15 in the FIFO reads as 8 bytes */
+    uint32_t rx[4] = { 0x123u << 21, 15u, 1u, 2u };
+    hal_can_frame_t g;
+    hal_bxcan_fifo_frame(&g, rx);
+    CHECK_EQ(g.dlc, 8);
+    CHECK_EQ(g.id, 0x123);
+    CHECK_EQ(g.data[4], 2);
+}
+
 int main(void)
 {
+    test_mailbox();
     test_timing();
     test_filters();
     test_backoff_state();
