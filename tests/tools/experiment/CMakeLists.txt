@@ -14,6 +14,8 @@ if(TARGET dr_experiment)
                 TIMEOUT 180)
     target_compile_definitions(test_exp_${t} PRIVATE
       DR_SOURCE_DIR="${PROJECT_SOURCE_DIR}" DR_TEST_PYTHON="${_py}"
-      DR_TEST_OUT="${CMAKE_CURRENT_BINARY_DIR}/out_${t}")
+      DR_TEST_OUT="${CMAKE_CURRENT_BINARY_DIR}/out_${t}"
+      DR_TEST_EXE="$<TARGET_FILE:devreach-experiment>")
+    add_dependencies(test_exp_${t} devreach-experiment)
   endforeach()
 endif()

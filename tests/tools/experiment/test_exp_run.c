@@ -92,5 +92,14 @@ int main(void)
     CHECK(file_lines(out, "map_after.csv") == 1 + 32 * 32);
     CHECK(file_lines(out, "basis.csv") > 1);
     CHECK(file_lines(out, "traj.csv") > 10);
+
+    /* the executable: --help exits 0, a bad flag or value 2 with a one-line message, --can on
+     * a missing interface (or a kernel without SocketCAN) 1 */
+    CHECK_EQ(sh("%s --help >/dev/null%s%s", DR_TEST_EXE, "", ""), 0);
+    CHECK_EQ(sh("%s --trials x 2>/dev/null%s%s", DR_TEST_EXE, "", ""), 2);
+    CHECK_EQ(sh("%s --map-config readout=cubic 2>/dev/null%s%s", DR_TEST_EXE, "", ""), 2);
+    CHECK_EQ(sh("%s --can devreach-no-such0 --out %s/can --quiet 2>/dev/null%s", DR_TEST_EXE,
+                out, ""),
+             1);
     return dr_test_end();
 }
