@@ -34,13 +34,17 @@ void hal_systick_isr(hal_systick_t *t)
 /* now = ticks * us_per_tick + (reload - VAL) / cycles_per_us, with ticks read around VAL. */
 dr_us_t hal_systick_now_us(hal_systick_t *t)
 {
-    uint32_t a, v, b;
+    uint32_t a, v, b, pend;
     do {
         a = t->ticks;
         v = SYST_CVR;
+        pend = SCB_ICSR & SCB_ICSR_PENDSTSET;
         b = t->ticks;
     } while (a != b);
-    /* a tick that fired between reading VAL and the ISR running: VAL reloaded, COUNTFLAG set */
+    /* the counter wrapped but the ISR has not run yet (interrupts masked, or a higher-priority
+     * handler running): VAL already counts the next period, so count the pending tick too */
+    if (pend && v > t->reload / 2u)
+        a++;
     return a * t->us_per_tick + (t->reload - v) / t->cycles_per_us;
 }
 

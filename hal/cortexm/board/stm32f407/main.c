@@ -104,10 +104,14 @@ int main(void)
     uint32_t saved_updates = app.core.cnt.map_updates;
 
     for (;;) {
-        if (!hal_systick_take(&systick)) {
+        /* sleep until the next tick; with interrupts masked around the test, a tick that
+         * arrives between the test and WFI still wakes it (WFI wakes on a pending interrupt) */
+        __asm__ volatile("cpsid i" ::: "memory");
+        if (systick.pending == 0u)
             __asm__ volatile("wfi");
+        __asm__ volatile("cpsie i" ::: "memory");
+        if (!hal_systick_take(&systick))
             continue;
-        }
         dr_us_t now = hal_systick_now_us(&systick);
         dr_app_poll(&app, now);
         dr_app_tick(&app, now);
