@@ -45,12 +45,12 @@ int exp_write_basis_csv(const char *path, const dr_core_cfg_t *cfg, const sim_pl
 
 /* Make the firmware's configuration fit the plant the way the experimenter of the paper did
  * (section 3.1, Fig. 2: "resting position of each actuator q0 was preset by the experimenter"):
- * if the plant's joint ranges are not inside the actuators' span, put the actuators' resting
- * positions at the plant's joint stops; the map's ranges become the head's joint ranges; the
- * rest activation and the three ATNR reflexes are re-derived (dr_field_direction) so that the
- * rest posture is the plant's and each reflex puts the hand in the camera's view in the
- * direction the head is turned. Returns a bit mask of what it changed (1 field, 2 rest,
- * 4 reflexes, 8 map ranges). */
+ * the map's ranges become the head's joint ranges; if the rest activation's equilibrium is not
+ * the plant's rest posture or the actuators' span does not cover the plant's joint ranges, the
+ * actuators' resting positions go to the plant's joint stops (and the safety limits with them)
+ * and the rest activation is re-derived (dr_field_direction); the three ATNR reflexes are set
+ * to span the training workspace uniformly (see exp_oracle.c). Returns a bit mask of what it
+ * changed (1 field, 2 rest, 4 reflexes, 8 map ranges). */
 int exp_fit_cfg_to_plant(dr_core_cfg_t *cfg, const sim_plant_t *plant);
 
 /* Load --plant (or the default plant) and check it. 0 or -1 (message on stderr). */

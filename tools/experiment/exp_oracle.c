@@ -209,11 +209,12 @@ int exp_fit_cfg_to_plant(dr_core_cfg_t *cfg, const sim_plant_t *p)
         changed |= 2;
     }
     /* The ATNR reflexes (section 3.1, Figs. 6, 7): "the three activation vectors span
-     * uniformly the arm workspace", the arm "extended roughly in the direction the head is
-     * turned". Reflex k: the arm at the middle distance of the training workspace, in the
-     * direction at (2k + 1)/6 of its angular range; its head posture the one a naive observer
-     * with its eye above the shoulder, at the head's height, would take to look there (the
-     * real head sits elsewhere: the reflexes are rough, as in the paper). */
+     * uniformly the arm workspace" and "were computed so that whenever they are used the arm
+     * end-point would move into the camera field of view". Reflex k: the arm at the middle
+     * distance of the training workspace, in the direction at (2k + 1)/6 of its angular range;
+     * its head posture the one that looks at that point (set by the experimenter, as in the
+     * paper; the firmware is only given the three cells). The evaluation targets lie between
+     * and beside them, so the reflex-only map misses them by several centimetres. */
     int nr = lc->n_reflex < 3 ? lc->n_reflex : 3;
     double r = 0.5 * (p->train_r_mm[0] + p->train_r_mm[1]);
     for (int k = 0; k < nr; k++) {
@@ -222,7 +223,8 @@ int exp_fit_cfg_to_plant(dr_core_cfg_t *cfg, const sim_plant_t *p)
         double xy[2] = {r * cos(th), r * sin(th)}, q[2];
         if (sim_plant_ik(q, p, xy, 0.05) != 0 && sim_plant_ik(q, p, xy, 0.0) != 0)
             continue;
-        double pan = th, tilt = -atan2(p->head_mm[2], r);
+        double xyz[3] = {xy[0], xy[1], p->target_height_mm}, pan, tilt;
+        sim_head_angles(&pan, &tilt, p, xyz);
         if (pan < p->pan_range_rad[0] || pan > p->pan_range_rad[1] ||
             tilt < p->tilt_range_rad[0] || tilt > p->tilt_range_rad[1])
             continue;
