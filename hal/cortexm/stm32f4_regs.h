@@ -21,6 +21,7 @@
 #define NVIC_IPR_BYTE(irq) (*(volatile uint8_t *)(uintptr_t)(0xE000E400u + (irq)))
 #define SCB_ICSR REG32(0xE000ED04u)
 #define SCB_ICSR_PENDSTSET 0x04000000u
+#define SCB_ICSR_PENDSTCLR 0x02000000u
 #define SCB_VTOR REG32(0xE000ED08u)
 #define SCB_AIRCR REG32(0xE000ED0Cu)
 #define SCB_SHPR3 REG32(0xE000ED20u)

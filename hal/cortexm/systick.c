@@ -21,6 +21,13 @@ int hal_systick_init(hal_systick_t *t, uint32_t core_hz, uint32_t tick_hz)
     SYST_RVR = t->reload;
     SYST_CVR = 0u;
     SCB_SHPR3 = (SCB_SHPR3 & 0x00FFFFFFu) | (0x40u << 24); /* SysTick priority 4 of 16 */
+    /* start without the interrupt, let the counter load RVR, drop a pending tick (an emulator
+     * may pend one for the 0 -> reload step), then enable the interrupt */
+    SYST_CSR = SYST_CSR_CLKSOURCE | SYST_CSR_ENABLE;
+    for (uint32_t i = 0; i < 1000u && SYST_CVR == 0u; i++) {
+    }
+    SCB_ICSR = SCB_ICSR_PENDSTCLR;
+    t->last_us = 0u;
     SYST_CSR = SYST_CSR_CLKSOURCE | SYST_CSR_TICKINT | SYST_CSR_ENABLE;
     return HAL_OK;
 }
@@ -31,21 +38,27 @@ void hal_systick_isr(hal_systick_t *t)
     t->pending = t->pending + 1u;
 }
 
-/* now = ticks * us_per_tick + (reload - VAL) / cycles_per_us, with ticks read around VAL. */
+/* now = ticks * us_per_tick + (cycles into the period) / cycles_per_us, ticks read around VAL. */
 dr_us_t hal_systick_now_us(hal_systick_t *t)
 {
-    uint32_t a, v, b, pend;
+    uint32_t a, v, b;
     do {
         a = t->ticks;
         v = SYST_CVR;
-        pend = SCB_ICSR & SCB_ICSR_PENDSTSET;
         b = t->ticks;
     } while (a != b);
-    /* the counter wrapped but the ISR has not run yet (interrupts masked, or a higher-priority
-     * handler running): VAL already counts the next period, so count the pending tick too */
-    if (pend && v > t->reload / 2u)
-        a++;
-    return a * t->us_per_tick + (t->reload - v) / t->cycles_per_us;
+    /* the interrupt (ticks++) comes with the 1 -> 0 step of the counter, which starts a
+     * period: VAL then reads 0, reload, reload - 1, ..., 1 (ARMv7-M ARM B3.3) */
+    uint32_t cycles = v == 0u ? 0u : t->reload + 1u - v;
+    dr_us_t now = a * t->us_per_tick + cycles / t->cycles_per_us;
+    /* never backwards: VAL may have wrapped before the interrupt counted the period (interrupt
+     * latency, masked interrupts, or QEMU, whose SysTick pends after the reload); hold the last
+     * value until the interrupt has run. (The ICSR pending bit is no help: QEMU reports it
+     * stale.) */
+    if ((int32_t)(now - t->last_us) < 0 && t->last_us - now < t->us_per_tick)
+        now = t->last_us;
+    t->last_us = now;
+    return now;
 }
 
 int hal_systick_take(hal_systick_t *t)

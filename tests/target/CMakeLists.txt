@@ -21,6 +21,8 @@ if(DR_TARGET_CORTEXM)
     target_compile_definitions(dr-qemu-vectors PRIVATE DR_TV_WITH_CORE=1)
   endif()
   dr_cm_image(dr-qemu-vectors mps2_an386)
+  add_executable(dr-qemu-port qemu_port_main.c)
+  dr_cm_image(dr-qemu-port mps2_an386)
   return()
 endif()
 
@@ -38,6 +40,16 @@ if(TARGET dr_core)
 endif()
 set_tests_properties(test_target_vectors PROPERTIES SKIP_RETURN_CODE 77)
 add_dependencies(test_target_vectors dr_cortexm4_images)
+
+# The port's SysTick clock and semihosting on the emulated Cortex-M4 (label target).
+dr_add_test(NAME test_target_port
+  SOURCES test_target_qemu.c
+  LABELS target
+  ARGS --qemu ${DR_QEMU_SYSTEM_ARM} --image ${DR_M4_BINARY_DIR}/tests/target/dr-qemu-port.elf
+       --expect "INFO semihosting log line, value -42"
+  TIMEOUT 120)
+set_tests_properties(test_target_port PROPERTIES SKIP_RETURN_CODE 77)
+add_dependencies(test_target_port dr_cortexm4_images)
 
 # Pure parts of the bxCAN driver, on the host (label unit).
 dr_add_test(NAME test_bxcan_calc
