@@ -1,9 +1,11 @@
 # Tests of tools/experiment (devreach-experiment):
 #   test_exp_cfg         (unit) flags, learner configuration, statistics
+#   test_exp_json        (unit) the JSON writer
 #   test_exp_run         (sim)  a short end-to-end run: the error falls from the reflex-only map,
 #                               results.json matches results.schema.json, the CSVs exist
 #   test_exp_adapt       (sim)  --change-body on a short run fills the adaptation report
 dr_add_test(NAME test_exp_cfg SOURCES test_exp_cfg.c LABELS unit LIBS dr_experiment_base)
+dr_add_test(NAME test_exp_json SOURCES test_exp_json.c LABELS unit LIBS dr_experiment_base)
 if(TARGET dr_experiment)
   set(_py ${PROJECT_SOURCE_DIR}/.venv/bin/python)
   if(NOT EXISTS ${_py})
