@@ -22,6 +22,9 @@ SECTIONS
     /* const tables holding pointers: GCC names them .data.rel.ro; they are read-only, so
        flash, not RAM */
     *(.data.rel.ro .data.rel.ro.*)
+    /* a library built position-independent (-fPIC) reaches globals through a GOT, addressed
+       PC-relative; statically linked, its entries are constants: flash too */
+    *(.got .got.plt .igot.plt)
     . = ALIGN(4);
   } > FLASH
   .ARM.exidx : { *(.ARM.exidx* .gnu.linkonce.armexidx.*) } > FLASH
