@@ -79,7 +79,7 @@ static int publish_round(hal_tlm_t *tlm, int32_t k)
         tr.hand_pan = 13107 + (30000 >> (n < 15 ? n : 15));
         tr.hand_tilt = -19661 - (30000 >> (n < 15 ? n : 15));
         memcpy(tr.c_issued, st.c, sizeof tr.c_issued);
-        tr.cell = n == 3 ? 0xFFFFu : (uint16_t)((37 * n) % 1024);
+        tr.cell = (uint16_t)(n == 3 ? 0xFFFF : (37 * n) % 1024);
         tr.cell_visits = (uint16_t)(n == 3 ? 0 : 1);
         tr.duration_us = (uint32_t)(400000 + 1000 * n);
         errors += hal_tlm_trial(tlm, &tr) != HAL_OK;

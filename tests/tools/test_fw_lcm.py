@@ -10,7 +10,6 @@ that need no simulator: activations, map, trials, and a joint-space trajectory.
 
 import os
 import sys
-import time
 
 import toolstest as t
 
@@ -24,15 +23,10 @@ def record_fw(path):
     events = []
     for attempt in range(3):
         url = t.lcm_url()
-        if os.path.exists(path):
-            os.remove(path)
-        rec = t.start([os.path.join(t.TOP, "tools/lcmlog/record"), "-o", path, "--url", url])
-        t.wait_for_file(path)
-        time.sleep(0.3)
+        rec = t.start_recorder(path, url)
         pub = t.run([t.env("DR_FW_LCM_PUB"), "--url", url, "--rounds", str(ROUNDS),
                      "--period-ms", "2"])
-        time.sleep(0.3)
-        rc, _, err = t.stop(rec)
+        rc, err = t.stop_recorder(rec, path)
         events = t.read_events(path)
         if pub.returncode != 0 or rc != 0 or len(events) >= want_n:
             return pub.returncode or rc, events

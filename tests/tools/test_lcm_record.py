@@ -9,7 +9,6 @@ bad files get clear errors.
 
 import os
 import sys
-import time
 
 import toolstest as t
 
@@ -44,15 +43,10 @@ def main():
     url2 = t.lcm_url()
     again = os.path.join(work, "replayed.lcm")
     for attempt in range(3):
-        if os.path.exists(again):
-            os.remove(again)
-        r2 = t.start([os.path.join(t.TOP, "tools/lcmlog/record"), "-o", again, "--url", url2])
-        t.wait_for_file(again)
-        time.sleep(0.3)
+        r2 = t.start_recorder(again, url2)
         p = t.run([os.path.join(t.TOP, "tools/lcmlog/replay"), rec, "--url", url2, "--speed",
                    "1"], timeout=30)
-        time.sleep(0.3)
-        t.stop(r2)
+        t.stop_recorder(r2, again, t.log_bytes(got))
         replayed = t.read_events(again)
         if replayed == got or not t.is_subsequence(replayed, got):
             break
@@ -65,15 +59,10 @@ def main():
     # Channel filter of replay.
     url3 = t.lcm_url()
     only = os.path.join(work, "only_trial.lcm")
-    if os.path.exists(only):
-        os.remove(only)
-    r3 = t.start([os.path.join(t.TOP, "tools/lcmlog/record"), "-o", only, "--url", url3])
-    t.wait_for_file(only)
-    time.sleep(0.3)
+    r3 = t.start_recorder(only, url3)
     t.run([os.path.join(t.TOP, "tools/lcmlog/replay"), rec, "--url", url3, "--speed", "4",
            "--channels", "DEVREACH_TRIAL"], timeout=30)
-    time.sleep(0.3)
-    t.stop(r3)
+    t.stop_recorder(r3, only, t.log_bytes([e for e in got if e[0] == "DEVREACH_TRIAL"]))
     ev3 = t.read_events(only)
     t.check(len(ev3) == ROUNDS // 10 and all(c == "DEVREACH_TRIAL" for c, _ in ev3),
             "replay --channels plays only the matching channel", len(ev3))

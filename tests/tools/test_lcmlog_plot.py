@@ -16,7 +16,7 @@ import sys
 import toolstest as t
 
 PLOT = os.path.join(t.TOP, "tools/lcmlog/plot")
-ROUNDS = 400  # 8 s of fixture session, 40 trials
+ROUNDS = 250  # 5 s of fixture session, 25 trials
 NAMES = ("trajectory", "activations", "map", "trials")
 
 

@@ -131,7 +131,7 @@ def record_exact(path, rounds, want, period_ms=5, attempts=3):
     (recorder's returncode, its stderr, recorded events, attempts used)."""
     got = []
     for i in range(1, attempts + 1):
-        rc, err = record(path, rounds, period_ms)
+        rc, err = record(path, rounds, period_ms, expect_bytes=log_bytes(want))
         got = read_events(path)
         if got == want or rc != 0 or not is_subsequence(got, want):
             return rc, err, got, i
@@ -149,19 +149,50 @@ def fixture_log(path, rounds):
     return path
 
 
-def record(path, rounds, period_ms=2, url=None):
-    """Record `rounds` fixture rounds published on LCM with tools/lcmlog/record (lcm-logger).
-    Returns (recorder's returncode, its stderr)."""
-    url = url or lcm_url()
+def log_bytes(events):
+    """The size of an LCM log holding events [(channel, data)]: 28 header bytes per event."""
+    return sum(28 + len(c) + len(d) for c, d in events)
+
+
+def start_recorder(path, url):
+    """tools/lcmlog/record on url into path, once lcm-logger is (very likely) subscribed: it
+    creates the file first, then subscribes; on a loaded machine that takes a while."""
     if os.path.exists(path):
         os.remove(path)
     rec = start([os.path.join(TOP, "tools/lcmlog/record"), "-o", path, "--url", url])
     wait_for_file(path)
-    time.sleep(0.3)
+    time.sleep(1.0)
+    return rec
+
+
+def stop_recorder(rec, path, expect_bytes=None, settle=2.0, limit=20.0):
+    """Stop the recorder once the log holds expect_bytes (or has not grown for settle seconds,
+    at most limit): lcm-logger writes what it received every 100 ms, and a SIGINT sent while it
+    is behind loses what is still in its socket. Returns (returncode, stderr)."""
+    t_end = time.time() + limit
+    last, last_change = -1, time.time()
+    while time.time() < t_end:
+        size = os.path.getsize(path) if os.path.exists(path) else 0
+        if expect_bytes is not None and size >= expect_bytes:
+            time.sleep(0.15)
+            break
+        if size != last:
+            last, last_change = size, time.time()
+        elif time.time() - last_change > settle:
+            break
+        time.sleep(0.1)
+    rc, _, err = stop(rec)
+    return rc, err
+
+
+def record(path, rounds, period_ms=2, url=None, expect_bytes=None):
+    """Record `rounds` fixture rounds published on LCM with tools/lcmlog/record (lcm-logger).
+    Returns (recorder's returncode, its stderr)."""
+    url = url or lcm_url()
+    rec = start_recorder(path, url)
     pub = run([env("DR_FIXTURE_PUB"), "--url", url, "--rounds", str(rounds),
                "--period-ms", str(period_ms)])
-    time.sleep(0.3)
-    rc, _, err = stop(rec)
+    rc, err = stop_recorder(rec, path, expect_bytes)
     if pub.returncode != 0:
         print("toolstest: publisher failed: %s" % pub.stderr, file=sys.stderr)
     return rc, err

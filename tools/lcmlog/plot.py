@@ -52,12 +52,12 @@ def _title(fig, what, s):
 
 def plot_trajectory(s, out, args):
     """Hand path in the plane (DEVREACH_SIM_TRUTH) or in joint space, and q(t)."""
-    plt = _plt()
     truth = s.messages("DEVREACH_SIM_TRUTH")
     status = s.messages("DEVREACH_STATUS")
     if not truth and not status:
         raise NoData("no DEVREACH_SIM_TRUTH or DEVREACH_STATUS events: no trajectory to draw")
     t0 = _t0(s)
+    plt = _plt()
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(13, 5.5))
     _title(fig, "arm trajectory", s)
     if truth:
@@ -102,12 +102,12 @@ def plot_trajectory(s, out, args):
 
 def plot_activations(s, out, args):
     """C_t of the four primitives (Eq. 11) and the commanded torques vs time."""
-    plt = _plt()
     status = s.messages("DEVREACH_STATUS")
     if not status:
         raise NoData("no DEVREACH_STATUS events: no activations to draw")
     t0 = _t0(s)
     ts = _secs(status, t0)
+    plt = _plt()
     fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(12, 7), sharex=True)
     _title(fig, "activations and torques", s)
     for i in range(4):
@@ -141,7 +141,6 @@ def _map_shape(args):
 
 def plot_map(s, out, args):
     """Visited cells vs time and the visit counts of the map at four moments (Eq. 16)."""
-    plt = _plt()
     import numpy as np
     cells = s.messages("DEVREACH_MAP_CELL")
     if not cells:
@@ -160,6 +159,7 @@ def plot_map(s, out, args):
     for m in cells:
         seen.add(m.index)
         visited.append(len(seen))
+    plt = _plt()
     fig = plt.figure(figsize=(14, 7.5))
     _title(fig, "motor-motor map filling in", s)
     gs = fig.add_gridspec(2, 4, height_ratios=[1, 1.3])
@@ -255,13 +255,13 @@ def _truth_at_trials(s, trials):
 def plot_trials(s, out, args):
     """Per trial: endpoint error (mm, simulator's truth, the paper's Table 1 measure) when the
     log has DEVREACH_SIM_TRUTH, error |hand - target| in head angles, and the reach duration."""
-    plt = _plt()
     trials = s.messages("DEVREACH_TRIAL")
     if not trials:
         raise NoData("no DEVREACH_TRIAL events: no trials to draw")
     truth = _truth_at_trials(s, trials)
     with_mm = [(m, tr) for m, tr in zip(trials, truth) if tr is not None]
     n = 3 if with_mm else 2
+    plt = _plt()
     fig, axes = plt.subplots(n, 1, figsize=(12, 3.4 * n + 0.6), sharex=True)
     _title(fig, "trial errors", s)
     k = 0
