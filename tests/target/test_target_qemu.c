@@ -61,7 +61,7 @@ int main(int argc, char **argv)
         dup2(fd[1], 1);
         close(fd[0]);
         close(fd[1]);
-        execl(qemu, qemu, "-M", "mps2-an386", "-icount", "shift=0", "-nographic", "-monitor",
+        execl(qemu, qemu, "-M", "mps2-an386", "-icount", "shift=0,sleep=off", "-nographic", "-monitor",
               "none", "-serial", "none", "-semihosting-config", "enable=on,target=native",
               "-kernel", image, (char *)0);
         fprintf(stderr, "exec %s: %s\n", qemu, strerror(errno));
