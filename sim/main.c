@@ -250,6 +250,7 @@ int main(int argc, char **argv)
     const uint64_t truth_every = truth_hz > 0 ? (uint64_t)llround(1.0 / (truth_hz * dt)) : 0;
     double t0 = wall_s(), wait_start = t0;
     unsigned long forced = 0;
+    int starved = 0;
     while (!g_stop && !sim_world_done(&w) &&
            (duration <= 0 || sim_world_now_us(&w) * 1e-6 < duration)) {
         handle_lcm(app.lcm, 0);
@@ -262,20 +263,24 @@ int main(int argc, char **argv)
         } else {
             /* lockstep: take the commands now on the bus; step once every armed axis has its
              * command. Disarmed, the world runs at wall-clock pace; a firmware that stops
-             * sending is waited for 100 ms, then time goes on (its drivers' watchdogs trip). */
+             * sending is waited for 100 ms, then time goes on at wall-clock pace (its drivers'
+             * watchdogs trip) until its commands come back. */
             sim_drv_bank_poll(&w.drv, sim_world_now_us(&w));
             int armed = 0;
             for (int j = 0; j < SIM_N_JOINTS; j++)
                 armed |= w.drv.drv[j].axis_state == DR_ODRV_AXIS_STATE_CLOSED_LOOP_CONTROL;
             double now = wall_s();
-            if (armed) {
+            if (armed && !starved) {
                 if (!sim_drv_bank_commands_in(&w.drv)) {
                     if (now - wait_start < 0.1) {
                         handle_lcm(app.lcm, 50);
                         continue;
                     }
                     forced++;
+                    starved = 1; /* go on at wall-clock pace until commands come back */
                 }
+            } else if (armed && sim_drv_bank_commands_in(&w.drv)) {
+                starved = 0;
             } else if (now < wait_start + dt) {
                 handle_lcm(app.lcm, (int)((wait_start + dt - now) * 1e6));
                 continue;
@@ -304,10 +309,13 @@ int main(int argc, char **argv)
     sim_world_error_stats(&w, &mean, &sd);
     fprintf(stderr,
             "devreach-sim: %.2f s simulated in %.2f s, %d reaches, error %.1f +- %.1f mm, "
-            "%lu gaze requests (%lu bad), %lu forced steps, watchdog trips %u/%u\n",
+            "%lu gaze requests (%lu bad), %lu forced steps, watchdog trips %u/%u, "
+            "rejected frames %u/%u, unknown %u/%u, torque commands %u/%u\n",
             sim_world_now_us(&w) * 1e-6, wall_s() - t0, sim_world_n_reaches(&w), mean, sd,
             app.gaze_rx, app.gaze_bad, forced, w.drv.drv[0].stats.watchdog_trips,
-            w.drv.drv[1].stats.watchdog_trips);
+            w.drv.drv[1].stats.watchdog_trips, w.drv.drv[0].stats.rejected,
+            w.drv.drv[1].stats.rejected, w.drv.drv[0].stats.unknown, w.drv.drv[1].stats.unknown,
+            w.drv.drv[0].stats.torque_cmds, w.drv.drv[1].stats.torque_cmds);
     if (tf)
         fclose(tf);
     if (rf)

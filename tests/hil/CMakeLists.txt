@@ -42,3 +42,5 @@ dr_hil_case(smoke_can TIMEOUT 60)
 dr_hil_case(smoke_lcm NEEDS hil_lcm TIMEOUT 60)
 dr_hil_case(runner_host_path NEEDS hil_lcm TIMEOUT 90)
 dr_hil_case(runner_no_path TIMEOUT 60)
+# devreach-sim's drivers on vcan (cansend), its head on LCM (sim_lcm_probe): see the case.
+dr_hil_case(sim_vcan NEEDS devreach-sim sim_lcm_probe TIMEOUT 180)

@@ -10,3 +10,7 @@ endif()
 dr_add_test(NAME test_sim_retina SOURCES test_retina.c LABELS sim LIBS dr_sim TIMEOUT 60)
 dr_add_test(NAME test_sim_head SOURCES test_head.c LABELS sim LIBS dr_sim TIMEOUT 60)
 dr_add_test(NAME test_sim_world SOURCES test_world.c oracle.c LABELS sim LIBS dr_sim TIMEOUT 60)
+
+# sim_lcm_probe: devreach-sim's LCM side for the hil case tests/hil/cases/sim_vcan.sh (no test).
+add_executable(sim_lcm_probe sim_lcm_probe.c)
+target_link_libraries(sim_lcm_probe PRIVATE dr_sim dr_lcmtypes PkgConfig::LCM dr_warnings)
