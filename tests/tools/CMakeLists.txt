@@ -29,7 +29,7 @@ function(dr_tool_test name)
   file(MAKE_DIRECTORY ${_wd})
   add_test(NAME ${name} COMMAND ${DR_VENV_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/${name}.py
            WORKING_DIRECTORY ${_wd})
-  set_tests_properties(${name} PROPERTIES LABELS lcm TIMEOUT 120
+  set_tests_properties(${name} PROPERTIES LABELS lcm TIMEOUT 180
                        ENVIRONMENT "${_env};${A_ENV}")
 endfunction()
 

@@ -37,7 +37,24 @@ def png_colours(path):
 
 
 def plot(*args):
+    """tools/lcmlog/plot ARGS as a person runs it (the wrapper, the venv, the types)."""
     return t.run([PLOT] + list(args), timeout=90)
+
+
+def plot_here(*args):
+    """plot.py's main(ARGS) in this process (matplotlib imported once: the error cases and
+    the smaller plots cost less on a loaded machine). Same result shape as plot()."""
+    import contextlib
+    import io
+    import subprocess
+    import plot as plot_py
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        try:
+            rc = plot_py.main(list(args))
+        except SystemExit as e:  # argparse: --help (0) and usage errors (2)
+            rc = e.code if isinstance(e.code, int) else 2
+    return subprocess.CompletedProcess(args, rc, out.getvalue(), err.getvalue())
 
 
 def main():
@@ -59,12 +76,12 @@ def main():
                 "%s.png is a PNG of a readable size" % name, size)
         if size:
             t.check(png_colours(png) > 50, "%s.png draws something (colours)" % name)
-    p = plot("trials", log)  # default folder next to the log
+    p = plot_here("trials", log)  # default folder next to the log
     t.check(p.returncode == 0 and os.path.exists(os.path.join(work, "session-plots",
                                                               "trials.png")),
             "default out dir is <log>-plots", p.stdout + p.stderr)
 
-    p = plot("info", log)
+    p = plot_here("info", log)
     for ch in t.CHANNELS:
         want = ROUNDS // 10 if ch == "DEVREACH_TRIAL" else ROUNDS
         t.check(any(l.split()[:2] == [ch, str(want)] for l in p.stdout.splitlines()),
@@ -74,7 +91,7 @@ def main():
     p = plot("--help")
     t.check(p.returncode == 0 and all(n in p.stdout for n in NAMES), "plot --help", p.stdout)
     for sub in ("all",) + NAMES + ("info",):
-        p = plot(sub, "--help")
+        p = plot_here(sub, "--help")
         t.check(p.returncode == 0 and "LOG" in p.stdout, "plot %s --help" % sub, p.stdout)
 
     # Truncated: cut in the middle of an event.
@@ -87,7 +104,7 @@ def main():
             "a truncated log exits 3 and says truncated", p.stderr)
     t.check(not os.path.exists(os.path.join(work, "tplots", "map.png")),
             "no plots from a truncated log by default")
-    p = plot("trials", trunc, "-o", os.path.join(work, "tplots"), "--allow-truncated")
+    p = plot_here("trials", trunc, "-o", os.path.join(work, "tplots"), "--allow-truncated")
     t.check(p.returncode == 0 and "warning" in p.stderr and "truncated" in p.stderr,
             "--allow-truncated plots the complete events with a warning", p.stderr)
     # Cut right after the header of an event (the reader must not pass it as complete).
@@ -95,7 +112,7 @@ def main():
     first_len = 28 + len("DEVREACH_STATUS") + struct.unpack(">i", data[24:28])[0]
     with open(hdr, "wb") as f:
         f.write(data[:first_len + 28])
-    p = plot("info", hdr)
+    p = plot_here("info", hdr)
     t.check(p.returncode == 3 and "truncated" in p.stderr, "a log cut after a header: truncated",
             p.stderr)
 
@@ -109,10 +126,10 @@ def main():
             dst.write_event(ev.timestamp, "SOMEONE_ELSE", b"\x00" * 12)
     src.close()
     dst.close()
-    p = plot(unk, "-o", os.path.join(work, "uplots"))
+    p = plot_here(unk, "-o", os.path.join(work, "uplots"))
     t.check(p.returncode == 3 and "SOMEONE_ELSE" in p.stderr and "--skip-unknown" in p.stderr,
             "an unknown channel exits 3 and names it", p.stderr)
-    p = plot("activations", unk, "-o", os.path.join(work, "uplots"), "--skip-unknown")
+    p = plot_here("activations", unk, "-o", os.path.join(work, "uplots"), "--skip-unknown")
     t.check(p.returncode == 0 and "SOMEONE_ELSE" in p.stderr,
             "--skip-unknown plots and still warns", p.stderr)
 
@@ -121,7 +138,7 @@ def main():
     dst = lcm.EventLog(other, "w", overwrite=True)
     dst.write_event(1, "DEVREACH_STATUS", b"\x01\x02\x03\x04\x05\x06\x07\x08" + b"\x00" * 200)
     dst.close()
-    p = plot(other)
+    p = plot_here(other)
     t.check(p.returncode == 3 and "do not decode" in p.stderr and "DEVREACH_STATUS" in p.stderr,
             "events of other types exit 3 with a fingerprint message", p.stderr)
 
@@ -129,15 +146,15 @@ def main():
     junk = os.path.join(work, "junk.lcm")
     with open(junk, "w") as f:
         f.write("(1700000000.000000) can0 021#0000000008000000\n")
-    p = plot(junk)
+    p = plot_here(junk)
     t.check(p.returncode == 3 and "not an LCM log" in p.stderr, "a text file is not a log",
             p.stderr)
     empty = os.path.join(work, "empty.lcm")
     open(empty, "wb").close()
-    p = plot(empty)
+    p = plot_here(empty)
     t.check(p.returncode == 3 and "empty" in p.stderr, "an empty file is reported empty",
             p.stderr)
-    p = plot(os.path.join(work, "nope.lcm"))
+    p = plot_here(os.path.join(work, "nope.lcm"))
     t.check(p.returncode == 3 and "no such file" in p.stderr, "a missing file", p.stderr)
 
     # A log without trials: `plot trials` exits 4; `plot all` makes the others, says why not.
@@ -149,18 +166,18 @@ def main():
             dst.write_event(ev.timestamp, ev.channel, ev.data)
     src.close()
     dst.close()
-    p = plot("trials", st, "-o", os.path.join(work, "splots"))
+    p = plot_here("trials", st, "-o", os.path.join(work, "splots"))
     t.check(p.returncode == 4 and "no DEVREACH_TRIAL" in p.stderr,
             "plot trials without trials exits 4", p.stderr)
-    p = plot(st, "-o", os.path.join(work, "splots"))
+    p = plot_here(st, "-o", os.path.join(work, "splots"))
     t.check(p.returncode == 0 and "skipped trials" in p.stderr and
             os.path.exists(os.path.join(work, "splots", "activations.png")),
             "plot all makes what it can and names what it skipped", p.stdout + p.stderr)
 
     # Bad flags.
-    p = plot("map", log, "--map-size", "0")
+    p = plot_here("map", log, "--map-size", "0")
     t.check(p.returncode == 2 and "--map-size" in p.stderr, "--map-size 0 is refused", p.stderr)
-    p = plot("map", log, "--map-size", "8", "-o", os.path.join(work, "mplots"))
+    p = plot_here("map", log, "--map-size", "8", "-o", os.path.join(work, "mplots"))
     t.check(p.returncode == 4 and "outside a 8 x 8 map" in p.stderr,
             "map cells outside --map-size are reported", p.stderr)
     return t.end()
