@@ -10,6 +10,10 @@ endif()
 dr_add_test(NAME test_sim_retina SOURCES test_retina.c LABELS sim LIBS dr_sim TIMEOUT 60)
 dr_add_test(NAME test_sim_head SOURCES test_head.c LABELS sim LIBS dr_sim TIMEOUT 60)
 dr_add_test(NAME test_sim_world SOURCES test_world.c oracle.c LABELS sim LIBS dr_sim TIMEOUT 60)
+if(TARGET dr_hal_inproc)
+  target_link_libraries(test_sim_world PRIVATE dr_hal_inproc)
+  target_compile_definitions(test_sim_world PRIVATE SIM_TEST_HAL_INPROC=1)
+endif()
 
 # sim_lcm_probe: devreach-sim's LCM side for the hil case tests/hil/cases/sim_vcan.sh (no test).
 add_executable(sim_lcm_probe sim_lcm_probe.c)

@@ -10,11 +10,16 @@
 #include "oracle.h"
 #include "sim/world.h"
 #include "tests/testlib.h"
+#ifdef SIM_TEST_HAL_INPROC
+#include "hal/inproc/can_bus.h"
+#endif
 
 static sim_world_t w;
 
 /* Run scenario sc with seed in lockstep until done (or max_s); logs go to the two files.
  * Returns the number of reaches. */
+static hal_can_t *g_drv_can, *g_host_can; /* NULL: the world's own bus */
+
 static int run(const sim_scenario_t *sc, uint64_t seed, FILE *truth, FILE *reach, double max_s,
                double *mean_err)
 {
@@ -24,6 +29,7 @@ static int run(const sim_scenario_t *sc, uint64_t seed, FILE *truth, FILE *reach
     cfg.seed = seed;
     cfg.truth_csv = truth;
     cfg.reach_csv = reach;
+    cfg.can = g_drv_can;
     static oracle_t o;
     cfg.on_fixation = oracle_on_fixation;
     cfg.fix_ctx = &o;
@@ -32,7 +38,7 @@ static int run(const sim_scenario_t *sc, uint64_t seed, FILE *truth, FILE *reach
         printf("%s\n", err);
         return -1;
     }
-    oracle_init(&o, &w, sim_world_host_can(&w));
+    oracle_init(&o, &w, g_host_can ? g_host_can : sim_world_host_can(&w));
     dr_us_t now = 0;
     while (!sim_world_done(&w) && now < (dr_us_t)(max_s * 1e6)) {
         oracle_tick(&o, now);
@@ -127,6 +133,22 @@ int main(void)
     fclose(ar);
     fclose(br);
     fclose(cr);
+
+#ifdef SIM_TEST_HAL_INPROC
+    /* the drivers on the HAL's in-process bus (hal/inproc/can_bus.h), as the experiment runs */
+    {
+        static hal_bus_t hb;
+        CHECK_EQ(hal_bus_init(&hb, 2, 1), HAL_OK);
+        g_host_can = hal_bus_node(&hb, 0);
+        g_drv_can = hal_bus_node(&hb, 1);
+        sim_scenario_t ev1 = {SIM_SCEN_EVALUATE, 1};
+        CHECK_EQ(run(&ev1, 5, NULL, NULL, 30, &err), 3);
+        CHECK(err < 10.0);
+        CHECK(hb.frames > 10000);
+        sim_world_free(&w);
+        g_host_can = g_drv_can = NULL;
+    }
+#endif
 
     /* the body changes: a forearm 10 % longer; the arm keeps its posture, the hand moves out,
      * the camera sees the new marker */
