@@ -56,8 +56,8 @@ int main(int argc, char **argv)
     const char *seeds = argc > 1 ? argv[1] : "1-10";
     if (run("1", 0, "out/bench_experiment/default") != 0)
         return 1;
-    printf("bench_experiment: default run (1 seed, %d trials, %zu evaluations + oracle, tracking, "
-           "full stack): %.2f s wall (budget 30 s: %s)\n",
+    printf("bench_experiment: default run (1 seed, both learners, %d trials, %zu evaluations + "
+           "oracle each, tracking, full stack): %.2f s wall (budget 30 s: %s)\n",
            o.trials, (size_t)o.n_checkpoints, r.wall_s, r.wall_s < 30.0 ? "PASS" : "FAIL");
     if (run(seeds, 1, "out/bench_experiment/compare") != 0)
         return 1;

@@ -39,7 +39,9 @@ void exp_cli_usage(FILE *f, const char *prog)
             "                        Repeatable; later keys win. Default: devreach's best learner.\n"
             "  --paper               the paper's learner (16x16, nearest visited cell, Eq. 16,\n"
             "                        noise 0.1), same as --map-config learner=paper\n"
-            "  --compare             also run the paper's learner and print both side by side\n"
+            "  --compare             also run the paper's learner (or, with --paper, devreach's)\n"
+            "                        and print both side by side (the default)\n"
+            "  --no-compare          run the one learner only\n"
             "  --change-body SPEC    LINK=SCALE@TRIALS, e.g. forearm=1.1@134: scale a link after\n"
             "                        TRIALS training trials (first seed), keep training and\n"
             "                        evaluating, report the trials until the error is back\n"
@@ -74,6 +76,7 @@ static void defaults(exp_opts_t *o)
     o->reaches = 10;
     snprintf(o->out, sizeof o->out, "out/experiment");
     exp_learner_default(&o->learner);
+    o->compare = 1;
     o->oracle = 1;
     o->plots = 1;
     o->track = 1;
@@ -212,6 +215,9 @@ int exp_cli_parse(exp_opts_t *o, int argc, char **argv, FILE *err)
         } else if (strcmp(flag, "--compare") == 0) {
             NO_VALUE();
             o->compare = 1;
+        } else if (strcmp(flag, "--no-compare") == 0) {
+            NO_VALUE();
+            o->compare = 0;
         } else if (strcmp(flag, "--change-body") == 0) {
             NEED_VALUE();
             if (exp_change_parse(&o->change, v, msg, sizeof msg) != 0) {
@@ -311,9 +317,6 @@ int exp_cli_parse(exp_opts_t *o, int argc, char **argv, FILE *err)
                 "trials): the change is made after it, on the first seed (use @%d or more)\n",
                 prog, o->change.at_trial, o->trials, o->trials);
         return -1;
-    }
-    if (o->compare && strcmp(o->learner.name, "paper") == 0) {
-        /* --compare beside the paper's learner: compare with devreach's best instead. */
     }
     return 0;
 }

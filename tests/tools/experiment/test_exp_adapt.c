@@ -18,7 +18,7 @@ int main(void)
     char *argv[] = {"devreach-experiment", "--trials", "10", "--checkpoints", "0,10",
                     "--reaches", "2", "--change-body", "forearm=1.1@10", "--adapt-trials",
                     "20", "--adapt-every", "10", "--out", (char *)out, "--no-oracle",
-                    "--no-plots", "--no-track", "--no-progress", "--quiet", NULL};
+                    "--no-plots", "--no-track", "--no-compare", "--no-progress", "--quiet", NULL};
     int argc = (int)(sizeof argv / sizeof argv[0]) - 1;
     CHECK_EQ(exp_cli_parse(&o, argc, argv, stderr), 0);
     CHECK_EQ(o.change.enabled, 1);

@@ -38,6 +38,9 @@ int main(void)
     CHECK_EQ(o.reaches, 10);
     CHECK(strcmp(o.out, "out/experiment") == 0);
     CHECK(strcmp(o.learner.name, "devreach") == 0);
+    CHECK_EQ(o.compare, 1);
+    CHECK_EQ(parse(&o, "--no-compare", NULL, NULL, NULL), 0);
+    CHECK_EQ(o.compare, 0);
 
     /* --trials alone keeps the default checkpoints below it and adds it. */
     CHECK_EQ(parse(&o, "--trials", "60", NULL, NULL), 0);

@@ -40,7 +40,7 @@ int main(void)
 {
     const char *out = DR_TEST_OUT;
     char *argv[] = {"devreach-experiment", "--trials", "20", "--checkpoints", "0,20",
-                    "--reaches", "3", "--out", (char *)out, "--no-plots", "--no-track",
+                    "--reaches", "3", "--out", (char *)out, "--no-plots", "--no-track", "--no-compare",
                     "--no-progress", "--quiet", NULL};
     int argc = (int)(sizeof argv / sizeof argv[0]) - 1;
     CHECK_EQ(exp_cli_parse(&o, argc, argv, stderr), 0);
