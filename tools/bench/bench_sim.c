@@ -25,6 +25,14 @@ static double wall_s(void)
     return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
 }
 
+/* CPU time of this process: less sensitive than wall time to other loads on the machine. */
+static double cpu_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
+}
+
 static void put_torque(hal_can_t *c, int node, double nm)
 {
     hal_can_frame_t f;
@@ -69,7 +77,7 @@ static double bench_arm(double sim_s)
     double q[2] = {p->q_rest_rad[0], p->q_rest_rad[1]}, qd[2] = {0, 0};
     const double goals[2][2] = {{0.6, 1.4}, {1.5, 2.2}};
     uint64_t n = (uint64_t)(sim_s / p->dt_s), frames = 0;
-    double t0 = wall_s();
+    double t0 = wall_s(), c0 = cpu_s();
     dr_us_t now = 0;
     for (uint64_t k = 0; k < n; k++) {
         hal_can_frame_t f;
@@ -90,11 +98,12 @@ static double bench_arm(double sim_s)
         sim_world_step(&w, now);
         now += sim_world_dt_us(&w);
     }
-    double dt = wall_s() - t0;
+    double dt = wall_s() - t0, dc = cpu_s() - c0;
     double rtf = sim_s / dt;
-    printf("arm alone:  %.0f s simulated in %.3f s wall: %.0f x real time (%.2f us/step, "
-           "%llu frames to the controller, %u watchdog trips)\n",
-           sim_s, dt, rtf, dt / (double)n * 1e6, (unsigned long long)frames,
+    printf("arm alone:  %.0f s simulated in %.3f s wall (%.3f s CPU): %.0f x real time by the "
+           "wall clock, %.0f x by CPU time (%.2f us/step, %llu frames to the controller, "
+           "%u watchdog trips)\n",
+           sim_s, dt, dc, rtf, sim_s / dc, dt / (double)n * 1e6, (unsigned long long)frames,
            w.drv.drv[0].stats.watchdog_trips + w.drv.drv[1].stats.watchdog_trips);
     sim_world_free(&w);
     return rtf;
@@ -117,19 +126,21 @@ static void bench_world(double sim_s)
     }
     oracle_init(&o, &w, sim_world_host_can(&w));
     uint64_t n = (uint64_t)(sim_s / w.plant.dt_s);
-    double t0 = wall_s();
+    double t0 = wall_s(), c0 = cpu_s();
     dr_us_t now = 0;
     for (uint64_t k = 0; k < n && !sim_world_done(&w); k++) {
         oracle_tick(&o, now);
         sim_world_step(&w, now);
         now += sim_world_dt_us(&w);
     }
-    double dt = wall_s() - t0;
+    double dt = wall_s() - t0, dc = cpu_s() - c0;
     double mean, sd;
     sim_world_error_stats(&w, &mean, &sd);
-    printf("world:      %.0f s simulated in %.3f s wall: %.0f x real time (%lu camera frames, "
-           "%d reaches, oracle error %.1f +- %.1f mm; includes the oracle's own time)\n",
-           now * 1e-6, dt, now * 1e-6 / dt, w.frames, sim_world_n_reaches(&w), mean, sd);
+    printf("world:      %.0f s simulated in %.3f s wall (%.3f s CPU): %.0f x real time by the "
+           "wall clock, %.0f x by CPU time (%lu camera frames, %d reaches, oracle error %.1f +- "
+           "%.1f mm; includes the oracle's own time)\n",
+           now * 1e-6, dt, dc, now * 1e-6 / dt, now * 1e-6 / dc, w.frames,
+           sim_world_n_reaches(&w), mean, sd);
     /* one camera frame alone */
     int frames = 200;
     t0 = wall_s();
@@ -150,6 +161,7 @@ int main(int argc, char **argv)
     }
     double rtf = bench_arm(sim_s);
     bench_world(sim_s);
-    printf("target: arm alone >= 500 x real time: %s\n", rtf >= 500 ? "met" : "NOT met");
+    printf("target: arm alone >= 500 x real time (wall clock): %s%s\n", rtf >= 500 ? "met" : "NOT met",
+           rtf >= 500 ? "" : " (is the machine busy? compare the CPU-time figure)");
     return 0;
 }
