@@ -174,6 +174,39 @@ def main():
             os.path.exists(os.path.join(work, "splots", "activations.png")),
             "plot all makes what it can and names what it skipped", p.stdout + p.stderr)
 
+    # Two clocks: the firmware's messages 1000 s ahead of the simulator's (as devreach-fw's
+    # CLOCK_MONOTONIC against devreach-sim's simulated time). Trials pair with the same truth
+    # samples (by the recorder's timestamps), and each clock's axis starts at 0.
+    import devreach
+    import devreach_log
+    import plot as plot_py
+    shifted = os.path.join(work, "two_clocks.lcm")
+    src = lcm.EventLog(log, "r")
+    dst = lcm.EventLog(shifted, "w", overwrite=True)
+    for ev in src:
+        data = ev.data
+        if ev.channel in plot_py.FW:
+            m = getattr(devreach, devreach_log.CHANNELS[ev.channel]).decode(ev.data)
+            m.utime += 1000 * 1000000
+            data = m.encode()
+        dst.write_event(ev.timestamp, ev.channel, data)
+    src.close()
+    dst.close()
+    a = devreach_log.read_log(log)
+    b = devreach_log.read_log(shifted)
+    pa = [m.utime if m else None for m in plot_py._truth_at_trials(a)]
+    pb = [m.utime if m else None for m in plot_py._truth_at_trials(b)]
+    t.check(pa == pb and all(x is not None for x in pa),
+            "trials pair with the same truth samples whatever the firmware's clock", (pa, pb))
+    t.check(all(tr.utime - 1000 * 1000000 >= u for tr, u in
+                zip(b.messages("DEVREACH_TRIAL"), pb)),
+            "each trial pairs with a truth sample from before its end", pb[:5])
+    t.check(plot_py._t0(b, plot_py.FW) - plot_py._t0(b, plot_py.SIM) == 1000 * 1000000 and
+            plot_py._secs(b.messages("DEVREACH_STATUS"), plot_py._t0(b, plot_py.FW))[0] == 0.0,
+            "each clock's time axis has its own origin")
+    p = plot_here("trajectory", shifted, "-o", os.path.join(work, "cplots"))
+    t.check(p.returncode == 0, "plots of a two-clock log", p.stderr)
+
     # Bad flags.
     p = plot_here("map", log, "--map-size", "0")
     t.check(p.returncode == 2 and "--map-size" in p.stderr, "--map-size 0 is refused", p.stderr)

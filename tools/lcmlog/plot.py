@@ -36,9 +36,16 @@ def _plt():
     return plt
 
 
-def _t0(s):
-    """The earliest message utime of the session (us), the origin of every time axis."""
-    ts = [m.utime for ch in s.events for _, m in s.events[ch]]
+# The two clocks of a session: the firmware stamps its messages with its clock, the simulator
+# with simulated time. Each time axis uses the earliest utime of its own clock as origin; the
+# recorder's timestamps (one clock for all) pair messages across the two.
+FW = ("DEVREACH_STATUS", "DEVREACH_TRIAL", "DEVREACH_MAP_CELL", "DEVREACH_GAZE")
+SIM = ("DEVREACH_SIM_TRUTH", "DEVREACH_FIXATION")
+
+
+def _t0(s, channels):
+    """The earliest message utime (us) on channels: the origin of their time axes."""
+    ts = [m.utime for ch in channels for _, m in s.events[ch]]
     return min(ts) if ts else 0
 
 
@@ -56,14 +63,14 @@ def plot_trajectory(s, out, args):
     status = s.messages("DEVREACH_STATUS")
     if not truth and not status:
         raise NoData("no DEVREACH_SIM_TRUTH or DEVREACH_STATUS events: no trajectory to draw")
-    t0 = _t0(s)
     plt = _plt()
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(13, 5.5))
     _title(fig, "arm trajectory", s)
     if truth:
         x = [m.hand_mm[0] for m in truth]
         y = [m.hand_mm[1] for m in truth]
-        sc = ax1.scatter(x, y, c=_secs(truth, t0), s=4, cmap="viridis")
+        sc = ax1.scatter(x, y, c=_secs(truth, _t0(s, SIM)), s=4, cmap="viridis")
+        clock = "simulator's clock"
         ax1.plot(x, y, color="0.7", linewidth=0.5, zorder=0)
         tx = {}
         for m in truth:
@@ -79,18 +86,19 @@ def plot_trajectory(s, out, args):
     else:
         q0 = [m.q_rad[0] for m in status]
         q1 = [m.q_rad[1] for m in status]
-        sc = ax1.scatter(q0, q1, c=_secs(status, t0), s=4, cmap="viridis")
+        sc = ax1.scatter(q0, q1, c=_secs(status, _t0(s, FW)), s=4, cmap="viridis")
+        clock = "firmware's clock"
         ax1.set_xlabel("shoulder angle q1 (rad)")
         ax1.set_ylabel("elbow angle q2 (rad)")
         ax1.set_title("joint-space path (no DEVREACH_SIM_TRUTH in the log)")
-    fig.colorbar(sc, ax=ax1, label="time (s)")
+    fig.colorbar(sc, ax=ax1, label="time (s, %s)" % clock)
     ax1.grid(True, alpha=0.3)
 
     src = status if status else truth
-    ts = _secs(src, t0)
+    ts = _secs(src, _t0(s, FW if status else SIM))
     ax2.plot(ts, [m.q_rad[0] for m in src], label="shoulder q1")
     ax2.plot(ts, [m.q_rad[1] for m in src], label="elbow q2")
-    ax2.set_xlabel("time (s)")
+    ax2.set_xlabel("time (s, %s)" % ("firmware's clock" if status else "simulator's clock"))
     ax2.set_ylabel("joint angle (rad)")
     ax2.set_title("joint angles (%s)" % ("DEVREACH_STATUS" if status else "DEVREACH_SIM_TRUTH"))
     ax2.grid(True, alpha=0.3)
@@ -105,7 +113,7 @@ def plot_activations(s, out, args):
     status = s.messages("DEVREACH_STATUS")
     if not status:
         raise NoData("no DEVREACH_STATUS events: no activations to draw")
-    t0 = _t0(s)
+    t0 = _t0(s, FW)
     ts = _secs(status, t0)
     plt = _plt()
     fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(12, 7), sharex=True)
@@ -152,7 +160,7 @@ def plot_map(s, out, args):
         raise NoData("DEVREACH_MAP_CELL index %d is outside a %d x %d map (%d such events): "
                      "pass the firmware's map size with --map-size (or --map-pan, --map-tilt)"
                      % (bad[0], n_pan, n_tilt, len(bad)))
-    t0 = _t0(s)
+    t0 = _t0(s, FW)
     ts = _secs(cells, t0)
     seen = set()
     visited = []
@@ -240,15 +248,17 @@ def _error_panel(ax, trials, err, ylabel, title):
     ax.grid(True, alpha=0.3)
 
 
-def _truth_at_trials(s, trials):
-    """For each trial, the last DEVREACH_SIM_TRUTH at or before its utime (None if none)."""
+def _truth_at_trials(s):
+    """For each DEVREACH_TRIAL, the last DEVREACH_SIM_TRUTH the recorder got before it (None if
+    none): paired by the recorder's timestamps, the firmware and the simulator having clocks of
+    their own."""
     import bisect
-    truth = s.messages("DEVREACH_SIM_TRUTH")
-    ts = [m.utime for m in truth]
+    truth = s.events["DEVREACH_SIM_TRUTH"]
+    ts = [t for t, _ in truth]
     out = []
-    for m in trials:
-        i = bisect.bisect_right(ts, m.utime) - 1
-        out.append(truth[i] if i >= 0 else None)
+    for t, m in s.events["DEVREACH_TRIAL"]:
+        i = bisect.bisect_right(ts, t) - 1
+        out.append(truth[i][1] if i >= 0 else None)
     return out
 
 
@@ -258,7 +268,7 @@ def plot_trials(s, out, args):
     trials = s.messages("DEVREACH_TRIAL")
     if not trials:
         raise NoData("no DEVREACH_TRIAL events: no trials to draw")
-    truth = _truth_at_trials(s, trials)
+    truth = _truth_at_trials(s)
     with_mm = [(m, tr) for m, tr in zip(trials, truth) if tr is not None]
     n = 3 if with_mm else 2
     plt = _plt()
@@ -303,10 +313,14 @@ DRAW = {"trajectory": plot_trajectory, "activations": plot_activations, "map": p
 
 
 def info(s, args):
-    t0 = _t0(s)
-    ts = [m.utime for ch in s.events for _, m in s.events[ch]]
-    print("%s: %d events, message time %.3f s" % (s.path, s.n_events,
-                                                   (max(ts) - t0) * 1e-6 if ts else 0.0))
+    rec = [t for ch in s.events for t, _ in s.events[ch]]
+    print("%s: %d events over %.3f s of the recorder's clock" % (
+        s.path, s.n_events, (max(rec) - min(rec)) * 1e-6 if rec else 0.0))
+    for name, group in (("firmware", FW), ("simulator", SIM)):
+        ts = [m.utime for ch in group for _, m in s.events[ch]]
+        if ts:
+            print("  %s messages span %.3f s of the %s's clock" % (
+                name, (max(ts) - min(ts)) * 1e-6, name))
     for ch, n in sorted(s.counts().items()):
         print("  %-20s %8d  devreach.%s" % (ch, n, dl.CHANNELS[ch]))
     for ch, n in sorted(s.unknown.items()):
