@@ -248,7 +248,8 @@ int main(void)
           (uint32_t)-dr_app_load_map(&app));
 
     uint32_t ctrl_hb = 0, ctrl_status = 0, gaze_frames = 0, fixations_sent = 0, n_target = 0;
-    uint32_t worst_ticks = 0, seq = 0;
+    uint32_t worst_ticks = 0, seq = 0, worst_poll = 0, worst_tick = 0, worst_tick_k = 0;
+    uint64_t sum_ticks = 0;
     uint8_t look = 0xFF;
     int64_t fix_at = -1;
     hal_can_frame_t pending_fix;
@@ -303,10 +304,18 @@ int main(void)
         /* the firmware, as the board's loop runs it */
         uint32_t t0 = dr_mps2_timer_ticks();
         dr_app_poll(&app, now);
+        uint32_t t1 = dr_mps2_timer_ticks();
         dr_app_tick(&app, now);
-        uint32_t dt = dr_mps2_timer_ticks() - t0;
-        if (dt > worst_ticks)
-            worst_ticks = dt;
+        uint32_t t2 = dr_mps2_timer_ticks();
+        if (t2 - t0 > worst_ticks)
+            worst_ticks = t2 - t0;
+        if (t1 - t0 > worst_poll)
+            worst_poll = t1 - t0;
+        if (t2 - t1 > worst_tick) {
+            worst_tick = t2 - t1;
+            worst_tick_k = k;
+        }
+        sum_ticks += t2 - t0;
         k++;
     }
 
@@ -330,8 +339,16 @@ int main(void)
     check(app.core.faults == 0u, "no fault latched (faults)", app.core.faults);
     check(systick.overruns == 0u, "the loop kept up with SysTick (overruns)", systick.overruns);
     check(to_fw.dropped + from_fw.dropped == 0u, "no bus queue overflow", 0);
-    hal_sh_puts("info worst poll+tick instructions ");
+    hal_sh_puts("info dr_app_poll + dr_app_tick instructions (40-instruction resolution): mean ");
+    put_u((uint32_t)(sum_ticks * 40u / N_TICKS));
+    hal_sh_puts(" worst ");
     put_u(worst_ticks * 40u);
+    hal_sh_puts(" worst poll ");
+    put_u(worst_poll * 40u);
+    hal_sh_puts(" worst tick ");
+    put_u(worst_tick * 40u);
+    hal_sh_puts(" at tick ");
+    put_u(worst_tick_k);
     hal_sh_puts("\n");
 
     memcpy(&map_before, &app.core.map, sizeof map_before);

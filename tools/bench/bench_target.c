@@ -12,7 +12,9 @@
  *    (dr_core_cfg_default: the paper's nearest-cell read-out); every other read-out gets its
  *    own line, marked "over budget" when it is. Exit status 0 when every budget passes, 1
  *    otherwise, 2 on a usage error.
- * Usage: bench_target [--qemu PATH] [--image ELF] [--board ELF] [--size PATH] */
+ * Also prints, as information, the whole application tick (dr_app_poll + dr_app_tick, CAN
+ * decoding and encoding included) measured by the dr-qemu-app.elf target test image.
+ * Usage: bench_target [--qemu PATH] [--image ELF] [--board ELF] [--size PATH] [--app-image ELF] */
 #define _POSIX_C_SOURCE 200809L
 #include <stdio.h>
 #include <stdlib.h>
@@ -34,6 +36,7 @@ int main(int argc, char **argv)
 {
     const char *qemu = DR_QEMU_DEFAULT, *image = DR_BENCH_ELF_DEFAULT;
     const char *board = DR_BOARD_ELF_DEFAULT, *size = DR_SIZE_DEFAULT;
+    const char *app_image = DR_APP_ELF_DEFAULT;
     for (int i = 1; i < argc; i++) {
         if (i + 1 < argc && !strcmp(argv[i], "--qemu"))
             qemu = argv[++i];
@@ -43,8 +46,11 @@ int main(int argc, char **argv)
             board = argv[++i];
         else if (i + 1 < argc && !strcmp(argv[i], "--size"))
             size = argv[++i];
+        else if (i + 1 < argc && !strcmp(argv[i], "--app-image"))
+            app_image = argv[++i];
         else {
-            fprintf(stderr, "usage: %s [--qemu PATH] [--image ELF] [--board ELF] [--size PATH]\n",
+            fprintf(stderr, "usage: %s [--qemu PATH] [--image ELF] [--board ELF] [--size PATH] "
+                    "[--app-image ELF]\n",
                     argv[0]);
             return 2;
         }
@@ -60,7 +66,7 @@ int main(int argc, char **argv)
     printf("== %s\n", cmd);
     fflush(stdout);
     FILE *p = popen(cmd, "r");
-    unsigned long worst = 0, n_tick_lines = 0;
+    unsigned long worst = 0, later = 0, n_tick_lines = 0;
     int done = 0, have_default = 0;
     char others[2048] = "";
     if (p) {
@@ -75,6 +81,7 @@ int main(int argc, char **argv)
                 n_tick_lines++;
                 if (!strcmp(name, "nearest")) {
                     worst = w;
+                    later = field(line, "worst_after_first_tick_insns");
                     have_default = 1;
                 } else {
                     size_t n = strlen(others);
@@ -98,8 +105,34 @@ int main(int argc, char **argv)
         printf("%s  control tick, worst case, default configuration (nearest read-out; map "
                "read-out and update included): %lu instructions, budget %lu\n",
                pass ? "PASS" : "FAIL", worst, BUDGET_TICK_INSNS);
+        printf("info  control tick, worst case after the first tick (steady state), nearest: %lu "
+               "instructions%s\n",
+               later, later <= BUDGET_TICK_INSNS ? "" : " (over budget)");
         fputs(others, stdout);
         ok &= pass;
+    }
+
+    /* 1b. the whole application tick (dr_app_poll + dr_app_tick: CAN decode/encode included),
+     *     from the target test image that runs the app against virtual drivers (info only) */
+    if (app_image && *app_image) {
+        snprintf(cmd, sizeof cmd,
+                 "'%s' -M mps2-an386 -icount shift=0,sleep=off -nographic -monitor none "
+                 "-serial none -semihosting-config enable=on,target=native -kernel '%s'",
+                 qemu, app_image);
+        printf("== %s\n", cmd);
+        fflush(stdout);
+        p = popen(cmd, "r");
+        int seen = 0;
+        if (p) {
+            while (fgets(line, sizeof line, p))
+                if (!strncmp(line, "info dr_app_poll", 16)) {
+                    printf("info  %s", line + 5);
+                    seen = 1;
+                }
+            pclose(p);
+        }
+        if (!seen)
+            printf("info  no application-tick figure (%s did not run)\n", app_image);
     }
 
     /* 2. size report of the board image */

@@ -12,6 +12,8 @@
 #include <string.h>
 
 #include "firmware/core.h"
+#include "firmware/field.h"
+#include "firmware/ramp.h"
 #include "hal/cortexm/board/mps2_an386/mps2.h"
 #include "hal/cortexm/semihost.h"
 
@@ -96,6 +98,8 @@ typedef struct {
     uint32_t worst_fix_insns;      /* of the worst tick: the fixation handling part */
     uint32_t worst_kind;           /* of the worst tick: 0 no fixation, 1 TARGET, 2 HAND */
     uint32_t worst_plain_coarse;   /* worst tick without a fixation (timer ticks) */
+    uint32_t worst_exact_later;    /* worst exact count over the ticks after the first */
+    uint32_t worst_later_tick;
     cand_t cand[N_CAND];
 } result_t;
 
@@ -127,6 +131,8 @@ static void session(result_t *r, int exact)
             r->cand[i] = (cand_t){ 0xFFFFFFFFu, 0 };
     }
     r->worst_exact = 0;
+    r->worst_exact_later = 0;
+    r->worst_later_tick = 0;
     for (uint32_t k = 0; k < N_TICKS; k++) {
         dr_us_t now = 1000u + k * (1000000u / cfg.control_hz);
         int have_fix = (int64_t)k == fix_at;
@@ -174,6 +180,10 @@ static void session(result_t *r, int exact)
             dr_core_step(&out, &cfg, &st, &in);
             uint32_t insns = (uint32_t)(((uint64_t)((t1 - t0) - (t2 - t1)) * 40u + REPS / 2u) /
                                         REPS);
+            if (k > 0u && insns > r->worst_exact_later) {
+                r->worst_exact_later = insns;
+                r->worst_later_tick = k;
+            }
             if (insns > r->worst_exact) {
                 r->worst_exact = insns;
                 r->worst_tick = k;
@@ -196,12 +206,17 @@ static void session(result_t *r, int exact)
                     r->worst_coarse = dt_ticks;
                 if (!have_fix && dt_ticks > r->worst_plain_coarse)
                     r->worst_plain_coarse = dt_ticks;
-                unsigned lo = 0;
-                for (unsigned i = 1; i < N_CAND; i++)
-                    if (r->cand[i].ticks < r->cand[lo].ticks)
-                        lo = i;
-                if (dt_ticks > r->cand[lo].ticks || r->cand[lo].tick == 0xFFFFFFFFu)
-                    r->cand[lo] = (cand_t){ k, dt_ticks };
+                if (k == 0u) {
+                    /* the first tick always gets an exact count (slot 0) */
+                    r->cand[0] = (cand_t){ 0u, 0xFFFFFFFFu };
+                } else {
+                    unsigned lo = 1;
+                    for (unsigned i = 2; i < N_CAND; i++)
+                        if (r->cand[i].ticks < r->cand[lo].ticks)
+                            lo = i;
+                    if (dt_ticks > r->cand[lo].ticks || r->cand[lo].tick == 0xFFFFFFFFu)
+                        r->cand[lo] = (cand_t){ k, dt_ticks };
+                }
             }
         }
         plant_step(&p, out.torque, dt);
@@ -250,6 +265,8 @@ static void bench_readout(const char *name, uint8_t readout, int spread)
     put_kv("worst_fixation_kind", r.worst_kind);
     put_kv("worst_fixation_part_insns", r.worst_fix_insns);
     put_kv("worst_without_fixation_insns_coarse", r.worst_plain_coarse * 40u);
+    put_kv("worst_after_first_tick_insns", r.worst_exact_later);
+    put_kv("worst_after_first_tick", r.worst_later_tick);
     hal_sh_puts("\n");
 }
 
@@ -284,6 +301,31 @@ static void bench_map_read(void)
     }
 }
 
+/* Parts of a tick, each the mean of 64 calls: the ramp (Eq. 11) and the field (Eq. 6). */
+static void bench_parts(void)
+{
+    dr_core_cfg_default(&cfg);
+    dr_ramp_t r;
+    dr_act_q16_t c0[4] = { Q(1, 4), Q(1, 4), Q(1, 4), Q(1, 4) };
+    dr_act_q16_t c1[4] = { Q(7, 10), Q(1, 10), Q(15, 100), Q(5, 100) };
+    dr_ramp_reset(&r, c0);
+    dr_ramp_start(&r, c1, cfg.learn.reach_ramp_steps);
+    uint32_t t0 = t_now();
+    for (unsigned i = 0; i < 64u; i++)
+        (void)dr_ramp_step(&r);
+    uint32_t t1 = t_now();
+    dr_rad_q16_t q[2] = { -Q(6, 10), Q(18, 10) };
+    dr_radps_q16_t qd[2] = { Q(1, 10), -Q(2, 10) };
+    dr_nm_q16_t tau[2];
+    for (unsigned i = 0; i < 64u; i++)
+        dr_field_torque(tau, &cfg.field, r.c, q, qd);
+    uint32_t t2 = t_now();
+    hal_sh_puts("parts");
+    put_kv("ramp_step_insns", (t1 - t0) * 40u / 64u);
+    put_kv("field_torque_insns", (t2 - t1) * 40u / 64u);
+    hal_sh_puts("\n");
+}
+
 int main(void)
 {
     dr_mps2_timer_start();
@@ -301,6 +343,7 @@ int main(void)
     put_kv("state_bytes", (uint32_t)sizeof(dr_core_t));
     put_kv("cfg_bytes", (uint32_t)sizeof(dr_core_cfg_t));
     hal_sh_puts("\n");
+    bench_parts();
     bench_map_read();
     bench_readout("nearest", DR_READOUT_NEAREST, 0);
     bench_readout("bilinear", DR_READOUT_BILINEAR, 0);

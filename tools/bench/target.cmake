@@ -23,5 +23,6 @@ target_compile_definitions(bench_target PRIVATE
   DR_QEMU_DEFAULT="${DR_QEMU_SYSTEM_ARM}"
   DR_BENCH_ELF_DEFAULT="${DR_QEMU_BENCH_ELF}"
   DR_BOARD_ELF_DEFAULT="${DR_BOARD_ELF}"
-  DR_SIZE_DEFAULT="${DR_ARM_SIZE}")
+  DR_SIZE_DEFAULT="${DR_ARM_SIZE}"
+  DR_APP_ELF_DEFAULT="${DR_M4_BINARY_DIR}/tests/target/dr-qemu-app.elf")
 add_dependencies(bench_target dr_cortexm4_images)
