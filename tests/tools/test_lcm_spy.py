@@ -130,6 +130,9 @@ def main():
         names = set(zipfile.ZipFile(jar).namelist())
         t.check(all("devreach/%s.class" % c.split(".")[1] in names for c in t.CHANNELS.values()),
                 "the jar it made holds the six devreach classes", sorted(names))
+    p = t.run([SPY], env_extra={"DISPLAY": "", "WAYLAND_DISPLAY": ""})
+    t.check(p.returncode == 1 and "no display" in p.stderr, "no display: a clear error",
+            p.stderr)
     p = t.run([SPY, "--help"])
     t.check(p.returncode == 0 and "tools/lcm-spy" in p.stdout, "--help", p.stdout)
     # What the launcher works around (informational: Debian may fix its script one day).
