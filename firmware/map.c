@@ -59,6 +59,8 @@ void dr_map_reset(dr_map_t *map, const dr_map_cfg_t *cfg)
         c->nearest = DR_MAP_NONE;
     }
     map->n_visited = 0;
+    map->sweep_cell = DR_MAP_NONE;
+    map->sweep_pos = 0;
 }
 
 /* u = (x - min) n 2^14 / (max - min): position in cell widths, Q14; -1 outside [min, max]. */
@@ -119,43 +121,130 @@ static int64_t map_dist2(const dr_map_cfg_t *cfg, int a, int b, int64_t wp, int6
     return dx * dx + dy * dy;
 }
 
-/* Cell k became visited: every cell closer to k than to its nearest takes k; on a tie the
- * lower index wins, so the table depends only on the set of visited cells. */
-static void map_add_nearest(dr_map_t *map, const dr_map_cfg_t *cfg, int k)
+/* k is a better nearest visited cell for m than cur: closer, or as close with a lower index
+ * (so the table depends only on the set of visited cells). */
+static int map_better(const dr_map_cfg_t *cfg, int m, int k, int cur, int64_t wp, int64_t wt)
 {
-    int n = cfg->n_pan * cfg->n_tilt;
+    if (cur == DR_MAP_NONE)
+        return 1;
+    int64_t dk = map_dist2(cfg, m, k, wp, wt), dc = map_dist2(cfg, m, cur, wp, wt);
+    return dk < dc || (dk == dc && k < cur);
+}
+
+/* Advance the pending sweep of map->sweep_cell over up to max_cells cells. */
+static void map_sweep(dr_map_t *map, const dr_map_cfg_t *cfg, uint32_t max_cells)
+{
+    if (map->sweep_cell == DR_MAP_NONE)
+        return;
+    uint32_t n = (uint32_t)cfg->n_pan * cfg->n_tilt;
     int64_t wp = ((int64_t)cfg->pan_max - cfg->pan_min) / cfg->n_pan;
     int64_t wt = ((int64_t)cfg->tilt_max - cfg->tilt_min) / cfg->n_tilt;
-    for (int m = 0; m < n; m++) {
-        uint16_t cur = map->cell[m].nearest;
-        if (cur == DR_MAP_NONE) {
+    int k = map->sweep_cell;
+    uint32_t m = map->sweep_pos;
+    for (; m < n && max_cells > 0u; m++, max_cells--)
+        if (map_better(cfg, (int)m, k, map->cell[m].nearest, wp, wt))
             map->cell[m].nearest = (uint16_t)k;
-            continue;
-        }
-        int64_t dk = map_dist2(cfg, m, k, wp, wt), dc = map_dist2(cfg, m, cur, wp, wt);
-        if (dk < dc || (dk == dc && k < cur))
-            map->cell[m].nearest = (uint16_t)k;
+    map->sweep_pos = (uint16_t)m;
+    if (m >= n) {
+        map->sweep_cell = DR_MAP_NONE;
+        map->sweep_pos = 0;
     }
 }
 
+/* Cell k became visited (n_visited already counts it). The first visited cell is every
+ * cell's nearest at once; later ones start a sweep that dr_map_service spreads over the
+ * control ticks (a pending one is finished first), dr_map_nearest correcting for the cells
+ * not swept yet: reads stay exact and O(1), no tick does O(cells) work but the first. */
+static void map_add_nearest(dr_map_t *map, const dr_map_cfg_t *cfg, int k)
+{
+    uint32_t n = (uint32_t)cfg->n_pan * cfg->n_tilt;
+    if (map->n_visited <= 1u) {
+        for (uint32_t m = 0; m < n; m++)
+            map->cell[m].nearest = (uint16_t)k;
+        map->sweep_cell = DR_MAP_NONE;
+        map->sweep_pos = 0;
+        return;
+    }
+    map_sweep(map, cfg, n);
+    map->sweep_cell = (uint16_t)k;
+    map->sweep_pos = 0;
+}
+
+void dr_map_service(dr_map_t *map, const dr_map_cfg_t *cfg, uint32_t max_cells)
+{
+    map_sweep(map, cfg, max_cells);
+}
+
+uint16_t dr_map_nearest(const dr_map_t *map, const dr_map_cfg_t *cfg, uint16_t idx)
+{
+    if (idx >= (uint32_t)cfg->n_pan * cfg->n_tilt)
+        return DR_MAP_NONE;
+    uint16_t cur = map->cell[idx].nearest;
+    if (map->sweep_cell != DR_MAP_NONE && idx >= map->sweep_pos) {
+        int64_t wp = ((int64_t)cfg->pan_max - cfg->pan_min) / cfg->n_pan;
+        int64_t wt = ((int64_t)cfg->tilt_max - cfg->tilt_min) / cfg->n_tilt;
+        if (map_better(cfg, idx, map->sweep_cell, cur, wp, wt))
+            cur = map->sweep_cell;
+    }
+    return cur;
+}
+
+/* Consider visited cell k for cell m. */
+static void map_consider(const dr_map_t *map, const dr_map_cfg_t *cfg, int m, int k, int64_t wp,
+                         int64_t wt, int *best, int64_t *bestd)
+{
+    if (!map->cell[k].visits)
+        return;
+    int64_t d = map_dist2(cfg, m, k, wp, wt);
+    if (*best < 0 || d < *bestd || (d == *bestd && k < *best)) {
+        *best = k;
+        *bestd = d;
+    }
+}
+
+/* Per cell, a search in square rings of growing Chebyshev radius r until r times the smaller
+ * cell width exceeds the best distance found: O(cells) for a dense map. */
 void dr_map_rebuild_nearest(dr_map_t *map, const dr_map_cfg_t *cfg)
 {
-    int n = cfg->n_pan * cfg->n_tilt;
+    int np = cfg->n_pan, nt = cfg->n_tilt, n = np * nt;
+    int64_t wp = ((int64_t)cfg->pan_max - cfg->pan_min) / np;
+    int64_t wt = ((int64_t)cfg->tilt_max - cfg->tilt_min) / nt;
+    int64_t wmin = wp < wt ? wp : wt;
+    int rmax = np > nt ? np : nt;
     map->n_visited = 0;
-    for (int m = 0; m < n; m++)
-        map->cell[m].nearest = DR_MAP_NONE;
-    for (int k = 0; k < n; k++) {
-        if (map->cell[k].visits) {
-            map->n_visited++;
-            map_add_nearest(map, cfg, k);
+    map->sweep_cell = DR_MAP_NONE;
+    map->sweep_pos = 0;
+    for (int k = 0; k < n; k++)
+        map->n_visited = (uint16_t)(map->n_visited + (map->cell[k].visits > 0));
+    for (int m = 0; m < n; m++) {
+        int i = m % np, j = m / np, best = -1;
+        int64_t bestd = 0;
+        for (int r = 0; r <= rmax; r++) {
+            if (best >= 0 && (int64_t)r * wmin * (int64_t)r * wmin > bestd)
+                break;
+            for (int dj = -r; dj <= r; dj++) {
+                int jj = j + dj;
+                if (jj < 0 || jj >= nt)
+                    continue;
+                int step = (dj == -r || dj == r) ? 1 : 2 * r;
+                for (int di = -r; di <= r; di += step ? step : 1) {
+                    int ii = i + di;
+                    if (ii >= 0 && ii < np)
+                        map_consider(map, cfg, m, jj * np + ii, wp, wt, &best, &bestd);
+                    if (r == 0)
+                        break;
+                }
+            }
         }
+        map->cell[m].nearest = best < 0 ? (uint16_t)DR_MAP_NONE : (uint16_t)best;
     }
 }
 
 /* Nearest visited cell (the paper): O(1) through the nearest index. */
-static int map_read_nearest(dr_act_q16_t c[DR_N_PRIMS], const dr_map_t *map, int idx)
+static int map_read_nearest(dr_act_q16_t c[DR_N_PRIMS], const dr_map_t *map,
+                            const dr_map_cfg_t *cfg, int idx)
 {
-    uint16_t k = map->cell[idx].nearest;
+    uint16_t k = dr_map_nearest(map, cfg, (uint16_t)idx);
     if (k == DR_MAP_NONE)
         return DR_EMAP_EMPTY;
     dr_map_cell_c(c, &map->cell[k]);
@@ -184,7 +273,7 @@ static int map_read_bilinear(dr_act_q16_t c[DR_N_PRIMS], const dr_map_t *map,
         }
     }
     if (sw == 0)
-        return map_read_nearest(c, map, idx);
+        return map_read_nearest(c, map, cfg, idx);
     for (int m = 0; m < DR_N_PRIMS; m++)
         c[m] = (dr_act_q16_t)((swc[m] + sw / 2) / sw);
     return idx;
@@ -229,7 +318,7 @@ static int map_read_local_linear(dr_act_q16_t c[DR_N_PRIMS], const dr_map_t *map
         }
     }
     if (n == 0)
-        return map_read_nearest(c, map, idx);
+        return map_read_nearest(c, map, cfg, idx);
     int64_t mx = sx / W, my = sy / W, msum = (ss + W / 2) / W, md[DR_N_PRIMS];
     for (int m = 0; m < DR_N_PRIMS; m++)
         md[m] = (sd[m] + W / 2) / W;
@@ -274,7 +363,7 @@ static int map_read_local_linear(dr_act_q16_t c[DR_N_PRIMS], const dr_map_t *map
         psum += pred[m];
     }
     if (psum <= 0)
-        return map_read_nearest(c, map, idx);
+        return map_read_nearest(c, map, cfg, idx);
     for (int m = 0; m < DR_N_PRIMS; m++) {
         int64_t cm = (pred[m] * msum + psum / 2) / psum;
         c[m] = (dr_act_q16_t)(cm > DR_MAP_C_MAX ? DR_MAP_C_MAX : cm);
@@ -292,14 +381,14 @@ int dr_map_read_with(dr_act_q16_t c[DR_N_PRIMS], const dr_map_t *map, const dr_m
     if (map_pos(&u, &v, cfg, pan, tilt))
         return DR_EMAP_RANGE;
     int idx = map_axis_index(v, cfg->n_tilt) * cfg->n_pan + map_axis_index(u, cfg->n_pan);
-    if (map->cell[idx].nearest == DR_MAP_NONE)
+    if (map->n_visited == 0)
         return DR_EMAP_EMPTY;
     if (readout == DR_READOUT_BILINEAR)
         rc = map_read_bilinear(c, map, cfg, u, v, idx);
     else if (readout == DR_READOUT_LOCAL_LINEAR)
         rc = map_read_local_linear(c, map, cfg, u, v, idx);
     else
-        rc = map_read_nearest(c, map, idx);
+        rc = map_read_nearest(c, map, cfg, idx);
     return rc;
 }
 

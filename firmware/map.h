@@ -16,7 +16,11 @@
  * each visited neighbour k within spread_radius cells gets f_k += g exp(-d^2/2 s^2) (C - f^(q)),
  * f^(q) the read-out at the hand's gaze before the update (findings' adaptation recipe).
  * The nearest-visited index of every cell is kept up to date when a cell is first visited, so
- * the nearest read-out is O(1).
+ * the nearest read-out is O(1): the first visited cell is written into every cell at once; each
+ * later one is swept into the table over the next ticks (dr_map_service, 64 cells per control
+ * tick from dr_core_step), and dr_map_nearest compares the cells not swept yet with it, so
+ * reads are exact at any time and no control tick does O(cells) work (a second new cell within
+ * one sweep finishes the first sweep at once).
  *
  * Storage: 16 bytes per cell (C as Q0.16 uint16, visits uint16, mean gaze as int16 offsets
  * from the cell centre in Q1.14 cell widths, nearest index uint16): 16 KB at 32x32. */
@@ -65,14 +69,20 @@ typedef struct {
     uint16_t visits;        /* n_v, saturating at 65535; 0 = empty */
     int16_t gaze[2];        /* mean (pan, tilt) of the samples minus the cell centre, Q1.14
                                cell widths (within +-0.5 cell) */
-    uint16_t nearest;       /* index of the nearest visited cell, DR_MAP_NONE if none */
+    uint16_t nearest;       /* index of a nearest visited cell, DR_MAP_NONE if none; may lag
+                               one newly visited cell: read it with dr_map_nearest */
 } dr_map_cell_t;
 
 /* The map (mutable state). */
 typedef struct {
     dr_map_cell_t cell[DR_MAP_MAX_CELLS];
-    uint16_t n_visited; /* cells with visits > 0 */
+    uint16_t n_visited;  /* cells with visits > 0 */
+    uint16_t sweep_cell; /* newly visited cell not yet in every .nearest, DR_MAP_NONE if none */
+    uint16_t sweep_pos;  /* cells [0, sweep_pos) already account for it */
 } dr_map_t;
+
+/* Cells of the nearest-index sweep dr_core_step advances per control tick. */
+#define DR_MAP_SWEEP_PER_TICK 64u
 
 /* Defaults: 32x32, pan [-1.2, 1.2] rad, tilt [-1.4, -0.3] rad, nearest read-out, no floor,
  * no spreading (gain 0.2, sigma 1.5 cells, radius 3 when turned on). */
@@ -114,8 +124,16 @@ int dr_map_set(dr_map_t *map, const dr_map_cfg_t *cfg, uint16_t idx,
                const dr_act_q16_t c[DR_N_PRIMS], uint16_t visits);
 
 /* Recompute every cell's nearest-visited index and n_visited from the visit counts (after
- * loading cells directly). */
+ * loading cells directly); O(cells x visited), no sweep left pending. */
 void dr_map_rebuild_nearest(dr_map_t *map, const dr_map_cfg_t *cfg);
+
+/* The nearest visited cell of cell idx (the paper's read-out), exact even while a sweep is
+ * pending; DR_MAP_NONE when the map is empty or idx is outside the grid. O(1). Distances are
+ * between cell centres in rad; ties go to the lower index. */
+uint16_t dr_map_nearest(const dr_map_t *map, const dr_map_cfg_t *cfg, uint16_t idx);
+
+/* Advance the pending nearest-index sweep by up to max_cells cells (see above). */
+void dr_map_service(dr_map_t *map, const dr_map_cfg_t *cfg, uint32_t max_cells);
 
 /* The cell's C as Q15.16 activations. */
 void dr_map_cell_c(dr_act_q16_t c[DR_N_PRIMS], const dr_map_cell_t *cell);

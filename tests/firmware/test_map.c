@@ -83,6 +83,9 @@ static void test_nearest(const dr_map_cfg_t *cfg)
         CHECK_EQ(dr_map_set(&g_map, cfg, (uint16_t)k, v, 1), 0);
         if (first)
             visited[nv++] = k;
+        /* the sweep of the new cell into the table advances by a few cells at a time; reads
+         * must be exact whatever its progress */
+        dr_map_service(&g_map, cfg, (uint32_t)(s % 4) * 100u);
         CHECK_EQ(g_map.n_visited, nv);
         /* after each new visit: every query's read-out is from a nearest visited cell */
         for (int m = 0; m < 1024; m += 7) {
@@ -105,9 +108,39 @@ static void test_nearest(const dr_map_cfg_t *cfg)
     }
     CHECK(ok);
     /* rebuilding from the visit counts gives the same table */
+    /* once the sweep is done the stored table is the exact one */
+    for (int i = 0; i < 16; i++)
+        dr_map_service(&g_map, cfg, DR_MAP_SWEEP_PER_TICK);
+    CHECK_EQ(g_map.sweep_cell, DR_MAP_NONE);
     uint16_t before[1024];
-    for (int k = 0; k < 1024; k++)
+    int exact = 1;
+    for (int k = 0; k < 1024; k++) {
         before[k] = g_map.cell[k].nearest;
+        exact &= before[k] == dr_map_nearest(&g_map, cfg, (uint16_t)k);
+    }
+    CHECK(exact);
+    CHECK_EQ(dr_map_nearest(&g_map, cfg, 1024), DR_MAP_NONE);
+    /* a pending sweep: raw entries lag, dr_map_nearest does not */
+    {
+        static dr_map_t m2;
+        m2 = g_map;
+        int fresh = -1;
+        for (int k = 0; k < 1024 && fresh < 0; k++)
+            if (!m2.cell[k].visits)
+                fresh = k;
+        const dr_act_q16_t v[DR_N_PRIMS] = {1, 2, 3, 4};
+        dr_map_set(&m2, cfg, (uint16_t)fresh, v, 1);
+        CHECK_EQ(m2.sweep_cell, fresh);
+        CHECK(m2.cell[fresh].nearest != fresh);          /* not swept yet */
+        CHECK_EQ(dr_map_nearest(&m2, cfg, (uint16_t)fresh), fresh); /* but read exactly */
+        int ticks = 0;
+        while (m2.sweep_cell != DR_MAP_NONE && ticks < 100) {
+            dr_map_service(&m2, cfg, DR_MAP_SWEEP_PER_TICK);
+            ticks++;
+        }
+        CHECK_EQ(ticks, 1024 / (int)DR_MAP_SWEEP_PER_TICK);
+        CHECK_EQ(m2.cell[fresh].nearest, fresh);
+    }
     dr_map_rebuild_nearest(&g_map, cfg);
     /* (ties go to the lower index, so the table depends only on the visited set) */
     int same = g_map.n_visited == nv;

@@ -123,8 +123,8 @@ static int same_map(const dr_map_t *a, const dr_map_t *b, const dr_map_cfg_t *cf
         for (int j = 0; j < DR_N_PRIMS; j++)
             if (x->c[j] != y->c[j])
                 return 0;
-        /* nearest indices are rebuilt on load: the same table (ties go to the lower index) */
-        if (x->nearest != y->nearest)
+        /* nearest indices are rebuilt on load: the same (ties go to the lower index) */
+        if (dr_map_nearest(a, cfg, (uint16_t)k) != dr_map_nearest(b, cfg, (uint16_t)k))
             return 0;
     }
     return 1;
