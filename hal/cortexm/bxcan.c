@@ -78,10 +78,15 @@ int hal_bxcan_init(hal_bxcan_t *d, const hal_bxcan_cfg_t *cfg)
 
 static int mailbox_write(uint32_t base, const hal_can_frame_t *f)
 {
-    uint32_t tsr = CAN_TSR(base);
-    if ((tsr & (7u * CAN_TSR_TME0)) == 0u)
+    /* an empty mailbox: TMEm set and TXRQ clear (TXRQ reads 1 until the request is done, so a
+     * mailbox just written is never taken again, whatever order TSR is read in). With TXFP
+     * the controller sends in request order whichever mailboxes are used. */
+    uint32_t tsr = CAN_TSR(base), m = 3u;
+    for (uint32_t i = 0; i < 3u && m == 3u; i++)
+        if ((tsr & (CAN_TSR_TME0 << i)) && !(CAN_TIR(base, i) & CAN_TIR_TXRQ))
+            m = i;
+    if (m == 3u)
         return HAL_EAGAIN;
-    uint32_t m = (tsr >> CAN_TSR_CODE_SHIFT) & 3u; /* CODE: next empty mailbox */
     uint32_t r[4];
     if (hal_bxcan_mailbox_image(r, f) != HAL_OK)
         return HAL_EINVAL;

@@ -23,6 +23,9 @@ if(DR_TARGET_CORTEXM)
   dr_cm_image(dr-qemu-vectors mps2_an386)
   add_executable(dr-qemu-port qemu_port_main.c)
   dr_cm_image(dr-qemu-port mps2_an386)
+  add_executable(dr-qemu-bxcan qemu_bxcan_main.c)
+  target_link_libraries(dr-qemu-bxcan PRIVATE dr_hal_cortexm)
+  dr_cm_image(dr-qemu-bxcan mps2_an386)
   if(TARGET dr_app AND TARGET dr_can)
     add_executable(dr-qemu-app qemu_app_main.c ${PROJECT_SOURCE_DIR}/hal/cortexm/can_head.c)
     target_link_libraries(dr-qemu-app PRIVATE dr_app dr_can dr_core)
@@ -55,6 +58,15 @@ dr_add_test(NAME test_target_port
   TIMEOUT 120)
 set_tests_properties(test_target_port PROPERTIES SKIP_RETURN_CODE 77)
 add_dependencies(test_target_port dr_cortexm4_images)
+
+# The bxCAN driver against a register-level model of the controller (label target).
+dr_add_test(NAME test_target_bxcan
+  SOURCES test_target_qemu.c
+  LABELS target
+  ARGS --qemu ${DR_QEMU_SYSTEM_ARM} --image ${DR_M4_BINARY_DIR}/tests/target/dr-qemu-bxcan.elf
+  TIMEOUT 120)
+set_tests_properties(test_target_bxcan PROPERTIES SKIP_RETURN_CODE 77)
+add_dependencies(test_target_bxcan dr_cortexm4_images)
 
 # The firmware application as the board wires it, on the emulated Cortex-M4, against a
 # loopback bus with virtual ODrive drivers and head (label target).
