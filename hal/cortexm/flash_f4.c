@@ -45,6 +45,25 @@ static void lock(void)
     FLASH_CR = FLASH_CR_LOCK;
 }
 
+/* Reset the ART accelerator's caches after an erase or a program, as ST's HAL does
+ * (FLASH_FlushCaches): a cached line of the old contents must not be read back. */
+static void flush_caches(void)
+{
+    uint32_t acr = FLASH_ACR;
+    if (acr & FLASH_ACR_ICEN) {
+        FLASH_ACR = acr & ~FLASH_ACR_ICEN;
+        FLASH_ACR = (acr & ~FLASH_ACR_ICEN) | FLASH_ACR_ICRST;
+        FLASH_ACR = acr & ~FLASH_ACR_ICEN;
+    }
+    if (acr & FLASH_ACR_DCEN) {
+        uint32_t a = FLASH_ACR;
+        FLASH_ACR = a & ~FLASH_ACR_DCEN;
+        FLASH_ACR = (a & ~FLASH_ACR_DCEN) | FLASH_ACR_DCRST;
+        FLASH_ACR = a & ~FLASH_ACR_DCEN;
+    }
+    FLASH_ACR = acr;
+}
+
 static int range_ok(const hal_flash_f4_t *fl, unsigned slot, uint32_t off, uint32_t len)
 {
     return slot < HAL_STORAGE_SLOTS && off <= fl->cfg.slot_size && len <= fl->cfg.slot_size - off;
@@ -80,6 +99,7 @@ static int fl_erase(void *ctx, unsigned slot)
         FLASH_CR &= ~FLASH_CR_SER;
     }
     lock();
+    flush_caches();
     fl->erases++;
     if (rc == HAL_OK) {
         const uint8_t *p = (const uint8_t *)(uintptr_t)fl->cfg.addr[slot];
@@ -138,6 +158,7 @@ static int fl_write(void *ctx, unsigned slot, uint32_t off, const void *buf, uin
         rc = program(fl->cfg.addr[slot] + off, buf, len);
     FLASH_CR &= ~FLASH_CR_PG;
     lock();
+    flush_caches();
     fl->writes++;
     if (rc != HAL_OK)
         fl->errors++;
