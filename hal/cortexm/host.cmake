@@ -21,6 +21,7 @@ if(NOT DR_QEMU_SYSTEM_ARM)
   set(DR_QEMU_SYSTEM_ARM qemu-system-arm-NOTFOUND)
 endif()
 
+set(DR_M4_JOBS 2 CACHE STRING "parallel jobs of the nested cortex-m4 build")
 if(TARGET dr_cortexm4_images)
   # already defined by an earlier include (the variables above are set again per directory)
 elseif(DR_ARM_GCC)
@@ -29,7 +30,7 @@ elseif(DR_ARM_GCC)
     BINARY_DIR ${DR_M4_BINARY_DIR}
     CMAKE_ARGS -DCMAKE_TOOLCHAIN_FILE=${PROJECT_SOURCE_DIR}/cmake/arm-none-eabi.cmake
                -DCMAKE_BUILD_TYPE=MinSizeRel -DDR_WERROR=${DR_WERROR}
-    BUILD_COMMAND ${CMAKE_COMMAND} --build ${DR_M4_BINARY_DIR}
+    BUILD_COMMAND ${CMAKE_COMMAND} --build ${DR_M4_BINARY_DIR} --parallel ${DR_M4_JOBS}
     INSTALL_COMMAND ""
     BUILD_ALWAYS ON
     USES_TERMINAL_BUILD ON)
