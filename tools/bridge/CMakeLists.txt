@@ -17,3 +17,11 @@ if(TARGET dr_hal_linux AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/devreach_bridge.c)
 else()
   message(STATUS "tools/bridge: dr_hal_linux not defined yet: no devreach-bridge executable")
 endif()
+
+if(TARGET devreach-bridge)
+  dr_add_test(NAME test_bridge_cli
+    SOURCES ${PROJECT_SOURCE_DIR}/tests/target/test_bridge_cli.c
+    LABELS unit
+    ARGS $<TARGET_FILE:devreach-bridge>)
+  add_dependencies(test_bridge_cli devreach-bridge)
+endif()
