@@ -6,8 +6,9 @@
  * mirrors the elbow). Rest near (200, 0) mm is q = (-1.231, 2.462) rad with the elbow on the
  * -y side; the paper's targets (350, 100)..(200, 330) mm need shoulder [-0.64, 0.15] and elbow
  * [1.74, 1.84] rad. The joint stops sit just outside the firmware's actuator resting positions
- * (firmware/field.h: shoulder [-1.5, 0.6], elbow [1.0, 2.8] rad), the torso behind the
- * shoulder, the head above it, so that the workspace lies well inside the head's ranges.
+ * (firmware/field.h: shoulder [-1.5, 0.6], elbow [1.0, 2.8] rad); the torso is behind the
+ * shoulder and the head 400 mm above the shoulder (the geometry firmware/learn.h's default
+ * reflex postures assume), so that the workspace lies inside the head's ranges.
  *
  * Plant file: INI text, "[section]" lines and "key = value" lines; '#' or ';' start a comment.
  * A key's full name is "section.key". Vectors are comma-separated ("300, 300"). Every key has a
