@@ -207,6 +207,26 @@ def main():
     p = plot_here("trajectory", shifted, "-o", os.path.join(work, "cplots"))
     t.check(p.returncode == 0, "plots of a two-clock log", p.stderr)
 
+    # NaN targets (devreach-sim sends NaN while no target is shown): plots still made.
+    nan_log = os.path.join(work, "nan_targets.lcm")
+    src = lcm.EventLog(log, "r")
+    dst = lcm.EventLog(nan_log, "w", overwrite=True)
+    for ev in src:
+        data = ev.data
+        if ev.channel == "DEVREACH_SIM_TRUTH":
+            m = devreach.sim_truth_t.decode(ev.data)
+            if m.trial % 2 == 0:
+                m.target_mm = [float("nan"), float("nan")]
+                m.hand_mm = [float("nan"), m.hand_mm[1]]
+            data = m.encode()
+        dst.write_event(ev.timestamp, ev.channel, data)
+    src.close()
+    dst.close()
+    p = plot_here(nan_log, "-o", os.path.join(work, "nplots"))
+    t.check(p.returncode == 0 and all(os.path.exists(os.path.join(work, "nplots", n + ".png"))
+                                      for n in NAMES),
+            "a log with NaN targets still gives every plot", p.stderr)
+
     # Bad flags.
     p = plot_here("map", log, "--map-size", "0")
     t.check(p.returncode == 2 and "--map-size" in p.stderr, "--map-size 0 is refused", p.stderr)

@@ -73,8 +73,9 @@ def plot_trajectory(s, out, args):
         clock = "simulator's clock"
         ax1.plot(x, y, color="0.7", linewidth=0.5, zorder=0)
         tx = {}
-        for m in truth:
-            tx.setdefault((round(m.target_mm[0], 3), round(m.target_mm[1], 3)), m.trial)
+        for m in truth:  # the simulator sends NaN while no target is shown
+            if math.isfinite(m.target_mm[0]) and math.isfinite(m.target_mm[1]):
+                tx.setdefault((round(m.target_mm[0], 1), round(m.target_mm[1], 1)), m.trial)
         ax1.scatter([p[0] for p in tx], [p[1] for p in tx], marker="x", color="red", s=60,
                     label="targets (%d)" % len(tx))
         ax1.plot([0], [0], marker="o", color="black", label="shoulder")
@@ -269,7 +270,8 @@ def plot_trials(s, out, args):
     if not trials:
         raise NoData("no DEVREACH_TRIAL events: no trials to draw")
     truth = _truth_at_trials(s)
-    with_mm = [(m, tr) for m, tr in zip(trials, truth) if tr is not None]
+    with_mm = [(m, tr) for m, tr in zip(trials, truth) if tr is not None and
+               all(math.isfinite(v) for v in tuple(tr.hand_mm) + tuple(tr.target_mm))]
     n = 3 if with_mm else 2
     plt = _plt()
     fig, axes = plt.subplots(n, 1, figsize=(12, 3.4 * n + 0.6), sharex=True)
