@@ -25,96 +25,14 @@
 
 #include "hal/linux/can_socketcan.h"
 #include "hal/linux/clock_posix.h"
-#include "tools/bridge/bridge_conv.h"
-
-#define CH_FIXATION "DEVREACH_FIXATION"
-#define CH_GAZE "DEVREACH_GAZE"
-#define CH_STATUS "DEVREACH_STATUS"
+#include "tools/bridge/bridge.h"
 
 static volatile sig_atomic_t stop;
-
-typedef struct {
-    hal_socketcan_t can;
-    lcm_t *lcm;
-    int gaze_from_lcm;
-    dr_bridge_status_t status;
-    uint32_t fix_fwd, fix_rej, gaze_to_can, gaze_to_lcm, gaze_rej, status_pub, frame_rej;
-    uint32_t can_tx_fail, other_frames, publish_fail;
-} bridge_t;
 
 static void on_signal(int sig)
 {
     (void)sig;
     stop = 1;
-}
-
-static void send_frame(bridge_t *b, const hal_can_frame_t *f)
-{
-    if (hal_can_send(&b->can.can, f) != HAL_OK)
-        b->can_tx_fail++;
-}
-
-static void on_fixation(const lcm_recv_buf_t *rbuf, const char *ch, const devreach_fixation_t *m,
-                        void *user)
-{
-    bridge_t *b = user;
-    hal_can_frame_t f;
-    (void)rbuf;
-    (void)ch;
-    if (dr_bridge_fix_to_frame(&f, m) != DR_BRIDGE_OK) {
-        b->fix_rej++;
-        return;
-    }
-    send_frame(b, &f);
-    b->fix_fwd++;
-}
-
-static void on_gaze(const lcm_recv_buf_t *rbuf, const char *ch, const devreach_gaze_request_t *m,
-                    void *user)
-{
-    bridge_t *b = user;
-    hal_can_frame_t f;
-    (void)rbuf;
-    (void)ch;
-    if (dr_bridge_gaze_to_frame(&f, m) != DR_BRIDGE_OK) {
-        b->gaze_rej++;
-        return;
-    }
-    send_frame(b, &f);
-    b->gaze_to_can++;
-}
-
-static void on_frame(bridge_t *b, const hal_can_frame_t *f)
-{
-    int64_t now = hal_clock_posix_now_us64();
-    devreach_gaze_request_t g;
-    int rc = dr_bridge_gaze_from_frame(&g, f, now);
-    if (rc == DR_BRIDGE_OK) {
-        if (!b->gaze_from_lcm) {
-            if (devreach_gaze_request_t_publish(b->lcm, CH_GAZE, &g) == 0)
-                b->gaze_to_lcm++;
-            else
-                b->publish_fail++;
-        }
-        return;
-    }
-    if (rc == DR_BRIDGE_EFRAME) {
-        b->frame_rej++;
-        return;
-    }
-    rc = dr_bridge_status_take(&b->status, f);
-    if (rc == 1) {
-        devreach_arm_status_t m;
-        dr_bridge_status_to_lcm(&m, &b->status, now);
-        if (devreach_arm_status_t_publish(b->lcm, CH_STATUS, &m) == 0)
-            b->status_pub++;
-        else
-            b->publish_fail++;
-    } else if (rc == DR_BRIDGE_EFRAME) {
-        b->frame_rej++;
-    } else if (rc == DR_BRIDGE_EID) {
-        b->other_frames++; /* driver traffic and the like: not the bridge's business */
-    }
 }
 
 static void usage(FILE *to, const char *prog)
@@ -134,15 +52,16 @@ static void usage(FILE *to, const char *prog)
 int main(int argc, char **argv)
 {
     const char *iface = NULL, *url = NULL;
-    int quiet = 0;
-    static bridge_t b;
+    int quiet = 0, gaze_from_lcm = 0;
+    static hal_socketcan_t sc;
+    static dr_bridge_t b;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--can") && i + 1 < argc) {
             iface = argv[++i];
         } else if (!strcmp(argv[i], "--lcm") && i + 1 < argc) {
             url = argv[++i];
         } else if (!strcmp(argv[i], "--gaze-from-lcm")) {
-            b.gaze_from_lcm = 1;
+            gaze_from_lcm = 1;
         } else if (!strcmp(argv[i], "--quiet")) {
             quiet = 1;
         } else if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
@@ -157,22 +76,20 @@ int main(int argc, char **argv)
         fprintf(stderr, "devreach-bridge: --can IFACE is required (try --help)\n");
         return 2;
     }
-    int rc = hal_socketcan_open(&b.can, iface);
+    int rc = hal_socketcan_open(&sc, iface);
     if (rc != HAL_OK) {
         fprintf(stderr, "devreach-bridge: cannot open CAN interface '%s': %s\n", iface,
                 hal_socketcan_strerror(rc));
         return 1;
     }
-    b.lcm = lcm_create(url);
-    if (!b.lcm) {
+    lcm_t *lcm = lcm_create(url);
+    if (!lcm || dr_bridge_open(&b, &sc.can, lcm, gaze_from_lcm) != 0) {
         fprintf(stderr, "devreach-bridge: cannot open LCM '%s'\n", url ? url : "(default)");
-        hal_socketcan_close(&b.can);
+        if (lcm)
+            lcm_destroy(lcm);
+        hal_socketcan_close(&sc);
         return 1;
     }
-    dr_bridge_status_init(&b.status);
-    devreach_fixation_t_subscribe(b.lcm, CH_FIXATION, on_fixation, &b);
-    if (b.gaze_from_lcm)
-        devreach_gaze_request_t_subscribe(b.lcm, CH_GAZE, on_gaze, &b);
     struct sigaction sa;
     memset(&sa, 0, sizeof sa);
     sa.sa_handler = on_signal;
@@ -181,30 +98,31 @@ int main(int argc, char **argv)
 
     int64_t last_report = hal_clock_posix_now_us64();
     while (!stop) {
-        struct pollfd pf[2] = { { .fd = lcm_get_fileno(b.lcm), .events = POLLIN },
-                                { .fd = b.can.fd, .events = POLLIN } };
-        int n = poll(pf, b.can.fd >= 0 ? 2u : 1u, 5);
+        struct pollfd pf[2] = { { .fd = lcm_get_fileno(lcm), .events = POLLIN },
+                                { .fd = sc.fd, .events = POLLIN } };
+        int n = poll(pf, sc.fd >= 0 ? 2u : 1u, 5);
         if (n < 0 && errno != EINTR) {
             fprintf(stderr, "devreach-bridge: poll: %s\n", strerror(errno));
             break;
         }
-        if (n > 0 && (pf[0].revents & POLLIN))
-            lcm_handle_timeout(b.lcm, 0);
-        hal_can_poll(&b.can.can, hal_clock_posix_now_us());
-        hal_can_frame_t f;
-        for (unsigned k = 0; k < 256u && hal_can_recv(&b.can.can, &f) == 1; k++)
-            on_frame(&b, &f);
+        if (dr_bridge_pump(&b, 0, hal_clock_posix_now_us(), hal_clock_posix_now_us64()) < 0) {
+            fprintf(stderr, "devreach-bridge: LCM failed\n");
+            break;
+        }
         int64_t now = hal_clock_posix_now_us64();
         if (!quiet && now - last_report >= 5000000) {
+            const dr_bridge_counters_t *c = &b.cnt;
             last_report = now;
             fprintf(stderr,
                     "devreach-bridge: fix %u fwd %u rej | gaze %u->lcm %u->can %u rej | status %u"
                     " | frames rej %u other %u | can tx fail %u | lcm pub fail %u\n",
-                    b.fix_fwd, b.fix_rej, b.gaze_to_lcm, b.gaze_to_can, b.gaze_rej, b.status_pub,
-                    b.frame_rej, b.other_frames, b.can_tx_fail, b.publish_fail);
+                    c->fix_fwd, c->fix_rej, c->gaze_to_lcm, c->gaze_to_can, c->gaze_rej,
+                    c->status_pub, c->frame_rej, c->other_frames, c->can_tx_fail,
+                    c->publish_fail);
         }
     }
-    lcm_destroy(b.lcm);
-    hal_socketcan_close(&b.can);
+    dr_bridge_close(&b);
+    lcm_destroy(lcm);
+    hal_socketcan_close(&sc);
     return 0;
 }
