@@ -62,8 +62,10 @@ int main(void)
         return dr_test_end();
     CHECK_EQ(hal_bus_init(&bus, 2u, 1u), HAL_OK);
     hal_can_t *bridge_can = hal_bus_node(&bus, 0), *mcu = hal_bus_node(&bus, 1);
-    devreach_gaze_request_t_subscribe(lcm, DR_BRIDGE_CH_GAZE, on_gaze, NULL);
-    devreach_arm_status_t_subscribe(lcm, DR_BRIDGE_CH_STATUS, on_status, NULL);
+    devreach_gaze_request_t_subscription_t *sg =
+        devreach_gaze_request_t_subscribe(lcm, DR_BRIDGE_CH_GAZE, on_gaze, NULL);
+    devreach_arm_status_t_subscription_t *ss =
+        devreach_arm_status_t_subscribe(lcm, DR_BRIDGE_CH_STATUS, on_status, NULL);
 
     static dr_bridge_t b;
     CHECK_EQ(dr_bridge_open(&b, bridge_can, lcm, 0), 0);
@@ -152,6 +154,8 @@ int main(void)
     CHECK_EQ(b2.cnt.gaze_to_lcm, 0);
     CHECK_EQ(got.n_gaze, 2); /* the test's own two publications, nothing from the bridge */
     dr_bridge_close(&b2);
+    devreach_gaze_request_t_unsubscribe(lcm, sg);
+    devreach_arm_status_t_unsubscribe(lcm, ss);
     lcm_destroy(lcm);
     return dr_test_end();
 }
