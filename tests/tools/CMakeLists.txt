@@ -78,3 +78,11 @@ endif()
 if(TARGET fw_lcm_pub)
   dr_tool_test(test_fw_lcm ENV ${_fw_env} ${_java_env})
 endif()
+
+# The real devreach-fw and devreach-sim on a vcan bus (tests/hil/hil-run: here or in its VM),
+# watched with the tools: labels hil and lcm, skipped (77) when there is no way to a vcan bus.
+if(TARGET devreach-fw AND TARGET devreach-sim)
+  dr_tool_test(test_lcm_hil_session ENV DR_BUILD=${PROJECT_BINARY_DIR} ${_java_env})
+  set_tests_properties(test_lcm_hil_session PROPERTIES LABELS "hil;lcm" TIMEOUT 420
+                       SKIP_RETURN_CODE 77)
+endif()
