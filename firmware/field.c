@@ -56,11 +56,13 @@ int dr_field_cfg_check(const dr_field_cfg_t *cfg)
 void dr_field_act(dr_act_q16_t a[DR_N_ACTS], const dr_field_cfg_t *cfg,
                   const dr_act_q16_t c[DR_N_PRIMS])
 {
+    int32_t cc[DR_N_PRIMS];
+    for (int j = 0; j < DR_N_PRIMS; j++)
+        cc[j] = dr_clamp32(c[j], 0, DR_ACT_Q16_ONE);
     for (int i = 0; i < DR_N_ACTS; i++) {
         int32_t s = 0;
         for (int j = 0; j < DR_N_PRIMS; j++)
-            if (cfg->conn[j][i])
-                s += dr_clamp32(c[j], 0, DR_ACT_Q16_ONE);
+            s += cfg->conn[j][i] ? cc[j] : 0;
         a[i] = s;
     }
 }
@@ -71,15 +73,18 @@ void dr_field_torque(dr_nm_q16_t tau[DR_N_JOINTS], const dr_field_cfg_t *cfg,
                      const dr_radps_q16_t qd[DR_N_JOINTS])
 {
     dr_act_q16_t a[DR_N_ACTS];
-    int64_t acc[DR_N_JOINTS] = {0};
+    int64_t acc[DR_N_JOINTS];
+    for (int j = 0; j < DR_N_JOINTS; j++)
+        acc[j] = 0;
     dr_field_act(a, cfg, c);
     for (int i = 0; i < DR_N_ACTS; i++) {
         int j = cfg->act_joint[i] < DR_N_JOINTS ? cfg->act_joint[i] : 0;
-        int64_t k = cfg->kappa[i] > 0 ? cfg->kappa[i] : 0;
-        int64_t ak = ((int64_t)a[i] * k + 32768) >> 16;   /* Q16 N m/rad, <= 2^28 */
-        int64_t dq = (int64_t)q[j] - cfg->q0[i];           /* Q16 rad, <= 2^33 */
-        int64_t p = ak * dq;                               /* Q32 N m */
-        acc[j] -= (p >= 0 ? p + 32768 : p - 32768) / 65536;
+        int32_t k = cfg->kappa[i] > 0 ? cfg->kappa[i] : 0;
+        /* a <= 4 (2^18), kappa <= 2^31: a kappa in Q16 saturated to 32 bits */
+        int32_t ak = dr_sat32(((int64_t)a[i] * k + 32768) >> 16); /* Q16 N m/rad */
+        int32_t dq = dr_q16_sub(q[j], cfg->q0[i]);                 /* Q16 rad */
+        int64_t p = (int64_t)ak * dq;                              /* Q32 N m, 32x32 */
+        acc[j] -= p >= 0 ? (p + 32768) >> 16 : -((-p + 32768) >> 16);
     }
     for (int j = 0; j < DR_N_JOINTS; j++) {
         if (qd)

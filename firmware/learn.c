@@ -142,12 +142,15 @@ static void learn_issue(dr_learn_t *l, dr_ramp_t *ramp, const dr_map_t *map, dr_
                         const dr_learn_cfg_t *cfg, const dr_map_cfg_t *mcfg,
                         const hal_fixation_t *fix, int noisy)
 {
-    dr_act_q16_t f[DR_N_PRIMS], n[DR_N_PRIMS] = {0};
+    dr_act_q16_t f[DR_N_PRIMS], n[DR_N_PRIMS];
     if (dr_map_read(f, map, mcfg, fix->pan, fix->tilt) < 0)
         for (int m = 0; m < DR_N_PRIMS; m++)
             f[m] = cfg->c_rest[m];
     if (noisy)
         dr_prng_noise(n, prng, cfg->noise_amp);
+    else
+        for (int m = 0; m < DR_N_PRIMS; m++)
+            n[m] = 0;
     for (int m = 0; m < DR_N_PRIMS; m++)
         l->c_issued[m] = dr_clamp32(dr_q16_add(f[m], n[m]), 0, DR_ACT_Q16_ONE);
     l->target_pan = fix->pan;

@@ -68,8 +68,13 @@ static int32_t map_axis_pos(dr_rad_q16_t x, dr_rad_q16_t lo, dr_rad_q16_t hi, ui
 {
     if (x < lo || x > hi)
         return -1;
-    int64_t span = (int64_t)hi - lo;
-    return (int32_t)((((int64_t)x - lo) * n * Q14) / span);
+    uint32_t span = (uint32_t)((int64_t)hi - lo), off = (uint32_t)((int64_t)x - lo);
+    if (span >= (1u << 24) || n > 64u) /* not a checked configuration: the 64-bit way */
+        return (int32_t)(((int64_t)off * n * Q14) / span);
+    /* floor(off n 2^14 / span) in 32-bit steps (long division in base 2^7, exact) */
+    uint32_t a = off * n, q = a / span, r = a % span;
+    uint32_t f1 = (r << 7) / span, r1 = (r << 7) % span, f2 = (r1 << 7) / span;
+    return (int32_t)((q << 14) + (f1 << 7) + f2);
 }
 
 /* cell index along an axis from a Q14 position (max mapped into the last cell). */
@@ -113,37 +118,74 @@ void dr_map_cell_c(dr_act_q16_t c[DR_N_PRIMS], const dr_map_cell_t *cell)
         c[j] = cell->c[j];
 }
 
-/* Squared distance (rad^2, Q32) between cells a and b with cell widths wp, wt (Q16 rad). */
-static int64_t map_dist2(const dr_map_cfg_t *cfg, int a, int b, int64_t wp, int64_t wt)
+/* The metric of "nearest": squared distance between cell centres, (di a)^2 + (dj b)^2, with
+ * a : b the ratio of the cell widths in rad (pan : tilt), the larger scaled to 512. Fits 32
+ * bits for grids up to 64x64; the same for the sweep, the read correction and the rebuild. */
+typedef struct {
+    uint32_t a, b;
+} map_metric_t;
+
+static map_metric_t map_metric(const dr_map_cfg_t *cfg)
 {
-    int64_t dx = (int64_t)(a % cfg->n_pan - b % cfg->n_pan) * wp;
-    int64_t dy = (int64_t)(a / cfg->n_pan - b / cfg->n_pan) * wt;
-    return dx * dx + dy * dy;
+    /* cell widths (Q16 rad, < 2^19 for a checked configuration), 32-bit arithmetic */
+    uint32_t wp = (uint32_t)((int64_t)cfg->pan_max - cfg->pan_min) / cfg->n_pan;
+    uint32_t wt = (uint32_t)((int64_t)cfg->tilt_max - cfg->tilt_min) / cfg->n_tilt;
+    uint32_t mx = wp > wt ? wp : wt;
+    map_metric_t mt = {1u, 1u};
+    if (mx > 0u && mx < (1u << 22)) {
+        mt.a = (wp * 512u + mx / 2u) / mx;
+        mt.b = (wt * 512u + mx / 2u) / mx;
+    }
+    mt.a = mt.a ? mt.a : 1u;
+    mt.b = mt.b ? mt.b : 1u;
+    return mt;
 }
 
-/* k is a better nearest visited cell for m than cur: closer, or as close with a lower index
- * (so the table depends only on the set of visited cells). */
-static int map_better(const dr_map_cfg_t *cfg, int m, int k, int cur, int64_t wp, int64_t wt)
+static inline uint32_t map_d2(map_metric_t mt, int di, int dj)
+{
+    uint32_t x = (uint32_t)(di < 0 ? -di : di) * mt.a, y = (uint32_t)(dj < 0 ? -dj : dj) * mt.b;
+    return x * x + y * y;
+}
+
+/* k is a better nearest visited cell than cur for the cell at (i, j): closer, or as close with
+ * a lower index (so the table depends only on the set of visited cells). */
+static int map_better(const dr_map_cfg_t *cfg, map_metric_t mt, int i, int j, int k, int cur)
 {
     if (cur == DR_MAP_NONE)
         return 1;
-    int64_t dk = map_dist2(cfg, m, k, wp, wt), dc = map_dist2(cfg, m, cur, wp, wt);
+    int np = cfg->n_pan;
+    uint32_t dk = map_d2(mt, i - k % np, j - k / np), dc = map_d2(mt, i - cur % np, j - cur / np);
     return dk < dc || (dk == dc && k < cur);
 }
 
-/* Advance the pending sweep of map->sweep_cell over up to max_cells cells. */
+/* Advance the pending sweep of map->sweep_cell over up to max_cells cells (the same test as
+ * map_better, written out with local copies: this loop runs in control ticks). */
 static void map_sweep(dr_map_t *map, const dr_map_cfg_t *cfg, uint32_t max_cells)
 {
     if (map->sweep_cell == DR_MAP_NONE)
         return;
-    uint32_t n = (uint32_t)cfg->n_pan * cfg->n_tilt;
-    int64_t wp = ((int64_t)cfg->pan_max - cfg->pan_min) / cfg->n_pan;
-    int64_t wt = ((int64_t)cfg->tilt_max - cfg->tilt_min) / cfg->n_tilt;
-    int k = map->sweep_cell;
-    uint32_t m = map->sweep_pos;
-    for (; m < n && max_cells > 0u; m++, max_cells--)
-        if (map_better(cfg, (int)m, k, map->cell[m].nearest, wp, wt))
-            map->cell[m].nearest = (uint16_t)k;
+    const int np = cfg->n_pan;
+    const uint32_t n = (uint32_t)np * cfg->n_tilt;
+    const map_metric_t mt = map_metric(cfg);
+    const int k = map->sweep_cell, ik = k % np, jk = k / np;
+    dr_map_cell_t *cell = map->cell;
+    uint32_t m = map->sweep_pos, end = n - m < max_cells ? n : m + max_cells;
+    int i = (int)(m % (uint32_t)np), j = (int)(m / (uint32_t)np);
+    for (; m < end; m++) {
+        uint16_t cur = cell[m].nearest;
+        uint32_t dk = map_d2(mt, i - ik, j - jk);
+        if (cur == DR_MAP_NONE) {
+            cell[m].nearest = (uint16_t)k;
+        } else {
+            uint32_t dc = map_d2(mt, i - cur % np, j - cur / np);
+            if (dk < dc || (dk == dc && k < cur))
+                cell[m].nearest = (uint16_t)k;
+        }
+        if (++i == np) {
+            i = 0;
+            j++;
+        }
+    }
     map->sweep_pos = (uint16_t)m;
     if (m >= n) {
         map->sweep_cell = DR_MAP_NONE;
@@ -154,7 +196,7 @@ static void map_sweep(dr_map_t *map, const dr_map_cfg_t *cfg, uint32_t max_cells
 /* Cell k became visited (n_visited already counts it). The first visited cell is every
  * cell's nearest at once; later ones start a sweep that dr_map_service spreads over the
  * control ticks (a pending one is finished first), dr_map_nearest correcting for the cells
- * not swept yet: reads stay exact and O(1), no tick does O(cells) work but the first. */
+ * not swept yet: reads stay exact and O(1). */
 static void map_add_nearest(dr_map_t *map, const dr_map_cfg_t *cfg, int k)
 {
     uint32_t n = (uint32_t)cfg->n_pan * cfg->n_tilt;
@@ -180,36 +222,20 @@ uint16_t dr_map_nearest(const dr_map_t *map, const dr_map_cfg_t *cfg, uint16_t i
     if (idx >= (uint32_t)cfg->n_pan * cfg->n_tilt)
         return DR_MAP_NONE;
     uint16_t cur = map->cell[idx].nearest;
-    if (map->sweep_cell != DR_MAP_NONE && idx >= map->sweep_pos) {
-        int64_t wp = ((int64_t)cfg->pan_max - cfg->pan_min) / cfg->n_pan;
-        int64_t wt = ((int64_t)cfg->tilt_max - cfg->tilt_min) / cfg->n_tilt;
-        if (map_better(cfg, idx, map->sweep_cell, cur, wp, wt))
-            cur = map->sweep_cell;
-    }
+    if (map->sweep_cell != DR_MAP_NONE && idx >= map->sweep_pos &&
+        map_better(cfg, map_metric(cfg), idx % cfg->n_pan, idx / cfg->n_pan, map->sweep_cell,
+                   cur))
+        cur = map->sweep_cell;
     return cur;
 }
 
-/* Consider visited cell k for cell m. */
-static void map_consider(const dr_map_t *map, const dr_map_cfg_t *cfg, int m, int k, int64_t wp,
-                         int64_t wt, int *best, int64_t *bestd)
-{
-    if (!map->cell[k].visits)
-        return;
-    int64_t d = map_dist2(cfg, m, k, wp, wt);
-    if (*best < 0 || d < *bestd || (d == *bestd && k < *best)) {
-        *best = k;
-        *bestd = d;
-    }
-}
-
 /* Per cell, a search in square rings of growing Chebyshev radius r until r times the smaller
- * cell width exceeds the best distance found: O(cells) for a dense map. */
+ * metric weight exceeds the best distance found: O(cells) for a dense map. */
 void dr_map_rebuild_nearest(dr_map_t *map, const dr_map_cfg_t *cfg)
 {
     int np = cfg->n_pan, nt = cfg->n_tilt, n = np * nt;
-    int64_t wp = ((int64_t)cfg->pan_max - cfg->pan_min) / np;
-    int64_t wt = ((int64_t)cfg->tilt_max - cfg->tilt_min) / nt;
-    int64_t wmin = wp < wt ? wp : wt;
+    map_metric_t mt = map_metric(cfg);
+    uint32_t wmin = mt.a < mt.b ? mt.a : mt.b;
     int rmax = np > nt ? np : nt;
     map->n_visited = 0;
     map->sweep_cell = DR_MAP_NONE;
@@ -218,21 +244,24 @@ void dr_map_rebuild_nearest(dr_map_t *map, const dr_map_cfg_t *cfg)
         map->n_visited = (uint16_t)(map->n_visited + (map->cell[k].visits > 0));
     for (int m = 0; m < n; m++) {
         int i = m % np, j = m / np, best = -1;
-        int64_t bestd = 0;
+        uint32_t bestd = 0;
         for (int r = 0; r <= rmax; r++) {
-            if (best >= 0 && (int64_t)r * wmin * (int64_t)r * wmin > bestd)
+            if (best >= 0 && (uint64_t)((uint32_t)r * wmin) * ((uint32_t)r * wmin) > bestd)
                 break;
             for (int dj = -r; dj <= r; dj++) {
                 int jj = j + dj;
                 if (jj < 0 || jj >= nt)
                     continue;
-                int step = (dj == -r || dj == r) ? 1 : 2 * r;
-                for (int di = -r; di <= r; di += step ? step : 1) {
-                    int ii = i + di;
-                    if (ii >= 0 && ii < np)
-                        map_consider(map, cfg, m, jj * np + ii, wp, wt, &best, &bestd);
-                    if (r == 0)
-                        break;
+                int step = (dj == -r || dj == r || r == 0) ? 1 : 2 * r;
+                for (int di = -r; di <= r; di += step) {
+                    int ii = i + di, k = jj * np + ii;
+                    if (ii < 0 || ii >= np || !map->cell[k].visits)
+                        continue;
+                    uint32_t d = map_d2(mt, di, dj);
+                    if (best < 0 || d < bestd || (d == bestd && k < best)) {
+                        best = k;
+                        bestd = d;
+                    }
                 }
             }
         }

@@ -17,7 +17,7 @@
  * f^(q) the read-out at the hand's gaze before the update (findings' adaptation recipe).
  * The nearest-visited index of every cell is kept up to date when a cell is first visited, so
  * the nearest read-out is O(1): the first visited cell is written into every cell at once; each
- * later one is swept into the table over the next ticks (dr_map_service, 64 cells per control
+ * later one is swept into the table over the next ticks (dr_map_service, 32 cells per control
  * tick from dr_core_step), and dr_map_nearest compares the cells not swept yet with it, so
  * reads are exact at any time and no control tick does O(cells) work (a second new cell within
  * one sweep finishes the first sweep at once).
@@ -82,7 +82,7 @@ typedef struct {
 } dr_map_t;
 
 /* Cells of the nearest-index sweep dr_core_step advances per control tick. */
-#define DR_MAP_SWEEP_PER_TICK 64u
+#define DR_MAP_SWEEP_PER_TICK 4u
 
 /* Defaults: 32x32, pan [-1.2, 1.2] rad, tilt [-1.4, -0.3] rad, nearest read-out, no floor,
  * no spreading (gain 0.2, sigma 1.5 cells, radius 3 when turned on). */
@@ -129,7 +129,8 @@ void dr_map_rebuild_nearest(dr_map_t *map, const dr_map_cfg_t *cfg);
 
 /* The nearest visited cell of cell idx (the paper's read-out), exact even while a sweep is
  * pending; DR_MAP_NONE when the map is empty or idx is outside the grid. O(1). Distances are
- * between cell centres in rad; ties go to the lower index. */
+ * between cell centres, in rad up to a 1/512 rounding of the cells' aspect ratio; ties go to
+ * the lower index. */
 uint16_t dr_map_nearest(const dr_map_t *map, const dr_map_cfg_t *cfg, uint16_t idx);
 
 /* Advance the pending nearest-index sweep by up to max_cells cells (see above). */

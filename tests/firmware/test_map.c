@@ -101,7 +101,8 @@ static void test_nearest(const dr_map_cfg_t *cfg)
             if (got >= 0) {
                 double pg, tg;
                 centre(&pg, &tg, cfg, got % 32, got / 32);
-                ok &= fabs((pg - pm) * (pg - pm) + (tg - tm) * (tg - tm) - best) < 1e-6;
+                /* nearest up to the metric's 1/512 rounding of the cells' aspect ratio */
+                ok &= (pg - pm) * (pg - pm) + (tg - tm) * (tg - tm) <= best * 1.005 + 1e-12;
                 ok &= c[2] == g_map.cell[got].c[2] && c[0] == g_map.cell[got].c[0];
             }
         }
@@ -109,7 +110,7 @@ static void test_nearest(const dr_map_cfg_t *cfg)
     CHECK(ok);
     /* rebuilding from the visit counts gives the same table */
     /* once the sweep is done the stored table is the exact one */
-    for (int i = 0; i < 16; i++)
+    for (int i = 0; i < 1024 / (int)DR_MAP_SWEEP_PER_TICK; i++)
         dr_map_service(&g_map, cfg, DR_MAP_SWEEP_PER_TICK);
     CHECK_EQ(g_map.sweep_cell, DR_MAP_NONE);
     uint16_t before[1024];
@@ -134,7 +135,7 @@ static void test_nearest(const dr_map_cfg_t *cfg)
         CHECK(m2.cell[fresh].nearest != fresh);          /* not swept yet */
         CHECK_EQ(dr_map_nearest(&m2, cfg, (uint16_t)fresh), fresh); /* but read exactly */
         int ticks = 0;
-        while (m2.sweep_cell != DR_MAP_NONE && ticks < 100) {
+        while (m2.sweep_cell != DR_MAP_NONE && ticks < 2000) {
             dr_map_service(&m2, cfg, DR_MAP_SWEEP_PER_TICK);
             ticks++;
         }
