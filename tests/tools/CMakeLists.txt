@@ -69,6 +69,7 @@ if(DR_LCMTYPES_JAR AND Java_JAVAC_EXECUTABLE)
   dr_tool_test(test_lcm_java_decode ENV DR_JAVA=${_java} DR_LCM_JAR=${DR_LCM_JAR}
                DR_LCMTYPES_JAR=${DR_LCMTYPES_JAR} DR_JAVA_TEST_CLASSES=${_jc})
   dr_tool_test(test_lcm_spy ENV DR_LCMTYPES_JAR=${DR_LCMTYPES_JAR} DR_SPYPROBE_JAR=${_probe})
+  set(_probe_env DR_SPYPROBE_JAR=${_probe})
   set(_java_env DR_JAVA=${_java} DR_LCM_JAR=${DR_LCM_JAR} DR_LCMTYPES_JAR=${DR_LCMTYPES_JAR}
                 DR_JAVA_TEST_CLASSES=${_jc})
 else()
@@ -82,7 +83,8 @@ endif()
 # The real devreach-fw and devreach-sim on a vcan bus (tests/hil/hil-run: here or in its VM),
 # watched with the tools: labels hil and lcm, skipped (77) when there is no way to a vcan bus.
 if(TARGET devreach-fw AND TARGET devreach-sim)
-  dr_tool_test(test_lcm_hil_session ENV DR_BUILD=${PROJECT_BINARY_DIR} ${_java_env})
+  dr_tool_test(test_lcm_hil_session ENV DR_BUILD=${PROJECT_BINARY_DIR} ${_java_env}
+               ${_probe_env})
   set_tests_properties(test_lcm_hil_session PROPERTIES LABELS "hil;lcm" TIMEOUT 420
                        SKIP_RETURN_CODE 77)
 endif()

@@ -10,7 +10,10 @@ no way to a vcan bus.
 """
 
 import os
+import random
+import shutil
 import sys
+import time
 
 import toolstest as t
 
@@ -82,6 +85,27 @@ def main():
         t.check(p.returncode == 0 and "DecodeAll: OK" in p.stdout,
                 "every event decodes the way lcm-spy does", p.stdout + p.stderr)
         print(p.stdout)
+
+    # lcm-spy (through tools/lcm-spy, under Xvfb) on the session replayed by tools/lcmlog/replay.
+    probe = os.environ.get("DR_SPYPROBE_JAR")
+    if probe and shutil.which("xvfb-run"):
+        url = t.lcm_url()
+        spec = ",".join("%s:%s" % (ch, t.CHANNELS[ch]) for ch in FW + SIM)
+        spy = t.start(["xvfb-run", "-a", "-n", str(random.randrange(100, 5000)),
+                       os.path.join(t.TOP, "tools/lcm-spy"), "--lcm-url=" + url],
+                      env_extra={"JAVA_TOOL_OPTIONS":
+                                 "-javaagent:%s=channels=%s;timeout=60" % (probe, spec)})
+        time.sleep(4)
+        for _ in range(6):
+            if spy.poll() is not None:
+                break
+            t.run([os.path.join(t.TOP, "tools/lcmlog/replay"), log, "--url", url,
+                   "--speed", "8"], timeout=60)
+        rc, sout, serr = t.stop(spy, timeout=70) if spy.poll() is None else \
+            (spy.returncode,) + spy.communicate()
+        t.check(rc == 0 and "SPYPROBE: OK" in sout,
+                "lcm-spy shows the session's channels decoded", sout + serr[-2000:])
+        print("\n".join(l for l in sout.splitlines() if l.startswith("SPYFINAL")))
 
     p = t.run([os.path.join(t.TOP, "tools/lcmlog/plot"), log, "-o", os.path.join(work, "plots")],
               timeout=120)
