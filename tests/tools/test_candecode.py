@@ -11,6 +11,7 @@
 
 import os
 import struct
+import subprocess
 import sys
 
 import toolstest as t
@@ -75,6 +76,16 @@ def fixture_part(work):
     with open(good) as f:
         p = t.run([CANDECODE, "--dbc", FIXTURE_DBC], stdin=f)
     t.check(p.returncode == 0 and len(p.stdout.splitlines()) == 5, "reads stdin", p.stdout)
+
+    binary = os.path.join(work, "binary.bin")
+    with open(binary, "wb") as f:
+        f.write(bytes(range(256)) * 8)
+    with open(binary, "rb") as f:
+        r = subprocess.run([CANDECODE, "--dbc", FIXTURE_DBC], stdin=f, capture_output=True,
+                           timeout=60)
+    err = r.stderr.decode("utf-8", "replace")
+    t.check(r.returncode == 1 and "bad lines" in err and "Traceback" not in err,
+            "binary junk on stdin: counted bad lines, no crash", err[-1500:])
 
     p = t.run([CANDECODE, "--dbc", os.path.join(work, "nope.dbc"), good])
     t.check(p.returncode == 2 and "no such DBC" in p.stderr, "a missing DBC exits 2", p.stderr)

@@ -227,6 +227,13 @@ def main():
                                       for n in NAMES),
             "a log with NaN targets still gives every plot", p.stderr)
 
+    # An output folder that cannot be made.
+    blocker = os.path.join(work, "a_file")
+    open(blocker, "w").close()
+    p = plot_here("trials", log, "-o", blocker)
+    t.check(p.returncode == 5 and "cannot make the output folder" in p.stderr,
+            "an unusable output folder exits 5 with a message", p.stderr)
+
     # Bad flags.
     p = plot_here("map", log, "--map-size", "0")
     t.check(p.returncode == 2 and "--map-size" in p.stderr, "--map-size 0 is refused", p.stderr)

@@ -142,7 +142,11 @@ def main(argv=None):
     for path in a.logs or ["-"]:
         name = "stdin" if path == "-" else path
         try:
-            f = sys.stdin if path == "-" else open(path, "r", encoding="utf-8", errors="replace")
+            if path == "-":
+                sys.stdin.reconfigure(errors="replace")  # binary junk is a bad line, not a crash
+                f = sys.stdin
+            else:
+                f = open(path, "r", encoding="utf-8", errors="replace")
         except OSError as e:
             print("candecode: %s: %s" % (path, e.strerror), file=sys.stderr)
             return 2

@@ -85,9 +85,12 @@ def read_log(path, skip_unknown=False, allow_truncated=False):
         raise LogError("%s: no such file" % path)
     if os.path.isdir(path):
         raise LogError("%s: is a directory, not an LCM log" % path)
-    size = os.path.getsize(path)
-    with open(path, "rb") as f:
-        head = f.read(4)
+    try:
+        size = os.path.getsize(path)
+        with open(path, "rb") as f:
+            head = f.read(4)
+    except OSError as e:
+        raise LogError("%s: cannot read: %s" % (path, e.strerror))
     if size == 0:
         raise LogError("%s: empty file (0 bytes): the recorder wrote nothing; was anything "
                        "publishing on its LCM URL?" % path)

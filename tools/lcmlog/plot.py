@@ -9,7 +9,7 @@
 
 PNGs go to --out-dir (default: <LOG without .lcm>-plots/). Exit status: 0 done, 2 bad command
 line, 3 a log that cannot be used (missing, not an LCM log, truncated, unknown channels, other
-types), 4 the log lacks the channel a plot needs.
+types), 4 the log lacks the channel a plot needs, 5 the PNGs cannot be written.
 """
 
 import argparse
@@ -21,6 +21,7 @@ import devreach_log as dl
 
 EXIT_BAD_LOG = 3
 EXIT_NO_DATA = 4
+EXIT_OUTPUT = 5
 
 PLOTS = ("trajectory", "activations", "map", "trials")
 
@@ -350,7 +351,12 @@ def run(args):
         return info(s, args)
     names = PLOTS if args.cmd == "all" else (args.cmd,)
     out_dir = _out_dir(args)
-    os.makedirs(out_dir, exist_ok=True)
+    try:
+        os.makedirs(out_dir, exist_ok=True)
+    except OSError as e:
+        print("plot: error: cannot make the output folder %s: %s" % (out_dir, e.strerror),
+              file=sys.stderr)
+        return EXIT_OUTPUT
     made, missing = [], []
     for name in names:
         out = os.path.join(out_dir, name + ".png")
@@ -358,6 +364,9 @@ def run(args):
             DRAW[name](s, out, args)
             made.append(out)
             print(out)
+        except OSError as e:
+            print("plot: error: cannot write %s: %s" % (out, e.strerror or e), file=sys.stderr)
+            return EXIT_OUTPUT
         except NoData as e:
             missing.append(name)
             print("plot: %s: %s" % ("skipped " + name if args.cmd == "all" else "error", e),
@@ -388,7 +397,8 @@ def parser():
         description="PNG plots of a recorded devreach session (an LCM log written by "
                     "lcm-logger, e.g. by tools/lcmlog/record). 'plot LOG' makes every plot.",
         epilog="exit status: 0 done, 2 bad command line, 3 unusable log (missing, not an LCM "
-               "log, truncated, unknown channels, other LCM types), 4 no data for the plot",
+               "log, truncated, unknown channels, other LCM types), 4 no data for the plot, "
+               "5 cannot write the PNGs",
         formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = p.add_subparsers(dest="cmd", metavar="COMMAND")
     for name in ("all",) + PLOTS + ("info",):
