@@ -139,6 +139,8 @@ void dr_app_poll(dr_app_t *app, dr_us_t now_us)
     for (unsigned i = 0; i < DR_APP_MAX_RX_PER_POLL; i++) {
         hal_can_frame_t f;
         int rc = hal_can_recv(h->can, &f);
+        if (rc < 0)
+            app->cnt.can_rx_errors++;
         if (rc <= 0)
             break;
         app->cnt.can_rx++;

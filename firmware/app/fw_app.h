@@ -51,6 +51,7 @@ typedef struct {
     uint32_t can_unknown;             /* identifiers devreach does not know */
     uint32_t can_ignored;             /* known frames not meant for this controller */
     uint32_t can_err_frames;          /* error frames handed up by the port */
+    uint32_t can_rx_errors;           /* recv() returned an error code */
     uint32_t rej_dlc, rej_nan, rej_inf, rej_range, rej_kind, rej_other; /* by code */
     uint32_t fix_port_rejected;       /* malformed fixations dropped by the port */
     uint32_t fix_accepted, fix_ignored, fix_rejected; /* the core's verdicts */

@@ -149,11 +149,13 @@ static void status_line(const dr_app_t *app, double t_s, uint32_t ticks_per_s)
     hal_arm_status_t s;
     dr_app_status(&s, app);
     printf("t=%.1fs mode=%s phase=%s faults=0x%04x trials=%u q=(%.3f,%.3f) tau=(%.2f,%.2f) "
-           "drv=(%u,%u) can=%s rx=%u tx=%u rej=%u unk=%u fix=%u/%u ticks/s=%u\n",
+           "drv=(%u,%u) can=%s rx=%u tx=%u txfail=%u rxerr=%u rej=%u unk=%u fix=%u/%u "
+           "ticks/s=%u\n",
            t_s, mode_name(s.mode), phase_name(s.phase), (unsigned)s.faults, (unsigned)s.trials,
            s.q[0] / 65536.0, s.q[1] / 65536.0, s.torque[0] / 65536.0, s.torque[1] / 65536.0,
            (unsigned)app->axis[0].state, (unsigned)app->axis[1].state,
            can_state_name(app->can_state), (unsigned)s.can_rx, (unsigned)s.can_tx,
+           (unsigned)app->cnt.can_tx_fail, (unsigned)app->cnt.can_rx_errors,
            (unsigned)s.can_rejected, (unsigned)s.can_unknown, (unsigned)s.fix_accepted,
            (unsigned)s.fix_rejected, (unsigned)ticks_per_s);
     fflush(stdout);
