@@ -105,24 +105,27 @@ static inline uint32_t dr_us_elapsed(dr_us_t now, dr_us_t since)
 
 /* exp(-x) for x >= 0 in Q15.16 (x < 0 is taken as 0): x = n ln2 + r, r in [0, ln2),
  * exp(-r) by its Taylor series to r^6 (error < 2^-16), then shifted right by n; 0 for
- * x >= 17 ln2. Within 2 LSB (3e-5) of the exact value. */
+ * x >= 17 ln2. Within 2 LSB (3e-5) of the exact value. Division-free but for one 32-bit
+ * division (1/k by Q30 reciprocals). */
 static inline dr_q16_t dr_q16_exp_neg(dr_q16_t x)
 {
-    const int64_t ln2 = 45426; /* ln 2 * 65536 */
+    static const int64_t inv_k[7] = {0, 1073741824, 536870912, 357913941, 268435456,
+                                     214748365, 178956971}; /* round(2^30 / k) */
+    const uint32_t ln2 = 45426u; /* ln 2 * 65536 */
     if (x <= 0)
         return DR_Q16_ONE;
-    int64_t n = x / ln2;
-    if (n >= 17)
+    uint32_t n = (uint32_t)x / ln2;
+    if (n >= 17u)
         return 0;
-    int64_t r = x - n * ln2; /* Q16, [0, ln2) */
+    int64_t r = (int64_t)((uint32_t)x - n * ln2); /* Q16, [0, ln2) */
     /* Horner in Q30: 1 - r (1 - r/2 (1 - r/3 (1 - r/4 (1 - r/5 (1 - r/6))))) */
     int64_t rq = r << 14; /* Q30 */
     int64_t one = (int64_t)1 << 30;
     int64_t t = one;
     for (int k = 6; k >= 1; k--)
-        t = one - ((rq * t) >> 30) / k;
+        t = one - ((((rq * t) >> 30) * inv_k[k]) >> 30);
     int64_t res = (t + ((int64_t)1 << 13)) >> 14; /* Q16 */
-    return (dr_q16_t)((res + ((n > 0) ? ((int64_t)1 << (n - 1)) : 0)) >> n);
+    return (dr_q16_t)((res + ((n > 0u) ? ((int64_t)1 << (n - 1u)) : 0)) >> n);
 }
 
 /* a * b / c with a 64-bit intermediate, rounded to nearest, saturated; c == 0 gives

@@ -286,8 +286,10 @@ static int map_read_bilinear(dr_act_q16_t c[DR_N_PRIMS], const dr_map_t *map,
 {
     int32_t fu = u - MAP_HALF_CELL, fv = v - MAP_HALF_CELL; /* cell centres at integers */
     int32_t i0 = fu >= 0 ? fu / Q14 : -1, j0 = fv >= 0 ? fv / Q14 : -1;
-    int64_t tu = fu - (int64_t)i0 * Q14, tv = fv - (int64_t)j0 * Q14; /* [0, 2^14) */
-    int64_t sw = 0, swc[DR_N_PRIMS] = {0};
+    uint32_t tu = (uint32_t)(fu - i0 * Q14), tv = (uint32_t)(fv - j0 * Q14); /* [0, 2^14) */
+    uint32_t sw = 0, swc[DR_N_PRIMS];
+    for (int m = 0; m < DR_N_PRIMS; m++)
+        swc[m] = 0;
     for (int dj = 0; dj < 2; dj++) {
         for (int di = 0; di < 2; di++) {
             int i = dr_clamp32(i0 + di, 0, cfg->n_pan - 1);
@@ -295,7 +297,8 @@ static int map_read_bilinear(dr_act_q16_t c[DR_N_PRIMS], const dr_map_t *map,
             const dr_map_cell_t *cell = &map->cell[j * cfg->n_pan + i];
             if (!cell->visits)
                 continue;
-            int64_t w = (di ? tu : Q14 - tu) * (dj ? tv : Q14 - tv); /* Q28 */
+            /* Q14 weight (sum of the four <= 2^14 + 2), so sum w c < 2^31 */
+            uint32_t w = ((di ? tu : Q14 - tu) * (dj ? tv : Q14 - tv) + (1u << 13)) >> 14;
             sw += w;
             for (int m = 0; m < DR_N_PRIMS; m++)
                 swc[m] += w * cell->c[m];
@@ -304,7 +307,7 @@ static int map_read_bilinear(dr_act_q16_t c[DR_N_PRIMS], const dr_map_t *map,
     if (sw == 0)
         return map_read_nearest(c, map, cfg, idx);
     for (int m = 0; m < DR_N_PRIMS; m++)
-        c[m] = (dr_act_q16_t)((swc[m] + sw / 2) / sw);
+        c[m] = (dr_act_q16_t)((swc[m] + sw / 2u) / sw);
     return idx;
 }
 
@@ -313,12 +316,15 @@ static int map_read_local_linear(dr_act_q16_t c[DR_N_PRIMS], const dr_map_t *map
                                  const dr_map_cfg_t *cfg, int32_t u, int32_t v, int idx)
 {
     int iq = idx % cfg->n_pan, jq = idx / cfg->n_pan;
-    int64_t w[(2 * DR_MAP_LL_RADIUS + 1) * (2 * DR_MAP_LL_RADIUS + 1)];
-    int64_t x[sizeof w / sizeof w[0]], y[sizeof w / sizeof w[0]];
+    /* per sample: weight <= 2^12, gaze offsets |x|, |y| < 3 cells (Q14, < 2^16), direction
+     * d in [0, 2^16]: every product below of two of them fits 32 bits, of three 64 (SMULL) */
+    int32_t w[(2 * DR_MAP_LL_RADIUS + 1) * (2 * DR_MAP_LL_RADIUS + 1)];
+    int32_t x[sizeof w / sizeof w[0]], y[sizeof w / sizeof w[0]];
     int32_t d[sizeof w / sizeof w[0]][DR_N_PRIMS];
-    int32_t sum_c[sizeof w / sizeof w[0]];
     int n = 0;
-    int64_t W = 0, sx = 0, sy = 0, sd[DR_N_PRIMS] = {0}, ss = 0;
+    int64_t W = 0, sx = 0, sy = 0, sd[DR_N_PRIMS], ss = 0;
+    for (int m = 0; m < DR_N_PRIMS; m++)
+        sd[m] = 0;
     for (int dj = -DR_MAP_LL_RADIUS; dj <= DR_MAP_LL_RADIUS; dj++) {
         for (int di = -DR_MAP_LL_RADIUS; di <= DR_MAP_LL_RADIUS; di++) {
             int i = iq + di, j = jq + dj;
@@ -331,12 +337,15 @@ static int map_read_local_linear(dr_act_q16_t c[DR_N_PRIMS], const dr_map_t *map
             if (!cell->visits || s <= 0)
                 continue;
             uint16_t vis = cell->visits < MAP_LL_VISIT_CAP ? cell->visits : MAP_LL_VISIT_CAP;
-            w[n] = (int64_t)k_ll_kernel[di * di + dj * dj] * vis;
-            x[n] = (int64_t)i * Q14 + MAP_HALF_CELL + cell->gaze[0] - u; /* Q14 cells */
-            y[n] = (int64_t)j * Q14 + MAP_HALF_CELL + cell->gaze[1] - v;
-            for (int m = 0; m < DR_N_PRIMS; m++)
-                d[n][m] = (int32_t)(((int64_t)cell->c[m] * 65536 + s / 2) / s); /* Q16 */
-            sum_c[n] = s;
+            w[n] = (int32_t)k_ll_kernel[di * di + dj * dj] * vis;
+            x[n] = i * Q14 + MAP_HALF_CELL + cell->gaze[0] - u; /* Q14 cells */
+            y[n] = j * Q14 + MAP_HALF_CELL + cell->gaze[1] - v;
+            for (int m = 0; m < DR_N_PRIMS; m++) {
+                /* round(c 2^16 / s) in 32 bits: c <= 65535, so c 2^16 < 2^32 */
+                uint32_t num = (uint32_t)cell->c[m] << 16, us = (uint32_t)s;
+                uint32_t q = num / us, r = num % us;
+                d[n][m] = (int32_t)(q + (2u * r >= us ? 1u : 0u)); /* Q16 */
+            }
             W += w[n];
             sx += w[n] * x[n];
             sy += w[n] * y[n];
@@ -348,22 +357,26 @@ static int map_read_local_linear(dr_act_q16_t c[DR_N_PRIMS], const dr_map_t *map
     }
     if (n == 0)
         return map_read_nearest(c, map, cfg, idx);
-    int64_t mx = sx / W, my = sy / W, msum = (ss + W / 2) / W, md[DR_N_PRIMS];
+    int32_t mx = (int32_t)(sx / W), my = (int32_t)(sy / W), md[DR_N_PRIMS];
+    int64_t msum = (ss + W / 2) / W;
     for (int m = 0; m < DR_N_PRIMS; m++)
-        md[m] = (sd[m] + W / 2) / W;
+        md[m] = (int32_t)((sd[m] + W / 2) / W);
     /* centred second moments: Cxx, Cxy, Cyy (Q14 cells^2), Cxd, Cyd (Q16 cells) */
-    int64_t cxx = 0, cxy = 0, cyy = 0, cxd[DR_N_PRIMS] = {0}, cyd[DR_N_PRIMS] = {0};
+    int64_t cxx = 0, cxy = 0, cyy = 0, cxd[DR_N_PRIMS], cyd[DR_N_PRIMS];
+    for (int m = 0; m < DR_N_PRIMS; m++)
+        cxd[m] = cyd[m] = 0;
     for (int k = 0; k < n; k++) {
-        int64_t ex = x[k] - mx, ey = y[k] - my;
-        cxx += w[k] * ex * ex;
-        cxy += w[k] * ex * ey;
-        cyy += w[k] * ey * ey;
+        int32_t ex = x[k] - mx, ey = y[k] - my; /* < 2^17 */
+        int32_t wx = w[k] * ex, wy = w[k] * ey;  /* < 2^29 */
+        cxx += (int64_t)wx * ex;
+        cxy += (int64_t)wx * ey;
+        cyy += (int64_t)wy * ey;
         for (int m = 0; m < DR_N_PRIMS; m++) {
-            cxd[m] += w[k] * ex * (d[k][m] - md[m]);
-            cyd[m] += w[k] * ey * (d[k][m] - md[m]);
+            int32_t dd = d[k][m] - md[m];
+            cxd[m] += (int64_t)wx * dd;
+            cyd[m] += (int64_t)wy * dd;
         }
     }
-    (void)sum_c;
     cxx = cxx / W / Q14 + MAP_LL_RIDGE;
     cyy = cyy / W / Q14 + MAP_LL_RIDGE;
     cxy = cxy / W / Q14;
@@ -373,7 +386,7 @@ static int map_read_local_linear(dr_act_q16_t c[DR_N_PRIMS], const dr_map_t *map
         int64_t a = cxd[m] / W / Q14, b = cyd[m] / W / Q14;    /* Q16 */
         int64_t gx = ((cyy * a - cxy * b) * Q14) / det;        /* Q16 per cell */
         int64_t gy = ((cxx * b - cxy * a) * Q14) / det;
-        corr[m] = -(gx * mx + gy * my) / Q14;                   /* Q16: d at the query */
+        corr[m] = -(gx * mx + gy * my) / Q14;                 /* Q16: d at the query */
     }
     /* shrink the correction so that no activation goes below zero */
     int64_t lam = 65536;
@@ -488,6 +501,11 @@ int dr_map_update(dr_map_t *map, const dr_map_cfg_t *cfg, dr_rad_q16_t pan, dr_r
     if (spread) {
         int rad = cfg->spread_radius;
         int64_t s2 = (int64_t)cfg->spread_sigma * cfg->spread_sigma / 65536; /* Q16 cells^2 */
+        /* g exp(-d^2 / (2 sigma^2)) for each squared distance d^2 = 0..2 rad^2, computed once */
+        int32_t kern[2 * 4 * 4 + 1];
+        int64_t per_d2 = ((int64_t)65536 * 65536) / (2 * s2 + 1); /* Q16 per cell^2 */
+        for (int d2 = 0; d2 <= 2 * rad * rad; d2++)
+            kern[d2] = -1;
         for (int dj = -rad; dj <= rad; dj++) {
             for (int di = -rad; di <= rad; di++) {
                 int i = ip + di, j = it + dj;
@@ -497,9 +515,11 @@ int dr_map_update(dr_map_t *map, const dr_map_cfg_t *cfg, dr_rad_q16_t pan, dr_r
                 dr_map_cell_t *nb = &map->cell[j * cfg->n_pan + i];
                 if (!nb->visits)
                     continue;
-                /* g exp(-d^2 / (2 sigma^2)) */
-                int64_t e = ((int64_t)(di * di + dj * dj) * 65536 * 65536) / (2 * s2 + 1);
-                dr_q16_t k = dr_q16_mul(cfg->spread_gain, dr_q16_exp_neg(dr_sat32(e)));
+                int d2 = di * di + dj * dj;
+                if (kern[d2] < 0)
+                    kern[d2] = dr_q16_mul(cfg->spread_gain,
+                                          dr_q16_exp_neg(dr_sat32(per_d2 * d2)));
+                dr_q16_t k = kern[d2];
                 for (int m = 0; m < DR_N_PRIMS; m++)
                     nb->c[m] = (uint16_t)dr_clamp32(map_blend(nb->c[m], nb->c[m] + res[m], k),
                                                     0, DR_MAP_C_MAX);

@@ -17,7 +17,7 @@
  * f^(q) the read-out at the hand's gaze before the update (findings' adaptation recipe).
  * The nearest-visited index of every cell is kept up to date when a cell is first visited, so
  * the nearest read-out is O(1): the first visited cell is written into every cell at once; each
- * later one is swept into the table over the next ticks (dr_map_service, 32 cells per control
+ * later one is swept into the table over the next ticks (dr_map_service, 4 cells per control
  * tick from dr_core_step), and dr_map_nearest compares the cells not swept yet with it, so
  * reads are exact at any time and no control tick does O(cells) work (a second new cell within
  * one sweep finishes the first sweep at once).
