@@ -49,9 +49,11 @@ if(TARGET dr_app AND TARGET dr_can AND TARGET dr_core)
   add_executable(devreach-stm32f407 board/stm32f407/main.c board/stm32f407/board.c)
   target_link_libraries(devreach-stm32f407 PRIVATE dr_hal_cortexm dr_app dr_can dr_core)
   dr_cm_image(devreach-stm32f407 stm32f407)
-  # the whole image (libraries and newlib included) links no soft-float helper
+  # the whole image (libraries and newlib included) links no soft-float helper, and its vector
+  # table (SP + 15 system vectors + 82 IRQs) has every handler
   add_custom_command(TARGET devreach-stm32f407 POST_BUILD
     COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DELF=$<TARGET_FILE:devreach-stm32f407>
+            -DOBJCOPY=${CMAKE_OBJCOPY} -DN_VECTORS=98
             -P ${CMAKE_CURRENT_SOURCE_DIR}/check_image.cmake
     VERBATIM)
 else()

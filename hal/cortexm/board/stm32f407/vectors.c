@@ -23,8 +23,8 @@ __attribute__((section(".isr_vector"), used)) static const vector_table_t vector
         D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D,
         /* IRQ 20 CAN1_RX0, 21 CAN1_RX1, 22 CAN1_SCE, 23.. */
         CAN1_RX0_IRQHandler, D, D, D, D, D, D, D, D, D,
-        /* IRQ 30..81 */
+        /* IRQ 30..81 (52 entries) */
         D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D,
-        D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D,
+        D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D, D,
     },
 };
