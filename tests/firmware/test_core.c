@@ -321,6 +321,50 @@ static void test_determinism(void)
     CHECK(memcmp(&g_core.map, &g_core2.map, sizeof g_core.map) == 0);
 }
 
+/* arbitrary inputs (any int32 angle or speed, any flags, any fixation): never a torque
+ * outside the limits, never undefined behaviour (the sanitizer build checks that) */
+static void test_bad_inputs(void)
+{
+    dr_core_cfg_default(&g_cfg);
+    CHECK_EQ(dr_core_init(&g_core, &g_cfg), 0);
+    uint32_t x = 12345u;
+    int within = 1, rc_ok = 1;
+    for (int i = 0; i < 20000; i++) {
+        dr_core_in_t in;
+        x = x * 1664525u + 1013904223u;
+        in.now_us = x;
+        in.joints_fresh = (uint8_t)(x >> 24);
+        x = x * 1664525u + 1013904223u;
+        in.q[0] = (int32_t)x;
+        in.q[1] = (i & 1) ? (int32_t)(x >> 3) : INT32_MIN;
+        x = x * 1664525u + 1013904223u;
+        in.qd[0] = (int32_t)x;
+        in.qd[1] = (i & 2) ? INT32_MAX : (int32_t)(x << 5);
+        in.app_faults = (uint16_t)((i % 1000) == 999 ? x : 0u);
+        if (i % 7 == 0) {
+            x = x * 1664525u + 1013904223u;
+            hal_fixation_t f = {x, x ^ 0x5555u, (uint8_t)(x >> 29), (int32_t)(x * 7u),
+                                (int32_t)(x * 13u), (int32_t)(x >> 1)};
+            int rc = dr_core_on_fixation(&g_core, &g_cfg, &f);
+            rc_ok &= rc == 0 || rc == 1 || rc == DR_EFIX_KIND || rc == DR_EFIX_ORDER ||
+                     rc == DR_EFIX_STALE || rc == DR_EFIX_RANGE || rc == DR_EFIX_CONFIDENCE;
+        }
+        if (i % 500 == 0)
+            dr_core_clear_faults(&g_core);
+        dr_core_step(&g_out, &g_cfg, &g_core, &in);
+        for (int j = 0; j < 2; j++)
+            within &= g_out.torque[j] >= -g_cfg.safety.torque_max[j] &&
+                      g_out.torque[j] <= g_cfg.safety.torque_max[j];
+        within &= g_out.armed || (g_out.torque[0] == 0 && g_out.torque[1] == 0);
+    }
+    CHECK(within);
+    CHECK(rc_ok);
+    hal_arm_status_t st;
+    dr_core_status(&st, &g_core);
+    CHECK(st.fix_rejected > 0u);
+    CHECK(g_core.cnt.joint_limit_trips + g_core.cnt.watchdog_trips > 0u);
+}
+
 static void test_cfg(void)
 {
     dr_core_cfg_t c;
@@ -363,6 +407,7 @@ int main(void)
     test_faults();
     test_modes();
     test_determinism();
+    test_bad_inputs();
     test_cfg();
     return dr_test_end();
 }
