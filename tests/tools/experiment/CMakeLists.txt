@@ -5,6 +5,7 @@
 #                               results.json matches results.schema.json, the CSVs exist
 #   test_exp_adapt       (sim)  --change-body on a short run fills the adaptation report
 dr_add_test(NAME test_exp_cfg SOURCES test_exp_cfg.c LABELS unit LIBS dr_experiment_base)
+target_compile_definitions(test_exp_cfg PRIVATE DR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 dr_add_test(NAME test_exp_json SOURCES test_exp_json.c LABELS unit LIBS dr_experiment_base)
 if(TARGET dr_experiment)
   set(_py ${PROJECT_SOURCE_DIR}/.venv/bin/python)

@@ -141,6 +141,22 @@ int main(void)
     }
     CHECK_EQ(exp_learner_parse(&l, "/nonexistent/learner.cfg", err, sizeof err), -1);
 
+    /* The learner files shipped in tools/experiment/learners/. */
+    exp_learner_t ref;
+    exp_learner_paper(&ref);
+    exp_learner_default(&l);
+    CHECK_EQ(exp_learner_parse(&l, DR_SOURCE_DIR "/tools/experiment/learners/paper.cfg", err,
+                               sizeof err),
+             0);
+    CHECK(memcmp(&l, &ref, sizeof l) == 0);
+    exp_learner_default(&l);
+    CHECK_EQ(exp_learner_parse(&l, DR_SOURCE_DIR "/tools/experiment/learners/adaptive.cfg", err,
+                               sizeof err),
+             0);
+    CHECK_NEAR(l.lr_floor, 0.2, 1e-12);
+    CHECK_NEAR(l.spread_gain, 0.2, 1e-12);
+    CHECK(strcmp(l.name, "custom") == 0);
+
     /* --change-body */
     exp_change_t c;
     memset(&c, 0, sizeof c);
