@@ -2,6 +2,7 @@
  * and safety together. dr_core_step is a pure function of (cfg, state, in). */
 #include "firmware/core.h"
 
+/* Defaults of every module (field.h, map.h, learn.h, safety.h), 1 kHz, seed 1. */
 void dr_core_cfg_default(dr_core_cfg_t *cfg)
 {
     cfg->control_hz = 1000u;
@@ -19,6 +20,7 @@ static uint32_t core_rescale(uint32_t steps, uint32_t hz_new, uint32_t hz_old)
     return s == 0u ? 1u : (s > 1000000u ? 1000000u : (uint32_t)s);
 }
 
+/* control_hz and the ramp lengths in ticks (Eq. 11 n_steps) scaled with it. */
 void dr_core_cfg_set_rate(dr_core_cfg_t *cfg, uint32_t control_hz)
 {
     cfg->learn.reach_ramp_steps = core_rescale(cfg->learn.reach_ramp_steps, control_hz,
@@ -28,6 +30,7 @@ void dr_core_cfg_set_rate(dr_core_cfg_t *cfg, uint32_t control_hz)
     cfg->control_hz = control_hz;
 }
 
+/* First failing module check, in the order rate, field, map, learn, safety. */
 int dr_core_cfg_check(const dr_core_cfg_t *cfg)
 {
     int rc;
@@ -44,6 +47,7 @@ int dr_core_cfg_check(const dr_core_cfg_t *cfg)
     return dr_safety_cfg_check(&cfg->safety);
 }
 
+/* Map = ATNR reflexes (section 3.1), C = c_rest, phase REST, PRNG seeded, counters 0. */
 int dr_core_init(dr_core_t *st, const dr_core_cfg_t *cfg)
 {
     int rc = dr_core_cfg_check(cfg);
@@ -66,6 +70,7 @@ int dr_core_init(dr_core_t *st, const dr_core_cfg_t *cfg)
     return 0;
 }
 
+/* The learning loop's fixation event (section 3.3 steps 2 and 5). */
 int dr_core_on_fixation(dr_core_t *st, const dr_core_cfg_t *cfg, const hal_fixation_t *fix)
 {
     if (!st || !cfg || !fix)
@@ -169,17 +174,20 @@ void dr_core_step(dr_core_out_t *out, const dr_core_cfg_t *cfg, dr_core_t *st,
     }
 }
 
+/* Pending mode, applied at the next REST (learn.c). */
 void dr_core_set_mode(dr_core_t *st, dr_mode_t mode)
 {
     dr_learn_set_mode(&st->learn, (uint8_t)mode);
 }
 
+/* faults = 0; SAFE is left at the next tick (watchdog re-armed there). */
 void dr_core_clear_faults(dr_core_t *st)
 {
     st->faults = 0;
     st->leave_safe = 1;
 }
 
+/* Status record from the state (counters, C_t, q, torque). */
 void dr_core_status(hal_arm_status_t *out, const dr_core_t *st)
 {
     const dr_fix_counters_t *f = &st->learn.fix;

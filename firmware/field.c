@@ -3,6 +3,7 @@
 
 #include "firmware/core.h"
 
+/* Default geometry (field.h) and the paper's I (Eq. 5 table). */
 void dr_field_cfg_default(dr_field_cfg_t *cfg)
 {
     /* The paper's table of I (section 2.1.1): rows primitives, columns actuators 1..4. */
@@ -22,6 +23,7 @@ void dr_field_cfg_default(dr_field_cfg_t *cfg)
         cfg->damping[j] = DR_FIELD_DAMPING_DEFAULT;
 }
 
+/* Joints, kappa in (0, 1000] N m/rad, |q0| <= 2 pi, I of 0/1 driving every actuator. */
 int dr_field_cfg_check(const dr_field_cfg_t *cfg)
 {
     if (!cfg)

@@ -15,6 +15,7 @@ static const dr_rad_q16_t k_reflex_arm[3][2] = {
     {DR_Q16_RATIO(154, 1000), DR_Q16_RATIO(1744, 1000)}};
 static const dr_rad_q16_t k_rest_arm[2] = {DR_Q16_RATIO(-1231, 1000), DR_Q16_RATIO(2462, 1000)};
 
+/* Timings of learn.h; c_rest and reflexes from dr_field_direction (inverse of Eq. 12). */
 void dr_learn_cfg_default(dr_learn_cfg_t *cfg, const dr_field_cfg_t *fcfg)
 {
     cfg->mode = DR_MODE_TRAIN;
@@ -55,6 +56,7 @@ static int learn_act_ok(const dr_act_q16_t c[DR_N_PRIMS])
     return s > 0;
 }
 
+/* Mode, noise, ramp steps, timings, activations in [0, 1], reflexes inside the map. */
 int dr_learn_cfg_check(const dr_learn_cfg_t *cfg, const dr_map_cfg_t *mcfg)
 {
     if (!cfg || !mcfg)
@@ -87,6 +89,7 @@ int dr_learn_cfg_check(const dr_learn_cfg_t *cfg, const dr_map_cfg_t *mcfg)
     return 0;
 }
 
+/* Map emptied but for the reflex cells (section 3.1); C = c_rest; REST; TARGET requested. */
 void dr_learn_init(dr_learn_t *l, const dr_learn_cfg_t *cfg, dr_map_t *map,
                    const dr_map_cfg_t *mcfg, dr_ramp_t *ramp)
 {
@@ -131,6 +134,7 @@ static void learn_enter(dr_learn_t *l, uint8_t phase)
     l->calm = 0;
 }
 
+/* Gaze request 1 + kind for the next tick. */
 static void learn_request(dr_learn_t *l, uint8_t kind)
 {
     l->gaze_request = (uint8_t)(1 + kind);
@@ -180,6 +184,7 @@ static void learn_trial(dr_learn_t *l, const hal_fixation_t *hand, int cell, uin
     l->trial_pending = 1;
 }
 
+/* Section 3.3 step 6: ramp to c_rest (Eq. 11), phase RETURN. */
 static void learn_start_return(dr_learn_t *l, dr_ramp_t *ramp, const dr_learn_cfg_t *cfg)
 {
     dr_ramp_start(ramp, cfg->c_rest, cfg->return_ramp_steps);
@@ -216,6 +221,7 @@ static int learn_validate(dr_learn_t *l, const dr_learn_cfg_t *cfg, const dr_map
     return 0;
 }
 
+/* TARGET: C = f^(q) + n (Eq. 15) ramped (Eq. 11); HAND: Eq. 16 at the hand's gaze. */
 int dr_learn_on_fixation(dr_learn_t *l, dr_ramp_t *ramp, dr_map_t *map, dr_prng_t *prng,
                          const dr_learn_cfg_t *cfg, const dr_map_cfg_t *mcfg,
                          const hal_fixation_t *fix)
@@ -287,6 +293,7 @@ static int learn_settled(dr_learn_t *l, const dr_ramp_t *ramp, const dr_learn_cf
     return dr_us_elapsed(l->now_us, l->t_calm_us) >= cfg->settle_time_us;
 }
 
+/* Ramp (Eq. 11), settling, timeouts and phase changes of section 3.3. */
 void dr_learn_step(dr_learn_t *l, dr_ramp_t *ramp, const dr_learn_cfg_t *cfg, dr_us_t now_us,
                    const dr_radps_q16_t qd[DR_N_JOINTS])
 {
@@ -332,6 +339,7 @@ void dr_learn_step(dr_learn_t *l, dr_ramp_t *ramp, const dr_learn_cfg_t *cfg, dr
     }
 }
 
+/* pending_mode = mode (unknown modes ignored). */
 void dr_learn_set_mode(dr_learn_t *l, uint8_t mode)
 {
     if (mode > DR_MODE_IDLE)
@@ -339,6 +347,7 @@ void dr_learn_set_mode(dr_learn_t *l, uint8_t mode)
     l->pending_mode = mode;
 }
 
+/* C = 0, phase SAFE, no gaze request. */
 void dr_learn_enter_safe(dr_learn_t *l, dr_ramp_t *ramp)
 {
     const dr_act_q16_t zero[DR_N_PRIMS] = {0};
@@ -347,6 +356,7 @@ void dr_learn_enter_safe(dr_learn_t *l, dr_ramp_t *ramp)
     l->gaze_request = 0;
 }
 
+/* C from 0 to c_rest (Eq. 11), phase RETURN. */
 void dr_learn_leave_safe(dr_learn_t *l, const dr_learn_cfg_t *cfg, dr_ramp_t *ramp)
 {
     const dr_act_q16_t zero[DR_N_PRIMS] = {0};

@@ -12,6 +12,7 @@
 /* 256 exp(-d2 / (2 1.5^2)) for the squared cell distance d2 = 0..8 (local-linear kernel). */
 static const uint16_t k_ll_kernel[9] = {256, 205, 164, 131, 105, 84, 67, 53, 43};
 
+/* 32x32, pan [-1.2, 1.2], tilt [-1.4, -0.3] rad, nearest, no floor, no spreading. */
 void dr_map_cfg_default(dr_map_cfg_t *cfg)
 {
     cfg->n_pan = 32;
@@ -27,6 +28,7 @@ void dr_map_cfg_default(dr_map_cfg_t *cfg)
     cfg->spread_radius = 3;
 }
 
+/* Grid 2..DR_MAP_MAX_DIM, ranges min < max <= min + 2 pi, read-out, rates in [0, 1]. */
 int dr_map_cfg_check(const dr_map_cfg_t *cfg)
 {
     if (!cfg)
@@ -47,6 +49,7 @@ int dr_map_cfg_check(const dr_map_cfg_t *cfg)
     return 0;
 }
 
+/* Every cell empty: visits 0, nearest NONE; no sweep. */
 void dr_map_reset(dr_map_t *map, const dr_map_cfg_t *cfg)
 {
     (void)cfg;
@@ -93,6 +96,7 @@ static int map_pos(int32_t *u, int32_t *v, const dr_map_cfg_t *cfg, dr_rad_q16_t
     return (*u < 0 || *v < 0) ? DR_EMAP_RANGE : 0;
 }
 
+/* Row-major index of the cell of (pan, tilt) (Eq. 10's uniform grid). */
 int dr_map_index(const dr_map_cfg_t *cfg, dr_rad_q16_t pan, dr_rad_q16_t tilt)
 {
     int32_t u, v;
@@ -106,12 +110,12 @@ void dr_map_cell_center(dr_rad_q16_t *pan, dr_rad_q16_t *tilt, const dr_map_cfg_
                         uint16_t idx)
 {
     int ip = idx % cfg->n_pan, it = idx / cfg->n_pan;
-    *pan = (dr_rad_q16_t)(cfg->pan_min +
-                          ((2 * ip + 1) * ((int64_t)cfg->pan_max - cfg->pan_min)) / (2 * cfg->n_pan));
-    *tilt = (dr_rad_q16_t)(cfg->tilt_min + ((2 * it + 1) * ((int64_t)cfg->tilt_max - cfg->tilt_min)) /
-                                               (2 * cfg->n_tilt));
+    int64_t sp = (int64_t)cfg->pan_max - cfg->pan_min, st = (int64_t)cfg->tilt_max - cfg->tilt_min;
+    *pan = (dr_rad_q16_t)(cfg->pan_min + ((2 * ip + 1) * sp) / (2 * cfg->n_pan));
+    *tilt = (dr_rad_q16_t)(cfg->tilt_min + ((2 * it + 1) * st) / (2 * cfg->n_tilt));
 }
 
+/* C of a cell as Q15.16 activations. */
 void dr_map_cell_c(dr_act_q16_t c[DR_N_PRIMS], const dr_map_cell_t *cell)
 {
     for (int j = 0; j < DR_N_PRIMS; j++)
@@ -125,6 +129,7 @@ typedef struct {
     uint32_t a, b;
 } map_metric_t;
 
+/* Metric weights a : b = cell width pan : tilt, larger = 512. */
 static map_metric_t map_metric(const dr_map_cfg_t *cfg)
 {
     /* cell widths (Q16 rad, < 2^19 for a checked configuration), 32-bit arithmetic */
@@ -141,6 +146,7 @@ static map_metric_t map_metric(const dr_map_cfg_t *cfg)
     return mt;
 }
 
+/* (di a)^2 + (dj b)^2. */
 static inline uint32_t map_d2(map_metric_t mt, int di, int dj)
 {
     uint32_t x = (uint32_t)(di < 0 ? -di : di) * mt.a, y = (uint32_t)(dj < 0 ? -dj : dj) * mt.b;
@@ -212,11 +218,13 @@ static void map_add_nearest(dr_map_t *map, const dr_map_cfg_t *cfg, int k)
     map->sweep_pos = 0;
 }
 
+/* Sweep up to max_cells cells of the pending nearest-index update. */
 void dr_map_service(dr_map_t *map, const dr_map_cfg_t *cfg, uint32_t max_cells)
 {
     map_sweep(map, cfg, max_cells);
 }
 
+/* Stored nearest, corrected by the pending sweep cell for cells not swept yet. */
 uint16_t dr_map_nearest(const dr_map_t *map, const dr_map_cfg_t *cfg, uint16_t idx)
 {
     if (idx >= (uint32_t)cfg->n_pan * cfg->n_tilt)
@@ -413,6 +421,7 @@ static int map_read_local_linear(dr_act_q16_t c[DR_N_PRIMS], const dr_map_t *map
     return idx;
 }
 
+/* f^(q) (Eq. 10) by the given read-out. */
 int dr_map_read_with(dr_act_q16_t c[DR_N_PRIMS], const dr_map_t *map, const dr_map_cfg_t *cfg,
                      dr_rad_q16_t pan, dr_rad_q16_t tilt, uint8_t readout)
 {
@@ -434,6 +443,7 @@ int dr_map_read_with(dr_act_q16_t c[DR_N_PRIMS], const dr_map_t *map, const dr_m
     return rc;
 }
 
+/* f^(q) (Eq. 10) by the configured read-out. */
 int dr_map_read(dr_act_q16_t c[DR_N_PRIMS], const dr_map_t *map, const dr_map_cfg_t *cfg,
                 dr_rad_q16_t pan, dr_rad_q16_t tilt)
 {
@@ -454,6 +464,7 @@ static int32_t map_avg(int32_t x, int32_t target, int32_t n)
     return (int32_t)(x + (d >= 0 ? d + n / 2 : d - n / 2) / n);
 }
 
+/* Eq. 16: f += max(1/n_v, floor) (C - f), mean gaze likewise, then residual spreading. */
 int dr_map_update(dr_map_t *map, const dr_map_cfg_t *cfg, dr_rad_q16_t pan, dr_rad_q16_t tilt,
                   const dr_act_q16_t c[DR_N_PRIMS])
 {
@@ -529,6 +540,7 @@ int dr_map_update(dr_map_t *map, const dr_map_cfg_t *cfg, dr_rad_q16_t pan, dr_r
     return idx;
 }
 
+/* Cell idx = C with visits (reflexes, section 3.1), gaze at its centre. */
 int dr_map_set(dr_map_t *map, const dr_map_cfg_t *cfg, uint16_t idx,
                const dr_act_q16_t c[DR_N_PRIMS], uint16_t visits)
 {

@@ -13,28 +13,33 @@ static void put16(uint8_t *p, uint32_t v)
     p[1] = (uint8_t)((v >> 8) & 0xFFu);
 }
 
+/* Little-endian 32-bit store. */
 static void put32(uint8_t *p, uint32_t v)
 {
     put16(p, v & 0xFFFFu);
     put16(p + 2, v >> 16);
 }
 
+/* Little-endian 16-bit load. */
 static uint32_t get16(const uint8_t *p)
 {
     return (uint32_t)p[0] | ((uint32_t)p[1] << 8);
 }
 
+/* Little-endian 32-bit load. */
 static uint32_t get32(const uint8_t *p)
 {
     return get16(p) | (get16(p + 2) << 16);
 }
 
+/* header + 14 n_pan n_tilt + CRC bytes. */
 uint32_t dr_persist_size(const dr_map_cfg_t *cfg)
 {
     return DR_PERSIST_HEADER_SIZE + DR_PERSIST_CELL_SIZE * (uint32_t)cfg->n_pan * cfg->n_tilt +
            4u;
 }
 
+/* The 40-byte header of persist.h's format. */
 static void persist_header(uint8_t h[DR_PERSIST_HEADER_SIZE], const dr_map_cfg_t *cfg,
                            uint32_t generation)
 {
@@ -53,6 +58,7 @@ static void persist_header(uint8_t h[DR_PERSIST_HEADER_SIZE], const dr_map_cfg_t
     put32(h + 36, (uint32_t)cfg->n_pan * cfg->n_tilt);
 }
 
+/* One cell as 14 little-endian bytes. */
 static void persist_cell_put(uint8_t *p, const dr_map_cell_t *c)
 {
     for (int m = 0; m < DR_N_PRIMS; m++)
@@ -62,13 +68,17 @@ static void persist_cell_put(uint8_t *p, const dr_map_cell_t *c)
     put16(p + 12, (uint16_t)c->gaze[1]);
 }
 
+/* One cell from 14 little-endian bytes (mean gaze clamped to +-1 cell). */
 static void persist_cell_get(dr_map_cell_t *c, const uint8_t *p)
 {
     for (int m = 0; m < DR_N_PRIMS; m++)
         c->c[m] = (uint16_t)get16(p + 2 * m);
     c->visits = (uint16_t)get16(p + 8);
-    c->gaze[0] = (int16_t)(uint16_t)get16(p + 10);
-    c->gaze[1] = (int16_t)(uint16_t)get16(p + 12);
+    for (int a = 0; a < 2; a++) {
+        int32_t g = (int32_t)get16(p + 10 + 2 * a);
+        g = g >= 32768 ? g - 65536 : g;
+        c->gaze[a] = (int16_t)dr_clamp32(g, -16384, 16384); /* the map keeps +-1 cell (Q14) */
+    }
 }
 
 /* Validate a slot: magic, version, CRC, then dims against cfg. If map is not NULL, the cells
@@ -124,6 +134,7 @@ static int persist_scan(hal_storage_t *s, const dr_map_cfg_t *cfg, unsigned slot
     return 0;
 }
 
+/* persist_scan of one slot, an erased slot reported as MAGIC. */
 int dr_persist_check(hal_storage_t *s, const dr_map_cfg_t *cfg, unsigned slot,
                      uint32_t *generation)
 {
@@ -139,6 +150,7 @@ static int persist_newer(uint32_t a, uint32_t b)
     return (int32_t)(a - b) > 0;
 }
 
+/* Write the slot not holding the newest valid map: erase, header, cells, CRC-32, sync. */
 int dr_persist_save(hal_storage_t *s, const dr_map_cfg_t *cfg, const dr_map_t *map,
                     uint32_t *generation)
 {
@@ -203,6 +215,7 @@ static int persist_rank(int rc)
     }
 }
 
+/* The valid slot of highest generation, copied, nearest indices rebuilt. */
 int dr_persist_load(dr_map_t *map, const dr_map_cfg_t *cfg, hal_storage_t *s,
                     uint32_t *generation)
 {

@@ -3,6 +3,7 @@
 
 #include "firmware/core.h"
 
+/* 8 N m, soft limits = actuator span + 0.1 rad, margin 0.2 rad, watchdog 50 ms. */
 void dr_safety_cfg_default(dr_safety_cfg_t *cfg)
 {
     for (int j = 0; j < DR_N_JOINTS; j++)
@@ -15,6 +16,7 @@ void dr_safety_cfg_default(dr_safety_cfg_t *cfg)
     cfg->watchdog_us = 50000u;
 }
 
+/* torque_max > 0, q_min < q_max, margin >= 0, watchdog > 0. */
 int dr_safety_cfg_check(const dr_safety_cfg_t *cfg)
 {
     if (!cfg)
@@ -32,6 +34,7 @@ int dr_safety_cfg_check(const dr_safety_cfg_t *cfg)
     return 0;
 }
 
+/* No feedback seen; the watchdog starts at the next dr_safety_feedback. */
 void dr_safety_reset(dr_safety_t *s)
 {
     for (int j = 0; j < DR_N_JOINTS; j++)
