@@ -43,7 +43,11 @@ def main():
     t.check(len(events) == ROUNDS * 3 + ROUNDS // 10, "every message recorded", len(events))
 
     import devreach_log
-    s = devreach_log.read_log(log)
+    try:
+        s = devreach_log.read_log(log)
+    except devreach_log.LogError as e:
+        t.check(False, "the recorded log reads", e)
+        return t.end()
     st = s.messages("DEVREACH_STATUS")
     t.check(len(st) == ROUNDS, "STATUS decoded in Python", len(st))
     ok = all(m.q_rad[0] == 655 * k / 65536.0 and m.q_rad[1] == (65536 + 300 * k) / 65536.0 and

@@ -70,7 +70,11 @@ def main():
         return t.end()
 
     import devreach_log
-    s = devreach_log.read_log(log)
+    try:
+        s = devreach_log.read_log(log)
+    except devreach_log.LogError as e:
+        t.check(False, "the session's log reads", e)
+        return t.end()
     counts = s.counts()
     print("events per channel: %s" % counts)
     for ch in FW + SIM:

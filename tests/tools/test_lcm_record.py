@@ -33,7 +33,11 @@ def main():
 
     # The project's reader accepts the recording (no truncation, no unknown channel).
     import devreach_log
-    s = devreach_log.read_log(rec)
+    try:
+        s = devreach_log.read_log(rec)
+    except devreach_log.LogError as e:
+        t.check(False, "devreach_log reads the recording", e)
+        return t.end()
     t.check(s.truncated_at is None and not s.warnings, "devreach_log reads it cleanly",
             s.warnings)
     t.check(s.counts()["DEVREACH_STATUS"] == ROUNDS, "STATUS events decoded",

@@ -5,6 +5,7 @@ Like tests/testlib.h: check(cond, what) records a check and prints the failures,
 tests/tools/CMakeLists.txt gives each test (DR_TOP, DR_FIXTURE_PUB, DR_LCMTYPES_JAR, ...).
 """
 
+import atexit
 import os
 import random
 import signal
@@ -73,6 +74,9 @@ def run(argv, timeout=60, env_extra=None, **kw):
         e.update(env_extra)
     try:
         return subprocess.run(argv, capture_output=True, text=True, timeout=timeout, env=e, **kw)
+    except OSError as x:  # not built, not executable
+        return subprocess.CompletedProcess(argv, 127, "", "[toolstest: cannot run %s: %s]"
+                                           % (argv[0], x))
     except subprocess.TimeoutExpired as t:
         def text(b):
             return b.decode("utf-8", "replace") if isinstance(b, bytes) else (b or "")
@@ -80,12 +84,34 @@ def run(argv, timeout=60, env_extra=None, **kw):
                                            "\n[toolstest: timed out after %ds]" % timeout)
 
 
+_started = []
+
+
+def _stop_leftovers():
+    """At exit (a failed check, an exception): stop every process start() made that still runs,
+    so that no recorder or publisher outlives its test."""
+    for p in _started:
+        if p.poll() is None:
+            p.send_signal(signal.SIGINT)
+            try:
+                p.wait(timeout=5)
+            except subprocess.TimeoutExpired:
+                p.kill()
+                p.wait()
+
+
+atexit.register(_stop_leftovers)
+
+
 def start(argv, env_extra=None, **kw):
+    """Start argv in the background (stdout and stderr piped); stopped at exit if still running."""
     e = dict(os.environ)
     if env_extra:
         e.update(env_extra)
-    return subprocess.Popen(argv, env=e, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True, **kw)
+    p = subprocess.Popen(argv, env=e, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                         text=True, **kw)
+    _started.append(p)
+    return p
 
 
 def stop(p, sig=signal.SIGINT, timeout=10):
@@ -189,8 +215,9 @@ def record(path, rounds, period_ms=2, url=None, expect_bytes=None):
     """Record `rounds` fixture rounds published on LCM with tools/lcmlog/record (lcm-logger).
     Returns (recorder's returncode, its stderr)."""
     url = url or lcm_url()
+    pub_exe = env("DR_FIXTURE_PUB")
     rec = start_recorder(path, url)
-    pub = run([env("DR_FIXTURE_PUB"), "--url", url, "--rounds", str(rounds),
+    pub = run([pub_exe, "--url", url, "--rounds", str(rounds),
                "--period-ms", str(period_ms)])
     rc, err = stop_recorder(rec, path, expect_bytes)
     if pub.returncode != 0:
