@@ -1,0 +1,85 @@
+/* fault_world.h: the closed loop of the single-process experiment (the firmware application
+ * dr_app on hal/inproc, the simulator's sim_world with its virtual ODrive drivers, head and
+ * camera) on one in-process CAN bus that carries fault hooks, plus a tap node that sees every
+ * frame on the wire. The loop is tools/experiment/exp_stack.c's (same libraries, same
+ * configuration via exp_fit_cfg_to_plant and the default learner), written again here because
+ * the experiment's backend keeps its bus private; the differences are the hooks and the tap.
+ *
+ *   bus node 0  the firmware (dr_app)
+ *   bus node 1  the simulator's drivers (sim_world)
+ *   bus node 2  the tap: receives everything nodes 0 and 1 send, after the faults; every
+ *               Set_Input_Torque is decoded with the host's IEEE float (independently of the
+ *               firmware's integer codec) and checked against the firmware's torque limits. */
+#ifndef DR_FAULT_WORLD_H
+#define DR_FAULT_WORLD_H
+
+#include <stdint.h>
+
+#include "firmware/app/fw_app.h"
+#include "hal/inproc/inproc.h"
+#include "sim/world.h"
+
+#define FW_NODE_FW 0u
+#define FW_NODE_DRV 1u
+#define FW_NODE_TAP 2u
+
+typedef struct {
+    uint32_t frames;            /* frames the tap received */
+    uint32_t torque_frames;     /* Set_Input_Torque frames seen */
+    uint32_t torque_bad;        /* of them: not finite or beyond the joint's torque_max */
+    double torque_max_seen[2];  /* largest |torque| seen per joint (N m) */
+    uint32_t from_fw, from_drv; /* frames seen by sender (by identifier) */
+} fw_tap_t;
+
+typedef struct {
+    sim_plant_t plant;
+    sim_world_cfg_t wcfg;
+    sim_world_t world;
+    hal_bus_t bus;
+    hal_clock_sim_t clk;
+    hal_fixq_t fixq;
+    hal_tlmq_t tlmq;
+    hal_t hal;
+    dr_app_cfg_t acfg;
+    dr_core_cfg_t cfg;
+    dr_app_t app;
+    dr_us_t now_us;
+    /* scenario */
+    int evaluating, n_goal, n_updates, done;
+    int cur_measured, cur_target;
+    double cur_error_mm;
+    /* results */
+    double eval_sum_mm, eval_sum2_mm;
+    int eval_n, eval_missing;
+    uint32_t fix_dropped;
+    uint32_t safe_entries;      /* times the firmware was found in SAFE */
+    uint32_t refresh_mode_us;   /* diagnostic (0: off): every this often, while an axis is
+                                   ARMED, send it Set_Controller_Mode(TORQUE, PASSTHROUGH)
+                                   from the firmware's node: what the firmware would need to
+                                   do to survive a lost arm frame (see test_fault_inject.c) */
+    dr_us_t last_refresh_us;
+    uint32_t refreshes;
+    fw_tap_t tap;
+} fw_world_t;
+
+/* Build the world for seed with the given fault hooks (n may be 0) and the drivers' heartbeat
+ * timeout (0: the firmware's default). 0 or -1 (message printed). */
+int fw_world_init(fw_world_t *w, uint32_t seed, const hal_bus_hook_t *hooks, unsigned n,
+                  uint32_t hb_timeout_us);
+
+/* Free the simulator. */
+void fw_world_free(fw_world_t *w);
+
+/* Train until n map updates (Eq. 16) happened. 0, or -1 when the loop stalls or the firmware
+ * goes to SAFE (message printed). */
+int fw_world_train(fw_world_t *w, int n);
+
+/* Evaluate: the 3 calibrated targets x reaches, noise off, map frozen; the mean error (mm) in
+ * *mean_mm. 0 or -1. */
+int fw_world_evaluate(fw_world_t *w, int reaches, double *mean_mm);
+
+/* Let the bus settle (no fault hooks, the world keeps running for ms milliseconds) and drain
+ * every queue, so that the counters can be compared. */
+void fw_world_settle(fw_world_t *w, unsigned ms);
+
+#endif
