@@ -6,7 +6,13 @@
  * SysTick interrupt included: the firmware saves the map only with the drivers disarmed
  * (shutdown, or an explicit save in IDLE). Writes are byte or word programs (PSIZE x8 / x32,
  * VDD 2.7-3.6 V), each verified by reading back; programming a byte that is not erased (0xFF)
- * is refused with HAL_EIO, like a torn write. */
+ * is refused with HAL_EIO, like a torn write.
+ *
+ * Each operation: unlock (KEY1, KEY2, until CR.LOCK reads 0), clear EOP and the error flags
+ * (until they read 0), start it with EOPIE set (EOP then marks its successful end; the FLASH
+ * interrupt stays disabled in the NVIC), wait until EOP or an error flag is set and BSY is clear,
+ * lock, reset the ART caches. The controller's base address is in the configuration (the
+ * target tests run the driver unchanged against a model of the controller). */
 #ifndef HAL_FLASH_F4_H
 #define HAL_FLASH_F4_H
 
@@ -15,6 +21,7 @@
 #include "hal/storage.h"
 
 typedef struct {
+    uint32_t ctrl;                      /* FLASH interface registers (0x40023C00) */
     uint32_t addr[HAL_STORAGE_SLOTS];   /* slot start addresses (sector starts) */
     uint8_t sector[HAL_STORAGE_SLOTS];  /* their sector numbers (FLASH_CR.SNB) */
     uint32_t slot_size;                 /* bytes per slot (<= sector size) */

@@ -26,6 +26,11 @@ if(DR_TARGET_CORTEXM)
   add_executable(dr-qemu-bxcan qemu_bxcan_main.c)
   target_link_libraries(dr-qemu-bxcan PRIVATE dr_hal_cortexm)
   dr_cm_image(dr-qemu-bxcan mps2_an386)
+  if(TARGET dr_core)
+    add_executable(dr-qemu-flash qemu_flash_main.c)
+    target_link_libraries(dr-qemu-flash PRIVATE dr_hal_cortexm dr_core)
+    dr_cm_image(dr-qemu-flash mps2_an386)
+  endif()
   if(TARGET dr_app AND TARGET dr_can)
     add_executable(dr-qemu-app qemu_app_main.c ${PROJECT_SOURCE_DIR}/hal/cortexm/can_head.c)
     target_link_libraries(dr-qemu-app PRIVATE dr_app dr_can dr_core)
@@ -67,6 +72,17 @@ dr_add_test(NAME test_target_bxcan
   TIMEOUT 120)
 set_tests_properties(test_target_bxcan PROPERTIES SKIP_RETURN_CODE 77)
 add_dependencies(test_target_bxcan dr_cortexm4_images)
+
+# The flash slots and the map persistence against a model of the flash interface (label target).
+if(TARGET dr_core)
+  dr_add_test(NAME test_target_flash
+    SOURCES test_target_qemu.c
+    LABELS target
+    ARGS --qemu ${DR_QEMU_SYSTEM_ARM} --image ${DR_M4_BINARY_DIR}/tests/target/dr-qemu-flash.elf
+    TIMEOUT 120)
+  set_tests_properties(test_target_flash PROPERTIES SKIP_RETURN_CODE 77)
+  add_dependencies(test_target_flash dr_cortexm4_images)
+endif()
 
 # The firmware application as the board wires it, on the emulated Cortex-M4, against a
 # loopback bus with virtual ODrive drivers and head (label target).
