@@ -1,8 +1,9 @@
 # sim/: the ODE simulator (issue 5). Host code, C11, doubles; ODE 0.16 (double) and libccd.
 #   dr_sim        static library: plant, arm, drivers, retina, head, scenario, world, truth
-#   devreach-sim  the simulator process (sim/main.c): SocketCAN or LCM front-end of dr_sim
+#   devreach-sim  the simulator process (sim/main.c): dr_sim on hal/linux's SocketCAN port + LCM
 file(GLOB _sim_src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.c)
 list(REMOVE_ITEM _sim_src ${CMAKE_CURRENT_SOURCE_DIR}/main.c)
+list(SORT _sim_src)
 add_library(dr_sim STATIC ${_sim_src})
 target_include_directories(dr_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dr_sim PUBLIC PkgConfig::ODE PkgConfig::CCD m PRIVATE dr_warnings)
@@ -10,5 +11,6 @@ set(DR_SIM_PLANTS_DIR ${CMAKE_CURRENT_SOURCE_DIR}/plants CACHE INTERNAL "sim/pla
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/main.c)
   add_executable(devreach-sim main.c)
-  target_link_libraries(devreach-sim PRIVATE dr_sim dr_lcmtypes PkgConfig::LCM dr_warnings)
+  target_link_libraries(devreach-sim PRIVATE dr_sim dr_hal_linux dr_lcmtypes PkgConfig::LCM
+                                             dr_warnings)
 endif()

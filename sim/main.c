@@ -15,7 +15,7 @@
 #include "devreach_fixation_t.h"
 #include "devreach_gaze_request_t.h"
 #include "devreach_sim_truth_t.h"
-#include "sim/socketcan.h"
+#include "hal/linux/can_socketcan.h"
 #include "sim/world.h"
 
 static volatile sig_atomic_t g_stop;
@@ -208,12 +208,14 @@ int main(int argc, char **argv)
         return 2;
     }
     cfg.seed = seed;
-    static sim_socketcan_t sc;
-    if (sim_socketcan_open(&sc, iface, err, sizeof err) != 0) {
-        fprintf(stderr, "devreach-sim: %s\n", err);
+    static hal_socketcan_t sc;
+    int crc = hal_socketcan_open(&sc, iface);
+    if (crc != HAL_OK) {
+        fprintf(stderr, "devreach-sim: CAN interface '%s': %s\n", iface,
+                hal_socketcan_strerror(crc));
         return 1;
     }
-    cfg.can = &sc.port;
+    cfg.can = &sc.can;
     FILE *tf = NULL, *rf = NULL;
     if (truth_path && !(tf = fopen(truth_path, "w"))) {
         fprintf(stderr, "devreach-sim: --truth %s: %s\n", truth_path, strerror(errno));
@@ -254,6 +256,7 @@ int main(int argc, char **argv)
     while (!g_stop && !sim_world_done(&w) &&
            (duration <= 0 || sim_world_now_us(&w) * 1e-6 < duration)) {
         handle_lcm(app.lcm, 0);
+        hal_can_poll(&sc.can, (dr_us_t)(uint64_t)(wall_s() * 1e6)); /* bus-off restart */
         if (realtime) {
             double due = t0 + (double)(w.steps + 1) * dt, now = wall_s();
             if (now < due) {
@@ -322,6 +325,6 @@ int main(int argc, char **argv)
         fclose(rf);
     sim_world_free(&w);
     lcm_destroy(app.lcm);
-    sim_socketcan_close(&sc);
+    hal_socketcan_close(&sc);
     return 0;
 }
