@@ -49,6 +49,7 @@ else()
   dr_fuzz_harness(lcm LIBS dr_lcmtypes)
 endif()
 dr_fuzz_harness(map_load LIBS dr_core dr_hal_inproc)
+dr_fuzz_harness(app LIBS dr_app dr_hal_inproc)
 dr_fuzz_harness(plant SOURCES ${PROJECT_SOURCE_DIR}/sim/plant.c LIBS m)
 
 if(DR_FUZZ)

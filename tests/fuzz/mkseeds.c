@@ -271,6 +271,107 @@ static void plant_seeds(void)
     }
 }
 
+/* fuzz_app.c: operation lists (see its header). */
+static size_t op_frame(uint8_t *o, const hal_can_frame_t *f)
+{
+    o[0] = 0;
+    return 1u + rec(o + 1, f);
+}
+
+static size_t op_u32(uint8_t *o, uint32_t v)
+{
+    for (unsigned i = 0; i < 4u; i++)
+        o[i] = (uint8_t)(v >> (8u * i));
+    return 4u;
+}
+
+static size_t op_fix(uint8_t *o, uint32_t t_us, uint32_t seq, uint8_t kind, int32_t pan,
+                     int32_t tilt, int32_t conf)
+{
+    size_t n = 0;
+    o[n++] = 1;
+    n += op_u32(o + n, t_us);
+    n += op_u32(o + n, seq);
+    o[n++] = kind;
+    n += op_u32(o + n, (uint32_t)pan);
+    n += op_u32(o + n, (uint32_t)tilt);
+    n += op_u32(o + n, (uint32_t)conf);
+    return n;
+}
+
+static size_t op_ticks(uint8_t *o, uint8_t n)
+{
+    o[0] = 2;
+    o[1] = n;
+    o[2] = 0; /* the middle of the joint ranges */
+    o[3] = 0;
+    return 4u;
+}
+
+static void app_seeds(void)
+{
+    static uint8_t b[2048];
+    size_t n = 0;
+    b[n++] = 0;
+    for (int i = 0; i < 8; i++)
+        n += op_ticks(b + n, 15);
+    put("app", "ticks", b, n);
+
+    /* a target fixation after start-up (t = 21 ms), then time to reach */
+    n = 0;
+    b[n++] = 0;
+    n += op_fix(b + n, 21000u, 1u, 0u, DR_Q16_ONE / 5, -DR_Q16_ONE * 4 / 5, DR_Q16_ONE);
+    for (int i = 0; i < 30; i++)
+        n += op_ticks(b + n, 15);
+    n += op_fix(b + n, 500000u, 2u, 1u, DR_Q16_ONE / 4, -DR_Q16_ONE * 3 / 4, DR_Q16_ONE);
+    for (int i = 0; i < 10; i++)
+        n += op_ticks(b + n, 15);
+    put("app", "target_then_hand", b, n);
+
+    /* bad frames: NaN estimate, heartbeat with an axis error, unknown id, bus-off, clear */
+    n = 0;
+    b[n++] = 0;
+    hal_can_frame_t f;
+    dr_odrv_estimates_t e = {DR_Q16_ONE / 2, 0};
+    (void)dr_odrv_encode_estimates(&f, DR_NODE_SHOULDER, &e);
+    f.data[3] = 0x7F;
+    f.data[2] = 0xC0;
+    n += op_frame(b + n, &f);
+    n += op_ticks(b + n, 3);
+    dr_odrv_heartbeat_t hb = {0x100u, DR_ODRV_AXIS_STATE_CLOSED_LOOP_CONTROL, 0, 0};
+    (void)dr_odrv_encode_heartbeat(&f, DR_NODE_ELBOW, &hb);
+    n += op_frame(b + n, &f);
+    n += op_ticks(b + n, 3);
+    f.id = 0x7FF;
+    n += op_frame(b + n, &f);
+    b[n++] = 3;
+    b[n++] = 3; /* bus-off */
+    n += op_ticks(b + n, 10);
+    b[n++] = 5; /* clear faults */
+    n += op_ticks(b + n, 15);
+    b[n++] = 6;
+    b[n++] = 200; /* 200 ms without estimates */
+    n += op_ticks(b + n, 5);
+    put("app", "bad_frames", b, n);
+
+    /* CAN fixations on (targets without LCM) */
+    n = 0;
+    b[n++] = 1;
+    hal_fixation_t fx = {0};
+    fx.seq = 1;
+    fx.pan = DR_Q16_ONE / 5;
+    fx.tilt = -DR_Q16_ONE * 4 / 5;
+    fx.confidence = DR_Q16_ONE;
+    (void)dr_frm_fix_encode(&f, &fx);
+    n += op_frame(b + n, &f);
+    for (int i = 0; i < 20; i++)
+        n += op_ticks(b + n, 15);
+    b[n++] = 4;
+    b[n++] = 1; /* evaluate */
+    n += op_ticks(b + n, 15);
+    put("app", "can_fixation", b, n);
+}
+
 /* fuzz_socketcan.c: 13-byte error-frame records (can_id, data[8], state). */
 static void socketcan_seeds(void)
 {
@@ -310,6 +411,7 @@ int main(int argc, char **argv)
     map_seeds();
     plant_seeds();
     socketcan_seeds();
+    app_seeds();
     printf("seeds written under %s\n", root);
     return 0;
 }
