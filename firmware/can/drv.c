@@ -2,11 +2,12 @@
 #include "firmware/can/drv.h"
 
 
-/* hb_timeout = 3 heartbeat periods of 100 ms; retry = 2 periods. */
+/* hb_timeout = 5 heartbeat periods of 100 ms; retry and refresh = 2 periods. */
 void dr_axis_cfg_default(dr_axis_cfg_t *cfg)
 {
-    cfg->hb_timeout_us = 300000u;
+    cfg->hb_timeout_us = 500000u;
     cfg->retry_us = 200000u;
+    cfg->refresh_us = 200000u;
 }
 
 void dr_axis_init(dr_axis_t *ax, uint8_t node, dr_us_t now_us)
@@ -86,6 +87,7 @@ unsigned dr_axis_step(hal_can_frame_t *out, unsigned max, const dr_axis_cfg_t *c
     case DR_AXIS_ARMING:
         if (ax->closed_loop) {
             ax->state = DR_AXIS_ARMED;
+            ax->last_cmd_us = now_us;
         } else if (dr_us_elapsed(now_us, ax->last_cmd_us) >= cfg->retry_us) {
             n = emit(out, n, max, prof->arm, ax->node);
             ax->last_cmd_us = now_us;
@@ -96,6 +98,10 @@ unsigned dr_axis_step(hal_can_frame_t *out, unsigned max, const dr_axis_cfg_t *c
         if (!ax->closed_loop) {
             ax->state = DR_AXIS_ARMING;
             n = emit(out, n, max, prof->arm, ax->node);
+            ax->last_cmd_us = now_us;
+        } else if (prof->refresh && cfg->refresh_us &&
+                   dr_us_elapsed(now_us, ax->last_cmd_us) >= cfg->refresh_us) {
+            n = emit(out, n, max, prof->refresh, ax->node);
             ax->last_cmd_us = now_us;
         }
         break;

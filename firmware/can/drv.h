@@ -7,6 +7,9 @@
  *
  *   DISARMED --want armed--> ARMING (arm frames, resent every retry_us)
  *   ARMING --heartbeat says closed loop--> ARMED --heartbeat says not--> ARMING
+ *   ARMED: the refresh frames every refresh_us (ODrive: Set_Controller_Mode; its heartbeat
+ *          does not report the control mode, so a lost mode command would otherwise leave
+ *          an axis in closed loop in another mode, ignoring the torques, for ever)
  *   any --heartbeat lost (hb_timeout_us) or axis error--> FAULT (disarm frames once;
  *        DR_FAULT_DRIVER_HEARTBEAT / DR_FAULT_DRIVER_ERROR latched)
  *   FAULT --dr_axis_clear--> DISARMED (clear-errors frames)
@@ -53,6 +56,9 @@ typedef struct dr_drv_profile {
     /* Decode a driver->host frame: 1 *ev filled, 0 not a frame of this profile, < 0 a
      * malformed frame of this profile (DR_CAN_E*: count it). */
     int (*decode)(dr_drv_event_t *ev, const hal_can_frame_t *f);
+    /* Frames resent periodically to an armed axis to re-assert what its heartbeat cannot
+     * confirm (may be NULL); returns their count. */
+    unsigned (*refresh)(hal_can_frame_t *out, unsigned max, uint8_t node);
 } dr_drv_profile_t;
 
 typedef enum {
@@ -65,6 +71,8 @@ typedef enum {
 typedef struct {
     uint32_t hb_timeout_us;   /* heartbeat older than this: DR_FAULT_DRIVER_HEARTBEAT */
     uint32_t retry_us;        /* resend the arm frames this often while ARMING */
+    uint32_t refresh_us;      /* resend the profile's refresh frames this often while ARMED
+                                 (0: never) */
 } dr_axis_cfg_t;
 
 typedef struct {
@@ -75,13 +83,14 @@ typedef struct {
     uint16_t faults;          /* DR_AXIS_FAULT_* latched */
     uint32_t axis_error;      /* last non-zero error reported */
     dr_us_t last_hb_us;       /* last heartbeat (or init/clear time before the first) */
-    dr_us_t last_cmd_us;      /* last arm frames sent */
+    dr_us_t last_cmd_us;      /* last arm (or refresh) frames sent */
     uint32_t heartbeats;      /* heartbeats received */
     uint32_t hb_lost;         /* heartbeat-loss faults */
     uint32_t error_faults;    /* driver-error faults */
 } dr_axis_t;
 
-/* Defaults: heartbeat timeout 300 ms (ODrive sends every 100 ms), retry 200 ms. */
+/* Defaults: heartbeat timeout 500 ms (ODrive sends every 100 ms: 4 lost in a row trip it),
+ * arm retry 200 ms, refresh 200 ms. */
 void dr_axis_cfg_default(dr_axis_cfg_t *cfg);
 
 /* Start axis `node` DISARMED at now_us (the heartbeat timeout counts from here). */

@@ -151,6 +151,16 @@ static unsigned odrv_disarm(hal_can_frame_t *out, unsigned max, uint8_t node)
     return 2u;
 }
 
+/* Re-assert torque control + passthrough: the heartbeat does not tell the control mode. */
+static unsigned odrv_refresh(hal_can_frame_t *out, unsigned max, uint8_t node)
+{
+    if (max < 1u)
+        return 0u;
+    (void)dr_odrv_encode_set_controller_mode(&out[0], node, DR_ODRV_CONTROL_MODE_TORQUE,
+                                             DR_ODRV_INPUT_MODE_PASSTHROUGH);
+    return 1u;
+}
+
 static unsigned odrv_clear(hal_can_frame_t *out, unsigned max, uint8_t node)
 {
     if (max < 1u)
@@ -207,4 +217,5 @@ const dr_drv_profile_t dr_odrv_profile = {
     .clear_errors = odrv_clear,
     .torque = odrv_torque,
     .decode = odrv_decode,
+    .refresh = odrv_refresh,
 };

@@ -70,7 +70,8 @@ int dr_odrv_encode_estop(hal_can_frame_t *f, uint8_t node);
 
 /* The ODrive profile: arm = Set_Controller_Mode(TORQUE, PASSTHROUGH), Set_Input_Torque(0),
  * Set_Axis_State(CLOSED_LOOP_CONTROL); disarm = Set_Input_Torque(0), Set_Axis_State(IDLE);
- * clear = Clear_Errors; decode = heartbeat (closed_loop = state 8) and estimates. */
+ * clear = Clear_Errors; decode = heartbeat (closed_loop = state 8) and estimates; refresh (every
+ * 200 ms while armed) = Set_Controller_Mode(TORQUE, PASSTHROUGH). */
 extern const dr_drv_profile_t dr_odrv_profile;
 
 #endif

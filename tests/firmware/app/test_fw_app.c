@@ -15,7 +15,7 @@ typedef struct {
     uint8_t node;
     uint32_t state;        /* requested axis state */
     uint32_t ctrl_mode, input_mode;
-    uint32_t torque_frames, idle_requests, clear_requests;
+    uint32_t torque_frames, idle_requests, clear_requests, mode_frames;
     dr_nm_q16_t last_torque;
     uint32_t axis_error;
     int beat;              /* send heartbeats */
@@ -55,6 +55,7 @@ static void drv_step(fake_drv_t *d, hal_can_t *c, dr_us_t now, int send_hb)
         } else if (dr_odrv_decode_set_controller_mode(&a, &b, &node, &f) == DR_CAN_OK) {
             d->ctrl_mode = a;
             d->input_mode = b;
+            d->mode_frames++;
         } else if (dr_odrv_decode_set_input_torque(&t, &node, &f) == DR_CAN_OK) {
             d->torque_frames++;
             d->last_torque = t;
@@ -144,6 +145,8 @@ int main(void)
     CHECK_EQ(g_drv[1].ctrl_mode, DR_ODRV_CONTROL_MODE_TORQUE);
     CHECK_EQ(g_drv[1].input_mode, DR_ODRV_INPUT_MODE_PASSTHROUGH);
     CHECK(g_drv[0].torque_frames > 300u);
+    /* armed for about 450 ms: the arm sequence's mode, then a refresh every 200 ms */
+    CHECK(g_drv[0].mode_frames >= 2u && g_drv[0].mode_frames <= 4u);
     CHECK(g_drv[1].torque_frames > 300u);
     CHECK_EQ(g_app.cnt.can_unknown, 0u);
     CHECK_EQ(g_app.cnt.rej_dlc + g_app.cnt.rej_nan + g_app.cnt.rej_range, 0u);
@@ -218,7 +221,9 @@ int main(void)
     /* a driver's heartbeat lost: DR_FAULT_DRIVER_HEARTBEAT, SAFE, disarm, no torque */
     g_drv[1].beat = 0;
     uint32_t idle0 = g_drv[0].idle_requests, idle1 = g_drv[1].idle_requests;
-    run(400, 0);
+    run(250, 0);
+    CHECK_EQ(g_app.core.faults, 0); /* 500 ms timeout: not yet */
+    run(350, 0);
     CHECK(g_app.core.faults & DR_FAULT_DRIVER_HEARTBEAT);
     CHECK_EQ(g_app.core.learn.phase, DR_PHASE_SAFE);
     CHECK_EQ(g_app.armed, 0);

@@ -19,7 +19,11 @@ int main(void)
 {
     dr_axis_cfg_t cfg;
     dr_axis_cfg_default(&cfg);
-    CHECK_EQ(cfg.hb_timeout_us, 300000u);
+    CHECK_EQ(cfg.hb_timeout_us, 500000u);
+    CHECK_EQ(cfg.refresh_us, 200000u);
+    /* the sequence below uses a 300 ms timeout and no refresh (refresh is tested at the end) */
+    cfg.hb_timeout_us = 300000u;
+    cfg.refresh_us = 0;
     const dr_drv_profile_t *p = &dr_odrv_profile;
     dr_axis_t ax;
     hal_can_frame_t out[8];
@@ -100,6 +104,34 @@ int main(void)
     CHECK_EQ(ax.state, DR_AXIS_DISARMED);
     /* the output array bound is respected */
     CHECK_EQ(dr_axis_step(out, 2, &cfg, p, &ax, 1, t + 997000), 0u);
+
+    /* refresh while ARMED: Set_Controller_Mode every refresh_us (the heartbeat cannot tell a
+     * lost mode command), nothing in between */
+    cfg.refresh_us = 200000u;
+    dr_axis_init(&ax, 1, 0);
+    dr_axis_step(out, 8, &cfg, p, &ax, 1, 0);
+    ev = hb(1, 1, 0);
+    dr_axis_on_event(&ax, &ev, 50000);
+    CHECK_EQ(dr_axis_step(out, 8, &cfg, p, &ax, 1, 50000), 0u);
+    CHECK_EQ(ax.state, DR_AXIS_ARMED);
+    unsigned refreshes = 0;
+    for (dr_us_t now = 51000; now <= 1050000; now += 1000) {
+        if (now % 100000u == 0u)
+            dr_axis_on_event(&ax, &ev, now);
+        unsigned n = dr_axis_step(out, 8, &cfg, p, &ax, 1, now);
+        CHECK(n <= 1u);
+        if (n == 1u) {
+            uint32_t cm = 0, im = 0;
+            uint8_t node = 0;
+            CHECK_EQ(dr_odrv_decode_set_controller_mode(&cm, &im, &node, &out[0]), DR_CAN_OK);
+            CHECK_EQ(cm, DR_ODRV_CONTROL_MODE_TORQUE);
+            CHECK_EQ(im, DR_ODRV_INPUT_MODE_PASSTHROUGH);
+            CHECK_EQ(node, 1);
+            refreshes++;
+        }
+    }
+    CHECK_EQ(refreshes, 5u); /* at 250, 450, 650, 850, 1050 ms */
+    CHECK_EQ(ax.state, DR_AXIS_ARMED);
 
     /* watchdog across the 32-bit clock wrap */
     dr_axis_init(&ax, 0, 0xFFFFFF00u);

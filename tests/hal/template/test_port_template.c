@@ -77,7 +77,7 @@ int main(void)
     dr_core_cfg_default(&cc);
     dr_app_cfg_default(&ac);
     CHECK_EQ(dr_app_init(&app, &ac, &cc, h), 0);
-    for (int i = 0; i < 500; i++) {
+    for (int i = 0; i < 700; i++) {
         dr_us_t t = hal_clock_now_us(h->clock) + 1000u;
         hal_clock_wait_until(h->clock, t);
         dr_app_poll(&app, t);
