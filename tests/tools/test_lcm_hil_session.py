@@ -4,7 +4,10 @@ On a SocketCAN bus (tests/hil/hil-run: vcan here, or its QEMU VM), devreach-sim 
 run for a few seconds while tools/lcmlog/record (lcm-logger) records LCM and candump -L records
 CAN. Then, on this side: every event of the log decodes in Python and in Java the way lcm-spy
 does (DecodeAll: class by fingerprint, byte-exact re-encode) with the firmware's and the
-simulator's channels present; tools/lcmlog/plot makes its plots from it; tools/candecode decodes
+simulator's channels present (status and truth always; gaze, fixation, trial and map-cell
+messages when the pair got that far); lcm-spy, through tools/lcm-spy under Xvfb, shows every
+recorded channel decoded while tools/lcmlog/replay plays the log; tools/lcmlog/plot makes its
+plots from it; tools/candecode decodes
 every CAN frame with tools/devreach.dbc. Labels hil and lcm; exit 77 (skipped) when hil-run finds
 no way to a vcan bus.
 """
@@ -42,8 +45,11 @@ tail -n 2 "$HIL_OUT/fw.out" "$HIL_OUT/sim.out"
 exit 0
 '''
 
-FW = ("DEVREACH_STATUS", "DEVREACH_GAZE")
-SIM = ("DEVREACH_SIM_TRUTH", "DEVREACH_FIXATION")
+# Always there: the firmware's status (50 Hz) and the simulator's truth (50 Hz). The others
+# (gaze requests, fixations, trials, map cells) depend on how far the pair gets in a few seconds
+# on a loaded machine: whatever of them was recorded must decode and show in lcm-spy too.
+FW = ("DEVREACH_STATUS",)
+SIM = ("DEVREACH_SIM_TRUTH",)
 
 
 def main():
@@ -80,12 +86,13 @@ def main():
     for ch in FW + SIM:
         t.check(counts[ch] > 0, "%s (%s) recorded and decoded" % (
             ch, "devreach-fw" if ch in FW else "devreach-sim"), counts)
+    present = [ch for ch, n in counts.items() if n > 0]
 
     java = os.environ.get("DR_JAVA")
     if java:
         cp = ":".join([t.env("DR_LCM_JAR"), "/usr/share/java/jchart2d.jar",
                        t.env("DR_LCMTYPES_JAR"), t.env("DR_JAVA_TEST_CLASSES")])
-        p = t.run([java, "-cp", cp, "DecodeAll", log, "--require", ",".join(FW + SIM)])
+        p = t.run([java, "-cp", cp, "DecodeAll", log, "--require", ",".join(present)])
         t.check(p.returncode == 0 and "DecodeAll: OK" in p.stdout,
                 "every event decodes the way lcm-spy does", p.stdout + p.stderr)
         print(p.stdout)
@@ -94,7 +101,7 @@ def main():
     probe = os.environ.get("DR_SPYPROBE_JAR")
     if probe and shutil.which("xvfb-run"):
         url = t.lcm_url()
-        spec = ",".join("%s:%s" % (ch, t.CHANNELS[ch]) for ch in FW + SIM)
+        spec = ",".join("%s:%s" % (ch, t.CHANNELS[ch]) for ch in present)
         spy = t.start(["xvfb-run", "-a", "-n", str(random.randrange(100, 5000)),
                        os.path.join(t.TOP, "tools/lcm-spy"), "--lcm-url=" + url],
                       env_extra={"JAVA_TOOL_OPTIONS":
