@@ -160,6 +160,30 @@ static void enter_retry(hal_socketcan_t *s, hal_can_state_t st)
     }
 }
 
+void hal_socketcan_on_error_frame(hal_socketcan_t *s, uint32_t can_id, const uint8_t data[8])
+{
+    s->stats.err_frames++;
+    s->last_err_class = can_id & CAN_ERR_MASK;
+    hal_can_state_t was = s->state;
+    s->state = hal_socketcan_classify(can_id, data, s->state, &s->stats.rx_overrun);
+    if (s->state == HAL_CAN_BUS_OFF && was != HAL_CAN_BUS_OFF) {
+        s->retry_armed = 0;
+        enter_retry(s, HAL_CAN_BUS_OFF);
+    }
+    if (s->state != HAL_CAN_BUS_OFF && was == HAL_CAN_BUS_OFF) {
+        s->stats.restarts++; /* the kernel restarted the controller (restart-ms) */
+        s->retry_armed = 0;
+    }
+}
+
+uint32_t hal_socketcan_next_backoff(uint32_t cur_us)
+{
+    if (cur_us < HAL_SOCKETCAN_BACKOFF_MIN_US)
+        return HAL_SOCKETCAN_BACKOFF_MIN_US;
+    return cur_us >= HAL_SOCKETCAN_BACKOFF_MAX_US / 2u ? HAL_SOCKETCAN_BACKOFF_MAX_US
+                                                        : cur_us * 2u;
+}
+
 static int sc_send(void *ctx, const hal_can_frame_t *f)
 {
     hal_socketcan_t *s = ctx;
@@ -195,7 +219,7 @@ static int sc_recv(void *ctx, hal_can_frame_t *f)
     hal_socketcan_t *s = ctx;
     if (s->fd < 0)
         return 0;
-    for (;;) {
+    for (unsigned guard = 0; guard < 256u; guard++) { /* error frames are consumed here */
         struct can_frame cf;
         ssize_t n = read(s->fd, &cf, sizeof cf);
         if (n < 0) {
@@ -207,19 +231,12 @@ static int sc_recv(void *ctx, hal_can_frame_t *f)
             }
             return HAL_EIO;
         }
+        if (n == 0)
+            return 0;
         if (n != (ssize_t)sizeof cf)
             continue; /* not a classic CAN frame */
         if (cf.can_id & CAN_ERR_FLAG) {
-            s->stats.err_frames++;
-            s->last_err_class = cf.can_id & CAN_ERR_MASK;
-            hal_can_state_t was = s->state;
-            s->state = hal_socketcan_classify(cf.can_id, cf.data, s->state, &s->stats.rx_overrun);
-            if (s->state == HAL_CAN_BUS_OFF && was != HAL_CAN_BUS_OFF)
-                enter_retry(s, HAL_CAN_BUS_OFF);
-            if (s->state != HAL_CAN_BUS_OFF && was == HAL_CAN_BUS_OFF) {
-                s->stats.restarts++; /* the kernel restarted the controller (restart-ms) */
-                s->retry_armed = 0;
-            }
+            hal_socketcan_on_error_frame(s, cf.can_id, cf.data);
             continue;
         }
         f->flags = (uint8_t)(((cf.can_id & CAN_EFF_FLAG) ? HAL_CAN_EFF : 0u) |
@@ -231,6 +248,7 @@ static int sc_recv(void *ctx, hal_can_frame_t *f)
         s->stats.rx++;
         return 1;
     }
+    return 0;
 }
 
 static int sc_set_filters(void *ctx, const hal_can_filter_t *filters, unsigned n)
@@ -262,8 +280,7 @@ static void sc_poll(void *ctx, dr_us_t now_us)
     dr_us_t now = hal_clock_posix_now_us();
     if ((int32_t)(now - s->next_try_us) < 0)
         return;
-    s->backoff_us = s->backoff_us * 2u > HAL_SOCKETCAN_BACKOFF_MAX_US
-                        ? HAL_SOCKETCAN_BACKOFF_MAX_US : s->backoff_us * 2u;
+    s->backoff_us = hal_socketcan_next_backoff(s->backoff_us);
     s->next_try_us = now + s->backoff_us;
     if (iface_up(s->ifname) != 1)
         return;

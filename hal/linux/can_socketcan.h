@@ -47,6 +47,14 @@ int hal_socketcan_open(hal_socketcan_t *s, const char *ifname);
 /* Close the socket (the hal_can_t then reports HAL_CAN_DOWN and refuses sends). */
 void hal_socketcan_close(hal_socketcan_t *s);
 
+/* Take one error frame (can_id with CAN_ERR_FLAG, data[8]) as recv() does: count it, track
+ * the state, arm the restart backoff on entering bus-off. Public so that the bus-off path can
+ * be tested without a CAN controller. */
+void hal_socketcan_on_error_frame(hal_socketcan_t *s, uint32_t can_id, const uint8_t data[8]);
+
+/* The next restart backoff after cur: doubled, within [BACKOFF_MIN, BACKOFF_MAX]. */
+uint32_t hal_socketcan_next_backoff(uint32_t cur_us);
+
 /* A one-line explanation of an open error code. */
 const char *hal_socketcan_strerror(int rc);
 

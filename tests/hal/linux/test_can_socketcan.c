@@ -1,9 +1,12 @@
 /* test_can_socketcan.c: hal/linux/can_socketcan.c without a SocketCAN kernel: error-frame
  * classification, filter translation, the open errors (no such interface, no PF_CAN, bad
  * name) and the behaviour of a port that is not open. vcan itself is tested in tests/hil. */
+#include <fcntl.h>
 #include <linux/can.h>
 #include <linux/can/error.h>
 #include <string.h>
+#include <time.h>
+#include <unistd.h>
 
 #include "hal/linux/can_socketcan.h"
 #include "tests/testlib.h"
@@ -89,6 +92,51 @@ int main(void)
     CHECK_EQ(hal_can_set_filters(&s.can, f, 2), HAL_OK);
     CHECK_EQ(hal_can_set_filters(&s.can, f, HAL_SOCKETCAN_MAX_FILTERS + 1), HAL_EINVAL);
     hal_can_poll(&s.can, 0);
+    hal_socketcan_close(&s);
+
+    /* backoff */
+    CHECK_EQ(hal_socketcan_next_backoff(0), HAL_SOCKETCAN_BACKOFF_MIN_US);
+    CHECK_EQ(hal_socketcan_next_backoff(100000u), 200000u);
+    CHECK_EQ(hal_socketcan_next_backoff(3000000u), HAL_SOCKETCAN_BACKOFF_MAX_US);
+    CHECK_EQ(hal_socketcan_next_backoff(HAL_SOCKETCAN_BACKOFF_MAX_US), HAL_SOCKETCAN_BACKOFF_MAX_US);
+
+    /* the error-frame path and bus-off recovery, on a port whose "socket" is /dev/null (writes
+     * succeed, reads give nothing) and whose interface does not exist (restarts fail) */
+    CHECK_EQ(hal_socketcan_open(&s, "nosuchcan7"), HAL_ENODEV);
+    s.fd = open("/dev/null", O_RDWR);
+    CHECK(s.fd >= 0);
+    s.state = HAL_CAN_ACTIVE;
+    fr.dlc = 1;
+    CHECK_EQ(hal_can_send(&s.can, &fr), HAL_OK);
+    CHECK_EQ(hal_can_recv(&s.can, &fr), 0);
+    memset(d, 0, sizeof d);
+    d[1] = CAN_ERR_CRTL_TX_PASSIVE;
+    hal_socketcan_on_error_frame(&s, CAN_ERR_FLAG | CAN_ERR_CRTL, d);
+    CHECK_EQ(hal_can_state(&s.can, &st), HAL_CAN_PASSIVE);
+    CHECK_EQ(st.err_frames, 1u);
+    CHECK_EQ(hal_can_send(&s.can, &fr), HAL_OK); /* error passive still sends */
+    hal_socketcan_on_error_frame(&s, CAN_ERR_FLAG | CAN_ERR_BUSOFF, d);
+    CHECK_EQ(hal_can_state(&s.can, &st), HAL_CAN_BUS_OFF);
+    CHECK_EQ(hal_can_send(&s.can, &fr), HAL_ENETDOWN);
+    CHECK(s.retry_armed);
+    CHECK_EQ(s.backoff_us, HAL_SOCKETCAN_BACKOFF_MIN_US);
+    hal_can_poll(&s.can, 0); /* too early: nothing */
+    CHECK_EQ(s.backoff_us, HAL_SOCKETCAN_BACKOFF_MIN_US);
+    struct timespec ts = {0, 120 * 1000 * 1000};
+    nanosleep(&ts, NULL);
+    hal_can_poll(&s.can, 0); /* due: the restart fails (no interface), the backoff doubles */
+    CHECK_EQ(s.backoff_us, 2u * HAL_SOCKETCAN_BACKOFF_MIN_US);
+    CHECK_EQ(hal_can_state(&s.can, &st), HAL_CAN_BUS_OFF);
+    CHECK_EQ(st.restarts, 0u);
+    /* the kernel restarted the controller (restart-ms): back to active */
+    hal_socketcan_on_error_frame(&s, CAN_ERR_FLAG | CAN_ERR_RESTARTED, d);
+    CHECK_EQ(hal_can_state(&s.can, &st), HAL_CAN_ACTIVE);
+    CHECK_EQ(st.restarts, 1u);
+    CHECK(!s.retry_armed);
+    CHECK_EQ(hal_can_send(&s.can, &fr), HAL_OK);
+    hal_can_state(&s.can, &st);
+    CHECK_EQ(st.tx, 3u);
+    CHECK_EQ(st.tx_dropped, 1u);
     hal_socketcan_close(&s);
     return dr_test_end();
 }
