@@ -11,7 +11,7 @@
 typedef void (*hal_cm_handler_t)(void);
 
 /* Linker-script symbols (see the board folders' linker scripts). */
-extern uint32_t _sidata, _sdata, _edata, _sbss, _ebss, _estack;
+extern uint32_t _sidata, _sdata, _edata, _sbss, _ebss, _sstack, _estack;
 
 /* Reset: copy .data from flash, zero .bss, call main(); spins if main returns. */
 void hal_cm_reset_handler(void);

@@ -224,8 +224,27 @@ void SysTick_Handler(void)
     hal_systick_isr(&systick);
 }
 
+/* Stack high-water mark: paint the unused stack, later find the deepest word overwritten. */
+#define STACK_PAINT 0xC5C5C5C5u
+#define BOARD_STACK 4096u /* the board image's reserve (board/stm32f407/stm32f407.ld) */
+static void stack_paint(void)
+{
+    uint32_t sp;
+    __asm__ volatile("mov %0, sp" : "=r"(sp));
+    for (uint32_t *p = &_sstack; (uintptr_t)p < sp - 64u; p++)
+        *(volatile uint32_t *)p = STACK_PAINT;
+}
+static uint32_t stack_used(void)
+{
+    const uint32_t *p = &_sstack;
+    while ((uintptr_t)p < (uintptr_t)&_estack && *(const volatile uint32_t *)p == STACK_PAINT)
+        p++;
+    return (uint32_t)((uintptr_t)&_estack - (uintptr_t)p);
+}
+
 int main(void)
 {
+    stack_paint();
     dr_core_cfg_default(&core_cfg);
     dr_app_cfg_default(&app_cfg);
     app_cfg.status_period_us = 0u;
@@ -359,6 +378,9 @@ int main(void)
           map_before.n_visited);
     check(dr_app_shutdown(&app, hal_systick_now_us(&systick)) > 0, "shutdown sends disarm frames",
           0);
+    uint32_t used = stack_used();
+    check(used + 256u <= BOARD_STACK,
+          "stack depth (bytes, main + interrupts) leaves 256 B of the board's 4 KB", used);
 
     if (failures == 0u) {
         hal_sh_puts("ALL PASS\n");

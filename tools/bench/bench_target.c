@@ -66,7 +66,7 @@ int main(int argc, char **argv)
     printf("== %s\n", cmd);
     fflush(stdout);
     FILE *p = popen(cmd, "r");
-    unsigned long worst = 0, later = 0, n_tick_lines = 0;
+    unsigned long worst = 0, later = 0, n_tick_lines = 0, stack_used = 0;
     int done = 0, have_default = 0;
     char others[2048] = "";
     if (p) {
@@ -90,6 +90,8 @@ int main(int argc, char **argv)
                              name, w, w <= BUDGET_TICK_INSNS ? "" : " (over budget)");
                 }
             }
+            if (!strncmp(line, "stack ", 6))
+                stack_used = field(line, "used_bytes");
             if (!strncmp(line, "done", 4))
                 done = 1;
         }
@@ -109,6 +111,9 @@ int main(int argc, char **argv)
                "instructions%s\n",
                later, later <= BUDGET_TICK_INSNS ? "" : " (over budget)");
         fputs(others, stdout);
+        printf("info  stack used by the benchmark (every read-out; the board reserves 4096 B): "
+               "%lu bytes\n",
+               stack_used);
         ok &= pass;
     }
 

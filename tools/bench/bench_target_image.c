@@ -15,6 +15,7 @@
 #include "firmware/field.h"
 #include "firmware/ramp.h"
 #include "hal/cortexm/board/mps2_an386/mps2.h"
+#include "hal/cortexm/crt.h"
 #include "hal/cortexm/semihost.h"
 
 #define Q(num, den) DR_Q16_RATIO(num, den)
@@ -326,8 +327,26 @@ static void bench_parts(void)
     hal_sh_puts("\n");
 }
 
+/* Stack high-water mark over the whole benchmark (every read-out, spreading included). */
+#define STACK_PAINT 0xC5C5C5C5u
+static void stack_paint(void)
+{
+    uint32_t sp;
+    __asm__ volatile("mov %0, sp" : "=r"(sp));
+    for (uint32_t *p = &_sstack; (uintptr_t)p < sp - 64u; p++)
+        *(volatile uint32_t *)p = STACK_PAINT;
+}
+static uint32_t stack_used(void)
+{
+    const uint32_t *p = &_sstack;
+    while ((uintptr_t)p < (uintptr_t)&_estack && *(const volatile uint32_t *)p == STACK_PAINT)
+        p++;
+    return (uint32_t)((uintptr_t)&_estack - (uintptr_t)p);
+}
+
 int main(void)
 {
+    stack_paint();
     dr_mps2_timer_start();
     uint32_t a = t_now(), b = t_now();
     timer_overhead = b - a;
@@ -349,6 +368,9 @@ int main(void)
     bench_readout("bilinear", DR_READOUT_BILINEAR, 0);
     bench_readout("local_linear", DR_READOUT_LOCAL_LINEAR, 0);
     bench_readout("local_linear+spread", DR_READOUT_LOCAL_LINEAR, 1);
+    hal_sh_puts("stack");
+    put_kv("used_bytes", stack_used());
+    hal_sh_puts("\n");
     hal_sh_puts("done\n");
     hal_sh_exit(0);
 }

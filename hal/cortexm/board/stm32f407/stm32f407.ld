@@ -10,7 +10,7 @@ MEMORY
 }
 
 ENTRY(hal_cm_reset_handler)
-_stack_size = 0x800;
+_stack_size = 0x1000; /* 4 KB: the local-linear read-out with spreading needs ~2 KB (bench_target) */
 
 SECTIONS
 {
