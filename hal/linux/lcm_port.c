@@ -230,6 +230,8 @@ int hal_lcm_open(hal_lcm_t *p, const char *url)
         p->lcm = NULL;
         return HAL_EIO;
     }
+    /* LCM keeps 30 unhandled messages per subscription by default; allow bursts */
+    (void)devreach_fixation_t_subscription_set_queue_capacity(p->sub, HAL_LCM_SUB_QUEUE);
     return HAL_OK;
 }
 

@@ -31,7 +31,8 @@
 #define HAL_LCM_CH_TRIAL "DEVREACH_TRIAL"
 #define HAL_LCM_CH_MAP_CELL "DEVREACH_MAP_CELL"
 
-#define HAL_LCM_FIXQ_LEN 32u
+#define HAL_LCM_FIXQ_LEN 32u    /* converted fixations waiting for the firmware */
+#define HAL_LCM_SUB_QUEUE 256   /* LCM's own queue of unhandled DEVREACH_FIXATION messages */
 
 /* Conversion codes. */
 #define HAL_LCM_OK 0

@@ -116,6 +116,22 @@ int main(int argc, char **argv)
     CHECK_EQ(p.rej_nonfinite, 2u);
     CHECK_EQ(p.rej_kind, 1u);
     CHECK_EQ(p.rej_range, 2u);
+    /* a full input queue drops (and counts) the excess */
+    for (unsigned i = 0; i < HAL_LCM_FIXQ_LEN + 3u; i++) {
+        fm.seq = (int32_t)(100 + i);
+        devreach_fixation_t_publish(p.lcm, HAL_LCM_CH_FIXATION, &fm);
+    }
+    for (int i = 0; i < 300 && p.received < 6u + HAL_LCM_FIXQ_LEN + 3u; i++)
+        hal_lcm_pump(&p, 10);
+    CHECK_EQ(p.received, 6u + HAL_LCM_FIXQ_LEN + 3u);
+    CHECK_EQ(p.rej_overflow, 3u);
+    unsigned polled = 0;
+    rej = 0;
+    while (hal_fix_poll(&p.fix, &fx, &rej) == 1)
+        CHECK_EQ(fx.seq, 100u + polled++);
+    CHECK_EQ(polled, HAL_LCM_FIXQ_LEN);
+    CHECK_EQ(rej, 3u);
+
     /* conversion helpers both ways */
     devreach_fixation_t back;
     hal_fixation_t h2;
