@@ -237,8 +237,9 @@ uint16_t dr_map_nearest(const dr_map_t *map, const dr_map_cfg_t *cfg, uint16_t i
     return cur;
 }
 
-/* Per cell, a search in square rings of growing Chebyshev radius r until r times the smaller
- * metric weight exceeds the best distance found: O(cells) for a dense map. */
+/* Sparse maps (<= 48 visited): each visited cell swept in, O(cells x visited). Denser ones:
+ * per cell, a search in square rings of growing Chebyshev radius r until r times the smaller
+ * metric weight exceeds the best distance found, O(cells) for a dense map. The same table. */
 void dr_map_rebuild_nearest(dr_map_t *map, const dr_map_cfg_t *cfg)
 {
     int np = cfg->n_pan, nt = cfg->n_tilt, n = np * nt;
@@ -250,6 +251,25 @@ void dr_map_rebuild_nearest(dr_map_t *map, const dr_map_cfg_t *cfg)
     map->sweep_pos = 0;
     for (int k = 0; k < n; k++)
         map->n_visited = (uint16_t)(map->n_visited + (map->cell[k].visits > 0));
+    if (map->n_visited <= 48u) {
+        /* sparse: cells x visited comparisons beat the ring search */
+        uint16_t seen = 0;
+        for (int m = 0; m < n; m++)
+            map->cell[m].nearest = DR_MAP_NONE;
+        for (int k = 0; k < n; k++) {
+            if (!map->cell[k].visits)
+                continue;
+            if (seen++ == 0) {
+                for (int m = 0; m < n; m++)
+                    map->cell[m].nearest = (uint16_t)k;
+            } else {
+                map->sweep_cell = (uint16_t)k;
+                map->sweep_pos = 0;
+                map_sweep(map, cfg, (uint32_t)n);
+            }
+        }
+        return;
+    }
     for (int m = 0; m < n; m++) {
         int i = m % np, j = m / np, best = -1;
         uint32_t bestd = 0;

@@ -343,6 +343,6 @@ int main(void)
     test_torn(&small, 1);  /* every byte boundary of a 716-byte image */
     test_torn(&cfg, 61);   /* the full 32x32 image, every 61st boundary and the last */
     test_flips(&small, 1); /* every byte */
-    test_flips(&cfg, 23);  /* 32x32: every header and CRC byte, every 23rd cell byte */
+    test_flips(&cfg, 23); /* 32x32: every header and CRC byte, every 23rd cell byte */
     return dr_test_end();
 }
