@@ -148,6 +148,21 @@ static void test_nearest(const dr_map_cfg_t *cfg)
     for (int k = 0; k < 1024; k++)
         same &= before[k] == g_map.cell[k].nearest;
     CHECK(same);
+    /* a denser map (> 48 visited: the rebuild's ring search) gives the same table too */
+    for (int s = 0; s < 300; s++) {
+        const dr_act_q16_t v[DR_N_PRIMS] = {1, 2, 3, 4};
+        dr_map_set(&g_map, cfg, (uint16_t)((unsigned)(urand() * 1024.0) % 1024u), v, 1);
+        dr_map_service(&g_map, cfg, 50);
+    }
+    CHECK(g_map.n_visited > 48);
+    uint16_t inc[1024];
+    for (int k = 0; k < 1024; k++)
+        inc[k] = dr_map_nearest(&g_map, cfg, (uint16_t)k);
+    dr_map_rebuild_nearest(&g_map, cfg);
+    int dense_same = 1;
+    for (int k = 0; k < 1024; k++)
+        dense_same &= inc[k] == g_map.cell[k].nearest;
+    CHECK(dense_same);
     const dr_act_q16_t z[DR_N_PRIMS] = {0};
     CHECK_EQ(dr_map_set(&g_map, cfg, 1024, z, 1), DR_EMAP_INDEX);
 }
