@@ -28,6 +28,17 @@ SECTIONS
   } > FLASH
   .ARM.exidx : { *(.ARM.exidx* .gnu.linkonce.armexidx.*) } > FLASH
 
+  /* the stack first, at the bottom of RAM: an overflow runs off the start of SRAM into
+     unmapped space (a fault) instead of silently into .bss */
+  .stack (NOLOAD) :
+  {
+    . = ALIGN(8);
+    _sstack = .;
+    . = . + _stack_size;
+    . = ALIGN(8);
+    _estack = .;
+  } > RAM
+
   _sidata = LOADADDR(.data);
   .data :
   {
@@ -48,12 +59,4 @@ SECTIONS
     _ebss = .;
   } > RAM
 
-  .stack (NOLOAD) :
-  {
-    . = ALIGN(8);
-    _sstack = .;
-    . = . + _stack_size;
-    . = ALIGN(8);
-    _estack = .;
-  } > RAM
 }
