@@ -9,10 +9,13 @@ set(DR_FUZZ_MUTATIONS 10000 CACHE STRING "mutated inputs per replay test")
 
 set(_fz ${CMAKE_CURRENT_SOURCE_DIR})
 
-# dr_fuzz_harness(<name> SOURCES <extra sources...> LIBS <libs...> DEFS <defines...>):
-# fuzz_<name>.c + the rest.
+# dr_fuzz_harness(<name> SOURCES <extra sources...> LIBS <libs...> DEFS <defines...>
+#                  [MUTATIONS n]): fuzz_<name>.c + the rest.
 function(dr_fuzz_harness name)
-  cmake_parse_arguments(H "" "" "SOURCES;LIBS;DEFS" ${ARGN})
+  cmake_parse_arguments(H "" "MUTATIONS" "SOURCES;LIBS;DEFS" ${ARGN})
+  if(NOT H_MUTATIONS)
+    set(H_MUTATIONS ${DR_FUZZ_MUTATIONS})
+  endif()
   foreach(lib ${H_LIBS})
     if(NOT TARGET ${lib} AND NOT lib STREQUAL "m")
       message(STATUS "tests/fuzz: ${name} skipped (no target ${lib} yet)")
@@ -33,7 +36,7 @@ function(dr_fuzz_harness name)
       SOURCES ${_fz}/fuzz_${name}.c ${_fz}/replay_main.c ${H_SOURCES}
       LABELS unit
       LIBS ${H_LIBS}
-      ARGS --mutations ${DR_FUZZ_MUTATIONS} ${_fz}/corpus/${name} ${_fz}/regress/${name}
+      ARGS --mutations ${H_MUTATIONS} ${_fz}/corpus/${name} ${_fz}/regress/${name}
       TIMEOUT 120)
     target_compile_definitions(fuzz_${name}_replay PRIVATE ${H_DEFS})
   endif()
@@ -49,7 +52,8 @@ else()
   dr_fuzz_harness(lcm LIBS dr_lcmtypes)
 endif()
 dr_fuzz_harness(map_load LIBS dr_core dr_hal_inproc)
-dr_fuzz_harness(app LIBS dr_app dr_hal_inproc)
+# (each app input runs up to 256 operations and thousands of control ticks: fewer mutations)
+dr_fuzz_harness(app LIBS dr_app dr_hal_inproc MUTATIONS 2000)
 dr_fuzz_harness(plant SOURCES ${PROJECT_SOURCE_DIR}/sim/plant.c LIBS m)
 
 if(DR_FUZZ)
