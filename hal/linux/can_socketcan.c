@@ -11,6 +11,7 @@
 #include <string.h>
 #include <sys/ioctl.h>
 #include <sys/socket.h>
+#include <sys/uio.h>
 #include <unistd.h>
 
 #ifndef ARPHRD_CAN
@@ -132,6 +133,8 @@ static int open_socket(hal_socketcan_t *s)
         close(fd);
         return HAL_EIO;
     }
+    int one = 1;
+    (void)setsockopt(fd, SOL_SOCKET, SO_RXQ_OVFL, &one, sizeof one); /* drop counts: optional */
     struct sockaddr_can addr;
     memset(&addr, 0, sizeof addr);
     addr.can_family = AF_CAN;
@@ -157,6 +160,19 @@ static void enter_retry(hal_socketcan_t *s, hal_can_state_t st)
         s->retry_armed = 1;
         s->backoff_us = HAL_SOCKETCAN_BACKOFF_MIN_US;
         s->next_try_us = hal_clock_posix_now_us() + s->backoff_us;
+    }
+}
+
+/* SO_RXQ_OVFL: the kernel's count of frames dropped because our socket's queue was full. */
+static void rxq_drops(hal_socketcan_t *s, struct msghdr *mh)
+{
+    for (struct cmsghdr *c = CMSG_FIRSTHDR(mh); c; c = CMSG_NXTHDR(mh, c)) {
+        if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_RXQ_OVFL) {
+            uint32_t d;
+            memcpy(&d, CMSG_DATA(c), sizeof d);
+            s->stats.rx_overrun += d - s->kernel_drops;
+            s->kernel_drops = d;
+        }
     }
 }
 
@@ -221,7 +237,20 @@ static int sc_recv(void *ctx, hal_can_frame_t *f)
         return 0;
     for (unsigned guard = 0; guard < 256u; guard++) { /* error frames are consumed here */
         struct can_frame cf;
-        ssize_t n = read(s->fd, &cf, sizeof cf);
+        struct iovec iov = {&cf, sizeof cf};
+        union {
+            char buf[CMSG_SPACE(sizeof(uint32_t))];
+            struct cmsghdr align;
+        } ctl;
+        struct msghdr mh;
+        memset(&mh, 0, sizeof mh);
+        mh.msg_iov = &iov;
+        mh.msg_iovlen = 1;
+        mh.msg_control = ctl.buf;
+        mh.msg_controllen = sizeof ctl.buf;
+        ssize_t n = recvmsg(s->fd, &mh, 0);
+        if (n > 0)
+            rxq_drops(s, &mh);
         if (n < 0) {
             if (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR)
                 return 0;

@@ -11,6 +11,8 @@
  *   controller: `ip link set can0 type can bitrate 1000000 restart-ms 100`. A vcan never goes
  *   bus-off; its state is only tracked.
  * - An interface that goes down gives HAL_CAN_DOWN; poll() watches for it to come back.
+ * - rx_overrun counts the controller's overflows (error frames) and the frames the kernel
+ *   dropped because the socket's queue was full (SO_RXQ_OVFL).
  * Open errors are distinct: HAL_ENODEV (no such interface, or not a CAN interface),
  * HAL_ENOSYS (the kernel has no SocketCAN: CONFIG_CAN unset, socket(PF_CAN) fails),
  * HAL_ENETDOWN (the interface exists but is down), HAL_EINVAL (bad name), HAL_EIO (other). */
@@ -37,6 +39,8 @@ typedef struct {
     dr_us_t next_try_us;      /* bus-off / down: next restart attempt */
     uint8_t retry_armed;      /* next_try_us is valid */
     uint32_t last_err_class;  /* can_id & CAN_ERR_MASK of the last error frame */
+    uint32_t kernel_drops;    /* SO_RXQ_OVFL: frames the kernel dropped (socket queue full),
+                                 added to stats.rx_overrun */
     hal_can_t can;            /* ops + ctx = this object */
 } hal_socketcan_t;
 

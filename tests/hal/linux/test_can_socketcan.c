@@ -2,6 +2,7 @@
  * classification, filter translation, the open errors (no such interface, no PF_CAN, bad
  * name) and the behaviour of a port that is not open. vcan itself is tested in tests/hil. */
 #include <fcntl.h>
+#include <sys/socket.h>
 #include <linux/can.h>
 #include <linux/can/error.h>
 #include <string.h>
@@ -100,12 +101,70 @@ int main(void)
     CHECK_EQ(hal_socketcan_next_backoff(3000000u), HAL_SOCKETCAN_BACKOFF_MAX_US);
     CHECK_EQ(hal_socketcan_next_backoff(HAL_SOCKETCAN_BACKOFF_MAX_US), HAL_SOCKETCAN_BACKOFF_MAX_US);
 
-    /* the error-frame path and bus-off recovery, on a port whose "socket" is /dev/null (writes
-     * succeed, reads give nothing) and whose interface does not exist (restarts fail) */
+    /* the receive path, the error-frame path and bus-off recovery, on a port whose "socket"
+     * is one end of a SOCK_SEQPACKET pair (the test plays the kernel at the other end, with
+     * struct can_frame records) and whose interface does not exist (restarts fail) */
     CHECK_EQ(hal_socketcan_open(&s, "nosuchcan7"), HAL_ENODEV);
-    s.fd = open("/dev/null", O_RDWR);
-    CHECK(s.fd >= 0);
+    int sp[2];
+    CHECK_EQ(socketpair(AF_UNIX, SOCK_SEQPACKET | SOCK_NONBLOCK, 0, sp), 0);
+    s.fd = sp[0];
     s.state = HAL_CAN_ACTIVE;
+    struct can_frame kf;
+    memset(&kf, 0, sizeof kf);
+    kf.can_id = 0x029;
+    kf.can_dlc = 3;
+    kf.data[0] = 0xAB;
+    kf.data[5] = 0xEE; /* beyond the DLC */
+    CHECK_EQ(write(sp[1], &kf, sizeof kf), (ssize_t)sizeof kf);
+    kf.can_id = 0x1ABCDEFu | CAN_EFF_FLAG;
+    kf.can_dlc = 8;
+    CHECK_EQ(write(sp[1], &kf, sizeof kf), (ssize_t)sizeof kf);
+    kf.can_id = 0x123u | CAN_RTR_FLAG;
+    kf.can_dlc = 0;
+    CHECK_EQ(write(sp[1], &kf, sizeof kf), (ssize_t)sizeof kf);
+    memset(&kf, 0, sizeof kf); /* an error frame: consumed by the port, not handed up */
+    kf.can_id = CAN_ERR_FLAG | CAN_ERR_CRTL;
+    kf.can_dlc = CAN_ERR_DLC;
+    kf.data[1] = CAN_ERR_CRTL_RX_WARNING;
+    CHECK_EQ(write(sp[1], &kf, sizeof kf), (ssize_t)sizeof kf);
+    CHECK_EQ(write(sp[1], "xy", 2), 2); /* a short record: skipped */
+    kf.can_id = 0x7FF;
+    kf.can_dlc = 1;
+    CHECK_EQ(write(sp[1], &kf, sizeof kf), (ssize_t)sizeof kf);
+    hal_can_frame_t got;
+    CHECK_EQ(hal_can_recv(&s.can, &got), 1);
+    CHECK_EQ(got.id, 0x029u);
+    CHECK_EQ(got.flags, 0);
+    CHECK_EQ(got.dlc, 3);
+    CHECK_EQ(got.data[0], 0xAB);
+    CHECK_EQ(got.data[5], 0);
+    CHECK_EQ(hal_can_recv(&s.can, &got), 1);
+    CHECK_EQ(got.id, 0x1ABCDEFu);
+    CHECK_EQ(got.flags, HAL_CAN_EFF);
+    CHECK_EQ(hal_can_recv(&s.can, &got), 1);
+    CHECK_EQ(got.id, 0x123u);
+    CHECK_EQ(got.flags, HAL_CAN_RTR);
+    CHECK_EQ(hal_can_recv(&s.can, &got), 1); /* error frame and short record skipped */
+    CHECK_EQ(got.id, 0x7FFu);
+    CHECK_EQ(hal_can_recv(&s.can, &got), 0);
+    CHECK_EQ(hal_can_state(&s.can, &st), HAL_CAN_WARNING);
+    CHECK_EQ(st.err_frames, 1u);
+    CHECK_EQ(st.rx, 4u);
+    /* what the port sends reaches the "kernel" as struct can_frame */
+    hal_can_frame_t out = {.id = 0x00E, .dlc = 4, .data = {1, 2, 3, 4}};
+    CHECK_EQ(hal_can_send(&s.can, &out), HAL_OK);
+    CHECK_EQ(read(sp[1], &kf, sizeof kf), (ssize_t)sizeof kf);
+    CHECK_EQ(kf.can_id, 0x00Eu);
+    CHECK_EQ(kf.can_dlc, 4);
+    CHECK_EQ(kf.data[3], 4);
+    out.flags = HAL_CAN_EFF;
+    out.id = 0x10000;
+    CHECK_EQ(hal_can_send(&s.can, &out), HAL_OK);
+    CHECK_EQ(read(sp[1], &kf, sizeof kf), (ssize_t)sizeof kf);
+    CHECK_EQ(kf.can_id, 0x10000u | CAN_EFF_FLAG);
+    s.state = HAL_CAN_ACTIVE;
+    st.err_frames = 0;
+    s.stats = (hal_can_stats_t){0};
     fr.dlc = 1;
     CHECK_EQ(hal_can_send(&s.can, &fr), HAL_OK);
     CHECK_EQ(hal_can_recv(&s.can, &fr), 0);
@@ -138,5 +197,6 @@ int main(void)
     CHECK_EQ(st.tx, 3u);
     CHECK_EQ(st.tx_dropped, 1u);
     hal_socketcan_close(&s);
+    close(sp[1]);
     return dr_test_end();
 }
