@@ -79,20 +79,29 @@ int dr_core_cfg_check(const dr_core_cfg_t *cfg);
 int dr_core_init(dr_core_t *st, const dr_core_cfg_t *cfg);
 
 /* Hand one fixation to the learning loop. Returns 1 accepted, 0 ignored in this phase,
- * < 0 rejected (stale, out of order, out of range: counted in the status). */
+ * < 0 rejected (stale, out of order, out of range: counted in the status). The rejection
+ * codes are DR_EFIX_KIND, _ORDER, _STALE, _RANGE, _CONFIDENCE (firmware/learn.h); counters in
+ * st->learn.fix. A TARGET fixation at REST issues C = f^(q) + n (Eq. 15) and ramps to it; a
+ * HAND fixation in LOOK_HAND updates the map (Eq. 16, train mode). */
 int dr_core_on_fixation(dr_core_t *st, const dr_core_cfg_t *cfg, const hal_fixation_t *fix);
 
-/* One control tick: watchdog, learning-loop timeouts, ramp (Eq. 11), field (Eq. 6), safety. */
+/* One control tick: watchdog, learning-loop timeouts, ramp (Eq. 11), field (Eq. 6), safety.
+ * Also advances the map's nearest-index sweep (firmware/map.h). Pure: the same cfg, state and
+ * inputs give the same outputs and state, bit for bit, on every platform. */
 void dr_core_step(dr_core_out_t *out, const dr_core_cfg_t *cfg, dr_core_t *st,
                   const dr_core_in_t *in);
 
 /* Change mode (takes effect at the next REST). */
 void dr_core_set_mode(dr_core_t *st, dr_mode_t mode);
 
-/* Clear latched faults and leave SAFE for REST. */
+/* Clear latched faults and leave SAFE for REST: at the next tick the watchdog restarts and
+ * C ramps from zero to the rest activation (RETURN), then REST with a TARGET gaze request. A
+ * fault still present latches again. */
 void dr_core_clear_faults(dr_core_t *st);
 
-/* Fill a status record for telemetry. */
+/* Fill a status record for telemetry (can_* fields are left 0: the app owns the bus). More
+ * counters (by rejection reason, joint-limit trips, guard ticks, SAFE entries, map updates)
+ * are in st->cnt and st->learn.fix. */
 void dr_core_status(hal_arm_status_t *out, const dr_core_t *st);
 
 #endif
