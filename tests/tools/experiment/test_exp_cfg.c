@@ -116,7 +116,7 @@ int main(void)
     CHECK_EQ(exp_learner_parse(&l, "grid=8,colour=red", err, sizeof err), -1);
     CHECK(strstr(err, "colour") != NULL);
     CHECK_EQ(exp_learner_parse(&l, "lr_floor=nan", err, sizeof err), -1);
-    CHECK_EQ(l.grid_pan, 32); /* unchanged after the failures */
+    CHECK_EQ(l.grid_pan, 24); /* unchanged after the failures */
     CHECK(strcmp(l.name, "devreach") == 0);
 
     /* A file of key=value lines with comments; errors name the line. */
@@ -149,13 +149,12 @@ int main(void)
                                sizeof err),
              0);
     CHECK(memcmp(&l, &ref, sizeof l) == 0);
-    exp_learner_default(&l);
-    CHECK_EQ(exp_learner_parse(&l, DR_SOURCE_DIR "/tools/experiment/learners/adaptive.cfg", err,
+    exp_learner_default(&ref);
+    exp_learner_paper(&l);
+    CHECK_EQ(exp_learner_parse(&l, DR_SOURCE_DIR "/tools/experiment/learners/devreach.cfg", err,
                                sizeof err),
              0);
-    CHECK_NEAR(l.lr_floor, 0.2, 1e-12);
-    CHECK_NEAR(l.spread_gain, 0.2, 1e-12);
-    CHECK(strcmp(l.name, "custom") == 0);
+    CHECK(memcmp(&l, &ref, sizeof l) == 0); /* the file spells out the default */
 
     /* --change-body */
     exp_change_t c;

@@ -88,8 +88,9 @@ int main(void)
              1);
     /* the CSVs the plots are drawn from */
     CHECK(file_lines(out, "reaches.csv") >= 1 + 9 + 9 + 9 + 20);
-    CHECK(file_lines(out, "map_before.csv") == 1 + 32 * 32);
-    CHECK(file_lines(out, "map_after.csv") == 1 + 32 * 32);
+    long cells = (long)o.learner.grid_pan * o.learner.grid_tilt;
+    CHECK(file_lines(out, "map_before.csv") == 1 + cells);
+    CHECK(file_lines(out, "map_after.csv") == 1 + cells);
     CHECK(file_lines(out, "basis.csv") > 1);
     CHECK(file_lines(out, "traj.csv") > 10);
 
