@@ -45,6 +45,8 @@ static void usage(FILE *out)
             "                   (deterministic, as fast as they come) instead of on the clock\n"
             "  --can-fixations  also accept HEAD_FIXATION frames on CAN (no-LCM heads)\n"
             "  --duration S     exit after S seconds (default: run until a signal)\n"
+            "  --watchdog-ms MS feedback watchdog: safe state when a joint's estimates stop for\n"
+            "                   MS ms, 1..5000 (default: the core's, 50)\n"
             "  --quiet          no status line\n"
             "  --help           this text\n"
             "\n"
@@ -57,6 +59,7 @@ typedef struct {
     unsigned rate;
     int lockstep, can_fix, quiet;
     double duration;
+    unsigned watchdog_ms; /* 0: the core's default */
 } opts_t;
 
 static int bad_flag(const char *fmt, const char *arg)
@@ -75,7 +78,8 @@ static int parse(opts_t *o, int argc, char **argv)
         const char *a = argv[i];
         const char *v = i + 1 < argc ? argv[i + 1] : NULL;
         int needs = !strcmp(a, "--can") || !strcmp(a, "--lcm") || !strcmp(a, "--map") ||
-                    !strcmp(a, "--mode") || !strcmp(a, "--rate") || !strcmp(a, "--duration");
+                    !strcmp(a, "--mode") || !strcmp(a, "--rate") || !strcmp(a, "--duration") ||
+                    !strcmp(a, "--watchdog-ms");
         if (needs && !v)
             return bad_flag("%s needs a value", a);
         if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
@@ -109,6 +113,13 @@ static int parse(opts_t *o, int argc, char **argv)
             if (*end || end == v || !(d > 0.0) || d > 1e7)
                 return bad_flag("--duration '%s': seconds, > 0", v);
             o->duration = d;
+        } else if (!strcmp(a, "--watchdog-ms")) {
+            char *end;
+            errno = 0;
+            unsigned long w = strtoul(v, &end, 10);
+            if (errno || *end || end == v || v[0] == '-' || w < 1 || w > 5000)
+                return bad_flag("--watchdog-ms '%s': an integer from 1 to 5000 ms", v);
+            o->watchdog_ms = (unsigned)w;
         } else if (!strcmp(a, "--lockstep")) {
             o->lockstep = 1;
         } else if (!strcmp(a, "--can-fixations")) {
@@ -180,6 +191,8 @@ int main(int argc, char **argv)
 
     dr_core_cfg_default(&g_ccfg);
     dr_core_cfg_set_rate(&g_ccfg, o.rate);
+    if (o.watchdog_ms)
+        g_ccfg.safety.watchdog_us = (uint32_t)o.watchdog_ms * 1000u;
     if ((rc = dr_core_cfg_check(&g_ccfg)) != 0) {
         fprintf(stderr, PROG ": the core rejects the configuration (code %d)\n", rc);
         return 2;
