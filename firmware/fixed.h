@@ -16,6 +16,11 @@
  * | dr_nm_q16_t       | N m (torque)        | Q15.16 | +-1000, clamped per joint      |
  * | dr_us_t           | microseconds        | uint32 | wraps after 71.6 min; compare  |
  * |                   |                     |        | with dr_us_elapsed()           |
+ * | (map cells)       | activation (1)      | Q0.16  | uint16 [0, 65535/65536]        |
+ *
+ * Conversions: DR_Q16_INT / DR_Q16_RATIO for constants; dr_q16_from_int / _to_int,
+ * dr_q16_from_milli / _to_milli (thousandths: mrad, mN m), dr_act_clamp, dr_act_to_u16 at run
+ * time, all saturating. CAN's float32 fields are converted in firmware/can (integer-only).
  */
 #ifndef DR_FIXED_H
 #define DR_FIXED_H
@@ -138,6 +143,48 @@ static inline int32_t dr_muldiv32(int32_t a, int32_t b, int32_t c)
     int64_t h = (c > 0 ? (int64_t)c : -(int64_t)c) / 2;
     p += ((p >= 0) == (c > 0)) ? (c > 0 ? h : -h) : (c > 0 ? -h : h);
     return dr_sat32(p / c);
+}
+
+/* ---- conversions (integer-only, saturating, rounded to nearest with ties away from 0) ---- */
+
+/* x (an integer in the unit of the type) as Q15.16: x 2^16, saturated. */
+static inline dr_q16_t dr_q16_from_int(int32_t x)
+{
+    return dr_sat32((int64_t)x * 65536);
+}
+
+/* Q15.16 to the nearest integer of its unit. */
+static inline int32_t dr_q16_to_int(dr_q16_t q)
+{
+    int64_t v = q;
+    return (int32_t)(v >= 0 ? (v + 32768) >> 16 : -((-v + 32768) >> 16));
+}
+
+/* A value in thousandths of the unit (mrad, mrad/s, mN m, ...) as Q15.16: milli 2^16 / 1000,
+ * saturated. */
+static inline dr_q16_t dr_q16_from_milli(int32_t milli)
+{
+    int64_t n = (int64_t)milli * 65536;
+    return dr_sat32((n >= 0 ? n + 500 : n - 500) / 1000);
+}
+
+/* Q15.16 in thousandths of its unit: q 1000 / 2^16. */
+static inline int32_t dr_q16_to_milli(dr_q16_t q)
+{
+    int64_t n = (int64_t)q * 1000;
+    return (int32_t)(n >= 0 ? (n + 32768) >> 16 : -((-n + 32768) >> 16));
+}
+
+/* An activation clamped to its range [0, 1]. */
+static inline dr_act_q16_t dr_act_clamp(dr_act_q16_t a)
+{
+    return dr_clamp32(a, 0, DR_ACT_Q16_ONE);
+}
+
+/* An activation as Q0.16 storage (the map's cells): clamp(a, 0, 65535), 1.0 stored as 65535. */
+static inline uint16_t dr_act_to_u16(dr_act_q16_t a)
+{
+    return (uint16_t)dr_clamp32(a, 0, 65535);
 }
 
 #endif

@@ -75,5 +75,35 @@ int main(void)
     CHECK_EQ(dr_q16_exp_neg(INT32_MAX), 0);
     CHECK_EQ(dr_q16_exp_neg(45426 * 17), 0);
     CHECK_NEAR(q16(dr_q16_exp_neg(45426)), 0.5, 3e-5);
+    /* run-time conversions at their edges */
+    CHECK_EQ(dr_q16_from_int(0), 0);
+    CHECK_EQ(dr_q16_from_int(-3), -3 * 65536);
+    CHECK_EQ(dr_q16_from_int(32767), 32767 * 65536);
+    CHECK_EQ(dr_q16_from_int(32768), INT32_MAX);
+    CHECK_EQ(dr_q16_from_int(-32768), INT32_MIN);
+    CHECK_EQ(dr_q16_from_int(INT32_MIN), INT32_MIN);
+    CHECK_EQ(dr_q16_to_int(DR_Q16_RATIO(5, 2)), 3);
+    CHECK_EQ(dr_q16_to_int(-DR_Q16_RATIO(5, 2)), -3);
+    CHECK_EQ(dr_q16_to_int(DR_Q16_HALF - 1), 0);
+    CHECK_EQ(dr_q16_to_int(INT32_MAX), 32768);
+    CHECK_EQ(dr_q16_to_int(INT32_MIN), -32768);
+    CHECK_EQ(dr_q16_from_milli(1000), DR_Q16_ONE);
+    CHECK_EQ(dr_q16_from_milli(-1231), DR_Q16_RATIO(-1231, 1000));
+    CHECK_EQ(dr_q16_from_milli(INT32_MAX), INT32_MAX);
+    CHECK_EQ(dr_q16_from_milli(INT32_MIN), INT32_MIN);
+    CHECK_EQ(dr_q16_to_milli(DR_Q16_RATIO(2462, 1000)), 2462);
+    CHECK_EQ(dr_q16_to_milli(-DR_Q16_ONE), -1000);
+    CHECK_EQ(dr_q16_to_milli(INT32_MAX), 32768000);
+    CHECK_EQ(dr_q16_to_milli(INT32_MIN), -32768000);
+    int rt = 1; /* milli -> Q16 -> milli is the identity over +-32 units */
+    for (int32_t m = -32000; m <= 32000; m += 7)
+        rt &= dr_q16_to_milli(dr_q16_from_milli(m)) == m;
+    CHECK(rt);
+    CHECK_EQ(dr_act_clamp(-1), 0);
+    CHECK_EQ(dr_act_clamp(DR_Q16_ONE + 1), DR_Q16_ONE);
+    CHECK_EQ(dr_act_clamp(12345), 12345);
+    CHECK_EQ(dr_act_to_u16(DR_Q16_ONE), 65535);
+    CHECK_EQ(dr_act_to_u16(INT32_MIN), 0);
+    CHECK_EQ(dr_act_to_u16(40000), 40000);
     return dr_test_end();
 }
