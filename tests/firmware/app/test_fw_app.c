@@ -286,6 +286,41 @@ int main(void)
     CHECK_EQ(dr_app_load_map(&g_app), HAL_ENOSYS);
     g_app.hal = keep;
 
+    /* targets without LCM: HEAD_FIXATION frames reach the core when enabled; a malformed one
+     * is counted; gaze requests go out as GAZE_REQUEST frames too */
+    acfg.can_fixations = 1;
+    acfg.can_gaze = 1;
+    {
+        uint32_t before = g_app.cnt.fix_accepted + g_app.cnt.fix_ignored + g_app.cnt.fix_rejected;
+        uint32_t range0 = g_app.cnt.rej_range;
+        hal_fixation_t cf = {.seq = 9, .kind = HAL_FIX_TARGET, .pan = 65536 / 2,
+                             .tilt = -65536 / 2, .confidence = 65536};
+        dr_frm_fix_encode(&f, &cf);
+        hal_can_send(d0, &f);
+        f.data[0] = 7; /* kind 7: out of range */
+        hal_can_send(d0, &f);
+        run(1, 0);
+        CHECK_EQ(g_app.cnt.fix_accepted + g_app.cnt.fix_ignored + g_app.cnt.fix_rejected,
+                 before + 1u);
+        CHECK_EQ(g_app.cnt.rej_range, range0 + 1u);
+        g_app.core.learn.gaze_request = 1 + HAL_GAZE_HAND; /* as the core would ask */
+        uint32_t seen = 0;
+        hal_can_frame_t r;
+        run(1, 0);
+        while (hal_can_recv(hal_bus_node(&g_bus, 2), &r) == 1) {
+            uint8_t look;
+            uint32_t seq;
+            if (dr_frm_gaze_decode(&look, &seq, &r) == DR_CAN_OK) {
+                CHECK_EQ(look, HAL_GAZE_HAND);
+                CHECK_EQ(seq, g_app.gaze_seq);
+                seen++;
+            }
+        }
+        CHECK_EQ(seen, 1u);
+    }
+    acfg.can_fixations = 0;
+    acfg.can_gaze = 0;
+
     /* shutdown: disarm frames for both drivers */
     idle0 = g_drv[0].idle_requests;
     idle1 = g_drv[1].idle_requests;
