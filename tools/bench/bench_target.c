@@ -9,8 +9,8 @@
  *    RAM = data + bss (the stack reserve is in bss).
  * 3. Prints PASS/FAIL against the budgets: worst tick <= 2000 instructions, flash <= 48 KB,
  *    RAM <= 24 KB. The tick budget is judged on the firmware's default configuration
- *    (dr_core_cfg_default: the paper's nearest-cell read-out); every other read-out gets its
- *    own line, marked "over budget" when it is. Exit status 0 when every budget passes, 1
+ *    (dr_core_cfg_default as it is, today the paper's nearest-cell read-out); every read-out
+ *    gets its own line too, marked "over budget" when it is. Exit status 0 when every budget passes, 1
  *    otherwise, 2 on a usage error.
  * Also prints, as information, the whole application tick (dr_app_poll + dr_app_tick, CAN
  * decoding and encoding included) measured by the dr-qemu-app.elf target test image.
@@ -79,7 +79,7 @@ int main(int argc, char **argv)
                 if (r)
                     sscanf(r + 8, "%127s", name);
                 n_tick_lines++;
-                if (!strcmp(name, "nearest")) {
+                if (!strcmp(name, "default")) {
                     worst = w;
                     later = field(line, "worst_after_first_tick_insns");
                     have_default = 1;
@@ -104,10 +104,10 @@ int main(int argc, char **argv)
         ok = 0;
     } else {
         int pass = worst <= BUDGET_TICK_INSNS;
-        printf("%s  control tick, worst case, default configuration (nearest read-out; map "
+        printf("%s  control tick, worst case, default configuration (dr_core_cfg_default; map "
                "read-out and update included): %lu instructions, budget %lu\n",
                pass ? "PASS" : "FAIL", worst, BUDGET_TICK_INSNS);
-        printf("info  control tick, worst case after the first tick (steady state), nearest: %lu "
+        printf("info  control tick, worst case after the first tick (steady state), default: %lu "
                "instructions%s\n",
                later, later <= BUDGET_TICK_INSNS ? "" : " (over budget)");
         fputs(others, stdout);

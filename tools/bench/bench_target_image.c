@@ -240,11 +240,14 @@ static void session(result_t *r, int exact)
     r->trials = st.learn.trials;
 }
 
+#define AS_DEFAULT 0xFFu
+
 static void bench_readout(const char *name, uint8_t readout, int spread)
 {
     static result_t r;
     dr_core_cfg_default(&cfg);
-    cfg.map.readout = readout;
+    if (readout != AS_DEFAULT)
+        cfg.map.readout = readout;
     if (spread) {
         cfg.map.spread_gain = Q(2, 10);
         cfg.map.spread_sigma = Q(3, 2);
@@ -256,6 +259,7 @@ static void bench_readout(const char *name, uint8_t readout, int spread)
     hal_sh_puts("tick");
     hal_sh_puts(" readout=");
     hal_sh_puts(name);
+    put_kv("readout_id", cfg.map.readout);
     put_kv("ticks", N_TICKS);
     put_kv("fixation_ticks", r.n_fix_ticks);
     put_kv("trials", r.trials);
@@ -364,6 +368,7 @@ int main(void)
     hal_sh_puts("\n");
     bench_parts();
     bench_map_read();
+    bench_readout("default", AS_DEFAULT, 0); /* dr_core_cfg_default as it is: the verdict */
     bench_readout("nearest", DR_READOUT_NEAREST, 0);
     bench_readout("bilinear", DR_READOUT_BILINEAR, 0);
     bench_readout("local_linear", DR_READOUT_LOCAL_LINEAR, 0);
