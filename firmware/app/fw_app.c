@@ -154,10 +154,12 @@ void dr_app_poll(dr_app_t *app, dr_us_t now_us)
         give_fixation(app, &fx);
     }
     hal_can_state_t st = hal_can_state(h->can, 0);
-    if (st == HAL_CAN_BUS_OFF && app->can_state != HAL_CAN_BUS_OFF) {
-        app->cnt.bus_off++;
-        app->pending |= DR_FAULT_BUS_OFF;
-        hal_log(h->log, HAL_LOG_ERROR, "can: bus-off", (int32_t)app->cnt.bus_off);
+    if (st == HAL_CAN_BUS_OFF) {
+        app->pending |= DR_FAULT_BUS_OFF; /* again after a clear while still off */
+        if (app->can_state != HAL_CAN_BUS_OFF) {
+            app->cnt.bus_off++;
+            hal_log(h->log, HAL_LOG_ERROR, "can: bus-off", (int32_t)app->cnt.bus_off);
+        }
     }
     app->can_state = st;
 }

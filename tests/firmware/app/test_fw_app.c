@@ -260,6 +260,10 @@ int main(void)
     CHECK_EQ(g_app.cnt.bus_off, 1u);
     CHECK(g_app.cnt.can_tx_fail > 0u);
     CHECK(hal_log_buf_count(&g_log, "bus-off") >= 1u);
+    dr_app_clear_faults(&g_app, g_clk.now_us); /* cleared while still off: raised again */
+    run(2, 1);
+    CHECK(g_app.core.faults & DR_FAULT_BUS_OFF);
+    CHECK_EQ(g_app.cnt.bus_off, 1u);
     run(50, 1);
     CHECK_EQ(hal_can_state(hal.can, NULL), HAL_CAN_ACTIVE);
     dr_app_clear_faults(&g_app, g_clk.now_us);
