@@ -247,8 +247,12 @@ static int paper_index(int trials)
 
 static void learner_label(char *buf, size_t n, const exp_learner_t *l)
 {
-    snprintf(buf, n, "%s: %dx%d %s, noise %.2g%s", l->name, l->grid_pan, l->grid_tilt,
-             exp_readout_name(l->readout), l->noise, l->lr_floor > 0 ? ", lr floor" : "");
+    int k = snprintf(buf, n, "%s: %dx%d %s, noise %.2g", l->name, l->grid_pan, l->grid_tilt,
+                     exp_readout_name(l->readout), l->noise);
+    if (k > 0 && (size_t)k < n && l->lr_floor > 0)
+        k += snprintf(buf + k, n - (size_t)k, ", rate floor %.2g", l->lr_floor);
+    if (k > 0 && (size_t)k < n && l->spread_gain > 0)
+        snprintf(buf + k, n - (size_t)k, ", spreading %.2g", l->spread_gain);
 }
 
 static void table(FILE *f, const exp_opts_t *o, const exp_run_t *r)

@@ -272,7 +272,7 @@ def fig_track(out, res):
     tags = [t for t in ("before", "after") if any(r["tag"] == t for r in rows)]
     if not tags:
         return None
-    fig, axes = plt.subplots(1, len(tags), figsize=(6 * len(tags), 5.4), squeeze=False)
+    fig, axes = plt.subplots(1, len(tags), figsize=(5 * len(tags), 5.8), squeeze=False)
     for ax, tag in zip(axes[0], tags):
         sel = [r for r in rows if r["tag"] == tag]
         tx, ty = col(sel, "target_x_mm"), col(sel, "target_y_mm")
@@ -293,7 +293,11 @@ def fig_track(out, res):
                                                "after %d trials of" % res["trials"],
                                                np.nanmean(d[half:]), np.nanmean(dpath[half:]),
                                                d[-1]), fontsize=9)
-        ax.plot(tx[0], ty[0], "g>", ms=9)
+        ax.annotate("start", (tx[0], ty[0]), xytext=(tx[0] - 40, ty[0] - 40), color="g",
+                    arrowprops=dict(arrowstyle="->", color="g"))
+        ax.annotate("", (tx[-1], ty[-1]), xytext=(0.8 * tx[-1] + 0.2 * tx[0],
+                                                  0.8 * ty[-1] + 0.2 * ty[0]),
+                    arrowprops=dict(arrowstyle="->", color="g", lw=2))
         ax.set_aspect("equal")
         ax.set_xlabel("x, forward (mm)")
         ax.set_ylabel("y, to the side (mm)")
