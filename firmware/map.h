@@ -10,7 +10,10 @@
  *                            regression of the direction C/sum(C) on the cells' mean gaze over
  *                            the visited cells within DR_MAP_LL_RADIUS cells, the correction
  *                            shrunk so no activation goes below zero, times the weighted mean
- *                            of sum(C) (nearest visited cell if the window is empty).
+ *                            of sum(C) (nearest visited cell if the window is empty). Weights
+ *                            exp(-d^2 / (2 1.5^2)) (d in cells) times min(n_v, 16); a ridge of
+ *                            0.1 cell^2 on the gaze covariance keeps 1-2 samples well-posed
+ *                            (the fit then falls back to the weighted mean).
  * Update (Eq. 16): f_{i+1} = f_i (n_v - 1)/n_v + C/n_v, i.e. f += r (C - f) with r = 1/n_v, or
  * r = max(1/n_v, lr_floor) with the optional learning-rate floor; optional residual spreading:
  * each visited neighbour k within spread_radius cells gets f_k += g exp(-d^2/2 s^2) (C - f^(q)),
