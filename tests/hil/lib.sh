@@ -5,6 +5,13 @@
 HIL_FW="$HIL_BUILD/tools/fw/devreach-fw"
 HIL_SIM="$HIL_BUILD/sim/devreach-sim"
 HIL_PROBE="$HIL_BUILD/tests/hil/hil_lcm"
+HIL_PLANT="$HIL_SRC/tests/hil/plants/hil.ini"
+HIL_RATE=500               # the firmware's control rate = the hil plant's encoder rate (Hz)
+# The firmware's feedback watchdog in the hil runs (ms): the core's 50 ms is tighter than the
+# scheduling gaps a TCG VM on a shared, loaded 2-core host shows (tens of ms often, up to ~350 ms, measured).
+HIL_FW_WATCHDOG_MS=300
+HIL_DRV_WATCHDOG_MS=$(sed -n 's/^watchdog_ms *= *\([0-9]*\).*/\1/p' "$HIL_PLANT")
+HIL_DRV_HB_HZ=$(sed -n 's/^heartbeat_rate_hz *= *\([0-9.]*\).*/\1/p' "$HIL_PLANT")
 HIL_FAILS=0
 HIL_PIDS=""
 
@@ -22,6 +29,32 @@ hil_need() {
   for f in "$@"; do
     [ -x "$f" ] || { echo "FAIL: $f is not built (cmake --build $HIL_BUILD)"; exit 1; }
   done
+}
+
+# hil_warm: read the executables and their libraries once and run their --help, so that the
+# first real start is not slowed by 9p reads and TCG's first translation (a 100+ ms stall of the
+# simulator's encoder stream at the firmware's start, measured in the VM).
+hil_warm() {
+  for f in "$HIL_FW" "$HIL_SIM" "$HIL_PROBE"; do
+    [ -x "$f" ] || continue
+    cat "$f" $(ldd "$f" 2>/dev/null | awk '/=>/ { print $3 }') > /dev/null 2>&1
+    "$f" --help > /dev/null 2>&1
+  done
+}
+
+# hil_sim LOG ARGS...: devreach-sim on the bus with the hil plant, in real time.
+hil_sim() {
+  log=$1
+  shift
+  hil_bg "$log" "$HIL_SIM" --can "$HIL_CAN" --lcm "$HIL_LCM" --plant "$HIL_PLANT" --realtime "$@"
+}
+
+# hil_fw LOG ARGS...: devreach-fw on the bus at the hil rate and watchdog.
+hil_fw() {
+  log=$1
+  shift
+  hil_bg "$log" "$HIL_FW" --can "$HIL_CAN" --lcm "$HIL_LCM" --rate "$HIL_RATE" \
+    --watchdog-ms "$HIL_FW_WATCHDOG_MS" "$@"
 }
 
 # hil_now_us: wall clock in microseconds (the clock candump -L and hil_lcm dump stamp with).

@@ -1,0 +1,80 @@
+#!/bin/sh
+# learning: the firmware learns from its reflexes over the bus. devreach-fw and devreach-sim run
+# as two processes on $HIL_CAN (ODrive CANSimple) with LCM udpm between the camera side and the
+# firmware, in real time, in three phases that carry the map in its file (as
+# tools/experiment --can does):
+#   1. evaluate the reflex-only map (3 calibrated targets x R reaches, no noise, no update);
+#   2. train for N trials (the map is saved at the end, SIGTERM);
+#   3. evaluate again with the map loaded from its file.
+# Pass: the mean evaluation error (the simulator's ground truth, its reaches CSV) falls by at
+# least 30 % from phase 1 to phase 3, and each phase ran without the firmware's safe state.
+# HIL_TRAIN_TRIALS (default 20) and HIL_EVAL_REACHES (default 2) change the lengths.
+. "$HIL_SRC/tests/hil/lib.sh"
+hil_need "$HIL_FW" "$HIL_SIM"
+
+trials=${HIL_TRAIN_TRIALS:-20}
+reaches=${HIL_EVAL_REACHES:-2}
+map="$HIL_OUT/map.bin"
+rm -f "$map".* "$HIL_OUT"/*.csv
+hil_warm
+
+# phase NAME SCENARIO MODE TIMEOUT_S: one pair of processes; 0 when the scenario finished.
+phase() {
+  name=$1; scen=$2; fwmode=$3; lim=$4
+  hil_note "phase $name: devreach-sim --scenario $scen, devreach-fw --mode $fwmode"
+  hil_sim "$HIL_OUT/$name-sim.log" --scenario "$scen" --seed 1 --reaches "$HIL_OUT/$name.csv"
+  sim=$HIL_LAST_PID
+  sleep 0.3
+  hil_fw "$HIL_OUT/$name-fw.log" --map "$map" --mode "$fwmode" --duration $((lim + 10))
+  fw=$HIL_LAST_PID
+  n=0
+  safe=0
+  while hil_alive "$sim" && [ $n -lt $((lim * 10)) ]; do
+    if grep -q 'phase=safe' "$HIL_OUT/$name-fw.log"; then safe=1; break; fi
+    sleep 0.1
+    n=$((n + 1))
+  done
+  rc_ok=1
+  if [ $safe -eq 1 ]; then
+    hil_fail "phase $name: the firmware entered its safe state: $(grep -m1 'phase=safe' "$HIL_OUT/$name-fw.log")"
+    rc_ok=0
+    hil_stop "$sim"
+  elif hil_alive "$sim"; then
+    hil_fail "phase $name: devreach-sim --scenario $scen did not finish in $lim s"
+    rc_ok=0
+    hil_stop "$sim"
+  else
+    hil_wait_exit "$sim" 1
+    [ "$HIL_RC" -eq 0 ] || { hil_fail "phase $name: devreach-sim exited $HIL_RC"; rc_ok=0; }
+  fi
+  hil_stop "$fw" TERM
+  grep -q 'map saved to' "$HIL_OUT/$name-fw.log" || { hil_fail "phase $name: the firmware did not save its map"; rc_ok=0; }
+  hil_tail "$HIL_OUT/$name-sim.log" 2
+  grep -E 'map (loaded|saved)|no map|reflexes only' "$HIL_OUT/$name-fw.log" | sed 's/^/    /'
+  [ $rc_ok -eq 1 ]
+}
+
+# mean_error CSV: mean of the error_mm column over the evaluation reaches (target_index >= 0).
+mean_error() {
+  awk -F, 'NR > 1 && $3 >= 0 { s += $8; n++ } END { if (n) printf "%.2f %d\n", s / n, n; else print "nan 0" }' "$1"
+}
+
+phase eval0 "evaluate:$reaches" evaluate 90 &&
+  phase train "train:$trials" train $((trials * 6 + 30)) &&
+  phase eval1 "evaluate:$reaches" evaluate 90
+if [ "$HIL_FAILS" -eq 0 ]; then
+  set -- $(mean_error "$HIL_OUT/eval0.csv"); e0=$1; n0=$2
+  set -- $(mean_error "$HIL_OUT/eval1.csv"); e1=$1; n1=$2
+  want=$((3 * reaches))
+  [ "$n0" -eq $want ] || hil_fail "reflex-only evaluation: $n0 reaches in eval0.csv, want $want"
+  [ "$n1" -eq $want ] || hil_fail "trained evaluation: $n1 reaches in eval1.csv, want $want"
+  grep -q 'map loaded from .*cells visited' "$HIL_OUT/eval1-fw.log" \
+    || hil_fail "the trained evaluation did not load the trained map"
+  echo "evaluation error: reflex-only $e0 mm ($n0 reaches), after $trials trials $e1 mm ($n1 reaches)"
+  if awk -v a="$e0" -v b="$e1" 'BEGIN { exit !(a > 0 && b <= 0.7 * a) }'; then
+    hil_ok "the error fell by $(awk -v a="$e0" -v b="$e1" 'BEGIN { printf "%.0f", 100 * (1 - b / a) }') % (at least 30 % wanted)"
+  else
+    hil_fail "the error fell from $e0 to $e1 mm: less than 30 %"
+  fi
+fi
+hil_end learning
