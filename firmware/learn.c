@@ -211,7 +211,8 @@ static int learn_validate(dr_learn_t *l, const dr_learn_cfg_t *cfg, const dr_map
         l->fix.rej_confidence++;
         return DR_EFIX_CONFIDENCE;
     }
-    if (dr_map_index(mcfg, fix->pan, fix->tilt) < 0) {
+    if (fix->pan < mcfg->pan_min || fix->pan > mcfg->pan_max || fix->tilt < mcfg->tilt_min ||
+        fix->tilt > mcfg->tilt_max) { /* = dr_map_index(...) < 0, without the division */
         l->fix.rej_range++;
         return DR_EFIX_RANGE;
     }
