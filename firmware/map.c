@@ -420,7 +420,7 @@ static int map_read_local_linear(dr_act_q16_t c[DR_N_PRIMS], const dr_map_t *map
     int64_t lam = 65536;
     for (int m = 0; m < DR_N_PRIMS; m++) {
         if (corr[m] < 0 && md[m] + corr[m] < 0) {
-            int64_t l = (md[m] * 65536) / -corr[m];
+            int64_t l = ((int64_t)md[m] * 65536) / -corr[m];
             if (l < lam)
                 lam = l;
         }
