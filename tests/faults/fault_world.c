@@ -5,7 +5,7 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "firmware/can/odrive.h"
+#include "firmware/can/odrive_proto.h"
 #include "tools/experiment/exp.h"
 #include "tools/experiment/exp_fw.h"
 
@@ -114,18 +114,6 @@ static int step(fw_world_t *w)
     dr_app_poll(&w->app, w->now_us);
     if (dr_app_tick_ready(&w->app))
         dr_app_tick(&w->app, w->now_us);
-    if (w->refresh_mode_us && w->now_us - w->last_refresh_us >= w->refresh_mode_us) {
-        w->last_refresh_us = w->now_us;
-        for (int j = 0; j < DR_N_JOINTS; j++)
-            if (w->app.axis[j].state == DR_AXIS_ARMED) {
-                hal_can_frame_t f;
-                (void)dr_odrv_encode_set_controller_mode(&f, w->acfg.node[j],
-                                                         DR_ODRV_CONTROL_MODE_TORQUE,
-                                                         DR_ODRV_INPUT_MODE_PASSTHROUGH);
-                if (hal_can_send(w->hal.can, &f) == HAL_OK)
-                    w->refreshes++;
-            }
-    }
     sim_world_step(&w->world, w->now_us);
     tap_drain(w);
     w->now_us += sim_world_dt_us(&w->world);

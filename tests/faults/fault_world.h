@@ -53,12 +53,6 @@ typedef struct {
     int eval_n, eval_missing;
     uint32_t fix_dropped;
     uint32_t safe_entries;      /* times the firmware was found in SAFE */
-    uint32_t refresh_mode_us;   /* diagnostic (0: off): every this often, while an axis is
-                                   ARMED, send it Set_Controller_Mode(TORQUE, PASSTHROUGH)
-                                   from the firmware's node: what the firmware would need to
-                                   do to survive a lost arm frame (see test_fault_inject.c) */
-    dr_us_t last_refresh_us;
-    uint32_t refreshes;
     fw_tap_t tap;
 } fw_world_t;
 

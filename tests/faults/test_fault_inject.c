@@ -9,7 +9,6 @@
  *          dup       10 % of the frames delivered twice
  *          corrupt   payload bits flipped where the codec's checks must catch them (below)
  *
- * Every run uses a 1 s driver heartbeat timeout (HB_TIMEOUT_US below, and why).
  * Train 134 trials (map updates), then evaluate (3 calibrated targets x REACHES, noise off), with
  * the faults on throughout, the same seed as the fault-free run. Asserts:
  *   - learning still converges: the error after training is at most 1.5 x the fault-free one
@@ -23,14 +22,13 @@
  *     without corruption); the bus's per-kind counters = the sum of its hooks' hits, and each
  *     hook's hit rate is its probability within 5 standard deviations.
  *
- * Known failure (drop10, 2026-12-12): a lost Set_Controller_Mode in the arm sequence
- * (Set_Controller_Mode, Set_Input_Torque 0, Set_Axis_State CLOSED_LOOP) leaves the ODrive in
- * closed loop in its previous control mode, which ignores torque commands; the heartbeat says
- * closed loop, so the firmware's axis state machine (firmware/can/drv.c) calls it ARMED and
- * never sends the mode again: the shoulder never moved and the error after 134 trials was
- * 310 mm. DR_FAULT_REFRESH_MODE_MS=200 makes the loop send Set_Controller_Mode every 200 ms to
- * armed axes from the firmware's node (what drv.c would need to do): then drop10 converges
- * (3.4 mm against 3.9 mm fault-free). The ctest runs without it.
+ * Found by drop10 (fixed in firmware/can/drv.c, d0b0284): a lost Set_Controller_Mode in the
+ * arm sequence left the ODrive in closed loop in its previous control mode, ignoring torque
+ * commands, while the heartbeat said closed loop and the firmware called the axis ARMED: the
+ * shoulder never moved (310 mm after 134 trials). The firmware now re-asserts the control mode
+ * of armed axes every 200 ms. With the old 300 ms heartbeat timeout, two lost heartbeats in a
+ * row (the third arrives 1 ms after the deadline in lockstep) latched SAFE within a second at
+ * 10 % loss; the default is now 500 ms.
  *
  * "Corrupt", the modelling choice: a real CAN controller checks a 15-bit CRC and never hands
  * up a frame with a flipped bit, so bit flips that reach the codec model the one case where
@@ -52,13 +50,9 @@
 #include "tests/testlib.h"
 
 #define SEED 1u
-/* The drivers' heartbeat timeout of every run here, fault-free or not: 1 s, 10 heartbeat
- * periods. The firmware's default, 300 ms (3 periods, dr_axis_cfg_default), latches
- * DR_FAULT_DRIVER_HEARTBEAT (SAFE until cleared) after two lost heartbeats in a row (the third
- * arrives 1 ms after the deadline in lockstep): under 10 % frame loss the first trip came at
- * 0.8 s. A bus known to lose 10 % of its frames needs a longer timeout; with 1 s, ten
- * heartbeats in a row must be lost (1e-10 at 10 %). */
-#define HB_TIMEOUT_US 1000000u
+/* The drivers' heartbeat timeout: the firmware's default (dr_axis_cfg_default, 500 ms: four
+ * heartbeats lost in a row are tolerated, five latch DR_FAULT_DRIVER_HEARTBEAT). */
+#define HB_TIMEOUT_US 0u
 #define P1 655u   /* 1 % in Q16 */
 #define P10 6554u /* 10 % */
 
@@ -126,9 +120,6 @@ static int run(const fault_t *f, int trials, int reaches, double *err)
 {
     if (fw_world_init(&world, SEED, f->hooks, f->n, HB_TIMEOUT_US) != 0)
         return -1;
-    const char *rm = getenv("DR_FAULT_REFRESH_MODE_MS"); /* diagnostic, see fault_world.h */
-    if (rm && atoi(rm) > 0)
-        world.refresh_mode_us = 1000u * (uint32_t)atoi(rm);
     if (fw_world_train(&world, trials) != 0 || fw_world_evaluate(&world, reaches, err) != 0)
         return -1;
     return 0;
@@ -186,7 +177,7 @@ static void check_counters(const fault_t *f)
     CHECK_EQ(c->rej_range, b->injected[HAL_BUS_CORRUPT]);
     CHECK_EQ(c->can_err_frames, 0);
     CHECK_EQ(c->can_tx_fail, 0);
-    CHECK_EQ(c->can_tx + world.refreshes, st[FW_NODE_FW].tx); /* refreshes: diagnostic only */
+    CHECK_EQ(c->can_tx, st[FW_NODE_FW].tx);
     printf("%s: sent %u + %u frames; dropped %u, delayed %u, duplicated %u, corrupted %u; "
            "tap heard %u; firmware took %u, rejected %u (range %u)\n",
            f->name, tx[0], tx[1], b->injected[HAL_BUS_DROP], b->injected[HAL_BUS_DELAY],
