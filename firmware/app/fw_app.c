@@ -10,6 +10,7 @@ _Static_assert(DR_AXIS_FAULT_ERROR == DR_FAULT_DRIVER_ERROR, "drv.h fault bits")
 
 #define ALL_JOINTS ((uint8_t)((1u << DR_N_JOINTS) - 1u))
 
+/* nodes 0/1, ODrive profile, status 50 Hz, heartbeat 1 Hz, CAN status 10 Hz. */
 void dr_app_cfg_default(dr_app_cfg_t *cfg)
 {
     *cfg = (dr_app_cfg_t){0};
@@ -24,6 +25,7 @@ void dr_app_cfg_default(dr_app_cfg_t *cfg)
     cfg->can_gaze = 0;
 }
 
+/* borrow cfg/core_cfg/hal, dr_core_init, axes DISARMED at the clock's now. */
 int dr_app_init(dr_app_t *app, const dr_app_cfg_t *cfg, const dr_core_cfg_t *core_cfg,
                 const hal_t *hal)
 {
@@ -61,12 +63,14 @@ static void count_reject(dr_app_t *app, int rc)
     }
 }
 
+/* sum of the rejection counters. */
 static uint32_t rejected_total(const dr_app_t *app)
 {
     const dr_app_counters_t *c = &app->cnt;
     return c->rej_dlc + c->rej_nan + c->rej_inf + c->rej_range + c->rej_kind + c->rej_other;
 }
 
+/* joint j with cfg->node[j] == node, or -1. */
 static int joint_of_node(const dr_app_t *app, uint8_t node)
 {
     for (unsigned j = 0; j < DR_N_JOINTS; j++)
@@ -75,6 +79,7 @@ static int joint_of_node(const dr_app_t *app, uint8_t node)
     return -1;
 }
 
+/* dr_core_on_fixation and its verdict counted. */
 static void give_fixation(dr_app_t *app, const hal_fixation_t *fx)
 {
     int r = dr_core_on_fixation(&app->core, app->core_cfg, fx);
@@ -132,6 +137,7 @@ static void on_frame(dr_app_t *app, const hal_can_frame_t *f, dr_us_t now_us)
     app->cnt.can_ignored++; /* known, but another node's business */
 }
 
+/* port housekeeping; drain frames and fixations (bounded); watch the bus state. */
 void dr_app_poll(dr_app_t *app, dr_us_t now_us)
 {
     const hal_t *h = app->hal;
@@ -164,11 +170,13 @@ void dr_app_poll(dr_app_t *app, dr_us_t now_us)
     app->can_state = st;
 }
 
+/* fresh == all joints. */
 int dr_app_tick_ready(const dr_app_t *app)
 {
     return (app->fresh & ALL_JOINTS) == ALL_JOINTS;
 }
 
+/* hal_can_send, counted. */
 static void send(dr_app_t *app, const hal_can_frame_t *f)
 {
     if (hal_can_send(app->hal->can, f) == HAL_OK)
@@ -177,6 +185,7 @@ static void send(dr_app_t *app, const hal_can_frame_t *f)
         app->cnt.can_tx_fail++;
 }
 
+/* dr_core_status + the app's CAN and fixation counters. */
 void dr_app_status(hal_arm_status_t *out, const dr_app_t *app)
 {
     dr_core_status(out, &app->core);
@@ -216,6 +225,7 @@ static void can_reports(dr_app_t *app, const hal_arm_status_t *s, dr_us_t now_us
     }
 }
 
+/* core step; drivers; torques; gaze, trial, cell; status and CAN reports. */
 void dr_app_tick(dr_app_t *app, dr_us_t now_us)
 {
     const hal_t *h = app->hal;
@@ -284,6 +294,7 @@ void dr_app_tick(dr_app_t *app, dr_us_t now_us)
     }
 }
 
+/* dr_persist_save into the hal storage. */
 int dr_app_save_map(dr_app_t *app)
 {
     if (!app->hal->storage)
@@ -292,6 +303,7 @@ int dr_app_save_map(dr_app_t *app)
                            &app->map_generation);
 }
 
+/* dr_persist_load from the hal storage. */
 int dr_app_load_map(dr_app_t *app)
 {
     if (!app->hal->storage)
@@ -300,6 +312,7 @@ int dr_app_load_map(dr_app_t *app)
                            &app->map_generation);
 }
 
+/* the profile's disarm frames to every driver, whatever their state. */
 int dr_app_shutdown(dr_app_t *app, dr_us_t now_us)
 {
     int sent = 0;
@@ -321,6 +334,7 @@ int dr_app_shutdown(dr_app_t *app, dr_us_t now_us)
     return sent;
 }
 
+/* dr_core_clear_faults and dr_axis_clear for every axis. */
 void dr_app_clear_faults(dr_app_t *app, dr_us_t now_us)
 {
     dr_core_clear_faults(&app->core);
@@ -330,6 +344,7 @@ void dr_app_clear_faults(dr_app_t *app, dr_us_t now_us)
     app->pending = 0;
 }
 
+/* dr_core_set_mode. */
 void dr_app_set_mode(dr_app_t *app, dr_mode_t mode)
 {
     dr_core_set_mode(&app->core, mode);

@@ -10,6 +10,7 @@ void dr_axis_cfg_default(dr_axis_cfg_t *cfg)
     cfg->refresh_us = 200000u;
 }
 
+/* DISARMED, watchdog counted from now_us. */
 void dr_axis_init(dr_axis_t *ax, uint8_t node, dr_us_t now_us)
 {
     *ax = (dr_axis_t){0};
@@ -19,6 +20,7 @@ void dr_axis_init(dr_axis_t *ax, uint8_t node, dr_us_t now_us)
     ax->last_cmd_us = now_us;
 }
 
+/* heartbeat: last_hb = now, closed_loop = ev; error != 0 latches DR_AXIS_FAULT_ERROR. */
 void dr_axis_on_event(dr_axis_t *ax, const dr_drv_event_t *ev, dr_us_t now_us)
 {
     if (ev->node != ax->node || ev->kind != DR_DRV_EV_HEARTBEAT)
@@ -34,6 +36,7 @@ void dr_axis_on_event(dr_axis_t *ax, const dr_drv_event_t *ev, dr_us_t now_us)
     }
 }
 
+/* faults = 0, FAULT -> DISARMED, clear-errors at the next step, watchdog restarted. */
 void dr_axis_clear(dr_axis_t *ax, dr_us_t now_us)
 {
     ax->faults = 0;
@@ -50,6 +53,7 @@ static unsigned emit(hal_can_frame_t *out, unsigned n, unsigned max,
     return n < max ? n + op(out + n, max - n, node) : n;
 }
 
+/* watchdog (now - last_hb > timeout), then the transitions of drv.h with their frames. */
 unsigned dr_axis_step(hal_can_frame_t *out, unsigned max, const dr_axis_cfg_t *cfg,
                       const dr_drv_profile_t *prof, dr_axis_t *ax, int want_armed,
                       dr_us_t now_us)

@@ -64,6 +64,7 @@ static int64_t div_round(int64_t n, int64_t d)
     return n >= 0 ? (n + d / 2) / d : -((-n + d / 2) / d);
 }
 
+/* clamp(x, lo, hi). */
 static int64_t clamp64(int64_t x, int64_t lo, int64_t hi)
 {
     return x < lo ? lo : (x > hi ? hi : x);
@@ -143,6 +144,7 @@ int dr_msg_pack(hal_can_frame_t *f, dr_msg_id_t m, uint8_t node, const int64_t *
     return clamped;
 }
 
+/* kind, id, DLC, then each signal: raw -> firmware value with its checks. */
 int dr_msg_unpack(int64_t *fw, dr_msg_id_t m, const hal_can_frame_t *f)
 {
     if ((unsigned)m >= DR_MSG_COUNT)
@@ -181,6 +183,7 @@ int dr_frm_ctrl_hb_encode(hal_can_frame_t *f, const dr_frm_ctrl_hb_t *hb)
     return dr_msg_pack(f, DR_MSG_CTRL_HEARTBEAT, 0, v);
 }
 
+/* Ctrl_Heartbeat -> dr_frm_ctrl_hb_t. */
 int dr_frm_ctrl_hb_decode(dr_frm_ctrl_hb_t *hb, const hal_can_frame_t *f)
 {
     int64_t v[DR_MSG_MAX_SIGS];
@@ -194,6 +197,7 @@ int dr_frm_ctrl_hb_decode(dr_frm_ctrl_hb_t *hb, const hal_can_frame_t *f)
     return DR_CAN_OK;
 }
 
+/* status -> Ctrl_Status_Joints, Ctrl_Status_Act, Ctrl_Status_Torque. */
 int dr_frm_status_encode(hal_can_frame_t f[3], const hal_arm_status_t *s)
 {
     int64_t v[DR_MSG_MAX_SIGS] = {0};
@@ -208,12 +212,15 @@ int dr_frm_status_encode(hal_can_frame_t f[3], const hal_arm_status_t *s)
     c += dr_msg_pack(&f[1], DR_MSG_CTRL_STATUS_ACT, 0, v);
     v[DR_SIGI(CTRL_STATUS_TORQUE, Torque_Shoulder)] = s->torque[0];
     v[DR_SIGI(CTRL_STATUS_TORQUE, Torque_Elbow)] = s->torque[1];
-    v[DR_SIGI(CTRL_STATUS_TORQUE, Can_Rejected)] = s->can_rejected > 65535u ? 65535 : s->can_rejected;
-    v[DR_SIGI(CTRL_STATUS_TORQUE, Fix_Rejected)] = s->fix_rejected > 65535u ? 65535 : s->fix_rejected;
+    v[DR_SIGI(CTRL_STATUS_TORQUE, Can_Rejected)] =
+        s->can_rejected > 65535u ? 65535 : s->can_rejected;
+    v[DR_SIGI(CTRL_STATUS_TORQUE, Fix_Rejected)] =
+        s->fix_rejected > 65535u ? 65535 : s->fix_rejected;
     c += dr_msg_pack(&f[2], DR_MSG_CTRL_STATUS_TORQUE, 0, v);
     return c;
 }
 
+/* one Ctrl_Status_* frame -> its fields of the status. */
 int dr_frm_status_decode(hal_arm_status_t *s, const hal_can_frame_t *f)
 {
     int64_t v[DR_MSG_MAX_SIGS];
@@ -247,6 +254,7 @@ int dr_frm_status_decode(hal_arm_status_t *s, const hal_can_frame_t *f)
     }
 }
 
+/* (look_at, seq) -> Gaze_Request. */
 int dr_frm_gaze_encode(hal_can_frame_t *f, uint8_t look_at, uint32_t seq)
 {
     int64_t v[DR_MSG_MAX_SIGS] = {0};
@@ -255,6 +263,7 @@ int dr_frm_gaze_encode(hal_can_frame_t *f, uint8_t look_at, uint32_t seq)
     return dr_msg_pack(f, DR_MSG_GAZE_REQUEST, 0, v);
 }
 
+/* Gaze_Request -> (look_at, seq). */
 int dr_frm_gaze_decode(uint8_t *look_at, uint32_t *seq, const hal_can_frame_t *f)
 {
     int64_t v[DR_MSG_MAX_SIGS];
@@ -266,6 +275,7 @@ int dr_frm_gaze_decode(uint8_t *look_at, uint32_t *seq, const hal_can_frame_t *f
     return DR_CAN_OK;
 }
 
+/* fixation -> Head_Fixation (seq mod 256). */
 int dr_frm_fix_encode(hal_can_frame_t *f, const hal_fixation_t *fx)
 {
     int64_t v[DR_MSG_MAX_SIGS] = {0};
@@ -277,6 +287,7 @@ int dr_frm_fix_encode(hal_can_frame_t *f, const hal_fixation_t *fx)
     return dr_msg_pack(f, DR_MSG_HEAD_FIXATION, 0, v);
 }
 
+/* d = (seq8 - last) mod 256; last + d (d < 128) or last - (256 - d). */
 uint32_t dr_frm_seq_extend(uint32_t last, uint8_t seq8)
 {
     if (last == DR_FRM_SEQ_NONE)
@@ -285,6 +296,7 @@ uint32_t dr_frm_seq_extend(uint32_t last, uint8_t seq8)
     return d < 128u ? last + d : last - (256u - d);
 }
 
+/* Head_Fixation -> fixation (t_us = arrival, seq extended, state forward only). */
 int dr_frm_fix_decode(hal_fixation_t *fx, const hal_can_frame_t *f, dr_us_t now_us,
                       uint32_t *seq_state)
 {

@@ -10,6 +10,7 @@ static int unpack(int64_t *v, uint8_t *node, dr_msg_id_t m, const hal_can_frame_
     return rc;
 }
 
+/* heartbeat fields -> Heartbeat (0x01). */
 int dr_odrv_encode_heartbeat(hal_can_frame_t *f, uint8_t node, const dr_odrv_heartbeat_t *hb)
 {
     int64_t v[DR_MSG_MAX_SIGS] = {0};
@@ -20,6 +21,7 @@ int dr_odrv_encode_heartbeat(hal_can_frame_t *f, uint8_t node, const dr_odrv_hea
     return dr_msg_pack(f, DR_MSG_ODRV_HEARTBEAT, node, v);
 }
 
+/* Heartbeat (0x01) -> fields, checked. */
 int dr_odrv_decode_heartbeat(dr_odrv_heartbeat_t *hb, uint8_t *node, const hal_can_frame_t *f)
 {
     int64_t v[DR_MSG_MAX_SIGS];
@@ -33,6 +35,7 @@ int dr_odrv_decode_heartbeat(dr_odrv_heartbeat_t *hb, uint8_t *node, const hal_c
     return DR_CAN_OK;
 }
 
+/* turns = rad / 2 pi (float32, one rounding). */
 int dr_odrv_encode_estimates(hal_can_frame_t *f, uint8_t node, const dr_odrv_estimates_t *e)
 {
     int64_t v[DR_MSG_MAX_SIGS] = {0};
@@ -41,6 +44,7 @@ int dr_odrv_encode_estimates(hal_can_frame_t *f, uint8_t node, const dr_odrv_est
     return dr_msg_pack(f, DR_MSG_ODRV_ENCODER_ESTIMATES, node, v);
 }
 
+/* rad = turns * 2 pi (Q15.16, one rounding), checked. */
 int dr_odrv_decode_estimates(dr_odrv_estimates_t *e, uint8_t *node, const hal_can_frame_t *f)
 {
     int64_t v[DR_MSG_MAX_SIGS];
@@ -52,6 +56,7 @@ int dr_odrv_decode_estimates(dr_odrv_estimates_t *e, uint8_t *node, const hal_ca
     return DR_CAN_OK;
 }
 
+/* requested_state -> Set_Axis_State (0x07). */
 int dr_odrv_encode_set_axis_state(hal_can_frame_t *f, uint8_t node, uint32_t state)
 {
     int64_t v[DR_MSG_MAX_SIGS] = {0};
@@ -59,6 +64,7 @@ int dr_odrv_encode_set_axis_state(hal_can_frame_t *f, uint8_t node, uint32_t sta
     return dr_msg_pack(f, DR_MSG_ODRV_SET_AXIS_STATE, node, v);
 }
 
+/* Set_Axis_State (0x07) -> requested_state. */
 int dr_odrv_decode_set_axis_state(uint32_t *state, uint8_t *node, const hal_can_frame_t *f)
 {
     int64_t v[DR_MSG_MAX_SIGS];
@@ -68,6 +74,7 @@ int dr_odrv_decode_set_axis_state(uint32_t *state, uint8_t *node, const hal_can_
     return rc;
 }
 
+/* (control_mode, input_mode) -> Set_Controller_Mode (0x0B). */
 int dr_odrv_encode_set_controller_mode(hal_can_frame_t *f, uint8_t node, uint32_t control_mode,
                                        uint32_t input_mode)
 {
@@ -77,6 +84,7 @@ int dr_odrv_encode_set_controller_mode(hal_can_frame_t *f, uint8_t node, uint32_
     return dr_msg_pack(f, DR_MSG_ODRV_SET_CONTROLLER_MODE, node, v);
 }
 
+/* Set_Controller_Mode (0x0B) -> (control_mode, input_mode). */
 int dr_odrv_decode_set_controller_mode(uint32_t *control_mode, uint32_t *input_mode,
                                        uint8_t *node, const hal_can_frame_t *f)
 {
@@ -89,6 +97,7 @@ int dr_odrv_decode_set_controller_mode(uint32_t *control_mode, uint32_t *input_m
     return rc;
 }
 
+/* N m (Q15.16) -> float32, clamped to +-50 N m. */
 int dr_odrv_encode_set_input_torque(hal_can_frame_t *f, uint8_t node, dr_nm_q16_t torque)
 {
     int64_t v[DR_MSG_MAX_SIGS] = {0};
@@ -96,6 +105,7 @@ int dr_odrv_encode_set_input_torque(hal_can_frame_t *f, uint8_t node, dr_nm_q16_
     return dr_msg_pack(f, DR_MSG_ODRV_SET_INPUT_TORQUE, node, v);
 }
 
+/* float32 N m -> Q15.16, checked. */
 int dr_odrv_decode_set_input_torque(dr_nm_q16_t *torque, uint8_t *node,
                                     const hal_can_frame_t *f)
 {
@@ -106,12 +116,14 @@ int dr_odrv_decode_set_input_torque(dr_nm_q16_t *torque, uint8_t *node,
     return rc;
 }
 
+/* Clear_Errors (0x18), identify 0. */
 int dr_odrv_encode_clear_errors(hal_can_frame_t *f, uint8_t node)
 {
     int64_t v[DR_MSG_MAX_SIGS] = {0};
     return dr_msg_pack(f, DR_MSG_ODRV_CLEAR_ERRORS, node, v);
 }
 
+/* Clear_Errors with DLC 0 (old firmware) or 1. */
 int dr_odrv_decode_clear_errors(uint8_t *node, const hal_can_frame_t *f)
 {
     int64_t v[DR_MSG_MAX_SIGS];
@@ -124,6 +136,7 @@ int dr_odrv_decode_clear_errors(uint8_t *node, const hal_can_frame_t *f)
     return unpack(v, node, DR_MSG_ODRV_CLEAR_ERRORS, f);
 }
 
+/* Estop (0x02), no payload. */
 int dr_odrv_encode_estop(hal_can_frame_t *f, uint8_t node)
 {
     return dr_msg_pack(f, DR_MSG_ODRV_ESTOP, node, 0);
@@ -142,6 +155,7 @@ static unsigned odrv_arm(hal_can_frame_t *out, unsigned max, uint8_t node)
     return 3u;
 }
 
+/* torque 0, then IDLE. */
 static unsigned odrv_disarm(hal_can_frame_t *out, unsigned max, uint8_t node)
 {
     if (max < 2u)
@@ -161,6 +175,7 @@ static unsigned odrv_refresh(hal_can_frame_t *out, unsigned max, uint8_t node)
     return 1u;
 }
 
+/* Clear_Errors. */
 static unsigned odrv_clear(hal_can_frame_t *out, unsigned max, uint8_t node)
 {
     if (max < 1u)
@@ -169,6 +184,7 @@ static unsigned odrv_clear(hal_can_frame_t *out, unsigned max, uint8_t node)
     return 1u;
 }
 
+/* Set_Input_Torque. */
 static int odrv_torque(hal_can_frame_t *out, uint8_t node, dr_nm_q16_t torque)
 {
     return dr_odrv_encode_set_input_torque(out, node, torque);
