@@ -32,7 +32,12 @@
 #define HAL_BUS_DELAYQ 1024u
 #define HAL_BUS_BIT_RANDOM 0xFFu
 
-typedef enum { HAL_BUS_DROP = 0, HAL_BUS_DELAY = 1, HAL_BUS_DUP = 2, HAL_BUS_CORRUPT = 3 } hal_bus_fault_t;
+typedef enum {
+    HAL_BUS_DROP = 0,
+    HAL_BUS_DELAY = 1,
+    HAL_BUS_DUP = 2,
+    HAL_BUS_CORRUPT = 3
+} hal_bus_fault_t;
 #define HAL_BUS_N_FAULTS 4u
 
 typedef struct {

@@ -95,7 +95,8 @@ int main(void)
     print_frame(&f);
     printf("# {\"Axis_Error\": %u, \"Axis_State\": 8, \"Procedure_Result\": 0, "
            "\"Trajectory_Done_Flag\": 1}\n", (unsigned)DR_ODRV_ERROR_WATCHDOG_TIMER_EXPIRED);
-    dr_odrv_estimates_t e = {(dr_rad_q16_t)llround(-1.231 * 65536), (dr_radps_q16_t)llround(3.5 * 65536)};
+    dr_odrv_estimates_t e = {(dr_rad_q16_t)llround(-1.231 * 65536),
+                             (dr_radps_q16_t)llround(3.5 * 65536)};
     dr_odrv_encode_estimates(&f, DR_NODE_SHOULDER, &e);
     print_frame(&f);
     printf("# {\"Pos_Estimate\": %.12g, \"Vel_Estimate\": %.12g}\n", e.pos / 65536.0 / TWO_PI,

@@ -99,7 +99,8 @@ int main(void)
     CHECK_EQ(hal_socketcan_next_backoff(0), HAL_SOCKETCAN_BACKOFF_MIN_US);
     CHECK_EQ(hal_socketcan_next_backoff(100000u), 200000u);
     CHECK_EQ(hal_socketcan_next_backoff(3000000u), HAL_SOCKETCAN_BACKOFF_MAX_US);
-    CHECK_EQ(hal_socketcan_next_backoff(HAL_SOCKETCAN_BACKOFF_MAX_US), HAL_SOCKETCAN_BACKOFF_MAX_US);
+    CHECK_EQ(hal_socketcan_next_backoff(HAL_SOCKETCAN_BACKOFF_MAX_US),
+             HAL_SOCKETCAN_BACKOFF_MAX_US);
 
     /* the receive path, the error-frame path and bus-off recovery, on a port whose "socket"
      * is one end of a SOCK_SEQPACKET pair (the test plays the kernel at the other end, with
