@@ -167,6 +167,9 @@ void dr_app_poll(dr_app_t *app, dr_us_t now_us)
             hal_log(h->log, HAL_LOG_ERROR, "can: bus-off", (int32_t)app->cnt.bus_off);
         }
     }
+    if (st != app->can_state && st != HAL_CAN_BUS_OFF)
+        hal_log(h->log, st == HAL_CAN_ACTIVE ? HAL_LOG_INFO : HAL_LOG_WARN,
+                "can: state (0 active, 1 warning, 2 passive, 4 down)", (int32_t)st);
     app->can_state = st;
 }
 

@@ -253,6 +253,15 @@ int main(void)
     CHECK_EQ(g_app.core.faults, 0);
     CHECK_EQ(g_drv[0].axis_error, 0u);
 
+    /* error passive: logged, no fault (the bus still works) */
+    hal_bus_set_state(&g_bus, 0, HAL_CAN_PASSIVE, 0);
+    run(5, 0);
+    CHECK_EQ(g_app.can_state, HAL_CAN_PASSIVE);
+    CHECK_EQ(g_app.core.faults, 0);
+    CHECK(hal_log_buf_count(&g_log, "can: state") >= 1u);
+    hal_bus_set_state(&g_bus, 0, HAL_CAN_ACTIVE, 0);
+    run(5, 0);
+
     /* bus-off -> DR_FAULT_BUS_OFF */
     hal_bus_set_state(&g_bus, 0, HAL_CAN_BUS_OFF, 20000);
     run(5, 1);
