@@ -5,12 +5,13 @@
 
 #define Q14 16384
 #define MAP_HALF_CELL 8192
-/* Local-linear ridge (cells^2, Q14): keeps the 2x2 system invertible with 1 or 2 samples. */
-#define MAP_LL_RIDGE 1638
+/* Local-linear ridge: 0.1 cell^2 (Q28) per unit weight, keeps the 2x2 system invertible
+ * with 1 or 2 samples. */
+#define MAP_LL_RIDGE_Q28 26843546
 /* Local-linear weight cap on a cell's visit count. */
 #define MAP_LL_VISIT_CAP 16
-/* 256 exp(-d2 / (2 1.5^2)) for the squared cell distance d2 = 0..8 (local-linear kernel). */
-static const uint16_t k_ll_kernel[9] = {256, 205, 164, 131, 105, 84, 67, 53, 43};
+/* 64 exp(-d2 / (2 1.5^2)) for the squared cell distance d2 = 0..8 (local-linear kernel). */
+static const uint16_t k_ll_kernel[9] = {64, 51, 41, 33, 26, 21, 17, 14, 11};
 
 /* 32x32, pan [-1.2, 1.2], tilt [-1.4, -0.3] rad, nearest, no floor, no spreading. */
 void dr_map_cfg_default(dr_map_cfg_t *cfg)
@@ -339,18 +340,23 @@ static int map_read_bilinear(dr_act_q16_t c[DR_N_PRIMS], const dr_map_t *map,
     return idx;
 }
 
-/* Local-linear regression of C/sum(C) on the mean gaze over the window (see map.h). */
+/* Local-linear regression of C/sum(C) on the mean gaze over the window (see map.h):
+ * d(q) = d_mean + G (q - x_mean), G = Cxx^-1 Cxd; at the query (x = 0) the correction is
+ * -x_mean^T Cxx^-1 Cxd = -(P Cxd + Q Cyd) / det with P = mx Cyy - my Cxy, Q = my Cxx - mx Cxy,
+ * which is invariant to a common scale of the moments: they are not divided by the weight
+ * sum (the ridge is scaled by it instead), only shifted right together to stay in range. */
 static int map_read_local_linear(dr_act_q16_t c[DR_N_PRIMS], const dr_map_t *map,
                                  const dr_map_cfg_t *cfg, int32_t u, int32_t v, int idx)
 {
     int iq = idx % cfg->n_pan, jq = idx / cfg->n_pan;
-    /* per sample: weight <= 2^12, gaze offsets |x|, |y| < 3 cells (Q14, < 2^16), direction
-     * d in [0, 2^16]: every product below of two of them fits 32 bits, of three 64 (SMULL) */
+    /* per sample: weight <= 2^10, gaze offsets |x|, |y| < 2^16 (Q14 cells), direction d in
+     * [0, 2^16]: sums of 25 products of two fit 32 bits, of three 64 (SMULL/SMLAL) */
     int32_t w[(2 * DR_MAP_LL_RADIUS + 1) * (2 * DR_MAP_LL_RADIUS + 1)];
     int32_t x[sizeof w / sizeof w[0]], y[sizeof w / sizeof w[0]];
     int32_t d[sizeof w / sizeof w[0]][DR_N_PRIMS];
     int n = 0;
-    int64_t W = 0, sx = 0, sy = 0, sd[DR_N_PRIMS], ss = 0;
+    int32_t W = 0, sx = 0, sy = 0, sd[DR_N_PRIMS];
+    int64_t ss = 0;
     for (int m = 0; m < DR_N_PRIMS; m++)
         sd[m] = 0;
     for (int dj = -DR_MAP_LL_RADIUS; dj <= DR_MAP_LL_RADIUS; dj++) {
@@ -377,7 +383,7 @@ static int map_read_local_linear(dr_act_q16_t c[DR_N_PRIMS], const dr_map_t *map
             W += w[n];
             sx += w[n] * x[n];
             sy += w[n] * y[n];
-            ss += w[n] * s;
+            ss += (int64_t)w[n] * s;
             for (int m = 0; m < DR_N_PRIMS; m++)
                 sd[m] += w[n] * d[n][m];
             n++;
@@ -385,17 +391,18 @@ static int map_read_local_linear(dr_act_q16_t c[DR_N_PRIMS], const dr_map_t *map
     }
     if (n == 0)
         return map_read_nearest(c, map, cfg, idx);
-    int32_t mx = (int32_t)(sx / W), my = (int32_t)(sy / W), md[DR_N_PRIMS];
+    int32_t mx = sx / W, my = sy / W, md[DR_N_PRIMS];
     int64_t msum = (ss + W / 2) / W;
     for (int m = 0; m < DR_N_PRIMS; m++)
-        md[m] = (int32_t)((sd[m] + W / 2) / W);
-    /* centred second moments: Cxx, Cxy, Cyy (Q14 cells^2), Cxd, Cyd (Q16 cells) */
-    int64_t cxx = 0, cxy = 0, cyy = 0, cxd[DR_N_PRIMS], cyd[DR_N_PRIMS];
+        md[m] = (sd[m] + W / 2) / W;
+    /* centred second moments (units w Q28 and w Q30), ridge 0.1 cell^2 per unit weight */
+    int64_t cxx = (int64_t)MAP_LL_RIDGE_Q28 * W, cyy = cxx, cxy = 0;
+    int64_t cxd[DR_N_PRIMS], cyd[DR_N_PRIMS];
     for (int m = 0; m < DR_N_PRIMS; m++)
         cxd[m] = cyd[m] = 0;
     for (int k = 0; k < n; k++) {
         int32_t ex = x[k] - mx, ey = y[k] - my; /* < 2^17 */
-        int32_t wx = w[k] * ex, wy = w[k] * ey;  /* < 2^29 */
+        int32_t wx = w[k] * ex, wy = w[k] * ey;  /* < 2^27 */
         cxx += (int64_t)wx * ex;
         cxy += (int64_t)wx * ey;
         cyy += (int64_t)wy * ey;
@@ -405,16 +412,28 @@ static int map_read_local_linear(dr_act_q16_t c[DR_N_PRIMS], const dr_map_t *map
             cyd[m] += (int64_t)wy * dd;
         }
     }
-    cxx = cxx / W / Q14 + MAP_LL_RIDGE;
-    cyy = cyy / W / Q14 + MAP_LL_RIDGE;
-    cxy = cxy / W / Q14;
-    int64_t det = cxx * cyy - cxy * cxy; /* Q28, >= ridge^2 > 0 */
+    /* one common right shift brings every moment under 2^20 */
+    uint64_t big = (uint64_t)(cxx > cyy ? cxx : cyy);
+    uint64_t a_cxy = (uint64_t)(cxy < 0 ? -cxy : cxy);
+    big = a_cxy > big ? a_cxy : big;
+    for (int m = 0; m < DR_N_PRIMS; m++) {
+        uint64_t a1 = (uint64_t)(cxd[m] < 0 ? -cxd[m] : cxd[m]);
+        uint64_t a2 = (uint64_t)(cyd[m] < 0 ? -cyd[m] : cyd[m]);
+        big = a1 > big ? a1 : big;
+        big = a2 > big ? a2 : big;
+    }
+    int sh = 0;
+    while ((big >> sh) >= ((uint64_t)1 << 20))
+        sh++;
+    cxx >>= sh;
+    cyy >>= sh;
+    cxy >>= sh;
+    int64_t det = cxx * cyy - cxy * cxy; /* < 2^40 */
+    int64_t P = (int64_t)mx * cyy - (int64_t)my * cxy, Q = (int64_t)my * cxx - (int64_t)mx * cxy;
     int64_t pred[DR_N_PRIMS], corr[DR_N_PRIMS];
     for (int m = 0; m < DR_N_PRIMS; m++) {
-        int64_t a = cxd[m] / W / Q14, b = cyd[m] / W / Q14;    /* Q16 */
-        int64_t gx = ((cyy * a - cxy * b) * Q14) / det;        /* Q16 per cell */
-        int64_t gy = ((cxx * b - cxy * a) * Q14) / det;
-        corr[m] = -(gx * mx + gy * my) / Q14;                 /* Q16: d at the query */
+        int64_t a = cxd[m] >> sh, b = cyd[m] >> sh;
+        corr[m] = det > 0 ? -(P * a + Q * b) / det : 0; /* Q16: d at the query minus d_mean */
     }
     /* shrink the correction so that no activation goes below zero */
     int64_t lam = 65536;
@@ -434,14 +453,15 @@ static int map_read_local_linear(dr_act_q16_t c[DR_N_PRIMS], const dr_map_t *map
     }
     if (psum <= 0)
         return map_read_nearest(c, map, cfg, idx);
+    /* C = direction / sum(direction) times the mean sum(C): one division */
+    int64_t scale = (msum * 65536 + psum / 2) / psum; /* Q16 */
     for (int m = 0; m < DR_N_PRIMS; m++) {
-        int64_t cm = (pred[m] * msum + psum / 2) / psum;
+        int64_t cm = (pred[m] * scale + 32768) >> 16;
         c[m] = (dr_act_q16_t)(cm > DR_MAP_C_MAX ? DR_MAP_C_MAX : cm);
     }
     return idx;
 }
 
-/* f^(q) (Eq. 10) by the given read-out. */
 int dr_map_read_with(dr_act_q16_t c[DR_N_PRIMS], const dr_map_t *map, const dr_map_cfg_t *cfg,
                      dr_rad_q16_t pan, dr_rad_q16_t tilt, uint8_t readout)
 {
