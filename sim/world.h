@@ -130,11 +130,10 @@ int sim_world_set_link_mm(sim_world_t *w, int link, double mm);
 /* The current ground truth. */
 void sim_world_truth(const sim_world_t *w, sim_truth_t *out);
 
-/* Reaches recorded in this scenario; *out points at the last min(n, SIM_REACH_KEEP) of them
- * (oldest first is at index (n - kept) % SIM_REACH_KEEP of the ring; use sim_world_reach). */
+/* Number of reaches recorded in this scenario (all of them went to cfg.on_reach). */
 int sim_world_n_reaches(const sim_world_t *w);
 
-/* Reach i (0-based, among the last SIM_REACH_KEEP); NULL if not kept. */
+/* Reach i of this scenario (0-based); NULL unless it is among the last SIM_REACH_KEEP. */
 const sim_reach_t *sim_world_reach(const sim_world_t *w, int i);
 
 /* Convert a fixation to the HAL's fixed-point record (rad x 65536 rounded, confidence in
