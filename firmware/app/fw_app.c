@@ -23,6 +23,10 @@ void dr_app_cfg_default(dr_app_cfg_t *cfg)
     cfg->can_status_period_us = 100000u;
     cfg->can_fixations = 0;
     cfg->can_gaze = 0;
+    for (unsigned j = 0; j < DR_N_JOINTS; j++) {
+        cfg->gear_q16[j] = DR_Q16_ONE;
+        cfg->q_offset[j] = 0;
+    }
 }
 
 /* borrow cfg/core_cfg/hal, dr_core_init, axes DISARMED at the clock's now. */
@@ -70,6 +74,19 @@ static uint32_t rejected_total(const dr_app_t *app)
     return c->rej_dlc + c->rej_nan + c->rej_inf + c->rej_range + c->rej_kind + c->rej_other;
 }
 
+/* gear of joint j (0 taken as direct drive). */
+static dr_q16_t gear_of(const dr_app_cfg_t *cfg, unsigned j)
+{
+    return cfg->gear_q16[j] ? cfg->gear_q16[j] : DR_Q16_ONE;
+}
+
+/* x / gear (joint side of a motor quantity), exact for direct drive. */
+static int32_t from_motor(const dr_app_cfg_t *cfg, unsigned j, int32_t x)
+{
+    dr_q16_t g = gear_of(cfg, j);
+    return g == DR_Q16_ONE ? x : dr_q16_div(x, g);
+}
+
 /* joint j with cfg->node[j] == node, or -1. */
 static int joint_of_node(const dr_app_t *app, uint8_t node)
 {
@@ -113,8 +130,9 @@ static void on_frame(dr_app_t *app, const hal_can_frame_t *f, dr_us_t now_us)
         if (ev.kind == DR_DRV_EV_HEARTBEAT) {
             dr_axis_on_event(&app->axis[j], &ev, now_us);
         } else if (ev.kind == DR_DRV_EV_ESTIMATE) {
-            app->q[j] = ev.pos;
-            app->qd[j] = ev.vel;
+            app->q[j] = dr_q16_add(from_motor(app->cfg, (unsigned)j, ev.pos),
+                                   app->cfg->q_offset[j]);
+            app->qd[j] = from_motor(app->cfg, (unsigned)j, ev.vel);
             app->fresh |= (uint8_t)(1u << j);
         }
         return;
@@ -263,7 +281,7 @@ void dr_app_tick(dr_app_t *app, dr_us_t now_us)
             send(app, &fr[k]);
         if (out.armed && app->axis[j].state == DR_AXIS_ARMED) {
             hal_can_frame_t t;
-            (void)cfg->profile->torque(&t, cfg->node[j], out.torque[j]);
+            (void)cfg->profile->torque(&t, cfg->node[j], from_motor(cfg, j, out.torque[j]));
             send(app, &t);
         }
     }

@@ -42,6 +42,12 @@ typedef struct {
     uint32_t can_status_period_us;    /* controller status frames period (0 off) */
     uint8_t can_fixations;            /* 1: accept HEAD_FIXATION frames (targets without LCM) */
     uint8_t can_gaze;                 /* 1: send gaze requests as GAZE_REQUEST frames too */
+    /* Drive train of each joint (real boards; the simulator's drivers report the joint):
+     * q = pos / gear + q_offset, qd = vel / gear, motor torque = joint torque / gear.
+     * gear_q16: motor turns per joint turn in Q15.16 (65536 = direct drive; negative: the
+     * motor turns the other way; 0 is taken as 1). */
+    dr_q16_t gear_q16[DR_N_JOINTS];
+    dr_rad_q16_t q_offset[DR_N_JOINTS]; /* joint angle at motor position 0 (rad) */
 } dr_app_cfg_t;
 
 /* Counters of the app (all since init). */
@@ -84,7 +90,8 @@ typedef struct {
 } dr_app_t;
 
 /* Defaults: nodes DR_NODE_SHOULDER/DR_NODE_ELBOW, ODrive profile, dr_axis_cfg_default,
- * status 50 Hz, controller heartbeat 1 Hz, CAN status 10 Hz, CAN fixations and gaze off. */
+ * status 50 Hz, controller heartbeat 1 Hz, CAN status 10 Hz, CAN fixations and gaze off,
+ * direct drive (gear 1, offset 0). */
 void dr_app_cfg_default(dr_app_cfg_t *cfg);
 
 /* Wire the app: cfg, core_cfg and hal are kept (not copied) and must outlive app. Initialises

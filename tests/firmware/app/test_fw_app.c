@@ -2,6 +2,7 @@
  * in-process bus: arming, lockstep readiness, torques, telemetry, controller frames, every
  * rejection counter, heartbeat loss -> SAFE and disarm, clear, bus-off, map save/load,
  * shutdown. */
+#include <stdio.h>
 #include <string.h>
 
 #include "firmware/app/fw_app.h"
@@ -344,5 +345,28 @@ int main(void)
     CHECK_EQ(g_drv[1].idle_requests, idle1 + 1u);
     CHECK_EQ(g_drv[0].last_torque, 0);
     CHECK_EQ(g_drv[0].state, DR_ODRV_AXIS_STATE_IDLE);
+
+    /* a drive train: elbow motor geared 2:1 and reversed, joint offset 0.5 rad: q, qd and the
+     * torque are converted at the app's edge, the core sees joint quantities */
+    hal_bus_init(&g_bus, 3, 11);
+    hal.can = hal_bus_node(&g_bus, 0);
+    acfg.gear_q16[1] = -2 * 65536;
+    acfg.q_offset[1] = 65536 / 2;
+    CHECK_EQ(dr_app_init(&g_app, &acfg, &ccfg, &hal), 0);
+    for (int j = 0; j < 2; j++)
+        g_drv[j] = (fake_drv_t){.node = (uint8_t)j, .beat = 1, .estimates = 1};
+    g_drv[0].q = (dr_rad_q16_t)(-1.231 * 65536);
+    g_drv[1].q = (dr_rad_q16_t)(-2.0 * (2.0 - 0.5) * 65536); /* motor side; joint 2.0 rad */
+    run(400, 0);
+    CHECK_EQ(g_app.core.faults, 0);
+    CHECK_NEAR(g_app.q[1] / 65536.0, 2.0, 1e-4);
+    CHECK_NEAR(g_app.q[0] / 65536.0, -1.231, 1e-4);
+    CHECK_EQ(g_app.axis[1].state, DR_AXIS_ARMED);
+    drv_step(&g_drv[1], hal_bus_node(&g_bus, 2), g_clk.now_us, 0);
+    CHECK(g_drv[1].torque_frames > 100u);
+    CHECK(g_app.core.torque[1] != 0); /* off its rest posture: the field pulls it back */
+    CHECK_NEAR(g_drv[1].last_torque, -g_app.core.torque[1] / 2.0, 1.0);
+    printf("gear test: joint torque %d, motor torque %d (Q16)\n", g_app.core.torque[1],
+           g_drv[1].last_torque);
     return dr_test_end();
 }
