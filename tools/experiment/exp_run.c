@@ -351,8 +351,8 @@ static int run_seed(ctx_t *c, exp_result_t *res, const exp_learner_t *l, int si)
             res->adapt_sd_mm[k] = exp_acc_sd(&ev.all);
             if (after == 0)
                 res->adapt_post_mm = m;
-            if (after > 0 && res->adapt_recovered_after < 0 &&
-                m <= o->change.recover_ratio * pre)
+            /* 0: the change did not even raise the error past the threshold */
+            if (res->adapt_recovered_after < 0 && m <= o->change.recover_ratio * pre)
                 res->adapt_recovered_after = after;
         }
     }

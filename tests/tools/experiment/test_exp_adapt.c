@@ -38,10 +38,11 @@ int main(void)
     CHECK_NEAR(res->adapt_post_mm, res->adapt_mean_mm[0], 1e-9);
     for (int k = 0; k < res->n_adapt; k++)
         CHECK(res->adapt_mean_mm[k] > 0.0);
-    /* recovered_after is either -1 (never) or one of the evaluation points after the change */
-    CHECK(res->adapt_recovered_after == -1 || res->adapt_recovered_after == 10 ||
-          res->adapt_recovered_after == 20);
-    if (res->adapt_recovered_after > 0) {
+    /* recovered_after is -1 (never) or the first evaluation point within 1.3 x (0: the change
+     * did not raise the error that far) */
+    CHECK(res->adapt_recovered_after == -1 || res->adapt_recovered_after == 0 ||
+          res->adapt_recovered_after == 10 || res->adapt_recovered_after == 20);
+    if (res->adapt_recovered_after >= 0) {
         int k = res->adapt_recovered_after / 10;
         CHECK(res->adapt_mean_mm[k] <= 1.3 * res->adapt_pre_mm);
     }
