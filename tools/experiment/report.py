@@ -331,7 +331,8 @@ def fig_curve(out, res):
     # training misses (every training reach) as a faint running mean
     path = os.path.join(out, "csv", "reaches.csv")
     if os.path.exists(path):
-        rows = [r for r in read_csv(path) if r["phase"] == "train" and r["learner"] == "0"]
+        rows = [r for r in read_csv(path) if r["phase"] == "train" and r["learner"] == "0"
+                and int(r["trials"]) <= res["trials"]]
         if rows:
             t = col(rows, "trials")
             e = col(rows, "error_mm")
@@ -360,10 +361,14 @@ def fig_curve(out, res):
         ax2.axhline(a["threshold_mm"], color="C3", ls="--",
                     label="%.2g x that: %.1f mm" % (a["recover_ratio"], a["threshold_mm"]))
         rec = a["recovered_after_trials"]
-        ax2.set_title("%s x %.3g after %d trials: %s" % (
-            a["link"], a["scale"], a["at_trial"],
-            "back after %d trials" % rec if rec is not None else "not back in %d trials"
-            % a["extra_trials"]))
+        if rec is None:
+            verdict = "not back in %d trials" % a["extra_trials"]
+        elif rec == 0:
+            verdict = "the error stayed within %.2g x" % a["recover_ratio"]
+        else:
+            verdict = "back within %.2g x after %d trials" % (a["recover_ratio"], rec)
+        ax2.set_title("%s x %.3g after %d trials: %s" % (a["link"], a["scale"], a["at_trial"],
+                                                         verdict))
         ax2.set_xlabel("training trials after the body change")
         ax2.set_ylabel("reaching error (mm)")
         ax2.set_ylim(bottom=0)
