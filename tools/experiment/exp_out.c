@@ -322,7 +322,10 @@ static void table(FILE *f, const exp_opts_t *o, const exp_run_t *r)
                 o->change.at_trial);
         fprintf(f, "Error before the change %.1f mm, right after it %.1f mm; ", m->adapt_pre_mm,
                 m->adapt_post_mm);
-        if (m->adapt_recovered_after >= 0)
+        if (m->adapt_recovered_after == 0)
+            fprintf(f, "it stayed within %.2g x (%.1f mm)%s.\n\n", o->change.recover_ratio,
+                    o->change.recover_ratio * m->adapt_pre_mm, "");
+        else if (m->adapt_recovered_after > 0)
             fprintf(f, "back within %.2g x (%.1f mm) after %d trials.\n\n",
                     o->change.recover_ratio, o->change.recover_ratio * m->adapt_pre_mm,
                     m->adapt_recovered_after);
