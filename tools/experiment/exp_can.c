@@ -145,8 +145,7 @@ static int phase(const exp_opts_t *o, uint32_t seed, const char *scenario, const
     return 0;
 }
 
-/* Add the evaluation reaches of the simulator's CSV to *ev; returns the reaches read. */
-static long read_reaches(exp_eval_t *ev, exp_acc_t *seed_acc, const char *csv)
+long exp_can_read_reaches(exp_eval_t *ev, exp_acc_t *seed_acc, const char *csv)
 {
     FILE *f = fopen(csv, "r");
     if (!f)
@@ -260,7 +259,7 @@ int exp_run_can(const exp_opts_t *o, exp_run_t *r)
             exp_acc_t acc;
             exp_acc_reset(&acc);
             exp_eval_t *ev = &res->checkpoints[k];
-            if (read_reaches(ev, &acc, csv) <= 0) {
+            if (exp_can_read_reaches(ev, &acc, csv) <= 0) {
                 fprintf(stderr, "devreach-experiment: --can: no reach in %s\n", csv);
                 return -1;
             }

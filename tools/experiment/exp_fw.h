@@ -56,6 +56,11 @@ int exp_fit_cfg_to_plant(dr_core_cfg_t *cfg, const sim_plant_t *plant);
 /* Load --plant (or the default plant) and check it. 0 or -1 (message on stderr). */
 int exp_load_plant(sim_plant_t *p, const exp_opts_t *o);
 
+/* --can: add the evaluation reaches of a devreach-sim reaches CSV (sim/truth.h's table:
+ * t_us,trial,target_index,target_x_mm,target_y_mm,hand_x_mm,hand_y_mm,error_mm,...) to *ev and
+ * *seed_acc (ev NULL: only count rows). Returns the reaches read, -1 if the file is missing. */
+long exp_can_read_reaches(exp_eval_t *ev, exp_acc_t *seed_acc, const char *csv);
+
 /* Apply the learner's settings (grid, read-out, floor, noise, spreading) to cfg. */
 void exp_apply_learner(dr_core_cfg_t *cfg, const exp_learner_t *l);
 

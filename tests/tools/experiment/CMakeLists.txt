@@ -1,6 +1,7 @@
 # Tests of tools/experiment (devreach-experiment):
 #   test_exp_cfg         (unit) flags, learner configuration, statistics
 #   test_exp_json        (unit) the JSON writer
+#   test_exp_can         (unit) --can: the simulator's reaches CSV read back, the missing-iface error
 #   test_exp_run         (sim)  a short end-to-end run: the error falls from the reflex-only map,
 #                               results.json matches results.schema.json, the CSVs exist
 #   test_exp_adapt       (sim)  --change-body on a short run fills the adaptation report
@@ -8,6 +9,7 @@ dr_add_test(NAME test_exp_cfg SOURCES test_exp_cfg.c LABELS unit LIBS dr_experim
 target_compile_definitions(test_exp_cfg PRIVATE DR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 dr_add_test(NAME test_exp_json SOURCES test_exp_json.c LABELS unit LIBS dr_experiment_base)
 if(TARGET dr_experiment)
+  dr_add_test(NAME test_exp_can SOURCES test_exp_can.c LABELS unit LIBS dr_experiment)
   set(_py ${PROJECT_SOURCE_DIR}/.venv/bin/python)
   if(NOT EXISTS ${_py})
     set(_py python3)

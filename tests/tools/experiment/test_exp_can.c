@@ -1,0 +1,69 @@
+/* test_exp_can.c: the two-process path of the experiment (tools/experiment/exp_can.c) as far as
+ * this host allows: the reaches CSV devreach-sim writes (sim/truth.c's sim_reach_row) is read
+ * back into the evaluation figures exactly, training rows (target_index -1) are not counted as
+ * evaluation reaches, a missing file is an error, and --can on an interface that does not exist
+ * (or a kernel without SocketCAN) fails cleanly. The two processes themselves run in the hil
+ * tests' VM. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "sim/truth.h"
+#include "tests/testlib.h"
+#include "tools/experiment/exp_fw.h"
+
+static exp_opts_t o;
+static exp_run_t r;
+
+int main(void)
+{
+    char path[] = "/tmp/test_exp_can_XXXXXX";
+    int fd = mkstemp(path);
+    CHECK(fd >= 0);
+    FILE *f = fdopen(fd, "w");
+    CHECK(f != NULL);
+    if (!f)
+        return dr_test_end();
+    sim_reach_header(f);
+    const double err[6] = {12.5, 3.25, 40.0, 7.0, 1.5, 99.0};
+    for (int i = 0; i < 6; i++) {
+        sim_reach_t rr;
+        memset(&rr, 0, sizeof rr);
+        rr.t_us = (dr_us_t)(1000000u * (unsigned)(i + 1));
+        rr.trial = i + 1;
+        rr.target_index = i == 5 ? -1 : i % 3; /* the last one is a training reach */
+        rr.target_mm[0] = 350;
+        rr.target_mm[1] = 100;
+        rr.hand_mm[0] = 350 + err[i];
+        rr.hand_mm[1] = 100;
+        rr.error_mm = err[i];
+        sim_reach_row(f, &rr);
+    }
+    fclose(f);
+
+    exp_eval_t ev;
+    memset(&ev, 0, sizeof ev);
+    exp_acc_reset(&ev.all);
+    for (int t = 0; t < EXP_N_TARGETS; t++)
+        exp_acc_reset(&ev.per_target[t]);
+    exp_acc_t seed;
+    exp_acc_reset(&seed);
+    CHECK_EQ(exp_can_read_reaches(&ev, &seed, path), 5);
+    CHECK_EQ(ev.all.n, 5);
+    CHECK_NEAR(exp_acc_mean(&ev.all), (12.5 + 3.25 + 40.0 + 7.0 + 1.5) / 5.0, 1e-3);
+    CHECK_EQ(ev.per_target[0].n, 2);
+    CHECK_NEAR(exp_acc_mean(&ev.per_target[0]), (12.5 + 7.0) / 2.0, 1e-3);
+    CHECK_NEAR(exp_acc_mean(&ev.per_target[1]), (3.25 + 1.5) / 2.0, 1e-3);
+    CHECK_NEAR(exp_acc_mean(&ev.per_target[2]), 40.0, 1e-3);
+    CHECK_EQ(seed.n, 5);
+    CHECK_EQ(exp_can_read_reaches(NULL, NULL, path), 6); /* counting every row */
+    remove(path);
+    CHECK_EQ(exp_can_read_reaches(&ev, &seed, path), -1);
+
+    char *argv[] = {"devreach-experiment", "--can", "devreach-none0", "--out",
+                    "/tmp/test_exp_can_out", "--quiet", NULL};
+    CHECK_EQ(exp_cli_parse(&o, 6, argv, stderr), 0);
+    CHECK_EQ(exp_run_can(&o, &r), -1);
+    return dr_test_end();
+}
