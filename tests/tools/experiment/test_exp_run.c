@@ -94,6 +94,17 @@ int main(void)
     CHECK(file_lines(out, "basis.csv") > 1);
     CHECK(file_lines(out, "traj.csv") > 10);
 
+    /* lockstep and seeded: the same run again gives the same reaches, byte for byte */
+    char out2[EXP_PATH_MAX], cmd_cmp[3 * EXP_PATH_MAX];
+    snprintf(out2, sizeof out2, "%s/again", out);
+    CHECK_EQ(sh("%s --trials 20 --checkpoints 0,20 --reaches 3 --no-plots --no-track "
+                "--no-compare --no-oracle --quiet --out %s%s",
+                DR_TEST_EXE, out2, ""),
+             0);
+    snprintf(cmd_cmp, sizeof cmd_cmp,
+             "grep -v ',oracle,' %s/csv/reaches.csv | cmp -s - %s/csv/reaches.csv", out, out2);
+    CHECK_EQ(system(cmd_cmp), 0);
+
     /* the executable: --help exits 0, a bad flag or value 2 with a one-line message, --can on
      * a missing interface (or a kernel without SocketCAN) 1 */
     CHECK_EQ(sh("%s --help >/dev/null%s%s", DR_TEST_EXE, "", ""), 0);
