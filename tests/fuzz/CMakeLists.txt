@@ -54,6 +54,8 @@ endif()
 dr_fuzz_harness(map_load LIBS dr_core dr_hal_inproc)
 # (each app input runs up to 256 operations and thousands of control ticks: fewer mutations)
 dr_fuzz_harness(app LIBS dr_app dr_hal_inproc MUTATIONS 2000)
+dr_fuzz_harness(sim_drv SOURCES ${PROJECT_SOURCE_DIR}/sim/drivers.c ${PROJECT_SOURCE_DIR}/sim/plant.c
+                LIBS m)
 dr_fuzz_harness(plant SOURCES ${PROJECT_SOURCE_DIR}/sim/plant.c LIBS m)
 
 if(DR_FUZZ)

@@ -372,6 +372,33 @@ static void app_seeds(void)
     put("app", "can_fixation", b, n);
 }
 
+/* fuzz_sim_drv.c: 15-byte records (time step, frame). */
+static void sim_drv_seeds(void)
+{
+    static uint8_t b[16 * 15];
+    size_t n = 0;
+    hal_can_frame_t f[8];
+    unsigned k = 0;
+    (void)dr_odrv_encode_set_controller_mode(&f[k++], DR_NODE_SHOULDER, 1u, 1u);
+    (void)dr_odrv_encode_set_axis_state(&f[k++], DR_NODE_SHOULDER, 8u);
+    (void)dr_odrv_encode_set_input_torque(&f[k++], DR_NODE_SHOULDER, 2 * DR_Q16_ONE);
+    (void)dr_odrv_encode_set_input_torque(&f[k++], DR_NODE_SHOULDER, -50 * DR_Q16_ONE);
+    (void)dr_odrv_encode_set_input_torque(&f[k], DR_NODE_SHOULDER, 0);
+    f[k].data[2] = 0xC0; /* NaN */
+    f[k++].data[3] = 0x7F;
+    (void)dr_odrv_encode_clear_errors(&f[k++], DR_NODE_SHOULDER);
+    (void)dr_odrv_encode_estop(&f[k++], DR_NODE_SHOULDER);
+    (void)dr_odrv_encode_set_axis_state(&f[k++], DR_NODE_SHOULDER, 1u);
+    b[n++] = 0; /* driver of joint 0 */
+    for (unsigned i = 0; i < k; i++) {
+        b[n++] = 2; /* 1 ms later */
+        n += rec(b + n, &f[i]);
+    }
+    put("sim_drv", "arm_torque_stop", b, n);
+    b[1 + 2 * 15] = 250; /* 125 ms without a command before the first torque: the watchdog */
+    put("sim_drv", "watchdog", b, n);
+}
+
 /* fuzz_socketcan.c: 13-byte error-frame records (can_id, data[8], state). */
 static void socketcan_seeds(void)
 {
@@ -412,6 +439,7 @@ int main(int argc, char **argv)
     plant_seeds();
     socketcan_seeds();
     app_seeds();
+    sim_drv_seeds();
     printf("seeds written under %s\n", root);
     return 0;
 }
