@@ -307,7 +307,9 @@ static void table(FILE *f, const exp_opts_t *o, const exp_run_t *r)
     fprintf(f, "\n\n");
     fprintf(f, "The oracle floor is the same evaluation with a map of the same size filled from "
                "the simulator's ground-truth inverse kinematics (a diagnostic; the firmware never "
-               "sees it).\n");
+               "sees it). A learned map can end below it: the oracle puts each equilibrium "
+               "where the kinematics say, a learned cell holds the activation that actually "
+               "brought the hand there, friction's shortfall included.\n");
     for (int k = 0; k < r->n_results; k++) {
         const exp_result_t *res = &r->results[k];
         const exp_eval_t *last = &res->checkpoints[res->n_checkpoints - 1];
