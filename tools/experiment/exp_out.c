@@ -220,6 +220,7 @@ int exp_write_results_json(const exp_opts_t *o, const exp_run_t *r)
         exp_json_obj(&j, NULL);
         json_learner(&j, "map", &r->results[k].learner);
         json_checkpoints(&j, &r->results[k]);
+        json_adapt(&j, o, &r->results[k]);
         exp_json_num(&j, "wall_s", r->results[k].wall_s);
         exp_json_end(&j, '}');
     }
@@ -318,27 +319,31 @@ static void table(FILE *f, const exp_opts_t *o, const exp_run_t *r)
                     res->learner.name, last->trials,
                     exp_acc_mean(&last->all) / exp_acc_mean(&res->oracle.all));
     }
-    if (m->has_adapt) {
-        fprintf(f, "\n## Adaptation: %s x %.3g after %d trials\n\n",
+    for (int k = 0; k < r->n_results; k++) {
+        const exp_result_t *ra = &r->results[k];
+        if (!ra->has_adapt)
+            continue;
+        learner_label(lab, sizeof lab, &ra->learner);
+        fprintf(f, "\n## Adaptation (%s): %s x %.3g after %d trials\n\n", lab,
                 o->change.link == 0 ? "upper arm" : "forearm", o->change.scale,
                 o->change.at_trial);
-        fprintf(f, "Error before the change %.1f mm, right after it %.1f mm; ", m->adapt_pre_mm,
-                m->adapt_post_mm);
-        if (m->adapt_recovered_after == 0)
-            fprintf(f, "it stayed within %.2g x (%.1f mm)%s.\n\n", o->change.recover_ratio,
-                    o->change.recover_ratio * m->adapt_pre_mm, "");
-        else if (m->adapt_recovered_after > 0)
+        fprintf(f, "Error before the change %.1f mm, right after it %.1f mm; ", ra->adapt_pre_mm,
+                ra->adapt_post_mm);
+        if (ra->adapt_recovered_after == 0)
+            fprintf(f, "it stayed within %.2g x (%.1f mm).\n\n", o->change.recover_ratio,
+                    o->change.recover_ratio * ra->adapt_pre_mm);
+        else if (ra->adapt_recovered_after > 0)
             fprintf(f, "back within %.2g x (%.1f mm) after %d trials.\n\n",
-                    o->change.recover_ratio, o->change.recover_ratio * m->adapt_pre_mm,
-                    m->adapt_recovered_after);
+                    o->change.recover_ratio, o->change.recover_ratio * ra->adapt_pre_mm,
+                    ra->adapt_recovered_after);
         else
             fprintf(f, "not back within %.2g x (%.1f mm) in %d trials.\n\n",
-                    o->change.recover_ratio, o->change.recover_ratio * m->adapt_pre_mm,
+                    o->change.recover_ratio, o->change.recover_ratio * ra->adapt_pre_mm,
                     o->change.extra_trials);
         fprintf(f, "| trials after the change | error (mm) |\n|---|---|\n");
-        for (int k = 0; k < m->n_adapt; k++)
-            fprintf(f, "| %d | %.1f ± %.1f |\n", m->adapt_trials[k], m->adapt_mean_mm[k],
-                    m->adapt_sd_mm[k]);
+        for (int i = 0; i < ra->n_adapt; i++)
+            fprintf(f, "| %d | %.1f ± %.1f |\n", ra->adapt_trials[i], ra->adapt_mean_mm[i],
+                    ra->adapt_sd_mm[i]);
     }
     fprintf(f, "\nWall time %.1f s.\n", r->wall_s);
 }

@@ -309,7 +309,10 @@ def fig_track(out, res):
 
 # ---------------------------------------------------------------- learning curve
 def fig_curve(out, res):
-    have_adapt = res.get("adaptation") is not None
+    adapts = [(res["map"], res.get("adaptation"))]
+    adapts += [(c["map"], c.get("adaptation")) for c in res.get("compare", [])]
+    adapts = [(m, a) for m, a in adapts if a is not None]
+    have_adapt = bool(adapts)
     fig, axes = plt.subplots(1, 2 if have_adapt else 1, figsize=(13 if have_adapt else 7.5, 5),
                              squeeze=False)
     ax = axes[0][0]
@@ -350,29 +353,32 @@ def fig_curve(out, res):
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
     if have_adapt:
-        a = res["adaptation"]
         ax2 = axes[0][1]
-        cur = a["curve"]
-        ax2.errorbar([c["trials_after_change"] for c in cur], [c["mean_mm"] for c in cur],
-                     yerr=[c["sd_mm"] for c in cur], fmt="o-", capsize=3,
-                     label="after the change")
-        ax2.axhline(a["pre_change_mean_mm"], color="k", ls=":",
-                    label="before the change: %.1f mm" % a["pre_change_mean_mm"])
-        ax2.axhline(a["threshold_mm"], color="C3", ls="--",
-                    label="%.2g x that: %.1f mm" % (a["recover_ratio"], a["threshold_mm"]))
-        rec = a["recovered_after_trials"]
-        if rec is None:
-            verdict = "not back in %d trials" % a["extra_trials"]
-        elif rec == 0:
-            verdict = "the error stayed within %.2g x" % a["recover_ratio"]
-        else:
-            verdict = "back within %.2g x after %d trials" % (a["recover_ratio"], rec)
-        ax2.set_title("%s x %.3g after %d trials: %s" % (a["link"], a["scale"], a["at_trial"],
-                                                         verdict))
+        verdicts = []
+        for i, (m, a) in enumerate(adapts):
+            color = "C%d" % i
+            cur = a["curve"]
+            ax2.errorbar([c["trials_after_change"] for c in cur], [c["mean_mm"] for c in cur],
+                         yerr=[c["sd_mm"] for c in cur], fmt="o-", color=color, capsize=3,
+                         label=learner_label(m))
+            ax2.axhline(a["pre_change_mean_mm"], color=color, ls=":", lw=1,
+                        label="before the change: %.1f mm" % a["pre_change_mean_mm"])
+            ax2.axhline(a["threshold_mm"], color=color, ls="--", lw=1,
+                        label="%.2g x that: %.1f mm" % (a["recover_ratio"], a["threshold_mm"]))
+            rec = a["recovered_after_trials"]
+            if rec is None:
+                verdicts.append("%s: not back in %d" % (m["learner"], a["extra_trials"]))
+            elif rec == 0:
+                verdicts.append("%s: stayed within %.2g x" % (m["learner"], a["recover_ratio"]))
+            else:
+                verdicts.append("%s: back after %d" % (m["learner"], rec))
+        a = adapts[0][1]
+        ax2.set_title("%s x %.3g after %d trials; %s" % (a["link"], a["scale"], a["at_trial"],
+                                                        "; ".join(verdicts)), fontsize=9)
         ax2.set_xlabel("training trials after the body change")
         ax2.set_ylabel("reaching error (mm)")
         ax2.set_ylim(bottom=0)
-        ax2.legend(fontsize=8)
+        ax2.legend(fontsize=7)
         ax2.grid(alpha=0.3)
     fig.tight_layout()
     return save(fig, out, "learning_curve.png")
