@@ -5,7 +5,8 @@
  * Each phase of the protocol is one pair of processes: devreach-sim --scenario train:N or
  * evaluate:R writes its reaches CSV and exits when the scenario is done; devreach-fw --mode
  * train|evaluate keeps the map in FILE.0/FILE.1 (loaded at start, saved at SIGTERM), so the map
- * carries over from phase to phase. The errors come from the simulator's reaches CSV.
+ * carries over from phase to phase; it starts with the experiment's ATNR reflex cells
+ * (exp_can_write_start_map). The errors come from the simulator's reaches CSV.
  * Limits (said in the output): devreach-fw runs its built-in configuration (the learner of
  * --map-config and the oracle are in-process only), and its noise seed is its own.
  *
@@ -21,6 +22,8 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "firmware/persist.h"
+#include "hal/linux/storage_file.h"
 #include "tools/experiment/exp_fw.h"
 
 #ifndef PF_CAN
@@ -177,6 +180,31 @@ long exp_can_read_reaches(exp_eval_t *ev, exp_acc_t *seed_acc, const char *csv)
     return n;
 }
 
+/* Write devreach-fw's starting map into FILE.0/FILE.1: its own configuration (the defaults)
+ * with the experiment's ATNR reflex cells (exp_fit_cfg_to_plant), so that both ways of running
+ * start from the same reflexes. 0, 1 when the plant's head ranges are not devreach-fw's (it
+ * then starts from its built-in reflexes), -1 on an error. */
+int exp_can_write_start_map(const char *map, const sim_plant_t *plant)
+{
+    static dr_core_cfg_t def, cfg;
+    static dr_core_t st;
+    dr_core_cfg_default(&def);
+    cfg = def;
+    exp_fit_cfg_to_plant(&cfg, plant);
+    if (memcmp(&cfg.map, &def.map, sizeof cfg.map) != 0 ||
+        memcmp(&cfg.field, &def.field, sizeof cfg.field) != 0)
+        return 1;
+    if (dr_core_init(&st, &cfg) != 0)
+        return -1;
+    static hal_storage_file_t sto;
+    if (hal_storage_file_open(&sto, map, dr_persist_size(&cfg.map)) != HAL_OK)
+        return -1;
+    uint32_t gen = 0;
+    int rc = dr_persist_save(&sto.storage, &cfg.map, &st.map, &gen);
+    hal_storage_file_close(&sto);
+    return rc == 0 ? 0 : -1;
+}
+
 int exp_run_can(const exp_opts_t *o, exp_run_t *r)
 {
     if (check_iface(o->can_iface) != 0)
@@ -240,6 +268,15 @@ int exp_run_can(const exp_opts_t *o, exp_run_t *r)
             snprintf(slot, sizeof slot, "%s.%d", map, k);
             remove(slot);
         }
+        int wm = exp_can_write_start_map(map, &plant);
+        if (wm < 0) {
+            fprintf(stderr, "devreach-experiment: --can: cannot write the starting map %s\n",
+                    map);
+            return -1;
+        }
+        if (wm > 0 && !o->quiet)
+            fprintf(stderr, "devreach-experiment: --can: this plant's head ranges are not "
+                            "devreach-fw's: it starts from its built-in reflexes\n");
         int trained = 0;
         for (int k = 0; k < o->n_checkpoints; k++) {
             int n = o->checkpoints[k] - trained;

@@ -61,6 +61,11 @@ int exp_load_plant(sim_plant_t *p, const exp_opts_t *o);
  * *seed_acc (ev NULL: only count rows). Returns the reaches read, -1 if the file is missing. */
 long exp_can_read_reaches(exp_eval_t *ev, exp_acc_t *seed_acc, const char *csv);
 
+/* --can: write devreach-fw's starting map into map.0 / map.1 (firmware/persist.h format): its
+ * built-in configuration with the experiment's ATNR reflex cells. 0, 1 when the plant's head
+ * ranges or actuators are not devreach-fw's (nothing written), -1 on an error. */
+int exp_can_write_start_map(const char *map, const sim_plant_t *plant);
+
 /* Apply the learner's settings (grid, read-out, floor, noise, spreading) to cfg. */
 void exp_apply_learner(dr_core_cfg_t *cfg, const exp_learner_t *l);
 

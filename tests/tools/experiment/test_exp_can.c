@@ -2,13 +2,16 @@
  * this host allows: the reaches CSV devreach-sim writes (sim/truth.c's sim_reach_row) is read
  * back into the evaluation figures exactly, training rows (target_index -1) are not counted as
  * evaluation reaches, a missing file is an error, and --can on an interface that does not exist
- * (or a kernel without SocketCAN) fails cleanly. The two processes themselves run in the hil
+ * (or a kernel without SocketCAN) fails cleanly, and the starting map written for devreach-fw
+ * loads back (firmware/persist.c) with the experiment's reflex cells. The two processes themselves run in the hil
  * tests' VM. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "firmware/persist.h"
+#include "hal/linux/storage_file.h"
 #include "sim/truth.h"
 #include "tests/testlib.h"
 #include "tools/experiment/exp_fw.h"
@@ -60,6 +63,43 @@ int main(void)
     CHECK_EQ(exp_can_read_reaches(NULL, NULL, path), 6); /* counting every row */
     remove(path);
     CHECK_EQ(exp_can_read_reaches(&ev, &seed, path), -1);
+
+    /* the starting map devreach-fw loads: its configuration, the experiment's reflex cells */
+    char mdir[] = "/tmp/test_exp_can_map_XXXXXX";
+    CHECK(mkdtemp(mdir) != NULL);
+    char map[sizeof mdir + 16];
+    snprintf(map, sizeof map, "%s/m", mdir);
+    static sim_plant_t plant;
+    sim_plant_default(&plant);
+    CHECK_EQ(exp_can_write_start_map(map, &plant), 0);
+    static dr_core_cfg_t def, cfg;
+    dr_core_cfg_default(&def);
+    cfg = def;
+    exp_fit_cfg_to_plant(&cfg, &plant);
+    static hal_storage_file_t sto;
+    CHECK_EQ(hal_storage_file_open(&sto, map, dr_persist_size(&def.map)), HAL_OK);
+    static dr_map_t loaded;
+    uint32_t gen = 0;
+    CHECK_EQ(dr_persist_load(&loaded, &def.map, &sto.storage, &gen), 0);
+    hal_storage_file_close(&sto);
+    CHECK_EQ(loaded.n_visited, cfg.learn.n_reflex);
+    for (int k = 0; k < cfg.learn.n_reflex; k++) {
+        int idx = dr_map_index(&def.map, cfg.learn.reflex_pan[k], cfg.learn.reflex_tilt[k]);
+        CHECK(idx >= 0);
+        if (idx < 0)
+            continue;
+        CHECK(loaded.cell[idx].visits > 0);
+        dr_act_q16_t c[DR_N_PRIMS];
+        dr_map_cell_c(c, &loaded.cell[idx]);
+        for (int j = 0; j < DR_N_PRIMS; j++)
+            CHECK(abs(c[j] - cfg.learn.reflex_c[k][j]) <= 2); /* Q0.16 storage */
+    }
+    for (int k = 0; k < 2; k++) {
+        char slot[sizeof map + 4];
+        snprintf(slot, sizeof slot, "%s.%d", map, k);
+        remove(slot);
+    }
+    remove(mdir);
 
     char *argv[] = {"devreach-experiment", "--can", "devreach-none0", "--out",
                     "/tmp/test_exp_can_out", "--quiet", NULL};
