@@ -4,6 +4,7 @@
  * the drivers. Bad flags: one line on stderr, exit 2; a CAN interface or LCM URL that cannot be
  * opened: one line, exit 1. See usage() for the flags. */
 #include <errno.h>
+#include <math.h>
 #include <poll.h>
 #include <signal.h>
 #include <stdio.h>
@@ -47,6 +48,9 @@ static void usage(FILE *out)
             "  --duration S     exit after S seconds (default: run until a signal)\n"
             "  --watchdog-ms MS feedback watchdog: safe state when a joint's estimates stop for\n"
             "                   MS ms, 1..5000 (default: the core's, 50)\n"
+            "  --gear G1,G2     motor turns per joint turn of the shoulder and elbow drivers\n"
+            "                   (negative: reversed), 0.01..1000 in size (default 1,1)\n"
+            "  --q-offset A1,A2 joint angles (rad) at motor position 0 (default 0,0)\n"
             "  --quiet          no status line\n"
             "  --help           this text\n"
             "\n"
@@ -60,6 +64,7 @@ typedef struct {
     int lockstep, can_fix, quiet;
     double duration;
     unsigned watchdog_ms; /* 0: the core's default */
+    double gear[2], q_offset[2];
 } opts_t;
 
 static int bad_flag(const char *fmt, const char *arg)
@@ -73,13 +78,14 @@ static int bad_flag(const char *fmt, const char *arg)
 /* 0 ok, 1 help printed, 2 bad flags. */
 static int parse(opts_t *o, int argc, char **argv)
 {
-    *o = (opts_t){.mode = DR_MODE_TRAIN, .rate = 1000};
+    *o = (opts_t){.mode = DR_MODE_TRAIN, .rate = 1000, .gear = {1.0, 1.0}};
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         const char *v = i + 1 < argc ? argv[i + 1] : NULL;
         int needs = !strcmp(a, "--can") || !strcmp(a, "--lcm") || !strcmp(a, "--map") ||
                     !strcmp(a, "--mode") || !strcmp(a, "--rate") || !strcmp(a, "--duration") ||
-                    !strcmp(a, "--watchdog-ms");
+                    !strcmp(a, "--watchdog-ms") || !strcmp(a, "--gear") ||
+                    !strcmp(a, "--q-offset");
         if (needs && !v)
             return bad_flag("%s needs a value", a);
         if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
@@ -120,6 +126,29 @@ static int parse(opts_t *o, int argc, char **argv)
             if (errno || *end || end == v || v[0] == '-' || w < 1 || w > 5000)
                 return bad_flag("--watchdog-ms '%s': an integer from 1 to 5000 ms", v);
             o->watchdog_ms = (unsigned)w;
+        } else if (!strcmp(a, "--gear") || !strcmp(a, "--q-offset")) {
+            int gear = !strcmp(a, "--gear");
+            double x[2];
+            char *end;
+            x[0] = strtod(v, &end);
+            if (end == v || *end != ',')
+                return bad_flag(gear ? "--gear '%s': two numbers, G1,G2"
+                                     : "--q-offset '%s': two angles in rad, A1,A2", v);
+            const char *v2 = end + 1;
+            x[1] = strtod(v2, &end);
+            if (end == v2 || *end)
+                return bad_flag(gear ? "--gear '%s': two numbers, G1,G2"
+                                     : "--q-offset '%s': two angles in rad, A1,A2", v);
+            for (int j = 0; j < 2; j++) {
+                double m = fabs(x[j]);
+                if (gear ? !(m >= 0.01 && m <= 1000.0) : !(m <= 3.14159265358979))
+                    return bad_flag(gear ? "--gear '%s': each between 0.01 and 1000 in size"
+                                         : "--q-offset '%s': each within +-pi rad", v);
+                if (gear)
+                    o->gear[j] = x[j];
+                else
+                    o->q_offset[j] = x[j];
+            }
         } else if (!strcmp(a, "--lockstep")) {
             o->lockstep = 1;
         } else if (!strcmp(a, "--can-fixations")) {
@@ -199,6 +228,10 @@ int main(int argc, char **argv)
     }
     dr_app_cfg_default(&g_acfg);
     g_acfg.can_fixations = (uint8_t)o.can_fix;
+    for (int j = 0; j < 2; j++) {
+        g_acfg.gear_q16[j] = (dr_q16_t)lround(o.gear[j] * 65536.0);
+        g_acfg.q_offset[j] = (dr_rad_q16_t)lround(o.q_offset[j] * 65536.0);
+    }
 
     rc = hal_socketcan_open(&g_can, o.can);
     if (rc != HAL_OK) {

@@ -83,7 +83,7 @@ int main(int argc, char **argv)
     const char *exe = argv[1];
     CHECK_EQ(run(exe, (const char *const[]){"--help", NULL}), 0);
     const char *flags[] = {"--can IFACE", "--lcm URL", "--map FILE", "--mode MODE", "--rate HZ",
-                           "--lockstep", "--help", "train", "evaluate", "track", "candump",
+                           "--lockstep", "--help", "--gear", "--q-offset", "train", "evaluate", "track", "candump",
                            "lcm-spy", "SIGINT"};
     for (unsigned i = 0; i < sizeof flags / sizeof flags[0]; i++)
         CHECK(strstr(g_out, flags[i]) != NULL);
@@ -96,6 +96,13 @@ int main(int argc, char **argv)
     bad(exe, 2, (const char *const[]){"--can", "vcan0", "--rate", "1e3", NULL}, "--rate");
     bad(exe, 2, (const char *const[]){"--can", "vcan0", "--rate", "-5", NULL}, "--rate");
     bad(exe, 2, (const char *const[]){"--can", "vcan0", "--duration", "x", NULL}, "--duration");
+    bad(exe, 2, (const char *const[]){"--can", "vcan0", "--gear", "2", NULL}, "--gear");
+    bad(exe, 2, (const char *const[]){"--can", "vcan0", "--gear", "2,0", NULL}, "--gear");
+    bad(exe, 2, (const char *const[]){"--can", "vcan0", "--gear", "2,3x", NULL}, "--gear");
+    bad(exe, 2, (const char *const[]){"--can", "vcan0", "--q-offset", "0,4", NULL}, "--q-offset");
+    /* good values pass the parser: the failure is then the missing interface */
+    bad(exe, 1, (const char *const[]){"--can", "nosuchcan9", "--gear", "-9.5,100", "--q-offset",
+                                      "0.5,-1", NULL}, "nosuchcan9");
     /* no such interface: exit 1 (on a kernel without SocketCAN the interface check comes
      * first, so this holds on every machine) */
     bad(exe, 1, (const char *const[]){"--can", "nosuchcan9", NULL}, "nosuchcan9");
