@@ -23,7 +23,7 @@
 #include <unistd.h>
 
 #include "firmware/persist.h"
-#include "hal/linux/storage_file.h"
+#include "hal/inproc/storage_mem.h"
 #include "tools/experiment/exp_fw.h"
 
 #ifndef PF_CAN
@@ -196,13 +196,36 @@ int exp_can_write_start_map(const char *map, const sim_plant_t *plant)
         return 1;
     if (dr_core_init(&st, &cfg) != 0)
         return -1;
-    static hal_storage_file_t sto;
-    if (hal_storage_file_open(&sto, map, dr_persist_size(&cfg.map)) != HAL_OK)
+    /* persist into two RAM slots, then store each slot the way hal/linux's storage_file does
+     * (FILE.N holds the slot's bytes up to the last one that is not erased, 0xFF) */
+    uint32_t size = dr_persist_size(&cfg.map);
+    static uint8_t buf[2u * 65536u];
+    if (2u * size > sizeof buf)
         return -1;
+    static hal_storage_mem_t sto;
+    hal_storage_mem_init(&sto, buf, size);
     uint32_t gen = 0;
-    int rc = dr_persist_save(&sto.storage, &cfg.map, &st.map, &gen);
-    hal_storage_file_close(&sto);
-    return rc == 0 ? 0 : -1;
+    if (dr_persist_save(&sto.storage, &cfg.map, &st.map, &gen) != 0)
+        return -1;
+    for (unsigned k = 0; k < 2; k++) {
+        const uint8_t *slot = hal_storage_mem_slot(&sto, k);
+        uint32_t used = size;
+        while (used > 0 && slot[used - 1] == 0xFF)
+            used--;
+        char name[EXP_PATH_MAX + 8];
+        snprintf(name, sizeof name, "%s.%u", map, k);
+        if (used == 0) {
+            remove(name);
+            continue;
+        }
+        FILE *f = fopen(name, "wb");
+        if (!f)
+            return -1;
+        size_t w = fwrite(slot, 1, used, f);
+        if (fclose(f) != 0 || w != used)
+            return -1;
+    }
+    return 0;
 }
 
 int exp_run_can(const exp_opts_t *o, exp_run_t *r)

@@ -9,7 +9,7 @@ dr_add_test(NAME test_exp_cfg SOURCES test_exp_cfg.c LABELS unit LIBS dr_experim
 target_compile_definitions(test_exp_cfg PRIVATE DR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 dr_add_test(NAME test_exp_json SOURCES test_exp_json.c LABELS unit LIBS dr_experiment_base)
 if(TARGET dr_experiment)
-  dr_add_test(NAME test_exp_can SOURCES test_exp_can.c LABELS unit LIBS dr_experiment)
+  dr_add_test(NAME test_exp_can SOURCES test_exp_can.c LABELS unit LIBS dr_experiment dr_hal_linux)
   set(_py ${PROJECT_SOURCE_DIR}/.venv/bin/python)
   if(NOT EXISTS ${_py})
     set(_py python3)
