@@ -9,6 +9,9 @@
  *    generation, or, with no map saved before, an error and the map left as it was. At k =
  *    size the save succeeds and the new map loads. An erase cut short (the first j bytes of the
  *    target slot erased, the rest old) changes nothing either.
+ *    A long life (400 small learning steps, each followed by a save, half of them cut at a
+ *    random byte, the generation counter wrapping past 0xFFFFFFFF): after every save, a restart
+ *    loads exactly the last map whose save completed.
  * 2. The file port (two files, tmp + fsync + rename): for every k, the new slot's file cut at k
  *    bytes (a file system that lost the tail of the file), and the tmp file cut at k bytes with
  *    the rename never done; reopened, the load returns the last good map bit for bit. */
@@ -171,6 +174,64 @@ static void test_ram(uint32_t stride)
     CHECK_EQ(bad, 0);
 }
 
+/* ---- 1b. a long life: learning, saves cut at random bytes, across the generation wrap ---- */
+
+static dr_map_t live, life_good;
+
+static void test_random_life(void)
+{
+    hal_storage_mem_t mem;
+    hal_storage_t *st = hal_storage_mem_init(&mem, ram, SLOT);
+    uint32_t size = dr_persist_size(&cfg), x = 12345u;
+    uint32_t gen = 0xFFFFFFF0u; /* the generation counter wraps during this life */
+    uint32_t good_gen = 0;
+    int have_good = 0;
+    unsigned saves = 0, cut = 0, bad = 0;
+    dr_map_reset(&live, &cfg);
+    for (unsigned i = 0; i < 400u; i++) {
+        /* learn a little (Eq. 16 at a pseudo-random gaze) */
+        x = x * 1664525u + 1013904223u;
+        dr_rad_q16_t pan = cfg.pan_min + (dr_rad_q16_t)((x >> 8) % (uint32_t)(cfg.pan_max - cfg.pan_min));
+        x = x * 1664525u + 1013904223u;
+        dr_rad_q16_t tilt =
+            cfg.tilt_min + (dr_rad_q16_t)((x >> 8) % (uint32_t)(cfg.tilt_max - cfg.tilt_min));
+        dr_act_q16_t c[DR_N_PRIMS] = {(dr_act_q16_t)(x & 0xFFFFu), (dr_act_q16_t)(x >> 16), 1000,
+                                      20000};
+        (void)dr_map_update(&live, &cfg, pan, tilt, c);
+        /* save; half of the saves lose power at a random byte */
+        x = x * 1664525u + 1013904223u;
+        int power_cut = (x >> 31) != 0;
+        hal_storage_mem_fail_after(&mem, power_cut ? (x >> 8) % size : HAL_STORAGE_MEM_NO_FAIL);
+        int rc = dr_persist_save(st, &cfg, &live, &gen);
+        hal_storage_mem_fail_after(&mem, HAL_STORAGE_MEM_NO_FAIL);
+        saves++;
+        if (power_cut) {
+            cut++;
+            bad += rc != DR_EPERSIST_IO;
+        } else {
+            bad += rc != 0;
+            life_good = live;
+            good_gen = gen;
+            have_good = 1;
+        }
+        /* the restart after every save: the last good map, its generation */
+        uint32_t lg = 0;
+        static dr_map_t back;
+        dr_map_reset(&back, &cfg);
+        int lr = dr_persist_load(&back, &cfg, st, &lg);
+        if (have_good)
+            bad += !(lr == 0 && lg == good_gen && same_cells(&back, &life_good));
+        else
+            bad += lr == 0;
+    }
+    printf("a life of %u saves (%u cut at a random byte), generation %08x -> %08x: %u wrong "
+           "loads\n",
+           saves, cut, 0xFFFFFFF0u, good_gen, bad);
+    CHECK(cut > 100u && saves - cut > 100u);
+    CHECK(good_gen < 0xFFFFFFF0u); /* wrapped */
+    CHECK_EQ(bad, 0);
+}
+
 /* ---- 2. the file port ---- */
 
 static char dir[64], base[128], name0[160], tmp0[176];
@@ -295,6 +356,8 @@ static void run(uint32_t stride)
     CHECK(!same_cells(&map_a, &map_b) && !same_cells(&map_b, &map_c));
     CHECK(map_a.n_visited > n / 5u);
     test_ram(stride);
+    if (stride == 1u)
+        test_random_life();
     test_file(stride);
 }
 
