@@ -94,6 +94,14 @@ static int apply_filters(hal_socketcan_t *s)
     return HAL_OK;
 }
 
+/* dst[0..IFNAMSIZ) = src, truncated and NUL-terminated (dst was zeroed by the caller). */
+static void copy_ifname(char dst[IFNAMSIZ], const char *src)
+{
+    size_t n = strnlen(src, IFNAMSIZ - 1);
+    memcpy(dst, src, n);
+    dst[n] = '\0';
+}
+
 /* 1 up, 0 down, < 0 gone. */
 static int iface_up(const char *ifname)
 {
@@ -104,7 +112,7 @@ static int iface_up(const char *ifname)
         return -1;
     struct ifreq ifr;
     memset(&ifr, 0, sizeof ifr);
-    strncpy(ifr.ifr_name, ifname, IFNAMSIZ - 1);
+    copy_ifname(ifr.ifr_name, ifname);
     int rc = ioctl(fd, SIOCGIFFLAGS, &ifr);
     close(fd);
     if (rc < 0)
@@ -121,7 +129,7 @@ static int open_socket(hal_socketcan_t *s)
                    ? HAL_ENOSYS : HAL_EIO;
     struct ifreq ifr;
     memset(&ifr, 0, sizeof ifr);
-    strncpy(ifr.ifr_name, s->ifname, IFNAMSIZ - 1);
+    copy_ifname(ifr.ifr_name, s->ifname);
     if (ioctl(fd, SIOCGIFHWADDR, &ifr) == 0 && ifr.ifr_hwaddr.sa_family != ARPHRD_CAN) {
         close(fd);
         return HAL_ENODEV;
