@@ -1,19 +1,20 @@
 # tests/faults: fault injection (lost, late, repeated and corrupted CAN frames on the in-process
-# bus) and power loss during a map save.
+# bus, lost fixations) and power loss during a map save.
 if(TARGET dr_hal_linux)
   dr_add_test(NAME test_power_loss SOURCES test_power_loss.c LABELS unit
               LIBS dr_core dr_hal_inproc dr_hal_linux TIMEOUT 300)
 endif()
 
-# Fault injection on the closed loop (label sim): one test per fault, all against the
-# fault-free figure that test_faults_none writes (a ctest fixture).
+# Fault injection on the closed loop (label sim): one test per fault (CAN frames dropped,
+# delayed, duplicated, corrupted; fixations lost), all against the fault-free figure that
+# test_faults_none writes (a ctest fixture).
 if(TARGET dr_experiment AND TARGET dr_app AND TARGET dr_sim)
   add_library(dr_fault_world STATIC fault_world.c)
   target_include_directories(dr_fault_world PUBLIC ${PROJECT_SOURCE_DIR})
   target_link_libraries(dr_fault_world PUBLIC dr_experiment dr_app dr_hal_inproc dr_sim
                         PRIVATE dr_warnings)
   set(_base ${CMAKE_CURRENT_BINARY_DIR}/fault_baseline.txt)
-  foreach(f none drop1 drop10 delay5ms dup corrupt)
+  foreach(f none drop1 drop10 delay5ms dup corrupt fixloss10)
     add_test(NAME test_faults_${f} COMMAND test_fault_inject ${f} ${_base})
     set_tests_properties(test_faults_${f} PROPERTIES LABELS sim TIMEOUT 900)
     if(f STREQUAL "none")

@@ -14,6 +14,14 @@
 static void on_fixation(void *ctx, const sim_fixation_t *f)
 {
     fw_world_t *w = ctx;
+    w->fix_made++;
+    if (w->fix_loss_q16) {
+        w->fix_rng = w->fix_rng * 6364136223846793005ull + 1442695040888963407ull;
+        if ((uint32_t)(w->fix_rng >> 48) < w->fix_loss_q16) {
+            w->fix_lost++;
+            return;
+        }
+    }
     hal_fixation_t h;
     memset(&h, 0, sizeof h);
     h.t_us = f->t_us;
@@ -205,6 +213,7 @@ int fw_world_init(fw_world_t *w, uint32_t seed, const hal_bus_hook_t *hooks, uns
     exp_learner_default(&l);
     exp_apply_learner(&w->cfg, &l);
     w->cfg.seed = seed;
+    w->fix_rng = seed;
     w->cfg.learn.target_rerequest_us = TARGET_REREQUEST_US;
     if (dr_core_cfg_check(&w->cfg) != 0) {
         fprintf(stderr, "fault_world: bad firmware configuration\n");

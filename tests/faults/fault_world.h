@@ -51,7 +51,11 @@ typedef struct {
     /* results */
     double eval_sum_mm, eval_sum2_mm;
     int eval_n, eval_missing;
-    uint32_t fix_dropped;
+    uint32_t fix_dropped;       /* fixations the queue refused (full) */
+    uint32_t fix_loss_q16;      /* share of the head's fixations lost before the firmware (the
+                                   LCM link is UDP multicast), Q16; 0: none */
+    uint32_t fix_made, fix_lost; /* fixations the head made / lost on the way */
+    uint64_t fix_rng;
     uint32_t safe_entries;      /* times the firmware was found in SAFE */
     fw_tap_t tap;
 } fw_world_t;

@@ -8,6 +8,7 @@
  *          delay5ms  every frame delivered 5 ms late
  *          dup       10 % of the frames delivered twice
  *          corrupt   payload bits flipped where the codec's checks must catch them (below)
+ *          fixloss10 10 % of the head's fixations lost before the firmware (LCM is UDP)
  *
  * Train 134 trials (map updates), then evaluate (3 calibrated targets x REACHES, noise off), with
  * the faults on throughout, the same seed as the fault-free run. Asserts:
@@ -62,6 +63,7 @@ typedef struct {
     const char *name;
     hal_bus_hook_t hooks[4];
     unsigned n;
+    uint32_t fix_loss_q16; /* fixations lost, Q16 */
 } fault_t;
 
 static hal_bus_hook_t hook(uint8_t kind, uint32_t id, uint32_t mask, int8_t from, uint32_t p)
@@ -102,6 +104,10 @@ static int make_fault(fault_t *f, const char *name, uint8_t elbow_node)
         f->hooks[f->n++] = hook(HAL_BUS_DUP, 0, 0, FW_NODE_DRV, P10);
         return 0;
     }
+    if (strcmp(name, "fixloss10") == 0) {
+        f->fix_loss_q16 = P10;
+        return 0;
+    }
     if (strcmp(name, "corrupt") == 0) {
         hal_bus_hook_t hb = hook(HAL_BUS_CORRUPT, DR_ODRV_HEARTBEAT, 0x01Fu, FW_NODE_DRV, P10);
         hb.bit = 39;
@@ -120,6 +126,7 @@ static int run(const fault_t *f, int trials, int reaches, double *err)
 {
     if (fw_world_init(&world, SEED, f->hooks, f->n, HB_TIMEOUT_US) != 0)
         return -1;
+    world.fix_loss_q16 = f->fix_loss_q16;
     if (fw_world_train(&world, trials) != 0 || fw_world_evaluate(&world, reaches, err) != 0)
         return -1;
     return 0;
@@ -178,6 +185,21 @@ static void check_counters(const fault_t *f)
     CHECK_EQ(c->can_err_frames, 0);
     CHECK_EQ(c->can_tx_fail, 0);
     CHECK_EQ(c->can_tx, st[FW_NODE_FW].tx);
+    /* fixations: made = lost + refused by the full queue + polled by the firmware (+ queued) */
+    CHECK_EQ(world.fix_made, world.fix_lost + world.fix_dropped + world.fixq.polled +
+                                 hal_fixq_pending(&world.fixq));
+    CHECK_EQ(world.fix_dropped, 0);
+    CHECK_EQ(c->fix_accepted + c->fix_ignored + c->fix_rejected, world.fixq.polled);
+    if (f->fix_loss_q16) {
+        double p = f->fix_loss_q16 / 65536.0, n = world.fix_made;
+        CHECK(world.fix_lost > 0 && fabs(world.fix_lost - n * p) <= 5 * sqrt(n * p * (1 - p)) + 1);
+    } else {
+        CHECK_EQ(world.fix_lost, 0);
+    }
+    printf("%s: fixations made %u, lost %u, taken by the firmware %u (accepted %u, ignored %u, "
+           "rejected %u)\n",
+           f->name, world.fix_made, world.fix_lost, world.fixq.polled, c->fix_accepted,
+           c->fix_ignored, c->fix_rejected);
     printf("%s: sent %u + %u frames; dropped %u, delayed %u, duplicated %u, corrupted %u; "
            "tap heard %u; firmware took %u, rejected %u (range %u)\n",
            f->name, tx[0], tx[1], b->injected[HAL_BUS_DROP], b->injected[HAL_BUS_DELAY],
@@ -214,7 +236,7 @@ static void check_torques(const char *name)
 int main(int argc, char **argv)
 {
     if (argc < 3) {
-        fprintf(stderr, "usage: %s none|drop1|drop10|delay5ms|dup|corrupt BASELINE_FILE "
+        fprintf(stderr, "usage: %s none|drop1|drop10|delay5ms|dup|corrupt|fixloss10 BASELINE_FILE "
                         "[TRIALS [REACHES]]\n", argv[0]);
         return 2;
     }
