@@ -44,3 +44,9 @@ dr_hil_case(runner_host_path NEEDS hil_lcm TIMEOUT 90)
 dr_hil_case(runner_no_path TIMEOUT 60)
 # devreach-sim's drivers on vcan (cansend), its head on LCM (sim_lcm_probe): see the case.
 dr_hil_case(sim_vcan NEEDS devreach-sim sim_lcm_probe TIMEOUT 180)
+# The issue's cases: devreach-fw and devreach-sim on the bus.
+dr_hil_case(bad_iface NEEDS devreach-fw devreach-sim TIMEOUT 90)
+dr_hil_case(protocol NEEDS devreach-fw devreach-sim TIMEOUT 120)
+dr_hil_case(drivers_silent NEEDS devreach-fw devreach-sim hil_lcm TIMEOUT 120)
+dr_hil_case(fw_killed NEEDS devreach-fw devreach-sim TIMEOUT 180)
+dr_hil_case(learning NEEDS devreach-fw devreach-sim TIMEOUT 330)

@@ -69,11 +69,13 @@ hil_bg() {
   HIL_PIDS="$HIL_PIDS $HIL_LAST_PID"
 }
 
-# hil_alive PID: 0 when the process still runs (and is no zombie).
+# hil_alive PID: 0 when the process still runs (and is no zombie). Shell builtins only: under
+# TCG every fork costs tens of ms of the CPU the two processes under test need.
 hil_alive() {
   kill -0 "$1" 2>/dev/null || return 1
-  st=$(sed -n 's/^State:[[:space:]]*\([A-Z]\).*/\1/p' "/proc/$1/status" 2>/dev/null)
-  [ "$st" != Z ]
+  read -r st < "/proc/$1/stat" 2>/dev/null || return 1
+  st=${st##*) }
+  [ "${st%% *}" != Z ]
 }
 
 # hil_stop PID [SIGNAL]: stop one process we started (default TERM, then KILL after 3 s).
@@ -82,7 +84,7 @@ hil_stop() {
   sig=${2:-TERM}
   kill -s "$sig" "$pid" 2>/dev/null || return 0
   n=0
-  while hil_alive "$pid" && [ $n -lt 30 ]; do sleep 0.1; n=$((n + 1)); done
+  while hil_alive "$pid" && [ $n -lt 15 ]; do sleep 0.2; n=$((n + 1)); done
   hil_alive "$pid" && kill -s KILL "$pid" 2>/dev/null
   wait "$pid" 2>/dev/null || true
 }
@@ -99,8 +101,8 @@ trap 'hil_stop_all' EXIT
 hil_wait_exit() {
   pid=$1
   n=0
-  lim=$(($2 * 10))
-  while hil_alive "$pid" && [ $n -lt $lim ]; do sleep 0.1; n=$((n + 1)); done
+  lim=$(($2 * 4))
+  while hil_alive "$pid" && [ $n -lt $lim ]; do sleep 0.25; n=$((n + 1)); done
   if hil_alive "$pid"; then
     hil_stop "$pid" KILL
     HIL_RC=124
@@ -113,10 +115,10 @@ hil_wait_exit() {
 # hil_wait_grep FILE REGEX SECONDS: wait until FILE has a line matching REGEX (grep -E).
 hil_wait_grep() {
   n=0
-  lim=$(($3 * 10))
+  lim=$(($3 * 4))
   while [ $n -lt $lim ]; do
     grep -Eq "$2" "$1" 2>/dev/null && return 0
-    sleep 0.1
+    sleep 0.25
     n=$((n + 1))
   done
   return 1
@@ -124,7 +126,9 @@ hil_wait_grep() {
 
 # hil_candump FILE: record the bus (candump -L) into FILE in the background; sets HIL_DUMP_PID.
 hil_candump() {
-  candump -L "$HIL_CAN" > "$1" 2>"$1.err" &
+  # A large socket buffer: candump under TCG falls behind in bursts and must not drop frames.
+  sysctl -qw net.core.rmem_max=8388608 2>/dev/null
+  candump -L -r 8388608 "$HIL_CAN" > "$1" 2>"$1.err" &
   HIL_DUMP_PID=$!
   HIL_PIDS="$HIL_PIDS $HIL_DUMP_PID"
 }

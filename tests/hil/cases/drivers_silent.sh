@@ -1,0 +1,89 @@
+#!/bin/sh
+# drivers_silent: the simulated drivers stop answering (devreach-sim is frozen with SIGSTOP in
+# mid-training) -> the firmware enters its safe state within its feedback watchdog time and says
+# so on LCM (DEVREACH_STATUS: phase 4 "safe", DR_FAULT_FEEDBACK_WATCHDOG and/or
+# DR_FAULT_DRIVER_HEARTBEAT), and commands no torque from then on.
+# Measured from the last frame the drivers sent (candump -L, kernel time) to the first status
+# message that reports the safe state (received by tests/hil/hil_lcm, same clock). Allowed:
+# the watchdog + one status period (20 ms) + 150 ms for the VM's scheduling.
+. "$HIL_SRC/tests/hil/lib.sh"
+hil_need "$HIL_FW" "$HIL_SIM" "$HIL_PROBE"
+hil_warm
+
+dump="$HIL_OUT/candump.log"
+lcm="$HIL_OUT/lcm.log"
+hil_candump "$dump"
+hil_lcmdump "$lcm" 120
+sleep 0.5
+hil_sim "$HIL_OUT/sim.log" --scenario train:1000 --seed 2
+sim=$HIL_LAST_PID
+sleep 0.3
+hil_fw "$HIL_OUT/fw.log" --mode train --duration 100
+fw=$HIL_LAST_PID
+
+# Mid-training: a reach under way, no fault.
+if ! hil_wait_grep "$HIL_OUT/fw.log" 'phase=(reach|look-hand|return) faults=0x0000' 40; then
+  hil_tail "$HIL_OUT/fw.log"
+  hil_fail "the firmware never got to a reach without faults"
+  hil_end drivers_silent
+fi
+sleep 1.5
+if grep -q 'phase=safe' "$HIL_OUT/fw.log"; then
+  hil_tail "$HIL_OUT/fw.log"
+  hil_fail "the firmware was in its safe state before the drivers went silent"
+  hil_end drivers_silent
+fi
+t_stop=$(hil_now_us)
+kill -STOP "$sim"
+hil_note "devreach-sim frozen (SIGSTOP) at $t_stop us"
+sleep 2
+hil_alive "$fw" || hil_fail "devreach-fw exited when the drivers went silent (it should stay, safe)"
+kill -CONT "$sim"
+sleep 0.3
+hil_stop "$fw"
+hil_stop "$sim"
+sleep 0.3
+hil_stop "$HIL_LCM_PID"
+hil_stop "$HIL_DUMP_PID"
+
+# The last frame from the drivers (nodes 0 and 1: ids 0x001, 0x009, 0x021, 0x029) before the stop.
+t_last=$(tr -d '()' < "$dump" | awk -v ts="$t_stop" '
+  $3 ~ /^(001|009|021|029)#/ { t = $1 * 1e6; if (t <= ts + 5000) last = t }
+  END { if (last) printf "%.0f\n", last }')
+# The first status after that which reports the safe state with a feedback/heartbeat fault.
+t_safe=$(awk -v tl="${t_last:-0}" '
+  function hex(s,   i, v) { s = tolower(s); sub(/^0x/, "", s); v = 0
+    for (i = 1; i <= length(s); i++) v = v * 16 + index("0123456789abcdef", substr(s, i, 1)) - 1
+    return v }
+  $2 == "DEVREACH_STATUS" && $1 > tl {
+    ph = ""; f = "0"
+    for (i = 3; i <= NF; i++) { split($i, kv, "="); if (kv[1] == "phase") ph = kv[2]; if (kv[1] == "faults") f = kv[2] }
+    if (ph == 4 && hex(f) % 4 != 0) { print $1; exit }   # DR_FAULT_FEEDBACK_WATCHDOG | DRIVER_HEARTBEAT
+  }' "$lcm")
+safe_line=$(awk -v t="${t_safe:-x}" '$1 == t' "$lcm" | cut -c1-140)
+before=$(awk -v tl="${t_last:-0}" '$2 == "DEVREACH_STATUS" && $1 <= tl' "$lcm" | tail -1 | cut -c1-140)
+wd=$HIL_FW_WATCHDOG_MS
+lim_ms=$((wd + 20 + 150))
+echo "last status before: $before"
+echo "first safe status:  $safe_line"
+if [ -z "$t_last" ]; then
+  hil_fail "no frame from the drivers in $dump"
+elif [ -z "$t_safe" ]; then
+  hil_fail "no DEVREACH_STATUS with phase=4 (safe) and a feedback/heartbeat fault after the drivers went silent"
+else
+  lat_ms=$(( (t_safe - t_last) / 1000 ))
+  echo "drivers silent -> safe state on LCM: $lat_ms ms (watchdog $wd ms, allowed $lim_ms ms)"
+  if [ "$lat_ms" -le "$lim_ms" ]; then
+    hil_ok "safe state reported on LCM $lat_ms ms after the last driver frame"
+  else
+    hil_fail "safe state reported $lat_ms ms after the last driver frame (allowed $lim_ms ms)"
+  fi
+  # No torque after the safe state: every Set_Input_Torque (0x00E, 0x02E) from then on is 0.
+  bad=$(tr -d '()' < "$dump" | awk -v ts="$t_safe" '
+    $3 ~ /^(00E|02E)#/ { t = $1 * 1e6; split($3, p, "#"); if (t > ts + 5000 && p[2] != "00000000" && p[2] != "00000080") n++ }
+    END { print n + 0 }')
+  [ "$bad" -eq 0 ] && hil_ok "no torque commanded after the safe state" \
+    || hil_fail "$bad non-zero torque commands after the safe state"
+fi
+hil_tail "$HIL_OUT/fw.log" 4
+hil_end drivers_silent

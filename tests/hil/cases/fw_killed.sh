@@ -1,0 +1,117 @@
+#!/bin/sh
+# fw_killed: the firmware is killed in mid-training -> the drivers' command watchdog disarms the
+# axes; the firmware restarts -> it loads the map it saved.
+#   A. devreach-fw trains a few trials and is stopped (SIGTERM): it saves its map (generation G).
+#   B. devreach-fw restarts: it loads generation G; it trains on and is killed (SIGKILL) while
+#      the axes are armed (heartbeat Axis_State 8) and a reach is under way. Within the drivers'
+#      watchdog (the hil plant's drivers.watchdog_ms) + one heartbeat period + 150 ms, both
+#      drivers' heartbeats say Axis_State 1 (IDLE) with WATCHDOG_TIMER_EXPIRED (0x01000000).
+#   C. devreach-fw restarts again: it loads the map it saved, generation G, with the cells it
+#      had (the kill lost only what B learnt since, and left the files intact), and arms again.
+. "$HIL_SRC/tests/hil/lib.sh"
+hil_need "$HIL_FW" "$HIL_SIM"
+hil_warm
+
+map="$HIL_OUT/map.bin"
+rm -f "$map".*
+dump="$HIL_OUT/candump.log"
+hil_candump "$dump"
+hil_sim "$HIL_OUT/sim.log" --scenario train:1000 --seed 3
+sim=$HIL_LAST_PID
+sleep 0.3
+
+# trials_in LOG: the trials count of the last status line.
+trials_in() { sed -n 's/.* trials=\([0-9]*\) .*/\1/p' "$1" | tail -1; }
+# wait_trials LOG N SECONDS: until the status line says trials >= N.
+wait_trials() {
+  k=0
+  while [ $k -lt $(($3 * 2)) ]; do
+    t=$(trials_in "$1")
+    [ -n "$t" ] && [ "$t" -ge "$2" ] && return 0
+    grep -q 'phase=safe' "$1" && return 1
+    sleep 0.5
+    k=$((k + 1))
+  done
+  return 1
+}
+
+# A
+hil_fw "$HIL_OUT/fw-a.log" --map "$map" --mode train --duration 120
+fw=$HIL_LAST_PID
+if ! wait_trials "$HIL_OUT/fw-a.log" 3 60; then
+  hil_tail "$HIL_OUT/fw-a.log"
+  hil_fail "run A: no 3 trials without the safe state"
+  hil_end fw_killed
+fi
+hil_stop "$fw" TERM
+gen=$(sed -n 's/.*map saved to .* (generation \([0-9]*\)).*/\1/p' "$HIL_OUT/fw-a.log" | tail -1)
+[ -n "$gen" ] || { hil_tail "$HIL_OUT/fw-a.log"; hil_fail "run A saved no map"; hil_end fw_killed; }
+hil_ok "run A: $(trials_in "$HIL_OUT/fw-a.log") trials, map saved (generation $gen)"
+
+# B
+sleep 0.5
+hil_fw "$HIL_OUT/fw-b.log" --map "$map" --mode train --duration 120
+fw=$HIL_LAST_PID
+hil_wait_grep "$HIL_OUT/fw-b.log" 'map loaded from' 10
+loaded_b=$(grep -m1 'map loaded from' "$HIL_OUT/fw-b.log")
+echo "run B: $loaded_b"
+cells=$(echo "$loaded_b" | sed -n "s/.*(generation $gen, \([0-9]*\) cells visited).*/\1/p")
+[ -n "$cells" ] || hil_fail "run B did not load generation $gen: '${loaded_b:-nothing}'"
+if ! wait_trials "$HIL_OUT/fw-b.log" 2 60; then
+  hil_tail "$HIL_OUT/fw-b.log"
+  hil_fail "run B: no 2 trials without the safe state"
+  hil_end fw_killed
+fi
+# Kill it during a reach (the status line says phase=reach), while the axes are armed.
+hil_wait_grep "$HIL_OUT/fw-b.log" "phase=reach faults=0x0000 trials=$(trials_in "$HIL_OUT/fw-b.log") " 20
+t_kill=$(hil_now_us)
+kill -KILL "$fw"
+wait "$fw" 2>/dev/null
+hil_note "devreach-fw killed (SIGKILL) at $t_kill us, $(trials_in "$HIL_OUT/fw-b.log") trials into run B"
+hb_ms=$(awk -v hz="$HIL_DRV_HB_HZ" 'BEGIN { printf "%d", 1000 / hz + 0.5 }')
+lim_ms=$((HIL_DRV_WATCHDOG_MS + hb_ms + 150))
+sleep $(awk -v ms="$lim_ms" 'BEGIN { printf "%.1f", ms / 1000 + 0.7 }')
+
+# Heartbeats (id 0x001 shoulder, 0x021 elbow): byte 0-3 Axis_Error LE, byte 4 Axis_State.
+for node in 001:shoulder 021:elbow; do
+  id=${node%%:*}
+  nm=${node#*:}
+  armed=$(tr -d '()' < "$dump" | awk -v ts="$t_kill" -v id="$id" '
+    $3 ~ "^" id "#" { t = $1 * 1e6; split($3, p, "#"); if (t <= ts) st = substr(p[2], 9, 2) }
+    END { print st }')
+  [ "$armed" = 08 ] || hil_fail "$nm: not armed when the firmware was killed (Axis_State 0x${armed:-none})"
+  t_dis=$(tr -d '()' < "$dump" | awk -v ts="$t_kill" -v id="$id" '
+    $3 ~ "^" id "#" { t = $1 * 1e6; split($3, p, "#")
+      if (t > ts && substr(p[2], 9, 2) == "01" && substr(p[2], 7, 2) == "01") { printf "%.0f\n", t; exit } }')
+  if [ -z "$t_dis" ]; then
+    hil_fail "$nm: no heartbeat with Axis_State IDLE and WATCHDOG_TIMER_EXPIRED after the kill"
+  else
+    ms=$(( (t_dis - t_kill) / 1000 ))
+    if [ "$ms" -le "$lim_ms" ]; then
+      hil_ok "$nm: disarmed by its watchdog, reported $ms ms after the kill (watchdog $HIL_DRV_WATCHDOG_MS ms, allowed $lim_ms ms)"
+    else
+      hil_fail "$nm: disarmed $ms ms after the kill (allowed $lim_ms ms)"
+    fi
+  fi
+done
+
+# C
+hil_fw "$HIL_OUT/fw-c.log" --map "$map" --mode train --duration 120
+fw=$HIL_LAST_PID
+hil_wait_grep "$HIL_OUT/fw-c.log" 'map (loaded from|in .* unusable)|no map in' 10
+loaded_c=$(grep -m1 -E 'map (loaded from|in .* unusable)|no map in' "$HIL_OUT/fw-c.log")
+echo "run C: $loaded_c"
+case "$loaded_c" in
+  *"map loaded from $map (generation $gen, $cells cells visited)"*)
+    hil_ok "run C loaded the map it saved: generation $gen, $cells cells" ;;
+  *) hil_fail "run C did not load generation $gen with $cells cells: '${loaded_c:-nothing}'" ;;
+esac
+if hil_wait_grep "$HIL_OUT/fw-c.log" 'drv=\(2,2\)|phase=reach faults=0x0000' 15; then
+  hil_ok "run C armed the drivers again"
+else
+  hil_tail "$HIL_OUT/fw-c.log" 5
+  hil_fail "run C did not arm the drivers again (their watchdog error latched?)"
+fi
+hil_stop "$fw"
+hil_stop "$sim"
+hil_end fw_killed

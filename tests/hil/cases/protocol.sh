@@ -1,0 +1,36 @@
+#!/bin/sh
+# protocol: protocol conformance on the bus. devreach-fw trains against devreach-sim for a few
+# seconds while candump -L records every frame; protocol.check (on the host, after the run)
+# decodes the whole log with tools/devreach.dbc (cantools): no unknown id, every frame with the
+# DBC's length and its signals in range, and the frame rates as configured (the hil plant's
+# encoder and heartbeat rates, devreach-fw's --rate and its CAN status rate).
+. "$HIL_SRC/tests/hil/lib.sh"
+hil_need "$HIL_FW" "$HIL_SIM"
+hil_warm
+dump="$HIL_OUT/candump.log"
+secs=10
+hil_candump "$dump"
+sleep 0.3
+hil_sim "$HIL_OUT/sim.log" --scenario train:1000 --seed 4
+sim=$HIL_LAST_PID
+sleep 0.3
+hil_fw "$HIL_OUT/fw.log" --mode train --duration $secs
+fw=$HIL_LAST_PID
+hil_wait_exit "$fw" $((secs + 10))
+[ "$HIL_RC" -eq 0 ] || hil_fail "devreach-fw --duration $secs exited $HIL_RC"
+sleep 0.3
+hil_stop "$sim"
+hil_stop "$HIL_DUMP_PID"
+hil_tail "$HIL_OUT/fw.log" 3
+grep -q 'phase=safe' "$HIL_OUT/fw.log" && hil_fail "the firmware entered its safe state during the run"
+# What the check must find (written for protocol.check).
+{
+  echo "ENCODER_HZ=$(sed -n 's/^encoder_rate_hz *= *\([0-9.]*\).*/\1/p' "$HIL_PLANT")"
+  echo "HEARTBEAT_HZ=$HIL_DRV_HB_HZ"
+  echo "TORQUE_HZ=$HIL_RATE"
+  echo "DURATION_S=$secs"
+} > "$HIL_OUT/rates.env"
+lines=$(wc -l < "$dump")
+echo "candump -L: $lines frames in $dump"
+[ "$lines" -gt 100 ] || hil_fail "candump recorded only $lines frames"
+hil_end protocol
