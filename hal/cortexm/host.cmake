@@ -7,7 +7,8 @@
 # nothing changed). So `cmake --workflow --preset host` alone builds and tests everything, and
 # the target test always compares against images built from the same sources as the host side.
 # Without arm-none-eabi-gcc no images are built and the target test reports the image missing
-# (a failure under CI=true, a skip otherwise).
+# (a failure under CI=true, a skip otherwise). A failing nested build does not fail the host
+# build: it removes its images and says so (build_images.cmake), with the same effect.
 include(ExternalProject)
 
 find_program(DR_ARM_GCC arm-none-eabi-gcc)
@@ -30,7 +31,8 @@ elseif(DR_ARM_GCC)
     BINARY_DIR ${DR_M4_BINARY_DIR}
     CMAKE_ARGS -DCMAKE_TOOLCHAIN_FILE=${PROJECT_SOURCE_DIR}/cmake/arm-none-eabi.cmake
                -DCMAKE_BUILD_TYPE=MinSizeRel -DDR_WERROR=${DR_WERROR}
-    BUILD_COMMAND ${CMAKE_COMMAND} --build ${DR_M4_BINARY_DIR} --parallel ${DR_M4_JOBS}
+    BUILD_COMMAND ${CMAKE_COMMAND} -DDIR=${DR_M4_BINARY_DIR} -DJOBS=${DR_M4_JOBS}
+                  -P ${PROJECT_SOURCE_DIR}/hal/cortexm/build_images.cmake
     INSTALL_COMMAND ""
     BUILD_ALWAYS ON
     USES_TERMINAL_BUILD ON)
