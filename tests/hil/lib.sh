@@ -42,11 +42,13 @@ hil_warm() {
   done
 }
 
-# hil_sim LOG ARGS...: devreach-sim on the bus with the hil plant, in real time.
+# hil_sim LOG ARGS...: devreach-sim on the bus with the hil plant, in real time (no ground truth
+# on LCM: nothing in the hil cases reads it, and the VM needs the CPU).
 hil_sim() {
   log=$1
   shift
-  hil_bg "$log" "$HIL_SIM" --can "$HIL_CAN" --lcm "$HIL_LCM" --plant "$HIL_PLANT" --realtime "$@"
+  hil_bg "$log" "$HIL_SIM" --can "$HIL_CAN" --lcm "$HIL_LCM" --plant "$HIL_PLANT" --realtime \
+    --truth-hz 0 "$@"
 }
 
 # hil_fw LOG ARGS...: devreach-fw on the bus at the hil rate and watchdog.
@@ -124,11 +126,15 @@ hil_wait_grep() {
   return 1
 }
 
-# hil_candump FILE: record the bus (candump -L) into FILE in the background; sets HIL_DUMP_PID.
+# hil_candump FILE [FILTERS]: record the bus (candump -L) into FILE in the background; FILTERS
+# (candump's id:mask list, e.g. 001:7FF,021:7FF) keep only those frames, filtered in the kernel.
+# Sets HIL_DUMP_PID.
 hil_candump() {
   # A large socket buffer: candump under TCG falls behind in bursts and must not drop frames.
   sysctl -qw net.core.rmem_max=8388608 2>/dev/null
-  candump -L -r 8388608 "$HIL_CAN" > "$1" 2>"$1.err" &
+  spec=$HIL_CAN
+  [ -n "${2:-}" ] && spec="$HIL_CAN,$2"
+  candump -L -r 8388608 "$spec" > "$1" 2>"$1.err" &
   HIL_DUMP_PID=$!
   HIL_PIDS="$HIL_PIDS $HIL_DUMP_PID"
 }
