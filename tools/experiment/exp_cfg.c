@@ -8,15 +8,15 @@
 #include "tools/experiment/exp.h"
 
 /* devreach's best learner, chosen from measurements (SCHEMA.md, "Choosing the learner"):
- * 24 x 24 cells, local-linear read-out of C/sum(C) on the cells' mean gaze, Eq. 16 with its
+ * 32 x 32 cells, local-linear read-out of C/sum(C) on the cells' mean gaze, Eq. 16 with its
  * rate floored at 0.2 and each update's residual spread to visited neighbours (gain 0.2,
  * sigma 1.5 cells), exploration noise +-10 %. */
 void exp_learner_default(exp_learner_t *l)
 {
     memset(l, 0, sizeof *l);
     snprintf(l->name, sizeof l->name, "devreach");
-    l->grid_pan = 24;
-    l->grid_tilt = 24;
+    l->grid_pan = 32;
+    l->grid_tilt = 32;
     l->readout = EXP_READOUT_LOCAL_LINEAR;
     l->lr_floor = 0.2;
     l->noise = 0.1;

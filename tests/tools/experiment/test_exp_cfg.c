@@ -116,7 +116,7 @@ int main(void)
     CHECK_EQ(exp_learner_parse(&l, "grid=8,colour=red", err, sizeof err), -1);
     CHECK(strstr(err, "colour") != NULL);
     CHECK_EQ(exp_learner_parse(&l, "lr_floor=nan", err, sizeof err), -1);
-    CHECK_EQ(l.grid_pan, 24); /* unchanged after the failures */
+    CHECK_EQ(l.grid_pan, 32); /* unchanged after the failures */
     CHECK(strcmp(l.name, "devreach") == 0);
 
     /* A file of key=value lines with comments; errors name the line. */
