@@ -13,27 +13,38 @@ static double q16_to_d(int32_t x)
     return (double)x / 65536.0;
 }
 
-static int32_t d_to_q16(double x)
+int32_t hal_lcm_q16(double x)
 {
-    return (int32_t)lround(x * 65536.0);
+    double v = nearbyint(x * 65536.0);
+    if (v >= 2147483647.0)
+        return INT32_MAX;
+    if (v <= -2147483648.0)
+        return INT32_MIN;
+    return (int32_t)v;
 }
 
-int hal_lcm_fixation_from_msg(hal_fixation_t *out, const devreach_fixation_t *m)
+int hal_lcm_fixation_from_msg_within(hal_fixation_t *out, const devreach_fixation_t *m,
+                                     double angle_limit_rad)
 {
     if (!isfinite(m->pan_rad) || !isfinite(m->tilt_rad) || !isfinite(m->confidence))
         return HAL_LCM_ENONFINITE;
     if (m->kind != DEVREACH_FIXATION_T_TARGET && m->kind != DEVREACH_FIXATION_T_HAND)
         return HAL_LCM_EKIND;
-    if (fabs(m->pan_rad) > PI_D || fabs(m->tilt_rad) > PI_D || m->confidence < 0.0 ||
-        m->confidence > 1.0)
+    if (fabs(m->pan_rad) > angle_limit_rad || fabs(m->tilt_rad) > angle_limit_rad ||
+        m->confidence < 0.0 || m->confidence > 1.0)
         return HAL_LCM_ERANGE;
     out->t_us = (dr_us_t)(uint64_t)m->utime;
     out->seq = (uint32_t)m->seq;
     out->kind = (uint8_t)m->kind;
-    out->pan = d_to_q16(m->pan_rad);
-    out->tilt = d_to_q16(m->tilt_rad);
-    out->confidence = d_to_q16(m->confidence);
+    out->pan = hal_lcm_q16(m->pan_rad);
+    out->tilt = hal_lcm_q16(m->tilt_rad);
+    out->confidence = hal_lcm_q16(m->confidence);
     return HAL_LCM_OK;
+}
+
+int hal_lcm_fixation_from_msg(hal_fixation_t *out, const devreach_fixation_t *m)
+{
+    return hal_lcm_fixation_from_msg_within(out, m, PI_D);
 }
 
 void hal_lcm_fixation_to_msg(devreach_fixation_t *m, const hal_fixation_t *f)

@@ -64,8 +64,16 @@ int hal_lcm_pump(hal_lcm_t *p, int timeout_ms);
 /* The LCM file descriptor (for select/poll). */
 int hal_lcm_fileno(const hal_lcm_t *p);
 
-/* LCM fixation -> hal fixation: HAL_LCM_OK or a HAL_LCM_E* code (out untouched then). */
+/* x (a double, radians or a fraction) to Q15.16: round(x * 2^16) to nearest, ties to even,
+ * saturated to [INT32_MIN, INT32_MAX]. */
+int32_t hal_lcm_q16(double x);
+/* LCM fixation -> hal fixation: HAL_LCM_OK or a HAL_LCM_E* code (out untouched then). Accepts
+ * |pan|, |tilt| <= pi rad and a confidence in [0, 1]. */
 int hal_lcm_fixation_from_msg(hal_fixation_t *out, const devreach_fixation_t *m);
+/* The same with |pan|, |tilt| <= angle_limit_rad (devreach-bridge: the HEAD_FIXATION frame's
+ * range, 3.1416 rad). */
+int hal_lcm_fixation_from_msg_within(hal_fixation_t *out, const devreach_fixation_t *m,
+                                     double angle_limit_rad);
 /* hal fixation -> LCM fixation (utime = t_us). */
 void hal_lcm_fixation_to_msg(devreach_fixation_t *m, const hal_fixation_t *f);
 /* Firmware status -> LCM message (utime given). */

@@ -1,11 +1,12 @@
 # tools/bridge: devreach-bridge, LCM <-> CAN for the flash target (see bridge_conv.h).
-#   dr_bridge_conv   the conversions and the forwarding loop over any hal_can_t + lcm_t
+#   dr_bridge_conv   the conversions (hal/linux/lcm_port.h's) and the forwarding loop over any
+#                    hal_can_t + lcm_t
 #                    (tests/target/test_bridge_conv.c, unit; tests/target/test_bridge_lcm.c, lcm)
 #   devreach-bridge  the process (SocketCAN through hal/linux's dr_hal_linux, liblcm)
 add_library(dr_bridge_conv STATIC bridge_conv.c bridge.c)
 target_include_directories(dr_bridge_conv PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(dr_bridge_conv PUBLIC dr_can dr_lcmtypes dr_hal_contract PkgConfig::LCM m
-                      PRIVATE dr_warnings)
+target_link_libraries(dr_bridge_conv PUBLIC dr_can dr_lcmtypes dr_hal_contract dr_hal_linux
+                      PkgConfig::LCM m PRIVATE dr_warnings)
 
 dr_add_test(NAME test_bridge_conv
   SOURCES ${PROJECT_SOURCE_DIR}/tests/target/test_bridge_conv.c

@@ -1,44 +1,26 @@
 /* bridge_conv.c: devreach-bridge's conversions (see bridge_conv.h). */
 #include "tools/bridge/bridge_conv.h"
 
-#include <math.h>
 #include <string.h>
 
 #include "firmware/can/frames.h"
+#include "hal/linux/lcm_port.h"
 
 #define PI_LIMIT 3.1416 /* the frame's range: +-31416 x 1e-4 rad */
 
+/* The bridge's codes are hal/linux's conversion codes, so its conversions are hal/linux's. */
+_Static_assert(DR_BRIDGE_OK == HAL_LCM_OK && DR_BRIDGE_ENAN == HAL_LCM_ENONFINITE &&
+                   DR_BRIDGE_ERANGE == HAL_LCM_ERANGE && DR_BRIDGE_EKIND == HAL_LCM_EKIND,
+               "bridge and hal/linux conversion codes differ");
+
 int32_t dr_bridge_q16(double x)
 {
-    double v = nearbyint(x * 65536.0);
-    if (v >= 2147483647.0)
-        return INT32_MAX;
-    if (v <= -2147483648.0)
-        return INT32_MIN;
-    return (int32_t)v;
-}
-
-static double q16d(int32_t v)
-{
-    return (double)v / 65536.0;
+    return hal_lcm_q16(x);
 }
 
 int dr_bridge_fix_from_lcm(hal_fixation_t *out, const devreach_fixation_t *m)
 {
-    if (!isfinite(m->pan_rad) || !isfinite(m->tilt_rad) || !isfinite(m->confidence))
-        return DR_BRIDGE_ENAN;
-    if (m->kind != DEVREACH_FIXATION_T_TARGET && m->kind != DEVREACH_FIXATION_T_HAND)
-        return DR_BRIDGE_EKIND;
-    if (fabs(m->pan_rad) > PI_LIMIT || fabs(m->tilt_rad) > PI_LIMIT || m->confidence < 0.0 ||
-        m->confidence > 1.0)
-        return DR_BRIDGE_ERANGE;
-    out->t_us = (dr_us_t)(uint64_t)m->utime;
-    out->seq = (uint32_t)m->seq;
-    out->kind = (uint8_t)m->kind;
-    out->pan = dr_bridge_q16(m->pan_rad);
-    out->tilt = dr_bridge_q16(m->tilt_rad);
-    out->confidence = dr_bridge_q16(m->confidence);
-    return DR_BRIDGE_OK;
+    return hal_lcm_fixation_from_msg_within(out, m, PI_LIMIT);
 }
 
 int dr_bridge_fix_to_frame(hal_can_frame_t *f, const devreach_fixation_t *m)
@@ -111,27 +93,5 @@ int dr_bridge_status_take(dr_bridge_status_t *st, const hal_can_frame_t *f)
 void dr_bridge_status_to_lcm(devreach_arm_status_t *m, const dr_bridge_status_t *st,
                              int64_t utime)
 {
-    const hal_arm_status_t *s = &st->s;
-    memset(m, 0, sizeof *m);
-    m->utime = utime;
-    m->mode = (int8_t)s->mode;
-    m->phase = (int8_t)s->phase;
-    m->faults = (int16_t)s->faults;
-    for (int j = 0; j < 2; j++) {
-        m->q_rad[j] = q16d(s->q[j]);
-        m->qd_radps[j] = q16d(s->qd[j]);
-        m->torque_nm[j] = q16d(s->torque[j]);
-    }
-    for (int i = 0; i < 4; i++)
-        m->c[i] = q16d(s->c[i]);
-    m->trials = (int32_t)s->trials;
-    m->visited_cells = (int32_t)s->visited_cells;
-    m->can_rx = (int32_t)s->can_rx;
-    m->can_tx = (int32_t)s->can_tx;
-    m->can_rejected = (int32_t)s->can_rejected;
-    m->can_unknown = (int32_t)s->can_unknown;
-    m->fix_accepted = (int32_t)s->fix_accepted;
-    m->fix_rejected = (int32_t)s->fix_rejected;
-    m->watchdog_trips = (int32_t)s->watchdog_trips;
-    m->torque_clamps = (int32_t)s->torque_clamps;
+    hal_lcm_status_to_msg(m, &st->s, utime);
 }
