@@ -19,34 +19,11 @@
 #include "hal/cortexm/crt.h"
 #include "hal/cortexm/semihost.h"
 #include "hal/cortexm/systick.h"
+#include "tests/target/qemu_harness.h"
 
 #define Q(num, den) DR_Q16_RATIO(num, den)
 #define N_TICKS 6000u
 #define QLEN 64u
-
-/* ---- output ---- */
-static unsigned failures;
-static void put_u(uint32_t v)
-{
-    char d[11];
-    unsigned i = 10;
-    d[10] = '\0';
-    do {
-        d[--i] = (char)('0' + v % 10u);
-        v /= 10u;
-    } while (v && i);
-    hal_sh_puts(&d[i]);
-}
-static void check(int ok, const char *what, uint32_t value)
-{
-    hal_sh_puts(ok ? "pass " : "FAIL ");
-    hal_sh_puts(what);
-    hal_sh_puts(" ");
-    put_u(value);
-    hal_sh_puts("\n");
-    if (!ok)
-        failures++;
-}
 
 /* ---- loopback bus: the firmware's port ---- */
 typedef struct {
@@ -224,32 +201,18 @@ void SysTick_Handler(void)
     hal_systick_isr(&systick);
 }
 
-/* Stack high-water mark: paint the unused stack, later find the deepest word overwritten. */
-#define STACK_PAINT 0xC5C5C5C5u
-#define BOARD_STACK 4096u /* the board image's reserve (board/stm32f407/stm32f407.ld) */
-static void stack_paint(void)
-{
-    uint32_t sp;
-    __asm__ volatile("mov %0, sp" : "=r"(sp));
-    for (uint32_t *p = &_sstack; (uintptr_t)p < sp - 64u; p++)
-        *(volatile uint32_t *)p = STACK_PAINT;
-}
-static uint32_t stack_used(void)
-{
-    const uint32_t *p = &_sstack;
-    while ((uintptr_t)p < (uintptr_t)&_estack && *(const volatile uint32_t *)p == STACK_PAINT)
-        p++;
-    return (uint32_t)((uintptr_t)&_estack - (uintptr_t)p);
-}
+/* Stack high-water mark (dr_qh_stack_*) against the board image's reserve
+ * (board/stm32f407/stm32f407.ld). */
+#define BOARD_STACK 4096u
 
 int main(void)
 {
-    stack_paint();
+    dr_qh_stack_paint();
     dr_core_cfg_default(&core_cfg);
     dr_app_cfg_default(&app_cfg);
     app_cfg.status_period_us = 0u;
-    check(hal_systick_init(&systick, DR_MPS2_SYSCLK_HZ, core_cfg.control_hz) == HAL_OK,
-          "SysTick at the control rate (Hz)", core_cfg.control_hz);
+    dr_qh_check(hal_systick_init(&systick, DR_MPS2_SYSCLK_HZ, core_cfg.control_hz) == HAL_OK,
+                "SysTick at the control rate (Hz)", core_cfg.control_hz);
     clk = hal_systick_clock(&systick);
     bus = (hal_can_t){ &bus_ops, 0 };
     hal_cm_head_init(&head, &bus, &clk);
@@ -262,9 +225,9 @@ int main(void)
                    .tlm = &tlm, .log = 0 };
     drv[0].q = -Q(1231, 1000);
     drv[1].q = Q(2462, 1000);
-    check(dr_app_init(&app, &app_cfg, &core_cfg, &hal) == 0, "dr_app_init", 0);
-    check(dr_app_load_map(&app) < 0, "no map in empty storage (code)",
-          (uint32_t)-dr_app_load_map(&app));
+    dr_qh_check(dr_app_init(&app, &app_cfg, &core_cfg, &hal) == 0, "dr_app_init", 0);
+    dr_qh_check(dr_app_load_map(&app) < 0, "no map in empty storage (code)",
+                (uint32_t)-dr_app_load_map(&app));
 
     uint32_t ctrl_hb = 0, ctrl_status = 0, gaze_frames = 0, fixations_sent = 0, n_target = 0;
     uint32_t worst_ticks = 0, seq = 0, worst_poll = 0, worst_tick = 0, worst_tick_k = 0;
@@ -338,56 +301,50 @@ int main(void)
         k++;
     }
 
-    check(drv[0].arm_frames > 0u && drv[1].arm_frames > 0u,
-          "both drivers were asked for closed-loop control (frames)",
-          drv[0].arm_frames + drv[1].arm_frames);
-    check(drv[0].torque_frames > N_TICKS / 2u && drv[1].torque_frames > N_TICKS / 2u,
-          "torque set points every tick once armed (shoulder frames)", drv[0].torque_frames);
-    check(drv[0].bad_frames + drv[1].bad_frames == 0u, "every driver frame decodes", 0);
-    check(drv[0].max_abs_torque <= core_cfg.safety.torque_max[0] &&
-              drv[1].max_abs_torque <= core_cfg.safety.torque_max[1],
-          "torques within the limits (max |shoulder| mN m)",
-          (uint32_t)(((int64_t)drv[0].max_abs_torque * 1000) >> 16));
-    check(ctrl_hb >= 3u, "controller heartbeat frames", ctrl_hb);
-    check(ctrl_status >= 3u * 50u, "controller status frames", ctrl_status);
-    check(gaze_frames >= 3u, "gaze requests as CAN frames", gaze_frames);
-    check(head.fix_frames == fixations_sent && fixations_sent >= 2u,
-          "head fixations taken by the CAN head port", head.fix_frames);
-    check(app.cnt.fix_accepted >= 2u, "fixations accepted by the core", app.cnt.fix_accepted);
-    check(app.core.learn.trials >= 1u, "trials completed", app.core.learn.trials);
-    check(app.core.faults == 0u, "no fault latched (faults)", app.core.faults);
-    check(systick.overruns == 0u, "the loop kept up with SysTick (overruns)", systick.overruns);
-    check(to_fw.dropped + from_fw.dropped == 0u, "no bus queue overflow", 0);
+    dr_qh_check(drv[0].arm_frames > 0u && drv[1].arm_frames > 0u,
+                "both drivers were asked for closed-loop control (frames)",
+                drv[0].arm_frames + drv[1].arm_frames);
+    dr_qh_check(drv[0].torque_frames > N_TICKS / 2u && drv[1].torque_frames > N_TICKS / 2u,
+                "torque set points every tick once armed (shoulder frames)", drv[0].torque_frames);
+    dr_qh_check(drv[0].bad_frames + drv[1].bad_frames == 0u, "every driver frame decodes", 0);
+    dr_qh_check(drv[0].max_abs_torque <= core_cfg.safety.torque_max[0] &&
+                    drv[1].max_abs_torque <= core_cfg.safety.torque_max[1],
+                "torques within the limits (max |shoulder| mN m)",
+                (uint32_t)(((int64_t)drv[0].max_abs_torque * 1000) >> 16));
+    dr_qh_check(ctrl_hb >= 3u, "controller heartbeat frames", ctrl_hb);
+    dr_qh_check(ctrl_status >= 3u * 50u, "controller status frames", ctrl_status);
+    dr_qh_check(gaze_frames >= 3u, "gaze requests as CAN frames", gaze_frames);
+    dr_qh_check(head.fix_frames == fixations_sent && fixations_sent >= 2u,
+                "head fixations taken by the CAN head port", head.fix_frames);
+    dr_qh_check(app.cnt.fix_accepted >= 2u, "fixations accepted by the core", app.cnt.fix_accepted);
+    dr_qh_check(app.core.learn.trials >= 1u, "trials completed", app.core.learn.trials);
+    dr_qh_check(app.core.faults == 0u, "no fault latched (faults)", app.core.faults);
+    dr_qh_check(systick.overruns == 0u, "the loop kept up with SysTick (overruns)",
+                systick.overruns);
+    dr_qh_check(to_fw.dropped + from_fw.dropped == 0u, "no bus queue overflow", 0);
     hal_sh_puts("info dr_app_poll + dr_app_tick instructions (40-instruction resolution): mean ");
-    put_u((uint32_t)(sum_ticks * 40u / N_TICKS));
+    dr_qh_put_u((uint32_t)(sum_ticks * 40u / N_TICKS));
     hal_sh_puts(" worst ");
-    put_u(worst_ticks * 40u);
+    dr_qh_put_u(worst_ticks * 40u);
     hal_sh_puts(" worst poll ");
-    put_u(worst_poll * 40u);
+    dr_qh_put_u(worst_poll * 40u);
     hal_sh_puts(" worst tick ");
-    put_u(worst_tick * 40u);
+    dr_qh_put_u(worst_tick * 40u);
     hal_sh_puts(" at tick ");
-    put_u(worst_tick_k);
+    dr_qh_put_u(worst_tick_k);
     hal_sh_puts("\n");
 
     memcpy(&map_before, &app.core.map, sizeof map_before);
-    check(dr_app_save_map(&app) == 0, "map saved through hal storage", 0);
+    dr_qh_check(dr_app_save_map(&app) == 0, "map saved through hal storage", 0);
     memset(&app.core.map, 0, sizeof app.core.map);
-    check(dr_app_load_map(&app) == 0, "map loaded back", 0);
-    check(memcmp(&map_before, &app.core.map, sizeof map_before) == 0, "the same map",
-          map_before.n_visited);
-    check(dr_app_shutdown(&app, hal_systick_now_us(&systick)) > 0, "shutdown sends disarm frames",
-          0);
-    uint32_t used = stack_used();
-    check(used + 256u <= BOARD_STACK,
-          "stack depth (bytes, main + interrupts) leaves 256 B of the board's 4 KB", used);
+    dr_qh_check(dr_app_load_map(&app) == 0, "map loaded back", 0);
+    dr_qh_check(memcmp(&map_before, &app.core.map, sizeof map_before) == 0, "the same map",
+                map_before.n_visited);
+    dr_qh_check(dr_app_shutdown(&app, hal_systick_now_us(&systick)) > 0,
+                "shutdown sends disarm frames", 0);
+    uint32_t used = dr_qh_stack_used();
+    dr_qh_check(used + 256u <= BOARD_STACK,
+                "stack depth (bytes, main + interrupts) leaves 256 B of the board's 4 KB", used);
 
-    if (failures == 0u) {
-        hal_sh_puts("ALL PASS\n");
-        hal_sh_exit(0);
-    }
-    hal_sh_puts("FAILED ");
-    put_u(failures);
-    hal_sh_puts("\n");
-    hal_sh_exit(1);
+    dr_qh_finish();
 }

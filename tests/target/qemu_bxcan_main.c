@@ -16,30 +16,7 @@
 #include "hal/cortexm/bxcan.h"
 #include "hal/cortexm/crt.h"
 #include "hal/cortexm/semihost.h"
-
-/* ---- output ---- */
-static unsigned failures;
-static void put_u(uint32_t v)
-{
-    char d[11];
-    unsigned i = 10;
-    d[10] = '\0';
-    do {
-        d[--i] = (char)('0' + v % 10u);
-        v /= 10u;
-    } while (v && i);
-    hal_sh_puts(&d[i]);
-}
-static void check(int ok, const char *what, uint32_t value)
-{
-    hal_sh_puts(ok ? "pass " : "FAIL ");
-    hal_sh_puts(what);
-    hal_sh_puts(" ");
-    put_u(value);
-    hal_sh_puts("\n");
-    if (!ok)
-        failures++;
-}
+#include "tests/target/qemu_harness.h"
 
 /* ---- the model ---- */
 static volatile uint32_t regs[0x320 / 4] __attribute__((aligned(16)));
@@ -260,32 +237,34 @@ int main(void)
 
     /* a dead controller (no INAK): a clear error, not a hang */
     M.ack = 0;
-    check(hal_bxcan_init(&d, &cfg) == HAL_EIO, "init without the INAK handshake is HAL_EIO", 0);
+    dr_qh_check(hal_bxcan_init(&d, &cfg) == HAL_EIO, "init without the INAK handshake is HAL_EIO",
+                0);
     /* no bit timing for the clock */
     M.ack = 1;
     hal_bxcan_cfg_t bad = cfg;
     bad.f_apb1_hz = 1000000u;
-    check(hal_bxcan_init(&d, &bad) == HAL_EINVAL, "init with a clock too slow is HAL_EINVAL", 0);
+    dr_qh_check(hal_bxcan_init(&d, &bad) == HAL_EINVAL, "init with a clock too slow is HAL_EINVAL",
+                0);
 
-    check(hal_bxcan_init(&d, &cfg) == HAL_OK, "init at 42 MHz, 1 Mbit/s", 0);
+    dr_qh_check(hal_bxcan_init(&d, &cfg) == HAL_OK, "init at 42 MHz, 1 Mbit/s", 0);
     model_step();
-    check(R(BTR) == 0x001A0002u, "BTR = SJW 1, TS2 2, TS1 11, BRP 3 (value)", R(BTR));
-    check((R(MCR) & 0x7Fu) == 0x04u, "MCR: normal mode, TXFP, no ABOM/NART/RFLM/SLEEP",
-          R(MCR) & 0x7Fu);
-    check((R(MSR) & 1u) == 0u, "MSR: left init mode", R(MSR));
-    check(R(IER) == 0x0Au, "IER: FIFO 0 message pending and overrun interrupts", R(IER));
-    check((R(FMR) & 1u) == 0u && ((R(FMR) >> 8) & 0x3Fu) == 14u, "FMR: CAN2SB 14, FINIT clear",
-          R(FMR));
-    check(R(FA1R) == 1u && (R(FS1R) & 1u) && R(FR1(0)) == 0u && R(FR2(0)) == 0u,
-          "one 32-bit accept-all bank", R(FA1R));
+    dr_qh_check(R(BTR) == 0x001A0002u, "BTR = SJW 1, TS2 2, TS1 11, BRP 3 (value)", R(BTR));
+    dr_qh_check((R(MCR) & 0x7Fu) == 0x04u, "MCR: normal mode, TXFP, no ABOM/NART/RFLM/SLEEP",
+                R(MCR) & 0x7Fu);
+    dr_qh_check((R(MSR) & 1u) == 0u, "MSR: left init mode", R(MSR));
+    dr_qh_check(R(IER) == 0x0Au, "IER: FIFO 0 message pending and overrun interrupts", R(IER));
+    dr_qh_check((R(FMR) & 1u) == 0u && ((R(FMR) >> 8) & 0x3Fu) == 14u,
+                "FMR: CAN2SB 14, FINIT clear", R(FMR));
+    dr_qh_check(R(FA1R) == 1u && (R(FS1R) & 1u) && R(FR1(0)) == 0u && R(FR2(0)) == 0u,
+                "one 32-bit accept-all bank", R(FA1R));
     hal_can_t can = hal_bxcan_port(&d);
-    check(hal_can_state(&can, 0) == HAL_CAN_ACTIVE, "state active", 0);
+    dr_qh_check(hal_can_state(&can, 0) == HAL_CAN_ACTIVE, "state active", 0);
 
     /* filters: the board's set, through the registers, against the contract for every std id */
     const hal_can_filter_t fl[] = { { 0x000u, 0x7E0u }, { 0x020u, 0x7E0u }, { 0x221u, 0x7FFu } };
-    check(hal_can_set_filters(&can, fl, 3u) == HAL_OK, "set three filters", 0);
-    check(R(FA1R) == 3u && (R(FS1R) & 3u) == 0u && (R(FM1R) & 3u) == 0u,
-          "two 16-bit mask-mode banks active", R(FA1R));
+    dr_qh_check(hal_can_set_filters(&can, fl, 3u) == HAL_OK, "set three filters", 0);
+    dr_qh_check(R(FA1R) == 3u && (R(FS1R) & 3u) == 0u && (R(FM1R) & 3u) == 0u,
+                "two 16-bit mask-mode banks active", R(FA1R));
     unsigned wrong = 0, got_n = 0;
     for (uint32_t id = 0; id < 0x800u; id++) {
         hal_can_frame_t f = frame(id, 2, (uint8_t)id), g;
@@ -297,13 +276,14 @@ int main(void)
         if (got != want || (got && !same(&f, &g)))
             wrong++;
     }
-    check(wrong == 0u && got_n == 65u, "acceptance of all 2048 std ids matches the contract",
-          got_n);
+    dr_qh_check(wrong == 0u && got_n == 65u, "acceptance of all 2048 std ids matches the contract",
+                got_n);
     hal_can_frame_t ext = frame(0x00000021u, 1, 1), g;
     ext.flags = HAL_CAN_EFF;
     model_rx(&d, &ext, 1);
-    check(hal_can_recv(&can, &g) == 0, "an extended frame does not pass std filters", 0);
-    check(hal_can_set_filters(&can, 0, 0u) == HAL_OK && R(FA1R) == 1u, "back to accept-all", 0);
+    dr_qh_check(hal_can_recv(&can, &g) == 0, "an extended frame does not pass std filters", 0);
+    dr_qh_check(hal_can_set_filters(&can, 0, 0u) == HAL_OK && R(FA1R) == 1u, "back to accept-all",
+                0);
 
     /* receive: the ISR ring (32) overflows and counts; order is kept */
     for (unsigned i = 0; i < 40u; i++) {
@@ -312,7 +292,7 @@ int main(void)
     }
     hal_can_stats_t s;
     (void)hal_can_state(&can, &s);
-    check(s.rx_overrun == 8u, "ring overflow counted (frames lost)", s.rx_overrun);
+    dr_qh_check(s.rx_overrun == 8u, "ring overflow counted (frames lost)", s.rx_overrun);
     int in_order = 1;
     unsigned n = 0;
     while (hal_can_recv(&can, &g) == 1) {
@@ -320,7 +300,7 @@ int main(void)
             in_order = 0;
         n++;
     }
-    check(n == 32u && in_order, "32 frames received in order", n);
+    dr_qh_check(n == 32u && in_order, "32 frames received in order", n);
     /* hardware FIFO overrun: 5 frames while the interrupt is masked, then the interrupt */
     for (unsigned i = 0; i < 5u; i++) {
         hal_can_frame_t f = frame(0x300u + i, 1, (uint8_t)i);
@@ -331,8 +311,8 @@ int main(void)
     n = 0;
     while (hal_can_recv(&can, &g) == 1)
         n++;
-    check(n == 3u && s.rx_overrun == 9u && !M.fovr,
-          "FIFO overrun: 3 kept, FOVR acknowledged and counted (total lost)", s.rx_overrun);
+    dr_qh_check(n == 3u && s.rx_overrun == 9u && !M.fovr,
+                "FIFO overrun: 3 kept, FOVR acknowledged and counted (total lost)", s.rx_overrun);
 
     /* transmit: three mailboxes while the bus is busy, then the software queue, then EAGAIN */
     M.hold_tx = 1;
@@ -346,9 +326,9 @@ int main(void)
         else if (rc == HAL_EAGAIN)
             again++;
     }
-    check(ok_n == 3u + HAL_BXCAN_TX_RING && again == 2u,
-          "3 mailboxes + 16 queued accepted, the rest HAL_EAGAIN (accepted)", ok_n);
-    check(M.n_sent == 0u, "nothing on a busy bus", M.n_sent);
+    dr_qh_check(ok_n == 3u + HAL_BXCAN_TX_RING && again == 2u,
+                "3 mailboxes + 16 queued accepted, the rest HAL_EAGAIN (accepted)", ok_n);
+    dr_qh_check(M.n_sent == 0u, "nothing on a busy bus", M.n_sent);
     M.hold_tx = 0;
     for (unsigned i = 0; i < 12u; i++) {
         model_step();
@@ -361,35 +341,36 @@ int main(void)
         if (!same(&f, &M.sent[i]))
             in_order = 0;
     }
-    check(in_order, "every accepted frame sent once, in request order (frames)", M.n_sent);
+    dr_qh_check(in_order, "every accepted frame sent once, in request order (frames)", M.n_sent);
     (void)hal_can_state(&can, &s);
-    check(s.tx == ok_n && s.tx_dropped == 2u, "tx and tx_dropped counters", s.tx);
+    dr_qh_check(s.tx == ok_n && s.tx_dropped == 2u, "tx and tx_dropped counters", s.tx);
     hal_can_frame_t big = frame(0x800u, 1, 0);
-    check(hal_can_send(&can, &big) == HAL_EINVAL, "an 11-bit id above 0x7FF is HAL_EINVAL", 0);
+    dr_qh_check(hal_can_send(&can, &big) == HAL_EINVAL, "an 11-bit id above 0x7FF is HAL_EINVAL",
+                0);
     hal_can_frame_t x = frame(0x1ABCDEF0u, 4, 9);
     x.flags = HAL_CAN_EFF | HAL_CAN_RTR;
     M.n_sent = 0;
-    check(hal_can_send(&can, &x) == HAL_OK, "extended remote frame sent", 0);
+    dr_qh_check(hal_can_send(&can, &x) == HAL_OK, "extended remote frame sent", 0);
     model_step();
-    check(M.n_sent == 1u && same(&x, &M.sent[0]), "its identifier, IDE and RTR on the bus",
-          M.sent[0].id);
+    dr_qh_check(M.n_sent == 1u && same(&x, &M.sent[0]), "its identifier, IDE and RTR on the bus",
+                M.sent[0].id);
 
     /* errors: LEC counts error frames, EWGF/EPVF give the state */
     R(ESR) = (R(ESR) & ~0x70u) | (3u << 4); /* form error */
     hal_can_poll(&can, 2000u);
     model_step();
     (void)hal_can_state(&can, &s);
-    check(s.err_frames == 1u && (R(ESR) & 0x70u) == 0x70u, "an error code counted, LEC reset to 7",
-          s.err_frames);
+    dr_qh_check(s.err_frames == 1u && (R(ESR) & 0x70u) == 0x70u,
+                "an error code counted, LEC reset to 7", s.err_frames);
     hal_can_poll(&can, 2100u);
     (void)hal_can_state(&can, &s);
-    check(s.err_frames == 1u, "the same error not counted twice", s.err_frames);
+    dr_qh_check(s.err_frames == 1u, "the same error not counted twice", s.err_frames);
     M.err = 0x1u | (100u << 16);
     model_step();
-    check(hal_can_state(&can, 0) == HAL_CAN_WARNING, "EWGF: warning", 0);
+    dr_qh_check(hal_can_state(&can, 0) == HAL_CAN_WARNING, "EWGF: warning", 0);
     M.err = 0x3u | (130u << 16);
     model_step();
-    check(hal_can_state(&can, 0) == HAL_CAN_PASSIVE, "EPVF: error passive", 0);
+    dr_qh_check(hal_can_state(&can, 0) == HAL_CAN_PASSIVE, "EPVF: error passive", 0);
 
     /* bus-off: pending mailboxes aborted, queue dropped, sends refused, restart with back-off */
     M.err = 0x7u | (255u << 16);
@@ -405,24 +386,26 @@ int main(void)
     hal_can_poll(&can, 10000u);
     model_step();
     (void)hal_can_state(&can, &s);
-    check(M.aborted == 3u, "bus-off aborts the three pending mailboxes", M.aborted);
-    check(s.tx_dropped == dropped0 + 2u, "and drops the queued frames", s.tx_dropped - dropped0);
-    check(hal_can_state(&can, 0) == HAL_CAN_BUS_OFF, "state bus-off", 0);
+    dr_qh_check(M.aborted == 3u, "bus-off aborts the three pending mailboxes", M.aborted);
+    dr_qh_check(s.tx_dropped == dropped0 + 2u, "and drops the queued frames",
+                s.tx_dropped - dropped0);
+    dr_qh_check(hal_can_state(&can, 0) == HAL_CAN_BUS_OFF, "state bus-off", 0);
     hal_can_frame_t f1 = frame(0x600u, 1, 0);
-    check(hal_can_send(&can, &f1) == HAL_ENETDOWN, "send while bus-off is HAL_ENETDOWN", 0);
+    dr_qh_check(hal_can_send(&can, &f1) == HAL_ENETDOWN, "send while bus-off is HAL_ENETDOWN", 0);
     hal_can_poll(&can, 15000u);
     model_step();
-    check(M.recovered == 0u, "no restart before the 10 ms back-off", 0);
+    dr_qh_check(M.recovered == 0u, "no restart before the 10 ms back-off", 0);
     hal_can_poll(&can, 20001u);
     model_step();
     (void)hal_can_state(&can, &s);
-    check(M.recovered == 1u && s.restarts == 1u, "restart after 10 ms (restarts)", s.restarts);
-    check(hal_can_state(&can, 0) == HAL_CAN_ACTIVE, "active again", 0);
+    dr_qh_check(M.recovered == 1u && s.restarts == 1u, "restart after 10 ms (restarts)",
+                s.restarts);
+    dr_qh_check(hal_can_state(&can, 0) == HAL_CAN_ACTIVE, "active again", 0);
     M.hold_tx = 0;
     M.n_sent = 0;
-    check(hal_can_send(&can, &f1) == HAL_OK, "send works again", 0);
+    dr_qh_check(hal_can_send(&can, &f1) == HAL_OK, "send works again", 0);
     model_step();
-    check(M.n_sent == 1u, "and reaches the bus", M.n_sent);
+    dr_qh_check(M.n_sent == 1u, "and reaches the bus", M.n_sent);
     /* a second bus-off right away: the back-off has doubled */
     M.err = 0x7u | (255u << 16);
     M.bus_off = 1;
@@ -430,17 +413,10 @@ int main(void)
     hal_can_poll(&can, 30000u);
     hal_can_poll(&can, 41000u);
     model_step();
-    check(M.recovered == 1u, "no second restart before 20 ms", M.recovered);
+    dr_qh_check(M.recovered == 1u, "no second restart before 20 ms", M.recovered);
     hal_can_poll(&can, 50001u);
     model_step();
-    check(M.recovered == 2u, "second restart after 20 ms", M.recovered);
+    dr_qh_check(M.recovered == 2u, "second restart after 20 ms", M.recovered);
 
-    if (failures == 0u) {
-        hal_sh_puts("ALL PASS\n");
-        hal_sh_exit(0);
-    }
-    hal_sh_puts("FAILED ");
-    put_u(failures);
-    hal_sh_puts("\n");
-    hal_sh_exit(1);
+    dr_qh_finish();
 }

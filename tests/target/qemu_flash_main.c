@@ -20,29 +20,7 @@
 #include "hal/cortexm/crt.h"
 #include "hal/cortexm/flash_f4.h"
 #include "hal/cortexm/semihost.h"
-
-static unsigned failures;
-static void put_u(uint32_t v)
-{
-    char d[11];
-    unsigned i = 10;
-    d[10] = '\0';
-    do {
-        d[--i] = (char)('0' + v % 10u);
-        v /= 10u;
-    } while (v && i);
-    hal_sh_puts(&d[i]);
-}
-static void check(int ok, const char *what, uint32_t value)
-{
-    hal_sh_puts(ok ? "pass " : "FAIL ");
-    hal_sh_puts(what);
-    hal_sh_puts(" ");
-    put_u(value);
-    hal_sh_puts("\n");
-    if (!ok)
-        failures++;
-}
+#include "tests/target/qemu_harness.h"
 
 /* ---- the model ---- */
 #define SLOT 20480u
@@ -127,57 +105,58 @@ int main(void)
 
     hal_flash_f4_cfg_t cfg;
     hal_flash_f4_cfg_default(&cfg);
-    check(cfg.ctrl == 0x40023C00u && cfg.addr[0] == 0x080C0000u && cfg.sector[1] == 11u,
-          "defaults: FLASH at 0x40023C00, slots in sectors 10 and 11", cfg.slot_size);
+    dr_qh_check(cfg.ctrl == 0x40023C00u && cfg.addr[0] == 0x080C0000u && cfg.sector[1] == 11u,
+                "defaults: FLASH at 0x40023C00, slots in sectors 10 and 11", cfg.slot_size);
     cfg.ctrl = (uint32_t)(uintptr_t)fregs;
     cfg.addr[0] = (uint32_t)(uintptr_t)sector_mem[0];
     cfg.addr[1] = (uint32_t)(uintptr_t)sector_mem[1];
     cfg.slot_size = SLOT;
     hal_flash_f4_init(&fl, &cfg);
     hal_storage_t st = hal_flash_f4_port(&fl);
-    check(hal_storage_slot_size(&st) == SLOT, "slot size", SLOT);
+    dr_qh_check(hal_storage_slot_size(&st) == SLOT, "slot size", SLOT);
 
     /* erase */
-    check(hal_storage_erase(&st, 0) == HAL_OK, "erase slot 0", 0);
+    dr_qh_check(hal_storage_erase(&st, 0) == HAL_OK, "erase slot 0", 0);
     int erased = 1;
     for (uint32_t i = 0; i < SLOT; i++)
         erased &= sector_mem[0][i] == 0xFFu;
-    check(erased && M.erases == 1u && sector_mem[1][0] == 0x5Au,
-          "sector 10 erased, sector 11 untouched", M.erases);
-    check((CR & 0x80000000u) != 0u, "locked again after the erase", CR);
-    check(M.unlocks == 1u, "unlocked with the key sequence", M.unlocks);
-    check(hal_storage_erase(&st, 2) == HAL_EINVAL, "slot 2 is HAL_EINVAL", 0);
+    dr_qh_check(erased && M.erases == 1u && sector_mem[1][0] == 0x5Au,
+                "sector 10 erased, sector 11 untouched", M.erases);
+    dr_qh_check((CR & 0x80000000u) != 0u, "locked again after the erase", CR);
+    dr_qh_check(M.unlocks == 1u, "unlocked with the key sequence", M.unlocks);
+    dr_qh_check(hal_storage_erase(&st, 2) == HAL_EINVAL, "slot 2 is HAL_EINVAL", 0);
 
     /* program: bytes where unaligned, words where aligned; read back */
     static const uint8_t data[11] = { 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11 };
     uint32_t x8 = M.x8, x32 = M.x32;
-    check(hal_storage_write(&st, 0, 3, data, 11) == HAL_OK, "write 11 bytes at offset 3", 0);
-    check(M.x8 - x8 == 3u && M.x32 - x32 == 2u, "1 byte, 2 words, 2 bytes programmed (x8 ops)",
-          M.x8 - x8);
+    dr_qh_check(hal_storage_write(&st, 0, 3, data, 11) == HAL_OK, "write 11 bytes at offset 3", 0);
+    dr_qh_check(M.x8 - x8 == 3u && M.x32 - x32 == 2u,
+                "1 byte, 2 words, 2 bytes programmed (x8 ops)", M.x8 - x8);
     uint8_t back[11];
-    check(hal_storage_read(&st, 0, 3, back, 11) == HAL_OK && memcmp(back, data, 11) == 0,
-          "read back the same bytes", back[10]);
-    check(hal_storage_write(&st, 0, 4, data, 4) == HAL_EIO,
-          "programming over written bytes is HAL_EIO", 0);
-    check(hal_storage_write(&st, 0, SLOT - 2u, data, 3) == HAL_EINVAL, "past the slot: HAL_EINVAL",
-          0);
-    check(hal_storage_read(&st, 1, SLOT, back, 1) == HAL_EINVAL, "read past the slot: HAL_EINVAL",
-          0);
-    check(hal_storage_sync(&st, 0) == HAL_OK, "sync", 0);
+    dr_qh_check(hal_storage_read(&st, 0, 3, back, 11) == HAL_OK && memcmp(back, data, 11) == 0,
+                "read back the same bytes", back[10]);
+    dr_qh_check(hal_storage_write(&st, 0, 4, data, 4) == HAL_EIO,
+                "programming over written bytes is HAL_EIO", 0);
+    dr_qh_check(hal_storage_write(&st, 0, SLOT - 2u, data, 3) == HAL_EINVAL,
+                "past the slot: HAL_EINVAL", 0);
+    dr_qh_check(hal_storage_read(&st, 1, SLOT, back, 1) == HAL_EINVAL,
+                "read past the slot: HAL_EINVAL", 0);
+    dr_qh_check(hal_storage_sync(&st, 0) == HAL_OK, "sync", 0);
 
     /* injected faults */
     M.fail_erase = 1;
-    check(hal_storage_erase(&st, 1) == HAL_EIO, "a write-protection error on erase: HAL_EIO", 0);
-    check(hal_storage_erase(&st, 1) == HAL_OK, "the next erase works", 0);
+    dr_qh_check(hal_storage_erase(&st, 1) == HAL_EIO, "a write-protection error on erase: HAL_EIO",
+                0);
+    dr_qh_check(hal_storage_erase(&st, 1) == HAL_OK, "the next erase works", 0);
     M.fail_program_at = M.programs + 2u;
-    check(hal_storage_write(&st, 1, 0, data, 8) == HAL_EIO, "a failing program: HAL_EIO", 0);
+    dr_qh_check(hal_storage_write(&st, 1, 0, data, 8) == HAL_EIO, "a failing program: HAL_EIO", 0);
     M.fail_program_at = 0;
-    check(fl.errors == 3u, "errors counted (not erased, erase, program)", fl.errors);
+    dr_qh_check(fl.errors == 3u, "errors counted (not erased, erase, program)", fl.errors);
 
     /* the core's map through persist: save, load, alternate slots, a torn save keeps the last */
     dr_core_cfg_default(&ccfg);
-    check(dr_persist_size(&ccfg.map) <= SLOT, "a 32x32 map fits a slot (bytes)",
-          dr_persist_size(&ccfg.map));
+    dr_qh_check(dr_persist_size(&ccfg.map) <= SLOT, "a 32x32 map fits a slot (bytes)",
+                dr_persist_size(&ccfg.map));
     (void)dr_core_init(&core, &ccfg);
     for (int k = 0; k < 40; k++) {
         dr_act_q16_t c[4] = { 10000 + 500 * k, 20000, 15000 - 200 * k, 20000 };
@@ -187,12 +166,12 @@ int main(void)
     (void)hal_storage_erase(&st, 0);
     (void)hal_storage_erase(&st, 1);
     uint32_t gen = 0;
-    check(dr_persist_load(&map_a, &ccfg.map, &st, &gen) == DR_EPERSIST_EMPTY,
-          "both slots erased: EMPTY", 0);
-    check(dr_persist_save(&st, &ccfg.map, &core.map, &gen) == 0, "save (generation)", gen);
+    dr_qh_check(dr_persist_load(&map_a, &ccfg.map, &st, &gen) == DR_EPERSIST_EMPTY,
+                "both slots erased: EMPTY", 0);
+    dr_qh_check(dr_persist_save(&st, &ccfg.map, &core.map, &gen) == 0, "save (generation)", gen);
     memset(&map_a, 0, sizeof map_a);
     uint32_t g2 = 0;
-    check(dr_persist_load(&map_a, &ccfg.map, &st, &g2) == 0 && g2 == gen, "load it back", g2);
+    dr_qh_check(dr_persist_load(&map_a, &ccfg.map, &st, &g2) == 0 && g2 == gen, "load it back", g2);
     uint32_t diff_c = 0, diff_near = 0, diff_gaze = 0;
     for (unsigned i = 0; i < DR_MAP_MAX_CELLS; i++) {
         const dr_map_cell_t *x = &map_a.cell[i], *y = &core.map.cell[i];
@@ -209,35 +188,28 @@ int main(void)
             int rb = dr_map_read_with(cb, &core.map, &ccfg.map, pan, tilt, mode);
             diff_near += ra != rb || memcmp(ca, cb, sizeof ca) != 0;
         }
-    check(diff_c == 0u && map_a.n_visited == core.map.n_visited,
-          "the same activations and visit counts (visited cells)", map_a.n_visited);
-    check(diff_gaze == 0u, "the same mean gazes (cells differing)", diff_gaze);
-    check(diff_near == 0u, "the same read-outs at every cell centre, every mode (differing)",
-          diff_near);
+    dr_qh_check(diff_c == 0u && map_a.n_visited == core.map.n_visited,
+                "the same activations and visit counts (visited cells)", map_a.n_visited);
+    dr_qh_check(diff_gaze == 0u, "the same mean gazes (cells differing)", diff_gaze);
+    dr_qh_check(diff_near == 0u, "the same read-outs at every cell centre, every mode (differing)",
+                diff_near);
     memcpy(&map_b, &core.map, sizeof map_b); /* generation 1's map */
     dr_act_q16_t c[4] = { 60000, 1000, 1000, 3000 };
     (void)dr_map_update(&core.map, &ccfg.map, 0, -DR_Q16_RATIO(1, 2), c);
     uint32_t e0 = M.erases;
-    check(dr_persist_save(&st, &ccfg.map, &core.map, &gen) == 0 && gen == 2u,
-          "a second save (generation)", gen);
-    check(M.erases == e0 + 1u, "one sector erased per save", M.erases - e0);
+    dr_qh_check(dr_persist_save(&st, &ccfg.map, &core.map, &gen) == 0 && gen == 2u,
+                "a second save (generation)", gen);
+    dr_qh_check(M.erases == e0 + 1u, "one sector erased per save", M.erases - e0);
     /* torn third save: fail a program operation in the middle */
     M.fail_program_at = M.programs + 300u;
     (void)dr_map_update(&core.map, &ccfg.map, DR_Q16_RATIO(1, 2), -DR_Q16_RATIO(1, 2), c);
-    check(dr_persist_save(&st, &ccfg.map, &core.map, &gen) == DR_EPERSIST_IO,
-          "a torn save reports DR_EPERSIST_IO", 0);
+    dr_qh_check(dr_persist_save(&st, &ccfg.map, &core.map, &gen) == DR_EPERSIST_IO,
+                "a torn save reports DR_EPERSIST_IO", 0);
     M.fail_program_at = 0;
     memset(&map_a, 0, sizeof map_a);
-    check(dr_persist_load(&map_a, &ccfg.map, &st, &g2) == 0 && g2 == 2u,
-          "after the torn save the last good map loads (generation)", g2);
+    dr_qh_check(dr_persist_load(&map_a, &ccfg.map, &st, &g2) == 0 && g2 == 2u,
+                "after the torn save the last good map loads (generation)", g2);
     (void)map_b;
 
-    if (failures == 0u) {
-        hal_sh_puts("ALL PASS\n");
-        hal_sh_exit(0);
-    }
-    hal_sh_puts("FAILED ");
-    put_u(failures);
-    hal_sh_puts("\n");
-    hal_sh_exit(1);
+    dr_qh_finish();
 }

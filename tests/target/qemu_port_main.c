@@ -8,49 +8,26 @@
 #include "hal/cortexm/crt.h"
 #include "hal/cortexm/semihost.h"
 #include "hal/cortexm/systick.h"
+#include "tests/target/qemu_harness.h"
 
 static hal_systick_t st;
-static unsigned failures;
 
 void SysTick_Handler(void)
 {
     hal_systick_isr(&st);
 }
 
-static void put_u(uint32_t v)
-{
-    char d[11];
-    unsigned i = 10;
-    d[10] = '\0';
-    do {
-        d[--i] = (char)('0' + v % 10u);
-        v /= 10u;
-    } while (v && i);
-    hal_sh_puts(&d[i]);
-}
-
-static void check(int ok, const char *what, uint32_t value)
-{
-    hal_sh_puts(ok ? "pass " : "FAIL ");
-    hal_sh_puts(what);
-    hal_sh_puts(" ");
-    put_u(value);
-    hal_sh_puts("\n");
-    if (!ok)
-        failures++;
-}
-
 int main(void)
 {
-    check(hal_systick_init(&st, DR_MPS2_SYSCLK_HZ + 1u, 1000u) == HAL_EINVAL,
-          "init rejects a clock that is not whole MHz", 0);
-    check(hal_systick_init(&st, DR_MPS2_SYSCLK_HZ, 0u) == HAL_EINVAL, "init rejects 0 Hz", 0);
-    check(hal_systick_init(&st, DR_MPS2_SYSCLK_HZ, 7u) == HAL_EINVAL,
-          "init rejects a rate not dividing 1 MHz", 7);
-    check(hal_systick_init(&st, DR_MPS2_SYSCLK_HZ, 1u) == HAL_EINVAL,
-          "init rejects a reload above 2^24", 1);
-    check(hal_systick_init(&st, DR_MPS2_SYSCLK_HZ, 1000u) == HAL_OK, "init 1 kHz on 25 MHz",
-          st.reload);
+    dr_qh_check(hal_systick_init(&st, DR_MPS2_SYSCLK_HZ + 1u, 1000u) == HAL_EINVAL,
+                "init rejects a clock that is not whole MHz", 0);
+    dr_qh_check(hal_systick_init(&st, DR_MPS2_SYSCLK_HZ, 0u) == HAL_EINVAL, "init rejects 0 Hz", 0);
+    dr_qh_check(hal_systick_init(&st, DR_MPS2_SYSCLK_HZ, 7u) == HAL_EINVAL,
+                "init rejects a rate not dividing 1 MHz", 7);
+    dr_qh_check(hal_systick_init(&st, DR_MPS2_SYSCLK_HZ, 1u) == HAL_EINVAL,
+                "init rejects a reload above 2^24", 1);
+    dr_qh_check(hal_systick_init(&st, DR_MPS2_SYSCLK_HZ, 1000u) == HAL_OK, "init 1 kHz on 25 MHz",
+                st.reload);
     dr_mps2_timer_start();
     hal_clock_t clk = hal_systick_clock(&st);
 
@@ -67,36 +44,30 @@ int main(void)
     }
     uint32_t timer_us = (dr_mps2_timer_ticks() - t0) / (DR_MPS2_SYSCLK_HZ / 1000000u);
     uint32_t clock_us = dr_us_elapsed(prev, first);
-    check(backwards == 0u, "now_us never goes backwards (samples)", samples);
-    check(clock_us >= 30000u, "30 ms elapsed on the SysTick clock (us)", clock_us);
-    check(clock_us + 5u >= timer_us && clock_us <= timer_us + 5u,
-          "SysTick clock agrees with the CMSDK timer within 5 us (timer us)", timer_us);
-    check(st.ticks >= 29u && st.ticks <= 32u, "about one interrupt per ms (ticks)", st.ticks);
+    dr_qh_check(backwards == 0u, "now_us never goes backwards (samples)", samples);
+    dr_qh_check(clock_us >= 30000u, "30 ms elapsed on the SysTick clock (us)", clock_us);
+    dr_qh_check(clock_us + 5u >= timer_us && clock_us <= timer_us + 5u,
+                "SysTick clock agrees with the CMSDK timer within 5 us (timer us)", timer_us);
+    dr_qh_check(st.ticks >= 29u && st.ticks <= 32u, "about one interrupt per ms (ticks)", st.ticks);
 
     /* wait_until */
     dr_us_t target = hal_clock_now_us(&clk) + 5000u;
-    check(hal_clock_wait_until(&clk, target) == HAL_OK, "wait_until returns OK", 0);
+    dr_qh_check(hal_clock_wait_until(&clk, target) == HAL_OK, "wait_until returns OK", 0);
     dr_us_t after = hal_clock_now_us(&clk);
-    check((int32_t)(after - target) >= 0 && after - target < 1100u,
-          "wait_until wakes within a tick after the target (us late)", after - target);
+    dr_qh_check((int32_t)(after - target) >= 0 && after - target < 1100u,
+                "wait_until wakes within a tick after the target (us late)", after - target);
 
     /* ticks taken by the loop; a late loop counts overruns */
     (void)hal_systick_take(&st);
     uint32_t ov0 = st.overruns;
     (void)hal_clock_wait_until(&clk, hal_clock_now_us(&clk) + 3500u);
-    check(hal_systick_take(&st) == 1, "a pending tick is taken", 0);
-    check(st.overruns - ov0 >= 2u, "a late loop counts the ticks it missed", st.overruns - ov0);
-    check(hal_systick_take(&st) == 0, "nothing pending right after a take", 0);
+    dr_qh_check(hal_systick_take(&st) == 1, "a pending tick is taken", 0);
+    dr_qh_check(st.overruns - ov0 >= 2u, "a late loop counts the ticks it missed",
+                st.overruns - ov0);
+    dr_qh_check(hal_systick_take(&st) == 0, "nothing pending right after a take", 0);
 
     hal_log_t log = hal_sh_log();
     hal_log(&log, HAL_LOG_INFO, "semihosting log line, value", -42);
 
-    if (failures == 0u) {
-        hal_sh_puts("ALL PASS\n");
-        hal_sh_exit(0);
-    }
-    hal_sh_puts("FAILED ");
-    put_u(failures);
-    hal_sh_puts("\n");
-    hal_sh_exit(1);
+    dr_qh_finish();
 }

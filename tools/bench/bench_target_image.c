@@ -17,6 +17,7 @@
 #include "hal/cortexm/board/mps2_an386/mps2.h"
 #include "hal/cortexm/crt.h"
 #include "hal/cortexm/semihost.h"
+#include "tests/target/qemu_harness.h"
 
 #define Q(num, den) DR_Q16_RATIO(num, den)
 #define N_TICKS 9000u
@@ -24,24 +25,12 @@
 #define REPS 64u
 
 /* ---- output ---- */
-static void put_u(uint32_t v)
-{
-    char d[11];
-    unsigned i = 10;
-    d[10] = '\0';
-    do {
-        d[--i] = (char)('0' + v % 10u);
-        v /= 10u;
-    } while (v && i);
-    hal_sh_puts(&d[i]);
-}
-
 static void put_kv(const char *k, uint32_t v)
 {
     hal_sh_puts(" ");
     hal_sh_puts(k);
     hal_sh_puts("=");
-    put_u(v);
+    dr_qh_put_u(v);
 }
 
 /* ---- timing ---- */
@@ -331,26 +320,9 @@ static void bench_parts(void)
     hal_sh_puts("\n");
 }
 
-/* Stack high-water mark over the whole benchmark (every read-out, spreading included). */
-#define STACK_PAINT 0xC5C5C5C5u
-static void stack_paint(void)
-{
-    uint32_t sp;
-    __asm__ volatile("mov %0, sp" : "=r"(sp));
-    for (uint32_t *p = &_sstack; (uintptr_t)p < sp - 64u; p++)
-        *(volatile uint32_t *)p = STACK_PAINT;
-}
-static uint32_t stack_used(void)
-{
-    const uint32_t *p = &_sstack;
-    while ((uintptr_t)p < (uintptr_t)&_estack && *(const volatile uint32_t *)p == STACK_PAINT)
-        p++;
-    return (uint32_t)((uintptr_t)&_estack - (uintptr_t)p);
-}
-
 int main(void)
 {
-    stack_paint();
+    dr_qh_stack_paint(); /* the high-water mark over the whole benchmark (every read-out) */
     dr_mps2_timer_start();
     uint32_t a = t_now(), b = t_now();
     timer_overhead = b - a;
@@ -374,7 +346,7 @@ int main(void)
     bench_readout("local_linear", DR_READOUT_LOCAL_LINEAR, 0);
     bench_readout("local_linear+spread", DR_READOUT_LOCAL_LINEAR, 1);
     hal_sh_puts("stack");
-    put_kv("used_bytes", stack_used());
+    put_kv("used_bytes", dr_qh_stack_used());
     hal_sh_puts("\n");
     hal_sh_puts("done\n");
     hal_sh_exit(0);

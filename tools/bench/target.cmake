@@ -7,7 +7,8 @@
 #     RAM 24 KB with a 32x32 map). Run: build/<preset>/tools/bench/bench_target
 if(DR_TARGET_CORTEXM)
   if(TARGET dr_core)
-    add_executable(dr-qemu-bench ${PROJECT_SOURCE_DIR}/tools/bench/bench_target_image.c)
+    add_executable(dr-qemu-bench ${PROJECT_SOURCE_DIR}/tools/bench/bench_target_image.c
+                   ${PROJECT_SOURCE_DIR}/tests/target/qemu_harness.c)
     target_link_libraries(dr-qemu-bench PRIVATE dr_core)
     set_target_properties(dr-qemu-bench PROPERTIES
       RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tools/bench)
