@@ -32,4 +32,19 @@ void SysTick_Handler(void);
 
 int main(void);
 
+/* A vector table with n_irq IRQs (ARMv7-M): the initial stack pointer, then 15 system vectors
+ * (HAL_CM_SYSTEM_VECTORS), then n_irq IRQ handlers. Each board's vectors.c defines one. */
+#define HAL_CM_VECTOR_TABLE_T(n_irq)                                                               \
+    struct {                                                                                       \
+        uint32_t *sp;                                                                              \
+        hal_cm_handler_t vec[15 + (n_irq)];                                                        \
+    }
+
+/* The 15 system vectors (1 reset .. 15 SysTick; 7-10 and 13 reserved), the same on every
+ * board. */
+#define HAL_CM_SYSTEM_VECTORS                                                                      \
+    hal_cm_reset_handler, NMI_Handler, HardFault_Handler, MemManage_Handler, BusFault_Handler,     \
+        UsageFault_Handler, 0, 0, 0, 0, SVC_Handler, DebugMon_Handler, 0, PendSV_Handler,          \
+        SysTick_Handler
+
 #endif

@@ -8,17 +8,12 @@
 #define N_IRQ 32
 #define D hal_cm_default_handler
 
-typedef struct {
-    uint32_t *sp;
-    hal_cm_handler_t vec[15 + N_IRQ];
-} vector_table_t;
+typedef HAL_CM_VECTOR_TABLE_T(N_IRQ) vector_table_t;
 
 __attribute__((section(".isr_vector"), used)) static const vector_table_t vectors = {
     &_estack,
     {
-        hal_cm_reset_handler, NMI_Handler, HardFault_Handler, MemManage_Handler,
-        BusFault_Handler, UsageFault_Handler, 0, 0, 0, 0, SVC_Handler, DebugMon_Handler, 0,
-        PendSV_Handler, SysTick_Handler,
+        HAL_CM_SYSTEM_VECTORS,
         D, D, D, D, D, D, D, D,
         D, D, D, D, D, D, D, D,
         D, D, D, D, D, D, D, D,
