@@ -133,6 +133,12 @@ void dr_core_step(dr_core_out_t *out, const dr_core_cfg_t *cfg, dr_core_t *st,
 
     int all_q = st->safety.have_q == (1u << DR_N_JOINTS) - 1u;
     if (!st->faults) {
+        if (st->learn.job_kind != DR_LEARN_JOB_NONE) { /* a map job: one step per tick */
+            uint32_t before = st->learn.train_trials;
+            dr_learn_service(&st->learn, &st->ramp, &st->map, &cfg->learn, &cfg->map,
+                             in->now_us);
+            st->cnt.map_updates += st->learn.train_trials - before;
+        }
         dr_learn_step(&st->learn, &st->ramp, &cfg->learn, in->now_us, st->qd);
         if (all_q && !(st->learn.mode == DR_MODE_IDLE && st->learn.phase == DR_PHASE_REST)) {
             dr_field_torque(out->torque, &cfg->field, st->ramp.c, st->q, st->qd);

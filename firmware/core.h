@@ -86,7 +86,8 @@ int dr_core_init(dr_core_t *st, const dr_core_cfg_t *cfg);
 int dr_core_on_fixation(dr_core_t *st, const dr_core_cfg_t *cfg, const hal_fixation_t *fix);
 
 /* One control tick: watchdog, learning-loop timeouts, ramp (Eq. 11), field (Eq. 6), safety.
- * Also advances the map's nearest-index sweep (firmware/map.h). Pure: the same cfg, state and
+ * Also advances the map's nearest-index sweep (firmware/map.h) and the learning loop's map job
+ * (the local-linear read-out and spreading update over several ticks, learn.h). Pure: the same cfg, state and
  * inputs give the same outputs and state, bit for bit, on every platform. */
 void dr_core_step(dr_core_out_t *out, const dr_core_cfg_t *cfg, dr_core_t *st,
                   const dr_core_in_t *in);

@@ -124,6 +124,9 @@ void dr_learn_init(dr_learn_t *l, const dr_learn_cfg_t *cfg, dr_map_t *map,
     l->fix.accepted = l->fix.ignored = 0;
     l->fix.rej_kind = l->fix.rej_order = l->fix.rej_stale = 0;
     l->fix.rej_range = l->fix.rej_confidence = 0;
+    l->job_kind = DR_LEARN_JOB_NONE;
+    l->job_fresh = 0;
+    l->job.stage = DR_MAP_JOB_IDLE;
 }
 
 /* Enter a phase at the last tick's time. */
@@ -141,11 +144,37 @@ static void learn_request(dr_learn_t *l, uint8_t kind)
     l->t_request_us = l->now_us;
 }
 
-/* C = clamp(f^(q) + n, 0, 1) (Eq. 15), ramped from the current C (Eq. 11). */
+/* C = clamp(f + n, 0, 1) (Eq. 15), ramped from the current C (Eq. 11); phase REACH from now. */
+static void learn_issue_c(dr_learn_t *l, dr_ramp_t *ramp, const dr_learn_cfg_t *cfg,
+                          const dr_act_q16_t f[DR_N_PRIMS], const dr_act_q16_t n[DR_N_PRIMS])
+{
+    for (int m = 0; m < DR_N_PRIMS; m++)
+        l->c_issued[m] = dr_clamp32(dr_q16_add(f[m], n[m]), 0, DR_ACT_Q16_ONE);
+    dr_ramp_start(ramp, l->c_issued, cfg->reach_ramp_steps);
+    learn_enter(l, DR_PHASE_REACH);
+}
+
+/* C = f^(q) + n (Eq. 15) for a TARGET fixation (f = c_rest if the read-out fails): at once with
+ * the O(1) read-outs; with the local-linear one through a read-out job (REACH at once, C issued
+ * by dr_learn_service when the job is done). */
 static void learn_issue(dr_learn_t *l, dr_ramp_t *ramp, const dr_map_t *map, dr_prng_t *prng,
                         const dr_learn_cfg_t *cfg, const dr_map_cfg_t *mcfg,
                         const hal_fixation_t *fix, int noisy)
 {
+    l->target_pan = fix->pan;
+    l->target_tilt = fix->tilt;
+    if (mcfg->readout == DR_READOUT_LOCAL_LINEAR) {
+        if (noisy)
+            dr_prng_noise(l->job_noise, prng, cfg->noise_amp);
+        else
+            for (int m = 0; m < DR_N_PRIMS; m++)
+                l->job_noise[m] = 0;
+        dr_map_job_read(&l->job, map, mcfg, fix->pan, fix->tilt);
+        l->job_kind = DR_LEARN_JOB_ISSUE;
+        l->job_fresh = 1;
+        learn_enter(l, DR_PHASE_REACH);
+        return;
+    }
     dr_act_q16_t f[DR_N_PRIMS], n[DR_N_PRIMS];
     if (dr_map_read(f, map, mcfg, fix->pan, fix->tilt) < 0)
         for (int m = 0; m < DR_N_PRIMS; m++)
@@ -155,12 +184,7 @@ static void learn_issue(dr_learn_t *l, dr_ramp_t *ramp, const dr_map_t *map, dr_
     else
         for (int m = 0; m < DR_N_PRIMS; m++)
             n[m] = 0;
-    for (int m = 0; m < DR_N_PRIMS; m++)
-        l->c_issued[m] = dr_clamp32(dr_q16_add(f[m], n[m]), 0, DR_ACT_Q16_ONE);
-    l->target_pan = fix->pan;
-    l->target_tilt = fix->tilt;
-    dr_ramp_start(ramp, l->c_issued, cfg->reach_ramp_steps);
-    learn_enter(l, DR_PHASE_REACH);
+    learn_issue_c(l, ramp, cfg, f, n);
 }
 
 /* Trial record of the reach that just ended (section 3.3 steps 2-5). */
@@ -187,8 +211,52 @@ static void learn_trial(dr_learn_t *l, const hal_fixation_t *hand, int cell, uin
 /* Section 3.3 step 6: ramp to c_rest (Eq. 11), phase RETURN. */
 static void learn_start_return(dr_learn_t *l, dr_ramp_t *ramp, const dr_learn_cfg_t *cfg)
 {
+    l->job_kind = DR_LEARN_JOB_NONE;
     dr_ramp_start(ramp, cfg->c_rest, cfg->return_ramp_steps);
     learn_enter(l, DR_PHASE_RETURN);
+}
+
+/* The HAND fixation handled, the map updated at cell (< 0: no update): cell record, trial
+ * record (section 3.3 step 5), return to rest. */
+static void learn_hand_done(dr_learn_t *l, dr_ramp_t *ramp, const dr_learn_cfg_t *cfg,
+                            const dr_map_t *map, const hal_fixation_t *fix, int cell)
+{
+    uint16_t visits = 0;
+    if (cell >= 0) {
+        const dr_map_cell_t *mc = &map->cell[cell];
+        visits = mc->visits;
+        l->cell.index = (uint16_t)cell;
+        l->cell.visits = visits;
+        dr_map_cell_c(l->cell.c, mc);
+        l->cell_pending = 1;
+        l->train_trials++;
+    }
+    learn_trial(l, fix, cell, visits);
+    learn_start_return(l, ramp, cfg);
+}
+
+/* One job step; when done, the issue (TARGET) or the end of the HAND fixation. */
+void dr_learn_service(dr_learn_t *l, dr_ramp_t *ramp, dr_map_t *map, const dr_learn_cfg_t *cfg,
+                      const dr_map_cfg_t *mcfg, dr_us_t now_us)
+{
+    if (l->job_kind == DR_LEARN_JOB_NONE)
+        return;
+    l->now_us = now_us;
+    if (l->job_fresh) { /* started by this tick's fixation: its first step at the next tick */
+        l->job_fresh = 0;
+        return;
+    }
+    if (!dr_map_job_step(&l->job, map, mcfg))
+        return;
+    uint8_t kind = l->job_kind;
+    l->job_kind = DR_LEARN_JOB_NONE;
+    if (kind == DR_LEARN_JOB_ISSUE) {
+        if (l->job.rc < 0)
+            for (int m = 0; m < DR_N_PRIMS; m++)
+                l->job.c[m] = cfg->c_rest[m];
+        learn_issue_c(l, ramp, cfg, l->job.c, l->job_noise);
+    } else
+        learn_hand_done(l, ramp, cfg, map, &l->hand, l->job.rc);
 }
 
 /* Validation: kind, order, staleness, confidence, range (counted). */
@@ -244,23 +312,20 @@ int dr_learn_on_fixation(dr_learn_t *l, dr_ramp_t *ramp, dr_map_t *map, dr_prng_
             learn_issue(l, ramp, map, prng, cfg, mcfg, fix, l->mode == DR_MODE_TRAIN);
             used = 1;
         }
-    } else if (l->phase == DR_PHASE_LOOK_HAND) {
-        int cell = -1;
-        uint16_t visits = 0;
-        if (l->mode == DR_MODE_TRAIN) {
-            cell = dr_map_update(map, mcfg, fix->pan, fix->tilt, l->c_issued);
-            if (cell >= 0) {
-                const dr_map_cell_t *mc = &map->cell[cell];
-                visits = mc->visits;
-                l->cell.index = (uint16_t)cell;
-                l->cell.visits = visits;
-                dr_map_cell_c(l->cell.c, mc);
-                l->cell_pending = 1;
-                l->train_trials++;
-            }
+    } else if (l->phase == DR_PHASE_LOOK_HAND && l->job_kind == DR_LEARN_JOB_NONE) {
+        if (l->mode == DR_MODE_TRAIN && mcfg->spread_gain > 0 &&
+            mcfg->readout == DR_READOUT_LOCAL_LINEAR) {
+            /* the spreading's read-out and the spreading over the next ticks */
+            dr_map_job_update(&l->job, map, mcfg, fix->pan, fix->tilt, l->c_issued);
+            l->job_kind = DR_LEARN_JOB_UPDATE;
+            l->job_fresh = 1;
+            l->hand = *fix;
+        } else {
+            int cell = -1;
+            if (l->mode == DR_MODE_TRAIN)
+                cell = dr_map_update(map, mcfg, fix->pan, fix->tilt, l->c_issued);
+            learn_hand_done(l, ramp, cfg, map, fix, cell);
         }
-        learn_trial(l, fix, cell, visits);
-        learn_start_return(l, ramp, cfg);
         used = 1;
     }
     if (used)
@@ -314,6 +379,8 @@ void dr_learn_step(dr_learn_t *l, dr_ramp_t *ramp, const dr_learn_cfg_t *cfg, dr
                 learn_start_return(l, ramp, cfg);
             break;
         }
+        if (l->job_kind != DR_LEARN_JOB_NONE)
+            break; /* C not issued yet */
         if (learn_settled(l, ramp, cfg, qd) || in_phase >= cfg->settle_timeout_us) {
             l->settled = (uint8_t)(in_phase < cfg->settle_timeout_us);
             l->duration_us = in_phase;
@@ -322,7 +389,7 @@ void dr_learn_step(dr_learn_t *l, dr_ramp_t *ramp, const dr_learn_cfg_t *cfg, dr
         }
         break;
     case DR_PHASE_LOOK_HAND:
-        if (in_phase >= cfg->hand_timeout_us) {
+        if (l->job_kind == DR_LEARN_JOB_NONE && in_phase >= cfg->hand_timeout_us) {
             learn_trial(l, 0, -1, 0);
             learn_start_return(l, ramp, cfg);
         }
@@ -353,6 +420,7 @@ void dr_learn_enter_safe(dr_learn_t *l, dr_ramp_t *ramp)
 {
     const dr_act_q16_t zero[DR_N_PRIMS] = {0};
     dr_ramp_reset(ramp, zero);
+    l->job_kind = DR_LEARN_JOB_NONE;
     learn_enter(l, DR_PHASE_SAFE);
     l->gaze_request = 0;
 }

@@ -89,7 +89,24 @@ typedef struct {
     dr_fix_counters_t fix;
     hal_trial_t trial;
     hal_map_cell_t cell;
+    uint8_t job_kind;          /* DR_LEARN_JOB_*: the map job in progress */
+    uint8_t job_fresh;         /* the job was started by this tick's fixation */
+    dr_act_q16_t job_noise[DR_N_PRIMS]; /* Eq. 15 noise of the pending issue */
+    hal_fixation_t hand;       /* the HAND fixation of a pending update */
+    dr_map_job_t job;          /* local-linear read-out / spreading update over ticks */
 } dr_learn_t;
+
+/* Map jobs of the learning loop (dr_learn_service). With the local-linear read-out a TARGET
+ * fixation starts a read-out job instead of reading at once: the phase becomes REACH at once,
+ * the arm keeps its C until the job is done (a few ticks), then C = f^(q) + n is issued and
+ * ramped as usual (settling and its timeout count from then). In track mode a TARGET fixation
+ * during the job restarts it. With the local-linear read-out and residual spreading, a HAND
+ * fixation starts an update job: LOOK_HAND lasts until the map is updated, then the trial
+ * record and the return to rest follow. SAFE and the return to rest cancel a job. A job's
+ * first step is at the tick after the fixation's (that tick already pays for the fixation). */
+#define DR_LEARN_JOB_NONE 0u
+#define DR_LEARN_JOB_ISSUE 1u  /* the TARGET's read-out */
+#define DR_LEARN_JOB_UPDATE 2u /* the HAND's Eq. 16 update with spreading */
 
 /* Defaults (see the fields). c_rest and the reflexes come from dr_field_direction of postures
  * in field.h's geometry: rest q = (-1.231, 2.462) rad; reflexes at head (pan, tilt) =
@@ -117,6 +134,12 @@ int dr_learn_on_fixation(dr_learn_t *l, dr_ramp_t *ramp, dr_map_t *map, dr_prng_
  * settling and timeouts, moves between phases. Not called in SAFE. */
 void dr_learn_step(dr_learn_t *l, dr_ramp_t *ramp, const dr_learn_cfg_t *cfg, dr_us_t now_us,
                    const dr_radps_q16_t qd[DR_N_JOINTS]);
+
+/* Advance the map job (if any) by one dr_map_job_step at now_us, and when it is done issue
+ * the reach's C (ramp, REACH) or finish the HAND fixation (trial record, cell record, RETURN).
+ * Called once per control tick before dr_learn_step; not in SAFE. */
+void dr_learn_service(dr_learn_t *l, dr_ramp_t *ramp, dr_map_t *map, const dr_learn_cfg_t *cfg,
+                      const dr_map_cfg_t *mcfg, dr_us_t now_us);
 
 /* Request a mode change (dr_mode_t; unknown values are ignored). It is applied at the next
  * REST; in track mode the next dr_learn_step starts the return to rest. */

@@ -340,11 +340,141 @@ static int map_read_bilinear(dr_act_q16_t c[DR_N_PRIMS], const dr_map_t *map,
     return idx;
 }
 
-/* Local-linear regression of C/sum(C) on the mean gaze over the window (see map.h):
- * d(q) = d_mean + G (q - x_mean), G = Cxx^-1 Cxd; at the query (x = 0) the correction is
- * -x_mean^T Cxx^-1 Cxd = -(P Cxd + Q Cyd) / det with P = mx Cyy - my Cxy, Q = my Cxx - mx Cxy,
- * which is invariant to a common scale of the moments: they are not divided by the weight
- * sum (the ridge is scaled by it instead), only shifted right together to stay in range. */
+/* One window cell of the local-linear read-out: weight w = kernel(d^2) min(n_v, 16), gaze
+ * offset (x, y) from the query (Q14 cells), direction d = C/sum(C) (Q16), s = sum(C). Returns 0
+ * for a cell outside the grid, empty or with sum(C) = 0 (skipped). */
+static int map_ll_sample(int32_t *w, int32_t *x, int32_t *y, int32_t d[DR_N_PRIMS],
+                         int32_t *s_out, const dr_map_t *map, const dr_map_cfg_t *cfg,
+                         int32_t u, int32_t v, int iq, int jq, int di, int dj)
+{
+    int i = iq + di, j = jq + dj;
+    if (i < 0 || j < 0 || i >= cfg->n_pan || j >= cfg->n_tilt)
+        return 0;
+    const dr_map_cell_t *cell = &map->cell[j * cfg->n_pan + i];
+    int32_t s = 0;
+    for (int m = 0; m < DR_N_PRIMS; m++)
+        s += cell->c[m];
+    if (!cell->visits || s <= 0)
+        return 0;
+    uint16_t vis = cell->visits < MAP_LL_VISIT_CAP ? cell->visits : MAP_LL_VISIT_CAP;
+    *w = (int32_t)k_ll_kernel[di * di + dj * dj] * vis;
+    *x = i * Q14 + MAP_HALF_CELL + cell->gaze[0] - u; /* Q14 cells */
+    *y = j * Q14 + MAP_HALF_CELL + cell->gaze[1] - v;
+    for (int m = 0; m < DR_N_PRIMS; m++) {
+        /* round(c 2^16 / s) in 32 bits: c <= 65535, so c 2^16 < 2^32 */
+        uint32_t num = (uint32_t)cell->c[m] << 16, us = (uint32_t)s;
+        uint32_t q = num / us, r = num % us;
+        d[m] = (int32_t)(q + (2u * r >= us ? 1u : 0u)); /* Q16 */
+    }
+    *s_out = s;
+    return 1;
+}
+
+/* Add a sample to the first moments (W, w x, w y, w s, w d). */
+static void map_ll_add1(dr_map_ll_t *a, int32_t w, int32_t x, int32_t y,
+                        const int32_t d[DR_N_PRIMS], int32_t s)
+{
+    a->W += w;
+    a->sx += w * x;
+    a->sy += w * y;
+    a->ss += (int64_t)w * s;
+    for (int m = 0; m < DR_N_PRIMS; m++)
+        a->sd[m] += w * d[m];
+    a->n++;
+}
+
+/* Means: m = sum(w .) / W (x, y truncated, d and sum(C) rounded). */
+static void map_ll_means(dr_map_ll_t *a)
+{
+    a->mx = a->sx / a->W;
+    a->my = a->sy / a->W;
+    a->msum = (a->ss + a->W / 2) / a->W;
+    for (int m = 0; m < DR_N_PRIMS; m++)
+        a->md[m] = (a->sd[m] + a->W / 2) / a->W;
+}
+
+/* Solve, part 1: one common right shift brings every centred moment (in a->xx ..) under
+ * 2^20; det = Cxx Cyy - Cxy^2, P = mx Cyy - my Cxy, Q = my Cxx - mx Cxy; xd, yd shifted too. */
+static void map_ll_solve(dr_map_ll_t *a)
+{
+    uint64_t big = (uint64_t)(a->xx > a->yy ? a->xx : a->yy);
+    uint64_t a_cxy = (uint64_t)(a->xy < 0 ? -a->xy : a->xy);
+    big = a_cxy > big ? a_cxy : big;
+    for (int m = 0; m < DR_N_PRIMS; m++) {
+        uint64_t a1 = (uint64_t)(a->xd[m] < 0 ? -a->xd[m] : a->xd[m]);
+        uint64_t a2 = (uint64_t)(a->yd[m] < 0 ? -a->yd[m] : a->yd[m]);
+        big = a1 > big ? a1 : big;
+        big = a2 > big ? a2 : big;
+    }
+    int sh = 0;
+    while ((big >> sh) >= ((uint64_t)1 << 20))
+        sh++;
+    int64_t cxx = a->xx >> sh, cyy = a->yy >> sh, cxy = a->xy >> sh;
+    a->det = cxx * cyy - cxy * cxy; /* < 2^40 */
+    a->P = (int64_t)a->mx * cyy - (int64_t)a->my * cxy;
+    a->Q = (int64_t)a->my * cxx - (int64_t)a->mx * cxy;
+    for (int m = 0; m < DR_N_PRIMS; m++) {
+        a->xd[m] >>= sh;
+        a->yd[m] >>= sh;
+    }
+}
+
+/* Solve, part 2, primitive m: corr_m = -(P Cxd_m + Q Cyd_m) / det (Q16: d at the query minus
+ * d_mean; 0 if det <= 0). */
+static void map_ll_corr(dr_map_ll_t *a, int m)
+{
+    a->corr[m] = a->det > 0 ? -(a->P * a->xd[m] + a->Q * a->yd[m]) / a->det : 0;
+}
+
+/* Solve, part 3: shrink the correction so that no activation goes below zero, then C =
+ * direction / sum(direction) times the mean sum(C). Returns 0, or -1 if the direction sums to
+ * zero (the caller falls back on the nearest cell). */
+static int map_ll_out(dr_act_q16_t c[DR_N_PRIMS], const dr_map_ll_t *a)
+{
+    int64_t lam = 65536, pred[DR_N_PRIMS];
+    for (int m = 0; m < DR_N_PRIMS; m++) {
+        if (a->corr[m] < 0 && a->md[m] + a->corr[m] < 0) {
+            int64_t l = ((int64_t)a->md[m] * 65536) / -a->corr[m];
+            if (l < lam)
+                lam = l;
+        }
+    }
+    int64_t psum = 0;
+    for (int m = 0; m < DR_N_PRIMS; m++) {
+        pred[m] = a->md[m] + (a->corr[m] * lam) / 65536;
+        if (pred[m] < 0)
+            pred[m] = 0;
+        psum += pred[m];
+    }
+    if (psum <= 0)
+        return -1;
+    /* one division */
+    int64_t scale = (a->msum * 65536 + psum / 2) / psum; /* Q16 */
+    for (int m = 0; m < DR_N_PRIMS; m++) {
+        int64_t cm = (pred[m] * scale + 32768) >> 16;
+        c[m] = (dr_act_q16_t)(cm > DR_MAP_C_MAX ? DR_MAP_C_MAX : cm);
+    }
+    return 0;
+}
+
+/* Empty moments. */
+static void map_ll_clear(dr_map_ll_t *a)
+{
+    a->W = a->sx = a->sy = 0;
+    a->ss = a->xx = a->xy = a->yy = 0;
+    for (int m = 0; m < DR_N_PRIMS; m++) {
+        a->sd[m] = 0;
+        a->xd[m] = a->yd[m] = 0;
+    }
+    a->n = 0;
+}
+
+/* Local-linear regression of C/sum(C) on the mean gaze over the window (see map.h), in one
+ * call (the reference of the job below): d(q) = d_mean + G (q - x_mean), G = Cxx^-1 Cxd; at
+ * the query (x = 0) the correction is -x_mean^T Cxx^-1 Cxd = -(P Cxd + Q Cyd) / det with
+ * P = mx Cyy - my Cxy, Q = my Cxx - mx Cxy, which is invariant to a common scale of the
+ * moments: they are not divided by the weight sum (the ridge is scaled by it instead), only
+ * shifted right together to stay in range. */
 static int map_read_local_linear(dr_act_q16_t c[DR_N_PRIMS], const dr_map_t *map,
                                  const dr_map_cfg_t *cfg, int32_t u, int32_t v, int idx)
 {
@@ -355,110 +485,40 @@ static int map_read_local_linear(dr_act_q16_t c[DR_N_PRIMS], const dr_map_t *map
     int32_t x[sizeof w / sizeof w[0]], y[sizeof w / sizeof w[0]];
     int32_t d[sizeof w / sizeof w[0]][DR_N_PRIMS];
     int n = 0;
-    int32_t W = 0, sx = 0, sy = 0, sd[DR_N_PRIMS];
-    int64_t ss = 0;
-    for (int m = 0; m < DR_N_PRIMS; m++)
-        sd[m] = 0;
+    dr_map_ll_t a;
+    map_ll_clear(&a);
     for (int dj = -DR_MAP_LL_RADIUS; dj <= DR_MAP_LL_RADIUS; dj++) {
         for (int di = -DR_MAP_LL_RADIUS; di <= DR_MAP_LL_RADIUS; di++) {
-            int i = iq + di, j = jq + dj;
-            if (i < 0 || j < 0 || i >= cfg->n_pan || j >= cfg->n_tilt)
+            int32_t s;
+            if (!map_ll_sample(&w[n], &x[n], &y[n], d[n], &s, map, cfg, u, v, iq, jq, di, dj))
                 continue;
-            const dr_map_cell_t *cell = &map->cell[j * cfg->n_pan + i];
-            int32_t s = 0;
-            for (int m = 0; m < DR_N_PRIMS; m++)
-                s += cell->c[m];
-            if (!cell->visits || s <= 0)
-                continue;
-            uint16_t vis = cell->visits < MAP_LL_VISIT_CAP ? cell->visits : MAP_LL_VISIT_CAP;
-            w[n] = (int32_t)k_ll_kernel[di * di + dj * dj] * vis;
-            x[n] = i * Q14 + MAP_HALF_CELL + cell->gaze[0] - u; /* Q14 cells */
-            y[n] = j * Q14 + MAP_HALF_CELL + cell->gaze[1] - v;
-            for (int m = 0; m < DR_N_PRIMS; m++) {
-                /* round(c 2^16 / s) in 32 bits: c <= 65535, so c 2^16 < 2^32 */
-                uint32_t num = (uint32_t)cell->c[m] << 16, us = (uint32_t)s;
-                uint32_t q = num / us, r = num % us;
-                d[n][m] = (int32_t)(q + (2u * r >= us ? 1u : 0u)); /* Q16 */
-            }
-            W += w[n];
-            sx += w[n] * x[n];
-            sy += w[n] * y[n];
-            ss += (int64_t)w[n] * s;
-            for (int m = 0; m < DR_N_PRIMS; m++)
-                sd[m] += w[n] * d[n][m];
+            map_ll_add1(&a, w[n], x[n], y[n], d[n], s);
             n++;
         }
     }
     if (n == 0)
         return map_read_nearest(c, map, cfg, idx);
-    int32_t mx = sx / W, my = sy / W, md[DR_N_PRIMS];
-    int64_t msum = (ss + W / 2) / W;
-    for (int m = 0; m < DR_N_PRIMS; m++)
-        md[m] = (sd[m] + W / 2) / W;
+    map_ll_means(&a);
     /* centred second moments (units w Q28 and w Q30), ridge 0.1 cell^2 per unit weight */
-    int64_t cxx = (int64_t)MAP_LL_RIDGE_Q28 * W, cyy = cxx, cxy = 0;
-    int64_t cxd[DR_N_PRIMS], cyd[DR_N_PRIMS];
-    for (int m = 0; m < DR_N_PRIMS; m++)
-        cxd[m] = cyd[m] = 0;
+    a.xx = (int64_t)MAP_LL_RIDGE_Q28 * a.W;
+    a.yy = a.xx;
     for (int k = 0; k < n; k++) {
-        int32_t ex = x[k] - mx, ey = y[k] - my; /* < 2^17 */
-        int32_t wx = w[k] * ex, wy = w[k] * ey;  /* < 2^27 */
-        cxx += (int64_t)wx * ex;
-        cxy += (int64_t)wx * ey;
-        cyy += (int64_t)wy * ey;
+        int32_t ex = x[k] - a.mx, ey = y[k] - a.my; /* < 2^17 */
+        int32_t wx = w[k] * ex, wy = w[k] * ey;      /* < 2^27 */
+        a.xx += (int64_t)wx * ex;
+        a.xy += (int64_t)wx * ey;
+        a.yy += (int64_t)wy * ey;
         for (int m = 0; m < DR_N_PRIMS; m++) {
-            int32_t dd = d[k][m] - md[m];
-            cxd[m] += (int64_t)wx * dd;
-            cyd[m] += (int64_t)wy * dd;
+            int32_t dd = d[k][m] - a.md[m];
+            a.xd[m] += (int64_t)wx * dd;
+            a.yd[m] += (int64_t)wy * dd;
         }
     }
-    /* one common right shift brings every moment under 2^20 */
-    uint64_t big = (uint64_t)(cxx > cyy ? cxx : cyy);
-    uint64_t a_cxy = (uint64_t)(cxy < 0 ? -cxy : cxy);
-    big = a_cxy > big ? a_cxy : big;
-    for (int m = 0; m < DR_N_PRIMS; m++) {
-        uint64_t a1 = (uint64_t)(cxd[m] < 0 ? -cxd[m] : cxd[m]);
-        uint64_t a2 = (uint64_t)(cyd[m] < 0 ? -cyd[m] : cyd[m]);
-        big = a1 > big ? a1 : big;
-        big = a2 > big ? a2 : big;
-    }
-    int sh = 0;
-    while ((big >> sh) >= ((uint64_t)1 << 20))
-        sh++;
-    cxx >>= sh;
-    cyy >>= sh;
-    cxy >>= sh;
-    int64_t det = cxx * cyy - cxy * cxy; /* < 2^40 */
-    int64_t P = (int64_t)mx * cyy - (int64_t)my * cxy, Q = (int64_t)my * cxx - (int64_t)mx * cxy;
-    int64_t pred[DR_N_PRIMS], corr[DR_N_PRIMS];
-    for (int m = 0; m < DR_N_PRIMS; m++) {
-        int64_t a = cxd[m] >> sh, b = cyd[m] >> sh;
-        corr[m] = det > 0 ? -(P * a + Q * b) / det : 0; /* Q16: d at the query minus d_mean */
-    }
-    /* shrink the correction so that no activation goes below zero */
-    int64_t lam = 65536;
-    for (int m = 0; m < DR_N_PRIMS; m++) {
-        if (corr[m] < 0 && md[m] + corr[m] < 0) {
-            int64_t l = ((int64_t)md[m] * 65536) / -corr[m];
-            if (l < lam)
-                lam = l;
-        }
-    }
-    int64_t psum = 0;
-    for (int m = 0; m < DR_N_PRIMS; m++) {
-        pred[m] = md[m] + (corr[m] * lam) / 65536;
-        if (pred[m] < 0)
-            pred[m] = 0;
-        psum += pred[m];
-    }
-    if (psum <= 0)
+    map_ll_solve(&a);
+    for (int m = 0; m < DR_N_PRIMS; m++)
+        map_ll_corr(&a, m);
+    if (map_ll_out(c, &a))
         return map_read_nearest(c, map, cfg, idx);
-    /* C = direction / sum(direction) times the mean sum(C): one division */
-    int64_t scale = (msum * 65536 + psum / 2) / psum; /* Q16 */
-    for (int m = 0; m < DR_N_PRIMS; m++) {
-        int64_t cm = (pred[m] * scale + 32768) >> 16;
-        c[m] = (dr_act_q16_t)(cm > DR_MAP_C_MAX ? DR_MAP_C_MAX : cm);
-    }
     return idx;
 }
 
@@ -497,34 +557,20 @@ static int32_t map_blend(int32_t x, int32_t target, int32_t r)
     return (int32_t)(x + (p >= 0 ? p + 32768 : p - 32768) / 65536);
 }
 
-/* x + (target - x) / n, rounded to nearest. */
+/* x + (target - x) / n, rounded to nearest (32-bit: |x|, |target| <= 2^16, 1 <= n <= 65535). */
 static int32_t map_avg(int32_t x, int32_t target, int32_t n)
 {
-    int64_t d = (int64_t)target - x;
-    return (int32_t)(x + (d >= 0 ? d + n / 2 : d - n / 2) / n);
+    int32_t d = target - x;
+    return x + (d >= 0 ? d + n / 2 : d - n / 2) / n;
 }
 
-/* Eq. 16: f += max(1/n_v, floor) (C - f), mean gaze likewise, then residual spreading. */
-int dr_map_update(dr_map_t *map, const dr_map_cfg_t *cfg, dr_rad_q16_t pan, dr_rad_q16_t tilt,
-                  const dr_act_q16_t c[DR_N_PRIMS])
+/* Eq. 16 at the cell of the Q14 position (u, v) with the clamped sample cs: f += max(1/n_v,
+ * floor) (C - f), mean gaze likewise; the nearest index on a first visit. Returns the index. */
+static int map_update_cell(dr_map_t *map, const dr_map_cfg_t *cfg, int32_t u, int32_t v,
+                           const int32_t cs[DR_N_PRIMS])
 {
-    int32_t u, v;
-    if (map_pos(&u, &v, cfg, pan, tilt))
-        return DR_EMAP_RANGE;
     int ip = map_axis_index(u, cfg->n_pan), it = map_axis_index(v, cfg->n_tilt);
     int idx = it * cfg->n_pan + ip;
-    int32_t cs[DR_N_PRIMS], res[DR_N_PRIMS];
-    int spread = 0;
-    for (int m = 0; m < DR_N_PRIMS; m++)
-        cs[m] = dr_clamp32(c[m], 0, DR_MAP_C_MAX);
-    if (cfg->spread_gain > 0 && map->n_visited > 0) {
-        dr_act_q16_t f[DR_N_PRIMS];
-        if (dr_map_read(f, map, cfg, pan, tilt) >= 0) {
-            spread = 1;
-            for (int m = 0; m < DR_N_PRIMS; m++)
-                res[m] = cs[m] - f[m];
-        }
-    }
     dr_map_cell_t *cell = &map->cell[idx];
     int first = cell->visits == 0;
     if (cell->visits < 0xFFFFu)
@@ -549,35 +595,267 @@ int dr_map_update(dr_map_t *map, const dr_map_cfg_t *cfg, dr_rad_q16_t pan, dr_r
         map->n_visited++;
         map_add_nearest(map, cfg, idx);
     }
-    if (spread) {
-        int rad = cfg->spread_radius;
-        int64_t s2 = (int64_t)cfg->spread_sigma * cfg->spread_sigma / 65536; /* Q16 cells^2 */
-        /* g exp(-d^2 / (2 sigma^2)) for each squared distance d^2 = 0..2 rad^2, computed once */
-        int32_t kern[2 * 4 * 4 + 1];
-        int64_t per_d2 = ((int64_t)65536 * 65536) / (2 * s2 + 1); /* Q16 per cell^2 */
-        for (int d2 = 0; d2 <= 2 * rad * rad; d2++)
-            kern[d2] = -1;
-        for (int dj = -rad; dj <= rad; dj++) {
-            for (int di = -rad; di <= rad; di++) {
-                int i = ip + di, j = it + dj;
-                if ((di == 0 && dj == 0) || i < 0 || j < 0 || i >= cfg->n_pan ||
-                    j >= cfg->n_tilt)
-                    continue;
-                dr_map_cell_t *nb = &map->cell[j * cfg->n_pan + i];
-                if (!nb->visits)
-                    continue;
-                int d2 = di * di + dj * dj;
-                if (kern[d2] < 0)
-                    kern[d2] = dr_q16_mul(cfg->spread_gain,
-                                          dr_q16_exp_neg(dr_sat32(per_d2 * d2)));
-                dr_q16_t k = kern[d2];
-                for (int m = 0; m < DR_N_PRIMS; m++)
-                    nb->c[m] = (uint16_t)dr_clamp32(map_blend(nb->c[m], nb->c[m] + res[m], k),
-                                                    0, DR_MAP_C_MAX);
-            }
+    return idx;
+}
+
+/* Spreading exponent per cell^2: 1 / (2 sigma^2) (Q16). */
+static int64_t map_spread_per_d2(const dr_map_cfg_t *cfg)
+{
+    int64_t s2 = (int64_t)cfg->spread_sigma * cfg->spread_sigma / 65536; /* Q16 cells^2 */
+    return ((int64_t)65536 * 65536) / (2 * s2 + 1);
+}
+
+/* Residual spreading over window positions [p0, p1) of the (2 rad + 1)^2 window around cell
+ * idx: each visited neighbour k gets f_k += g exp(-d^2 / (2 sigma^2)) res; kern caches the
+ * gain per squared distance (-1 = not computed yet). */
+static void map_spread_range(dr_map_t *map, const dr_map_cfg_t *cfg, int idx,
+                             const int32_t res[DR_N_PRIMS], int32_t kern[2 * 4 * 4 + 1],
+                             int64_t per_d2, int p0, int p1)
+{
+    int rad = cfg->spread_radius, side = 2 * rad + 1;
+    int ip = idx % cfg->n_pan, it = idx / cfg->n_pan;
+    for (int p = p0; p < p1; p++) {
+        int di = p % side - rad, dj = p / side - rad;
+        int i = ip + di, j = it + dj;
+        if ((di == 0 && dj == 0) || i < 0 || j < 0 || i >= cfg->n_pan || j >= cfg->n_tilt)
+            continue;
+        dr_map_cell_t *nb = &map->cell[j * cfg->n_pan + i];
+        if (!nb->visits)
+            continue;
+        int d2 = di * di + dj * dj;
+        if (kern[d2] < 0)
+            kern[d2] = dr_q16_mul(cfg->spread_gain, dr_q16_exp_neg(dr_sat32(per_d2 * d2)));
+        dr_q16_t k = kern[d2];
+        for (int m = 0; m < DR_N_PRIMS; m++)
+            nb->c[m] = (uint16_t)dr_clamp32(map_blend(nb->c[m], nb->c[m] + res[m], k), 0,
+                                            DR_MAP_C_MAX);
+    }
+}
+
+/* Eq. 16: f += max(1/n_v, floor) (C - f), mean gaze likewise, then residual spreading. */
+int dr_map_update(dr_map_t *map, const dr_map_cfg_t *cfg, dr_rad_q16_t pan, dr_rad_q16_t tilt,
+                  const dr_act_q16_t c[DR_N_PRIMS])
+{
+    int32_t u, v;
+    if (map_pos(&u, &v, cfg, pan, tilt))
+        return DR_EMAP_RANGE;
+    int32_t cs[DR_N_PRIMS], res[DR_N_PRIMS];
+    int spread = 0;
+    for (int m = 0; m < DR_N_PRIMS; m++)
+        cs[m] = dr_clamp32(c[m], 0, DR_MAP_C_MAX);
+    if (cfg->spread_gain > 0 && map->n_visited > 0) {
+        dr_act_q16_t f[DR_N_PRIMS];
+        if (dr_map_read(f, map, cfg, pan, tilt) >= 0) {
+            spread = 1;
+            for (int m = 0; m < DR_N_PRIMS; m++)
+                res[m] = cs[m] - f[m];
         }
     }
+    int idx = map_update_cell(map, cfg, u, v, cs);
+    if (spread) {
+        int side = 2 * cfg->spread_radius + 1;
+        int32_t kern[2 * 4 * 4 + 1];
+        for (int d2 = 0; d2 < 2 * 4 * 4 + 1; d2++)
+            kern[d2] = -1;
+        map_spread_range(map, cfg, idx, res, kern, map_spread_per_d2(cfg), 0, side * side);
+    }
     return idx;
+}
+
+/* ---- jobs: the local-linear read-out and the spreading update over several steps ---- */
+
+/* Common start: position, cell; 0 or DR_EMAP_RANGE (job DONE). */
+static int map_job_begin(dr_map_job_t *job, const dr_map_cfg_t *cfg, dr_rad_q16_t pan,
+                         dr_rad_q16_t tilt, uint8_t update)
+{
+    job->update = update;
+    job->spread = 0;
+    job->pos = 0;
+    job->rc = 0;
+    for (int m = 0; m < DR_N_PRIMS; m++) {
+        job->c[m] = 0;
+        job->cs[m] = job->res[m] = 0;
+    }
+    map_ll_clear(&job->ll);
+    if (map_pos(&job->u, &job->v, cfg, pan, tilt)) {
+        job->stage = DR_MAP_JOB_DONE;
+        job->rc = DR_EMAP_RANGE;
+        job->idx = 0;
+        return DR_EMAP_RANGE;
+    }
+    job->idx = (uint16_t)(map_axis_index(job->v, cfg->n_tilt) * cfg->n_pan +
+                          map_axis_index(job->u, cfg->n_pan));
+    job->stage = DR_MAP_JOB_SUM;
+    return 0;
+}
+
+/* Read-out stages of a job, as map_read_local_linear but the second moments raw. */
+void dr_map_job_read(dr_map_job_t *job, const dr_map_t *map, const dr_map_cfg_t *cfg,
+                     dr_rad_q16_t pan, dr_rad_q16_t tilt)
+{
+    if (map_job_begin(job, cfg, pan, tilt, 0))
+        return;
+    if (map->n_visited == 0) {
+        job->stage = DR_MAP_JOB_DONE;
+        job->rc = DR_EMAP_EMPTY;
+    }
+}
+
+/* Update stages: the read-out (if spreading), Eq. 16, spreading. */
+void dr_map_job_update(dr_map_job_t *job, const dr_map_t *map, const dr_map_cfg_t *cfg,
+                       dr_rad_q16_t pan, dr_rad_q16_t tilt, const dr_act_q16_t c[DR_N_PRIMS])
+{
+    if (map_job_begin(job, cfg, pan, tilt, 1))
+        return;
+    for (int m = 0; m < DR_N_PRIMS; m++)
+        job->cs[m] = dr_clamp32(c[m], 0, DR_MAP_C_MAX);
+    if (!(cfg->spread_gain > 0 && map->n_visited > 0)) {
+        job->stage = DR_MAP_JOB_UPDATE;
+    } else if (cfg->readout != DR_READOUT_LOCAL_LINEAR) {
+        /* the O(1) read-outs at once */
+        job->rc = dr_map_read(job->c, map, cfg, pan, tilt);
+        job->stage = DR_MAP_JOB_OUT;
+        job->pos = 1; /* read-out done */
+    }
+}
+
+/* The read-out finished with rc (a cell index or an error): DONE, or on to the update. */
+static void map_job_read_done(dr_map_job_t *job, int rc)
+{
+    job->rc = rc;
+    if (!job->update) {
+        job->stage = DR_MAP_JOB_DONE;
+        return;
+    }
+    if (rc >= 0) {
+        job->spread = 1;
+        for (int m = 0; m < DR_N_PRIMS; m++)
+            job->res[m] = job->cs[m] - job->c[m];
+    }
+    job->stage = DR_MAP_JOB_UPDATE;
+}
+
+/* One stage's share of work (map.h). */
+int dr_map_job_step(dr_map_job_t *job, dr_map_t *map, const dr_map_cfg_t *cfg)
+{
+    dr_map_ll_t *a = &job->ll;
+    const int side = 2 * DR_MAP_LL_RADIUS + 1;
+    switch (job->stage) {
+    case DR_MAP_JOB_SUM: {
+        /* raw moments: the centred ones follow exactly, sum w (x - mx)(y - my) = sum w x y
+         * - my sum w x - mx sum w y + mx my W in integers (no rounding) */
+        int iq = job->idx % cfg->n_pan, jq = job->idx / cfg->n_pan;
+        int end = job->pos + (int)DR_MAP_JOB_CELLS_PER_STEP;
+        if (end > side * side)
+            end = side * side;
+        for (int p = job->pos; p < end; p++) {
+            int32_t w, x, y, d[DR_N_PRIMS], s;
+            if (!map_ll_sample(&w, &x, &y, d, &s, map, cfg, job->u, job->v, iq, jq,
+                               p % side - DR_MAP_LL_RADIUS, p / side - DR_MAP_LL_RADIUS))
+                continue;
+            map_ll_add1(a, w, x, y, d, s);
+            int32_t wx = w * x, wy = w * y; /* < 2^26 */
+            a->xx += (int64_t)wx * x;
+            a->xy += (int64_t)wx * y;
+            a->yy += (int64_t)wy * y;
+            for (int m = 0; m < DR_N_PRIMS; m++) {
+                a->xd[m] += (int64_t)wx * d[m];
+                a->yd[m] += (int64_t)wy * d[m];
+            }
+        }
+        job->pos = (uint8_t)end;
+        if (end >= side * side) {
+            job->pos = 0;
+            if (a->n == 0)
+                map_job_read_done(job, map_read_nearest(job->c, map, cfg, job->idx));
+            else
+                job->stage = DR_MAP_JOB_CENTRE;
+        }
+        return 0;
+    }
+    case DR_MAP_JOB_CENTRE: {
+        map_ll_means(a);
+        int64_t W = a->W, mx = a->mx, my = a->my, sx = a->sx, sy = a->sy;
+        a->xx = (int64_t)MAP_LL_RIDGE_Q28 * W + a->xx - 2 * mx * sx + mx * mx * W;
+        a->yy = (int64_t)MAP_LL_RIDGE_Q28 * W + a->yy - 2 * my * sy + my * my * W;
+        a->xy = a->xy - my * sx - mx * sy + mx * my * W;
+        for (int m = 0; m < DR_N_PRIMS; m++) {
+            int64_t md = a->md[m], sd = a->sd[m];
+            a->xd[m] = a->xd[m] - md * sx - mx * sd + mx * md * W;
+            a->yd[m] = a->yd[m] - md * sy - my * sd + my * md * W;
+        }
+        job->stage = DR_MAP_JOB_SOLVE;
+        return 0;
+    }
+    case DR_MAP_JOB_SOLVE:
+        map_ll_solve(a);
+        job->stage = DR_MAP_JOB_CORR;
+        job->pos = 0;
+        return 0;
+    case DR_MAP_JOB_CORR:
+        map_ll_corr(a, job->pos);
+        map_ll_corr(a, job->pos + 1);
+        job->pos = (uint8_t)(job->pos + 2);
+        if (job->pos >= DR_N_PRIMS) {
+            job->pos = 0;
+            job->stage = DR_MAP_JOB_OUT;
+        }
+        return 0;
+    case DR_MAP_JOB_OUT:
+        if (job->pos) /* an O(1) read-out of an update job: job->rc already holds it */
+            map_job_read_done(job, job->rc);
+        else if (map_ll_out(job->c, a))
+            map_job_read_done(job, map_read_nearest(job->c, map, cfg, job->idx));
+        else
+            map_job_read_done(job, job->idx);
+        job->pos = 0;
+        return job->stage == DR_MAP_JOB_DONE;
+    case DR_MAP_JOB_UPDATE:
+        job->rc = map_update_cell(map, cfg, job->u, job->v, job->cs);
+        if (job->spread) {
+            for (int d2 = 0; d2 < 2 * 4 * 4 + 1; d2++)
+                job->kern[d2] = -1;
+            job->per_d2 = map_spread_per_d2(cfg);
+            job->pos = 0;
+            job->stage = DR_MAP_JOB_KERN;
+            return 0;
+        }
+        job->stage = DR_MAP_JOB_DONE;
+        return 1;
+    case DR_MAP_JOB_KERN: {
+        /* g exp(-d^2 / (2 sigma^2)) for every d^2 = a^2 + b^2 > 0 of the window, 2 per step
+         * (the one-shot computes the same values as it meets them) */
+        int r1 = cfg->spread_radius + 1, done = 0;
+        while (job->pos < r1 * r1 && done < 2) {
+            int ia = job->pos / r1, ib = job->pos % r1, d2 = ia * ia + ib * ib;
+            job->pos++;
+            if (d2 == 0 || job->kern[d2] >= 0)
+                continue;
+            job->kern[d2] = dr_q16_mul(cfg->spread_gain,
+                                       dr_q16_exp_neg(dr_sat32(job->per_d2 * d2)));
+            done++;
+        }
+        if (job->pos >= r1 * r1) {
+            job->pos = 0;
+            job->stage = DR_MAP_JOB_SPREAD;
+        }
+        return 0;
+    }
+    case DR_MAP_JOB_SPREAD: {
+        int n = (2 * cfg->spread_radius + 1) * (2 * cfg->spread_radius + 1);
+        int end = job->pos + (int)DR_MAP_JOB_SPREAD_PER_STEP;
+        if (end > n)
+            end = n;
+        map_spread_range(map, cfg, job->rc, job->res, job->kern, job->per_d2, job->pos, end);
+        job->pos = (uint8_t)end;
+        if (end < n)
+            return 0;
+        job->stage = DR_MAP_JOB_DONE;
+        return 1;
+    }
+    default:
+        return 1;
+    }
 }
 
 /* Cell idx = C with visits (reflexes, section 3.1), gaze at its centre. */

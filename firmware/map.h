@@ -25,6 +25,11 @@
  * reads are exact at any time and no control tick does O(cells) work (a second new cell within
  * one sweep finishes the first sweep at once).
  *
+ * The local-linear read-out costs ~8,000 Cortex-M4 instructions in one call, over the control
+ * tick's budget: dr_map_job_read / dr_map_job_update / dr_map_job_step do the same work (the
+ * read-out, and dr_map_update with its spreading) in steps of a few hundred instructions, with
+ * bit-identical results; the learning loop runs one step per control tick (learn.h).
+ *
  * Storage: 16 bytes per cell (C as Q0.16 uint16, visits uint16, mean gaze as int16 offsets
  * from the cell centre in Q1.14 cell widths, nearest index uint16): 16 KB at 32x32. */
 #ifndef DR_MAP_H
@@ -87,6 +92,60 @@ typedef struct {
 /* Cells of the nearest-index sweep dr_core_step advances per control tick. */
 #define DR_MAP_SWEEP_PER_TICK 4u
 
+/* Window cells a map job (below) accumulates per dr_map_job_step call, and neighbours it
+ * spreads to per call (each ~250 and ~150 Cortex-M4 instructions). */
+#define DR_MAP_JOB_CELLS_PER_STEP 2u
+#define DR_MAP_JOB_SPREAD_PER_STEP 4u
+
+/* Local-linear moments of a map job (map.c's; here for the job's storage): raw weighted sums
+ * over the window while accumulating, centred (ridge included) once solved. */
+typedef struct {
+    int32_t W, sx, sy, sd[DR_N_PRIMS]; /* sum w, w x, w y, w d (Q14 cells, Q16 directions) */
+    int64_t ss;                         /* sum w sum(C) */
+    int64_t xx, xy, yy, xd[DR_N_PRIMS], yd[DR_N_PRIMS]; /* second moments */
+    int32_t mx, my, md[DR_N_PRIMS];    /* weighted means */
+    int64_t msum;                       /* weighted mean of sum(C) (Q16) */
+    int64_t det, P, Q, corr[DR_N_PRIMS]; /* the 2x2 solve and the correction (Q16) */
+    uint8_t n;                          /* visited cells in the window */
+} dr_map_ll_t;
+
+/* Job stages, in order (a read-out job ends after OUT; an update job without spreading goes
+ * from SUM's start straight to UPDATE). */
+#define DR_MAP_JOB_IDLE 0u   /* no job */
+#define DR_MAP_JOB_SUM 1u    /* accumulating the window, DR_MAP_JOB_CELLS_PER_STEP per step */
+#define DR_MAP_JOB_CENTRE 2u /* means and centred moments */
+#define DR_MAP_JOB_SOLVE 3u  /* common shift, determinant */
+#define DR_MAP_JOB_CORR 4u   /* correction, 2 primitives per step */
+#define DR_MAP_JOB_OUT 5u    /* shrink and scale: the read-out is ready after this */
+#define DR_MAP_JOB_UPDATE 6u /* Eq. 16 at the sample's cell */
+#define DR_MAP_JOB_KERN 7u   /* spreading kernel, 2 squared distances per step */
+#define DR_MAP_JOB_SPREAD 8u /* residual spreading, DR_MAP_JOB_SPREAD_PER_STEP per step */
+#define DR_MAP_JOB_DONE 9u   /* finished: .rc, .c */
+#define DR_MAP_JOB_STAGES 10u
+
+/* A local-linear read-out (or an Eq. 16 update with residual spreading, which reads out
+ * first) spread over several calls of dr_map_job_step, so that no control tick pays for the
+ * whole (2 R + 1)^2 window: the results are bit-identical to dr_map_read_with(...,
+ * DR_READOUT_LOCAL_LINEAR) and to dr_map_update of the map as it is while the job runs. The
+ * map must not be changed by anything else while a job runs (the learning loop guarantees it;
+ * a caller restarts the job otherwise). Caller-owned storage, no pointers kept. */
+typedef struct {
+    uint8_t stage;   /* DR_MAP_JOB_* */
+    uint8_t update;  /* 1: an update job (read-out, Eq. 16, spreading) */
+    uint8_t pos;     /* next window position (SUM, SPREAD) or primitive (CORR) */
+    uint8_t spread;  /* update job: the read-out succeeded, spread its residual */
+    uint16_t idx;    /* the query's cell */
+    int32_t u, v;    /* the query's position (Q14 cell widths) */
+    int32_t cs[DR_N_PRIMS];  /* update job: the sample C clamped to [0, 1] (Q16) */
+    int32_t res[DR_N_PRIMS]; /* update job: residual C - f^(q) (Q16) */
+    int32_t kern[2 * 4 * 4 + 1]; /* spreading kernel per squared distance, -1 = not yet */
+    int64_t per_d2;          /* spreading exponent per cell^2 (Q16) */
+    int rc;                  /* DONE: read-out's return (cell index or DR_EMAP_*), or the
+                                update's (updated cell index or DR_EMAP_RANGE) */
+    dr_act_q16_t c[DR_N_PRIMS]; /* DONE: the read-out f^(q) (activations, Q15.16) */
+    dr_map_ll_t ll;
+} dr_map_job_t;
+
 /* Defaults: 32x32, pan [-1.2, 1.2] rad, tilt [-1.4, -0.3] rad, nearest read-out, no floor,
  * no spreading (gain 0.2, sigma 1.5 cells, radius 3 when turned on). */
 void dr_map_cfg_default(dr_map_cfg_t *cfg);
@@ -138,6 +197,22 @@ uint16_t dr_map_nearest(const dr_map_t *map, const dr_map_cfg_t *cfg, uint16_t i
 
 /* Advance the pending nearest-index sweep by up to max_cells cells (see above). */
 void dr_map_service(dr_map_t *map, const dr_map_cfg_t *cfg, uint32_t max_cells);
+
+/* Start a read-out job at (pan, tilt) (rad) with the local-linear read-out. Errors and the
+ * empty map finish it at once (job->rc = DR_EMAP_RANGE or DR_EMAP_EMPTY, c zeroed). */
+void dr_map_job_read(dr_map_job_t *job, const dr_map_t *map, const dr_map_cfg_t *cfg,
+                     dr_rad_q16_t pan, dr_rad_q16_t tilt);
+
+/* Start an update job: dr_map_update(map, cfg, pan, tilt, c) in steps (the read-out for the
+ * residual spreading with cfg->readout: local-linear in steps, the O(1) ones at once; then
+ * Eq. 16; then the spreading). Out of range: finished at once with rc DR_EMAP_RANGE. */
+void dr_map_job_update(dr_map_job_t *job, const dr_map_t *map, const dr_map_cfg_t *cfg,
+                       dr_rad_q16_t pan, dr_rad_q16_t tilt, const dr_act_q16_t c[DR_N_PRIMS]);
+
+/* One step of a job: one stage's share of work (at most DR_MAP_JOB_CELLS_PER_STEP window
+ * cells, or one part of the solve). An update job writes the map. Returns 1 when the job is
+ * DONE (or IDLE), 0 while it runs. Pass the map and cfg the job was started with. */
+int dr_map_job_step(dr_map_job_t *job, dr_map_t *map, const dr_map_cfg_t *cfg);
 
 /* The cell's C as Q15.16 activations. */
 void dr_map_cell_c(dr_act_q16_t c[DR_N_PRIMS], const dr_map_cell_t *cell);

@@ -2,7 +2,8 @@
  * here in double precision (inertia 0.05 kg m^2 and viscous friction 0.5 N m s/rad per joint,
  * no coupling): a training trial end to end with its gaze requests, trial and cell records;
  * the feedback watchdog, the joint-limit fault, app faults, latching and clearing; torque
- * saturation; evaluate and idle; status counters; bit-for-bit determinism; configuration. */
+ * saturation; evaluate and idle; status counters; bit-for-bit determinism; configuration; the
+ * local-linear learner's map jobs against the one-shot read-out and update. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -287,10 +288,95 @@ static void test_modes(void)
     CHECK_EQ(dr_core_on_fixation(&g_core, &g_cfg, 0), DR_ECFG_NULL);
 }
 
+/* the local-linear learner with spreading through dr_core_step: the map jobs run one step per
+ * tick; the trial's C is the one-shot read-out + noise (evaluate: the read-out exactly), the
+ * map after the HAND fixation is the one-shot dr_map_update's, records and counters as usual */
+static void test_local_linear(void)
+{
+    static dr_map_t ref_map;
+    reset();
+    g_cfg.map.readout = DR_READOUT_LOCAL_LINEAR;
+    g_cfg.map.spread_gain = DR_Q16_RATIO(2, 10);
+    g_cfg.map.lr_floor = DR_Q16_RATIO(1, 20);
+    CHECK_EQ(dr_core_init(&g_core, &g_cfg), 0);
+    for (int i = 0; i < 200; i++)
+        tick();
+    for (int trial = 0; trial < 2; trial++) {
+        if (trial == 1) {
+            dr_core_set_mode(&g_core, DR_MODE_EVALUATE);
+            tick();
+        }
+        const dr_rad_q16_t tp = g_cfg.learn.reflex_pan[1] + DR_Q16_RATIO(4, 100) * trial;
+        const dr_rad_q16_t tt = g_cfg.learn.reflex_tilt[1];
+        dr_act_q16_t f[DR_N_PRIMS], n[DR_N_PRIMS];
+        CHECK(dr_map_read(f, &g_core.map, &g_cfg.map, tp, tt) >= 0);
+        dr_prng_t p = g_core.prng;
+        dr_prng_noise(n, &p, trial == 0 ? g_cfg.learn.noise_amp : 0);
+        CHECK_EQ(fix(HAL_FIX_TARGET, tp, tt), 1);
+        int k = 0;
+        while (g_core.learn.job_kind != DR_LEARN_JOB_NONE && k < 100) {
+            tick();
+            k++;
+        }
+        CHECK(k > 2 && k < 100);
+        for (int m = 0; m < DR_N_PRIMS; m++)
+            CHECK_EQ(g_core.learn.c_issued[m], dr_clamp32(f[m] + n[m], 0, DR_ACT_Q16_ONE));
+        CHECK(run_until_phase(DR_PHASE_LOOK_HAND, 4000) > 0);
+        dr_rad_q16_t hp = tp - DR_Q16_RATIO(1, 20), ht = tt + DR_Q16_RATIO(1, 50);
+        ref_map = g_core.map;
+        int cell = trial == 0 ? dr_map_update(&ref_map, &g_cfg.map, hp, ht,
+                                              g_core.learn.c_issued)
+                              : -1;
+        CHECK_EQ(fix(HAL_FIX_HAND, hp, ht), 1);
+        int trials = g_trials;
+        k = 0;
+        while (g_trials == trials && k < 100) {
+            tick();
+            k++;
+        }
+        printf("core: local-linear trial %d: record %d ticks after the HAND fixation\n", trial,
+               k);
+        CHECK(trial == 0 ? k > 10 : k == 1);
+        /* the same cells (the nearest-index sweep advanced meanwhile: compare its reads) */
+        int same = g_core.map.n_visited == ref_map.n_visited;
+        for (uint16_t i = 0; i < g_cfg.map.n_pan * g_cfg.map.n_tilt; i++) {
+            const dr_map_cell_t *a = &g_core.map.cell[i], *b = &ref_map.cell[i];
+            same &= memcmp(a->c, b->c, sizeof a->c) == 0 && a->visits == b->visits &&
+                    a->gaze[0] == b->gaze[0] && a->gaze[1] == b->gaze[1] &&
+                    dr_map_nearest(&g_core.map, &g_cfg.map, i) ==
+                        dr_map_nearest(&ref_map, &g_cfg.map, i);
+        }
+        CHECK(same);
+        CHECK_EQ(g_last_trial.updated, trial == 0);
+        CHECK_EQ(g_cells, 1);
+        if (trial == 0) {
+            CHECK_EQ(g_last_cell.index, cell);
+            CHECK_EQ(g_last_trial.cell, cell);
+        }
+        CHECK_EQ(g_core.cnt.map_updates, 1u);
+        CHECK_EQ(g_core.learn.phase, DR_PHASE_RETURN);
+        CHECK(run_until_phase(DR_PHASE_REST, 4000) > 0);
+    }
+    /* a fault mid-job: SAFE cancels the job, no update */
+    dr_core_set_mode(&g_core, DR_MODE_TRAIN);
+    tick();
+    CHECK_EQ(fix(HAL_FIX_TARGET, g_cfg.learn.reflex_pan[0], g_cfg.learn.reflex_tilt[0]), 1);
+    tick();
+    g_app_faults = DR_FAULT_DRIVER_ERROR;
+    tick();
+    g_app_faults = 0;
+    CHECK_EQ(g_core.learn.phase, DR_PHASE_SAFE);
+    CHECK_EQ(g_core.learn.job_kind, DR_LEARN_JOB_NONE);
+}
+
 /* same inputs -> same outputs, bit for bit (what the target tests compare across platforms) */
-static void test_determinism(void)
+static void test_determinism(int local_linear)
 {
     dr_core_cfg_default(&g_cfg);
+    if (local_linear) { /* the map jobs too */
+        g_cfg.map.readout = DR_READOUT_LOCAL_LINEAR;
+        g_cfg.map.spread_gain = DR_Q16_RATIO(2, 10);
+    }
     CHECK_EQ(dr_core_init(&g_core, &g_cfg), 0);
     CHECK_EQ(dr_core_init(&g_core2, &g_cfg), 0);
     uint32_t x = 99u, diff = 0;
@@ -406,7 +492,9 @@ int main(void)
     test_watchdog();
     test_faults();
     test_modes();
-    test_determinism();
+    test_local_linear();
+    test_determinism(0);
+    test_determinism(1);
     test_bad_inputs();
     test_cfg();
     return dr_test_end();

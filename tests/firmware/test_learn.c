@@ -1,7 +1,9 @@
 /* test_learn.c: firmware/learn.c, the learning loop of section 3.3 as a state machine, driven
  * tick by tick at 1 kHz with joint speeds given by the test: transitions, gaze requests,
  * settling and its timeout, the HAND timeout, evaluate and track modes, fixation rejections,
- * the ATNR start (section 3.1). */
+ * the ATNR start (section 3.1); with the local-linear learner, the read-out and spreading
+ * update as map jobs over several ticks against the one-shot functions (train, evaluate, track
+ * with a new target mid-job). */
 #include <stdio.h>
 #include <string.h>
 
@@ -25,6 +27,7 @@ static const dr_radps_q16_t k_still[2] = {0, 0};
 static void tick(const dr_radps_q16_t qd[2])
 {
     g_now += 1000u;
+    dr_learn_service(&g_l, &g_ramp, &g_map, &g_cfg.learn, &g_cfg.map, g_now); /* as core.c */
     dr_learn_step(&g_l, &g_ramp, &g_cfg.learn, g_now, qd);
     if (g_l.gaze_request) {
         g_gaze = g_l.gaze_request;
@@ -256,6 +259,150 @@ static void test_track(void)
     CHECK_EQ(g_l.phase, DR_PHASE_REST);
 }
 
+/* set up the local-linear learner with spreading (train) and a few cells near the targets */
+static void reset_ll(void)
+{
+    reset();
+    g_cfg.map.readout = DR_READOUT_LOCAL_LINEAR;
+    g_cfg.map.spread_gain = DR_Q16_RATIO(2, 10);
+    g_cfg.map.lr_floor = DR_Q16_RATIO(1, 20);
+    for (int k = 0; k < 12; k++) {
+        dr_act_q16_t c[DR_N_PRIMS] = {DR_Q16_RATIO(3, 10) + 900 * k, DR_Q16_RATIO(2, 10),
+                                      DR_Q16_RATIO(25, 100) - 700 * k, DR_Q16_RATIO(1, 10)};
+        (void)dr_map_update(&g_map, &g_cfg.map, DR_Q16_RATIO(30 + 7 * k, 100),
+                            -DR_Q16_RATIO(80 + (k % 4) * 3, 100), c);
+    }
+}
+
+/* ticks until the map job is done (-1 after max) */
+static int run_job(int max)
+{
+    for (int i = 1; i <= max; i++) {
+        tick(k_still);
+        if (g_l.job_kind == DR_LEARN_JOB_NONE)
+            return i;
+    }
+    return -1;
+}
+
+/* local-linear learner: the TARGET's read-out and the HAND's spreading update run as map jobs
+ * over several ticks; C issued = one-shot read-out + noise, map = one-shot dr_map_update */
+static void test_ll_train(void)
+{
+    static dr_map_t ref_map;
+    reset_ll();
+    const dr_rad_q16_t tp = DR_Q16_RATIO(55, 100), tt = -DR_Q16_RATIO(82, 100);
+    dr_act_q16_t f[DR_N_PRIMS], n[DR_N_PRIMS], c0[DR_N_PRIMS];
+    CHECK(dr_map_read(f, &g_map, &g_cfg.map, tp, tt) >= 0); /* the one-shot reference */
+    dr_prng_t p = g_prng;
+    dr_prng_noise(n, &p, g_cfg.learn.noise_amp);
+    memcpy(c0, g_ramp.c, sizeof c0);
+    CHECK_EQ(fix(HAL_FIX_TARGET, tp, tt), 1);
+    CHECK_EQ(g_l.phase, DR_PHASE_REACH);
+    CHECK_EQ(g_l.job_kind, DR_LEARN_JOB_ISSUE);
+    CHECK_EQ(fix(HAL_FIX_TARGET, tp, tt), 0); /* train: one target per reach */
+    int nt = run_job(100);
+    printf("learn: local-linear C issued after %d ticks\n", nt);
+    CHECK(nt > 2 && nt <= 25);
+    CHECK(memcmp(c0, g_ramp.c_init, sizeof c0) == 0); /* the arm held its C meanwhile */
+    for (int m = 0; m < DR_N_PRIMS; m++)
+        CHECK_EQ(g_l.c_issued[m], dr_clamp32(f[m] + n[m], 0, DR_ACT_Q16_ONE));
+    CHECK_EQ(g_l.t_phase_us, g_now); /* the reach (and its timeout) counts from the issue */
+    CHECK(memcmp(g_ramp.c_final, g_l.c_issued, sizeof f) == 0);
+    CHECK_EQ(g_ramp.step, 1u);
+    /* settles as usual */
+    g_gaze = 0;
+    CHECK(run_until(DR_PHASE_LOOK_HAND, 3000, k_still) > 0);
+    CHECK_EQ(g_gaze, 1 + HAL_GAZE_HAND);
+    const dr_rad_q16_t hp = tp + DR_Q16_RATIO(3, 100), ht = tt - DR_Q16_RATIO(2, 100);
+    ref_map = g_map;
+    int ref_cell = dr_map_update(&ref_map, &g_cfg.map, hp, ht, g_l.c_issued);
+    CHECK_EQ(fix(HAL_FIX_HAND, hp, ht), 1);
+    CHECK_EQ(g_l.job_kind, DR_LEARN_JOB_UPDATE);
+    CHECK(!g_l.trial_pending);
+    CHECK_EQ(fix(HAL_FIX_HAND, hp, ht), 0); /* a second HAND fixation during the update */
+    tick(k_still);
+    CHECK_EQ(g_l.phase, DR_PHASE_LOOK_HAND);
+    int nu = run_job(200);
+    printf("learn: spreading update done after %d ticks\n", nu + 1);
+    CHECK(nu > 10 && nu <= 60);
+    CHECK(memcmp(&g_map, &ref_map, sizeof g_map) == 0);
+    CHECK(g_l.trial_pending && g_l.cell_pending);
+    CHECK_EQ(g_l.trial.cell, ref_cell);
+    CHECK_EQ(g_l.trial.updated, 1);
+    CHECK_EQ(g_l.trial.hand_pan, hp);
+    CHECK_EQ(g_l.cell.index, ref_cell);
+    CHECK_EQ(g_l.train_trials, 1u);
+    CHECK_EQ(g_l.phase, DR_PHASE_RETURN);
+    /* SAFE mid-job cancels it */
+    CHECK(run_until(DR_PHASE_REST, 3000, k_still) > 0);
+    CHECK_EQ(fix(HAL_FIX_TARGET, tp, tt), 1);
+    tick(k_still);
+    dr_learn_enter_safe(&g_l, &g_ramp);
+    CHECK_EQ(g_l.job_kind, DR_LEARN_JOB_NONE);
+}
+
+/* evaluate: the job's C is the one-shot read-out exactly (no noise); HAND: no update job */
+static void test_ll_evaluate(void)
+{
+    reset_ll();
+    dr_learn_set_mode(&g_l, DR_MODE_EVALUATE);
+    tick(k_still);
+    const dr_rad_q16_t tp = DR_Q16_RATIO(48, 100), tt = -DR_Q16_RATIO(84, 100);
+    dr_act_q16_t f[DR_N_PRIMS];
+    CHECK(dr_map_read(f, &g_map, &g_cfg.map, tp, tt) >= 0);
+    CHECK_EQ(fix(HAL_FIX_TARGET, tp, tt), 1);
+    CHECK(run_job(100) > 2);
+    CHECK(memcmp(f, g_l.c_issued, sizeof f) == 0);
+    CHECK(run_until(DR_PHASE_LOOK_HAND, 3000, k_still) > 0);
+    uint16_t visited = g_map.n_visited;
+    CHECK_EQ(fix(HAL_FIX_HAND, tp, tt), 1);
+    CHECK_EQ(g_l.job_kind, DR_LEARN_JOB_NONE);
+    CHECK(g_l.trial_pending && !g_l.cell_pending);
+    CHECK_EQ(g_l.trial.updated, 0);
+    CHECK_EQ(g_map.n_visited, visited);
+    CHECK_EQ(g_l.phase, DR_PHASE_RETURN);
+}
+
+/* track: a new TARGET mid-job restarts the job; the C issued is the new target's */
+static void test_ll_track(void)
+{
+    reset_ll();
+    dr_learn_set_mode(&g_l, DR_MODE_TRACK);
+    const dr_rad_q16_t p0 = DR_Q16_RATIO(40, 100), t0 = -DR_Q16_RATIO(81, 100);
+    const dr_rad_q16_t p1 = DR_Q16_RATIO(70, 100), t1 = -DR_Q16_RATIO(85, 100);
+    dr_act_q16_t f0[DR_N_PRIMS], f1[DR_N_PRIMS];
+    CHECK(dr_map_read(f0, &g_map, &g_cfg.map, p0, t0) >= 0);
+    CHECK(dr_map_read(f1, &g_map, &g_cfg.map, p1, t1) >= 0);
+    CHECK(memcmp(f0, f1, sizeof f0) != 0);
+    CHECK_EQ(fix(HAL_FIX_TARGET, p0, t0), 1);
+    ticks(4, k_still);
+    CHECK_EQ(g_l.job_kind, DR_LEARN_JOB_ISSUE);
+    CHECK(g_l.job.stage == DR_MAP_JOB_SUM && g_l.job.pos > 0);
+    CHECK_EQ(fix(HAL_FIX_TARGET, p1, t1), 1); /* restarts the job at p1 */
+    CHECK(g_l.job.stage == DR_MAP_JOB_SUM && g_l.job.pos == 0);
+    CHECK(run_job(100) > 2);
+    CHECK(memcmp(f1, g_l.c_issued, sizeof f1) == 0);
+    /* a new target after the issue: a new job, ramping from the current C when done */
+    ticks(50, k_still);
+    CHECK_EQ(fix(HAL_FIX_TARGET, p0, t0), 1);
+    CHECK_EQ(g_l.job_kind, DR_LEARN_JOB_ISSUE);
+    CHECK(run_job(100) > 2);
+    CHECK(memcmp(f0, g_l.c_issued, sizeof f0) == 0);
+    CHECK_EQ(g_ramp.step, 1u);
+    /* no HAND request, no update in track mode; leaving track mid-job cancels the job */
+    ticks(3000, k_still);
+    CHECK_EQ(g_l.phase, DR_PHASE_REACH);
+    CHECK(!g_l.trial_pending);
+    CHECK_EQ(fix(HAL_FIX_TARGET, p1, t1), 1);
+    tick(k_still);
+    dr_learn_set_mode(&g_l, DR_MODE_TRAIN);
+    tick(k_still);
+    CHECK_EQ(g_l.phase, DR_PHASE_RETURN);
+    CHECK_EQ(g_l.job_kind, DR_LEARN_JOB_NONE);
+    CHECK(memcmp(g_ramp.c_final, g_cfg.learn.c_rest, sizeof f0) == 0);
+}
+
 static void test_rejections(void)
 {
     reset();
@@ -353,6 +500,9 @@ int main(void)
     test_timeouts();
     test_evaluate();
     test_track();
+    test_ll_train();
+    test_ll_evaluate();
+    test_ll_track();
     test_rejections();
     test_cfg();
     return dr_test_end();

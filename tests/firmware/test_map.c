@@ -1,9 +1,11 @@
 /* test_map.c: firmware/map.c: nearest visited cell, bilinear and local-linear read-outs, Eq. 16
- * running averages, the learning-rate floor, residual spreading, the reflex start, ranges.
+ * running averages, the learning-rate floor, residual spreading, the reflex start, ranges; the
+ * read-out and update jobs (over several steps) against the one-shot functions, bit for bit.
  * References are written here in double precision; tolerances are stated at each check. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "firmware/core.h"
 #include "firmware/map.h"
@@ -445,6 +447,145 @@ static void test_small_grid(void)
     CHECK_EQ(c[3], 4);
 }
 
+/* Run a job to the end; returns the number of steps (-1 past a bound). */
+static int run_job(dr_map_job_t *job, dr_map_t *map, const dr_map_cfg_t *cfg)
+{
+    int steps = 0;
+    while (!dr_map_job_step(job, map, cfg))
+        if (++steps > 200)
+            return -1;
+    return steps + 1;
+}
+
+/* Fill a map with density p (fraction of cells visited), random C (some all zero: skipped
+ * by the local-linear window), random gaze offsets and visit counts. */
+static void fill_random(dr_map_t *map, const dr_map_cfg_t *cfg, double p)
+{
+    dr_map_reset(map, cfg);
+    for (int k = 0; k < cfg->n_pan * cfg->n_tilt; k++) {
+        if (urand() >= p)
+            continue;
+        double pc, tc;
+        centre(&pc, &tc, cfg, k % cfg->n_pan, k / cfg->n_pan);
+        dr_act_q16_t c[DR_N_PRIMS];
+        int zero = urand() < 0.03;
+        for (int m = 0; m < 4; m++)
+            c[m] = zero ? 0 : q16(urand() * (m == 0 && urand() < 0.2 ? 0.0 : 1.0));
+        int n = 1 + (int)(urand() * 20);
+        for (int r = 0; r < n; r++)
+            dr_map_update(map, cfg, q16(pc + (urand() - 0.5) * 0.98 * wpan(cfg)),
+                          q16(tc + (urand() - 0.5) * 0.98 * wtilt(cfg)), c);
+    }
+}
+
+/* a random query, edges of the ranges included */
+static void rand_query(dr_rad_q16_t *pan, dr_rad_q16_t *tilt, const dr_map_cfg_t *cfg)
+{
+    double r = urand();
+    *pan = r < 0.1 ? cfg->pan_min : r < 0.2 ? cfg->pan_max
+                                            : cfg->pan_min + (dr_rad_q16_t)(urand() *
+                                                             (cfg->pan_max - cfg->pan_min));
+    r = urand();
+    *tilt = r < 0.1 ? cfg->tilt_min : r < 0.2 ? cfg->tilt_max
+                                              : cfg->tilt_min + (dr_rad_q16_t)(urand() *
+                                                               (cfg->tilt_max - cfg->tilt_min));
+}
+
+static dr_map_t g_map2; /* the one-shot's copy for the update jobs */
+
+/* The local-linear read-out job against the one-shot read-out (the reference): bit-identical
+ * C and return code over random maps of every density and queries (edges included), done in
+ * more than one step and at most ceil(25 / cells-per-step) + 5 steps; errors at once. */
+static void test_job_read(const dr_map_cfg_t *cfg)
+{
+    dr_map_job_t job;
+    int same = 1, cases = 0, fallback = 0, max_steps = 0, min_steps = 1000;
+    /* the window's steps, then centre, solve, 2 correction steps, out */
+    const int bound = (25 + (int)DR_MAP_JOB_CELLS_PER_STEP - 1) / (int)DR_MAP_JOB_CELLS_PER_STEP
+                      + 5;
+    static const double dens[] = {0.005, 0.03, 0.1, 0.3, 0.7, 1.0};
+    for (unsigned di = 0; di < sizeof dens / sizeof dens[0]; di++) {
+        fill_random(&g_map, cfg, dens[di]);
+        if (g_map.n_visited == 0)
+            continue;
+        for (int q = 0; q < 150; q++) {
+            dr_rad_q16_t pan, tilt;
+            rand_query(&pan, &tilt, cfg);
+            dr_act_q16_t ref[DR_N_PRIMS];
+            int rc = dr_map_read_with(ref, &g_map, cfg, pan, tilt, DR_READOUT_LOCAL_LINEAR);
+            dr_map_job_read(&job, &g_map, cfg, pan, tilt);
+            int steps = run_job(&job, &g_map, cfg);
+            CHECK(steps > 0);
+            max_steps = steps > max_steps ? steps : max_steps;
+            min_steps = steps < min_steps ? steps : min_steps;
+            fallback += rc != dr_map_index(cfg, pan, tilt);
+            same &= job.rc == rc;
+            for (int m = 0; m < 4; m++)
+                same &= job.c[m] == ref[m];
+            cases++;
+        }
+    }
+    printf("map: job read-out = one-shot in %d cases (%d fell back on the nearest cell), "
+           "%d..%d steps\n", cases, fallback, min_steps, max_steps);
+    CHECK(same);
+    CHECK(cases >= 600);
+    CHECK(fallback > 0); /* the sparse maps exercised the empty-window fallback */
+    CHECK(min_steps > 1);
+    CHECK(max_steps <= bound);
+    /* errors finish at once, c zeroed */
+    dr_map_job_read(&job, &g_map, cfg, cfg->pan_max + 1, cfg->tilt_min);
+    CHECK(dr_map_job_step(&job, &g_map, cfg));
+    CHECK_EQ(job.rc, DR_EMAP_RANGE);
+    CHECK_EQ(job.c[0], 0);
+    dr_map_reset(&g_map, cfg);
+    dr_map_job_read(&job, &g_map, cfg, 0, cfg->tilt_min);
+    CHECK(dr_map_job_step(&job, &g_map, cfg));
+    CHECK_EQ(job.rc, DR_EMAP_EMPTY);
+}
+
+/* The update job against dr_map_update (the reference): the same map byte for byte (cells,
+ * nearest table, sweep) and the same return, with spreading and the local-linear read-out (in
+ * steps), spreading with the nearest read-out (read at once), and without spreading. */
+static void test_job_update(dr_map_cfg_t cfg)
+{
+    static const uint8_t readouts[] = {DR_READOUT_LOCAL_LINEAR, DR_READOUT_NEAREST,
+                                       DR_READOUT_LOCAL_LINEAR};
+    for (int v = 0; v < 3; v++) {
+        cfg.readout = readouts[v];
+        cfg.spread_gain = v < 2 ? DR_Q16_RATIO(2, 10) : 0;
+        cfg.spread_sigma = DR_Q16_RATIO(3, 2);
+        cfg.spread_radius = (uint8_t)(v == 0 ? 3 : 4);
+        cfg.lr_floor = DR_Q16_RATIO(1, 20);
+        int same = 1, n = 0, max_steps = 0;
+        dr_map_job_t job;
+        for (int round = 0; round < 3; round++) {
+            fill_random(&g_map, &cfg, round == 0 ? 0.0 : round == 1 ? 0.05 : 0.8);
+            g_map2 = g_map;
+            for (int k = 0; k < 120; k++) {
+                dr_rad_q16_t pan, tilt;
+                rand_query(&pan, &tilt, &cfg);
+                if (k % 40 == 39)
+                    pan = cfg.pan_min - 1; /* out of range: no change */
+                dr_act_q16_t c[DR_N_PRIMS];
+                for (int m = 0; m < 4; m++)
+                    c[m] = q16(urand() * 1.1 - 0.05); /* clamped to [0, 1] by the update */
+                int rc = dr_map_update(&g_map2, &cfg, pan, tilt, c);
+                dr_map_job_update(&job, &g_map, &cfg, pan, tilt, c);
+                int steps = run_job(&job, &g_map, &cfg);
+                CHECK(steps > 0);
+                max_steps = steps > max_steps ? steps : max_steps;
+                same &= job.rc == rc;
+                same &= memcmp(&g_map, &g_map2, sizeof g_map) == 0;
+                n++;
+            }
+        }
+        printf("map: update job = dr_map_update in %d updates (readout %d, gain %d), at most "
+               "%d steps\n", n, cfg.readout, cfg.spread_gain, max_steps);
+        CHECK(same);
+        CHECK(max_steps >= (v == 0 ? 20 : 1));
+    }
+}
+
 /* the largest grid the build allows (64x64 when a host build raises DR_MAP_MAX_DIM) */
 static void test_max_grid(void)
 {
@@ -477,6 +618,8 @@ int main(void)
     test_eq16(cfg);
     test_local_linear(&cfg);
     test_spread(cfg);
+    test_job_read(&cfg);
+    test_job_update(cfg);
     test_small_grid();
     test_max_grid();
     return dr_test_end();
