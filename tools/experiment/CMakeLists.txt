@@ -2,7 +2,7 @@
 # (paper section 3): firmware core + dr_app on hal/inproc, the simulator as a library, lockstep.
 #   dr_experiment_base  flags, learner config, statistics, JSON, results.json / table.md writers
 #   dr_experiment       the lockstep run and the oracle (needs dr_core, dr_app, dr_hal_inproc,
-#                       dr_sim)
+#                       dr_sim; dr_hal_linux for --lcm's conversions, exp_lcm.c)
 #   devreach-experiment the executable (tools/devreach experiment runs its release build)
 # report.py (in .venv) draws the PNGs from the CSVs the run writes; validate.py checks
 # results.json against results.schema.json (SCHEMA.md documents it).
@@ -14,12 +14,13 @@ target_compile_definitions(dr_experiment_base PRIVATE
 target_compile_definitions(dr_experiment_base PUBLIC _POSIX_C_SOURCE=200809L)
 target_link_libraries(dr_experiment_base PRIVATE dr_warnings PUBLIC m)
 
-add_library(dr_experiment STATIC exp_run.c exp_oracle.c exp_direct.c exp_stack.c exp_can.c)
+add_library(dr_experiment STATIC exp_run.c exp_oracle.c exp_direct.c exp_stack.c exp_can.c
+  exp_lcm.c)
 target_include_directories(dr_experiment PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(dr_experiment PRIVATE
   DR_SOURCE_DIR="${PROJECT_SOURCE_DIR}" DR_BINARY_DIR="${PROJECT_BINARY_DIR}")
 target_link_libraries(dr_experiment PRIVATE dr_warnings
-  PUBLIC dr_experiment_base dr_app dr_core dr_hal_inproc dr_sim m)
+  PUBLIC dr_experiment_base dr_app dr_core dr_hal_inproc dr_hal_linux dr_sim m)
 
 add_executable(devreach-experiment main.c)
 target_link_libraries(devreach-experiment PRIVATE dr_warnings dr_experiment)

@@ -21,6 +21,7 @@
  *   exp_run.c      the lockstep experiment (firmware core + dr_app + hal/inproc + dr_sim)
  *   exp_oracle.c   the oracle map from ground-truth IK
  *   exp_progress.c the progress bar on stderr
+ *   exp_lcm.c      --lcm: every devreach channel published on LCM while the run goes on
  *   main.c         devreach-experiment */
 #ifndef EXP_H
 #define EXP_H
@@ -90,7 +91,8 @@ typedef struct {
     int direct;                               /* --direct: core on the ODE arm, ideal head */
     exp_change_t change;
     char can_iface[64];                       /* --can IFACE: two processes */
-    char lcm_url[256];
+    char lcm_url[256];                        /* --lcm URL (--can's default without it) */
+    int lcm_publish;                          /* --lcm given in-process: publish on lcm_url */
     char python[EXP_PATH_MAX];                /* interpreter for report.py */
     char report_py[EXP_PATH_MAX];             /* path of report.py */
     char bin_dir[EXP_PATH_MAX];               /* build tree root (for --can) */

@@ -69,8 +69,10 @@ typedef struct {
 /* Create the direct backend for plant p and firmware cfg (copied), seed. 0 or -1. */
 int exp_direct_create(exp_backend_t *be, const sim_plant_t *p, const dr_core_cfg_t *cfg,
                       uint32_t seed);
-/* Create the full-stack backend (dr_app on hal/inproc + dr_sim). 0 or -1. */
+struct exp_lcm; /* tools/experiment/exp_lcm.h */
+/* Create the full-stack backend (dr_app on hal/inproc + dr_sim). lcm: NULL, or where to publish
+ * every devreach channel while it runs (--lcm, exp_lcm.h). 0 or -1. */
 int exp_stack_create(exp_backend_t *be, const sim_plant_t *p, const dr_core_cfg_t *cfg,
-                     uint32_t seed);
+                     uint32_t seed, struct exp_lcm *lcm);
 
 #endif

@@ -58,10 +58,20 @@ void exp_cli_usage(FILE *f, const char *prog)
             "  --quiet               print nothing but errors\n"
             "  --direct              diagnostic: the firmware core stepped directly on the ODE\n"
             "                        arm with an ideal head (no CAN, no camera); fast\n"
+            "Monitoring:\n"
+            "  --lcm URL             publish every devreach channel on LCM while the experiment\n"
+            "                        runs, e.g. --lcm 'udpm://239.255.76.67:7667?ttl=0', then\n"
+            "                        watch with tools/lcm-spy or record with tools/lcmlog/record:\n"
+            "                        DEVREACH_STATUS (50 Hz), _TRIAL, _MAP_CELL, _GAZE (the\n"
+            "                        firmware's telemetry), _FIXATION (the head), _SIM_TRUTH (the\n"
+            "                        ground truth, 50 Hz). Off by default. utime is simulated time\n"
+            "                        (us, growing over the run); lockstep runs faster than real\n"
+            "                        time, which monitors and logs take fine; the results do not\n"
+            "                        change. Not with --direct.\n"
             "Two processes:\n"
             "  --can IFACE           run devreach-fw and devreach-sim as two processes over\n"
-            "                        SocketCAN IFACE (e.g. vcan0) and LCM udpm\n"
-            "  --lcm URL             LCM URL for --can (default udpm://239.255.76.67:7667?ttl=0)\n"
+            "                        SocketCAN IFACE (e.g. vcan0) and LCM udpm; they publish on\n"
+            "                        --lcm URL (default udpm://239.255.76.67:7667?ttl=0)\n"
             "  -h, --help            this text\n",
             prog, EXP_MAX_REACHES);
 }
@@ -278,6 +288,7 @@ int exp_cli_parse(exp_opts_t *o, int argc, char **argv, FILE *err)
             NEED_VALUE();
             if (copy_str(o->lcm_url, sizeof o->lcm_url, v, flag, err, prog) != 0)
                 return -1;
+            o->lcm_publish = 1;
         } else {
             fprintf(err, "%s: unknown flag '%s' (try --help)\n", prog, a);
             return -1;
@@ -286,6 +297,14 @@ int exp_cli_parse(exp_opts_t *o, int argc, char **argv, FILE *err)
 #undef NO_VALUE
     }
     (void)paper_flag;
+    if (o->can_iface[0])
+        o->lcm_publish = 0; /* the two processes publish on it themselves */
+    else if (o->lcm_publish && o->direct) {
+        fprintf(err, "%s: --lcm publishes the full stack's telemetry: not with --direct (no "
+                     "firmware application, no head)\n",
+                prog);
+        return -1;
+    }
 
     /* Checkpoints and trials. */
     if (!have_ck) {

@@ -8,6 +8,7 @@
 #include "firmware/map.h"
 #include "tools/experiment/exp_backend.h"
 #include "tools/experiment/exp_fw.h"
+#include "tools/experiment/exp_lcm.h"
 
 #define SAMPLE_EVERY 10 /* steps between trajectory samples (10 ms) */
 
@@ -23,6 +24,7 @@ typedef struct {
     uint32_t seed;
     int first_seed;
     int trials_done;
+    exp_lcm_t *lcm;  /* --lcm: NULL off */
 } ctx_t;
 
 static int open_csv(FILE **f, const exp_opts_t *o, const char *name, const char *header)
@@ -248,7 +250,7 @@ static int make_world(exp_backend_t *be, const ctx_t *c, const dr_core_cfg_t *cf
 {
     if (c->o->direct)
         return exp_direct_create(be, p, cfg, seed);
-    return exp_stack_create(be, p, cfg, seed);
+    return exp_stack_create(be, p, cfg, seed, c->lcm);
 }
 
 /* Stiffness sum sum(C) of the reflexes (the oracle's C scale). */
@@ -438,6 +440,16 @@ int exp_run_inproc(const exp_opts_t *o, exp_run_t *r)
         open_csv(&c.track, o, "track.csv",
                  "tag,t_s,target_x_mm,target_y_mm,hand_x_mm,hand_y_mm") != 0)
         return -1;
+    static exp_lcm_t lcm;
+    if (o->lcm_publish) {
+        if (exp_lcm_open(&lcm, o->lcm_url) != 0) {
+            fclose(c.reaches);
+            fclose(c.traj);
+            fclose(c.track);
+            return -1;
+        }
+        c.lcm = &lcm;
+    }
     exp_progress_start(&c.prog, o->progress, total_units(o, n_learners));
     int rc = 0;
     for (int li = 0; li < n_learners && rc == 0; li++) {
@@ -457,6 +469,17 @@ int exp_run_inproc(const exp_opts_t *o, exp_run_t *r)
         r->n_results = li + 1;
     }
     exp_progress_end(&c.prog);
+    if (c.lcm) {
+        if (!o->quiet)
+            fprintf(stderr,
+                    "devreach-experiment: published on %s: %u status, %u trials, %u map cells, "
+                    "%u gaze requests, %u fixations, %u ground truth (%u failed)\n",
+                    o->lcm_url, lcm.published[EXP_LCM_STATUS], lcm.published[EXP_LCM_TRIAL],
+                    lcm.published[EXP_LCM_MAP_CELL], lcm.published[EXP_LCM_GAZE],
+                    lcm.published[EXP_LCM_FIXATION], lcm.published[EXP_LCM_SIM_TRUTH],
+                    lcm.failed);
+        exp_lcm_close(&lcm);
+    }
     fclose(c.reaches);
     fclose(c.traj);
     fclose(c.track);

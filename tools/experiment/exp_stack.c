@@ -10,7 +10,11 @@
  * Fixations come from the simulated head through hal/inproc's fixation queue (doubles ->
  * Q15.16 here, as the LCM port does); the firmware's telemetry (gaze requests, trials) goes to
  * hal/inproc's telemetry sink. The ground truth of each reach is the world's sim_reach_t; the
- * firmware sees none of it. */
+ * firmware sees none of it.
+ *
+ * With --lcm (exp_lcm.h) the firmware's telemetry goes through a tee to LCM as well, and the
+ * head's fixations and the ground truth (50 Hz of simulated time) are published beside; without
+ * it nothing here differs. */
 #include <stdlib.h>
 #include <string.h>
 
@@ -20,6 +24,7 @@
 #include "sim/world.h"
 #include "tools/experiment/exp_backend.h"
 #include "tools/experiment/exp_fw.h"
+#include "tools/experiment/exp_lcm.h"
 
 #define MAX_RECS 16
 #define TARGET_REREQUEST_US 2000000u /* > the head's seek timeout: a lost target is re-asked */
@@ -46,6 +51,8 @@ typedef struct {
     int n_recs;
     uint32_t lost_recs;
     int eval_index;      /* evaluation reaches presented (for the target of each) */
+    exp_lcm_t *lcm;      /* --lcm: NULL off */
+    exp_lcm_tee_t tee;   /* the firmware's telemetry to tlmq and LCM */
 } stack_t;
 
 static void on_fixation(void *ctx, const sim_fixation_t *f)
@@ -59,6 +66,8 @@ static void on_fixation(void *ctx, const sim_fixation_t *f)
     h.pan = exp_q16(f->pan_rad);
     h.tilt = exp_q16(f->tilt_rad);
     h.confidence = exp_q16(f->confidence);
+    if (s->lcm)
+        exp_lcm_fixation(s->lcm, &h);
     if (hal_fixq_push(&s->fixq, &h) != HAL_OK)
         s->fix_dropped++;
 }
@@ -136,12 +145,19 @@ static int s_step(void *ctx)
     stack_t *s = ctx;
     if (s->done)
         return 0;
+    if (s->lcm)
+        exp_lcm_set_time(s->lcm, s->now_us);
     hal_clock_sim_set(&s->clk, s->now_us);
     hal_bus_advance(&s->bus, s->now_us);
     dr_app_poll(&s->app, s->now_us);
     if (dr_app_tick_ready(&s->app))
         dr_app_tick(&s->app, s->now_us);
     sim_world_step(&s->world, s->now_us);
+    if (s->lcm && exp_lcm_truth_due(s->lcm)) {
+        sim_truth_t t;
+        sim_world_truth(&s->world, &t);
+        exp_lcm_truth(s->lcm, &t);
+    }
     s->now_us += sim_world_dt_us(&s->world);
     /* training: the world's N targets are done but some trials did not update the map
      * (the hand was not seen): present the remaining ones */
@@ -243,7 +259,7 @@ static void s_destroy(void *ctx)
 }
 
 int exp_stack_create(exp_backend_t *be, const sim_plant_t *p, const dr_core_cfg_t *cfg,
-                     uint32_t seed)
+                     uint32_t seed, exp_lcm_t *lcm)
 {
     stack_t *s = calloc(1, sizeof *s);
     if (!s)
@@ -283,6 +299,11 @@ int exp_stack_create(exp_backend_t *be, const sim_plant_t *p, const dr_core_cfg_
     s->hal.storage = NULL;
     s->hal.fix = hal_fixq_init(&s->fixq);
     s->hal.tlm = hal_tlmq_init(&s->tlmq, &cb);
+    s->lcm = lcm;
+    if (lcm) {
+        exp_lcm_world_start(lcm);
+        s->hal.tlm = exp_lcm_tee_init(&s->tee, s->hal.tlm, lcm);
+    }
     s->hal.log = NULL;
     dr_app_cfg_default(&s->acfg);
     s->acfg.node[0] = (uint8_t)p->node_id[0];

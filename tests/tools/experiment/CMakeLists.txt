@@ -5,6 +5,8 @@
 #   test_exp_run         (sim)  a short end-to-end run: the error falls from the reflex-only map,
 #                               results.json matches results.schema.json, the CSVs exist
 #   test_exp_adapt       (sim)  --change-body on a short run fills the adaptation report
+#   test_exp_lcm         (lcm)  --lcm URL: a short run publishes every devreach channel (udpm on
+#                               loopback, decoded with dr_lcmtypes), the results unchanged
 dr_add_test(NAME test_exp_cfg SOURCES test_exp_cfg.c LABELS unit LIBS dr_experiment_base)
 target_compile_definitions(test_exp_cfg PRIVATE DR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 dr_add_test(NAME test_exp_json SOURCES test_exp_json.c LABELS unit LIBS dr_experiment_base)
@@ -23,4 +25,10 @@ if(TARGET dr_experiment)
       DR_TEST_EXE="$<TARGET_FILE:devreach-experiment>")
     add_dependencies(test_exp_${t} devreach-experiment)
   endforeach()
+  dr_add_test(NAME test_exp_lcm SOURCES test_exp_lcm.c LABELS lcm LIBS dr_lcmtypes
+              PkgConfig::LCM m TIMEOUT 180)
+  target_compile_definitions(test_exp_lcm PRIVATE _POSIX_C_SOURCE=200809L
+    DR_TEST_OUT="${CMAKE_CURRENT_BINARY_DIR}/out_lcm"
+    DR_TEST_EXE="$<TARGET_FILE:devreach-experiment>")
+  add_dependencies(test_exp_lcm devreach-experiment)
 endif()
