@@ -6,10 +6,11 @@ HIL_FW="$HIL_BUILD/tools/fw/devreach-fw"
 HIL_SIM="$HIL_BUILD/sim/devreach-sim"
 HIL_PROBE="$HIL_BUILD/tests/hil/hil_lcm"
 HIL_PLANT="$HIL_SRC/tests/hil/plants/hil.ini"
-HIL_RATE=500               # the firmware's control rate = the hil plant's encoder rate (Hz)
+HIL_RATE=250               # the firmware's control rate = the hil plant's encoder rate (Hz)
 # The firmware's feedback watchdog in the hil runs (ms): the core's 50 ms is tighter than the
-# scheduling gaps a TCG VM on a shared, loaded 2-core host shows (tens of ms often, up to ~350 ms, measured).
-HIL_FW_WATCHDOG_MS=300
+# scheduling gaps a TCG VM on a shared, loaded 2-core host shows (tens of ms often, up to ~350 ms,
+# measured); below the firmware's fixed 500 ms driver-heartbeat timeout.
+HIL_FW_WATCHDOG_MS=450
 HIL_DRV_WATCHDOG_MS=$(sed -n 's/^watchdog_ms *= *\([0-9]*\).*/\1/p' "$HIL_PLANT")
 HIL_DRV_HB_HZ=$(sed -n 's/^heartbeat_rate_hz *= *\([0-9.]*\).*/\1/p' "$HIL_PLANT")
 HIL_FAILS=0
