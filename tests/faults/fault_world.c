@@ -1,4 +1,5 @@
-/* fault_world.c: the experiment's closed loop with fault hooks and a tap (fault_world.h). */
+/* fault_world.c: the experiment's closed loop (exp_stack.h) with fault hooks, lost fixations and
+ * a tap (fault_world.h). */
 #include "tests/faults/fault_world.h"
 
 #include <math.h>
@@ -9,63 +10,20 @@
 #include "tools/experiment/exp.h"
 #include "tools/experiment/exp_fw.h"
 
-#define TARGET_REREQUEST_US 2000000u
-
-static void on_fixation(void *ctx, const sim_fixation_t *f)
+/* The stack's fixation filter: the head made one; lose fix_loss_q16 of them (LCM is UDP). */
+static int keep_fixation(void *user, const hal_fixation_t *f)
 {
-    fw_world_t *w = ctx;
+    fw_world_t *w = user;
+    (void)f;
     w->fix_made++;
     if (w->fix_loss_q16) {
         w->fix_rng = w->fix_rng * 6364136223846793005ull + 1442695040888963407ull;
         if ((uint32_t)(w->fix_rng >> 48) < w->fix_loss_q16) {
             w->fix_lost++;
-            return;
+            return 0;
         }
     }
-    hal_fixation_t h;
-    memset(&h, 0, sizeof h);
-    h.t_us = f->t_us;
-    h.seq = f->seq;
-    h.kind = (uint8_t)f->kind;
-    h.pan = exp_q16(f->pan_rad);
-    h.tilt = exp_q16(f->tilt_rad);
-    h.confidence = exp_q16(f->confidence);
-    if (hal_fixq_push(&w->fixq, &h) != HAL_OK)
-        w->fix_dropped++;
-}
-
-static void on_reach(void *ctx, const sim_reach_t *r)
-{
-    fw_world_t *w = ctx;
-    w->cur_measured = 1;
-    w->cur_target = r->target_index;
-    w->cur_error_mm = r->error_mm;
-}
-
-static void on_gaze(void *user, uint8_t look_at, uint32_t seq)
-{
-    fw_world_t *w = user;
-    (void)seq;
-    if (w->done)
-        return;
-    int acted = sim_world_gaze_request(&w->world, look_at, w->now_us);
-    if (!acted && look_at == HAL_GAZE_TARGET && sim_world_done(&w->world))
-        w->done = w->evaluating || w->n_updates >= w->n_goal;
-}
-
-static void on_trial(void *user, const hal_trial_t *t)
-{
-    fw_world_t *w = user;
-    if (t->updated)
-        w->n_updates++;
-    if (w->evaluating && w->cur_measured && w->cur_target >= 0) {
-        w->eval_sum_mm += w->cur_error_mm;
-        w->eval_sum2_mm += w->cur_error_mm * w->cur_error_mm;
-        w->eval_n++;
-    } else if (w->evaluating) {
-        w->eval_missing++;
-    }
-    w->cur_measured = 0;
+    return 1;
 }
 
 static float f32_of(const uint8_t *d)
@@ -77,17 +35,19 @@ static float f32_of(const uint8_t *d)
     return f;
 }
 
-/* Everything the tap received: torque commands checked with IEEE floats. */
-static void tap_drain(fw_world_t *w)
+/* The stack's after-step hook: everything the tap received, torque commands checked with IEEE
+ * floats. */
+static void tap_drain(void *user)
 {
-    hal_can_t *tap = hal_bus_node(&w->bus, FW_NODE_TAP);
+    fw_world_t *w = user;
+    hal_can_t *tap = hal_bus_node(w->bus, FW_NODE_TAP);
     hal_can_frame_t f;
     while (hal_can_recv(tap, &f) == 1) {
         w->tap.frames++;
         uint32_t node = DR_ODRV_NODE_OF(f.id), cmd = DR_ODRV_CMD_OF(f.id);
         int drv = -1;
         for (int j = 0; j < DR_N_JOINTS; j++)
-            if (node == w->acfg.node[j])
+            if (node == (uint32_t)w->plant.node_id[j])
                 drv = j;
         int from_drv = drv >= 0 && (cmd == DR_ODRV_HEARTBEAT || cmd == DR_ODRV_GET_ENCODER_ESTIMATES);
         if (from_drv)
@@ -106,78 +66,57 @@ static void tap_drain(fw_world_t *w)
     }
 }
 
-static void set_scenario(fw_world_t *w, int kind, int count)
+/* Run the stack's scenario to its end (the experiment's lockstep step); every finished reach of
+ * an evaluation is added to the figures. 0, or -1 when it stalls or the firmware goes to SAFE. */
+static int run(fw_world_t *w, int evaluating, double max_sim_s)
 {
-    sim_scenario_t sc = {kind, count > 0 ? count : 1};
-    sim_world_set_scenario(&w->world, &sc);
-}
-
-/* One lockstep step (exp_stack.c's s_step). 1 running, 0 done, -1 SAFE. */
-static int step(fw_world_t *w)
-{
-    if (w->done)
-        return 0;
-    hal_clock_sim_set(&w->clk, w->now_us);
-    hal_bus_advance(&w->bus, w->now_us);
-    dr_app_poll(&w->app, w->now_us);
-    if (dr_app_tick_ready(&w->app))
-        dr_app_tick(&w->app, w->now_us);
-    sim_world_step(&w->world, w->now_us);
-    tap_drain(w);
-    w->now_us += sim_world_dt_us(&w->world);
-    if (!w->evaluating && sim_world_done(&w->world) && w->n_updates < w->n_goal &&
-        w->app.core.learn.phase == DR_PHASE_REST)
-        set_scenario(w, SIM_SCEN_TRAIN, w->n_goal - w->n_updates);
-    if (w->app.core.learn.phase == DR_PHASE_SAFE) {
-        w->safe_entries++;
-        fprintf(stderr, "fault_world: the firmware went to SAFE at t = %.3f s (faults 0x%04x)\n",
-                (double)w->now_us * 1e-6, (unsigned)w->app.core.faults);
-        return -1;
-    }
-    return w->done ? 0 : 1;
-}
-
-static int run(fw_world_t *w, double max_sim_s)
-{
-    double elapsed_us = 0, max_us = max_sim_s * 1e6;
+    double t0 = w->be.sim_time(w->be.ctx);
+    int rc;
     for (;;) {
-        int r = step(w);
-        if (r <= 0)
-            return r;
-        elapsed_us += sim_world_dt_us(&w->world);
-        if (elapsed_us > max_us) {
-            fprintf(stderr, "fault_world: stalled (phase %d, %d of %d updates)\n",
-                    w->app.core.learn.phase, w->n_updates, w->n_goal);
-            return -1;
+        rc = w->be.step(w->be.ctx);
+        exp_rec_t r;
+        while (w->be.poll(w->be.ctx, &r) == 1) {
+            if (!evaluating)
+                continue;
+            if (r.measured && r.target >= 0) {
+                w->eval_sum_mm += r.error_mm;
+                w->eval_sum2_mm += r.error_mm * r.error_mm;
+                w->eval_n++;
+            } else {
+                w->eval_missing++;
+            }
+        }
+        if (rc <= 0)
+            break;
+        if ((w->be.sim_time(w->be.ctx) - t0) * 1e6 > max_sim_s * 1e6) {
+            fprintf(stderr, "fault_world: stalled (phase %d)\n", w->app->core.learn.phase);
+            rc = -1;
+            break;
         }
     }
+    w->fix_dropped = exp_stack_fix_dropped(w->stack);
+    if (rc < 0 && w->app->core.learn.phase == DR_PHASE_SAFE) {
+        w->safe_entries++;
+        fprintf(stderr, "fault_world: the firmware went to SAFE at t = %.3f s (faults 0x%04x)\n",
+                (double)exp_stack_now_us(w->stack) * 1e-6, (unsigned)w->app->core.faults);
+    }
+    return rc;
 }
 
 int fw_world_train(fw_world_t *w, int n)
 {
-    w->evaluating = 0;
-    w->n_goal = n;
-    w->n_updates = 0;
-    w->done = 0;
-    w->cur_measured = 0;
-    dr_app_set_mode(&w->app, DR_MODE_TRAIN);
-    set_scenario(w, SIM_SCEN_TRAIN, n);
-    return run(w, 20.0 * n + 60.0);
+    if (w->be.start(w->be.ctx, EXP_SC_TRAIN, n) != 0)
+        return -1;
+    return run(w, 0, 20.0 * n + 60.0);
 }
 
 int fw_world_evaluate(fw_world_t *w, int reaches, double *mean_mm)
 {
-    w->evaluating = 1;
-    w->n_goal = 0;
-    w->done = 0;
-    w->cur_measured = 0;
     w->eval_sum_mm = w->eval_sum2_mm = 0;
     w->eval_n = w->eval_missing = 0;
-    dr_app_set_mode(&w->app, DR_MODE_EVALUATE);
-    set_scenario(w, SIM_SCEN_EVALUATE, reaches);
-    int rc = run(w, 30.0 * 3 * reaches);
-    w->evaluating = 0;
-    if (rc != 0)
+    if (w->be.start(w->be.ctx, EXP_SC_EVAL, reaches) != 0)
+        return -1;
+    if (run(w, 1, 30.0 * 3 * reaches) != 0)
         return -1;
     if (w->eval_n == 0) {
         fprintf(stderr, "fault_world: no evaluation reach was measured\n");
@@ -189,17 +128,9 @@ int fw_world_evaluate(fw_world_t *w, int reaches, double *mean_mm)
 
 void fw_world_settle(fw_world_t *w, unsigned ms)
 {
-    hal_bus_clear_hooks(&w->bus);
-    for (unsigned i = 0; i < ms; i++) {
-        hal_clock_sim_set(&w->clk, w->now_us);
-        hal_bus_advance(&w->bus, w->now_us);
-        dr_app_poll(&w->app, w->now_us);
-        if (dr_app_tick_ready(&w->app))
-            dr_app_tick(&w->app, w->now_us);
-        sim_world_step(&w->world, w->now_us);
-        tap_drain(w);
-        w->now_us += sim_world_dt_us(&w->world);
-    }
+    hal_bus_clear_hooks(w->bus);
+    exp_stack_idle(w->stack, ms); /* 1 ms steps */
+    w->fix_dropped = exp_stack_fix_dropped(w->stack);
 }
 
 int fw_world_init(fw_world_t *w, uint32_t seed, const hal_bus_hook_t *hooks, unsigned n,
@@ -214,60 +145,32 @@ int fw_world_init(fw_world_t *w, uint32_t seed, const hal_bus_hook_t *hooks, uns
     exp_apply_learner(&w->cfg, &l);
     w->cfg.seed = seed;
     w->fix_rng = seed;
-    w->cfg.learn.target_rerequest_us = TARGET_REREQUEST_US;
     if (dr_core_cfg_check(&w->cfg) != 0) {
         fprintf(stderr, "fault_world: bad firmware configuration\n");
         return -1;
     }
-    if (hal_bus_init(&w->bus, 3, seed) != HAL_OK)
+    exp_stack_opts_t so;
+    exp_stack_opts_default(&so);
+    so.extra_nodes = 1; /* the tap, FW_NODE_TAP */
+    so.hooks = hooks;
+    so.n_hooks = n;
+    so.hb_timeout_us = hb_timeout_us;
+    so.fixation_filter = keep_fixation;
+    so.after_step = tap_drain;
+    so.user = w;
+    if (exp_stack_create_opts(&w->be, &w->plant, &w->cfg, seed, &so) != 0)
         return -1;
-    for (unsigned i = 0; i < n; i++)
-        if (hal_bus_add_hook(&w->bus, &hooks[i]) < 0) {
-            fprintf(stderr, "fault_world: bad fault hook %u\n", i);
-            return -1;
-        }
-    sim_world_cfg_default(&w->wcfg);
-    w->wcfg.plant = w->plant;
-    w->wcfg.scenario.kind = SIM_SCEN_EVALUATE;
-    w->wcfg.scenario.count = 1;
-    w->wcfg.seed = seed;
-    w->wcfg.can = hal_bus_node(&w->bus, FW_NODE_DRV);
-    w->wcfg.on_fixation = on_fixation;
-    w->wcfg.fix_ctx = w;
-    w->wcfg.on_reach = on_reach;
-    w->wcfg.reach_ctx = w;
-    char err[256];
-    if (sim_world_init(&w->world, &w->wcfg, err, sizeof err) != 0) {
-        fprintf(stderr, "fault_world: simulator: %s\n", err);
-        return -1;
-    }
-    w->done = 1;
-    hal_tlmq_callbacks_t cb;
-    memset(&cb, 0, sizeof cb);
-    cb.on_gaze = on_gaze;
-    cb.on_trial = on_trial;
-    cb.user = w;
-    w->hal.can = hal_bus_node(&w->bus, FW_NODE_FW);
-    w->hal.clock = hal_clock_sim_init(&w->clk, 0);
-    w->hal.storage = NULL;
-    w->hal.fix = hal_fixq_init(&w->fixq);
-    w->hal.tlm = hal_tlmq_init(&w->tlmq, &cb);
-    w->hal.log = NULL;
-    dr_app_cfg_default(&w->acfg);
-    w->acfg.node[0] = (uint8_t)w->plant.node_id[0];
-    w->acfg.node[1] = (uint8_t)w->plant.node_id[1];
-    if (hb_timeout_us)
-        w->acfg.axis.hb_timeout_us = hb_timeout_us;
-    int rc = dr_app_init(&w->app, &w->acfg, &w->cfg, &w->hal);
-    if (rc != 0) {
-        fprintf(stderr, "fault_world: dr_app_init: %d\n", rc);
-        sim_world_free(&w->world);
-        return -1;
-    }
+    w->stack = exp_stack_of(&w->be);
+    w->bus = exp_stack_bus(w->stack);
+    w->app = exp_stack_app(w->stack);
+    w->world = exp_stack_world(w->stack);
+    w->fixq = exp_stack_fixq(w->stack);
     return 0;
 }
 
 void fw_world_free(fw_world_t *w)
 {
-    sim_world_free(&w->world);
+    if (w->stack)
+        w->be.destroy(w->be.ctx);
+    w->stack = NULL;
 }

@@ -1,9 +1,9 @@
-/* fault_world.h: the closed loop of the single-process experiment (the firmware application
- * dr_app on hal/inproc, the simulator's sim_world with its virtual ODrive drivers, head and
- * camera) on one in-process CAN bus that carries fault hooks, plus a tap node that sees every
- * frame on the wire. The loop is tools/experiment/exp_stack.c's (same libraries, same
- * configuration via exp_fit_cfg_to_plant and the default learner), written again here because
- * the experiment's backend keeps its bus private; the differences are the hooks and the tap.
+/* fault_world.h: the closed loop of the single-process experiment, tools/experiment/exp_stack.c
+ * itself (the firmware application dr_app on hal/inproc, the simulator's sim_world with its
+ * virtual ODrive drivers, head and camera, on one in-process CAN bus, in lockstep), opened
+ * through exp_stack.h: fault hooks on its bus, fixations lost on the way to the firmware, and a
+ * tap node that sees every frame on the wire. Configuration: exp_fit_cfg_to_plant and the
+ * default learner, as the experiment does.
  *
  *   bus node 0  the firmware (dr_app)
  *   bus node 1  the simulator's drivers (sim_world)
@@ -18,6 +18,7 @@
 #include "firmware/app/fw_app.h"
 #include "hal/inproc/inproc.h"
 #include "sim/world.h"
+#include "tools/experiment/exp_stack.h"
 
 #define FW_NODE_FW 0u
 #define FW_NODE_DRV 1u
@@ -33,21 +34,14 @@ typedef struct {
 
 typedef struct {
     sim_plant_t plant;
-    sim_world_cfg_t wcfg;
-    sim_world_t world;
-    hal_bus_t bus;
-    hal_clock_sim_t clk;
-    hal_fixq_t fixq;
-    hal_tlmq_t tlmq;
-    hal_t hal;
-    dr_app_cfg_t acfg;
-    dr_core_cfg_t cfg;
-    dr_app_t app;
-    dr_us_t now_us;
-    /* scenario */
-    int evaluating, n_goal, n_updates, done;
-    int cur_measured, cur_target;
-    double cur_error_mm;
+    dr_core_cfg_t cfg;          /* the firmware's configuration given to the loop */
+    exp_backend_t be;           /* the experiment's loop (exp_stack_create_opts) */
+    exp_stack_t *stack;
+    /* the loop's parts (owned by the stack) */
+    hal_bus_t *bus;
+    dr_app_t *app;
+    sim_world_t *world;
+    hal_fixq_t *fixq;
     /* results */
     double eval_sum_mm, eval_sum2_mm;
     int eval_n, eval_missing;
@@ -65,7 +59,7 @@ typedef struct {
 int fw_world_init(fw_world_t *w, uint32_t seed, const hal_bus_hook_t *hooks, unsigned n,
                   uint32_t hb_timeout_us);
 
-/* Free the simulator. */
+/* Free the loop. */
 void fw_world_free(fw_world_t *w);
 
 /* Train until n map updates (Eq. 16) happened. 0, or -1 when the loop stalls or the firmware

@@ -135,7 +135,7 @@ static int run(const fault_t *f, int trials, int reaches, double *err)
 /* Every counter against the faults injected (after fw_world_settle). */
 static void check_counters(const fault_t *f)
 {
-    hal_bus_t *b = &world.bus;
+    hal_bus_t *b = world.bus;
     uint32_t tx[2], hits_drop[2] = {0, 0}, hits_dup[2] = {0, 0}, pending[2] = {0, 0};
     hal_can_stats_t st[3];
     for (unsigned i = 0; i < 3u; i++)
@@ -176,7 +176,7 @@ static void check_counters(const fault_t *f)
     uint32_t delivered_fw = tx[1] - hits_drop[1] + hits_dup[1] - pending[1];
     CHECK_EQ(st[FW_NODE_FW].rx + st[FW_NODE_FW].rx_overrun, delivered_fw);
     CHECK_EQ(st[FW_NODE_FW].rx_overrun, 0);
-    const dr_app_counters_t *c = &world.app.cnt;
+    const dr_app_counters_t *c = &world.app->cnt;
     CHECK_EQ(c->can_rx + hal_bus_pending(b, FW_NODE_FW), st[FW_NODE_FW].rx);
     uint32_t rejected = c->rej_dlc + c->rej_nan + c->rej_inf + c->rej_range + c->rej_kind +
                         c->rej_other;
@@ -186,10 +186,10 @@ static void check_counters(const fault_t *f)
     CHECK_EQ(c->can_tx_fail, 0);
     CHECK_EQ(c->can_tx, st[FW_NODE_FW].tx);
     /* fixations: made = lost + refused by the full queue + polled by the firmware (+ queued) */
-    CHECK_EQ(world.fix_made, world.fix_lost + world.fix_dropped + world.fixq.polled +
-                                 hal_fixq_pending(&world.fixq));
+    CHECK_EQ(world.fix_made, world.fix_lost + world.fix_dropped + world.fixq->polled +
+                                 hal_fixq_pending(world.fixq));
     CHECK_EQ(world.fix_dropped, 0);
-    CHECK_EQ(c->fix_accepted + c->fix_ignored + c->fix_rejected, world.fixq.polled);
+    CHECK_EQ(c->fix_accepted + c->fix_ignored + c->fix_rejected, world.fixq->polled);
     if (f->fix_loss_q16) {
         double p = f->fix_loss_q16 / 65536.0, n = world.fix_made;
         CHECK(world.fix_lost > 0 && fabs(world.fix_lost - n * p) <= 5 * sqrt(n * p * (1 - p)) + 1);
@@ -198,7 +198,7 @@ static void check_counters(const fault_t *f)
     }
     printf("%s: fixations made %u, lost %u, taken by the firmware %u (accepted %u, ignored %u, "
            "rejected %u)\n",
-           f->name, world.fix_made, world.fix_lost, world.fixq.polled, c->fix_accepted,
+           f->name, world.fix_made, world.fix_lost, world.fixq->polled, c->fix_accepted,
            c->fix_ignored, c->fix_rejected);
     printf("%s: sent %u + %u frames; dropped %u, delayed %u, duplicated %u, corrupted %u; "
            "tap heard %u; firmware took %u, rejected %u (range %u)\n",
@@ -215,21 +215,21 @@ static void check_torques(const char *name)
            name, t->torque_frames, t->torque_bad, t->torque_max_seen[0], t->torque_max_seen[1],
            world.cfg.safety.torque_max[0] / 65536.0, world.cfg.safety.torque_max[1] / 65536.0);
     for (int j = 0; j < DR_N_JOINTS; j++) {
-        const sim_drv_t *d = &world.world.drv.drv[j];
+        const sim_drv_t *d = &world.world->drv.drv[j];
         printf("%s: driver %u: state %u, control mode %u, error 0x%x, torque commands %u, "
                "rejected %u, watchdog trips %u; firmware axis: state %u, heartbeats %u\n",
                name, (unsigned)d->cfg.node, (unsigned)d->axis_state, (unsigned)d->control_mode,
                (unsigned)d->axis_error, d->stats.torque_cmds, d->stats.rejected,
-               d->stats.watchdog_trips, (unsigned)world.app.axis[j].state,
-               world.app.axis[j].heartbeats);
+               d->stats.watchdog_trips, (unsigned)world.app->axis[j].state,
+               world.app->axis[j].heartbeats);
     }
     CHECK(t->torque_frames > 1000u);
     CHECK_EQ(t->torque_bad, 0);
     CHECK_EQ(world.safe_entries, 0);
-    CHECK_EQ(world.app.core.faults, 0);
+    CHECK_EQ(world.app->core.faults, 0);
     for (int j = 0; j < DR_N_JOINTS; j++) {
-        CHECK_EQ(world.app.axis[j].hb_lost, 0);
-        CHECK_EQ(world.app.axis[j].error_faults, 0);
+        CHECK_EQ(world.app->axis[j].hb_lost, 0);
+        CHECK_EQ(world.app->axis[j].error_faults, 0);
     }
 }
 

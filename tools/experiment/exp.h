@@ -22,6 +22,8 @@
  *   exp_oracle.c   the oracle map from ground-truth IK
  *   exp_progress.c the progress bar on stderr
  *   exp_lcm.c      --lcm: every devreach channel published on LCM while the run goes on
+ *   exp_stack.c    the default world: dr_app on hal/inproc + dr_sim in lockstep (exp_backend.h;
+ *                  exp_stack.h for the fault tests: hooks, extra bus nodes, the bus and app)
  *   main.c         devreach-experiment */
 #ifndef EXP_H
 #define EXP_H

@@ -71,7 +71,8 @@ int exp_direct_create(exp_backend_t *be, const sim_plant_t *p, const dr_core_cfg
                       uint32_t seed);
 struct exp_lcm; /* tools/experiment/exp_lcm.h */
 /* Create the full-stack backend (dr_app on hal/inproc + dr_sim). lcm: NULL, or where to publish
- * every devreach channel while it runs (--lcm, exp_lcm.h). 0 or -1. */
+ * every devreach channel while it runs (--lcm, exp_lcm.h). 0 or -1. exp_stack.h opens the same
+ * loop further (bus hooks, extra bus nodes, the bus, the app: the fault tests). */
 int exp_stack_create(exp_backend_t *be, const sim_plant_t *p, const dr_core_cfg_t *cfg,
                      uint32_t seed, struct exp_lcm *lcm);
 

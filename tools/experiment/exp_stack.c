@@ -14,7 +14,11 @@
  *
  * With --lcm (exp_lcm.h) the firmware's telemetry goes through a tee to LCM as well, and the
  * head's fixations and the ground truth (50 Hz of simulated time) are published beside; without
- * it nothing here differs. */
+ * it nothing here differs.
+ *
+ * exp_stack.h opens the loop to the fault tests (extra bus nodes, bus hooks, a fixation filter,
+ * an after-step hook, the bus / app / world); with the default options it is the experiment's
+ * loop exactly. */
 #include <stdlib.h>
 #include <string.h>
 
@@ -25,11 +29,13 @@
 #include "tools/experiment/exp_backend.h"
 #include "tools/experiment/exp_fw.h"
 #include "tools/experiment/exp_lcm.h"
+#include "tools/experiment/exp_stack.h"
 
 #define MAX_RECS 16
 #define TARGET_REREQUEST_US 2000000u /* > the head's seek timeout: a lost target is re-asked */
 
-typedef struct {
+struct exp_stack {
+    exp_stack_opts_t opt;
     sim_plant_t plant;
     sim_world_cfg_t wcfg;
     sim_world_t world;
@@ -53,7 +59,8 @@ typedef struct {
     int eval_index;      /* evaluation reaches presented (for the target of each) */
     exp_lcm_t *lcm;      /* --lcm: NULL off */
     exp_lcm_tee_t tee;   /* the firmware's telemetry to tlmq and LCM */
-} stack_t;
+};
+typedef struct exp_stack stack_t;
 
 static void on_fixation(void *ctx, const sim_fixation_t *f)
 {
@@ -68,6 +75,8 @@ static void on_fixation(void *ctx, const sim_fixation_t *f)
     h.confidence = exp_q16(f->confidence);
     if (s->lcm)
         exp_lcm_fixation(s->lcm, &h);
+    if (s->opt.fixation_filter && !s->opt.fixation_filter(s->opt.user, &h))
+        return; /* lost on the way */
     if (hal_fixq_push(&s->fixq, &h) != HAL_OK)
         s->fix_dropped++;
 }
@@ -140,11 +149,9 @@ static int s_start(void *ctx, exp_sc_t sc, int n)
     return 0;
 }
 
-static int s_step(void *ctx)
+/* One lockstep step of the loop, no scenario bookkeeping. */
+static void step_loop(stack_t *s)
 {
-    stack_t *s = ctx;
-    if (s->done)
-        return 0;
     if (s->lcm)
         exp_lcm_set_time(s->lcm, s->now_us);
     hal_clock_sim_set(&s->clk, s->now_us);
@@ -158,7 +165,17 @@ static int s_step(void *ctx)
         sim_world_truth(&s->world, &t);
         exp_lcm_truth(s->lcm, &t);
     }
+    if (s->opt.after_step)
+        s->opt.after_step(s->opt.user);
     s->now_us += sim_world_dt_us(&s->world);
+}
+
+static int s_step(void *ctx)
+{
+    stack_t *s = ctx;
+    if (s->done)
+        return 0;
+    step_loop(s);
     /* training: the world's N targets are done but some trials did not update the map
      * (the hand was not seen): present the remaining ones */
     if (s->sc == EXP_SC_TRAIN && sim_world_done(&s->world) && s->n_updates < s->n_goal &&
@@ -258,19 +275,46 @@ static void s_destroy(void *ctx)
     free(s);
 }
 
+void exp_stack_opts_default(exp_stack_opts_t *o)
+{
+    memset(o, 0, sizeof *o);
+}
+
 int exp_stack_create(exp_backend_t *be, const sim_plant_t *p, const dr_core_cfg_t *cfg,
                      uint32_t seed, exp_lcm_t *lcm)
+{
+    exp_stack_opts_t o;
+    exp_stack_opts_default(&o);
+    o.lcm = lcm;
+    return exp_stack_create_opts(be, p, cfg, seed, &o);
+}
+
+int exp_stack_create_opts(exp_backend_t *be, const sim_plant_t *p, const dr_core_cfg_t *cfg,
+                          uint32_t seed, const exp_stack_opts_t *o)
 {
     stack_t *s = calloc(1, sizeof *s);
     if (!s)
         return -1;
+    if (o)
+        s->opt = *o;
+    else
+        exp_stack_opts_default(&s->opt);
+    exp_lcm_t *lcm = s->opt.lcm;
     s->plant = *p;
     s->cfg = *cfg;
     s->cfg.learn.target_rerequest_us = TARGET_REREQUEST_US;
-    if (hal_bus_init(&s->bus, 2, seed) != 0) {
+    if (s->opt.extra_nodes > HAL_BUS_MAX_NODES - 2u ||
+        hal_bus_init(&s->bus, 2u + s->opt.extra_nodes, seed) != 0) {
+        fprintf(stderr, "devreach-experiment: bad bus (%u extra nodes)\n", s->opt.extra_nodes);
         free(s);
         return -1;
     }
+    for (unsigned i = 0; i < s->opt.n_hooks; i++)
+        if (hal_bus_add_hook(&s->bus, &s->opt.hooks[i]) < 0) {
+            fprintf(stderr, "devreach-experiment: bad bus hook %u\n", i);
+            free(s);
+            return -1;
+        }
     sim_world_cfg_default(&s->wcfg);
     s->wcfg.plant = *p;
     s->wcfg.scenario.kind = SIM_SCEN_EVALUATE;
@@ -308,6 +352,8 @@ int exp_stack_create(exp_backend_t *be, const sim_plant_t *p, const dr_core_cfg_
     dr_app_cfg_default(&s->acfg);
     s->acfg.node[0] = (uint8_t)p->node_id[0];
     s->acfg.node[1] = (uint8_t)p->node_id[1];
+    if (s->opt.hb_timeout_us)
+        s->acfg.axis.hb_timeout_us = s->opt.hb_timeout_us;
     int rc = dr_app_init(&s->app, &s->acfg, &s->cfg, &s->hal);
     if (rc != 0) {
         fprintf(stderr, "devreach-experiment: the firmware rejected its configuration (%d)\n",
@@ -329,4 +375,45 @@ int exp_stack_create(exp_backend_t *be, const sim_plant_t *p, const dr_core_cfg_
     be->sim_time = s_time;
     be->destroy = s_destroy;
     return 0;
+}
+
+exp_stack_t *exp_stack_of(const exp_backend_t *be)
+{
+    return be && be->start == s_start ? (exp_stack_t *)be->ctx : NULL;
+}
+
+hal_bus_t *exp_stack_bus(exp_stack_t *s)
+{
+    return &s->bus;
+}
+
+dr_app_t *exp_stack_app(exp_stack_t *s)
+{
+    return &s->app;
+}
+
+sim_world_t *exp_stack_world(exp_stack_t *s)
+{
+    return &s->world;
+}
+
+hal_fixq_t *exp_stack_fixq(exp_stack_t *s)
+{
+    return &s->fixq;
+}
+
+uint32_t exp_stack_fix_dropped(const exp_stack_t *s)
+{
+    return s->fix_dropped;
+}
+
+dr_us_t exp_stack_now_us(const exp_stack_t *s)
+{
+    return s->now_us;
+}
+
+void exp_stack_idle(exp_stack_t *s, unsigned steps)
+{
+    for (unsigned i = 0; i < steps; i++)
+        step_loop(s);
 }
