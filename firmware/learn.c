@@ -145,8 +145,9 @@ static void learn_request(dr_learn_t *l, uint8_t kind)
 }
 
 /* C = clamp(f + n, 0, 1) (Eq. 15), ramped from the current C (Eq. 11); phase REACH from now. */
-static void learn_issue_c(dr_learn_t *l, dr_ramp_t *ramp, const dr_learn_cfg_t *cfg,
-                          const dr_act_q16_t f[DR_N_PRIMS], const dr_act_q16_t n[DR_N_PRIMS])
+static inline void learn_issue_c(dr_learn_t *l, dr_ramp_t *ramp, const dr_learn_cfg_t *cfg,
+                                 const dr_act_q16_t f[DR_N_PRIMS],
+                                 const dr_act_q16_t n[DR_N_PRIMS])
 {
     for (int m = 0; m < DR_N_PRIMS; m++)
         l->c_issued[m] = dr_clamp32(dr_q16_add(f[m], n[m]), 0, DR_ACT_Q16_ONE);
