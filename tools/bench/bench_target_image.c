@@ -295,6 +295,57 @@ static void bench_map_read(void)
     }
 }
 
+/* The map jobs' steps (firmware/map.h, the local-linear read-out and the spreading update
+ * spread over control ticks): worst instructions of one dr_map_job_step per stage (timer
+ * resolution, 40 instructions), map full, over a grid of queries. */
+static void bench_map_job(void)
+{
+    static const char *const stage[DR_MAP_JOB_STAGES] = { "idle", "sum", "centre", "solve",
+                                                          "corr", "out", "update", "kern",
+                                                          "spread", "done" };
+    static dr_map_job_t job;
+    uint32_t worst[2][DR_MAP_JOB_STAGES] = { { 0 } }, steps[2] = { 0, 0 };
+    dr_core_cfg_default(&cfg);
+    cfg.map.readout = DR_READOUT_LOCAL_LINEAR;
+    cfg.map.spread_gain = Q(2, 10);
+    cfg.map.lr_floor = Q(1, 20);
+    (void)dr_core_init(&st, &cfg);
+    fill_map();
+    for (unsigned kind = 0; kind < 2u; kind++)
+        for (int i = 0; i < 12; i++)
+            for (int j = 0; j < 6; j++) {
+                dr_rad_q16_t pan = -Q(119, 100) + i * Q(20, 100);
+                dr_rad_q16_t tilt = -Q(139, 100) + j * Q(18, 100);
+                dr_act_q16_t c[4] = { Q(3, 10), Q(2, 10), Q(3, 10), Q(2, 10) };
+                if (kind)
+                    dr_map_job_update(&job, &st.map, &cfg.map, pan, tilt, c);
+                else
+                    dr_map_job_read(&job, &st.map, &cfg.map, pan, tilt);
+                uint32_t n = 0;
+                for (int done = 0; !done && n < 200u; n++) {
+                    uint8_t sg = job.stage;
+                    uint32_t t0 = t_now();
+                    done = dr_map_job_step(&job, &st.map, &cfg.map);
+                    uint32_t d = (t_now() - t0 - timer_overhead) * 40u;
+                    if (sg < DR_MAP_JOB_STAGES && d > worst[kind][sg])
+                        worst[kind][sg] = d;
+                }
+                steps[kind] = n > steps[kind] ? n : steps[kind];
+            }
+    for (unsigned kind = 0; kind < 2u; kind++) {
+        hal_sh_puts(kind ? "map_job job=update_spread" : "map_job job=read_local_linear");
+        put_kv("max_steps", steps[kind]);
+        for (unsigned sg = 1; sg + 1u < DR_MAP_JOB_STAGES; sg++)
+            if (worst[kind][sg]) {
+                hal_sh_puts(" ");
+                hal_sh_puts(stage[sg]);
+                hal_sh_puts("_worst_insns=");
+                dr_qh_put_u(worst[kind][sg]);
+            }
+        hal_sh_puts("\n");
+    }
+}
+
 /* Parts of a tick, each the mean of 64 calls: the ramp (Eq. 11) and the field (Eq. 6). */
 static void bench_parts(void)
 {
@@ -340,6 +391,7 @@ int main(void)
     hal_sh_puts("\n");
     bench_parts();
     bench_map_read();
+    bench_map_job();
     bench_readout("default", AS_DEFAULT, 0); /* dr_core_cfg_default as it is: the verdict */
     bench_readout("nearest", DR_READOUT_NEAREST, 0);
     bench_readout("bilinear", DR_READOUT_BILINEAR, 0);
