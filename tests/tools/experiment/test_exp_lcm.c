@@ -253,20 +253,33 @@ int main(void)
     if (!lcm)
         return dr_test_end();
     /* LCM keeps 30 unhandled messages per subscription by default: the run bursts */
-    devreach_arm_status_t_subscription_set_queue_capacity(
-        devreach_arm_status_t_subscribe(lcm, "DEVREACH_STATUS", on_status, NULL), QUEUE);
-    devreach_trial_t_subscription_set_queue_capacity(
-        devreach_trial_t_subscribe(lcm, "DEVREACH_TRIAL", on_trial, NULL), QUEUE);
-    devreach_map_cell_t_subscription_set_queue_capacity(
-        devreach_map_cell_t_subscribe(lcm, "DEVREACH_MAP_CELL", on_cell, NULL), QUEUE);
-    devreach_gaze_request_t_subscription_set_queue_capacity(
-        devreach_gaze_request_t_subscribe(lcm, "DEVREACH_GAZE", on_gaze, NULL), QUEUE);
-    devreach_fixation_t_subscription_set_queue_capacity(
-        devreach_fixation_t_subscribe(lcm, "DEVREACH_FIXATION", on_fix, NULL), QUEUE);
-    devreach_sim_truth_t_subscription_set_queue_capacity(
-        devreach_sim_truth_t_subscribe(lcm, "DEVREACH_SIM_TRUTH", on_truth, NULL), QUEUE);
+    devreach_arm_status_t_subscription_t *s_st =
+        devreach_arm_status_t_subscribe(lcm, "DEVREACH_STATUS", on_status, NULL);
+    devreach_trial_t_subscription_t *s_tr =
+        devreach_trial_t_subscribe(lcm, "DEVREACH_TRIAL", on_trial, NULL);
+    devreach_map_cell_t_subscription_t *s_mc =
+        devreach_map_cell_t_subscribe(lcm, "DEVREACH_MAP_CELL", on_cell, NULL);
+    devreach_gaze_request_t_subscription_t *s_gz =
+        devreach_gaze_request_t_subscribe(lcm, "DEVREACH_GAZE", on_gaze, NULL);
+    devreach_fixation_t_subscription_t *s_fx =
+        devreach_fixation_t_subscribe(lcm, "DEVREACH_FIXATION", on_fix, NULL);
+    devreach_sim_truth_t_subscription_t *s_gt =
+        devreach_sim_truth_t_subscribe(lcm, "DEVREACH_SIM_TRUTH", on_truth, NULL);
+    CHECK(s_st && s_tr && s_mc && s_gz && s_fx && s_gt);
+    devreach_arm_status_t_subscription_set_queue_capacity(s_st, QUEUE);
+    devreach_trial_t_subscription_set_queue_capacity(s_tr, QUEUE);
+    devreach_map_cell_t_subscription_set_queue_capacity(s_mc, QUEUE);
+    devreach_gaze_request_t_subscription_set_queue_capacity(s_gz, QUEUE);
+    devreach_fixation_t_subscription_set_queue_capacity(s_fx, QUEUE);
+    devreach_sim_truth_t_subscription_set_queue_capacity(s_gt, QUEUE);
 
     CHECK_EQ(run_experiment(lcm, url, out_lcm, err_lcm), 0);
+    devreach_arm_status_t_unsubscribe(lcm, s_st);
+    devreach_trial_t_unsubscribe(lcm, s_tr);
+    devreach_map_cell_t_unsubscribe(lcm, s_mc);
+    devreach_gaze_request_t_unsubscribe(lcm, s_gz);
+    devreach_fixation_t_unsubscribe(lcm, s_fx);
+    devreach_sim_truth_t_unsubscribe(lcm, s_gt);
     lcm_destroy(lcm);
 
     /* what the run says it published */
