@@ -88,7 +88,7 @@ static int run(fw_world_t *w, int evaluating, double max_sim_s)
         }
         if (rc <= 0)
             break;
-        if ((w->be.sim_time(w->be.ctx) - t0) * 1e6 > max_sim_s * 1e6) {
+        if (w->be.sim_time(w->be.ctx) - t0 > max_sim_s) {
             fprintf(stderr, "fault_world: stalled (phase %d)\n", w->app->core.learn.phase);
             rc = -1;
             break;

@@ -42,7 +42,8 @@ typedef struct {
     struct exp_lcm *lcm;           /* --lcm (exp_lcm.h): NULL, publish nothing */
 } exp_stack_opts_t;
 
-/* Defaults: no extra node, no hooks, the firmware's heartbeat timeout, no hooks, no LCM. */
+/* Defaults: no extra node, no bus hooks, the firmware's heartbeat timeout, no fixation filter
+ * and no after-step hook, no LCM: the experiment's loop. */
 void exp_stack_opts_default(exp_stack_opts_t *o);
 /* Create the full-stack backend for plant p, firmware cfg (copied; its target re-request
  * period is set to 2 s), seed (bus, simulator), with the options o (NULL: the defaults).
