@@ -38,10 +38,12 @@ function(dr_hil_case name)
                        SKIP_RETURN_CODE 77 RUN_SERIAL TRUE FIXTURES_REQUIRED hil_vm)
 endfunction()
 
-dr_hil_case(smoke_can TIMEOUT 60)
-dr_hil_case(smoke_lcm NEEDS hil_lcm TIMEOUT 60)
+dr_hil_case(smoke NEEDS hil_lcm TIMEOUT 60)
 dr_hil_case(runner_host_path NEEDS hil_lcm TIMEOUT 90)
-dr_hil_case(runner_no_path TIMEOUT 60)
+# Neither path (an unprivileged user): no bus needed, so it runs on the host, without a VM.
+add_test(NAME hil_runner_no_path COMMAND ${DR_HIL_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/cases/runner_no_path.sh)
+set_tests_properties(hil_runner_no_path PROPERTIES LABELS hil TIMEOUT 60 SKIP_RETURN_CODE 77
+  ENVIRONMENT "HIL_SRC=${PROJECT_SOURCE_DIR};HIL_BUILD=${CMAKE_BINARY_DIR};HIL_OUT=${CMAKE_CURRENT_BINARY_DIR}/out/runner_no_path")
 # devreach-sim's drivers on vcan (cansend), its head on LCM (sim_lcm_probe): see the case.
 dr_hil_case(sim_vcan NEEDS devreach-sim sim_lcm_probe TIMEOUT 180)
 # The issue's cases: devreach-fw and devreach-sim on the bus.

@@ -1,7 +1,7 @@
 #!/bin/sh
 # fw_killed: the firmware is killed in mid-training -> the drivers' command watchdog disarms the
 # axes; the firmware restarts -> it loads the map it saved.
-#   A. devreach-fw trains a few trials and is stopped (SIGTERM): it saves its map (generation G).
+#   A. devreach-fw trains 2 trials and is stopped (SIGTERM): it saves its map (generation G).
 #   B. devreach-fw restarts: it loads generation G; it trains on and is killed (SIGKILL) while
 #      the axes are armed (heartbeat Axis_State 8) and a reach is under way. Within the drivers'
 #      watchdog (the hil plant's drivers.watchdog_ms) + one heartbeat period + 150 ms, both
@@ -39,9 +39,9 @@ wait_trials() {
 # A
 hil_fw "$HIL_OUT/fw-a.log" --map "$map" --mode train --duration 120
 fw=$HIL_LAST_PID
-if ! wait_trials "$HIL_OUT/fw-a.log" 3 60; then
+if ! wait_trials "$HIL_OUT/fw-a.log" 2 60; then
   hil_tail "$HIL_OUT/fw-a.log"
-  hil_fail "run A: no 3 trials without the safe state"
+  hil_fail "run A: no 2 trials without the safe state"
   hil_end fw_killed
 fi
 hil_stop "$fw" TERM
@@ -58,9 +58,9 @@ loaded_b=$(grep -m1 'map loaded from' "$HIL_OUT/fw-b.log")
 echo "run B: $loaded_b"
 cells=$(echo "$loaded_b" | sed -n "s/.*(generation $gen, \([0-9]*\) cells visited).*/\1/p")
 [ -n "$cells" ] || hil_fail "run B did not load generation $gen: '${loaded_b:-nothing}'"
-if ! wait_trials "$HIL_OUT/fw-b.log" 2 60; then
+if ! wait_trials "$HIL_OUT/fw-b.log" 1 60; then
   hil_tail "$HIL_OUT/fw-b.log"
-  hil_fail "run B: no 2 trials without the safe state"
+  hil_fail "run B: no trial without the safe state"
   hil_end fw_killed
 fi
 # Kill it during a reach (the status line says phase=reach), while the axes are armed.

@@ -1,19 +1,19 @@
 #!/bin/sh
-# runner_host_path: hil-run's direct path (a host whose kernel has vcan) runs the smoke cases and
+# runner_host_path: hil-run's direct path (a host whose kernel has vcan) runs two cases and
 # reports their results. In the VM this is the path a host with SocketCAN takes; the interface it
 # makes for the run is removed again afterwards.
 set -u
 ip link del dev vcan0 2>/dev/null || true
 inner="$HIL_OUT/inner"
 rc=0
-"$HIL_SRC/tests/hil/hil-run" --build-dir "$HIL_BUILD" --out "$inner" --mode host smoke_can smoke_lcm \
+"$HIL_SRC/tests/hil/hil-run" --build-dir "$HIL_BUILD" --out "$inner" --mode host smoke runner_no_path \
   > "$HIL_OUT/inner.log" 2>&1 || rc=$?
 cat "$HIL_OUT/inner.log"
 fail=0
 [ $rc -eq 0 ] || { echo "runner_host_path: hil-run --mode host exited $rc"; fail=1; }
-grep -q '^=== hil case smoke_can (host)$' "$HIL_OUT/inner.log" || { echo "runner_host_path: smoke_can did not run on the host path"; fail=1; }
+grep -q '^=== hil case smoke (host)$' "$HIL_OUT/inner.log" || { echo "runner_host_path: smoke did not run on the host path"; fail=1; }
 grep -q '^2 passed, 0 failed, 0 skipped$' "$HIL_OUT/inner.log" || { echo "runner_host_path: no '2 passed' summary"; fail=1; }
-for c in smoke_can smoke_lcm; do
+for c in smoke runner_no_path; do
   [ "$(cat "$inner/$c/rc" 2>/dev/null)" = 0 ] || { echo "runner_host_path: $c left no rc 0"; fail=1; }
 done
 if ip link show dev vcan0 >/dev/null 2>&1; then

@@ -3,13 +3,14 @@
 # vcan interface nor write the kernel cache), hil-run skips a case (77) and says why, but under
 # CI=true it fails (1) instead of skipping.
 set -u
+[ "$(id -u)" -eq 0 ] || { echo "runner_no_path: needs root (to run hil-run as another user): skipped"; exit 77; }
 nobody=65534
 work=$(mktemp -d /tmp/nopath.XXXXXX)
 chmod 777 "$work"
 run() { # CI value -> exit code of hil-run as nobody
   setpriv --reuid=$nobody --regid=$nobody --clear-groups env CI="$1" \
     "$HIL_SRC/tests/hil/hil-run" --build-dir "$HIL_BUILD" --out "$work/out" \
-    --cache /nonexistent/hil-cache smoke_can > "$work/ci-$1.log" 2>&1
+    --cache /nonexistent/hil-cache smoke > "$work/ci-$1.log" 2>&1
 }
 fail=0
 rc=0; run false || rc=$?
