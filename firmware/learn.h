@@ -103,7 +103,10 @@ typedef struct {
  * during the job restarts it. With the local-linear read-out and residual spreading, a HAND
  * fixation starts an update job: LOOK_HAND lasts until the map is updated, then the trial
  * record and the return to rest follow. SAFE and the return to rest cancel a job. A job's
- * first step is at the tick after the fixation's (that tick already pays for the fixation). */
+ * first step is at the tick after the fixation's (that tick already pays for the fixation).
+ * A read-out job takes ~19 ticks (dr_map_job_step's stages): in track mode, TARGET fixations
+ * must come less often than that (under ~50 Hz at 1 kHz), or every one restarts the job and
+ * no C is issued. */
 #define DR_LEARN_JOB_NONE 0u
 #define DR_LEARN_JOB_ISSUE 1u  /* the TARGET's read-out */
 #define DR_LEARN_JOB_UPDATE 2u /* the HAND's Eq. 16 update with spreading */
