@@ -279,9 +279,14 @@ void dr_app_tick(dr_app_t *app, dr_us_t now_us)
                                   &app->axis[j], out.armed, now_us);
         for (unsigned k = 0; k < n; k++)
             send(app, &fr[k]);
-        if (out.armed && app->axis[j].state == DR_AXIS_ARMED) {
+        /* ARMED: the core's torque. ARMING: zero, so that the driver's command watchdog is fed
+         * while the closed-loop heartbeat is still on its way (a lost heartbeat would otherwise
+         * let the watchdog trip an axis that is already enabled: found by drop10, seed 4). */
+        uint8_t st = app->axis[j].state;
+        if (out.armed && (st == DR_AXIS_ARMED || st == DR_AXIS_ARMING)) {
             hal_can_frame_t t;
-            (void)cfg->profile->torque(&t, cfg->node[j], from_motor(cfg, j, out.torque[j]));
+            dr_nm_q16_t tq = st == DR_AXIS_ARMED ? from_motor(cfg, j, out.torque[j]) : 0;
+            (void)cfg->profile->torque(&t, cfg->node[j], tq);
             send(app, &t);
         }
     }
