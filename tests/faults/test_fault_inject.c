@@ -1,7 +1,7 @@
 /* test_fault_inject.c: the closed loop (firmware + simulator, tests/faults/fault_world.h) with
  * CAN faults injected by hal/inproc's bus hooks. One fault configuration per run:
  *
- *   test_fault_inject FAULT BASELINE_FILE [TRIALS [REACHES]]
+ *   test_fault_inject FAULT BASELINE_FILE [TRIALS [REACHES [SEEDS]]]
  *   FAULT: none      no fault; writes the fault-free error to BASELINE_FILE
  *          drop1     1 % of the frames of each sender lost
  *          drop10    10 % lost
@@ -10,10 +10,15 @@
  *          corrupt   payload bits flipped where the codec's checks must catch them (below)
  *          fixloss10 10 % of the head's fixations lost before the firmware (LCM is UDP)
  *
- * Train 134 trials (map updates), then evaluate (3 calibrated targets x REACHES, noise off), with
- * the faults on throughout, the same seed as the fault-free run. Asserts:
- *   - learning still converges: the error after training is at most 1.5 x the fault-free one
- *     (read from BASELINE_FILE; run without it, the fault-free run is done here first);
+ * For each of SEEDS seeds (1..SEEDS, default 6): train 134 trials (map updates), then evaluate
+ * (3 calibrated targets x REACHES, default 10 as in section 3.4, noise off), with the faults on
+ * throughout, the same seeds as the fault-free run. Asserts:
+ *   - learning still converges: the error after training, averaged over the seeds, is at most
+ *     1.5 x the fault-free one (read from BASELINE_FILE; run without it, the fault-free runs are
+ *     done here first). One seed is not enough: a fault changes the trial sequence, and one
+ *     map's error after 134 trials scatters by about its own size from seed to seed (3-6 mm
+ *     here, at the fixation-noise floor), so a single-seed ratio measures the scatter, not the
+ *     fault;
  *   - no commanded torque leaves its limits: every Set_Input_Torque on the wire, decoded by
  *     the tap node with the host's float, is finite and within the firmware's torque_max;
  *   - the firmware never went to SAFE (a lost heartbeat, a joint limit, bus-off);
@@ -50,10 +55,14 @@
 #include "tests/faults/fault_world.h"
 #include "tests/testlib.h"
 
-#define SEED 1u
 /* The drivers' heartbeat timeout: the firmware's default (dr_axis_cfg_default, 500 ms: four
- * heartbeats lost in a row are tolerated, five latch DR_FAULT_DRIVER_HEARTBEAT). */
+ * heartbeats lost in a row are tolerated, five latch DR_FAULT_DRIVER_HEARTBEAT), except on the
+ * bus that loses one frame in ten, where the deployment sets it as for that bus: there, five
+ * heartbeats of a driver lost in a row (p = 1e-5 per heartbeat) happen about once in 50 runs of
+ * 134 trials (seen: seed 5 went SAFE at t = 94 s with the default), so drop10 uses 1 s (ten in a
+ * row, p = 1e-10). A driver that really stops still trips the feedback watchdog within 50 ms. */
 #define HB_TIMEOUT_US 0u
+#define HB_TIMEOUT_LOSSY_US 1000000u
 #define P1 655u   /* 1 % in Q16 */
 #define P10 6554u /* 10 % */
 
@@ -64,6 +73,7 @@ typedef struct {
     hal_bus_hook_t hooks[4];
     unsigned n;
     uint32_t fix_loss_q16; /* fixations lost, Q16 */
+    uint32_t hb_timeout_us; /* the drivers' heartbeat timeout (0: the firmware's default) */
 } fault_t;
 
 static hal_bus_hook_t hook(uint8_t kind, uint32_t id, uint32_t mask, int8_t from, uint32_t p)
@@ -89,6 +99,7 @@ static int make_fault(fault_t *f, const char *name, uint8_t elbow_node)
         uint32_t p = strcmp(name, "drop1") == 0 ? P1 : P10;
         f->hooks[f->n++] = hook(HAL_BUS_DROP, 0, 0, FW_NODE_FW, p);
         f->hooks[f->n++] = hook(HAL_BUS_DROP, 0, 0, FW_NODE_DRV, p);
+        f->hb_timeout_us = p == P10 ? HB_TIMEOUT_LOSSY_US : HB_TIMEOUT_US;
         return 0;
     }
     if (strcmp(name, "delay5ms") == 0) {
@@ -121,10 +132,10 @@ static int make_fault(fault_t *f, const char *name, uint8_t elbow_node)
     return -1;
 }
 
-/* Train, evaluate; the error in *err. 0 or -1. */
-static int run(const fault_t *f, int trials, int reaches, double *err)
+/* Train, evaluate one seed; the error in *err. 0 or -1. */
+static int run(const fault_t *f, uint32_t seed, int trials, int reaches, double *err)
 {
-    if (fw_world_init(&world, SEED, f->hooks, f->n, HB_TIMEOUT_US) != 0)
+    if (fw_world_init(&world, seed, f->hooks, f->n, f->hb_timeout_us) != 0)
         return -1;
     world.fix_loss_q16 = f->fix_loss_q16;
     if (fw_world_train(&world, trials) != 0 || fw_world_evaluate(&world, reaches, err) != 0)
@@ -233,15 +244,43 @@ static void check_torques(const char *name)
     }
 }
 
+/* mean over seeds 1..n_seeds of the error after training; every run's torques and counters
+ * checked. 0 or -1. */
+static int run_seeds(const fault_t *f, int n_seeds, int trials, int reaches, double *mean)
+{
+    double sum = 0.0;
+    for (int k = 1; k <= n_seeds; k++) {
+        double err = NAN;
+        int rc = run(f, (uint32_t)k, trials, reaches, &err);
+        CHECK_EQ(rc, 0);
+        fw_world_settle(&world, 20);
+        check_torques(f->name);
+        check_counters(f);
+        fw_world_free(&world);
+        if (rc != 0)
+            return -1;
+        printf("%s: seed %d: after %d trials the error is %.2f mm (%d reaches)\n", f->name, k,
+               trials, err, 3 * reaches);
+        sum += err;
+    }
+    *mean = sum / n_seeds;
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     if (argc < 3) {
         fprintf(stderr, "usage: %s none|drop1|drop10|delay5ms|dup|corrupt|fixloss10 BASELINE_FILE "
-                        "[TRIALS [REACHES]]\n", argv[0]);
+                        "[TRIALS [REACHES [SEEDS]]]\n", argv[0]);
         return 2;
     }
     int trials = argc > 3 ? atoi(argv[3]) : 134;
-    int reaches = argc > 4 ? atoi(argv[4]) : 3;
+    int reaches = argc > 4 ? atoi(argv[4]) : 10;
+    int n_seeds = argc > 5 ? atoi(argv[5]) : 6;
+    if (trials < 1 || reaches < 1 || n_seeds < 1) {
+        fprintf(stderr, "%s: TRIALS, REACHES and SEEDS must be positive\n", argv[0]);
+        return 2;
+    }
     fault_t f, none;
     sim_plant_t p;
     sim_plant_default(&p);
@@ -254,8 +293,9 @@ int main(int argc, char **argv)
     double base = NAN;
     if (strcmp(f.name, "none") != 0) {
         FILE *bf = fopen(argv[2], "r");
-        int bt = 0, br = 0;
-        if (bf && fscanf(bf, "%d %d %lf", &bt, &br, &base) == 3 && bt == trials && br == reaches)
+        int bt = 0, br = 0, bs = 0;
+        if (bf && fscanf(bf, "%d %d %d %lf", &bt, &br, &bs, &base) == 4 && bt == trials &&
+            br == reaches && bs == n_seeds)
             printf("%s: fault-free error %.2f mm (from %s)\n", f.name, base, argv[2]);
         else
             base = NAN;
@@ -263,33 +303,25 @@ int main(int argc, char **argv)
             fclose(bf);
     }
     if (isnan(base)) {
-        CHECK_EQ(run(&none, trials, reaches, &base), 0);
-        fw_world_settle(&world, 20);
-        check_torques("none");
-        check_counters(&none);
-        fw_world_free(&world);
-        printf("none: after %d trials the error is %.2f mm (%d reaches)\n", trials, base,
-               3 * reaches);
+        CHECK_EQ(run_seeds(&none, n_seeds, trials, reaches, &base), 0);
+        printf("none: after %d trials the error is %.2f mm (mean of %d seeds)\n", trials, base,
+               n_seeds);
         if (strcmp(f.name, "none") == 0) {
             FILE *bf = fopen(argv[2], "w");
             CHECK(bf != NULL);
             if (bf) {
-                fprintf(bf, "%d %d %.6f\n", trials, reaches, base);
+                fprintf(bf, "%d %d %d %.6f\n", trials, reaches, n_seeds, base);
                 fclose(bf);
             }
             return dr_test_end();
         }
     }
     double err = NAN;
-    int rc = run(&f, trials, reaches, &err);
+    int rc = run_seeds(&f, n_seeds, trials, reaches, &err);
     CHECK_EQ(rc, 0);
-    fw_world_settle(&world, 20);
-    check_torques(f.name);
-    check_counters(&f);
-    fw_world_free(&world);
-    printf("%s: after %d trials the error is %.2f mm, fault-free %.2f mm (ratio %.2f, "
-           "limit 1.5)\n",
-           f.name, trials, err, base, err / base);
+    printf("%s: after %d trials the error is %.2f mm, fault-free %.2f mm (means of %d seeds; "
+           "ratio %.2f, limit 1.5)\n",
+           f.name, trials, err, base, n_seeds, err / base);
     CHECK(rc == 0 && err <= 1.5 * base);
     return dr_test_end();
 }
