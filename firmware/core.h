@@ -15,13 +15,13 @@
 
 #include <stdint.h>
 
-#include "firmware/fixed.h"
+#include "common/dims.h"
+#include "common/fixed.h"
 #include "hal/fixation.h"
 #include "hal/telemetry.h"
 
-#define DR_N_JOINTS 2
-#define DR_N_ACTS 4
-#define DR_N_PRIMS 4
+DR_STATIC_ASSERT(HAL_N_JOINTS == DR_N_JOINTS && HAL_N_PRIMS == DR_N_PRIMS,
+                 "the HAL contract and the core disagree on the arm's size");
 
 typedef enum {
     DR_MODE_TRAIN = 0,    /* Eq. 15 noise on, map updated on the HAND fixation (section 3.3) */

@@ -9,7 +9,7 @@
 #include <stdint.h>
 
 #include "firmware/field.h"
-#include "firmware/fixed.h"
+#include "common/fixed.h"
 #include "firmware/learn.h"
 #include "firmware/map.h"
 #include "firmware/prng.h"

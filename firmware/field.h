@@ -16,8 +16,8 @@
 
 #include <stdint.h>
 
-#include "firmware/dims.h"
-#include "firmware/fixed.h"
+#include "common/dims.h"
+#include "common/fixed.h"
 
 /* Error codes of this module. */
 #define DR_EFIELD_ZERO (-60)  /* sum of the activations on a joint is zero: no equilibrium */

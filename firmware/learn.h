@@ -18,9 +18,9 @@
 
 #include <stdint.h>
 
-#include "firmware/dims.h"
+#include "common/dims.h"
 #include "firmware/field.h"
-#include "firmware/fixed.h"
+#include "common/fixed.h"
 #include "firmware/map.h"
 #include "firmware/prng.h"
 #include "firmware/ramp.h"

@@ -37,8 +37,8 @@
 
 #include <stdint.h>
 
-#include "firmware/dims.h"
-#include "firmware/fixed.h"
+#include "common/dims.h"
+#include "common/fixed.h"
 
 /* Largest grid side (compile-time; 32 on the target, a host build may define 64). */
 #ifndef DR_MAP_MAX_DIM
@@ -75,7 +75,7 @@ typedef struct {
 typedef struct {
     uint16_t c[DR_N_PRIMS]; /* C (activation, Q0.16: 65535 ~ 1) */
     uint16_t visits;        /* n_v, saturating at 65535; 0 = empty */
-    int16_t gaze[2];        /* mean (pan, tilt) of the samples minus the cell centre, Q1.14
+    int16_t gaze[DR_N_HEAD_AXES]; /* mean (pan, tilt) of the samples minus the cell centre, Q1.14
                                cell widths (within +-0.5 cell) */
     uint16_t nearest;       /* index of a nearest visited cell, DR_MAP_NONE if none; may lag
                                one newly visited cell: read it with dr_map_nearest */

@@ -58,24 +58,30 @@ static void persist_header(uint8_t h[DR_PERSIST_HEADER_SIZE], const dr_map_cfg_t
     put32(h + 36, (uint32_t)cfg->n_pan * cfg->n_tilt);
 }
 
-/* One cell as 14 little-endian bytes. */
+/* A persisted cell: C (2 bytes per primitive), visits (2), mean gaze (2 per head axis). */
+#define PERSIST_OFF_VISITS (2 * DR_N_PRIMS)
+#define PERSIST_OFF_GAZE (PERSIST_OFF_VISITS + 2)
+DR_STATIC_ASSERT(PERSIST_OFF_GAZE + 2 * DR_N_HEAD_AXES == DR_PERSIST_CELL_SIZE,
+                 "DR_PERSIST_CELL_SIZE does not match common/dims.h (a new map format version)");
+
+/* One cell as DR_PERSIST_CELL_SIZE little-endian bytes. */
 static void persist_cell_put(uint8_t *p, const dr_map_cell_t *c)
 {
     for (int m = 0; m < DR_N_PRIMS; m++)
         put16(p + 2 * m, c->c[m]);
-    put16(p + 8, c->visits);
-    put16(p + 10, (uint16_t)c->gaze[0]);
-    put16(p + 12, (uint16_t)c->gaze[1]);
+    put16(p + PERSIST_OFF_VISITS, c->visits);
+    for (int a = 0; a < DR_N_HEAD_AXES; a++)
+        put16(p + PERSIST_OFF_GAZE + 2 * a, (uint16_t)c->gaze[a]);
 }
 
-/* One cell from 14 little-endian bytes (mean gaze clamped to +-1 cell). */
+/* One cell from DR_PERSIST_CELL_SIZE little-endian bytes (mean gaze clamped to +-1 cell). */
 static void persist_cell_get(dr_map_cell_t *c, const uint8_t *p)
 {
     for (int m = 0; m < DR_N_PRIMS; m++)
         c->c[m] = (uint16_t)get16(p + 2 * m);
-    c->visits = (uint16_t)get16(p + 8);
-    for (int a = 0; a < 2; a++) {
-        int32_t g = (int32_t)get16(p + 10 + 2 * a);
+    c->visits = (uint16_t)get16(p + PERSIST_OFF_VISITS);
+    for (int a = 0; a < DR_N_HEAD_AXES; a++) {
+        int32_t g = (int32_t)get16(p + PERSIST_OFF_GAZE + 2 * a);
         g = g >= 32768 ? g - 65536 : g;
         c->gaze[a] = (int16_t)dr_clamp32(g, -16384, 16384); /* the map keeps +-1 cell (Q14) */
     }

@@ -6,8 +6,8 @@
 
 #include <stdint.h>
 
-#include "firmware/dims.h"
-#include "firmware/fixed.h"
+#include "common/dims.h"
+#include "common/fixed.h"
 
 typedef struct {
     uint64_t state;

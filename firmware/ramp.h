@@ -10,8 +10,8 @@
 
 #include <stdint.h>
 
-#include "firmware/dims.h"
-#include "firmware/fixed.h"
+#include "common/dims.h"
+#include "common/fixed.h"
 
 /* Ramp state (activations 1, Q15.16). */
 typedef struct {

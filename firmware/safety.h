@@ -9,8 +9,8 @@
 
 #include <stdint.h>
 
-#include "firmware/dims.h"
-#include "firmware/fixed.h"
+#include "common/dims.h"
+#include "common/fixed.h"
 
 /* Safety configuration (const after start-up). */
 typedef struct {

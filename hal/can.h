@@ -8,7 +8,7 @@
 
 #include <stdint.h>
 
-#include "firmware/fixed.h"
+#include "common/fixed.h"
 #include "hal/status.h"
 
 #define HAL_CAN_EFF 0x01u /* 29-bit identifier */

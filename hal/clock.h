@@ -4,7 +4,7 @@
 #ifndef HAL_CLOCK_H
 #define HAL_CLOCK_H
 
-#include "firmware/fixed.h"
+#include "common/fixed.h"
 #include "hal/status.h"
 
 typedef struct hal_clock_ops {

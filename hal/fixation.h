@@ -11,7 +11,7 @@
 
 #include <stdint.h>
 
-#include "firmware/fixed.h"
+#include "common/fixed.h"
 #include "hal/status.h"
 
 typedef enum { HAL_FIX_TARGET = 0, HAL_FIX_HAND = 1 } hal_fix_kind_t;

@@ -8,11 +8,12 @@
 
 #include <stdint.h>
 
-#include "firmware/fixed.h"
+#include "common/dims.h"
+#include "common/fixed.h"
 #include "hal/status.h"
 
-#define HAL_N_JOINTS 2
-#define HAL_N_PRIMS 4
+#define HAL_N_JOINTS DR_N_JOINTS /* common/dims.h */
+#define HAL_N_PRIMS DR_N_PRIMS
 
 typedef enum { HAL_GAZE_TARGET = 0, HAL_GAZE_HAND = 1 } hal_gaze_kind_t;
 

@@ -22,7 +22,9 @@
 #include <stddef.h>
 #include <stdio.h>
 
-#define SIM_N_JOINTS 2
+#include "common/dims.h"
+
+#define SIM_N_JOINTS DR_N_JOINTS /* common/dims.h */
 
 typedef struct {
     /* [arm] */

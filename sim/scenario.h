@@ -19,7 +19,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#include "firmware/fixed.h"
+#include "common/fixed.h"
 #include "sim/plant.h"
 #include "sim/rng.h"
 

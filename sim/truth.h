@@ -12,7 +12,7 @@
 
 #include <stdio.h>
 
-#include "firmware/fixed.h"
+#include "common/fixed.h"
 #include "sim/scenario.h"
 
 /* One sample of the world's state. */

@@ -3,7 +3,7 @@ add_library(dr_testlib STATIC testlib.c)
 target_include_directories(dr_testlib PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dr_testlib PRIVATE dr_warnings m)
 
-foreach(area firmware hal sim tools hil target fuzz faults)
+foreach(area common firmware hal sim tools hil target fuzz faults)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()

@@ -8,7 +8,7 @@
 _Static_assert(DR_AXIS_FAULT_HEARTBEAT == DR_FAULT_DRIVER_HEARTBEAT, "drv.h fault bits");
 _Static_assert(DR_AXIS_FAULT_ERROR == DR_FAULT_DRIVER_ERROR, "drv.h fault bits");
 
-#define ALL_JOINTS ((uint8_t)((1u << DR_N_JOINTS) - 1u))
+#define ALL_JOINTS ((uint8_t)DR_JOINTS_ALL)
 
 /* nodes 0/1, ODrive profile, status 50 Hz, heartbeat 1 Hz, CAN status 10 Hz. */
 void dr_app_cfg_default(dr_app_cfg_t *cfg)

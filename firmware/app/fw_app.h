@@ -24,7 +24,7 @@
 
 #include "firmware/can/drv.h"
 #include "firmware/core.h"
-#include "firmware/fixed.h"
+#include "common/fixed.h"
 #include "hal/hal.h"
 
 /* Most frames drained per dr_app_poll (keeps a poll bounded on a flooded bus). */

@@ -20,7 +20,7 @@
 
 #include <stdint.h>
 
-#include "firmware/fixed.h"
+#include "common/fixed.h"
 #include "hal/can.h"
 
 /* Axis fault bits: the same values as firmware/core.h's DR_FAULT_DRIVER_* (the app checks), so

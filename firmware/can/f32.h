@@ -13,7 +13,7 @@
 
 #include <stdint.h>
 
-#include "firmware/fixed.h"
+#include "common/fixed.h"
 
 #define DR_F32_OK 0
 #define DR_F32_ENAN (-2)  /* not a number */

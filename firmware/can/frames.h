@@ -13,7 +13,7 @@
 
 #include "firmware/can/f32.h"
 #include "firmware/can/odrive_proto.h"
-#include "firmware/fixed.h"
+#include "common/fixed.h"
 #include "hal/can.h"
 #include "hal/fixation.h"
 #include "hal/telemetry.h"

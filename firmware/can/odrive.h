@@ -14,7 +14,7 @@
 #include "firmware/can/drv.h"
 #include "firmware/can/frames.h"
 #include "firmware/can/odrive_proto.h"
-#include "firmware/fixed.h"
+#include "common/fixed.h"
 #include "hal/can.h"
 
 /* Largest axis state devreach accepts in a heartbeat (ODrive 0.6: 14). */

@@ -8,6 +8,17 @@
 
 #define PI_D 3.14159265358979323846
 
+/* The LCM types' fixed arrays (tools/lcmtypes/, one .lcm file each) have the sizes of common/dims.h. */
+#define LCM_LEN(type, field) (sizeof(((type *)0)->field) / sizeof(((type *)0)->field[0]))
+DR_STATIC_ASSERT(LCM_LEN(devreach_arm_status_t, q_rad) == DR_N_JOINTS &&
+                     LCM_LEN(devreach_arm_status_t, qd_radps) == DR_N_JOINTS &&
+                     LCM_LEN(devreach_arm_status_t, torque_nm) == DR_N_JOINTS &&
+                     LCM_LEN(devreach_arm_status_t, c) == DR_N_PRIMS,
+                 "tools/lcmtypes/arm_status_t.lcm and common/dims.h disagree");
+DR_STATIC_ASSERT(LCM_LEN(devreach_map_cell_t, c) == DR_N_PRIMS &&
+                     LCM_LEN(devreach_trial_t, c_issued) == DR_N_PRIMS,
+                 "tools/lcmtypes/map_cell_t.lcm or trial_t.lcm and common/dims.h disagree");
+
 static double q16_to_d(int32_t x)
 {
     return (double)x / 65536.0;

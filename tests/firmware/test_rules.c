@@ -1,6 +1,6 @@
 /* test_rules.c: the firmware rules, checked on the sources (a second guard beside the
  * cortex-m4 symbol check): no float or double, no heap, no stdio/OS calls, and includes only
- * of firmware/ headers, hal/<contract>.h and freestanding C headers. Comments, string and
+ * of common/ and firmware/ headers, hal/<contract>.h and freestanding C headers. Comments, string and
  * character literals are stripped first. Usage: test_rules <file>... */
 #include <ctype.h>
 #include <stdio.h>
@@ -95,7 +95,7 @@ static int violations(const char *name, char *s, const char *raw)
         if (close == '>') {
             for (size_t k = 0; k < sizeof k_std_headers / sizeof k_std_headers[0]; k++)
                 ok |= strcmp(inc, k_std_headers[k]) == 0;
-        } else if (strncmp(inc, "firmware/", 9) == 0) {
+        } else if (strncmp(inc, "firmware/", 9) == 0 || strncmp(inc, "common/", 7) == 0) {
             ok = 1;
         } else if (strncmp(inc, "hal/", 4) == 0) {
             ok = strchr(inc + 4, '/') == 0; /* hal/<contract>.h, never a port */

@@ -1,5 +1,5 @@
 /* tv_fixed.c: vectors of firmware/fixed.h (saturating Q15.16 arithmetic) over edge values. */
-#include "firmware/fixed.h"
+#include "common/fixed.h"
 #include "tests/target/tv.h"
 
 static const int32_t edge[] = {

@@ -1,7 +1,7 @@
 /* test_fixed.c: firmware/fixed.h: saturation at the edges, rounding, conversions, exp(-x). */
 #include <math.h>
 
-#include "firmware/fixed.h"
+#include "common/fixed.h"
 #include "tests/testlib.h"
 
 static double q16(int32_t x)
