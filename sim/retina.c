@@ -1,20 +1,38 @@
-/* retina.c: log-polar receptor layout, ray casting with ODE rays, colour segmentation. */
+/* retina.c: log-polar receptor layout, the reference renderer (ray casting with ODE rays),
+ * colour segmentation. The analytic renderer is sim/retina_analytic.c. */
 #include "sim/retina.h"
 
 #include <math.h>
 #include <string.h>
 
+#include "sim/retina_internal.h"
+
 #define MM 0.001
 #define DEG 0.017453292519943295
 #define PI2 6.28318530717958648
 
-static const float COLOURS[5][3] = {
+const float sim_retina_colours[5][3] = {
     {0.05f, 0.05f, 0.10f}, /* none */
     {0.80f, 0.75f, 0.60f}, /* table: beige */
     {0.50f, 0.50f, 0.50f}, /* grey */
     {0.15f, 0.75f, 0.20f}, /* green */
     {0.85f, 0.12f, 0.10f}, /* red */
 };
+#define COLOURS sim_retina_colours
+
+static int g_default_renderer = SIM_RETINA_ANALYTIC;
+
+void sim_retina_set_default_renderer(int renderer)
+{
+    g_default_renderer = renderer == SIM_RETINA_ODE ? SIM_RETINA_ODE : SIM_RETINA_ANALYTIC;
+}
+
+int sim_retina_default_renderer(void)
+{
+    return g_default_renderer;
+}
+
+void sim_retina_analytic_setup(sim_retina_t *r); /* sim/retina_analytic.c */
 
 int sim_retina_init(sim_retina_t *r, const sim_plant_t *p)
 {
@@ -48,9 +66,16 @@ int sim_retina_init(sim_retina_t *r, const sim_plant_t *p)
             r->ix[i] = (float)(tr * cos(phi));
             r->iy[i] = (float)(tr * sin(phi));
             r->w[i] = (float)area;
+            /* the receptor map: its ray in the camera frame */
+            double x = r->ix[i], y = r->iy[i], nn = sqrt(x * x + y * y + 1.0);
+            r->cx[i] = x / nn;
+            r->cy[i] = y / nn;
+            r->cz[i] = 1.0 / nn;
         }
     }
-    r->ray = dCreateRay(0, 10.0);
+    r->renderer = g_default_renderer;
+    sim_retina_analytic_setup(r);
+    r->ray = dCreateRay(0, SIM_RETINA_RAY_M);
     return 0;
 }
 
@@ -92,14 +117,17 @@ int sim_retina_project(double ixy[2], const double head_mm[3], double pan_rad, d
     return 0;
 }
 
-void sim_retina_render(sim_retina_t *r, const sim_scene_t *scene, const double head_mm[3],
-                       double pan_rad, double tilt_rad, sim_rng_t *rng)
+void sim_retina_view(sim_retina_view_t *v, const double head_mm[3], double pan_rad,
+                     double tilt_rad)
 {
-    double f[3], rt[3], u[3];
-    sim_retina_basis(f, rt, u, pan_rad, tilt_rad);
-    double o[3] = {head_mm[0] * MM, head_mm[1] * MM, head_mm[2] * MM};
-    /* bounding spheres of the scene's geoms, for a cheap reject per ray */
-    double sc[SIM_SCENE_MAX][3], sr[SIM_SCENE_MAX];
+    sim_retina_basis(v->f, v->rt, v->u, pan_rad, tilt_rad);
+    for (int k = 0; k < 3; k++)
+        v->o[k] = head_mm[k] * MM;
+}
+
+/* Bounding spheres of the scene's geoms (from their AABBs), for a cheap reject per ray. */
+void sim_retina_cull_spheres(const sim_scene_t *scene, double sc[][3], double sr[])
+{
     for (int g = 0; g < scene->n; g++) {
         dReal aabb[6];
         dGeomGetAABB(scene->obj[g].geom, aabb);
@@ -111,52 +139,122 @@ void sim_retina_render(sim_retina_t *r, const sim_scene_t *scene, const double h
         }
         sr[g] = sqrt(ext);
     }
-    for (int i = 0; i < r->n; i++) {
-        double d[3];
-        for (int k = 0; k < 3; k++)
-            d[k] = f[k] + r->ix[i] * rt[k] + r->iy[i] * u[k];
-        double dn = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-        for (int k = 0; k < 3; k++)
-            d[k] /= dn;
-        double best = 1e30;
-        int cls = SIM_CLS_NONE;
-        uint8_t meets = 0;
-        if (d[2] < 0) {
-            best = -o[2] / d[2];
-            cls = SIM_CLS_TABLE;
-            meets |= 1u << SIM_CLS_TABLE;
+}
+
+/* The reference's ray of receptor i: its unit direction d (world frame). */
+void sim_retina_ref_dir(double d[3], const sim_retina_t *r, const sim_retina_view_t *v, int i)
+{
+    for (int k = 0; k < 3; k++)
+        d[k] = v->f[k] + r->ix[i] * v->rt[k] + r->iy[i] * v->u[k];
+    double dn = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    for (int k = 0; k < 3; k++)
+        d[k] /= dn;
+}
+
+/* One ray from o along d against the table and the scene: first hit's class, classes met. */
+static int ray_ode(sim_retina_t *r, const sim_scene_t *scene, const double o[3],
+                   const double d[3], double sc[][3], const double sr[], uint8_t *meets_out)
+{
+    double best = 1e30;
+    int cls = SIM_CLS_NONE;
+    uint8_t meets = 0;
+    if (d[2] < 0) {
+        best = -o[2] / d[2];
+        cls = SIM_CLS_TABLE;
+        meets |= 1u << SIM_CLS_TABLE;
+    }
+    int ray_set = 0;
+    for (int g = 0; g < scene->n; g++) {
+        double w[3] = {sc[g][0] - o[0], sc[g][1] - o[1], sc[g][2] - o[2]};
+        double along = w[0] * d[0] + w[1] * d[1] + w[2] * d[2];
+        double perp2 = w[0] * w[0] + w[1] * w[1] + w[2] * w[2] - along * along;
+        if (along + sr[g] < 0 || perp2 > sr[g] * sr[g])
+            continue;
+        if (!ray_set) {
+            dGeomRaySet(r->ray, o[0], o[1], o[2], d[0], d[1], d[2]);
+            ray_set = 1;
         }
-        int ray_set = 0;
-        for (int g = 0; g < scene->n; g++) {
-            double w[3] = {sc[g][0] - o[0], sc[g][1] - o[1], sc[g][2] - o[2]};
-            double along = w[0] * d[0] + w[1] * d[1] + w[2] * d[2];
-            double perp2 = w[0] * w[0] + w[1] * w[1] + w[2] * w[2] - along * along;
-            if (along + sr[g] < 0 || perp2 > sr[g] * sr[g])
-                continue;
-            if (!ray_set) {
-                dGeomRaySet(r->ray, o[0], o[1], o[2], d[0], d[1], d[2]);
-                ray_set = 1;
+        dContactGeom c;
+        r->rays++;
+        if (dCollide(r->ray, scene->obj[g].geom, 1, &c, sizeof c) > 0) {
+            meets |= (uint8_t)(1u << scene->obj[g].cls);
+            if (c.depth < best) {
+                best = c.depth;
+                cls = scene->obj[g].cls;
             }
-            dContactGeom c;
-            r->rays++;
-            if (dCollide(r->ray, scene->obj[g].geom, 1, &c, sizeof c) > 0) {
-                meets |= (uint8_t)(1u << scene->obj[g].cls);
-                if (c.depth < best) {
-                    best = c.depth;
-                    cls = scene->obj[g].cls;
-                }
-            }
-        }
-        r->cls[i] = (uint8_t)cls;
-        r->meets[i] = meets;
-        for (int k = 0; k < 3; k++) {
-            double v = COLOURS[cls][k];
-            if (rng && r->pixel_noise > 0)
-                v += r->pixel_noise * sim_rng_normal(rng);
-            r->rgb[i][k] = (float)(v < 0 ? 0 : (v > 1 ? 1 : v));
         }
     }
+    *meets_out = meets;
+    return cls;
+}
+
+int sim_retina_ray_ode(sim_retina_t *r, const sim_scene_t *scene, const sim_retina_view_t *v,
+                       int i, double sc[][3], const double sr[], uint8_t *meets)
+{
+    double d[3];
+    sim_retina_ref_dir(d, r, v, i);
+    return ray_ode(r, scene, v->o, d, sc, sr, meets);
+}
+
+void sim_retina_noisy_rgb(float out[3], int cls, double pixel_noise, sim_rng_t *rng)
+{
+    for (int k = 0; k < 3; k++) {
+        double v = COLOURS[cls][k];
+        v += pixel_noise * sim_rng_normal(rng);
+        out[k] = (float)(v < 0 ? 0 : (v > 1 ? 1 : v));
+    }
+}
+
+void sim_retina_render(sim_retina_t *r, const sim_scene_t *scene, const double head_mm[3],
+                       double pan_rad, double tilt_rad, sim_rng_t *rng)
+{
+    if (r->renderer == SIM_RETINA_ODE)
+        sim_retina_render_ode(r, scene, head_mm, pan_rad, tilt_rad, rng);
+    else
+        sim_retina_render_analytic(r, scene, head_mm, pan_rad, tilt_rad, rng);
+}
+
+void sim_retina_render_ode(sim_retina_t *r, const sim_scene_t *scene, const double head_mm[3],
+                           double pan_rad, double tilt_rad, sim_rng_t *rng)
+{
+    sim_retina_view_t v;
+    sim_retina_view(&v, head_mm, pan_rad, tilt_rad);
+    double sc[SIM_SCENE_MAX][3], sr[SIM_SCENE_MAX];
+    sim_retina_cull_spheres(scene, sc, sr);
+    int noisy = rng && r->pixel_noise > 0;
+    if (noisy)
+        r->rng0 = *rng;
+    r->noisy = noisy;
+    for (int i = 0; i < r->n; i++) {
+        double d[3];
+        sim_retina_ref_dir(d, r, &v, i);
+        uint8_t meets;
+        int cls = ray_ode(r, scene, v.o, d, sc, sr, &meets);
+        r->cls[i] = (uint8_t)cls;
+        r->meets[i] = meets;
+        if (noisy)
+            sim_retina_noisy_rgb(r->rgb[i], cls, r->pixel_noise, rng);
+        else
+            memcpy(r->rgb[i], COLOURS[cls], sizeof r->rgb[i]);
+        r->seg[i] = sim_retina_segment(r->rgb[i]);
+    }
     r->frames++;
+}
+
+void sim_retina_rgb(const sim_retina_t *r, int i, float rgb[3])
+{
+    if (r->renderer == SIM_RETINA_ODE || i < 0 || i >= r->n) {
+        memcpy(rgb, r->rgb[i < 0 || i >= r->n ? 0 : i], 3 * sizeof(float));
+        return;
+    }
+    if (!r->noisy) {
+        memcpy(rgb, COLOURS[r->cls[i]], 3 * sizeof(float));
+        return;
+    }
+    sim_rng_t g = r->rng0;
+    for (int k = 0; k < 6 * i; k++)
+        sim_rng_u64(&g);
+    sim_retina_noisy_rgb(rgb, r->cls[i], r->pixel_noise, &g);
 }
 
 /* Colour segmentation: a receptor is green (red) when that channel is bright and clearly
@@ -170,6 +268,12 @@ static int is_cls(const float *c, int cls)
     return 0;
 }
 
+uint8_t sim_retina_segment(const float c[3])
+{
+    return (uint8_t)((is_cls(c, SIM_CLS_GREEN) << SIM_CLS_GREEN) |
+                     (is_cls(c, SIM_CLS_RED) << SIM_CLS_RED));
+}
+
 int sim_retina_blob(const sim_retina_t *r, int cls, sim_blob_t *out)
 {
     double sw = 0, sx = 0, sy = 0;
@@ -180,7 +284,7 @@ int sim_retina_blob(const sim_retina_t *r, int cls, sim_blob_t *out)
             if (r->cls[i] == cls)
                 seen_true++;
         }
-        if (!is_cls(r->rgb[i], cls))
+        if (!(r->seg[i] & (1u << cls)))
             continue;
         n++;
         sw += r->w[i];

@@ -1,10 +1,24 @@
 /* retina.h: the head's space-variant camera (paper section 3: "about 2000 pixels in a
  * log-polar format"), prefix sim_retina_. camera.rings x camera.sectors receptors: the first
  * camera.fovea_rings rings are spaced linearly inside the fovea, the others geometrically out
- * to the edge of the field of view. Each frame casts one ODE ray (dGeomRay + dCollide) per
- * receptor from the head into the scene (green target square, red hand marker, grey links and
- * torso that occlude, the table behind), adds colour noise, segments by colour and gives each
- * colour blob's centre of gravity in image coordinates.
+ * to the edge of the field of view. Each frame casts one ray per receptor from the head into
+ * the scene (green target square, red hand marker, grey links and torso that occlude, the
+ * table behind), adds colour noise, segments by colour and gives each colour blob's centre of
+ * gravity in image coordinates.
+ *
+ * Two renderers give the same frame (sim_retina_renderer_t, r->renderer):
+ *   SIM_RETINA_ODE       the reference: one ODE ray (dGeomRay + dCollide) per receptor, then
+ *                        3 normal deviates per receptor for its colour noise;
+ *   SIM_RETINA_ANALYTIC  the default (sim/retina_analytic.c): the receptors' rays are
+ *                        precomputed in the camera frame (the receptor map), each frame culls
+ *                        them against the scene's bounding spheres and intersects the rest
+ *                        with the primitives analytically (ray-box, ray-capsule, ray-cylinder,
+ *                        ray-sphere, ray-plane); a ray that grazes an edge or meets two colours
+ *                        at the same depth within 1e-9 m is cast with ODE as the reference
+ *                        does. The colour noise draws the same random numbers and evaluates a
+ *                        receptor's normal deviates only when they could change its colour
+ *                        class (|N| <= sqrt(-2 ln u) bounds them), so both renderers segment
+ *                        every receptor alike and leave the generator in the same state.
  *
  * Image coordinates: the tangent plane at unit distance, x to the right of the optical axis,
  * y up (a point at angle rho from the axis lies at radius tan(rho)). */
@@ -40,6 +54,12 @@ typedef struct {
     int n;
 } sim_scene_t;
 
+/* Which renderer sim_retina_render uses. */
+typedef enum {
+    SIM_RETINA_ANALYTIC = 0, /* analytic ray-primitive intersection (the default) */
+    SIM_RETINA_ODE = 1       /* one ODE ray per receptor (the reference) */
+} sim_retina_renderer_t;
+
 /* One colour blob. */
 typedef struct {
     int count;          /* receptors segmented as this colour */
@@ -51,15 +71,32 @@ typedef struct {
 typedef struct {
     int n;                                /* receptors */
     int rings, sectors;
+    int renderer;                         /* sim_retina_renderer_t: set by sim_retina_init to
+                                             sim_retina_default_renderer(), may be changed */
     float ix[SIM_RETINA_MAX], iy[SIM_RETINA_MAX];   /* receptor centre, image coordinates */
     float w[SIM_RETINA_MAX];              /* receptor area in the image plane */
-    float rgb[SIM_RETINA_MAX][3];         /* last frame, [0, 1] per channel */
+    double cx[SIM_RETINA_MAX], cy[SIM_RETINA_MAX], cz[SIM_RETINA_MAX]; /* the receptor map:
+                                             unit ray (ix, iy, 1) / norm in the camera frame
+                                             (right, up, forward) */
+    float rgb[SIM_RETINA_MAX][3];         /* last frame, [0, 1] per channel (the ODE renderer
+                                             only; sim_retina_rgb gives it for both) */
     uint8_t cls[SIM_RETINA_MAX];          /* last frame: what each ray hit first (truth) */
     uint8_t meets[SIM_RETINA_MAX];        /* last frame: bit c set if the ray meets class c */
+    uint8_t seg[SIM_RETINA_MAX];          /* last frame: bit c set if segmented as colour c */
     double pixel_noise;
     double min_blob;
+    uint64_t quiet_max[5];                /* per class: a receptor whose u draws (u64 >> 11)
+                                             are all <= this on its relevant channels keeps
+                                             the noiseless segmentation (analytic) */
+    uint8_t quiet_mask[5];                /* per class: channels whose noise matters */
+    uint8_t seg0[5];                      /* per class: segmentation of the noiseless colour */
+    double quiet_noise;                   /* the pixel_noise quiet_max was derived for */
+    sim_rng_t rng0;                       /* the generator at the last frame's start */
+    int noisy;                            /* the last frame drew colour noise from rng0 */
     dGeomID ray;
-    unsigned long frames, rays;
+    unsigned long frames, rays;           /* frames rendered; ODE ray-geom collisions made */
+    unsigned long fallback_rays;          /* analytic: rays handed to ODE (edges, ties) */
+    unsigned long exact_pixels;           /* analytic: receptors whose noise was evaluated */
 } sim_retina_t;
 
 /* Lay out the receptors from the plant's [camera] section. 0, or -1 if there are too many. */
@@ -72,10 +109,31 @@ void sim_retina_free(sim_retina_t *r);
 void sim_retina_basis(double fwd[3], double right[3], double up[3], double pan_rad,
                       double tilt_rad);
 
-/* Render one frame from head_mm at (pan, tilt): one ray per receptor, first hit wins;
- * colour noise from rng (may be NULL: none). */
+/* The renderer sim_retina_init gives a new retina (process-wide; SIM_RETINA_ANALYTIC unless
+ * changed): for benchmarks and tests that compare both renderers through whole worlds. */
+void sim_retina_set_default_renderer(int renderer);
+int sim_retina_default_renderer(void);
+
+/* Render one frame from head_mm at (pan, tilt) with r->renderer: one ray per receptor, first
+ * hit wins; colour noise from rng (may be NULL: none). */
 void sim_retina_render(sim_retina_t *r, const sim_scene_t *scene, const double head_mm[3],
                        double pan_rad, double tilt_rad, sim_rng_t *rng);
+
+/* The reference renderer: one ODE ray per receptor (dGeomRay + dCollide), then the colour
+ * noise of every receptor: rgb_k = clamp(colour_k + pixel_noise N(0, 1)). */
+void sim_retina_render_ode(sim_retina_t *r, const sim_scene_t *scene, const double head_mm[3],
+                           double pan_rad, double tilt_rad, sim_rng_t *rng);
+
+/* The analytic renderer (sim/retina_analytic.c): the same frame as sim_retina_render_ode
+ * (classes, meets, segmentation, the generator's state after it) by ray-primitive
+ * intersection of the receptor map, with the reference's ray for edge and tie cases. */
+void sim_retina_render_analytic(sim_retina_t *r, const sim_scene_t *scene,
+                                const double head_mm[3], double pan_rad, double tilt_rad,
+                                sim_rng_t *rng);
+
+/* Colour of receptor i in the last frame (either renderer; the analytic one recomputes its
+ * noise from the generator's state at the frame's start). */
+void sim_retina_rgb(const sim_retina_t *r, int i, float rgb[3]);
 
 /* Segment the last frame for colour cls (SIM_CLS_GREEN or SIM_CLS_RED) and compute its blob:
  * centroid x = sum(w_i x_i) / sum(w_i) over segmented receptors. Returns 1 if the blob has at

@@ -8,6 +8,8 @@ if(TARGET dr_can)
               TIMEOUT 30)
 endif()
 dr_add_test(NAME test_sim_retina SOURCES test_retina.c LABELS sim LIBS dr_sim TIMEOUT 60)
+dr_add_test(NAME test_sim_retina_analytic SOURCES test_retina_analytic.c LABELS sim LIBS dr_sim
+            TIMEOUT 60)
 dr_add_test(NAME test_sim_head SOURCES test_head.c LABELS sim LIBS dr_sim TIMEOUT 60)
 dr_add_test(NAME test_sim_world SOURCES test_world.c oracle.c LABELS sim LIBS dr_sim TIMEOUT 60)
 if(TARGET dr_hal_inproc)

@@ -1,14 +1,22 @@
-/* bench_sim.c: how much faster than real time the simulator runs in lockstep on this machine.
+/* bench_sim.c: how much faster than real time the simulator runs in lockstep on this machine,
+ * each figure beside its reference measured in the same run (issue 17):
  *
  *   arm alone:  physics (ODE, 1 kHz) + both virtual drivers + the CAN frames of a 1 kHz
  *               controller (2 torque commands in, 2 encoder estimates out per step, decoded)
- *   world:      the same plus head, camera (ray-cast log-polar retina while a gaze is active),
- *               scenario and ground truth, with a scripted stand-in for the firmware
- *               (tests/sim/oracle.c) running the evaluation scenario
- *   camera:     one retina frame alone
+ *   peer:       the same 2-link arm (masses, inertias, friction, stops, dt) stepped bare in
+ *               MuJoCo (tools/bench/mujoco_peer.py, PyPI mujoco), beside devreach's cost per
+ *               step with its drivers and CAN frames
+ *   world:      the same plus head, camera (log-polar retina while a gaze is active), scenario
+ *               and ground truth, with a scripted stand-in for the firmware (tests/sim/oracle.c)
+ *               running the evaluation scenario; with the reference camera (ODE rays) and with
+ *               the analytic one
+ *   camera:     one retina frame alone, both renderers on the same poses, interleaved
  *
- * Usage: bench_sim [sim_seconds]   (default 60; the arm alone runs it as 5 runs of a fifth).
- * Prints the figures; asserts nothing. */
+ * Usage: bench_sim [sim_seconds] [--python PATH | --no-peer]
+ *   sim_seconds  default 60 (the arm alone runs it as 5 runs of a fifth)
+ *   --python     the interpreter with mujoco (default: $DEVREACH_MUJOCO_PYTHON, else the
+ *                source tree's .venv/bin/python)
+ * Prints the figures and the targets met or not; asserts nothing. */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <stdio.h>
@@ -56,7 +64,11 @@ static void put_u32(hal_can_t *c, int node, uint32_t cmd, uint32_t a, uint32_t b
     hal_can_send(c, &f);
 }
 
-static double bench_arm(double sim_s)
+typedef struct {
+    double wall_rtf, cpu_rtf, us_per_step_cpu;
+} arm_fig_t;
+
+static arm_fig_t bench_arm(double sim_s)
 {
     static sim_world_t w;
     sim_world_cfg_t cfg;
@@ -101,16 +113,21 @@ static double bench_arm(double sim_s)
     }
     double dt = wall_s() - t0, dc = cpu_s() - c0;
     double rtf = sim_s / dt;
+    arm_fig_t fig = {rtf, sim_s / dc, dc / (double)n * 1e6};
     printf("arm alone:  %.0f s simulated in %.3f s wall (%.3f s CPU): %.0f x real time by the "
            "wall clock, %.0f x by CPU time (%.2f us/step, %llu frames to the controller, "
            "%u watchdog trips)\n",
            sim_s, dt, dc, rtf, sim_s / dc, dt / (double)n * 1e6, (unsigned long long)frames,
            w.drv.drv[0].stats.watchdog_trips + w.drv.drv[1].stats.watchdog_trips);
     sim_world_free(&w);
-    return rtf;
+    return fig;
 }
 
-static void bench_world(double sim_s)
+typedef struct {
+    double wall_rtf, cpu_rtf;
+} world_fig_t;
+
+static world_fig_t bench_world(double sim_s, int renderer)
 {
     static sim_world_t w;
     static oracle_t o;
@@ -121,6 +138,7 @@ static void bench_world(double sim_s)
     cfg.on_fixation = oracle_on_fixation;
     cfg.fix_ctx = &o;
     char err[256];
+    sim_retina_set_default_renderer(renderer);
     if (sim_world_init(&w, &cfg, err, sizeof err) != 0) {
         fprintf(stderr, "%s\n", err);
         exit(1);
@@ -137,46 +155,179 @@ static void bench_world(double sim_s)
     double dt = wall_s() - t0, dc = cpu_s() - c0;
     double mean, sd;
     sim_world_error_stats(&w, &mean, &sd);
-    printf("world:      %.0f s simulated in %.3f s wall (%.3f s CPU): %.0f x real time by the "
-           "wall clock, %.0f x by CPU time (%lu camera frames, %d reaches, oracle error %.1f +- "
-           "%.1f mm; includes the oracle's own time)\n",
-           now * 1e-6, dt, dc, now * 1e-6 / dt, now * 1e-6 / dc, w.frames,
-           sim_world_n_reaches(&w), mean, sd);
-    /* one camera frame alone */
-    int frames = 200;
-    t0 = wall_s();
-    for (int i = 0; i < frames; i++)
-        sim_retina_render(&w.retina, &w.scene, w.plant.head_mm, w.head.q[0], w.head.q[1], &w.rng);
-    dt = wall_s() - t0;
-    printf("camera:     %.3f ms per frame of %d receptors (%.0f frames/s)\n",
-           dt / frames * 1e3, w.retina.n, frames / dt);
+    world_fig_t fig = {now * 1e-6 / dt, now * 1e-6 / dc};
+    printf("world (%s camera): %.0f s simulated in %.3f s wall (%.3f s CPU): %.0f x real time by "
+           "the wall clock, %.0f x by CPU time (%lu camera frames, %d reaches, oracle error %.1f "
+           "+- %.1f mm; includes the oracle's own time)\n",
+           renderer == SIM_RETINA_ODE ? "reference" : "analytic", now * 1e-6, dt, dc,
+           fig.wall_rtf, fig.cpu_rtf, w.frames, sim_world_n_reaches(&w), mean, sd);
     sim_world_free(&w);
+    sim_retina_set_default_renderer(SIM_RETINA_ANALYTIC);
+    return fig;
+}
+
+/* One camera frame alone: both renderers on the same poses (the head on each evaluation
+ * target, on the hand, and on a target under the hand), rounds interleaved; the best round of
+ * each is its figure. Returns new / reference. */
+static double bench_camera(void)
+{
+    static sim_world_t w;
+    static sim_retina_t ref;
+    sim_world_cfg_t cfg;
+    sim_world_cfg_default(&cfg);
+    char err[256];
+    if (sim_world_init(&w, &cfg, err, sizeof err) != 0) {
+        fprintf(stderr, "%s\n", err);
+        exit(1);
+    }
+    const sim_plant_t *p = &w.plant;
+    ref = w.retina;
+    ref.ray = dCreateRay(0, 10.0);
+    ref.renderer = SIM_RETINA_ODE;
+    enum { POSES = 6, ROUNDS = 7, REPS = 40 };
+    double pose[POSES][4]; /* pan, tilt, target x, y (mm) */
+    double hand[2];
+    sim_arm_hand_mm(&w.arm, hand);
+    for (int k = 0; k < POSES; k++) {
+        double at[3] = {0, 0, 0};
+        if (k < 3) {
+            at[0] = p->eval_mm[k][0];
+            at[1] = p->eval_mm[k][1];
+            pose[k][2] = at[0];
+            pose[k][3] = at[1];
+        } else {
+            at[0] = hand[0];
+            at[1] = hand[1];
+            pose[k][2] = k == 3 ? p->eval_mm[0][0] : hand[0] + (k == 4 ? 10 : -15);
+            pose[k][3] = k == 3 ? p->eval_mm[0][1] : hand[1] + (k == 4 ? 5 : 12);
+        }
+        sim_head_angles(&pose[k][0], &pose[k][1], p, at);
+    }
+    double best[2] = {1e30, 1e30};
+    unsigned long fb0 = w.retina.fallback_rays, ex0 = w.retina.exact_pixels;
+    for (int round = 0; round < ROUNDS; round++)
+        for (int which = 0; which < 2; which++) {
+            sim_retina_t *r = which == 0 ? &ref : &w.retina;
+            double c0 = cpu_s();
+            for (int k = 0; k < POSES; k++) {
+                dGeomSetPosition(w.target_geom, pose[k][2] * 0.001, pose[k][3] * 0.001,
+                                 0.5 * p->target_height_mm * 0.001);
+                for (int rep = 0; rep < REPS; rep++)
+                    sim_retina_render(r, &w.scene, p->head_mm, pose[k][0], pose[k][1], &w.rng);
+            }
+            double per = (cpu_s() - c0) / (POSES * REPS);
+            if (per < best[which])
+                best[which] = per;
+        }
+    double frames = (double)ROUNDS * POSES * REPS;
+    printf("camera:     reference (ODE rays) %.3f ms per frame, analytic %.4f ms per frame of %d "
+           "receptors (CPU time, best of %d interleaved rounds of %d poses x %d frames): ratio "
+           "%.3f (analytic asked ODE for %.2f %% of its rays, evaluated the noise of %.2f %% of "
+           "its receptors)\n",
+           best[0] * 1e3, best[1] * 1e3, w.retina.n, ROUNDS, POSES, REPS, best[1] / best[0],
+           100.0 * (double)(w.retina.fallback_rays - fb0) / (frames * w.retina.n),
+           100.0 * (double)(w.retina.exact_pixels - ex0) / (frames * w.retina.n));
+    dGeomDestroy(ref.ray);
+    sim_world_free(&w);
+    return best[1] / best[0];
+}
+
+#ifndef DR_SOURCE_DIR
+#define DR_SOURCE_DIR "."
+#endif
+
+/* The MuJoCo peer: runs tools/bench/mujoco_peer.py; its "mujoco: <us> us/step" line.
+ * Returns the bare step's cost (us), or -1 if it could not run. */
+static double bench_peer(const char *python, double sim_s)
+{
+    char cmd[2048];
+    snprintf(cmd, sizeof cmd, "'%s' '%s/tools/bench/mujoco_peer.py' --plant '%s/sim/plants/default.ini' "
+             "--seconds %g 2>&1", python, DR_SOURCE_DIR, DR_SOURCE_DIR, sim_s);
+    FILE *f = popen(cmd, "r");
+    if (!f)
+        return -1;
+    char line[1024];
+    double us = -1;
+    while (fgets(line, sizeof line, f)) {
+        fputs("  | ", stdout);
+        fputs(line, stdout);
+        double v;
+        if (sscanf(line, "mujoco: %lf us/step", &v) == 1)
+            us = v;
+    }
+    int rc = pclose(f);
+    return rc == 0 ? us : -1;
 }
 
 int main(int argc, char **argv)
 {
-    double sim_s = argc > 1 ? atof(argv[1]) : 60.0;
+    double sim_s = 60.0;
+    const char *python = getenv("DEVREACH_MUJOCO_PYTHON");
+    char venv[1024];
+    snprintf(venv, sizeof venv, "%s/.venv/bin/python", DR_SOURCE_DIR);
+    if (!python || !*python)
+        python = venv;
+    int peer = 1;
+    for (int i = 1; i < argc; i++) {
+        if (!strcmp(argv[i], "--python") && i + 1 < argc)
+            python = argv[++i];
+        else if (!strcmp(argv[i], "--no-peer"))
+            peer = 0;
+        else if (argv[i][0] != '-')
+            sim_s = atof(argv[i]);
+        else
+            sim_s = -1;
+    }
     if (!(sim_s > 0) || sim_s > 1e6) {
-        fprintf(stderr, "usage: bench_sim [sim_seconds > 0]\n");
+        fprintf(stderr, "usage: bench_sim [sim_seconds > 0] [--python PATH | --no-peer]\n");
         return 2;
     }
     /* the arm alone, 5 runs of a fifth each: the best one is the machine's figure when nothing
      * else runs on its cores; the median shows the effect of other loads */
-    double r[5];
+    double r[5], rc[5], us_best = 1e30;
     for (int i = 0; i < 5; i++) {
-        r[i] = bench_arm(sim_s / 5);
+        arm_fig_t f = bench_arm(sim_s / 5);
+        r[i] = f.wall_rtf;
+        rc[i] = f.cpu_rtf;
+        if (f.us_per_step_cpu < us_best)
+            us_best = f.us_per_step_cpu;
         for (int k = i; k > 0 && r[k] < r[k - 1]; k--) {
             double t = r[k];
             r[k] = r[k - 1];
             r[k - 1] = t;
         }
+        for (int k = i; k > 0 && rc[k] < rc[k - 1]; k--) {
+            double t = rc[k];
+            rc[k] = rc[k - 1];
+            rc[k - 1] = t;
+        }
     }
-    double rtf = r[4];
     printf("arm alone over 5 runs: best %.0f x, median %.0f x, worst %.0f x real time (wall "
-           "clock)\n", r[4], r[2], r[0]);
-    bench_world(sim_s);
-    printf("target: arm alone >= 500 x real time (best wall-clock run): %s%s\n",
-           rtf >= 500 ? "met" : "NOT met",
-           rtf >= 500 ? "" : " (is the machine busy? compare the CPU-time figures)");
+           "clock); by CPU time best %.0f x, median %.0f x\n", r[4], r[2], r[0], rc[4], rc[2]);
+    double peer_us = -1;
+    if (peer) {
+        peer_us = bench_peer(python, sim_s / 5);
+        if (peer_us > 0)
+            printf("peer:       devreach %.3f us/step (ODE + 2 drivers + 4 CAN frames, CPU time, "
+                   "best run) beside MuJoCo %.3f us/step (bare mj_step, same arm): ratio %.2f\n",
+                   us_best, peer_us, us_best / peer_us);
+        else
+            printf("peer:       MuJoCo could not run with %s (pip install mujoco==4.1.0; or "
+                   "--python PATH)\n", python);
+    }
+    world_fig_t wr = bench_world(sim_s, SIM_RETINA_ODE);
+    world_fig_t wa = bench_world(sim_s, SIM_RETINA_ANALYTIC);
+    printf("world:      analytic camera / reference camera: %.2f x faster by CPU time (%.2f x by "
+           "the wall clock)\n", wa.cpu_rtf / wr.cpu_rtf, wa.wall_rtf / wr.wall_rtf);
+    double cam = bench_camera();
+    printf("target: camera frame <= 0.1 x the reference: %.3f, %s\n", cam,
+           cam <= 0.1 ? "met" : "NOT met");
+    printf("target: arm alone >= 1000 x real time by CPU time (best run): %.0f x, %s\n", rc[4],
+           rc[4] >= 1000 ? "met" : "NOT met");
+    if (peer_us > 0)
+        printf("target: devreach's step within 2 x MuJoCo's: %.2f, %s\n", us_best / peer_us,
+               us_best <= 2 * peer_us ? "met" : "NOT met");
+    else if (peer)
+        printf("target: devreach's step within 2 x MuJoCo's: not measured (no MuJoCo)\n");
     return 0;
 }

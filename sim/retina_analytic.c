@@ -1,0 +1,545 @@
+/* retina_analytic.c: the camera's analytic renderer (sim/retina.h, SIM_RETINA_ANALYTIC).
+ *
+ * Rays: receptor i looks along the precomputed unit ray (cx, cy, cz)[i] of the camera frame;
+ * per frame each object of the scene is moved into that frame once (its bounding sphere's
+ * centre and the rotation that takes camera-frame rays into the object's frame), then every ray
+ * is culled against the bounding spheres and intersected analytically with the few objects it
+ * may meet, in the object's frame:
+ *   box      slabs: t = max_i min(t_i-, t_i+) <= min_i max(t_i-, t_i+)
+ *   capsule  |q_perp(t)| = r on the body (|z| <= l/2), |q(t) -+ l/2 z| = r on the caps
+ *   cylinder |q_perp(t)| = r with |z| <= h/2, z = +-h/2 with |q_perp| <= r
+ *   sphere   |q(t)| = r;  table: z = 0, t = -o_z / d_z
+ * A ray whose hit is within EPS_M of an edge, a silhouette or the ray's end, or whose first
+ * hit is within EPS_M of another object's, asks ODE about those objects along the reference's
+ * own ray, so that both renderers choose alike where rounding decides (the hand's disc and the
+ * target share the height of their tops). A ray starting inside an object, parallel to the
+ * table or meeting a geom class not listed is cast entirely the reference's way.
+ *
+ * Noise: the reference adds N_k = sqrt(-2 ln u_k) cos(2 pi v_k) times pixel_noise to each
+ * channel (6 draws per receptor). Here the 6 draws are taken the same way; |N_k| <= B when
+ * u_k >= exp(-B^2 / 2), and B per class is the largest bound under which no segmentation test
+ * can change its verdict on that class's colour. Only receptors with a larger draw evaluate
+ * their normal deviates, with the reference's arithmetic. */
+#include <math.h>
+#include <string.h>
+
+#include "sim/retina_internal.h"
+
+#define EPS_M 1e-9 /* edge and tie tolerance (m): far above rounding, far below a receptor */
+
+/* The generator's step (xoshiro256**), inlined here: it must stay the same as sim/rng.c's
+ * sim_rng_u64 (the test compares the generators' states after both renderers). */
+static inline uint64_t rotl64(uint64_t x, int k)
+{
+    return (x << k) | (x >> (64 - k));
+}
+
+static inline uint64_t next_u64(uint64_t *s)
+{
+    uint64_t out = rotl64(s[1] * 5, 7) * 9;
+    uint64_t t = s[1] << 17;
+    s[2] ^= s[0];
+    s[3] ^= s[1];
+    s[1] ^= s[2];
+    s[0] ^= s[3];
+    s[2] ^= t;
+    s[3] = rotl64(s[3], 45);
+    return out;
+}
+
+/* sim_rng_uniform of a draw */
+static inline double uniform_of(uint64_t x)
+{
+    return (double)(x >> 11) * (1.0 / 9007199254740992.0);
+}
+
+/* The segmentation tests of sim/retina.c's is_cls as linear conjuncts a . c > theta: colour
+ * cls is segmented when c[p] > 0.45, c[p] - c[q] > 0.3 and c[p] - c[s] > 0.3. */
+typedef struct {
+    int cls, p, q, s;
+} seg_test_t;
+
+static const seg_test_t SEG_TESTS[2] = {
+    {SIM_CLS_GREEN, 1, 0, 2},
+    {SIM_CLS_RED, 0, 1, 2},
+};
+
+/* Per class: the largest per-channel noise bound B (units of pixel_noise) under which no test
+ * changes its verdict, and the channels it needs: a true verdict needs every conjunct to hold
+ * with sum_k |a_k| B sigma below its margin, a false one one failing conjunct to stay failed. */
+static void quiet_setup(sim_retina_t *r)
+{
+    double sigma = r->pixel_noise;
+    r->quiet_noise = sigma;
+    for (int c = 0; c < 5; c++) {
+        const float *col = sim_retina_colours[c];
+        r->seg0[c] = sim_retina_segment(col);
+        double bound = 1e300;
+        uint8_t mask = 0;
+        for (int t = 0; t < 2; t++) {
+            const seg_test_t *T = &SEG_TESTS[t];
+            /* conjuncts: margin (value - threshold), L1 norm of a, channels */
+            double m[3] = {col[T->p] - 0.45, col[T->p] - col[T->q] - 0.3,
+                           col[T->p] - col[T->s] - 0.3};
+            double l1[3] = {1, 2, 2};
+            uint8_t ch[3] = {(uint8_t)(1u << T->p), (uint8_t)(1u << T->p | 1u << T->q),
+                             (uint8_t)(1u << T->p | 1u << T->s)};
+            int verdict = (r->seg0[c] >> T->cls) & 1;
+            if (verdict) {
+                for (int j = 0; j < 3; j++) {
+                    bound = fmin(bound, m[j] / l1[j]);
+                    mask |= ch[j];
+                }
+            } else {
+                int best = -1;
+                for (int j = 0; j < 3; j++)
+                    if (m[j] < 0 && (best < 0 || -m[j] / l1[j] > -m[best] / l1[best]))
+                        best = j;
+                if (best < 0) { /* cannot happen: a false verdict has a failing conjunct */
+                    bound = 0;
+                    mask = 7;
+                    continue;
+                }
+                bound = fmin(bound, -m[best] / l1[best]);
+                mask |= ch[best];
+            }
+        }
+        r->quiet_mask[c] = mask;
+        /* in units of sigma, 1 % below the limit (float rounding of the colours) */
+        double b = sigma > 0 ? 0.99 * bound / sigma : 1e300;
+        double umin = b > 38 ? 0 : exp(-0.5 * b * b);
+        double mmax = floor((1.0 - umin) * 9007199254740992.0) - 2;
+        if (!(mmax > 0))
+            mmax = 0;
+        r->quiet_max[c] = (uint64_t)mmax;
+    }
+}
+
+void sim_retina_analytic_setup(sim_retina_t *r);
+
+void sim_retina_analytic_setup(sim_retina_t *r)
+{
+    quiet_setup(r);
+}
+
+/* one object moved into the camera frame */
+enum { K_BOX, K_CAPSULE, K_CYLINDER, K_SPHERE, K_OTHER };
+
+typedef struct {
+    int kind, cls;
+    double wc[3], w2;  /* bounding sphere centre minus the head, camera frame; |wc|^2 */
+    double rad2;       /* (bounding radius)^2, slightly enlarged */
+    double rad;
+    double M[3][3];    /* camera-frame ray -> object-frame ray */
+    double s[3];       /* the head in the object's frame */
+    double h[3];       /* box: half sides */
+    double r, hl;      /* capsule/cylinder/sphere radius; half length (capsule, cylinder) */
+} obj_t;
+
+/* result of one intersection: 0 miss, 1 hit at *t, -1 ask ODE */
+static int hit_box(const obj_t *b, const double d[3], double *t)
+{
+    double lo = -1e300, hi = 1e300;
+    for (int i = 0; i < 3; i++) {
+        double s = b->s[i], h = b->h[i];
+        if (fabs(d[i]) < 1e-300) {
+            if (fabs(s) > h + EPS_M)
+                return 0;
+            if (fabs(s) >= h - EPS_M)
+                return -1;
+            continue;
+        }
+        double inv = 1.0 / d[i];
+        double t1 = (-h - s) * inv, t2 = (h - s) * inv;
+        if (t1 > t2) {
+            double x = t1;
+            t1 = t2;
+            t2 = x;
+        }
+        if (t1 > lo)
+            lo = t1;
+        if (t2 < hi)
+            hi = t2;
+    }
+    if (lo > hi + EPS_M)
+        return 0;
+    if (lo >= hi - EPS_M)
+        return -1;
+    if (hi < -EPS_M)
+        return 0;
+    if (lo <= EPS_M) /* starts inside or at the surface */
+        return -1;
+    *t = lo;
+    return 1;
+}
+
+/* ray from s along d against the sphere |x - c| = rad: first hit or -1 when ambiguous */
+static int hit_sphere_at(const double s[3], const double d[3], const double c[3], double rad,
+                         double *t)
+{
+    double q[3] = {s[0] - c[0], s[1] - c[1], s[2] - c[2]};
+    double b = q[0] * d[0] + q[1] * d[1] + q[2] * d[2];
+    double cc = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] - rad * rad;
+    double disc = b * b - cc; /* = rad^2 - (distance of the line to c)^2 */
+    if (disc < -2 * rad * EPS_M)
+        return 0;
+    if (disc <= 2 * rad * EPS_M)
+        return -1;
+    double k = sqrt(disc);
+    double t0 = -b - k;
+    if (-b + k < -EPS_M)
+        return 0;
+    if (t0 <= EPS_M)
+        return -1;
+    *t = t0;
+    return 1;
+}
+
+/* the infinite cylinder x^2 + y^2 = rad^2 of the object frame: entry t and its z */
+static int hit_side(const double s[3], const double d[3], double rad, double *t, double *z)
+{
+    double A = d[0] * d[0] + d[1] * d[1];
+    if (A < 1e-12) /* along the axis: the caller decides by the caps */
+        return -2;
+    double B = s[0] * d[0] + s[1] * d[1];
+    double C = s[0] * s[0] + s[1] * s[1] - rad * rad;
+    double disc = B * B - A * C; /* / A = rad^2 - (distance of the line to the axis)^2 */
+    if (disc < -2 * rad * EPS_M * A)
+        return 0;
+    if (disc <= 2 * rad * EPS_M * A)
+        return -1;
+    double t0 = (-B - sqrt(disc)) / A;
+    if (t0 <= EPS_M)
+        return -1;
+    *t = t0;
+    *z = s[2] + t0 * d[2];
+    return 1;
+}
+
+static int hit_capsule(const obj_t *o, const double d[3], double *t)
+{
+    double ts, z;
+    int k = hit_side(o->s, d, o->r, &ts, &z);
+    if (k == 0)
+        return 0; /* the capsule lies inside the infinite cylinder */
+    if (k < 0)
+        return -1;
+    if (fabs(z) <= o->hl) {
+        *t = ts;
+        return 1;
+    }
+    /* beyond the body: the cap on that side is met first, if at all */
+    double c[3] = {0, 0, z > 0 ? o->hl : -o->hl};
+    return hit_sphere_at(o->s, d, c, o->r, t);
+}
+
+static int hit_cylinder(const obj_t *o, const double d[3], double *t)
+{
+    double best = 1e300;
+    int any = 0;
+    double ts, z;
+    int k = hit_side(o->s, d, o->r, &ts, &z);
+    if (k == 0)
+        return 0; /* the caps lie inside the infinite cylinder too */
+    if (k == -1)
+        return -1;
+    if (k == 1) {
+        double e = fabs(z) - o->hl;
+        if (fabs(e) <= EPS_M)
+            return -1;
+        if (e < 0) {
+            best = ts;
+            any = 1;
+        }
+    }
+    if (fabs(d[2]) > 1e-12) {
+        for (int sgn = -1; sgn <= 1; sgn += 2) {
+            double tc = (sgn * o->hl - o->s[2]) / d[2];
+            double x = o->s[0] + tc * d[0], y = o->s[1] + tc * d[1];
+            double e = sqrt(x * x + y * y) - o->r;
+            if (fabs(e) <= EPS_M)
+                return -1;
+            if (e < 0) {
+                if (tc <= EPS_M)
+                    return -1;
+                if (tc < best)
+                    best = tc;
+                any = 1;
+            }
+        }
+    } else if (k == -2) {
+        return -1;
+    }
+    if (!any)
+        return 0;
+    *t = best;
+    return 1;
+}
+
+static int hit_obj(const obj_t *o, const double dc[3], double *t)
+{
+    double d[3];
+    for (int k = 0; k < 3; k++)
+        d[k] = o->M[k][0] * dc[0] + o->M[k][1] * dc[1] + o->M[k][2] * dc[2];
+    switch (o->kind) {
+    case K_BOX:
+        return hit_box(o, d, t);
+    case K_CAPSULE:
+        return hit_capsule(o, d, t);
+    case K_CYLINDER:
+        return hit_cylinder(o, d, t);
+    case K_SPHERE: {
+        static const double c0[3] = {0, 0, 0};
+        return hit_sphere_at(o->s, d, c0, o->r, t);
+    }
+    default:
+        return -1;
+    }
+}
+
+/* Move object g into the camera frame of view v. */
+static void obj_setup(obj_t *ob, const sim_scene_obj_t *so, const sim_retina_view_t *v)
+{
+    memset(ob, 0, sizeof *ob);
+    dGeomID g = so->geom;
+    ob->cls = so->cls;
+    const dReal *p = dGeomGetPosition(g);
+    const dReal *R = dGeomGetRotation(g); /* 3x4 row-major; column j: local axis j */
+    double rad;
+    switch (dGeomGetClass(g)) {
+    case dBoxClass: {
+        dVector3 l;
+        dGeomBoxGetLengths(g, l);
+        ob->kind = K_BOX;
+        for (int i = 0; i < 3; i++)
+            ob->h[i] = 0.5 * l[i];
+        rad = sqrt(ob->h[0] * ob->h[0] + ob->h[1] * ob->h[1] + ob->h[2] * ob->h[2]);
+        break;
+    }
+    case dCapsuleClass: {
+        dReal cr, cl;
+        dGeomCapsuleGetParams(g, &cr, &cl);
+        ob->kind = K_CAPSULE;
+        ob->r = cr;
+        ob->hl = 0.5 * cl;
+        rad = ob->hl + ob->r;
+        break;
+    }
+    case dCylinderClass: {
+        dReal cr, cl;
+        dGeomCylinderGetParams(g, &cr, &cl);
+        ob->kind = K_CYLINDER;
+        ob->r = cr;
+        ob->hl = 0.5 * cl;
+        rad = sqrt(ob->r * ob->r + ob->hl * ob->hl);
+        break;
+    }
+    case dSphereClass:
+        ob->kind = K_SPHERE;
+        ob->r = dGeomSphereGetRadius(g);
+        rad = ob->r;
+        break;
+    default: { /* anything else: the AABB's sphere, and ODE for every ray that meets it */
+        dReal aabb[6];
+        dGeomGetAABB(g, aabb);
+        double c[3], e2 = 0;
+        for (int i = 0; i < 3; i++) {
+            c[i] = 0.5 * (aabb[2 * i] + aabb[2 * i + 1]);
+            double e = 0.5 * (aabb[2 * i + 1] - aabb[2 * i]);
+            e2 += e * e;
+        }
+        ob->kind = K_OTHER;
+        double w[3] = {c[0] - v->o[0], c[1] - v->o[1], c[2] - v->o[2]};
+        rad = sqrt(e2);
+        ob->wc[0] = w[0] * v->rt[0] + w[1] * v->rt[1] + w[2] * v->rt[2];
+        ob->wc[1] = w[0] * v->u[0] + w[1] * v->u[1] + w[2] * v->u[2];
+        ob->wc[2] = w[0] * v->f[0] + w[1] * v->f[1] + w[2] * v->f[2];
+        ob->w2 = ob->wc[0] * ob->wc[0] + ob->wc[1] * ob->wc[1] + ob->wc[2] * ob->wc[2];
+        ob->rad = rad * 1.001 + 1e-6;
+        ob->rad2 = ob->rad * ob->rad;
+        return;
+    }
+    }
+    double w[3] = {p[0] - v->o[0], p[1] - v->o[1], p[2] - v->o[2]};
+    ob->wc[0] = w[0] * v->rt[0] + w[1] * v->rt[1] + w[2] * v->rt[2];
+    ob->wc[1] = w[0] * v->u[0] + w[1] * v->u[1] + w[2] * v->u[2];
+    ob->wc[2] = w[0] * v->f[0] + w[1] * v->f[1] + w[2] * v->f[2];
+    ob->w2 = ob->wc[0] * ob->wc[0] + ob->wc[1] * ob->wc[1] + ob->wc[2] * ob->wc[2];
+    ob->rad = rad * 1.001 + 1e-6;
+    ob->rad2 = ob->rad * ob->rad;
+    /* s = R^T (o - p); M = R^T [rt u f] */
+    for (int j = 0; j < 3; j++) {
+        ob->s[j] = -(R[0 * 4 + j] * w[0] + R[1 * 4 + j] * w[1] + R[2 * 4 + j] * w[2]);
+        const double *cam[3] = {v->rt, v->u, v->f};
+        for (int c = 0; c < 3; c++)
+            ob->M[j][c] = R[0 * 4 + j] * cam[c][0] + R[1 * 4 + j] * cam[c][1] +
+                          R[2 * 4 + j] * cam[c][2];
+    }
+}
+
+/* The colour noise and segmentation of receptor i of class cls: the same 6 draws as
+ * sim_retina_noisy_rgb; the deviates only when a draw is large enough to matter. */
+static uint8_t shade(sim_retina_t *r, int cls, uint64_t *s)
+{
+    uint64_t x[6];
+    for (int k = 0; k < 6; k++)
+        x[k] = next_u64(s);
+    const uint64_t qm = r->quiet_max[cls];
+    uint8_t mask = r->quiet_mask[cls];
+    int quiet = 1;
+    for (int k = 0; k < 3; k++)
+        if ((mask >> k) & 1u)
+            quiet &= (x[2 * k] >> 11) <= qm;
+    if (quiet)
+        return r->seg0[cls];
+    r->exact_pixels++;
+    float c[3];
+    for (int k = 0; k < 3; k++) {
+        double u = 1.0 - uniform_of(x[2 * k]), w = uniform_of(x[2 * k + 1]);
+        double nrm = sqrt(-2.0 * log(u)) * cos(6.28318530717958648 * w);
+        double val = sim_retina_colours[cls][k];
+        val += r->pixel_noise * nrm;
+        c[k] = (float)(val < 0 ? 0 : (val > 1 ? 1 : val));
+    }
+    return sim_retina_segment(c);
+}
+
+void sim_retina_render_analytic(sim_retina_t *r, const sim_scene_t *scene,
+                                const double head_mm[3], double pan_rad, double tilt_rad,
+                                sim_rng_t *rng)
+{
+    sim_retina_view_t v;
+    sim_retina_view(&v, head_mm, pan_rad, tilt_rad);
+    int n_obj = scene->n < SIM_SCENE_MAX ? scene->n : SIM_SCENE_MAX;
+    obj_t ob[SIM_SCENE_MAX];
+    for (int g = 0; g < n_obj; g++)
+        obj_setup(&ob[g], &scene->obj[g], &v);
+    /* the table z = 0 along a camera-frame ray: world d_z = a . dc */
+    const double az[3] = {v.rt[2], v.u[2], v.f[2]};
+    int noisy = rng && r->pixel_noise > 0;
+    if (noisy) {
+        if (r->quiet_noise != r->pixel_noise)
+            quiet_setup(r);
+        r->rng0 = *rng;
+    }
+    r->noisy = noisy;
+    double sc[SIM_SCENE_MAX][3], sr[SIM_SCENE_MAX];
+    int spheres = 0; /* the reference's cull spheres, filled on first need */
+    for (int i = 0; i < r->n; i++) {
+        const double dc[3] = {r->cx[i], r->cy[i], r->cz[i]};
+        double dz = az[0] * dc[0] + az[1] * dc[1] + az[2] * dc[2];
+        double t[SIM_SCENE_MAX];
+        int state[SIM_SCENE_MAX]; /* 0 miss, 1 hit, -1 ask ODE */
+        int ask = 0, whole = fabs(dz) < 1e-9;
+        double best = 1e30;
+        int cls = SIM_CLS_NONE;
+        uint8_t meets = 0;
+        if (dz < 0) {
+            best = -v.o[2] / dz;
+            cls = SIM_CLS_TABLE;
+            meets = 1u << SIM_CLS_TABLE;
+        }
+        for (int g = 0; g < n_obj; g++) {
+            const obj_t *o = &ob[g];
+            double along = o->wc[0] * dc[0] + o->wc[1] * dc[1] + o->wc[2] * dc[2];
+            state[g] = 0;
+            if (along + o->rad < 0 || o->w2 - along * along > o->rad2)
+                continue;
+            int k = hit_obj(o, dc, &t[g]);
+            if (k == 1 && t[g] > SIM_RETINA_RAY_M - EPS_M)
+                k = t[g] > SIM_RETINA_RAY_M + EPS_M ? 0 : -1;
+            state[g] = k;
+            if (k < 0) {
+                ask = 1;
+                if (o->kind == K_OTHER)
+                    whole = 1;
+            }
+        }
+        /* first hit, and ties within EPS_M of it */
+        for (int g = 0; g < n_obj; g++)
+            if (state[g] == 1 && t[g] < best) {
+                best = t[g];
+                cls = ob[g].cls;
+            }
+        int table_tie = 0;
+        if (dz < 0 && cls != SIM_CLS_TABLE && -v.o[2] / dz < best + EPS_M)
+            table_tie = ask = 1;
+        for (int g = 0; g < n_obj; g++)
+            if (state[g] == 1 && t[g] < best + EPS_M &&
+                (t[g] != best || ob[g].cls != cls || table_tie)) {
+                /* more than one surface at the first hit's depth */
+                for (int h = 0; h < n_obj; h++)
+                    if (state[h] == 1 && t[h] < best + EPS_M)
+                        state[h] = -1;
+                ask = 1;
+                break;
+            }
+        if (ask && !whole) {
+            /* the undecided objects along the reference's own ray, with its cull */
+            if (!spheres) {
+                sim_retina_cull_spheres(scene, sc, sr);
+                spheres = 1;
+            }
+            double d[3];
+            sim_retina_ref_dir(d, r, &v, i);
+            if ((d[2] < 0) != (dz < 0)) {
+                whole = 1;
+            } else {
+                r->fallback_rays++;
+                best = 1e30;
+                cls = SIM_CLS_NONE;
+                meets = 0;
+                if (d[2] < 0) {
+                    best = -v.o[2] / d[2];
+                    cls = SIM_CLS_TABLE;
+                    meets = 1u << SIM_CLS_TABLE;
+                }
+                int ray_set = 0;
+                for (int g = 0; g < n_obj; g++) {
+                    double dep;
+                    if (state[g] == 1) {
+                        dep = t[g];
+                    } else if (state[g] == -1) {
+                        double w[3] = {sc[g][0] - v.o[0], sc[g][1] - v.o[1], sc[g][2] - v.o[2]};
+                        double along = w[0] * d[0] + w[1] * d[1] + w[2] * d[2];
+                        double perp2 = w[0] * w[0] + w[1] * w[1] + w[2] * w[2] - along * along;
+                        if (along + sr[g] < 0 || perp2 > sr[g] * sr[g])
+                            continue;
+                        if (!ray_set) {
+                            dGeomRaySet(r->ray, v.o[0], v.o[1], v.o[2], d[0], d[1], d[2]);
+                            ray_set = 1;
+                        }
+                        dContactGeom c;
+                        r->rays++;
+                        if (dCollide(r->ray, scene->obj[g].geom, 1, &c, sizeof c) <= 0)
+                            continue;
+                        dep = c.depth;
+                    } else {
+                        continue;
+                    }
+                    meets |= (uint8_t)(1u << ob[g].cls);
+                    if (dep < best) {
+                        best = dep;
+                        cls = ob[g].cls;
+                    }
+                }
+            }
+        } else {
+            for (int g = 0; g < n_obj; g++)
+                if (state[g] == 1)
+                    meets |= (uint8_t)(1u << ob[g].cls);
+        }
+        if (whole) {
+            if (!spheres) {
+                sim_retina_cull_spheres(scene, sc, sr);
+                spheres = 1;
+            }
+            r->fallback_rays++;
+            cls = sim_retina_ray_ode(r, scene, &v, i, sc, sr, &meets);
+        }
+        r->cls[i] = (uint8_t)cls;
+        r->meets[i] = meets;
+        r->seg[i] = noisy ? shade(r, cls, rng->s) : r->seg0[cls];
+    }
+    r->frames++;
+}
