@@ -9,6 +9,12 @@
 #define MM 0.001
 
 static int g_ode_ready;
+static unsigned long long g_steps_total;
+
+unsigned long long sim_arm_steps_total(void)
+{
+    return g_steps_total;
+}
 
 /* A convex shape for libccd: a capsule (segment a-b, radius r), a vertical cylinder (centre c,
  * radius r, half height h) or an axis-aligned box (centre c, half sizes e). Metres. */
@@ -268,6 +274,7 @@ void sim_arm_step(sim_arm_t *a, const double tau_nm[2])
         dJointAddHingeTorque(a->hinge[j], t);
     }
     torso_contacts(a);
+    g_steps_total++;
     dWorldStep(a->world, p->dt_s);
     dJointGroupEmpty(a->contacts);
 }

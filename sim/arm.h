@@ -42,6 +42,10 @@ void sim_arm_set_state(sim_arm_t *a, const double q_rad[2], const double qd_radp
  * A(q) qdd + B(q, qd) = tau - b qd - tau_c tanh(qd / v_c) + contact forces (Eq. 13). */
 void sim_arm_step(sim_arm_t *a, const double tau_nm[2]);
 
+/* Physics steps taken by every arm of this process so far (sim_arm_step calls): benchmarks
+ * turn it into simulated seconds (steps x dt) of a run they cannot see into. */
+unsigned long long sim_arm_steps_total(void);
+
 /* Joint angles (rad). */
 void sim_arm_q(const sim_arm_t *a, double q_rad[2]);
 

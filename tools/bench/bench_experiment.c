@@ -1,11 +1,27 @@
 /* bench_experiment.c: prints the figures of the developmental reaching experiment (see
- * tools/bench/experiment.cmake): the wall time of the default run against its 30 s budget, and
- * the errors after 0, 51 and 134 trials of the paper's learner and of devreach's best beside
- * the paper's Table 1 and the oracle floors, over the seeds given (default 1-10). */
+ * tools/bench/experiment.cmake): the default run with the reference camera (ODE rays) and with
+ * the analytic camera in the same process, as simulated seconds per wall second and per CPU
+ * second, their ratio against the 4x target, the wall time of the default run against its 30 s
+ * budget; then (unless --no-seeds) the errors after 0, 51 and 134 trials of the paper's learner
+ * and of devreach's best beside the paper's Table 1 and the oracle floors, over the seeds given
+ * (default 1-10).
+ *
+ * Usage: bench_experiment [SEEDS] [--no-seeds] */
+#define _POSIX_C_SOURCE 200809L
 #include <stdio.h>
 #include <string.h>
+#include <time.h>
 
+#include "sim/arm.h"
+#include "sim/retina.h"
 #include "tools/experiment/exp.h"
+
+static double cpu_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
+}
 
 static exp_opts_t o;
 static exp_run_t r;
@@ -51,14 +67,51 @@ static void row(const char *name, const exp_result_t *res)
     printf("\n");
 }
 
+/* The default run with one camera: simulated s per wall s and per CPU s. */
+static int run_camera(int renderer, double *sim_per_wall, double *sim_per_cpu, double *wall)
+{
+    sim_retina_set_default_renderer(renderer);
+    unsigned long long s0 = sim_arm_steps_total();
+    double c0 = cpu_s();
+    int rc = run("1", 0, renderer == SIM_RETINA_ODE ? "out/bench_experiment/default-ode"
+                                                    : "out/bench_experiment/default");
+    double dc = cpu_s() - c0;
+    sim_retina_set_default_renderer(SIM_RETINA_ANALYTIC);
+    if (rc != 0)
+        return -1;
+    double sim_s = (double)(sim_arm_steps_total() - s0) * 1e-3; /* plant dt: 1 ms */
+    *sim_per_wall = sim_s / r.wall_s;
+    *sim_per_cpu = sim_s / dc;
+    *wall = r.wall_s;
+    printf("bench_experiment: default run, %s camera: %.0f s simulated in %.2f s wall (%.2f s "
+           "CPU): %.0f simulated s per wall s, %.0f per CPU s\n",
+           renderer == SIM_RETINA_ODE ? "reference (ODE rays)" : "analytic", sim_s, r.wall_s, dc,
+           *sim_per_wall, *sim_per_cpu);
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
-    const char *seeds = argc > 1 ? argv[1] : "1-10";
-    if (run("1", 0, "out/bench_experiment/default") != 0)
+    const char *seeds = "1-10";
+    int do_seeds = 1;
+    for (int i = 1; i < argc; i++) {
+        if (!strcmp(argv[i], "--no-seeds"))
+            do_seeds = 0;
+        else
+            seeds = argv[i];
+    }
+    double rw, rc, rwall, aw, ac, awall;
+    if (run_camera(SIM_RETINA_ODE, &rw, &rc, &rwall) != 0 ||
+        run_camera(SIM_RETINA_ANALYTIC, &aw, &ac, &awall) != 0)
         return 1;
     printf("bench_experiment: default run (1 seed, both learners, %d trials, %zu evaluations + "
            "oracle each, tracking, full stack): %.2f s wall (budget 30 s: %s)\n",
-           o.trials, (size_t)o.n_checkpoints, r.wall_s, r.wall_s < 30.0 ? "PASS" : "FAIL");
+           o.trials, (size_t)o.n_checkpoints, awall, awall < 30.0 ? "PASS" : "FAIL");
+    printf("target: the default experiment >= 4 x faster with the analytic camera than with the "
+           "reference: %.2f x by the wall clock, %.2f x by CPU time: %s\n", aw / rw, ac / rc,
+           ac / rc >= 4 ? "met" : "NOT met");
+    if (!do_seeds)
+        return 0;
     if (run(seeds, 1, "out/bench_experiment/compare") != 0)
         return 1;
     printf("bench_experiment: seeds %s, 3 targets x %d reaches per evaluation, %.1f s wall\n",
