@@ -91,6 +91,12 @@ typedef struct {
     uint8_t quiet_mask[5];                /* per class: channels whose noise matters */
     uint8_t seg0[5];                      /* per class: segmentation of the noiseless colour */
     double quiet_noise;                   /* the pixel_noise quiet_max was derived for */
+    int n_quiet_cons[5];                  /* per class: constraints sum_k R_k < limit (k in
+                                             the mask) under which the segmentation holds */
+    uint8_t quiet_cons_mask[5][6];
+    double quiet_cons_limit[5][6];
+    double r_hi[54][8];                   /* upper bound of sqrt(-2 ln u) per bin of the draw */
+    float ring_ecc[1024];                 /* eccentricity of each ring's receptors (rad) */
     sim_rng_t rng0;                       /* the generator at the last frame's start */
     int noisy;                            /* the last frame drew colour noise from rng0 */
     dGeomID ray;

@@ -71,11 +71,23 @@ static void quiet_setup(sim_retina_t *r)
 {
     double sigma = r->pixel_noise;
     r->quiet_noise = sigma;
+    /* r_hi[e][f]: draws with j = 2^53 - (x >> 11) in [(8 + f) 2^(e-3), (9 + f) 2^(e-3)) have
+     * u = j 2^-53 >= (8 + f) 2^(e-3-53), so sqrt(-2 ln u) <= r_hi[e][f] */
+    for (int e = 0; e < 54; e++)
+        for (int f = 0; f < 8; f++) {
+            if (e < 3) {
+                r->r_hi[e][f] = 1e300;
+                continue;
+            }
+            double ulo = ldexp(8.0 + f, e - 3 - 53);
+            r->r_hi[e][f] = ulo >= 1 ? 0 : sqrt(-2.0 * log(ulo)) * (1 + 1e-9) + 1e-12;
+        }
     for (int c = 0; c < 5; c++) {
         const float *col = sim_retina_colours[c];
         r->seg0[c] = sim_retina_segment(col);
         double bound = 1e300;
         uint8_t mask = 0;
+        int nc = 0;
         for (int t = 0; t < 2; t++) {
             const seg_test_t *T = &SEG_TESTS[t];
             /* conjuncts: margin (value - threshold), L1 norm of a, channels */
@@ -89,6 +101,8 @@ static void quiet_setup(sim_retina_t *r)
                 for (int j = 0; j < 3; j++) {
                     bound = fmin(bound, m[j] / l1[j]);
                     mask |= ch[j];
+                    r->quiet_cons_mask[c][nc] = ch[j];
+                    r->quiet_cons_limit[c][nc++] = sigma > 0 ? 0.99 * m[j] / sigma : 1e300;
                 }
             } else {
                 int best = -1;
@@ -98,12 +112,17 @@ static void quiet_setup(sim_retina_t *r)
                 if (best < 0) { /* cannot happen: a false verdict has a failing conjunct */
                     bound = 0;
                     mask = 7;
+                    r->quiet_cons_mask[c][nc] = 7;
+                    r->quiet_cons_limit[c][nc++] = -1;
                     continue;
                 }
                 bound = fmin(bound, -m[best] / l1[best]);
                 mask |= ch[best];
+                r->quiet_cons_mask[c][nc] = ch[best];
+                r->quiet_cons_limit[c][nc++] = sigma > 0 ? 0.99 * -m[best] / sigma : 1e300;
             }
         }
+        r->n_quiet_cons[c] = nc;
         r->quiet_mask[c] = mask;
         /* in units of sigma, 1 % below the limit (float rounding of the colours) */
         double b = sigma > 0 ? 0.99 * bound / sigma : 1e300;
@@ -379,7 +398,7 @@ static void obj_setup(obj_t *ob, const sim_scene_obj_t *so, const sim_retina_vie
 
 /* The colour noise and segmentation of receptor i of class cls: the same 6 draws as
  * sim_retina_noisy_rgb; the deviates only when a draw is large enough to matter. */
-static uint8_t shade(sim_retina_t *r, int cls, uint64_t *s)
+static inline uint8_t shade(sim_retina_t *r, int cls, uint64_t *restrict s)
 {
     uint64_t x[6];
     for (int k = 0; k < 6; k++)
@@ -391,6 +410,22 @@ static uint8_t shade(sim_retina_t *r, int cls, uint64_t *s)
         if ((mask >> k) & 1u)
             quiet &= (x[2 * k] >> 11) <= qm;
     if (quiet)
+        return r->seg0[cls];
+    /* second chance: each draw's own bound against each test's margin */
+    double R[3] = {0, 0, 0};
+    for (int k = 0; k < 3; k++)
+        if ((mask >> k) & 1u) {
+            uint64_t j = (1ull << 53) - (x[2 * k] >> 11);
+            int e = 63 - __builtin_clzll(j);
+            R[k] = e < 3 ? 1e300 : r->r_hi[e][(j >> (e - 3)) & 7];
+        }
+    int held = 1;
+    for (int q = 0; q < r->n_quiet_cons[cls]; q++) {
+        uint8_t cm = r->quiet_cons_mask[cls][q];
+        double sum = (cm & 1 ? R[0] : 0) + (cm & 2 ? R[1] : 0) + (cm & 4 ? R[2] : 0);
+        held &= sum < r->quiet_cons_limit[cls][q];
+    }
+    if (held)
         return r->seg0[cls];
     r->exact_pixels++;
     float c[3];
@@ -425,9 +460,43 @@ void sim_retina_render_analytic(sim_retina_t *r, const sim_scene_t *scene,
     r->noisy = noisy;
     double sc[SIM_SCENE_MAX][3], sr[SIM_SCENE_MAX];
     int spheres = 0; /* the reference's cull spheres, filled on first need */
+    /* ring culling: a ray at eccentricity e is at least |e - e_c| from the direction of a
+     * bounding sphere's centre at eccentricity e_c, which it can meet only within asin(rad/|w|) */
+    double ecc_lo[SIM_SCENE_MAX], ecc_hi[SIM_SCENE_MAX];
+    for (int g = 0; g < n_obj; g++) {
+        double wn = sqrt(ob[g].w2);
+        if (wn <= ob[g].rad * 1.01) {
+            ecc_lo[g] = -1;
+            ecc_hi[g] = 10;
+            continue;
+        }
+        double ec = acos(fmax(-1.0, fmin(1.0, ob[g].wc[2] / wn)));
+        double al = asin(ob[g].rad / wn);
+        ecc_lo[g] = ec - al - 1e-6;
+        ecc_hi[g] = ec + al + 1e-6;
+    }
+    int ring_mask = 0;
+    uint64_t st[4]; /* the generator's state, kept local while the frame draws from it */
+    if (noisy)
+        memcpy(st, rng->s, sizeof st);
     for (int i = 0; i < r->n; i++) {
+        if (i % r->sectors == 0) {
+            int ring = i / r->sectors;
+            double e = ring < 1024 ? r->ring_ecc[ring] : 0;
+            ring_mask = 0;
+            for (int g = 0; g < n_obj; g++)
+                if (ring >= 1024 || (e >= ecc_lo[g] && e <= ecc_hi[g]))
+                    ring_mask |= 1 << g;
+        }
         const double dc[3] = {r->cx[i], r->cy[i], r->cz[i]};
         double dz = az[0] * dc[0] + az[1] * dc[1] + az[2] * dc[2];
+        if (ring_mask == 0 && fabs(dz) >= 1e-9) { /* no object near: the table or the sky */
+            int c0 = dz < 0 ? SIM_CLS_TABLE : SIM_CLS_NONE;
+            r->cls[i] = (uint8_t)c0;
+            r->meets[i] = dz < 0 ? (uint8_t)(1u << SIM_CLS_TABLE) : 0;
+            r->seg[i] = noisy ? shade(r, c0, st) : r->seg0[c0];
+            continue;
+        }
         double t[SIM_SCENE_MAX];
         int state[SIM_SCENE_MAX]; /* 0 miss, 1 hit, -1 ask ODE */
         int ask = 0, whole = fabs(dz) < 1e-9;
@@ -441,8 +510,10 @@ void sim_retina_render_analytic(sim_retina_t *r, const sim_scene_t *scene,
         }
         for (int g = 0; g < n_obj; g++) {
             const obj_t *o = &ob[g];
-            double along = o->wc[0] * dc[0] + o->wc[1] * dc[1] + o->wc[2] * dc[2];
             state[g] = 0;
+            if (!((ring_mask >> g) & 1))
+                continue;
+            double along = o->wc[0] * dc[0] + o->wc[1] * dc[1] + o->wc[2] * dc[2];
             if (along + o->rad < 0 || o->w2 - along * along > o->rad2)
                 continue;
             int k = hit_obj(o, dc, &t[g]);
@@ -539,7 +610,9 @@ void sim_retina_render_analytic(sim_retina_t *r, const sim_scene_t *scene,
         }
         r->cls[i] = (uint8_t)cls;
         r->meets[i] = meets;
-        r->seg[i] = noisy ? shade(r, cls, rng->s) : r->seg0[cls];
+        r->seg[i] = noisy ? shade(r, cls, st) : r->seg0[cls];
     }
+    if (noisy)
+        memcpy(rng->s, st, sizeof st);
     r->frames++;
 }
