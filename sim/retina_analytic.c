@@ -439,14 +439,156 @@ static inline uint8_t shade(sim_retina_t *r, int cls, uint64_t *restrict s)
     return sim_retina_segment(c);
 }
 
+/* What a frame's rays share. */
+typedef struct {
+    sim_retina_t *r;
+    const sim_scene_t *scene;
+    sim_retina_view_t v;
+    int n_obj;
+    obj_t ob[SIM_SCENE_MAX];
+    double sc[SIM_SCENE_MAX][3], sr[SIM_SCENE_MAX]; /* the reference's cull spheres */
+    int spheres;                                     /* ... filled on first need */
+} frame_t;
+
+/* A ray that may meet an object (in obj_mask): its class and classes met. */
+static __attribute__((noinline)) int slow_ray(frame_t *F, int i, const double dc[3], double dz,
+                                              int obj_mask, uint8_t *meets_out)
+{
+    sim_retina_t *r = F->r;
+    const sim_scene_t *scene = F->scene;
+    const sim_retina_view_t v = F->v;
+    const int n_obj = F->n_obj;
+    const obj_t *ob = F->ob;
+    double (*sc)[3] = F->sc;
+    double *sr = F->sr;
+    double t[SIM_SCENE_MAX];
+    int state[SIM_SCENE_MAX]; /* 0 miss, 1 hit, -1 ask ODE */
+    int ask = 0, whole = fabs(dz) < 1e-9;
+    double best = 1e30;
+    int cls = SIM_CLS_NONE;
+    uint8_t meets = 0;
+    if (dz < 0) {
+        best = -v.o[2] / dz;
+        cls = SIM_CLS_TABLE;
+        meets = 1u << SIM_CLS_TABLE;
+    }
+    for (int g = 0; g < n_obj; g++) {
+        const obj_t *o = &ob[g];
+        state[g] = 0;
+        if (!((obj_mask >> g) & 1))
+            continue;
+        double along = o->wc[0] * dc[0] + o->wc[1] * dc[1] + o->wc[2] * dc[2];
+        if (along + o->rad < 0 || o->w2 - along * along > o->rad2)
+            continue;
+        int k = hit_obj(o, dc, &t[g]);
+        if (k == 1 && t[g] > SIM_RETINA_RAY_M - EPS_M)
+            k = t[g] > SIM_RETINA_RAY_M + EPS_M ? 0 : -1;
+        state[g] = k;
+        if (k < 0) {
+            ask = 1;
+            if (o->kind == K_OTHER)
+                whole = 1;
+        }
+    }
+    /* first hit, and ties within EPS_M of it */
+    for (int g = 0; g < n_obj; g++)
+        if (state[g] == 1 && t[g] < best) {
+            best = t[g];
+            cls = ob[g].cls;
+        }
+    int table_tie = 0;
+    if (dz < 0 && cls != SIM_CLS_TABLE && -v.o[2] / dz < best + EPS_M)
+        table_tie = ask = 1;
+    for (int g = 0; g < n_obj; g++)
+        if (state[g] == 1 && t[g] < best + EPS_M &&
+            (t[g] != best || ob[g].cls != cls || table_tie)) {
+            /* more than one surface at the first hit's depth */
+            for (int h = 0; h < n_obj; h++)
+                if (state[h] == 1 && t[h] < best + EPS_M)
+                    state[h] = -1;
+            ask = 1;
+            break;
+        }
+    if (ask && !whole) {
+        /* the undecided objects along the reference's own ray, with its cull */
+        if (!F->spheres) {
+            sim_retina_cull_spheres(scene, sc, sr);
+            F->spheres = 1;
+        }
+        double d[3];
+        sim_retina_ref_dir(d, r, &v, i);
+        if ((d[2] < 0) != (dz < 0)) {
+            whole = 1;
+        } else {
+            r->fallback_rays++;
+            best = 1e30;
+            cls = SIM_CLS_NONE;
+            meets = 0;
+            if (d[2] < 0) {
+                best = -v.o[2] / d[2];
+                cls = SIM_CLS_TABLE;
+                meets = 1u << SIM_CLS_TABLE;
+            }
+            int ray_set = 0;
+            for (int g = 0; g < n_obj; g++) {
+                double dep;
+                if (state[g] == 1) {
+                    dep = t[g];
+                } else if (state[g] == -1) {
+                    double w[3] = {sc[g][0] - v.o[0], sc[g][1] - v.o[1], sc[g][2] - v.o[2]};
+                    double along = w[0] * d[0] + w[1] * d[1] + w[2] * d[2];
+                    double perp2 = w[0] * w[0] + w[1] * w[1] + w[2] * w[2] - along * along;
+                    if (along + sr[g] < 0 || perp2 > sr[g] * sr[g])
+                        continue;
+                    if (!ray_set) {
+                        dGeomRaySet(r->ray, v.o[0], v.o[1], v.o[2], d[0], d[1], d[2]);
+                        ray_set = 1;
+                    }
+                    dContactGeom c;
+                    r->rays++;
+                    if (dCollide(r->ray, scene->obj[g].geom, 1, &c, sizeof c) <= 0)
+                        continue;
+                    dep = c.depth;
+                } else {
+                    continue;
+                }
+                meets |= (uint8_t)(1u << ob[g].cls);
+                if (dep < best) {
+                    best = dep;
+                    cls = ob[g].cls;
+                }
+            }
+        }
+    } else {
+        for (int g = 0; g < n_obj; g++)
+            if (state[g] == 1)
+                meets |= (uint8_t)(1u << ob[g].cls);
+    }
+    if (whole) {
+        if (!F->spheres) {
+            sim_retina_cull_spheres(scene, sc, sr);
+            F->spheres = 1;
+        }
+        r->fallback_rays++;
+        cls = sim_retina_ray_ode(r, scene, &v, i, sc, sr, &meets);
+    }
+    *meets_out = meets;
+    return cls;
+}
+
 void sim_retina_render_analytic(sim_retina_t *r, const sim_scene_t *scene,
                                 const double head_mm[3], double pan_rad, double tilt_rad,
                                 sim_rng_t *rng)
 {
-    sim_retina_view_t v;
-    sim_retina_view(&v, head_mm, pan_rad, tilt_rad);
+    static frame_t F; /* one frame at a time (the simulator is single-threaded) */
+    F.r = r;
+    F.scene = scene;
+    F.spheres = 0;
+    sim_retina_view(&F.v, head_mm, pan_rad, tilt_rad);
+    const sim_retina_view_t v = F.v;
     int n_obj = scene->n < SIM_SCENE_MAX ? scene->n : SIM_SCENE_MAX;
-    obj_t ob[SIM_SCENE_MAX];
+    F.n_obj = n_obj;
+    obj_t *ob = F.ob;
     for (int g = 0; g < n_obj; g++)
         obj_setup(&ob[g], &scene->obj[g], &v);
     /* the table z = 0 along a camera-frame ray: world d_z = a . dc */
@@ -458,8 +600,6 @@ void sim_retina_render_analytic(sim_retina_t *r, const sim_scene_t *scene,
         r->rng0 = *rng;
     }
     r->noisy = noisy;
-    double sc[SIM_SCENE_MAX][3], sr[SIM_SCENE_MAX];
-    int spheres = 0; /* the reference's cull spheres, filled on first need */
     /* ring culling: a ray at eccentricity e is at least |e - e_c| from the direction of a
      * bounding sphere's centre at eccentricity e_c, which it can meet only within asin(rad/|w|) */
     double ecc_lo[SIM_SCENE_MAX], ecc_hi[SIM_SCENE_MAX];
@@ -479,9 +619,11 @@ void sim_retina_render_analytic(sim_retina_t *r, const sim_scene_t *scene,
     uint64_t st[4]; /* the generator's state, kept local while the frame draws from it */
     if (noisy)
         memcpy(st, rng->s, sizeof st);
+    int next_ring_at = 0, ring = -1;
     for (int i = 0; i < r->n; i++) {
-        if (i % r->sectors == 0) {
-            int ring = i / r->sectors;
+        if (i == next_ring_at) {
+            ring++;
+            next_ring_at += r->sectors;
             double e = ring < 1024 ? r->ring_ecc[ring] : 0;
             ring_mask = 0;
             for (int g = 0; g < n_obj; g++)
@@ -497,117 +639,8 @@ void sim_retina_render_analytic(sim_retina_t *r, const sim_scene_t *scene,
             r->seg[i] = noisy ? shade(r, c0, st) : r->seg0[c0];
             continue;
         }
-        double t[SIM_SCENE_MAX];
-        int state[SIM_SCENE_MAX]; /* 0 miss, 1 hit, -1 ask ODE */
-        int ask = 0, whole = fabs(dz) < 1e-9;
-        double best = 1e30;
-        int cls = SIM_CLS_NONE;
-        uint8_t meets = 0;
-        if (dz < 0) {
-            best = -v.o[2] / dz;
-            cls = SIM_CLS_TABLE;
-            meets = 1u << SIM_CLS_TABLE;
-        }
-        for (int g = 0; g < n_obj; g++) {
-            const obj_t *o = &ob[g];
-            state[g] = 0;
-            if (!((ring_mask >> g) & 1))
-                continue;
-            double along = o->wc[0] * dc[0] + o->wc[1] * dc[1] + o->wc[2] * dc[2];
-            if (along + o->rad < 0 || o->w2 - along * along > o->rad2)
-                continue;
-            int k = hit_obj(o, dc, &t[g]);
-            if (k == 1 && t[g] > SIM_RETINA_RAY_M - EPS_M)
-                k = t[g] > SIM_RETINA_RAY_M + EPS_M ? 0 : -1;
-            state[g] = k;
-            if (k < 0) {
-                ask = 1;
-                if (o->kind == K_OTHER)
-                    whole = 1;
-            }
-        }
-        /* first hit, and ties within EPS_M of it */
-        for (int g = 0; g < n_obj; g++)
-            if (state[g] == 1 && t[g] < best) {
-                best = t[g];
-                cls = ob[g].cls;
-            }
-        int table_tie = 0;
-        if (dz < 0 && cls != SIM_CLS_TABLE && -v.o[2] / dz < best + EPS_M)
-            table_tie = ask = 1;
-        for (int g = 0; g < n_obj; g++)
-            if (state[g] == 1 && t[g] < best + EPS_M &&
-                (t[g] != best || ob[g].cls != cls || table_tie)) {
-                /* more than one surface at the first hit's depth */
-                for (int h = 0; h < n_obj; h++)
-                    if (state[h] == 1 && t[h] < best + EPS_M)
-                        state[h] = -1;
-                ask = 1;
-                break;
-            }
-        if (ask && !whole) {
-            /* the undecided objects along the reference's own ray, with its cull */
-            if (!spheres) {
-                sim_retina_cull_spheres(scene, sc, sr);
-                spheres = 1;
-            }
-            double d[3];
-            sim_retina_ref_dir(d, r, &v, i);
-            if ((d[2] < 0) != (dz < 0)) {
-                whole = 1;
-            } else {
-                r->fallback_rays++;
-                best = 1e30;
-                cls = SIM_CLS_NONE;
-                meets = 0;
-                if (d[2] < 0) {
-                    best = -v.o[2] / d[2];
-                    cls = SIM_CLS_TABLE;
-                    meets = 1u << SIM_CLS_TABLE;
-                }
-                int ray_set = 0;
-                for (int g = 0; g < n_obj; g++) {
-                    double dep;
-                    if (state[g] == 1) {
-                        dep = t[g];
-                    } else if (state[g] == -1) {
-                        double w[3] = {sc[g][0] - v.o[0], sc[g][1] - v.o[1], sc[g][2] - v.o[2]};
-                        double along = w[0] * d[0] + w[1] * d[1] + w[2] * d[2];
-                        double perp2 = w[0] * w[0] + w[1] * w[1] + w[2] * w[2] - along * along;
-                        if (along + sr[g] < 0 || perp2 > sr[g] * sr[g])
-                            continue;
-                        if (!ray_set) {
-                            dGeomRaySet(r->ray, v.o[0], v.o[1], v.o[2], d[0], d[1], d[2]);
-                            ray_set = 1;
-                        }
-                        dContactGeom c;
-                        r->rays++;
-                        if (dCollide(r->ray, scene->obj[g].geom, 1, &c, sizeof c) <= 0)
-                            continue;
-                        dep = c.depth;
-                    } else {
-                        continue;
-                    }
-                    meets |= (uint8_t)(1u << ob[g].cls);
-                    if (dep < best) {
-                        best = dep;
-                        cls = ob[g].cls;
-                    }
-                }
-            }
-        } else {
-            for (int g = 0; g < n_obj; g++)
-                if (state[g] == 1)
-                    meets |= (uint8_t)(1u << ob[g].cls);
-        }
-        if (whole) {
-            if (!spheres) {
-                sim_retina_cull_spheres(scene, sc, sr);
-                spheres = 1;
-            }
-            r->fallback_rays++;
-            cls = sim_retina_ray_ode(r, scene, &v, i, sc, sr, &meets);
-        }
+        uint8_t meets;
+        int cls = slow_ray(&F, i, dc, dz, ring_mask, &meets);
         r->cls[i] = (uint8_t)cls;
         r->meets[i] = meets;
         r->seg[i] = noisy ? shade(r, cls, st) : r->seg0[cls];

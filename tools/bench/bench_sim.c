@@ -127,6 +127,14 @@ typedef struct {
     double wall_rtf, cpu_rtf;
 } world_fig_t;
 
+/* The camera frames of the world run (analytic camera), for bench_camera to replay. */
+#define MAX_REPLAY 4096
+typedef struct {
+    double pan, tilt, target[3], q[2];
+} replay_t;
+static replay_t g_replay[MAX_REPLAY];
+static int g_n_replay;
+
 static world_fig_t bench_world(double sim_s, int renderer)
 {
     static sim_world_t w;
@@ -147,10 +155,21 @@ static world_fig_t bench_world(double sim_s, int renderer)
     uint64_t n = (uint64_t)(sim_s / w.plant.dt_s);
     double t0 = wall_s(), c0 = cpu_s();
     dr_us_t now = 0;
+    unsigned long frames = 0;
     for (uint64_t k = 0; k < n && !sim_world_done(&w); k++) {
         oracle_tick(&o, now);
         sim_world_step(&w, now);
         now += sim_world_dt_us(&w);
+        if (w.frames != frames && renderer == SIM_RETINA_ANALYTIC && g_n_replay < MAX_REPLAY) {
+            replay_t *rp = &g_replay[g_n_replay++];
+            rp->pan = w.head.q[0];
+            rp->tilt = w.head.q[1];
+            const dReal *tp = dGeomGetPosition(w.target_geom);
+            for (int i = 0; i < 3; i++)
+                rp->target[i] = tp[i];
+            sim_arm_q(&w.arm, rp->q);
+        }
+        frames = w.frames;
     }
     double dt = wall_s() - t0, dc = cpu_s() - c0;
     double mean, sd;
@@ -166,9 +185,9 @@ static world_fig_t bench_world(double sim_s, int renderer)
     return fig;
 }
 
-/* One camera frame alone: both renderers on the same poses (the head on each evaluation
- * target, on the hand, and on a target under the hand), rounds interleaved; the best round of
- * each is its figure. Returns new / reference. */
+/* One camera frame alone: both renderers on the camera frames of the world run (the arm, the
+ * target and the head as they were), replayed in interleaved rounds; the best round of each
+ * is its figure. Returns new / reference. */
 static double bench_camera(void)
 {
     static sim_world_t w;
@@ -184,47 +203,32 @@ static double bench_camera(void)
     ref = w.retina;
     ref.ray = dCreateRay(0, 10.0);
     ref.renderer = SIM_RETINA_ODE;
-    enum { POSES = 6, ROUNDS = 7, REPS = 40 };
-    double pose[POSES][4]; /* pan, tilt, target x, y (mm) */
-    double hand[2];
-    sim_arm_hand_mm(&w.arm, hand);
-    for (int k = 0; k < POSES; k++) {
-        double at[3] = {0, 0, 0};
-        if (k < 3) {
-            at[0] = p->eval_mm[k][0];
-            at[1] = p->eval_mm[k][1];
-            pose[k][2] = at[0];
-            pose[k][3] = at[1];
-        } else {
-            at[0] = hand[0];
-            at[1] = hand[1];
-            pose[k][2] = k == 3 ? p->eval_mm[0][0] : hand[0] + (k == 4 ? 10 : -15);
-            pose[k][3] = k == 3 ? p->eval_mm[0][1] : hand[1] + (k == 4 ? 5 : 12);
-        }
-        sim_head_angles(&pose[k][0], &pose[k][1], p, at);
-    }
+    enum { ROUNDS = 5 };
+    int n = g_n_replay;
     double best[2] = {1e30, 1e30};
     unsigned long fb0 = w.retina.fallback_rays, ex0 = w.retina.exact_pixels;
     for (int round = 0; round < ROUNDS; round++)
         for (int which = 0; which < 2; which++) {
             sim_retina_t *r = which == 0 ? &ref : &w.retina;
-            double c0 = cpu_s();
-            for (int k = 0; k < POSES; k++) {
-                dGeomSetPosition(w.target_geom, pose[k][2] * 0.001, pose[k][3] * 0.001,
-                                 0.5 * p->target_height_mm * 0.001);
-                for (int rep = 0; rep < REPS; rep++)
-                    sim_retina_render(r, &w.scene, p->head_mm, pose[k][0], pose[k][1], &w.rng);
+            double spent = 0;
+            for (int k = 0; k < n; k++) {
+                const replay_t *rp = &g_replay[k];
+                sim_arm_set_state(&w.arm, rp->q, NULL);
+                dGeomSetPosition(w.target_geom, rp->target[0], rp->target[1], rp->target[2]);
+                double c0 = cpu_s();
+                sim_retina_render(r, &w.scene, p->head_mm, rp->pan, rp->tilt, &w.rng);
+                spent += cpu_s() - c0;
             }
-            double per = (cpu_s() - c0) / (POSES * REPS);
+            double per = spent / (n > 0 ? n : 1);
             if (per < best[which])
                 best[which] = per;
         }
-    double frames = (double)ROUNDS * POSES * REPS;
+    double frames = (double)ROUNDS * n;
     printf("camera:     reference (ODE rays) %.3f ms per frame, analytic %.4f ms per frame of %d "
-           "receptors (CPU time, best of %d interleaved rounds of %d poses x %d frames): ratio "
-           "%.3f (analytic asked ODE for %.2f %% of its rays, evaluated the noise of %.2f %% of "
-           "its receptors)\n",
-           best[0] * 1e3, best[1] * 1e3, w.retina.n, ROUNDS, POSES, REPS, best[1] / best[0],
+           "receptors (CPU time, best of %d interleaved rounds over the %d frames of the world "
+           "run): ratio %.3f (analytic asked ODE for %.2f %% of its rays, evaluated the noise of "
+           "%.2f %% of its receptors)\n",
+           best[0] * 1e3, best[1] * 1e3, w.retina.n, ROUNDS, n, best[1] / best[0],
            100.0 * (double)(w.retina.fallback_rays - fb0) / (frames * w.retina.n),
            100.0 * (double)(w.retina.exact_pixels - ex0) / (frames * w.retina.n));
     dGeomDestroy(ref.ray);
