@@ -89,6 +89,7 @@ typedef struct {
                                              are all <= this on its relevant channels keeps
                                              the noiseless segmentation (analytic) */
     uint8_t quiet_mask[5];                /* per class: channels whose noise matters */
+    uint64_t quiet_raw[5][3];             /* per class and channel: the same on the raw draw */
     uint8_t seg0[5];                      /* per class: segmentation of the noiseless colour */
     double quiet_noise;                   /* the pixel_noise quiet_max was derived for */
     int n_quiet_cons[5];                  /* per class: constraints sum_k R_k < limit (k in

@@ -131,6 +131,8 @@ static void quiet_setup(sim_retina_t *r)
         if (!(mmax > 0))
             mmax = 0;
         r->quiet_max[c] = (uint64_t)mmax;
+        for (int k = 0; k < 3; k++) /* on the raw draw: (x >> 11) <= max */
+            r->quiet_raw[c][k] = (mask >> k) & 1u ? (r->quiet_max[c] << 11) | 0x7ff : UINT64_MAX;
     }
 }
 
@@ -400,17 +402,33 @@ static void obj_setup(obj_t *ob, const sim_scene_obj_t *so, const sim_retina_vie
  * sim_retina_noisy_rgb; the deviates only when a draw is large enough to matter. */
 static inline uint8_t shade(sim_retina_t *r, int cls, uint64_t *restrict s)
 {
+    /* a draw is rotl(s1 * 5, 7) * 9 of the state's s[1] before its step: keep the s[1]s and
+     * compute only the u draws' outputs unless the deviates are needed */
+    uint64_t s1[6];
+    uint64_t q0 = s[0], q1 = s[1], q2 = s[2], q3 = s[3];
+    for (int k = 0; k < 6; k++) { /* next_u64's step */
+        s1[k] = q1;
+        uint64_t t = q1 << 17;
+        q2 ^= q0;
+        q3 ^= q1;
+        q1 ^= q2;
+        q0 ^= q3;
+        q2 ^= t;
+        q3 = rotl64(q3, 45);
+    }
+    s[0] = q0;
+    s[1] = q1;
+    s[2] = q2;
+    s[3] = q3;
     uint64_t x[6];
-    for (int k = 0; k < 6; k++)
-        x[k] = next_u64(s);
-    const uint64_t qm = r->quiet_max[cls];
-    uint8_t mask = r->quiet_mask[cls];
-    int quiet = 1;
     for (int k = 0; k < 3; k++)
-        if ((mask >> k) & 1u)
-            quiet &= (x[2 * k] >> 11) <= qm;
-    if (quiet)
+        x[2 * k] = rotl64(s1[2 * k] * 5, 7) * 9;
+    const uint64_t *qr = r->quiet_raw[cls];
+    if ((x[0] <= qr[0]) & (x[2] <= qr[1]) & (x[4] <= qr[2]))
         return r->seg0[cls];
+    for (int k = 0; k < 3; k++)
+        x[2 * k + 1] = rotl64(s1[2 * k + 1] * 5, 7) * 9;
+    uint8_t mask = r->quiet_mask[cls];
     /* second chance: each draw's own bound against each test's margin */
     double R[3] = {0, 0, 0};
     for (int k = 0; k < 3; k++)
