@@ -26,6 +26,7 @@
 #include "sim/retina_internal.h"
 
 #define EPS_M 1e-9 /* edge and tie tolerance (m): far above rounding, far below a receptor */
+#define EPS_IMG 1e-7 /* silhouette edge tolerance (image plane, tan units) */
 
 /* The generator's step (xoshiro256**), inlined here: it must stay the same as sim/rng.c's
  * sim_rng_u64 (the test compares the generators' states after both renderers). */
@@ -155,6 +156,10 @@ typedef struct {
     double s[3];       /* the head in the object's frame */
     double h[3];       /* box: half sides */
     double r, hl;      /* capsule/cylinder/sphere radius; half length (capsule, cylinder) */
+    int sil;           /* box: its silhouette below is valid (all corners in front, < the ray) */
+    int n_edge;        /* silhouette: convex polygon in the image plane, n_edge edges */
+    double ex[8], ey[8], ec[8]; /* edge k: ex x + ey y + ec = signed distance (inside > 0) */
+    double bx0, bx1, by0, by1;  /* its bounding rectangle */
 } obj_t;
 
 /* result of one intersection: 0 miss, 1 hit at *t, -1 ask ODE */
@@ -318,6 +323,90 @@ static int hit_obj(const obj_t *o, const double dc[3], double *t)
     }
 }
 
+/* A box's silhouette from the head: the convex hull of its 8 corners projected on the image
+ * plane (x = X / Z, y = Y / Z in the camera frame). A ray meets the box iff its image point is
+ * inside: valid when every corner is in front of the head and nearer than the ray's end. */
+static void silhouette(obj_t *ob, const dReal *p, const dReal *R, const sim_retina_view_t *v)
+{
+    double px[8], py[8];
+    ob->sil = 0;
+    for (int c = 0; c < 8; c++) {
+        double l[3] = {c & 1 ? ob->h[0] : -ob->h[0], c & 2 ? ob->h[1] : -ob->h[1],
+                       c & 4 ? ob->h[2] : -ob->h[2]};
+        double q[3];
+        for (int i = 0; i < 3; i++)
+            q[i] = p[i] + R[i * 4 + 0] * l[0] + R[i * 4 + 1] * l[1] + R[i * 4 + 2] * l[2] -
+                   v->o[i];
+        double X = q[0] * v->rt[0] + q[1] * v->rt[1] + q[2] * v->rt[2];
+        double Y = q[0] * v->u[0] + q[1] * v->u[1] + q[2] * v->u[2];
+        double Z = q[0] * v->f[0] + q[1] * v->f[1] + q[2] * v->f[2];
+        if (Z < 1e-3 || q[0] * q[0] + q[1] * q[1] + q[2] * q[2] > 0.8 * SIM_RETINA_RAY_M * 0.8 * SIM_RETINA_RAY_M)
+            return;
+        px[c] = X / Z;
+        py[c] = Y / Z;
+    }
+    /* the head outside the box (by 1 mm) */
+    for (int i = 0; i < 3; i++)
+        if (fabs(ob->s[i]) < ob->h[i] + 1e-3) {
+            int out = 0;
+            for (int k = 0; k < 3; k++)
+                out |= fabs(ob->s[k]) > ob->h[k] + 1e-3;
+            if (!out)
+                return;
+        }
+    /* Andrew's monotone chain over the 8 points, counter-clockwise */
+    int idx[8];
+    for (int c = 0; c < 8; c++)
+        idx[c] = c;
+    for (int a = 1; a < 8; a++) /* sort by x, then y */
+        for (int b = a; b > 0; b--) {
+            int i0 = idx[b - 1], i1 = idx[b];
+            if (px[i0] > px[i1] || (px[i0] == px[i1] && py[i0] > py[i1])) {
+                idx[b - 1] = i1;
+                idx[b] = i0;
+            } else {
+                break;
+            }
+        }
+    int hull[16], m = 0;
+    for (int pass = 0; pass < 2; pass++) {
+        int base = m;
+        for (int a = 0; a < 8; a++) {
+            int c = idx[pass == 0 ? a : 7 - a];
+            while (m >= base + 2) {
+                int i0 = hull[m - 2], i1 = hull[m - 1];
+                double cr = (px[i1] - px[i0]) * (py[c] - py[i0]) -
+                            (py[i1] - py[i0]) * (px[c] - px[i0]);
+                if (cr > 0)
+                    break;
+                m--;
+            }
+            hull[m++] = c;
+        }
+        m--; /* the last point starts the other chain */
+    }
+    if (m < 3 || m > 8)
+        return;
+    ob->bx0 = ob->by0 = 1e300;
+    ob->bx1 = ob->by1 = -1e300;
+    for (int k = 0; k < m; k++) {
+        int a = hull[k], b = hull[(k + 1) % m];
+        double dx = px[b] - px[a], dy = py[b] - py[a], len = sqrt(dx * dx + dy * dy);
+        if (!(len > 1e-12))
+            return;
+        /* inside (left of a->b): (b - a) x (q - a) > 0 */
+        ob->ex[k] = -dy / len;
+        ob->ey[k] = dx / len;
+        ob->ec[k] = (dy * px[a] - dx * py[a]) / len;
+        ob->bx0 = fmin(ob->bx0, px[a]);
+        ob->bx1 = fmax(ob->bx1, px[a]);
+        ob->by0 = fmin(ob->by0, py[a]);
+        ob->by1 = fmax(ob->by1, py[a]);
+    }
+    ob->n_edge = m;
+    ob->sil = 1;
+}
+
 /* Move object g into the camera frame of view v. */
 static void obj_setup(obj_t *ob, const sim_scene_obj_t *so, const sim_retina_view_t *v)
 {
@@ -396,6 +485,8 @@ static void obj_setup(obj_t *ob, const sim_scene_obj_t *so, const sim_retina_vie
             ob->M[j][c] = R[0 * 4 + j] * cam[c][0] + R[1 * 4 + j] * cam[c][1] +
                           R[2 * 4 + j] * cam[c][2];
     }
+    if (ob->kind == K_BOX)
+        silhouette(ob, p, R, v);
 }
 
 /* The colour noise and segmentation of receptor i of class cls: the same 6 draws as
@@ -654,6 +745,41 @@ void sim_retina_render_analytic(sim_retina_t *r, const sim_scene_t *scene,
             int c0 = dz < 0 ? SIM_CLS_TABLE : SIM_CLS_NONE;
             r->cls[i] = (uint8_t)c0;
             r->meets[i] = dz < 0 ? (uint8_t)(1u << SIM_CLS_TABLE) : 0;
+            r->seg[i] = noisy ? shade(r, c0, st) : r->seg0[c0];
+            continue;
+        }
+        /* one box at most, seen well inside or outside its silhouette, nothing else near */
+        int simple = fabs(dz) >= 1e-9, n_in = 0, in_g = -1;
+        const double x = r->ix[i], y = r->iy[i];
+        for (int m = ring_mask; m && simple; m &= m - 1) {
+            int g = __builtin_ctz((unsigned)m);
+            const obj_t *o = &ob[g];
+            if (!o->sil) {
+                double along = o->wc[0] * dc[0] + o->wc[1] * dc[1] + o->wc[2] * dc[2];
+                if (!(along + o->rad < 0 || o->w2 - along * along > o->rad2))
+                    simple = 0;
+                continue;
+            }
+            if (x < o->bx0 - EPS_IMG || x > o->bx1 + EPS_IMG || y < o->by0 - EPS_IMG ||
+                y > o->by1 + EPS_IMG)
+                continue;
+            double dmin = 1e300;
+            for (int k = 0; k < o->n_edge; k++) {
+                double e = o->ex[k] * x + o->ey[k] * y + o->ec[k];
+                dmin = e < dmin ? e : dmin;
+            }
+            if (dmin > EPS_IMG) {
+                n_in++;
+                in_g = g;
+            } else if (dmin >= -EPS_IMG) {
+                simple = 0;
+            }
+        }
+        if (simple && n_in <= 1) {
+            int c0 = n_in ? ob[in_g].cls : dz < 0 ? SIM_CLS_TABLE : SIM_CLS_NONE;
+            r->cls[i] = (uint8_t)c0;
+            r->meets[i] = (uint8_t)((dz < 0 ? 1u << SIM_CLS_TABLE : 0) |
+                                    (n_in ? 1u << ob[in_g].cls : 0));
             r->seg[i] = noisy ? shade(r, c0, st) : r->seg0[c0];
             continue;
         }
