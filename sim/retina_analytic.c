@@ -745,7 +745,6 @@ void sim_retina_render_analytic(sim_retina_t *r, const sim_scene_t *scene,
             int c0 = dz < 0 ? SIM_CLS_TABLE : SIM_CLS_NONE;
             r->cls[i] = (uint8_t)c0;
             r->meets[i] = dz < 0 ? (uint8_t)(1u << SIM_CLS_TABLE) : 0;
-            r->seg[i] = noisy ? shade(r, c0, st) : r->seg0[c0];
             continue;
         }
         /* one box at most, seen well inside or outside its silhouette, nothing else near */
@@ -780,16 +779,21 @@ void sim_retina_render_analytic(sim_retina_t *r, const sim_scene_t *scene,
             r->cls[i] = (uint8_t)c0;
             r->meets[i] = (uint8_t)((dz < 0 ? 1u << SIM_CLS_TABLE : 0) |
                                     (n_in ? 1u << ob[in_g].cls : 0));
-            r->seg[i] = noisy ? shade(r, c0, st) : r->seg0[c0];
             continue;
         }
         uint8_t meets;
         int cls = slow_ray(&F, i, dc, dz, ring_mask, &meets);
         r->cls[i] = (uint8_t)cls;
         r->meets[i] = meets;
-        r->seg[i] = noisy ? shade(r, cls, st) : r->seg0[cls];
     }
-    if (noisy)
+    /* the colour noise, in its own pass: the generator's chain alone in the loop */
+    if (noisy) {
+        for (int i = 0; i < r->n; i++)
+            r->seg[i] = shade(r, r->cls[i], st);
         memcpy(rng->s, st, sizeof st);
+    } else {
+        for (int i = 0; i < r->n; i++)
+            r->seg[i] = r->seg0[r->cls[i]];
+    }
     r->frames++;
 }
