@@ -156,6 +156,8 @@ typedef struct {
     double s[3];       /* the head in the object's frame */
     double h[3];       /* box: half sides */
     double r, hl;      /* capsule/cylinder/sphere radius; half length (capsule, cylinder) */
+    dReal p[3], R[12]; /* the geom's position and rotation (ODE's 3x4), as ODE holds them */
+    dReal side[3], lz; /* box: ODE's side lengths; cylinder: ODE's length */
     int sil;           /* box: its silhouette below is valid (all corners in front, < the ray) */
     int n_edge;        /* silhouette: convex polygon in the image plane, n_edge edges */
     double ex[8], ey[8], ec[8]; /* edge k: ex x + ey y + ec = signed distance (inside > 0) */
@@ -259,7 +261,7 @@ static int hit_capsule(const obj_t *o, const double d[3], double *t)
     return hit_sphere_at(o->s, d, c, o->r, t);
 }
 
-static int hit_cylinder(const obj_t *o, const double d[3], double *t)
+static int hit_cylinder(const obj_t *o, const double d[3], double *t, int *top)
 {
     double best = 1e300;
     int any = 0;
@@ -277,6 +279,7 @@ static int hit_cylinder(const obj_t *o, const double d[3], double *t)
             best = ts;
             any = 1;
         }
+        *top = 0;
     }
     if (fabs(d[2]) > 1e-12) {
         for (int sgn = -1; sgn <= 1; sgn += 2) {
@@ -288,8 +291,10 @@ static int hit_cylinder(const obj_t *o, const double d[3], double *t)
             if (e < 0) {
                 if (tc <= EPS_M)
                     return -1;
-                if (tc < best)
+                if (tc < best) {
                     best = tc;
+                    *top = sgn > 0;
+                }
                 any = 1;
             }
         }
@@ -302,8 +307,9 @@ static int hit_cylinder(const obj_t *o, const double d[3], double *t)
     return 1;
 }
 
-static int hit_obj(const obj_t *o, const double dc[3], double *t)
+static int hit_obj(const obj_t *o, const double dc[3], double *t, int *top)
 {
+    *top = 0;
     double d[3];
     for (int k = 0; k < 3; k++)
         d[k] = o->M[k][0] * dc[0] + o->M[k][1] * dc[1] + o->M[k][2] * dc[2];
@@ -313,7 +319,7 @@ static int hit_obj(const obj_t *o, const double dc[3], double *t)
     case K_CAPSULE:
         return hit_capsule(o, d, t);
     case K_CYLINDER:
-        return hit_cylinder(o, d, t);
+        return hit_cylinder(o, d, t, top);
     case K_SPHERE: {
         static const double c0[3] = {0, 0, 0};
         return hit_sphere_at(o->s, d, c0, o->r, t);
@@ -421,8 +427,10 @@ static void obj_setup(obj_t *ob, const sim_scene_obj_t *so, const sim_retina_vie
         dVector3 l;
         dGeomBoxGetLengths(g, l);
         ob->kind = K_BOX;
-        for (int i = 0; i < 3; i++)
+        for (int i = 0; i < 3; i++) {
             ob->h[i] = 0.5 * l[i];
+            ob->side[i] = l[i];
+        }
         rad = sqrt(ob->h[0] * ob->h[0] + ob->h[1] * ob->h[1] + ob->h[2] * ob->h[2]);
         break;
     }
@@ -441,6 +449,7 @@ static void obj_setup(obj_t *ob, const sim_scene_obj_t *so, const sim_retina_vie
         ob->kind = K_CYLINDER;
         ob->r = cr;
         ob->hl = 0.5 * cl;
+        ob->lz = cl;
         rad = sqrt(ob->r * ob->r + ob->hl * ob->hl);
         break;
     }
@@ -470,6 +479,9 @@ static void obj_setup(obj_t *ob, const sim_scene_obj_t *so, const sim_retina_vie
         return;
     }
     }
+    for (int i = 0; i < 3; i++)
+        ob->p[i] = p[i];
+    memcpy(ob->R, R, sizeof ob->R);
     double w[3] = {p[0] - v->o[0], p[1] - v->o[1], p[2] - v->o[2]};
     ob->wc[0] = w[0] * v->rt[0] + w[1] * v->rt[1] + w[2] * v->rt[2];
     ob->wc[1] = w[0] * v->u[0] + w[1] * v->u[1] + w[2] * v->u[2];
@@ -548,6 +560,93 @@ static inline uint8_t shade(sim_retina_t *r, int cls, uint64_t *restrict s)
     return sim_retina_segment(c);
 }
 
+/* ODE 0.16's arithmetic for the two surfaces that tie in this scene (the tops of the hand's
+ * disc and of the target, both at target.height_mm = marker_height_mm): ODE's dGeomRaySet
+ * normalises the ray's direction again (dxSafeNormalize3: scale by the largest component, then
+ * by 1 / sqrt(1 + a^2 + b^2)); dCollideRayBox runs the slab test in the box's frame
+ * (s = R^T (o - p), v = R^T d, mirrored to v >= 0); dCollideRayCylinder meets the +z cap at
+ * t = (h u - (o - c)) . u / (u . v) when it lies inside the rim. Written from ODE's formulas
+ * in the same order of operations, so that rounding decides ties as it does for the reference;
+ * test_sim_retina_analytic compares the frames receptor by receptor on poses where the disc
+ * lies on the square. */
+static void ode_normalize3(double out[3], const double a[3])
+{
+    double b0 = fabs(a[0]), b1 = fabs(a[1]), b2 = fabs(a[2]);
+    int idx;
+    if (b1 > b0)
+        idx = b2 > b1 ? 2 : 1;
+    else if (b2 > b0)
+        idx = 2;
+    else
+        idx = 0;
+    int j = idx == 0 ? 1 : 0, k = idx == 2 ? 1 : 2;
+    double rc = 1.0 / (idx == 0 ? b0 : idx == 1 ? b1 : b2);
+    double aj = a[j] * rc, ak = a[k] * rc;
+    double l = 1.0 / sqrt(1.0 + aj * aj + ak * ak);
+    out[j] = aj * l;
+    out[k] = ak * l;
+    out[idx] = copysign(l, a[idx]);
+}
+
+static int ode_ray_box(double *depth, const double O[3], const double V[3], const obj_t *ob)
+{
+    const dReal *P = ob->p, *R = ob->R;
+    double tmp[3] = {O[0] - P[0], O[1] - P[1], O[2] - P[2]}, s[3], v[3], h[3];
+    for (int i = 0; i < 3; i++) {
+        s[i] = R[i] * tmp[0] + R[4 + i] * tmp[1] + R[8 + i] * tmp[2];
+        v[i] = R[i] * V[0] + R[4 + i] * V[1] + R[8 + i] * V[2];
+    }
+    for (int i = 0; i < 3; i++) {
+        if (v[i] < 0) {
+            s[i] = -s[i];
+            v[i] = -v[i];
+        }
+        h[i] = 0.5 * ob->side[i];
+    }
+    if ((s[0] < -h[0] && v[0] <= 0) || s[0] > h[0] || (s[1] < -h[1] && v[1] <= 0) ||
+        s[1] > h[1] || (s[2] < -h[2] && v[2] <= 0) || s[2] > h[2] ||
+        (v[0] == 0 && v[1] == 0 && v[2] == 0))
+        return 0;
+    double lo = -INFINITY, hi = INFINITY;
+    for (int i = 0; i < 3; i++)
+        if (v[i] != 0) {
+            double k = (-h[i] - s[i]) / v[i];
+            if (k > lo)
+                lo = k;
+            k = (h[i] - s[i]) / v[i];
+            if (k < hi)
+                hi = k;
+        }
+    if (lo > hi)
+        return 0;
+    double alpha = lo >= 0 ? lo : hi;
+    if (alpha < 0 || alpha > SIM_RETINA_RAY_M)
+        return 0;
+    *depth = alpha;
+    return 1;
+}
+
+static int ode_ray_cyl_top(double *depth, const double O[3], const double V[3],
+                           const obj_t *ob)
+{
+    const dReal *C = ob->p, *R = ob->R;
+    double h = ob->lz * 0.5, r2 = ob->r * ob->r;
+    double u[3] = {R[2], R[6], R[10]};
+    double CO[3] = {O[0] - C[0], O[1] - C[1], O[2] - C[2]};
+    double c = u[0] * V[0] + u[1] * V[1] + u[2] * V[2];
+    double OC1[3] = {-CO[0] + h * u[0], -CO[1] + h * u[1], -CO[2] + h * u[2]};
+    double sp = OC1[0] * u[0] + OC1[1] * u[1] + OC1[2] * u[2];
+    if (!(c != 0.0 && (c < 0.0) == (sp < 0.0)))
+        return -1;
+    double t = sp / c;
+    double dv = OC1[0] * V[0] + OC1[1] * V[1] + OC1[2] * V[2];
+    double diff = (OC1[0] * OC1[0] + OC1[1] * OC1[1] + OC1[2] * OC1[2]) + t * (t - 2.0 * dv) - r2;
+    if (!(diff < 0.0 && t < SIM_RETINA_RAY_M))
+        return -1;
+    *depth = t;
+    return 1;
+}
+
 /* What a frame's rays share. */
 typedef struct {
     sim_retina_t *r;
@@ -571,7 +670,8 @@ static __attribute__((noinline)) int slow_ray(frame_t *F, int i, const double dc
     double (*sc)[3] = F->sc;
     double *sr = F->sr;
     double t[SIM_SCENE_MAX];
-    int state[SIM_SCENE_MAX]; /* 0 miss, 1 hit, -1 ask ODE */
+    int state[SIM_SCENE_MAX]; /* 0 miss, 1 hit, -1 ask ODE (-2: a clean hit in a tie) */
+    int top[SIM_SCENE_MAX];   /* a cylinder's hit is on its +z cap */
     int ask = 0, whole = fabs(dz) < 1e-9;
     double best = 1e30;
     int cls = SIM_CLS_NONE;
@@ -589,7 +689,7 @@ static __attribute__((noinline)) int slow_ray(frame_t *F, int i, const double dc
         double along = o->wc[0] * dc[0] + o->wc[1] * dc[1] + o->wc[2] * dc[2];
         if (along + o->rad < 0 || o->w2 - along * along > o->rad2)
             continue;
-        int k = hit_obj(o, dc, &t[g]);
+        int k = hit_obj(o, dc, &t[g], &top[g]);
         if (k == 1 && t[g] > SIM_RETINA_RAY_M - EPS_M)
             k = t[g] > SIM_RETINA_RAY_M + EPS_M ? 0 : -1;
         state[g] = k;
@@ -614,7 +714,7 @@ static __attribute__((noinline)) int slow_ray(frame_t *F, int i, const double dc
             /* more than one surface at the first hit's depth */
             for (int h = 0; h < n_obj; h++)
                 if (state[h] == 1 && t[h] < best + EPS_M)
-                    state[h] = -1;
+                    state[h] = -2;
             ask = 1;
             break;
         }
@@ -638,17 +738,30 @@ static __attribute__((noinline)) int slow_ray(frame_t *F, int i, const double dc
                 cls = SIM_CLS_TABLE;
                 meets = 1u << SIM_CLS_TABLE;
             }
-            int ray_set = 0;
+            int ray_set = 0, vn_set = 0;
+            double vn[3];
             for (int g = 0; g < n_obj; g++) {
                 double dep;
                 if (state[g] == 1) {
                     dep = t[g];
-                } else if (state[g] == -1) {
+                } else if (state[g] < 0) {
                     double w[3] = {sc[g][0] - v.o[0], sc[g][1] - v.o[1], sc[g][2] - v.o[2]};
                     double along = w[0] * d[0] + w[1] * d[1] + w[2] * d[2];
                     double perp2 = w[0] * w[0] + w[1] * w[1] + w[2] * w[2] - along * along;
                     if (along + sr[g] < 0 || perp2 > sr[g] * sr[g])
                         continue;
+                    if (state[g] == -2 && (ob[g].kind == K_BOX ||
+                                           (ob[g].kind == K_CYLINDER && top[g]))) {
+                        /* a tie of clean hits: ODE's own arithmetic along ODE's own ray */
+                        if (!vn_set) {
+                            ode_normalize3(vn, d);
+                            vn_set = 1;
+                        }
+                        int hit = ob[g].kind == K_BOX ? ode_ray_box(&dep, v.o, vn, &ob[g])
+                                                      : ode_ray_cyl_top(&dep, v.o, vn, &ob[g]);
+                        if (hit > 0)
+                            goto have_depth;
+                    }
                     if (!ray_set) {
                         dGeomRaySet(r->ray, v.o[0], v.o[1], v.o[2], d[0], d[1], d[2]);
                         ray_set = 1;
@@ -661,6 +774,7 @@ static __attribute__((noinline)) int slow_ray(frame_t *F, int i, const double dc
                 } else {
                     continue;
                 }
+            have_depth:
                 meets |= (uint8_t)(1u << ob[g].cls);
                 if (dep < best) {
                     best = dep;

@@ -124,10 +124,11 @@ int main(void)
     printf("%d frames: %d the same receptor by receptor, %d the same generator state after, %d "
            "the same colours; %d blobs, %d the same (worst centre difference %.3g); receptors "
            "seeing none/table/grey/green/red: %d/%d/%d/%d/%d; rays handed to ODE: %lu (%.3f %%), "
-           "noise evaluated for %lu receptors (%.2f %%)\n",
+           "noise evaluated for %lu receptors (%.2f %%); ODE ray collisions %lu (reference %lu)\n",
            frames, frames_same, rng_same, rgb_same, blobs, blobs_same, worst_centre, seen[0],
            seen[1], seen[2], seen[3], seen[4], w.retina.fallback_rays, 100 * share,
-           w.retina.exact_pixels, 100.0 * (double)w.retina.exact_pixels / (double)rays);
+           w.retina.exact_pixels, 100.0 * (double)w.retina.exact_pixels / (double)rays,
+           w.retina.rays, ref.rays);
     CHECK_EQ(frames_same, frames);
     CHECK_EQ(rng_same, frames);
     CHECK_EQ(rgb_same, frames);
