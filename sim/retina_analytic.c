@@ -503,34 +503,14 @@ static void obj_setup(obj_t *ob, const sim_scene_obj_t *so, const sim_retina_vie
 
 /* The colour noise and segmentation of receptor i of class cls: the same 6 draws as
  * sim_retina_noisy_rgb; the deviates only when a draw is large enough to matter. */
-static inline uint8_t shade(sim_retina_t *r, int cls, uint64_t *restrict s)
+/* The rest of shade for a receptor whose u draws are not all quiet: s1 holds the generator's
+ * s[1] before each of its 6 steps (a draw is rotl(s1 * 5, 7) * 9). */
+static __attribute__((noinline)) uint8_t shade_slow(sim_retina_t *r, int cls,
+                                                    const uint64_t s1[6])
 {
-    /* a draw is rotl(s1 * 5, 7) * 9 of the state's s[1] before its step: keep the s[1]s and
-     * compute only the u draws' outputs unless the deviates are needed */
-    uint64_t s1[6];
-    uint64_t q0 = s[0], q1 = s[1], q2 = s[2], q3 = s[3];
-    for (int k = 0; k < 6; k++) { /* next_u64's step */
-        s1[k] = q1;
-        uint64_t t = q1 << 17;
-        q2 ^= q0;
-        q3 ^= q1;
-        q1 ^= q2;
-        q0 ^= q3;
-        q2 ^= t;
-        q3 = rotl64(q3, 45);
-    }
-    s[0] = q0;
-    s[1] = q1;
-    s[2] = q2;
-    s[3] = q3;
     uint64_t x[6];
-    for (int k = 0; k < 3; k++)
-        x[2 * k] = rotl64(s1[2 * k] * 5, 7) * 9;
-    const uint64_t *qr = r->quiet_raw[cls];
-    if ((x[0] <= qr[0]) & (x[2] <= qr[1]) & (x[4] <= qr[2]))
-        return r->seg0[cls];
-    for (int k = 0; k < 3; k++)
-        x[2 * k + 1] = rotl64(s1[2 * k + 1] * 5, 7) * 9;
+    for (int k = 0; k < 6; k++)
+        x[k] = rotl64(s1[k] * 5, 7) * 9;
     uint8_t mask = r->quiet_mask[cls];
     /* second chance: each draw's own bound against each test's margin */
     double R[3] = {0, 0, 0};
@@ -902,8 +882,31 @@ void sim_retina_render_analytic(sim_retina_t *r, const sim_scene_t *scene,
     }
     /* the colour noise, in its own pass: the generator's chain alone in the loop */
     if (noisy) {
-        for (int i = 0; i < r->n; i++)
-            r->seg[i] = shade(r, r->cls[i], st);
+        /* the 6 draws of each receptor; the generator's state stays in registers */
+        uint64_t q0 = st[0], q1 = st[1], q2 = st[2], q3 = st[3];
+        for (int i = 0; i < r->n; i++) {
+            uint64_t s1[6];
+            for (int k = 0; k < 6; k++) { /* next_u64's step */
+                s1[k] = q1;
+                uint64_t t = q1 << 17;
+                q2 ^= q0;
+                q3 ^= q1;
+                q1 ^= q2;
+                q0 ^= q3;
+                q2 ^= t;
+                q3 = rotl64(q3, 45);
+            }
+            int cls = r->cls[i];
+            const uint64_t *qr = r->quiet_raw[cls];
+            uint64_t x0 = rotl64(s1[0] * 5, 7) * 9, x2 = rotl64(s1[2] * 5, 7) * 9,
+                     x4 = rotl64(s1[4] * 5, 7) * 9;
+            r->seg[i] = (x0 <= qr[0]) & (x2 <= qr[1]) & (x4 <= qr[2]) ? r->seg0[cls]
+                                                                       : shade_slow(r, cls, s1);
+        }
+        st[0] = q0;
+        st[1] = q1;
+        st[2] = q2;
+        st[3] = q3;
         memcpy(rng->s, st, sizeof st);
     } else {
         for (int i = 0; i < r->n; i++)
