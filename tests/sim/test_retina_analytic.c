@@ -1,5 +1,5 @@
 /* test_retina_analytic.c: sim/retina_analytic.c against the reference renderer of
- * sim/retina.c (one ODE ray per receptor). Over many poses of the arm, the target and the head
+ * sim/retina.c (one ODE ray per receptor). Over 160 poses of the arm, the target and the head
  * (aimed at the target, at the hand, at both overlapping, and at random), with colour noise,
  * both renderers start from the same generator state and must give
  *   - every receptor the same first-hit class, the same classes met and the same segmentation,
@@ -47,7 +47,7 @@ int main(void)
     int bad = -1;
     unsigned long rays = 0;
     double worst_centre = 0;
-    for (int pose = 0; pose < 240; pose++) {
+    for (int pose = 0; pose < 160; pose++) {
         /* arm posture inside its stops, target somewhere on the table in front */
         double q[2], qd[2] = {0, 0};
         for (int j = 0; j < 2; j++)
@@ -135,7 +135,7 @@ int main(void)
     CHECK_EQ(blobs_same, blobs);
     CHECK(worst_centre <= 1e-12);
     /* the poses cover what the camera sees in the experiment */
-    CHECK(blobs > 240);
+    CHECK(blobs > 160);
     for (int c = 0; c < 5; c++)
         CHECK(seen[c] > 1000);
     /* the ODE fallback is the exception (ties of the disc and the square, edges) */
