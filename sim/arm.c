@@ -195,7 +195,53 @@ void sim_arm_set_state(sim_arm_t *a, const double q_rad[2], const double qd_radp
     dBodySetAngularVel(a->body[1], 0, 0, w2);
 }
 
-/* Contacts of forearm capsule and hand marker with the torso box, through libccd's MPR. */
+/* Distance in the plane from point (px, py) to the rectangle [x0, x1] x [y0, y1] (m). */
+static double dist_point_rect(double px, double py, const double lo[2], const double hi[2])
+{
+    double dx = fmax(fmax(lo[0] - px, 0.0), px - hi[0]);
+    double dy = fmax(fmax(lo[1] - py, 0.0), py - hi[1]);
+    return sqrt(dx * dx + dy * dy);
+}
+
+/* Distance in the plane from the segment a-b to the rectangle lo..hi: 0 if they meet
+ * (Liang-Barsky clip of the segment), else the least of the end points' distances to the
+ * rectangle and the corners' distances to the segment. */
+static double dist_seg_rect(const double a[2], const double b[2], const double lo[2],
+                            const double hi[2])
+{
+    double t0 = 0, t1 = 1, d[2] = {b[0] - a[0], b[1] - a[1]};
+    int meets = 1;
+    for (int i = 0; i < 2 && meets; i++) {
+        if (d[i] == 0) {
+            meets = a[i] >= lo[i] && a[i] <= hi[i];
+            continue;
+        }
+        double u = (lo[i] - a[i]) / d[i], v = (hi[i] - a[i]) / d[i];
+        if (u > v) {
+            double w = u;
+            u = v;
+            v = w;
+        }
+        t0 = fmax(t0, u);
+        t1 = fmin(t1, v);
+        meets = t0 <= t1;
+    }
+    if (meets)
+        return 0;
+    double best = fmin(dist_point_rect(a[0], a[1], lo, hi), dist_point_rect(b[0], b[1], lo, hi));
+    double l2 = d[0] * d[0] + d[1] * d[1];
+    for (int k = 0; k < 4; k++) {
+        double cx = k & 1 ? hi[0] : lo[0], cy = k & 2 ? hi[1] : lo[1];
+        double t = l2 > 0 ? ((cx - a[0]) * d[0] + (cy - a[1]) * d[1]) / l2 : 0;
+        t = fmin(1.0, fmax(0.0, t));
+        best = fmin(best, hypot(cx - (a[0] + t * d[0]), cy - (a[1] + t * d[1])));
+    }
+    return best;
+}
+
+/* Contacts of forearm capsule and hand marker with the torso box, through libccd's MPR. Both
+ * lie within the box's height (the links' axis at link_z_mm, the disc on the table), so a
+ * shape more than 1 um away from the box in the plane cannot touch it: MPR is not asked. */
 static void torso_contacts(sim_arm_t *a)
 {
     const sim_plant_t *p = a->plant;
@@ -232,6 +278,17 @@ static void torso_contacts(sim_arm_t *a)
         if (hi[0] < box.c[0] - box.e[0] || lo[0] > box.c[0] + box.e[0] ||
             hi[1] < box.c[1] - box.e[1] || lo[1] > box.c[1] + box.e[1])
             continue;
+        /* then on the plane's distances, when the shape is within the box's height */
+        double blo[2] = {box.c[0] - box.e[0], box.c[1] - box.e[1]};
+        double bhi[2] = {box.c[0] + box.e[0], box.c[1] + box.e[1]};
+        double zlo = k == 0 ? fmin(sh[0].a[2], sh[0].b[2]) - sh[0].r : sh[1].c[2] - sh[1].h;
+        double zhi = k == 0 ? fmax(sh[0].a[2], sh[0].b[2]) + sh[0].r : sh[1].c[2] + sh[1].h;
+        if (zlo >= box.c[2] - box.e[2] && zhi <= box.c[2] + box.e[2]) {
+            double dist = k == 0 ? dist_seg_rect(sh[0].a, sh[0].b, blo, bhi)
+                                 : dist_point_rect(sh[1].c[0], sh[1].c[1], blo, bhi);
+            if (dist > sh[k].r + 1e-6)
+                continue;
+        }
         ccd_t c;
         ccd_setup(&c);
         ccd_real_t depth;
