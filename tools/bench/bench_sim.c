@@ -226,7 +226,8 @@ static double bench_camera(void)
     double frames = (double)ROUNDS * n;
     printf("camera:     reference (ODE rays) %.3f ms per frame, analytic %.4f ms per frame of %d "
            "receptors (CPU time, best of %d interleaved rounds over the %d frames of the world "
-           "run): ratio %.3f (analytic asked ODE for %.2f %% of its rays, evaluated the noise of "
+           "run): ratio %.3f (analytic took the reference's own ray for %.2f %% of its rays, edges and "
+           "ties; evaluated the noise of "
            "%.2f %% of its receptors)\n",
            best[0] * 1e3, best[1] * 1e3, w.retina.n, ROUNDS, n, best[1] / best[0],
            100.0 * (double)(w.retina.fallback_rays - fb0) / (frames * w.retina.n),
