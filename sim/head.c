@@ -177,3 +177,14 @@ void sim_head_angles_out(const sim_head_t *h, sim_rng_t *rng, double *pan_rad, d
     *pan_rad = h->q[0] + n0;
     *tilt_rad = h->q[1] + n1;
 }
+
+void sim_head_ideal_angles(double *pan_rad, double *tilt_rad, const sim_plant_t *p,
+                           const double xyz_mm[3], sim_rng_t *rng)
+{
+    double pan, tilt, a = p->fix_error_deg * DEG;
+    sim_head_angles(&pan, &tilt, p, xyz_mm);
+    pan += sim_rng_range(rng, -a, a);
+    tilt += sim_rng_range(rng, -a, a);
+    *pan_rad = pan;
+    *tilt_rad = tilt;
+}

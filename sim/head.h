@@ -23,6 +23,19 @@
 
 typedef enum { SIM_HEAD_IDLE = 0, SIM_HEAD_SEEK = 1, SIM_HEAD_TRACK = 2 } sim_head_mode_t;
 
+/* How the world's head finds what it is asked to look at (sim_world_cfg_t.head_model):
+ *   RETINA  the antagonist head above with its log-polar camera and gaze loop (the default);
+ *   IDEAL   no camera: a fixation is the ground-truth head angles towards the target's top or
+ *           the hand marker's top (sim_head_angles) plus uniform noise of +-head.fix_error_deg
+ *           per axis (sim_head_ideal_angles), published SIM_HEAD_IDEAL_SACCADE_US after the
+ *           gaze request (while tracking: every 1 / head.track_rate_hz, the target's position
+ *           SIM_HEAD_IDEAL_TRACK_DELAY_US old), confidence 1. A diagnostic of the learner
+ *           alone (devreach-experiment --direct). */
+typedef enum { SIM_HEAD_MODEL_RETINA = 0, SIM_HEAD_MODEL_IDEAL = 1 } sim_head_model_t;
+
+#define SIM_HEAD_IDEAL_SACCADE_US 150000u   /* gaze request -> fixation (us) */
+#define SIM_HEAD_IDEAL_TRACK_DELAY_US 20000u /* tracking: position -> fixation (us) */
+
 #define SIM_HEAD_SEARCH_MAX 128
 
 typedef struct {
@@ -66,5 +79,10 @@ int sim_head_frame(sim_head_t *h, const sim_blob_t *blob, double t_s);
 
 /* Published head angles: the joint angles plus head.angle_noise_deg noise from rng. */
 void sim_head_angles_out(const sim_head_t *h, sim_rng_t *rng, double *pan_rad, double *tilt_rad);
+
+/* Ideal head: the angles towards xyz_mm (sim_head_angles) plus noise uniform in
+ * +-p->fix_error_deg per axis from rng (pan's draw first). */
+void sim_head_ideal_angles(double *pan_rad, double *tilt_rad, const sim_plant_t *p,
+                           const double xyz_mm[3], sim_rng_t *rng);
 
 #endif

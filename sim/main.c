@@ -16,6 +16,7 @@
 #include "devreach_gaze_request_t.h"
 #include "devreach_sim_truth_t.h"
 #include "hal/linux/can_socketcan.h"
+#include "sim/lcm_conv.h"
 #include "sim/world.h"
 
 static volatile sig_atomic_t g_stop;
@@ -65,13 +66,7 @@ static void on_fix(void *ctx, const sim_fixation_t *f)
 {
     app_t *a = ctx;
     devreach_fixation_t m;
-    memset(&m, 0, sizeof m);
-    m.utime = (int64_t)f->t_us;
-    m.seq = (int32_t)f->seq;
-    m.kind = (int8_t)f->kind;
-    m.pan_rad = f->pan_rad;
-    m.tilt_rad = f->tilt_rad;
-    m.confidence = f->confidence;
+    sim_lcm_fixation(&m, f, (int64_t)f->t_us);
     if (a->lcm)
         devreach_fixation_t_publish(a->lcm, "DEVREACH_FIXATION", &m);
 }
@@ -295,16 +290,7 @@ int main(int argc, char **argv)
             sim_truth_t t;
             sim_world_truth(&w, &t);
             devreach_sim_truth_t m;
-            memset(&m, 0, sizeof m);
-            m.utime = (int64_t)t.t_us;
-            for (int j = 0; j < 2; j++) {
-                m.q_rad[j] = t.q_rad[j];
-                m.hand_mm[j] = t.hand_mm[j];
-                m.target_mm[j] = t.target_mm[j];
-            }
-            m.head_pan_rad = t.pan_rad;
-            m.head_tilt_rad = t.tilt_rad;
-            m.trial = t.trial;
+            sim_lcm_truth(&m, &t, (int64_t)t.t_us);
             devreach_sim_truth_t_publish(app.lcm, "DEVREACH_SIM_TRUTH", &m);
         }
     }

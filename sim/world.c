@@ -52,6 +52,10 @@ int sim_world_init(sim_world_t *w, const sim_world_cfg_t *cfg, char *err, size_t
         errf(err, errlen, "plant: %s", cerr);
         return -1;
     }
+    if (cfg->head_model != SIM_HEAD_MODEL_RETINA && cfg->head_model != SIM_HEAD_MODEL_IDEAL) {
+        errf(err, errlen, "head: unknown model %d", cfg->head_model);
+        return -1;
+    }
     if (cfg->scenario.kind < SIM_SCEN_TRAIN || cfg->scenario.kind > SIM_SCEN_TRACK ||
         cfg->scenario.count < 1) {
         errf(err, errlen, "scenario: bad kind %d or count %d", cfg->scenario.kind,
@@ -149,6 +153,8 @@ void sim_world_set_scenario(sim_world_t *w, const sim_scenario_t *sc)
     w->err_sum_mm = w->err_sq_mm2 = 0;
     w->trial = 0;
     sim_head_stop(&w->head);
+    w->ideal_pending = 0;
+    w->ideal_tracking = 0;
     place_target(w);
 }
 
@@ -216,6 +222,71 @@ static void record_reach(sim_world_t *w, int trial)
         w->cfg.on_reach(w->cfg.reach_ctx, &r);
 }
 
+static int ideal(const sim_world_t *w)
+{
+    return w->cfg.head_model == SIM_HEAD_MODEL_IDEAL;
+}
+
+/* The ideal head: a fixation of kind at the top of the target (0) or of the hand marker (1),
+ * angles taken now, published delay_us later (sim/head.h). */
+static void ideal_schedule(sim_world_t *w, int kind, uint32_t delay_us)
+{
+    const sim_plant_t *p = &w->plant;
+    double xyz[3];
+    if (kind == 0) {
+        xyz[0] = w->scen.target_mm[0];
+        xyz[1] = w->scen.target_mm[1];
+        xyz[2] = p->target_height_mm;
+    } else {
+        sim_arm_hand_mm(&w->arm, xyz);
+        xyz[2] = p->marker_height_mm;
+    }
+    sim_fixation_t *f = &w->ideal_fix;
+    memset(f, 0, sizeof *f);
+    f->kind = kind;
+    sim_head_ideal_angles(&f->pan_rad, &f->tilt_rad, p, xyz, &w->rng);
+    f->confidence = 1.0;
+    w->ideal_pending = 1;
+    w->ideal_due_us = sim_world_now_us(w) + delay_us;
+}
+
+/* One step of the ideal head: start a tracking fixation when due, publish a due one. */
+static void ideal_step(sim_world_t *w)
+{
+    dr_us_t now = sim_world_now_us(w);
+    if (w->ideal_tracking && (int32_t)(now - w->ideal_next_track_us) >= 0) {
+        ideal_schedule(w, 0, SIM_HEAD_IDEAL_TRACK_DELAY_US);
+        w->ideal_next_track_us += w->ideal_track_us;
+    }
+    if (!w->ideal_pending || (int32_t)(now - w->ideal_due_us) < 0)
+        return;
+    w->ideal_pending = 0;
+    sim_fixation_t f = w->ideal_fix;
+    f.t_us = now;
+    f.seq = ++w->fix_seq;
+    w->head.q[0] = f.pan_rad; /* the head is where it looked (ground truth) */
+    w->head.q[1] = f.tilt_rad;
+    w->head.mode = w->ideal_tracking ? SIM_HEAD_TRACK : SIM_HEAD_IDLE;
+    if (w->cfg.on_fixation)
+        w->cfg.on_fixation(w->cfg.fix_ctx, &f);
+}
+
+/* A gaze request to the ideal head (the scenario's side done by the caller). */
+static void ideal_look(sim_world_t *w, int kind, int track)
+{
+    if (track && kind == 0) {
+        if (!w->ideal_tracking) {
+            double rate = w->plant.track_rate_hz > 0 ? w->plant.track_rate_hz : 1.0;
+            w->ideal_tracking = 1;
+            w->ideal_track_us = (uint32_t)(1e6 / rate);
+            w->ideal_next_track_us = sim_world_now_us(w);
+        }
+        return;
+    }
+    w->head.mode = SIM_HEAD_SEEK;
+    ideal_schedule(w, kind, SIM_HEAD_IDEAL_SACCADE_US);
+}
+
 int sim_world_gaze_request(sim_world_t *w, int kind, dr_us_t now_us)
 {
     (void)now_us;
@@ -230,7 +301,9 @@ int sim_world_gaze_request(sim_world_t *w, int kind, dr_us_t now_us)
         else
             w->trial = 1;
         place_target(w);
-        if (!(track && w->head.mode == SIM_HEAD_TRACK))
+        if (ideal(w))
+            ideal_look(w, 0, track);
+        else if (!(track && w->head.mode == SIM_HEAD_TRACK))
             sim_head_look(&w->head, SIM_CLS_GREEN, 0, track, t_s(w));
         return 1;
     }
@@ -240,7 +313,9 @@ int sim_world_gaze_request(sim_world_t *w, int kind, dr_us_t now_us)
         int trial = sim_scen_on_hand_request(&w->scen);
         if (trial > 0)
             record_reach(w, trial);
-        if (!track)
+        if (!track && ideal(w))
+            ideal_look(w, 1, 0);
+        else if (!track)
             sim_head_look(&w->head, SIM_CLS_RED, 1, 0, t_s(w));
         return 1;
     }
@@ -282,11 +357,14 @@ void sim_world_step(sim_world_t *w, dr_us_t now_us)
     sim_arm_step(&w->arm, tau);
     w->steps++;
     if (!w->cfg.no_camera) {
-        sim_head_step(&w->head, p->dt_s);
+        if (!ideal(w))
+            sim_head_step(&w->head, p->dt_s);
         sim_scen_update(&w->scen, t_s(w));
         if (w->scen.sc.kind == SIM_SCEN_TRACK)
             place_target(w);
-        if (w->head.mode != SIM_HEAD_IDLE && w->steps % w->cam_every == 0)
+        if (ideal(w))
+            ideal_step(w);
+        else if (w->head.mode != SIM_HEAD_IDLE && w->steps % w->cam_every == 0)
             camera_frame(w);
     }
     if (w->cfg.truth_csv && w->truth_every && w->steps % w->truth_every == 0) {
@@ -323,24 +401,14 @@ void sim_world_error_stats(const sim_world_t *w, double *mean_mm, double *sd_mm)
         *sd_mm = v > 0 ? sqrt(v) : 0;
 }
 
-static int32_t q16(double x)
-{
-    double v = floor(x * 65536.0 + 0.5);
-    if (v > 2147483647.0)
-        v = 2147483647.0;
-    if (v < -2147483648.0)
-        v = -2147483648.0;
-    return (int32_t)v;
-}
-
 void sim_fixation_to_hal(hal_fixation_t *out, const sim_fixation_t *f)
 {
     memset(out, 0, sizeof *out);
     out->t_us = f->t_us;
     out->seq = f->seq;
     out->kind = (uint8_t)f->kind;
-    out->pan = q16(f->pan_rad);
-    out->tilt = q16(f->tilt_rad);
+    out->pan = sim_q16(f->pan_rad);
+    out->tilt = sim_q16(f->tilt_rad);
     double c = f->confidence < 0 ? 0 : (f->confidence > 1 ? 1 : f->confidence);
-    out->confidence = q16(c);
+    out->confidence = sim_q16(c);
 }

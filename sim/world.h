@@ -11,8 +11,10 @@
  *       if (sim_world_done(w)) break;
  *   }
  *
- * Fixations go to cfg.on_fixation (doubles; the caller converts them to hal_fixation_t or to
- * LCM devreach_fixation_t). Reaches (sim_reach_t) go to cfg.on_reach and to cfg.reach_csv.
+ * The head is the antagonist head with its log-polar camera, or (cfg.head_model) an ideal head
+ * that fixates the ground truth with noise (sim/head.h). Fixations go to cfg.on_fixation
+ * (doubles; the caller converts them to hal_fixation_t with sim_fixation_to_hal or to LCM
+ * devreach_fixation_t with sim/lcm_conv.h). Reaches (sim_reach_t) go to cfg.on_reach and to cfg.reach_csv.
  * The world is deterministic for a seed: own PRNG, its own step counter for all internal
  * timing, no time of day. Storage: the caller's sim_world_t (no heap besides ODE's). */
 #ifndef SIM_WORLD_H
@@ -23,6 +25,7 @@
 
 #include "hal/can.h"
 #include "hal/fixation.h"
+#include "sim/conv.h"
 #include "sim/arm.h"
 #include "sim/bus.h"
 #include "sim/drivers.h"
@@ -58,6 +61,9 @@ typedef struct {
     FILE *truth_csv;           /* samples table (NULL: none) */
     FILE *reach_csv;           /* reaches table (NULL: none) */
     int no_camera;             /* 1: never render (the arm alone, for benchmarks) */
+    int head_model;            /* sim_head_model_t (sim/head.h): SIM_HEAD_MODEL_RETINA (0, the
+                                  camera and gaze loop) or SIM_HEAD_MODEL_IDEAL (ground-truth
+                                  angles + fixation noise, no camera) */
 } sim_world_cfg_t;
 
 #define SIM_REACH_KEEP 256 /* last reaches kept in the world (all go to on_reach) */
@@ -84,9 +90,17 @@ typedef struct {
     double err_sum_mm, err_sq_mm2;
     unsigned long frames;      /* camera frames rendered */
     int trial;                 /* trial of the current target */
+    /* the ideal head (head_model SIM_HEAD_MODEL_IDEAL) */
+    int ideal_pending;         /* a fixation waits for ideal_due_us */
+    dr_us_t ideal_due_us;
+    sim_fixation_t ideal_fix;  /* its kind and angles (t_us, seq set when published) */
+    int ideal_tracking;        /* tracking: a fixation every ideal_track_us */
+    dr_us_t ideal_next_track_us;
+    uint32_t ideal_track_us;
 } sim_world_t;
 
-/* Default configuration: default plant, train:134, seed 1, own bus, no sinks. */
+/* Default configuration: default plant, train:134, seed 1, own bus, no sinks, the retina
+ * head. */
 void sim_world_cfg_default(sim_world_cfg_t *cfg);
 
 /* Build the world. 0, or -1 with a message in err. */
@@ -136,8 +150,8 @@ int sim_world_n_reaches(const sim_world_t *w);
 /* Reach i of this scenario (0-based); NULL unless it is among the last SIM_REACH_KEEP. */
 const sim_reach_t *sim_world_reach(const sim_world_t *w, int i);
 
-/* Convert a fixation to the HAL's fixed-point record (rad x 65536 rounded, confidence in
- * [0, 1] x 65536), e.g. for hal/inproc/fixq.h: hal_fixq_push(&q, &h). */
+/* Convert a fixation to the HAL's fixed-point record (sim_q16: rad x 65536 rounded,
+ * confidence clamped to [0, 1] x 65536), e.g. for hal/inproc/fixq.h: hal_fixq_push(&q, &h). */
 void sim_fixation_to_hal(hal_fixation_t *out, const sim_fixation_t *f);
 
 /* Mean and standard deviation of the reach errors of this scenario (mm). */

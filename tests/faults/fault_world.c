@@ -8,12 +8,14 @@
 
 #include "firmware/can/odrive_proto.h"
 #include "tools/experiment/exp.h"
-#include "tools/experiment/exp_fw.h"
+#include "sim/conv.h"
+#include "tools/experiment/exp_fit.h"
+#include "tools/experiment/exp_learner.h"
 
 /* The stack's fixation filter: the head made one; lose fix_loss_q16 of them (LCM is UDP). */
 static int keep_fixation(void *user, const hal_fixation_t *f)
 {
-    fw_world_t *w = user;
+    fault_world_t *w = user;
     (void)f;
     w->fix_made++;
     if (w->fix_loss_q16) {
@@ -39,8 +41,8 @@ static float f32_of(const uint8_t *d)
  * floats. */
 static void tap_drain(void *user)
 {
-    fw_world_t *w = user;
-    hal_can_t *tap = hal_bus_node(w->bus, FW_NODE_TAP);
+    fault_world_t *w = user;
+    hal_can_t *tap = hal_bus_node(w->bus, FAULT_NODE_TAP);
     hal_can_frame_t f;
     while (hal_can_recv(tap, &f) == 1) {
         w->tap.frames++;
@@ -57,7 +59,7 @@ static void tap_drain(void *user)
         if (drv >= 0 && cmd == DR_ODRV_SET_INPUT_TORQUE && !(f.flags & HAL_CAN_RTR)) {
             w->tap.torque_frames++;
             double t = f.dlc == 4u ? (double)f32_of(f.data) : NAN;
-            double lim = exp_d(w->cfg.safety.torque_max[drv]);
+            double lim = sim_q16_to_d(w->cfg.safety.torque_max[drv]);
             if (!isfinite(t) || fabs(t) > lim + 1e-5)
                 w->tap.torque_bad++;
             if (isfinite(t) && fabs(t) > w->tap.torque_max_seen[drv])
@@ -68,7 +70,7 @@ static void tap_drain(void *user)
 
 /* Run the stack's scenario to its end (the experiment's lockstep step); every finished reach of
  * an evaluation is added to the figures. 0, or -1 when it stalls or the firmware goes to SAFE. */
-static int run(fw_world_t *w, int evaluating, double max_sim_s)
+static int run(fault_world_t *w, int evaluating, double max_sim_s)
 {
     double t0 = w->be.sim_time(w->be.ctx);
     int rc;
@@ -103,20 +105,20 @@ static int run(fw_world_t *w, int evaluating, double max_sim_s)
     return rc;
 }
 
-int fw_world_train(fw_world_t *w, int n)
+int fault_world_train(fault_world_t *w, int n)
 {
     if (w->be.start(w->be.ctx, EXP_SC_TRAIN, n) != 0)
         return -1;
-    return run(w, 0, 20.0 * n + 60.0);
+    return run(w, 0, exp_sc_budget_s(EXP_SC_TRAIN, n));
 }
 
-int fw_world_evaluate(fw_world_t *w, int reaches, double *mean_mm)
+int fault_world_evaluate(fault_world_t *w, int reaches, double *mean_mm)
 {
     w->eval_sum_mm = w->eval_sum2_mm = 0;
     w->eval_n = w->eval_missing = 0;
     if (w->be.start(w->be.ctx, EXP_SC_EVAL, reaches) != 0)
         return -1;
-    if (run(w, 1, 30.0 * 3 * reaches) != 0)
+    if (run(w, 1, exp_sc_budget_s(EXP_SC_EVAL, reaches)) != 0)
         return -1;
     if (w->eval_n == 0) {
         fprintf(stderr, "fault_world: no evaluation reach was measured\n");
@@ -126,14 +128,14 @@ int fw_world_evaluate(fw_world_t *w, int reaches, double *mean_mm)
     return 0;
 }
 
-void fw_world_settle(fw_world_t *w, unsigned ms)
+void fault_world_settle(fault_world_t *w, unsigned ms)
 {
     hal_bus_clear_hooks(w->bus);
     exp_stack_idle(w->stack, ms); /* 1 ms steps */
     w->fix_dropped = exp_stack_fix_dropped(w->stack);
 }
 
-int fw_world_init(fw_world_t *w, uint32_t seed, const hal_bus_hook_t *hooks, unsigned n,
+int fault_world_init(fault_world_t *w, uint32_t seed, const hal_bus_hook_t *hooks, unsigned n,
                   uint32_t hb_timeout_us)
 {
     memset(w, 0, sizeof *w);
@@ -151,7 +153,7 @@ int fw_world_init(fw_world_t *w, uint32_t seed, const hal_bus_hook_t *hooks, uns
     }
     exp_stack_opts_t so;
     exp_stack_opts_default(&so);
-    so.extra_nodes = 1; /* the tap, FW_NODE_TAP */
+    so.extra_nodes = 1; /* the tap, FAULT_NODE_TAP */
     so.hooks = hooks;
     so.n_hooks = n;
     so.hb_timeout_us = hb_timeout_us;
@@ -168,7 +170,7 @@ int fw_world_init(fw_world_t *w, uint32_t seed, const hal_bus_hook_t *hooks, uns
     return 0;
 }
 
-void fw_world_free(fw_world_t *w)
+void fault_world_free(fault_world_t *w)
 {
     if (w->stack)
         w->be.destroy(w->be.ctx);

@@ -20,9 +20,9 @@
 #include "sim/world.h"
 #include "tools/experiment/exp_stack.h"
 
-#define FW_NODE_FW 0u
-#define FW_NODE_DRV 1u
-#define FW_NODE_TAP 2u
+#define FAULT_NODE_FW 0u
+#define FAULT_NODE_DRV 1u
+#define FAULT_NODE_TAP 2u
 
 typedef struct {
     uint32_t frames;            /* frames the tap received */
@@ -30,7 +30,7 @@ typedef struct {
     uint32_t torque_bad;        /* of them: not finite or beyond the joint's torque_max */
     double torque_max_seen[2];  /* largest |torque| seen per joint (N m) */
     uint32_t from_fw, from_drv; /* frames seen by sender (by identifier) */
-} fw_tap_t;
+} fault_tap_t;
 
 typedef struct {
     sim_plant_t plant;
@@ -51,27 +51,27 @@ typedef struct {
     uint32_t fix_made, fix_lost; /* fixations the head made / lost on the way */
     uint64_t fix_rng;
     uint32_t safe_entries;      /* times the firmware was found in SAFE */
-    fw_tap_t tap;
-} fw_world_t;
+    fault_tap_t tap;
+} fault_world_t;
 
 /* Build the world for seed with the given fault hooks (n may be 0) and the drivers' heartbeat
  * timeout (0: the firmware's default). 0 or -1 (message printed). */
-int fw_world_init(fw_world_t *w, uint32_t seed, const hal_bus_hook_t *hooks, unsigned n,
+int fault_world_init(fault_world_t *w, uint32_t seed, const hal_bus_hook_t *hooks, unsigned n,
                   uint32_t hb_timeout_us);
 
 /* Free the loop. */
-void fw_world_free(fw_world_t *w);
+void fault_world_free(fault_world_t *w);
 
 /* Train until n map updates (Eq. 16) happened. 0, or -1 when the loop stalls or the firmware
  * goes to SAFE (message printed). */
-int fw_world_train(fw_world_t *w, int n);
+int fault_world_train(fault_world_t *w, int n);
 
 /* Evaluate: the 3 calibrated targets x reaches, noise off, map frozen; the mean error (mm) in
  * *mean_mm. 0 or -1. */
-int fw_world_evaluate(fw_world_t *w, int reaches, double *mean_mm);
+int fault_world_evaluate(fault_world_t *w, int reaches, double *mean_mm);
 
 /* Let the bus settle (no fault hooks, the world keeps running for ms milliseconds) and drain
  * every queue, so that the counters can be compared. */
-void fw_world_settle(fw_world_t *w, unsigned ms);
+void fault_world_settle(fault_world_t *w, unsigned ms);
 
 #endif

@@ -66,7 +66,7 @@
 #define P1 655u   /* 1 % in Q16 */
 #define P10 6554u /* 10 % */
 
-static fw_world_t world; /* large: static */
+static fault_world_t world; /* large: static */
 
 typedef struct {
     const char *name;
@@ -97,8 +97,8 @@ static int make_fault(fault_t *f, const char *name, uint8_t elbow_node)
         return 0;
     if (strcmp(name, "drop1") == 0 || strcmp(name, "drop10") == 0) {
         uint32_t p = strcmp(name, "drop1") == 0 ? P1 : P10;
-        f->hooks[f->n++] = hook(HAL_BUS_DROP, 0, 0, FW_NODE_FW, p);
-        f->hooks[f->n++] = hook(HAL_BUS_DROP, 0, 0, FW_NODE_DRV, p);
+        f->hooks[f->n++] = hook(HAL_BUS_DROP, 0, 0, FAULT_NODE_FW, p);
+        f->hooks[f->n++] = hook(HAL_BUS_DROP, 0, 0, FAULT_NODE_DRV, p);
         f->hb_timeout_us = p == P10 ? HB_TIMEOUT_LOSSY_US : HB_TIMEOUT_US;
         return 0;
     }
@@ -111,8 +111,8 @@ static int make_fault(fault_t *f, const char *name, uint8_t elbow_node)
         return 0;
     }
     if (strcmp(name, "dup") == 0) {
-        f->hooks[f->n++] = hook(HAL_BUS_DUP, 0, 0, FW_NODE_FW, P10);
-        f->hooks[f->n++] = hook(HAL_BUS_DUP, 0, 0, FW_NODE_DRV, P10);
+        f->hooks[f->n++] = hook(HAL_BUS_DUP, 0, 0, FAULT_NODE_FW, P10);
+        f->hooks[f->n++] = hook(HAL_BUS_DUP, 0, 0, FAULT_NODE_DRV, P10);
         return 0;
     }
     if (strcmp(name, "fixloss10") == 0) {
@@ -120,11 +120,11 @@ static int make_fault(fault_t *f, const char *name, uint8_t elbow_node)
         return 0;
     }
     if (strcmp(name, "corrupt") == 0) {
-        hal_bus_hook_t hb = hook(HAL_BUS_CORRUPT, DR_ODRV_HEARTBEAT, 0x01Fu, FW_NODE_DRV, P10);
+        hal_bus_hook_t hb = hook(HAL_BUS_CORRUPT, DR_ODRV_HEARTBEAT, 0x01Fu, FAULT_NODE_DRV, P10);
         hb.bit = 39;
         f->hooks[f->n++] = hb;
         hal_bus_hook_t est = hook(HAL_BUS_CORRUPT, DR_ODRV_ID(elbow_node, DR_ODRV_GET_ENCODER_ESTIMATES),
-                                  0x7FFu, FW_NODE_DRV, 3277u /* 5 % */);
+                                  0x7FFu, FAULT_NODE_DRV, 3277u /* 5 % */);
         est.bit = 30;
         f->hooks[f->n++] = est;
         return 0;
@@ -135,15 +135,15 @@ static int make_fault(fault_t *f, const char *name, uint8_t elbow_node)
 /* Train, evaluate one seed; the error in *err. 0 or -1. */
 static int run(const fault_t *f, uint32_t seed, int trials, int reaches, double *err)
 {
-    if (fw_world_init(&world, seed, f->hooks, f->n, f->hb_timeout_us) != 0)
+    if (fault_world_init(&world, seed, f->hooks, f->n, f->hb_timeout_us) != 0)
         return -1;
     world.fix_loss_q16 = f->fix_loss_q16;
-    if (fw_world_train(&world, trials) != 0 || fw_world_evaluate(&world, reaches, err) != 0)
+    if (fault_world_train(&world, trials) != 0 || fault_world_evaluate(&world, reaches, err) != 0)
         return -1;
     return 0;
 }
 
-/* Every counter against the faults injected (after fw_world_settle). */
+/* Every counter against the faults injected (after fault_world_settle). */
 static void check_counters(const fault_t *f)
 {
     hal_bus_t *b = world.bus;
@@ -151,9 +151,9 @@ static void check_counters(const fault_t *f)
     hal_can_stats_t st[3];
     for (unsigned i = 0; i < 3u; i++)
         (void)hal_can_state(hal_bus_node(b, i), &st[i]);
-    tx[0] = st[FW_NODE_FW].tx;
-    tx[1] = st[FW_NODE_DRV].tx;
-    CHECK_EQ(st[FW_NODE_TAP].tx, 0);
+    tx[0] = st[FAULT_NODE_FW].tx;
+    tx[1] = st[FAULT_NODE_DRV].tx;
+    CHECK_EQ(st[FAULT_NODE_TAP].tx, 0);
     uint32_t per_kind[HAL_BUS_N_FAULTS] = {0, 0, 0, 0};
     for (unsigned h = 0; h < f->n; h++) { /* the hooks were cleared by the settle: f's list */
         const hal_bus_hook_t *k = &f->hooks[h];
@@ -180,22 +180,22 @@ static void check_counters(const fault_t *f)
     /* the tap hears every frame of nodes 0 and 1 that the wire delivered */
     uint32_t delivered_all = tx[0] + tx[1] - hits_drop[0] - hits_drop[1] + hits_dup[0] +
                              hits_dup[1] - pending[0] - pending[1];
-    CHECK_EQ(st[FW_NODE_TAP].rx + st[FW_NODE_TAP].rx_overrun, delivered_all);
-    CHECK_EQ(world.tap.frames, st[FW_NODE_TAP].rx);
-    CHECK_EQ(st[FW_NODE_TAP].rx_overrun, 0);
+    CHECK_EQ(st[FAULT_NODE_TAP].rx + st[FAULT_NODE_TAP].rx_overrun, delivered_all);
+    CHECK_EQ(world.tap.frames, st[FAULT_NODE_TAP].rx);
+    CHECK_EQ(st[FAULT_NODE_TAP].rx_overrun, 0);
     /* the firmware's node hears the drivers' frames */
     uint32_t delivered_fw = tx[1] - hits_drop[1] + hits_dup[1] - pending[1];
-    CHECK_EQ(st[FW_NODE_FW].rx + st[FW_NODE_FW].rx_overrun, delivered_fw);
-    CHECK_EQ(st[FW_NODE_FW].rx_overrun, 0);
+    CHECK_EQ(st[FAULT_NODE_FW].rx + st[FAULT_NODE_FW].rx_overrun, delivered_fw);
+    CHECK_EQ(st[FAULT_NODE_FW].rx_overrun, 0);
     const dr_app_counters_t *c = &world.app->cnt;
-    CHECK_EQ(c->can_rx + hal_bus_pending(b, FW_NODE_FW), st[FW_NODE_FW].rx);
+    CHECK_EQ(c->can_rx + hal_bus_pending(b, FAULT_NODE_FW), st[FAULT_NODE_FW].rx);
     uint32_t rejected = c->rej_dlc + c->rej_nan + c->rej_inf + c->rej_range + c->rej_kind +
                         c->rej_other;
     CHECK_EQ(rejected, b->injected[HAL_BUS_CORRUPT]);
     CHECK_EQ(c->rej_range, b->injected[HAL_BUS_CORRUPT]);
     CHECK_EQ(c->can_err_frames, 0);
     CHECK_EQ(c->can_tx_fail, 0);
-    CHECK_EQ(c->can_tx, st[FW_NODE_FW].tx);
+    CHECK_EQ(c->can_tx, st[FAULT_NODE_FW].tx);
     /* fixations: made = lost + refused by the full queue + polled by the firmware (+ queued) */
     CHECK_EQ(world.fix_made, world.fix_lost + world.fix_dropped + world.fixq->polled +
                                  hal_fixq_pending(world.fixq));
@@ -220,7 +220,7 @@ static void check_counters(const fault_t *f)
 
 static void check_torques(const char *name)
 {
-    const fw_tap_t *t = &world.tap;
+    const fault_tap_t *t = &world.tap;
     printf("%s: %u torque commands on the wire, %u outside the limits; largest |torque| %.3f, "
            "%.3f N m (limits %.3f, %.3f)\n",
            name, t->torque_frames, t->torque_bad, t->torque_max_seen[0], t->torque_max_seen[1],
@@ -253,10 +253,10 @@ static int run_seeds(const fault_t *f, int n_seeds, int trials, int reaches, dou
         double err = NAN;
         int rc = run(f, (uint32_t)k, trials, reaches, &err);
         CHECK_EQ(rc, 0);
-        fw_world_settle(&world, 20);
+        fault_world_settle(&world, 20);
         check_torques(f->name);
         check_counters(f);
-        fw_world_free(&world);
+        fault_world_free(&world);
         if (rc != 0)
             return -1;
         printf("%s: seed %d: after %d trials the error is %.2f mm (%d reaches)\n", f->name, k,

@@ -1,4 +1,4 @@
-/* test_world.c: sim/world.c in lockstep with a scripted firmware stand-in (oracle.c):
+/* test_world.c: sim/world.c in lockstep with a scripted firmware stand-in (scripted_fw.c):
  * scenarios present their targets on TARGET requests and record reaches on HAND requests;
  * lockstep determinism: the same seed gives byte-identical ground-truth logs, another seed
  * does not. */
@@ -7,7 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "oracle.h"
+#include "scripted_fw.h"
 #include "sim/world.h"
 #include "tests/testlib.h"
 #ifdef SIM_TEST_HAL_INPROC
@@ -30,18 +30,18 @@ static int run(const sim_scenario_t *sc, uint64_t seed, FILE *truth, FILE *reach
     cfg.truth_csv = truth;
     cfg.reach_csv = reach;
     cfg.can = g_drv_can;
-    static oracle_t o;
-    cfg.on_fixation = oracle_on_fixation;
+    static scripted_fw_t o;
+    cfg.on_fixation = scripted_fw_on_fixation;
     cfg.fix_ctx = &o;
     char err[256];
     if (sim_world_init(&w, &cfg, err, sizeof err) != 0) {
         printf("%s\n", err);
         return -1;
     }
-    oracle_init(&o, &w, g_host_can ? g_host_can : sim_world_host_can(&w));
+    scripted_fw_init(&o, &w, g_host_can ? g_host_can : sim_world_host_can(&w));
     dr_us_t now = 0;
     while (!sim_world_done(&w) && now < (dr_us_t)(max_s * 1e6)) {
-        oracle_tick(&o, now);
+        scripted_fw_tick(&o, now);
         sim_world_step(&w, now);
         now += sim_world_dt_us(&w);
     }
@@ -71,7 +71,7 @@ static long slurp(FILE *f, char **out)
 int main(void)
 {
     double err;
-    /* evaluation: 3 calibrated targets, 2 reaches each, in turn; the oracle hits them */
+    /* evaluation: 3 calibrated targets, 2 reaches each, in turn; the scripted firmware hits them */
     sim_scenario_t ev = {SIM_SCEN_EVALUATE, 2};
     FILE *rf = tmpfile();
     CHECK_EQ(run(&ev, 3, NULL, rf, 60, &err), 6);

@@ -4,7 +4,7 @@
  *               controller (2 torque commands in, 2 encoder estimates out per step, decoded)
  *   world:      the same plus head, camera (ray-cast log-polar retina while a gaze is active),
  *               scenario and ground truth, with a scripted stand-in for the firmware
- *               (tests/sim/oracle.c) running the evaluation scenario
+ *               (tests/sim/scripted_fw.c) running the evaluation scenario
  *   camera:     one retina frame alone
  *
  * Usage: bench_sim [sim_seconds]   (default 60; the arm alone runs it as 5 runs of a fifth).
@@ -16,7 +16,7 @@
 #include <string.h>
 #include <time.h>
 
-#include "oracle.h"
+#include "scripted_fw.h"
 #include "sim/world.h"
 
 static double wall_s(void)
@@ -113,24 +113,24 @@ static double bench_arm(double sim_s)
 static void bench_world(double sim_s)
 {
     static sim_world_t w;
-    static oracle_t o;
+    static scripted_fw_t o;
     sim_world_cfg_t cfg;
     sim_world_cfg_default(&cfg);
     cfg.scenario.kind = SIM_SCEN_EVALUATE;
     cfg.scenario.count = 1000;
-    cfg.on_fixation = oracle_on_fixation;
+    cfg.on_fixation = scripted_fw_on_fixation;
     cfg.fix_ctx = &o;
     char err[256];
     if (sim_world_init(&w, &cfg, err, sizeof err) != 0) {
         fprintf(stderr, "%s\n", err);
         exit(1);
     }
-    oracle_init(&o, &w, sim_world_host_can(&w));
+    scripted_fw_init(&o, &w, sim_world_host_can(&w));
     uint64_t n = (uint64_t)(sim_s / w.plant.dt_s);
     double t0 = wall_s(), c0 = cpu_s();
     dr_us_t now = 0;
     for (uint64_t k = 0; k < n && !sim_world_done(&w); k++) {
-        oracle_tick(&o, now);
+        scripted_fw_tick(&o, now);
         sim_world_step(&w, now);
         now += sim_world_dt_us(&w);
     }
@@ -138,8 +138,8 @@ static void bench_world(double sim_s)
     double mean, sd;
     sim_world_error_stats(&w, &mean, &sd);
     printf("world:      %.0f s simulated in %.3f s wall (%.3f s CPU): %.0f x real time by the "
-           "wall clock, %.0f x by CPU time (%lu camera frames, %d reaches, oracle error %.1f +- "
-           "%.1f mm; includes the oracle's own time)\n",
+           "wall clock, %.0f x by CPU time (%lu camera frames, %d reaches, scripted-firmware error %.1f +- "
+           "%.1f mm; includes the script's own time)\n",
            now * 1e-6, dt, dc, now * 1e-6 / dt, now * 1e-6 / dc, w.frames,
            sim_world_n_reaches(&w), mean, sd);
     /* one camera frame alone */

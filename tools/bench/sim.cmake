@@ -3,6 +3,6 @@
 # preset and run build/release/tools/bench/bench_sim [sim_seconds].
 # tools/ is configured before sim/: dr_sim is linked by name and resolved at generate time.
 add_executable(bench_sim ${CMAKE_CURRENT_LIST_DIR}/bench_sim.c
-                         ${PROJECT_SOURCE_DIR}/tests/sim/oracle.c)
+                         ${PROJECT_SOURCE_DIR}/tests/sim/scripted_fw.c)
 target_include_directories(bench_sim PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests/sim)
 target_link_libraries(bench_sim PRIVATE dr_sim dr_warnings)

@@ -14,13 +14,13 @@ target_compile_definitions(dr_experiment_base PRIVATE
 target_compile_definitions(dr_experiment_base PUBLIC _POSIX_C_SOURCE=200809L)
 target_link_libraries(dr_experiment_base PRIVATE dr_warnings PUBLIC m)
 
-add_library(dr_experiment STATIC exp_run.c exp_oracle.c exp_direct.c exp_stack.c exp_can.c
-  exp_lcm.c)
+add_library(dr_experiment STATIC exp_run.c exp_stack.c exp_oracle.c exp_fit.c exp_learner.c exp_csv.c
+  exp_can.c exp_lcm.c)
 target_include_directories(dr_experiment PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(dr_experiment PRIVATE
   DR_SOURCE_DIR="${PROJECT_SOURCE_DIR}" DR_BINARY_DIR="${PROJECT_BINARY_DIR}")
 target_link_libraries(dr_experiment PRIVATE dr_warnings
-  PUBLIC dr_experiment_base dr_app dr_core dr_hal_inproc dr_hal_linux dr_sim m)
+  PUBLIC dr_experiment_base dr_app dr_core dr_hal_inproc dr_hal_linux dr_sim dr_sim_lcm m)
 
 add_executable(devreach-experiment main.c)
 target_link_libraries(devreach-experiment PRIVATE dr_warnings dr_experiment)

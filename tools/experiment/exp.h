@@ -90,7 +90,7 @@ typedef struct {
     int track;                                /* Fig. 13 tracking runs (1) */
     int progress;                             /* progress bar on stderr (1 if a tty) */
     int quiet;
-    int direct;                               /* --direct: core on the ODE arm, ideal head */
+    int direct;                               /* --direct: the world's ideal head */
     exp_change_t change;
     char can_iface[64];                       /* --can IFACE: two processes */
     char lcm_url[256];                        /* --lcm URL (--can's default without it) */

@@ -1,13 +1,12 @@
 /* exp_backend.h: what the experiment's driver (exp_run.c) needs from a world: the firmware and
  * the simulated body, stepped in lockstep, with scenarios and ground-truth reach records.
  *
- * Backends:
- *   exp_stack.c   the default: the firmware application (dr_app: core + ODrive codec) on the
- *                 hal/inproc port, the simulator (dr_sim: ODE arm, virtual ODrive drivers on the
- *                 in-process CAN bus, head and log-polar camera, scenarios) as a library
- *   exp_direct.c  --direct: the firmware core (dr_core) stepped on the ODE arm (sim_arm) with
- *                 an ideal head (ground-truth head angles + fixation noise), no CAN, no camera.
- *                 A fast diagnostic of the learner alone. */
+ * One backend, exp_stack.c: the firmware application (dr_app: core + ODrive codec) on the
+ * hal/inproc port, and the simulator (dr_sim's sim_world: ODE arm, virtual ODrive drivers on the
+ * in-process CAN bus, the head, scenarios) as a library. The world's head is its log-polar
+ * camera with the gaze loop (the default) or, for --direct, the ideal head of sim/head.h
+ * (ground-truth head angles + fixation noise, no camera): a fast diagnostic of the learner. Every
+ * run draws its training targets from the world's scenario (sim/scenario.c). */
 #ifndef EXP_BACKEND_H
 #define EXP_BACKEND_H
 
@@ -66,9 +65,19 @@ typedef struct {
     void (*destroy)(void *ctx);
 } exp_backend_t;
 
-/* Create the direct backend for plant p and firmware cfg (copied), seed. 0 or -1. */
-int exp_direct_create(exp_backend_t *be, const sim_plant_t *p, const dr_core_cfg_t *cfg,
-                      uint32_t seed);
+/* The simulated time (s) scenario sc with n trials (train) or reaches per target (eval) may
+ * take before the driver calls it stalled: 40 s a training trial + 60 s, 30 s an evaluation
+ * reach, 60 s the tracking run. The one budget of the experiment's loop (exp_run.c) and of the
+ * fault tests (tests/faults/fault_world.c). */
+static inline double exp_sc_budget_s(exp_sc_t sc, int n)
+{
+    if (sc == EXP_SC_TRAIN)
+        return 40.0 * n + 60.0;
+    if (sc == EXP_SC_EVAL)
+        return 30.0 * EXP_N_TARGETS * n;
+    return 60.0;
+}
+
 struct exp_lcm; /* tools/experiment/exp_lcm.h */
 /* Create the full-stack backend (dr_app on hal/inproc + dr_sim). lcm: NULL, or where to publish
  * every devreach channel while it runs (--lcm, exp_lcm.h). 0 or -1. exp_stack.h opens the same

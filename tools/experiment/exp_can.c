@@ -24,7 +24,10 @@
 
 #include "firmware/persist.h"
 #include "hal/inproc/storage_mem.h"
-#include "tools/experiment/exp_fw.h"
+#include "sim/conv.h"
+#include "tools/experiment/exp_can.h"
+#include "tools/experiment/exp_fit.h"
+#include "tools/experiment/exp_learner.h"
 
 #ifndef PF_CAN
 #define PF_CAN 29

@@ -56,8 +56,8 @@ void exp_cli_usage(FILE *f, const char *prog)
             "  --python PATH         interpreter for report.py (default .venv/bin/python)\n"
             "  --no-progress         no progress bar on stderr\n"
             "  --quiet               print nothing but errors\n"
-            "  --direct              diagnostic: the firmware core stepped directly on the ODE\n"
-            "                        arm with an ideal head (no CAN, no camera); fast\n"
+            "  --direct              diagnostic: the simulator's ideal head (ground-truth head\n"
+            "                        angles + fixation noise, no camera); fast\n"
             "Monitoring:\n"
             "  --lcm URL             publish every devreach channel on LCM while the experiment\n"
             "                        runs, e.g. --lcm 'udpm://239.255.76.67:7667?ttl=0', then\n"
@@ -67,7 +67,7 @@ void exp_cli_usage(FILE *f, const char *prog)
             "                        ground truth, 50 Hz). Off by default. utime is simulated time\n"
             "                        (us, growing over the run); lockstep runs faster than real\n"
             "                        time, which monitors and logs take fine; the results do not\n"
-            "                        change. Not with --direct.\n"
+            "                        change.\n"
             "Two processes:\n"
             "  --can IFACE           run devreach-fw and devreach-sim as two processes over\n"
             "                        SocketCAN IFACE (e.g. vcan0) and LCM udpm; they publish on\n"
@@ -299,12 +299,6 @@ int exp_cli_parse(exp_opts_t *o, int argc, char **argv, FILE *err)
     (void)paper_flag;
     if (o->can_iface[0])
         o->lcm_publish = 0; /* the two processes publish on it themselves */
-    else if (o->lcm_publish && o->direct) {
-        fprintf(err, "%s: --lcm publishes the full stack's telemetry: not with --direct (no "
-                     "firmware application, no head)\n",
-                prog);
-        return -1;
-    }
 
     /* Checkpoints and trials. */
     if (!have_ck) {

@@ -6,6 +6,7 @@
 
 #include "devreach_sim_truth_t.h"
 #include "hal/linux/lcm_port.h"
+#include "sim/lcm_conv.h"
 
 #define WORLD_GAP_US 1000000 /* between one world's last utime and the next world's 0 s */
 
@@ -143,16 +144,7 @@ int exp_lcm_truth_due(const exp_lcm_t *p)
 void exp_lcm_truth(exp_lcm_t *p, const sim_truth_t *t)
 {
     devreach_sim_truth_t m;
-    memset(&m, 0, sizeof m);
-    m.utime = utime_of(p, t->t_us);
-    for (int j = 0; j < 2; j++) {
-        m.q_rad[j] = t->q_rad[j];
-        m.hand_mm[j] = t->hand_mm[j];
-        m.target_mm[j] = t->target_mm[j];
-    }
-    m.head_pan_rad = t->pan_rad;
-    m.head_tilt_rad = t->tilt_rad;
-    m.trial = t->trial;
+    sim_lcm_truth(&m, t, utime_of(p, t->t_us));
     count(p, EXP_LCM_SIM_TRUTH, devreach_sim_truth_t_publish(p->lcm, "DEVREACH_SIM_TRUTH", &m),
           m.utime);
     p->next_truth_us = p->sim_us + p->truth_period_us;

@@ -7,8 +7,13 @@
 
 #include "firmware/map.h"
 #include "tools/experiment/exp_backend.h"
-#include "tools/experiment/exp_fw.h"
+#include "sim/conv.h"
+#include "tools/experiment/exp_csv.h"
+#include "tools/experiment/exp_fit.h"
+#include "tools/experiment/exp_learner.h"
 #include "tools/experiment/exp_lcm.h"
+#include "tools/experiment/exp_oracle.h"
+#include "tools/experiment/exp_stack.h"
 
 #define SAMPLE_EVERY 10 /* steps between trajectory samples (10 ms) */
 
@@ -54,11 +59,11 @@ static int csv_path(char *path, const exp_opts_t *o, const char *name)
 typedef void (*rec_fn)(ctx_t *c, const exp_rec_t *r, void *arg);
 
 static int run_scenario(ctx_t *c, exp_backend_t *be, exp_sc_t sc, int n, rec_fn fn, void *arg,
-                        const char *traj_tag, const char *track_tag, const char *label,
-                        double max_sim_s)
+                        const char *traj_tag, const char *track_tag, const char *label)
 {
     if (be->start(be->ctx, sc, n) != 0)
         return -1;
+    double max_sim_s = exp_sc_budget_s(sc, n);
     double t_end = be->sim_time(be->ctx) + max_sim_s;
     int traj_target = -2;     /* target whose first reach is being recorded */
     int traj_done[EXP_N_TARGETS] = {0, 0, 0};
@@ -179,8 +184,7 @@ static int evaluate(ctx_t *c, exp_backend_t *be, exp_eval_t *ev, const char *pha
     exp_acc_reset(&a.seed_acc);
     char label[64];
     snprintf(label, sizeof label, "seed %u: %s %d", c->seed, phase, c->trials_done);
-    if (run_scenario(c, be, EXP_SC_EVAL, c->o->reaches, on_eval, &a, traj_tag, NULL, label,
-                     30.0 * EXP_N_TARGETS * c->o->reaches) != 0)
+    if (run_scenario(c, be, EXP_SC_EVAL, c->o->reaches, on_eval, &a, traj_tag, NULL, label) != 0)
         return -1;
     if (ev->n_seed_means < EXP_MAX_SEEDS)
         ev->seed_mean_mm[ev->n_seed_means++] = exp_acc_mean(&a.seed_acc);
@@ -216,7 +220,7 @@ static int train(ctx_t *c, exp_backend_t *be, exp_result_t *res, int n)
         return 0;
     char label[64];
     snprintf(label, sizeof label, "seed %u: training", c->seed);
-    return run_scenario(c, be, EXP_SC_TRAIN, n, on_train, res, NULL, NULL, label, 40.0 * n + 60);
+    return run_scenario(c, be, EXP_SC_TRAIN, n, on_train, res, NULL, NULL, label);
 }
 
 static void on_none(ctx_t *c, const exp_rec_t *r, void *argp)
@@ -248,9 +252,11 @@ static int make_cfg(dr_core_cfg_t *cfg, const ctx_t *c, const exp_learner_t *l, 
 static int make_world(exp_backend_t *be, const ctx_t *c, const dr_core_cfg_t *cfg,
                       const sim_plant_t *p, uint32_t seed)
 {
-    if (c->o->direct)
-        return exp_direct_create(be, p, cfg, seed);
-    return exp_stack_create(be, p, cfg, seed, c->lcm);
+    exp_stack_opts_t so;
+    exp_stack_opts_default(&so);
+    so.lcm = c->lcm;
+    so.head_model = c->o->direct ? SIM_HEAD_MODEL_IDEAL : SIM_HEAD_MODEL_RETINA;
+    return exp_stack_create_opts(be, p, cfg, seed, &so);
 }
 
 /* Stiffness sum sum(C) of the reflexes (the oracle's C scale). */
@@ -260,7 +266,7 @@ static double reflex_sum(const dr_core_cfg_t *cfg)
     int n = cfg->learn.n_reflex > 0 ? cfg->learn.n_reflex : 1;
     for (int k = 0; k < cfg->learn.n_reflex; k++)
         for (int j = 0; j < DR_N_PRIMS; j++)
-            s += exp_d(cfg->learn.reflex_c[k][j]);
+            s += sim_q16_to_d(cfg->learn.reflex_c[k][j]);
     return s > 0 ? s / n : 1.0;
 }
 
@@ -298,7 +304,7 @@ static int run_seed(ctx_t *c, exp_result_t *res, const exp_learner_t *l, int si)
             break;
         if (plots && o->track && (k == 0 || last)) {
             rc = run_scenario(c, &be, EXP_SC_TRACK, 0, on_none, NULL, NULL,
-                              k == 0 ? "before" : "after", "tracking", 60.0);
+                              k == 0 ? "before" : "after", "tracking");
             exp_progress_step(&c->prog, "tracking", 10);
         }
     }
@@ -394,21 +400,6 @@ static void fill_plant_info(exp_plant_info_t *pi, const exp_opts_t *o, const sim
         pi->targets_mm[t].x_mm = p->eval_mm[t][0];
         pi->targets_mm[t].y_mm = p->eval_mm[t][1];
     }
-}
-
-int exp_load_plant(sim_plant_t *p, const exp_opts_t *o)
-{
-    char err[512];
-    sim_plant_default(p);
-    if (o->plant[0] && sim_plant_load(o->plant, p, err, sizeof err) != 0) {
-        fprintf(stderr, "devreach-experiment: --plant: %s\n", err);
-        return -1;
-    }
-    if (sim_plant_check(p, err, sizeof err) != 0) {
-        fprintf(stderr, "devreach-experiment: --plant: %s\n", err);
-        return -1;
-    }
-    return 0;
 }
 
 int exp_run_inproc(const exp_opts_t *o, exp_run_t *r)

@@ -27,7 +27,7 @@
 #include "hal/inproc/inproc.h"
 #include "sim/world.h"
 #include "tools/experiment/exp_backend.h"
-#include "tools/experiment/exp_fw.h"
+#include "sim/conv.h"
 #include "tools/experiment/exp_lcm.h"
 #include "tools/experiment/exp_stack.h"
 
@@ -60,19 +60,12 @@ struct exp_stack {
     exp_lcm_t *lcm;      /* --lcm: NULL off */
     exp_lcm_tee_t tee;   /* the firmware's telemetry to tlmq and LCM */
 };
-typedef struct exp_stack stack_t;
 
 static void on_fixation(void *ctx, const sim_fixation_t *f)
 {
-    stack_t *s = ctx;
+    exp_stack_t *s = ctx;
     hal_fixation_t h;
-    memset(&h, 0, sizeof h);
-    h.t_us = f->t_us;
-    h.seq = f->seq;
-    h.kind = (uint8_t)f->kind;
-    h.pan = exp_q16(f->pan_rad);
-    h.tilt = exp_q16(f->tilt_rad);
-    h.confidence = exp_q16(f->confidence);
+    sim_fixation_to_hal(&h, f);
     if (s->lcm)
         exp_lcm_fixation(s->lcm, &h);
     if (s->opt.fixation_filter && !s->opt.fixation_filter(s->opt.user, &h))
@@ -83,7 +76,7 @@ static void on_fixation(void *ctx, const sim_fixation_t *f)
 
 static void on_reach(void *ctx, const sim_reach_t *r)
 {
-    stack_t *s = ctx;
+    exp_stack_t *s = ctx;
     memset(&s->cur, 0, sizeof s->cur);
     s->cur.target = s->sc == EXP_SC_EVAL ? r->target_index : -1;
     s->cur.target_mm[0] = r->target_mm[0];
@@ -96,7 +89,7 @@ static void on_reach(void *ctx, const sim_reach_t *r)
 
 static void on_gaze(void *user, uint8_t look_at, uint32_t seq)
 {
-    stack_t *s = user;
+    exp_stack_t *s = user;
     (void)seq;
     if (s->done)
         return;
@@ -107,7 +100,7 @@ static void on_gaze(void *user, uint8_t look_at, uint32_t seq)
 
 static void on_trial(void *user, const hal_trial_t *t)
 {
-    stack_t *s = user;
+    exp_stack_t *s = user;
     exp_rec_t r = s->cur;
     if (!r.measured) {
         memset(&r, 0, sizeof r);
@@ -124,7 +117,7 @@ static void on_trial(void *user, const hal_trial_t *t)
     s->cur.measured = 0;
 }
 
-static void set_world_scenario(stack_t *s, int kind, int count)
+static void set_world_scenario(exp_stack_t *s, int kind, int count)
 {
     sim_scenario_t sc = {kind, count > 0 ? count : 1};
     sim_world_set_scenario(&s->world, &sc);
@@ -132,7 +125,7 @@ static void set_world_scenario(stack_t *s, int kind, int count)
 
 static int s_start(void *ctx, exp_sc_t sc, int n)
 {
-    stack_t *s = ctx;
+    exp_stack_t *s = ctx;
     s->sc = sc;
     s->n_goal = n;
     s->n_updates = 0;
@@ -150,7 +143,7 @@ static int s_start(void *ctx, exp_sc_t sc, int n)
 }
 
 /* One lockstep step of the loop, no scenario bookkeeping. */
-static void step_loop(stack_t *s)
+static void step_loop(exp_stack_t *s)
 {
     if (s->lcm)
         exp_lcm_set_time(s->lcm, s->now_us);
@@ -172,7 +165,7 @@ static void step_loop(stack_t *s)
 
 static int s_step(void *ctx)
 {
-    stack_t *s = ctx;
+    exp_stack_t *s = ctx;
     if (s->done)
         return 0;
     step_loop(s);
@@ -196,7 +189,7 @@ static int s_step(void *ctx)
 
 static int s_poll(void *ctx, exp_rec_t *rec)
 {
-    stack_t *s = ctx;
+    exp_stack_t *s = ctx;
     if (s->n_recs == 0)
         return 0;
     *rec = s->recs[0];
@@ -207,17 +200,17 @@ static int s_poll(void *ctx, exp_rec_t *rec)
 
 static dr_core_t *s_core(void *ctx)
 {
-    return &((stack_t *)ctx)->app.core;
+    return &((exp_stack_t *)ctx)->app.core;
 }
 
 static const dr_core_cfg_t *s_cfg(void *ctx)
 {
-    return &((stack_t *)ctx)->cfg;
+    return &((exp_stack_t *)ctx)->cfg;
 }
 
 static void s_sample(void *ctx, exp_sample_t *o)
 {
-    stack_t *s = ctx;
+    exp_stack_t *s = ctx;
     sim_truth_t t;
     sim_world_truth(&s->world, &t);
     memset(o, 0, sizeof *o);
@@ -228,49 +221,33 @@ static void s_sample(void *ctx, exp_sample_t *o)
     o->hand_mm[1] = t.hand_mm[1];
     o->target_mm[0] = t.target_mm[0];
     o->target_mm[1] = t.target_mm[1];
-    o->tau_nm[0] = exp_d(s->app.core.torque[0]);
-    o->tau_nm[1] = exp_d(s->app.core.torque[1]);
-    dr_rad_q16_t eq[DR_N_JOINTS] = {exp_q16(t.q_rad[0]), exp_q16(t.q_rad[1])};
+    o->tau_nm[0] = sim_q16_to_d(s->app.core.torque[0]);
+    o->tau_nm[1] = sim_q16_to_d(s->app.core.torque[1]);
+    dr_rad_q16_t eq[DR_N_JOINTS] = {sim_q16(t.q_rad[0]), sim_q16(t.q_rad[1])};
     dr_field_equilibrium(eq, &s->cfg.field, s->app.core.ramp.c);
-    o->qv_rad[0] = exp_d(eq[0]);
-    o->qv_rad[1] = exp_d(eq[1]);
+    o->qv_rad[0] = sim_q16_to_d(eq[0]);
+    o->qv_rad[1] = sim_q16_to_d(eq[1]);
     o->phase = s->app.core.learn.phase;
 }
 
-/* The body changes under the firmware: a new ODE arm with the scaled link at the same posture
- * (sim_world has no API for it: the world's arm and the camera scene's arm geoms are replaced
- * here, the rest of the world is untouched). */
+/* The body changes under the firmware: the world's link scaled at the same posture
+ * (sim_world_set_link_mm: the arm and the camera's view of it are rebuilt). */
 static int s_change_body(void *ctx, int link, double scale)
 {
-    stack_t *s = ctx;
-    sim_world_t *w = &s->world;
-    double q[2], qd[2];
-    sim_arm_q(&w->arm, q);
-    sim_arm_qd(&w->arm, qd);
-    sim_arm_free(&w->arm);
-    w->plant.link_mm[link] *= scale;
-    if (sim_arm_init(&w->arm, &w->plant) != 0)
+    exp_stack_t *s = ctx;
+    if (link < 0 || link >= DR_N_JOINTS)
         return -1;
-    sim_arm_set_state(&w->arm, q, qd);
-    for (int k = 0; k < w->scene.n; k++) {
-        if (k == 0)
-            w->scene.obj[k].geom = w->arm.link_geom[0];
-        else if (k == 1)
-            w->scene.obj[k].geom = w->arm.link_geom[1];
-        else if (k == 2)
-            w->scene.obj[k].geom = w->arm.marker_geom;
-    }
-    return 0;
+    return sim_world_set_link_mm(&s->world, link, s->world.plant.link_mm[link] * scale);
 }
 
 static double s_time(void *ctx)
 {
-    return (double)((stack_t *)ctx)->now_us * 1e-6;
+    return (double)((exp_stack_t *)ctx)->now_us * 1e-6;
 }
 
 static void s_destroy(void *ctx)
 {
-    stack_t *s = ctx;
+    exp_stack_t *s = ctx;
     sim_world_free(&s->world);
     free(s);
 }
@@ -292,7 +269,7 @@ int exp_stack_create(exp_backend_t *be, const sim_plant_t *p, const dr_core_cfg_
 int exp_stack_create_opts(exp_backend_t *be, const sim_plant_t *p, const dr_core_cfg_t *cfg,
                           uint32_t seed, const exp_stack_opts_t *o)
 {
-    stack_t *s = calloc(1, sizeof *s);
+    exp_stack_t *s = calloc(1, sizeof *s);
     if (!s)
         return -1;
     if (o)
@@ -325,6 +302,7 @@ int exp_stack_create_opts(exp_backend_t *be, const sim_plant_t *p, const dr_core
     s->wcfg.fix_ctx = s;
     s->wcfg.on_reach = on_reach;
     s->wcfg.reach_ctx = s;
+    s->wcfg.head_model = s->opt.head_model;
     char err[256];
     if (sim_world_init(&s->world, &s->wcfg, err, sizeof err) != 0) {
         fprintf(stderr, "devreach-experiment: simulator: %s\n", err);

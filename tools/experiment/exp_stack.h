@@ -40,10 +40,13 @@ typedef struct {
     void (*after_step)(void *user);
     void *user;                    /* for the two hooks */
     struct exp_lcm *lcm;           /* --lcm (exp_lcm.h): NULL, publish nothing */
+    int head_model;                /* the world's head (sim/head.h sim_head_model_t):
+                                      SIM_HEAD_MODEL_RETINA (0, the camera), or
+                                      SIM_HEAD_MODEL_IDEAL (--direct: ground truth + noise) */
 } exp_stack_opts_t;
 
 /* Defaults: no extra node, no bus hooks, the firmware's heartbeat timeout, no fixation filter
- * and no after-step hook, no LCM: the experiment's loop. */
+ * and no after-step hook, no LCM, the retina head: the experiment's loop. */
 void exp_stack_opts_default(exp_stack_opts_t *o);
 /* Create the full-stack backend for plant p, firmware cfg (copied; its target re-request
  * period is set to 2 s), seed (bus, simulator), with the options o (NULL: the defaults).

@@ -14,7 +14,8 @@
 #include "hal/linux/storage_file.h"
 #include "sim/truth.h"
 #include "tests/testlib.h"
-#include "tools/experiment/exp_fw.h"
+#include "tools/experiment/exp_can.h"
+#include "tools/experiment/exp_fit.h"
 
 static exp_opts_t o;
 static exp_run_t r;

@@ -1,4 +1,4 @@
-/* oracle.h: a scripted stand-in for the firmware, for the simulator's tests and benchmark
+/* scripted_fw.h: a scripted stand-in for the firmware, for the simulator's tests and benchmark
  * only. It speaks CANSimple to the virtual drivers (its own float32 encoding), follows the gaze
  * protocol (TARGET at rest, HAND after a reach) and reaches with a joint PD controller to the
  * ground-truth IK of the fixation point: it cheats on purpose (it knows the plant) so that the
@@ -18,15 +18,15 @@ typedef struct {
     int got_fix, fix_kind;
     double fix_pan, fix_tilt;
     unsigned long estimates, fixations;
-} oracle_t;
+} scripted_fw_t;
 
 /* Attach to world w, talking on can (the world's host port). */
-void oracle_init(oracle_t *o, sim_world_t *w, hal_can_t *can);
+void scripted_fw_init(scripted_fw_t *o, sim_world_t *w, hal_can_t *can);
 
-/* The fixation sink to give the world (ctx = the oracle). */
-void oracle_on_fixation(void *ctx, const sim_fixation_t *f);
+/* The fixation sink to give the world (ctx = the scripted firmware). */
+void scripted_fw_on_fixation(void *ctx, const sim_fixation_t *f);
 
 /* One 1 ms firmware tick at now_us: read estimates, run the protocol, send torques. */
-void oracle_tick(oracle_t *o, dr_us_t now_us);
+void scripted_fw_tick(scripted_fw_t *o, dr_us_t now_us);
 
 #endif

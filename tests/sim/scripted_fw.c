@@ -1,5 +1,5 @@
-/* oracle.c: scripted firmware stand-in (see oracle.h). */
-#include "oracle.h"
+/* scripted_fw.c: scripted firmware stand-in (see scripted_fw.h). */
+#include "scripted_fw.h"
 
 #include <math.h>
 #include <string.h>
@@ -10,7 +10,7 @@ static void put_u32(uint8_t *d, uint32_t v)
         d[i] = (uint8_t)(v >> (8 * i));
 }
 
-static void send_u32(oracle_t *o, int node, uint32_t cmd, uint32_t a, uint32_t b, uint8_t dlc)
+static void send_u32(scripted_fw_t *o, int node, uint32_t cmd, uint32_t a, uint32_t b, uint8_t dlc)
 {
     hal_can_frame_t f;
     memset(&f, 0, sizeof f);
@@ -21,7 +21,7 @@ static void send_u32(oracle_t *o, int node, uint32_t cmd, uint32_t a, uint32_t b
     hal_can_send(o->can, &f);
 }
 
-static void send_torque(oracle_t *o, int node, double nm)
+static void send_torque(scripted_fw_t *o, int node, double nm)
 {
     float t = (float)nm;
     uint32_t u;
@@ -29,7 +29,7 @@ static void send_torque(oracle_t *o, int node, double nm)
     send_u32(o, node, DR_ODRV_SET_INPUT_TORQUE, u, 0, 4);
 }
 
-void oracle_init(oracle_t *o, sim_world_t *w, hal_can_t *can)
+void scripted_fw_init(scripted_fw_t *o, sim_world_t *w, hal_can_t *can)
 {
     memset(o, 0, sizeof *o);
     o->w = w;
@@ -40,9 +40,9 @@ void oracle_init(oracle_t *o, sim_world_t *w, hal_can_t *can)
     o->q[1] = o->goal[1];
 }
 
-void oracle_on_fixation(void *ctx, const sim_fixation_t *f)
+void scripted_fw_on_fixation(void *ctx, const sim_fixation_t *f)
 {
-    oracle_t *o = ctx;
+    scripted_fw_t *o = ctx;
     o->got_fix = 1;
     o->fix_kind = f->kind;
     o->fix_pan = f->pan_rad;
@@ -50,14 +50,14 @@ void oracle_on_fixation(void *ctx, const sim_fixation_t *f)
     o->fixations++;
 }
 
-static void to_phase(oracle_t *o, int ph, double t)
+static void to_phase(scripted_fw_t *o, int ph, double t)
 {
     o->phase = ph;
     o->t_phase_s = t;
     o->t_still_s = t;
 }
 
-void oracle_tick(oracle_t *o, dr_us_t now_us)
+void scripted_fw_tick(scripted_fw_t *o, dr_us_t now_us)
 {
     const sim_plant_t *p = &o->w->plant;
     double t = now_us * 1e-6;

@@ -1,0 +1,16 @@
+/* exp_learner.c: a learner's settings into the firmware's configuration (exp_learner.h). */
+#include "sim/conv.h"
+#include "tools/experiment/exp_learner.h"
+
+void exp_apply_learner(dr_core_cfg_t *cfg, const exp_learner_t *l)
+{
+    cfg->map.n_pan = (uint16_t)l->grid_pan;
+    cfg->map.n_tilt = (uint16_t)l->grid_tilt;
+    cfg->map.readout = (uint8_t)(l->readout == EXP_READOUT_NEAREST    ? DR_READOUT_NEAREST
+                                 : l->readout == EXP_READOUT_BILINEAR ? DR_READOUT_BILINEAR
+                                                                      : DR_READOUT_LOCAL_LINEAR);
+    cfg->map.lr_floor = sim_q16(l->lr_floor);
+    cfg->map.spread_gain = sim_q16(l->spread_gain);
+    cfg->map.spread_sigma = sim_q16(l->spread_sigma);
+    cfg->learn.noise_amp = sim_q16(l->noise);
+}
