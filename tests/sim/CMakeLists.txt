@@ -1,7 +1,14 @@
-# Tests of sim/ (label sim). One program per source file of sim/.
+# Tests of sim/ (label sim; the ones without ODE also unit). One program per source file of
+# sim/ (test_conv.c: conv.c and lcm_conv.c, the conversions).
 set(_plants ${PROJECT_SOURCE_DIR}/sim/plants)
 dr_add_test(NAME test_sim_plant SOURCES test_plant.c LABELS sim LIBS dr_sim
             ARGS ${_plants}/default.ini TIMEOUT 30)
+dr_add_test(NAME test_sim_rng SOURCES test_rng.c LABELS sim unit LIBS dr_sim TIMEOUT 30)
+dr_add_test(NAME test_sim_bus SOURCES test_bus.c LABELS sim unit LIBS dr_sim TIMEOUT 30)
+dr_add_test(NAME test_sim_scenario SOURCES test_scenario.c LABELS sim unit LIBS dr_sim TIMEOUT 60)
+dr_add_test(NAME test_sim_truth SOURCES test_truth.c LABELS sim unit LIBS dr_sim TIMEOUT 30)
+dr_add_test(NAME test_sim_conv SOURCES test_conv.c LABELS sim unit LIBS dr_sim dr_sim_lcm
+            TIMEOUT 30)
 dr_add_test(NAME test_sim_arm SOURCES test_arm.c LABELS sim LIBS dr_sim TIMEOUT 60)
 if(TARGET dr_can)
   dr_add_test(NAME test_sim_drivers SOURCES test_drivers.c LABELS sim LIBS dr_sim dr_can
