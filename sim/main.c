@@ -3,6 +3,7 @@
  * ground truth out on DEVREACH_SIM_TRUTH and to CSV files). See usage() and sim/README.md. */
 #define _DEFAULT_SOURCE
 #include <errno.h>
+#include <limits.h>
 #include <lcm/lcm.h>
 #include <math.h>
 #include <signal.h>
@@ -17,6 +18,7 @@
 #include "devreach_sim_truth_t.h"
 #include "hal/linux/can_socketcan.h"
 #include "sim/lcm_conv.h"
+#include "sim/opt.h"
 #include "sim/world.h"
 
 static volatile sig_atomic_t g_stop;
@@ -114,17 +116,6 @@ static void handle_lcm(lcm_t *l, int timeout_us)
     }
 }
 
-static int parse_double(const char *s, double *out)
-{
-    char *end = NULL;
-    errno = 0;
-    double v = strtod(s, &end);
-    if (end == s || *end || errno || !isfinite(v))
-        return -1;
-    *out = v;
-    return 0;
-}
-
 int main(int argc, char **argv)
 {
     const char *iface = NULL, *url = NULL, *plant_path = NULL, *truth_path = NULL,
@@ -133,59 +124,42 @@ int main(int argc, char **argv)
     unsigned long long seed = 1;
     int realtime = 0;
     double duration = 0, truth_hz = 50;
-    for (int i = 1; i < argc; i++) {
-        const char *o = argv[i];
-        int more = i + 1 < argc;
-        if (!strcmp(o, "--help") || !strcmp(o, "-h")) {
+    sim_opt_t op;
+    sim_opt_init(&op, argc, argv, "devreach-sim", stderr);
+    while (sim_opt_next(&op)) {
+        int bad = 0;
+        if (sim_opt_is(&op, "--help") || sim_opt_is(&op, "-h")) {
             usage(stdout);
             return 0;
-        } else if (!strcmp(o, "--print-plant")) {
+        } else if (sim_opt_is(&op, "--print-plant")) {
             sim_plant_write_ini(stdout);
             return 0;
-        } else if (!strcmp(o, "--realtime")) {
+        } else if (sim_opt_is(&op, "--realtime")) {
+            bad = sim_opt_no_value(&op);
             realtime = 1;
-        } else if (more && !strcmp(o, "--can")) {
-            iface = argv[++i];
-        } else if (more && !strcmp(o, "--lcm")) {
-            url = argv[++i];
-        } else if (more && !strcmp(o, "--plant")) {
-            plant_path = argv[++i];
-        } else if (more && !strcmp(o, "--scenario")) {
-            scen = argv[++i];
-        } else if (more && !strcmp(o, "--truth")) {
-            truth_path = argv[++i];
-        } else if (more && !strcmp(o, "--reaches")) {
-            reach_path = argv[++i];
-        } else if (more && !strcmp(o, "--seed")) {
-            char *end = NULL;
-            errno = 0;
-            seed = strtoull(argv[++i], &end, 10);
-            if (end == argv[i] || *end || errno || argv[i][0] == '-') {
-                fprintf(stderr, "devreach-sim: --seed wants a non-negative integer, not '%s'\n",
-                        argv[i]);
-                return 2;
-            }
-        } else if (more && !strcmp(o, "--duration")) {
-            if (parse_double(argv[++i], &duration) || duration < 0) {
-                fprintf(stderr, "devreach-sim: --duration wants seconds >= 0, not '%s'\n", argv[i]);
-                return 2;
-            }
-        } else if (more && !strcmp(o, "--truth-hz")) {
-            if (parse_double(argv[++i], &truth_hz) || truth_hz < 0 || truth_hz > 1000) {
-                fprintf(stderr, "devreach-sim: --truth-hz wants 0..1000, not '%s'\n", argv[i]);
-                return 2;
-            }
+        } else if (sim_opt_is(&op, "--can")) {
+            bad = sim_opt_value(&op, &iface);
+        } else if (sim_opt_is(&op, "--lcm")) {
+            bad = sim_opt_value(&op, &url);
+        } else if (sim_opt_is(&op, "--plant")) {
+            bad = sim_opt_value(&op, &plant_path);
+        } else if (sim_opt_is(&op, "--scenario")) {
+            bad = sim_opt_value(&op, &scen);
+        } else if (sim_opt_is(&op, "--truth")) {
+            bad = sim_opt_value(&op, &truth_path);
+        } else if (sim_opt_is(&op, "--reaches")) {
+            bad = sim_opt_value(&op, &reach_path);
+        } else if (sim_opt_is(&op, "--seed")) {
+            bad = sim_opt_u64(&op, &seed, 0, ULLONG_MAX);
+        } else if (sim_opt_is(&op, "--duration")) {
+            bad = sim_opt_double(&op, &duration, 0, 1e9);
+        } else if (sim_opt_is(&op, "--truth-hz")) {
+            bad = sim_opt_double(&op, &truth_hz, 0, 1000);
         } else {
-            static const char *const with_value[] = {"--can",   "--lcm",      "--plant",
-                                                     "--scenario", "--truth", "--reaches",
-                                                     "--seed",  "--duration", "--truth-hz"};
-            int needs = 0;
-            for (size_t k = 0; k < sizeof with_value / sizeof with_value[0]; k++)
-                needs |= !strcmp(o, with_value[k]);
-            fprintf(stderr, "devreach-sim: %s '%s' (see --help)\n",
-                    needs ? "missing value for option" : "unknown option", o);
-            return 2;
+            bad = sim_opt_unknown(&op);
         }
+        if (bad)
+            return 2;
     }
     if (!iface) {
         fprintf(stderr, "devreach-sim: no CAN interface: give --can IFACE (e.g. vcan0)\n");

@@ -136,7 +136,7 @@ static const key_t_ KEYS[] = {
 };
 #define N_KEYS (sizeof KEYS / sizeof KEYS[0])
 
-static void errf(char *err, size_t n, const char *fmt, ...)
+void sim_errf(char *err, size_t n, const char *fmt, ...)
 {
     if (!err || n == 0)
         return;
@@ -164,7 +164,7 @@ static int set_value(sim_plant_t *p, const key_t_ *k, const char *val, const cha
     int n = 0;
     const char *s = val;
     if (*s == '\0') {
-        errf(err, errlen, "%s: key '%s' has no value (expected %d number%s)", where, k->name,
+        sim_errf(err, errlen, "%s: key '%s' has no value (expected %d number%s)", where, k->name,
              k->n, k->n > 1 ? "s" : "");
         return -1;
     }
@@ -175,20 +175,20 @@ static int set_value(sim_plant_t *p, const key_t_ *k, const char *val, const cha
         errno = 0;
         double x = strtod(s, &end);
         if (end == s || errno == ERANGE || !isfinite(x)) {
-            errf(err, errlen, "%s: key '%s': '%s' is not a number", where, k->name, val);
+            sim_errf(err, errlen, "%s: key '%s': '%s' is not a number", where, k->name, val);
             return -1;
         }
         if (n >= k->n) {
-            errf(err, errlen, "%s: key '%s': too many values in '%s' (expected %d)", where,
+            sim_errf(err, errlen, "%s: key '%s': too many values in '%s' (expected %d)", where,
                  k->name, val, k->n);
             return -1;
         }
         if (k->kind == K_INT && x != floor(x)) {
-            errf(err, errlen, "%s: key '%s': '%s' must be an integer", where, k->name, val);
+            sim_errf(err, errlen, "%s: key '%s': '%s' must be an integer", where, k->name, val);
             return -1;
         }
         if (x < k->lo || x > k->hi) {
-            errf(err, errlen, "%s: key '%s': %g is out of range [%g, %g]", where, k->name, x,
+            sim_errf(err, errlen, "%s: key '%s': %g is out of range [%g, %g]", where, k->name, x,
                  k->lo, k->hi);
             return -1;
         }
@@ -199,13 +199,13 @@ static int set_value(sim_plant_t *p, const key_t_ *k, const char *val, const cha
         if (*s == '\0')
             break;
         if (*s != ',') {
-            errf(err, errlen, "%s: key '%s': unexpected '%s' in '%s'", where, k->name, s, val);
+            sim_errf(err, errlen, "%s: key '%s': unexpected '%s' in '%s'", where, k->name, s, val);
             return -1;
         }
         s++;
     }
     if (n != k->n) {
-        errf(err, errlen, "%s: key '%s': %d value%s given, expected %d", where, k->name, n,
+        sim_errf(err, errlen, "%s: key '%s': %d value%s given, expected %d", where, k->name, n,
              n > 1 ? "s" : "", k->n);
         return -1;
     }
@@ -232,60 +232,60 @@ int sim_plant_check(const sim_plant_t *p, char *err, size_t errlen)
 {
     for (int j = 0; j < 2; j++) {
         if (!(p->q_min_rad[j] < p->q_max_rad[j])) {
-            errf(err, errlen, "key 'arm.q_min_rad': joint %d lower stop %g is not below "
+            sim_errf(err, errlen, "key 'arm.q_min_rad': joint %d lower stop %g is not below "
                  "arm.q_max_rad %g", j, p->q_min_rad[j], p->q_max_rad[j]);
             return -1;
         }
         if (p->q_rest_rad[j] < p->q_min_rad[j] || p->q_rest_rad[j] > p->q_max_rad[j]) {
-            errf(err, errlen, "key 'arm.q_rest_rad': joint %d rest %g is outside the stops "
+            sim_errf(err, errlen, "key 'arm.q_rest_rad': joint %d rest %g is outside the stops "
                  "[%g, %g]", j, p->q_rest_rad[j], p->q_min_rad[j], p->q_max_rad[j]);
             return -1;
         }
         if (!(p->body_min_mm[j] < p->body_max_mm[j])) {
-            errf(err, errlen, "key 'body.min_mm': must be below body.max_mm");
+            sim_errf(err, errlen, "key 'body.min_mm': must be below body.max_mm");
             return -1;
         }
     }
     if (p->elbow_dir != 1 && p->elbow_dir != -1) {
-        errf(err, errlen, "key 'arm.elbow_dir': must be +1 or -1, not %d", p->elbow_dir);
+        sim_errf(err, errlen, "key 'arm.elbow_dir': must be +1 or -1, not %d", p->elbow_dir);
         return -1;
     }
     if (!(p->pan_range_rad[0] < p->pan_range_rad[1])) {
-        errf(err, errlen, "key 'head.pan_range_rad': empty range");
+        sim_errf(err, errlen, "key 'head.pan_range_rad': empty range");
         return -1;
     }
     if (!(p->tilt_range_rad[0] < p->tilt_range_rad[1]) || p->tilt_range_rad[1] >= 0) {
-        errf(err, errlen, "key 'head.tilt_range_rad': must be a non-empty range below 0 "
+        sim_errf(err, errlen, "key 'head.tilt_range_rad': must be a non-empty range below 0 "
              "(the head looks down at the table)");
         return -1;
     }
     if (p->head_rest_rad[0] < p->pan_range_rad[0] || p->head_rest_rad[0] > p->pan_range_rad[1] ||
         p->head_rest_rad[1] < p->tilt_range_rad[0] || p->head_rest_rad[1] > p->tilt_range_rad[1]) {
-        errf(err, errlen, "key 'head.rest_rad': outside head.pan_range_rad/head.tilt_range_rad");
+        sim_errf(err, errlen, "key 'head.rest_rad': outside head.pan_range_rad/head.tilt_range_rad");
         return -1;
     }
     if (p->head_mm[2] <= p->link_z_mm + p->link_radius_mm) {
-        errf(err, errlen, "key 'head.position_mm': the head must be above the arm");
+        sim_errf(err, errlen, "key 'head.position_mm': the head must be above the arm");
         return -1;
     }
     if (p->fovea_rings >= p->rings) {
-        errf(err, errlen, "key 'camera.fovea_rings': must be below camera.rings (%d)", p->rings);
+        sim_errf(err, errlen, "key 'camera.fovea_rings': must be below camera.rings (%d)", p->rings);
         return -1;
     }
     if (p->fovea_deg >= p->fov_deg) {
-        errf(err, errlen, "key 'camera.fovea_deg': must be below camera.fov_deg");
+        sim_errf(err, errlen, "key 'camera.fovea_deg': must be below camera.fov_deg");
         return -1;
     }
     if ((long)p->rings * p->sectors > 4096) {
-        errf(err, errlen, "key 'camera.rings': rings x sectors must be at most 4096");
+        sim_errf(err, errlen, "key 'camera.rings': rings x sectors must be at most 4096");
         return -1;
     }
     if (!(p->train_r_mm[0] < p->train_r_mm[1])) {
-        errf(err, errlen, "key 'target.train_r_mm': empty range");
+        sim_errf(err, errlen, "key 'target.train_r_mm': empty range");
         return -1;
     }
     if (!(p->train_angle_rad[0] < p->train_angle_rad[1])) {
-        errf(err, errlen, "key 'target.train_angle_rad': empty range");
+        sim_errf(err, errlen, "key 'target.train_angle_rad': empty range");
         return -1;
     }
     /* explicit friction must stay stable at this step: (b + tau_c / v) dt / I < 1 */
@@ -295,7 +295,7 @@ int sim_plant_check(const sim_plant_t *p, char *err, size_t errlen)
     if (c1 > c)
         c = c1;
     if (c * p->dt_s / i_min > 1.0) {
-        errf(err, errlen, "key 'arm.coulomb_vel_radps': friction slope %g N m s/rad is too stiff "
+        sim_errf(err, errlen, "key 'arm.coulomb_vel_radps': friction slope %g N m s/rad is too stiff "
              "for sim.dt_s %g and inertia %g kg m^2 (raise it or lower the step)", c, p->dt_s,
              i_min);
         return -1;
@@ -321,7 +321,7 @@ int sim_plant_parse(const char *text, const char *name, unsigned flags, sim_plan
         char where[320];
         snprintf(where, sizeof where, "%s:%d", name, lineno);
         if (n >= sizeof buf) {
-            errf(err, errlen, "%s: line too long", where);
+            sim_errf(err, errlen, "%s: line too long", where);
             return -1;
         }
         memcpy(buf, s, n);
@@ -336,7 +336,7 @@ int sim_plant_parse(const char *text, const char *name, unsigned flags, sim_plan
         if (*l == '[') {
             char *r = strchr(l, ']');
             if (!r || r[1] != '\0' || r == l + 1 || (size_t)(r - l) >= sizeof section) {
-                errf(err, errlen, "%s: bad section header '%s'", where, l);
+                sim_errf(err, errlen, "%s: bad section header '%s'", where, l);
                 return -1;
             }
             *r = '\0';
@@ -345,7 +345,7 @@ int sim_plant_parse(const char *text, const char *name, unsigned flags, sim_plan
         }
         char *eq = strchr(l, '=');
         if (!eq) {
-            errf(err, errlen, "%s: expected 'key = value', got '%s'", where, l);
+            sim_errf(err, errlen, "%s: expected 'key = value', got '%s'", where, l);
             return -1;
         }
         *eq = '\0';
@@ -361,11 +361,11 @@ int sim_plant_parse(const char *text, const char *name, unsigned flags, sim_plan
             if (strcmp(KEYS[k].name, full) == 0)
                 break;
         if (k == N_KEYS) {
-            errf(err, errlen, "%s: unknown key '%s'", where, full);
+            sim_errf(err, errlen, "%s: unknown key '%s'", where, full);
             return -1;
         }
         if (seen[k]) {
-            errf(err, errlen, "%s: key '%s' given twice", where, full);
+            sim_errf(err, errlen, "%s: key '%s' given twice", where, full);
             return -1;
         }
         seen[k] = 1;
@@ -375,14 +375,14 @@ int sim_plant_parse(const char *text, const char *name, unsigned flags, sim_plan
     if (flags & SIM_PLANT_REQUIRE_ALL) {
         for (size_t k = 0; k < N_KEYS; k++) {
             if (!seen[k]) {
-                errf(err, errlen, "%s: missing key '%s'", name, KEYS[k].name);
+                sim_errf(err, errlen, "%s: missing key '%s'", name, KEYS[k].name);
                 return -1;
             }
         }
     }
     char cerr[256];
     if (sim_plant_check(&p, cerr, sizeof cerr) != 0) {
-        errf(err, errlen, "%s: %s", name, cerr);
+        sim_errf(err, errlen, "%s: %s", name, cerr);
         return -1;
     }
     *out = p;
@@ -394,7 +394,7 @@ int sim_plant_load_ex(const char *path, unsigned flags, sim_plant_t *out, char *
 {
     FILE *f = fopen(path, "rb");
     if (!f) {
-        errf(err, errlen, "%s: cannot open plant file: %s", path, strerror(errno));
+        sim_errf(err, errlen, "%s: cannot open plant file: %s", path, strerror(errno));
         return -1;
     }
     static char text[1 << 17];
@@ -402,12 +402,12 @@ int sim_plant_load_ex(const char *path, unsigned flags, sim_plant_t *out, char *
     int toolong = !feof(f);
     fclose(f);
     if (toolong) {
-        errf(err, errlen, "%s: plant file larger than %zu bytes", path, sizeof text - 1);
+        sim_errf(err, errlen, "%s: plant file larger than %zu bytes", path, sizeof text - 1);
         return -1;
     }
     text[n] = '\0';
     if (strlen(text) != n) {
-        errf(err, errlen, "%s: plant file contains a NUL byte", path);
+        sim_errf(err, errlen, "%s: plant file contains a NUL byte", path);
         return -1;
     }
     return sim_plant_parse(text, path, flags, out, err, errlen);

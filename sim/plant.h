@@ -141,4 +141,8 @@ int sim_head_point(double xy_mm[2], const sim_plant_t *p, double pan_rad, double
 void sim_head_angles(double *pan_rad, double *tilt_rad, const sim_plant_t *p,
                      const double xyz_mm[3]);
 
+/* Format an error message into err (n bytes, vsnprintf); nothing when err is NULL or n is 0.
+ * The simulator's functions that take (char *err, size_t errlen) write with it. */
+void sim_errf(char *err, size_t n, const char *fmt, ...);
+
 #endif

@@ -2,20 +2,9 @@
 #include "sim/world.h"
 
 #include <math.h>
-#include <stdarg.h>
 #include <string.h>
 
 #define MM 0.001
-
-static void errf(char *err, size_t n, const char *fmt, ...)
-{
-    if (!err || n == 0)
-        return;
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(err, n, fmt, ap);
-    va_end(ap);
-}
 
 void sim_world_cfg_default(sim_world_cfg_t *cfg)
 {
@@ -49,22 +38,22 @@ int sim_world_init(sim_world_t *w, const sim_world_cfg_t *cfg, char *err, size_t
     const sim_plant_t *p = &w->plant;
     char cerr[256];
     if (sim_plant_check(p, cerr, sizeof cerr) != 0) {
-        errf(err, errlen, "plant: %s", cerr);
+        sim_errf(err, errlen, "plant: %s", cerr);
         return -1;
     }
     if (cfg->head_model != SIM_HEAD_MODEL_RETINA && cfg->head_model != SIM_HEAD_MODEL_IDEAL) {
-        errf(err, errlen, "head: unknown model %d", cfg->head_model);
+        sim_errf(err, errlen, "head: unknown model %d", cfg->head_model);
         return -1;
     }
     if (cfg->scenario.kind < SIM_SCEN_TRAIN || cfg->scenario.kind > SIM_SCEN_TRACK ||
         cfg->scenario.count < 1) {
-        errf(err, errlen, "scenario: bad kind %d or count %d", cfg->scenario.kind,
+        sim_errf(err, errlen, "scenario: bad kind %d or count %d", cfg->scenario.kind,
              cfg->scenario.count);
         return -1;
     }
     sim_rng_seed(&w->rng, cfg->seed);
     if (sim_arm_init(&w->arm, p) != 0) {
-        errf(err, errlen, "ODE could not be initialised");
+        sim_errf(err, errlen, "ODE could not be initialised");
         return -1;
     }
     hal_can_t *can = cfg->can;
@@ -76,7 +65,7 @@ int sim_world_init(sim_world_t *w, const sim_world_cfg_t *cfg, char *err, size_t
     sim_drv_bank_init(&w->drv, p, can, 0);
     sim_head_init(&w->head, p);
     if (sim_retina_init(&w->retina, p) != 0) {
-        errf(err, errlen, "camera: too many receptors");
+        sim_errf(err, errlen, "camera: too many receptors");
         sim_arm_free(&w->arm);
         return -1;
     }

@@ -9,6 +9,7 @@ dr_add_test(NAME test_sim_scenario SOURCES test_scenario.c LABELS sim unit LIBS 
 dr_add_test(NAME test_sim_truth SOURCES test_truth.c LABELS sim unit LIBS dr_sim TIMEOUT 30)
 dr_add_test(NAME test_sim_conv SOURCES test_conv.c LABELS sim unit LIBS dr_sim dr_sim_lcm
             TIMEOUT 30)
+dr_add_test(NAME test_sim_opt SOURCES test_opt.c LABELS sim unit LIBS dr_opt TIMEOUT 30)
 dr_add_test(NAME test_sim_arm SOURCES test_arm.c LABELS sim LIBS dr_sim TIMEOUT 60)
 if(TARGET dr_can)
   dr_add_test(NAME test_sim_drivers SOURCES test_drivers.c LABELS sim LIBS dr_sim dr_can

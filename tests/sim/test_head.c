@@ -1,6 +1,7 @@
 /* test_head.c: sim/head.c through the world: gaze control fixates the calibrated targets and
  * the hand; the fixation point of the published angles lands on them within the retina's
- * resolution; a hand out of view gives no fixation; tracking publishes at its rate. */
+ * resolution; a hand out of view gives no fixation; tracking publishes at its rate; the ideal
+ * head (no camera) fixates the ground truth within the fixation noise after its saccade. */
 #include <math.h>
 #include <stdio.h>
 
@@ -27,9 +28,12 @@ static double wait_fix(sim_world_t *w, double max_s)
     return n_fix > n0 ? (sim_world_now_us(w) - t0) * 1e-6 : -1;
 }
 
-int main(void)
+static sim_world_t w; /* large: static */
+
+/* TARGET: each calibrated target twice, the published angles point at its centre; HAND:
+ * the reach is recorded, then the marker is fixated. */
+static void fixates_targets_and_hand(void)
 {
-    static sim_world_t w;
     sim_world_cfg_t cfg;
     sim_world_cfg_default(&cfg);
     cfg.scenario.kind = SIM_SCEN_EVALUATE;
@@ -85,9 +89,18 @@ int main(void)
         CHECK_NEAR(r->hand_mm[0], hand[0], 1e-6);
     }
     sim_world_free(&w);
+}
 
-    /* a hand the head cannot bring into view (outside its pan range by more than the field of
-     * view): it searches, publishes nothing, and the request times out */
+/* A hand the head cannot bring into view (outside its pan range by more than the field of
+ * view): it searches, publishes nothing, and the request times out. */
+static void hand_out_of_view_times_out(void)
+{
+    sim_world_cfg_t cfg;
+    char err[256];
+    sim_world_cfg_default(&cfg);
+    cfg.scenario.kind = SIM_SCEN_EVALUATE;
+    cfg.scenario.count = 2;
+    cfg.on_fixation = on_fix;
     cfg.plant.fov_deg = 16;
     cfg.plant.fovea_deg = 1;
     cfg.plant.pan_range_rad[0] = 0.6;
@@ -100,8 +113,14 @@ int main(void)
     CHECK_EQ(w.head.mode, SIM_HEAD_IDLE);
     CHECK(w.head.frames_unseen > 10); /* it did search */
     sim_world_free(&w);
+}
 
-    /* tracking: fixations at head.track_rate_hz while the target moves at 80 mm/s */
+/* Tracking: fixations at head.track_rate_hz while the target moves at 80 mm/s. */
+static void tracks_at_its_rate(void)
+{
+    sim_world_cfg_t cfg;
+    char err[256];
+    double xy[2];
     sim_world_cfg_default(&cfg);
     cfg.scenario.kind = SIM_SCEN_TRACK;
     cfg.on_fixation = on_fix;
@@ -129,5 +148,83 @@ int main(void)
     CHECK_NEAR(n_fix / dur, w.plant.track_rate_hz, 0.6);
     CHECK(worst_track < 25.0);
     sim_world_free(&w);
+}
+
+/* The ideal head (SIM_HEAD_MODEL_IDEAL): no camera frame; a fixation SIM_HEAD_IDEAL_SACCADE_US
+ * after each request, its angles the ground truth towards the target's or the marker's top
+ * within +-head.fix_error_deg per axis, confidence 1; tracking at head.track_rate_hz. */
+static void ideal_head(void)
+{
+    sim_world_cfg_t cfg;
+    char err[256];
+    sim_world_cfg_default(&cfg);
+    cfg.scenario.kind = SIM_SCEN_EVALUATE;
+    cfg.scenario.count = 2;
+    cfg.on_fixation = on_fix;
+    cfg.head_model = SIM_HEAD_MODEL_IDEAL;
+    n_fix = 0;
+    CHECK_EQ(sim_world_init(&w, &cfg, err, sizeof err), 0);
+    const sim_plant_t *p = &w.plant;
+    double a = p->fix_error_deg * 0.017453292519943295;
+    for (int i = 0; i < 3; i++) {
+        CHECK_EQ(sim_world_gaze_request(&w, 0, sim_world_now_us(&w)), 1);
+        double t = wait_fix(&w, 1.0);
+        CHECK_NEAR(t, SIM_HEAD_IDEAL_SACCADE_US * 1e-6, 1.5 * p->dt_s);
+        CHECK_EQ(last.kind, 0);
+        CHECK(last.confidence == 1.0);
+        double pan, tilt, xyz[3] = {w.scen.target_mm[0], w.scen.target_mm[1],
+                                    p->target_height_mm};
+        sim_head_angles(&pan, &tilt, p, xyz);
+        CHECK(fabs(last.pan_rad - pan) <= a && fabs(last.tilt_rad - tilt) <= a);
+        CHECK(wait_fix(&w, 0.3) < 0); /* one per request */
+    }
+    CHECK_EQ(sim_world_gaze_request(&w, 1, sim_world_now_us(&w)), 1);
+    CHECK_EQ(sim_world_n_reaches(&w), 1);
+    double hand[2];
+    sim_arm_hand_mm(&w.arm, hand);
+    CHECK(wait_fix(&w, 1.0) > 0);
+    CHECK_EQ(last.kind, 1);
+    double pan, tilt, xyz[3] = {hand[0], hand[1], p->marker_height_mm};
+    sim_head_angles(&pan, &tilt, p, xyz);
+    CHECK(fabs(last.pan_rad - pan) <= a && fabs(last.tilt_rad - tilt) <= a);
+    CHECK_EQ(w.frames, 0); /* no camera */
+    sim_world_free(&w);
+
+    /* the same seed gives the same fixations */
+    sim_fixation_t first[2];
+    for (int run = 0; run < 2; run++) {
+        CHECK_EQ(sim_world_init(&w, &cfg, err, sizeof err), 0);
+        sim_world_gaze_request(&w, 0, 0);
+        wait_fix(&w, 1.0);
+        first[run] = last;
+        sim_world_free(&w);
+    }
+    CHECK(first[0].pan_rad == first[1].pan_rad && first[0].tilt_rad == first[1].tilt_rad);
+
+    cfg.scenario.kind = SIM_SCEN_TRACK;
+    n_fix = 0;
+    CHECK_EQ(sim_world_init(&w, &cfg, err, sizeof err), 0);
+    CHECK_EQ(sim_world_gaze_request(&w, 0, 0), 1);
+    while (!sim_world_done(&w) && sim_world_now_us(&w) < 8000000)
+        sim_world_step(&w, sim_world_now_us(&w));
+    double path = hypot(p->track_to_mm[0] - p->track_from_mm[0],
+                        p->track_to_mm[1] - p->track_from_mm[1]);
+    double dur = path / p->track_speed_mmps + 1.0;
+    CHECK(sim_world_done(&w));
+    CHECK_NEAR(n_fix / dur, p->track_rate_hz, 0.6);
+    sim_world_free(&w);
+
+    cfg.head_model = 7; /* unknown */
+    err[0] = 0;
+    CHECK_EQ(sim_world_init(&w, &cfg, err, sizeof err), -1);
+    CHECK(err[0] != 0);
+}
+
+int main(void)
+{
+    DR_RUN(fixates_targets_and_hand);
+    DR_RUN(hand_out_of_view_times_out);
+    DR_RUN(tracks_at_its_rate);
+    DR_RUN(ideal_head);
     return dr_test_end();
 }

@@ -3,6 +3,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "sim/opt.h"
 #include "tools/experiment/exp.h"
 
 #ifndef DR_SOURCE_DIR
@@ -131,38 +132,20 @@ int exp_cli_parse(exp_opts_t *o, int argc, char **argv, FILE *err)
     int ck[EXP_MAX_CHECKPOINTS];
     int nck = 0;
     int paper_flag = 0;
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i];
+    sim_opt_t op;
+    sim_opt_init(&op, argc, argv, prog, err);
+    while (sim_opt_next(&op)) {
         const char *v = NULL;
-        char flag[64];
-        /* --flag=value or --flag value */
-        const char *eq = strncmp(a, "--", 2) == 0 ? strchr(a, '=') : NULL;
-        if (eq) {
-            size_t n = (size_t)(eq - a);
-            if (n >= sizeof flag)
-                n = sizeof flag - 1;
-            memcpy(flag, a, n);
-            flag[n] = '\0';
-            v = eq + 1;
-        } else {
-            snprintf(flag, sizeof flag, "%s", a);
-        }
+        const char *flag = op.flag;
 #define NEED_VALUE()                                                                               \
     do {                                                                                           \
-        if (!v) {                                                                                  \
-            if (i + 1 >= argc) {                                                                   \
-                fprintf(err, "%s: %s needs a value (try --help)\n", prog, flag);                   \
-                return -1;                                                                         \
-            }                                                                                      \
-            v = argv[++i];                                                                         \
-        }                                                                                          \
+        if (sim_opt_value(&op, &v) != 0)                                                           \
+            return -1;                                                                             \
     } while (0)
 #define NO_VALUE()                                                                                 \
     do {                                                                                           \
-        if (v) {                                                                                   \
-            fprintf(err, "%s: %s takes no value\n", prog, flag);                                   \
+        if (sim_opt_no_value(&op) != 0)                                                            \
             return -1;                                                                             \
-        }                                                                                          \
     } while (0)
         if (strcmp(flag, "-h") == 0 || strcmp(flag, "--help") == 0) {
             exp_cli_usage(stdout, prog);
@@ -290,8 +273,7 @@ int exp_cli_parse(exp_opts_t *o, int argc, char **argv, FILE *err)
                 return -1;
             o->lcm_publish = 1;
         } else {
-            fprintf(err, "%s: unknown flag '%s' (try --help)\n", prog, a);
-            return -1;
+            return sim_opt_unknown(&op);
         }
 #undef NEED_VALUE
 #undef NO_VALUE
