@@ -1,6 +1,13 @@
 # Tests of tools/experiment (devreach-experiment):
-#   test_exp_cfg         (unit) flags, learner configuration, statistics
+#   test_exp_cli         (unit) the command line (exp_cli.c)
+#   test_exp_cfg         (unit) learner configuration and body-change specs (exp_cfg.c)
+#   test_exp_stats       (unit) the statistics (exp_stats.c)
 #   test_exp_json        (unit) the JSON writer
+#   test_exp_oracle      (unit) the oracle map: filled cells' equilibria reach their points
+#   test_exp_fit         (unit) the configuration fitted to the plant, the plant loaded
+#   test_exp_learner     (unit) a learner's settings in the firmware's configuration
+#   test_exp_csv         (unit) the map and basis CSVs
+#   test_exp_stack       (sim)  the one loop: ideal head (--direct) and retina head, body change
 #   test_exp_can         (unit) --can: the simulator's reaches CSV read back, the missing-iface error
 #   test_exp_run         (sim)  a short end-to-end run: the error falls from the reflex-only map,
 #                               results.json matches results.schema.json, the CSVs exist
@@ -9,8 +16,15 @@
 #                               loopback, decoded with dr_lcmtypes), the results unchanged
 dr_add_test(NAME test_exp_cfg SOURCES test_exp_cfg.c LABELS unit LIBS dr_experiment_base)
 target_compile_definitions(test_exp_cfg PRIVATE DR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+dr_add_test(NAME test_exp_cli SOURCES test_exp_cli.c LABELS unit LIBS dr_experiment_base)
+dr_add_test(NAME test_exp_stats SOURCES test_exp_stats.c LABELS unit LIBS dr_experiment_base)
 dr_add_test(NAME test_exp_json SOURCES test_exp_json.c LABELS unit LIBS dr_experiment_base)
 if(TARGET dr_experiment)
+  foreach(t oracle fit learner csv)
+    dr_add_test(NAME test_exp_${t} SOURCES test_exp_${t}.c LABELS unit LIBS dr_experiment)
+  endforeach()
+  dr_add_test(NAME test_exp_stack SOURCES test_exp_stack.c LABELS sim LIBS dr_experiment
+              TIMEOUT 180)
   dr_add_test(NAME test_exp_can SOURCES test_exp_can.c LABELS unit LIBS dr_experiment dr_hal_linux)
   set(_py ${PROJECT_SOURCE_DIR}/.venv/bin/python)
   if(NOT EXISTS ${_py})

@@ -1,5 +1,6 @@
-/* test_exp_cfg.c: the experiment's flags and learner configuration (tools/experiment/exp_cfg.c,
- * exp_cli.c): defaults, the paper's learner, key=value lists and files, bad input named. */
+/* test_exp_cfg.c: the experiment's learner configuration and body change
+ * (tools/experiment/exp_cfg.c): key=value lists and files, the shipped learner files, bad
+ * input named and leaving the learner unchanged, --change-body specs. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -7,87 +8,10 @@
 #include "tests/testlib.h"
 #include "tools/experiment/exp.h"
 
-static int parse(exp_opts_t *o, const char *a1, const char *a2, const char *a3, const char *a4)
+/* Inline key=value lists; a changed preset becomes "custom". */
+static void inline_lists(void)
 {
-    char *argv[6] = {(char *)"devreach-experiment", (char *)a1, (char *)a2, (char *)a3,
-                     (char *)a4, NULL};
-    int argc = 1;
-    while (argc < 5 && argv[argc])
-        argc++;
-    FILE *devnull = fopen("/dev/null", "w");
-    int rc = exp_cli_parse(o, argc, argv, devnull ? devnull : stderr);
-    if (devnull)
-        fclose(devnull);
-    return rc;
-}
-
-int main(void)
-{
-    static exp_opts_t o;
     char err[256];
-
-    /* Defaults: Table 1's checkpoints, one seed, 10 reaches, devreach's learner. */
-    CHECK_EQ(parse(&o, NULL, NULL, NULL, NULL), 0);
-    CHECK_EQ(o.n_checkpoints, 3);
-    CHECK_EQ(o.checkpoints[0], 0);
-    CHECK_EQ(o.checkpoints[1], 51);
-    CHECK_EQ(o.checkpoints[2], 134);
-    CHECK_EQ(o.trials, 134);
-    CHECK_EQ(o.n_seeds, 1);
-    CHECK_EQ(o.seeds[0], 1);
-    CHECK_EQ(o.reaches, 10);
-    CHECK(strcmp(o.out, "out/experiment") == 0);
-    CHECK(strcmp(o.learner.name, "devreach") == 0);
-    CHECK_EQ(o.compare, 1);
-    CHECK_EQ(parse(&o, "--no-compare", NULL, NULL, NULL), 0);
-    CHECK_EQ(o.compare, 0);
-
-    /* --trials alone keeps the default checkpoints below it and adds it. */
-    CHECK_EQ(parse(&o, "--trials", "60", NULL, NULL), 0);
-    CHECK_EQ(o.n_checkpoints, 3);
-    CHECK_EQ(o.checkpoints[2], 60);
-    CHECK_EQ(parse(&o, "--trials=20", NULL, NULL, NULL), 0);
-    CHECK_EQ(o.n_checkpoints, 2);
-    CHECK_EQ(o.checkpoints[1], 20);
-    CHECK_EQ(o.trials, 20);
-
-    /* --checkpoints: sorted, 0 added, duplicates dropped; trials follow the last. */
-    CHECK_EQ(parse(&o, "--checkpoints", "30,10,10", NULL, NULL), 0);
-    CHECK_EQ(o.n_checkpoints, 3);
-    CHECK_EQ(o.checkpoints[0], 0);
-    CHECK_EQ(o.checkpoints[1], 10);
-    CHECK_EQ(o.checkpoints[2], 30);
-    CHECK_EQ(o.trials, 30);
-    CHECK_EQ(parse(&o, "--checkpoints", "30", "--trials", "10"), -1); /* trials below it */
-
-    /* Seeds: lists and ranges. */
-    CHECK_EQ(parse(&o, "--seeds", "1-3,7", NULL, NULL), 0);
-    CHECK_EQ(o.n_seeds, 4);
-    CHECK_EQ(o.seeds[2], 3);
-    CHECK_EQ(o.seeds[3], 7);
-    CHECK_EQ(parse(&o, "--seeds", "0", NULL, NULL), -1);
-    CHECK_EQ(parse(&o, "--seeds", "3-1", NULL, NULL), -1);
-    CHECK_EQ(parse(&o, "--seeds", "x", NULL, NULL), -1);
-    CHECK_EQ(parse(&o, "--seeds", "1-100", NULL, NULL), -1); /* more than EXP_MAX_SEEDS */
-
-    /* Bad flags and values give -1, --help gives 1. */
-    CHECK_EQ(parse(&o, "--bogus", NULL, NULL, NULL), -1);
-    CHECK_EQ(parse(&o, "--trials", NULL, NULL, NULL), -1);
-    CHECK_EQ(parse(&o, "--trials", "-5", NULL, NULL), -1);
-    CHECK_EQ(parse(&o, "--reaches", "0", NULL, NULL), -1);
-    CHECK_EQ(parse(&o, "--plant", "/nonexistent/plant.ini", NULL, NULL), -1);
-    CHECK_EQ(parse(&o, "--compare=1", NULL, NULL, NULL), -1);
-
-    /* The paper's learner. */
-    CHECK_EQ(parse(&o, "--paper", NULL, NULL, NULL), 0);
-    CHECK(strcmp(o.learner.name, "paper") == 0);
-    CHECK_EQ(o.learner.grid_pan, 16);
-    CHECK_EQ(o.learner.grid_tilt, 16);
-    CHECK_EQ(o.learner.readout, EXP_READOUT_NEAREST);
-    CHECK_NEAR(o.learner.noise, 0.1, 1e-12);
-    CHECK_NEAR(o.learner.lr_floor, 0.0, 1e-12);
-
-    /* Inline key=value lists; a changed preset becomes "custom". */
     exp_learner_t l;
     exp_learner_default(&l);
     CHECK_EQ(exp_learner_parse(&l, "grid=24x20, readout=bilinear ,lr_floor=0.05;noise=0.2", err,
@@ -104,8 +28,13 @@ int main(void)
     CHECK_EQ(exp_learner_parse(&l, "grid=8", err, sizeof err), 0);
     CHECK_EQ(l.grid_pan, 8);
     CHECK_EQ(l.grid_tilt, 8);
+}
 
-    /* Bad keys and values are named and leave the learner as it was. */
+/* Bad keys and values are named and leave the learner as it was. */
+static void bad_keys_named(void)
+{
+    char err[256];
+    exp_learner_t l;
     exp_learner_default(&l);
     CHECK_EQ(exp_learner_parse(&l, "grid=99x99", err, sizeof err), -1);
     CHECK(strstr(err, "grid") != NULL);
@@ -118,8 +47,13 @@ int main(void)
     CHECK_EQ(exp_learner_parse(&l, "lr_floor=nan", err, sizeof err), -1);
     CHECK_EQ(l.grid_pan, 32); /* unchanged after the failures */
     CHECK(strcmp(l.name, "devreach") == 0);
+}
 
-    /* A file of key=value lines with comments; errors name the line. */
+/* A file of key=value lines with comments; errors name the line. */
+static void learner_file(void)
+{
+    char err[256];
+    exp_learner_t l;
     char path[] = "/tmp/test_exp_cfg_XXXXXX";
     int fd = mkstemp(path);
     CHECK(fd >= 0);
@@ -140,8 +74,13 @@ int main(void)
         remove(path);
     }
     CHECK_EQ(exp_learner_parse(&l, "/nonexistent/learner.cfg", err, sizeof err), -1);
+}
 
-    /* The learner files shipped in tools/experiment/learners/. */
+/* The learner files shipped in tools/experiment/learners/. */
+static void shipped_learner_files(void)
+{
+    char err[256];
+    exp_learner_t l;
     exp_learner_t ref;
     exp_learner_paper(&ref);
     exp_learner_default(&l);
@@ -155,8 +94,12 @@ int main(void)
                                sizeof err),
              0);
     CHECK(memcmp(&l, &ref, sizeof l) == 0); /* the file spells out the default */
+}
 
-    /* --change-body */
+/* --change-body specs: LINK=SCALE@TRIALS. */
+static void change_body_spec(void)
+{
+    char err[256];
     exp_change_t c;
     memset(&c, 0, sizeof c);
     CHECK_EQ(exp_change_parse(&c, "forearm=1.1@134", err, sizeof err), 0);
@@ -170,19 +113,14 @@ int main(void)
     CHECK_EQ(exp_change_parse(&c, "forearm=5@10", err, sizeof err), -1);
     CHECK_EQ(exp_change_parse(&c, "forearm=1.1", err, sizeof err), -1);
     CHECK_EQ(exp_change_parse(&c, "forearm=1.1@-3", err, sizeof err), -1);
-    CHECK_EQ(parse(&o, "--trials", "20", "--change-body", "forearm=1.1@10"), -1);
-    CHECK_EQ(parse(&o, "--trials", "20", "--change-body", "forearm=1.1@30"), 0);
-    CHECK_EQ(parse(&o, "--trials", "20", "--change-body", "forearm=1.1@20"), 0);
-    CHECK_EQ(o.change.enabled, 1);
+}
 
-    /* Statistics: mean and sample s.d. */
-    exp_acc_t a;
-    exp_acc_reset(&a);
-    CHECK_NEAR(exp_acc_mean(&a), 0.0, 0.0);
-    exp_acc_add(&a, 2.0);
-    exp_acc_add(&a, 4.0);
-    exp_acc_add(&a, 9.0);
-    CHECK_NEAR(exp_acc_mean(&a), 5.0, 1e-12);
-    CHECK_NEAR(exp_acc_sd(&a), 3.605551275463989, 1e-9); /* sqrt(((-3)^2+1+16)/2) */
+int main(void)
+{
+    DR_RUN(inline_lists);
+    DR_RUN(bad_keys_named);
+    DR_RUN(learner_file);
+    DR_RUN(shipped_learner_files);
+    DR_RUN(change_body_spec);
     return dr_test_end();
 }
