@@ -33,15 +33,14 @@ static double run_spring(sim_arm_t *a, const double qs[2], double k, int n, doub
     return grow;
 }
 
-int main(void)
-{
-    sim_plant_t p;
-    sim_plant_default(&p);
-    sim_arm_t a;
-    CHECK_EQ(sim_arm_init(&a, &p), 0);
+static sim_plant_t p;
+static sim_arm_t a;
 
-    /* the ODE arm matches the kinematics at rest and elsewhere */
-    double q[2], qd[2], h[2], hk[2];
+/* the ODE arm matches the kinematics at rest and elsewhere */
+static void arm_matches_kinematics(void)
+{
+    CHECK_EQ(sim_arm_init(&a, &p), 0);
+    double q[2], h[2], hk[2];
     sim_arm_q(&a, q);
     CHECK_NEAR(q[0], p.q_rest_rad[0], 1e-9);
     CHECK_NEAR(q[1], p.q_rest_rad[1], 1e-9);
@@ -49,8 +48,14 @@ int main(void)
     sim_plant_fk(hk, NULL, &p, q);
     CHECK_NEAR(h[0], hk[0], 1e-6);
     CHECK_NEAR(h[1], hk[1], 1e-6);
+    sim_arm_free(&a);
+}
 
-    /* spring equilibrium is reached (within the Coulomb band tau_c / k) */
+/* spring equilibrium is reached (within the Coulomb band tau_c / k) */
+static void spring_equilibrium(void)
+{
+    CHECK_EQ(sim_arm_init(&a, &p), 0);
+    double q[2], qd[2], h[2], hk[2];
     const double qs[2] = {-0.8, 2.0};
     const double k = 6.0;
     double e0, e1;
@@ -71,8 +76,14 @@ int main(void)
     CHECK_NEAR(h[0], hk[0], 0.5);
     CHECK_NEAR(h[1], hk[1], 0.5);
     sim_arm_free(&a);
+}
 
-    /* without friction the energy does not grow (it oscillates; ODE's step is semi-implicit) */
+/* without friction the energy does not grow (it oscillates; ODE's step is semi-implicit) */
+static void energy_conserved_without_friction(void)
+{
+    const double qs[2] = {-0.8, 2.0};
+    const double k = 6.0;
+    double q[2], e0;
     sim_plant_t pf = p;
     pf.viscous_nmsprad[0] = pf.viscous_nmsprad[1] = 0;
     pf.coulomb_nm[0] = pf.coulomb_nm[1] = 0;
@@ -103,9 +114,13 @@ int main(void)
     CHECK(last <= first * 1.001);
     CHECK(emin > e0 * 0.9); /* and it is not lost either */
     sim_arm_free(&a);
+}
 
-    /* stops: a constant torque pushes the joints onto their stops and no further (two
-     * pushes that keep the hand off the torso: shoulder up with elbow down, and reverse) */
+/* stops: a constant torque pushes the joints onto their stops and no further (two
+ * pushes that keep the hand off the torso: shoulder up with elbow down, and reverse) */
+static void stops_hold(void)
+{
+    double q[2];
     for (int kk = 0; kk < 2; kk++) {
         CHECK_EQ(sim_arm_init(&a, &p), 0);
         const double push[2] = {kk ? -2.0 : 2.0, kk ? 2.0 : -2.0};
@@ -118,8 +133,12 @@ int main(void)
         CHECK(fabs(q[1] - s1) < 0.02);
         sim_arm_free(&a);
     }
+}
 
-    /* torso: driving the hand into the body is stopped by libccd contacts */
+/* torso: driving the hand into the body is stopped by libccd contacts */
+static void torso_contacts(void)
+{
+    double q[2], h[2], hk[2], tau[2];
     CHECK_EQ(sim_arm_init(&a, &p), 0);
     const double in_body[2] = {0.65, 2.85}; /* its kinematic hand lies inside the torso */
     sim_plant_fk(hk, NULL, &p, in_body);
@@ -138,13 +157,28 @@ int main(void)
     CHECK(a.contacts_made > 0);
     CHECK(a.max_depth_mm < 10.0);
     sim_arm_free(&a);
+}
 
-    /* hand on target: GJK overlap of the marker and the square */
+/* hand on target: GJK overlap of the marker and the square */
+static void hand_on_target(void)
+{
+    double h[2];
     CHECK_EQ(sim_arm_init(&a, &p), 0);
     sim_arm_hand_mm(&a, h);
     double t1[2] = {h[0] + 40, h[1]}, t2[2] = {h[0] + 90, h[1]};
     CHECK_EQ(sim_arm_hand_on_target(&a, t1, 50), 1);
     CHECK_EQ(sim_arm_hand_on_target(&a, t2, 50), 0);
     sim_arm_free(&a);
+}
+
+int main(void)
+{
+    sim_plant_default(&p);
+    DR_RUN(arm_matches_kinematics);
+    DR_RUN(spring_equilibrium);
+    DR_RUN(energy_conserved_without_friction);
+    DR_RUN(stops_hold);
+    DR_RUN(torso_contacts);
+    DR_RUN(hand_on_target);
     return dr_test_end();
 }

@@ -4,12 +4,13 @@
 #include <string.h>
 
 #include "firmware/field.h"
+#include "sim/conv.h"
 #include "sim/plant.h"
 #include "tests/testlib.h"
 
 /* The firmware's actuator resting positions (firmware/field.h), rad: the ends of the joint
  * ranges the firmware's field can reach. The plant's stops must enclose them. */
-#define Q16_TO_D(x) ((double)(x) / 65536.0)
+#define Q16_TO_D(x) sim_q16_to_d(x)
 
 static int parse(const char *text, unsigned flags, char *err, size_t n)
 {
@@ -17,30 +18,41 @@ static int parse(const char *text, unsigned flags, char *err, size_t n)
     return sim_plant_parse(text, "t.ini", flags, &p, err, n);
 }
 
-int main(int argc, char **argv)
-{
-    sim_plant_t d, f;
-    char err[512];
-    sim_plant_default(&d);
-    CHECK_EQ(sim_plant_check(&d, err, sizeof err), 0);
+static sim_plant_t d;                 /* the built-in defaults */
+static const char *g_default_ini;      /* sim/plants/default.ini (argv[1]), or NULL */
+static const double pts[4][2] = {{350, 100}, {200, 330}, {260, 210}, {200, 0}};
 
-    /* the shipped default.ini has every key and equals the built-in defaults */
-    if (argc > 1) {
-        int rc = sim_plant_load_ex(argv[1], SIM_PLANT_REQUIRE_ALL, &f, err, sizeof err);
+/* the shipped default.ini has every key and equals the built-in defaults */
+static void shipped_default_ini(void)
+{
+    sim_plant_t f;
+    char err[512];
+    if (g_default_ini) {
+        int rc = sim_plant_load_ex(g_default_ini, SIM_PLANT_REQUIRE_ALL, &f, err, sizeof err);
         if (rc != 0)
             printf("%s\n", err);
         CHECK_EQ(rc, 0);
         CHECK(memcmp(&d, &f, sizeof d) == 0);
     }
+}
 
-    /* a value overrides its default, others keep theirs */
+/* a value overrides its default, others keep theirs */
+static void value_overrides_default(void)
+{
+    sim_plant_t f;
+    char err[512];
     CHECK_EQ(sim_plant_parse("[arm]\nlink_mm = 310, 290 # comment\n", "t.ini", 0, &f, err,
                              sizeof err), 0);
     CHECK_NEAR(f.link_mm[0], 310, 0);
     CHECK_NEAR(f.link_mm[1], 290, 0);
     CHECK_NEAR(f.mass_kg[0], d.mass_kg[0], 0);
+}
 
-    /* errors name the key and the line */
+/* errors name the key and the line */
+static void errors_name_key_and_line(void)
+{
+    sim_plant_t f;
+    char err[512];
     CHECK_EQ(parse("[arm]\n\nlink_mmm = 1, 2\n", 0, err, sizeof err), -1);
     CHECK(strstr(err, "arm.link_mmm") && strstr(err, "t.ini:3") && strstr(err, "unknown"));
     CHECK_EQ(parse("[arm]\nlink_mm = 300\n", 0, err, sizeof err), -1);
@@ -69,8 +81,13 @@ int main(int argc, char **argv)
     CHECK(strstr(err, "missing key 'arm.link_mm'"));
     CHECK_EQ(sim_plant_load("/nonexistent/x.ini", &f, err, sizeof err), -1);
     CHECK(strstr(err, "/nonexistent/x.ini") && strstr(err, "cannot open"));
+}
 
-    /* the written default file parses back to the defaults */
+/* the written default file parses back to the defaults */
+static void written_default_parses_back(void)
+{
+    sim_plant_t f;
+    char err[512];
     {
         static char buf[1 << 16];
         FILE *m = tmpfile();
@@ -86,13 +103,15 @@ int main(int argc, char **argv)
             CHECK(memcmp(&d, &f, sizeof d) == 0);
         }
     }
+}
 
-    /* kinematics: rest near (200, 0); the paper's targets reachable; IK inverts FK */
+/* kinematics: rest near (200, 0); the paper's targets reachable; IK inverts FK */
+static void kinematics(void)
+{
     double h[2], q[2];
     sim_plant_fk(h, NULL, &d, d.q_rest_rad);
     CHECK_NEAR(h[0], 200, 10);
     CHECK_NEAR(h[1], 0, 10);
-    const double pts[4][2] = {{350, 100}, {200, 330}, {260, 210}, {200, 0}};
     for (int i = 0; i < 4; i++) {
         CHECK_EQ(sim_plant_ik(q, &d, pts[i], 0.0), 0);
         sim_plant_fk(h, NULL, &d, q);
@@ -114,8 +133,11 @@ int main(int argc, char **argv)
     CHECK(d.q_max_rad[1] - d.train_margin_rad <= Q16_TO_D(DR_FIELD_Q0_ELBOW_HI));
     const double far[2] = {700, 0};
     CHECK_EQ(sim_plant_ik(q, &d, far, 0.0), -1);
+}
 
-    /* head: angles -> point on the plane -> angles, and the workspace inside the head ranges */
+/* head: angles -> point on the plane -> angles, and the workspace inside the head ranges */
+static void head_angles(void)
+{
     for (int i = 0; i < 4; i++) {
         double pan, tilt, xy[2];
         double p3[3] = {pts[i][0], pts[i][1], 0};
@@ -128,5 +150,19 @@ int main(int argc, char **argv)
     }
     double xy[2];
     CHECK_EQ(sim_head_point(xy, &d, 0, 0.1, 0), -1);
+}
+
+int main(int argc, char **argv)
+{
+    char err[512];
+    sim_plant_default(&d);
+    CHECK_EQ(sim_plant_check(&d, err, sizeof err), 0);
+    g_default_ini = argc > 1 ? argv[1] : NULL;
+    DR_RUN(shipped_default_ini);
+    DR_RUN(value_overrides_default);
+    DR_RUN(errors_name_key_and_line);
+    DR_RUN(written_default_parses_back);
+    DR_RUN(kinematics);
+    DR_RUN(head_angles);
     return dr_test_end();
 }

@@ -1,7 +1,8 @@
 /* test_world.c: sim/world.c in lockstep with a scripted firmware stand-in (scripted_fw.c):
  * scenarios present their targets on TARGET requests and record reaches on HAND requests;
  * lockstep determinism: the same seed gives byte-identical ground-truth logs, another seed
- * does not. */
+ * does not; the drivers run on either bus; a body change keeps the posture and the camera sees
+ * the new arm. (The scenario strings: test_scenario.c.) */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -68,10 +69,10 @@ static long slurp(FILE *f, char **out)
     return (long)got;
 }
 
-int main(void)
+/* evaluation: 3 calibrated targets, 2 reaches each, in turn; the scripted firmware hits them */
+static void evaluate_in_turn(void)
 {
     double err;
-    /* evaluation: 3 calibrated targets, 2 reaches each, in turn; the scripted firmware hits them */
     sim_scenario_t ev = {SIM_SCEN_EVALUATE, 2};
     FILE *rf = tmpfile();
     CHECK_EQ(run(&ev, 3, NULL, rf, 60, &err), 6);
@@ -98,8 +99,12 @@ int main(void)
     free(rtxt);
     fclose(rf);
     sim_world_free(&w);
+}
 
-    /* determinism: training, same seed twice, then another seed */
+/* determinism: training, same seed twice, then another seed */
+static void deterministic_per_seed(void)
+{
+    double err;
     sim_scenario_t tr = {SIM_SCEN_TRAIN, 3};
     FILE *a = tmpfile(), *ar = tmpfile(), *b = tmpfile(), *br = tmpfile(), *c = tmpfile(),
          *cr = tmpfile();
@@ -133,67 +138,67 @@ int main(void)
     fclose(ar);
     fclose(br);
     fclose(cr);
+}
 
 #ifdef SIM_TEST_HAL_INPROC
-    /* the drivers on the HAL's in-process bus (hal/inproc/can_bus.h), as the experiment runs */
-    {
-        static hal_bus_t hb;
-        CHECK_EQ(hal_bus_init(&hb, 2, 1), HAL_OK);
-        g_host_can = hal_bus_node(&hb, 0);
-        g_drv_can = hal_bus_node(&hb, 1);
-        sim_scenario_t ev1 = {SIM_SCEN_EVALUATE, 1};
-        CHECK_EQ(run(&ev1, 5, NULL, NULL, 30, &err), 3);
-        CHECK(err < 10.0);
-        CHECK(hb.frames > 10000);
-        sim_world_free(&w);
-        g_host_can = g_drv_can = NULL;
-    }
+/* the drivers on the HAL's in-process bus (hal/inproc/can_bus.h), as the experiment runs */
+static void on_the_hal_inproc_bus(void)
+{
+    double err;
+    static hal_bus_t hb;
+    CHECK_EQ(hal_bus_init(&hb, 2, 1), HAL_OK);
+    g_host_can = hal_bus_node(&hb, 0);
+    g_drv_can = hal_bus_node(&hb, 1);
+    sim_scenario_t ev1 = {SIM_SCEN_EVALUATE, 1};
+    CHECK_EQ(run(&ev1, 5, NULL, NULL, 30, &err), 3);
+    CHECK(err < 10.0);
+    CHECK(hb.frames > 10000);
+    sim_world_free(&w);
+    g_host_can = g_drv_can = NULL;
+}
+
 #endif
 
-    /* the body changes: a forearm 10 % longer; the arm keeps its posture, the hand moves out,
-     * the camera sees the new marker */
-    {
-        sim_world_cfg_t cfg;
-        sim_world_cfg_default(&cfg);
-        char e2[128];
-        CHECK_EQ(sim_world_init(&w, &cfg, e2, sizeof e2), 0);
-        double q0[2], q1[2], h0[2], h1[2], hk[2];
-        sim_arm_q(&w.arm, q0);
-        sim_arm_hand_mm(&w.arm, h0);
-        CHECK_EQ(sim_world_set_link_mm(&w, 1, 330.0), 0);
-        CHECK_EQ(sim_world_set_link_mm(&w, 2, 330.0), -1);
-        CHECK_EQ(sim_world_set_link_mm(&w, 1, -5.0), -1);
-        sim_arm_q(&w.arm, q1);
-        sim_arm_hand_mm(&w.arm, h1);
-        sim_plant_fk(hk, NULL, &w.plant, q1);
-        CHECK_NEAR(q1[0], q0[0], 1e-9);
-        CHECK_NEAR(q1[1], q0[1], 1e-9);
-        CHECK_NEAR(h1[0], hk[0], 1e-6);
-        CHECK_NEAR(h1[1], hk[1], 1e-6);
-        CHECK(hypot(h1[0] - h0[0], h1[1] - h0[1]) > 5.0);
-        /* the head finds the marker where it now is */
-        double pan, tilt, xyz[3] = {h1[0], h1[1], w.plant.marker_height_mm}, ixy[2];
-        sim_head_angles(&pan, &tilt, &w.plant, xyz);
-        sim_retina_render(&w.retina, &w.scene, w.plant.head_mm, pan, tilt, NULL);
-        sim_blob_t bl;
-        CHECK_EQ(sim_retina_blob(&w.retina, SIM_CLS_RED, &bl), 1);
-        sim_retina_project(ixy, w.plant.head_mm, pan, tilt, xyz);
-        CHECK(hypot(bl.x - ixy[0], bl.y - ixy[1]) < 0.01);
-        sim_world_free(&w);
-    }
+/* the body changes: a forearm 10 % longer; the arm keeps its posture, the hand moves out,
+ * the camera sees the new marker */
+static void body_change(void)
+{
+    sim_world_cfg_t cfg;
+    sim_world_cfg_default(&cfg);
+    char e2[128];
+    CHECK_EQ(sim_world_init(&w, &cfg, e2, sizeof e2), 0);
+    double q0[2], q1[2], h0[2], h1[2], hk[2];
+    sim_arm_q(&w.arm, q0);
+    sim_arm_hand_mm(&w.arm, h0);
+    CHECK_EQ(sim_world_set_link_mm(&w, 1, 330.0), 0);
+    CHECK_EQ(sim_world_set_link_mm(&w, 2, 330.0), -1);
+    CHECK_EQ(sim_world_set_link_mm(&w, 1, -5.0), -1);
+    sim_arm_q(&w.arm, q1);
+    sim_arm_hand_mm(&w.arm, h1);
+    sim_plant_fk(hk, NULL, &w.plant, q1);
+    CHECK_NEAR(q1[0], q0[0], 1e-9);
+    CHECK_NEAR(q1[1], q0[1], 1e-9);
+    CHECK_NEAR(h1[0], hk[0], 1e-6);
+    CHECK_NEAR(h1[1], hk[1], 1e-6);
+    CHECK(hypot(h1[0] - h0[0], h1[1] - h0[1]) > 5.0);
+    /* the head finds the marker where it now is */
+    double pan, tilt, xyz[3] = {h1[0], h1[1], w.plant.marker_height_mm}, ixy[2];
+    sim_head_angles(&pan, &tilt, &w.plant, xyz);
+    sim_retina_render(&w.retina, &w.scene, w.plant.head_mm, pan, tilt, NULL);
+    sim_blob_t bl;
+    CHECK_EQ(sim_retina_blob(&w.retina, SIM_CLS_RED, &bl), 1);
+    sim_retina_project(ixy, w.plant.head_mm, pan, tilt, xyz);
+    CHECK(hypot(bl.x - ixy[0], bl.y - ixy[1]) < 0.01);
+    sim_world_free(&w);
+}
 
-    /* bad scenario strings are refused with a message */
-    sim_scenario_t sc;
-    char msg[128];
-    CHECK_EQ(sim_scenario_parse(&sc, "train:51", msg, sizeof msg), 0);
-    CHECK_EQ(sc.kind, SIM_SCEN_TRAIN);
-    CHECK_EQ(sc.count, 51);
-    CHECK_EQ(sim_scenario_parse(&sc, "evaluate", msg, sizeof msg), 0);
-    CHECK_EQ(sc.count, 10);
-    CHECK_EQ(sim_scenario_parse(&sc, "train:0", msg, sizeof msg), -1);
-    CHECK_EQ(sim_scenario_parse(&sc, "train:5x", msg, sizeof msg), -1);
-    CHECK_EQ(sim_scenario_parse(&sc, "dance", msg, sizeof msg), -1);
-    CHECK(strstr(msg, "dance") != NULL);
-    CHECK_EQ(sim_scenario_parse(&sc, "track:3", msg, sizeof msg), -1);
+int main(void)
+{
+    DR_RUN(evaluate_in_turn);
+    DR_RUN(deterministic_per_seed);
+#ifdef SIM_TEST_HAL_INPROC
+    DR_RUN(on_the_hal_inproc_bus);
+#endif
+    DR_RUN(body_change);
     return dr_test_end();
 }

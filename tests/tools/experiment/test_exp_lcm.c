@@ -236,22 +236,17 @@ static char *slurp(const char *path, long *len)
     return b;
 }
 
-int main(void)
-{
-    char url[128], out_lcm[1024], out_plain[1024], err_lcm[1100], err_plain[1100];
-    snprintf(url, sizeof url, "udpm://239.255.76.67:%d?ttl=0", 20000 + (int)(getpid() % 40000));
-    snprintf(out_lcm, sizeof out_lcm, "%s/with_lcm", DR_TEST_OUT);
-    snprintf(out_plain, sizeof out_plain, "%s/without", DR_TEST_OUT);
-    snprintf(err_lcm, sizeof err_lcm, "%s/with_lcm.stderr", DR_TEST_OUT);
-    snprintf(err_plain, sizeof err_plain, "%s/without.stderr", DR_TEST_OUT);
-    char cmd[1200];
-    snprintf(cmd, sizeof cmd, "mkdir -p '%s'", DR_TEST_OUT);
-    CHECK_EQ(system(cmd), 0);
+/* The run's paths and what its stderr says it published (set by the cases in order). */
+static char url[128], out_lcm[1024], out_plain[1024], err_lcm[1100], err_plain[1100];
+static unsigned p_st, p_tr, p_mc, p_gz, p_fx, p_gt, p_fail = 9;
 
+/* One short run with --lcm: every channel's messages received on a udpm URL of our own. */
+static void run_with_lcm(void)
+{
     lcm_t *lcm = lcm_create(url);
     CHECK(lcm != NULL);
     if (!lcm)
-        return dr_test_end();
+        return;
     /* LCM keeps 30 unhandled messages per subscription by default: the run bursts */
     devreach_arm_status_t_subscription_t *s_st =
         devreach_arm_status_t_subscribe(lcm, "DEVREACH_STATUS", on_status, NULL);
@@ -281,12 +276,14 @@ int main(void)
     devreach_fixation_t_unsubscribe(lcm, s_fx);
     devreach_sim_truth_t_unsubscribe(lcm, s_gt);
     lcm_destroy(lcm);
+}
 
-    /* what the run says it published */
+/* What the run says it published, against what arrived. */
+static void published_and_received(void)
+{
     long len = 0;
     char *err = slurp(err_lcm, &len);
     CHECK(err != NULL);
-    unsigned p_st = 0, p_tr = 0, p_mc = 0, p_gz = 0, p_fx = 0, p_gt = 0, p_fail = 9;
     const char *line = err ? strstr(err, "published on ") : NULL;
     const char *colon = line ? strstr(line, ": ") : NULL;
     CHECK(colon != NULL);
@@ -316,8 +313,11 @@ int main(void)
     CHECK(p_mc >= TRIALS);
     CHECK(p_gz >= 2 * p_tr && p_fx >= 2 * p_tr);
     CHECK(p_gt > 100);
+}
 
-    /* sane values */
+/* Sane values on every channel. */
+static void sane_values(void)
+{
     CHECK_EQ(g.status_bad, 0);
     CHECK_EQ(g.status_faults, 0);
     CHECK_EQ(g.status_back, 0);
@@ -340,8 +340,11 @@ int main(void)
     CHECK(g.truth_target > 0);
     /* 50 Hz of simulated time: consecutive messages 20 ms apart (but across a loss) */
     CHECK(g.truth_step_20ms >= (int)(0.9 * (g.truth - 1)));
+}
 
-    /* publishing changes nothing: the same run without --lcm, the same reaches */
+/* Publishing changes nothing: the same run without --lcm, the same reaches. */
+static void publishing_changes_nothing(void)
+{
     CHECK_EQ(run_experiment(NULL, NULL, out_plain, err_plain), 0);
     char a[1100], b[1100];
     snprintf(a, sizeof a, "%s/csv/reaches.csv", out_lcm);
@@ -353,5 +356,21 @@ int main(void)
     CHECK(da && db && la == lb && memcmp(da, db, (size_t)la) == 0);
     free(da);
     free(db);
+}
+
+int main(void)
+{
+    snprintf(url, sizeof url, "udpm://239.255.76.67:%d?ttl=0", 20000 + (int)(getpid() % 40000));
+    snprintf(out_lcm, sizeof out_lcm, "%s/with_lcm", DR_TEST_OUT);
+    snprintf(out_plain, sizeof out_plain, "%s/without", DR_TEST_OUT);
+    snprintf(err_lcm, sizeof err_lcm, "%s/with_lcm.stderr", DR_TEST_OUT);
+    snprintf(err_plain, sizeof err_plain, "%s/without.stderr", DR_TEST_OUT);
+    char cmd[1200];
+    snprintf(cmd, sizeof cmd, "mkdir -p '%s'", DR_TEST_OUT);
+    CHECK_EQ(system(cmd), 0);
+    DR_RUN(run_with_lcm);
+    DR_RUN(published_and_received);
+    DR_RUN(sane_values);
+    DR_RUN(publishing_changes_nothing);
     return dr_test_end();
 }
