@@ -111,7 +111,7 @@ int sim_arm_init(sim_arm_t *a, const sim_plant_t *p)
     double i2 = p->inertia_kgm2[1] + m2 * (c2 - cc) * (c2 - cc) + mh * (l2 - cc) * (l2 - cc);
     double mass[2] = {p->mass_kg[0], m2 + mh};
     double iz[2] = {p->inertia_kgm2[0], i2};
-    for (int j = 0; j < 2; j++) {
+    for (int j = 0; j < DR_N_JOINTS; j++) {
         a->body[j] = dBodyCreate(a->world);
         dMass m;
         dMassSetZero(&m);
@@ -130,15 +130,16 @@ int sim_arm_init(sim_arm_t *a, const sim_plant_t *p)
     dJointAttach(a->hinge[1], a->body[1], a->body[0]);
     dJointSetHingeAnchor(a->hinge[1], l1, 0, z);
     dJointSetHingeAxis(a->hinge[1], 0, 0, (double)p->elbow_dir);
-    for (int j = 0; j < 2; j++) {
+    for (int j = 0; j < DR_N_JOINTS; j++) {
         dJointSetHingeParam(a->hinge[j], dParamLoStop, p->q_min_rad[j]);
         dJointSetHingeParam(a->hinge[j], dParamHiStop, p->q_max_rad[j]);
         dJointSetHingeParam(a->hinge[j], dParamBounce, 0.0);
     }
     /* geoms (no space: the camera and the contact code test them one by one) */
     dMatrix3 r;
-    dRFromAxisAndAngle(r, 0, 1, 0, 1.57079632679489662); /* capsule axis (local z) along the link (x) */
-    for (int j = 0; j < 2; j++) {
+    /* capsule axis (local z) along the link (x) */
+    dRFromAxisAndAngle(r, 0, 1, 0, 1.57079632679489662);
+    for (int j = 0; j < DR_N_JOINTS; j++) {
         double x0, x1;
         link_span(a, j, &x0, &x1);
         a->link_geom[j] = dCreateCapsule(0, p->link_radius_mm * MM, x1 - x0);
@@ -158,7 +159,7 @@ void sim_arm_free(sim_arm_t *a)
 {
     if (!a->world)
         return;
-    for (int j = 0; j < 2; j++)
+    for (int j = 0; j < DR_N_JOINTS; j++)
         dGeomDestroy(a->link_geom[j]);
     dGeomDestroy(a->marker_geom);
     dJointGroupDestroy(a->contacts);
@@ -166,7 +167,8 @@ void sim_arm_free(sim_arm_t *a)
     a->world = 0;
 }
 
-void sim_arm_set_state(sim_arm_t *a, const double q_rad[2], const double qd_radps[2])
+void sim_arm_set_state(sim_arm_t *a,
+                       const double q_rad[DR_N_JOINTS], const double qd_radps[DR_N_JOINTS])
 {
     const sim_plant_t *p = a->plant;
     double z = p->link_z_mm * MM, l1 = p->link_mm[0] * MM;
@@ -257,10 +259,10 @@ static void torso_contacts(sim_arm_t *a)
     }
 }
 
-void sim_arm_step(sim_arm_t *a, const double tau_nm[2])
+void sim_arm_step(sim_arm_t *a, const double tau_nm[DR_N_JOINTS])
 {
     const sim_plant_t *p = a->plant;
-    for (int j = 0; j < 2; j++) {
+    for (int j = 0; j < DR_N_JOINTS; j++) {
         double qd = dJointGetHingeAngleRate(a->hinge[j]);
         double t = tau_nm[j] - p->viscous_nmsprad[j] * qd -
                    p->coulomb_nm[j] * tanh(qd / p->coulomb_vel_radps);
@@ -272,19 +274,19 @@ void sim_arm_step(sim_arm_t *a, const double tau_nm[2])
     dJointGroupEmpty(a->contacts);
 }
 
-void sim_arm_q(const sim_arm_t *a, double q_rad[2])
+void sim_arm_q(const sim_arm_t *a, double q_rad[DR_N_JOINTS])
 {
-    for (int j = 0; j < 2; j++)
+    for (int j = 0; j < DR_N_JOINTS; j++)
         q_rad[j] = dJointGetHingeAngle(a->hinge[j]);
 }
 
-void sim_arm_qd(const sim_arm_t *a, double qd_radps[2])
+void sim_arm_qd(const sim_arm_t *a, double qd_radps[DR_N_JOINTS])
 {
-    for (int j = 0; j < 2; j++)
+    for (int j = 0; j < DR_N_JOINTS; j++)
         qd_radps[j] = dJointGetHingeAngleRate(a->hinge[j]);
 }
 
-void sim_arm_hand_mm(const sim_arm_t *a, double xy_mm[2])
+void sim_arm_hand_mm(const sim_arm_t *a, double xy_mm[DR_N_PLANE])
 {
     double h[3];
     body_point(h, a->body[1], a->plant->link_mm[1] * MM - a->com_m[1], 0);
@@ -295,7 +297,7 @@ void sim_arm_hand_mm(const sim_arm_t *a, double xy_mm[2])
 double sim_arm_kinetic_j(const sim_arm_t *a)
 {
     double e = 0;
-    for (int j = 0; j < 2; j++) {
+    for (int j = 0; j < DR_N_JOINTS; j++) {
         dMass m;
         dBodyGetMass(a->body[j], &m);
         const dReal *v = dBodyGetLinearVel(a->body[j]);
@@ -306,7 +308,7 @@ double sim_arm_kinetic_j(const sim_arm_t *a)
     return e;
 }
 
-int sim_arm_hand_on_target(const sim_arm_t *a, const double xy_mm[2], double size_mm)
+int sim_arm_hand_on_target(const sim_arm_t *a, const double xy_mm[DR_N_PLANE], double size_mm)
 {
     const sim_plant_t *p = a->plant;
     shape_t box = {0}, disc = {0};
@@ -317,7 +319,7 @@ int sim_arm_hand_on_target(const sim_arm_t *a, const double xy_mm[2], double siz
     box.e[0] = box.e[1] = 0.5 * size_mm * MM;
     box.e[2] = 0.5 * p->target_height_mm * MM;
     disc.kind = 1;
-    double h[2];
+    double h[DR_N_PLANE];
     sim_arm_hand_mm(a, h);
     disc.c[0] = h[0] * MM;
     disc.c[1] = h[1] * MM;

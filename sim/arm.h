@@ -19,11 +19,11 @@ typedef struct {
     dWorldID world;
     dJointGroupID contacts;
     dBodyID body[2];      /* upper arm, forearm (with the hand's mass) */
-    dJointID hinge[2];    /* shoulder (world, upper arm), elbow (upper arm, forearm) */
-    dGeomID link_geom[2]; /* grey capsules (camera and contacts) */
+    dJointID hinge[DR_N_JOINTS];    /* shoulder (world, upper arm), elbow (upper arm, forearm) */
+    dGeomID link_geom[DR_N_JOINTS]; /* grey capsules (camera and contacts) */
     dGeomID marker_geom;  /* red disc on the hand */
-    double com_m[2];      /* centre of mass of each body along its link (m) */
-    double applied_nm[2]; /* torques applied at the last step (commanded + friction) */
+    double com_m[DR_N_JOINTS];      /* centre of mass of each body along its link (m) */
+    double applied_nm[DR_N_JOINTS]; /* torques applied at the last step (commanded + friction) */
     unsigned long contacts_made; /* contact joints created so far */
     double max_depth_mm;  /* deepest torso penetration seen (mm) */
 } sim_arm_t;
@@ -36,26 +36,27 @@ int sim_arm_init(sim_arm_t *a, const sim_plant_t *p);
 void sim_arm_free(sim_arm_t *a);
 
 /* Put the arm at joint angles q (rad) with speeds qd (rad/s, may be NULL for zero). */
-void sim_arm_set_state(sim_arm_t *a, const double q_rad[2], const double qd_radps[2]);
+void sim_arm_set_state(sim_arm_t *a,
+                       const double q_rad[DR_N_JOINTS], const double qd_radps[DR_N_JOINTS]);
 
 /* One physics step of plant->dt_s with joint torques tau (N m) from the drivers:
  * A(q) qdd + B(q, qd) = tau - b qd - tau_c tanh(qd / v_c) + contact forces (Eq. 13). */
-void sim_arm_step(sim_arm_t *a, const double tau_nm[2]);
+void sim_arm_step(sim_arm_t *a, const double tau_nm[DR_N_JOINTS]);
 
 /* Joint angles (rad). */
-void sim_arm_q(const sim_arm_t *a, double q_rad[2]);
+void sim_arm_q(const sim_arm_t *a, double q_rad[DR_N_JOINTS]);
 
 /* Joint speeds (rad/s). */
-void sim_arm_qd(const sim_arm_t *a, double qd_radps[2]);
+void sim_arm_qd(const sim_arm_t *a, double qd_radps[DR_N_JOINTS]);
 
 /* Hand position in the plane (mm), from ODE's bodies (not from the kinematics). */
-void sim_arm_hand_mm(const sim_arm_t *a, double xy_mm[2]);
+void sim_arm_hand_mm(const sim_arm_t *a, double xy_mm[DR_N_PLANE]);
 
 /* Kinetic energy of the arm (J): sum of 1/2 m v^2 + 1/2 w I w over both bodies. */
 double sim_arm_kinetic_j(const sim_arm_t *a);
 
 /* 1 if the hand's marker disc overlaps the target square centred at xy (side size_mm), found
  * with libccd's GJK; 0 otherwise. */
-int sim_arm_hand_on_target(const sim_arm_t *a, const double xy_mm[2], double size_mm);
+int sim_arm_hand_on_target(const sim_arm_t *a, const double xy_mm[DR_N_PLANE], double size_mm);
 
 #endif

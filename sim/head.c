@@ -22,7 +22,7 @@ void sim_head_init(sim_head_t *h, const sim_plant_t *p)
 {
     memset(h, 0, sizeof *h);
     h->p = p;
-    for (int ax = 0; ax < 2; ax++) {
+    for (int ax = 0; ax < DR_N_HEAD_AXES; ax++) {
         double lo, span = range_of(p, ax, &lo);
         h->q[ax] = p->head_rest_rad[ax];
         h->a[ax] = clamp01((p->head_rest_rad[ax] - lo) / span);
@@ -48,9 +48,9 @@ void sim_head_init(sim_head_t *h, const sim_plant_t *p)
         }
 }
 
-static void set_ep(sim_head_t *h, const double ep[2])
+static void set_ep(sim_head_t *h, const double ep[DR_N_HEAD_AXES])
 {
-    for (int ax = 0; ax < 2; ax++) {
+    for (int ax = 0; ax < DR_N_HEAD_AXES; ax++) {
         double lo, span = range_of(h->p, ax, &lo);
         h->a[ax] = clamp01((ep[ax] - lo) / span);
     }
@@ -78,9 +78,9 @@ static void start_search(sim_head_t *h)
         set_ep(h, h->search[h->search_order[0]]);
 }
 
-void sim_head_ep(const sim_head_t *h, double ep_rad[2])
+void sim_head_ep(const sim_head_t *h, double ep_rad[DR_N_HEAD_AXES])
 {
-    for (int ax = 0; ax < 2; ax++) {
+    for (int ax = 0; ax < DR_N_HEAD_AXES; ax++) {
         double lo, span = range_of(h->p, ax, &lo);
         ep_rad[ax] = lo + h->a[ax] * span;
     }
@@ -88,10 +88,10 @@ void sim_head_ep(const sim_head_t *h, double ep_rad[2])
 
 void sim_head_step(sim_head_t *h, double dt_s)
 {
-    double ep[2];
+    double ep[DR_N_HEAD_AXES];
     sim_head_ep(h, ep);
     double k = 1.0 - exp(-dt_s / h->p->head_tau_s);
-    for (int ax = 0; ax < 2; ax++) {
+    for (int ax = 0; ax < DR_N_HEAD_AXES; ax++) {
         double dq = (ep[ax] - h->q[ax]) * k;
         h->q[ax] += dq;
         h->qd[ax] = dq / dt_s;
@@ -143,7 +143,7 @@ int sim_head_frame(sim_head_t *h, const sim_blob_t *blob, double t_s)
     double speed = sqrt(h->qd[0] * h->qd[0] + h->qd[1] * h->qd[1]) / DEG;
     int fixated = h->err_deg < p->fix_error_deg && speed < p->fix_speed_degps;
     /* agonist up, antagonist down by the same amount, proportional to the error */
-    for (int ax = 0; ax < 2; ax++) {
+    for (int ax = 0; ax < DR_N_HEAD_AXES; ax++) {
         double lo, span = range_of(p, ax, &lo);
         h->a[ax] = clamp01(h->a[ax] + p->gaze_gain * e[ax] / span);
     }

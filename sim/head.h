@@ -40,16 +40,16 @@ typedef enum { SIM_HEAD_MODEL_RETINA = 0, SIM_HEAD_MODEL_IDEAL = 1 } sim_head_mo
 
 typedef struct {
     const sim_plant_t *p;
-    double q[2];         /* pan, tilt (rad) */
-    double qd[2];        /* their speeds (rad/s) */
-    double a[2];         /* agonist activation per axis [0, 1]; the antagonist has 1 - a */
+    double q[DR_N_HEAD_AXES];         /* pan, tilt (rad) */
+    double qd[DR_N_HEAD_AXES];        /* their speeds (rad/s) */
+    double a[DR_N_HEAD_AXES]; /* agonist activation per axis [0, 1]; the antagonist has 1 - a */
     int mode;            /* sim_head_mode_t */
     int cls;             /* colour looked for (SIM_CLS_GREEN, SIM_CLS_RED) */
     int kind;            /* fixation kind to publish (0 TARGET, 1 HAND) */
     double t_start_s;    /* when the gaze request came */
     double t_pub_s;      /* last fixation published (tracking) */
     double err_deg;      /* last image error (deg), -1 if the blob was not seen */
-    double search[SIM_HEAD_SEARCH_MAX][2]; /* search postures (pan, tilt) */
+    double search[SIM_HEAD_SEARCH_MAX][DR_N_HEAD_AXES]; /* search postures (pan, tilt) */
     int n_search;
     int search_pos;      /* index in the visiting order, -1: not searching */
     int search_order[SIM_HEAD_SEARCH_MAX];
@@ -61,7 +61,7 @@ typedef struct {
 void sim_head_init(sim_head_t *h, const sim_plant_t *p);
 
 /* Equilibrium point of the antagonist pairs: EP = lo + a (hi - lo) per axis (rad). */
-void sim_head_ep(const sim_head_t *h, double ep_rad[2]);
+void sim_head_ep(const sim_head_t *h, double ep_rad[DR_N_HEAD_AXES]);
 
 /* Advance the head's actuators by dt_s: q += (EP - q)(1 - exp(-dt / tau_s)). */
 void sim_head_step(sim_head_t *h, double dt_s);

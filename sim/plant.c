@@ -230,7 +230,7 @@ void sim_plant_default(sim_plant_t *p)
 
 int sim_plant_check(const sim_plant_t *p, char *err, size_t errlen)
 {
-    for (int j = 0; j < 2; j++) {
+    for (int j = 0; j < DR_N_JOINTS; j++) {
         if (!(p->q_min_rad[j] < p->q_max_rad[j])) {
             sim_errf(err, errlen, "key 'arm.q_min_rad': joint %d lower stop %g is not below "
                  "arm.q_max_rad %g", j, p->q_min_rad[j], p->q_max_rad[j]);
@@ -261,7 +261,8 @@ int sim_plant_check(const sim_plant_t *p, char *err, size_t errlen)
     }
     if (p->head_rest_rad[0] < p->pan_range_rad[0] || p->head_rest_rad[0] > p->pan_range_rad[1] ||
         p->head_rest_rad[1] < p->tilt_range_rad[0] || p->head_rest_rad[1] > p->tilt_range_rad[1]) {
-        sim_errf(err, errlen, "key 'head.rest_rad': outside head.pan_range_rad/head.tilt_range_rad");
+        sim_errf(err, errlen,
+                 "key 'head.rest_rad': outside head.pan_range_rad/head.tilt_range_rad");
         return -1;
     }
     if (p->head_mm[2] <= p->link_z_mm + p->link_radius_mm) {
@@ -269,7 +270,8 @@ int sim_plant_check(const sim_plant_t *p, char *err, size_t errlen)
         return -1;
     }
     if (p->fovea_rings >= p->rings) {
-        sim_errf(err, errlen, "key 'camera.fovea_rings': must be below camera.rings (%d)", p->rings);
+        sim_errf(err, errlen,
+                 "key 'camera.fovea_rings': must be below camera.rings (%d)", p->rings);
         return -1;
     }
     if (p->fovea_deg >= p->fov_deg) {
@@ -295,7 +297,8 @@ int sim_plant_check(const sim_plant_t *p, char *err, size_t errlen)
     if (c1 > c)
         c = c1;
     if (c * p->dt_s / i_min > 1.0) {
-        sim_errf(err, errlen, "key 'arm.coulomb_vel_radps': friction slope %g N m s/rad is too stiff "
+        sim_errf(err, errlen,
+                 "key 'arm.coulomb_vel_radps': friction slope %g N m s/rad is too stiff "
              "for sim.dt_s %g and inertia %g kg m^2 (raise it or lower the step)", c, p->dt_s,
              i_min);
         return -1;
@@ -445,8 +448,8 @@ void sim_plant_write_ini(FILE *f)
     }
 }
 
-void sim_plant_fk(double hand_mm[2], double elbow_mm[2], const sim_plant_t *p,
-                  const double q_rad[2])
+void sim_plant_fk(double hand_mm[DR_N_PLANE], double elbow_mm[DR_N_PLANE], const sim_plant_t *p,
+                  const double q_rad[DR_N_JOINTS])
 {
     double a1 = q_rad[0];
     double a2 = q_rad[0] + p->elbow_dir * q_rad[1];
@@ -459,7 +462,8 @@ void sim_plant_fk(double hand_mm[2], double elbow_mm[2], const sim_plant_t *p,
     hand_mm[1] = ey + p->link_mm[1] * sin(a2);
 }
 
-int sim_plant_ik(double q_rad[2], const sim_plant_t *p, const double xy_mm[2], double margin_rad)
+int sim_plant_ik(double q_rad[DR_N_JOINTS],
+                 const sim_plant_t *p, const double xy_mm[DR_N_PLANE], double margin_rad)
 {
     double l1 = p->link_mm[0], l2 = p->link_mm[1];
     double r2 = xy_mm[0] * xy_mm[0] + xy_mm[1] * xy_mm[1];
@@ -480,7 +484,7 @@ int sim_plant_ik(double q_rad[2], const sim_plant_t *p, const double xy_mm[2], d
             q0 += 2 * PI_;
         double qq[2] = {q0, q1};
         double viol = 0;
-        for (int j = 0; j < 2; j++) {
+        for (int j = 0; j < DR_N_JOINTS; j++) {
             double lo = p->q_min_rad[j] + margin_rad, hi = p->q_max_rad[j] - margin_rad;
             if (qq[j] < lo)
                 viol += lo - qq[j];
@@ -497,7 +501,7 @@ int sim_plant_ik(double q_rad[2], const sim_plant_t *p, const double xy_mm[2], d
     return ok;
 }
 
-int sim_head_point(double xy_mm[2], const sim_plant_t *p, double pan_rad, double tilt_rad,
+int sim_head_point(double xy_mm[DR_N_PLANE], const sim_plant_t *p, double pan_rad, double tilt_rad,
                    double z_mm)
 {
     double dz = sin(tilt_rad);

@@ -28,38 +28,40 @@
 
 typedef struct {
     /* [arm] */
-    double link_mm[2];          /* arm.link_mm: upper arm, forearm length */
-    double mass_kg[2];          /* arm.mass_kg: link masses */
-    double inertia_kgm2[2];     /* arm.inertia_kgm2: link inertia about its centre of mass (z) */
-    double com_frac[2];         /* arm.com_frac: centre of mass along the link (0 base, 1 tip) */
+    double link_mm[DR_N_JOINTS];          /* arm.link_mm: upper arm, forearm length */
+    double mass_kg[DR_N_JOINTS];          /* arm.mass_kg: link masses */
+    /* arm.inertia_kgm2: link inertia about its centre of mass (z) */
+    double inertia_kgm2[DR_N_JOINTS];
+    double com_frac[DR_N_JOINTS]; /* arm.com_frac: centre of mass along the link (0 base, 1 tip) */
     double hand_kg;             /* arm.hand_kg: point mass at the hand */
     int elbow_dir;              /* arm.elbow_dir: +1 elbow angle counter-clockwise, -1 clockwise */
-    double viscous_nmsprad[2];  /* arm.viscous_nmsprad: joint viscous friction (N m s/rad) */
-    double coulomb_nm[2];       /* arm.coulomb_nm: joint Coulomb friction (N m) */
+    /* arm.viscous_nmsprad: joint viscous friction (N m s/rad) */
+    double viscous_nmsprad[DR_N_JOINTS];
+    double coulomb_nm[DR_N_JOINTS];       /* arm.coulomb_nm: joint Coulomb friction (N m) */
     double coulomb_vel_radps;   /* arm.coulomb_vel_radps: speed below which Coulomb is smoothed */
-    double q_min_rad[2];        /* arm.q_min_rad: lower joint stops */
-    double q_max_rad[2];        /* arm.q_max_rad: upper joint stops */
-    double q_rest_rad[2];       /* arm.q_rest_rad: posture at start */
+    double q_min_rad[DR_N_JOINTS];        /* arm.q_min_rad: lower joint stops */
+    double q_max_rad[DR_N_JOINTS];        /* arm.q_max_rad: upper joint stops */
+    double q_rest_rad[DR_N_JOINTS];       /* arm.q_rest_rad: posture at start */
     double link_radius_mm;      /* arm.link_radius_mm: grey capsule radius of the links */
     double link_z_mm;           /* arm.link_z_mm: height of the links' axis over the table */
     double marker_radius_mm;    /* arm.marker_radius_mm: red hand marker (disc) radius */
     double marker_height_mm;    /* arm.marker_height_mm: its top over the table */
     /* [body] */
-    double body_min_mm[2];      /* body.min_mm: torso box corner (x, y) */
-    double body_max_mm[2];      /* body.max_mm: opposite corner */
+    double body_min_mm[DR_N_PLANE];      /* body.min_mm: torso box corner (x, y) */
+    double body_max_mm[DR_N_PLANE];      /* body.max_mm: opposite corner */
     double body_height_mm;      /* body.height_mm: torso box height */
     /* [drivers] */
-    double torque_limit_nm[2];  /* drivers.torque_limit_nm: per-axis torque limit */
+    double torque_limit_nm[DR_N_JOINTS];  /* drivers.torque_limit_nm: per-axis torque limit */
     double encoder_rate_hz;     /* drivers.encoder_rate_hz: Get_Encoder_Estimates rate */
     double heartbeat_rate_hz;   /* drivers.heartbeat_rate_hz: heartbeat rate */
     double watchdog_ms;         /* drivers.watchdog_ms: command watchdog */
     double encoder_cpr;         /* drivers.encoder_cpr: encoder counts per joint turn */
-    int node_id[2];             /* drivers.node_id: CAN node ids of shoulder, elbow */
+    int node_id[DR_N_JOINTS];             /* drivers.node_id: CAN node ids of shoulder, elbow */
     /* [head] */
     double head_mm[3];          /* head.position_mm: rotation centre of pan/tilt (x, y, z) */
     double pan_range_rad[2];    /* head.pan_range_rad: pan joint limits */
     double tilt_range_rad[2];   /* head.tilt_range_rad: tilt joint limits (negative: down) */
-    double head_rest_rad[2];    /* head.rest_rad: pan, tilt at start and when searching */
+    double head_rest_rad[DR_N_HEAD_AXES]; /* head.rest_rad: pan, tilt at start and when searching */
     double head_tau_s;          /* head.tau_s: time constant of the head's actuators */
     double gaze_gain;           /* head.gaze_gain: share of the image error corrected per frame */
     double fix_error_deg;       /* head.fix_error_deg: image error under which it fixates */
@@ -81,9 +83,9 @@ typedef struct {
     /* [target] */
     double target_mm;           /* target.size_mm: side of the green square (paper: 5 x 5 cm) */
     double target_height_mm;    /* target.height_mm: its top over the table */
-    double eval_mm[3][2];       /* target.eval1_mm .. eval3_mm: calibrated targets (3.4) */
-    double track_from_mm[2];    /* target.track_from_mm: tracking start (Fig. 13) */
-    double track_to_mm[2];      /* target.track_to_mm: tracking end */
+    double eval_mm[3][DR_N_PLANE];       /* target.eval1_mm .. eval3_mm: calibrated targets (3.4) */
+    double track_from_mm[DR_N_PLANE];    /* target.track_from_mm: tracking start (Fig. 13) */
+    double track_to_mm[DR_N_PLANE];      /* target.track_to_mm: tracking end */
     double track_speed_mmps;    /* target.track_speed_mmps: tracking speed (80 mm/s) */
     double train_r_mm[2];       /* target.train_r_mm: training targets' distance range */
     double train_angle_rad[2];  /* target.train_angle_rad: their direction range (from +x) */
@@ -123,18 +125,18 @@ void sim_plant_write_ini(FILE *f);
 
 /* Forward kinematics: hand (x, y) mm and elbow (x, y) mm (elbow may be NULL) from q (rad).
  * x = L1 (cos q0, sin q0) + L2 (cos(q0 + s q1), sin(q0 + s q1)), s = elbow_dir. */
-void sim_plant_fk(double hand_mm[2], double elbow_mm[2], const sim_plant_t *p,
-                  const double q_rad[2]);
+void sim_plant_fk(double hand_mm[DR_N_PLANE], double elbow_mm[DR_N_PLANE], const sim_plant_t *p,
+                  const double q_rad[DR_N_JOINTS]);
 
 /* Inverse kinematics (ground truth, for oracles and target placement): q with s q1 of the
  * sign that puts s q1 in the elbow range. 0 if the point is reachable and q lies within the
  * joint limits shrunk by margin_rad, -1 otherwise (q is still filled when reachable). */
-int sim_plant_ik(double q_rad[2], const sim_plant_t *p, const double xy_mm[2],
+int sim_plant_ik(double q_rad[DR_N_JOINTS], const sim_plant_t *p, const double xy_mm[DR_N_PLANE],
                  double margin_rad);
 
 /* Fixation point: where the optical axis of the head at (pan, tilt) meets the plane z = z_mm.
  * Returns 0, or -1 when the axis does not point down to that plane. */
-int sim_head_point(double xy_mm[2], const sim_plant_t *p, double pan_rad, double tilt_rad,
+int sim_head_point(double xy_mm[DR_N_PLANE], const sim_plant_t *p, double pan_rad, double tilt_rad,
                    double z_mm);
 
 /* Head angles that point the optical axis at (x, y, z) mm (ground truth). */

@@ -75,14 +75,14 @@ void sim_scen_init(sim_scen_t *s, const sim_plant_t *p, const sim_scenario_t *sc
     }
 }
 
-int sim_scen_draw_target(double xy_mm[2], const sim_plant_t *p, sim_rng_t *rng)
+int sim_scen_draw_target(double xy_mm[DR_N_PLANE], const sim_plant_t *p, sim_rng_t *rng)
 {
     for (int i = 0; i < 10000; i++) {
         double r2 = sim_rng_range(rng, p->train_r_mm[0] * p->train_r_mm[0],
                                   p->train_r_mm[1] * p->train_r_mm[1]);
         double a = sim_rng_range(rng, p->train_angle_rad[0], p->train_angle_rad[1]);
         double xy[2] = {sqrt(r2) * cos(a), sqrt(r2) * sin(a)};
-        double q[2];
+        double q[DR_N_JOINTS];
         if (sim_plant_ik(q, p, xy, p->train_margin_rad) != 0)
             continue;
         double pan, tilt, xyz[3] = {xy[0], xy[1], 0};

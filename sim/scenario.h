@@ -35,10 +35,10 @@ typedef struct {
     dr_us_t t_us;         /* world time of the request */
     int trial;            /* 1-based index of the target presentation */
     int target_index;     /* evaluate: 0..2; otherwise -1 */
-    double target_mm[2];  /* target centre */
-    double hand_mm[2];    /* hand (end point) */
+    double target_mm[DR_N_PLANE];  /* target centre */
+    double hand_mm[DR_N_PLANE];    /* hand (end point) */
     double error_mm;      /* Euclidean distance between them */
-    double q_rad[2];      /* joint angles */
+    double q_rad[DR_N_JOINTS];      /* joint angles */
     int on_target;        /* the marker overlaps the target square (libccd GJK) */
 } sim_reach_t;
 
@@ -49,7 +49,7 @@ typedef struct {
     int reaches;          /* reaches recorded */
     int done;
     int has_target;
-    double target_mm[2];  /* current target centre */
+    double target_mm[DR_N_PLANE];  /* current target centre */
     int target_index;
     /* tracking */
     int moving;
@@ -80,6 +80,6 @@ int sim_scen_on_hand_request(sim_scen_t *s);
 void sim_scen_update(sim_scen_t *s, double t_s);
 
 /* Draw one training target (mm) for plant p: 0, or -1 if none was found in 10000 draws. */
-int sim_scen_draw_target(double xy_mm[2], const sim_plant_t *p, sim_rng_t *rng);
+int sim_scen_draw_target(double xy_mm[DR_N_PLANE], const sim_plant_t *p, sim_rng_t *rng);
 
 #endif

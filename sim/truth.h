@@ -19,10 +19,10 @@
 typedef struct {
     dr_us_t t_us;
     int trial;
-    double q_rad[2], qd_radps[2];
-    double hand_mm[2], target_mm[2];
+    double q_rad[DR_N_JOINTS], qd_radps[DR_N_JOINTS];
+    double hand_mm[DR_N_PLANE], target_mm[DR_N_PLANE];
     double pan_rad, tilt_rad;
-    double tau_nm[2];  /* torques the drivers applied */
+    double tau_nm[DR_N_JOINTS];  /* torques the drivers applied */
     int gaze;          /* head mode: 0 idle, 1 seeking, 2 tracking */
 } sim_truth_t;
 

@@ -97,7 +97,7 @@ int sim_world_init(sim_world_t *w, const sim_world_cfg_t *cfg, char *err, size_t
     if (cfg->reach_csv)
         sim_reach_header(cfg->reach_csv);
     /* the first estimates are on the bus before the firmware's first tick */
-    double q[2], qd[2];
+    double q[DR_N_JOINTS], qd[DR_N_JOINTS];
     sim_arm_q(&w->arm, q);
     sim_arm_qd(&w->arm, qd);
     sim_drv_bank_publish(&w->drv, 0, q, qd);
@@ -151,7 +151,7 @@ int sim_world_set_link_mm(sim_world_t *w, int link, double mm)
 {
     if (link < 0 || link > 1 || !(mm >= 10 && mm <= 2000))
         return -1;
-    double q[2], qd[2];
+    double q[DR_N_JOINTS], qd[DR_N_JOINTS];
     sim_arm_q(&w->arm, q);
     sim_arm_qd(&w->arm, qd);
     dGeomID old[3] = {w->arm.link_geom[0], w->arm.link_geom[1], w->arm.marker_geom};
@@ -335,10 +335,10 @@ void sim_world_step(sim_world_t *w, dr_us_t now_us)
 {
     const sim_plant_t *p = &w->plant;
     sim_drv_bank_poll(&w->drv, now_us);
-    double tau[2];
+    double tau[DR_N_JOINTS];
     sim_drv_bank_torque(&w->drv, tau);
     if (p->torque_noise_nm > 0)
-        for (int j = 0; j < 2; j++)
+        for (int j = 0; j < DR_N_JOINTS; j++)
             if (tau[j] != 0)
                 tau[j] += p->torque_noise_nm * sim_rng_normal(&w->rng);
     w->tau_nm[0] = tau[0];
@@ -361,7 +361,7 @@ void sim_world_step(sim_world_t *w, dr_us_t now_us)
         sim_world_truth(w, &t);
         sim_truth_row(w->cfg.truth_csv, &t);
     }
-    double q[2], qd[2];
+    double q[DR_N_JOINTS], qd[DR_N_JOINTS];
     sim_arm_q(&w->arm, q);
     sim_arm_qd(&w->arm, qd);
     sim_drv_bank_publish(&w->drv, now_us + w->dt_us, q, qd);

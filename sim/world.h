@@ -14,7 +14,8 @@
  * The head is the antagonist head with its log-polar camera, or (cfg.head_model) an ideal head
  * that fixates the ground truth with noise (sim/head.h). Fixations go to cfg.on_fixation
  * (doubles; the caller converts them to hal_fixation_t with sim_fixation_to_hal or to LCM
- * devreach_fixation_t with sim/lcm_conv.h). Reaches (sim_reach_t) go to cfg.on_reach and to cfg.reach_csv.
+ * devreach_fixation_t with sim/lcm_conv.h). Reaches (sim_reach_t) go to cfg.on_reach and to
+ * cfg.reach_csv.
  * The world is deterministic for a seed: own PRNG, its own step counter for all internal
  * timing, no time of day. Storage: the caller's sim_world_t (no heap besides ODE's). */
 #ifndef SIM_WORLD_H
@@ -84,7 +85,7 @@ typedef struct {
     uint32_t dt_us;
     uint32_t cam_every, truth_every; /* in steps (0: never) */
     uint32_t fix_seq;
-    double tau_nm[2];          /* torques applied at the last step */
+    double tau_nm[DR_N_JOINTS];          /* torques applied at the last step */
     sim_reach_t reach[SIM_REACH_KEEP];
     int n_reach;               /* reaches recorded in this scenario */
     double err_sum_mm, err_sq_mm2;

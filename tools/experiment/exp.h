@@ -32,6 +32,8 @@
 #include <stdint.h>
 #include <stdio.h>
 
+#include "common/dims.h"
+
 #define EXP_MAX_CHECKPOINTS 32
 #define EXP_MAX_SEEDS 64
 #define EXP_N_TARGETS 3
@@ -182,7 +184,7 @@ typedef struct {
 /* The plant's description as the results file reports it (filled from the sim's plant). */
 typedef struct {
     char file[EXP_PATH_MAX];                  /* "" default */
-    double link_mm[2];
+    double link_mm[DR_N_JOINTS];
     double head_mm[3];
     exp_xy_t rest_mm;
     exp_xy_t targets_mm[EXP_N_TARGETS];

@@ -23,8 +23,8 @@ typedef enum {
 /* One finished reach, ground truth measured when the firmware asked for the HAND gaze. */
 typedef struct {
     int target;           /* 0..2 evaluation target, -1 a training target */
-    double target_mm[2];
-    double hand_mm[2];
+    double target_mm[DR_N_PLANE];
+    double hand_mm[DR_N_PLANE];
     double error_mm;      /* |hand - target| */
     int settled;          /* the reach settled (0: the settle timeout ended it) */
     int updated;          /* the map was updated (training) */
@@ -34,11 +34,11 @@ typedef struct {
 /* One sample of the ground truth and of the firmware's command, for the trajectory plots. */
 typedef struct {
     double t_s;
-    double q_rad[2];      /* joint angles (truth) */
-    double qv_rad[2];     /* virtual trajectory: the equilibrium of C_t (Eq. 12) */
-    double hand_mm[2];
-    double tau_nm[2];     /* commanded torques */
-    double target_mm[2];  /* the current target's centre */
+    double q_rad[DR_N_JOINTS];      /* joint angles (truth) */
+    double qv_rad[DR_N_JOINTS];     /* virtual trajectory: the equilibrium of C_t (Eq. 12) */
+    double hand_mm[DR_N_PLANE];
+    double tau_nm[DR_N_JOINTS];     /* commanded torques */
+    double target_mm[DR_N_PLANE];  /* the current target's centre */
     int phase;            /* dr_phase_t */
 } exp_sample_t;
 

@@ -258,7 +258,7 @@ int exp_run_can(const exp_opts_t *o, exp_run_t *r)
     }
     for (int k = 0; k < 3; k++)
         r->plant.head_mm[k] = plant.head_mm[k];
-    double xy[2];
+    double xy[DR_N_PLANE];
     sim_plant_fk(xy, NULL, &plant, plant.q_rest_rad);
     r->plant.rest_mm.x_mm = xy[0];
     r->plant.rest_mm.y_mm = xy[1];

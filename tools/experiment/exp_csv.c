@@ -37,13 +37,13 @@ int exp_write_map_csv(const char *path, const dr_map_t *map, const dr_map_cfg_t 
 }
 
 /* F = J^-T tau with J the hand Jacobian (m/rad) by central differences of sim_plant_fk. */
-static int force_from_torque(double F[2], const sim_plant_t *p, const double q[2],
-                             const double tau[2])
+static int force_from_torque(double F[2], const sim_plant_t *p, const double q[DR_N_JOINTS],
+                             const double tau[DR_N_JOINTS])
 {
     double J[2][2];
     const double h = 1e-6;
     for (int k = 0; k < 2; k++) {
-        double qa[2] = {q[0], q[1]}, qb[2] = {q[0], q[1]}, xa[2], xb[2];
+        double qa[2] = {q[0], q[1]}, qb[2] = {q[0], q[1]}, xa[DR_N_PLANE], xb[DR_N_PLANE];
         qa[k] += h;
         qb[k] -= h;
         sim_plant_fk(xa, NULL, p, qa);
@@ -75,7 +75,7 @@ int exp_write_basis_csv(const char *path, const dr_core_cfg_t *cfg, const sim_pl
         c[j] = DR_ACT_Q16_ONE;
         dr_rad_q16_t eq[DR_N_JOINTS] = {0, 0};
         dr_field_equilibrium(eq, &cfg->field, c);
-        double eqd[2] = {sim_q16_to_d(eq[0]), sim_q16_to_d(eq[1])}, eqx[2];
+        double eqd[2] = {sim_q16_to_d(eq[0]), sim_q16_to_d(eq[1])}, eqx[DR_N_PLANE];
         sim_plant_fk(eqx, NULL, p, eqd);
         for (int a = 0; a < n; a++) {
             for (int b = 0; b < n; b++) {
@@ -84,7 +84,7 @@ int exp_write_basis_csv(const char *path, const dr_core_cfg_t *cfg, const sim_pl
                 dr_rad_q16_t qq[DR_N_JOINTS] = {sim_q16(q[0]), sim_q16(q[1])};
                 dr_nm_q16_t tq[DR_N_JOINTS];
                 dr_field_torque(tq, &cfg->field, c, qq, NULL);
-                double tau[2] = {sim_q16_to_d(tq[0]), sim_q16_to_d(tq[1])}, x[2], F[2];
+                double tau[2] = {sim_q16_to_d(tq[0]), sim_q16_to_d(tq[1])}, x[DR_N_PLANE], F[2];
                 sim_plant_fk(x, NULL, p, q);
                 fprintf(f, "%d,%.5f,%.5f,%.5f,%.5f,%.2f,%.2f", j + 1, q[0], q[1], tau[0], tau[1],
                         x[0], x[1]);

@@ -7,7 +7,7 @@
 #include "tools/experiment/exp_fit.h"
 
 /* Direction d(q) scaled by s, clamped to [0, 1]. */
-static void c_at(dr_act_q16_t c[DR_N_PRIMS], const dr_field_cfg_t *fc, const double q[2],
+static void c_at(dr_act_q16_t c[DR_N_PRIMS], const dr_field_cfg_t *fc, const double q[DR_N_JOINTS],
                  double s)
 {
     dr_rad_q16_t qq[DR_N_JOINTS] = {sim_q16(q[0]), sim_q16(q[1])};
@@ -93,7 +93,7 @@ int exp_fit_cfg_to_plant(dr_core_cfg_t *cfg, const sim_plant_t *p)
     for (int k = 0; k < nr; k++) {
         double th = p->train_angle_rad[0] +
                     (p->train_angle_rad[1] - p->train_angle_rad[0]) * (2 * k + 1) / 6.0;
-        double xy[2] = {r * cos(th), r * sin(th)}, q[2];
+        double xy[2] = {r * cos(th), r * sin(th)}, q[DR_N_JOINTS];
         if (sim_plant_ik(q, p, xy, 0.05) != 0 && sim_plant_ik(q, p, xy, 0.0) != 0)
             continue;
         double xyz[3] = {xy[0], xy[1], p->target_height_mm}, pan, tilt;

@@ -20,7 +20,7 @@ int exp_oracle_fill(dr_map_t *map, const dr_core_cfg_t *cfg, const sim_plant_t *
     for (int idx = 0; idx < cells; idx++) {
         dr_rad_q16_t pq, tq;
         dr_map_cell_center(&pq, &tq, m, (uint16_t)idx);
-        double xy[2], q[2];
+        double xy[DR_N_PLANE], q[DR_N_JOINTS];
         if (sim_head_point(xy, plant, sim_q16_to_d(pq), sim_q16_to_d(tq),
                            plant->target_height_mm) != 0)
             continue;

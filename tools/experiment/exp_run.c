@@ -90,13 +90,13 @@ static int run_scenario(ctx_t *c, exp_backend_t *be, exp_sc_t sc, int n, rec_fn 
                             traj_target = k;
                 }
                 if (traj_target >= 0) {
-                    double xv[2];
+                    double xv[DR_N_PLANE];
                     sim_plant_fk(xv, NULL, &c->plant, s.qv_rad);
                     /* force at the hand: F = J^-T tau, J by differences of the kinematics */
                     double J[2][2], F[2] = {NAN, NAN};
                     for (int k = 0; k < 2; k++) {
                         double qa[2] = {s.q_rad[0], s.q_rad[1]}, qb[2] = {s.q_rad[0], s.q_rad[1]};
-                        double xa[2], xb[2];
+                        double xa[DR_N_PLANE], xb[DR_N_PLANE];
                         qa[k] += 1e-6;
                         qb[k] -= 1e-6;
                         sim_plant_fk(xa, NULL, &c->plant, qa);
@@ -392,7 +392,7 @@ static void fill_plant_info(exp_plant_info_t *pi, const exp_opts_t *o, const sim
     }
     for (int k = 0; k < 3; k++)
         pi->head_mm[k] = p->head_mm[k];
-    double xy[2];
+    double xy[DR_N_PLANE];
     sim_plant_fk(xy, NULL, p, p->q_rest_rad);
     pi->rest_mm.x_mm = xy[0];
     pi->rest_mm.y_mm = xy[1];
