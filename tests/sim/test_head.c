@@ -30,15 +30,21 @@ static double wait_fix(sim_world_t *w, double max_s)
 
 static sim_world_t w; /* large: static */
 
+/* The default world on evaluate:2 with its fixations to on_fix. */
+static void eval_cfg(sim_world_cfg_t *cfg)
+{
+    sim_world_cfg_default(cfg);
+    cfg->scenario.kind = SIM_SCEN_EVALUATE;
+    cfg->scenario.count = 2;
+    cfg->on_fixation = on_fix;
+}
+
 /* TARGET: each calibrated target twice, the published angles point at its centre; HAND:
  * the reach is recorded, then the marker is fixated. */
 static void fixates_targets_and_hand(void)
 {
     sim_world_cfg_t cfg;
-    sim_world_cfg_default(&cfg);
-    cfg.scenario.kind = SIM_SCEN_EVALUATE;
-    cfg.scenario.count = 2;
-    cfg.on_fixation = on_fix;
+    eval_cfg(&cfg);
     char err[256];
     CHECK_EQ(sim_world_init(&w, &cfg, err, sizeof err), 0);
     const sim_plant_t *p = &w.plant;
@@ -97,10 +103,7 @@ static void hand_out_of_view_times_out(void)
 {
     sim_world_cfg_t cfg;
     char err[256];
-    sim_world_cfg_default(&cfg);
-    cfg.scenario.kind = SIM_SCEN_EVALUATE;
-    cfg.scenario.count = 2;
-    cfg.on_fixation = on_fix;
+    eval_cfg(&cfg);
     cfg.plant.fov_deg = 16;
     cfg.plant.fovea_deg = 1;
     cfg.plant.pan_range_rad[0] = 0.6;
@@ -157,10 +160,7 @@ static void ideal_head(void)
 {
     sim_world_cfg_t cfg;
     char err[256];
-    sim_world_cfg_default(&cfg);
-    cfg.scenario.kind = SIM_SCEN_EVALUATE;
-    cfg.scenario.count = 2;
-    cfg.on_fixation = on_fix;
+    eval_cfg(&cfg);
     cfg.head_model = SIM_HEAD_MODEL_IDEAL;
     n_fix = 0;
     CHECK_EQ(sim_world_init(&w, &cfg, err, sizeof err), 0);

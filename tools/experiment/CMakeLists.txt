@@ -1,8 +1,10 @@
 # tools/experiment: devreach-experiment, the developmental reaching experiment end to end
 # (paper section 3): firmware core + dr_app on hal/inproc, the simulator as a library, lockstep.
-#   dr_experiment_base  flags, learner config, statistics, JSON, results.json / table.md writers
-#   dr_experiment       the lockstep run and the oracle (needs dr_core, dr_app, dr_hal_inproc,
-#                       dr_sim; dr_hal_linux for --lcm's conversions, exp_lcm.c)
+#   dr_experiment_base  flags (dr_opt), learner config, statistics, JSON, results.json /
+#                       table.md writers
+#   dr_experiment       the protocol driver, the one loop (exp_stack), the oracle, the config fit,
+#                       the CSVs, --can, --lcm (needs dr_core, dr_app, dr_hal_inproc, dr_sim,
+#                       dr_sim_lcm; dr_hal_linux for --lcm's conversions, exp_lcm.c)
 #   devreach-experiment the executable (tools/devreach experiment runs its release build)
 # report.py (in .venv) draws the PNGs from the CSVs the run writes; validate.py checks
 # results.json against results.schema.json (SCHEMA.md documents it).

@@ -13,17 +13,22 @@
  * evaluated like the learned maps.
  *
  * Modules (prefix exp_):
- *   exp_cli.c      flags -> exp_opts_t, --help
+ *   exp_cli.c      flags -> exp_opts_t, --help (sim/opt.h's scanner)
  *   exp_cfg.c      --map-config key=value parser, --change-body parser, list parsers
  *   exp_stats.c    mean / s.d. accumulators
  *   exp_json.c     a small JSON writer
  *   exp_out.c      results.json, table.md, CSVs
- *   exp_run.c      the lockstep experiment (firmware core + dr_app + hal/inproc + dr_sim)
- *   exp_oracle.c   the oracle map from ground-truth IK
+ *   exp_run.c      the protocol driver: phases, checkpoints, seeds, learners on one loop
+ *   exp_oracle.c   the oracle map from ground-truth IK (exp_oracle.h)
+ *   exp_fit.c      the plant loaded, the firmware's configuration fitted to it (exp_fit.h)
+ *   exp_learner.c  a learner's settings into the firmware's configuration (exp_learner.h)
+ *   exp_csv.c      the map and basis-field CSVs (exp_csv.h)
+ *   exp_can.c      --can: devreach-fw and devreach-sim as two processes (exp_can.h)
  *   exp_progress.c the progress bar on stderr
  *   exp_lcm.c      --lcm: every devreach channel published on LCM while the run goes on
- *   exp_stack.c    the default world: dr_app on hal/inproc + dr_sim in lockstep (exp_backend.h;
- *                  exp_stack.h for the fault tests: hooks, extra bus nodes, the bus and app)
+ *   exp_stack.c    the one loop: dr_app on hal/inproc + sim_world in lockstep, the world's
+ *                  retina head or (--direct) its ideal head (exp_backend.h; exp_stack.h for
+ *                  the fault tests: hooks, extra bus nodes, the bus and app)
  *   main.c         devreach-experiment */
 #ifndef EXP_H
 #define EXP_H

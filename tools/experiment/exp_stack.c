@@ -7,8 +7,8 @@
  *   dr_app_poll -> (a full set of encoder estimates) dr_app_tick -> its gaze requests to
  *   sim_world_gaze_request -> sim_world_step -> time += dt.
  *
- * Fixations come from the simulated head through hal/inproc's fixation queue (doubles ->
- * Q15.16 here, as the LCM port does); the firmware's telemetry (gaze requests, trials) goes to
+ * Fixations come from the simulated head (its camera, or with --direct the ideal head) through
+ * hal/inproc's fixation queue (sim_fixation_to_hal: doubles -> Q15.16, confidence clamped); the firmware's telemetry (gaze requests, trials) goes to
  * hal/inproc's telemetry sink. The ground truth of each reach is the world's sim_reach_t; the
  * firmware sees none of it.
  *
