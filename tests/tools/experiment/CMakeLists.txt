@@ -3,6 +3,7 @@
 #   test_exp_cfg         (unit) learner configuration and body-change specs (exp_cfg.c)
 #   test_exp_stats       (unit) the statistics (exp_stats.c)
 #   test_exp_json        (unit) the JSON writer
+#   test_exp_out         (unit) results.json and table.md of a made-up run
 #   test_exp_oracle      (unit) the oracle map: filled cells' equilibria reach their points
 #   test_exp_fit         (unit) the configuration fitted to the plant, the plant loaded
 #   test_exp_learner     (unit) a learner's settings in the firmware's configuration
@@ -18,6 +19,8 @@ dr_add_test(NAME test_exp_cfg SOURCES test_exp_cfg.c LABELS unit LIBS dr_experim
 target_compile_definitions(test_exp_cfg PRIVATE DR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 dr_add_test(NAME test_exp_cli SOURCES test_exp_cli.c LABELS unit LIBS dr_experiment_base)
 dr_add_test(NAME test_exp_stats SOURCES test_exp_stats.c LABELS unit LIBS dr_experiment_base)
+dr_add_test(NAME test_exp_out SOURCES test_exp_out.c LABELS unit LIBS dr_experiment_base)
+target_compile_definitions(test_exp_out PRIVATE _DEFAULT_SOURCE)
 dr_add_test(NAME test_exp_json SOURCES test_exp_json.c LABELS unit LIBS dr_experiment_base)
 if(TARGET dr_experiment)
   foreach(t oracle fit learner csv)
