@@ -8,7 +8,7 @@
 
 #include <stdint.h>
 
-/* x (in its unit) as Q15.16: round(x * 65536), halves away from -inf (floor(x * 65536 + 0.5)),
+/* x (in its unit) as Q15.16: round(x * 65536), halves towards +inf (floor(x * 65536 + 0.5)),
  * saturated to int32 (NaN: 0). */
 int32_t sim_q16(double x);
 
