@@ -23,20 +23,33 @@
 
 typedef enum { SIM_HEAD_IDLE = 0, SIM_HEAD_SEEK = 1, SIM_HEAD_TRACK = 2 } sim_head_mode_t;
 
+/* How the world's head finds what it is asked to look at (sim_world_cfg_t.head_model):
+ *   RETINA  the antagonist head above with its log-polar camera and gaze loop (the default);
+ *   IDEAL   no camera: a fixation is the ground-truth head angles towards the target's top or
+ *           the hand marker's top (sim_head_angles) plus uniform noise of +-head.fix_error_deg
+ *           per axis (sim_head_ideal_angles), published SIM_HEAD_IDEAL_SACCADE_US after the
+ *           gaze request (while tracking: every 1 / head.track_rate_hz, the target's position
+ *           SIM_HEAD_IDEAL_TRACK_DELAY_US old), confidence 1. A diagnostic of the learner
+ *           alone (devreach-experiment --direct). */
+typedef enum { SIM_HEAD_MODEL_RETINA = 0, SIM_HEAD_MODEL_IDEAL = 1 } sim_head_model_t;
+
+#define SIM_HEAD_IDEAL_SACCADE_US 150000u   /* gaze request -> fixation (us) */
+#define SIM_HEAD_IDEAL_TRACK_DELAY_US 20000u /* tracking: position -> fixation (us) */
+
 #define SIM_HEAD_SEARCH_MAX 128
 
 typedef struct {
     const sim_plant_t *p;
-    double q[2];         /* pan, tilt (rad) */
-    double qd[2];        /* their speeds (rad/s) */
-    double a[2];         /* agonist activation per axis [0, 1]; the antagonist has 1 - a */
+    double q[DR_N_HEAD_AXES];         /* pan, tilt (rad) */
+    double qd[DR_N_HEAD_AXES];        /* their speeds (rad/s) */
+    double a[DR_N_HEAD_AXES]; /* agonist activation per axis [0, 1]; the antagonist has 1 - a */
     int mode;            /* sim_head_mode_t */
     int cls;             /* colour looked for (SIM_CLS_GREEN, SIM_CLS_RED) */
     int kind;            /* fixation kind to publish (0 TARGET, 1 HAND) */
     double t_start_s;    /* when the gaze request came */
     double t_pub_s;      /* last fixation published (tracking) */
     double err_deg;      /* last image error (deg), -1 if the blob was not seen */
-    double search[SIM_HEAD_SEARCH_MAX][2]; /* search postures (pan, tilt) */
+    double search[SIM_HEAD_SEARCH_MAX][DR_N_HEAD_AXES]; /* search postures (pan, tilt) */
     int n_search;
     int search_pos;      /* index in the visiting order, -1: not searching */
     int search_order[SIM_HEAD_SEARCH_MAX];
@@ -48,7 +61,7 @@ typedef struct {
 void sim_head_init(sim_head_t *h, const sim_plant_t *p);
 
 /* Equilibrium point of the antagonist pairs: EP = lo + a (hi - lo) per axis (rad). */
-void sim_head_ep(const sim_head_t *h, double ep_rad[2]);
+void sim_head_ep(const sim_head_t *h, double ep_rad[DR_N_HEAD_AXES]);
 
 /* Advance the head's actuators by dt_s: q += (EP - q)(1 - exp(-dt / tau_s)). */
 void sim_head_step(sim_head_t *h, double dt_s);
@@ -66,5 +79,10 @@ int sim_head_frame(sim_head_t *h, const sim_blob_t *blob, double t_s);
 
 /* Published head angles: the joint angles plus head.angle_noise_deg noise from rng. */
 void sim_head_angles_out(const sim_head_t *h, sim_rng_t *rng, double *pan_rad, double *tilt_rad);
+
+/* Ideal head: the angles towards xyz_mm (sim_head_angles) plus noise uniform in
+ * +-p->fix_error_deg per axis from rng (pan's draw first). */
+void sim_head_ideal_angles(double *pan_rad, double *tilt_rad, const sim_plant_t *p,
+                           const double xyz_mm[3], sim_rng_t *rng);
 
 #endif

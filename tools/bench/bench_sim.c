@@ -7,7 +7,7 @@
  *               MuJoCo (tools/bench/mujoco_peer.py, PyPI mujoco), beside devreach's cost per
  *               step with its drivers and CAN frames
  *   world:      the same plus head, camera (log-polar retina while a gaze is active), scenario
- *               and ground truth, with a scripted stand-in for the firmware (tests/sim/oracle.c)
+ *               and ground truth, with a scripted stand-in for the firmware (tests/sim/scripted_fw.c)
  *               running the evaluation scenario; with the reference camera (ODE rays) and with
  *               the analytic one
  *   camera:     one retina frame alone, both renderers on the same poses, interleaved
@@ -24,7 +24,7 @@
 #include <string.h>
 #include <time.h>
 
-#include "oracle.h"
+#include "scripted_fw.h"
 #include "sim/world.h"
 
 static double wall_s(void)
@@ -138,12 +138,12 @@ static int g_n_replay;
 static world_fig_t bench_world(double sim_s, int renderer)
 {
     static sim_world_t w;
-    static oracle_t o;
+    static scripted_fw_t o;
     sim_world_cfg_t cfg;
     sim_world_cfg_default(&cfg);
     cfg.scenario.kind = SIM_SCEN_EVALUATE;
     cfg.scenario.count = 1000;
-    cfg.on_fixation = oracle_on_fixation;
+    cfg.on_fixation = scripted_fw_on_fixation;
     cfg.fix_ctx = &o;
     char err[256];
     sim_retina_set_default_renderer(renderer);
@@ -151,13 +151,13 @@ static world_fig_t bench_world(double sim_s, int renderer)
         fprintf(stderr, "%s\n", err);
         exit(1);
     }
-    oracle_init(&o, &w, sim_world_host_can(&w));
+    scripted_fw_init(&o, &w, sim_world_host_can(&w));
     uint64_t n = (uint64_t)(sim_s / w.plant.dt_s);
     double t0 = wall_s(), c0 = cpu_s();
     dr_us_t now = 0;
     unsigned long frames = 0;
     for (uint64_t k = 0; k < n && !sim_world_done(&w); k++) {
-        oracle_tick(&o, now);
+        scripted_fw_tick(&o, now);
         sim_world_step(&w, now);
         now += sim_world_dt_us(&w);
         if (w.frames != frames && renderer == SIM_RETINA_ANALYTIC && g_n_replay < MAX_REPLAY) {
@@ -176,8 +176,8 @@ static world_fig_t bench_world(double sim_s, int renderer)
     sim_world_error_stats(&w, &mean, &sd);
     world_fig_t fig = {now * 1e-6 / dt, now * 1e-6 / dc};
     printf("world (%s camera): %.0f s simulated in %.3f s wall (%.3f s CPU): %.0f x real time by "
-           "the wall clock, %.0f x by CPU time (%lu camera frames, %d reaches, oracle error %.1f "
-           "+- %.1f mm; includes the oracle's own time)\n",
+           "the wall clock, %.0f x by CPU time (%lu camera frames, %d reaches, scripted firmware error %.1f "
+           "+- %.1f mm; includes the scripted firmware's own time)\n",
            renderer == SIM_RETINA_ODE ? "reference" : "analytic", now * 1e-6, dt, dc,
            fig.wall_rtf, fig.cpu_rtf, w.frames, sim_world_n_reaches(&w), mean, sd);
     sim_world_free(&w);

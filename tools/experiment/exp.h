@@ -13,17 +13,22 @@
  * evaluated like the learned maps.
  *
  * Modules (prefix exp_):
- *   exp_cli.c      flags -> exp_opts_t, --help
+ *   exp_cli.c      flags -> exp_opts_t, --help (sim/opt.h's scanner)
  *   exp_cfg.c      --map-config key=value parser, --change-body parser, list parsers
  *   exp_stats.c    mean / s.d. accumulators
  *   exp_json.c     a small JSON writer
  *   exp_out.c      results.json, table.md, CSVs
- *   exp_run.c      the lockstep experiment (firmware core + dr_app + hal/inproc + dr_sim)
- *   exp_oracle.c   the oracle map from ground-truth IK
+ *   exp_run.c      the protocol driver: phases, checkpoints, seeds, learners on one loop
+ *   exp_oracle.c   the oracle map from ground-truth IK (exp_oracle.h)
+ *   exp_fit.c      the plant loaded, the firmware's configuration fitted to it (exp_fit.h)
+ *   exp_learner.c  a learner's settings into the firmware's configuration (exp_learner.h)
+ *   exp_csv.c      the map and basis-field CSVs (exp_csv.h)
+ *   exp_can.c      --can: devreach-fw and devreach-sim as two processes (exp_can.h)
  *   exp_progress.c the progress bar on stderr
  *   exp_lcm.c      --lcm: every devreach channel published on LCM while the run goes on
- *   exp_stack.c    the default world: dr_app on hal/inproc + dr_sim in lockstep (exp_backend.h;
- *                  exp_stack.h for the fault tests: hooks, extra bus nodes, the bus and app)
+ *   exp_stack.c    the one loop: dr_app on hal/inproc + sim_world in lockstep, the world's
+ *                  retina head or (--direct) its ideal head (exp_backend.h; exp_stack.h for
+ *                  the fault tests: hooks, extra bus nodes, the bus and app)
  *   main.c         devreach-experiment */
 #ifndef EXP_H
 #define EXP_H
@@ -31,6 +36,8 @@
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
+
+#include "common/dims.h"
 
 #define EXP_MAX_CHECKPOINTS 32
 #define EXP_MAX_SEEDS 64
@@ -90,7 +97,7 @@ typedef struct {
     int track;                                /* Fig. 13 tracking runs (1) */
     int progress;                             /* progress bar on stderr (1 if a tty) */
     int quiet;
-    int direct;                               /* --direct: core on the ODE arm, ideal head */
+    int direct;                               /* --direct: the world's ideal head */
     exp_change_t change;
     char can_iface[64];                       /* --can IFACE: two processes */
     char lcm_url[256];                        /* --lcm URL (--can's default without it) */
@@ -182,7 +189,7 @@ typedef struct {
 /* The plant's description as the results file reports it (filled from the sim's plant). */
 typedef struct {
     char file[EXP_PATH_MAX];                  /* "" default */
-    double link_mm[2];
+    double link_mm[DR_N_JOINTS];
     double head_mm[3];
     exp_xy_t rest_mm;
     exp_xy_t targets_mm[EXP_N_TARGETS];

@@ -24,7 +24,10 @@
 
 #include "firmware/persist.h"
 #include "hal/inproc/storage_mem.h"
-#include "tools/experiment/exp_fw.h"
+#include "sim/conv.h"
+#include "tools/experiment/exp_can.h"
+#include "tools/experiment/exp_fit.h"
+#include "tools/experiment/exp_learner.h"
 
 #ifndef PF_CAN
 #define PF_CAN 29
@@ -255,7 +258,7 @@ int exp_run_can(const exp_opts_t *o, exp_run_t *r)
     }
     for (int k = 0; k < 3; k++)
         r->plant.head_mm[k] = plant.head_mm[k];
-    double xy[2];
+    double xy[DR_N_PLANE];
     sim_plant_fk(xy, NULL, &plant, plant.q_rest_rad);
     r->plant.rest_mm.x_mm = xy[0];
     r->plant.rest_mm.y_mm = xy[1];

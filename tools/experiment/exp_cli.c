@@ -3,6 +3,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "sim/opt.h"
 #include "tools/experiment/exp.h"
 
 #ifndef DR_SOURCE_DIR
@@ -56,8 +57,8 @@ void exp_cli_usage(FILE *f, const char *prog)
             "  --python PATH         interpreter for report.py (default .venv/bin/python)\n"
             "  --no-progress         no progress bar on stderr\n"
             "  --quiet               print nothing but errors\n"
-            "  --direct              diagnostic: the firmware core stepped directly on the ODE\n"
-            "                        arm with an ideal head (no CAN, no camera); fast\n"
+            "  --direct              diagnostic: the simulator's ideal head (ground-truth head\n"
+            "                        angles + fixation noise, no camera); fast\n"
             "Monitoring:\n"
             "  --lcm URL             publish every devreach channel on LCM while the experiment\n"
             "                        runs, e.g. --lcm 'udpm://239.255.76.67:7667?ttl=0', then\n"
@@ -67,7 +68,7 @@ void exp_cli_usage(FILE *f, const char *prog)
             "                        ground truth, 50 Hz). Off by default. utime is simulated time\n"
             "                        (us, growing over the run); lockstep runs faster than real\n"
             "                        time, which monitors and logs take fine; the results do not\n"
-            "                        change. Not with --direct.\n"
+            "                        change.\n"
             "Two processes:\n"
             "  --can IFACE           run devreach-fw and devreach-sim as two processes over\n"
             "                        SocketCAN IFACE (e.g. vcan0) and LCM udpm; they publish on\n"
@@ -131,38 +132,20 @@ int exp_cli_parse(exp_opts_t *o, int argc, char **argv, FILE *err)
     int ck[EXP_MAX_CHECKPOINTS];
     int nck = 0;
     int paper_flag = 0;
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i];
+    sim_opt_t op;
+    sim_opt_init(&op, argc, argv, prog, err);
+    while (sim_opt_next(&op)) {
         const char *v = NULL;
-        char flag[64];
-        /* --flag=value or --flag value */
-        const char *eq = strncmp(a, "--", 2) == 0 ? strchr(a, '=') : NULL;
-        if (eq) {
-            size_t n = (size_t)(eq - a);
-            if (n >= sizeof flag)
-                n = sizeof flag - 1;
-            memcpy(flag, a, n);
-            flag[n] = '\0';
-            v = eq + 1;
-        } else {
-            snprintf(flag, sizeof flag, "%s", a);
-        }
+        const char *flag = op.flag;
 #define NEED_VALUE()                                                                               \
     do {                                                                                           \
-        if (!v) {                                                                                  \
-            if (i + 1 >= argc) {                                                                   \
-                fprintf(err, "%s: %s needs a value (try --help)\n", prog, flag);                   \
-                return -1;                                                                         \
-            }                                                                                      \
-            v = argv[++i];                                                                         \
-        }                                                                                          \
+        if (sim_opt_value(&op, &v) != 0)                                                           \
+            return -1;                                                                             \
     } while (0)
 #define NO_VALUE()                                                                                 \
     do {                                                                                           \
-        if (v) {                                                                                   \
-            fprintf(err, "%s: %s takes no value\n", prog, flag);                                   \
+        if (sim_opt_no_value(&op) != 0)                                                            \
             return -1;                                                                             \
-        }                                                                                          \
     } while (0)
         if (strcmp(flag, "-h") == 0 || strcmp(flag, "--help") == 0) {
             exp_cli_usage(stdout, prog);
@@ -290,8 +273,7 @@ int exp_cli_parse(exp_opts_t *o, int argc, char **argv, FILE *err)
                 return -1;
             o->lcm_publish = 1;
         } else {
-            fprintf(err, "%s: unknown flag '%s' (try --help)\n", prog, a);
-            return -1;
+            return sim_opt_unknown(&op);
         }
 #undef NEED_VALUE
 #undef NO_VALUE
@@ -299,12 +281,6 @@ int exp_cli_parse(exp_opts_t *o, int argc, char **argv, FILE *err)
     (void)paper_flag;
     if (o->can_iface[0])
         o->lcm_publish = 0; /* the two processes publish on it themselves */
-    else if (o->lcm_publish && o->direct) {
-        fprintf(err, "%s: --lcm publishes the full stack's telemetry: not with --direct (no "
-                     "firmware application, no head)\n",
-                prog);
-        return -1;
-    }
 
     /* Checkpoints and trials. */
     if (!have_ck) {
