@@ -5,6 +5,7 @@ add_library(dr_core STATIC
   ${CMAKE_CURRENT_LIST_DIR}/crc32.c
   ${CMAKE_CURRENT_LIST_DIR}/field.c
   ${CMAKE_CURRENT_LIST_DIR}/learn.c
+  ${CMAKE_CURRENT_LIST_DIR}/learn_rule.c
   ${CMAKE_CURRENT_LIST_DIR}/map.c
   ${CMAKE_CURRENT_LIST_DIR}/persist.c
   ${CMAKE_CURRENT_LIST_DIR}/prng.c

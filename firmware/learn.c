@@ -5,15 +5,17 @@
 
 /* Head postures (rad) and arm postures (rad) of the default ATNR reflexes, and the rest
  * posture: see learn.h. */
-static const dr_rad_q16_t k_reflex_head[3][2] = {
+#define LEARN_N_REFLEX_DEFAULT 3
+static const dr_rad_q16_t k_reflex_head[LEARN_N_REFLEX_DEFAULT][DR_N_HEAD_AXES] = {
     {DR_Q16_RATIO(278, 1000), DR_Q16_RATIO(-833, 1000)},
     {DR_Q16_RATIO(664, 1000), DR_Q16_RATIO(-854, 1000)},
     {DR_Q16_RATIO(1026, 1000), DR_Q16_RATIO(-803, 1000)}};
-static const dr_rad_q16_t k_reflex_arm[3][2] = {
+static const dr_rad_q16_t k_reflex_arm[LEARN_N_REFLEX_DEFAULT][DR_N_JOINTS] = {
     {DR_Q16_RATIO(-641, 1000), DR_Q16_RATIO(1838, 1000)},
     {DR_Q16_RATIO(-286, 1000), DR_Q16_RATIO(1900, 1000)},
     {DR_Q16_RATIO(154, 1000), DR_Q16_RATIO(1744, 1000)}};
-static const dr_rad_q16_t k_rest_arm[2] = {DR_Q16_RATIO(-1231, 1000), DR_Q16_RATIO(2462, 1000)};
+static const dr_rad_q16_t k_rest_arm[DR_N_JOINTS] = {DR_Q16_RATIO(-1231, 1000),
+                                                    DR_Q16_RATIO(2462, 1000)};
 
 /* Timings of learn.h; c_rest and reflexes from dr_field_direction (inverse of Eq. 12). */
 void dr_learn_cfg_default(dr_learn_cfg_t *cfg, const dr_field_cfg_t *fcfg)
@@ -29,13 +31,13 @@ void dr_learn_cfg_default(dr_learn_cfg_t *cfg, const dr_field_cfg_t *fcfg)
     cfg->hand_timeout_us = 1000000u;
     cfg->target_rerequest_us = 0u;
     cfg->min_confidence = 0;
-    cfg->n_reflex = 3;
+    cfg->n_reflex = LEARN_N_REFLEX_DEFAULT;
     cfg->reflex_visits = 1;
     if (dr_field_direction(cfg->c_rest, fcfg, k_rest_arm) != 0)
         for (int m = 0; m < DR_N_PRIMS; m++)
             cfg->c_rest[m] = DR_Q16_ONE / DR_N_PRIMS;
     for (int k = 0; k < DR_MAX_REFLEX; k++) {
-        int kk = k < 3 ? k : 2;
+        int kk = k < LEARN_N_REFLEX_DEFAULT ? k : LEARN_N_REFLEX_DEFAULT - 1;
         cfg->reflex_pan[k] = k_reflex_head[kk][0];
         cfg->reflex_tilt[k] = k_reflex_head[kk][1];
         if (dr_field_direction(cfg->reflex_c[k], fcfg, k_reflex_arm[kk]) != 0)
@@ -126,7 +128,7 @@ void dr_learn_init(dr_learn_t *l, const dr_learn_cfg_t *cfg, dr_map_t *map,
     l->fix.rej_range = l->fix.rej_confidence = 0;
     l->job_kind = DR_LEARN_JOB_NONE;
     l->job_fresh = 0;
-    l->job.stage = DR_MAP_JOB_IDLE;
+    l->job.read.stage = DR_MAP_JOB_IDLE;
 }
 
 /* Enter a phase at the last tick's time. */
@@ -153,39 +155,6 @@ static inline void learn_issue_c(dr_learn_t *l, dr_ramp_t *ramp, const dr_learn_
         l->c_issued[m] = dr_clamp32(dr_q16_add(f[m], n[m]), 0, DR_ACT_Q16_ONE);
     dr_ramp_start(ramp, l->c_issued, cfg->reach_ramp_steps);
     learn_enter(l, DR_PHASE_REACH);
-}
-
-/* C = f^(q) + n (Eq. 15) for a TARGET fixation (f = c_rest if the read-out fails): at once with
- * the O(1) read-outs; with the local-linear one through a read-out job (REACH at once, C issued
- * by dr_learn_service when the job is done). */
-static void learn_issue(dr_learn_t *l, dr_ramp_t *ramp, const dr_map_t *map, dr_prng_t *prng,
-                        const dr_learn_cfg_t *cfg, const dr_map_cfg_t *mcfg,
-                        const hal_fixation_t *fix, int noisy)
-{
-    l->target_pan = fix->pan;
-    l->target_tilt = fix->tilt;
-    if (mcfg->readout == DR_READOUT_LOCAL_LINEAR) {
-        if (noisy)
-            dr_prng_noise(l->job_noise, prng, cfg->noise_amp);
-        else
-            for (int m = 0; m < DR_N_PRIMS; m++)
-                l->job_noise[m] = 0;
-        dr_map_job_read(&l->job, map, mcfg, fix->pan, fix->tilt);
-        l->job_kind = DR_LEARN_JOB_ISSUE;
-        l->job_fresh = 1;
-        learn_enter(l, DR_PHASE_REACH);
-        return;
-    }
-    dr_act_q16_t f[DR_N_PRIMS], n[DR_N_PRIMS];
-    if (dr_map_read(f, map, mcfg, fix->pan, fix->tilt) < 0)
-        for (int m = 0; m < DR_N_PRIMS; m++)
-            f[m] = cfg->c_rest[m];
-    if (noisy)
-        dr_prng_noise(n, prng, cfg->noise_amp);
-    else
-        for (int m = 0; m < DR_N_PRIMS; m++)
-            n[m] = 0;
-    learn_issue_c(l, ramp, cfg, f, n);
 }
 
 /* Trial record of the reach that just ended (section 3.3 steps 2-5). */
@@ -236,28 +205,64 @@ static void learn_hand_done(dr_learn_t *l, dr_ramp_t *ramp, const dr_learn_cfg_t
     learn_start_return(l, ramp, cfg);
 }
 
-/* One job step; when done, the issue (TARGET) or the end of the HAND fixation. */
+/* The TARGET's read-out job is done: C = f^(q) + n issued (f = c_rest if the read-out failed). */
+static void learn_issue_done(dr_learn_t *l, dr_ramp_t *ramp, const dr_learn_cfg_t *cfg)
+{
+    l->job_kind = DR_LEARN_JOB_NONE;
+    if (l->job.read.rc < 0)
+        for (int m = 0; m < DR_N_PRIMS; m++)
+            l->job.read.c[m] = cfg->c_rest[m];
+    learn_issue_c(l, ramp, cfg, l->job.read.c, l->job_noise);
+}
+
+/* The HAND's update job is done: the end of the HAND fixation hand. */
+static void learn_update_done(dr_learn_t *l, dr_ramp_t *ramp, const dr_learn_cfg_t *cfg,
+                              const dr_map_t *map, const hal_fixation_t *hand)
+{
+    l->job_kind = DR_LEARN_JOB_NONE;
+    learn_hand_done(l, ramp, cfg, map, hand, l->job.update.rc);
+}
+
+/* A job's later steps, one per tick (its first ran in the fixation's tick). */
 void dr_learn_service(dr_learn_t *l, dr_ramp_t *ramp, dr_map_t *map, const dr_learn_cfg_t *cfg,
                       const dr_map_cfg_t *mcfg, dr_us_t now_us)
 {
     if (l->job_kind == DR_LEARN_JOB_NONE)
         return;
     l->now_us = now_us;
-    if (l->job_fresh) { /* started by this tick's fixation: its first step at the next tick */
+    if (l->job_fresh) { /* this tick's fixation already ran a step */
         l->job_fresh = 0;
         return;
     }
-    if (!dr_map_job_step(&l->job, map, mcfg))
+    if (l->job_kind == DR_LEARN_JOB_ISSUE) {
+        if (dr_map_job_step(&l->job.read, map, mcfg))
+            learn_issue_done(l, ramp, cfg);
+    } else if (dr_learn_rule_job_step(&l->job.update, map, mcfg)) {
+        learn_update_done(l, ramp, cfg, map, &l->hand);
+    }
+}
+
+/* C = f^(q) + n (Eq. 15) for a TARGET fixation through a read-out job: its first step now (an
+ * O(1) read-out issues C at once), else REACH at once and C issued when the job is done. */
+static void learn_issue(dr_learn_t *l, dr_ramp_t *ramp, const dr_map_t *map, dr_prng_t *prng,
+                        const dr_learn_cfg_t *cfg, const dr_map_cfg_t *mcfg,
+                        const hal_fixation_t *fix, int noisy)
+{
+    l->target_pan = fix->pan;
+    l->target_tilt = fix->tilt;
+    if (noisy)
+        dr_prng_noise(l->job_noise, prng, cfg->noise_amp);
+    else
+        for (int m = 0; m < DR_N_PRIMS; m++)
+            l->job_noise[m] = 0;
+    dr_map_job_start(&l->job.read, mcfg, fix->pan, fix->tilt, mcfg->readout);
+    if (dr_map_job_step(&l->job.read, map, mcfg)) {
+        learn_issue_done(l, ramp, cfg);
         return;
-    uint8_t kind = l->job_kind;
-    l->job_kind = DR_LEARN_JOB_NONE;
-    if (kind == DR_LEARN_JOB_ISSUE) {
-        if (l->job.rc < 0)
-            for (int m = 0; m < DR_N_PRIMS; m++)
-                l->job.c[m] = cfg->c_rest[m];
-        learn_issue_c(l, ramp, cfg, l->job.c, l->job_noise);
-    } else
-        learn_hand_done(l, ramp, cfg, map, &l->hand, l->job.rc);
+    }
+    l->job_kind = DR_LEARN_JOB_ISSUE;
+    l->job_fresh = 1;
+    learn_enter(l, DR_PHASE_REACH);
 }
 
 /* Validation: kind, order, staleness, confidence, range (counted). */
@@ -314,18 +319,18 @@ int dr_learn_on_fixation(dr_learn_t *l, dr_ramp_t *ramp, dr_map_t *map, dr_prng_
             used = 1;
         }
     } else if (l->phase == DR_PHASE_LOOK_HAND && l->job_kind == DR_LEARN_JOB_NONE) {
-        if (l->mode == DR_MODE_TRAIN && mcfg->spread_gain > 0 &&
-            mcfg->readout == DR_READOUT_LOCAL_LINEAR) {
-            /* the spreading's read-out and the spreading over the next ticks */
-            dr_map_job_update(&l->job, map, mcfg, fix->pan, fix->tilt, l->c_issued);
-            l->job_kind = DR_LEARN_JOB_UPDATE;
-            l->job_fresh = 1;
-            l->hand = *fix;
+        if (l->mode == DR_MODE_TRAIN) {
+            /* Eq. 16 through an update job: its first step now (all of it without spreading) */
+            dr_learn_rule_job_start(&l->job.update, map, mcfg, fix->pan, fix->tilt, l->c_issued);
+            if (dr_learn_rule_job_step(&l->job.update, map, mcfg)) {
+                learn_update_done(l, ramp, cfg, map, fix);
+            } else {
+                l->job_kind = DR_LEARN_JOB_UPDATE;
+                l->job_fresh = 1;
+                l->hand = *fix;
+            }
         } else {
-            int cell = -1;
-            if (l->mode == DR_MODE_TRAIN)
-                cell = dr_map_update(map, mcfg, fix->pan, fix->tilt, l->c_issued);
-            learn_hand_done(l, ramp, cfg, map, fix, cell);
+            learn_hand_done(l, ramp, cfg, map, fix, -1);
         }
         used = 1;
     }

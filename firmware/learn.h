@@ -19,8 +19,9 @@
 #include <stdint.h>
 
 #include "common/dims.h"
-#include "firmware/field.h"
 #include "common/fixed.h"
+#include "firmware/field.h"
+#include "firmware/learn_rule.h"
 #include "firmware/map.h"
 #include "firmware/prng.h"
 #include "firmware/ramp.h"
@@ -90,26 +91,30 @@ typedef struct {
     hal_trial_t trial;
     hal_map_cell_t cell;
     uint8_t job_kind;          /* DR_LEARN_JOB_*: the map job in progress */
-    uint8_t job_fresh;         /* the job was started by this tick's fixation */
+    uint8_t job_fresh;         /* the job's first step ran in this tick's fixation */
     dr_act_q16_t job_noise[DR_N_PRIMS]; /* Eq. 15 noise of the pending issue */
     hal_fixation_t hand;       /* the HAND fixation of a pending update */
-    dr_map_job_t job;          /* local-linear read-out / spreading update over ticks */
+    union {
+        dr_map_job_t read;            /* DR_LEARN_JOB_ISSUE: the TARGET's read-out */
+        dr_learn_rule_job_t update;   /* DR_LEARN_JOB_UPDATE: the HAND's Eq. 16 update */
+    } job;
 } dr_learn_t;
 
-/* Map jobs of the learning loop (dr_learn_service). With the local-linear read-out a TARGET
- * fixation starts a read-out job instead of reading at once: the phase becomes REACH at once,
- * the arm keeps its C until the job is done (a few ticks), then C = f^(q) + n is issued and
- * ramped as usual (settling and its timeout count from then). In track mode a TARGET fixation
- * during the job restarts it. With the local-linear read-out and residual spreading, a HAND
- * fixation starts an update job: LOOK_HAND lasts until the map is updated, then the trial
- * record and the return to rest follow. SAFE and the return to rest cancel a job. A job's
- * first step is at the tick after the fixation's (that tick already pays for the fixation).
- * A read-out job takes ~19 ticks (dr_map_job_step's stages): in track mode, TARGET fixations
- * must come less often than that (under ~50 Hz at 1 kHz), or every one restarts the job and
- * no C is issued. */
+/* Map jobs of the learning loop (dr_learn_service). A TARGET fixation starts a read-out job
+ * (map.h) and an accepted HAND fixation in training an update job (learn_rule.h); the job's
+ * first step runs at once, in the fixation's tick, so an O(1) read-out issues C = f^(q) + n at
+ * once and an update without spreading is done at once. A job that needs more steps (the
+ * local-linear read-out, an update with residual spreading) runs one step per following tick:
+ * for the read-out the phase becomes REACH at once, the arm keeps its C until the job is done
+ * (a few ticks), then C = f^(q) + n is issued and ramped as usual (settling and its timeout
+ * count from then); for the update LOOK_HAND lasts until the map is updated, then the trial
+ * record and the return to rest follow. In track mode a TARGET fixation during the job
+ * restarts it. SAFE and the return to rest cancel a job. A local-linear read-out job takes ~19
+ * ticks (dr_map_job_step's stages): in track mode, TARGET fixations must come less often than
+ * that (under ~50 Hz at 1 kHz), or every one restarts the job and no C is issued. */
 #define DR_LEARN_JOB_NONE 0u
 #define DR_LEARN_JOB_ISSUE 1u  /* the TARGET's read-out */
-#define DR_LEARN_JOB_UPDATE 2u /* the HAND's Eq. 16 update with spreading */
+#define DR_LEARN_JOB_UPDATE 2u /* the HAND's Eq. 16 update */
 
 /* Defaults (see the fields). c_rest and the reflexes come from dr_field_direction of postures
  * in field.h's geometry: rest q = (-1.231, 2.462) rad; reflexes at head (pan, tilt) =

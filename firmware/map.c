@@ -1,4 +1,5 @@
-/* map.c: the motor-motor map (Eqs. 10, 16) and its read-outs. */
+/* map.c: the motor-motor map (Eq. 10): the table, its indexing, the nearest-cell bookkeeping and
+ * the read-out job (the learning rule that writes it, Eq. 16, is learn_rule.c). */
 #include "firmware/map.h"
 
 #include "firmware/core.h"
@@ -44,7 +45,7 @@ int dr_map_cfg_check(const dr_map_cfg_t *cfg)
     if (cfg->readout > DR_READOUT_LOCAL_LINEAR)
         return DR_ECFG_MAP_READOUT;
     if (cfg->lr_floor < 0 || cfg->lr_floor > DR_Q16_ONE || cfg->spread_gain < 0 ||
-        cfg->spread_gain > DR_Q16_ONE || cfg->spread_radius > 4 ||
+        cfg->spread_gain > DR_Q16_ONE || cfg->spread_radius > DR_MAP_SPREAD_MAX_RADIUS ||
         (cfg->spread_gain > 0 && cfg->spread_sigma <= 0))
         return DR_ECFG_MAP_LR;
     return 0;
@@ -59,7 +60,8 @@ void dr_map_reset(dr_map_t *map, const dr_map_cfg_t *cfg)
         for (int j = 0; j < DR_N_PRIMS; j++)
             c->c[j] = 0;
         c->visits = 0;
-        c->gaze[0] = c->gaze[1] = 0;
+        for (int a = 0; a < DR_N_HEAD_AXES; a++)
+            c->gaze[a] = 0;
         c->nearest = DR_MAP_NONE;
     }
     map->n_visited = 0;
@@ -104,6 +106,20 @@ int dr_map_index(const dr_map_cfg_t *cfg, dr_rad_q16_t pan, dr_rad_q16_t tilt)
     if (map_pos(&u, &v, cfg, pan, tilt))
         return DR_EMAP_RANGE;
     return map_axis_index(v, cfg->n_tilt) * cfg->n_pan + map_axis_index(u, cfg->n_pan);
+}
+
+/* The cell of (pan, tilt) and (u - i - 1/2, v - j - 1/2) in Q14 cell widths. */
+int dr_map_locate(dr_map_loc_t *loc, const dr_map_cfg_t *cfg, dr_rad_q16_t pan,
+                  dr_rad_q16_t tilt)
+{
+    int32_t u, v;
+    if (map_pos(&u, &v, cfg, pan, tilt))
+        return DR_EMAP_RANGE;
+    int ip = map_axis_index(u, cfg->n_pan), it = map_axis_index(v, cfg->n_tilt);
+    loc->idx = (uint16_t)(it * cfg->n_pan + ip);
+    loc->gaze[0] = (int16_t)(u - ip * Q14 - MAP_HALF_CELL); /* within +-2^13 */
+    loc->gaze[1] = (int16_t)(v - it * Q14 - MAP_HALF_CELL);
+    return 0;
 }
 
 /* centre = min + (2 i + 1)(max - min) / (2 n). */
@@ -380,7 +396,6 @@ static void map_ll_add1(dr_map_ll_t *a, int32_t w, int32_t x, int32_t y,
     a->ss += (int64_t)w * s;
     for (int m = 0; m < DR_N_PRIMS; m++)
         a->sd[m] += w * d[m];
-    a->n++;
 }
 
 /* Means: m = sum(w .) / W (x, y truncated, d and sum(C) rounded). */
@@ -466,284 +481,68 @@ static void map_ll_clear(dr_map_ll_t *a)
         a->sd[m] = 0;
         a->xd[m] = a->yd[m] = 0;
     }
-    a->n = 0;
 }
 
-/* Local-linear regression of C/sum(C) on the mean gaze over the window (see map.h), in one
- * call (the reference of the job below): d(q) = d_mean + G (q - x_mean), G = Cxx^-1 Cxd; at
- * the query (x = 0) the correction is -x_mean^T Cxx^-1 Cxd = -(P Cxd + Q Cyd) / det with
- * P = mx Cyy - my Cxy, Q = my Cxx - mx Cxy, which is invariant to a common scale of the
- * moments: they are not divided by the weight sum (the ridge is scaled by it instead), only
- * shifted right together to stay in range. */
-static int map_read_local_linear(dr_act_q16_t c[DR_N_PRIMS], const dr_map_t *map,
-                                 const dr_map_cfg_t *cfg, int32_t u, int32_t v, int idx)
-{
-    int iq = idx % cfg->n_pan, jq = idx / cfg->n_pan;
-    /* per sample: weight <= 2^10, gaze offsets |x|, |y| < 2^16 (Q14 cells), direction d in
-     * [0, 2^16]: sums of 25 products of two fit 32 bits, of three 64 (SMULL/SMLAL) */
-    int32_t w[(2 * DR_MAP_LL_RADIUS + 1) * (2 * DR_MAP_LL_RADIUS + 1)];
-    int32_t x[sizeof w / sizeof w[0]], y[sizeof w / sizeof w[0]];
-    int32_t d[sizeof w / sizeof w[0]][DR_N_PRIMS];
-    int n = 0;
-    dr_map_ll_t a;
-    map_ll_clear(&a);
-    for (int dj = -DR_MAP_LL_RADIUS; dj <= DR_MAP_LL_RADIUS; dj++) {
-        for (int di = -DR_MAP_LL_RADIUS; di <= DR_MAP_LL_RADIUS; di++) {
-            int32_t s;
-            if (!map_ll_sample(&w[n], &x[n], &y[n], d[n], &s, map, cfg, u, v, iq, jq, di, dj))
-                continue;
-            map_ll_add1(&a, w[n], x[n], y[n], d[n], s);
-            n++;
-        }
-    }
-    if (n == 0)
-        return map_read_nearest(c, map, cfg, idx);
-    map_ll_means(&a);
-    /* centred second moments (units w Q28 and w Q30), ridge 0.1 cell^2 per unit weight */
-    a.xx = (int64_t)MAP_LL_RIDGE_Q28 * a.W;
-    a.yy = a.xx;
-    for (int k = 0; k < n; k++) {
-        int32_t ex = x[k] - a.mx, ey = y[k] - a.my; /* < 2^17 */
-        int32_t wx = w[k] * ex, wy = w[k] * ey;      /* < 2^27 */
-        a.xx += (int64_t)wx * ex;
-        a.xy += (int64_t)wx * ey;
-        a.yy += (int64_t)wy * ey;
-        for (int m = 0; m < DR_N_PRIMS; m++) {
-            int32_t dd = d[k][m] - a.md[m];
-            a.xd[m] += (int64_t)wx * dd;
-            a.yd[m] += (int64_t)wy * dd;
-        }
-    }
-    map_ll_solve(&a);
-    for (int m = 0; m < DR_N_PRIMS; m++)
-        map_ll_corr(&a, m);
-    if (map_ll_out(c, &a))
-        return map_read_nearest(c, map, cfg, idx);
-    return idx;
-}
+/* ---- the read-out job: every read-out, the local-linear one over several steps ---- */
 
-int dr_map_read_with(dr_act_q16_t c[DR_N_PRIMS], const dr_map_t *map, const dr_map_cfg_t *cfg,
-                     dr_rad_q16_t pan, dr_rad_q16_t tilt, uint8_t readout)
+/* Locate the query: position, cell; outside the ranges the first step finishes the job. */
+void dr_map_job_start(dr_map_job_t *job, const dr_map_cfg_t *cfg, dr_rad_q16_t pan,
+                      dr_rad_q16_t tilt, uint8_t readout)
 {
-    int32_t u, v;
-    int rc;
-    for (int m = 0; m < DR_N_PRIMS; m++)
-        c[m] = 0;
-    if (map_pos(&u, &v, cfg, pan, tilt))
-        return DR_EMAP_RANGE;
-    int idx = map_axis_index(v, cfg->n_tilt) * cfg->n_pan + map_axis_index(u, cfg->n_pan);
-    if (map->n_visited == 0)
-        return DR_EMAP_EMPTY;
-    if (readout == DR_READOUT_BILINEAR)
-        rc = map_read_bilinear(c, map, cfg, u, v, idx);
-    else if (readout == DR_READOUT_LOCAL_LINEAR)
-        rc = map_read_local_linear(c, map, cfg, u, v, idx);
-    else
-        rc = map_read_nearest(c, map, cfg, idx);
-    return rc;
-}
-
-/* f^(q) (Eq. 10) by the configured read-out. */
-int dr_map_read(dr_act_q16_t c[DR_N_PRIMS], const dr_map_t *map, const dr_map_cfg_t *cfg,
-                dr_rad_q16_t pan, dr_rad_q16_t tilt)
-{
-    return dr_map_read_with(c, map, cfg, pan, tilt, cfg->readout);
-}
-
-/* x + r (target - x) in Q16 rate r, rounded. */
-static int32_t map_blend(int32_t x, int32_t target, int32_t r)
-{
-    int64_t p = ((int64_t)target - x) * r;
-    return (int32_t)(x + (p >= 0 ? p + 32768 : p - 32768) / 65536);
-}
-
-/* x + (target - x) / n, rounded to nearest (32-bit: |x|, |target| <= 2^16, 1 <= n <= 65535). */
-static int32_t map_avg(int32_t x, int32_t target, int32_t n)
-{
-    int32_t d = target - x;
-    return x + (d >= 0 ? d + n / 2 : d - n / 2) / n;
-}
-
-/* Eq. 16 at the cell of the Q14 position (u, v) with the clamped sample cs: f += max(1/n_v,
- * floor) (C - f), mean gaze likewise; the nearest index on a first visit. Returns the index. */
-static int map_update_cell(dr_map_t *map, const dr_map_cfg_t *cfg, int32_t u, int32_t v,
-                           const int32_t cs[DR_N_PRIMS])
-{
-    int ip = map_axis_index(u, cfg->n_pan), it = map_axis_index(v, cfg->n_tilt);
-    int idx = it * cfg->n_pan + ip;
-    dr_map_cell_t *cell = &map->cell[idx];
-    int first = cell->visits == 0;
-    if (cell->visits < 0xFFFFu)
-        cell->visits++;
-    int32_t gu = u - ip * Q14 - MAP_HALF_CELL, gv = v - it * Q14 - MAP_HALF_CELL;
-    if ((int64_t)cfg->lr_floor * cell->visits <= 65536) {
-        /* Eq. 16 as written: f (n_v - 1)/n_v + C/n_v = f + (C - f)/n_v, rounded once */
-        int32_t nv = cell->visits;
-        for (int m = 0; m < DR_N_PRIMS; m++)
-            cell->c[m] = (uint16_t)dr_clamp32(map_avg(cell->c[m], cs[m], nv), 0, DR_MAP_C_MAX);
-        cell->gaze[0] = (int16_t)dr_clamp32(map_avg(cell->gaze[0], gu, nv), -Q14, Q14);
-        cell->gaze[1] = (int16_t)dr_clamp32(map_avg(cell->gaze[1], gv, nv), -Q14, Q14);
-    } else {
-        /* the floor: f + r (C - f) with r = lr_floor > 1/n_v */
-        int32_t r = cfg->lr_floor;
-        for (int m = 0; m < DR_N_PRIMS; m++)
-            cell->c[m] = (uint16_t)dr_clamp32(map_blend(cell->c[m], cs[m], r), 0, DR_MAP_C_MAX);
-        cell->gaze[0] = (int16_t)dr_clamp32(map_blend(cell->gaze[0], gu, r), -Q14, Q14);
-        cell->gaze[1] = (int16_t)dr_clamp32(map_blend(cell->gaze[1], gv, r), -Q14, Q14);
-    }
-    if (first) {
-        map->n_visited++;
-        map_add_nearest(map, cfg, idx);
-    }
-    return idx;
-}
-
-/* Spreading exponent per cell^2: 1 / (2 sigma^2) (Q16). */
-static int64_t map_spread_per_d2(const dr_map_cfg_t *cfg)
-{
-    int64_t s2 = (int64_t)cfg->spread_sigma * cfg->spread_sigma / 65536; /* Q16 cells^2 */
-    return ((int64_t)65536 * 65536) / (2 * s2 + 1);
-}
-
-/* Residual spreading over window positions [p0, p1) of the (2 rad + 1)^2 window around cell
- * idx: each visited neighbour k gets f_k += g exp(-d^2 / (2 sigma^2)) res; kern caches the
- * gain per squared distance (-1 = not computed yet). */
-static void map_spread_range(dr_map_t *map, const dr_map_cfg_t *cfg, int idx,
-                             const int32_t res[DR_N_PRIMS], int32_t kern[2 * 4 * 4 + 1],
-                             int64_t per_d2, int p0, int p1)
-{
-    int rad = cfg->spread_radius, side = 2 * rad + 1;
-    int ip = idx % cfg->n_pan, it = idx / cfg->n_pan;
-    for (int p = p0; p < p1; p++) {
-        int di = p % side - rad, dj = p / side - rad;
-        int i = ip + di, j = it + dj;
-        if ((di == 0 && dj == 0) || i < 0 || j < 0 || i >= cfg->n_pan || j >= cfg->n_tilt)
-            continue;
-        dr_map_cell_t *nb = &map->cell[j * cfg->n_pan + i];
-        if (!nb->visits)
-            continue;
-        int d2 = di * di + dj * dj;
-        if (kern[d2] < 0)
-            kern[d2] = dr_q16_mul(cfg->spread_gain, dr_q16_exp_neg(dr_sat32(per_d2 * d2)));
-        dr_q16_t k = kern[d2];
-        for (int m = 0; m < DR_N_PRIMS; m++)
-            nb->c[m] = (uint16_t)dr_clamp32(map_blend(nb->c[m], nb->c[m] + res[m], k), 0,
-                                            DR_MAP_C_MAX);
-    }
-}
-
-/* Eq. 16: f += max(1/n_v, floor) (C - f), mean gaze likewise, then residual spreading. */
-int dr_map_update(dr_map_t *map, const dr_map_cfg_t *cfg, dr_rad_q16_t pan, dr_rad_q16_t tilt,
-                  const dr_act_q16_t c[DR_N_PRIMS])
-{
-    int32_t u, v;
-    if (map_pos(&u, &v, cfg, pan, tilt))
-        return DR_EMAP_RANGE;
-    int32_t cs[DR_N_PRIMS], res[DR_N_PRIMS];
-    int spread = 0;
-    for (int m = 0; m < DR_N_PRIMS; m++)
-        cs[m] = dr_clamp32(c[m], 0, DR_MAP_C_MAX);
-    if (cfg->spread_gain > 0 && map->n_visited > 0) {
-        dr_act_q16_t f[DR_N_PRIMS];
-        if (dr_map_read(f, map, cfg, pan, tilt) >= 0) {
-            spread = 1;
-            for (int m = 0; m < DR_N_PRIMS; m++)
-                res[m] = cs[m] - f[m];
-        }
-    }
-    int idx = map_update_cell(map, cfg, u, v, cs);
-    if (spread) {
-        int side = 2 * cfg->spread_radius + 1;
-        int32_t kern[2 * 4 * 4 + 1];
-        for (int d2 = 0; d2 < 2 * 4 * 4 + 1; d2++)
-            kern[d2] = -1;
-        map_spread_range(map, cfg, idx, res, kern, map_spread_per_d2(cfg), 0, side * side);
-    }
-    return idx;
-}
-
-/* ---- jobs: the local-linear read-out and the spreading update over several steps ---- */
-
-/* Common start: position, cell; 0 or DR_EMAP_RANGE (job DONE). */
-static int map_job_begin(dr_map_job_t *job, const dr_map_cfg_t *cfg, dr_rad_q16_t pan,
-                         dr_rad_q16_t tilt, uint8_t update)
-{
-    job->update = update;
-    job->spread = 0;
-    job->pos = 0;
-    job->rc = 0;
-    for (int m = 0; m < DR_N_PRIMS; m++) {
-        job->c[m] = 0;
-        job->cs[m] = job->res[m] = 0;
-    }
-    map_ll_clear(&job->ll);
+    job->readout = readout;
     if (map_pos(&job->u, &job->v, cfg, pan, tilt)) {
-        job->stage = DR_MAP_JOB_DONE;
-        job->rc = DR_EMAP_RANGE;
         job->idx = 0;
-        return DR_EMAP_RANGE;
+        job->rc = DR_EMAP_RANGE;
+        for (int m = 0; m < DR_N_PRIMS; m++)
+            job->c[m] = 0;
+        job->stage = DR_MAP_JOB_DONE;
+        return;
     }
     job->idx = (uint16_t)(map_axis_index(job->v, cfg->n_tilt) * cfg->n_pan +
                           map_axis_index(job->u, cfg->n_pan));
-    job->stage = DR_MAP_JOB_SUM;
-    return 0;
+    job->stage = DR_MAP_JOB_CELL;
 }
 
-/* Read-out stages of a job, as map_read_local_linear but the second moments raw. */
-void dr_map_job_read(dr_map_job_t *job, const dr_map_t *map, const dr_map_cfg_t *cfg,
-                     dr_rad_q16_t pan, dr_rad_q16_t tilt)
-{
-    if (map_job_begin(job, cfg, pan, tilt, 0))
-        return;
-    if (map->n_visited == 0) {
-        job->stage = DR_MAP_JOB_DONE;
-        job->rc = DR_EMAP_EMPTY;
-    }
-}
-
-/* Update stages: the read-out (if spreading), Eq. 16, spreading. */
-void dr_map_job_update(dr_map_job_t *job, const dr_map_t *map, const dr_map_cfg_t *cfg,
-                       dr_rad_q16_t pan, dr_rad_q16_t tilt, const dr_act_q16_t c[DR_N_PRIMS])
-{
-    if (map_job_begin(job, cfg, pan, tilt, 1))
-        return;
-    for (int m = 0; m < DR_N_PRIMS; m++)
-        job->cs[m] = dr_clamp32(c[m], 0, DR_MAP_C_MAX);
-    if (!(cfg->spread_gain > 0 && map->n_visited > 0)) {
-        job->stage = DR_MAP_JOB_UPDATE;
-    } else if (cfg->readout != DR_READOUT_LOCAL_LINEAR) {
-        /* the O(1) read-outs at once */
-        job->rc = dr_map_read(job->c, map, cfg, pan, tilt);
-        job->stage = DR_MAP_JOB_OUT;
-        job->pos = 1; /* read-out done */
-    }
-}
-
-/* The read-out finished with rc (a cell index or an error): DONE, or on to the update. */
-static void map_job_read_done(dr_map_job_t *job, int rc)
+/* The job's result: rc and DONE. */
+static int map_job_done(dr_map_job_t *job, int rc)
 {
     job->rc = rc;
-    if (!job->update) {
-        job->stage = DR_MAP_JOB_DONE;
-        return;
-    }
-    if (rc >= 0) {
-        job->spread = 1;
-        for (int m = 0; m < DR_N_PRIMS; m++)
-            job->res[m] = job->cs[m] - job->c[m];
-    }
-    job->stage = DR_MAP_JOB_UPDATE;
+    job->stage = DR_MAP_JOB_DONE;
+    return 1;
 }
 
-/* One stage's share of work (map.h). */
-int dr_map_job_step(dr_map_job_t *job, dr_map_t *map, const dr_map_cfg_t *cfg)
+/* One stage's share of work (map.h). The local-linear read-out is a weighted regression of
+ * C/sum(C) on the mean gaze over the window (see map.h): d(q) = d_mean + G (q - x_mean),
+ * G = Cxx^-1 Cxd; at the query (x = 0) the correction is -x_mean^T Cxx^-1 Cxd = -(P Cxd +
+ * Q Cyd) / det with P = mx Cyy - my Cxy, Q = my Cxx - mx Cxy, which is invariant to a common
+ * scale of the moments: they are not divided by the weight sum (the ridge is scaled by it
+ * instead), only shifted right together to stay in range. */
+int dr_map_job_step(dr_map_job_t *job, const dr_map_t *map, const dr_map_cfg_t *cfg)
 {
     dr_map_ll_t *a = &job->ll;
     const int side = 2 * DR_MAP_LL_RADIUS + 1;
     switch (job->stage) {
+    case DR_MAP_JOB_CELL:
+        if (map->n_visited == 0) {
+            for (int m = 0; m < DR_N_PRIMS; m++)
+                job->c[m] = 0;
+            return map_job_done(job, DR_EMAP_EMPTY);
+        }
+        if (job->readout == DR_READOUT_BILINEAR)
+            return map_job_done(job,
+                                map_read_bilinear(job->c, map, cfg, job->u, job->v, job->idx));
+        if (job->readout == DR_READOUT_LOCAL_LINEAR) {
+            map_ll_clear(a);
+            job->n = 0;
+            job->pos = 0;
+            job->stage = DR_MAP_JOB_SUM;
+            return 0;
+        }
+        return map_job_done(job, map_read_nearest(job->c, map, cfg, job->idx));
     case DR_MAP_JOB_SUM: {
         /* raw moments: the centred ones follow exactly, sum w (x - mx)(y - my) = sum w x y
-         * - my sum w x - mx sum w y + mx my W in integers (no rounding) */
+         * - my sum w x - mx sum w y + mx my W in integers (no rounding); per sample weight
+         * <= 2^10, gaze offsets |x|, |y| < 2^16 (Q14 cells), direction d in [0, 2^16] */
         int iq = job->idx % cfg->n_pan, jq = job->idx / cfg->n_pan;
         int end = job->pos + (int)DR_MAP_JOB_CELLS_PER_STEP;
         if (end > side * side)
@@ -754,6 +553,7 @@ int dr_map_job_step(dr_map_job_t *job, dr_map_t *map, const dr_map_cfg_t *cfg)
                                p % side - DR_MAP_LL_RADIUS, p / side - DR_MAP_LL_RADIUS))
                 continue;
             map_ll_add1(a, w, x, y, d, s);
+            job->n++;
             int32_t wx = w * x, wy = w * y; /* < 2^26 */
             a->xx += (int64_t)wx * x;
             a->xy += (int64_t)wx * y;
@@ -766,14 +566,18 @@ int dr_map_job_step(dr_map_job_t *job, dr_map_t *map, const dr_map_cfg_t *cfg)
         job->pos = (uint8_t)end;
         if (end >= side * side) {
             job->pos = 0;
-            if (a->n == 0)
-                map_job_read_done(job, map_read_nearest(job->c, map, cfg, job->idx));
-            else
+            if (job->n == 0) {
+                /* empty window: the nearest cell, ready now, reported done at the next step */
+                job->rc = map_read_nearest(job->c, map, cfg, job->idx);
+                job->stage = DR_MAP_JOB_DONE;
+            } else {
                 job->stage = DR_MAP_JOB_CENTRE;
+            }
         }
         return 0;
     }
     case DR_MAP_JOB_CENTRE: {
+        /* centred second moments (units w Q28 and w Q30), ridge 0.1 cell^2 per unit weight */
         map_ll_means(a);
         int64_t W = a->W, mx = a->mx, my = a->my, sx = a->sx, sy = a->sy;
         a->xx = (int64_t)MAP_LL_RIDGE_Q28 * W + a->xx - 2 * mx * sx + mx * mx * W;
@@ -802,60 +606,46 @@ int dr_map_job_step(dr_map_job_t *job, dr_map_t *map, const dr_map_cfg_t *cfg)
         }
         return 0;
     case DR_MAP_JOB_OUT:
-        if (job->pos) /* an O(1) read-out of an update job: job->rc already holds it */
-            map_job_read_done(job, job->rc);
-        else if (map_ll_out(job->c, a))
-            map_job_read_done(job, map_read_nearest(job->c, map, cfg, job->idx));
-        else
-            map_job_read_done(job, job->idx);
-        job->pos = 0;
-        return job->stage == DR_MAP_JOB_DONE;
-    case DR_MAP_JOB_UPDATE:
-        job->rc = map_update_cell(map, cfg, job->u, job->v, job->cs);
-        if (job->spread) {
-            for (int d2 = 0; d2 < 2 * 4 * 4 + 1; d2++)
-                job->kern[d2] = -1;
-            job->per_d2 = map_spread_per_d2(cfg);
-            job->pos = 0;
-            job->stage = DR_MAP_JOB_KERN;
-            return 0;
-        }
-        job->stage = DR_MAP_JOB_DONE;
-        return 1;
-    case DR_MAP_JOB_KERN: {
-        /* g exp(-d^2 / (2 sigma^2)) for every d^2 = a^2 + b^2 > 0 of the window, 2 per step
-         * (the one-shot computes the same values as it meets them) */
-        int r1 = cfg->spread_radius + 1, done = 0;
-        while (job->pos < r1 * r1 && done < 2) {
-            int ia = job->pos / r1, ib = job->pos % r1, d2 = ia * ia + ib * ib;
-            job->pos++;
-            if (d2 == 0 || job->kern[d2] >= 0)
-                continue;
-            job->kern[d2] = dr_q16_mul(cfg->spread_gain,
-                                       dr_q16_exp_neg(dr_sat32(job->per_d2 * d2)));
-            done++;
-        }
-        if (job->pos >= r1 * r1) {
-            job->pos = 0;
-            job->stage = DR_MAP_JOB_SPREAD;
-        }
-        return 0;
-    }
-    case DR_MAP_JOB_SPREAD: {
-        int n = (2 * cfg->spread_radius + 1) * (2 * cfg->spread_radius + 1);
-        int end = job->pos + (int)DR_MAP_JOB_SPREAD_PER_STEP;
-        if (end > n)
-            end = n;
-        map_spread_range(map, cfg, job->rc, job->res, job->kern, job->per_d2, job->pos, end);
-        job->pos = (uint8_t)end;
-        if (end < n)
-            return 0;
-        job->stage = DR_MAP_JOB_DONE;
-        return 1;
-    }
+        if (map_ll_out(job->c, a))
+            return map_job_done(job, map_read_nearest(job->c, map, cfg, job->idx));
+        return map_job_done(job, job->idx);
     default:
         return 1;
     }
+}
+
+/* The job run to completion (a few steps for the local-linear read-out, one otherwise). */
+int dr_map_read_with(dr_act_q16_t c[DR_N_PRIMS], const dr_map_t *map, const dr_map_cfg_t *cfg,
+                     dr_rad_q16_t pan, dr_rad_q16_t tilt, uint8_t readout)
+{
+    dr_map_job_t job;
+    dr_map_job_start(&job, cfg, pan, tilt, readout);
+    while (!dr_map_job_step(&job, map, cfg)) {
+    }
+    for (int m = 0; m < DR_N_PRIMS; m++)
+        c[m] = job.c[m];
+    return job.rc;
+}
+
+/* f^(q) (Eq. 10) by the configured read-out. */
+int dr_map_read(dr_act_q16_t c[DR_N_PRIMS], const dr_map_t *map, const dr_map_cfg_t *cfg,
+                dr_rad_q16_t pan, dr_rad_q16_t tilt)
+{
+    return dr_map_read_with(c, map, cfg, pan, tilt, cfg->readout);
+}
+
+/* visits + 1 (saturating); a first visit: n_visited + 1 and the nearest index (above). */
+uint16_t dr_map_visit(dr_map_t *map, const dr_map_cfg_t *cfg, uint16_t idx)
+{
+    dr_map_cell_t *cell = &map->cell[idx];
+    if (cell->visits == 0u) {
+        cell->visits = 1u;
+        map->n_visited++;
+        map_add_nearest(map, cfg, idx);
+    } else if (cell->visits < 0xFFFFu) {
+        cell->visits++;
+    }
+    return cell->visits;
 }
 
 /* Cell idx = C with visits (reflexes, section 3.1), gaze at its centre. */
@@ -869,7 +659,8 @@ int dr_map_set(dr_map_t *map, const dr_map_cfg_t *cfg, uint16_t idx,
     for (int m = 0; m < DR_N_PRIMS; m++)
         cell->c[m] = (uint16_t)dr_clamp32(c[m], 0, DR_MAP_C_MAX);
     cell->visits = visits ? visits : 1u;
-    cell->gaze[0] = cell->gaze[1] = 0;
+    for (int a = 0; a < DR_N_HEAD_AXES; a++)
+        cell->gaze[a] = 0;
     if (first) {
         map->n_visited++;
         map_add_nearest(map, cfg, idx);

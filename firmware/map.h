@@ -1,4 +1,4 @@
-/* map.h: the motor-motor map C = f^(q) (paper section 3, Eq. 10) and its learning rule (Eq. 16).
+/* map.h: the motor-motor map C = f^(q) (paper section 3, Eq. 10): the table and its read-outs.
  *
  * A uniform grid over the head's (pan, tilt) joint angles, n_pan x n_tilt cells (default 32x32),
  * row-major: index = tilt_index * n_pan + pan_index. Each cell holds C (4 activations), a visit
@@ -14,21 +14,20 @@
  *                            exp(-d^2 / (2 1.5^2)) (d in cells) times min(n_v, 16); a ridge of
  *                            0.1 cell^2 on the gaze covariance keeps 1-2 samples well-posed
  *                            (the fit then falls back to the weighted mean).
- * Update (Eq. 16): f_{i+1} = f_i (n_v - 1)/n_v + C/n_v, i.e. f += r (C - f) with r = 1/n_v, or
- * r = max(1/n_v, lr_floor) with the optional learning-rate floor; optional residual spreading:
- * each visited neighbour k within spread_radius cells gets f_k += g exp(-d^2/2 s^2) (C - f^(q)),
- * f^(q) the read-out at the hand's gaze before the update (findings' adaptation recipe).
- * The nearest-visited index of every cell is kept up to date when a cell is first visited, so
- * the nearest read-out is O(1): the first visited cell is written into every cell at once; each
- * later one is swept into the table over the next ticks (dr_map_service, 4 cells per control
- * tick from dr_core_step), and dr_map_nearest compares the cells not swept yet with it, so
- * reads are exact at any time and no control tick does O(cells) work (a second new cell within
- * one sweep finishes the first sweep at once).
+ * The learning rule that writes the table (Eq. 16, its rate floor and the residual spreading)
+ * is firmware/learn_rule.h; its parameters are part of this configuration (lr_floor,
+ * spread_*). The nearest-visited index of every cell is kept up to date when a cell is first
+ * visited, so the nearest read-out is O(1): the first visited cell is written into every cell
+ * at once; each later one is swept into the table over the next ticks (dr_map_service, 4 cells
+ * per control tick from dr_core_step), and dr_map_nearest compares the cells not swept yet with
+ * it, so reads are exact at any time and no control tick does O(cells) work (a second new cell
+ * within one sweep finishes the first sweep at once).
  *
- * The local-linear read-out costs ~8,000 Cortex-M4 instructions in one call, over the control
- * tick's budget: dr_map_job_read / dr_map_job_update / dr_map_job_step do the same work (the
- * read-out, and dr_map_update with its spreading) in steps of a few hundred instructions, with
- * bit-identical results; the learning loop runs one step per control tick (learn.h).
+ * Every read-out is a job (dr_map_job_start / dr_map_job_step), the one implementation: the
+ * O(1) read-outs (nearest, bilinear) finish in one step; the local-linear one (~8,000
+ * Cortex-M4 instructions in all, over the control tick's budget) goes in steps of a few hundred
+ * instructions, and the learning loop runs one step per control tick (learn.h). dr_map_read
+ * runs the job to completion.
  *
  * Storage: 16 bytes per cell (C as Q0.16 uint16, visits uint16, mean gaze as int16 offsets
  * from the cell centre in Q1.14 cell widths, nearest index uint16): 16 KB at 32x32. */
@@ -48,6 +47,7 @@
 #define DR_MAP_NONE 0xFFFFu      /* no cell / no visited cell */
 #define DR_MAP_LL_RADIUS 2       /* local-linear window: (2 R + 1)^2 cells */
 #define DR_MAP_C_MAX 65535       /* largest stored activation: 1 - 2^-16 */
+#define DR_MAP_SPREAD_MAX_RADIUS 4 /* largest residual-spreading reach (cells) */
 
 #define DR_EMAP_RANGE (-30) /* (pan, tilt) outside the map's ranges */
 #define DR_EMAP_EMPTY (-31) /* no visited cell to read from */
@@ -68,7 +68,7 @@ typedef struct {
     dr_q16_t lr_floor;               /* Eq. 16 rate floor in [0, 1]; 0 = off (the paper) */
     dr_q16_t spread_gain;            /* residual spreading gain in [0, 1]; 0 = off (default) */
     dr_q16_t spread_sigma;           /* spreading kernel sigma (cells), > 0 */
-    uint8_t spread_radius;           /* spreading reach (cells), 0..4 */
+    uint8_t spread_radius;           /* spreading reach (cells), 0..DR_MAP_SPREAD_MAX_RADIUS */
 } dr_map_cfg_t;
 
 /* One cell. */
@@ -92,13 +92,12 @@ typedef struct {
 /* Cells of the nearest-index sweep dr_core_step advances per control tick. */
 #define DR_MAP_SWEEP_PER_TICK 4u
 
-/* Window cells a map job (below) accumulates per dr_map_job_step call, and neighbours it
- * spreads to per call (each ~250 and ~150 Cortex-M4 instructions). */
+/* Window cells a local-linear read-out job accumulates per dr_map_job_step call (each ~250
+ * Cortex-M4 instructions). */
 #define DR_MAP_JOB_CELLS_PER_STEP 2u
-#define DR_MAP_JOB_SPREAD_PER_STEP 4u
 
-/* Local-linear moments of a map job (map.c's; here for the job's storage): raw weighted sums
- * over the window while accumulating, centred (ridge included) once solved. */
+/* Local-linear moments of a read-out job (map.c's; here for the job's storage): raw weighted
+ * sums over the window while accumulating, centred (ridge included) once solved. */
 typedef struct {
     int32_t W, sx, sy, sd[DR_N_PRIMS]; /* sum w, w x, w y, w d (Q14 cells, Q16 directions) */
     int64_t ss;                         /* sum w sum(C) */
@@ -106,45 +105,44 @@ typedef struct {
     int32_t mx, my, md[DR_N_PRIMS];    /* weighted means */
     int64_t msum;                       /* weighted mean of sum(C) (Q16) */
     int64_t det, P, Q, corr[DR_N_PRIMS]; /* the 2x2 solve and the correction (Q16) */
-    uint8_t n;                          /* visited cells in the window */
 } dr_map_ll_t;
 
-/* Job stages, in order (a read-out job ends after OUT; an update job without spreading goes
- * from SUM's start straight to UPDATE). */
+/* Read-out job stages, in order (an O(1) read-out goes from CELL to DONE). */
 #define DR_MAP_JOB_IDLE 0u   /* no job */
-#define DR_MAP_JOB_SUM 1u    /* accumulating the window, DR_MAP_JOB_CELLS_PER_STEP per step */
-#define DR_MAP_JOB_CENTRE 2u /* means and centred moments */
-#define DR_MAP_JOB_SOLVE 3u  /* common shift, determinant */
-#define DR_MAP_JOB_CORR 4u   /* correction, 2 primitives per step */
-#define DR_MAP_JOB_OUT 5u    /* shrink and scale: the read-out is ready after this */
-#define DR_MAP_JOB_UPDATE 6u /* Eq. 16 at the sample's cell */
-#define DR_MAP_JOB_KERN 7u   /* spreading kernel, 2 squared distances per step */
-#define DR_MAP_JOB_SPREAD 8u /* residual spreading, DR_MAP_JOB_SPREAD_PER_STEP per step */
-#define DR_MAP_JOB_DONE 9u   /* finished: .rc, .c */
-#define DR_MAP_JOB_STAGES 10u
+#define DR_MAP_JOB_CELL 1u   /* the query's cell: an O(1) read-out reads it and is done, the
+                                local-linear one opens its window */
+#define DR_MAP_JOB_SUM 2u    /* accumulating the window, DR_MAP_JOB_CELLS_PER_STEP per step */
+#define DR_MAP_JOB_CENTRE 3u /* means and centred moments */
+#define DR_MAP_JOB_SOLVE 4u  /* common shift, determinant */
+#define DR_MAP_JOB_CORR 5u   /* correction, 2 primitives per step */
+#define DR_MAP_JOB_OUT 6u    /* shrink and scale */
+#define DR_MAP_JOB_DONE 7u   /* finished: .rc, .c */
+#define DR_MAP_JOB_STAGES 8u
 
-/* A local-linear read-out (or an Eq. 16 update with residual spreading, which reads out
- * first) spread over several calls of dr_map_job_step, so that no control tick pays for the
- * whole (2 R + 1)^2 window: the results are bit-identical to dr_map_read_with(...,
- * DR_READOUT_LOCAL_LINEAR) and to dr_map_update of the map as it is while the job runs. The
- * map must not be changed by anything else while a job runs (the learning loop guarantees it;
- * a caller restarts the job otherwise). Caller-owned storage, no pointers kept. */
+/* A read-out f^(q) in steps (dr_map_job_step), so that no control tick pays for the whole
+ * (2 R + 1)^2 window of the local-linear read-out. The map must not be changed while a job
+ * runs (the learning loop guarantees it; a caller restarts the job otherwise). Caller-owned
+ * storage, no pointers kept. */
 typedef struct {
     uint8_t stage;   /* DR_MAP_JOB_* */
-    uint8_t update;  /* 1: an update job (read-out, Eq. 16, spreading) */
-    uint8_t pos;     /* next window position (SUM, SPREAD) or primitive (CORR) */
-    uint8_t spread;  /* update job: the read-out succeeded, spread its residual */
+    uint8_t readout; /* dr_readout_t */
+    uint8_t pos;     /* next window position (SUM) or primitive (CORR) */
+    uint8_t n;       /* visited cells in the local-linear window so far */
     uint16_t idx;    /* the query's cell */
     int32_t u, v;    /* the query's position (Q14 cell widths) */
-    int32_t cs[DR_N_PRIMS];  /* update job: the sample C clamped to [0, 1] (Q16) */
-    int32_t res[DR_N_PRIMS]; /* update job: residual C - f^(q) (Q16) */
-    int32_t kern[2 * 4 * 4 + 1]; /* spreading kernel per squared distance, -1 = not yet */
-    int64_t per_d2;          /* spreading exponent per cell^2 (Q16) */
-    int rc;                  /* DONE: read-out's return (cell index or DR_EMAP_*), or the
-                                update's (updated cell index or DR_EMAP_RANGE) */
-    dr_act_q16_t c[DR_N_PRIMS]; /* DONE: the read-out f^(q) (activations, Q15.16) */
+    int rc;          /* DONE: the cell index the value came from (the query's cell for the
+                        interpolating read-outs), DR_EMAP_RANGE or DR_EMAP_EMPTY */
+    dr_act_q16_t c[DR_N_PRIMS]; /* DONE: the read-out f^(q) (activations, Q15.16; zero on an
+                                   error) */
     dr_map_ll_t ll;
 } dr_map_job_t;
+
+/* Where a head posture falls in the grid (dr_map_locate). */
+typedef struct {
+    uint16_t idx;                    /* row-major cell index */
+    int16_t gaze[DR_N_HEAD_AXES];    /* (pan, tilt) minus the cell centre, Q1.14 cell widths
+                                        (within +-0.5 cell) */
+} dr_map_loc_t;
 
 /* Defaults: 32x32, pan [-1.2, 1.2] rad, tilt [-1.4, -0.3] rad, nearest read-out, no floor,
  * no spreading (gain 0.2, sigma 1.5 cells, radius 3 when turned on). */
@@ -164,21 +162,38 @@ int dr_map_index(const dr_map_cfg_t *cfg, dr_rad_q16_t pan, dr_rad_q16_t tilt);
 void dr_map_cell_center(dr_rad_q16_t *pan, dr_rad_q16_t *tilt, const dr_map_cfg_t *cfg,
                         uint16_t idx);
 
-/* Read f^(q) at (pan, tilt) (rad) with cfg->readout into c (activations, Q15.16). Returns the
- * index of the cell the value came from (the query's cell for the interpolating read-outs),
- * DR_EMAP_RANGE or DR_EMAP_EMPTY (c zeroed). */
+/* The cell of (pan, tilt) (rad) and the posture's offset from its centre, as dr_map_index.
+ * Returns 0, or DR_EMAP_RANGE outside the ranges (loc unchanged). */
+int dr_map_locate(dr_map_loc_t *loc, const dr_map_cfg_t *cfg, dr_rad_q16_t pan,
+                  dr_rad_q16_t tilt);
+
+/* Read f^(q) at (pan, tilt) (rad) with cfg->readout into c (activations, Q15.16): the read-out
+ * job run to completion. Returns the index of the cell the value came from (the query's cell
+ * for the interpolating read-outs), DR_EMAP_RANGE or DR_EMAP_EMPTY (c zeroed). */
 int dr_map_read(dr_act_q16_t c[DR_N_PRIMS], const dr_map_t *map, const dr_map_cfg_t *cfg,
                 dr_rad_q16_t pan, dr_rad_q16_t tilt);
 
-/* As dr_map_read with an explicit read-out (dr_readout_t). */
+/* As dr_map_read with an explicit read-out (dr_readout_t; unknown values read the nearest). */
 int dr_map_read_with(dr_act_q16_t c[DR_N_PRIMS], const dr_map_t *map, const dr_map_cfg_t *cfg,
                      dr_rad_q16_t pan, dr_rad_q16_t tilt, uint8_t readout);
 
-/* Eq. 16 at the cell of (pan, tilt) with sample C (activations clamped to [0, 1]), rate
- * r = max(1/n_v, lr_floor); the cell's mean gaze moves by the same rate; then the optional
- * residual spreading. Returns the updated cell's index or DR_EMAP_RANGE. */
-int dr_map_update(dr_map_t *map, const dr_map_cfg_t *cfg, dr_rad_q16_t pan, dr_rad_q16_t tilt,
-                  const dr_act_q16_t c[DR_N_PRIMS]);
+/* Start a read-out job at (pan, tilt) (rad) with the given read-out (dr_readout_t): locates the
+ * query (outside the ranges the job's first step finishes it with DR_EMAP_RANGE, c zeroed).
+ * O(1); reads nothing from the map. */
+void dr_map_job_start(dr_map_job_t *job, const dr_map_cfg_t *cfg, dr_rad_q16_t pan,
+                      dr_rad_q16_t tilt, uint8_t readout);
+
+/* One step of a read-out job: one stage's share of work (the whole O(1) read-out, or at most
+ * DR_MAP_JOB_CELLS_PER_STEP window cells, or one part of the solve). Returns 1 when the job is
+ * DONE (or IDLE), 0 while it runs; the local-linear read-out's empty-window fallback (the
+ * nearest cell) is ready after the window's last step and reported done by the next one. Pass
+ * the map and cfg the job was started with. */
+int dr_map_job_step(dr_map_job_t *job, const dr_map_t *map, const dr_map_cfg_t *cfg);
+
+/* Count one visit of cell idx (< n_pan n_tilt; saturating at 65535); its first visit enters the
+ * nearest-cell bookkeeping (n_visited, the nearest index). Returns the visit count n_v after
+ * it. The learning rule's (learn_rule.c) access to the table's counts. */
+uint16_t dr_map_visit(dr_map_t *map, const dr_map_cfg_t *cfg, uint16_t idx);
 
 /* Set cell idx to C with the given visit count (>= 1) and its mean gaze at the cell centre
  * (the ATNR reflexes of section 3.1, and the loader). Returns 0 or DR_EMAP_INDEX. */
@@ -197,22 +212,6 @@ uint16_t dr_map_nearest(const dr_map_t *map, const dr_map_cfg_t *cfg, uint16_t i
 
 /* Advance the pending nearest-index sweep by up to max_cells cells (see above). */
 void dr_map_service(dr_map_t *map, const dr_map_cfg_t *cfg, uint32_t max_cells);
-
-/* Start a read-out job at (pan, tilt) (rad) with the local-linear read-out. Errors and the
- * empty map finish it at once (job->rc = DR_EMAP_RANGE or DR_EMAP_EMPTY, c zeroed). */
-void dr_map_job_read(dr_map_job_t *job, const dr_map_t *map, const dr_map_cfg_t *cfg,
-                     dr_rad_q16_t pan, dr_rad_q16_t tilt);
-
-/* Start an update job: dr_map_update(map, cfg, pan, tilt, c) in steps (the read-out for the
- * residual spreading with cfg->readout: local-linear in steps, the O(1) ones at once; then
- * Eq. 16; then the spreading). Out of range: finished at once with rc DR_EMAP_RANGE. */
-void dr_map_job_update(dr_map_job_t *job, const dr_map_t *map, const dr_map_cfg_t *cfg,
-                       dr_rad_q16_t pan, dr_rad_q16_t tilt, const dr_act_q16_t c[DR_N_PRIMS]);
-
-/* One step of a job: one stage's share of work (at most DR_MAP_JOB_CELLS_PER_STEP window
- * cells, or one part of the solve). An update job writes the map. Returns 1 when the job is
- * DONE (or IDLE), 0 while it runs. Pass the map and cfg the job was started with. */
-int dr_map_job_step(dr_map_job_t *job, dr_map_t *map, const dr_map_cfg_t *cfg);
 
 /* The cell's C as Q15.16 activations. */
 void dr_map_cell_c(dr_act_q16_t c[DR_N_PRIMS], const dr_map_cell_t *cell);

@@ -24,6 +24,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "firmware/learn_rule.h"
 #include "firmware/map.h"
 #include "firmware/persist.h"
 #include "hal/inproc/storage_mem.h"
@@ -51,7 +52,7 @@ static void make_map(dr_map_t *m, uint32_t seed, unsigned n)
             x = x * 1664525u + 1013904223u;
             c[k] = (dr_act_q16_t)((x >> 12) % (uint32_t)DR_ACT_Q16_ONE);
         }
-        (void)dr_map_update(m, &cfg, pan, tilt, c);
+        (void)dr_learn_rule_update(m, &cfg, pan, tilt, c);
     }
 }
 
@@ -197,7 +198,7 @@ static void test_random_life(void)
             cfg.tilt_min + (dr_rad_q16_t)((x >> 8) % (uint32_t)(cfg.tilt_max - cfg.tilt_min));
         dr_act_q16_t c[DR_N_PRIMS] = {(dr_act_q16_t)(x & 0xFFFFu), (dr_act_q16_t)(x >> 16), 1000,
                                       20000};
-        (void)dr_map_update(&live, &cfg, pan, tilt, c);
+        (void)dr_learn_rule_update(&live, &cfg, pan, tilt, c);
         /* save; half of the saves lose power at a random byte */
         x = x * 1664525u + 1013904223u;
         int power_cut = (x >> 31) != 0;

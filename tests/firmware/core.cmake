@@ -1,5 +1,5 @@
 # tests/firmware/core.cmake: unit tests of the firmware core (label unit), one per source file.
-foreach(_t crc32 prng ramp field map safety learn persist core)
+foreach(_t crc32 prng ramp field map learn_rule safety learn persist core)
   if(EXISTS ${CMAKE_CURRENT_LIST_DIR}/test_${_t}.c)
     dr_add_test(NAME test_fw_${_t} SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_${_t}.c
                 LABELS unit LIBS dr_core m TIMEOUT 60)

@@ -290,7 +290,7 @@ static void test_modes(void)
 
 /* the local-linear learner with spreading through dr_core_step: the map jobs run one step per
  * tick; the trial's C is the one-shot read-out + noise (evaluate: the read-out exactly), the
- * map after the HAND fixation is the one-shot dr_map_update's, records and counters as usual */
+ * map after the HAND fixation is the one-shot dr_learn_rule_update's, records and counters as usual */
 static void test_local_linear(void)
 {
     static dr_map_t ref_map;
@@ -324,7 +324,7 @@ static void test_local_linear(void)
         CHECK(run_until_phase(DR_PHASE_LOOK_HAND, 4000) > 0);
         dr_rad_q16_t hp = tp - DR_Q16_RATIO(1, 20), ht = tt + DR_Q16_RATIO(1, 50);
         ref_map = g_core.map;
-        int cell = trial == 0 ? dr_map_update(&ref_map, &g_cfg.map, hp, ht,
+        int cell = trial == 0 ? dr_learn_rule_update(&ref_map, &g_cfg.map, hp, ht,
                                               g_core.learn.c_issued)
                               : -1;
         CHECK_EQ(fix(HAL_FIX_HAND, hp, ht), 1);

@@ -269,7 +269,7 @@ static void reset_ll(void)
     for (int k = 0; k < 12; k++) {
         dr_act_q16_t c[DR_N_PRIMS] = {DR_Q16_RATIO(3, 10) + 900 * k, DR_Q16_RATIO(2, 10),
                                       DR_Q16_RATIO(25, 100) - 700 * k, DR_Q16_RATIO(1, 10)};
-        (void)dr_map_update(&g_map, &g_cfg.map, DR_Q16_RATIO(30 + 7 * k, 100),
+        (void)dr_learn_rule_update(&g_map, &g_cfg.map, DR_Q16_RATIO(30 + 7 * k, 100),
                             -DR_Q16_RATIO(80 + (k % 4) * 3, 100), c);
     }
 }
@@ -316,7 +316,7 @@ static void test_ll_train(void)
     CHECK_EQ(g_gaze, 1 + HAL_GAZE_HAND);
     const dr_rad_q16_t hp = tp + DR_Q16_RATIO(3, 100), ht = tt - DR_Q16_RATIO(2, 100);
     ref_map = g_map;
-    int ref_cell = dr_map_update(&ref_map, &g_cfg.map, hp, ht, g_l.c_issued);
+    int ref_cell = dr_learn_rule_update(&ref_map, &g_cfg.map, hp, ht, g_l.c_issued);
     CHECK_EQ(fix(HAL_FIX_HAND, hp, ht), 1);
     CHECK_EQ(g_l.job_kind, DR_LEARN_JOB_UPDATE);
     CHECK(!g_l.trial_pending);
@@ -378,9 +378,9 @@ static void test_ll_track(void)
     CHECK_EQ(fix(HAL_FIX_TARGET, p0, t0), 1);
     ticks(4, k_still);
     CHECK_EQ(g_l.job_kind, DR_LEARN_JOB_ISSUE);
-    CHECK(g_l.job.stage == DR_MAP_JOB_SUM && g_l.job.pos > 0);
+    CHECK(g_l.job.read.stage == DR_MAP_JOB_SUM && g_l.job.read.pos > 0);
     CHECK_EQ(fix(HAL_FIX_TARGET, p1, t1), 1); /* restarts the job at p1 */
-    CHECK(g_l.job.stage == DR_MAP_JOB_SUM && g_l.job.pos == 0);
+    CHECK(g_l.job.read.stage == DR_MAP_JOB_SUM && g_l.job.read.pos == 0);
     CHECK(run_job(100) > 2);
     CHECK(memcmp(f1, g_l.c_issued, sizeof f1) == 0);
     /* a new target after the issue: a new job, ramping from the current C when done */

@@ -1,6 +1,7 @@
-/* test_map.c: firmware/map.c: nearest visited cell, bilinear and local-linear read-outs, Eq. 16
- * running averages, the learning-rate floor, residual spreading, the reflex start, ranges; the
- * read-out and update jobs (over several steps) against the one-shot functions, bit for bit.
+/* test_map.c: firmware/map.c: indexing, nearest visited cell, bilinear and local-linear
+ * read-outs, ranges; the read-out job (the one implementation) stepped against the one-call
+ * read-out for every read-out type, in one step for the O(1) ones (the learning rule that fills
+ * the maps here is tested in test_learn_rule.c).
  * References are written here in double precision; tolerances are stated at each check. */
 #include <math.h>
 #include <stdio.h>
@@ -223,80 +224,6 @@ static void test_bilinear(const dr_map_cfg_t *cfg)
     CHECK(abs(c[1] - g_map.cell[12 * 32 + 7].c[1]) <= 2);
 }
 
-/* Eq. 16 against f_n = f_{n-1} (n-1)/n + C/n, mean gaze, and the learning-rate floor */
-static void test_eq16(dr_map_cfg_t cfg)
-{
-    dr_map_reset(&g_map, &cfg);
-    double f[DR_N_PRIMS] = {0}, g[2] = {0};
-    double worst = 0.0, worst_g = 0.0;
-    int idx = -1;
-    for (int n = 1; n <= 200; n++) {
-        dr_act_q16_t c[DR_N_PRIMS];
-        for (int m = 0; m < DR_N_PRIMS; m++)
-            c[m] = q16(0.2 + 0.6 * urand());
-        /* samples anywhere inside cell (20, 9) */
-        double ou = urand() - 0.5, ov = urand() - 0.5;
-        double p = d16(cfg.pan_min) + (20.5 + 0.98 * ou) * wpan(&cfg);
-        double t = d16(cfg.tilt_min) + (9.5 + 0.98 * ov) * wtilt(&cfg);
-        dr_rad_q16_t pq = q16(p), tq = q16(t);
-        idx = dr_map_update(&g_map, &cfg, pq, tq, c);
-        for (int m = 0; m < DR_N_PRIMS; m++)
-            f[m] = f[m] * (n - 1) / n + d16(c[m]) / n;
-        double su = (d16(pq) - d16(cfg.pan_min)) / wpan(&cfg) - 20.5;
-        double sv = (d16(tq) - d16(cfg.tilt_min)) / wtilt(&cfg) - 9.5;
-        g[0] = g[0] * (n - 1) / n + su / n;
-        g[1] = g[1] * (n - 1) / n + sv / n;
-        for (int m = 0; m < DR_N_PRIMS; m++)
-            worst = fmax(worst, fabs(g_map.cell[idx].c[m] / 65536.0 - f[m]));
-        worst_g = fmax(worst_g, fmax(fabs(g_map.cell[idx].gaze[0] / 16384.0 - g[0]),
-                                     fabs(g_map.cell[idx].gaze[1] / 16384.0 - g[1])));
-    }
-    printf("map: Eq. 16 worst error %.3g (%.1f LSB), mean gaze %.3g cell\n", worst,
-           worst * 65536.0, worst_g);
-    CHECK_EQ(idx, 9 * 32 + 20);
-    CHECK_EQ(g_map.cell[idx].visits, 200);
-    CHECK(worst <= 6.0 / 65536.0); /* 0.5 LSB rounding per update, 200 updates: < 1e-4 */
-    CHECK(worst_g <= 4e-3);
-    /* the first sample is taken as is */
-    dr_map_reset(&g_map, &cfg);
-    const dr_act_q16_t c1[DR_N_PRIMS] = {100, 20000, 65535, 0};
-    idx = dr_map_update(&g_map, &cfg, 0, -DR_Q16_ONE, c1);
-    CHECK(g_map.cell[idx].c[0] == 100 && g_map.cell[idx].c[1] == 20000 &&
-          g_map.cell[idx].c[2] == 65535 && g_map.cell[idx].c[3] == 0);
-    /* activations outside [0, 1] are clamped */
-    const dr_act_q16_t cbad[DR_N_PRIMS] = {-5, INT32_MAX, DR_Q16_ONE, 7};
-    dr_map_reset(&g_map, &cfg);
-    idx = dr_map_update(&g_map, &cfg, 0, -DR_Q16_ONE, cbad);
-    CHECK(g_map.cell[idx].c[0] == 0 && g_map.cell[idx].c[1] == DR_MAP_C_MAX);
-    CHECK_EQ(dr_map_update(&g_map, &cfg, DR_Q16_INT(2), -DR_Q16_ONE, c1), DR_EMAP_RANGE);
-
-    /* learning-rate floor: rate max(1/n_v, floor), reference in double */
-    cfg.lr_floor = DR_Q16_RATIO(1, 10);
-    dr_map_reset(&g_map, &cfg);
-    double fr = 0.0;
-    worst = 0.0;
-    for (int n = 1; n <= 150; n++) {
-        double cv = n <= 100 ? 0.3 : 0.7; /* the body changed after 100 samples */
-        dr_act_q16_t c[DR_N_PRIMS] = {q16(cv), q16(cv), q16(cv), q16(cv)};
-        idx = dr_map_update(&g_map, &cfg, 0, -DR_Q16_ONE, c);
-        double r = fmax(1.0 / n, 0.1);
-        fr = fr + r * (d16(q16(cv)) - fr);
-        worst = fmax(worst, fabs(g_map.cell[idx].c[0] / 65536.0 - fr));
-    }
-    CHECK(worst <= 8.0 / 65536.0);
-    /* with the floor, 50 samples after the change the cell is within 1 % of the new value;
-     * without it (1/n_v) it would still be near the mean 0.433 */
-    CHECK_NEAR(g_map.cell[idx].c[0] / 65536.0, 0.7, 0.4 * pow(0.9, 50) + 1e-3);
-    cfg.lr_floor = 0;
-    dr_map_reset(&g_map, &cfg);
-    for (int n = 1; n <= 150; n++) {
-        double cv = n <= 100 ? 0.3 : 0.7;
-        dr_act_q16_t c[DR_N_PRIMS] = {q16(cv), q16(cv), q16(cv), q16(cv)};
-        idx = dr_map_update(&g_map, &cfg, 0, -DR_Q16_ONE, c);
-    }
-    CHECK_NEAR(g_map.cell[idx].c[0] / 65536.0, (100 * 0.3 + 50 * 0.7) / 150.0, 1e-3);
-}
-
 /* local-linear read-out: exact on a linear field of directions, no negative activation */
 static void test_local_linear(const dr_map_cfg_t *cfg)
 {
@@ -310,7 +237,7 @@ static void test_local_linear(const dr_map_cfg_t *cfg)
         dr_act_q16_t c[DR_N_PRIMS];
         for (int m = 0; m < 4; m++)
             c[m] = q16(S * (d0[m] + gp[m] * (p - p0) + gt[m] * (t - t0)));
-        dr_map_update(&g_map, cfg, q16(p), q16(t), c);
+        dr_learn_rule_update(&g_map, cfg, q16(p), q16(t), c);
     }
     double worst_ll = 0.0, worst_nn = 0.0;
     for (int n = 0; n < 100; n++) {
@@ -336,7 +263,7 @@ static void test_local_linear(const dr_map_cfg_t *cfg)
         centre(&p, &t, cfg, i, 2);
         double a = 0.05 + 0.45 * (i - 2); /* C1 falls towards the low-pan edge */
         dr_act_q16_t c[DR_N_PRIMS] = {q16(a), q16(0.5), q16(0.25), q16(0.25)};
-        dr_map_update(&g_map, cfg, q16(p), q16(t), c);
+        dr_learn_rule_update(&g_map, cfg, q16(p), q16(t), c);
     }
     int nonneg = 1;
     for (int n = 0; n <= 20; n++) {
@@ -359,44 +286,6 @@ static void test_local_linear(const dr_map_cfg_t *cfg)
     centre(&pc, &tc, cfg, 20, 20); /* outside the window: nearest */
     dr_map_read_with(c, &g_map, cfg, q16(pc), q16(tc), DR_READOUT_LOCAL_LINEAR);
     CHECK(c[0] == one[0] && c[3] == one[3]);
-}
-
-/* residual spreading: each visited neighbour moves by g exp(-d^2 / 2 s^2) (C - f^(q)) */
-static void test_spread(dr_map_cfg_t cfg)
-{
-    cfg.spread_gain = DR_Q16_RATIO(2, 10);
-    cfg.spread_sigma = DR_Q16_RATIO(3, 2);
-    cfg.spread_radius = 3;
-    cfg.readout = DR_READOUT_NEAREST;
-    dr_map_reset(&g_map, &cfg);
-    const dr_act_q16_t base[DR_N_PRIMS] = {q16(0.5), q16(0.5), q16(0.5), q16(0.5)};
-    const int nb[3][2] = {{11, 10}, {12, 12}, {14, 10}}; /* d^2 = 1, 8, 16 from (10, 10) */
-    const int far_i = 10, far_j = 14;                    /* d = 4 > radius: untouched */
-    for (int k = 0; k < 3; k++)
-        dr_map_set(&g_map, &cfg, (uint16_t)(nb[k][1] * 32 + nb[k][0]), base, 1);
-    dr_map_set(&g_map, &cfg, (uint16_t)(far_j * 32 + far_i), base, 1);
-    double p, t;
-    centre(&p, &t, &cfg, 10, 10);
-    const dr_act_q16_t c[DR_N_PRIMS] = {q16(0.9), q16(0.1), q16(0.5), q16(0.6)};
-    dr_act_q16_t f[DR_N_PRIMS];
-    dr_map_read(f, &g_map, &cfg, q16(p), q16(t)); /* the read-out before the update */
-    int idx = dr_map_update(&g_map, &cfg, q16(p), q16(t), c);
-    CHECK_EQ(idx, 10 * 32 + 10);
-    CHECK_EQ(g_map.cell[idx].c[0], c[0]);
-    const int d2[3] = {1, 8, 16};
-    for (int k = 0; k < 3; k++) {
-        const dr_map_cell_t *cell = &g_map.cell[nb[k][1] * 32 + nb[k][0]];
-        double w = 0.2 * exp(-d2[k] / (2.0 * 1.5 * 1.5));
-        if (d2[k] > 9) { /* (4, 0) is outside the square window of radius 3 */
-            CHECK_EQ(cell->c[0], base[0]);
-            continue;
-        }
-        for (int m = 0; m < 4; m++)
-            CHECK_NEAR(cell->c[m] / 65536.0, d16(base[m]) + w * (d16(c[m]) - d16(f[m])),
-                       3.0 / 65536.0);
-        CHECK_EQ(cell->visits, 1);
-    }
-    CHECK_EQ(g_map.cell[far_j * 32 + far_i].c[1], base[1]);
 }
 
 static void test_cfg(const dr_map_cfg_t *cfg)
@@ -448,7 +337,7 @@ static void test_small_grid(void)
 }
 
 /* Run a job to the end; returns the number of steps (-1 past a bound). */
-static int run_job(dr_map_job_t *job, dr_map_t *map, const dr_map_cfg_t *cfg)
+static int run_job(dr_map_job_t *job, const dr_map_t *map, const dr_map_cfg_t *cfg)
 {
     int steps = 0;
     while (!dr_map_job_step(job, map, cfg))
@@ -473,7 +362,7 @@ static void fill_random(dr_map_t *map, const dr_map_cfg_t *cfg, double p)
             c[m] = zero ? 0 : q16(urand() * (m == 0 && urand() < 0.2 ? 0.0 : 1.0));
         int n = 1 + (int)(urand() * 20);
         for (int r = 0; r < n; r++)
-            dr_map_update(map, cfg, q16(pc + (urand() - 0.5) * 0.98 * wpan(cfg)),
+            dr_learn_rule_update(map, cfg, q16(pc + (urand() - 0.5) * 0.98 * wpan(cfg)),
                           q16(tc + (urand() - 0.5) * 0.98 * wtilt(cfg)), c);
     }
 }
@@ -491,98 +380,102 @@ static void rand_query(dr_rad_q16_t *pan, dr_rad_q16_t *tilt, const dr_map_cfg_t
                                                                (cfg->tilt_max - cfg->tilt_min));
 }
 
-static dr_map_t g_map2; /* the one-shot's copy for the update jobs */
-
-/* The local-linear read-out job against the one-shot read-out (the reference): bit-identical
- * C and return code over random maps of every density and queries (edges included), done in
- * more than one step and at most ceil(25 / cells-per-step) + 5 steps; errors at once. */
-static void test_job_read(const dr_map_cfg_t *cfg)
+/* Every read-out type, over random maps of every density and random queries (edges included):
+ * dr_map_read_with equals its job stepped here to completion (C and return code), an O(1)
+ * read-out's job finishes in its first step, the local-linear one's in more than one and at
+ * most 1 + ceil(25 / cells-per-step) + 5 steps (the cell, the window's steps, then centre,
+ * solve, 2 correction steps, out; the empty-window fallback one step after the window). */
+static void test_job_equals_one_call(const dr_map_cfg_t *cfg)
 {
-    dr_map_job_t job;
-    int same = 1, cases = 0, fallback = 0, max_steps = 0, min_steps = 1000;
-    /* the window's steps, then centre, solve, 2 correction steps, out */
-    const int bound = (25 + (int)DR_MAP_JOB_CELLS_PER_STEP - 1) / (int)DR_MAP_JOB_CELLS_PER_STEP
-                      + 5;
-    static const double dens[] = {0.005, 0.03, 0.1, 0.3, 0.7, 1.0};
-    for (unsigned di = 0; di < sizeof dens / sizeof dens[0]; di++) {
-        fill_random(&g_map, cfg, dens[di]);
-        if (g_map.n_visited == 0)
-            continue;
-        for (int q = 0; q < 150; q++) {
-            dr_rad_q16_t pan, tilt;
-            rand_query(&pan, &tilt, cfg);
-            dr_act_q16_t ref[DR_N_PRIMS];
-            int rc = dr_map_read_with(ref, &g_map, cfg, pan, tilt, DR_READOUT_LOCAL_LINEAR);
-            dr_map_job_read(&job, &g_map, cfg, pan, tilt);
-            int steps = run_job(&job, &g_map, cfg);
-            CHECK(steps > 0);
-            max_steps = steps > max_steps ? steps : max_steps;
-            min_steps = steps < min_steps ? steps : min_steps;
-            fallback += rc != dr_map_index(cfg, pan, tilt);
-            same &= job.rc == rc;
-            for (int m = 0; m < 4; m++)
-                same &= job.c[m] == ref[m];
-            cases++;
-        }
-    }
-    printf("map: job read-out = one-shot in %d cases (%d fell back on the nearest cell), "
-           "%d..%d steps\n", cases, fallback, min_steps, max_steps);
-    CHECK(same);
-    CHECK(cases >= 600);
-    CHECK(fallback > 0); /* the sparse maps exercised the empty-window fallback */
-    CHECK(min_steps > 1);
-    CHECK(max_steps <= bound);
-    /* errors finish at once, c zeroed */
-    dr_map_job_read(&job, &g_map, cfg, cfg->pan_max + 1, cfg->tilt_min);
-    CHECK(dr_map_job_step(&job, &g_map, cfg));
-    CHECK_EQ(job.rc, DR_EMAP_RANGE);
-    CHECK_EQ(job.c[0], 0);
-    dr_map_reset(&g_map, cfg);
-    dr_map_job_read(&job, &g_map, cfg, 0, cfg->tilt_min);
-    CHECK(dr_map_job_step(&job, &g_map, cfg));
-    CHECK_EQ(job.rc, DR_EMAP_EMPTY);
-}
-
-/* The update job against dr_map_update (the reference): the same map byte for byte (cells,
- * nearest table, sweep) and the same return, with spreading and the local-linear read-out (in
- * steps), spreading with the nearest read-out (read at once), and without spreading. */
-static void test_job_update(dr_map_cfg_t cfg)
-{
-    static const uint8_t readouts[] = {DR_READOUT_LOCAL_LINEAR, DR_READOUT_NEAREST,
+    static const uint8_t readouts[] = {DR_READOUT_NEAREST, DR_READOUT_BILINEAR,
                                        DR_READOUT_LOCAL_LINEAR};
-    for (int v = 0; v < 3; v++) {
-        cfg.readout = readouts[v];
-        cfg.spread_gain = v < 2 ? DR_Q16_RATIO(2, 10) : 0;
-        cfg.spread_sigma = DR_Q16_RATIO(3, 2);
-        cfg.spread_radius = (uint8_t)(v == 0 ? 3 : 4);
-        cfg.lr_floor = DR_Q16_RATIO(1, 20);
-        int same = 1, n = 0, max_steps = 0;
-        dr_map_job_t job;
-        for (int round = 0; round < 3; round++) {
-            fill_random(&g_map, &cfg, round == 0 ? 0.0 : round == 1 ? 0.05 : 0.8);
-            g_map2 = g_map;
-            for (int k = 0; k < 120; k++) {
+    const int bound = 1 + (25 + (int)DR_MAP_JOB_CELLS_PER_STEP - 1) /
+                              (int)DR_MAP_JOB_CELLS_PER_STEP + 5;
+    static const double dens[] = {0.005, 0.03, 0.1, 0.3, 0.7, 1.0};
+    for (unsigned r = 0; r < sizeof readouts; r++) {
+        int same = 1, cases = 0, fallback = 0, max_steps = 0, min_steps = 1000;
+        for (unsigned di = 0; di < sizeof dens / sizeof dens[0]; di++) {
+            fill_random(&g_map, cfg, dens[di]);
+            if (g_map.n_visited == 0)
+                continue;
+            for (int q = 0; q < 100; q++) {
                 dr_rad_q16_t pan, tilt;
-                rand_query(&pan, &tilt, &cfg);
-                if (k % 40 == 39)
-                    pan = cfg.pan_min - 1; /* out of range: no change */
-                dr_act_q16_t c[DR_N_PRIMS];
-                for (int m = 0; m < 4; m++)
-                    c[m] = q16(urand() * 1.1 - 0.05); /* clamped to [0, 1] by the update */
-                int rc = dr_map_update(&g_map2, &cfg, pan, tilt, c);
-                dr_map_job_update(&job, &g_map, &cfg, pan, tilt, c);
-                int steps = run_job(&job, &g_map, &cfg);
+                rand_query(&pan, &tilt, cfg);
+                dr_act_q16_t one[DR_N_PRIMS];
+                int rc = dr_map_read_with(one, &g_map, cfg, pan, tilt, readouts[r]);
+                dr_map_job_t job;
+                dr_map_job_start(&job, cfg, pan, tilt, readouts[r]);
+                int steps = run_job(&job, &g_map, cfg);
                 CHECK(steps > 0);
                 max_steps = steps > max_steps ? steps : max_steps;
-                same &= job.rc == rc;
-                same &= memcmp(&g_map, &g_map2, sizeof g_map) == 0;
-                n++;
+                min_steps = steps < min_steps ? steps : min_steps;
+                fallback += rc != dr_map_index(cfg, pan, tilt);
+                same &= job.rc == rc && job.stage == DR_MAP_JOB_DONE;
+                for (int m = 0; m < DR_N_PRIMS; m++)
+                    same &= job.c[m] == one[m];
+                cases++;
             }
         }
-        printf("map: update job = dr_map_update in %d updates (readout %d, gain %d), at most "
-               "%d steps\n", n, cfg.readout, cfg.spread_gain, max_steps);
+        printf("map: read-out %u: one call = job in %d cases (%d from another cell), %d..%d "
+               "steps\n", (unsigned)readouts[r], cases, fallback, min_steps, max_steps);
         CHECK(same);
-        CHECK(max_steps >= (v == 0 ? 20 : 1));
+        CHECK(cases >= 500);
+        if (readouts[r] == DR_READOUT_LOCAL_LINEAR) {
+            CHECK(fallback > 0); /* the sparse maps exercised the empty-window fallback */
+            CHECK(min_steps > 1);
+            CHECK(max_steps <= bound);
+        } else {
+            CHECK_EQ(max_steps, 1); /* O(1): one step */
+            CHECK_EQ(min_steps, 1);
+        }
+    }
+}
+
+/* An O(1) read-out's job: done after exactly one step, the value of the cell it names. */
+static void test_job_o1_one_step(const dr_map_cfg_t *cfg)
+{
+    dr_map_reset(&g_map, cfg);
+    const dr_act_q16_t v[DR_N_PRIMS] = {q16(0.1), q16(0.2), q16(0.3), q16(0.4)};
+    dr_map_set(&g_map, cfg, 5 * 32 + 7, v, 3);
+    double p, t;
+    centre(&p, &t, cfg, 9, 6);
+    for (uint8_t r = DR_READOUT_NEAREST; r <= DR_READOUT_BILINEAR; r++) {
+        dr_map_job_t job;
+        dr_map_job_start(&job, cfg, q16(p), q16(t), r);
+        CHECK_EQ(job.stage, DR_MAP_JOB_CELL);
+        CHECK_EQ(dr_map_job_step(&job, &g_map, cfg), 1);
+        CHECK_EQ(job.stage, DR_MAP_JOB_DONE);
+        CHECK_EQ(job.rc, 5 * 32 + 7); /* the bilinear window is empty: the nearest cell */
+        for (int m = 0; m < DR_N_PRIMS; m++)
+            CHECK_EQ(job.c[m], v[m]);
+        CHECK_EQ(dr_map_job_step(&job, &g_map, cfg), 1); /* DONE stays done */
+    }
+    /* the local-linear job is still running after its first step */
+    dr_map_job_t job;
+    dr_map_job_start(&job, cfg, q16(p), q16(t), DR_READOUT_LOCAL_LINEAR);
+    CHECK_EQ(dr_map_job_step(&job, &g_map, cfg), 0);
+    CHECK_EQ(job.stage, DR_MAP_JOB_SUM);
+}
+
+/* Errors finish every read-out's job in its first step, c zeroed: out of range, empty map. */
+static void test_job_errors(const dr_map_cfg_t *cfg)
+{
+    for (uint8_t r = DR_READOUT_NEAREST; r <= DR_READOUT_LOCAL_LINEAR; r++) {
+        dr_map_job_t job;
+        fill_random(&g_map, cfg, 0.3);
+        dr_map_job_start(&job, cfg, cfg->pan_max + 1, cfg->tilt_min, r);
+        CHECK(dr_map_job_step(&job, &g_map, cfg));
+        CHECK_EQ(job.rc, DR_EMAP_RANGE);
+        CHECK_EQ(job.c[0], 0);
+        dr_act_q16_t c[DR_N_PRIMS] = {1, 1, 1, 1};
+        CHECK_EQ(dr_map_read_with(c, &g_map, cfg, cfg->pan_min, cfg->tilt_min - 1, r),
+                 DR_EMAP_RANGE);
+        CHECK(c[0] == 0 && c[3] == 0);
+        dr_map_reset(&g_map, cfg);
+        dr_map_job_start(&job, cfg, 0, cfg->tilt_min, r);
+        CHECK(dr_map_job_step(&job, &g_map, cfg));
+        CHECK_EQ(job.rc, DR_EMAP_EMPTY);
+        CHECK_EQ(job.c[3], 0);
     }
 }
 
@@ -596,7 +489,7 @@ static void test_max_grid(void)
     dr_map_reset(&g_map, &cfg);
     CHECK_EQ(dr_map_index(&cfg, cfg.pan_max, cfg.tilt_max), DR_MAP_MAX_CELLS - 1);
     const dr_act_q16_t v[DR_N_PRIMS] = {9, 8, 7, 6};
-    CHECK_EQ(dr_map_update(&g_map, &cfg, cfg.pan_max, cfg.tilt_max, v), DR_MAP_MAX_CELLS - 1);
+    CHECK_EQ(dr_learn_rule_update(&g_map, &cfg, cfg.pan_max, cfg.tilt_max, v), DR_MAP_MAX_CELLS - 1);
     dr_act_q16_t c[DR_N_PRIMS];
     CHECK_EQ(dr_map_read(c, &g_map, &cfg, cfg.pan_min, cfg.tilt_min), DR_MAP_MAX_CELLS - 1);
     CHECK_EQ(c[0], 9);
@@ -615,11 +508,10 @@ int main(void)
     test_index(&cfg);
     test_nearest(&cfg);
     test_bilinear(&cfg);
-    test_eq16(cfg);
     test_local_linear(&cfg);
-    test_spread(cfg);
-    test_job_read(&cfg);
-    test_job_update(cfg);
+    test_job_equals_one_call(&cfg);
+    test_job_o1_one_step(&cfg);
+    test_job_errors(&cfg);
     test_small_grid();
     test_max_grid();
     return dr_test_end();

@@ -109,7 +109,7 @@ static void fill(dr_map_t *m, const dr_map_cfg_t *cfg, int n)
             c[j] = (dr_act_q16_t)(rnd() & 0xFFFFu);
         dr_rad_q16_t p = cfg->pan_min + (dr_rad_q16_t)(rnd() % (uint32_t)(cfg->pan_max - cfg->pan_min));
         dr_rad_q16_t t = cfg->tilt_min + (dr_rad_q16_t)(rnd() % (uint32_t)(cfg->tilt_max - cfg->tilt_min));
-        dr_map_update(m, cfg, p, t, c);
+        dr_learn_rule_update(m, cfg, p, t, c);
     }
 }
 

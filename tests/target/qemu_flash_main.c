@@ -160,7 +160,7 @@ int main(void)
     (void)dr_core_init(&core, &ccfg);
     for (int k = 0; k < 40; k++) {
         dr_act_q16_t c[4] = { 10000 + 500 * k, 20000, 15000 - 200 * k, 20000 };
-        (void)dr_map_update(&core.map, &ccfg.map, DR_Q16_RATIO(k - 20, 20),
+        (void)dr_learn_rule_update(&core.map, &ccfg.map, DR_Q16_RATIO(k - 20, 20),
                             -DR_Q16_RATIO(50 + k, 100), c);
     }
     (void)hal_storage_erase(&st, 0);
@@ -195,14 +195,14 @@ int main(void)
                 diff_near);
     memcpy(&map_b, &core.map, sizeof map_b); /* generation 1's map */
     dr_act_q16_t c[4] = { 60000, 1000, 1000, 3000 };
-    (void)dr_map_update(&core.map, &ccfg.map, 0, -DR_Q16_RATIO(1, 2), c);
+    (void)dr_learn_rule_update(&core.map, &ccfg.map, 0, -DR_Q16_RATIO(1, 2), c);
     uint32_t e0 = M.erases;
     dr_qh_check(dr_persist_save(&st, &ccfg.map, &core.map, &gen) == 0 && gen == 2u,
                 "a second save (generation)", gen);
     dr_qh_check(M.erases == e0 + 1u, "one sector erased per save", M.erases - e0);
     /* torn third save: fail a program operation in the middle */
     M.fail_program_at = M.programs + 300u;
-    (void)dr_map_update(&core.map, &ccfg.map, DR_Q16_RATIO(1, 2), -DR_Q16_RATIO(1, 2), c);
+    (void)dr_learn_rule_update(&core.map, &ccfg.map, DR_Q16_RATIO(1, 2), -DR_Q16_RATIO(1, 2), c);
     dr_qh_check(dr_persist_save(&st, &ccfg.map, &core.map, &gen) == DR_EPERSIST_IO,
                 "a torn save reports DR_EPERSIST_IO", 0);
     M.fail_program_at = 0;

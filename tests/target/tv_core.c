@@ -209,7 +209,7 @@ static void map_run(dr_tv_t *tv, const char *upd_name, const char *read_name,
         dr_act_q16_t c[4];
         for (unsigned i = 0; i < 4; i++)
             c[i] = lcg_range(-Q(1, 10), Q(11, 10)); /* includes values to clamp */
-        int idx = dr_map_update(&m, mc, pan, tilt, c);
+        int idx = dr_learn_rule_update(&m, mc, pan, tilt, c);
         emit_cell(tv, &m, idx);
     }
     dr_tv_u32(tv, m.n_visited);

@@ -7,7 +7,7 @@
  *   track tick  dr_core_on_fixation (TARGET, track mode: one map read-out) + dr_core_step, the
  *               worst case of the control rate, mean ns;
  *   read-out    dr_map_read alone, mean ns;
- *   update      dr_map_update (Eq. 16, plus the first-visit nearest-index sweep when it
+ *   update      dr_learn_rule_update (Eq. 16, plus the first-visit nearest-index sweep when it
  *               happens), mean ns.
  * Usage: bench_core [ticks]  (default 200000 per measurement). Prints one line per read-out. */
 #define _POSIX_C_SOURCE 200809L
@@ -99,7 +99,7 @@ int main(int argc, char **argv)
             dr_act_q16_t c[DR_N_PRIMS];
             for (int m = 0; m < DR_N_PRIMS; m++)
                 c[m] = (dr_act_q16_t)(rnd() % 30000u);
-            if (dr_map_update(&g_core.map, &g_cfg.map, rnd_in(DR_Q16_RATIO(1, 10), DR_Q16_RATIO(11, 10)),
+            if (dr_learn_rule_update(&g_core.map, &g_cfg.map, rnd_in(DR_Q16_RATIO(1, 10), DR_Q16_RATIO(11, 10)),
                               rnd_in(-DR_Q16_RATIO(95, 100), -DR_Q16_RATIO(7, 10)), c) >= 0)
                 updates++;
         }

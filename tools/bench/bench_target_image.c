@@ -101,7 +101,7 @@ static void fill_map(void)
         dr_map_cell_center(&pan, &tilt, &cfg.map, idx);
         dr_act_q16_t c[4] = { Q(1, 4) + (idx % 7) * 500, Q(1, 4) - (idx % 5) * 400,
                               Q(1, 4) + (idx % 3) * 300, Q(1, 4) };
-        (void)dr_map_update(&st.map, &cfg.map, pan + (idx % 3) * 600, tilt - (idx % 4) * 500, c);
+        (void)dr_learn_rule_update(&st.map, &cfg.map, pan + (idx % 3) * 600, tilt - (idx % 4) * 500, c);
     }
 }
 
@@ -295,16 +295,19 @@ static void bench_map_read(void)
     }
 }
 
-/* The map jobs' steps (firmware/map.h, the local-linear read-out and the spreading update
- * spread over control ticks): worst instructions of one dr_map_job_step per stage (timer
- * resolution, 40 instructions), map full, over a grid of queries. */
+/* The jobs' steps (the local-linear read-out job of firmware/map.h, the spreading update job of
+ * firmware/learn_rule.h, spread over control ticks): worst instructions of one step per stage
+ * (timer resolution, 40 instructions), map full, over a grid of queries. An update job's read
+ * stage is reported per read-out stage. */
 static void bench_map_job(void)
 {
-    static const char *const stage[DR_MAP_JOB_STAGES] = { "idle", "sum", "centre", "solve",
-                                                          "corr", "out", "update", "kern",
-                                                          "spread", "done" };
+    static const char *const stage[DR_MAP_JOB_STAGES + DR_LEARN_RULE_STAGES] = {
+        "idle", "cell", "sum", "centre", "solve", "corr", "out", "done",
+        "idle", "read", "update", "kern", "spread", "done"};
     static dr_map_job_t job;
-    uint32_t worst[2][DR_MAP_JOB_STAGES] = { { 0 } }, steps[2] = { 0, 0 };
+    static dr_learn_rule_job_t ujob;
+    enum { N_SG = DR_MAP_JOB_STAGES + DR_LEARN_RULE_STAGES };
+    uint32_t worst[2][N_SG] = { { 0 } }, steps[2] = { 0, 0 };
     dr_core_cfg_default(&cfg);
     cfg.map.readout = DR_READOUT_LOCAL_LINEAR;
     cfg.map.spread_gain = Q(2, 10);
@@ -318,16 +321,22 @@ static void bench_map_job(void)
                 dr_rad_q16_t tilt = -Q(139, 100) + j * Q(18, 100);
                 dr_act_q16_t c[4] = { Q(3, 10), Q(2, 10), Q(3, 10), Q(2, 10) };
                 if (kind)
-                    dr_map_job_update(&job, &st.map, &cfg.map, pan, tilt, c);
+                    dr_learn_rule_job_start(&ujob, &st.map, &cfg.map, pan, tilt, c);
                 else
-                    dr_map_job_read(&job, &st.map, &cfg.map, pan, tilt);
+                    dr_map_job_start(&job, &cfg.map, pan, tilt, cfg.map.readout);
                 uint32_t n = 0;
                 for (int done = 0; !done && n < 200u; n++) {
-                    uint8_t sg = job.stage;
+                    /* the stage index: read-out stages, then the update job's own */
+                    unsigned sg = kind ? (ujob.stage == DR_LEARN_RULE_READ &&
+                                                  ujob.read.stage != DR_MAP_JOB_DONE
+                                              ? ujob.read.stage
+                                              : DR_MAP_JOB_STAGES + ujob.stage)
+                                       : job.stage;
                     uint32_t t0 = t_now();
-                    done = dr_map_job_step(&job, &st.map, &cfg.map);
+                    done = kind ? dr_learn_rule_job_step(&ujob, &st.map, &cfg.map)
+                                : dr_map_job_step(&job, &st.map, &cfg.map);
                     uint32_t d = (t_now() - t0 - timer_overhead) * 40u;
-                    if (sg < DR_MAP_JOB_STAGES && d > worst[kind][sg])
+                    if (sg < N_SG && d > worst[kind][sg])
                         worst[kind][sg] = d;
                 }
                 steps[kind] = n > steps[kind] ? n : steps[kind];
@@ -335,8 +344,8 @@ static void bench_map_job(void)
     for (unsigned kind = 0; kind < 2u; kind++) {
         hal_sh_puts(kind ? "map_job job=update_spread" : "map_job job=read_local_linear");
         put_kv("max_steps", steps[kind]);
-        for (unsigned sg = 1; sg + 1u < DR_MAP_JOB_STAGES; sg++)
-            if (worst[kind][sg]) {
+        for (unsigned sg = 1; sg < N_SG; sg++)
+            if (worst[kind][sg] && sg != DR_MAP_JOB_STAGES - 1u && sg != N_SG - 1u) {
                 hal_sh_puts(" ");
                 hal_sh_puts(stage[sg]);
                 hal_sh_puts("_worst_insns=");
