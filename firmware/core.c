@@ -131,7 +131,7 @@ void dr_core_step(dr_core_out_t *out, const dr_core_cfg_t *cfg, dr_core_t *st,
     if (in->app_faults)
         core_fault(st, in->app_faults);
 
-    int all_q = st->safety.have_q == (1u << DR_N_JOINTS) - 1u;
+    int all_q = st->safety.have_q == DR_JOINTS_ALL;
     if (!st->faults) {
         if (st->learn.job_kind != DR_LEARN_JOB_NONE) { /* a map job: one step per tick */
             uint32_t before = st->learn.train_trials;

@@ -46,7 +46,7 @@ int dr_field_cfg_check(const dr_field_cfg_t *cfg)
         if (!driven)
             return DR_ECFG_FIELD_CONN;
     }
-    if (joints_used != (1u << DR_N_JOINTS) - 1u)
+    if (joints_used != DR_JOINTS_ALL)
         return DR_ECFG_FIELD_JOINT;
     for (int j = 0; j < DR_N_JOINTS; j++)
         if (cfg->damping[j] < 0 || cfg->damping[j] > DR_Q16_INT(100))

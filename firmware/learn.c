@@ -6,6 +6,8 @@
 /* Head postures (rad) and arm postures (rad) of the default ATNR reflexes, and the rest
  * posture: see learn.h. */
 #define LEARN_N_REFLEX_DEFAULT 3
+DR_STATIC_ASSERT(DR_N_JOINTS == 2 && DR_N_HEAD_AXES == 2,
+                 "learn.c: give the default postures one angle per joint and head axis");
 static const dr_rad_q16_t k_reflex_head[LEARN_N_REFLEX_DEFAULT][DR_N_HEAD_AXES] = {
     {DR_Q16_RATIO(278, 1000), DR_Q16_RATIO(-833, 1000)},
     {DR_Q16_RATIO(664, 1000), DR_Q16_RATIO(-854, 1000)},

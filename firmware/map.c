@@ -11,8 +11,13 @@
 #define MAP_LL_RIDGE_Q28 26843546
 /* Local-linear weight cap on a cell's visit count. */
 #define MAP_LL_VISIT_CAP 16
-/* 64 exp(-d2 / (2 1.5^2)) for the squared cell distance d2 = 0..8 (local-linear kernel). */
-static const uint16_t k_ll_kernel[9] = {64, 51, 41, 33, 26, 21, 17, 14, 11};
+/* 64 exp(-d2 / (2 1.5^2)) for the squared cell distance d2 = 0..2 R^2 (local-linear kernel). */
+static const uint16_t k_ll_kernel[2 * DR_MAP_LL_RADIUS * DR_MAP_LL_RADIUS + 1] = {
+    64, 51, 41, 33, 26, 21, 17, 14, 11};
+DR_STATIC_ASSERT(sizeof k_ll_kernel / sizeof k_ll_kernel[0] == 9,
+                 "map.c: tabulate the local-linear kernel for every d^2 of the window");
+/* The grid is over the head's two axes (pan, tilt): u, v and the cells' gaze pairs. */
+DR_STATIC_ASSERT(DR_N_HEAD_AXES == 2, "map.c: the grid and its read-outs are 2-D (pan, tilt)");
 
 /* 32x32, pan [-1.2, 1.2], tilt [-1.4, -0.3] rad, nearest, no floor, no spreading. */
 void dr_map_cfg_default(dr_map_cfg_t *cfg)

@@ -249,7 +249,8 @@ int dr_persist_load(dr_map_t *map, const dr_map_cfg_t *cfg, hal_storage_t *s,
         map->cell[k].visits = 0;
         for (int m = 0; m < DR_N_PRIMS; m++)
             map->cell[k].c[m] = 0;
-        map->cell[k].gaze[0] = map->cell[k].gaze[1] = 0;
+        for (int a = 0; a < DR_N_HEAD_AXES; a++)
+            map->cell[k].gaze[a] = 0;
     }
     dr_map_rebuild_nearest(map, cfg);
     if (generation)

@@ -3,15 +3,19 @@
 
 #include "firmware/core.h"
 
+/* Default soft limits (rad) per joint: shoulder, elbow (one pair per joint of common/dims.h). */
+DR_STATIC_ASSERT(DR_N_JOINTS == 2, "safety.c: give every joint its default limits");
+static const dr_rad_q16_t k_q_min[DR_N_JOINTS] = {DR_Q16_RATIO(-160, 100), DR_Q16_RATIO(90, 100)};
+static const dr_rad_q16_t k_q_max[DR_N_JOINTS] = {DR_Q16_RATIO(70, 100), DR_Q16_RATIO(290, 100)};
+
 /* 8 N m, soft limits = actuator span + 0.1 rad, margin 0.2 rad, watchdog 50 ms. */
 void dr_safety_cfg_default(dr_safety_cfg_t *cfg)
 {
-    for (int j = 0; j < DR_N_JOINTS; j++)
+    for (int j = 0; j < DR_N_JOINTS; j++) {
         cfg->torque_max[j] = DR_Q16_INT(8);
-    cfg->q_min[0] = DR_Q16_RATIO(-160, 100);
-    cfg->q_max[0] = DR_Q16_RATIO(70, 100);
-    cfg->q_min[1] = DR_Q16_RATIO(90, 100);
-    cfg->q_max[1] = DR_Q16_RATIO(290, 100);
+        cfg->q_min[j] = k_q_min[j];
+        cfg->q_max[j] = k_q_max[j];
+    }
     cfg->limit_margin = DR_Q16_RATIO(20, 100);
     cfg->watchdog_us = 50000u;
 }
