@@ -15,6 +15,10 @@ if(DR_TARGET_CORTEXM)
   enable_language(ASM)
   add_subdirectory(firmware)
   add_subdirectory(hal)
+  # the QEMU mps2-an386 images of the target tests and of the benchmark (the board build in
+  # hal/cortexm pulls in neither; each includes what it needs from hal/cortexm)
+  add_subdirectory(tests/target)
+  include(tools/bench/target.cmake)
   return()
 endif()
 

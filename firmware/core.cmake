@@ -26,12 +26,6 @@ if(NOT DR_MAP_MAX_DIM EQUAL 32)
   target_compile_definitions(dr_core PUBLIC DR_MAP_MAX_DIM=${DR_MAP_MAX_DIM})
 endif()
 
-if(DR_TARGET_CORTEXM)
-  # Proof of "no float": libdr_core.a built with -mfloat-abi=soft must not reference any
-  # soft-float helper (__aeabi_f*, __aeabi_d*, or libgcc's __*sf*/__*df* routines).
-  add_custom_command(TARGET dr_core POST_BUILD
-    COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DLIB=$<TARGET_FILE:dr_core>
-            -P ${CMAKE_CURRENT_LIST_DIR}/check_nofloat.cmake
-    COMMENT "dr_core: checking for soft-float helper references"
-    VERBATIM)
-endif()
+# Proof of "no float": libdr_core.a built with -mfloat-abi=soft must not reference any
+# soft-float helper (check_nofloat.cmake; Cortex-M builds).
+dr_check_nofloat(dr_core)

@@ -4,10 +4,5 @@ add_library(dr_can STATIC f32.c frames.c odrive.c drv.c)
 target_include_directories(dr_can PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dr_can PRIVATE dr_warnings)
 set_target_properties(dr_can PROPERTIES POSITION_INDEPENDENT_CODE ON)
-if(DR_TARGET_CORTEXM AND EXISTS ${PROJECT_SOURCE_DIR}/firmware/check_nofloat.cmake)
-  # the codec is integer-only too: no soft-float helper may be referenced
-  add_custom_command(TARGET dr_can POST_BUILD
-    COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DLIB=$<TARGET_FILE:dr_can>
-            -P ${PROJECT_SOURCE_DIR}/firmware/check_nofloat.cmake
-    COMMENT "dr_can: checking for soft-float helper references" VERBATIM)
-endif()
+# the codec is integer-only too: no soft-float helper may be referenced
+dr_check_nofloat(dr_can)

@@ -2,8 +2,9 @@
 # Cortex-M port's pure parts (label unit).
 #
 # One vector source set (tv*.c) is compiled twice:
-#   - in the cortex-m4 build (added from hal/cortexm/CMakeLists.txt): dr-qemu-vectors.elf,
-#     which prints every group through semihosting;
+#   - in the cortex-m4 build (added by the root CMakeLists.txt; images linked by dr_cm_image of
+#     hal/cortexm/image.cmake): dr-qemu-vectors.elf, which prints every group through
+#     semihosting;
 #   - in the host build: test_target_vectors, which computes the same groups, runs QEMU on that
 #     image and compares the outputs byte for byte.
 # The host build gets the image from its own cortex-m4 ExternalProject (hal/cortexm/host.cmake).
@@ -15,6 +16,7 @@ if(TARGET dr_core)
 endif()
 
 if(DR_TARGET_CORTEXM)
+  include(${PROJECT_SOURCE_DIR}/hal/cortexm/image.cmake)
   add_executable(dr-qemu-vectors ${_tv_sources} qemu_vectors_main.c)
   target_link_libraries(dr-qemu-vectors PRIVATE ${_tv_libs})
   if(TARGET dr_core)

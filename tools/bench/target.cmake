@@ -1,11 +1,12 @@
 # tools/bench/target.cmake: the Cortex-M4 benchmark (not a test).
-#   cortex-m4 build (included from hal/cortexm/CMakeLists.txt): dr-qemu-bench.elf, the
-#     mps2-an386 image that times the core's control tick;
+#   cortex-m4 build (included by the root CMakeLists.txt): dr-qemu-bench.elf, the mps2-an386
+#     image that times the core's control tick (dr_cm_image of hal/cortexm/image.cmake);
 #   host build (included by tools/bench/CMakeLists.txt): bench_target, which runs that image
 #     under qemu -icount shift=0, reads the board image's size report, and prints the figures
 #     with PASS/FAIL against the budgets (2,000 instructions per tick worst case, flash 48 KB,
 #     RAM 24 KB with a 32x32 map). Run: build/<preset>/tools/bench/bench_target
 if(DR_TARGET_CORTEXM)
+  include(${PROJECT_SOURCE_DIR}/hal/cortexm/image.cmake)
   if(TARGET dr_core)
     add_executable(dr-qemu-bench ${PROJECT_SOURCE_DIR}/tools/bench/bench_target_image.c
                    ${PROJECT_SOURCE_DIR}/tests/target/qemu_harness.c)
