@@ -143,9 +143,10 @@ int dr_learn_on_fixation(dr_learn_t *l, dr_ramp_t *ramp, dr_map_t *map, dr_prng_
 void dr_learn_step(dr_learn_t *l, dr_ramp_t *ramp, const dr_learn_cfg_t *cfg, dr_us_t now_us,
                    const dr_radps_q16_t qd[DR_N_JOINTS]);
 
-/* Advance the map job (if any) by one dr_map_job_step at now_us, and when it is done issue
- * the reach's C (ramp, REACH) or finish the HAND fixation (trial record, cell record, RETURN).
- * Called once per control tick before dr_learn_step; not in SAFE. */
+/* Advance the map job (if any: a read-out job or an update job) by one step at now_us (none in
+ * the tick whose fixation ran the job's first step), and when it is done issue the reach's C
+ * (ramp, REACH) or finish the HAND fixation (trial record, cell record, RETURN). Called once per
+ * control tick before dr_learn_step; not in SAFE. */
 void dr_learn_service(dr_learn_t *l, dr_ramp_t *ramp, dr_map_t *map, const dr_learn_cfg_t *cfg,
                       const dr_map_cfg_t *mcfg, dr_us_t now_us);
 

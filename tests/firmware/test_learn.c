@@ -1,9 +1,10 @@
 /* test_learn.c: firmware/learn.c, the learning loop of section 3.3 as a state machine, driven
  * tick by tick at 1 kHz with joint speeds given by the test: transitions, gaze requests,
  * settling and its timeout, the HAND timeout, evaluate and track modes, fixation rejections,
- * the ATNR start (section 3.1); with the local-linear learner, the read-out and spreading
- * update as map jobs over several ticks against the one-shot functions (train, evaluate, track
- * with a new target mid-job). */
+ * the ATNR start (section 3.1); the map jobs: with the local-linear learner the read-out and
+ * spreading update over several ticks against the one-call functions (train, evaluate, track
+ * with a new target mid-job); with an O(1) read-out C issued in the fixation's own step and a
+ * spreading update over the next ticks. */
 #include <stdio.h>
 #include <string.h>
 
@@ -403,6 +404,53 @@ static void test_ll_track(void)
     CHECK(memcmp(g_ramp.c_final, g_cfg.learn.c_rest, sizeof f0) == 0);
 }
 
+/* The jobs with an O(1) read-out: the TARGET's read-out finishes in the fixation's own step (C
+ * issued at once, no job left); with residual spreading the HAND's update is a job over the
+ * next ticks (LOOK_HAND until it is done), the map then equal to the one-call update's. */
+static void test_o1_jobs(void)
+{
+    static dr_map_t ref_map;
+    for (uint8_t ro = DR_READOUT_NEAREST; ro <= DR_READOUT_BILINEAR; ro++) {
+        reset();
+        g_cfg.map.readout = ro;
+        g_cfg.map.spread_gain = DR_Q16_RATIO(2, 10);
+        const dr_rad_q16_t tp = g_cfg.learn.reflex_pan[1], tt = g_cfg.learn.reflex_tilt[1];
+        dr_act_q16_t f[DR_N_PRIMS], n[DR_N_PRIMS];
+        CHECK(dr_map_read(f, &g_map, &g_cfg.map, tp, tt) >= 0);
+        dr_prng_t p = g_prng;
+        dr_prng_noise(n, &p, g_cfg.learn.noise_amp);
+        CHECK_EQ(fix(HAL_FIX_TARGET, tp, tt), 1);
+        CHECK_EQ(g_l.job_kind, DR_LEARN_JOB_NONE); /* one step: done in the fixation */
+        CHECK_EQ(g_l.job.read.stage, DR_MAP_JOB_DONE);
+        for (int m = 0; m < DR_N_PRIMS; m++)
+            CHECK_EQ(g_l.c_issued[m], dr_clamp32(f[m] + n[m], 0, DR_ACT_Q16_ONE));
+        CHECK(memcmp(g_ramp.c_final, g_l.c_issued, sizeof f) == 0);
+        CHECK(run_until(DR_PHASE_LOOK_HAND, 3000, k_still) > 0);
+        const dr_rad_q16_t hp = tp + DR_Q16_RATIO(3, 100), ht = tt - DR_Q16_RATIO(2, 100);
+        ref_map = g_map;
+        int ref_cell = dr_learn_rule_update(&ref_map, &g_cfg.map, hp, ht, g_l.c_issued);
+        CHECK_EQ(fix(HAL_FIX_HAND, hp, ht), 1);
+        CHECK_EQ(g_l.job_kind, DR_LEARN_JOB_UPDATE); /* spreading: steps over the next ticks */
+        CHECK(!g_l.trial_pending);
+        int nu = run_job(100);
+        printf("learn: read-out %u, spreading update done after %d ticks\n", (unsigned)ro, nu);
+        CHECK(nu > 5 && nu <= 40);
+        CHECK(memcmp(&g_map, &ref_map, sizeof g_map) == 0);
+        CHECK(g_l.trial_pending && g_l.cell_pending);
+        CHECK_EQ(g_l.trial.cell, ref_cell);
+        CHECK_EQ(g_l.phase, DR_PHASE_RETURN);
+    }
+    /* without spreading the HAND's update is done in the fixation's step */
+    reset();
+    const dr_rad_q16_t tp = g_cfg.learn.reflex_pan[0], tt = g_cfg.learn.reflex_tilt[0];
+    CHECK_EQ(fix(HAL_FIX_TARGET, tp, tt), 1);
+    CHECK(run_until(DR_PHASE_LOOK_HAND, 3000, k_still) > 0);
+    CHECK_EQ(fix(HAL_FIX_HAND, tp, tt), 1);
+    CHECK_EQ(g_l.job_kind, DR_LEARN_JOB_NONE);
+    CHECK_EQ(g_l.job.update.stage, DR_LEARN_RULE_DONE);
+    CHECK(g_l.trial_pending && g_l.trial.updated);
+}
+
 static void test_rejections(void)
 {
     reset();
@@ -503,6 +551,7 @@ int main(void)
     test_ll_train();
     test_ll_evaluate();
     test_ll_track();
+    test_o1_jobs();
     test_rejections();
     test_cfg();
     return dr_test_end();
