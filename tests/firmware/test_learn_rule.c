@@ -10,57 +10,21 @@
 #include "firmware/core.h"
 #include "firmware/learn_rule.h"
 #include "firmware/map.h"
+#include "tests/firmware/map_testutil.h"
 #include "tests/testlib.h"
-
-static double d16(int32_t x)
-{
-    return (double)x / 65536.0;
-}
-
-static int32_t q16(double x)
-{
-    return (int32_t)lround(x * 65536.0);
-}
 
 static uint32_t g_rng = 2463534242u;
 static double urand(void)
 {
-    g_rng ^= g_rng << 13;
-    g_rng ^= g_rng >> 17;
-    g_rng ^= g_rng << 5;
-    return (g_rng >> 8) / 16777216.0;
+    return urand_from(&g_rng);
 }
 
 static dr_map_t g_map, g_map2; /* 16 KB each: static, as on the target */
 
-static double wpan(const dr_map_cfg_t *c)
-{
-    return d16(c->pan_max - c->pan_min) / c->n_pan;
-}
-
-static double wtilt(const dr_map_cfg_t *c)
-{
-    return d16(c->tilt_max - c->tilt_min) / c->n_tilt;
-}
-
-/* centre of cell (i, j) in rad, double */
-static void centre(double *p, double *t, const dr_map_cfg_t *c, int i, int j)
-{
-    *p = d16(c->pan_min) + (i + 0.5) * wpan(c);
-    *t = d16(c->tilt_min) + (j + 0.5) * wtilt(c);
-}
-
-/* a random posture in the ranges, edges included */
+/* a random query, edges of the ranges included */
 static void rand_query(dr_rad_q16_t *pan, dr_rad_q16_t *tilt, const dr_map_cfg_t *cfg)
 {
-    double r = urand();
-    *pan = r < 0.1 ? cfg->pan_min : r < 0.2 ? cfg->pan_max
-                                            : cfg->pan_min + (dr_rad_q16_t)(urand() *
-                                                             (cfg->pan_max - cfg->pan_min));
-    r = urand();
-    *tilt = r < 0.1 ? cfg->tilt_min : r < 0.2 ? cfg->tilt_max
-                                              : cfg->tilt_min + (dr_rad_q16_t)(urand() *
-                                                               (cfg->tilt_max - cfg->tilt_min));
+    rand_query_from(&g_rng, pan, tilt, cfg);
 }
 
 /* Run an update job to the end; returns the number of steps (-1 past a bound). */
