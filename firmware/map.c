@@ -6,6 +6,7 @@
 
 #define Q14 16384
 #define MAP_HALF_CELL 8192
+#define MAP_BILINEAR_SIDE 2 /* the bilinear read-out's 2 x 2 cells around q per axis pair */
 /* Local-linear ridge: 0.1 cell^2 (Q28) per unit weight, keeps the 2x2 system invertible
  * with 1 or 2 samples. */
 #define MAP_LL_RIDGE_Q28 26843546
@@ -340,8 +341,8 @@ static int map_read_bilinear(dr_act_q16_t c[DR_N_PRIMS], const dr_map_t *map,
     uint32_t sw = 0, swc[DR_N_PRIMS];
     for (int m = 0; m < DR_N_PRIMS; m++)
         swc[m] = 0;
-    for (int dj = 0; dj < 2; dj++) {
-        for (int di = 0; di < 2; di++) {
+    for (int dj = 0; dj < MAP_BILINEAR_SIDE; dj++) {
+        for (int di = 0; di < MAP_BILINEAR_SIDE; di++) {
             int i = dr_clamp32(i0 + di, 0, cfg->n_pan - 1);
             int j = dr_clamp32(j0 + dj, 0, cfg->n_tilt - 1);
             const dr_map_cell_t *cell = &map->cell[j * cfg->n_pan + i];

@@ -13,7 +13,7 @@
 #include "tests/testlib.h"
 
 typedef struct {
-    double q[2], qd[2];
+    double q[DR_N_JOINTS], qd[DR_N_JOINTS];
 } plant_t;
 
 static dr_core_cfg_t g_cfg;
@@ -53,7 +53,7 @@ static void tick(void)
     memset(&in, 0, sizeof in);
     in.now_us = g_now;
     in.joints_fresh = g_feedback ? 3u : 0u;
-    for (int j = 0; j < 2; j++) {
+    for (int j = 0; j < DR_N_JOINTS; j++) {
         in.q[j] = q16(g_plant.q[j]);
         in.qd[j] = q16(g_plant.qd[j]);
     }
@@ -69,7 +69,7 @@ static void tick(void)
         g_cells++;
         g_last_cell = g_out.cell;
     }
-    for (int j = 0; j < 2; j++) {
+    for (int j = 0; j < DR_N_JOINTS; j++) {
         double tau = g_out.armed ? d16(g_out.torque[j]) : 0.0;
         double acc = (tau - 0.5 * g_plant.qd[j]) / 0.05;
         g_plant.qd[j] += acc * 0.001;
@@ -121,7 +121,7 @@ static void test_trial(void)
     CHECK(n > 0);
     CHECK_EQ(g_gaze, 1 + HAL_GAZE_HAND);
     /* the arm came to rest at the equilibrium point of the issued C (Eq. 12) */
-    dr_rad_q16_t qe[2];
+    dr_rad_q16_t qe[DR_N_JOINTS];
     CHECK_EQ(dr_field_equilibrium(qe, &g_cfg.field, g_core.learn.c_issued), 0);
     printf("core: settled after %d ms at (%.4f, %.4f), EP (%.4f, %.4f)\n", n, g_plant.q[0],
            g_plant.q[1], d16(qe[0]), d16(qe[1]));
@@ -438,7 +438,7 @@ static void test_bad_inputs(void)
         if (i % 500 == 0)
             dr_core_clear_faults(&g_core);
         dr_core_step(&g_out, &g_cfg, &g_core, &in);
-        for (int j = 0; j < 2; j++)
+        for (int j = 0; j < DR_N_JOINTS; j++)
             within &= g_out.torque[j] >= -g_cfg.safety.torque_max[j] &&
                       g_out.torque[j] <= g_cfg.safety.torque_max[j];
         within &= g_out.armed || (g_out.torque[0] == 0 && g_out.torque[1] == 0);

@@ -22,10 +22,10 @@ static uint32_t g_seq;
 static int g_gaze;        /* last gaze request seen (0 none) */
 static dr_us_t g_gaze_t;  /* when */
 
-static const dr_radps_q16_t k_still[2] = {0, 0};
+static const dr_radps_q16_t k_still[DR_N_JOINTS] = {0, 0};
 
 /* one 1 ms tick with joint speeds qd; records the gaze request the core would emit */
-static void tick(const dr_radps_q16_t qd[2])
+static void tick(const dr_radps_q16_t qd[DR_N_JOINTS])
 {
     g_now += 1000u;
     dr_learn_service(&g_l, &g_ramp, &g_map, &g_cfg.learn, &g_cfg.map, g_now); /* as core.c */
@@ -37,14 +37,14 @@ static void tick(const dr_radps_q16_t qd[2])
     }
 }
 
-static void ticks(int n, const dr_radps_q16_t qd[2])
+static void ticks(int n, const dr_radps_q16_t qd[DR_N_JOINTS])
 {
     for (int i = 0; i < n; i++)
         tick(qd);
 }
 
 /* run until phase (or max ticks); returns ticks taken or -1 */
-static int run_until(uint8_t phase, int max, const dr_radps_q16_t qd[2])
+static int run_until(uint8_t phase, int max, const dr_radps_q16_t qd[DR_N_JOINTS])
 {
     for (int i = 1; i <= max; i++) {
         tick(qd);
@@ -161,8 +161,8 @@ static void test_train_trial(void)
 static void test_timeouts(void)
 {
     reset();
-    const dr_radps_q16_t moving[2] = {0, g_cfg.learn.settle_speed}; /* never under */
-    const dr_radps_q16_t slow[2] = {-g_cfg.learn.settle_speed + 1, g_cfg.learn.settle_speed - 1};
+    const dr_radps_q16_t moving[DR_N_JOINTS] = {0, g_cfg.learn.settle_speed}; /* never under */
+    const dr_radps_q16_t slow[DR_N_JOINTS] = {-g_cfg.learn.settle_speed + 1, g_cfg.learn.settle_speed - 1};
     CHECK_EQ(fix(HAL_FIX_TARGET, g_cfg.learn.reflex_pan[0], g_cfg.learn.reflex_tilt[0]), 1);
     /* the arm keeps moving: LOOK_HAND after settle_timeout, settled = 0 */
     int n = run_until(DR_PHASE_LOOK_HAND, 5000, moving);
@@ -532,7 +532,7 @@ static void test_cfg(void)
     b.min_confidence = DR_Q16_ONE + 1;
     CHECK_EQ(dr_learn_cfg_check(&b, &c.map), DR_ECFG_LEARN_CONFIDENCE);
     /* default rest and reflex activations put the equilibrium where learn.h says (1e-3 rad) */
-    dr_rad_q16_t q[2];
+    dr_rad_q16_t q[DR_N_JOINTS];
     CHECK_EQ(dr_field_equilibrium(q, &c.field, c.learn.c_rest), 0);
     CHECK_NEAR(q[0] / 65536.0, -1.231, 1e-3);
     CHECK_NEAR(q[1] / 65536.0, 2.462, 1e-3);

@@ -149,7 +149,7 @@ static void test_spread(dr_map_cfg_t cfg)
             CHECK_EQ(cell->c[0], base[0]);
             continue;
         }
-        for (int m = 0; m < 4; m++)
+        for (int m = 0; m < DR_N_PRIMS; m++)
             CHECK_NEAR(cell->c[m] / 65536.0, d16(base[m]) + w * (d16(c[m]) - d16(f[m])),
                        3.0 / 65536.0);
         CHECK_EQ(cell->visits, 1);

@@ -200,13 +200,13 @@ static void test_local_linear(const dr_map_cfg_t *cfg)
 {
     dr_map_reset(&g_map, cfg);
     /* d(p, t) = d0 + Gp (p - p0) + Gt (t - t0), sum(d) = 1, sum(C) = 0.8 */
-    const double d0[4] = {0.25, 0.25, 0.25, 0.25};
-    const double gp[4] = {0.4, -0.2, -0.1, -0.1}, gt[4] = {-0.3, 0.5, -0.1, -0.1};
+    const double d0[DR_N_PRIMS] = {0.25, 0.25, 0.25, 0.25};
+    const double gp[DR_N_PRIMS] = {0.4, -0.2, -0.1, -0.1}, gt[DR_N_PRIMS] = {-0.3, 0.5, -0.1, -0.1};
     const double p0 = 0.3, t0 = -0.8, S = 0.8;
     for (int n = 0; n < 300; n++) {
         double p = p0 - 0.35 + 0.7 * urand(), t = t0 - 0.15 + 0.3 * urand();
         dr_act_q16_t c[DR_N_PRIMS];
-        for (int m = 0; m < 4; m++)
+        for (int m = 0; m < DR_N_PRIMS; m++)
             c[m] = q16(S * (d0[m] + gp[m] * (p - p0) + gt[m] * (t - t0)));
         dr_learn_rule_update(&g_map, cfg, q16(p), q16(t), c);
     }
@@ -216,7 +216,7 @@ static void test_local_linear(const dr_map_cfg_t *cfg)
         dr_act_q16_t c[DR_N_PRIMS], cn[DR_N_PRIMS];
         CHECK(dr_map_read_with(c, &g_map, cfg, q16(p), q16(t), DR_READOUT_LOCAL_LINEAR) >= 0);
         dr_map_read_with(cn, &g_map, cfg, q16(p), q16(t), DR_READOUT_NEAREST);
-        for (int m = 0; m < 4; m++) {
+        for (int m = 0; m < DR_N_PRIMS; m++) {
             double ref = S * (d0[m] + gp[m] * (p - p0) + gt[m] * (t - t0));
             worst_ll = fmax(worst_ll, fabs(d16(c[m]) - ref));
             worst_nn = fmax(worst_nn, fabs(d16(cn[m]) - ref));
@@ -241,7 +241,7 @@ static void test_local_linear(const dr_map_cfg_t *cfg)
         double p = d16(cfg->pan_min) + n * 0.1 * wpan(cfg);
         dr_act_q16_t c[DR_N_PRIMS];
         CHECK(dr_map_read_with(c, &g_map, cfg, q16(p), q16(tc), DR_READOUT_LOCAL_LINEAR) >= 0);
-        for (int m = 0; m < 4; m++)
+        for (int m = 0; m < DR_N_PRIMS; m++)
             nonneg &= c[m] >= 0;
     }
     CHECK(nonneg);
@@ -252,7 +252,7 @@ static void test_local_linear(const dr_map_cfg_t *cfg)
     dr_act_q16_t c[DR_N_PRIMS];
     centre(&pc, &tc, cfg, 4, 3);
     dr_map_read_with(c, &g_map, cfg, q16(pc), q16(tc), DR_READOUT_LOCAL_LINEAR);
-    for (int m = 0; m < 4; m++)
+    for (int m = 0; m < DR_N_PRIMS; m++)
         CHECK(abs(c[m] - one[m]) <= 2);
     centre(&pc, &tc, cfg, 20, 20); /* outside the window: nearest */
     dr_map_read_with(c, &g_map, cfg, q16(pc), q16(tc), DR_READOUT_LOCAL_LINEAR);
@@ -329,7 +329,7 @@ static void fill_random(dr_map_t *map, const dr_map_cfg_t *cfg, double p)
         centre(&pc, &tc, cfg, k % cfg->n_pan, k / cfg->n_pan);
         dr_act_q16_t c[DR_N_PRIMS];
         int zero = urand() < 0.03;
-        for (int m = 0; m < 4; m++)
+        for (int m = 0; m < DR_N_PRIMS; m++)
             c[m] = zero ? 0 : q16(urand() * (m == 0 && urand() < 0.2 ? 0.0 : 1.0));
         int n = 1 + (int)(urand() * 20);
         for (int r = 0; r < n; r++)

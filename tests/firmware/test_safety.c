@@ -10,10 +10,10 @@ int main(void)
     CHECK_EQ(dr_safety_cfg_check(&cfg), 0);
     CHECK_EQ(cfg.watchdog_us, 50000u);
     dr_safety_report_t rep;
-    const dr_rad_q16_t q_mid[2] = {0, DR_Q16_INT(2)};
+    const dr_rad_q16_t q_mid[DR_N_JOINTS] = {0, DR_Q16_INT(2)};
 
     /* saturation at +-torque_max, both signs, extreme values */
-    dr_nm_q16_t t[2] = {INT32_MAX, INT32_MIN};
+    dr_nm_q16_t t[DR_N_JOINTS] = {INT32_MAX, INT32_MIN};
     dr_safety_apply(t, &rep, &cfg, q_mid);
     CHECK_EQ(t[0], cfg.torque_max[0]);
     CHECK_EQ(t[1], -cfg.torque_max[1]);
@@ -26,7 +26,7 @@ int main(void)
     CHECK_EQ(t[0], cfg.torque_max[0]);
 
     /* guard: past q_max no positive torque, past q_min no negative one; inward torque kept */
-    const dr_rad_q16_t q_hi[2] = {cfg.q_max[0] + 10, cfg.q_min[1] - 10};
+    const dr_rad_q16_t q_hi[DR_N_JOINTS] = {cfg.q_max[0] + 10, cfg.q_min[1] - 10};
     t[0] = DR_Q16_INT(1);
     t[1] = -DR_Q16_INT(1);
     dr_safety_apply(t, &rep, &cfg, q_hi);
@@ -39,10 +39,10 @@ int main(void)
     CHECK(t[0] == -DR_Q16_INT(1) && t[1] == DR_Q16_INT(1));
     CHECK_EQ(rep.guarded, 0);
     /* past the limit by more than the margin: flagged */
-    const dr_rad_q16_t q_far[2] = {cfg.q_max[0] + cfg.limit_margin + 1, INT32_MIN};
+    const dr_rad_q16_t q_far[DR_N_JOINTS] = {cfg.q_max[0] + cfg.limit_margin + 1, INT32_MIN};
     dr_safety_apply(t, &rep, &cfg, q_far);
     CHECK_EQ(rep.past_hard, 3);
-    const dr_rad_q16_t q_edge[2] = {cfg.q_max[0] + cfg.limit_margin, cfg.q_min[1] - cfg.limit_margin};
+    const dr_rad_q16_t q_edge[DR_N_JOINTS] = {cfg.q_max[0] + cfg.limit_margin, cfg.q_min[1] - cfg.limit_margin};
     dr_safety_apply(t, &rep, &cfg, q_edge);
     CHECK_EQ(rep.past_hard, 0);
 
