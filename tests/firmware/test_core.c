@@ -3,7 +3,7 @@
  * no coupling): a training trial end to end with its gaze requests, trial and cell records;
  * the feedback watchdog, the joint-limit fault, app faults, latching and clearing; torque
  * saturation; evaluate and idle; status counters; bit-for-bit determinism; configuration; the
- * local-linear learner's map jobs against the one-shot read-out and update. */
+ * local-linear learner's map jobs against the one-call read-out and update. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -289,8 +289,9 @@ static void test_modes(void)
 }
 
 /* the local-linear learner with spreading through dr_core_step: the map jobs run one step per
- * tick; the trial's C is the one-shot read-out + noise (evaluate: the read-out exactly), the
- * map after the HAND fixation is the one-shot dr_learn_rule_update's, records and counters as usual */
+ * tick; the trial's C is the one-call read-out + noise (evaluate: the read-out exactly), the
+ * map after the HAND fixation is the one-call dr_learn_rule_update's, records and counters as
+ * usual */
 static void test_local_linear(void)
 {
     static dr_map_t ref_map;

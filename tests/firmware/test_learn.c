@@ -162,7 +162,8 @@ static void test_timeouts(void)
 {
     reset();
     const dr_radps_q16_t moving[DR_N_JOINTS] = {0, g_cfg.learn.settle_speed}; /* never under */
-    const dr_radps_q16_t slow[DR_N_JOINTS] = {-g_cfg.learn.settle_speed + 1, g_cfg.learn.settle_speed - 1};
+    const dr_radps_q16_t slow[DR_N_JOINTS] = {-g_cfg.learn.settle_speed + 1,
+                                              g_cfg.learn.settle_speed - 1};
     CHECK_EQ(fix(HAL_FIX_TARGET, g_cfg.learn.reflex_pan[0], g_cfg.learn.reflex_tilt[0]), 1);
     /* the arm keeps moving: LOOK_HAND after settle_timeout, settled = 0 */
     int n = run_until(DR_PHASE_LOOK_HAND, 5000, moving);
@@ -287,14 +288,14 @@ static int run_job(int max)
 }
 
 /* local-linear learner: the TARGET's read-out and the HAND's spreading update run as map jobs
- * over several ticks; C issued = one-shot read-out + noise, map = one-shot dr_map_update */
+ * over several ticks; C issued = one-call read-out + noise, map = one-call dr_learn_rule_update */
 static void test_ll_train(void)
 {
     static dr_map_t ref_map;
     reset_ll();
     const dr_rad_q16_t tp = DR_Q16_RATIO(55, 100), tt = -DR_Q16_RATIO(82, 100);
     dr_act_q16_t f[DR_N_PRIMS], n[DR_N_PRIMS], c0[DR_N_PRIMS];
-    CHECK(dr_map_read(f, &g_map, &g_cfg.map, tp, tt) >= 0); /* the one-shot reference */
+    CHECK(dr_map_read(f, &g_map, &g_cfg.map, tp, tt) >= 0); /* the one-call reference */
     dr_prng_t p = g_prng;
     dr_prng_noise(n, &p, g_cfg.learn.noise_amp);
     memcpy(c0, g_ramp.c, sizeof c0);
@@ -343,7 +344,7 @@ static void test_ll_train(void)
     CHECK_EQ(g_l.job_kind, DR_LEARN_JOB_NONE);
 }
 
-/* evaluate: the job's C is the one-shot read-out exactly (no noise); HAND: no update job */
+/* evaluate: the job's C is the one-call read-out exactly (no noise); HAND: no update job */
 static void test_ll_evaluate(void)
 {
     reset_ll();

@@ -453,7 +453,8 @@ static void test_max_grid(void)
     dr_map_reset(&g_map, &cfg);
     CHECK_EQ(dr_map_index(&cfg, cfg.pan_max, cfg.tilt_max), DR_MAP_MAX_CELLS - 1);
     const dr_act_q16_t v[DR_N_PRIMS] = {9, 8, 7, 6};
-    CHECK_EQ(dr_learn_rule_update(&g_map, &cfg, cfg.pan_max, cfg.tilt_max, v), DR_MAP_MAX_CELLS - 1);
+    CHECK_EQ(dr_learn_rule_update(&g_map, &cfg, cfg.pan_max, cfg.tilt_max, v),
+             DR_MAP_MAX_CELLS - 1);
     dr_act_q16_t c[DR_N_PRIMS];
     CHECK_EQ(dr_map_read(c, &g_map, &cfg, cfg.pan_min, cfg.tilt_min), DR_MAP_MAX_CELLS - 1);
     CHECK_EQ(c[0], 9);

@@ -101,7 +101,8 @@ static void fill_map(void)
         dr_map_cell_center(&pan, &tilt, &cfg.map, idx);
         dr_act_q16_t c[4] = { Q(1, 4) + (idx % 7) * 500, Q(1, 4) - (idx % 5) * 400,
                               Q(1, 4) + (idx % 3) * 300, Q(1, 4) };
-        (void)dr_learn_rule_update(&st.map, &cfg.map, pan + (idx % 3) * 600, tilt - (idx % 4) * 500, c);
+        (void)dr_learn_rule_update(&st.map, &cfg.map, pan + (idx % 3) * 600,
+                                   tilt - (idx % 4) * 500, c);
     }
 }
 
