@@ -1,9 +1,10 @@
 /* test_learn.c: firmware/learn.c, the learning loop of section 3.3 as a state machine, driven
  * tick by tick at 1 kHz with joint speeds given by the test: transitions, gaze requests,
  * settling and its timeout, the HAND timeout, evaluate and track modes, fixation rejections,
- * the ATNR start (section 3.1); with the local-linear learner, the read-out and spreading
- * update as map jobs over several ticks against the one-shot functions (train, evaluate, track
- * with a new target mid-job). */
+ * the ATNR start (section 3.1); the map jobs: with the local-linear learner the read-out and
+ * spreading update over several ticks against the one-call functions (train, evaluate, track
+ * with a new target mid-job); with an O(1) read-out C issued in the fixation's own step and a
+ * spreading update over the next ticks. */
 #include <stdio.h>
 #include <string.h>
 
@@ -21,10 +22,10 @@ static uint32_t g_seq;
 static int g_gaze;        /* last gaze request seen (0 none) */
 static dr_us_t g_gaze_t;  /* when */
 
-static const dr_radps_q16_t k_still[2] = {0, 0};
+static const dr_radps_q16_t k_still[DR_N_JOINTS] = {0, 0};
 
 /* one 1 ms tick with joint speeds qd; records the gaze request the core would emit */
-static void tick(const dr_radps_q16_t qd[2])
+static void tick(const dr_radps_q16_t qd[DR_N_JOINTS])
 {
     g_now += 1000u;
     dr_learn_service(&g_l, &g_ramp, &g_map, &g_cfg.learn, &g_cfg.map, g_now); /* as core.c */
@@ -36,14 +37,14 @@ static void tick(const dr_radps_q16_t qd[2])
     }
 }
 
-static void ticks(int n, const dr_radps_q16_t qd[2])
+static void ticks(int n, const dr_radps_q16_t qd[DR_N_JOINTS])
 {
     for (int i = 0; i < n; i++)
         tick(qd);
 }
 
 /* run until phase (or max ticks); returns ticks taken or -1 */
-static int run_until(uint8_t phase, int max, const dr_radps_q16_t qd[2])
+static int run_until(uint8_t phase, int max, const dr_radps_q16_t qd[DR_N_JOINTS])
 {
     for (int i = 1; i <= max; i++) {
         tick(qd);
@@ -160,8 +161,9 @@ static void test_train_trial(void)
 static void test_timeouts(void)
 {
     reset();
-    const dr_radps_q16_t moving[2] = {0, g_cfg.learn.settle_speed}; /* never under */
-    const dr_radps_q16_t slow[2] = {-g_cfg.learn.settle_speed + 1, g_cfg.learn.settle_speed - 1};
+    const dr_radps_q16_t moving[DR_N_JOINTS] = {0, g_cfg.learn.settle_speed}; /* never under */
+    const dr_radps_q16_t slow[DR_N_JOINTS] = {-g_cfg.learn.settle_speed + 1,
+                                              g_cfg.learn.settle_speed - 1};
     CHECK_EQ(fix(HAL_FIX_TARGET, g_cfg.learn.reflex_pan[0], g_cfg.learn.reflex_tilt[0]), 1);
     /* the arm keeps moving: LOOK_HAND after settle_timeout, settled = 0 */
     int n = run_until(DR_PHASE_LOOK_HAND, 5000, moving);
@@ -269,7 +271,7 @@ static void reset_ll(void)
     for (int k = 0; k < 12; k++) {
         dr_act_q16_t c[DR_N_PRIMS] = {DR_Q16_RATIO(3, 10) + 900 * k, DR_Q16_RATIO(2, 10),
                                       DR_Q16_RATIO(25, 100) - 700 * k, DR_Q16_RATIO(1, 10)};
-        (void)dr_map_update(&g_map, &g_cfg.map, DR_Q16_RATIO(30 + 7 * k, 100),
+        (void)dr_learn_rule_update(&g_map, &g_cfg.map, DR_Q16_RATIO(30 + 7 * k, 100),
                             -DR_Q16_RATIO(80 + (k % 4) * 3, 100), c);
     }
 }
@@ -286,14 +288,14 @@ static int run_job(int max)
 }
 
 /* local-linear learner: the TARGET's read-out and the HAND's spreading update run as map jobs
- * over several ticks; C issued = one-shot read-out + noise, map = one-shot dr_map_update */
+ * over several ticks; C issued = one-call read-out + noise, map = one-call dr_learn_rule_update */
 static void test_ll_train(void)
 {
     static dr_map_t ref_map;
     reset_ll();
     const dr_rad_q16_t tp = DR_Q16_RATIO(55, 100), tt = -DR_Q16_RATIO(82, 100);
     dr_act_q16_t f[DR_N_PRIMS], n[DR_N_PRIMS], c0[DR_N_PRIMS];
-    CHECK(dr_map_read(f, &g_map, &g_cfg.map, tp, tt) >= 0); /* the one-shot reference */
+    CHECK(dr_map_read(f, &g_map, &g_cfg.map, tp, tt) >= 0); /* the one-call reference */
     dr_prng_t p = g_prng;
     dr_prng_noise(n, &p, g_cfg.learn.noise_amp);
     memcpy(c0, g_ramp.c, sizeof c0);
@@ -316,7 +318,7 @@ static void test_ll_train(void)
     CHECK_EQ(g_gaze, 1 + HAL_GAZE_HAND);
     const dr_rad_q16_t hp = tp + DR_Q16_RATIO(3, 100), ht = tt - DR_Q16_RATIO(2, 100);
     ref_map = g_map;
-    int ref_cell = dr_map_update(&ref_map, &g_cfg.map, hp, ht, g_l.c_issued);
+    int ref_cell = dr_learn_rule_update(&ref_map, &g_cfg.map, hp, ht, g_l.c_issued);
     CHECK_EQ(fix(HAL_FIX_HAND, hp, ht), 1);
     CHECK_EQ(g_l.job_kind, DR_LEARN_JOB_UPDATE);
     CHECK(!g_l.trial_pending);
@@ -342,7 +344,7 @@ static void test_ll_train(void)
     CHECK_EQ(g_l.job_kind, DR_LEARN_JOB_NONE);
 }
 
-/* evaluate: the job's C is the one-shot read-out exactly (no noise); HAND: no update job */
+/* evaluate: the job's C is the one-call read-out exactly (no noise); HAND: no update job */
 static void test_ll_evaluate(void)
 {
     reset_ll();
@@ -378,9 +380,9 @@ static void test_ll_track(void)
     CHECK_EQ(fix(HAL_FIX_TARGET, p0, t0), 1);
     ticks(4, k_still);
     CHECK_EQ(g_l.job_kind, DR_LEARN_JOB_ISSUE);
-    CHECK(g_l.job.stage == DR_MAP_JOB_SUM && g_l.job.pos > 0);
+    CHECK(g_l.job.read.stage == DR_MAP_JOB_SUM && g_l.job.read.pos > 0);
     CHECK_EQ(fix(HAL_FIX_TARGET, p1, t1), 1); /* restarts the job at p1 */
-    CHECK(g_l.job.stage == DR_MAP_JOB_SUM && g_l.job.pos == 0);
+    CHECK(g_l.job.read.stage == DR_MAP_JOB_SUM && g_l.job.read.pos == 0);
     CHECK(run_job(100) > 2);
     CHECK(memcmp(f1, g_l.c_issued, sizeof f1) == 0);
     /* a new target after the issue: a new job, ramping from the current C when done */
@@ -401,6 +403,53 @@ static void test_ll_track(void)
     CHECK_EQ(g_l.phase, DR_PHASE_RETURN);
     CHECK_EQ(g_l.job_kind, DR_LEARN_JOB_NONE);
     CHECK(memcmp(g_ramp.c_final, g_cfg.learn.c_rest, sizeof f0) == 0);
+}
+
+/* The jobs with an O(1) read-out: the TARGET's read-out finishes in the fixation's own step (C
+ * issued at once, no job left); with residual spreading the HAND's update is a job over the
+ * next ticks (LOOK_HAND until it is done), the map then equal to the one-call update's. */
+static void test_o1_jobs(void)
+{
+    static dr_map_t ref_map;
+    for (uint8_t ro = DR_READOUT_NEAREST; ro <= DR_READOUT_BILINEAR; ro++) {
+        reset();
+        g_cfg.map.readout = ro;
+        g_cfg.map.spread_gain = DR_Q16_RATIO(2, 10);
+        const dr_rad_q16_t tp = g_cfg.learn.reflex_pan[1], tt = g_cfg.learn.reflex_tilt[1];
+        dr_act_q16_t f[DR_N_PRIMS], n[DR_N_PRIMS];
+        CHECK(dr_map_read(f, &g_map, &g_cfg.map, tp, tt) >= 0);
+        dr_prng_t p = g_prng;
+        dr_prng_noise(n, &p, g_cfg.learn.noise_amp);
+        CHECK_EQ(fix(HAL_FIX_TARGET, tp, tt), 1);
+        CHECK_EQ(g_l.job_kind, DR_LEARN_JOB_NONE); /* one step: done in the fixation */
+        CHECK_EQ(g_l.job.read.stage, DR_MAP_JOB_DONE);
+        for (int m = 0; m < DR_N_PRIMS; m++)
+            CHECK_EQ(g_l.c_issued[m], dr_clamp32(f[m] + n[m], 0, DR_ACT_Q16_ONE));
+        CHECK(memcmp(g_ramp.c_final, g_l.c_issued, sizeof f) == 0);
+        CHECK(run_until(DR_PHASE_LOOK_HAND, 3000, k_still) > 0);
+        const dr_rad_q16_t hp = tp + DR_Q16_RATIO(3, 100), ht = tt - DR_Q16_RATIO(2, 100);
+        ref_map = g_map;
+        int ref_cell = dr_learn_rule_update(&ref_map, &g_cfg.map, hp, ht, g_l.c_issued);
+        CHECK_EQ(fix(HAL_FIX_HAND, hp, ht), 1);
+        CHECK_EQ(g_l.job_kind, DR_LEARN_JOB_UPDATE); /* spreading: steps over the next ticks */
+        CHECK(!g_l.trial_pending);
+        int nu = run_job(100);
+        printf("learn: read-out %u, spreading update done after %d ticks\n", (unsigned)ro, nu);
+        CHECK(nu > 5 && nu <= 40);
+        CHECK(memcmp(&g_map, &ref_map, sizeof g_map) == 0);
+        CHECK(g_l.trial_pending && g_l.cell_pending);
+        CHECK_EQ(g_l.trial.cell, ref_cell);
+        CHECK_EQ(g_l.phase, DR_PHASE_RETURN);
+    }
+    /* without spreading the HAND's update is done in the fixation's step */
+    reset();
+    const dr_rad_q16_t tp = g_cfg.learn.reflex_pan[0], tt = g_cfg.learn.reflex_tilt[0];
+    CHECK_EQ(fix(HAL_FIX_TARGET, tp, tt), 1);
+    CHECK(run_until(DR_PHASE_LOOK_HAND, 3000, k_still) > 0);
+    CHECK_EQ(fix(HAL_FIX_HAND, tp, tt), 1);
+    CHECK_EQ(g_l.job_kind, DR_LEARN_JOB_NONE);
+    CHECK_EQ(g_l.job.update.stage, DR_LEARN_RULE_DONE);
+    CHECK(g_l.trial_pending && g_l.trial.updated);
 }
 
 static void test_rejections(void)
@@ -484,7 +533,7 @@ static void test_cfg(void)
     b.min_confidence = DR_Q16_ONE + 1;
     CHECK_EQ(dr_learn_cfg_check(&b, &c.map), DR_ECFG_LEARN_CONFIDENCE);
     /* default rest and reflex activations put the equilibrium where learn.h says (1e-3 rad) */
-    dr_rad_q16_t q[2];
+    dr_rad_q16_t q[DR_N_JOINTS];
     CHECK_EQ(dr_field_equilibrium(q, &c.field, c.learn.c_rest), 0);
     CHECK_NEAR(q[0] / 65536.0, -1.231, 1e-3);
     CHECK_NEAR(q[1] / 65536.0, 2.462, 1e-3);
@@ -503,6 +552,7 @@ int main(void)
     test_ll_train();
     test_ll_evaluate();
     test_ll_track();
+    test_o1_jobs();
     test_rejections();
     test_cfg();
     return dr_test_end();
