@@ -35,6 +35,10 @@ typedef struct {
     uint32_t fix_accepted, fix_rejected;   /* fixations */
     uint32_t watchdog_trips;               /* feedback or heartbeat watchdog */
     uint32_t torque_clamps;                /* ticks where a torque hit its limit */
+    uint32_t drv_rec_attempts;             /* driver recovery tries (Clear_Errors + re-arm) */
+    uint32_t drv_recovered;                /* tries that held (firmware/app recovery policy) */
+    uint8_t drv_latched;                   /* 1: a fault waits for an operator clear */
+    uint32_t drv_unknown_states;           /* driver heartbeats with an unknown axis state */
 } hal_arm_status_t;
 
 /* One reach, published when it ends (section 3.3 steps 2-5). */

@@ -10,7 +10,8 @@ _Static_assert(DR_AXIS_FAULT_ERROR == DR_FAULT_DRIVER_ERROR, "drv.h fault bits")
 
 #define ALL_JOINTS ((uint8_t)DR_JOINTS_ALL)
 
-/* nodes 0/1, ODrive profile, status 50 Hz, heartbeat 1 Hz, CAN status 10 Hz. */
+/* nodes 0/1, ODrive 0.6 profile, status 50 Hz, heartbeat 1 Hz, CAN status 10 Hz, +-4 turns,
+ * 16 turns/s, recovery 5/min, backoff 1 s..16 s, stable 10 s. */
 void dr_app_cfg_default(dr_app_cfg_t *cfg)
 {
     *cfg = (dr_app_cfg_t){0};
@@ -26,7 +27,22 @@ void dr_app_cfg_default(dr_app_cfg_t *cfg)
     for (unsigned j = 0; j < DR_N_JOINTS; j++) {
         cfg->gear_q16[j] = DR_Q16_ONE;
         cfg->q_offset[j] = 0;
+        cfg->q_est_max[j] = 4 * DR_RAD_Q16_2PI;
+        cfg->q_est_min[j] = -4 * DR_RAD_Q16_2PI;
+        cfg->qd_est_max[j] = 16 * DR_RAD_Q16_2PI;
+        cfg->home_mode[j] = DR_HOME_NONE;
+        cfg->home_q[j] = 0;
     }
+    cfg->home_settle_us = 20000u;
+    cfg->version_check = 0;
+    cfg->version_timeout_us = 1000000u;
+    cfg->recovery.enabled = 1;
+    cfg->recovery.max_per_min = 5;
+    cfg->recovery.auto_faults = DR_FAULT_FEEDBACK_WATCHDOG | DR_FAULT_DRIVER_HEARTBEAT |
+                                DR_FAULT_DRIVER_ERROR | DR_FAULT_BUS_OFF;
+    cfg->recovery.backoff_us = 1000000u;
+    cfg->recovery.backoff_max_us = 16000000u;
+    cfg->recovery.stable_us = 10000000u;
 }
 
 /* borrow cfg/core_cfg/hal, dr_core_init, axes DISARMED at the clock's now. */
@@ -51,6 +67,12 @@ int dr_app_init(dr_app_t *app, const dr_app_cfg_t *cfg, const dr_core_cfg_t *cor
     app->last_hb_us = now;
     app->last_can_status_us = now;
     app->fix_seq_state = DR_FRM_SEQ_NONE;
+    app->start_us = now;
+    for (unsigned j = 0; j < DR_N_JOINTS; j++) {
+        app->offset[j] = cfg->q_offset[j];
+        if (cfg->home_mode[j] == DR_HOME_NONE)
+            app->homed |= (uint8_t)(1u << j);
+    }
     return 0;
 }
 
@@ -108,6 +130,54 @@ static void give_fixation(dr_app_t *app, const hal_fixation_t *fx)
         app->cnt.fix_rejected++;
 }
 
+/* q = pos / gear + offset, qd = vel / gear, checked on the joint side; homing (capture, or
+ * set-abs settling) first. */
+static void on_estimate(dr_app_t *app, unsigned j, const dr_drv_event_t *ev, dr_us_t now_us)
+{
+    const dr_app_cfg_t *cfg = app->cfg;
+    if (app->home_until_us && (int32_t)(now_us - app->home_until_us) < 0)
+        return; /* set-abs: an estimate sent before the driver took the new position */
+    int32_t qm = from_motor(cfg, j, ev->pos);
+    if (!(app->homed & (1u << j))) {
+        /* capture (or set-abs without Set_Absolute_Position): this posture is home_q */
+        app->offset[j] = dr_q16_sub(cfg->home_q[j], qm);
+        app->homed |= (uint8_t)(1u << j);
+        app->cnt.homed++;
+        hal_log(app->hal->log, HAL_LOG_INFO, "app: joint homed by capture (offset mrad)",
+                (int32_t)(((int64_t)app->offset[j] * 1000) / 65536));
+    }
+    int32_t q = dr_q16_add(qm, app->offset[j]);
+    int32_t qd = from_motor(cfg, j, ev->vel);
+    if (q < cfg->q_est_min[j] || q > cfg->q_est_max[j] || qd > cfg->qd_est_max[j] ||
+        qd < -cfg->qd_est_max[j]) {
+        app->cnt.est_out_of_range++;
+        count_reject(app, DR_CAN_ERANGE);
+        return;
+    }
+    app->q[j] = q;
+    app->qd[j] = qd;
+    app->fresh |= (uint8_t)(1u << j);
+}
+
+/* A Get_Version answer: the firmware's major.minor must be the profile's. */
+static void on_version(dr_app_t *app, unsigned j, const dr_drv_event_t *ev)
+{
+    const dr_drv_profile_t *p = app->cfg->profile;
+    app->version_seen |= (uint8_t)(1u << j);
+    if (ev->ver_major == p->fw_major && ev->ver_minor == p->fw_minor) {
+        app->cnt.version_ok++;
+        hal_log(app->hal->log, HAL_LOG_INFO, "app: driver firmware matches the profile (rev)",
+                ev->ver_rev);
+        return;
+    }
+    app->cnt.version_mismatch++;
+    app->version_bad |= (uint8_t)(1u << j);
+    app->pending |= DR_FAULT_DRIVER_ERROR;
+    hal_log(app->hal->log, HAL_LOG_ERROR,
+            "app: driver firmware is not the configured profile's (major*100+minor)",
+            (int32_t)ev->ver_major * 100 + ev->ver_minor);
+}
+
 /* One received frame: driver profile first, then devreach's own frames, else unknown. */
 static void on_frame(dr_app_t *app, const hal_can_frame_t *f, dr_us_t now_us)
 {
@@ -128,18 +198,30 @@ static void on_frame(dr_app_t *app, const hal_can_frame_t *f, dr_us_t now_us)
             return;
         }
         if (ev.kind == DR_DRV_EV_HEARTBEAT) {
-            dr_axis_on_event(&app->axis[j], &ev, now_us);
+            if (ev.unknown_state)
+                app->cnt.drv_unknown_states++;
+            dr_axis_on_event(&app->axis[j], &app->cfg->axis, &ev, now_us);
         } else if (ev.kind == DR_DRV_EV_ESTIMATE) {
-            app->q[j] = dr_q16_add(from_motor(app->cfg, (unsigned)j, ev.pos),
-                                   app->cfg->q_offset[j]);
-            app->qd[j] = from_motor(app->cfg, (unsigned)j, ev.vel);
-            app->fresh |= (uint8_t)(1u << j);
+            on_estimate(app, (unsigned)j, &ev, now_us);
+        } else if (ev.kind == DR_DRV_EV_VERSION) {
+            on_version(app, (unsigned)j, &ev);
         }
         return;
     }
     int m = dr_msg_find(f->id, 0);
     if (m < 0 || (f->flags & HAL_CAN_EFF)) {
         app->cnt.can_unknown++;
+        return;
+    }
+    if (m == DR_MSG_OPERATOR_CLEAR) {
+        uint8_t joints;
+        rc = dr_frm_operator_clear_decode(&joints, f);
+        if (rc != DR_CAN_OK) {
+            app->cnt.operator_rejected++;
+            count_reject(app, rc);
+            return;
+        }
+        dr_app_operator_clear(app, joints, now_us);
         return;
     }
     if (m == DR_MSG_HEAD_FIXATION && app->cfg->can_fixations) {
@@ -215,6 +297,10 @@ void dr_app_status(hal_arm_status_t *out, const dr_app_t *app)
     out->can_rejected = rejected_total(app);
     out->can_unknown = app->cnt.can_unknown;
     out->fix_rejected += app->cnt.fix_port_rejected;
+    out->drv_rec_attempts = app->cnt.rec_attempts;
+    out->drv_recovered = app->cnt.rec_recovered;
+    out->drv_latched = app->rec.phase == DR_REC_LATCHED;
+    out->drv_unknown_states = app->cnt.drv_unknown_states;
 }
 
 /* Controller heartbeat and status frames on CAN, at their rates (heartbeat also on change). */
@@ -246,6 +332,181 @@ static void can_reports(dr_app_t *app, const hal_arm_status_t *s, dr_us_t now_us
     }
 }
 
+/* The first tick's frames: Get_Version queries, set-abs homing. */
+static void start_frames(dr_app_t *app, dr_us_t now_us)
+{
+    const dr_app_cfg_t *cfg = app->cfg;
+    const dr_drv_profile_t *p = cfg->profile;
+    app->started = 1;
+    for (unsigned j = 0; j < DR_N_JOINTS; j++) {
+        hal_can_frame_t fr[DR_DRV_MAX_FRAMES];
+        unsigned n = 0;
+        if (cfg->version_check && p->query_version)
+            n = p->query_version(fr, DR_DRV_MAX_FRAMES, cfg->node[j]);
+        for (unsigned k = 0; k < n; k++)
+            send(app, &fr[k]);
+        if (cfg->home_mode[j] != DR_HOME_SET_ABS)
+            continue;
+        if (!p->set_position) {
+            hal_log(app->hal->log, HAL_LOG_WARN,
+                    "app: the protocol cannot set the position: homing by capture (joint)",
+                    (int32_t)j);
+            continue;
+        }
+        /* motor position = (home_q - q_offset) x gear */
+        int32_t motor = dr_q16_sub(cfg->home_q[j], cfg->q_offset[j]);
+        dr_q16_t g = gear_of(cfg, j);
+        if (g != DR_Q16_ONE)
+            motor = dr_q16_mul(motor, g);
+        n = p->set_position(fr, DR_DRV_MAX_FRAMES, cfg->node[j], motor);
+        for (unsigned k = 0; k < n; k++)
+            send(app, &fr[k]);
+        app->offset[j] = cfg->q_offset[j];
+        app->homed |= (uint8_t)(1u << j);
+        app->cnt.homed++;
+        app->home_until_us = now_us + cfg->home_settle_us;
+        if (!app->home_until_us)
+            app->home_until_us = 1;
+        hal_log(app->hal->log, HAL_LOG_INFO, "app: Set_Absolute_Position sent (joint)",
+                (int32_t)j);
+    }
+}
+
+/* Wait before try k + 1 of an episode: backoff_us * 2^k, at most backoff_max_us. */
+static uint32_t backoff_of(const dr_app_recovery_cfg_t *rc, unsigned k)
+{
+    uint64_t w = rc->backoff_us;
+    for (unsigned i = 0; i < k && w < rc->backoff_max_us; i++)
+        w *= 2u;
+    return w > rc->backoff_max_us ? rc->backoff_max_us : (uint32_t)w;
+}
+
+/* Why the policy may not clear now: 0 it may; 1 wait (conditions not met yet); 2 only an
+ * operator may clear. */
+static int rec_blocked(const dr_app_t *app, uint16_t faults, int armed, dr_us_t now_us)
+{
+    const dr_app_cfg_t *cfg = app->cfg;
+    if (faults & (uint16_t)~cfg->recovery.auto_faults)
+        return 2;
+    if (app->version_bad)
+        return 2;
+    for (unsigned j = 0; j < DR_N_JOINTS; j++) {
+        const dr_axis_t *ax = &app->axis[j];
+        if ((ax->faults & DR_AXIS_FAULT_ERROR) &&
+            (ax->errors_seen & ~cfg->profile->recoverable_errors))
+            return 2;
+    }
+    if (armed)
+        return 1; /* safe state first: the core still arms */
+    for (unsigned j = 0; j < DR_N_JOINTS; j++) {
+        const dr_axis_t *ax = &app->axis[j];
+        if (ax->state == DR_AXIS_ARMED || ax->state == DR_AXIS_ARMING)
+            return 1; /* its disarm frames have not gone out yet */
+        if ((ax->faults & DR_AXIS_FAULT_HEARTBEAT) &&
+            dr_us_elapsed(now_us, ax->last_hb_us) > cfg->axis.hb_timeout_us)
+            return 1; /* the driver is still silent */
+    }
+    if ((faults & DR_FAULT_BUS_OFF) && app->can_state == HAL_CAN_BUS_OFF)
+        return 1;
+    return 0;
+}
+
+/* The recovery policy, once per tick after the core and the drivers (see fw_app.h). */
+static void recover(dr_app_t *app, int armed, dr_us_t now_us)
+{
+    const dr_app_recovery_cfg_t *rc = &app->cfg->recovery;
+    hal_log_t *log = app->hal->log;
+    uint16_t faults = app->core.faults;
+    for (unsigned j = 0; j < DR_N_JOINTS; j++)
+        faults |= app->axis[j].faults;
+    if (!rc->enabled)
+        return;
+    if (!faults) {
+        if (app->rec.phase == DR_REC_VERIFY &&
+            dr_us_elapsed(now_us, app->rec.try_us_last) >= rc->stable_us) {
+            app->cnt.rec_recovered++;
+            app->rec.consecutive = 0;
+            app->rec.phase = DR_REC_IDLE;
+            hal_log(log, HAL_LOG_INFO, "recovery: recovered (tries so far)",
+                    (int32_t)app->cnt.rec_attempts);
+        } else if (app->rec.phase != DR_REC_VERIFY) {
+            app->rec.phase = DR_REC_IDLE;
+        }
+        return;
+    }
+    if (app->rec.phase == DR_REC_IDLE || app->rec.phase == DR_REC_VERIFY) {
+        if (app->rec.phase == DR_REC_VERIFY) {
+            app->cnt.rec_failed++;
+            if (app->rec.consecutive < 255u)
+                app->rec.consecutive++;
+        }
+        app->cnt.rec_faults++;
+        app->rec.phase = DR_REC_WAIT;
+        app->rec.limited = 0;
+        app->rec.fault_us = now_us;
+        app->rec.next_us = now_us + backoff_of(rc, app->rec.consecutive);
+        app->rec.faults = faults;
+        for (unsigned j = 0; j < DR_N_JOINTS; j++)
+            app->rec.axis_error[j] = app->axis[j].errors_seen;
+        hal_log(log, HAL_LOG_WARN, "recovery: fault, safe state (DR_FAULT_* bits)",
+                (int32_t)faults);
+    }
+    app->rec.faults |= faults;
+    int b = rec_blocked(app, faults, armed, now_us);
+    if (b == 2) {
+        if (app->rec.phase != DR_REC_LATCHED) {
+            app->rec.phase = DR_REC_LATCHED;
+            app->cnt.rec_latched++;
+            uint32_t e = 0;
+            for (unsigned j = 0; j < DR_N_JOINTS; j++)
+                e |= app->axis[j].errors_seen;
+            hal_log(log, HAL_LOG_ERROR,
+                    "recovery: latched until an operator clears it (driver error bits)",
+                    (int32_t)e);
+        }
+        return;
+    }
+    if (app->rec.phase == DR_REC_LATCHED)
+        app->rec.phase = DR_REC_WAIT; /* cannot happen without a clear; kept for safety */
+    if (b == 1 || (int32_t)(now_us - app->rec.next_us) < 0)
+        return;
+    /* tries in the last 60 s */
+    unsigned recent = 0;
+    dr_us_t oldest = now_us;
+    for (unsigned i = 0; i < app->rec.n_tries; i++) {
+        dr_us_t t = app->rec.try_us[i];
+        if (dr_us_elapsed(now_us, t) < 60000000u) {
+            recent++;
+            if ((int32_t)(t - oldest) < 0)
+                oldest = t;
+        }
+    }
+    unsigned cap = rc->max_per_min < DR_APP_REC_WINDOW ? rc->max_per_min : DR_APP_REC_WINDOW;
+    if (recent >= cap) {
+        if (!app->rec.limited) {
+            app->rec.limited = 1;
+            app->cnt.rec_rate_limited++;
+            hal_log(log, HAL_LOG_WARN, "recovery: tries per minute used up (max)", (int32_t)cap);
+        }
+        app->rec.next_us = oldest + 60000000u;
+        return;
+    }
+    app->rec.try_us[app->rec.try_head] = now_us;
+    app->rec.try_head = (uint8_t)((app->rec.try_head + 1u) % DR_APP_REC_WINDOW);
+    if (app->rec.n_tries < DR_APP_REC_WINDOW)
+        app->rec.n_tries++;
+    app->cnt.rec_attempts++;
+    hal_log(log, HAL_LOG_WARN, "recovery: Clear_Errors and re-arm (try)",
+            (int32_t)app->cnt.rec_attempts);
+    dr_core_clear_faults(&app->core);
+    for (unsigned j = 0; j < DR_N_JOINTS; j++)
+        dr_axis_clear(&app->axis[j], now_us);
+    app->raised = 0;
+    app->pending = 0;
+    app->rec.phase = DR_REC_VERIFY;
+    app->rec.try_us_last = now_us;
+}
+
 /* core step; drivers; torques; gaze, trial, cell; status and CAN reports. */
 void dr_app_tick(dr_app_t *app, dr_us_t now_us)
 {
@@ -253,6 +514,16 @@ void dr_app_tick(dr_app_t *app, dr_us_t now_us)
     const dr_app_cfg_t *cfg = app->cfg;
     dr_core_in_t in = {0};
     dr_core_out_t out;
+    if (!app->started)
+        start_frames(app, now_us);
+    if (cfg->version_check && cfg->profile->query_version && app->version_seen != ALL_JOINTS &&
+        app->started == 1 && dr_us_elapsed(now_us, app->start_us) >= cfg->version_timeout_us) {
+        app->started = 2;
+        app->cnt.version_unanswered++;
+        hal_log(h->log, HAL_LOG_WARN,
+                "app: no Get_Version answer from a driver (joints mask answered)",
+                (int32_t)app->version_seen);
+    }
     uint16_t faults = app->pending;
     for (unsigned j = 0; j < DR_N_JOINTS; j++)
         faults |= app->axis[j].faults;
@@ -290,6 +561,7 @@ void dr_app_tick(dr_app_t *app, dr_us_t now_us)
             send(app, &t);
         }
     }
+    recover(app, out.armed, now_us);
 
     if (out.gaze_request) {
         uint8_t look = (uint8_t)(out.gaze_request - 1u);
@@ -368,6 +640,26 @@ void dr_app_clear_faults(dr_app_t *app, dr_us_t now_us)
         dr_axis_clear(&app->axis[j], now_us);
     app->raised = 0;
     app->pending = 0;
+}
+
+/* dr_app_clear_faults for the joints in mask (0: all), the policy reset. */
+void dr_app_operator_clear(dr_app_t *app, uint8_t joints, dr_us_t now_us)
+{
+    if (joints == 0u)
+        joints = 0xFFu;
+    app->cnt.operator_clears++;
+    hal_log(app->hal->log, HAL_LOG_WARN, "operator: clear latched faults (joints mask)",
+            (int32_t)joints);
+    dr_core_clear_faults(&app->core);
+    for (unsigned j = 0; j < DR_N_JOINTS; j++)
+        if (joints & (1u << j))
+            dr_axis_clear(&app->axis[j], now_us);
+    app->raised = 0;
+    app->pending = 0;
+    app->version_bad &= (uint8_t)~joints;
+    app->rec.phase = DR_REC_IDLE;
+    app->rec.consecutive = 0;
+    app->rec.n_tries = 0;
 }
 
 /* dr_core_set_mode. */

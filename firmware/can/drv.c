@@ -8,6 +8,7 @@ void dr_axis_cfg_default(dr_axis_cfg_t *cfg)
     cfg->hb_timeout_us = 500000u;
     cfg->retry_us = 200000u;
     cfg->refresh_us = 200000u;
+    cfg->clear_grace_us = 150000u;
 }
 
 /* DISARMED, watchdog counted from now_us. */
@@ -20,15 +21,23 @@ void dr_axis_init(dr_axis_t *ax, uint8_t node, dr_us_t now_us)
     ax->last_cmd_us = now_us;
 }
 
-/* heartbeat: last_hb = now, closed_loop = ev; error != 0 latches DR_AXIS_FAULT_ERROR. */
-void dr_axis_on_event(dr_axis_t *ax, const dr_drv_event_t *ev, dr_us_t now_us)
+/* heartbeat: last_hb = now, closed_loop = ev; error != 0 latches DR_AXIS_FAULT_ERROR (not
+ * within clear_grace_us of a clear). */
+void dr_axis_on_event(dr_axis_t *ax, const dr_axis_cfg_t *cfg, const dr_drv_event_t *ev,
+                      dr_us_t now_us)
 {
     if (ev->node != ax->node || ev->kind != DR_DRV_EV_HEARTBEAT)
         return;
     ax->heartbeats++;
     ax->last_hb_us = now_us;
     ax->closed_loop = ev->closed_loop;
+    if (ev->unknown_state)
+        ax->unknown_states++;
+    if (ev->error != 0u && ax->cleared && cfg &&
+        dr_us_elapsed(now_us, ax->clear_us) < cfg->clear_grace_us)
+        return; /* sent before the driver took Clear_Errors */
     if (ev->error != 0u) {
+        ax->errors_seen |= ev->error;
         ax->axis_error = ev->error;
         if (!(ax->faults & DR_AXIS_FAULT_ERROR))
             ax->error_faults++;
@@ -42,6 +51,10 @@ void dr_axis_clear(dr_axis_t *ax, dr_us_t now_us)
     ax->faults = 0;
     ax->clear_pending = 1;
     ax->last_hb_us = now_us;
+    ax->clear_us = now_us;
+    ax->cleared = 1;
+    ax->errors_seen = 0;
+    ax->axis_error = 0;
     if (ax->state == DR_AXIS_FAULT)
         ax->state = DR_AXIS_DISARMED;
 }

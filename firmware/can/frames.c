@@ -2,6 +2,28 @@
  * own typed frames (see frames.h). */
 #include "firmware/can/frames.h"
 
+/* DR_MINDLC of each message, + 1 (0: none given). */
+static const uint8_t g_mindlc1[DR_MSG_COUNT] = {
+#define DR_MSG(sym, id, dlc, per_node, sender, receivers, comment)
+#define DR_SIG(msg, name, start, len, kind, fn, fd, mn, mx, fw, fs, unit, comment)
+#define DR_MINDLC(msg, n) [DR_MSG_##msg] = (uint8_t)((n) + 1),
+#include "firmware/can/frames.def"
+#undef DR_MSG
+#undef DR_SIG
+#undef DR_MINDLC
+};
+
+/* Bytes the signals of each message cover: max over its signals of ceil((start + len) / 8). */
+#define DR_COVER(start, len) ((uint8_t)(((start) + (len) + 7) / 8))
+static const uint8_t g_cover[DR_SIG_COUNT] = {
+#define DR_MSG(sym, id, dlc, per_node, sender, receivers, comment)
+#define DR_SIG(msg, name, start, len, kind, fn, fd, mn, mx, fw, fs, unit, comment)                \
+    DR_COVER(start, len),
+#include "firmware/can/frames.def"
+#undef DR_MSG
+#undef DR_SIG
+};
+
 const dr_msg_desc_t dr_msg_desc[DR_MSG_COUNT] = {
 #define DR_MSG(sym, id, dlc, per_node, sender, receivers, comment)                                \
     {#sym, (id), (dlc), (per_node), (uint8_t)DR_SIG_FIRST_##sym, sender, receivers, comment},
@@ -38,8 +60,44 @@ uint32_t dr_msg_can_id(dr_msg_id_t m, uint8_t node)
     return d->per_node ? DR_ODRV_ID(node & 0x3Fu, d->id) : d->id;
 }
 
-/* Linear search: own ids first (exact), then ODrive cmd ids on driver nodes. */
-int dr_msg_find(uint32_t can_id, uint8_t *node)
+/* own frames dlc; ODrive messages DR_MINDLC, else max ceil((start + len) / 8). */
+unsigned dr_msg_min_dlc(dr_msg_id_t m)
+{
+    if ((unsigned)m >= DR_MSG_COUNT)
+        return 8u;
+    const dr_msg_desc_t *d = &dr_msg_desc[m];
+    if (!d->per_node)
+        return d->dlc;
+    if (g_mindlc1[m])
+        return (uint8_t)(g_mindlc1[m] - 1u);
+    unsigned c = 0;
+    unsigned n = dr_msg_nsigs(m);
+    for (unsigned i = 0; i < n; i++)
+        if (g_cover[d->first_sig + i] > c)
+            c = g_cover[d->first_sig + i];
+    return c;
+}
+
+/* own frames: always; DR_PN_ODRV: both; DR_PN_ODRV06 / 05: that version only. */
+int dr_msg_in_version(dr_msg_id_t m, unsigned ver)
+{
+    if ((unsigned)m >= DR_MSG_COUNT)
+        return 0;
+    switch (dr_msg_desc[m].per_node) {
+    case DR_PN_OWN:
+    case DR_PN_ODRV:
+        return 1;
+    case DR_PN_ODRV06:
+        return ver == DR_ODRV_V06;
+    case DR_PN_ODRV05:
+        return ver == DR_ODRV_V05;
+    default:
+        return 0;
+    }
+}
+
+/* Linear search: own ids first (exact), then ODrive cmd ids of version ver on driver nodes. */
+int dr_msg_find_v(uint32_t can_id, unsigned ver, uint8_t *node)
 {
     if (can_id > 0x7FFu)
         return DR_CAN_EID;
@@ -50,12 +108,19 @@ int dr_msg_find(uint32_t can_id, uint8_t *node)
     if (n == DR_NODE_CONTROLLER || n == DR_NODE_HEAD)
         return DR_CAN_EID;
     for (unsigned m = 0; m < DR_MSG_COUNT; m++)
-        if (dr_msg_desc[m].per_node && dr_msg_desc[m].id == DR_ODRV_CMD_OF(can_id)) {
+        if (dr_msg_desc[m].per_node && dr_msg_desc[m].id == DR_ODRV_CMD_OF(can_id) &&
+            dr_msg_in_version((dr_msg_id_t)m, ver)) {
             if (node)
                 *node = n;
             return (int)m;
         }
     return DR_CAN_EID;
+}
+
+/* dr_msg_find_v(can_id, 0.6). */
+int dr_msg_find(uint32_t can_id, uint8_t *node)
+{
+    return dr_msg_find_v(can_id, DR_ODRV_V06, node);
 }
 
 /* round(n / d) for d > 0, ties away from zero. */
@@ -155,10 +220,10 @@ int dr_msg_unpack(int64_t *fw, dr_msg_id_t m, const hal_can_frame_t *f)
     uint32_t want = d->per_node ? DR_ODRV_ID(DR_ODRV_NODE_OF(f->id), d->id) : d->id;
     if (f->id != want)
         return DR_CAN_EID;
-    if (f->dlc != d->dlc)
+    if (d->per_node ? (f->dlc < dr_msg_min_dlc(m) || f->dlc > 8u) : f->dlc != d->dlc)
         return DR_CAN_EDLC;
     uint64_t word = 0;
-    for (unsigned b = 0; b < d->dlc && b < 8u; b++)
+    for (unsigned b = 0; b < f->dlc && b < 8u; b++)
         word |= (uint64_t)f->data[b] << (8u * b);
     unsigned n = dr_msg_nsigs(m);
     for (unsigned i = 0; i < n; i++) {
@@ -285,6 +350,28 @@ int dr_frm_fix_encode(hal_can_frame_t *f, const hal_fixation_t *fx)
     v[DR_SIGI(HEAD_FIXATION, Tilt)] = fx->tilt;
     v[DR_SIGI(HEAD_FIXATION, Confidence)] = fx->confidence;
     return dr_msg_pack(f, DR_MSG_HEAD_FIXATION, 0, v);
+}
+
+/* (magic, joints) -> Operator_Clear. */
+int dr_frm_operator_clear_encode(hal_can_frame_t *f, uint8_t joints)
+{
+    int64_t v[DR_MSG_MAX_SIGS] = {0};
+    v[DR_SIGI(OPERATOR_CLEAR, Magic)] = DR_FRM_OPERATOR_MAGIC;
+    v[DR_SIGI(OPERATOR_CLEAR, Joints)] = joints;
+    return dr_msg_pack(f, DR_MSG_OPERATOR_CLEAR, 0, v);
+}
+
+/* Operator_Clear -> joints (magic checked). */
+int dr_frm_operator_clear_decode(uint8_t *joints, const hal_can_frame_t *f)
+{
+    int64_t v[DR_MSG_MAX_SIGS];
+    int rc = dr_msg_unpack(v, DR_MSG_OPERATOR_CLEAR, f);
+    if (rc != DR_CAN_OK)
+        return rc;
+    if ((uint32_t)v[DR_SIGI(OPERATOR_CLEAR, Magic)] != DR_FRM_OPERATOR_MAGIC)
+        return DR_CAN_ERANGE;
+    *joints = (uint8_t)v[DR_SIGI(OPERATOR_CLEAR, Joints)];
+    return DR_CAN_OK;
 }
 
 /* d = (seq8 - last) mod 256; last + d (d < 128) or last - (256 - d). */

@@ -35,6 +35,12 @@
 #define DR_FW_RAW 0
 #define DR_FW_Q16 1
 
+/* Kinds of message (frames.def's per_node). */
+#define DR_PN_OWN 0u    /* devreach's own frame: the whole CAN id */
+#define DR_PN_ODRV 1u   /* ODrive CANSimple, 0.5 and 0.6: per node */
+#define DR_PN_ODRV06 2u /* ODrive CANSimple 0.6 only */
+#define DR_PN_ODRV05 3u /* ODrive CANSimple 0.5 only */
+
 /* Message indices: DR_MSG_<sym>. */
 typedef enum {
 #define DR_MSG(sym, id, dlc, per_node, sender, receivers, comment) DR_MSG_##sym,
@@ -67,7 +73,7 @@ typedef struct {
     const char *name;      /* the symbol in frames.def */
     uint32_t id;           /* CAN id, or cmd_id when per_node */
     uint8_t dlc;
-    uint8_t per_node;      /* 1: ODrive command, id = node << 5 | cmd */
+    uint8_t per_node;      /* DR_PN_*: non-zero an ODrive command, id = node << 5 | cmd */
     uint8_t first_sig;     /* index into dr_sig_desc */
     const char *sender;
     const char *receivers;
@@ -96,8 +102,19 @@ unsigned dr_msg_nsigs(dr_msg_id_t m);
 /* CAN id of message m (node used by per-node ODrive messages only). */
 uint32_t dr_msg_can_id(dr_msg_id_t m, uint8_t node);
 
-/* Which message a CAN id is: its dr_msg_id_t (and *node for ODrive ids, may be NULL), or
- * DR_CAN_EID when devreach does not know it. */
+/* Shortest DLC message m is accepted with on receive: own frames their dlc; ODrive messages
+ * frames.def's DR_MINDLC, else the bytes their signals cover. */
+unsigned dr_msg_min_dlc(dr_msg_id_t m);
+
+/* 1 when message m belongs to ODrive protocol version ver (DR_ODRV_V05 / DR_ODRV_V06) or is
+ * devreach's own. */
+int dr_msg_in_version(dr_msg_id_t m, unsigned ver);
+
+/* Which message a CAN id is for ODrive protocol version ver: its dr_msg_id_t (and *node for
+ * ODrive ids, may be NULL), or DR_CAN_EID when devreach does not know it. */
+int dr_msg_find_v(uint32_t can_id, unsigned ver, uint8_t *node);
+
+/* dr_msg_find_v for ODrive 0.6. */
 int dr_msg_find(uint32_t can_id, uint8_t *node);
 
 /* Pack message m for node from its firmware values fw[0..nsigs) (Q16 or raw, see frames.def):
@@ -106,7 +123,8 @@ int dr_msg_find(uint32_t can_id, uint8_t *node);
 int dr_msg_pack(hal_can_frame_t *f, dr_msg_id_t m, uint8_t node, const int64_t *fw);
 
 /* Unpack message m into firmware values fw[0..nsigs). Checks kind, id (node bits ignored for
- * ODrive messages), DLC, NaN, Inf, ranges. Returns DR_CAN_OK or a DR_CAN_E* code (fw is then
+ * ODrive messages), DLC (own frames: exactly dlc; ODrive messages: dr_msg_min_dlc..8, signals past the
+ * DLC read 0), NaN, Inf, ranges. Returns DR_CAN_OK or a DR_CAN_E* code (fw is then
  * unspecified). */
 int dr_msg_unpack(int64_t *fw, dr_msg_id_t m, const hal_can_frame_t *f);
 
@@ -135,6 +153,13 @@ int dr_frm_status_decode(hal_arm_status_t *s, const hal_can_frame_t *f);
 int dr_frm_gaze_encode(hal_can_frame_t *f, uint8_t look_at, uint32_t seq);
 /* Decode a gaze request. */
 int dr_frm_gaze_decode(uint8_t *look_at, uint32_t *seq, const hal_can_frame_t *f);
+
+/* Operator clear (0x206): the faults that stay latched, for the joints in mask (bit j). */
+#define DR_FRM_OPERATOR_MAGIC 0x4C435244u /* "DRCL" */
+int dr_frm_operator_clear_encode(hal_can_frame_t *f, uint8_t joints);
+/* Decode an operator clear: DR_CAN_OK (*joints: the mask, 0 taken as all), or DR_CAN_E*
+ * (DR_CAN_ERANGE for a wrong magic). */
+int dr_frm_operator_clear_decode(uint8_t *joints, const hal_can_frame_t *f);
 
 /* Head fixation (0x221), for targets without LCM: kind, seq mod 256, pan, tilt (1e-4 rad,
  * within +-pi), confidence (1e-4, [0, 1]). */

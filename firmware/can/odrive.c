@@ -17,7 +17,7 @@ int dr_odrv_encode_heartbeat(hal_can_frame_t *f, uint8_t node, const dr_odrv_hea
     v[DR_SIGI(ODRV_HEARTBEAT, Axis_Error)] = hb->axis_error;
     v[DR_SIGI(ODRV_HEARTBEAT, Axis_State)] = hb->axis_state;
     v[DR_SIGI(ODRV_HEARTBEAT, Procedure_Result)] = hb->procedure_result;
-    v[DR_SIGI(ODRV_HEARTBEAT, Trajectory_Done_Flag)] = hb->traj_done;
+    v[DR_SIGI(ODRV_HEARTBEAT, Trajectory_Done_Flag)] = hb->traj_done != 0;
     return dr_msg_pack(f, DR_MSG_ODRV_HEARTBEAT, node, v);
 }
 
@@ -32,6 +32,36 @@ int dr_odrv_decode_heartbeat(dr_odrv_heartbeat_t *hb, uint8_t *node, const hal_c
     hb->axis_state = (uint8_t)v[DR_SIGI(ODRV_HEARTBEAT, Axis_State)];
     hb->procedure_result = (uint8_t)v[DR_SIGI(ODRV_HEARTBEAT, Procedure_Result)];
     hb->traj_done = (uint8_t)v[DR_SIGI(ODRV_HEARTBEAT, Trajectory_Done_Flag)];
+    return DR_CAN_OK;
+}
+
+/* 0.5 heartbeat fields -> Heartbeat (0x01, 0.5 layout). */
+int dr_odrv05_encode_heartbeat(hal_can_frame_t *f, uint8_t node, const dr_odrv05_heartbeat_t *hb)
+{
+    int64_t v[DR_MSG_MAX_SIGS] = {0};
+    v[DR_SIGI(ODRV05_HEARTBEAT, Axis_Error)] = hb->axis_error;
+    v[DR_SIGI(ODRV05_HEARTBEAT, Axis_State)] = hb->axis_state;
+    v[DR_SIGI(ODRV05_HEARTBEAT, Motor_Error_Flag)] = hb->motor_error != 0;
+    v[DR_SIGI(ODRV05_HEARTBEAT, Encoder_Error_Flag)] = hb->encoder_error != 0;
+    v[DR_SIGI(ODRV05_HEARTBEAT, Controller_Error_Flag)] = hb->controller_error != 0;
+    v[DR_SIGI(ODRV05_HEARTBEAT, Trajectory_Done_Flag)] = hb->traj_done != 0;
+    return dr_msg_pack(f, DR_MSG_ODRV05_HEARTBEAT, node, v);
+}
+
+/* Heartbeat (0x01, 0.5 layout) -> fields, checked. */
+int dr_odrv05_decode_heartbeat(dr_odrv05_heartbeat_t *hb, uint8_t *node,
+                               const hal_can_frame_t *f)
+{
+    int64_t v[DR_MSG_MAX_SIGS];
+    int rc = unpack(v, node, DR_MSG_ODRV05_HEARTBEAT, f);
+    if (rc != DR_CAN_OK)
+        return rc;
+    hb->axis_error = (uint32_t)v[DR_SIGI(ODRV05_HEARTBEAT, Axis_Error)];
+    hb->axis_state = (uint8_t)v[DR_SIGI(ODRV05_HEARTBEAT, Axis_State)];
+    hb->motor_error = (uint8_t)v[DR_SIGI(ODRV05_HEARTBEAT, Motor_Error_Flag)];
+    hb->encoder_error = (uint8_t)v[DR_SIGI(ODRV05_HEARTBEAT, Encoder_Error_Flag)];
+    hb->controller_error = (uint8_t)v[DR_SIGI(ODRV05_HEARTBEAT, Controller_Error_Flag)];
+    hb->traj_done = (uint8_t)v[DR_SIGI(ODRV05_HEARTBEAT, Trajectory_Done_Flag)];
     return DR_CAN_OK;
 }
 
@@ -123,16 +153,16 @@ int dr_odrv_encode_clear_errors(hal_can_frame_t *f, uint8_t node)
     return dr_msg_pack(f, DR_MSG_ODRV_CLEAR_ERRORS, node, v);
 }
 
-/* Clear_Errors with DLC 0 (old firmware) or 1. */
+/* Clear_Errors of 0.5: no payload. */
+int dr_odrv05_encode_clear_errors(hal_can_frame_t *f, uint8_t node)
+{
+    return dr_msg_pack(f, DR_MSG_ODRV05_CLEAR_ERRORS, node, 0);
+}
+
+/* Clear_Errors with DLC 0 (0.5, 0.5 tools) to 8 (frames.def: DR_MINDLC 0); identify ignored. */
 int dr_odrv_decode_clear_errors(uint8_t *node, const hal_can_frame_t *f)
 {
     int64_t v[DR_MSG_MAX_SIGS];
-    if (f->dlc == 0u && !(f->flags & (HAL_CAN_EFF | HAL_CAN_RTR | HAL_CAN_ERR)) &&
-        DR_ODRV_CMD_OF(f->id) == DR_ODRV_CLEAR_ERRORS && f->id <= 0x7FFu) {
-        if (node)
-            *node = DR_ODRV_NODE_OF(f->id);
-        return DR_CAN_OK;
-    }
     return unpack(v, node, DR_MSG_ODRV_CLEAR_ERRORS, f);
 }
 
@@ -142,7 +172,66 @@ int dr_odrv_encode_estop(hal_can_frame_t *f, uint8_t node)
     return dr_msg_pack(f, DR_MSG_ODRV_ESTOP, node, 0);
 }
 
-/* ---- the profile ---- */
+/* RTR Get_Version, DLC 8 (the answer's length). */
+int dr_odrv_encode_get_version_request(hal_can_frame_t *f, uint8_t node)
+{
+    *f = (hal_can_frame_t){0};
+    f->id = DR_ODRV_ID(node & 0x3Fu, DR_ODRV_GET_VERSION);
+    f->dlc = 8;
+    f->flags = HAL_CAN_RTR;
+    return 0;
+}
+
+/* version fields -> Get_Version (0x00). */
+int dr_odrv_encode_version(hal_can_frame_t *f, uint8_t node, const dr_odrv_version_t *ver)
+{
+    int64_t v[DR_MSG_MAX_SIGS] = {0};
+    const uint8_t b[8] = {ver->protocol, ver->hw_major, ver->hw_minor, ver->hw_variant,
+                          ver->fw_major, ver->fw_minor, ver->fw_revision, ver->fw_unreleased};
+    for (unsigned i = 0; i < 8u; i++)
+        v[DR_SIGI(ODRV_GET_VERSION, Protocol_Version) + i] = b[i];
+    return dr_msg_pack(f, DR_MSG_ODRV_GET_VERSION, node, v);
+}
+
+/* Get_Version (0x00) -> version fields. */
+int dr_odrv_decode_version(dr_odrv_version_t *ver, uint8_t *node, const hal_can_frame_t *f)
+{
+    int64_t v[DR_MSG_MAX_SIGS];
+    int rc = unpack(v, node, DR_MSG_ODRV_GET_VERSION, f);
+    if (rc != DR_CAN_OK)
+        return rc;
+    unsigned i0 = DR_SIGI(ODRV_GET_VERSION, Protocol_Version);
+    ver->protocol = (uint8_t)v[i0];
+    ver->hw_major = (uint8_t)v[i0 + 1];
+    ver->hw_minor = (uint8_t)v[i0 + 2];
+    ver->hw_variant = (uint8_t)v[i0 + 3];
+    ver->fw_major = (uint8_t)v[i0 + 4];
+    ver->fw_minor = (uint8_t)v[i0 + 5];
+    ver->fw_revision = (uint8_t)v[i0 + 6];
+    ver->fw_unreleased = (uint8_t)v[i0 + 7];
+    return DR_CAN_OK;
+}
+
+/* turns = rad / 2 pi -> Set_Absolute_Position (0x19). */
+int dr_odrv_encode_set_absolute_position(hal_can_frame_t *f, uint8_t node, dr_rad_q16_t pos)
+{
+    int64_t v[DR_MSG_MAX_SIGS] = {0};
+    v[DR_SIGI(ODRV_SET_ABSOLUTE_POSITION, Position)] = pos;
+    return dr_msg_pack(f, DR_MSG_ODRV_SET_ABSOLUTE_POSITION, node, v);
+}
+
+/* Set_Absolute_Position (0x19) -> rad. */
+int dr_odrv_decode_set_absolute_position(dr_rad_q16_t *pos, uint8_t *node,
+                                         const hal_can_frame_t *f)
+{
+    int64_t v[DR_MSG_MAX_SIGS];
+    int rc = unpack(v, node, DR_MSG_ODRV_SET_ABSOLUTE_POSITION, f);
+    if (rc == DR_CAN_OK)
+        *pos = (dr_rad_q16_t)v[DR_SIGI(ODRV_SET_ABSOLUTE_POSITION, Position)];
+    return rc;
+}
+
+/* ---- the profiles ---- */
 
 static unsigned odrv_arm(hal_can_frame_t *out, unsigned max, uint8_t node)
 {
@@ -175,12 +264,40 @@ static unsigned odrv_refresh(hal_can_frame_t *out, unsigned max, uint8_t node)
     return 1u;
 }
 
-/* Clear_Errors. */
+/* Clear_Errors (0.6: DLC 1). */
 static unsigned odrv_clear(hal_can_frame_t *out, unsigned max, uint8_t node)
 {
     if (max < 1u)
         return 0u;
     (void)dr_odrv_encode_clear_errors(&out[0], node);
+    return 1u;
+}
+
+/* Clear_Errors (0.5: DLC 0). */
+static unsigned odrv05_clear(hal_can_frame_t *out, unsigned max, uint8_t node)
+{
+    if (max < 1u)
+        return 0u;
+    (void)dr_odrv05_encode_clear_errors(&out[0], node);
+    return 1u;
+}
+
+/* RTR Get_Version. */
+static unsigned odrv_query_version(hal_can_frame_t *out, unsigned max, uint8_t node)
+{
+    if (max < 1u)
+        return 0u;
+    (void)dr_odrv_encode_get_version_request(&out[0], node);
+    return 1u;
+}
+
+/* Set_Absolute_Position. */
+static unsigned odrv_set_position(hal_can_frame_t *out, unsigned max, uint8_t node,
+                                  dr_rad_q16_t pos)
+{
+    if (max < 1u)
+        return 0u;
+    (void)dr_odrv_encode_set_absolute_position(&out[0], node, pos);
     return 1u;
 }
 
@@ -190,8 +307,9 @@ static int odrv_torque(hal_can_frame_t *out, uint8_t node, dr_nm_q16_t torque)
     return dr_odrv_encode_set_input_torque(out, node, torque);
 }
 
-/* Heartbeat -> closed_loop/error event, estimates -> pos/vel event; other ids: 0. */
-static int odrv_decode(dr_drv_event_t *ev, const hal_can_frame_t *f)
+/* Heartbeat (of version ver) -> closed_loop/error event, estimates -> pos/vel event, (0.6)
+ * Get_Version -> version event; other ids: 0. */
+static int decode_v(dr_drv_event_t *ev, const hal_can_frame_t *f, unsigned ver)
 {
     if (f->flags & (HAL_CAN_EFF | HAL_CAN_ERR) || f->id > 0x7FFu)
         return 0;
@@ -202,12 +320,28 @@ static int odrv_decode(dr_drv_event_t *ev, const hal_can_frame_t *f)
     *ev = (dr_drv_event_t){0};
     switch (DR_ODRV_CMD_OF(f->id)) {
     case DR_ODRV_HEARTBEAT: {
-        dr_odrv_heartbeat_t hb;
-        if ((rc = dr_odrv_decode_heartbeat(&hb, &ev->node, f)) != DR_CAN_OK)
+        uint32_t err;
+        uint8_t st;
+        if (f->flags & HAL_CAN_RTR)
+            return 0;
+        if (ver == DR_ODRV_V05) {
+            dr_odrv05_heartbeat_t hb;
+            rc = dr_odrv05_decode_heartbeat(&hb, &ev->node, f);
+            err = hb.axis_error;
+            st = hb.axis_state;
+        } else {
+            dr_odrv_heartbeat_t hb;
+            rc = dr_odrv_decode_heartbeat(&hb, &ev->node, f);
+            err = hb.axis_error;
+            st = hb.axis_state;
+        }
+        if (rc != DR_CAN_OK)
             return rc;
         ev->kind = DR_DRV_EV_HEARTBEAT;
-        ev->closed_loop = hb.axis_state == DR_ODRV_AXIS_STATE_CLOSED_LOOP_CONTROL;
-        ev->error = hb.axis_error;
+        ev->state = st;
+        ev->closed_loop = st == DR_ODRV_AXIS_STATE_CLOSED_LOOP_CONTROL;
+        ev->unknown_state = st > DR_ODRV_AXIS_STATE_KNOWN_MAX;
+        ev->error = err;
         return 1;
     }
     case DR_ODRV_GET_ENCODER_ESTIMATES: {
@@ -221,17 +355,75 @@ static int odrv_decode(dr_drv_event_t *ev, const hal_can_frame_t *f)
         ev->vel = e.vel;
         return 1;
     }
+    case DR_ODRV_GET_VERSION: {
+        dr_odrv_version_t v;
+        if (f->flags & HAL_CAN_RTR)
+            return 0;
+        if (ver == DR_ODRV_V05) {
+            /* 0.5 has no Get_Version (cmd 0 is CANopen NMT there): an answer means a 0.6
+             * board on a bus configured for 0.5; report it as such */
+            if (f->dlc != 8u)
+                return 0;
+        }
+        if ((rc = dr_odrv_decode_version(&v, &ev->node, f)) != DR_CAN_OK)
+            return rc;
+        ev->kind = DR_DRV_EV_VERSION;
+        ev->ver_major = v.fw_major;
+        ev->ver_minor = v.fw_minor;
+        ev->ver_rev = v.fw_revision;
+        return 1;
+    }
     default:
         return 0;
     }
 }
 
+/* decode_v(0.6). */
+static int odrv_decode(dr_drv_event_t *ev, const hal_can_frame_t *f)
+{
+    return decode_v(ev, f, DR_ODRV_V06);
+}
+
+/* decode_v(0.5). */
+static int odrv05_decode(dr_drv_event_t *ev, const hal_can_frame_t *f)
+{
+    return decode_v(ev, f, DR_ODRV_V05);
+}
+
 const dr_drv_profile_t dr_odrv_profile = {
-    .name = "odrive-cansimple",
+    .name = "odrive-cansimple-0.6",
     .arm = odrv_arm,
     .disarm = odrv_disarm,
     .clear_errors = odrv_clear,
     .torque = odrv_torque,
     .decode = odrv_decode,
     .refresh = odrv_refresh,
+    .query_version = odrv_query_version,
+    .set_position = odrv_set_position,
+    .recoverable_errors = DR_ODRV_RECOVERABLE_ERRORS,
+    .version = DR_ODRV_V06,
+    .fw_major = 0,
+    .fw_minor = 6,
 };
+
+const dr_drv_profile_t dr_odrv05_profile = {
+    .name = "odrive-cansimple-0.5",
+    .arm = odrv_arm,
+    .disarm = odrv_disarm,
+    .clear_errors = odrv05_clear,
+    .torque = odrv_torque,
+    .decode = odrv05_decode,
+    .refresh = odrv_refresh,
+    .query_version = 0,
+    .set_position = 0,
+    .recoverable_errors = DR_ODRV05_RECOVERABLE_ERRORS,
+    .version = DR_ODRV_V05,
+    .fw_major = 0,
+    .fw_minor = 5,
+};
+
+/* 0.5 or 0.6. */
+const dr_drv_profile_t *dr_odrv_profile_of(unsigned ver)
+{
+    return ver == DR_ODRV_V05 ? &dr_odrv05_profile : (ver == DR_ODRV_V06 ? &dr_odrv_profile : 0);
+}

@@ -71,7 +71,7 @@ static void check_sent(int was_safe)
                 j = k;
         if (j < 0)
             continue;
-        FUZZ_CHECK(f.dlc == 4u);
+        FUZZ_CHECK(f.dlc == 8u); /* ODrive's DBC: Set_Input_Torque is DLC 8 */
         double t = (double)f32_of(f.data);
         FUZZ_CHECK(isfinite(t));
         FUZZ_CHECK(fabs(t) <= rig.cfg.safety.torque_max[j] / 65536.0 + 1e-5);

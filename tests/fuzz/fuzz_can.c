@@ -58,7 +58,8 @@ static void check_generic(const hal_can_frame_t *f)
             continue;
         /* only the message dr_msg_find names (or its per-node twin) can decode */
         FUZZ_CHECK(f->id <= 0x7FFu);
-        FUZZ_CHECK(f->dlc == dr_msg_desc[k].dlc);
+        FUZZ_CHECK(dr_msg_desc[k].per_node ? f->dlc >= dr_msg_min_dlc((dr_msg_id_t)k) && f->dlc <= 8u
+                                            : f->dlc == dr_msg_desc[k].dlc);
         unsigned n = dr_msg_nsigs((dr_msg_id_t)k);
         FUZZ_CHECK(n <= DR_MSG_MAX_SIGS);
         for (unsigned i = 0; i < n; i++) {
@@ -69,7 +70,7 @@ static void check_generic(const hal_can_frame_t *f)
         uint8_t nd = dr_msg_desc[k].per_node ? DR_ODRV_NODE_OF(f->id) : 0u;
         int clamped = dr_msg_pack(&g, (dr_msg_id_t)k, nd, fw);
         FUZZ_CHECK(clamped == 0);
-        FUZZ_CHECK(g.id == f->id && g.dlc == f->dlc && g.flags == 0);
+        FUZZ_CHECK(g.id == f->id && g.dlc == dr_msg_desc[k].dlc && g.flags == 0);
         int64_t fw2[DR_MSG_MAX_SIGS];
         FUZZ_CHECK(dr_msg_unpack(fw2, (dr_msg_id_t)k, &g) == DR_CAN_OK);
         for (unsigned i = 0; i < n; i++) {
@@ -92,25 +93,25 @@ static void check_typed(const hal_can_frame_t *f, uint32_t *seq_state)
     rc = dr_odrv_decode_heartbeat(&hb, &node, f);
     FUZZ_CHECK(known_rc(rc));
     if (rc == DR_CAN_OK)
-        FUZZ_CHECK(hb.axis_state <= DR_ODRV_AXIS_STATE_MAX && node == DR_ODRV_NODE_OF(f->id));
+        FUZZ_CHECK(node == DR_ODRV_NODE_OF(f->id)); /* any axis state: unknown ones are counted */
 
     dr_odrv_estimates_t e;
     rc = dr_odrv_decode_estimates(&e, &node, f);
     FUZZ_CHECK(known_rc(rc));
     if (rc == DR_CAN_OK) {
-        FUZZ_CHECK(e.pos >= -4 * DR_RAD_Q16_2PI && e.pos <= 4 * DR_RAD_Q16_2PI);
-        FUZZ_CHECK(e.vel >= -16 * DR_RAD_Q16_2PI && e.vel <= 16 * DR_RAD_Q16_2PI);
+        /* motor side, +-5000 turns (the joint-side check is the app's) */
+        FUZZ_CHECK(e.pos >= -5000 * DR_RAD_Q16_2PI && e.pos <= 5000 * DR_RAD_Q16_2PI);
+        FUZZ_CHECK(e.vel >= -5000 * DR_RAD_Q16_2PI && e.vel <= 5000 * DR_RAD_Q16_2PI);
     }
 
     uint32_t st, cm, im;
     rc = dr_odrv_decode_set_axis_state(&st, &node, f);
     FUZZ_CHECK(known_rc(rc));
-    if (rc == DR_CAN_OK)
-        FUZZ_CHECK(st <= DR_ODRV_AXIS_STATE_MAX);
+    (void)st; /* any u32: ODrive's enum grows */
     rc = dr_odrv_decode_set_controller_mode(&cm, &im, &node, f);
     FUZZ_CHECK(known_rc(rc));
-    if (rc == DR_CAN_OK)
-        FUZZ_CHECK(cm <= 3u && im <= 8u);
+    (void)cm; /* any u32, as ODrive's DBC */
+    (void)im;
 
     dr_nm_q16_t tq;
     rc = dr_odrv_decode_set_input_torque(&tq, &node, f);
@@ -160,10 +161,11 @@ static void check_typed(const hal_can_frame_t *f, uint32_t *seq_state)
     rc = dr_odrv_profile.decode(&ev, f);
     FUZZ_CHECK(rc == 0 || rc == 1 || known_rc(rc));
     if (rc == 1) {
-        FUZZ_CHECK(ev.kind == DR_DRV_EV_HEARTBEAT || ev.kind == DR_DRV_EV_ESTIMATE);
+        FUZZ_CHECK(ev.kind == DR_DRV_EV_HEARTBEAT || ev.kind == DR_DRV_EV_ESTIMATE ||
+                   ev.kind == DR_DRV_EV_VERSION);
         FUZZ_CHECK(ev.node == DR_ODRV_NODE_OF(f->id));
         if (ev.kind == DR_DRV_EV_ESTIMATE)
-            FUZZ_CHECK(ev.pos >= -4 * DR_RAD_Q16_2PI && ev.pos <= 4 * DR_RAD_Q16_2PI);
+            FUZZ_CHECK(ev.pos >= -5000 * DR_RAD_Q16_2PI && ev.pos <= 5000 * DR_RAD_Q16_2PI);
     }
 }
 

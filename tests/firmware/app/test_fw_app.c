@@ -194,7 +194,7 @@ int main(void)
     hal_can_send(d0, &u);
     dr_odrv_heartbeat_t hb = {0, 99, 0, 0};
     dr_odrv_encode_heartbeat(&f, 1, &hb);
-    f.data[4] = 99; /* axis state out of range */
+    f.data[4] = 99; /* an axis state ODrive may define one day: tolerated, counted */
     hal_can_send(d0, &f);
     hal_fixation_t hf = {.kind = HAL_FIX_TARGET};
     dr_frm_fix_encode(&f, &hf); /* CAN fixations are off by default: ignored */
@@ -202,12 +202,14 @@ int main(void)
     run(1, 0);
     CHECK_EQ(g_app.cnt.rej_nan, 1u);
     CHECK_EQ(g_app.cnt.rej_inf, 1u);
-    CHECK_EQ(g_app.cnt.rej_range, 2u);
+    CHECK_EQ(g_app.cnt.rej_range, 1u);
+    CHECK_EQ(g_app.cnt.drv_unknown_states, 1u);
     CHECK_EQ(g_app.cnt.rej_dlc, 1u);
     CHECK_EQ(g_app.cnt.can_unknown, 2u);
     CHECK(g_app.cnt.can_ignored >= 1u);
     dr_app_status(&st, &g_app);
-    CHECK_EQ(st.can_rejected, 5u);
+    CHECK_EQ(st.can_rejected, 4u);
+    CHECK_EQ(st.drv_unknown_states, 1u);
     CHECK_EQ(st.can_unknown, 2u);
     CHECK_EQ(g_app.core.faults, 0);
     CHECK_NEAR(g_app.q[0], g_drv[0].q, 2); /* the bad estimates changed nothing */

@@ -15,6 +15,11 @@ if(EXISTS ${DR_VENV_PY})
            COMMAND ${DR_VENV_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_dbc_cantools.py
                    ${PROJECT_SOURCE_DIR}/tools/devreach.dbc $<TARGET_FILE:dr_frames_dump>)
   set_tests_properties(test_dbc_cantools PROPERTIES LABELS unit TIMEOUT 60)
+  add_test(NAME test_dbc_cantools_05
+           COMMAND ${DR_VENV_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_dbc_cantools.py
+                   ${PROJECT_SOURCE_DIR}/tools/devreach-odrive05.dbc $<TARGET_FILE:dr_frames_dump>
+                   0.5)
+  set_tests_properties(test_dbc_cantools_05 PROPERTIES LABELS unit TIMEOUT 60)
 else()
   message(WARNING "tests/firmware/can: ${DR_VENV_PY} missing (run tools/bootstrap): no cantools test")
 endif()

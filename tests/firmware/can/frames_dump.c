@@ -2,7 +2,10 @@
  * message in frames.def with the firmware's encoders (typed where there is one, and the table
  * codec for every message and node), and prints each as a candump -L line followed by a
  * "# {json}" line with the physical values the DBC must decode it to. The expected values are
- * computed here in double from the firmware values, not from the codec. */
+ * computed here in double from the firmware values, not from the codec.
+ *   dr_frames_dump [0.5|0.6]   devreach's own frames and the ODrive messages of that version
+ *                              (default 0.6: tools/devreach.dbc; 0.5: devreach-odrive05.dbc) */
+#include <string.h>
 #include <math.h>
 #include <stdio.h>
 
@@ -81,20 +84,45 @@ static void dump_generic(dr_msg_id_t m, uint8_t node)
     printf("}\n");
 }
 
-int main(void)
+int main(int argc, char **argv)
 {
+    unsigned ver = argc > 1 && !strcmp(argv[1], "0.5") ? DR_ODRV_V05 : DR_ODRV_V06;
     /* the table codec: every message, every node, several random values */
     for (unsigned m = 0; m < DR_MSG_COUNT; m++)
-        for (int rep = 0; rep < 6; rep++)
+        for (int rep = 0; rep < 6 && dr_msg_in_version((dr_msg_id_t)m, ver); rep++)
             dump_generic((dr_msg_id_t)m, dr_msg_desc[m].per_node ? (uint8_t)(rep & 1) : 0);
 
     /* the typed encoders, with known values */
     hal_can_frame_t f;
-    dr_odrv_heartbeat_t hb = {DR_ODRV_ERROR_WATCHDOG_TIMER_EXPIRED, 8, 0, 1};
-    dr_odrv_encode_heartbeat(&f, DR_NODE_ELBOW, &hb);
-    print_frame(&f);
-    printf("# {\"Axis_Error\": %u, \"Axis_State\": 8, \"Procedure_Result\": 0, "
-           "\"Trajectory_Done_Flag\": 1}\n", (unsigned)DR_ODRV_ERROR_WATCHDOG_TIMER_EXPIRED);
+    if (ver == DR_ODRV_V05) {
+        dr_odrv05_heartbeat_t h5 = {DR_ODRV05_ERROR_WATCHDOG_TIMER_EXPIRED, 8, 1, 0, 0, 1};
+        dr_odrv05_encode_heartbeat(&f, DR_NODE_ELBOW, &h5);
+        print_frame(&f);
+        printf("# {\"Axis_Error\": %u, \"Axis_State\": 8, \"Motor_Error_Flag\": 1, "
+               "\"Encoder_Error_Flag\": 0, \"Controller_Error_Flag\": 0, "
+               "\"Trajectory_Done_Flag\": 1}\n", (unsigned)DR_ODRV05_ERROR_WATCHDOG_TIMER_EXPIRED);
+        dr_odrv05_encode_clear_errors(&f, DR_NODE_ELBOW);
+        print_frame(&f);
+        printf("# {}\n");
+    } else {
+        dr_odrv_heartbeat_t hb = {DR_ODRV_ERROR_WATCHDOG_TIMER_EXPIRED, 8, 0, 1};
+        dr_odrv_encode_heartbeat(&f, DR_NODE_ELBOW, &hb);
+        print_frame(&f);
+        printf("# {\"Axis_Error\": %u, \"Axis_State\": 8, \"Procedure_Result\": 0, "
+               "\"Trajectory_Done_Flag\": 1}\n", (unsigned)DR_ODRV_ERROR_WATCHDOG_TIMER_EXPIRED);
+        dr_odrv_encode_clear_errors(&f, DR_NODE_ELBOW);
+        print_frame(&f);
+        printf("# {\"Identify\": 0}\n");
+        dr_odrv_version_t v = {2, 4, 4, 58, 0, 6, 11, 0};
+        dr_odrv_encode_version(&f, DR_NODE_SHOULDER, &v);
+        print_frame(&f);
+        printf("# {\"Protocol_Version\": 2, \"Hw_Version_Major\": 4, \"Hw_Version_Minor\": 4, "
+               "\"Hw_Version_Variant\": 58, \"Fw_Version_Major\": 0, \"Fw_Version_Minor\": 6, "
+               "\"Fw_Version_Revision\": 11, \"Fw_Version_Unreleased\": 0}\n");
+        dr_odrv_encode_set_absolute_position(&f, DR_NODE_ELBOW, -DR_RAD_Q16_2PI * 3);
+        print_frame(&f);
+        printf("# {\"Position\": -3}\n");
+    }
     dr_odrv_estimates_t e = {(dr_rad_q16_t)llround(-1.231 * 65536),
                              (dr_radps_q16_t)llround(3.5 * 65536)};
     dr_odrv_encode_estimates(&f, DR_NODE_SHOULDER, &e);
@@ -111,9 +139,9 @@ int main(void)
                                        DR_ODRV_INPUT_MODE_PASSTHROUGH);
     print_frame(&f);
     printf("# {\"Control_Mode\": 1, \"Input_Mode\": 1}\n");
-    dr_odrv_encode_clear_errors(&f, DR_NODE_ELBOW);
+    dr_frm_operator_clear_encode(&f, 3);
     print_frame(&f);
-    printf("# {\"Identify\": 0}\n");
+    printf("# {\"Magic\": %u, \"Joints\": 3}\n", (unsigned)DR_FRM_OPERATOR_MAGIC);
     dr_odrv_encode_estop(&f, DR_NODE_SHOULDER);
     print_frame(&f);
     printf("# {}\n");

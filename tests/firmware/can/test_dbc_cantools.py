@@ -5,7 +5,7 @@ by '# {json}' with the expected physical values) to the same values, within half
 integer signal's factor (float32 signals: 1e-6 relative); cantools re-encodes the decoded values
 to the same bytes; every message of the DBC is exercised.
 
-usage: test_dbc_cantools.py DBC DUMP_EXECUTABLE"""
+usage: test_dbc_cantools.py DBC DUMP_EXECUTABLE [0.5|0.6]"""
 import json
 import re
 import subprocess
@@ -19,7 +19,8 @@ LINE = re.compile(r"^\((\d+\.\d+)\) (\S+) ([0-9A-F]{3,8})#([0-9A-F]*)$")
 def main():
     dbc, dump = sys.argv[1], sys.argv[2]
     db = cantools.database.load_file(dbc, strict=True)
-    out = subprocess.run([dump], check=True, capture_output=True, text=True).stdout.splitlines()
+    out = subprocess.run([dump] + sys.argv[3:4], check=True, capture_output=True,
+                         text=True).stdout.splitlines()
     fails, checks, seen = 0, 0, set()
     for i in range(0, len(out), 2):
         m = LINE.match(out[i])

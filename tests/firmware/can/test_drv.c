@@ -19,6 +19,8 @@ int main(void)
 {
     dr_axis_cfg_t cfg;
     dr_axis_cfg_default(&cfg);
+    CHECK_EQ(cfg.clear_grace_us, 150000u);
+    cfg.clear_grace_us = 0; /* the grace after a clear is tested at the end */
     CHECK_EQ(cfg.hb_timeout_us, 500000u);
     CHECK_EQ(cfg.refresh_us, 200000u);
     /* the sequence below uses a 300 ms timeout and no refresh (refresh is tested at the end) */
@@ -37,27 +39,27 @@ int main(void)
     CHECK_EQ(out[2].id, DR_ODRV_ID(1, DR_ODRV_SET_AXIS_STATE));
     CHECK_EQ(ax.state, DR_AXIS_ARMING);
     dr_drv_event_t ev = hb(1, 0, 0);
-    dr_axis_on_event(&ax, &ev, t + 100000);
+    dr_axis_on_event(&ax, &cfg, &ev, t + 100000);
     CHECK_EQ(dr_axis_step(out, 8, &cfg, p, &ax, 1, t + 100000), 0u);
-    dr_axis_on_event(&ax, &ev, t + 200000);
+    dr_axis_on_event(&ax, &cfg, &ev, t + 200000);
     CHECK_EQ(dr_axis_step(out, 8, &cfg, p, &ax, 1, t + 200000), 3u); /* retry */
     ev = hb(0, 1, 0); /* another node's heartbeat changes nothing */
-    dr_axis_on_event(&ax, &ev, t + 250000);
+    dr_axis_on_event(&ax, &cfg, &ev, t + 250000);
     CHECK_EQ(dr_axis_step(out, 8, &cfg, p, &ax, 1, t + 250000), 0u);
     CHECK_EQ(ax.state, DR_AXIS_ARMING);
     ev = hb(1, 1, 0);
-    dr_axis_on_event(&ax, &ev, t + 300000);
+    dr_axis_on_event(&ax, &cfg, &ev, t + 300000);
     CHECK_EQ(dr_axis_step(out, 8, &cfg, p, &ax, 1, t + 300000), 0u);
     CHECK_EQ(ax.state, DR_AXIS_ARMED);
     CHECK_EQ(ax.faults, 0);
 
     /* driver fell back to idle: re-arm */
     ev = hb(1, 0, 0);
-    dr_axis_on_event(&ax, &ev, t + 400000);
+    dr_axis_on_event(&ax, &cfg, &ev, t + 400000);
     CHECK_EQ(dr_axis_step(out, 8, &cfg, p, &ax, 1, t + 400000), 3u);
     CHECK_EQ(ax.state, DR_AXIS_ARMING);
     ev = hb(1, 1, 0);
-    dr_axis_on_event(&ax, &ev, t + 450000);
+    dr_axis_on_event(&ax, &cfg, &ev, t + 450000);
     dr_axis_step(out, 8, &cfg, p, &ax, 1, t + 450000);
     CHECK_EQ(ax.state, DR_AXIS_ARMED);
 
@@ -71,7 +73,7 @@ int main(void)
     CHECK_EQ(ax.hb_lost, 1u);
     CHECK_EQ(dr_axis_step(out, 8, &cfg, p, &ax, 1, t + 900000), 0u);
     /* a heartbeat comes back: the fault stays latched until cleared */
-    dr_axis_on_event(&ax, &ev, t + 950000);
+    dr_axis_on_event(&ax, &cfg, &ev, t + 950000);
     CHECK_EQ(dr_axis_step(out, 8, &cfg, p, &ax, 1, t + 950000), 0u);
     CHECK_EQ(ax.state, DR_AXIS_FAULT);
     dr_axis_clear(&ax, t + 960000);
@@ -82,11 +84,11 @@ int main(void)
     CHECK_EQ(ax.state, DR_AXIS_ARMING);
 
     /* axis error while armed */
-    dr_axis_on_event(&ax, &ev, t + 970000);
+    dr_axis_on_event(&ax, &cfg, &ev, t + 970000);
     dr_axis_step(out, 8, &cfg, p, &ax, 1, t + 970000);
     CHECK_EQ(ax.state, DR_AXIS_ARMED);
     ev = hb(1, 1, DR_ODRV_ERROR_WATCHDOG_TIMER_EXPIRED);
-    dr_axis_on_event(&ax, &ev, t + 980000);
+    dr_axis_on_event(&ax, &cfg, &ev, t + 980000);
     CHECK_EQ(dr_axis_step(out, 8, &cfg, p, &ax, 1, t + 980000), 2u);
     CHECK_EQ(ax.faults, DR_AXIS_FAULT_ERROR);
     CHECK_EQ(ax.axis_error, DR_ODRV_ERROR_WATCHDOG_TIMER_EXPIRED);
@@ -95,9 +97,9 @@ int main(void)
     /* disarm on request */
     dr_axis_clear(&ax, t + 990000);
     ev = hb(1, 1, 0);
-    dr_axis_on_event(&ax, &ev, t + 990000);
+    dr_axis_on_event(&ax, &cfg, &ev, t + 990000);
     dr_axis_step(out, 8, &cfg, p, &ax, 1, t + 990000);
-    dr_axis_on_event(&ax, &ev, t + 995000);
+    dr_axis_on_event(&ax, &cfg, &ev, t + 995000);
     dr_axis_step(out, 8, &cfg, p, &ax, 1, t + 995000);
     CHECK_EQ(ax.state, DR_AXIS_ARMED);
     CHECK_EQ(dr_axis_step(out, 8, &cfg, p, &ax, 0, t + 996000), 2u);
@@ -111,13 +113,13 @@ int main(void)
     dr_axis_init(&ax, 1, 0);
     dr_axis_step(out, 8, &cfg, p, &ax, 1, 0);
     ev = hb(1, 1, 0);
-    dr_axis_on_event(&ax, &ev, 50000);
+    dr_axis_on_event(&ax, &cfg, &ev, 50000);
     CHECK_EQ(dr_axis_step(out, 8, &cfg, p, &ax, 1, 50000), 0u);
     CHECK_EQ(ax.state, DR_AXIS_ARMED);
     unsigned refreshes = 0;
     for (dr_us_t now = 51000; now <= 1050000; now += 1000) {
         if (now % 100000u == 0u)
-            dr_axis_on_event(&ax, &ev, now);
+            dr_axis_on_event(&ax, &cfg, &ev, now);
         unsigned n = dr_axis_step(out, 8, &cfg, p, &ax, 1, now);
         CHECK(n <= 1u);
         if (n == 1u) {
@@ -140,5 +142,28 @@ int main(void)
     CHECK_EQ(ax.faults, 0);
     dr_axis_step(out, 8, &cfg, p, &ax, 1, 400000u);
     CHECK_EQ(ax.faults, DR_AXIS_FAULT_HEARTBEAT);
+
+    /* clear grace: a heartbeat the driver sent before it took Clear_Errors still carries the
+     * old error; within clear_grace_us of the clear it is ignored, after it latches again */
+    cfg.clear_grace_us = 150000u;
+    dr_axis_init(&ax, 1, 0);
+    ev = hb(1, 0, DR_ODRV_ERROR_WATCHDOG_TIMER_EXPIRED);
+    dr_axis_on_event(&ax, &cfg, &ev, 10000);
+    CHECK_EQ(ax.faults, DR_AXIS_FAULT_ERROR);
+    CHECK_EQ(ax.errors_seen, DR_ODRV_ERROR_WATCHDOG_TIMER_EXPIRED);
+    dr_axis_clear(&ax, 20000);
+    CHECK_EQ(ax.errors_seen, 0u);
+    dr_axis_on_event(&ax, &cfg, &ev, 100000);      /* in flight before the clear */
+    CHECK_EQ(ax.faults, 0);
+    dr_axis_on_event(&ax, &cfg, &ev, 20000 + 150000); /* the driver still reports it */
+    CHECK_EQ(ax.faults, DR_AXIS_FAULT_ERROR);
+    /* an unknown axis state (ODrive 0.6.11: 15, 16; later ones) is counted, not a fault */
+    dr_axis_init(&ax, 1, 0);
+    ev = hb(1, 0, 0);
+    ev.state = 17;
+    ev.unknown_state = 1;
+    dr_axis_on_event(&ax, &cfg, &ev, 1000);
+    CHECK_EQ(ax.unknown_states, 1u);
+    CHECK_EQ(ax.faults, 0);
     return dr_test_end();
 }

@@ -97,14 +97,19 @@ int main(void)
         /* find() maps each id back to its message */
         uint8_t node = 0xFF;
         uint8_t want_node = d->per_node ? DR_NODE_ELBOW : 0xFF;
-        int found = dr_msg_find(dr_msg_can_id((dr_msg_id_t)m, DR_NODE_ELBOW), &node);
+        unsigned ver = d->per_node == DR_PN_ODRV05 ? DR_ODRV_V05 : DR_ODRV_V06;
+        int found = dr_msg_find_v(dr_msg_can_id((dr_msg_id_t)m, DR_NODE_ELBOW), ver, &node);
         CHECK_EQ(found, m);
         CHECK_EQ(node, want_node);
     }
     CHECK_EQ(total, DR_SIG_COUNT);
-    CHECK_EQ(dr_msg_find(0x7FF, 0), DR_CAN_EID);
+    CHECK_EQ(dr_msg_find(0x7FF, 0), DR_MSG_ODRV_ENTER_DFU_MODE); /* node 63, cmd 31 */
+    CHECK_EQ(dr_msg_find(0x7E8, 0), DR_CAN_EID);
     CHECK_EQ(dr_msg_find(DR_ODRV_ID(DR_NODE_CONTROLLER, 0x1F), 0), DR_CAN_EID);
-    CHECK_EQ(dr_msg_find(DR_ODRV_ID(0, 0x04), 0), DR_CAN_EID); /* ODrive cmd devreach doesn't use */
+    CHECK_EQ(dr_msg_find(DR_ODRV_ID(0, 0x08), 0), DR_CAN_EID); /* no CANSimple 0.6 message */
+    CHECK_EQ(dr_msg_find_v(DR_ODRV_ID(0, 0x1F), DR_ODRV_V05, 0), DR_CAN_EID); /* 0.6 only */
+    CHECK_EQ(dr_msg_find_v(DR_ODRV_ID(0, 0x03), DR_ODRV_V05, 0), DR_MSG_ODRV05_GET_MOTOR_ERROR);
+    CHECK_EQ(dr_msg_find_v(DR_ODRV_ID(0, 0x03), DR_ODRV_V06, 0), DR_MSG_ODRV_GET_ERROR);
     CHECK_EQ(dr_msg_find(0x12345, 0), DR_CAN_EID);
     CHECK_EQ(dr_msg_desc[DR_MSG_CTRL_HEARTBEAT].id, 0x201u);
     CHECK_EQ(dr_msg_can_id(DR_MSG_ODRV_ENCODER_ESTIMATES, 1), 0x29u);
@@ -150,10 +155,22 @@ int main(void)
         g.id ^= 0x1u;
         CHECK_EQ(dr_msg_unpack(v, (dr_msg_id_t)m, &g), DR_CAN_EID);
         g = f;
-        g.dlc = (uint8_t)(f.dlc == 8 ? 7 : f.dlc + 1);
-        CHECK_EQ(dr_msg_unpack(v, (dr_msg_id_t)m, &g), DR_CAN_EDLC);
-        g.dlc = 0;
-        if (f.dlc != 0)
+        unsigned lo = dr_msg_min_dlc((dr_msg_id_t)m);
+        if (!dr_msg_desc[m].per_node) { /* own frames: exactly their DLC */
+            CHECK_EQ(lo, f.dlc);
+            g.dlc = (uint8_t)(f.dlc == 8 ? 7 : f.dlc + 1);
+            CHECK_EQ(dr_msg_unpack(v, (dr_msg_id_t)m, &g), DR_CAN_EDLC);
+        } else { /* ODrive's: from the bytes the signals cover (or DR_MINDLC) to 8 */
+            CHECK(lo <= f.dlc);
+            for (unsigned k = lo; k <= 8u; k++) {
+                g.dlc = (uint8_t)k;
+                CHECK_EQ(dr_msg_unpack(v, (dr_msg_id_t)m, &g), DR_CAN_OK);
+            }
+            g.dlc = 9;
+            CHECK_EQ(dr_msg_unpack(v, (dr_msg_id_t)m, &g), DR_CAN_EDLC);
+        }
+        g.dlc = (uint8_t)(lo ? lo - 1u : 0u);
+        if (lo != 0)
             CHECK_EQ(dr_msg_unpack(v, (dr_msg_id_t)m, &g), DR_CAN_EDLC);
         for (unsigned i = 0; i < dr_msg_nsigs((dr_msg_id_t)m); i++) {
             const dr_sig_desc_t *s = &dr_sig_desc[dr_msg_desc[m].first_sig + i];
