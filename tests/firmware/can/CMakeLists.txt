@@ -20,6 +20,11 @@ if(EXISTS ${DR_VENV_PY})
                    ${PROJECT_SOURCE_DIR}/tools/devreach-odrive05.dbc $<TARGET_FILE:dr_frames_dump>
                    0.5)
   set_tests_properties(test_dbc_cantools_05 PROPERTIES LABELS unit TIMEOUT 60)
+  # devreach against a reference written from ODrive's published CANSimple (0.5 and 0.6)
+  add_test(NAME test_odrive_crossdecode
+           COMMAND ${DR_VENV_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_odrive_crossdecode.py
+                   $<TARGET_FILE:dr_frames_dump>)
+  set_tests_properties(test_odrive_crossdecode PROPERTIES LABELS unit TIMEOUT 60)
 else()
   message(WARNING "tests/firmware/can: ${DR_VENV_PY} missing (run tools/bootstrap): no cantools test")
 endif()

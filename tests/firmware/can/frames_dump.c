@@ -4,7 +4,11 @@
  * "# {json}" line with the physical values the DBC must decode it to. The expected values are
  * computed here in double from the firmware values, not from the codec.
  *   dr_frames_dump [0.5|0.6]   devreach's own frames and the ODrive messages of that version
- *                              (default 0.6: tools/devreach.dbc; 0.5: devreach-odrive05.dbc) */
+ *                              (default 0.6: tools/devreach.dbc; 0.5: devreach-odrive05.dbc)
+ *   dr_frames_dump --decode 0.5|0.6
+ *       the other way (test_odrive_crossdecode): reads candump -L lines on stdin and decodes
+ *       each with devreach's codec for that ODrive version; prints per line
+ *       "OK MSG {json of physical values}" or "ERR rc" (rc: DR_CAN_E*, or 'unknown'). */
 #include <string.h>
 #include <math.h>
 #include <stdio.h>
@@ -84,8 +88,80 @@ static void dump_generic(dr_msg_id_t m, uint8_t node)
     printf("}\n");
 }
 
+/* hex digit value, or -1. */
+static int hexv(char c)
+{
+    return c >= '0' && c <= '9' ? c - '0'
+           : (c >= 'A' && c <= 'F' ? c - 'A' + 10 : (c >= 'a' && c <= 'f' ? c - 'a' + 10 : -1));
+}
+
+/* --decode: candump -L lines -> devreach's verdict and values. */
+static int decode_stdin(unsigned ver)
+{
+    char line[256];
+    while (fgets(line, sizeof line, stdin)) {
+        char *p = strchr(line, ')');
+        if (!p)
+            continue;
+        p = strchr(p, ' ');
+        p = p ? strchr(p + 1, ' ') : NULL;
+        if (!p)
+            continue;
+        p++;
+        hal_can_frame_t f = {0};
+        unsigned id = 0;
+        int n = 0;
+        while (hexv(*p) >= 0) {
+            id = id * 16u + (unsigned)hexv(*p++);
+            n++;
+        }
+        if (*p++ != '#')
+            continue;
+        if (n > 3)
+            f.flags |= HAL_CAN_EFF;
+        f.id = id;
+        if (*p == 'R') {
+            f.flags |= HAL_CAN_RTR;
+        } else {
+            while (hexv(p[0]) >= 0 && hexv(p[1]) >= 0 && f.dlc < 8u) {
+                f.data[f.dlc++] = (uint8_t)(hexv(p[0]) * 16 + hexv(p[1]));
+                p += 2;
+            }
+        }
+        uint8_t node;
+        int m = dr_msg_find_v(f.id, ver, &node);
+        if (m < 0 || (f.flags & HAL_CAN_EFF)) {
+            printf("ERR unknown\n");
+            continue;
+        }
+        int64_t v[DR_MSG_MAX_SIGS];
+        int rc = dr_msg_unpack(v, (dr_msg_id_t)m, &f);
+        if (rc != DR_CAN_OK) {
+            printf("ERR %d %s\n", rc, dr_msg_desc[m].name);
+            continue;
+        }
+        /* the driver profile takes what it reads (heartbeat, estimates, version) */
+        dr_drv_event_t ev;
+        int pr = dr_odrv_profile_of(ver)->decode(&ev, &f);
+        if (pr < 0) {
+            printf("ERR profile %d %s\n", pr, dr_msg_desc[m].name);
+            continue;
+        }
+        const dr_msg_desc_t *d = &dr_msg_desc[m];
+        printf("OK %s {", d->name);
+        for (unsigned i = 0; i < dr_msg_nsigs((dr_msg_id_t)m); i++) {
+            const dr_sig_desc_t *s = &dr_sig_desc[d->first_sig + i];
+            printf("%s\"%s\": %.12g", i ? ", " : "", s->name, phys_of(s, v[i]));
+        }
+        printf("}\n");
+    }
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
+    if (argc == 3 && !strcmp(argv[1], "--decode"))
+        return decode_stdin(!strcmp(argv[2], "0.5") ? DR_ODRV_V05 : DR_ODRV_V06);
     unsigned ver = argc > 1 && !strcmp(argv[1], "0.5") ? DR_ODRV_V05 : DR_ODRV_V06;
     /* the table codec: every message, every node, several random values */
     for (unsigned m = 0; m < DR_MSG_COUNT; m++)
