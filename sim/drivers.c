@@ -55,10 +55,22 @@ void sim_drv_cfg_from_plant(sim_drv_cfg_t *cfg, const sim_plant_t *p, int j)
         cfg->hb_period_us = 1;
 }
 
+/* ODrive's bit for err in this driver's protocol version. */
+static uint32_t err_bit(const sim_drv_t *d, int estop)
+{
+    if (d->cfg.version == DR_ODRV_V05)
+        return estop ? DR_ODRV05_ERROR_ESTOP_REQUESTED : DR_ODRV05_ERROR_WATCHDOG_TIMER_EXPIRED;
+    return estop ? SIM_DRV_ERROR_ESTOP_REQUESTED : DR_ODRV_ERROR_WATCHDOG_TIMER_EXPIRED;
+}
+
 void sim_drv_init(sim_drv_t *d, const sim_drv_cfg_t *cfg, dr_us_t now_us)
 {
     memset(d, 0, sizeof *d);
     d->cfg = *cfg;
+    if (d->cfg.version != DR_ODRV_V05)
+        d->cfg.version = DR_ODRV_V06;
+    if (d->cfg.reboot_us == 0)
+        d->cfg.reboot_us = SIM_DRV_REBOOT_US;
     d->axis_state = DR_ODRV_AXIS_STATE_IDLE;
     d->next_enc_us = now_us;
     d->next_hb_us = now_us;
@@ -71,22 +83,60 @@ static void go_idle(sim_drv_t *d)
     d->torque_cmd_nm = 0;
 }
 
+void sim_drv_reboot(sim_drv_t *d, dr_us_t now_us)
+{
+    d->stats.reboots++;
+    d->rebooting = 1;
+    d->silent_until_us = now_us + d->cfg.reboot_us;
+    d->axis_state = DR_ODRV_AXIS_STATE_IDLE;
+    d->axis_error = 0;
+    d->torque_cmd_nm = 0;
+    d->control_mode = d->input_mode = 0;
+    d->pos_offset_turns = 0;
+    d->enc_requested = d->ver_requested = 0;
+}
+
 void sim_drv_handle(sim_drv_t *d, const hal_can_frame_t *f, dr_us_t now_us)
 {
     uint8_t cmd = DR_ODRV_CMD_OF(f->id);
     d->stats.rx++;
+    if (d->rebooting && (int32_t)(now_us - d->silent_until_us) < 0)
+        return; /* booting: deaf */
     if (f->flags & (HAL_CAN_EFF | HAL_CAN_ERR)) {
         d->stats.rejected++;
         return;
     }
+    if (cmd != DR_ODRV_HEARTBEAT && cmd != DR_ODRV_GET_ENCODER_ESTIMATES)
+        d->last_cmd_us = now_us; /* ODrive: every message to the axis feeds its watchdog */
     if (f->flags & HAL_CAN_RTR) {
         if (cmd == DR_ODRV_GET_ENCODER_ESTIMATES)
             d->enc_requested = 1;
+        else if (cmd == DR_ODRV_GET_VERSION && d->cfg.version == DR_ODRV_V06)
+            d->ver_requested = 1;
         else
             d->stats.unknown++;
         return;
     }
     switch (cmd) {
+    case DR_ODRV_REBOOT:
+        if (d->cfg.version == DR_ODRV_V05 || f->dlc == 0 || f->data[0] == 0)
+            sim_drv_reboot(d, now_us);
+        /* 1 save / 2 erase the configuration, 3 DFU: nothing to do here */
+        return;
+    case DR_ODRV_SET_ABSOLUTE_POSITION: /* 0.5: Set_Linear_Count (counts): not modelled */
+        if (d->cfg.version != DR_ODRV_V06 || f->dlc < 4) {
+            d->stats.unknown++;
+            return;
+        }
+        {
+            float p = rd_f32(f->data);
+            if (!isfinite(p)) {
+                d->stats.rejected++;
+                return;
+            }
+            d->pos_offset_turns = (double)p - d->last_turns;
+        }
+        return;
     case DR_ODRV_SET_AXIS_STATE: {
         if (f->dlc < 4) {
             d->stats.rejected++;
@@ -135,17 +185,16 @@ void sim_drv_handle(sim_drv_t *d, const hal_can_frame_t *f, dr_us_t now_us)
         }
         d->stats.torque_cmds++;
         d->cmd_since_step = 1;
-        if (d->axis_state == DR_ODRV_AXIS_STATE_CLOSED_LOOP_CONTROL) {
+        if (d->axis_state == DR_ODRV_AXIS_STATE_CLOSED_LOOP_CONTROL)
             d->torque_cmd_nm = v;
-            d->last_cmd_us = now_us;
-        }
         return;
     }
     case DR_ODRV_CLEAR_ERRORS:
         d->axis_error = 0;
+        d->stats.clears++;
         return;
     case DR_ODRV_ESTOP:
-        d->axis_error |= SIM_DRV_ERROR_ESTOP_REQUESTED;
+        d->axis_error |= err_bit(d, 1);
         go_idle(d);
         return;
     case DR_ODRV_HEARTBEAT:
@@ -159,10 +208,17 @@ void sim_drv_handle(sim_drv_t *d, const hal_can_frame_t *f, dr_us_t now_us)
 
 void sim_drv_tick(sim_drv_t *d, dr_us_t now_us)
 {
+    if (d->rebooting) {
+        if ((int32_t)(now_us - d->silent_until_us) < 0)
+            return;
+        d->rebooting = 0; /* booted: IDLE, no error, its cyclic messages start again */
+        d->last_cmd_us = now_us;
+        d->next_hb_us = d->next_enc_us = now_us;
+    }
     if (d->axis_state != DR_ODRV_AXIS_STATE_CLOSED_LOOP_CONTROL || d->cfg.watchdog_us == 0)
         return;
     if (dr_us_elapsed(now_us, d->last_cmd_us) > d->cfg.watchdog_us) {
-        d->axis_error |= DR_ODRV_ERROR_WATCHDOG_TIMER_EXPIRED;
+        d->axis_error |= err_bit(d, 0);
         d->stats.watchdog_trips++;
         go_idle(d);
     }
@@ -183,6 +239,12 @@ void sim_drv_heartbeat_frame(const sim_drv_t *d, hal_can_frame_t *f)
     f->dlc = 8;
     wr_u32(f->data, d->axis_error);
     f->data[4] = (uint8_t)d->axis_state;
+    if (d->cfg.version == DR_ODRV_V05) {
+        f->data[5] = 0;    /* motor error flag */
+        f->data[6] = 0;    /* encoder error flag */
+        f->data[7] = 0x80; /* controller flags: bit 7 trajectory done (no trajectory) */
+        return;
+    }
     f->data[5] = 0; /* procedure_result: SUCCESS */
     f->data[6] = 1; /* trajectory done: no trajectory */
     f->data[7] = 0;
@@ -194,6 +256,7 @@ void sim_drv_estimates_frame(const sim_drv_t *d, hal_can_frame_t *f, double q_ra
     double turns = q_rad / TWO_PI;
     if (d->cfg.encoder_cpr > 0)
         turns = floor(turns * d->cfg.encoder_cpr + 0.5) / d->cfg.encoder_cpr;
+    turns += d->pos_offset_turns;
     memset(f, 0, sizeof *f);
     f->id = DR_ODRV_ID(d->cfg.node, DR_ODRV_GET_ENCODER_ESTIMATES);
     f->dlc = 8;
@@ -259,8 +322,21 @@ int sim_drv_bank_publish(sim_drv_bank_t *b, dr_us_t now_us, const double q_rad[S
     hal_can_frame_t f;
     for (int j = 0; j < SIM_N_JOINTS; j++) {
         sim_drv_t *d = &b->drv[j];
+        if (d->rebooting)
+            continue;
+        if (d->ver_requested) {
+            memset(&f, 0, sizeof f);
+            f.id = DR_ODRV_ID(d->cfg.node, DR_ODRV_GET_VERSION);
+            f.dlc = 8;
+            const uint8_t v[8] = {2, 4, 4, 58, 0, 6, 11, 0}; /* protocol 2, ODrive Pro, 0.6.11 */
+            memcpy(f.data, v, 8);
+            n += send(b, d, &f);
+            d->stats.version_answers++;
+            d->ver_requested = 0;
+        }
         if (d->enc_requested || due(now_us, d->next_enc_us)) {
             sim_drv_estimates_frame(d, &f, q_rad[j], qd_radps[j]);
+            d->last_turns = q_rad[j] / TWO_PI;
             n += send(b, d, &f);
             if (due(now_us, d->next_enc_us)) {
                 d->next_enc_us += d->cfg.enc_period_us;

@@ -3,17 +3,25 @@
  * IEEE float32 fields written with memcpy of a float (only the constants of
  * firmware/can/odrive_proto.h are shared with the firmware, not its integer codec).
  *
- * Host -> driver: Set_Axis_State (DLC 4), Set_Controller_Mode (DLC 8), Set_Input_Torque
- * (DLC 4, N m), Clear_Errors (DLC 0 or 1), Estop (DLC 0), RTR Get_Encoder_Estimates.
- * Driver -> host: Heartbeat (DLC 8: u32 axis_error, u8 axis_state, u8 procedure_result,
- * u8 traj_done) at drivers.heartbeat_rate_hz, Get_Encoder_Estimates (DLC 8: f32 pos turns,
- * f32 vel turns/s) at drivers.encoder_rate_hz.
+ * Protocol 0.6 (default) or 0.5 (cfg.version), as ODrive's firmware treats the commands:
+ * Host -> driver: Set_Axis_State (u32 at bytes 0-3; DLC 8 from devreach, 4 accepted),
+ * Set_Controller_Mode (DLC 8), Set_Input_Torque (f32 N m, DLC 4..8), Clear_Errors (any DLC),
+ * Estop (DLC 0), Reboot, Set_Absolute_Position (0.6, f32 turns), RTR Get_Encoder_Estimates,
+ * RTR Get_Version (0.6; 0.5 has none and stays silent).
+ * Driver -> host: Heartbeat (DLC 8; 0.6: u32 axis_error, u8 axis_state, u8 procedure_result,
+ * bit 48 trajectory done; 0.5: u32 axis_error, u8 axis_state, motor/encoder/controller error
+ * flags at bits 40/48/56, trajectory done at bit 63) at drivers.heartbeat_rate_hz,
+ * Get_Encoder_Estimates (DLC 8: f32 pos turns, f32 vel turns/s) at drivers.encoder_rate_hz,
+ * Get_Version (0.6) on request.
  *
  * Axis: IDLE until Set_Axis_State(CLOSED_LOOP_CONTROL) (refused while an error is latched);
  * the torque reaches the joint only in CLOSED_LOOP_CONTROL with control mode TORQUE, clamped to
- * the axis limit. Command watchdog: in closed loop, no Set_Input_Torque for drivers.watchdog_ms
- * latches WATCHDOG_TIMER_EXPIRED, drops to IDLE and zero torque until Clear_Errors. Bad frames
- * (wrong DLC, NaN or infinite torque, unknown command) are counted, never applied. */
+ * the axis limit. Errors latch until Clear_Errors (or a reboot). Command watchdog, as ODrive's:
+ * every frame addressed to the axis feeds it; in closed loop, none for drivers.watchdog_ms
+ * latches WATCHDOG_TIMER_EXPIRED (0.6 0x01000000, 0.5 0x800) and drops to IDLE. Estop latches
+ * ESTOP_REQUESTED (0.6 0x02000000, 0.5 0x4000). Reboot (or sim_drv_reboot): silent for
+ * reboot_us, then IDLE with no error. Bad frames (short DLC, NaN or infinite torque, unknown
+ * command) are counted, never applied. */
 #ifndef SIM_DRIVERS_H
 #define SIM_DRIVERS_H
 
@@ -26,6 +34,8 @@
 /* ODrive 0.6 ODriveError bit raised by Estop (not in odrive_proto.h, which lists only what the
  * firmware reads). */
 #define SIM_DRV_ERROR_ESTOP_REQUESTED 0x02000000u
+/* Default reboot time (a board's boot to its first heartbeat). */
+#define SIM_DRV_REBOOT_US 1000000u
 
 typedef struct {
     uint8_t node;             /* CAN node id */
@@ -34,6 +44,8 @@ typedef struct {
     uint32_t hb_period_us;    /* heartbeat period */
     uint32_t watchdog_us;     /* command watchdog (0: off) */
     double encoder_cpr;       /* counts per joint turn (0: exact) */
+    uint8_t version;          /* DR_ODRV_V06 (0: taken as 0.6) or DR_ODRV_V05 */
+    uint32_t reboot_us;       /* silent this long after a reboot (0: SIM_DRV_REBOOT_US) */
 } sim_drv_cfg_t;
 
 typedef struct {
@@ -46,6 +58,9 @@ typedef struct {
     uint32_t clamped;         /* torque commands clamped to the limit */
     uint32_t refused;         /* closed loop requested while an error was latched */
     uint32_t watchdog_trips;
+    uint32_t clears;          /* Clear_Errors taken */
+    uint32_t reboots;
+    uint32_t version_answers; /* Get_Version answers sent */
 } sim_drv_stats_t;
 
 typedef struct {
@@ -58,6 +73,11 @@ typedef struct {
     dr_us_t next_enc_us, next_hb_us;
     uint8_t enc_requested;    /* an RTR asked for estimates */
     uint8_t cmd_since_step;   /* a torque command arrived since the last physics step */
+    uint8_t ver_requested;    /* an RTR asked for the version */
+    dr_us_t silent_until_us;  /* rebooting: no frames, no commands until then */
+    uint8_t rebooting;
+    double pos_offset_turns;  /* Set_Absolute_Position: reported = joint turns + offset */
+    double last_turns;        /* joint turns of the last estimate (for Set_Absolute_Position) */
     sim_drv_stats_t stats;
 } sim_drv_t;
 
@@ -77,13 +97,17 @@ void sim_drv_init(sim_drv_t *d, const sim_drv_cfg_t *cfg, dr_us_t now_us);
 /* Handle one frame addressed to d's node (the caller checked the node id) at now_us. */
 void sim_drv_handle(sim_drv_t *d, const hal_can_frame_t *f, dr_us_t now_us);
 
+/* Reboot the driver at now_us (a power glitch, or the Reboot command): silent for
+ * cfg.reboot_us, then IDLE with no error. */
+void sim_drv_reboot(sim_drv_t *d, dr_us_t now_us);
+
 /* Watchdog check at now_us: trips when the axis is in closed loop and starving. */
 void sim_drv_tick(sim_drv_t *d, dr_us_t now_us);
 
 /* The torque the axis applies now (N m): the command in closed loop + torque mode, else 0. */
 double sim_drv_torque(const sim_drv_t *d);
 
-/* Encode this driver's heartbeat into *f. */
+/* Encode this driver's heartbeat into *f (the layout of its protocol version). */
 void sim_drv_heartbeat_frame(const sim_drv_t *d, hal_can_frame_t *f);
 
 /* Encode encoder estimates for joint angle q (rad) and speed qd (rad/s) into *f: turns =

@@ -157,6 +157,7 @@ static void on_estimate(dr_app_t *app, unsigned j, const dr_drv_event_t *ev, dr_
     app->q[j] = q;
     app->qd[j] = qd;
     app->fresh |= (uint8_t)(1u << j);
+    app->last_est_us[j] = now_us;
 }
 
 /* A Get_Version answer: the firmware's major.minor must be the profile's. */
@@ -402,9 +403,12 @@ static int rec_blocked(const dr_app_t *app, uint16_t faults, int armed, dr_us_t 
         const dr_axis_t *ax = &app->axis[j];
         if (ax->state == DR_AXIS_ARMED || ax->state == DR_AXIS_ARMING)
             return 1; /* its disarm frames have not gone out yet */
-        if ((ax->faults & DR_AXIS_FAULT_HEARTBEAT) &&
-            dr_us_elapsed(now_us, ax->last_hb_us) > cfg->axis.hb_timeout_us)
-            return 1; /* the driver is still silent */
+        /* every driver heard again: a heartbeat within half the heartbeat timeout, an
+         * estimate within the core's feedback watchdog */
+        if (!ax->heartbeats || dr_us_elapsed(now_us, ax->last_hb_us) > cfg->axis.hb_timeout_us / 2u)
+            return 1;
+        if (dr_us_elapsed(now_us, app->last_est_us[j]) > app->core_cfg->safety.watchdog_us)
+            return 1;
     }
     if ((faults & DR_FAULT_BUS_OFF) && app->can_state == HAL_CAN_BUS_OFF)
         return 1;

@@ -162,6 +162,7 @@ typedef struct {
     uint8_t version_seen;             /* bit j: joint j's driver answered Get_Version */
     uint8_t version_bad;              /* bit j: it answered another protocol version */
     dr_us_t start_us;
+    dr_us_t last_est_us[DR_N_JOINTS]; /* last accepted estimate of each joint */
     struct {
         uint8_t phase;                /* dr_rec_phase_t */
         uint8_t consecutive;          /* failed tries in a row */
