@@ -146,6 +146,20 @@ def devreach_dbc_part(work):
             ok = ok and ("%s = %s%s" % (k, shown, " " + unit if unit else "")) in o
         t.check(ok, "%s decoded with every signal's value and unit" % m.name,
                 "%s\nwant %s" % (o, vals))
+    # what ODrive's tools and boards send besides: a DLC-0 Clear_Errors (0.5 tools), a 4-byte
+    # Set_Axis_State, a heartbeat with an axis state newer than the DBC; the 0.5 DBC
+    log = os.path.join(work, "odrive.log")
+    with open(log, "w") as f:
+        f.write("(3.0) can0 038#\n(3.1) can0 007#08000000\n(3.2) can0 001#0000000011000000\n")
+    p = t.run([CANDECODE, log])
+    out = p.stdout.splitlines()
+    t.check(p.returncode == 0 and len(out) == 3 and "Elbow_Clear_Errors (DLC 0)" in out[0]
+            and "CLOSED_LOOP_CONTROL" in out[1] and "Axis_State = 17" in out[2],
+            "DLC-0 Clear_Errors, 4-byte Set_Axis_State, unknown axis state decode", p.stdout)
+    with open(log, "w") as f:
+        f.write("(4.0) can0 018#\n(4.1) can0 001#0008000008000080\n")
+    p = t.run([CANDECODE, "--odrive", "0.5", log])
+    t.check(p.returncode == 0 and "Controller_Error_Flag" in p.stdout, "--odrive 0.5", p.stdout)
 
 
 def main():

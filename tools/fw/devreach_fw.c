@@ -1,8 +1,9 @@
 /* devreach_fw.c: devreach-fw, the Linux firmware process: the firmware application (dr_app) on
  * hal/linux: SocketCAN to the motor drivers, LCM for fixations and telemetry, two files for
  * the map. A status line every second on stdout; SIGINT or SIGTERM saves the map and disarms
- * the drivers. Bad flags: one line on stderr, exit 2; a CAN interface or LCM URL that cannot be
- * opened: one line, exit 1. See usage() for the flags. */
+ * the drivers; SIGUSR1 is the operator clear (faults that stay latched, docs/odrive.md). Bad
+ * flags: one line on stderr, exit 2; a CAN interface or LCM URL that cannot be opened: one line,
+ * exit 1. See usage() for the flags. */
 #include <errno.h>
 #include <math.h>
 #include <poll.h>
@@ -18,11 +19,17 @@
 
 #define PROG "devreach-fw"
 
-static volatile sig_atomic_t g_stop;
+static volatile sig_atomic_t g_stop, g_operator_clear;
 
 static void on_signal(int sig)
 {
     g_stop = sig;
+}
+
+static void on_usr1(int sig)
+{
+    (void)sig;
+    g_operator_clear = 1;
 }
 
 static void usage(FILE *out)
@@ -51,10 +58,28 @@ static void usage(FILE *out)
             "  --gear G1,G2     motor turns per joint turn of the shoulder and elbow drivers\n"
             "                   (negative: reversed), 0.01..1000 in size (default 1,1)\n"
             "  --q-offset A1,A2 joint angles (rad) at motor position 0 (default 0,0)\n"
+            "  --odrive V       ODrive protocol: 0.6 (Pro, S1, Micro; default) or 0.5 (v3.x)\n"
+            "  --version-check  ask the drivers' firmware version (0.6 Get_Version) and refuse\n"
+            "                   to arm on a mismatch with --odrive\n"
+            "  --q-min A1,A2    soft joint limits (rad) of the shoulder and elbow (default: the\n"
+            "  --q-max A1,A2    core's, shoulder [-1.6, 0.7], elbow [0.9, 2.9])\n"
+            "  --home MODE      homing at start: none (default: --q-offset is the truth, e.g. an\n"
+            "                   absolute encoder), capture (the arm is at --home-q when started)\n"
+            "                   or set-abs (0.6: Set_Absolute_Position to (home - offset) x gear)\n"
+            "  --home-q A1,A2   the joint angles (rad) of the homing posture (default 0,0)\n"
+            "  --recover-tries N  recovery of driver faults: at most N tries (Clear_Errors and\n"
+            "                   re-arm) a minute, 0..16; 0: off, faults stay latched (default 5)\n"
+            "  --recover-backoff-ms MS  wait before the first try, doubled after each failed\n"
+            "                   one up to 16x (default 1000)\n"
+            "  --recover-stable-s S  a try holds when no fault comes back for S s (default 10)\n"
             "  --quiet          no status line\n"
             "  --help           this text\n"
             "\n"
-            "Watch it: candump -L IFACE (frames: tools/devreach.dbc), lcm-spy (tools/lcm-spy).\n");
+            "Faults that stay latched (estop, over-temperature, DC-bus over-voltage, ...) are\n"
+            "cleared by an operator: kill -USR1 <pid>, or the OPERATOR_CLEAR frame:\n"
+            "  cansend IFACE 206#4452434CFF000000   (docs/odrive.md)\n"
+            "Watch it: candump -L IFACE | tools/candecode (tools/devreach.dbc; 0.5:\n"
+            "tools/devreach-odrive05.dbc), lcm-spy (tools/lcm-spy).\n");
 }
 
 typedef struct {
@@ -65,7 +90,38 @@ typedef struct {
     double duration;
     unsigned watchdog_ms; /* 0: the core's default */
     double gear[2], q_offset[2];
+    unsigned odrive;      /* DR_ODRV_V05 / DR_ODRV_V06 */
+    int version_check;
+    int have_qmin, have_qmax;
+    double q_min[2], q_max[2], home_q[2];
+    int home;             /* dr_home_mode_t */
+    unsigned rec_tries, rec_backoff_ms, rec_stable_s;
 } opts_t;
+
+/* "A,B" -> x[0], x[1]; 0 or -1. */
+static int two_numbers(const char *v, double x[2])
+{
+    char *end;
+    x[0] = strtod(v, &end);
+    if (end == v || *end != ',')
+        return -1;
+    const char *v2 = end + 1;
+    x[1] = strtod(v2, &end);
+    if (end == v2 || *end || !isfinite(x[0]) || !isfinite(x[1]))
+        return -1;
+    return 0;
+}
+
+/* An unsigned integer in [lo, hi], or -1. */
+static long bounded(const char *v, long lo, long hi)
+{
+    char *end;
+    errno = 0;
+    long r = strtol(v, &end, 10);
+    if (errno || *end || end == v || r < lo || r > hi)
+        return -1;
+    return r;
+}
 
 static int bad_flag(const char *fmt, const char *arg)
 {
@@ -78,14 +134,19 @@ static int bad_flag(const char *fmt, const char *arg)
 /* 0 ok, 1 help printed, 2 bad flags. */
 static int parse(opts_t *o, int argc, char **argv)
 {
-    *o = (opts_t){.mode = DR_MODE_TRAIN, .rate = 1000, .gear = {1.0, 1.0}};
+    *o = (opts_t){.mode = DR_MODE_TRAIN, .rate = 1000, .gear = {1.0, 1.0},
+                  .odrive = DR_ODRV_V06, .home = DR_HOME_NONE, .rec_tries = 5,
+                  .rec_backoff_ms = 1000, .rec_stable_s = 10};
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         const char *v = i + 1 < argc ? argv[i + 1] : NULL;
         int needs = !strcmp(a, "--can") || !strcmp(a, "--lcm") || !strcmp(a, "--map") ||
                     !strcmp(a, "--mode") || !strcmp(a, "--rate") || !strcmp(a, "--duration") ||
                     !strcmp(a, "--watchdog-ms") || !strcmp(a, "--gear") ||
-                    !strcmp(a, "--q-offset");
+                    !strcmp(a, "--q-offset") || !strcmp(a, "--odrive") ||
+                    !strcmp(a, "--q-min") || !strcmp(a, "--q-max") || !strcmp(a, "--home") ||
+                    !strcmp(a, "--home-q") || !strcmp(a, "--recover-tries") ||
+                    !strcmp(a, "--recover-backoff-ms") || !strcmp(a, "--recover-stable-s");
         if (needs && !v)
             return bad_flag("%s needs a value", a);
         if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
@@ -149,6 +210,49 @@ static int parse(opts_t *o, int argc, char **argv)
                 else
                     o->q_offset[j] = x[j];
             }
+        } else if (!strcmp(a, "--odrive")) {
+            if (!strcmp(v, "0.5"))
+                o->odrive = DR_ODRV_V05;
+            else if (!strcmp(v, "0.6"))
+                o->odrive = DR_ODRV_V06;
+            else
+                return bad_flag("--odrive '%s': 0.5 (ODrive v3) or 0.6 (Pro, S1, Micro)", v);
+        } else if (!strcmp(a, "--version-check")) {
+            o->version_check = 1;
+        } else if (!strcmp(a, "--q-min") || !strcmp(a, "--q-max") || !strcmp(a, "--home-q")) {
+            double x[2];
+            if (two_numbers(v, x) != 0 || fabs(x[0]) > 6.3 || fabs(x[1]) > 6.3)
+                return bad_flag("%s: two angles in rad, A1,A2, each within +-6.3", a);
+            double *dst = !strcmp(a, "--q-min") ? o->q_min
+                          : (!strcmp(a, "--q-max") ? o->q_max : o->home_q);
+            dst[0] = x[0];
+            dst[1] = x[1];
+            o->have_qmin |= !strcmp(a, "--q-min");
+            o->have_qmax |= !strcmp(a, "--q-max");
+        } else if (!strcmp(a, "--home")) {
+            if (!strcmp(v, "none"))
+                o->home = DR_HOME_NONE;
+            else if (!strcmp(v, "capture"))
+                o->home = DR_HOME_CAPTURE;
+            else if (!strcmp(v, "set-abs"))
+                o->home = DR_HOME_SET_ABS;
+            else
+                return bad_flag("--home '%s': none, capture or set-abs", v);
+        } else if (!strcmp(a, "--recover-tries")) {
+            long r = bounded(v, 0, DR_APP_REC_WINDOW);
+            if (r < 0)
+                return bad_flag("--recover-tries '%s': an integer from 0 (off) to 16", v);
+            o->rec_tries = (unsigned)r;
+        } else if (!strcmp(a, "--recover-backoff-ms")) {
+            long r = bounded(v, 10, 600000);
+            if (r < 0)
+                return bad_flag("--recover-backoff-ms '%s': 10 to 600000 ms", v);
+            o->rec_backoff_ms = (unsigned)r;
+        } else if (!strcmp(a, "--recover-stable-s")) {
+            long r = bounded(v, 1, 3600);
+            if (r < 0)
+                return bad_flag("--recover-stable-s '%s': 1 to 3600 s", v);
+            o->rec_stable_s = (unsigned)r;
         } else if (!strcmp(a, "--lockstep")) {
             o->lockstep = 1;
         } else if (!strcmp(a, "--can-fixations")) {
@@ -163,6 +267,9 @@ static int parse(opts_t *o, int argc, char **argv)
     }
     if (!o->can)
         return bad_flag("%s", "--can IFACE is required");
+    if (o->home == DR_HOME_SET_ABS && o->odrive == DR_ODRV_V05)
+        return bad_flag("%s", "--home set-abs needs --odrive 0.6 (0.5 has no "
+                              "Set_Absolute_Position): use --home capture");
     return 0;
 }
 
@@ -190,14 +297,15 @@ static void status_line(const dr_app_t *app, double t_s, uint32_t ticks_per_s)
     dr_app_status(&s, app);
     printf("t=%.1fs mode=%s phase=%s faults=0x%04x trials=%u q=(%.3f,%.3f) tau=(%.2f,%.2f) "
            "drv=(%u,%u) can=%s rx=%u tx=%u txfail=%u rxerr=%u rej=%u unk=%u fix=%u/%u "
-           "ticks/s=%u\n",
+           "rec=%u/%u%s ticks/s=%u\n",
            t_s, mode_name(s.mode), phase_name(s.phase), (unsigned)s.faults, (unsigned)s.trials,
            s.q[0] / 65536.0, s.q[1] / 65536.0, s.torque[0] / 65536.0, s.torque[1] / 65536.0,
            (unsigned)app->axis[0].state, (unsigned)app->axis[1].state,
            can_state_name(app->can_state), (unsigned)s.can_rx, (unsigned)s.can_tx,
            (unsigned)app->cnt.can_tx_fail, (unsigned)app->cnt.can_rx_errors,
            (unsigned)s.can_rejected, (unsigned)s.can_unknown, (unsigned)s.fix_accepted,
-           (unsigned)s.fix_rejected, (unsigned)ticks_per_s);
+           (unsigned)s.fix_rejected, (unsigned)s.drv_rec_attempts, (unsigned)s.drv_recovered,
+           s.drv_latched ? " LATCHED(operator clear: SIGUSR1)" : "", (unsigned)ticks_per_s);
     fflush(stdout);
 }
 
@@ -222,15 +330,30 @@ int main(int argc, char **argv)
     dr_core_cfg_set_rate(&g_ccfg, o.rate);
     if (o.watchdog_ms)
         g_ccfg.safety.watchdog_us = (uint32_t)o.watchdog_ms * 1000u;
+    for (int j = 0; j < 2; j++) {
+        if (o.have_qmin)
+            g_ccfg.safety.q_min[j] = (dr_rad_q16_t)lround(o.q_min[j] * 65536.0);
+        if (o.have_qmax)
+            g_ccfg.safety.q_max[j] = (dr_rad_q16_t)lround(o.q_max[j] * 65536.0);
+    }
     if ((rc = dr_core_cfg_check(&g_ccfg)) != 0) {
         fprintf(stderr, PROG ": the core rejects the configuration (code %d)\n", rc);
         return 2;
     }
     dr_app_cfg_default(&g_acfg);
     g_acfg.can_fixations = (uint8_t)o.can_fix;
+    g_acfg.profile = dr_odrv_profile_of(o.odrive);
+    g_acfg.version_check = (uint8_t)o.version_check;
+    g_acfg.recovery.enabled = o.rec_tries > 0;
+    g_acfg.recovery.max_per_min = (uint8_t)(o.rec_tries ? o.rec_tries : 1);
+    g_acfg.recovery.backoff_us = o.rec_backoff_ms * 1000u;
+    g_acfg.recovery.backoff_max_us = 16u * g_acfg.recovery.backoff_us;
+    g_acfg.recovery.stable_us = o.rec_stable_s * 1000000u;
     for (int j = 0; j < 2; j++) {
         g_acfg.gear_q16[j] = (dr_q16_t)lround(o.gear[j] * 65536.0);
         g_acfg.q_offset[j] = (dr_rad_q16_t)lround(o.q_offset[j] * 65536.0);
+        g_acfg.home_mode[j] = (uint8_t)o.home;
+        g_acfg.home_q[j] = (dr_rad_q16_t)lround(o.home_q[j] * 65536.0);
     }
 
     rc = hal_socketcan_open(&g_can, o.can);
@@ -281,9 +404,12 @@ int main(int argc, char **argv)
     sigemptyset(&sa.sa_mask);
     sigaction(SIGINT, &sa, NULL);
     sigaction(SIGTERM, &sa, NULL);
+    sa.sa_handler = on_usr1;
+    sigaction(SIGUSR1, &sa, NULL);
 
-    fprintf(stderr, PROG ": running on %s at %u Hz (%s), mode %s\n", o.can, o.rate,
-            o.lockstep ? "lockstep" : "real time", mode_name((unsigned)o.mode));
+    fprintf(stderr, PROG ": running on %s at %u Hz (%s), mode %s, %s, recovery %s\n", o.can,
+            o.rate, o.lockstep ? "lockstep" : "real time", mode_name((unsigned)o.mode),
+            g_acfg.profile->name, o.rec_tries ? "on" : "off");
     const uint32_t period = 1000000u / o.rate;
     const dr_us_t t0 = hal_clock_now_us(hal.clock);
     dr_us_t next_tick = t0 + period, last_tick = t0, next_status = t0 + 1000000u;
@@ -291,6 +417,11 @@ int main(int argc, char **argv)
     struct pollfd pfd[2] = {{g_can.fd, POLLIN, 0}, {hal_lcm_fileno(&g_lcm), POLLIN, 0}};
     while (!g_stop) {
         dr_us_t now = hal_clock_now_us(hal.clock);
+        if (g_operator_clear) {
+            g_operator_clear = 0;
+            dr_app_operator_clear(&g_app, 0, now);
+            fprintf(stderr, PROG ": SIGUSR1: operator clear\n");
+        }
         dr_app_poll(&g_app, now);
         if (o.lockstep) {
             /* tick on a complete set; after two periods without one, tick anyway so the core's

@@ -1,11 +1,14 @@
 #!/usr/bin/env python3
 """fake_odrive.py: two pretend ODrive axes (CANSimple, nodes 0 and 1) on a SocketCAN interface,
-for trying devreach-fw on vcan without the simulator. Uses tools/devreach.dbc (cantools) and
-python-can. Each axis answers Set_Axis_State in its heartbeat (10 Hz), sends encoder estimates
-(--rate Hz) of a joint that integrates the commanded torque through a damped first-order
-model, and counts what it receives; at exit it prints one summary line per axis.
+for trying devreach-fw on vcan without the simulator. Uses tools/devreach.dbc (--odrive 0.6,
+default) or tools/devreach-odrive05.dbc (--odrive 0.5) with cantools and python-can. Each axis
+answers Set_Axis_State in its heartbeat (10 Hz; the layout of the version), sends encoder
+estimates (--rate Hz) of a joint that integrates the commanded torque through a damped
+first-order model, latches an error until Clear_Errors, and counts what it receives; at exit it
+prints one summary line per axis. devreach-fw must run with the same --odrive.
 
-usage: fake_odrive.py IFACE [--rate HZ] [--duration S] [--error-after S]"""
+usage: fake_odrive.py IFACE [--odrive 0.5|0.6] [--rate HZ] [--duration S] [--error-after S]
+                      [--error-bits HEX]"""
 import argparse
 import os
 import sys
@@ -16,6 +19,7 @@ import cantools
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 DBC = os.path.join(HERE, "..", "devreach.dbc")
+DBC05 = os.path.join(HERE, "..", "devreach-odrive05.dbc")
 AXES = ("Shoulder", "Elbow")
 REST = (-1.231, 2.462)  # rad, the firmware's default rest posture
 
@@ -25,10 +29,17 @@ def main():
     ap.add_argument("iface")
     ap.add_argument("--rate", type=float, default=200.0)
     ap.add_argument("--duration", type=float, default=0.0)
+    ap.add_argument("--odrive", choices=("0.5", "0.6"), default="0.6")
     ap.add_argument("--error-after", type=float, default=0.0,
-                    help="report an axis error on the elbow after S seconds")
+                    help="latch an axis error on the elbow after S seconds (once; cleared by "
+                         "Clear_Errors)")
+    ap.add_argument("--error-bits", type=lambda s: int(s, 16), default=None,
+                    help="the error's bits (hex; default WATCHDOG_TIMER_EXPIRED of the version)")
     a = ap.parse_args()
-    db = cantools.database.load_file(DBC)
+    v05 = a.odrive == "0.5"
+    db = cantools.database.load_file(DBC05 if v05 else DBC)
+    bits = a.error_bits if a.error_bits is not None else (0x800 if v05 else 0x01000000)
+    raised = False
     bus = can.Bus(interface="socketcan", channel=a.iface)
     st = [dict(state=1, torque=0.0, q=REST[i], qd=0.0, torques=0, cmds=0, err=0) for i in range(2)]
     t0 = last_hb = last_est = time.monotonic()
@@ -48,15 +59,19 @@ def main():
                 v = m.decode(msg.data, decode_choices=False) if m.length else {}
                 st[i]["cmds"] += 1
                 if "Axis_Requested_State" in v:
-                    st[i]["state"] = int(v["Axis_Requested_State"])
+                    req = int(v["Axis_Requested_State"])
+                    if req != 8 or not st[i]["err"]:  # closed loop refused while an error latches
+                        st[i]["state"] = req
                 if "Input_Torque" in v:
                     st[i]["torque"] = float(v["Input_Torque"])
                     st[i]["torques"] += 1
                 if m.name.endswith("Clear_Errors"):
                     st[i]["err"] = 0
         now = time.monotonic()
-        if a.error_after and now - t0 > a.error_after:
-            st[1]["err"] = 0x01000000
+        if a.error_after and now - t0 > a.error_after and not raised:
+            raised = True
+            st[1]["err"] = bits
+            st[1]["state"] = 1  # an ODrive disarms on an error
         if now - last_est >= 1.0 / a.rate:
             dt = now - last_est
             last_est = now
@@ -72,10 +87,13 @@ def main():
             last_hb = now
             for i, s in enumerate(st):
                 m = db.get_message_by_name(f"{AXES[i]}_Heartbeat")
+                hb = {"Axis_Error": s["err"], "Axis_State": s["state"], "Trajectory_Done_Flag": 0}
+                if v05:
+                    hb.update(Motor_Error_Flag=0, Encoder_Error_Flag=0, Controller_Error_Flag=0)
+                else:
+                    hb["Procedure_Result"] = 0
                 bus.send(can.Message(arbitration_id=m.frame_id, is_extended_id=False,
-                                     data=m.encode({"Axis_Error": s["err"], "Axis_State": s["state"],
-                                                    "Procedure_Result": 0,
-                                                    "Trajectory_Done_Flag": 0})))
+                                     data=m.encode(hb)))
     print(f"fake_odrive: {raw} frames received")
     for i, s in enumerate(st):
         print(f"fake_odrive: {AXES[i]}: state={s['state']} commands={s['cmds']} "

@@ -1,8 +1,14 @@
 """candecode.py: decode a `candump -L` log (or live candump -L output) with devreach's DBC.
 Run it as tools/candecode.
 
-  tools/candecode [--dbc FILE] [LOG ...]      LOG: a candump -L / candump -l file; none or '-': stdin
+  tools/candecode [--odrive 0.5|0.6] [--dbc FILE] [LOG ...]
+                                              LOG: a candump -L / candump -l file; none or '-': stdin
   candump -L can0 | tools/candecode           live
+
+--odrive picks the DBC: 0.6 (default) tools/devreach.dbc, 0.5 tools/devreach-odrive05.dbc (ODrive
+v3: its heartbeat layout and messages). Frames shorter than the DBC's length decode the way
+ODrive's firmware reads them: with the bytes their signals cover (Set_Axis_State in 4 bytes), and
+Clear_Errors / Reboot with no byte at all (as 0.5 tools send them); such lines say "(DLC n)".
 
 One output line per frame: "(time) iface ID message: signal = value unit, ...". RTR frames are
 shown as requests for their message. Frames of ids the DBC does not know, frames that do not
@@ -88,6 +94,12 @@ def decode_line(db, line, where, st, out, err, max_bad):
         st.unknown += 1
         out.write("%s unknown id (not in the DBC) data %s\n" % (head, data_s or "(none)"))
         return
+    short = ""
+    if len(data) < msg.length and is_odrive(msg):
+        need = max([(s.start + s.length + 7) // 8 for s in msg.signals] or [0])
+        if len(data) >= need or msg.name.endswith(("_Clear_Errors", "_Reboot")):
+            short = " (DLC %d)" % len(data)
+            data = data + bytes(msg.length - len(data))
     try:
         values = db.decode_message(frame_id, data, decode_choices=True, scaling=True)
     except Exception as e:  # cantools.database.DecodeError: wrong length, bad multiplexer
@@ -98,7 +110,13 @@ def decode_line(db, line, where, st, out, err, max_bad):
     st.decoded += 1
     sigs = {s.name: s for s in msg.signals}
     body = ", ".join("%s = %s" % (k, fmt_value(v, sigs.get(k))) for k, v in values.items())
-    out.write("%s %s: %s\n" % (head, msg.name, body))
+    out.write("%s %s%s: %s\n" % (head, msg.name, short, body))
+
+
+def is_odrive(msg):
+    """An ODrive CANSimple message of the DBC (sent or received by an ODrive node)."""
+    nodes = list(msg.senders or []) + [r for s in msg.signals for r in s.receivers]
+    return any(n.startswith("ODrive") for n in nodes) or not msg.signals
 
 
 def main(argv=None):
@@ -113,13 +131,20 @@ def main(argv=None):
                "unknown ids with --strict), 2 bad command line or unreadable file. "
                "Example: candump -L can0 | tools/candecode")
     p.add_argument("logs", nargs="*", metavar="LOG", help="candump -L files ('-' or none: stdin)")
-    p.add_argument("--dbc", default=default_dbc,
-                   help="the DBC (default: tools/devreach.dbc)")
+    p.add_argument("--odrive", choices=("0.5", "0.6"), default="0.6",
+                   help="ODrive protocol version: the default DBC (0.6: tools/devreach.dbc, 0.5: "
+                        "tools/devreach-odrive05.dbc)")
+    p.add_argument("--dbc", default=None,
+                   help="the DBC (default: by --odrive)")
     p.add_argument("--strict", action="store_true", help="unknown ids are errors too")
     p.add_argument("--max-problems", type=int, default=20, metavar="N",
                    help="bad lines reported one by one (default 20; all are counted)")
     p.add_argument("-q", "--quiet", action="store_true", help="only the summary")
     a = p.parse_args(argv)
+    if a.odrive == "0.5":
+        default_dbc = os.path.join(os.path.dirname(here), "devreach-odrive05.dbc")
+    if a.dbc is None:
+        a.dbc = default_dbc
     try:
         import cantools
     except ImportError:

@@ -80,7 +80,7 @@ else
   fi
   # No torque after the safe state: every Set_Input_Torque (0x00E, 0x02E) from then on is 0.
   bad=$(tr -d '()' < "$dump" | awk -v ts="$t_safe" '
-    $3 ~ /^(00E|02E)#/ { t = $1 * 1e6; split($3, p, "#"); if (t > ts + 5000 && p[2] != "00000000" && p[2] != "00000080") n++ }
+    $3 ~ /^(00E|02E)#/ { t = $1 * 1e6; split($3, p, "#"); q = substr(p[2], 1, 8); if (t > ts + 5000 && q != "00000000" && q != "00000080") n++ }
     END { print n + 0 }')
   [ "$bad" -eq 0 ] && hil_ok "no torque commanded after the safe state" \
     || hil_fail "$bad non-zero torque commands after the safe state"

@@ -7,8 +7,10 @@
 #      watchdog (the hil plant's drivers.watchdog_ms) + one heartbeat period + 150 ms, both
 #      drivers' heartbeats say Axis_State 1 (IDLE) with WATCHDOG_TIMER_EXPIRED (0x01000000).
 #   C. devreach-fw restarts again: it loads the map it saved, generation G, with the cells it
-#      had (the kill lost only what B learnt since, and left the files intact). Whether it arms
-#      the drivers again (their watchdog error is latched) is printed, not checked.
+#      had (the kill lost only what B learnt since, and left the files intact), and re-arms the
+#      drivers: its recovery policy sends Clear_Errors (the watchdog error is latched in the
+#      drivers) and Set_Axis_State(CLOSED_LOOP): within the recovery backoff + 5 s both
+#      heartbeats say Axis_State 8 with Axis_Error 0, and its status line says a try was made.
 . "$HIL_SRC/tests/hil/lib.sh"
 hil_need "$HIL_FW" "$HIL_SIM"
 hil_warm
@@ -97,6 +99,7 @@ for node in 001:shoulder 021:elbow; do
 done
 
 # C
+t_c=$(hil_now_us)
 hil_fw "$HIL_OUT/fw-c.log" --map "$map" --mode train --duration 120
 fw=$HIL_LAST_PID
 hil_wait_grep "$HIL_OUT/fw-c.log" 'map (loaded from|in .* unusable)|no map in' 10
@@ -107,13 +110,28 @@ case "$loaded_c" in
     hil_ok "run C loaded the map it saved: generation $gen, $cells cells" ;;
   *) hil_fail "run C did not load generation $gen with $cells cells: '${loaded_c:-nothing}'" ;;
 esac
-# Not asked by the issue, reported only: does the restarted firmware clear the drivers' latched
-# watchdog error and arm again, or stay safe until someone clears it?
-if hil_wait_grep "$HIL_OUT/fw-c.log" 'drv=\(2,2\)|phase=reach faults=0x0000' 10; then
-  echo "note: run C armed the drivers again"
+# The restarted firmware must clear the drivers' latched watchdog error and arm them again.
+if hil_wait_grep "$HIL_OUT/fw-c.log" 'drv=\(2,2\).* rec=[1-9]' 15; then
+  hil_ok "run C re-armed the drivers: $(grep -m1 -E 'drv=\(2,2\).* rec=[1-9]' "$HIL_OUT/fw-c.log" | sed 's/.*\(faults=[^ ]*\).*\(rec=[^ ]*\).*/\1 \2/')"
 else
-  echo "note: run C did not arm the drivers again: $(grep -m1 '^t=' "$HIL_OUT/fw-c.log" | cut -c1-90)"
+  hil_tail "$HIL_OUT/fw-c.log"
+  hil_fail "run C did not re-arm the drivers: $(grep '^t=' "$HIL_OUT/fw-c.log" | tail -1 | cut -c1-120)"
 fi
+sleep 0.5
+for node in 001:shoulder 021:elbow; do
+  id=${node%%:*}
+  nm=${node#*:}
+  t_arm=$(tr -d '()' < "$dump" | awk -v ts="$t_c" -v id="$id" '
+    $3 ~ "^" id "#" { t = $1 * 1e6; split($3, p, "#")
+      if (t > ts && substr(p[2], 1, 8) == "00000000" && substr(p[2], 9, 2) == "08") { printf "%.0f\n", t; exit } }')
+  if [ -n "$t_arm" ]; then
+    hil_ok "$nm: heartbeat says CLOSED_LOOP_CONTROL without error $(( (t_arm - t_c) / 1000 )) ms after run C started"
+  else
+    hil_fail "$nm: no heartbeat with Axis_State 8 and Axis_Error 0 after run C started"
+  fi
+done
+grep -q 'recovery: Clear_Errors and re-arm' "$HIL_OUT/fw-c.log" \
+  && hil_ok "run C logged its recovery step" || hil_fail "run C logged no recovery step"
 hil_stop "$fw"
 hil_stop "$sim"
 hil_end fw_killed
