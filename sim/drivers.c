@@ -43,6 +43,9 @@ static int due(dr_us_t now, dr_us_t t)
 
 void sim_drv_cfg_from_plant(sim_drv_cfg_t *cfg, const sim_plant_t *p, int j)
 {
+    memset(cfg, 0, sizeof *cfg);
+    cfg->version = DR_ODRV_V06; /* the plant file does not say: ODrive 0.6 */
+    cfg->reboot_us = SIM_DRV_REBOOT_US;
     cfg->node = (uint8_t)p->node_id[j];
     cfg->torque_limit_nm = p->torque_limit_nm[j];
     cfg->enc_period_us = (uint32_t)lround(1e6 / p->encoder_rate_hz);

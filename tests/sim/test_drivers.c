@@ -1,6 +1,8 @@
 /* test_drivers.c: sim/drivers.c against the firmware's own ODrive codec (firmware/can/odrive.h,
  * integer float32): the virtual drivers' frames decode, the firmware's commands drive them; the
- * axis state machine, torque limit, bad frames, rates and the command watchdog. */
+ * axis state machine, torque limit, bad frames, rates and the command watchdog; ODrive's
+ * semantics: any frame feeds the watchdog, Get_Version (0.6 only), Reboot, Set_Absolute_Position,
+ * the 0.5 heartbeat layout and error bits. */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -13,6 +15,7 @@
 static sim_bus_t bus;
 static sim_drv_bank_t bank;
 static hal_can_t *host;
+static int n_version;
 
 static void host_send(const hal_can_frame_t *f)
 {
@@ -66,6 +69,8 @@ static void drain(uint8_t node, dr_odrv_heartbeat_t *hb, dr_odrv_estimates_t *es
                 if (n_est)
                     (*n_est)++;
             }
+        } else if (DR_ODRV_CMD_OF(f.id) == DR_ODRV_GET_VERSION) {
+            n_version++;
         } else {
             CHECK(0); /* drivers send nothing else */
         }
@@ -210,5 +215,97 @@ int main(void)
     sim_drv_bank_publish(&bank, t0 + wd + 7100, q, qd);
     drain(n1, NULL, &est, NULL, &nest);
     CHECK_EQ(nest, 1);
+
+    /* ODrive's watchdog is fed by every frame to the axis, not only torques */
+    dr_us_t t1 = t0 + wd + 10000;
+    dr_odrv_encode_clear_errors(&f, n1);
+    host_send(&f);
+    sim_drv_bank_poll(&bank, t1);
+    arm(n1, t1);
+    CHECK_EQ(bank.drv[1].axis_state, DR_ODRV_AXIS_STATE_CLOSED_LOOP_CONTROL);
+    for (dr_us_t t = t1; t < t1 + 3 * wd; t += wd / 2) {
+        dr_odrv_encode_set_controller_mode(&f, n1, DR_ODRV_CONTROL_MODE_TORQUE,
+                                           DR_ODRV_INPUT_MODE_PASSTHROUGH);
+        host_send(&f);
+        sim_drv_bank_poll(&bank, t);
+    }
+    CHECK_EQ(bank.drv[1].axis_state, DR_ODRV_AXIS_STATE_CLOSED_LOOP_CONTROL);
+    CHECK_EQ(bank.drv[1].stats.watchdog_trips, 0);
+
+    /* Get_Version (RTR): answered by a 0.6 driver with protocol 2, firmware 0.6.x */
+    drain(n0, NULL, NULL, NULL, NULL);
+    dr_odrv_encode_get_version_request(&f, n1);
+    host_send(&f);
+    dr_us_t t2 = t1 + 3 * wd;
+    sim_drv_bank_poll(&bank, t2);
+    bank.drv[0].next_enc_us = bank.drv[1].next_enc_us = t2 + 50000;
+    bank.drv[0].next_hb_us = bank.drv[1].next_hb_us = t2 + 50000;
+    n_version = 0;
+    sim_drv_bank_publish(&bank, t2, q, qd);
+    drain(n1, NULL, NULL, NULL, NULL);
+    CHECK_EQ(n_version, 1);
+    CHECK_EQ(bank.drv[1].stats.version_answers, 1u);
+
+    /* Set_Absolute_Position: the estimates report the new position from then on */
+    dr_odrv_encode_set_absolute_position(&f, n1, 3 * DR_RAD_Q16_2PI); /* 3 turns */
+    host_send(&f);
+    sim_drv_bank_poll(&bank, t2 + 1000);
+    bank.drv[1].next_enc_us = t2 + 1000;
+    sim_drv_bank_publish(&bank, t2 + 1000, q, qd);
+    drain(n1, NULL, &est, NULL, NULL);
+    CHECK_NEAR(est.pos / 65536.0, 3.0 * 6.283185307, 1e-3);
+
+    /* Reboot: silent (no heartbeat, commands ignored) for reboot_us, then IDLE, no error */
+    dr_us_t t3 = t2 + 10000;
+    bank.drv[1].axis_error = DR_ODRV_ERROR_ESTOP_REQUESTED;
+    memset(&f, 0, sizeof f);
+    f.id = DR_ODRV_ID(n1, DR_ODRV_REBOOT);
+    f.dlc = 1; /* Action 0: reboot */
+    host_send(&f);
+    sim_drv_bank_poll(&bank, t3);
+    CHECK_EQ(bank.drv[1].stats.reboots, 1u);
+    nhb = nest = 0;
+    for (dr_us_t t = t3; t < t3 + SIM_DRV_REBOOT_US - 1000; t += 10000) {
+        arm(n1, t);
+        sim_drv_bank_publish(&bank, t, q, qd);
+        drain(n1, NULL, NULL, &nhb, &nest);
+    }
+    CHECK_EQ(nhb + nest, 0);
+    CHECK_EQ(bank.drv[1].axis_state, DR_ODRV_AXIS_STATE_IDLE);
+    sim_drv_bank_poll(&bank, t3 + SIM_DRV_REBOOT_US);
+    sim_drv_bank_publish(&bank, t3 + SIM_DRV_REBOOT_US, q, qd);
+    drain(n1, &hb, &est, &nhb, NULL);
+    CHECK_EQ(nhb, 1);
+    CHECK_EQ(hb.axis_state, DR_ODRV_AXIS_STATE_IDLE);
+    CHECK_EQ(hb.axis_error, 0u);
+    CHECK_NEAR(est.pos / 65536.0, q[1], 1e-3); /* the absolute position is forgotten */
+
+    /* 0.5: its heartbeat layout, its watchdog bit, no Get_Version answer */
+    sim_drv_cfg_t c5 = bank.drv[0].cfg;
+    c5.version = DR_ODRV_V05;
+    sim_drv_init(&bank.drv[0], &c5, 0);
+    arm(n0, 1000);
+    sim_drv_bank_poll(&bank, 1000 + wd + 1000);
+    CHECK_EQ(bank.drv[0].axis_error, DR_ODRV05_ERROR_WATCHDOG_TIMER_EXPIRED);
+    hal_can_frame_t h;
+    sim_drv_heartbeat_frame(&bank.drv[0], &h);
+    dr_odrv05_heartbeat_t h5;
+    uint8_t nd;
+    CHECK_EQ(dr_odrv05_decode_heartbeat(&h5, &nd, &h), DR_CAN_OK);
+    CHECK_EQ(h5.axis_error, DR_ODRV05_ERROR_WATCHDOG_TIMER_EXPIRED);
+    CHECK_EQ(h5.traj_done, 1);
+    CHECK_EQ(h5.motor_error, 0);
+    drain(n0, NULL, NULL, NULL, NULL);
+    dr_odrv_encode_get_version_request(&f, n0);
+    host_send(&f);
+    sim_drv_bank_poll(&bank, 3000000);
+    n_version = 0;
+    sim_drv_bank_publish(&bank, 3000000, q, qd);
+    drain(n0, NULL, NULL, NULL, NULL);
+    CHECK_EQ(n_version, 0);
+    dr_odrv05_encode_clear_errors(&f, n0); /* DLC 0 */
+    host_send(&f);
+    sim_drv_bank_poll(&bank, 3001000);
+    CHECK_EQ(bank.drv[0].axis_error, 0u);
     return dr_test_end();
 }
