@@ -370,5 +370,71 @@ int main(void)
     CHECK_NEAR(g_drv[1].last_torque, -g_app.core.torque[1] / 2.0, 1.0);
     printf("gear test: joint torque %d, motor torque %d (Q16)\n", g_app.core.torque[1],
            g_drv[1].last_torque);
+
+    /* the range check is on the joint side: a 1:50 gear whose motor is 100 turns from zero
+     * (the joint 2 turns) is fine; a joint estimate beyond the configured range is rejected */
+    hal_bus_init(&g_bus, 3, 11);
+    hal.can = hal_bus_node(&g_bus, 0);
+    acfg.gear_q16[1] = 50 * 65536;
+    acfg.q_offset[1] = 0;
+    acfg.q_est_max[1] = 3 * DR_RAD_Q16_2PI; /* joint within +-3 turns */
+    acfg.q_est_min[1] = -3 * DR_RAD_Q16_2PI;
+    CHECK_EQ(dr_app_init(&g_app, &acfg, &ccfg, &hal), 0);
+    for (int j = 0; j < 2; j++)
+        g_drv[j] = (fake_drv_t){.node = (uint8_t)j, .beat = 1, .estimates = 1};
+    g_drv[0].q = (dr_rad_q16_t)(-1.231 * 65536);
+    g_drv[1].q = 100 * DR_RAD_Q16_2PI; /* motor: 100 turns */
+    run(20, 1);
+    CHECK_EQ(g_app.cnt.est_out_of_range, 0u);
+    CHECK_NEAR(g_app.q[1] / 65536.0, 2 * 6.283185307, 1e-3);
+    g_drv[1].q = 200 * DR_RAD_Q16_2PI; /* joint 4 turns: beyond the range */
+    run(5, 1);
+    CHECK(g_app.cnt.est_out_of_range >= 4u);
+    CHECK(g_app.cnt.rej_range >= 4u);
+    CHECK_NEAR(g_app.q[1] / 65536.0, 2 * 6.283185307, 1e-3); /* the last good one kept */
+
+    /* homing by capture: the first estimate is the configured posture */
+    hal_bus_init(&g_bus, 3, 11);
+    hal.can = hal_bus_node(&g_bus, 0);
+    acfg.gear_q16[1] = 10 * 65536;
+    acfg.q_est_max[1] = 4 * DR_RAD_Q16_2PI;
+    acfg.q_est_min[1] = -4 * DR_RAD_Q16_2PI;
+    acfg.home_mode[1] = DR_HOME_CAPTURE;
+    acfg.home_q[1] = (dr_rad_q16_t)(2.462 * 65536);
+    CHECK_EQ(dr_app_init(&g_app, &acfg, &ccfg, &hal), 0);
+    CHECK_EQ(g_app.homed, 1u); /* the shoulder: no homing */
+    for (int j = 0; j < 2; j++)
+        g_drv[j] = (fake_drv_t){.node = (uint8_t)j, .beat = 1, .estimates = 1};
+    g_drv[0].q = (dr_rad_q16_t)(-1.231 * 65536);
+    g_drv[1].q = 37 * DR_RAD_Q16_2PI; /* wherever the motor powered up: 37 turns */
+    run(300, 0);
+    CHECK_EQ(g_app.homed, 3u);
+    CHECK_EQ(g_app.cnt.homed, 1u);
+    CHECK_NEAR(g_app.q[1] / 65536.0, 2.462, 1e-3);
+    CHECK_EQ(g_app.core.faults, 0);
+    CHECK(hal_log_buf_count(&g_log, "homed by capture") >= 1u);
+
+    /* homing with Set_Absolute_Position (0.6): (home_q - q_offset) x gear in motor turns */
+    hal_bus_init(&g_bus, 3, 11);
+    hal.can = hal_bus_node(&g_bus, 0);
+    acfg.home_mode[1] = DR_HOME_SET_ABS;
+    acfg.q_offset[1] = 65536 / 2;
+    CHECK_EQ(dr_app_init(&g_app, &acfg, &ccfg, &hal), 0);
+    hal_clock_sim_advance(&g_clk, 1000);
+    dr_app_tick(&g_app, g_clk.now_us);
+    hal_bus_tick(&g_bus);
+    hal_can_frame_t sa;
+    int got_sa = 0;
+    while (hal_can_recv(hal_bus_node(&g_bus, 2), &sa) == 1) {
+        dr_rad_q16_t pos;
+        uint8_t nd;
+        if (dr_odrv_decode_set_absolute_position(&pos, &nd, &sa) == DR_CAN_OK) {
+            got_sa++;
+            CHECK_EQ(nd, 1);
+            CHECK_NEAR(pos / 65536.0, (2.462 - 0.5) * 10.0, 1e-3);
+        }
+    }
+    CHECK_EQ(got_sa, 1);
+    CHECK_EQ(g_app.homed, 3u);
     return dr_test_end();
 }

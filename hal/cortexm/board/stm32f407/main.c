@@ -83,12 +83,14 @@ int main(void)
     can_app = hal_cm_head_can(&head);
     fix = hal_cm_head_fix(&head);
     tlm = hal_cm_head_tlm(&head);
-    /* accept the two driver nodes (id >> 5 == node); the tap adds HEAD_FIXATION */
+    /* accept the two driver nodes (id >> 5 == node) and the operator clear (docs/odrive.md:
+     * the faults the recovery policy leaves latched); the tap adds HEAD_FIXATION */
     const hal_can_filter_t filters[] = {
         { DR_ODRV_ID(DR_NODE_SHOULDER, 0u), 0x7E0u },
         { DR_ODRV_ID(DR_NODE_ELBOW, 0u), 0x7E0u },
+        { DR_ODRV_ID(DR_NODE_CONTROLLER, 0x06u), 0x7FFu }, /* OPERATOR_CLEAR */
     };
-    (void)hal_can_set_filters(&can_app, filters, 2u);
+    (void)hal_can_set_filters(&can_app, filters, 3u);
     dr_board_can_irq_enable();
 
     hal_flash_f4_cfg_t fcfg;
