@@ -123,9 +123,9 @@ int dr_msg_find(uint32_t can_id, uint8_t *node);
 int dr_msg_pack(hal_can_frame_t *f, dr_msg_id_t m, uint8_t node, const int64_t *fw);
 
 /* Unpack message m into firmware values fw[0..nsigs). Checks kind, id (node bits ignored for
- * ODrive messages), DLC (own frames: exactly dlc; ODrive messages: dr_msg_min_dlc..8, signals past the
- * DLC read 0), NaN, Inf, ranges. Returns DR_CAN_OK or a DR_CAN_E* code (fw is then
- * unspecified). */
+ * ODrive messages), DLC (own frames: exactly dlc; ODrive messages: dr_msg_min_dlc..8, the
+ * signals past the DLC read 0), NaN, Inf, ranges. Returns DR_CAN_OK or a DR_CAN_E* code (fw
+ * is then unspecified). */
 int dr_msg_unpack(int64_t *fw, dr_msg_id_t m, const hal_can_frame_t *f);
 
 /* ---- devreach's own frames, typed ---- */

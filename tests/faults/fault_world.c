@@ -56,7 +56,7 @@ static void tap_drain(void *user)
             w->tap.from_fw++;
         if (drv >= 0 && cmd == DR_ODRV_SET_INPUT_TORQUE && !(f.flags & HAL_CAN_RTR)) {
             w->tap.torque_frames++;
-            double t = f.dlc == 4u ? (double)f32_of(f.data) : NAN;
+            double t = f.dlc >= 4u ? (double)f32_of(f.data) : NAN; /* ODrive: f32 at 0..3 */
             double lim = exp_d(w->cfg.safety.torque_max[drv]);
             if (!isfinite(t) || fabs(t) > lim + 1e-5)
                 w->tap.torque_bad++;

@@ -40,12 +40,14 @@
  * up a frame with a flipped bit, so bit flips that reach the codec model the one case where
  * the decoder itself is the last line: a payload that is well-formed on the wire but wrong.
  * Such a flip is only countable when it is detectable, so the hooks flip bits the codec's
- * range checks must catch whatever the frame held: bit 39 of a driver heartbeat (the MSB of
- * Axis_State: a state >= 128, beyond 14) and bit 30 of the elbow's encoder estimate (the MSB of
+ * checks must catch whatever the frame held: bit 39 of a driver heartbeat (the MSB of
+ * Axis_State: a state >= 128, beyond ODrive's 16: counted as an unknown state and tolerated,
+ * as ODrive may add states) and bit 30 of the elbow's encoder estimate (the MSB of
  * Pos_Estimate's exponent: the elbow never comes near 0 rad, its range is [0.1, 2.6] rad,
- * so the flipped float is beyond 2^100 turns, outside +-4 turns). Then "rejected by the codec"
- * equals "corrupted" exactly. Flips a range check cannot see (a mantissa bit) are what the
- * CRC is for; tests/fuzz covers what the decoders do with any payload. */
+ * so the flipped float is beyond 2^100 turns, outside the codec's +-5000 turns). Then
+ * "rejected by the codec" plus "unknown axis states" equals "corrupted" exactly. Flips a
+ * range check cannot see (a mantissa bit) are what the CRC is for; tests/fuzz covers what the
+ * decoders do with any payload. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -191,8 +193,8 @@ static void check_counters(const fault_t *f)
     CHECK_EQ(c->can_rx + hal_bus_pending(b, FW_NODE_FW), st[FW_NODE_FW].rx);
     uint32_t rejected = c->rej_dlc + c->rej_nan + c->rej_inf + c->rej_range + c->rej_kind +
                         c->rej_other;
-    CHECK_EQ(rejected, b->injected[HAL_BUS_CORRUPT]);
-    CHECK_EQ(c->rej_range, b->injected[HAL_BUS_CORRUPT]);
+    CHECK_EQ(rejected + c->drv_unknown_states, b->injected[HAL_BUS_CORRUPT]);
+    CHECK_EQ(c->rej_range + c->drv_unknown_states, b->injected[HAL_BUS_CORRUPT]);
     CHECK_EQ(c->can_err_frames, 0);
     CHECK_EQ(c->can_tx_fail, 0);
     CHECK_EQ(c->can_tx, st[FW_NODE_FW].tx);

@@ -58,8 +58,10 @@ static void check_generic(const hal_can_frame_t *f)
             continue;
         /* only the message dr_msg_find names (or its per-node twin) can decode */
         FUZZ_CHECK(f->id <= 0x7FFu);
-        FUZZ_CHECK(dr_msg_desc[k].per_node ? f->dlc >= dr_msg_min_dlc((dr_msg_id_t)k) && f->dlc <= 8u
-                                            : f->dlc == dr_msg_desc[k].dlc);
+        if (dr_msg_desc[k].per_node)
+            FUZZ_CHECK(f->dlc >= dr_msg_min_dlc((dr_msg_id_t)k) && f->dlc <= 8u);
+        else
+            FUZZ_CHECK(f->dlc == dr_msg_desc[k].dlc);
         unsigned n = dr_msg_nsigs((dr_msg_id_t)k);
         FUZZ_CHECK(n <= DR_MSG_MAX_SIGS);
         for (unsigned i = 0; i < n; i++) {

@@ -297,7 +297,8 @@ int main(int argc, char **argv)
         return 1;
     }
     if (argc > 2 || (argc == 2 && argv[1][0] == '-')) {
-        fprintf(stderr, "usage: dr_dbcgen [--odrive 0.5|0.6] [--nodes S,E] [FILE | --check FILE]\n");
+        fprintf(stderr,
+                "usage: dr_dbcgen [--odrive 0.5|0.6] [--nodes S,E] [FILE | --check FILE]\n");
         return 2;
     }
     FILE *out = argc == 2 ? fopen(argv[1], "wb") : stdout;
