@@ -4,6 +4,8 @@
 # testlib) run in the project venv; the fixture publisher is C and links dr_lcmtypes.
 # The experiment's tests (label unit and sim) live in experiment/ (engineer F).
 add_subdirectory(experiment)
+# devreach-head's tests (C++ on OpenCV, labels unit and sim): tests/tools/head/.
+add_subdirectory(head)
 
 add_executable(lcm_fixture_pub lcm_fixture_pub.c)
 target_link_libraries(lcm_fixture_pub PRIVATE dr_warnings dr_lcmtypes m)

@@ -1,0 +1,255 @@
+/* sim_camera.cpp: the simulator's scene as a webcam would see it (sim/render.c), on LCM.
+ *
+ *   sim_camera [options]                 DEVREACH_IMAGE at --rate Hz, looking from the head pose
+ *                                        of DEVREACH_HEAD_STATE (devreach-head's head)
+ *   sim_camera --write FILE [options]    one image to FILE (png, jpg, ppm), no LCM
+ *
+ * The scene: the plant's table, torso, arm at --q (or DEVREACH_SIM_TRUTH's joint angles with
+ * --follow-truth) and the green target at --target (or the truth's). docs/head.md. */
+#include <lcm/lcm.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <string>
+#include <vector>
+
+#include "devreach_head_state_t.h"
+#include "devreach_image_t.h"
+#include "devreach_sim_truth_t.h"
+#include "tools/head/head_frame.h"
+
+extern "C" {
+#include "sim/plant.h"
+#include "sim/render.h"
+#include "sim/rng.h"
+}
+
+static const char USAGE[] =
+    "usage: sim_camera [--write FILE] [options]\n"
+    "  --plant FILE        plant file (scene geometry, head position; default plant)\n"
+    "  --size WxH          image size (640x480); --hfov DEG horizontal field of view (60)\n"
+    "  --noise S           pixel noise s.d., colours in [0, 1] (0.02)\n"
+    "  --gain G --offset O lighting: colour x G + O (1, 0)\n"
+    "  --target X,Y        green target centre (mm; default the plant's eval1); --no-target\n"
+    "  --q Q0,Q1           arm joint angles (rad; default the plant's rest)\n"
+    "  --pan P --tilt T    head pose until DEVREACH_HEAD_STATE says otherwise (plant's rest)\n"
+    "  --follow-truth      arm and target from DEVREACH_SIM_TRUTH (a running devreach-sim)\n"
+    "  --format rgb|yuyv|mjpeg   pixel format on LCM (rgb)\n"
+    "  --rate HZ           frames per second (30); --frames N stop after N\n"
+    "  --channel NAME      LCM channel (DEVREACH_IMAGE); --lcm URL provider\n"
+    "  --seed N            noise seed (1)\n";
+
+static int parse2(const char *s, double o[2])
+{
+    char *e;
+    o[0] = std::strtod(s, &e);
+    if (e == s || *e != ',')
+        return -1;
+    const char *t = e + 1;
+    o[1] = std::strtod(t, &e);
+    return e == t || *e || !std::isfinite(o[0]) || !std::isfinite(o[1]) ? -1 : 0;
+}
+
+struct cam_t {
+    sim_plant_t plant;
+    double q[2], target[2], pan, tilt;
+    int has_target;
+    int follow_truth;
+};
+
+static void on_state(const lcm_recv_buf_t *rbuf, const char *, void *user)
+{
+    cam_t *c = (cam_t *)user;
+    devreach_head_state_t s;
+    if (devreach_head_state_t_decode(rbuf->data, 0, (int)rbuf->data_size, &s) < 0)
+        return;
+    if (std::isfinite(s.pan_rad) && std::isfinite(s.tilt_rad)) {
+        c->pan = s.pan_rad;
+        c->tilt = s.tilt_rad;
+    }
+}
+
+static void on_truth(const lcm_recv_buf_t *rbuf, const char *, void *user)
+{
+    cam_t *c = (cam_t *)user;
+    devreach_sim_truth_t t;
+    if (!c->follow_truth || devreach_sim_truth_t_decode(rbuf->data, 0, (int)rbuf->data_size, &t) < 0)
+        return;
+    if (std::isfinite(t.q_rad[0]) && std::isfinite(t.q_rad[1])) {
+        c->q[0] = t.q_rad[0];
+        c->q[1] = t.q_rad[1];
+    }
+    c->has_target = std::isfinite(t.target_mm[0]) && std::isfinite(t.target_mm[1]);
+    if (c->has_target) {
+        c->target[0] = t.target_mm[0];
+        c->target[1] = t.target_mm[1];
+    }
+}
+
+int main(int argc, char **argv)
+{
+    static cam_t c;
+    sim_plant_default(&c.plant);
+    std::string plant_path, write_path, channel = "DEVREACH_IMAGE", url, format = "rgb";
+    int w = 640, h = 480;
+    double hfov = 60, rate = 30, pan = NAN, tilt = NAN, q[2] = {NAN, NAN}, tgt[2] = {NAN, NAN};
+    long frames = -1;
+    unsigned long seed = 1;
+    int no_target = 0;
+    sim_render_light_t light;
+    sim_render_light_default(&light);
+    for (int i = 1; i < argc; i++) {
+        const char *o = argv[i], *v = i + 1 < argc ? argv[i + 1] : nullptr;
+        int bad = 0;
+        if (!std::strcmp(o, "--help") || !std::strcmp(o, "-h")) {
+            std::fputs(USAGE, stdout);
+            return 0;
+        } else if (!std::strcmp(o, "--follow-truth")) {
+            c.follow_truth = 1;
+        } else if (!std::strcmp(o, "--no-target")) {
+            no_target = 1;
+        } else if (!v) {
+            bad = 1;
+        } else if (!std::strcmp(o, "--plant")) {
+            plant_path = v;
+        } else if (!std::strcmp(o, "--write")) {
+            write_path = v;
+        } else if (!std::strcmp(o, "--size")) {
+            bad = std::sscanf(v, "%dx%d", &w, &h) != 2;
+        } else if (!std::strcmp(o, "--hfov")) {
+            hfov = std::atof(v);
+        } else if (!std::strcmp(o, "--noise")) {
+            light.noise = std::atof(v);
+            bad = !(light.noise >= 0 && light.noise <= 1);
+        } else if (!std::strcmp(o, "--gain")) {
+            light.gain = std::atof(v);
+            bad = !(light.gain >= 0 && light.gain <= 10);
+        } else if (!std::strcmp(o, "--offset")) {
+            light.offset = std::atof(v);
+            bad = !(light.offset >= -1 && light.offset <= 1);
+        } else if (!std::strcmp(o, "--target")) {
+            bad = parse2(v, tgt);
+        } else if (!std::strcmp(o, "--q")) {
+            bad = parse2(v, q);
+        } else if (!std::strcmp(o, "--pan")) {
+            pan = std::atof(v);
+        } else if (!std::strcmp(o, "--tilt")) {
+            tilt = std::atof(v);
+        } else if (!std::strcmp(o, "--format")) {
+            format = v;
+            bad = format != "rgb" && format != "yuyv" && format != "mjpeg";
+        } else if (!std::strcmp(o, "--rate")) {
+            rate = std::atof(v);
+            bad = !(rate > 0 && rate <= 1000);
+        } else if (!std::strcmp(o, "--frames")) {
+            frames = std::atol(v);
+        } else if (!std::strcmp(o, "--channel")) {
+            channel = v;
+        } else if (!std::strcmp(o, "--lcm")) {
+            url = v;
+        } else if (!std::strcmp(o, "--seed")) {
+            seed = std::strtoul(v, nullptr, 10);
+        } else {
+            bad = 1;
+        }
+        if (bad) {
+            std::fprintf(stderr, "sim_camera: bad or unknown option %s %s\n%s", o, v ? v : "",
+                         USAGE);
+            return 2;
+        }
+        if (v && std::strcmp(o, "--follow-truth") && std::strcmp(o, "--no-target"))
+            i++;
+    }
+    char perr[256];
+    if (!plant_path.empty() && sim_plant_load(plant_path.c_str(), &c.plant, perr, sizeof perr)) {
+        std::fprintf(stderr, "sim_camera: %s\n", perr);
+        return 2;
+    }
+    sim_render_intr_t in;
+    if (sim_render_intr_fov(&in, w, h, hfov) != 0 || (format == "yuyv" && (w & 1))) {
+        std::fprintf(stderr, "sim_camera: bad --size or --hfov (yuyv needs an even width)\n");
+        return 2;
+    }
+    const sim_plant_t *p = &c.plant;
+    c.q[0] = std::isfinite(q[0]) ? q[0] : p->q_rest_rad[0];
+    c.q[1] = std::isfinite(q[1]) ? q[1] : p->q_rest_rad[1];
+    c.target[0] = std::isfinite(tgt[0]) ? tgt[0] : p->eval_mm[0][0];
+    c.target[1] = std::isfinite(tgt[1]) ? tgt[1] : p->eval_mm[0][1];
+    c.has_target = !no_target;
+    c.pan = std::isfinite(pan) ? pan : p->head_rest_rad[0];
+    c.tilt = std::isfinite(tilt) ? tilt : p->head_rest_rad[1];
+    sim_rng_t rng;
+    sim_rng_seed(&rng, seed);
+    cv::Mat rgb(h, w, CV_8UC3), bgr;
+    auto render = [&]() {
+        sim_render_scene_t s;
+        sim_render_scene_from_plant(&s, p, c.q, c.has_target ? c.target : nullptr);
+        sim_render(rgb.data, rgb.step, nullptr, &in, &light, &s, p->head_mm, c.pan, c.tilt, &rng);
+        cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
+    };
+    if (!write_path.empty()) {
+        render();
+        if (!cv::imwrite(write_path, bgr)) {
+            std::fprintf(stderr, "sim_camera: cannot write %s\n", write_path.c_str());
+            return 1;
+        }
+        double uv[2], xyz[3] = {c.target[0], c.target[1], p->target_height_mm};
+        if (c.has_target && sim_render_project_px(uv, &in, p->head_mm, c.pan, c.tilt, xyz) == 0)
+            std::printf("target centre at pixel (%.1f, %.1f)\n", uv[0], uv[1]);
+        return 0;
+    }
+    lcm_t *lcm = lcm_create(url.empty() ? nullptr : url.c_str());
+    if (!lcm) {
+        std::fprintf(stderr, "sim_camera: cannot open LCM\n");
+        return 1;
+    }
+    lcm_subscribe(lcm, "DEVREACH_HEAD_STATE", on_state, &c);
+    lcm_subscribe(lcm, "DEVREACH_SIM_TRUTH", on_truth, &c);
+    using clk = std::chrono::steady_clock;
+    auto next = clk::now();
+    auto period = std::chrono::duration_cast<clk::duration>(std::chrono::duration<double>(1.0 / rate));
+    int32_t seq = 0;
+    while (frames < 0 || seq < frames) {
+        for (;;) {
+            auto now = clk::now();
+            if (now >= next)
+                break;
+            int ms = (int)std::chrono::duration_cast<std::chrono::milliseconds>(next - now).count();
+            lcm_handle_timeout(lcm, ms > 0 ? ms : 1);
+        }
+        next += period;
+        render();
+        std::vector<uint8_t> payload;
+        devreach_image_t m;
+        std::memset(&m, 0, sizeof m);
+        m.utime = std::chrono::duration_cast<std::chrono::microseconds>(
+                      std::chrono::system_clock::now().time_since_epoch()).count();
+        m.seq = ++seq;
+        m.width = w;
+        m.height = h;
+        m.fx = in.fx, m.fy = in.fy, m.cx = in.cx, m.cy = in.cy;
+        m.pan_rad = c.pan, m.tilt_rad = c.tilt;
+        if (format == "rgb") {
+            m.pixel_format = DEVREACH_IMAGE_T_RGB24;
+            m.stride = (int32_t)rgb.step;
+            payload.assign(rgb.data, rgb.data + rgb.step * (size_t)h);
+        } else if (format == "yuyv") {
+            m.pixel_format = DEVREACH_IMAGE_T_YUYV;
+            m.stride = 2 * w;
+            payload = dr_head_frame_encode_yuyv(bgr);
+        } else {
+            m.pixel_format = DEVREACH_IMAGE_T_MJPEG;
+            cv::imencode(".jpg", bgr, payload, {cv::IMWRITE_JPEG_QUALITY, 90});
+        }
+        m.size = (int32_t)payload.size();
+        m.data = payload.data();
+        devreach_image_t_publish(lcm, channel.c_str(), &m);
+    }
+    lcm_destroy(lcm);
+    return 0;
+}
