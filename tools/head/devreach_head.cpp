@@ -183,6 +183,7 @@ struct app_t {
     int have_pending = 0;
     double pending_t = 0;
     int64_t pending_utime = 0;
+    double pending_pose[2] = {NAN, NAN};
     double img_intr[4] = {0, 0, 0, 0};
     int sim_head = 1;
     int gaze_pending = -1;
@@ -225,6 +226,8 @@ static void on_image(const lcm_recv_buf_t *rbuf, const char *, void *user)
     a->have_pending = 1;
     a->pending_utime = meta.utime;
     a->pending_t = (double)meta.utime * 1e-6;
+    a->pending_pose[0] = meta.pan_rad;
+    a->pending_pose[1] = meta.tilt_rad;
 }
 
 static void publish(app_t *a, const dr_head_fix_t &f)
@@ -264,7 +267,8 @@ static void publish_state(app_t *a, int64_t utime)
 }
 
 /* One frame through the node, with the head's motors around it. */
-static void run_frame(app_t *a, const cv::Mat &bgr, double t, int64_t utime)
+static void run_frame(app_t *a, const cv::Mat &bgr, double t, int64_t utime,
+                      const double *pose = nullptr)
 {
     if (a->gaze_pending >= 0) { /* --gaze: on the first frame's clock */
         dr_head_node_gaze(&a->node, a->gaze_pending, t);
@@ -282,7 +286,8 @@ static void run_frame(app_t *a, const cv::Mat &bgr, double t, int64_t utime)
     dr_head_fix_t f;
     /* a real head that has not reported its angles yet cannot fixate */
     int can_fix = a->sim_head || (a->odrv.have_est[0] && a->odrv.have_est[1]);
-    if (dr_head_node_frame(&a->node, bgr, t, utime, &f) && can_fix)
+    if (dr_head_node_frame_at(&a->node, bgr, t, utime, pose ? pose[0] : NAN,
+                              pose ? pose[1] : NAN, &f) && can_fix)
         publish(a, f);
     if (!a->sim_head) {
         double ep[2];
@@ -487,7 +492,7 @@ int main(int argc, char **argv)
             lcm_handle_timeout(a.lcm, 50);
             if (a.have_pending) {
                 a.have_pending = 0;
-                run_frame(&a, a.pending, a.pending_t, a.pending_utime);
+                run_frame(&a, a.pending, a.pending_t, a.pending_utime, a.pending_pose);
                 n_frames++;
             } else {
                 dr_head_node_tick(&a.node, a.t_prev >= 0 ? a.t_prev + (mono_s() - now) : 0);

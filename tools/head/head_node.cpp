@@ -155,9 +155,34 @@ static int ensure_layout(dr_head_node_t *n, const cv::Mat &bgr)
     return 0;
 }
 
+/* Image coordinates at the current pose of a point seen at (x, y) from the capture pose:
+ * d = fwd_c + x right_c + y up_c, x' = d . right / d . fwd, y' = d . up / d . fwd. 0, or -1 if
+ * the point is behind the current camera. */
+static int carry_blob(double *x, double *y, double pan_c, double tilt_c, double pan, double tilt)
+{
+    double fc[3], rc[3], uc[3], f[3], r[3], u[3], d[3];
+    sim_retina_basis(fc, rc, uc, pan_c, tilt_c);
+    sim_retina_basis(f, r, u, pan, tilt);
+    for (int k = 0; k < 3; k++)
+        d[k] = fc[k] + *x * rc[k] + *y * uc[k];
+    double z = d[0] * f[0] + d[1] * f[1] + d[2] * f[2];
+    if (z <= 1e-6)
+        return -1;
+    *x = (d[0] * r[0] + d[1] * r[1] + d[2] * r[2]) / z;
+    *y = (d[0] * u[0] + d[1] * u[1] + d[2] * u[2]) / z;
+    return 0;
+}
+
 int dr_head_node_frame(dr_head_node_t *n, const cv::Mat &bgr, double t_s, int64_t utime,
                        dr_head_fix_t *fix)
 {
+    return dr_head_node_frame_at(n, bgr, t_s, utime, NAN, NAN, fix);
+}
+
+int dr_head_node_frame_at(dr_head_node_t *n, const cv::Mat &bgr, double t_s, int64_t utime,
+                          double pan_rad, double tilt_rad, dr_head_fix_t *fix)
+{
+    int carry = std::isfinite(pan_rad) && std::isfinite(tilt_rad);
     if (bgr.empty() || bgr.type() != CV_8UC3) {
         n->st.frame.n[DR_HEAD_FRAME_EFORMAT]++;
         return 0;
@@ -196,8 +221,13 @@ int dr_head_node_frame(dr_head_node_t *n, const cv::Mat &bgr, double t_s, int64_
     dr_head_segment(mt, bgr, n->cfg.hsv[DR_HEAD_TARGET], n->cfg.open);
     dr_head_segment(mh, bgr, n->cfg.hsv[DR_HEAD_HAND], n->cfg.open);
     dr_head_retina_sample(&n->retina, mt, mh);
-    for (int c = 0; c < DR_HEAD_N_COLOURS; c++)
-        dr_head_retina_blob(&n->retina, c, &n->last_blob[c]);
+    for (int c = 0; c < DR_HEAD_N_COLOURS; c++) {
+        dr_head_blob_t *b = &n->last_blob[c];
+        dr_head_retina_blob(&n->retina, c, b);
+        if (b->seen && carry &&
+            carry_blob(&b->x, &b->y, pan_rad, tilt_rad, n->head.q[0], n->head.q[1]) != 0)
+            b->seen = 0;
+    }
     if (!looking) {
         /* watching a fixated target: re-fixate when its visible part's centre moves away */
         const dr_head_blob_t &b = n->last_blob[DR_HEAD_TARGET];

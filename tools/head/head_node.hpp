@@ -123,6 +123,14 @@ void dr_head_node_command(const dr_head_node_t *n, double ep_rad[2]);
 int dr_head_node_frame(dr_head_node_t *n, const cv::Mat &bgr, double t_s, int64_t utime,
                        dr_head_fix_t *fix);
 
+/* The same for a frame taken at a known head pose (pan, tilt in rad: an LCM image's pan_rad,
+ * tilt_rad), older than the head's current one: the blob is carried from the camera at that
+ * pose to the camera at the current pose before the servo sees it (latency compensation: the
+ * world direction fwd + x right + y up of the capture basis, re-projected). Non-finite angles:
+ * as dr_head_node_frame. */
+int dr_head_node_frame_at(dr_head_node_t *n, const cv::Mat &bgr, double t_s, int64_t utime,
+                          double pan_rad, double tilt_rad, dr_head_fix_t *fix);
+
 /* A frame that failed to decode (code: dr_head_frame_code_t) is only counted. */
 void dr_head_node_bad_frame(dr_head_node_t *n, int code);
 

@@ -51,3 +51,8 @@ if(NOT TARGET test_sim_render)
   dr_add_test(NAME test_sim_render SOURCES ${PROJECT_SOURCE_DIR}/tests/sim/test_render.c
               LABELS sim LIBS dr_sim TIMEOUT 60)
 endif()
+
+# devreach-head and sim_camera as two processes over LCM (label lcm)
+add_test(NAME test_head_lcm COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/test_head_lcm.sh
+         $<TARGET_FILE:devreach-head> $<TARGET_FILE:sim_camera>)
+set_tests_properties(test_head_lcm PROPERTIES LABELS lcm TIMEOUT 400)

@@ -97,6 +97,40 @@ static void test_hand(void)
     }
 }
 
+/* Images two frames old (a camera and a network in between): with the capture pose given, the
+ * servo still converges and fixates accurately. */
+static void test_latency(void)
+{
+    hscene_t h;
+    hs_init_size(&h, 0.02, 9, 320, 240);
+    h.target[0] = 260;
+    h.target[1] = 210;
+    static dr_head_node_t n;
+    node_for(&n, &h, 0);
+    double t = 0, past[3][2];
+    for (int i = 0; i < 3; i++)
+        past[i][0] = n.head.q[0], past[i][1] = n.head.q[1];
+    dr_head_node_gaze(&n, 0, t);
+    dr_head_fix_t f;
+    int got = 0;
+    while (t < 5.0 && !got) {
+        hs_render(&h, past[0][0], past[0][1]);
+        got = dr_head_node_frame_at(&n, h.bgr, t, 0, past[0][0], past[0][1], &f);
+        dr_head_node_step(&n, 1.0 / FPS);
+        t += 1.0 / FPS;
+        for (int i = 0; i < 2; i++)
+            past[i][0] = past[i + 1][0], past[i][1] = past[i + 1][1];
+        past[2][0] = n.head.q[0], past[2][1] = n.head.q[1];
+    }
+    if (!CHECK(got))
+        return;
+    double xyz[3];
+    hs_target_xyz(&h, xyz);
+    double e = hs_axis_error_deg(&h, f.pan_rad, f.tilt_rad, xyz);
+    std::printf("two frames of latency: fixated after %.2f s, %.3f deg\n", t, e);
+    CHECK(e < TOL_TARGET);
+}
+
 static void test_no_target(void)
 {
     hscene_t h;
@@ -281,6 +315,7 @@ int main(void)
     test_target_accuracy(0.02, 0.6, 0.0);  /* a darker room */
     test_target_accuracy(0.02, 1.2, 0.05); /* a brighter one */
     test_hand();
+    test_latency();
     test_no_target();
     test_refixation();
     test_track();
