@@ -2,11 +2,12 @@
  *
  *   bench_head [--targets N] [--noise S] [--seed N]
  *
- * 1. Frames per second at 640x480: the node's per-frame vision (two HSV segmentations, the
+ * 1. Frames per second at 640x480 (one thread's CPU time, OpenCV on one thread): the node's per-frame vision (two HSV segmentations, the
  *    warpPolar retina, two centres of gravity), and the frame decoders (RGB24 and MJPEG LCM
  *    messages), timed on rendered frames; the renderer's own time beside.
  * 2. Fixation error: N training targets (the plant's train_r_mm x train_angle_rad, reachable
- *    ones) and N hand postures, each fixated in a closed loop (sim/render.c -> node ->
+ *    ones the head can look at: points beyond its pan / tilt ranges are counted and skipped) and N
+ *    hand postures, each fixated in a closed loop (sim/render.c -> node ->
  *    simulated head at camera.rate_hz); the angle between the fixated optical axis and the
  *    true centre (target top, marker top), mean and 95th percentile in degrees. */
 #include <algorithm>
@@ -17,6 +18,7 @@
 #include <cstring>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <time.h>
 #include <vector>
 
 #include "tools/head/head_frame.h"
@@ -30,10 +32,13 @@ extern "C" {
 
 static const double DEG = 0.017453292519943295;
 
+/* This thread's CPU time (s): the figures hold on a loaded machine (OpenCV runs on one thread
+ * here, cv::setNumThreads(1)). */
 static double now_s()
 {
-    using namespace std::chrono;
-    return duration<double>(steady_clock::now().time_since_epoch()).count();
+    struct timespec ts;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
 static double axis_err_deg(const sim_plant_t *p, double pan, double tilt, const double xyz[3])
@@ -83,6 +88,7 @@ int main(int argc, char **argv)
             return 2;
         }
     }
+    cv::setNumThreads(1);
     sim_plant_t p;
     sim_plant_default(&p);
     sim_render_intr_t in;
@@ -181,6 +187,7 @@ int main(int argc, char **argv)
     double fps = p.camera_rate_hz;
     stats_t st[2];
     double t_fix_sum[2] = {0, 0};
+    int out_of_range[2] = {0, 0};
     for (int kind = 0; kind < 2; kind++) {
         int done = 0, tries = 0;
         while (done < n_targets && tries < 20 * n_targets) {
@@ -192,6 +199,19 @@ int main(int argc, char **argv)
             xy[1] = r * std::sin(a);
             if (sim_plant_ik(q, &p, xy, p.train_margin_rad) != 0)
                 continue;
+            /* a point the head cannot look at (beyond its joint ranges) is not counted */
+            double pan_t, tilt_t, pt[3] = {xy[0], xy[1], 0};
+            if (kind == 1) {
+                double hand[2];
+                sim_plant_fk(hand, nullptr, &p, q);
+                pt[0] = hand[0], pt[1] = hand[1];
+            }
+            sim_head_angles(&pan_t, &tilt_t, &p, pt);
+            if (pan_t < p.pan_range_rad[0] + 0.02 || pan_t > p.pan_range_rad[1] - 0.02 ||
+                tilt_t < p.tilt_range_rad[0] + 0.02 || tilt_t > p.tilt_range_rad[1] - 0.02) {
+                out_of_range[kind]++;
+                continue;
+            }
             done++;
             double arm_q[2] = {p.q_rest_rad[0], p.q_rest_rad[1]};
             if (kind == 1) { /* the hand at that point, the target elsewhere (off the table) */
@@ -213,6 +233,9 @@ int main(int argc, char **argv)
                 t += 1.0 / fps;
             }
             if (!got) {
+                std::printf("  missed %s at (%.0f, %.0f) mm: %s\n", kind ? "hand" : "target",
+                            xy[0], xy[1],
+                            dr_head_node_stats_line(&node).c_str());
                 st[kind].missed++;
                 continue;
             }
@@ -227,9 +250,11 @@ int main(int argc, char **argv)
         }
     }
     for (int kind = 0; kind < 2; kind++)
-        std::printf("  fixation error, %s (%zu fixated, %d missed, noise %.2f): mean %.3f deg, "
-                    "95th percentile %.3f deg, time to fixate %.2f s (simulated)\n",
-                    kind ? "hand  " : "target", st[kind].e.size(), st[kind].missed, noise,
+        std::printf("  fixation error, %s (%zu fixated, %d missed, %d beyond the head's ranges "
+                    "skipped, noise %.2f): mean %.3f deg, 95th percentile %.3f deg, time to "
+                    "fixate %.2f s (simulated)\n",
+                    kind ? "hand  " : "target", st[kind].e.size(), st[kind].missed,
+                    out_of_range[kind], noise,
                     st[kind].mean(), st[kind].p95(),
                     st[kind].e.empty() ? 0 : t_fix_sum[kind] / (double)st[kind].e.size());
     return 0;
