@@ -509,6 +509,7 @@ int main(int argc, char **argv)
                 lcm_handle_timeout(a.lcm, 10);
                 continue;
             }
+            a.node.st.frame.n[DR_HEAD_FRAME_OK]++; /* decoded by OpenCV's capture */
             /* files and folders: time from the frame index (repeatable); cameras: the clock */
             double t = src.kind == DR_HEAD_SRC_CAMERA ? now - t0 : (double)n_frames / fps;
             run_frame(&a, bgr, t, wall_us());

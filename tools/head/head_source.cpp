@@ -53,7 +53,7 @@ int dr_head_source_open(dr_head_source_t *s, int kind, const std::string &path,
         return 0;
     }
     if (kind == DR_HEAD_SRC_VIDEO) {
-        if (!s->cap.open(path) || !s->cap.isOpened()) {
+        if (!s->cap.open(path, cv::CAP_FFMPEG) || !s->cap.isOpened()) {
             if (err)
                 *err = "cannot open video file " + path;
             return -1;
