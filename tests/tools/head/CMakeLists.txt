@@ -25,7 +25,7 @@ endfunction()
 dr_head_test(test_head_frame LABELS unit)
 dr_head_test(test_head_vision LABELS unit sim)
 dr_head_test(test_head_node LABELS sim)
-dr_head_test(test_head_odrive LABELS unit)
+dr_head_test(test_head_odrive LABELS unit sim)
 dr_head_test(test_head_source LABELS unit)
 
 # The fuzz harness's replay (label unit). When tests/fuzz/CMakeLists.txt gets

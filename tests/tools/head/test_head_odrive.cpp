@@ -5,12 +5,14 @@
 #include <cstring>
 #include <deque>
 
+#include "tests/tools/head/scene.hpp"
 #include "tools/head/head_odrive.h"
 
 extern "C" {
 #include "firmware/can/odrive.h"
 #include "tests/testlib.h"
 }
+#include <cstdio>
 
 /* A bus that records what is sent and hands back what the test queued. */
 struct fake_bus_t {
@@ -150,9 +152,82 @@ static void test_axes(void)
     CHECK_EQ(o.tx_failed, 2);
 }
 
+/* The real head's path in a closed loop: the node's equilibrium point goes out as Set_Input_Pos,
+ * two virtual ODrive axes in position control (first order, 40 ms, estimates every frame) answer
+ * with estimates, the node reads its joints from them, the renderer looks from there. */
+static void test_closed_loop(void)
+{
+    fake_bus_t bus;
+    hal_can_t can = {&FB_OPS, &bus};
+    dr_head_odrv_cfg_t c;
+    dr_head_odrv_cfg_default(&c);
+    dr_head_odrv_t o;
+    dr_head_odrv_init(&o, &c, &can);
+    hscene_t h;
+    hs_init_size(&h, 0.02, 31, 320, 240);
+    h.target[0] = 260;
+    h.target[1] = 210;
+    dr_head_node_cfg_t nc;
+    dr_head_node_cfg_default(&nc);
+    nc.plant = h.p;
+    nc.fx = h.in.fx, nc.fy = h.in.fy, nc.cx = h.in.cx, nc.cy = h.in.cy;
+    static dr_head_node_t n;
+    std::string err;
+    CHECK(dr_head_node_init(&n, &nc, &err) == 0);
+    double q[2] = {h.p.head_rest_rad[0], h.p.head_rest_rad[1]}, qd[2] = {0, 0};
+    double target_turns[2] = {q[0] / (2 * M_PI), q[1] / (2 * M_PI)};
+    const double dt = 0.02, tau = 0.04;
+    dr_head_odrv_arm(&o);
+    bus.tx.clear();
+    dr_head_node_gaze(&n, 0, 0);
+    dr_head_fix_t f;
+    int got = 0;
+    double t = 0;
+    while (t < 5.0 && !got) {
+        /* the drives: follow the last Set_Input_Pos, report estimates */
+        for (const hal_can_frame_t &fr : bus.tx) {
+            double pos, vff, tff;
+            uint8_t node;
+            if (dr_head_odrv_decode_set_input_pos(&pos, &vff, &tff, &node, &fr) == 0 && node >= 2 &&
+                node <= 3)
+                target_turns[node - 2] = pos;
+        }
+        bus.tx.clear();
+        for (int ax = 0; ax < 2; ax++) {
+            double goal = target_turns[ax] * 2 * M_PI;
+            double dq = (goal - q[ax]) * (1 - std::exp(-dt / tau));
+            q[ax] += dq;
+            qd[ax] = dq / dt;
+            hal_can_frame_t e;
+            dr_odrv_estimates_t est = {(dr_rad_q16_t)std::lround(q[ax] * 65536),
+                                       (dr_radps_q16_t)std::lround(qd[ax] * 65536)};
+            dr_odrv_encode_estimates(&e, c.node[ax], &est);
+            bus.rx.push_back(e);
+        }
+        /* devreach-head's run_frame with the ODrive head */
+        dr_head_odrv_poll(&o);
+        dr_head_node_set_joints(&n, o.q_rad, o.qd_radps);
+        hs_render(&h, q[0], q[1]);
+        got = dr_head_node_frame(&n, h.bgr, t, 0, &f);
+        double ep[2];
+        dr_head_node_command(&n, ep);
+        dr_head_odrv_command(&o, ep);
+        t += dt;
+    }
+    if (!CHECK(got))
+        return;
+    double xyz[3];
+    hs_target_xyz(&h, xyz);
+    double e = hs_axis_error_deg(&h, f.pan_rad, f.tilt_rad, xyz);
+    std::printf("ODrive head closed loop: fixated after %.2f s, %.3f deg from the target\n", t, e);
+    CHECK(e < 0.6);
+    CHECK_EQ(o.rx_rejected, 0);
+}
+
 int main(void)
 {
     test_set_input_pos();
     test_axes();
+    test_closed_loop();
     return dr_test_end();
 }
