@@ -6,6 +6,7 @@ and the fixture's field values) on a log written directly and on one recorded by
 Without the types jar on the class path the same program must fail (the check is not vacuous).
 """
 
+import glob
 import os
 import sys
 
@@ -33,8 +34,11 @@ def main():
                     and l.split()[2] == l.split()[4].rstrip(",") and int(l.split()[4]) > 0
                     for l in p.stdout.splitlines()),
                 "%s decoded as %s" % (ch, cls), p.stdout)
-    t.check("Found %d LCM types" % len(t.CHANNELS) in p.stdout,
-            "the class-path scan finds the %d devreach types" % len(t.CHANNELS), p.stdout)
+    # every type of tools/lcmtypes (the channels above, and DEVREACH_IMAGE / DEVREACH_HEAD_STATE
+    # of devreach-head, docs/head.md)
+    n_types = len(glob.glob(os.path.join(t.TOP, "tools", "lcmtypes", "*.lcm")))
+    t.check("Found %d LCM types" % n_types in p.stdout,
+            "the class-path scan finds the %d devreach types" % n_types, p.stdout)
 
     rec = os.path.join(work, "recorded.lcm")
     rc, err = t.record(rec, 60)
