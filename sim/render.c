@@ -71,8 +71,9 @@ void sim_render_scene_from_plant(sim_render_scene_t *s, const sim_plant_t *p,
     if (tip < 0.2 * len1)
         tip = 0.2 * len1;
     double ux = (hand[0] - elbow[0]) / len1, uy = (hand[1] - elbow[1]) / len1;
-    double pts[DR_N_JOINTS][2][2] = {{{0, 0}, {elbow[0], elbow[1]}},
-                                     {{elbow[0], elbow[1]}, {elbow[0] + tip * ux, elbow[1] + tip * uy}}};
+    double pts[DR_N_JOINTS][2][2] = {
+        {{0, 0}, {elbow[0], elbow[1]}},
+        {{elbow[0], elbow[1]}, {elbow[0] + tip * ux, elbow[1] + tip * uy}}};
     for (int j = 0; j < DR_N_JOINTS; j++) {
         s->link_p0[j][0] = pts[j][0][0];
         s->link_p0[j][1] = pts[j][0][1];
@@ -202,7 +203,8 @@ static int hit_capsule(double *t, double n[3], const double o[3], const double d
         double aoab = ao[0] * ab[0] + ao[1] * ab[1] + ao[2] * ab[2];
         double aod = ao[0] * d[0] + ao[1] * d[1] + ao[2] * d[2];
         double aoao = ao[0] * ao[0] + ao[1] * ao[1] + ao[2] * ao[2];
-        double A = L2 - dab * dab, B = L2 * aod - aoab * dab, C = L2 * aoao - aoab * aoab - r * r * L2;
+        double A = L2 - dab * dab, B = L2 * aod - aoab * dab;
+        double C = L2 * aoao - aoab * aoab - r * r * L2;
         double disc = B * B - A * C;
         if (A > 1e-12 && disc >= 0) {
             double tt = (-B - sqrt(disc)) / A;
@@ -237,7 +239,14 @@ static int hit_capsule(double *t, double n[3], const double o[3], const double d
 }
 
 /* Scene objects in trace order (index into the per-object screen rectangles). */
-enum { OBJ_TARGET, OBJ_TORSO, OBJ_OCCLUDER, OBJ_MARKER, OBJ_LINK0, OBJ_N = OBJ_LINK0 + DR_N_JOINTS };
+enum {
+    OBJ_TARGET,
+    OBJ_TORSO,
+    OBJ_OCCLUDER,
+    OBJ_MARKER,
+    OBJ_LINK0,
+    OBJ_N = OBJ_LINK0 + DR_N_JOINTS
+};
 
 /* First hit along the unit ray among the objects whose bit is set in cand: class, normal. */
 static int trace(double n[3], const sim_render_scene_t *s, const double o[3], const double d[3],

@@ -1,7 +1,8 @@
 /* fuzz_head_frame.c: devreach-head's frame decoders (tools/head/head_frame.h) on arbitrary
  * bytes: one encoded DEVREACH_IMAGE message (lcm-gen's decoder behind the length check), and a
  * raw frame whose header (format, width, height, stride, expected size) comes from the first
- * 18 bytes (tests/tools/head/mkseeds_head.cpp writes the seeds), so every format's size, stride and truncation paths and libjpeg's MJPEG decoder see
+ * 18 bytes (tests/tools/head/mkseeds_head.cpp writes the seeds), so every format's size, stride
+ * and truncation paths and libjpeg's MJPEG decoder see
  * the rest. Properties: the code is one of the documented ones; an OK decode has the declared
  * size (and the expected one when asked); a frame of a format it does not know is never OK. */
 #include "tests/fuzz/fuzz.h"

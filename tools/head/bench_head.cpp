@@ -2,7 +2,8 @@
  *
  *   bench_head [--targets N] [--noise S] [--seed N]
  *
- * 1. Frames per second at 640x480 (one thread's CPU time, OpenCV on one thread): the node's per-frame vision (two HSV segmentations, the
+ * 1. Frames per second at 640x480 (one thread's CPU time, OpenCV on one thread): the node's
+ *    per-frame vision (two HSV segmentations, the
  *    warpPolar retina, two centres of gravity), and the frame decoders (RGB24 and MJPEG LCM
  *    messages), timed on rendered frames; the renderer's own time beside.
  * 2. Fixation error: N training targets (the plant's train_r_mm x train_angle_rad, reachable

@@ -31,7 +31,8 @@ int dr_head_node_init(dr_head_node_t *n, const dr_head_node_cfg_t *cfg, std::str
             *err = std::string("plant: ") + perr;
         return -1;
     }
-    if (cfg->frozen_frames < 2 || !(cfg->stale_s > 0) || !(cfg->hfov_deg > 1 && cfg->hfov_deg < 170)) {
+    if (cfg->frozen_frames < 2 || !(cfg->stale_s > 0) ||
+        !(cfg->hfov_deg > 1 && cfg->hfov_deg < 170)) {
         if (err)
             *err = "node: frozen_frames >= 2, stale_s > 0, hfov_deg in (1, 170)";
         return -1;

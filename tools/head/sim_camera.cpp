@@ -78,7 +78,8 @@ static void on_truth(const lcm_recv_buf_t *rbuf, const char *, void *user)
 {
     cam_t *c = (cam_t *)user;
     devreach_sim_truth_t t;
-    if (!c->follow_truth || devreach_sim_truth_t_decode(rbuf->data, 0, (int)rbuf->data_size, &t) < 0)
+    if (!c->follow_truth ||
+        devreach_sim_truth_t_decode(rbuf->data, 0, (int)rbuf->data_size, &t) < 0)
         return;
     if (std::isfinite(t.q_rad[0]) && std::isfinite(t.q_rad[1])) {
         c->q[0] = t.q_rad[0];
@@ -212,7 +213,8 @@ int main(int argc, char **argv)
     lcm_subscribe(lcm, "DEVREACH_SIM_TRUTH", on_truth, &c);
     using clk = std::chrono::steady_clock;
     auto next = clk::now();
-    auto period = std::chrono::duration_cast<clk::duration>(std::chrono::duration<double>(1.0 / rate));
+    auto period =
+        std::chrono::duration_cast<clk::duration>(std::chrono::duration<double>(1.0 / rate));
     int32_t seq = 0;
     while (frames < 0 || seq < frames) {
         for (;;) {

@@ -65,12 +65,14 @@ int main(int argc, char **argv)
     put(d, "msg_unknown_format", msg(0x34325258, 16, 16, rgb));
     put(d, "raw_rgb24", raw(0, 16, 16, 0, 1, 0, rgb));
     put(d, "raw_bgr24_stride", raw(1, 8, 16, 48, 0, 0, rgb));
-    put(d, "raw_grey", raw(2, 16, 16, 0, 0, 0, std::vector<uint8_t>(rgb.begin(), rgb.begin() + 256)));
+    put(d, "raw_grey",
+        raw(2, 16, 16, 0, 0, 0, std::vector<uint8_t>(rgb.begin(), rgb.begin() + 256)));
     put(d, "raw_yuyv", raw(3, 16, 16, 0, 1, 0, yuyv));
     put(d, "raw_mjpeg", raw(4, 16, 16, 0, 0, 0, jpg));
     put(d, "raw_mjpeg_truncated", raw(4, 16, 16, 0, 0, 0,
                                       std::vector<uint8_t>(jpg.begin(), jpg.begin() + 60)));
     put(d, "raw_rawfmt_yuyv", raw(6, 16, 16, 0, 0, DR_HEAD_FMT_YUYV, yuyv));
-    put(d, "raw_truncated", raw(0, 16, 16, 0, 0, 0, std::vector<uint8_t>(rgb.begin(), rgb.end() - 5)));
+    put(d, "raw_truncated",
+        raw(0, 16, 16, 0, 0, 0, std::vector<uint8_t>(rgb.begin(), rgb.end() - 5)));
     return 0;
 }

@@ -17,7 +17,8 @@ static cv::Mat test_image(int w, int h)
     cv::Mat bgr(h, w, CV_8UC3);
     for (int y = 0; y < h; y++)
         for (int x = 0; x < w; x++)
-            bgr.at<cv::Vec3b>(y, x) = cv::Vec3b((uint8_t)(x * 3), (uint8_t)(y * 5), (uint8_t)(x + y));
+            bgr.at<cv::Vec3b>(y, x) =
+                cv::Vec3b((uint8_t)(x * 3), (uint8_t)(y * 5), (uint8_t)(x + y));
     cv::rectangle(bgr, cv::Rect(w / 4, h / 4, w / 4, h / 4), cv::Scalar(40, 200, 40), cv::FILLED);
     return bgr;
 }

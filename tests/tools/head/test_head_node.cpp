@@ -166,10 +166,7 @@ static void test_refixation(void)
     CHECK(n.watching == 1);
     /* a grey plate 10 mm over the table hides the half y < 150 of the target */
     double hs = 0.5 * h.p.target_mm;
-    h.s.has_occluder = 1;
-    sim_render_scene_t keep;
-    (void)keep;
-    /* the occluder lives in the scene that hs_render rebuilds: patch it in after each build */
+    /* hs_render rebuilds the scene without it: build it here, occluder added, each frame */
     int fixated = 0;
     double t_end = t + 5.0;
     while (t < t_end && !fixated) {

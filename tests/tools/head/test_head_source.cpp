@@ -47,7 +47,8 @@ int main(void)
     CHECK_EQ(f.at<cv::Vec3b>(0, 0)[0], 0);
     /* a video file */
     std::string vid = d + "/v.avi";
-    cv::VideoWriter w(vid, cv::CAP_FFMPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 10, cv::Size(64, 48));
+    cv::VideoWriter w(vid, cv::CAP_FFMPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 10,
+                      cv::Size(64, 48));
     if (w.isOpened()) {
         for (int i = 0; i < 5; i++)
             w.write(cv::Mat(48, 64, CV_8UC3, cv::Scalar(0, 200, 0)));

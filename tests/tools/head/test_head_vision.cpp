@@ -16,14 +16,13 @@ extern "C" {
 #include "tests/testlib.h"
 }
 
-static double ang(double x) { return std::atan(x) / T_DEG; }
-
 /* Angle (deg) between the directions of image points a and b (tan units). */
 static double img_angle_deg(double ax, double ay, double bx, double by)
 {
     double a[3] = {ax, ay, 1}, b[3] = {bx, by, 1};
     double d = a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-    double na = std::sqrt(a[0] * a[0] + a[1] * a[1] + 1), nb = std::sqrt(b[0] * b[0] + b[1] * b[1] + 1);
+    double na = std::sqrt(a[0] * a[0] + a[1] * a[1] + 1);
+    double nb = std::sqrt(b[0] * b[0] + b[1] * b[1] + 1);
     double c = d / (na * nb);
     return std::acos(c > 1 ? 1 : c) / T_DEG;
 }
@@ -148,7 +147,6 @@ static void test_rendered(void)
     wx = ixy[0], wy = ixy[1];
     CHECK(vis > 100);
     CHECK(img_angle_deg(vx, vy, wx, wy) > 1.0);
-    (void)ang;
 }
 
 static void test_calibration(void)
@@ -254,7 +252,8 @@ static void test_hsv_parse(void)
     CHECK(dr_head_hsv_parse(&t, " 170, 10 ,120,255,50,255\n", &err) == 0);
     CHECK(dr_head_hsv_format(t) == "170,10,120,255,50,255");
     const char *bad[] = {"", "1,2,3", "1,2,3,4,5,6,7", "180,10,0,255,0,255", "0,10,0,256,0,255",
-                         "0,10,200,100,0,255", "a,b,c,d,e,f", "0,10,0,255,0,255x", "-1,10,0,255,0,255"};
+                         "0,10,200,100,0,255", "a,b,c,d,e,f", "0,10,0,255,0,255x",
+                         "-1,10,0,255,0,255"};
     for (const char *s : bad) {
         dr_head_hsv_t u = t;
         CHECK(dr_head_hsv_parse(&u, s, &err) == -1);
