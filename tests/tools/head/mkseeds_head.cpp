@@ -35,7 +35,7 @@ static std::vector<uint8_t> msg(int32_t fmt, int w, int h, const std::vector<uin
 static std::vector<uint8_t> raw(uint8_t sel, int w, int h, int stride, int expect, uint32_t fmt,
                                 const std::vector<uint8_t> &px)
 {
-    std::vector<uint8_t> b(18, 0);
+    std::vector<uint8_t> b(18 + px.size(), 0);
     for (int i = 0; i < 4; i++) {
         b[1 + i] = (uint8_t)((uint32_t)w >> (8 * i));
         b[5 + i] = (uint8_t)((uint32_t)h >> (8 * i));
@@ -44,7 +44,8 @@ static std::vector<uint8_t> raw(uint8_t sel, int w, int h, int stride, int expec
     }
     b[0] = sel;
     b[13] = (uint8_t)expect;
-    b.insert(b.end(), px.begin(), px.end());
+    for (size_t i = 0; i < px.size(); i++)
+        b[18 + i] = px[i];
     return b;
 }
 

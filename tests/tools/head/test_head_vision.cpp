@@ -57,7 +57,7 @@ static void check_frame(hscene_t *h, dr_head_retina_t *r, const char *what, int 
     const int cls[2] = {SIM_RENDER_GREEN, SIM_RENDER_RED};
     const cv::Mat *masks[2] = {&mt, &mh};
     for (int k = 0; k < 2; k++) {
-        double tx, ty;
+        double tx = 0, ty = 0;
         int npx = hs_cls_centroid(h, cls[k], &tx, &ty);
         if (npx < 200) /* not in view (or barely): nothing to compare */
             continue;
@@ -66,7 +66,7 @@ static void check_frame(hscene_t *h, dr_head_retina_t *r, const char *what, int 
         int seen = dr_head_retina_blob(r, k, &b);
         double ecc = img_angle_deg(tx, ty, 0, 0);
         double e_ret = img_angle_deg(b.x, b.y, tx, ty);
-        double mx, my;
+        double mx = 0, my = 0;
         dr_head_mask_cog(&mx, &my, *masks[k], h->in.fx, h->in.fy, h->in.cx, h->in.cy);
         double e_mom = img_angle_deg(mx, my, tx, ty);
         double tol = 0.1 + 0.04 * ecc;
@@ -138,7 +138,7 @@ static void test_rendered(void)
     sim_render(h.rgb.data, h.rgb.step, h.cls.data, &h.in, &h.light, &h.s, h.p.head_mm, pan0,
                tilt0, &h.rng);
     cv::cvtColor(h.rgb, h.bgr, cv::COLOR_RGB2BGR);
-    double vx, vy, wx, wy;
+    double vx = 0, vy = 0, wx, wy;
     int vis = hs_cls_centroid(&h, SIM_RENDER_GREEN, &vx, &vy);
     check_frame(&h, &r, "partial occlusion (60 %)", 1);
     /* and the visible part's centre is well away from the whole target's */
