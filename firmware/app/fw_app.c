@@ -102,11 +102,23 @@ static dr_q16_t gear_of(const dr_app_cfg_t *cfg, unsigned j)
     return cfg->gear_q16[j] ? cfg->gear_q16[j] : DR_Q16_ONE;
 }
 
-/* x / gear (joint side of a motor quantity), exact for direct drive. */
-static int32_t from_motor(const dr_app_cfg_t *cfg, unsigned j, int32_t x)
+/* x / gear, exact for direct drive. */
+static int32_t div_gear(const dr_app_cfg_t *cfg, unsigned j, int32_t x)
 {
     dr_q16_t g = gear_of(cfg, j);
     return g == DR_Q16_ONE ? x : dr_q16_div(x, g);
+}
+
+/* Joint angle or speed from the motor's (turns of the motor / gear). */
+static int32_t joint_of_motor(const dr_app_cfg_t *cfg, unsigned j, int32_t motor)
+{
+    return div_gear(cfg, j, motor);
+}
+
+/* Motor torque for a joint torque: tau_motor = tau_joint / gear. */
+static dr_nm_q16_t motor_torque_of_joint(const dr_app_cfg_t *cfg, unsigned j, dr_nm_q16_t tau)
+{
+    return div_gear(cfg, j, tau);
 }
 
 /* joint j with cfg->node[j] == node, or -1. */
@@ -137,7 +149,7 @@ static void on_estimate(dr_app_t *app, unsigned j, const dr_drv_event_t *ev, dr_
     const dr_app_cfg_t *cfg = app->cfg;
     if (app->home_until_us && (int32_t)(now_us - app->home_until_us) < 0)
         return; /* set-abs: an estimate sent before the driver took the new position */
-    int32_t qm = from_motor(cfg, j, ev->pos);
+    int32_t qm = joint_of_motor(cfg, j, ev->pos);
     if (!(app->homed & (1u << j))) {
         /* capture (or set-abs without Set_Absolute_Position): this posture is home_q */
         app->offset[j] = dr_q16_sub(cfg->home_q[j], qm);
@@ -147,7 +159,7 @@ static void on_estimate(dr_app_t *app, unsigned j, const dr_drv_event_t *ev, dr_
                 (int32_t)(((int64_t)app->offset[j] * 1000) / 65536));
     }
     int32_t q = dr_q16_add(qm, app->offset[j]);
-    int32_t qd = from_motor(cfg, j, ev->vel);
+    int32_t qd = joint_of_motor(cfg, j, ev->vel);
     if (q < cfg->q_est_min[j] || q > cfg->q_est_max[j] || qd > cfg->qd_est_max[j] ||
         qd < -cfg->qd_est_max[j]) {
         app->cnt.est_out_of_range++;
@@ -560,7 +572,7 @@ void dr_app_tick(dr_app_t *app, dr_us_t now_us)
         uint8_t st = app->axis[j].state;
         if (out.armed && (st == DR_AXIS_ARMED || st == DR_AXIS_ARMING)) {
             hal_can_frame_t t;
-            dr_nm_q16_t tq = st == DR_AXIS_ARMED ? from_motor(cfg, j, out.torque[j]) : 0;
+            dr_nm_q16_t tq = st == DR_AXIS_ARMED ? motor_torque_of_joint(cfg, j, out.torque[j]) : 0;
             (void)cfg->profile->torque(&t, cfg->node[j], tq);
             send(app, &t);
         }
