@@ -54,19 +54,60 @@ int dr_field_cfg_check(const dr_field_cfg_t *cfg)
     return 0;
 }
 
+/* The per-tick loops below (over DR_N_PRIMS and DR_N_ACTS) fully unrolled: GCC at -O2 keeps
+ * them rolled, which cost the Cortex-M4 control tick ~150 instructions (tools/bench). */
+#if defined(__GNUC__) && !defined(__clang__)
+#define FIELD_UNROLL _Pragma("GCC unroll 8")
+#else
+#define FIELD_UNROLL
+#endif
+
+/* a_i = sum_j I_ji clamp(C_j, 0, 1) (Eqs. 4-5); I_ji != 0 counts as 1. This runs in every
+ * control tick: when every I_ji is 0 or 1 (a checked configuration) as a multiply-add. */
+static inline void field_act(int32_t a[DR_N_ACTS], const dr_field_cfg_t *cfg,
+                             const dr_act_q16_t c[DR_N_PRIMS])
+{
+    uint32_t cc[DR_N_PRIMS];
+    uint8_t big = 0;
+    FIELD_UNROLL for (int j = 0; j < DR_N_PRIMS; j++) {
+        cc[j] = (uint32_t)dr_clamp32(c[j], 0, DR_ACT_Q16_ONE);
+        FIELD_UNROLL for (int i = 0; i < DR_N_ACTS; i++)
+            big = (uint8_t)(big | cfg->conn[j][i]);
+    }
+    FIELD_UNROLL for (int i = 0; i < DR_N_ACTS; i++) {
+        uint32_t s = 0u; /* <= DR_N_PRIMS 2^16 */
+        if (big <= 1u)
+            FIELD_UNROLL for (int j = 0; j < DR_N_PRIMS; j++)
+                s += cc[j] * cfg->conn[j][i];
+        else
+            FIELD_UNROLL for (int j = 0; j < DR_N_PRIMS; j++)
+                s += cfg->conn[j][i] ? cc[j] : 0u;
+        a[i] = (int32_t)s;
+    }
+}
+
 /* a_i = sum_j I_ji clamp(C_j, 0, 1) (Eqs. 4-5). */
 void dr_field_act(dr_act_q16_t a[DR_N_ACTS], const dr_field_cfg_t *cfg,
                   const dr_act_q16_t c[DR_N_PRIMS])
 {
-    int32_t cc[DR_N_PRIMS];
-    for (int j = 0; j < DR_N_PRIMS; j++)
-        cc[j] = dr_clamp32(c[j], 0, DR_ACT_Q16_ONE);
-    for (int i = 0; i < DR_N_ACTS; i++) {
-        int32_t s = 0;
-        for (int j = 0; j < DR_N_PRIMS; j++)
-            s += cfg->conn[j][i] ? cc[j] : 0;
-        a[i] = s;
-    }
+    field_act(a, cfg, c);
+}
+
+/* x - y saturated to 32 bits (= dr_q16_sub), in 32-bit arithmetic: it overflowed iff x and
+ * y differ in sign and the difference's sign is not x's. */
+static inline int32_t field_sub_sat(int32_t x, int32_t y)
+{
+    uint32_t d = (uint32_t)x - (uint32_t)y;
+    if ((int32_t)(((uint32_t)x ^ (uint32_t)y) & ((uint32_t)x ^ d)) < 0)
+        return x < 0 ? INT32_MIN : INT32_MAX;
+    return (int32_t)d;
+}
+
+/* round(p / 2^16), ties away from zero (= p >= 0 ? (p + 2^15) >> 16 : -((-p + 2^15) >> 16)),
+ * |p| < 2^62: for p < 0, -floor((-p + 2^15) / 2^16) = floor((p + 2^15 - 1) / 2^16). */
+static inline int64_t field_round16(int64_t p)
+{
+    return (p + 32768 - (p < 0)) >> 16;
 }
 
 /* T_j = -sum_{i on j} a_i kappa_i (q_j - q0_i) - b_j qd_j (Eqs. 1, 6). */
@@ -74,23 +115,24 @@ void dr_field_torque(dr_nm_q16_t tau[DR_N_JOINTS], const dr_field_cfg_t *cfg,
                      const dr_act_q16_t c[DR_N_PRIMS], const dr_rad_q16_t q[DR_N_JOINTS],
                      const dr_radps_q16_t qd[DR_N_JOINTS])
 {
-    dr_act_q16_t a[DR_N_ACTS];
+    int32_t a[DR_N_ACTS];
     int64_t acc[DR_N_JOINTS];
-    for (int j = 0; j < DR_N_JOINTS; j++)
+    FIELD_UNROLL for (int j = 0; j < DR_N_JOINTS; j++)
         acc[j] = 0;
-    dr_field_act(a, cfg, c);
-    for (int i = 0; i < DR_N_ACTS; i++) {
+    field_act(a, cfg, c);
+    FIELD_UNROLL for (int i = 0; i < DR_N_ACTS; i++) {
         int j = cfg->act_joint[i] < DR_N_JOINTS ? cfg->act_joint[i] : 0;
-        int32_t k = cfg->kappa[i] > 0 ? cfg->kappa[i] : 0;
-        /* a <= 4 (2^18), kappa <= 2^31: a kappa in Q16 saturated to 32 bits */
-        int32_t ak = dr_sat32(((int64_t)a[i] * k + 32768) >> 16); /* Q16 N m/rad */
-        int32_t dq = dr_q16_sub(q[j], cfg->q0[i]);                 /* Q16 rad */
-        int64_t p = (int64_t)ak * dq;                              /* Q32 N m, 32x32 */
-        acc[j] -= p >= 0 ? (p + 32768) >> 16 : -((-p + 32768) >> 16);
+        uint32_t k = cfg->kappa[i] > 0 ? (uint32_t)cfg->kappa[i] : 0u;
+        /* a <= 4 (2^18), kappa <= 2^31: a kappa in Q16 saturated to 32 bits (>= 0) */
+        uint64_t ak64 = (uint64_t)(uint32_t)a[i] * k + 32768u; /* < 2^50 */
+        uint32_t hi = (uint32_t)(ak64 >> 32), lo = (uint32_t)ak64;
+        int32_t ak = hi >= 0x8000u ? INT32_MAX : (int32_t)((hi << 16) | (lo >> 16));
+        int32_t dq = field_sub_sat(q[j], cfg->q0[i]); /* Q16 rad */
+        acc[j] -= field_round16((int64_t)ak * dq);    /* Q32 N m (32x32) to Q16 */
     }
-    for (int j = 0; j < DR_N_JOINTS; j++) {
-        if (qd)
-            acc[j] -= (int64_t)dr_q16_mul(cfg->damping[j], qd[j]);
+    FIELD_UNROLL for (int j = 0; j < DR_N_JOINTS; j++) {
+        if (qd) /* dr_q16_mul(b_j, qd_j): rounded, saturated */
+            acc[j] -= dr_sat32(field_round16((int64_t)cfg->damping[j] * qd[j]));
         tau[j] = dr_sat32(acc[j]);
     }
 }

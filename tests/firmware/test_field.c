@@ -59,6 +59,54 @@ static double urand(void)
     return (g_rng >> 8) / 16777216.0;
 }
 
+/* The integer field as first written (64-bit, branchy): the fast dr_field_torque must give
+ * these torques bit for bit, for any input and any configuration, checked or not. */
+static void int_torque(int32_t tau[2], const dr_field_cfg_t *cfg, const int32_t c[4],
+                       const int32_t q[2], const int32_t *qd)
+{
+    int32_t cc[4], a[4];
+    int64_t acc[2] = {0, 0};
+    for (int j = 0; j < 4; j++)
+        cc[j] = dr_clamp32(c[j], 0, DR_ACT_Q16_ONE);
+    for (int i = 0; i < 4; i++) {
+        int32_t s = 0;
+        for (int j = 0; j < 4; j++)
+            s += cfg->conn[j][i] ? cc[j] : 0;
+        a[i] = s;
+    }
+    for (int i = 0; i < 4; i++) {
+        int j = cfg->act_joint[i] < 2 ? cfg->act_joint[i] : 0;
+        int32_t k = cfg->kappa[i] > 0 ? cfg->kappa[i] : 0;
+        int32_t ak = dr_sat32(((int64_t)a[i] * k + 32768) >> 16);
+        int32_t dq = dr_q16_sub(q[j], cfg->q0[i]);
+        int64_t p = (int64_t)ak * dq;
+        acc[j] -= p >= 0 ? (p + 32768) >> 16 : -((-p + 32768) >> 16);
+    }
+    for (int j = 0; j < 2; j++) {
+        if (qd)
+            acc[j] -= (int64_t)dr_q16_mul(cfg->damping[j], qd[j]);
+        tau[j] = dr_sat32(acc[j]);
+    }
+}
+
+/* A 32-bit word with its magnitude spread over every scale (and the extremes). */
+static int32_t any32(void)
+{
+    static const int32_t edge[] = {0, 1, -1, 32767, 32768, -32768, 65536, -65536,
+                                   INT32_MAX, INT32_MIN, INT32_MAX - 1, INT32_MIN + 1};
+    g_rng ^= g_rng << 13;
+    g_rng ^= g_rng >> 17;
+    g_rng ^= g_rng << 5;
+    uint32_t r = g_rng;
+    if ((r & 15u) == 0u)
+        return edge[(r >> 4) % (sizeof edge / sizeof edge[0])];
+    int sh = (int)((r >> 4) & 31u);
+    g_rng ^= g_rng << 13;
+    g_rng ^= g_rng >> 17;
+    g_rng ^= g_rng << 5;
+    return (int32_t)(g_rng >> sh) * ((r & 1u) ? -1 : 1);
+}
+
 int main(void)
 {
     dr_field_cfg_t cfg;
@@ -228,6 +276,42 @@ int main(void)
         b.damping[1] = -1;
         CHECK_EQ(dr_field_cfg_check(&b), DR_ECFG_FIELD_DAMPING);
         CHECK_EQ(dr_field_cfg_check(0), DR_ECFG_NULL);
+    }
+    /* the fast field = the integer field as first written, bit for bit (random and extreme
+     * activations, angles, speeds, stiffnesses, connections and joints) */
+    {
+        long differ = 0, n = 0;
+        for (int it = 0; it < 200000; it++) {
+            dr_field_cfg_t f = cfg;
+            if (it % 4 == 1) {
+                for (int i = 0; i < 4; i++) {
+                    f.kappa[i] = any32();
+                    f.q0[i] = any32();
+                }
+                f.damping[0] = any32();
+                f.damping[1] = any32();
+            }
+            if (it % 8 == 3)
+                for (int i = 0; i < 4; i++) {
+                    f.act_joint[i] = (uint8_t)(any32() & 3);
+                    for (int j = 0; j < 4; j++)
+                        f.conn[j][i] = (uint8_t)(any32() % 3);
+                }
+            int32_t c[4], q[2], qd[2], t_fast[2], t_ref[2];
+            for (int m = 0; m < 4; m++)
+                c[m] = (it & 1) ? any32() : (int32_t)(any32() & 0x1FFFF);
+            for (int j = 0; j < 2; j++) {
+                q[j] = any32();
+                qd[j] = any32();
+            }
+            const int32_t *qdp = (it % 5 == 0) ? 0 : qd;
+            int_torque(t_ref, &f, c, q, qdp);
+            dr_field_torque(t_fast, &f, c, q, qdp);
+            differ += t_fast[0] != t_ref[0] || t_fast[1] != t_ref[1];
+            n++;
+        }
+        printf("field: fast vs first integer form: %ld of %ld differ\n", differ, n);
+        CHECK_EQ(differ, 0);
     }
     return dr_test_end();
 }
