@@ -61,6 +61,7 @@ int dr_core_init(dr_core_t *st, const dr_core_cfg_t *cfg)
     st->cnt.safe_entries = st->cnt.map_updates = 0;
     st->faults = 0;
     st->leave_safe = 0;
+    st->fix_acted = 0;
     st->now_us = 0;
     for (int j = 0; j < DR_N_JOINTS; j++) {
         st->q[j] = 0;
@@ -79,6 +80,8 @@ int dr_core_on_fixation(dr_core_t *st, const dr_core_cfg_t *cfg, const hal_fixat
     int rc = dr_learn_on_fixation(&st->learn, &st->ramp, &st->map, &st->prng, &cfg->learn,
                                   &cfg->map, fix);
     st->cnt.map_updates += st->learn.train_trials - before;
+    if (rc == 1)
+        st->fix_acted = 1;
     return rc;
 }
 
@@ -125,7 +128,11 @@ void dr_core_step(dr_core_out_t *out, const dr_core_cfg_t *cfg, dr_core_t *st,
             dr_learn_leave_safe(&st->learn, &cfg->learn, &st->ramp);
         }
     }
-    dr_map_service(&st->map, &cfg->map, DR_MAP_SWEEP_PER_TICK);
+    /* the nearest-index sweep pauses in a tick whose fixation was acted on (a read-out or an
+     * update already ran in it): reads do not depend on how far it got (map.h) */
+    if (!st->fix_acted)
+        dr_map_service(&st->map, &cfg->map, DR_MAP_SWEEP_PER_TICK);
+    st->fix_acted = 0;
     if (dr_safety_feedback(&st->safety, &cfg->safety, in->joints_fresh, in->now_us))
         core_fault(st, DR_FAULT_FEEDBACK_WATCHDOG);
     if (in->app_faults)

@@ -71,6 +71,7 @@ typedef struct {
     dr_core_counters_t cnt;
     uint16_t faults;          /* DR_FAULT_* latched */
     uint8_t leave_safe;       /* dr_core_clear_faults was called: rearm at the next tick */
+    uint8_t fix_acted;        /* a fixation was acted on since the last tick (core.c) */
     dr_us_t now_us;           /* time of the last tick */
     dr_rad_q16_t q[DR_N_JOINTS];    /* latest joint estimate (rad) */
     dr_radps_q16_t qd[DR_N_JOINTS]; /* (rad/s) */
