@@ -129,8 +129,9 @@ void dr_core_step(dr_core_out_t *out, const dr_core_cfg_t *cfg, dr_core_t *st,
         }
     }
     /* the nearest-index sweep pauses in a tick whose fixation was acted on (a read-out or an
-     * update already ran in it): reads do not depend on how far it got (map.h) */
-    if (!st->fix_acted)
+     * update already ran in it) and while a map job runs (one of its steps runs in every
+     * tick): reads do not depend on how far it got (map.h) */
+    if (!st->fix_acted && st->learn.job_kind == DR_LEARN_JOB_NONE)
         dr_map_service(&st->map, &cfg->map, DR_MAP_SWEEP_PER_TICK);
     st->fix_acted = 0;
     if (dr_safety_feedback(&st->safety, &cfg->safety, in->joints_fresh, in->now_us))

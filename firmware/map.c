@@ -20,6 +20,13 @@ DR_STATIC_ASSERT(sizeof k_ll_kernel / sizeof k_ll_kernel[0] == 9,
 /* The grid is over the head's two axes (pan, tilt): u, v and the cells' gaze pairs. */
 DR_STATIC_ASSERT(DR_N_HEAD_AXES == 2, "map.c: the grid and its read-outs are 2-D (pan, tilt)");
 
+/* Per-tick loops over DR_N_PRIMS fully unrolled: GCC at -O2 keeps them rolled (tools/bench). */
+#if defined(__GNUC__) && !defined(__clang__)
+#define MAP_UNROLL _Pragma("GCC unroll 8")
+#else
+#define MAP_UNROLL
+#endif
+
 /* 32x32, pan [-1.2, 1.2], tilt [-1.4, -0.3] rad, nearest, no floor, no spreading. */
 void dr_map_cfg_default(dr_map_cfg_t *cfg)
 {
@@ -339,10 +346,10 @@ static int map_read_bilinear(dr_act_q16_t c[DR_N_PRIMS], const dr_map_t *map,
     int32_t i0 = fu >= 0 ? fu / Q14 : -1, j0 = fv >= 0 ? fv / Q14 : -1;
     uint32_t tu = (uint32_t)(fu - i0 * Q14), tv = (uint32_t)(fv - j0 * Q14); /* [0, 2^14) */
     uint32_t sw = 0, swc[DR_N_PRIMS];
-    for (int m = 0; m < DR_N_PRIMS; m++)
+    MAP_UNROLL for (int m = 0; m < DR_N_PRIMS; m++)
         swc[m] = 0;
-    for (int dj = 0; dj < MAP_BILINEAR_SIDE; dj++) {
-        for (int di = 0; di < MAP_BILINEAR_SIDE; di++) {
+    MAP_UNROLL for (int dj = 0; dj < MAP_BILINEAR_SIDE; dj++) {
+        MAP_UNROLL for (int di = 0; di < MAP_BILINEAR_SIDE; di++) {
             int i = dr_clamp32(i0 + di, 0, cfg->n_pan - 1);
             int j = dr_clamp32(j0 + dj, 0, cfg->n_tilt - 1);
             const dr_map_cell_t *cell = &map->cell[j * cfg->n_pan + i];
@@ -351,13 +358,13 @@ static int map_read_bilinear(dr_act_q16_t c[DR_N_PRIMS], const dr_map_t *map,
             /* Q14 weight (sum of the four <= 2^14 + 2), so sum w c < 2^31 */
             uint32_t w = ((di ? tu : Q14 - tu) * (dj ? tv : Q14 - tv) + (1u << 13)) >> 14;
             sw += w;
-            for (int m = 0; m < DR_N_PRIMS; m++)
+            MAP_UNROLL for (int m = 0; m < DR_N_PRIMS; m++)
                 swc[m] += w * cell->c[m];
         }
     }
     if (sw == 0)
         return map_read_nearest(c, map, cfg, idx);
-    for (int m = 0; m < DR_N_PRIMS; m++)
+    MAP_UNROLL for (int m = 0; m < DR_N_PRIMS; m++)
         c[m] = (dr_act_q16_t)((swc[m] + sw / 2u) / sw);
     return idx;
 }

@@ -19,10 +19,10 @@
  * spread_*). The nearest-visited index of every cell is kept up to date when a cell is first
  * visited, so the nearest read-out is O(1): the first visited cell is written into every cell
  * at once; each later one is swept into the table over the next ticks (dr_map_service, 4 cells
- * per control tick from dr_core_step, which skips the ticks whose fixation ran a read-out or an
- * update), and dr_map_nearest compares the cells not swept yet with
- * it, so reads are exact at any time and no control tick does O(cells) work (a second new cell
- * within one sweep finishes the first sweep at once).
+ * per control tick from dr_core_step, which skips the ticks whose fixation ran a read-out or
+ * an update and those of a multi-tick map job), and dr_map_nearest compares the cells not
+ * swept yet with it, so reads are exact at any time and no control tick does O(cells) work
+ * (a second new cell within one sweep finishes the first sweep at once).
  *
  * Every read-out is a job (dr_map_job_start / dr_map_job_step), the one implementation: the
  * O(1) read-outs (nearest, bilinear) finish in one step; the local-linear one (~8,000
@@ -91,7 +91,7 @@ typedef struct {
 } dr_map_t;
 
 /* Cells of the nearest-index sweep dr_core_step advances per control tick (none in a tick
- * whose fixation was acted on). */
+ * whose fixation was acted on, none while a map job runs). */
 #define DR_MAP_SWEEP_PER_TICK 4u
 
 /* Window cells a local-linear read-out job accumulates per dr_map_job_step call (each ~250

@@ -33,9 +33,18 @@ int32_t dr_prng_range(dr_prng_t *p, int32_t lo, int32_t hi)
     return (int32_t)((int64_t)lo + (int64_t)r);
 }
 
-/* n_j ~ U[-amp, amp] (Eq. 15). */
+/* n_j ~ U[-amp, amp] (Eq. 15): dr_prng_range(p, -amp, amp) each, the span 2 amp + 1 < 2^32
+ * computed once and the sum in 32 bits (-amp + r <= amp). */
 void dr_prng_noise(dr_act_q16_t n[DR_N_PRIMS], dr_prng_t *p, dr_act_q16_t amp)
 {
-    for (int j = 0; j < DR_N_PRIMS; j++)
-        n[j] = amp > 0 ? dr_prng_range(p, -amp, amp) : 0;
+    if (amp <= 0) {
+        for (int j = 0; j < DR_N_PRIMS; j++)
+            n[j] = 0;
+        return;
+    }
+    uint32_t span = 2u * (uint32_t)amp + 1u;
+    for (int j = 0; j < DR_N_PRIMS; j++) {
+        uint32_t r = (uint32_t)(((uint64_t)dr_prng_u32(p) * span) >> 32);
+        n[j] = (dr_act_q16_t)((int64_t)r - amp);
+    }
 }

@@ -68,5 +68,24 @@ int main(void)
     dr_act_q16_t z[DR_N_PRIMS] = {1, 1, 1, 1};
     dr_prng_noise(z, &a, 0);
     CHECK(z[0] == 0 && z[1] == 0 && z[2] == 0 && z[3] == 0);
+    /* the noise is dr_prng_range(-amp, amp) per primitive, draw for draw (any amp > 0) */
+    {
+        const dr_act_q16_t amps[] = {1, 2, 3, DR_Q16_RATIO(1, 10), DR_Q16_ONE, 123456789,
+                                     INT32_MAX - 1, INT32_MAX};
+        int as_range = 1;
+        for (unsigned k = 0; k < sizeof amps / sizeof amps[0]; k++) {
+            dr_prng_t x, y;
+            dr_prng_seed(&x, 7u + k);
+            y = x;
+            for (int i = 0; i < 2000; i++) {
+                dr_act_q16_t n[DR_N_PRIMS];
+                dr_prng_noise(n, &x, amps[k]);
+                for (int m = 0; m < DR_N_PRIMS; m++)
+                    as_range &= n[m] == dr_prng_range(&y, -amps[k], amps[k]);
+            }
+            as_range &= x.state == y.state;
+        }
+        CHECK(as_range);
+    }
     return dr_test_end();
 }
