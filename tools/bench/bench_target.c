@@ -5,24 +5,25 @@
  *    (deterministic: one instruction = 1 ns of virtual time) and prints what it reports:
  *    instructions per control tick (mean, worst case with the map read-out and update included)
  *    for each read-out, and the read-outs alone.
- * 2. Runs arm-none-eabi-size on the board image devreach-stm32f407.elf: flash = text + data,
- *    RAM = data + bss (the stack reserve is in bss).
- * 3. Prints PASS/FAIL against the budgets: worst tick <= 2000 instructions, flash <= 48 KB,
- *    RAM <= 24 KB. The tick budget is judged on the firmware's default configuration
- *    (dr_core_cfg_default as it is, today the paper's nearest-cell read-out); every read-out
- *    gets its own line too, marked "over budget" when it is. Exit status 0 when every budget passes, 1
- *    otherwise, 2 on a usage error.
+ * 2. Runs arm-none-eabi-size on the board image devreach-stm32f407.elf: flash = text + data;
+ *    and arm-none-eabi-nm for its stack reserve (_stack_size, in bss). RAM = data + bss minus
+ *    the reserve plus the stack's high-water mark measured by the benchmark image (issue 17).
+ * 3. Prints PASS/FAIL against the budgets of issue 17: worst tick <= 1500 instructions for the
+ *    firmware's default configuration (dr_core_cfg_default as it is, today the paper's
+ *    nearest-cell read-out) and for every read-out, each on its own line; flash <= 48 KB;
+ *    RAM <= 22 KB. Exit status 0 when every budget passes, 1 otherwise, 2 on a usage error.
  * Also prints, as information, the whole application tick (dr_app_poll + dr_app_tick, CAN
  * decoding and encoding included) measured by the dr-qemu-app.elf target test image.
- * Usage: bench_target [--qemu PATH] [--image ELF] [--board ELF] [--size PATH] [--app-image ELF] */
+ * Usage: bench_target [--qemu PATH] [--image ELF] [--board ELF] [--size PATH] [--nm PATH]
+ *                     [--app-image ELF] */
 #define _POSIX_C_SOURCE 200809L
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-#define BUDGET_TICK_INSNS 2000UL
+#define BUDGET_TICK_INSNS 1500UL
 #define BUDGET_FLASH 49152UL
-#define BUDGET_RAM 24576UL
+#define BUDGET_RAM 22528UL
 
 static unsigned long field(const char *line, const char *key)
 {
@@ -37,6 +38,8 @@ int main(int argc, char **argv)
     const char *qemu = DR_QEMU_DEFAULT, *image = DR_BENCH_ELF_DEFAULT;
     const char *board = DR_BOARD_ELF_DEFAULT, *size = DR_SIZE_DEFAULT;
     const char *app_image = DR_APP_ELF_DEFAULT;
+    char nm_default[4096] = "";
+    const char *nm = NULL;
     for (int i = 1; i < argc; i++) {
         if (i + 1 < argc && !strcmp(argv[i], "--qemu"))
             qemu = argv[++i];
@@ -46,14 +49,22 @@ int main(int argc, char **argv)
             board = argv[++i];
         else if (i + 1 < argc && !strcmp(argv[i], "--size"))
             size = argv[++i];
+        else if (i + 1 < argc && !strcmp(argv[i], "--nm"))
+            nm = argv[++i];
         else if (i + 1 < argc && !strcmp(argv[i], "--app-image"))
             app_image = argv[++i];
         else {
             fprintf(stderr, "usage: %s [--qemu PATH] [--image ELF] [--board ELF] [--size PATH] "
-                    "[--app-image ELF]\n",
+                    "[--nm PATH] [--app-image ELF]\n",
                     argv[0]);
             return 2;
         }
+    }
+    if (!nm) { /* arm-none-eabi-nm beside arm-none-eabi-size */
+        size_t n = strlen(size);
+        if (n >= 4 && n < sizeof nm_default && !strcmp(size + n - 4, "size"))
+            snprintf(nm_default, sizeof nm_default, "%.*snm", (int)(n - 4), size);
+        nm = nm_default;
     }
     int ok = 1;
     char cmd[8192], line[1024];
@@ -67,7 +78,7 @@ int main(int argc, char **argv)
     fflush(stdout);
     FILE *p = popen(cmd, "r");
     unsigned long worst = 0, later = 0, n_tick_lines = 0, stack_used = 0;
-    int done = 0, have_default = 0;
+    int done = 0, have_default = 0, readouts_ok = 1;
     char others[2048] = "";
     if (p) {
         while (fgets(line, sizeof line, p)) {
@@ -86,8 +97,11 @@ int main(int argc, char **argv)
                 } else {
                     size_t n = strlen(others);
                     snprintf(others + n, sizeof others - n,
-                             "info  control tick, worst case, readout %s: %lu instructions%s\n",
-                             name, w, w <= BUDGET_TICK_INSNS ? "" : " (over budget)");
+                             "%s  control tick, worst case, readout %s: %lu instructions, "
+                             "budget %lu\n",
+                             w <= BUDGET_TICK_INSNS ? "PASS" : "FAIL", name, w,
+                             BUDGET_TICK_INSNS);
+                    readouts_ok &= w <= BUDGET_TICK_INSNS;
                 }
             }
             if (!strncmp(line, "stack ", 6))
@@ -111,10 +125,9 @@ int main(int argc, char **argv)
                "instructions%s\n",
                later, later <= BUDGET_TICK_INSNS ? "" : " (over budget)");
         fputs(others, stdout);
-        printf("info  stack used by the benchmark (every read-out; the board reserves 4096 B): "
-               "%lu bytes\n",
+        printf("info  stack high-water mark of the benchmark image (every read-out): %lu bytes\n",
                stack_used);
-        ok &= pass;
+        ok &= pass & readouts_ok;
     }
 
     /* 1b. the whole application tick (dr_app_poll + dr_app_tick: CAN decode/encode included),
@@ -156,18 +169,50 @@ int main(int argc, char **argv)
         if (pclose(p) != 0)
             got = 0;
     }
+    /* the board's stack reserve (a linker symbol: "00001000 A _stack_size") */
+    unsigned long reserve = 0;
+    int got_reserve = 0;
+    if (nm && *nm) {
+        snprintf(cmd, sizeof cmd, "'%s' '%s'", nm, board);
+        p = popen(cmd, "r");
+        if (p) {
+            while (fgets(line, sizeof line, p)) {
+                char kind, name[128];
+                unsigned long v;
+                if (sscanf(line, "%lx %c %127s", &v, &kind, name) == 3 &&
+                    !strcmp(name, "_stack_size")) {
+                    reserve = v;
+                    got_reserve = 1;
+                }
+            }
+            if (pclose(p) != 0)
+                got_reserve = 0;
+        }
+    }
     if (!got) {
         printf("FAIL  no size report for the board image (%s)\n", board);
         ok = 0;
     } else {
-        unsigned long flash = text + data, ram = data + bss;
-        int pf = flash <= BUDGET_FLASH, pr = ram <= BUDGET_RAM;
+        unsigned long flash = text + data, ram_board = data + bss;
+        int pf = flash <= BUDGET_FLASH;
         printf("%s  flash (text + data): %lu bytes = %.1f KB, budget 48 KB\n", pf ? "PASS" : "FAIL",
                flash, (double)flash / 1024.0);
-        printf("%s  RAM (data + bss, stack included): %lu bytes = %.1f KB, budget 24 KB "
-               "(32x32 map)\n",
-               pr ? "PASS" : "FAIL", ram, (double)ram / 1024.0);
-        ok &= pf & pr;
+        ok &= pf;
+        if (!got_reserve || reserve > ram_board || !stack_used) {
+            printf("FAIL  RAM: no stack reserve (_stack_size via %s) or no high-water mark\n",
+                   nm ? nm : "?");
+            ok = 0;
+        } else {
+            unsigned long ram = ram_board - reserve + stack_used;
+            int pr = ram <= BUDGET_RAM;
+            printf("%s  RAM (data + bss without the %lu B stack reserve, plus the stack's %lu B "
+                   "high-water mark): %lu bytes = %.1f KB, budget 22 KB (32x32 map)\n",
+                   pr ? "PASS" : "FAIL", reserve, stack_used, ram, (double)ram / 1024.0);
+            printf("info  RAM the board image allocates (data + bss, the whole %lu B stack "
+                   "reserve included): %lu bytes = %.1f KB\n",
+                   reserve, ram_board, (double)ram_board / 1024.0);
+            ok &= pr;
+        }
     }
     printf("%s\n", ok ? "bench_target: all budgets PASS" : "bench_target: some budget FAILS");
     return ok ? 0 : 1;

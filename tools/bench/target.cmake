@@ -3,8 +3,9 @@
 #     image that times the core's control tick (dr_cm_image of hal/cortexm/image.cmake);
 #   host build (included by tools/bench/CMakeLists.txt): bench_target, which runs that image
 #     under qemu -icount shift=0, reads the board image's size report, and prints the figures
-#     with PASS/FAIL against the budgets (2,000 instructions per tick worst case, flash 48 KB,
-#     RAM 24 KB with a 32x32 map). Run: build/<preset>/tools/bench/bench_target
+#     with PASS/FAIL against the budgets of issue 17 (1,500 instructions per tick worst case for
+#     every read-out, flash 48 KB, RAM 22 KB with a 32x32 map counting the stack's high-water
+#     mark). Run: build/<preset>/tools/bench/bench_target
 if(DR_TARGET_CORTEXM)
   include(${PROJECT_SOURCE_DIR}/hal/cortexm/image.cmake)
   if(TARGET dr_core)
