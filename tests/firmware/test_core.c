@@ -105,6 +105,31 @@ static void reset(void)
     g_gaze = g_trials = g_cells = 0;
 }
 
+/* The nearest-index sweep (map.h) pauses in a tick whose fixation was acted on and while a
+ * map job runs, advances otherwise, and ends in the table a full rebuild gives. */
+static void test_sweep_pause(void)
+{
+    reset();
+    CHECK(g_core.map.sweep_cell != DR_MAP_NONE); /* the reflex cells left one pending */
+    tick();
+    uint16_t pos = g_core.map.sweep_pos;
+    CHECK_EQ(pos, DR_MAP_SWEEP_PER_TICK);
+    CHECK_EQ(fix(HAL_FIX_TARGET, g_cfg.learn.reflex_pan[0], g_cfg.learn.reflex_tilt[0]), 1);
+    tick();
+    CHECK_EQ(g_core.map.sweep_pos, pos); /* the read-out's tick: no sweep step */
+    tick();
+    CHECK_EQ(g_core.map.sweep_pos, pos + DR_MAP_SWEEP_PER_TICK);
+    for (int i = 0; i < 2000 && g_core.map.sweep_cell != DR_MAP_NONE; i++)
+        tick();
+    CHECK(g_core.map.sweep_cell == DR_MAP_NONE);
+    memcpy(&g_core2, &g_core, sizeof g_core);
+    dr_map_rebuild_nearest(&g_core2.map, &g_cfg.map);
+    int same = 1;
+    for (uint32_t k = 0; k < (uint32_t)g_cfg.map.n_pan * g_cfg.map.n_tilt; k++)
+        same &= g_core.map.cell[k].nearest == g_core2.map.cell[k].nearest;
+    CHECK(same);
+}
+
 static void test_trial(void)
 {
     reset();
@@ -490,6 +515,7 @@ static void test_cfg(void)
 int main(void)
 {
     test_trial();
+    test_sweep_pause();
     test_watchdog();
     test_faults();
     test_modes();
