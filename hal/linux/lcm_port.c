@@ -1,7 +1,9 @@
 /* lcm_port.c: LCM fixation input and telemetry output (see lcm_port.h). */
 #include "hal/linux/lcm_port.h"
 
+#include <errno.h>
 #include <math.h>
+#include <poll.h>
 #include <string.h>
 
 #include "hal/linux/clock_posix.h"
@@ -122,45 +124,167 @@ void hal_lcm_cell_to_msg(devreach_map_cell_t *m, const hal_map_cell_t *c, int64_
         m->c[i] = q16_to_d(c->c[i]);
 }
 
-static void on_fixation(const lcm_recv_buf_t *rbuf, const char *channel,
-                        const devreach_fixation_t *msg, void *user)
+void hal_lcm_cfg_default(hal_lcm_cfg_t *cfg)
 {
-    (void)rbuf;
+    cfg->max_age_us = 0;
+    cfg->max_seq_rate = 10000u;
+    cfg->seq_slack = 1000u;
+    cfg->log_interval_us = 1000000u;
+}
+
+void hal_lcm_set_cfg(hal_lcm_t *p, const hal_lcm_cfg_t *cfg)
+{
+    p->cfg = *cfg;
+}
+
+void hal_lcm_set_log(hal_lcm_t *p, hal_log_t *log)
+{
+    p->log = log;
+}
+
+uint32_t hal_lcm_rejected_total(const hal_lcm_t *p)
+{
+    return p->rej_decode + p->rej_nonfinite + p->rej_kind + p->rej_range + p->rej_stale +
+           p->rej_seq + p->rej_overflow;
+}
+
+static const char *const g_rej_msg[HAL_LCM_N_REJ] = {
+    "lcm: fixations rejected (decode)",    "lcm: fixations rejected (non-finite)",
+    "lcm: fixations rejected (kind)",      "lcm: fixations rejected (range)",
+    "lcm: fixations rejected (stale)",     "lcm: fixations rejected (seq jump)",
+    "lcm: fixations rejected (overflow)",  "lcm: pump errors",
+};
+
+/* Count one rejection of reason r: its counter, the next poll's *rejected, the log's limiter. */
+static void reject(hal_lcm_t *p, hal_lcm_rej_t r, int64_t now_us)
+{
+    uint32_t *const cnt[HAL_LCM_N_REJ] = {&p->rej_decode, &p->rej_nonfinite, &p->rej_kind,
+                                          &p->rej_range,  &p->rej_stale,     &p->rej_seq,
+                                          &p->rej_overflow, &p->pump_errors};
+    (*cnt[r])++;
+    if (r != HAL_LCM_REJ_PUMP)
+        p->rejected_unreported++;
+    (void)hal_log_rl_event(&p->rl[r], p->log, HAL_LOG_WARN, g_rej_msg[r], now_us,
+                           (int64_t)p->cfg.log_interval_us);
+}
+
+/* Age: |now - utime| <= max_age (utime on CLOCK_MONOTONIC); off when max_age is 0. */
+static int too_old(const hal_lcm_t *p, int64_t utime, int64_t now_us)
+{
+    if (p->cfg.max_age_us == 0u)
+        return 0;
+    int64_t age = now_us - utime;
+    return age > (int64_t)p->cfg.max_age_us || age < -(int64_t)p->cfg.max_age_us;
+}
+
+/* Seq jump: seq - last > slack + rate * (now - last_rx) / 1 s (wrapping 32-bit difference);
+ * behind or equal is passed (the core's order check refuses it). */
+static int seq_jumps(const hal_lcm_t *p, uint32_t seq, int64_t now_us)
+{
+    if (!p->have_last || p->cfg.max_seq_rate == 0u)
+        return 0;
+    int32_t ahead = (int32_t)(seq - p->last_seq);
+    if (ahead <= 0)
+        return 0;
+    int64_t dt = now_us - p->last_rx_us;
+    if (dt < 0)
+        dt = 0;
+    int64_t allowed = (int64_t)p->cfg.seq_slack + dt / 1000 * (int64_t)p->cfg.max_seq_rate / 1000;
+    return (int64_t)ahead > allowed;
+}
+
+/* One raw DEVREACH_FIXATION message: decode (no print), convert, check, queue. */
+static void on_fixation_raw(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
+{
     (void)channel;
     hal_lcm_t *p = user;
-    hal_fixation_t f;
+    int64_t now = hal_clock_posix_now_us64();
     p->received++;
-    int rc = hal_lcm_fixation_from_msg(&f, msg);
+    devreach_fixation_t m;
+    memset(&m, 0, sizeof m);
+    int size = rbuf->data_size > (uint32_t)INT32_MAX ? -1 : (int)rbuf->data_size;
+    int n = size < 0 ? -1 : devreach_fixation_t_decode(rbuf->data, 0, size, &m);
+    if (n < 0 || n != size) { /* wrong fingerprint, short, or bytes left over */
+        if (n >= 0)
+            devreach_fixation_t_decode_cleanup(&m);
+        reject(p, HAL_LCM_REJ_DECODE, now);
+        return;
+    }
+    hal_fixation_t f;
+    int rc = hal_lcm_fixation_from_msg(&f, &m);
+    devreach_fixation_t_decode_cleanup(&m);
     if (rc != HAL_LCM_OK) {
-        if (rc == HAL_LCM_ENONFINITE)
-            p->rej_nonfinite++;
-        else if (rc == HAL_LCM_EKIND)
-            p->rej_kind++;
-        else
-            p->rej_range++;
-        p->rejected_unreported++;
+        reject(p, rc == HAL_LCM_ENONFINITE ? HAL_LCM_REJ_NONFINITE
+                  : rc == HAL_LCM_EKIND    ? HAL_LCM_REJ_KIND
+                                           : HAL_LCM_REJ_RANGE,
+               now);
+        return;
+    }
+    if (too_old(p, m.utime, now)) {
+        reject(p, HAL_LCM_REJ_STALE, now);
+        return;
+    }
+    if (seq_jumps(p, f.seq, now)) {
+        reject(p, HAL_LCM_REJ_SEQ, now);
         return;
     }
     if (p->count >= HAL_LCM_FIXQ_LEN) {
-        p->rej_overflow++;
-        p->rejected_unreported++;
+        reject(p, HAL_LCM_REJ_OVERFLOW, now);
         return;
+    }
+    if (!p->have_last || (int32_t)(f.seq - p->last_seq) > 0) {
+        p->have_last = 1;
+        p->last_seq = f.seq;
+        p->last_rx_us = now;
     }
     p->q[(p->head + p->count) % HAL_LCM_FIXQ_LEN] = f;
     p->count++;
 }
 
+/* A failed wait or lcm_handle: counted and logged (rate-limited); HAL_EIO unless some message
+ * was already handled in this pump. */
+static int pump_failed(hal_lcm_t *p, int n)
+{
+    reject(p, HAL_LCM_REJ_PUMP, hal_clock_posix_now_us64());
+    return n > 0 ? n : HAL_EIO;
+}
+
 int hal_lcm_pump(hal_lcm_t *p, int timeout_ms)
 {
-    int n = 0;
+    if (!p->lcm)
+        return HAL_EIO;
+    int fd = lcm_get_fileno(p->lcm);
+    if (fd < 0)
+        return pump_failed(p, 0);
+    if (timeout_ms < 0)
+        timeout_ms = 0;
+    const int64_t deadline = hal_clock_posix_now_us64() + (int64_t)timeout_ms * 1000;
+    int n = 0, interrupted = 0;
     for (;;) {
-        int rc = lcm_handle_timeout(p->lcm, n == 0 ? timeout_ms : 0);
-        if (rc < 0)
-            return HAL_EIO;
+        int wait_ms = 0;
+        if (n == 0) {
+            int64_t left = deadline - hal_clock_posix_now_us64();
+            wait_ms = left > 0 ? (int)((left + 999) / 1000) : 0;
+        }
+        struct pollfd pfd = {.fd = fd, .events = POLLIN, .revents = 0};
+        int rc = poll(&pfd, 1, wait_ms);
+        if (rc < 0) {
+            if (errno == EINTR && interrupted < HAL_LCM_EINTR_MAX) {
+                /* a signal (libFuzzer's SIGALRM, SIGCHLD, a profiler): not the input's fault */
+                interrupted++;
+                p->pump_interrupted++;
+                continue;
+            }
+            return errno == EINTR ? n : pump_failed(p, n);
+        }
         if (rc == 0)
             return n;
+        if (!(pfd.revents & POLLIN))
+            return pump_failed(p, n); /* POLLERR, POLLHUP, POLLNVAL */
+        if (lcm_handle(p->lcm) < 0)
+            return pump_failed(p, n);
         n++;
-        if (n >= 256)
+        if (n >= HAL_LCM_PUMP_MAX)
             return n; /* bounded */
     }
 }
@@ -243,17 +367,19 @@ int hal_lcm_open(hal_lcm_t *p, const char *url)
     p->fix.ctx = p;
     p->tlm.ops = &g_lcm_tlm_ops;
     p->tlm.ctx = p;
+    hal_lcm_cfg_default(&p->cfg);
+    p->log = hal_log_stderr_init(&p->log_stderr, program_invocation_short_name, HAL_LOG_WARN);
     p->lcm = lcm_create(url);
     if (!p->lcm)
         return HAL_EIO;
-    p->sub = devreach_fixation_t_subscribe(p->lcm, HAL_LCM_CH_FIXATION, on_fixation, p);
+    p->sub = lcm_subscribe(p->lcm, HAL_LCM_CH_FIXATION, on_fixation_raw, p);
     if (!p->sub) {
         lcm_destroy(p->lcm);
         p->lcm = NULL;
         return HAL_EIO;
     }
     /* LCM keeps 30 unhandled messages per subscription by default; allow bursts */
-    (void)devreach_fixation_t_subscription_set_queue_capacity(p->sub, HAL_LCM_SUB_QUEUE);
+    (void)lcm_subscription_set_queue_capacity(p->sub, HAL_LCM_SUB_QUEUE);
     return HAL_OK;
 }
 
@@ -261,7 +387,7 @@ void hal_lcm_close(hal_lcm_t *p)
 {
     if (p->lcm) {
         if (p->sub)
-            devreach_fixation_t_unsubscribe(p->lcm, p->sub);
+            lcm_unsubscribe(p->lcm, p->sub);
         lcm_destroy(p->lcm);
     }
     p->lcm = NULL;

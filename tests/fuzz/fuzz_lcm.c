@@ -10,9 +10,11 @@
  *   - hal_lcm_fixation_from_msg on every decoded fixation: HAL_LCM_OK with kind 0/1, |pan|,
  *     |tilt| <= pi and confidence in [0, 1] in Q15.16, or a HAL_LCM_E* code with the output
  *     untouched, and the code agrees with the message (non-finite, kind, range);
- *   - the whole receive path: the bytes published on DEVREACH_FIXATION of an in-process LCM
- *     ("memq://"), hal_lcm_pump, hal_fix_poll: every message received is either queued or
- *     counted as rejected (received == polled + rejected), and what is polled is in range. */
+ *   - the whole receive path, on a fresh port per input: the bytes published on
+ *     DEVREACH_FIXATION of an in-process LCM ("memq://"), hal_lcm_pump (handles exactly that
+ *     message, no error), hal_fix_poll: the message is either queued or counted as rejected
+ *     by one reason, it is queued exactly when it decodes to its whole length and converts,
+ *     and what is polled is in range. */
 #include <math.h>
 #include <string.h>
 
@@ -98,18 +100,20 @@ static void check_port_convert(const uint8_t *data, int size)
     devreach_fixation_t_decode_cleanup(&m);
 }
 
-/* The receive path over LCM's in-process provider, opened once. */
+/* The receive path over LCM's in-process provider, a fresh port per input (the verdict on an
+ * input never depends on the inputs before it: a failure replays from its input alone). */
 static void check_port_path(const uint8_t *data, int size)
 {
     static hal_lcm_t port;
-    static int state; /* 0 not opened, 1 open, -1 unavailable */
-    static uint32_t polled, rejected;
-    if (state == 0)
-        state = hal_lcm_open(&port, "memq://") == HAL_OK ? 1 : -1;
-    if (state < 0)
+    if (hal_lcm_open(&port, "memq://") != HAL_OK) {
+        hal_lcm_close(&port);
         return;
+    }
+    hal_lcm_set_log(&port, NULL);
     FUZZ_CHECK(lcm_publish(port.lcm, HAL_LCM_CH_FIXATION, data, (unsigned)size) == 0);
-    FUZZ_CHECK(hal_lcm_pump(&port, 0) >= 0);
+    FUZZ_CHECK(hal_lcm_pump(&port, 0) == 1); /* the one message, whatever it holds */
+    FUZZ_CHECK(port.pump_errors == 0u);
+    uint32_t polled = 0, rejected = 0;
     for (;;) {
         hal_fixation_t f;
         uint32_t rej = 0;
@@ -121,9 +125,19 @@ static void check_port_path(const uint8_t *data, int size)
         polled++;
         check_fix_values(&f);
     }
-    FUZZ_CHECK(port.received == polled + rejected);
-    FUZZ_CHECK(port.rej_nonfinite + port.rej_range + port.rej_kind + port.rej_overflow ==
-               rejected);
+    FUZZ_CHECK(port.received == 1u);
+    FUZZ_CHECK(polled + rejected == 1u);
+    FUZZ_CHECK(hal_lcm_rejected_total(&port) == rejected);
+    /* decoded exactly (no byte left over) and converted <=> queued */
+    devreach_fixation_t m;
+    int n = devreach_fixation_t_decode(data, 0, size, &m);
+    hal_fixation_t f2;
+    int ok = n == size && hal_lcm_fixation_from_msg(&f2, &m) == HAL_LCM_OK;
+    if (n >= 0)
+        devreach_fixation_t_decode_cleanup(&m);
+    FUZZ_CHECK(polled == (ok ? 1u : 0u));
+    FUZZ_CHECK(port.rej_decode == (n == size ? 0u : 1u));
+    hal_lcm_close(&port);
 }
 #endif
 

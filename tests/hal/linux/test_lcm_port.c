@@ -1,9 +1,14 @@
 /* test_lcm_port.c: hal/linux/lcm_port.c over a real LCM (memq:// and udpm:// on loopback, the
  * URL is argv[1]): every devreach type published and received with its values; the fixation
- * input's rejections (non-finite, kind, range) counted and reported. */
+ * input's rejections (decode, non-finite, kind, range, stale, seq jump, overflow) counted,
+ * reported and logged rate-limited, never printed per message; a signal during the wait (the
+ * cause of issue 20's fuzz failure: libFuzzer's SIGALRM) is not an error. */
 #include <math.h>
+#include <signal.h>
 #include <stdio.h>
 #include <string.h>
+#include <sys/time.h>
+#include <unistd.h>
 
 #include "devreach_sim_truth_t.h"
 #include "hal/linux/clock_posix.h"
@@ -59,9 +64,157 @@ static void wait_for(hal_lcm_t *p, int *count, int want)
         hal_lcm_pump(p, 10);
 }
 
+/* A log that counts its lines and keeps the last value. */
+typedef struct {
+    int lines;
+    int32_t last_value;
+    const char *last_msg;
+} cap_log_t;
+
+static void cap_write(void *ctx, hal_log_level_t level, const char *msg, int32_t value)
+{
+    (void)level;
+    cap_log_t *c = ctx;
+    c->lines++;
+    c->last_value = value;
+    c->last_msg = msg;
+}
+static const hal_log_ops_t g_cap_ops = {.write = cap_write};
+
+static void on_alarm(int sig)
+{
+    (void)sig;
+}
+
+/* Pump until the port received `want` messages in all, or ~2 s. */
+static void wait_received(hal_lcm_t *p, uint32_t want)
+{
+    for (int i = 0; i < 200 && p->received < want; i++)
+        hal_lcm_pump(p, 10);
+}
+
+/* Issue 20's input: what the LCM fuzzer was running when the property failed (two mutated
+ * fixation messages in one payload, 101 bytes). The input was not the cause. */
+static const uint8_t g_issue20[] = {
+    0x4c, 0x99, 0x65, 0xb3, 0x2e, 0x51, 0x54, 0x39, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00,
+    0x00, 0x01, 0x00, 0x00, 0x00, 0x3f, 0xd3, 0x33, 0x33, 0x33, 0x33, 0x33, 0x33, 0x00, 0x00,
+    0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00,
+    0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00,
+    0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x8f, 0x00, 0x00, 0x00, 0x03, 0xe8, 0x00, 0x00,
+    0x4c, 0x99, 0x65, 0xb3, 0x2e, 0x51, 0x54, 0x39, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00,
+    0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00};
+
+/* The intake under signals, malformed and hostile messages, on a fresh port. */
+static void test_robustness(const char *url)
+{
+    static hal_lcm_t p;
+    CHECK_EQ(hal_lcm_open(&p, url), HAL_OK);
+    if (!p.lcm)
+        return;
+    cap_log_t cap = {0};
+    hal_log_t log = {&g_cap_ops, &cap};
+    hal_lcm_set_log(&p, &log);
+
+    /* a signal during the wait (no SA_RESTART: poll and select are never restarted): the wait
+     * goes on, no error. Before the fix hal_lcm_pump returned HAL_EIO here (LCM 1.3.1's
+     * lcm_handle_timeout returns select's -1/EINTR) */
+    struct sigaction sa, old;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_alarm;
+    sigemptyset(&sa.sa_mask);
+    CHECK_EQ(sigaction(SIGALRM, &sa, &old), 0);
+    struct itimerval it = {{0, 0}, {0, 5000}}; /* once, after 5 ms */
+    CHECK_EQ(setitimer(ITIMER_REAL, &it, NULL), 0);
+    int rc = hal_lcm_pump(&p, 200);
+    CHECK_EQ(rc, 0);
+    CHECK(p.pump_interrupted >= 1u);
+    CHECK_EQ(p.pump_errors, 0u);
+    sigaction(SIGALRM, &old, NULL);
+
+    /* malformed messages: counted by reason, one log line per second per reason at most, and
+     * nothing on stderr (LCM's generated handler would print "error -1 decoding ...") */
+    fflush(stderr);
+    int saved = dup(2);
+    FILE *tmp = tmpfile();
+    CHECK(saved >= 0 && tmp);
+    dup2(fileno(tmp), 2);
+    int64_t t0 = hal_clock_posix_now_us64();
+    const uint8_t junk[3] = {1, 2, 3};
+    enum { N_BAD = 200 };
+    uint32_t base = p.received;
+    for (int i = 0; i < N_BAD; i++) {
+        CHECK_EQ(lcm_publish(p.lcm, HAL_LCM_CH_FIXATION, i % 2 ? junk : g_issue20,
+                             i % 2 ? (unsigned)sizeof junk : (unsigned)sizeof g_issue20), 0);
+        if (i % 16 == 15)
+            wait_received(&p, base + (uint32_t)i + 1u);
+    }
+    wait_received(&p, base + N_BAD);
+    int64_t elapsed_s = (hal_clock_posix_now_us64() - t0) / 1000000;
+    fflush(stderr);
+    long printed = lseek(2, 0, SEEK_END);
+    dup2(saved, 2);
+    close(saved);
+    fclose(tmp);
+    CHECK_EQ(printed, 0);
+    CHECK_EQ(p.received, base + N_BAD);
+    CHECK_EQ(p.rej_decode, (uint32_t)N_BAD);
+    CHECK_EQ(p.pump_errors, 0u);
+    CHECK(cap.lines >= 1 && cap.lines <= 1 + (int)elapsed_s);
+    CHECK_EQ(p.rl[HAL_LCM_REJ_DECODE].events, (uint32_t)N_BAD);
+    hal_fixation_t fx;
+    uint32_t rej = 0;
+    CHECK_EQ(hal_fix_poll(&p.fix, &fx, &rej), 0);
+    CHECK_EQ(rej, (uint32_t)N_BAD);
+
+    /* the issue's bytes split into two messages: both rejected as decode errors */
+    lcm_publish(p.lcm, HAL_LCM_CH_FIXATION, g_issue20, 45);
+    lcm_publish(p.lcm, HAL_LCM_CH_FIXATION, g_issue20 + 45, (unsigned)sizeof g_issue20 - 45u);
+    wait_received(&p, base + N_BAD + 2u);
+    CHECK_EQ(p.rej_kind + p.rej_decode, (uint32_t)N_BAD + 2u); /* kind 63 / no fingerprint */
+
+    /* a forged seq jump: refused; the real stream goes on */
+    devreach_fixation_t fm = {.utime = 1000, .seq = 10, .kind = DEVREACH_FIXATION_T_TARGET,
+                              .pan_rad = 0.1, .tilt_rad = -0.2, .confidence = 1.0};
+    uint32_t n0 = p.received;
+    devreach_fixation_t_publish(p.lcm, HAL_LCM_CH_FIXATION, &fm);
+    fm.seq = 10 + (1 << 30);
+    devreach_fixation_t_publish(p.lcm, HAL_LCM_CH_FIXATION, &fm);
+    fm.seq = 11;
+    devreach_fixation_t_publish(p.lcm, HAL_LCM_CH_FIXATION, &fm);
+    wait_received(&p, n0 + 3u);
+    CHECK_EQ(p.rej_seq, 1u);
+    int polled = 0;
+    while (hal_fix_poll(&p.fix, &fx, &rej) == 1)
+        CHECK_EQ(fx.seq, 10u + (uint32_t)polled++);
+    CHECK_EQ(polled, 2);
+
+    /* the age limit (CLOCK_MONOTONIC): old and future fixations refused, a fresh one passes */
+    hal_lcm_cfg_t cfg;
+    hal_lcm_cfg_default(&cfg);
+    cfg.max_age_us = 500000;
+    hal_lcm_set_cfg(&p, &cfg);
+    int64_t now = hal_clock_posix_now_us64();
+    n0 = p.received;
+    fm.seq = 12;
+    fm.utime = now - 5000000;
+    devreach_fixation_t_publish(p.lcm, HAL_LCM_CH_FIXATION, &fm);
+    fm.utime = now + 5000000;
+    devreach_fixation_t_publish(p.lcm, HAL_LCM_CH_FIXATION, &fm);
+    fm.utime = now;
+    devreach_fixation_t_publish(p.lcm, HAL_LCM_CH_FIXATION, &fm);
+    wait_received(&p, n0 + 3u);
+    CHECK_EQ(p.rej_stale, 2u);
+    CHECK_EQ(hal_fix_poll(&p.fix, &fx, &rej), 1);
+    CHECK_EQ(fx.seq, 12u);
+    CHECK_EQ(hal_fix_poll(&p.fix, &fx, &rej), 0);
+    CHECK_EQ(p.received, hal_lcm_rejected_total(&p) + 3u);
+    hal_lcm_close(&p);
+}
+
 int main(int argc, char **argv)
 {
     const char *url = argc > 1 ? argv[1] : "memq://";
+    test_robustness(url);
     static hal_lcm_t p;
     CHECK_EQ(hal_lcm_open(&p, url), HAL_OK);
     if (!p.lcm)
