@@ -142,6 +142,18 @@ void hal_lcm_set_log(hal_lcm_t *p, hal_log_t *log)
     p->log = log;
 }
 
+void hal_lcm_reset_intake(hal_lcm_t *p)
+{
+    p->head = p->count = 0;
+    p->received = p->rej_decode = p->rej_nonfinite = p->rej_range = p->rej_kind = 0;
+    p->rej_stale = p->rej_seq = p->rej_overflow = p->rejected_unreported = 0;
+    p->pump_interrupted = p->pump_errors = 0;
+    p->have_last = 0;
+    p->last_seq = 0;
+    p->last_rx_us = 0;
+    memset(p->rl, 0, sizeof p->rl);
+}
+
 uint32_t hal_lcm_rejected_total(const hal_lcm_t *p)
 {
     return p->rej_decode + p->rej_nonfinite + p->rej_kind + p->rej_range + p->rej_stale +

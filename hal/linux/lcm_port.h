@@ -112,6 +112,9 @@ void hal_lcm_cfg_default(hal_lcm_cfg_t *cfg);
 void hal_lcm_set_cfg(hal_lcm_t *p, const hal_lcm_cfg_t *cfg);
 /* Send the rate-limited rejection lines to log (NULL: drop them; default: stderr). */
 void hal_lcm_set_log(hal_lcm_t *p, hal_log_t *log);
+/* Forget the queued fixations, every counter, the seq state and the log limiters (the LCM
+ * connection, subscription, cfg and log stay): the intake as hal_lcm_open left it. */
+void hal_lcm_reset_intake(hal_lcm_t *p);
 /* Rejections counted so far, every reason. */
 uint32_t hal_lcm_rejected_total(const hal_lcm_t *p);
 

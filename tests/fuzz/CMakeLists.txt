@@ -57,6 +57,8 @@ dr_fuzz_harness(app LIBS dr_app dr_hal_inproc MUTATIONS 2000)
 dr_fuzz_harness(sim_drv SOURCES ${PROJECT_SOURCE_DIR}/sim/drivers.c ${PROJECT_SOURCE_DIR}/sim/plant.c
                 LIBS m)
 dr_fuzz_harness(plant SOURCES ${PROJECT_SOURCE_DIR}/sim/plant.c LIBS m)
+# the gaze request: LCM devreach_gaze_request_t and the CAN Gaze_Request frame (devreach-bridge)
+dr_fuzz_harness(gaze LIBS dr_bridge_conv)
 
 if(DR_FUZZ)
   get_property(_h GLOBAL PROPERTY DR_FUZZ_HARNESSES)

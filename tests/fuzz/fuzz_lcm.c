@@ -10,7 +10,7 @@
  *   - hal_lcm_fixation_from_msg on every decoded fixation: HAL_LCM_OK with kind 0/1, |pan|,
  *     |tilt| <= pi and confidence in [0, 1] in Q15.16, or a HAL_LCM_E* code with the output
  *     untouched, and the code agrees with the message (non-finite, kind, range);
- *   - the whole receive path, on a fresh port per input: the bytes published on
+ *   - the whole receive path, the port's intake reset per input: the bytes published on
  *     DEVREACH_FIXATION of an in-process LCM ("memq://"), hal_lcm_pump (handles exactly that
  *     message, no error), hal_fix_poll: the message is either queued or counted as rejected
  *     by one reason, it is queued exactly when it decodes to its whole length and converts,
@@ -100,16 +100,20 @@ static void check_port_convert(const uint8_t *data, int size)
     devreach_fixation_t_decode_cleanup(&m);
 }
 
-/* The receive path over LCM's in-process provider, a fresh port per input (the verdict on an
- * input never depends on the inputs before it: a failure replays from its input alone). */
+/* The receive path over LCM's in-process provider, opened once, the intake reset per input
+ * (the verdict on an input never depends on the inputs before it: a failure replays from its
+ * input alone; LCM's own queue is drained by every input). */
 static void check_port_path(const uint8_t *data, int size)
 {
     static hal_lcm_t port;
-    if (hal_lcm_open(&port, "memq://") != HAL_OK) {
-        hal_lcm_close(&port);
-        return;
+    static int state; /* 0 not opened, 1 open, -1 unavailable */
+    if (state == 0) {
+        state = hal_lcm_open(&port, "memq://") == HAL_OK ? 1 : -1;
+        hal_lcm_set_log(&port, NULL);
     }
-    hal_lcm_set_log(&port, NULL);
+    if (state < 0)
+        return;
+    hal_lcm_reset_intake(&port);
     FUZZ_CHECK(lcm_publish(port.lcm, HAL_LCM_CH_FIXATION, data, (unsigned)size) == 0);
     FUZZ_CHECK(hal_lcm_pump(&port, 0) == 1); /* the one message, whatever it holds */
     FUZZ_CHECK(port.pump_errors == 0u);
@@ -137,7 +141,7 @@ static void check_port_path(const uint8_t *data, int size)
         devreach_fixation_t_decode_cleanup(&m);
     FUZZ_CHECK(polled == (ok ? 1u : 0u));
     FUZZ_CHECK(port.rej_decode == (n == size ? 0u : 1u));
-    hal_lcm_close(&port);
+    FUZZ_CHECK(hal_lcm_pump(&port, 0) == 0); /* nothing left in LCM's queue */
 }
 #endif
 

@@ -421,6 +421,31 @@ static void socketcan_seeds(void)
     put("socketcan", "all_errframes", all, sizeof all);
 }
 
+/* fuzz_gaze.c: an LCM gaze request per kind (and a bad kind), and the same request as frame
+ * records (DLC byte + 8 data bytes) after the LCM bytes. */
+static void gaze_seeds(void)
+{
+    static const int8_t kinds[] = {DEVREACH_GAZE_REQUEST_T_TARGET, DEVREACH_GAZE_REQUEST_T_HAND,
+                                   7};
+    static const char *const names[] = {"target", "hand", "bad_kind"};
+    for (unsigned k = 0; k < 3u; k++) {
+        uint8_t b[64];
+        devreach_gaze_request_t g = {1000 + (int64_t)k, 40 + (int32_t)k, kinds[k]};
+        int n = devreach_gaze_request_t_encode(b, 0, sizeof b, &g);
+        put("gaze", names[k], b, (size_t)n);
+    }
+    uint8_t r[4 * 9];
+    hal_can_frame_t f;
+    for (unsigned k = 0; k < 4u; k++) {
+        memset(&f, 0, sizeof f);
+        (void)dr_frm_gaze_encode(&f, (uint8_t)(k % 2u), 1234u + k);
+        r[9u * k] = k == 3u ? 5u : 8u; /* the last with a short DLC */
+        memcpy(r + 9u * k + 1u, f.data, 8);
+    }
+    r[9u * 2u + 1u] = 2u; /* look_at 2: outside the frame's [0, 1] */
+    put("gaze", "frames", r, sizeof r);
+}
+
 int main(int argc, char **argv)
 {
     if (argc != 2) {
@@ -440,6 +465,7 @@ int main(int argc, char **argv)
     socketcan_seeds();
     app_seeds();
     sim_drv_seeds();
+    gaze_seeds();
     printf("seeds written under %s\n", root);
     return 0;
 }
