@@ -146,7 +146,7 @@ void hal_lcm_reset_intake(hal_lcm_t *p)
 {
     p->head = p->count = 0;
     p->received = p->rej_decode = p->rej_nonfinite = p->rej_range = p->rej_kind = 0;
-    p->rej_stale = p->rej_seq = p->rej_overflow = p->rejected_unreported = 0;
+    p->rej_stale = p->rej_order = p->rej_seq = p->rej_overflow = p->rejected_unreported = 0;
     p->pump_interrupted = p->pump_errors = 0;
     p->have_last = 0;
     p->last_seq = 0;
@@ -157,22 +157,23 @@ void hal_lcm_reset_intake(hal_lcm_t *p)
 uint32_t hal_lcm_rejected_total(const hal_lcm_t *p)
 {
     return p->rej_decode + p->rej_nonfinite + p->rej_kind + p->rej_range + p->rej_stale +
-           p->rej_seq + p->rej_overflow;
+           p->rej_order + p->rej_seq + p->rej_overflow;
 }
 
 static const char *const g_rej_msg[HAL_LCM_N_REJ] = {
     "lcm: fixations rejected (decode)",    "lcm: fixations rejected (non-finite)",
     "lcm: fixations rejected (kind)",      "lcm: fixations rejected (range)",
-    "lcm: fixations rejected (stale)",     "lcm: fixations rejected (seq jump)",
+    "lcm: fixations rejected (stale)",     "lcm: fixations rejected (order)",
+    "lcm: fixations rejected (seq jump)",
     "lcm: fixations rejected (overflow)",  "lcm: pump errors",
 };
 
 /* Count one rejection of reason r: its counter, the next poll's *rejected, the log's limiter. */
 static void reject(hal_lcm_t *p, hal_lcm_rej_t r, int64_t now_us)
 {
-    uint32_t *const cnt[HAL_LCM_N_REJ] = {&p->rej_decode, &p->rej_nonfinite, &p->rej_kind,
-                                          &p->rej_range,  &p->rej_stale,     &p->rej_seq,
-                                          &p->rej_overflow, &p->pump_errors};
+    uint32_t *const cnt[HAL_LCM_N_REJ] = {
+        &p->rej_decode, &p->rej_nonfinite, &p->rej_kind,     &p->rej_range,  &p->rej_stale,
+        &p->rej_order,  &p->rej_seq,       &p->rej_overflow, &p->pump_errors};
     (*cnt[r])++;
     if (r != HAL_LCM_REJ_PUMP)
         p->rejected_unreported++;
@@ -189,15 +190,18 @@ static int too_old(const hal_lcm_t *p, int64_t utime, int64_t now_us)
     return age > (int64_t)p->cfg.max_age_us || age < -(int64_t)p->cfg.max_age_us;
 }
 
-/* Seq jump: seq - last > slack + rate * (now - last_rx) / 1 s (wrapping 32-bit difference);
- * behind or equal is passed (the core's order check refuses it). */
+/* Order: seq - last <= 0 (wrapping 32-bit difference, as the core's check). */
+static int seq_behind(const hal_lcm_t *p, uint32_t seq)
+{
+    return p->have_last && p->cfg.max_seq_rate != 0u && (int32_t)(seq - p->last_seq) <= 0;
+}
+
+/* Seq jump: seq - last > slack + rate * (now - last_rx) / 1 s (wrapping 32-bit difference). */
 static int seq_jumps(const hal_lcm_t *p, uint32_t seq, int64_t now_us)
 {
     if (!p->have_last || p->cfg.max_seq_rate == 0u)
         return 0;
     int32_t ahead = (int32_t)(seq - p->last_seq);
-    if (ahead <= 0)
-        return 0;
     int64_t dt = now_us - p->last_rx_us;
     if (dt < 0)
         dt = 0;
@@ -236,6 +240,10 @@ static void on_fixation_raw(const lcm_recv_buf_t *rbuf, const char *channel, voi
         reject(p, HAL_LCM_REJ_STALE, now);
         return;
     }
+    if (seq_behind(p, f.seq)) {
+        reject(p, HAL_LCM_REJ_ORDER, now);
+        return;
+    }
     if (seq_jumps(p, f.seq, now)) {
         reject(p, HAL_LCM_REJ_SEQ, now);
         return;
@@ -244,11 +252,9 @@ static void on_fixation_raw(const lcm_recv_buf_t *rbuf, const char *channel, voi
         reject(p, HAL_LCM_REJ_OVERFLOW, now);
         return;
     }
-    if (!p->have_last || (int32_t)(f.seq - p->last_seq) > 0) {
-        p->have_last = 1;
-        p->last_seq = f.seq;
-        p->last_rx_us = now;
-    }
+    p->have_last = 1;
+    p->last_seq = f.seq;
+    p->last_rx_us = now;
     p->q[(p->head + p->count) % HAL_LCM_FIXQ_LEN] = f;
     p->count++;
 }

@@ -17,6 +17,9 @@
  *   range     |pan| or |tilt| > pi, confidence outside [0, 1];
  *   stale     with an age limit set (cfg.max_age_us > 0): utime, on CLOCK_MONOTONIC, older than
  *             the limit or newer than now + the limit (replays of old fixations);
+ *   order     seq not after the last fixation the port passed (a replay, a duplicate, a late
+ *             datagram: the core would refuse it as out of order too; refused here it takes
+ *             no place in the queue, so a flood of replays cannot push the head's out);
  *   seq       seq ahead of the last fixation the port passed by more than the sender can have
  *             counted since (cfg.max_seq_rate per second of receive time + cfg.seq_slack):
  *             a forged jump that would make the core refuse the real head's fixations as out
@@ -67,11 +70,12 @@ typedef enum {
     HAL_LCM_REJ_KIND = 2,
     HAL_LCM_REJ_RANGE = 3,
     HAL_LCM_REJ_STALE = 4,
-    HAL_LCM_REJ_SEQ = 5,
-    HAL_LCM_REJ_OVERFLOW = 6,
-    HAL_LCM_REJ_PUMP = 7 /* not a rejection: a failed wait or lcm_handle (pump_errors) */
+    HAL_LCM_REJ_ORDER = 5,
+    HAL_LCM_REJ_SEQ = 6,
+    HAL_LCM_REJ_OVERFLOW = 7,
+    HAL_LCM_REJ_PUMP = 8 /* not a rejection: a failed wait or lcm_handle (pump_errors) */
 } hal_lcm_rej_t;
-#define HAL_LCM_N_REJ 8u
+#define HAL_LCM_N_REJ 9u
 
 /* The fixation intake's checks (hal_lcm_cfg_default; change with hal_lcm_set_cfg). */
 typedef struct {
@@ -79,7 +83,7 @@ typedef struct {
                                  its simulated time); else utime must be CLOCK_MONOTONIC us
                                  within +-max_age_us of the port's clock */
     uint32_t max_seq_rate;    /* fixations per second a sender can count at most (10000;
-                                 0: no seq check) */
+                                 0: no seq checks, neither order nor jump) */
     uint32_t seq_slack;       /* seq steps allowed on top of that (1000) */
     uint32_t log_interval_us; /* one log line per reason per interval at most (1 s) */
 } hal_lcm_cfg_t;
@@ -91,7 +95,8 @@ typedef struct {
     hal_fixation_t q[HAL_LCM_FIXQ_LEN];
     unsigned head, count;
     uint32_t received;         /* fixation messages received */
-    uint32_t rej_decode, rej_nonfinite, rej_range, rej_kind, rej_stale, rej_seq, rej_overflow;
+    uint32_t rej_decode, rej_nonfinite, rej_range, rej_kind, rej_stale, rej_order, rej_seq;
+    uint32_t rej_overflow;
     uint32_t rejected_unreported; /* rejections not yet handed to a poll's *rejected */
     uint32_t pump_interrupted; /* waits interrupted by a signal (EINTR), retried */
     uint32_t pump_errors;      /* failed polls of the LCM descriptor or lcm_handle calls */
@@ -106,7 +111,8 @@ typedef struct {
     hal_tlm_t tlm;             /* ops + ctx = this object */
 } hal_lcm_t;
 
-/* Defaults: no age check, seq at most 10000/s + 1000 ahead, one log line per second. */
+/* Defaults: no age check, seq after the last and at most 10000/s + 1000 ahead, one log line
+ * per second. */
 void hal_lcm_cfg_default(hal_lcm_cfg_t *cfg);
 /* Replace the intake's checks (after hal_lcm_open). */
 void hal_lcm_set_cfg(hal_lcm_t *p, const hal_lcm_cfg_t *cfg);

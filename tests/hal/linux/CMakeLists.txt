@@ -10,3 +10,8 @@ dr_add_test(NAME test_clock_posix SOURCES test_clock_posix.c LABELS unit LIBS dr
 foreach(t test_can_socketcan test_storage_file test_lcm_port_memq test_clock_posix)
   target_compile_definitions(${t} PRIVATE _GNU_SOURCE)
 endforeach()
+# A hostile sender on DEVREACH_FIXATION against the experiment's closed loop (issue 20).
+if(TARGET dr_experiment AND TARGET dr_sim)
+  dr_add_test(NAME test_lcm_hostile SOURCES test_lcm_hostile.c LABELS lcm
+              LIBS dr_hal_linux dr_experiment dr_app dr_sim dr_hal_inproc m TIMEOUT 300)
+endif()
