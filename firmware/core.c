@@ -126,6 +126,9 @@ void dr_core_step(dr_core_out_t *out, const dr_core_cfg_t *cfg, dr_core_t *st,
         }
     }
     dr_map_service(&st->map, &cfg->map, DR_MAP_SWEEP_PER_TICK);
+    if (dr_safety_plausible(&st->safety, &cfg->safety, in->q, in->qd, st->torque,
+                            in->joints_fresh, in->now_us))
+        core_fault(st, DR_FAULT_FEEDBACK_IMPLAUSIBLE);
     if (dr_safety_feedback(&st->safety, &cfg->safety, in->joints_fresh, in->now_us))
         core_fault(st, DR_FAULT_FEEDBACK_WATCHDOG);
     if (in->app_faults)

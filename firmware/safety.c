@@ -1,9 +1,10 @@
-/* safety.c: torque saturation, joint-limit guard, feedback watchdog. */
+/* safety.c: torque saturation, joint-limit guard, feedback watchdog, plausibility. */
 #include "firmware/safety.h"
 
 #include "firmware/core.h"
 
-/* 8 N m, soft limits = actuator span + 0.1 rad, margin 0.2 rad, watchdog 50 ms. */
+/* 8 N m, soft limits = actuator span + 0.1 rad, margin 0.2 rad, watchdog 50 ms; 20 rad/s,
+ * 0.05 rad, freeze check off (0.05 N m). */
 void dr_safety_cfg_default(dr_safety_cfg_t *cfg)
 {
     for (int j = 0; j < DR_N_JOINTS; j++)
@@ -14,6 +15,10 @@ void dr_safety_cfg_default(dr_safety_cfg_t *cfg)
     cfg->q_max[1] = DR_Q16_RATIO(290, 100);
     cfg->limit_margin = DR_Q16_RATIO(20, 100);
     cfg->watchdog_us = 50000u;
+    cfg->speed_max = DR_Q16_INT(20);
+    cfg->jump_margin = DR_Q16_RATIO(5, 100);
+    cfg->freeze_us = 0u;
+    cfg->freeze_torque = DR_Q16_RATIO(5, 100);
 }
 
 /* torque_max > 0, q_min < q_max, margin >= 0, watchdog > 0. */
@@ -31,6 +36,8 @@ int dr_safety_cfg_check(const dr_safety_cfg_t *cfg)
         return DR_ECFG_SAFETY_LIMITS;
     if (cfg->watchdog_us == 0u)
         return DR_ECFG_SAFETY_WATCHDOG;
+    if (cfg->speed_max < 0 || cfg->jump_margin < 0 || cfg->freeze_torque < 0)
+        return DR_ECFG_SAFETY_WATCHDOG; /* the plausibility checks watch the feedback too */
     return 0;
 }
 
@@ -41,6 +48,8 @@ void dr_safety_reset(dr_safety_t *s)
         s->last_fresh_us[j] = 0u;
     s->have_q = 0u;
     s->armed = 0u;
+    s->have_est = 0u;
+    s->same = 0u;
 }
 
 /* expired = exists j: now - last_fresh_j > watchdog_us. */
@@ -61,6 +70,60 @@ int dr_safety_feedback(dr_safety_t *s, const dr_safety_cfg_t *cfg, uint8_t fresh
         }
     }
     return expired;
+}
+
+/* |x| in 64 bits. */
+static int64_t abs64(int64_t x)
+{
+    return x < 0 ? -x : x;
+}
+
+/* jump: |dq| > v_max dt + m; speed: |qd| > v_max; frozen: (q, qd) = prev for freeze_us under
+ * |tau| >= freeze_torque. */
+uint8_t dr_safety_plausible(dr_safety_t *s, const dr_safety_cfg_t *cfg,
+                            const dr_rad_q16_t q[DR_N_JOINTS], const dr_radps_q16_t qd[DR_N_JOINTS],
+                            const dr_nm_q16_t tau_prev[DR_N_JOINTS], uint8_t fresh,
+                            dr_us_t now_us)
+{
+    uint8_t found = 0u;
+    for (int j = 0; j < DR_N_JOINTS; j++) {
+        uint8_t bit = (uint8_t)(1u << j);
+        if (!(fresh & bit))
+            continue;
+        if (s->have_est & bit) {
+            uint32_t dt_us = dr_us_elapsed(now_us, s->est_us[j]);
+            if (cfg->speed_max > 0) {
+                /* Q16 rad/s x us / 1e6 = Q16 rad; dt < 2^32 us, speed < 2^31: fits in 64 bits */
+                int64_t allowed = (int64_t)cfg->speed_max * (int64_t)dt_us / 1000000 +
+                                  (int64_t)cfg->jump_margin;
+                if (abs64((int64_t)q[j] - (int64_t)s->est_q[j]) > allowed) {
+                    found |= DR_SAFETY_LIE_JUMP;
+                    s->lie_jumps++;
+                }
+            }
+            int same = q[j] == s->est_q[j] && qd[j] == s->est_qd[j];
+            int torqued = abs64((int64_t)tau_prev[j]) >= (int64_t)cfg->freeze_torque;
+            if (cfg->freeze_us == 0u || !same || !torqued) {
+                s->same = (uint8_t)(s->same & ~bit);
+            } else if (!(s->same & bit)) {
+                s->same = (uint8_t)(s->same | bit);
+                s->same_since_us[j] = s->est_us[j];
+            } else if (dr_us_elapsed(now_us, s->same_since_us[j]) >= cfg->freeze_us) {
+                found |= DR_SAFETY_LIE_FROZEN;
+                s->lie_frozen++;
+                s->same = (uint8_t)(s->same & ~bit);
+            }
+        }
+        if (cfg->speed_max > 0 && abs64((int64_t)qd[j]) > (int64_t)cfg->speed_max) {
+            found |= DR_SAFETY_LIE_SPEED;
+            s->lie_speeds++;
+        }
+        s->est_q[j] = q[j];
+        s->est_qd[j] = qd[j];
+        s->est_us[j] = now_us;
+        s->have_est = (uint8_t)(s->have_est | bit);
+    }
+    return found;
 }
 
 /* tau_j = 0 if pushing past a soft limit; tau_j = clamp(tau_j, +-torque_max_j). */

@@ -60,7 +60,7 @@ static int node_send(void *ctx, const hal_can_frame_t *f)
     fr.flags &= (uint8_t)(HAL_CAN_EFF | HAL_CAN_RTR);
     for (unsigned b = fr.dlc; b < 8u; b++)
         fr.data[b] = 0;
-    int drop = 0, dup = 0, delay = 0;
+    int drop = 0, dup = 0, delay = 0, kept = 0;
     uint32_t delay_us = 0, delay_ticks = 0;
     for (unsigned h = 0; h < bus->n_hooks; h++) {
         const hal_bus_hook_t *k = &bus->hooks[h];
@@ -86,6 +86,16 @@ static int node_send(void *ctx, const hal_can_frame_t *f)
             if (k->delay_ticks > delay_ticks)
                 delay_ticks = k->delay_ticks;
             break;
+        case HAL_BUS_MUTATE:
+            if (!k->mutate)
+                continue;
+            if (!k->mutate(k->user, bus, &fr, n->index, bus->now_us)) {
+                kept = 1;
+            } else if (fr.dlc > 8u || (!(fr.flags & HAL_CAN_EFF) && fr.id > 0x7FFu) ||
+                       fr.id > 0x1FFFFFFFu) {
+                kept = 1; /* the function made an invalid frame: nothing on the wire */
+            }
+            break;
         case HAL_BUS_CORRUPT: {
             unsigned nbits = 8u * fr.dlc;
             if (nbits == 0u)
@@ -101,8 +111,8 @@ static int node_send(void *ctx, const hal_can_frame_t *f)
         bus->hook_hits[h]++;
         bus->injected[k->kind]++;
     }
-    if (drop)
-        return HAL_OK; /* lost on the wire: the sender cannot tell */
+    if (drop || kept)
+        return HAL_OK; /* lost on the wire (or kept by a MUTATE hook): the sender cannot tell */
     int copies = dup ? 2 : 1;
     for (int c = 0; c < copies; c++) {
         if (delay && bus->n_delayed < HAL_BUS_DELAYQ) {
@@ -188,9 +198,24 @@ hal_can_t *hal_bus_node(hal_bus_t *bus, unsigned i)
     return i < bus->n_nodes ? &bus->nodes[i].can : 0;
 }
 
+int hal_bus_inject(hal_bus_t *bus, unsigned from, const hal_can_frame_t *f)
+{
+    if (from >= bus->n_nodes || f->dlc > 8u || (!(f->flags & HAL_CAN_EFF) && f->id > 0x7FFu) ||
+        f->id > 0x1FFFFFFFu)
+        return HAL_EINVAL;
+    hal_can_frame_t fr = *f;
+    fr.flags &= (uint8_t)(HAL_CAN_EFF | HAL_CAN_RTR);
+    for (unsigned b = fr.dlc; b < 8u; b++)
+        fr.data[b] = 0;
+    bus->frames++;
+    deliver(bus, (uint8_t)from, &fr);
+    return HAL_OK;
+}
+
 int hal_bus_add_hook(hal_bus_t *bus, const hal_bus_hook_t *hook)
 {
-    if (bus->n_hooks >= HAL_BUS_MAX_HOOKS || hook->kind >= HAL_BUS_N_FAULTS)
+    if (bus->n_hooks >= HAL_BUS_MAX_HOOKS || hook->kind >= HAL_BUS_N_FAULTS ||
+        (hook->kind == HAL_BUS_MUTATE && !hook->mutate))
         return HAL_EINVAL;
     bus->hooks[bus->n_hooks] = *hook;
     bus->hook_hits[bus->n_hooks] = 0;

@@ -10,7 +10,9 @@
  *
  * kinds: DROP (not delivered), DELAY (delivered by hal_bus_advance after delay_us of bus time,
  * or after delay_ticks calls of hal_bus_tick), DUP (delivered twice), CORRUPT (one payload bit
- * flipped: `bit`, or a random one when bit == HAL_BUS_BIT_RANDOM). Matching: (id & mask) ==
+ * flipped: `bit`, or a random one when bit == HAL_BUS_BIT_RANDOM), MUTATE (the hook's function
+ * may rewrite the frame, id included, or keep it to itself: a driver that lies; with
+ * hal_bus_inject it can hand kept frames on later, e.g. in a burst). Matching: (id & mask) ==
  * (h.id & mask), sender == from_node (or any when from_node < 0), a seeded PRNG draw below
  * prob_q16 (65536 = always), at most max_hits times (0 = no limit). Counters per kind and per
  * hook. A node can be put in error-passive or bus-off (send refused with HAL_ENETDOWN) with an
@@ -36,9 +38,17 @@ typedef enum {
     HAL_BUS_DROP = 0,
     HAL_BUS_DELAY = 1,
     HAL_BUS_DUP = 2,
-    HAL_BUS_CORRUPT = 3
+    HAL_BUS_CORRUPT = 3,
+    HAL_BUS_MUTATE = 4
 } hal_bus_fault_t;
-#define HAL_BUS_N_FAULTS 4u
+#define HAL_BUS_N_FAULTS 5u
+
+struct hal_bus;
+/* MUTATE: called with the frame as sent by node `from` at bus time now_us; may change *f (a
+ * valid frame: DLC <= 8, a standard id <= 0x7FF unless EFF). Returns 1 to deliver *f, 0 to
+ * deliver nothing (the function keeps or discards it). */
+typedef int (*hal_bus_mutate_fn)(void *user, struct hal_bus *bus, hal_can_frame_t *f,
+                                 unsigned from, dr_us_t now_us);
 
 typedef struct {
     uint8_t kind;          /* hal_bus_fault_t */
@@ -49,9 +59,9 @@ typedef struct {
     uint32_t delay_ticks;  /* DELAY: hal_bus_tick calls to wait (when delay_us == 0) */
     uint8_t bit;           /* CORRUPT: payload bit 0..63 (within the DLC), or HAL_BUS_BIT_RANDOM */
     uint32_t max_hits;     /* stop after this many injections (0: never) */
+    hal_bus_mutate_fn mutate; /* MUTATE: the function (required) and its user pointer */
+    void *user;
 } hal_bus_hook_t;
-
-struct hal_bus;
 
 typedef struct hal_bus_node {
     struct hal_bus *bus;
@@ -115,6 +125,10 @@ void hal_bus_tick(hal_bus_t *bus);
  * brings it back to ACTIVE after that much bus time (counted in stats.restarts); 0 keeps it
  * off until set again. Returns HAL_OK or HAL_EINVAL. */
 int hal_bus_set_state(hal_bus_t *bus, unsigned i, hal_can_state_t st, uint32_t recover_us);
+
+/* Deliver f to every node but `from` now, as if node `from` sent it, with no hook applied (a
+ * MUTATE function handing kept frames on). Counted in frames. HAL_OK or HAL_EINVAL. */
+int hal_bus_inject(hal_bus_t *bus, unsigned from, const hal_can_frame_t *f);
 
 /* Frames waiting in node i's receive queue. */
 unsigned hal_bus_pending(const hal_bus_t *bus, unsigned i);

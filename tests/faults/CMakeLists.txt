@@ -23,6 +23,9 @@ if(TARGET dr_experiment AND TARGET dr_app AND TARGET dr_sim)
       set_tests_properties(test_faults_${f} PROPERTIES FIXTURES_REQUIRED dr_fault_base)
     endif()
   endforeach()
+  # Drivers that lie (issue 20): jumps, a frozen estimate, the wrong node id, bursts after gaps.
+  dr_add_test(NAME test_lying_bus SOURCES test_lying_bus.c LABELS sim
+              LIBS dr_experiment dr_app dr_hal_inproc dr_sim m TIMEOUT 600)
   add_executable(test_fault_inject test_fault_inject.c)
   target_include_directories(test_fault_inject PRIVATE ${PROJECT_SOURCE_DIR})
   target_link_libraries(test_fault_inject PRIVATE dr_warnings dr_testlib dr_fault_world m)

@@ -225,6 +225,7 @@ static void test_faults(void)
     CHECK_EQ(g_out.armed, 1);
     /* a joint past its hard limit */
     reset();
+    g_cfg.safety.speed_max = 0; /* the plant is teleported there: no jump check (test_safety) */
     tick();
     plant_set(g_cfg.safety.q_max[0] / 65536.0 + g_cfg.safety.limit_margin / 65536.0 + 0.01, 2.0);
     tick();

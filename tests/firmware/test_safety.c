@@ -1,10 +1,106 @@
-/* test_safety.c: firmware/safety.c: torque saturation, the joint-limit guard, the watchdog. */
+/* test_safety.c: firmware/safety.c: torque saturation, the joint-limit guard, the watchdog, and
+ * the plausibility of the estimates (jump, speed, frozen under torque; a burst after a gap is
+ * tolerated). */
 #include "firmware/core.h"
 #include "firmware/safety.h"
 #include "tests/testlib.h"
 
+/* The plausibility checks on one joint's stream of estimates, 1 ms apart. */
+static void test_plausible(void)
+{
+    dr_safety_cfg_t cfg;
+    dr_safety_cfg_default(&cfg);
+    CHECK_EQ(cfg.freeze_us, 0u); /* off by default */
+    cfg.freeze_us = DR_SAFETY_FREEZE_US_ARM;
+    CHECK_EQ(dr_safety_cfg_check(&cfg), 0);
+    dr_safety_t s;
+    dr_safety_reset(&s);
+    dr_rad_q16_t q[DR_N_JOINTS] = {0, DR_Q16_INT(2)};
+    dr_radps_q16_t qd[DR_N_JOINTS] = {DR_Q16_INT(1), 0};
+    const dr_nm_q16_t tau0[DR_N_JOINTS] = {0, 0};
+    const dr_nm_q16_t tau1[DR_N_JOINTS] = {DR_Q16_INT(1), -DR_Q16_INT(1)};
+    dr_us_t t = 1000;
+    /* a joint moving at 1 rad/s (q += 1 mrad per ms): plausible for a long time */
+    uint8_t any = 0;
+    for (int k = 0; k < 2000; k++, t += 1000) {
+        any |= dr_safety_plausible(&s, &cfg, q, qd, tau1, 3, t);
+        q[0] += DR_Q16_RATIO(1, 1000);
+        q[1] += (k & 1) ? 1 : -1; /* jitter of one Q16 step: not frozen */
+    }
+    CHECK_EQ(any, 0);
+    /* a jump: 0.06 rad in 1 ms (allowed 20 rad/s x 1 ms + 0.05 = 0.07 rad: not yet), 0.2 rad */
+    q[0] += DR_Q16_RATIO(6, 100);
+    CHECK_EQ(dr_safety_plausible(&s, &cfg, q, qd, tau1, 1, t), 0);
+    t += 1000;
+    q[0] += DR_Q16_RATIO(20, 100);
+    CHECK_EQ(dr_safety_plausible(&s, &cfg, q, qd, tau1, 1, t), DR_SAFETY_LIE_JUMP);
+    CHECK_EQ(s.lie_jumps, 1u);
+    /* after a 40 ms gap (a burst: only the latest counts) 0.8 rad is plausible: 20 x 0.04 */
+    t += 40000;
+    q[0] += DR_Q16_RATIO(80, 100);
+    CHECK_EQ(dr_safety_plausible(&s, &cfg, q, qd, tau1, 1, t), 0);
+    /* a speed beyond speed_max */
+    t += 1000;
+    qd[0] = DR_Q16_INT(25);
+    CHECK_EQ(dr_safety_plausible(&s, &cfg, q, qd, tau1, 1, t), DR_SAFETY_LIE_SPEED);
+    qd[0] = -DR_Q16_INT(25);
+    t += 1000;
+    CHECK_EQ(dr_safety_plausible(&s, &cfg, q, qd, tau1, 1, t), DR_SAFETY_LIE_SPEED);
+    qd[0] = 0;
+    /* frozen under torque: identical estimates for 100 ms with |tau| >= 0.25 N m */
+    uint8_t r = 0;
+    int k_found = -1;
+    for (int k = 0; k < 150 && !r; k++) {
+        t += 1000;
+        r = dr_safety_plausible(&s, &cfg, q, qd, tau1, 1, t);
+        if (r)
+            k_found = k;
+    }
+    CHECK_EQ(r, DR_SAFETY_LIE_FROZEN);
+    CHECK(k_found >= 99 && k_found <= 101);
+    CHECK_EQ(s.lie_frozen, 1u);
+    /* the same estimates without torque (an arm at rest): tolerated */
+    r = 0;
+    for (int k = 0; k < 300; k++, t += 1000)
+        r |= dr_safety_plausible(&s, &cfg, q, qd, tau0, 1, t);
+    CHECK_EQ(r, 0);
+    /* torque that drops below freeze_torque restarts the run */
+    r = 0;
+    for (int k = 0; k < 300; k++, t += 1000)
+        r |= dr_safety_plausible(&s, &cfg, q, qd, (k % 80) ? tau1 : tau0, 1, t);
+    CHECK_EQ(r, 0);
+    /* freeze check off: never frozen */
+    cfg.freeze_us = 0;
+    r = 0;
+    for (int k = 0; k < 300; k++, t += 1000)
+        r |= dr_safety_plausible(&s, &cfg, q, qd, tau1, 1, t);
+    CHECK_EQ(r, 0);
+    /* not fresh: nothing checked, nothing recorded; reset forgets the previous estimate */
+    q[0] += DR_Q16_INT(1);
+    CHECK_EQ(dr_safety_plausible(&s, &cfg, q, qd, tau1, 0, t), 0);
+    dr_safety_reset(&s);
+    CHECK_EQ(dr_safety_plausible(&s, &cfg, q, qd, tau1, 1, t), 0);
+    /* speed_max 0: no jump or speed check */
+    cfg.speed_max = 0;
+    q[0] += DR_Q16_INT(1);
+    qd[0] = DR_Q16_INT(100);
+    CHECK_EQ(dr_safety_plausible(&s, &cfg, q, qd, tau1, 1, t + 1000), 0);
+    /* extreme values do not overflow: INT32 range jumps after the longest gap */
+    dr_safety_reset(&s);
+    dr_safety_cfg_default(&cfg);
+    cfg.speed_max = INT32_MAX;
+    q[0] = INT32_MIN;
+    (void)dr_safety_plausible(&s, &cfg, q, qd, tau1, 1, 0);
+    q[0] = INT32_MAX;
+    CHECK_EQ(dr_safety_plausible(&s, &cfg, q, qd, tau1, 1, 1) & DR_SAFETY_LIE_JUMP,
+             DR_SAFETY_LIE_JUMP);
+    cfg.speed_max = -1;
+    CHECK(dr_safety_cfg_check(&cfg) < 0);
+}
+
 int main(void)
 {
+    test_plausible();
     dr_safety_cfg_t cfg;
     dr_safety_cfg_default(&cfg);
     CHECK_EQ(dr_safety_cfg_check(&cfg), 0);
