@@ -3,6 +3,10 @@
 if(TARGET dr_hal_linux)
   dr_add_test(NAME test_power_loss SOURCES test_power_loss.c LABELS unit
               LIBS dr_core dr_hal_inproc dr_hal_linux TIMEOUT 300)
+  # every byte boundary of the full 32 x 32 map's save (issue 20): minutes in a Debug build,
+  # run it in the release preset (ctest --preset release -R power_loss_full)
+  add_test(NAME test_power_loss_full COMMAND test_power_loss --full)
+  set_tests_properties(test_power_loss_full PROPERTIES LABELS sim TIMEOUT 900)
 endif()
 
 # Fault injection on the closed loop (label sim): one test per fault (CAN frames dropped,

@@ -14,7 +14,11 @@
  *    loads exactly the last map whose save completed.
  * 2. The file port (two files, tmp + fsync + rename): for every k, the new slot's file cut at k
  *    bytes (a file system that lost the tail of the file), and the tmp file cut at k bytes with
- *    the rename never done; reopened, the load returns the last good map bit for bit. */
+ *    the rename never done; reopened, the load returns the last good map bit for bit. The
+ *    image is written once and truncated shorter and shorter, one reload per cut.
+ * With --full (test_power_loss_full, label sim, built in the release preset too): the default
+ * 32 x 32 map at every byte boundary of its save, RAM and files (by default that map is cut at
+ * its first and last 64 bytes and every 61st). */
 #define _POSIX_C_SOURCE 200809L
 
 #include <errno.h>
@@ -315,18 +319,26 @@ static void test_file(uint32_t stride)
         return;
     memcpy(img_c, p, len_c);
 
-    unsigned bad_file = 0, bad_tmp = 0, tried = 0;
-    for (uint32_t k = 0; k < len_c; k = next_k(k, len_c, stride)) {
+    /* the cut points, then each checked by reloading: the image is written once and cut
+     * shorter and shorter (truncate), so a cut costs one truncate and one load */
+    static uint32_t cuts[SLOT];
+    unsigned n_cuts = 0, bad_file = 0, bad_tmp = 0, tried = 0;
+    for (uint32_t k = 0; k < len_c && n_cuts < SLOT; k = next_k(k, len_c, stride))
+        cuts[n_cuts++] = k;
+    /* slot 0's file holds only the first k bytes of C's image */
+    CHECK_EQ(write_prefix(name0, img_c, len_c), 0);
+    for (unsigned i = n_cuts; i-- > 0;) {
         tried++;
-        /* slot 0's file holds only the first k bytes of C's image */
-        if (write_prefix(name0, img_c, k) != 0 || !file_loads(&map_b, 2u))
+        if (truncate(name0, (off_t)cuts[i]) != 0 || !file_loads(&map_b, 2u))
             bad_file++;
-        /* the tmp file was cut at k and never renamed: slot 0 still holds A */
-        if (write_prefix(name0, img_a, len_a) != 0 || write_prefix(tmp0, img_c, k) != 0 ||
-            !file_loads(&map_b, 2u))
-            bad_tmp++;
-        unlink(tmp0);
     }
+    /* the tmp file was cut at k and never renamed: slot 0 still holds A */
+    CHECK_EQ(write_prefix(name0, img_a, len_a), 0);
+    CHECK_EQ(write_prefix(tmp0, img_c, len_c), 0);
+    for (unsigned i = n_cuts; i-- > 0;)
+        if (truncate(tmp0, (off_t)cuts[i]) != 0 || !file_loads(&map_b, 2u))
+            bad_tmp++;
+    unlink(tmp0);
     if (bad_file || bad_tmp)
         fprintf(stderr, "power loss (file): %u cut files, %u cut tmp files lose the map\n",
                 bad_file, bad_tmp);
@@ -361,14 +373,22 @@ static void run(uint32_t stride)
     test_file(stride);
 }
 
-int main(void)
+int main(int argc, char **argv)
 {
+    if (argc > 1 && strcmp(argv[1], "--full") == 0) {
+        /* test_power_loss_full (label sim, the release build): the default 32 x 32 map, every
+         * byte boundary of its save (RAM: 3 x 14 381 cuts; files: 2 x 14 380) */
+        dr_map_cfg_default(&cfg);
+        run(1u);
+        return dr_test_end();
+    }
     /* every byte of a full save of an 8 x 6 map (720 bytes) */
     dr_map_cfg_default(&cfg);
     cfg.n_pan = 8;
     cfg.n_tilt = 6;
     run(1u);
-    /* the default 32 x 32 map (14 380 bytes): the first and last 64 cut points and every 61st */
+    /* the default 32 x 32 map (14 380 bytes): the first and last 64 cut points and every 61st
+     * (every one: test_power_loss_full) */
     dr_map_cfg_default(&cfg);
     run(61u);
     return dr_test_end();
