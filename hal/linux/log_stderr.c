@@ -24,15 +24,16 @@ hal_log_t *hal_log_stderr_init(hal_log_stderr_t *l, const char *prog, hal_log_le
     return &l->log;
 }
 
-/* A line when never written or now - last >= interval; the count since the last line. */
+/* A line when never written, now - last >= interval or now < last; the count since the last
+ * line. */
 int hal_log_rl_event(hal_log_rl_t *rl, hal_log_t *log, hal_log_level_t level, const char *msg,
                      int64_t now_us, int64_t interval_us)
 {
     rl->events++;
     if (rl->pending < UINT32_MAX)
         rl->pending++;
-    if (rl->started && now_us - rl->last_line_us < interval_us)
-        return 0;
+    if (rl->started && now_us >= rl->last_line_us && now_us - rl->last_line_us < interval_us)
+        return 0; /* (a clock that went back writes a line and starts over from there) */
     hal_log(log, level, msg, rl->pending > (uint32_t)INT32_MAX ? INT32_MAX : (int32_t)rl->pending);
     rl->started = 1;
     rl->last_line_us = now_us;

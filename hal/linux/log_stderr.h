@@ -33,8 +33,9 @@ typedef struct {
 } hal_log_rl_t;
 
 /* Count one event at now_us (any monotonic clock, us). Writes "msg N" (N = events since the
- * previous line, this one included) to log when no line was written yet or at least
- * interval_us have passed since the previous one; returns 1 then, else 0. log may be NULL
+ * previous line, this one included) to log when no line was written yet, at least
+ * interval_us have passed since the previous one, or now_us is before it (a clock that went
+ * back); returns 1 then, else 0. log may be NULL
  * (counted, nothing written). */
 int hal_log_rl_event(hal_log_rl_t *rl, hal_log_t *log, hal_log_level_t level, const char *msg,
                      int64_t now_us, int64_t interval_us);

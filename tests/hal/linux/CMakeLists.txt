@@ -7,6 +7,7 @@ dr_add_test(NAME test_lcm_port_memq SOURCES test_lcm_port.c LABELS lcm LIBS dr_h
 add_test(NAME test_lcm_port_udpm COMMAND test_lcm_port_memq "udpm://239.255.76.67:7667?ttl=0")
 set_tests_properties(test_lcm_port_udpm PROPERTIES LABELS lcm TIMEOUT 30)
 dr_add_test(NAME test_clock_posix SOURCES test_clock_posix.c LABELS unit LIBS dr_hal_linux)
+dr_add_test(NAME test_log_stderr SOURCES test_log_stderr.c LABELS unit LIBS dr_hal_linux)
 foreach(t test_can_socketcan test_storage_file test_lcm_port_memq test_clock_posix)
   target_compile_definitions(${t} PRIVATE _GNU_SOURCE)
 endforeach()
