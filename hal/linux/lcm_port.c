@@ -186,8 +186,9 @@ static int too_old(const hal_lcm_t *p, int64_t utime, int64_t now_us)
 {
     if (p->cfg.max_age_us == 0u)
         return 0;
-    int64_t age = now_us - utime;
-    return age > (int64_t)p->cfg.max_age_us || age < -(int64_t)p->cfg.max_age_us;
+    /* compared against now +- max_age: utime is the sender's, any int64 (no overflow) */
+    int64_t max = (int64_t)p->cfg.max_age_us;
+    return utime < now_us - max || utime > now_us + max;
 }
 
 /* Order: seq - last <= 0 (wrapping 32-bit difference, as the core's check). */

@@ -114,6 +114,12 @@ static void check_port_path(const uint8_t *data, int size)
     if (state < 0)
         return;
     hal_lcm_reset_intake(&port);
+    /* inputs of odd length also through the age limit (utime against CLOCK_MONOTONIC: any
+     * int64 the sender puts there) */
+    hal_lcm_cfg_t cfg;
+    hal_lcm_cfg_default(&cfg);
+    cfg.max_age_us = (size & 1) ? 1000000u : 0u;
+    hal_lcm_set_cfg(&port, &cfg);
     FUZZ_CHECK(lcm_publish(port.lcm, HAL_LCM_CH_FIXATION, data, (unsigned)size) == 0);
     FUZZ_CHECK(hal_lcm_pump(&port, 0) == 1); /* the one message, whatever it holds */
     FUZZ_CHECK(port.pump_errors == 0u);
@@ -139,7 +145,8 @@ static void check_port_path(const uint8_t *data, int size)
     int ok = n == size && hal_lcm_fixation_from_msg(&f2, &m) == HAL_LCM_OK;
     if (n >= 0)
         devreach_fixation_t_decode_cleanup(&m);
-    FUZZ_CHECK(polled == (ok ? 1u : 0u));
+    FUZZ_CHECK(polled <= (ok ? 1u : 0u)); /* the age limit may refuse a good one */
+    FUZZ_CHECK(polled + port.rej_stale == (ok ? 1u : 0u));
     FUZZ_CHECK(port.rej_decode == (n == size ? 0u : 1u));
     FUZZ_CHECK(hal_lcm_pump(&port, 0) == 0); /* nothing left in LCM's queue */
 }

@@ -200,10 +200,14 @@ static void test_robustness(const char *url)
     devreach_fixation_t_publish(p.lcm, HAL_LCM_CH_FIXATION, &fm);
     fm.utime = now + 5000000;
     devreach_fixation_t_publish(p.lcm, HAL_LCM_CH_FIXATION, &fm);
+    fm.utime = INT64_MIN; /* the sender's any int64: no overflow in the check */
+    devreach_fixation_t_publish(p.lcm, HAL_LCM_CH_FIXATION, &fm);
+    fm.utime = INT64_MAX;
+    devreach_fixation_t_publish(p.lcm, HAL_LCM_CH_FIXATION, &fm);
     fm.utime = now;
     devreach_fixation_t_publish(p.lcm, HAL_LCM_CH_FIXATION, &fm);
-    wait_received(&p, n0 + 3u);
-    CHECK_EQ(p.rej_stale, 2u);
+    wait_received(&p, n0 + 5u);
+    CHECK_EQ(p.rej_stale, 4u);
     CHECK_EQ(hal_fix_poll(&p.fix, &fx, &rej), 1);
     CHECK_EQ(fx.seq, 12u);
     CHECK_EQ(hal_fix_poll(&p.fix, &fx, &rej), 0);
