@@ -24,8 +24,73 @@ static unsigned drain(hal_can_t *c)
     return n;
 }
 
+/* MUTATE: odd payloads get id 0x321, b0 == 0x55 is kept (returned later by inject), b0 ==
+ * 0x66 is made invalid (id beyond 11 bits: dropped). */
+static hal_can_frame_t g_kept;
+static int g_n_kept;
+static int mutate(void *user, hal_bus_t *bus, hal_can_frame_t *f, unsigned from, dr_us_t now)
+{
+    (void)user;
+    (void)bus;
+    (void)from;
+    (void)now;
+    if (f->data[0] == 0x55u) {
+        g_kept = *f;
+        g_n_kept++;
+        return 0;
+    }
+    if (f->data[0] == 0x66u)
+        f->id = 0x800u;
+    else if (f->data[0] & 1u)
+        f->id = 0x321u;
+    return 1;
+}
+
+/* The MUTATE hook and hal_bus_inject (a driver that lies, tests/faults/test_lying_bus.c). */
+static void test_mutate(void)
+{
+    hal_bus_t *bus = &g_bus;
+    CHECK_EQ(hal_bus_init(bus, 3, 7), HAL_OK);
+    hal_can_t *a = hal_bus_node(bus, 0), *b = hal_bus_node(bus, 1), *c = hal_bus_node(bus, 2);
+    hal_bus_hook_t h = {.kind = HAL_BUS_MUTATE, .id = 0x100, .mask = 0x700, .from_node = 0,
+                        .prob_q16 = 65536u};
+    CHECK_EQ(hal_bus_add_hook(bus, &h), HAL_EINVAL); /* no function */
+    h.mutate = mutate;
+    CHECK_EQ(hal_bus_add_hook(bus, &h), 0);
+    hal_can_frame_t f = frame(0x101, 3), g;
+    CHECK_EQ(hal_can_send(a, &f), HAL_OK);
+    CHECK_EQ(hal_can_recv(b, &g), 1);
+    CHECK_EQ(g.id, 0x321u); /* rewritten */
+    CHECK_EQ(drain(c), 1u);
+    f = frame(0x102, 0x55);
+    CHECK_EQ(hal_can_send(a, &f), HAL_OK); /* kept: nothing on the wire */
+    CHECK_EQ(drain(b) + drain(c), 0u);
+    CHECK_EQ(g_n_kept, 1);
+    f = frame(0x103, 0x66);
+    CHECK_EQ(hal_can_send(a, &f), HAL_OK); /* made invalid: dropped */
+    CHECK_EQ(drain(b) + drain(c), 0u);
+    f = frame(0x104, 2);
+    CHECK_EQ(hal_can_send(b, &f), HAL_OK); /* from node 1: the hook does not apply */
+    CHECK_EQ(hal_can_recv(a, &g), 1);
+    CHECK_EQ(g.id, 0x104u);
+    CHECK_EQ(drain(c), 1u);
+    /* the kept frame handed on later, as node 0 sent it: no hook, everyone but node 0 */
+    CHECK_EQ(hal_bus_inject(bus, 0, &g_kept), HAL_OK);
+    CHECK_EQ(hal_can_recv(b, &g), 1);
+    CHECK_EQ(g.id, 0x102u);
+    CHECK_EQ(g.data[0], 0x55u);
+    CHECK_EQ(drain(c), 1u);
+    CHECK_EQ(drain(a), 0u);
+    CHECK_EQ(g_n_kept, 1);
+    g_kept.id = 0x900u;
+    CHECK_EQ(hal_bus_inject(bus, 0, &g_kept), HAL_EINVAL);
+    CHECK_EQ(hal_bus_inject(bus, 5, &f), HAL_EINVAL);
+    CHECK_EQ(bus->injected[HAL_BUS_MUTATE], 3u);
+}
+
 int main(void)
 {
+    test_mutate();
     hal_bus_t *bus = &g_bus;
     CHECK_EQ(hal_bus_init(bus, 0, 1), HAL_EINVAL);
     CHECK_EQ(hal_bus_init(bus, HAL_BUS_MAX_NODES + 1, 1), HAL_EINVAL);
