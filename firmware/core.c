@@ -55,7 +55,7 @@ int dr_core_init(dr_core_t *st, const dr_core_cfg_t *cfg)
         return rc ? rc : DR_ECFG_NULL;
     dr_learn_init(&st->learn, &cfg->learn, &st->map, &cfg->map, &st->ramp);
     dr_prng_seed(&st->prng, cfg->seed);
-    dr_safety_reset(&st->safety);
+    dr_safety_init(&st->safety);
     st->cnt.ticks = st->cnt.watchdog_trips = st->cnt.joint_limit_trips = 0;
     st->cnt.app_fault_trips = st->cnt.torque_clamps = st->cnt.guard_ticks = 0;
     st->cnt.safe_entries = st->cnt.map_updates = 0;

@@ -41,6 +41,19 @@ int dr_safety_cfg_check(const dr_safety_cfg_t *cfg)
     return 0;
 }
 
+/* reset + counters zero. */
+void dr_safety_init(dr_safety_t *s)
+{
+    dr_safety_reset(s);
+    for (int j = 0; j < DR_N_JOINTS; j++) {
+        s->est_q[j] = 0;
+        s->est_qd[j] = 0;
+        s->est_us[j] = 0u;
+        s->same_since_us[j] = 0u;
+    }
+    s->lie_jumps = s->lie_speeds = s->lie_frozen = 0u;
+}
+
 /* No feedback seen; the watchdog starts at the next dr_safety_feedback. */
 void dr_safety_reset(dr_safety_t *s)
 {

@@ -88,8 +88,11 @@ void dr_safety_cfg_default(dr_safety_cfg_t *cfg);
 /* 0 if usable, else a negative DR_ECFG_* code (core_types.h). */
 int dr_safety_cfg_check(const dr_safety_cfg_t *cfg);
 
+/* The state at start-up: dr_safety_reset and every counter (lie_*) zero. */
+void dr_safety_init(dr_safety_t *s);
+
 /* Forget all feedback; the watchdog restarts at the next dr_safety_feedback, the plausibility
- * checks at the next estimate of each joint. */
+ * checks at the next estimate of each joint. The lie_* counters are kept. */
 void dr_safety_reset(dr_safety_t *s);
 
 /* Record this tick's fresh joints (bit j of fresh) at now_us and run the watchdog.

@@ -14,7 +14,7 @@ static void test_plausible(void)
     cfg.freeze_us = DR_SAFETY_FREEZE_US_ARM;
     CHECK_EQ(dr_safety_cfg_check(&cfg), 0);
     dr_safety_t s;
-    dr_safety_reset(&s);
+    dr_safety_init(&s);
     dr_rad_q16_t q[DR_N_JOINTS] = {0, DR_Q16_INT(2)};
     dr_radps_q16_t qd[DR_N_JOINTS] = {DR_Q16_INT(1), 0};
     const dr_nm_q16_t tau0[DR_N_JOINTS] = {0, 0};
@@ -144,7 +144,7 @@ int main(void)
 
     /* watchdog: armed at the first tick, per joint, wraps correctly */
     dr_safety_t s;
-    dr_safety_reset(&s);
+    dr_safety_init(&s);
     dr_us_t t0 = 0xFFFF0000u; /* wraps 65 ms later */
     CHECK_EQ(dr_safety_feedback(&s, &cfg, 0, t0), 0);
     CHECK_EQ(s.have_q, 0);
