@@ -55,7 +55,7 @@ int dr_core_init(dr_core_t *st, const dr_core_cfg_t *cfg)
         return rc ? rc : DR_ECFG_NULL;
     dr_learn_init(&st->learn, &cfg->learn, &st->map, &cfg->map, &st->ramp);
     dr_prng_seed(&st->prng, cfg->seed);
-    dr_safety_reset(&st->safety);
+    dr_safety_init(&st->safety);
     st->cnt.ticks = st->cnt.watchdog_trips = st->cnt.joint_limit_trips = 0;
     st->cnt.app_fault_trips = st->cnt.torque_clamps = st->cnt.guard_ticks = 0;
     st->cnt.safe_entries = st->cnt.map_updates = 0;
@@ -134,6 +134,9 @@ void dr_core_step(dr_core_out_t *out, const dr_core_cfg_t *cfg, dr_core_t *st,
     if (!st->fix_acted && st->learn.job_kind == DR_LEARN_JOB_NONE)
         dr_map_service(&st->map, &cfg->map, DR_MAP_SWEEP_PER_TICK);
     st->fix_acted = 0;
+    if (dr_safety_plausible(&st->safety, &cfg->safety, in->q, in->qd, st->torque,
+                            in->joints_fresh, in->now_us))
+        core_fault(st, DR_FAULT_FEEDBACK_IMPLAUSIBLE);
     if (dr_safety_feedback(&st->safety, &cfg->safety, in->joints_fresh, in->now_us))
         core_fault(st, DR_FAULT_FEEDBACK_WATCHDOG);
     if (in->app_faults)

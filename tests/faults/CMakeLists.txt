@@ -3,6 +3,10 @@
 if(TARGET dr_hal_linux)
   dr_add_test(NAME test_power_loss SOURCES test_power_loss.c LABELS unit
               LIBS dr_core dr_hal_inproc dr_hal_linux TIMEOUT 300)
+  # every byte boundary of the full 32 x 32 map's save (issue 20): minutes in a Debug build,
+  # run it in the release preset (ctest --preset release -R power_loss_full)
+  add_test(NAME test_power_loss_full COMMAND test_power_loss --full)
+  set_tests_properties(test_power_loss_full PROPERTIES LABELS sim TIMEOUT 900)
 endif()
 
 # Fault injection on the closed loop (label sim): one test per fault (CAN frames dropped,
@@ -23,6 +27,9 @@ if(TARGET dr_experiment AND TARGET dr_app AND TARGET dr_sim)
       set_tests_properties(test_faults_${f} PROPERTIES FIXTURES_REQUIRED dr_fault_base)
     endif()
   endforeach()
+  # Drivers that lie (issue 20): jumps, a frozen estimate, the wrong node id, bursts after gaps.
+  dr_add_test(NAME test_lying_bus SOURCES test_lying_bus.c LABELS sim
+              LIBS dr_experiment dr_app dr_hal_inproc dr_sim m TIMEOUT 600)
   add_executable(test_fault_inject test_fault_inject.c)
   target_include_directories(test_fault_inject PRIVATE ${PROJECT_SOURCE_DIR})
   target_link_libraries(test_fault_inject PRIVATE dr_warnings dr_testlib dr_fault_world m)
