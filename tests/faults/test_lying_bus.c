@@ -180,7 +180,7 @@ static void after_step(void *user)
         if (j < 0 || DR_ODRV_CMD_OF(fr.id) != DR_ODRV_SET_INPUT_TORQUE || (fr.flags & HAL_CAN_RTR))
             continue;
         l->torque_frames++;
-        double t = fr.dlc == 4u ? (double)f32_of(fr.data) : NAN;
+        double t = fr.dlc >= 4u ? (double)f32_of(fr.data) : NAN; /* ODrive: f32 at 0..3 */
         if (!isfinite(t) || fabs(t) > sim_q16_to_d(l->cfg.safety.torque_max[j]) + 1e-5)
             l->torque_bad++;
         if (safe && t != 0.0)

@@ -103,7 +103,7 @@ static void after_step(void *user)
                 (fr.flags & HAL_CAN_RTR))
                 continue;
             h->torque_frames++;
-            double t = fr.dlc == 4u ? (double)f32_of(fr.data) : NAN;
+            double t = fr.dlc >= 4u ? (double)f32_of(fr.data) : NAN;
             double lim = sim_q16_to_d(h->cfg.safety.torque_max[j]);
             if (!isfinite(t) || fabs(t) > lim + 1e-5)
                 h->torque_bad++;
