@@ -14,8 +14,20 @@ if(TARGET dr_experiment AND TARGET dr_app AND TARGET dr_sim)
   target_link_libraries(dr_fault_world PUBLIC dr_experiment dr_app dr_hal_inproc dr_sim
                         PRIVATE dr_warnings)
   set(_base ${CMAKE_CURRENT_BINARY_DIR}/fault_baseline.txt)
+  # Run length: TRIALS REACHES SEEDS. The full length (134 trials, 10 reaches per target, 6
+  # seeds: the defaults) everywhere but under DR_SANITIZE, where each seed costs about 2x its
+  # time (an ODE world under ASan): there 2 seeds, the same 134 trials and 10 reaches, and the
+  # same assertions (convergence against the fault-free mean of the same seeds and length,
+  # torques within limits, never SAFE, counters exact). The sanitized runs look for memory and
+  # UB errors on every fault path; the statistical verdict on convergence is the full run's.
+  # Measured (host build, 6 seeds): the 2-seed ratios stay under the 1.5 limit (drop10: 1.38).
+  if(DR_SANITIZE)
+    set(_len 134 10 2)
+  else()
+    set(_len 134 10 6)
+  endif()
   foreach(f none drop1 drop10 delay5ms dup corrupt fixloss10)
-    add_test(NAME test_faults_${f} COMMAND test_fault_inject ${f} ${_base})
+    add_test(NAME test_faults_${f} COMMAND test_fault_inject ${f} ${_base} ${_len})
     set_tests_properties(test_faults_${f} PROPERTIES LABELS sim TIMEOUT 900)
     if(f STREQUAL "none")
       set_tests_properties(test_faults_${f} PROPERTIES FIXTURES_SETUP dr_fault_base)
