@@ -15,14 +15,15 @@ if(TARGET dr_experiment AND TARGET dr_app AND TARGET dr_sim)
                         PRIVATE dr_warnings)
   set(_base ${CMAKE_CURRENT_BINARY_DIR}/fault_baseline.txt)
   # Run length: TRIALS REACHES SEEDS. The full length (134 trials, 10 reaches per target, 6
-  # seeds: the defaults) everywhere but under DR_SANITIZE, where each seed costs about 2x its
-  # time (an ODE world under ASan): there 2 seeds, the same 134 trials and 10 reaches, and the
-  # same assertions (convergence against the fault-free mean of the same seeds and length,
-  # torques within limits, never SAFE, counters exact). The sanitized runs look for memory and
-  # UB errors on every fault path; the statistical verdict on convergence is the full run's.
-  # Measured (host build, 6 seeds): the 2-seed ratios stay under the 1.5 limit (drop10: 1.38).
+  # seeds: the defaults) everywhere but under DR_SANITIZE (each seed costs about 2.2x its time
+  # there: an ODE world under ASan): there 5 seeds, with the same 134 trials, 10 reaches and
+  # assertions (convergence against the fault-free mean of the same seeds and length, torques
+  # within limits, never SAFE, counters exact). Why not fewer: the ratio of the means over
+  # seeds 1..n (host build, 2026-12-17) is, for n = 1..6, corrupt 3.13 2.25 1.81 1.77 1.38 1.30
+  # (seed 1 learns to 10.1 mm with corrupted frames, 3.2 mm without) and drop10 1.52 1.38 1.38
+  # 1.38 1.24 1.20; the limit is 1.5. Fewer trials scatter more (51: 3.5-11.8 mm fault-free).
   if(DR_SANITIZE)
-    set(_len 134 10 2)
+    set(_len 134 10 5)
   else()
     set(_len 134 10 6)
   endif()
