@@ -18,8 +18,21 @@ if(TARGET dr_experiment AND TARGET dr_app AND TARGET dr_sim)
   target_link_libraries(dr_fault_world PUBLIC dr_experiment dr_app dr_hal_inproc dr_sim
                         PRIVATE dr_warnings)
   set(_base ${CMAKE_CURRENT_BINARY_DIR}/fault_baseline.txt)
+  # Run length: TRIALS REACHES SEEDS. The full length (134 trials, 10 reaches per target, 6
+  # seeds: the defaults) everywhere but under DR_SANITIZE (each seed costs about 2.2x its time
+  # there: an ODE world under ASan): there 5 seeds, with the same 134 trials, 10 reaches and
+  # assertions (convergence against the fault-free mean of the same seeds and length, torques
+  # within limits, never SAFE, counters exact). Why not fewer: the ratio of the means over
+  # seeds 1..n (host build, 2026-12-17) is, for n = 1..6, corrupt 3.13 2.25 1.81 1.77 1.38 1.30
+  # (seed 1 learns to 10.1 mm with corrupted frames, 3.2 mm without) and drop10 1.52 1.38 1.38
+  # 1.38 1.24 1.20; the limit is 1.5. Fewer trials scatter more (51: 3.5-11.8 mm fault-free).
+  if(DR_SANITIZE)
+    set(_len 134 10 5)
+  else()
+    set(_len 134 10 6)
+  endif()
   foreach(f none drop1 drop10 delay5ms dup corrupt fixloss10)
-    add_test(NAME test_faults_${f} COMMAND test_fault_inject ${f} ${_base})
+    add_test(NAME test_faults_${f} COMMAND test_fault_inject ${f} ${_base} ${_len})
     set_tests_properties(test_faults_${f} PROPERTIES LABELS sim TIMEOUT 900)
     if(f STREQUAL "none")
       set_tests_properties(test_faults_${f} PROPERTIES FIXTURES_SETUP dr_fault_base)
