@@ -5,8 +5,11 @@ if(TARGET dr_hal_linux)
               LIBS dr_core dr_hal_inproc dr_hal_linux TIMEOUT 300)
   # every byte boundary of the full 32 x 32 map's save (issue 20): minutes in a Debug build,
   # run it in the release preset (ctest --preset release -R power_loss_full)
-  add_test(NAME test_power_loss_full COMMAND test_power_loss --full)
-  set_tests_properties(test_power_loss_full PROPERTIES LABELS sim TIMEOUT 900)
+  # (not under DR_SANITIZE: the same code as the unit-label run, minutes longer there)
+  if(NOT DR_SANITIZE)
+    add_test(NAME test_power_loss_full COMMAND test_power_loss --full)
+    set_tests_properties(test_power_loss_full PROPERTIES LABELS sim TIMEOUT 1800)
+  endif()
 endif()
 
 # Fault injection on the closed loop (label sim): one test per fault (CAN frames dropped,

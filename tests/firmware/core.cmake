@@ -2,7 +2,7 @@
 foreach(_t crc32 prng ramp field map learn_rule safety learn persist core)
   if(EXISTS ${CMAKE_CURRENT_LIST_DIR}/test_${_t}.c)
     dr_add_test(NAME test_fw_${_t} SOURCES ${CMAKE_CURRENT_LIST_DIR}/test_${_t}.c
-                LABELS unit LIBS dr_core m TIMEOUT 60)
+                LABELS unit LIBS dr_core m TIMEOUT 300)
   endif()
 endforeach()
 # Second guard of "no float, no heap, no OS": the firmware sources themselves, comments and
