@@ -37,6 +37,7 @@
 #define DR_ECFG_SAFETY_LIMITS (-18) /* q_min >= q_max or margin < 0 */
 #define DR_ECFG_SAFETY_WATCHDOG (-19) /* watchdog_us == 0 */
 #define DR_ECFG_LEARN_CONFIDENCE (-20) /* min_confidence outside [0, 1] */
+#define DR_ECFG_LEARN_ADAPT (-21)   /* a body-change detector field outside its range */
 
 /* The whole configuration of the core. */
 typedef struct {

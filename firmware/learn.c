@@ -35,6 +35,8 @@ void dr_learn_cfg_default(dr_learn_cfg_t *cfg, const dr_field_cfg_t *fcfg)
     cfg->min_confidence = 0;
     cfg->n_reflex = LEARN_N_REFLEX_DEFAULT;
     cfg->reflex_visits = 1;
+    dr_learn_adapt_cfg_on(&cfg->adapt);
+    cfg->adapt.ratio = 0; /* off */
     if (dr_field_direction(cfg->c_rest, fcfg, k_rest_arm) != 0)
         for (int m = 0; m < DR_N_PRIMS; m++)
             cfg->c_rest[m] = DR_Q16_ONE / DR_N_PRIMS;
@@ -46,6 +48,79 @@ void dr_learn_cfg_default(dr_learn_cfg_t *cfg, const dr_field_cfg_t *fcfg)
             for (int m = 0; m < DR_N_PRIMS; m++)
                 cfg->reflex_c[k][m] = DR_Q16_ONE / DR_N_PRIMS;
     }
+}
+
+/* The detector's settings of learn.h. */
+void dr_learn_adapt_cfg_on(dr_learn_adapt_cfg_t *a)
+{
+    a->ratio = DR_Q16_RATIO(105, 100);
+    a->thresh = DR_Q16_ONE;
+    a->boost_lr = DR_Q16_RATIO(9, 10);
+    a->boost_gain = DR_Q16_RATIO(9, 10);
+    a->slow_shift = 6u;
+    a->decay_shift = 5u;
+    a->warmup = 134u;
+}
+
+/* b += (e - b) / min(n, 2^slow) (a running mean first); after the warmup
+ * S = max(0, S + e - ratio b), and S > thresh b fires: s = 1, S = 0; else s -= s / 2^decay
+ * (learn.h). */
+void dr_learn_adapt_feed(dr_learn_adapt_t *st, const dr_learn_adapt_cfg_t *a, int32_t e)
+{
+    if (a->ratio <= 0)
+        return;
+    e = dr_clamp32(e, 0, DR_N_PRIMS * DR_Q16_ONE);
+    if (st->n < 0xFFFFFFFFu)
+        st->n++;
+    uint32_t slow_n = 1u << a->slow_shift;
+    int32_t n = (int32_t)(st->n < slow_n ? st->n : slow_n);
+    int32_t ds = e - st->slow;
+    st->slow += (ds >= 0 ? ds + n / 2 : ds - n / 2) / n;
+    int fire = 0;
+    if (st->n > a->warmup) {
+        int64_t k = ((int64_t)a->ratio * st->slow) >> 16;
+        int64_t cs = (int64_t)st->cusum + e - k;
+        st->cusum = cs > 0 ? dr_sat32(cs) : 0;
+        fire = ((int64_t)st->cusum << 16) > (int64_t)a->thresh * st->slow;
+    }
+    if (fire) {
+        st->boost = DR_Q16_ONE;
+        st->cusum = 0;
+        st->fired++;
+    } else {
+        st->boost -= (st->boost + (1 << a->decay_shift) - 1) >> a->decay_shift;
+    }
+}
+
+/* The detector's residual of a finished update: e = sum_m |C_m / sum(C) - f_m / sum(f)| (Q16),
+ * the equilibrium direction only (Eq. 12: sum(C) sets the stiffness, not the posture, and the
+ * noise of Eq. 15 moves sum(C) far more than a good map's error; the raw C - f is dominated by
+ * it). f = C - res, the read-out at the hand's gaze before the update. */
+static int32_t learn_adapt_residual(const dr_learn_rule_job_t *job)
+{
+    int64_t sc = 0, sf = 0;
+    int32_t f[DR_N_PRIMS];
+    for (int m = 0; m < DR_N_PRIMS; m++) {
+        f[m] = dr_clamp32(job->cs[m] - job->res[m], 0, DR_MAP_C_MAX);
+        sc += job->cs[m];
+        sf += f[m];
+    }
+    if (sc <= 0 || sf <= 0)
+        return 0;
+    int64_t e = 0;
+    for (int m = 0; m < DR_N_PRIMS; m++) {
+        int64_t d = ((int64_t)job->cs[m] << 16) / sc - ((int64_t)f[m] << 16) / sf;
+        e += d >= 0 ? d : -d;
+    }
+    return dr_sat32(e);
+}
+
+/* This update's rate: base + s (boosted - base), Q16. */
+static dr_q16_t learn_adapt_rate(dr_q16_t base, dr_q16_t boosted, dr_q16_t s)
+{
+    if (boosted <= base)
+        return base;
+    return base + (dr_q16_t)(((int64_t)(boosted - base) * s) >> 16);
 }
 
 /* 0 if every c_m in [0, 1] and sum > 0. */
@@ -84,6 +159,16 @@ int dr_learn_cfg_check(const dr_learn_cfg_t *cfg, const dr_map_cfg_t *mcfg)
         return DR_ECFG_LEARN_ACT;
     if (cfg->n_reflex > DR_MAX_REFLEX)
         return DR_ECFG_LEARN_REFLEX;
+    if (cfg->adapt.ratio < 0 ||
+        (cfg->adapt.ratio > 0 &&
+         (cfg->adapt.ratio <= DR_Q16_ONE || cfg->adapt.ratio > 16 * DR_Q16_ONE ||
+          cfg->adapt.thresh <= 0 || cfg->adapt.thresh > 1024 * DR_Q16_ONE ||
+          cfg->adapt.boost_lr < 0 || cfg->adapt.boost_lr > DR_Q16_ONE ||
+          cfg->adapt.boost_gain < 0 || cfg->adapt.boost_gain > DR_Q16_ONE ||
+          cfg->adapt.slow_shift < 1u || cfg->adapt.slow_shift > 15u ||
+          cfg->adapt.decay_shift < 1u ||
+          cfg->adapt.decay_shift > 15u)))
+        return DR_ECFG_LEARN_ADAPT;
     for (int k = 0; k < cfg->n_reflex; k++) {
         if (!learn_act_ok(cfg->reflex_c[k]))
             return DR_ECFG_LEARN_ACT;
@@ -131,6 +216,10 @@ void dr_learn_init(dr_learn_t *l, const dr_learn_cfg_t *cfg, dr_map_t *map,
     l->job_kind = DR_LEARN_JOB_NONE;
     l->job_fresh = 0;
     l->job.read.stage = DR_MAP_JOB_IDLE;
+    l->adapt.n = 0;
+    l->adapt.cusum = l->adapt.slow = 0;
+    l->adapt.boost = 0;
+    l->adapt.fired = 0;
 }
 
 /* Enter a phase at the last tick's time. */
@@ -222,6 +311,8 @@ static void learn_update_done(dr_learn_t *l, dr_ramp_t *ramp, const dr_learn_cfg
                               const dr_map_t *map, const hal_fixation_t *hand)
 {
     l->job_kind = DR_LEARN_JOB_NONE;
+    if (cfg->adapt.ratio > 0 && l->job.update.spread)
+        dr_learn_adapt_feed(&l->adapt, &cfg->adapt, learn_adapt_residual(&l->job.update));
     learn_hand_done(l, ramp, cfg, map, hand, l->job.update.rc);
 }
 
@@ -323,7 +414,15 @@ int dr_learn_on_fixation(dr_learn_t *l, dr_ramp_t *ramp, dr_map_t *map, dr_prng_
     } else if (l->phase == DR_PHASE_LOOK_HAND && l->job_kind == DR_LEARN_JOB_NONE) {
         if (l->mode == DR_MODE_TRAIN) {
             /* Eq. 16 through an update job: its first step now (all of it without spreading) */
-            dr_learn_rule_job_start(&l->job.update, map, mcfg, fix->pan, fix->tilt, l->c_issued);
+            if (cfg->adapt.ratio > 0) /* the detector's level raises this update's rates */
+                dr_learn_rule_job_start_rates(
+                    &l->job.update, map, mcfg, fix->pan, fix->tilt, l->c_issued,
+                    learn_adapt_rate(mcfg->lr_floor, cfg->adapt.boost_lr, l->adapt.boost),
+                    learn_adapt_rate(mcfg->spread_gain, cfg->adapt.boost_gain, l->adapt.boost),
+                    1);
+            else
+                dr_learn_rule_job_start(&l->job.update, map, mcfg, fix->pan, fix->tilt,
+                                        l->c_issued);
             if (dr_learn_rule_job_step(&l->job.update, map, mcfg)) {
                 learn_update_done(l, ramp, cfg, map, fix);
             } else {

@@ -37,6 +37,49 @@
 #define DR_EFIX_RANGE (-43)      /* pan or tilt outside the map's ranges */
 #define DR_EFIX_CONFIDENCE (-44) /* confidence outside [min_confidence, 1] */
 
+/* The body-change detector (section 3.3's "adaptive to kinematic and dynamic changes").
+ *
+ * What it watches: the residual of every training update, the issued C against the map's
+ * read-out f^(q_hand) at the hand's fixation before the update (what the spreading of
+ * learn_rule.h uses; the firmware sees nothing else of the body), as directions (Eq. 12:
+ * sum(C) sets the stiffness, not the posture, and Eq. 15's noise moves it far more than a good
+ * map errs): e = sum_m |C_m / sum(C) - f^_m / sum(f^)| (Q16). With a good map e is the
+ * read-out's error, friction and fixation noise; after a change of the body it rises wherever
+ * the hand goes. One residual is noisy (its s.d. is about its mean; a 10 % longer forearm
+ * raises the mean by only ~35 %), so the test is a one-sided CUSUM on a slow baseline:
+ *   baseline  b += (e - b) / min(n, 2^slow_shift)  (a running mean first, then an EMA)
+ *   after the warmup: S = max(0, S + e - ratio b); S > thresh b fires: s = 1, S = 0
+ *   otherwise the boost decays: s -= s / 2^decay_shift per update
+ *   this update's rates: lr_floor + s (boost_lr - lr_floor), spread_gain + s (boost_gain -
+ *   spread_gain), applied to the cells the update touches (its cell and the neighbours it
+ *   spreads to).
+ * Why one global level and not a rate per cell: a change of the body (a link, a mass, the
+ * friction, the head) is global, so every cell the hand visits shows it at once, while one
+ * cell is visited about once in a few hundred trials (32 x 32 map): a per-cell detector would
+ * need many samples per cell to fire, and a per-cell rate would add a byte to the 14 persisted
+ * bytes of each cell (and change the map file format). The global level costs 16 bytes of
+ * state, O(1) work per update (a few multiplies and 8 divisions, in the tick that finishes the
+ * update job, no new job step) and raises the rate only of the cells the updates touch, so
+ * cells away from the hand's path keep their averages. ratio = 0: off (the firmware's
+ * default; then the learner is exactly learn_rule.h's). */
+typedef struct {
+    dr_q16_t ratio;        /* CUSUM reference, in baselines (Q16, in (1, 16]; 0 = off) */
+    dr_q16_t thresh;       /* CUSUM threshold, in baselines (Q16, in (0, 1024]) */
+    dr_q16_t boost_lr;     /* rate floor while fired (Q16, [0, 1]) */
+    dr_q16_t boost_gain;   /* spreading gain while fired (Q16, [0, 1]) */
+    uint8_t slow_shift;    /* baseline's EMA 2^-slow_shift (1..15) */
+    uint8_t decay_shift;   /* boost decay 2^-decay_shift per update (1..15) */
+    uint16_t warmup;       /* updates before the detector may fire (the map's first learning) */
+} dr_learn_adapt_cfg_t;
+
+/* The body-change detector's state (dr_learn_t.adapt). */
+typedef struct {
+    uint32_t n;            /* residuals seen (saturating) */
+    int32_t cusum, slow;   /* S and b (Q16) */
+    dr_q16_t boost;        /* s (Q16) */
+    uint32_t fired;        /* times it fired */
+} dr_learn_adapt_t;
+
 /* Learning configuration (const after start-up). Times in us, steps in control ticks. */
 typedef struct {
     uint8_t mode;                    /* initial dr_mode_t (default DR_MODE_TRAIN) */
@@ -56,6 +99,7 @@ typedef struct {
     dr_rad_q16_t reflex_pan[DR_MAX_REFLEX];  /* head posture of reflex k (rad) */
     dr_rad_q16_t reflex_tilt[DR_MAX_REFLEX];
     dr_act_q16_t reflex_c[DR_MAX_REFLEX][DR_N_PRIMS]; /* its activation vector */
+    dr_learn_adapt_cfg_t adapt;      /* the body-change detector (off by default) */
 } dr_learn_cfg_t;
 
 /* Fixation counters. */
@@ -94,6 +138,7 @@ typedef struct {
     uint8_t job_fresh;         /* the job's first step ran in this tick's fixation */
     dr_act_q16_t job_noise[DR_N_PRIMS]; /* Eq. 15 noise of the pending issue */
     hal_fixation_t hand;       /* the HAND fixation of a pending update */
+    dr_learn_adapt_t adapt;    /* the body-change detector */
     union {
         dr_map_job_t read;            /* DR_LEARN_JOB_ISSUE: the TARGET's read-out */
         dr_learn_rule_job_t update;   /* DR_LEARN_JOB_UPDATE: the HAND's Eq. 16 update */
@@ -124,7 +169,7 @@ typedef struct {
 void dr_learn_cfg_default(dr_learn_cfg_t *cfg, const dr_field_cfg_t *fcfg);
 
 /* 0 if usable, else a negative DR_ECFG_* code (core_types.h). The reflex postures must lie in
- * the map's ranges. */
+ * the map's ranges; the detector's fields in their ranges (DR_ECFG_LEARN_ADAPT) when on. */
 int dr_learn_cfg_check(const dr_learn_cfg_t *cfg, const dr_map_cfg_t *mcfg);
 
 /* Phase REST, mode cfg->mode, the map emptied but for the reflex cells (section 3.1), the
@@ -149,6 +194,15 @@ void dr_learn_step(dr_learn_t *l, dr_ramp_t *ramp, const dr_learn_cfg_t *cfg, dr
  * control tick before dr_learn_step; not in SAFE. */
 void dr_learn_service(dr_learn_t *l, dr_ramp_t *ramp, dr_map_t *map, const dr_learn_cfg_t *cfg,
                       const dr_map_cfg_t *mcfg, dr_us_t now_us);
+
+/* Detector settings when turned on (dr_learn_cfg_default leaves ratio 0: off): ratio 1.05,
+ * thresh 1, boost_lr 0.9, boost_gain 0.9, slow 2^-6, decay 2^-5, warmup 134 updates (Table 1's
+ * training: the map must be learnt before its residual is a baseline; earlier, while the map
+ * still improves fast, the residual's swings fire it for nothing). */
+void dr_learn_adapt_cfg_on(dr_learn_adapt_cfg_t *a);
+
+/* The residual e (Q16) of a finished update fed to the detector (b, S, s as above). */
+void dr_learn_adapt_feed(dr_learn_adapt_t *st, const dr_learn_adapt_cfg_t *a, int32_t e);
 
 /* Request a mode change (dr_mode_t; unknown values are ignored). It is applied at the next
  * REST; in track mode the next dr_learn_step starts the return to rest. */

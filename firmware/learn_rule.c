@@ -23,11 +23,11 @@ static int32_t rule_avg(int32_t x, int32_t target, int32_t n)
 /* Eq. 16 at the sample's cell with the clamped sample cs: f += max(1/n_v, floor) (C - f), the
  * mean gaze likewise (n_v counted first, dr_map_visit). Returns the cell's index. */
 static int rule_update_cell(dr_map_t *map, const dr_map_cfg_t *cfg, const dr_map_loc_t *loc,
-                            const int32_t cs[DR_N_PRIMS])
+                            const int32_t cs[DR_N_PRIMS], dr_q16_t lr_floor)
 {
     dr_map_cell_t *cell = &map->cell[loc->idx];
     int32_t nv = dr_map_visit(map, cfg, loc->idx);
-    if ((int64_t)cfg->lr_floor * nv <= 65536) {
+    if ((int64_t)lr_floor * nv <= 65536) {
         /* Eq. 16 as written: f (n_v - 1)/n_v + C/n_v = f + (C - f)/n_v, rounded once */
         for (int m = 0; m < DR_N_PRIMS; m++)
             cell->c[m] = (uint16_t)dr_clamp32(rule_avg(cell->c[m], cs[m], nv), 0, DR_MAP_C_MAX);
@@ -36,7 +36,7 @@ static int rule_update_cell(dr_map_t *map, const dr_map_cfg_t *cfg, const dr_map
                                                 Q14);
     } else {
         /* the floor: f + r (C - f) with r = lr_floor > 1/n_v */
-        int32_t r = cfg->lr_floor;
+        int32_t r = lr_floor;
         for (int m = 0; m < DR_N_PRIMS; m++)
             cell->c[m] = (uint16_t)dr_clamp32(rule_blend(cell->c[m], cs[m], r), 0, DR_MAP_C_MAX);
         for (int a = 0; a < DR_N_HEAD_AXES; a++)
@@ -83,8 +83,20 @@ void dr_learn_rule_job_start(dr_learn_rule_job_t *job, const dr_map_t *map,
                              const dr_map_cfg_t *cfg, dr_rad_q16_t pan, dr_rad_q16_t tilt,
                              const dr_act_q16_t c[DR_N_PRIMS])
 {
+    dr_learn_rule_job_start_rates(job, map, cfg, pan, tilt, c, cfg->lr_floor, cfg->spread_gain,
+                                  0);
+}
+
+/* As dr_learn_rule_job_start, the rates given (clamped to [0, 1]). */
+void dr_learn_rule_job_start_rates(dr_learn_rule_job_t *job, const dr_map_t *map,
+                                   const dr_map_cfg_t *cfg, dr_rad_q16_t pan, dr_rad_q16_t tilt,
+                                   const dr_act_q16_t c[DR_N_PRIMS], dr_q16_t lr_floor,
+                                   dr_q16_t spread_gain, int want_residual)
+{
     job->spread = 0;
     job->pos = 0;
+    job->lr_floor = dr_clamp32(lr_floor, 0, DR_Q16_ONE);
+    job->spread_gain = dr_clamp32(spread_gain, 0, DR_Q16_ONE);
     if (dr_map_locate(&job->loc, cfg, pan, tilt)) {
         job->rc = DR_EMAP_RANGE;
         job->stage = DR_LEARN_RULE_DONE;
@@ -93,7 +105,7 @@ void dr_learn_rule_job_start(dr_learn_rule_job_t *job, const dr_map_t *map,
     job->rc = 0;
     for (int m = 0; m < DR_N_PRIMS; m++)
         job->cs[m] = dr_clamp32(c[m], 0, DR_MAP_C_MAX);
-    if (cfg->spread_gain > 0 && map->n_visited > 0) {
+    if ((job->spread_gain > 0 || want_residual) && map->n_visited > 0) {
         dr_map_job_start(&job->read, cfg, pan, tilt, cfg->readout);
         job->stage = DR_LEARN_RULE_READ;
     } else {
@@ -104,8 +116,8 @@ void dr_learn_rule_job_start(dr_learn_rule_job_t *job, const dr_map_t *map,
 /* The UPDATE stage: Eq. 16, then the kernel and the spreading if the read-out succeeded. */
 static int rule_job_update(dr_learn_rule_job_t *job, dr_map_t *map, const dr_map_cfg_t *cfg)
 {
-    job->rc = rule_update_cell(map, cfg, &job->loc, job->cs);
-    if (job->spread) {
+    job->rc = rule_update_cell(map, cfg, &job->loc, job->cs, job->lr_floor);
+    if (job->spread && job->spread_gain > 0) {
         for (int d2 = 0; d2 < DR_LEARN_RULE_KERN_LEN; d2++)
             job->kern[d2] = -1;
         job->per_d2 = rule_spread_per_d2(cfg);
@@ -144,7 +156,7 @@ int dr_learn_rule_job_step(dr_learn_rule_job_t *job, dr_map_t *map, const dr_map
             job->pos++;
             if (d2 == 0 || job->kern[d2] >= 0)
                 continue;
-            job->kern[d2] = dr_q16_mul(cfg->spread_gain,
+            job->kern[d2] = dr_q16_mul(job->spread_gain,
                                        dr_q16_exp_neg(dr_sat32((int64_t)job->per_d2 * d2)));
             done++;
         }

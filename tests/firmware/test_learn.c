@@ -542,6 +542,65 @@ static void test_cfg(void)
     CHECK_NEAR(q[1] / 65536.0, 1.744, 1e-3);
 }
 
+/* The body-change detector (dr_learn_adapt_feed): off it does nothing; on, a stationary
+ * residual (alternating 0.5 b .. 1.5 b about a mean b) never fires it; a 50 % rise of the
+ * mean fires it within a few updates (s = 1), and with the rise gone the boost decays to 0;
+ * nothing fires during the warmup; the configuration check. */
+static void test_adapt(void)
+{
+    dr_learn_adapt_cfg_t a;
+    dr_learn_adapt_t st;
+    memset(&st, 0, sizeof st);
+    dr_learn_adapt_cfg_on(&a);
+    a.ratio = 0;
+    dr_learn_adapt_feed(&st, &a, DR_Q16_ONE);
+    CHECK_EQ(st.n, 0u);
+    CHECK_EQ(st.boost, 0);
+
+    dr_learn_adapt_cfg_on(&a);
+    a.warmup = 100u;
+    memset(&st, 0, sizeof st);
+    const int32_t b = DR_Q16_RATIO(1, 10);
+    for (int k = 0; k < 400; k++) /* stationary: b/2, 3b/2, b/2, ... (mean b) */
+        dr_learn_adapt_feed(&st, &a, k % 2 ? b / 2 : 3 * b / 2);
+    CHECK_EQ(st.fired, 0u);
+    CHECK_EQ(st.boost, 0);
+    CHECK(st.slow > b * 9 / 10 && st.slow < b * 11 / 10);
+    int first = -1;
+    for (int k = 0; k < 40 && first < 0; k++) { /* the mean rises by 50 % */
+        dr_learn_adapt_feed(&st, &a, k % 2 ? 3 * b / 4 : 9 * b / 4);
+        if (st.fired)
+            first = k;
+    }
+    CHECK(first >= 0 && first < 20);
+    CHECK_EQ(st.boost, DR_Q16_ONE);
+    for (int k = 0; k < 400; k++) /* back to the old level: the boost decays away */
+        dr_learn_adapt_feed(&st, &a, k % 2 ? b / 2 : 3 * b / 2);
+    CHECK_EQ(st.boost, 0);
+
+    memset(&st, 0, sizeof st); /* the warmup: a step at update 50 of 100 does not fire */
+    for (int k = 0; k < 100; k++)
+        dr_learn_adapt_feed(&st, &a, k < 50 ? b : 4 * b);
+    CHECK_EQ(st.fired, 0u);
+    CHECK_EQ(st.boost, 0);
+
+    /* the configuration: off by default, the fields checked when on */
+    dr_core_cfg_t cfg;
+    dr_core_cfg_default(&cfg);
+    CHECK_EQ(cfg.learn.adapt.ratio, 0);
+    CHECK_EQ(dr_learn_cfg_check(&cfg.learn, &cfg.map), 0);
+    dr_learn_adapt_cfg_on(&cfg.learn.adapt);
+    CHECK_EQ(dr_learn_cfg_check(&cfg.learn, &cfg.map), 0);
+    cfg.learn.adapt.ratio = DR_Q16_ONE; /* must exceed 1 */
+    CHECK_EQ(dr_learn_cfg_check(&cfg.learn, &cfg.map), DR_ECFG_LEARN_ADAPT);
+    dr_learn_adapt_cfg_on(&cfg.learn.adapt);
+    cfg.learn.adapt.boost_lr = DR_Q16_ONE + 1;
+    CHECK_EQ(dr_learn_cfg_check(&cfg.learn, &cfg.map), DR_ECFG_LEARN_ADAPT);
+    dr_learn_adapt_cfg_on(&cfg.learn.adapt);
+    cfg.learn.adapt.decay_shift = 0;
+    CHECK_EQ(dr_learn_cfg_check(&cfg.learn, &cfg.map), DR_ECFG_LEARN_ADAPT);
+}
+
 int main(void)
 {
     test_start();
@@ -555,5 +614,6 @@ int main(void)
     test_o1_jobs();
     test_rejections();
     test_cfg();
+    test_adapt();
     return dr_test_end();
 }

@@ -254,6 +254,56 @@ static void test_job_stages(dr_map_cfg_t cfg)
     CHECK_EQ(DR_LEARN_RULE_KERN_LEN, 2 * DR_MAP_SPREAD_MAX_RADIUS * DR_MAP_SPREAD_MAX_RADIUS + 1);
 }
 
+/* dr_learn_rule_job_start_rates: the rates given replace cfg's (a raised floor moves the cell
+ * by it: f + 0.9 (C - f); a raised spreading gain spreads with it though cfg's gain is 0), and
+ * want_residual runs the read-out without spreading (.spread set, .res = C - f^(q), no
+ * neighbour changed); cfg's own rates give the map of dr_learn_rule_update. */
+static void test_job_rates(dr_map_cfg_t cfg)
+{
+    cfg.readout = DR_READOUT_NEAREST;
+    cfg.lr_floor = DR_Q16_RATIO(2, 10);
+    cfg.spread_gain = 0;
+    cfg.spread_sigma = DR_Q16_RATIO(3, 2);
+    cfg.spread_radius = 3;
+    const dr_act_q16_t base[DR_N_PRIMS] = {q16(0.5), q16(0.5), q16(0.5), q16(0.5)};
+    const dr_act_q16_t c[DR_N_PRIMS] = {q16(0.9), q16(0.1), q16(0.5), q16(0.6)};
+    double p, t;
+    centre(&p, &t, &cfg, 10, 10);
+    dr_learn_rule_job_t job;
+    for (int pass = 0; pass < 3; pass++) {
+        dr_map_reset(&g_map, &cfg);
+        for (int v = 0; v < 10; v++) /* the cell seen 10 times, a neighbour once */
+            dr_learn_rule_update(&g_map, &cfg, q16(p), q16(t), base);
+        dr_map_set(&g_map, &cfg, (uint16_t)(10 * 32 + 11), base, 1);
+        dr_q16_t lr = pass == 0 ? cfg.lr_floor : DR_Q16_RATIO(9, 10);
+        dr_q16_t gain = pass == 2 ? DR_Q16_RATIO(5, 10) : 0;
+        dr_learn_rule_job_start_rates(&job, &g_map, &cfg, q16(p), q16(t), c, lr, gain, 1);
+        CHECK(run_job(&job, &g_map, &cfg) > 0);
+        CHECK_EQ(job.rc, 10 * 32 + 10);
+        CHECK(job.spread);
+        for (int m = 0; m < DR_N_PRIMS; m++) {
+            CHECK_EQ(job.res[m], c[m] - base[m]); /* the read-out was the cell's base */
+            CHECK_NEAR(g_map.cell[job.rc].c[m] / 65536.0,
+                       d16(base[m]) + d16(lr) * (d16(c[m]) - d16(base[m])), 2.0 / 65536.0);
+        }
+        const dr_map_cell_t *nb = &g_map.cell[10 * 32 + 11];
+        double w = 0.5 * exp(-1.0 / (2.0 * 1.5 * 1.5));
+        for (int m = 0; m < DR_N_PRIMS; m++)
+            CHECK_NEAR(nb->c[m] / 65536.0,
+                       d16(base[m]) + (pass == 2 ? w : 0.0) * (d16(c[m]) - d16(base[m])),
+                       3.0 / 65536.0);
+        if (pass == 0) { /* cfg's rates: the one-call update's map */
+            memcpy(&g_map2, &g_map, sizeof g_map);
+            dr_map_reset(&g_map, &cfg);
+            for (int v = 0; v < 10; v++)
+                dr_learn_rule_update(&g_map, &cfg, q16(p), q16(t), base);
+            dr_map_set(&g_map, &cfg, (uint16_t)(10 * 32 + 11), base, 1);
+            dr_learn_rule_update(&g_map, &cfg, q16(p), q16(t), c);
+            CHECK(memcmp(&g_map, &g_map2, sizeof g_map) == 0);
+        }
+    }
+}
+
 int main(void)
 {
     dr_map_cfg_t cfg;
@@ -263,5 +313,6 @@ int main(void)
     test_spread(cfg);
     test_job_equals_one_call(cfg);
     test_job_stages(cfg);
+    test_job_rates(cfg);
     return dr_test_end();
 }

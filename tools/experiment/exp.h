@@ -57,7 +57,8 @@ typedef enum {
  * Keys: grid=NxM (pan x tilt cells), readout=nearest|bilinear|local-linear, lr_floor (Eq. 16's
  * 1/n_v floored at this, 0 = the paper's plain running mean), noise (Eq. 15's uniform noise
  * amplitude, a fraction of the activation range [0, 1]), spread_gain, spread_sigma (residual
- * spreading to visited neighbours, sigma in cells; gain 0 = off). */
+ * spreading to visited neighbours, sigma in cells; gain 0 = off), adapt=on|off (the
+ * firmware's body-change detector, learn.h), adapt_ratio, adapt_boost, adapt_warmup. */
 typedef struct {
     char name[32];        /* "devreach" or "paper" or "custom" */
     int grid_pan;         /* cells along pan */
@@ -67,6 +68,12 @@ typedef struct {
     double noise;         /* [0, 1] amplitude of n in Eq. 15 */
     double spread_gain;   /* [0, 1) */
     double spread_sigma;  /* cells, > 0 */
+    int adapt;            /* the firmware's body-change detector on (learn.h) */
+    double adapt_ratio;   /* CUSUM reference of its residual, in baselines (learn.h) */
+    double adapt_thresh;  /* CUSUM threshold, in baselines */
+    double adapt_boost;   /* rate floor and spreading gain while fired, [0, 1] */
+    int adapt_warmup;     /* training updates before it may fire */
+    int adapt_decay;      /* the boost decays by 2^-adapt_decay per update (1..15) */
 } exp_learner_t;
 
 /* One body change: scale a link's length by `scale` after `at_trial` training trials. */
@@ -183,6 +190,8 @@ typedef struct {
     double adapt_mean_mm[EXP_MAX_ADAPT_POINTS];
     double adapt_sd_mm[EXP_MAX_ADAPT_POINTS];
     int adapt_recovered_after;                /* trials after the change, -1 never */
+    unsigned long adapt_fired;                /* updates the firmware's detector fired */
+    double adapt_floor_mm;                    /* oracle floor of the changed body (0: none) */
     double wall_s;
 } exp_result_t;
 

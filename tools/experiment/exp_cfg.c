@@ -22,6 +22,12 @@ void exp_learner_default(exp_learner_t *l)
     l->noise = 0.1;
     l->spread_gain = 0.2;
     l->spread_sigma = 1.5;
+    l->adapt = 1;
+    l->adapt_ratio = 1.05;
+    l->adapt_thresh = 1.0;
+    l->adapt_boost = 0.9;
+    l->adapt_warmup = 134;
+    l->adapt_decay = 5;
 }
 
 /* The paper's learner: 16x16 table, nearest visited cell, Eq. 16, noise +-10 %. */
@@ -36,6 +42,12 @@ void exp_learner_paper(exp_learner_t *l)
     l->noise = 0.1;
     l->spread_gain = 0.0;
     l->spread_sigma = 1.5;
+    l->adapt = 0;
+    l->adapt_ratio = 1.05;
+    l->adapt_thresh = 1.0;
+    l->adapt_boost = 0.9;
+    l->adapt_warmup = 134;
+    l->adapt_decay = 5;
 }
 
 const char *exp_readout_name(exp_readout_t r)
@@ -141,6 +153,48 @@ static int learner_kv(exp_learner_t *l, char *key, char *val, char *err, size_t 
                      val);
             return -1;
         }
+    } else if (strcmp(key, "adapt") == 0) {
+        if (strcmp(val, "on") == 0 || strcmp(val, "1") == 0)
+            l->adapt = 1;
+        else if (strcmp(val, "off") == 0 || strcmp(val, "0") == 0)
+            l->adapt = 0;
+        else {
+            snprintf(err, errlen, "map-config: adapt '%s' (want on or off)", val);
+            return -1;
+        }
+    } else if (strcmp(key, "adapt_ratio") == 0) {
+        if (parse_double(val, 1.01, 16.0, &l->adapt_ratio) != 0) {
+            snprintf(err, errlen, "map-config: adapt_ratio '%s' (want a number in [1.01, 16])",
+                     val);
+            return -1;
+        }
+    } else if (strcmp(key, "adapt_thresh") == 0) {
+        if (parse_double(val, 0.01, 1000.0, &l->adapt_thresh) != 0) {
+            snprintf(err, errlen, "map-config: adapt_thresh '%s' (want a number in [0.01, 1000])",
+                     val);
+            return -1;
+        }
+    } else if (strcmp(key, "adapt_boost") == 0) {
+        if (parse_double(val, 0.0, 1.0, &l->adapt_boost) != 0) {
+            snprintf(err, errlen, "map-config: adapt_boost '%s' (want a number in [0, 1])", val);
+            return -1;
+        }
+    } else if (strcmp(key, "adapt_warmup") == 0) {
+        double w;
+        if (parse_double(val, 0.0, 65535.0, &w) != 0 || w != (double)(int)w) {
+            snprintf(err, errlen, "map-config: adapt_warmup '%s' (want an integer in [0, 65535])",
+                     val);
+            return -1;
+        }
+        l->adapt_warmup = (int)w;
+    } else if (strcmp(key, "adapt_decay") == 0) {
+        double d;
+        if (parse_double(val, 1.0, 15.0, &d) != 0 || d != (double)(int)d) {
+            snprintf(err, errlen, "map-config: adapt_decay '%s' (want an integer in [1, 15])",
+                     val);
+            return -1;
+        }
+        l->adapt_decay = (int)d;
     } else if (strcmp(key, "learner") == 0 || strcmp(key, "preset") == 0) {
         if (strcmp(val, "paper") == 0)
             exp_learner_paper(l);
@@ -154,7 +208,8 @@ static int learner_kv(exp_learner_t *l, char *key, char *val, char *err, size_t 
     } else {
         snprintf(err, errlen,
                  "map-config: unknown key '%s' (keys: learner, grid, readout, lr_floor, noise, "
-                 "spread_gain, spread_sigma)",
+                 "spread_gain, spread_sigma, adapt, adapt_ratio, adapt_thresh, adapt_boost, "
+                 "adapt_warmup, adapt_decay)",
                  key);
         return -1;
     }

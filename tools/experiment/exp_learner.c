@@ -13,4 +13,11 @@ void exp_apply_learner(dr_core_cfg_t *cfg, const exp_learner_t *l)
     cfg->map.spread_gain = sim_q16(l->spread_gain);
     cfg->map.spread_sigma = sim_q16(l->spread_sigma);
     cfg->learn.noise_amp = sim_q16(l->noise);
+    dr_learn_adapt_cfg_on(&cfg->learn.adapt);
+    cfg->learn.adapt.ratio = l->adapt ? sim_q16(l->adapt_ratio) : 0;
+    cfg->learn.adapt.thresh = sim_q16(l->adapt_thresh);
+    cfg->learn.adapt.boost_lr = sim_q16(l->adapt_boost);
+    cfg->learn.adapt.boost_gain = sim_q16(l->adapt_boost);
+    cfg->learn.adapt.warmup = (uint16_t)l->adapt_warmup;
+    cfg->learn.adapt.decay_shift = (uint8_t)l->adapt_decay;
 }

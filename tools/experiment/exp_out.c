@@ -116,6 +116,19 @@ static void json_adapt(exp_json_t *j, const exp_opts_t *o, const exp_result_t *r
         exp_json_int(j, "recovered_after_trials", res->adapt_recovered_after);
     else
         exp_json_null(j, "recovered_after_trials");
+    exp_json_obj(j, "detector");
+    exp_json_bool(j, "on", res->learner.adapt != 0);
+    exp_json_num(j, "ratio", res->learner.adapt_ratio);
+    exp_json_num(j, "thresh", res->learner.adapt_thresh);
+    exp_json_num(j, "boost", res->learner.adapt_boost);
+    exp_json_int(j, "warmup", res->learner.adapt_warmup);
+    exp_json_int(j, "decay_shift", res->learner.adapt_decay);
+    exp_json_int(j, "fired", (long long)res->adapt_fired);
+    exp_json_end(j, '}');
+    if (res->adapt_floor_mm > 0)
+        exp_json_num(j, "changed_oracle_mm", res->adapt_floor_mm);
+    else
+        exp_json_null(j, "changed_oracle_mm");
     exp_json_arr(j, "curve");
     for (int k = 0; k < res->n_adapt; k++) {
         exp_json_obj(j, NULL);
