@@ -3,7 +3,6 @@
  * evaluation there, the tracking runs (Fig. 13), the oracle floor, the adaptation after a body
  * change; CSVs for the plots. */
 #include <errno.h>
-#include <stdlib.h>
 #include <string.h>
 
 #include "firmware/map.h"
@@ -31,7 +30,6 @@ typedef struct {
     int first_seed;
     int trials_done;
     exp_lcm_t *lcm;  /* --lcm: NULL off */
-    const dr_core_t *dbg_core; /* the detector's trace (DR_ADAPT_TRACE) */
 } ctx_t;
 
 static int open_csv(FILE **f, const exp_opts_t *o, const char *name, const char *header)
@@ -207,10 +205,6 @@ static void on_train(ctx_t *c, const exp_rec_t *r, void *argp)
     exp_result_t *res = argp;
     if (r->updated)
         c->trials_done++;
-    if (c->dbg_core && getenv("DR_ADAPT_TRACE"))
-        fprintf(stderr, "T %d fast %.4f slow %.4f boost %.3f\n", c->trials_done,
-                c->dbg_core->learn.adapt.cusum / 65536.0, c->dbg_core->learn.adapt.slow / 65536.0,
-                c->dbg_core->learn.adapt.boost / 65536.0);
     if (!r->measured)
         return;
     exp_acc_add(&res->train_miss, r->error_mm);
@@ -293,7 +287,6 @@ static int run_seed(ctx_t *c, exp_result_t *res, const exp_learner_t *l, int si)
         return -1;
     char path[EXP_PATH_MAX];
     int rc = 0;
-    c->dbg_core = be.core(be.ctx);
     if (plots) {
         if (csv_path(path, o, "map_before.csv") == 0)
             exp_write_map_csv(path, &be.core(be.ctx)->map, &be.cfg(be.ctx)->map);
@@ -360,13 +353,6 @@ static int run_seed(ctx_t *c, exp_result_t *res, const exp_learner_t *l, int si)
             rc = evaluate(c, &be, &ev, "adapt", NULL, &m);
             if (rc != 0 || res->n_adapt >= EXP_MAX_ADAPT_POINTS)
                 break;
-            if (getenv("DR_ADAPT_DEBUG"))
-                fprintf(stderr, "after %d: n %u fast %.4f slow %.4f boost %.3f fired %u\n", after,
-                        be.core(be.ctx)->learn.adapt.n,
-                        be.core(be.ctx)->learn.adapt.cusum / 65536.0,
-                        be.core(be.ctx)->learn.adapt.slow / 65536.0,
-                        be.core(be.ctx)->learn.adapt.boost / 65536.0,
-                        be.core(be.ctx)->learn.adapt.fired);
             int k = res->n_adapt++;
             res->adapt_trials[k] = after;
             res->adapt_mean_mm[k] = exp_acc_mean(&ev.all);
@@ -404,7 +390,7 @@ static long total_units(const exp_opts_t *o, int n_learners)
     if (o->change.enabled) {
         long evals = o->change.extra_trials / o->change.every + 2;
         t += (o->change.at_trial - o->trials) + o->change.extra_trials +
-             evals * EXP_N_TARGETS * o->reaches;
+             (evals + (o->oracle ? 1 : 0)) * EXP_N_TARGETS * o->reaches;
     }
     return t;
 }

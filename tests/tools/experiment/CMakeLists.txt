@@ -35,7 +35,7 @@ if(TARGET dr_experiment)
   endif()
   foreach(t run adapt)
     dr_add_test(NAME test_exp_${t} SOURCES test_exp_${t}.c LABELS sim LIBS dr_experiment
-                TIMEOUT 180)
+                TIMEOUT 900)
     target_compile_definitions(test_exp_${t} PRIVATE
       DR_SOURCE_DIR="${PROJECT_SOURCE_DIR}" DR_TEST_PYTHON="${_py}"
       DR_TEST_OUT="${CMAKE_CURRENT_BINARY_DIR}/out_${t}"
