@@ -12,7 +12,8 @@
 #   test_exp_can         (unit) --can: the simulator's reaches CSV read back, the missing-iface error
 #   test_exp_run         (sim)  a short end-to-end run: the error falls from the reflex-only map,
 #                               results.json matches results.schema.json, the CSVs exist
-#   test_exp_adapt       (sim)  --change-body on a short run fills the adaptation report
+#   test_exp_adapt       (sim)  --change-body on a short run fills the adaptation report; the
+#                               body-change detector on recovers faster than off over 3 seeds
 #   test_exp_lcm         (lcm)  --lcm URL: a short run publishes every devreach channel (udpm on
 #                               loopback, decoded with dr_lcmtypes), the results unchanged
 dr_add_test(NAME test_exp_cfg SOURCES test_exp_cfg.c LABELS unit LIBS dr_experiment_base)
