@@ -54,7 +54,7 @@ void dr_learn_cfg_default(dr_learn_cfg_t *cfg, const dr_field_cfg_t *fcfg)
 void dr_learn_adapt_cfg_on(dr_learn_adapt_cfg_t *a)
 {
     a->ratio = DR_Q16_RATIO(105, 100);
-    a->thresh = DR_Q16_ONE;
+    a->thresh = 2 * DR_Q16_ONE;
     a->boost_lr = DR_Q16_RATIO(9, 10);
     a->boost_gain = DR_Q16_RATIO(9, 10);
     a->slow_shift = 6u;

@@ -196,9 +196,12 @@ void dr_learn_service(dr_learn_t *l, dr_ramp_t *ramp, dr_map_t *map, const dr_le
                       const dr_map_cfg_t *mcfg, dr_us_t now_us);
 
 /* Detector settings when turned on (dr_learn_cfg_default leaves ratio 0: off): ratio 1.05,
- * thresh 1, boost_lr 0.9, boost_gain 0.9, slow 2^-6, decay 2^-5, warmup 134 updates (Table 1's
+ * thresh 2, boost_lr 0.9, boost_gain 0.9, slow 2^-6, decay 2^-5, warmup 134 updates (Table 1's
  * training: the map must be learnt before its residual is a baseline; earlier, while the map
- * still improves fast, the residual's swings fire it for nothing). */
+ * still improves fast, the residual's swings fire it for nothing). Measured (forearm x 1.1
+ * after 134 trials, seeds 1-5; devreach-experiment --change-body): thresh 2 recovers as fast
+ * on average as thresh 1 (5.3 mm 50 trials after the change against 11.9 mm with the detector
+ * off) and fires 1 time in 150 updates on an unchanged body instead of 3.3. */
 void dr_learn_adapt_cfg_on(dr_learn_adapt_cfg_t *a);
 
 /* The residual e (Q16) of a finished update fed to the detector (b, S, s as above). */

@@ -24,7 +24,7 @@ void exp_learner_default(exp_learner_t *l)
     l->spread_sigma = 1.5;
     l->adapt = 1;
     l->adapt_ratio = 1.05;
-    l->adapt_thresh = 1.0;
+    l->adapt_thresh = 2.0;
     l->adapt_boost = 0.9;
     l->adapt_warmup = 134;
     l->adapt_decay = 5;
@@ -44,7 +44,7 @@ void exp_learner_paper(exp_learner_t *l)
     l->spread_sigma = 1.5;
     l->adapt = 0;
     l->adapt_ratio = 1.05;
-    l->adapt_thresh = 1.0;
+    l->adapt_thresh = 2.0;
     l->adapt_boost = 0.9;
     l->adapt_warmup = 134;
     l->adapt_decay = 5;
