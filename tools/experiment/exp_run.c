@@ -363,6 +363,20 @@ static int run_seed(ctx_t *c, exp_result_t *res, const exp_learner_t *l, int si)
             if (res->adapt_recovered_after < 0 && m <= o->change.recover_ratio * pre)
                 res->adapt_recovered_after = after;
         }
+        res->adapt_fired = be.core(be.ctx)->learn.adapt.fired;
+        /* the oracle floor of the changed body (the learned map set aside and put back) */
+        if (rc == 0 && o->oracle) {
+            static dr_map_t saved;
+            sim_plant_t changed = c->plant;
+            changed.link_mm[o->change.link] *= o->change.scale;
+            dr_core_t *st = be.core(be.ctx);
+            saved = st->map;
+            exp_oracle_fill(&st->map, be.cfg(be.ctx), &changed, reflex_sum(be.cfg(be.ctx)));
+            eval_init(&ev, c->trials_done);
+            rc = evaluate(c, &be, &ev, "oracle-changed", NULL, &m);
+            res->adapt_floor_mm = rc == 0 ? m : 0;
+            be.core(be.ctx)->map = saved;
+        }
     }
     be.destroy(be.ctx);
     return rc;
@@ -376,7 +390,7 @@ static long total_units(const exp_opts_t *o, int n_learners)
     if (o->change.enabled) {
         long evals = o->change.extra_trials / o->change.every + 2;
         t += (o->change.at_trial - o->trials) + o->change.extra_trials +
-             evals * EXP_N_TARGETS * o->reaches;
+             (evals + (o->oracle ? 1 : 0)) * EXP_N_TARGETS * o->reaches;
     }
     return t;
 }

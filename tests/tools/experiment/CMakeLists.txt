@@ -12,7 +12,8 @@
 #   test_exp_can         (unit) --can: the simulator's reaches CSV read back, the missing-iface error
 #   test_exp_run         (sim)  a short end-to-end run: the error falls from the reflex-only map,
 #                               results.json matches results.schema.json, the CSVs exist
-#   test_exp_adapt       (sim)  --change-body on a short run fills the adaptation report
+#   test_exp_adapt       (sim)  --change-body on a short run fills the adaptation report; the
+#                               body-change detector on recovers faster than off over 3 seeds
 #   test_exp_lcm         (lcm)  --lcm URL: a short run publishes every devreach channel (udpm on
 #                               loopback, decoded with dr_lcmtypes), the results unchanged
 dr_add_test(NAME test_exp_cfg SOURCES test_exp_cfg.c LABELS unit LIBS dr_experiment_base)
@@ -35,7 +36,7 @@ if(TARGET dr_experiment)
   endif()
   foreach(t run adapt)
     dr_add_test(NAME test_exp_${t} SOURCES test_exp_${t}.c LABELS sim LIBS dr_experiment
-                TIMEOUT 180)
+                TIMEOUT 900)
     target_compile_definitions(test_exp_${t} PRIVATE
       DR_SOURCE_DIR="${PROJECT_SOURCE_DIR}" DR_TEST_PYTHON="${_py}"
       DR_TEST_OUT="${CMAKE_CURRENT_BINARY_DIR}/out_${t}"
