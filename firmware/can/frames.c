@@ -24,9 +24,19 @@ static const uint8_t g_cover[DR_SIG_COUNT] = {
 #undef DR_SIG
 };
 
+/* The description's text (names, units, comments, senders) serves the DBC generator and the
+ * host tools; a build with DR_CAN_NO_TEXT (the Cortex-M images: 6 KB of flash) keeps every
+ * number of the tables and leaves the text empty. */
+#ifdef DR_CAN_NO_TEXT
+#define DR_CAN_TEXT(s) ""
+#else
+#define DR_CAN_TEXT(s) s
+#endif
+
 const dr_msg_desc_t dr_msg_desc[DR_MSG_COUNT] = {
 #define DR_MSG(sym, id, dlc, per_node, sender, receivers, comment)                                \
-    {#sym, (id), (dlc), (per_node), (uint8_t)DR_SIG_FIRST_##sym, sender, receivers, comment},
+    {DR_CAN_TEXT(#sym), (id), (dlc), (per_node), (uint8_t)DR_SIG_FIRST_##sym,                     \
+     DR_CAN_TEXT(sender), DR_CAN_TEXT(receivers), DR_CAN_TEXT(comment)},
 #define DR_SIG(msg, name, start, len, kind, fn, fd, mn, mx, fw, fs, unit, comment)
 #include "firmware/can/frames.def"
 #undef DR_MSG
@@ -36,8 +46,8 @@ const dr_msg_desc_t dr_msg_desc[DR_MSG_COUNT] = {
 const dr_sig_desc_t dr_sig_desc[DR_SIG_COUNT] = {
 #define DR_MSG(sym, id, dlc, per_node, sender, receivers, comment)
 #define DR_SIG(msg, name, start, len, kind, fn, fd, mn, mx, fw, fs, unit, comment)                \
-    {#name, (uint8_t)DR_MSG_##msg, (start), (len), (kind), (fw), (fn), (fd), (mn), (mx), (fs),    \
-     unit, comment},
+    {DR_CAN_TEXT(#name), (uint8_t)DR_MSG_##msg, (start), (len), (kind), (fw), (fn), (fd), (mn),  \
+     (mx), (fs), DR_CAN_TEXT(unit), DR_CAN_TEXT(comment)},
 #include "firmware/can/frames.def"
 #undef DR_MSG
 #undef DR_SIG
