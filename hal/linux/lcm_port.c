@@ -77,12 +77,12 @@ void hal_lcm_status_to_msg(devreach_arm_status_t *m, const hal_arm_status_t *s, 
     m->mode = (int8_t)s->mode;
     m->phase = (int8_t)s->phase;
     m->faults = (int16_t)s->faults;
-    for (int j = 0; j < 2; j++) {
+    for (int j = 0; j < DR_N_JOINTS; j++) {
         m->q_rad[j] = q16_to_d(s->q[j]);
         m->qd_radps[j] = q16_to_d(s->qd[j]);
         m->torque_nm[j] = q16_to_d(s->torque[j]);
     }
-    for (int i = 0; i < 4; i++)
+    for (int i = 0; i < DR_N_PRIMS; i++)
         m->c[i] = q16_to_d(s->c[i]);
     m->trials = (int32_t)s->trials;
     m->visited_cells = (int32_t)s->visited_cells;
@@ -94,6 +94,10 @@ void hal_lcm_status_to_msg(devreach_arm_status_t *m, const hal_arm_status_t *s, 
     m->fix_rejected = (int32_t)s->fix_rejected;
     m->watchdog_trips = (int32_t)s->watchdog_trips;
     m->torque_clamps = (int32_t)s->torque_clamps;
+    m->drv_rec_attempts = (int32_t)s->drv_rec_attempts;
+    m->drv_recovered = (int32_t)s->drv_recovered;
+    m->drv_latched = (int8_t)s->drv_latched;
+    m->drv_unknown_states = (int32_t)s->drv_unknown_states;
 }
 
 void hal_lcm_trial_to_msg(devreach_trial_t *m, const hal_trial_t *t, int64_t utime)

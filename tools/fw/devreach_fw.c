@@ -72,6 +72,9 @@ static void usage(FILE *out)
             "  --recover-backoff-ms MS  wait before the first try, doubled after each failed\n"
             "                   one up to 16x (default 1000)\n"
             "  --recover-stable-s S  a try holds when no fault comes back for S s (default 10)\n"
+            "  --fix-max-age-ms MS  refuse (and count) LCM fixations whose utime is more than\n"
+            "                   MS ms from this host's CLOCK_MONOTONIC, 1..60000 (default: no\n"
+            "                   age limit: the simulator stamps fixations with simulated time)\n"
             "  --quiet          no status line\n"
             "  --help           this text\n"
             "\n"
@@ -96,6 +99,7 @@ typedef struct {
     double q_min[2], q_max[2], home_q[2];
     int home;             /* dr_home_mode_t */
     unsigned rec_tries, rec_backoff_ms, rec_stable_s;
+    unsigned fix_max_age_ms; /* 0: no age limit on LCM fixations */
 } opts_t;
 
 /* "A,B" -> x[0], x[1]; 0 or -1. */
@@ -146,7 +150,8 @@ static int parse(opts_t *o, int argc, char **argv)
                     !strcmp(a, "--q-offset") || !strcmp(a, "--odrive") ||
                     !strcmp(a, "--q-min") || !strcmp(a, "--q-max") || !strcmp(a, "--home") ||
                     !strcmp(a, "--home-q") || !strcmp(a, "--recover-tries") ||
-                    !strcmp(a, "--recover-backoff-ms") || !strcmp(a, "--recover-stable-s");
+                    !strcmp(a, "--recover-backoff-ms") || !strcmp(a, "--recover-stable-s") ||
+                    !strcmp(a, "--fix-max-age-ms");
         if (needs && !v)
             return bad_flag("%s needs a value", a);
         if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
@@ -253,6 +258,11 @@ static int parse(opts_t *o, int argc, char **argv)
             if (r < 0)
                 return bad_flag("--recover-stable-s '%s': 1 to 3600 s", v);
             o->rec_stable_s = (unsigned)r;
+        } else if (!strcmp(a, "--fix-max-age-ms")) {
+            long r = bounded(v, 1, 60000);
+            if (r < 0)
+                return bad_flag("--fix-max-age-ms '%s': 1 to 60000 ms", v);
+            o->fix_max_age_ms = (unsigned)r;
         } else if (!strcmp(a, "--lockstep")) {
             o->lockstep = 1;
         } else if (!strcmp(a, "--can-fixations")) {
@@ -365,6 +375,12 @@ int main(int argc, char **argv)
         fprintf(stderr, PROG ": --lcm %s: cannot open LCM\n", o.lcm ? o.lcm : "(default)");
         hal_socketcan_close(&g_can);
         return 1;
+    }
+    if (o.fix_max_age_ms) {
+        hal_lcm_cfg_t lc;
+        hal_lcm_cfg_default(&lc);
+        lc.max_age_us = o.fix_max_age_ms * 1000u;
+        hal_lcm_set_cfg(&g_lcm, &lc);
     }
     hal_t hal = {
         .can = &g_can.can,

@@ -311,6 +311,10 @@ int main(int argc, char **argv)
     s.can_rx = 1000;
     s.can_unknown = 3;
     s.fix_rejected = 4;
+    s.drv_rec_attempts = 5;
+    s.drv_recovered = 4;
+    s.drv_latched = 1;
+    s.drv_unknown_states = 6;
     CHECK_EQ(hal_tlm_arm_status(&p.tlm, &s), HAL_OK);
     hal_trial_t t = {0};
     t.trial = 51;
@@ -346,6 +350,10 @@ int main(int argc, char **argv)
     CHECK_EQ(g_status.can_rx, 1000);
     CHECK_EQ(g_status.can_unknown, 3);
     CHECK_EQ(g_status.fix_rejected, 4);
+    CHECK_EQ(g_status.drv_rec_attempts, 5);
+    CHECK_EQ(g_status.drv_recovered, 4);
+    CHECK_EQ(g_status.drv_latched, 1);
+    CHECK_EQ(g_status.drv_unknown_states, 6);
     CHECK_EQ(g_n[2], 1);
     CHECK_EQ(g_trial.trial, 51);
     CHECK_EQ(g_trial.settled, 1);

@@ -100,9 +100,13 @@ int main(int argc, char **argv)
     bad(exe, 2, (const char *const[]){"--can", "vcan0", "--gear", "2,0", NULL}, "--gear");
     bad(exe, 2, (const char *const[]){"--can", "vcan0", "--gear", "2,3x", NULL}, "--gear");
     bad(exe, 2, (const char *const[]){"--can", "vcan0", "--q-offset", "0,4", NULL}, "--q-offset");
+    bad(exe, 2, (const char *const[]){"--can", "vcan0", "--fix-max-age-ms", "0", NULL},
+        "--fix-max-age-ms");
+    bad(exe, 2, (const char *const[]){"--can", "vcan0", "--fix-max-age-ms", "60001", NULL},
+        "--fix-max-age-ms");
     /* good values pass the parser: the failure is then the missing interface */
     bad(exe, 1, (const char *const[]){"--can", "nosuchcan9", "--gear", "-9.5,100", "--q-offset",
-                                      "0.5,-1", NULL}, "nosuchcan9");
+                                      "0.5,-1", "--fix-max-age-ms", "200", NULL}, "nosuchcan9");
     /* no such interface: exit 1 (on a kernel without SocketCAN the interface check comes
      * first, so this holds on every machine) */
     bad(exe, 1, (const char *const[]){"--can", "nosuchcan9", NULL}, "nosuchcan9");
