@@ -1,6 +1,6 @@
 # sim/: the ODE simulator (issue 5). Host code, C11, doubles; ODE 0.16 (double) and libccd.
 #   dr_sim        static library: plant, arm, drivers, retina, head, scenario, world, truth, rng,
-#                 bus, conv (double <-> Q16)
+#                 bus (double <-> Q16: common/fixed_host.h)
 #   dr_sim_lcm    the simulator's records as LCM messages (lcm_conv.c: the one truth packer)
 #   dr_opt        the host programs' flag scanner (opt.c: devreach-sim, devreach-experiment)
 #   devreach-sim  the simulator process (sim/main.c): dr_sim on hal/linux's SocketCAN port + LCM

@@ -396,8 +396,8 @@ void sim_fixation_to_hal(hal_fixation_t *out, const sim_fixation_t *f)
     out->t_us = f->t_us;
     out->seq = f->seq;
     out->kind = (uint8_t)f->kind;
-    out->pan = sim_q16(f->pan_rad);
-    out->tilt = sim_q16(f->tilt_rad);
+    out->pan = dr_q16_of_double(f->pan_rad);
+    out->tilt = dr_q16_of_double(f->tilt_rad);
     double c = f->confidence < 0 ? 0 : (f->confidence > 1 ? 1 : f->confidence);
-    out->confidence = sim_q16(c);
+    out->confidence = dr_q16_of_double(c);
 }

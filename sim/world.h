@@ -26,7 +26,7 @@
 
 #include "hal/can.h"
 #include "hal/fixation.h"
-#include "sim/conv.h"
+#include "common/fixed_host.h"
 #include "sim/arm.h"
 #include "sim/bus.h"
 #include "sim/drivers.h"

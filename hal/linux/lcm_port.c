@@ -6,6 +6,7 @@
 #include <poll.h>
 #include <string.h>
 
+#include "common/fixed_host.h"
 #include "hal/linux/clock_posix.h"
 
 #define PI_D 3.14159265358979323846
@@ -23,17 +24,12 @@ DR_STATIC_ASSERT(LCM_LEN(devreach_map_cell_t, c) == DR_N_PRIMS &&
 
 static double q16_to_d(int32_t x)
 {
-    return (double)x / 65536.0;
+    return dr_q16_to_double(x);
 }
 
 int32_t hal_lcm_q16(double x)
 {
-    double v = nearbyint(x * 65536.0);
-    if (v >= 2147483647.0)
-        return INT32_MAX;
-    if (v <= -2147483648.0)
-        return INT32_MIN;
-    return (int32_t)v;
+    return dr_q16_of_double(x);
 }
 
 int hal_lcm_fixation_from_msg_within(hal_fixation_t *out, const devreach_fixation_t *m,

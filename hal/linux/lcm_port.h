@@ -138,8 +138,8 @@ int hal_lcm_pump(hal_lcm_t *p, int timeout_ms);
 /* The LCM file descriptor (for select/poll). */
 int hal_lcm_fileno(const hal_lcm_t *p);
 
-/* x (a double, radians or a fraction) to Q15.16: round(x * 2^16) to nearest, ties to even,
- * saturated to [INT32_MIN, INT32_MAX]. */
+/* x (a double, radians or a fraction) to Q15.16: common/fixed_host.h's dr_q16_of_double
+ * (round to nearest, halves towards +inf, saturated; NaN: 0). */
 int32_t hal_lcm_q16(double x);
 /* LCM fixation -> hal fixation: HAL_LCM_OK or a HAL_LCM_E* code (out untouched then). Accepts
  * |pan|, |tilt| <= pi rad and a confidence in [0, 1]. */

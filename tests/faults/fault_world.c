@@ -8,7 +8,7 @@
 
 #include "firmware/can/odrive_proto.h"
 #include "tools/experiment/exp.h"
-#include "sim/conv.h"
+#include "common/fixed_host.h"
 #include "tools/experiment/exp_fit.h"
 #include "tools/experiment/exp_learner.h"
 
@@ -59,7 +59,7 @@ static void tap_drain(void *user)
         if (drv >= 0 && cmd == DR_ODRV_SET_INPUT_TORQUE && !(f.flags & HAL_CAN_RTR)) {
             w->tap.torque_frames++;
             double t = f.dlc >= 4u ? (double)f32_of(f.data) : NAN; /* ODrive: f32 at 0..3 */
-            double lim = sim_q16_to_d(w->cfg.safety.torque_max[drv]);
+            double lim = dr_q16_to_double(w->cfg.safety.torque_max[drv]);
             if (!isfinite(t) || fabs(t) > lim + 1e-5)
                 w->tap.torque_bad++;
             if (isfinite(t) && fabs(t) > w->tap.torque_max_seen[drv])

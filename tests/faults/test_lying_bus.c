@@ -24,7 +24,7 @@
 #include "firmware/can/odrive_proto.h"
 #include "tests/testlib.h"
 #include "tools/experiment/exp.h"
-#include "sim/conv.h"
+#include "common/fixed_host.h"
 #include "tools/experiment/exp_fit.h"
 #include "tools/experiment/exp_learner.h"
 #include "tools/experiment/exp_stack.h"
@@ -181,7 +181,7 @@ static void after_step(void *user)
             continue;
         l->torque_frames++;
         double t = fr.dlc >= 4u ? (double)f32_of(fr.data) : NAN; /* ODrive: f32 at 0..3 */
-        if (!isfinite(t) || fabs(t) > sim_q16_to_d(l->cfg.safety.torque_max[j]) + 1e-5)
+        if (!isfinite(t) || fabs(t) > dr_q16_to_double(l->cfg.safety.torque_max[j]) + 1e-5)
             l->torque_bad++;
         if (safe && t != 0.0)
             l->torque_after_safe++;

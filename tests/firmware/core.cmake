@@ -7,7 +7,7 @@ foreach(_t crc32 prng ramp field map learn_rule safety learn persist core)
 endforeach()
 # Second guard of "no float, no heap, no OS": the firmware sources themselves, comments and
 # strings stripped, must not name float/double/malloc/free/... nor include a non-contract header.
-file(GLOB _dr_fw_sources ${PROJECT_SOURCE_DIR}/common/*.h
+file(GLOB _dr_fw_sources ${PROJECT_SOURCE_DIR}/common/fixed.h ${PROJECT_SOURCE_DIR}/common/dims.h
      ${PROJECT_SOURCE_DIR}/firmware/*.c ${PROJECT_SOURCE_DIR}/firmware/*.h
      ${PROJECT_SOURCE_DIR}/firmware/can/*.c ${PROJECT_SOURCE_DIR}/firmware/can/*.h
      ${PROJECT_SOURCE_DIR}/firmware/app/*.c ${PROJECT_SOURCE_DIR}/firmware/app/*.h)

@@ -95,8 +95,9 @@ static int violations(const char *name, char *s, const char *raw)
         if (close == '>') {
             for (size_t k = 0; k < sizeof k_std_headers / sizeof k_std_headers[0]; k++)
                 ok |= strcmp(inc, k_std_headers[k]) == 0;
-        } else if (strncmp(inc, "firmware/", 9) == 0 || strncmp(inc, "common/", 7) == 0) {
-            ok = 1;
+        } else if (strncmp(inc, "firmware/", 9) == 0 ||
+                   (strncmp(inc, "common/", 7) == 0 && strcmp(inc, "common/fixed_host.h") != 0)) {
+            ok = 1; /* common/fixed_host.h is the host's double <-> Q16: never in firmware/ */
         } else if (strncmp(inc, "hal/", 4) == 0) {
             ok = strchr(inc + 4, '/') == 0; /* hal/<contract>.h, never a port */
         }
@@ -168,6 +169,7 @@ int main(int argc, char **argv)
     CHECK_EQ(check_text("self6", "int h = 0x1E3 + 0xe;\n"), 0);
     CHECK_EQ(check_text("self7", "#include <stdio.h>\n#include \"hal/linux/x.h\"\n"), 2);
     CHECK_EQ(check_text("self8", "#include <stdint.h>\n#include \"hal/can.h\"\n"), 0);
+    CHECK_EQ(check_text("self8b", "#include \"common/fixed_host.h\"\n"), 1);
     CHECK_EQ(check_text("self9", "void *p = malloc(4); ops->fread(c); s.free = 0;\n"), 1);
     CHECK_EQ(check_text("self10", "int doubled, floaty, freeze;\n"), 0);
 

@@ -6,28 +6,28 @@
 #include <stdint.h>
 #include <string.h>
 
-#include "sim/conv.h"
+#include "common/fixed_host.h"
 #include "sim/lcm_conv.h"
 #include "sim/world.h"
 #include "tests/testlib.h"
 
 static void q16_rounding(void)
 {
-    CHECK_EQ(sim_q16(0.0), 0);
-    CHECK_EQ(sim_q16(1.0), 65536);
-    CHECK_EQ(sim_q16(-1.0), -65536);
-    CHECK_EQ(sim_q16(0.5 / 65536), 1);         /* half up */
-    CHECK_EQ(sim_q16(-0.5 / 65536), 0);        /* half up towards +inf */
-    CHECK_EQ(sim_q16(0.49 / 65536), 0);
-    CHECK_EQ(sim_q16(1e12), INT32_MAX);
-    CHECK_EQ(sim_q16(-1e12), INT32_MIN);
-    CHECK_EQ(sim_q16(NAN), 0);
+    CHECK_EQ(dr_q16_of_double(0.0), 0);
+    CHECK_EQ(dr_q16_of_double(1.0), 65536);
+    CHECK_EQ(dr_q16_of_double(-1.0), -65536);
+    CHECK_EQ(dr_q16_of_double(0.5 / 65536), 1);         /* half up */
+    CHECK_EQ(dr_q16_of_double(-0.5 / 65536), 0);        /* half up towards +inf */
+    CHECK_EQ(dr_q16_of_double(0.49 / 65536), 0);
+    CHECK_EQ(dr_q16_of_double(1e12), INT32_MAX);
+    CHECK_EQ(dr_q16_of_double(-1e12), INT32_MIN);
+    CHECK_EQ(dr_q16_of_double(NAN), 0);
     int ok = 1;
     for (double x = -3.2; x < 3.2; x += 0.0137)
-        ok &= fabs(sim_q16_to_d(sim_q16(x)) - x) <= 0.5 / 65536 + 1e-15;
+        ok &= fabs(dr_q16_to_double(dr_q16_of_double(x)) - x) <= 0.5 / 65536 + 1e-15;
     CHECK(ok);
-    CHECK(sim_q16_to_d(65536) == 1.0);
-    CHECK(sim_q16_to_d(INT32_MIN) == -32768.0);
+    CHECK(dr_q16_to_double(65536) == 1.0);
+    CHECK(dr_q16_to_double(INT32_MIN) == -32768.0);
 }
 
 static void fixation_to_hal(void)
@@ -38,8 +38,8 @@ static void fixation_to_hal(void)
     CHECK_EQ(h.t_us, 1000);
     CHECK_EQ(h.seq, 7);
     CHECK_EQ(h.kind, 1);
-    CHECK_EQ(h.pan, sim_q16(0.25));
-    CHECK_EQ(h.tilt, sim_q16(-0.75));
+    CHECK_EQ(h.pan, dr_q16_of_double(0.25));
+    CHECK_EQ(h.tilt, dr_q16_of_double(-0.75));
     CHECK_EQ(h.confidence, 65536); /* clamped to 1 */
     f.confidence = -0.2;
     sim_fixation_to_hal(&h, &f);

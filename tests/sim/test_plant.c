@@ -4,13 +4,13 @@
 #include <string.h>
 
 #include "firmware/field.h"
-#include "sim/conv.h"
+#include "common/fixed_host.h"
 #include "sim/plant.h"
 #include "tests/testlib.h"
 
 /* The firmware's actuator resting positions (firmware/field.h), rad: the ends of the joint
  * ranges the firmware's field can reach. The plant's stops must enclose them. */
-#define Q16_TO_D(x) sim_q16_to_d(x)
+#define Q16_TO_D(x) dr_q16_to_double(x)
 
 static int parse(const char *text, unsigned flags, char *err, size_t n)
 {

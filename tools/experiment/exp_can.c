@@ -24,7 +24,7 @@
 
 #include "firmware/persist.h"
 #include "hal/inproc/storage_mem.h"
-#include "sim/conv.h"
+#include "common/fixed_host.h"
 #include "tools/experiment/exp_can.h"
 #include "tools/experiment/exp_fit.h"
 #include "tools/experiment/exp_learner.h"

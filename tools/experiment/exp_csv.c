@@ -5,7 +5,7 @@
 
 #include "firmware/field.h"
 #include "firmware/map.h"
-#include "sim/conv.h"
+#include "common/fixed_host.h"
 #include "tools/experiment/exp_csv.h"
 
 int exp_write_map_csv(const char *path, const dr_map_t *map, const dr_map_cfg_t *m)
@@ -21,13 +21,13 @@ int exp_write_map_csv(const char *path, const dr_map_t *map, const dr_map_cfg_t 
         dr_rad_q16_t pq, tq;
         dr_map_cell_center(&pq, &tq, m, (uint16_t)idx);
         const dr_map_cell_t *cell = &map->cell[idx];
-        fprintf(f, "%d,%d,%d,%.5f,%.5f,%u", idx, idx % m->n_pan, idx / m->n_pan, sim_q16_to_d(pq),
-                sim_q16_to_d(tq), (unsigned)cell->visits);
+        fprintf(f, "%d,%d,%d,%.5f,%.5f,%u", idx, idx % m->n_pan, idx / m->n_pan, dr_q16_to_double(pq),
+                dr_q16_to_double(tq), (unsigned)cell->visits);
         if (cell->visits > 0) {
             dr_act_q16_t c[DR_N_PRIMS];
             dr_map_cell_c(c, cell);
             for (int j = 0; j < DR_N_PRIMS; j++)
-                fprintf(f, ",%.5f", sim_q16_to_d(c[j]));
+                fprintf(f, ",%.5f", dr_q16_to_double(c[j]));
             fprintf(f, "\n");
         } else {
             fprintf(f, ",,,,\n");
@@ -75,16 +75,16 @@ int exp_write_basis_csv(const char *path, const dr_core_cfg_t *cfg, const sim_pl
         c[j] = DR_ACT_Q16_ONE;
         dr_rad_q16_t eq[DR_N_JOINTS] = {0, 0};
         dr_field_equilibrium(eq, &cfg->field, c);
-        double eqd[2] = {sim_q16_to_d(eq[0]), sim_q16_to_d(eq[1])}, eqx[DR_N_PLANE];
+        double eqd[2] = {dr_q16_to_double(eq[0]), dr_q16_to_double(eq[1])}, eqx[DR_N_PLANE];
         sim_plant_fk(eqx, NULL, p, eqd);
         for (int a = 0; a < n; a++) {
             for (int b = 0; b < n; b++) {
                 double q[2] = {p->q_min_rad[0] + (p->q_max_rad[0] - p->q_min_rad[0]) * a / (n - 1),
                                p->q_min_rad[1] + (p->q_max_rad[1] - p->q_min_rad[1]) * b / (n - 1)};
-                dr_rad_q16_t qq[DR_N_JOINTS] = {sim_q16(q[0]), sim_q16(q[1])};
+                dr_rad_q16_t qq[DR_N_JOINTS] = {dr_q16_of_double(q[0]), dr_q16_of_double(q[1])};
                 dr_nm_q16_t tq[DR_N_JOINTS];
                 dr_field_torque(tq, &cfg->field, c, qq, NULL);
-                double tau[2] = {sim_q16_to_d(tq[0]), sim_q16_to_d(tq[1])}, x[DR_N_PLANE], F[2];
+                double tau[2] = {dr_q16_to_double(tq[0]), dr_q16_to_double(tq[1])}, x[DR_N_PLANE], F[2];
                 sim_plant_fk(x, NULL, p, q);
                 fprintf(f, "%d,%.5f,%.5f,%.5f,%.5f,%.2f,%.2f", j + 1, q[0], q[1], tau[0], tau[1],
                         x[0], x[1]);

@@ -3,19 +3,19 @@
 #include <stdio.h>
 
 #include "firmware/field.h"
-#include "sim/conv.h"
+#include "common/fixed_host.h"
 #include "tools/experiment/exp_fit.h"
 
 /* Direction d(q) scaled by s, clamped to [0, 1]. */
 static void c_at(dr_act_q16_t c[DR_N_PRIMS], const dr_field_cfg_t *fc, const double q[DR_N_JOINTS],
                  double s)
 {
-    dr_rad_q16_t qq[DR_N_JOINTS] = {sim_q16(q[0]), sim_q16(q[1])};
+    dr_rad_q16_t qq[DR_N_JOINTS] = {dr_q16_of_double(q[0]), dr_q16_of_double(q[1])};
     dr_act_q16_t d[DR_N_PRIMS];
     dr_field_direction(d, fc, qq);
     for (int j = 0; j < DR_N_PRIMS; j++) {
-        double v = sim_q16_to_d(d[j]) * s;
-        c[j] = sim_q16(v < 0 ? 0 : (v > 1 ? 1 : v));
+        double v = dr_q16_to_double(d[j]) * s;
+        c[j] = dr_q16_of_double(v < 0 ? 0 : (v > 1 ? 1 : v));
     }
 }
 
@@ -23,7 +23,7 @@ static double c_sum(const dr_act_q16_t c[DR_N_PRIMS])
 {
     double s = 0;
     for (int j = 0; j < DR_N_PRIMS; j++)
-        s += sim_q16_to_d(c[j]);
+        s += dr_q16_to_double(c[j]);
     return s;
 }
 
@@ -34,8 +34,8 @@ int exp_fit_cfg_to_plant(dr_core_cfg_t *cfg, const sim_plant_t *p)
     dr_learn_cfg_t *lc = &cfg->learn;
 
     /* Map ranges: the head's joint ranges (its motor limits, not the arm's geometry). */
-    dr_rad_q16_t pmin = sim_q16(p->pan_range_rad[0]), pmax = sim_q16(p->pan_range_rad[1]);
-    dr_rad_q16_t tmin = sim_q16(p->tilt_range_rad[0]), tmax = sim_q16(p->tilt_range_rad[1]);
+    dr_rad_q16_t pmin = dr_q16_of_double(p->pan_range_rad[0]), pmax = dr_q16_of_double(p->pan_range_rad[1]);
+    dr_rad_q16_t tmin = dr_q16_of_double(p->tilt_range_rad[0]), tmax = dr_q16_of_double(p->tilt_range_rad[1]);
     if (cfg->map.pan_min != pmin || cfg->map.pan_max != pmax || cfg->map.tilt_min != tmin ||
         cfg->map.tilt_max != tmax) {
         cfg->map.pan_min = pmin;
@@ -48,14 +48,14 @@ int exp_fit_cfg_to_plant(dr_core_cfg_t *cfg, const sim_plant_t *p)
     /* Does the rest activation's equilibrium (Eq. 12) sit at the plant's rest posture? */
     dr_rad_q16_t eq[DR_N_JOINTS] = {0, 0};
     dr_field_equilibrium(eq, fc, lc->c_rest);
-    int fits = fabs(sim_q16_to_d(eq[0]) - p->q_rest_rad[0]) < 0.05 &&
-               fabs(sim_q16_to_d(eq[1]) - p->q_rest_rad[1]) < 0.05;
+    int fits = fabs(dr_q16_to_double(eq[0]) - p->q_rest_rad[0]) < 0.05 &&
+               fabs(dr_q16_to_double(eq[1]) - p->q_rest_rad[1]) < 0.05;
     /* And does the actuators' span cover the plant's joint range? */
     for (int j = 0; j < DR_N_JOINTS && fits; j++) {
         double lo = 1e9, hi = -1e9;
         for (int i = 0; i < DR_N_ACTS; i++)
             if (fc->act_joint[i] == j) {
-                double v = sim_q16_to_d(fc->q0[i]);
+                double v = dr_q16_to_double(fc->q0[i]);
                 lo = v < lo ? v : lo;
                 hi = v > hi ? v : hi;
             }
@@ -70,12 +70,12 @@ int exp_fit_cfg_to_plant(dr_core_cfg_t *cfg, const sim_plant_t *p)
             for (int k = 0; k < DR_N_ACTS; k++)
                 if (k != i && fc->act_joint[k] == j && fc->q0[k] > fc->q0[i])
                     is_hi = 0;
-            fc->q0[i] = sim_q16(is_hi ? p->q_max_rad[j] : p->q_min_rad[j]);
+            fc->q0[i] = dr_q16_of_double(is_hi ? p->q_max_rad[j] : p->q_min_rad[j]);
         }
         changed |= 1;
         for (int j = 0; j < DR_N_JOINTS; j++) {
-            cfg->safety.q_min[j] = sim_q16(p->q_min_rad[j]);
-            cfg->safety.q_max[j] = sim_q16(p->q_max_rad[j]);
+            cfg->safety.q_min[j] = dr_q16_of_double(p->q_min_rad[j]);
+            cfg->safety.q_max[j] = dr_q16_of_double(p->q_max_rad[j]);
         }
         double s_rest = c_sum(lc->c_rest);
         c_at(lc->c_rest, fc, p->q_rest_rad, s_rest > 0 ? s_rest : 1.0);
@@ -103,8 +103,8 @@ int exp_fit_cfg_to_plant(dr_core_cfg_t *cfg, const sim_plant_t *p)
             continue;
         double s = c_sum(lc->reflex_c[k]);
         c_at(lc->reflex_c[k], fc, q, s > 0 ? s : 1.0);
-        lc->reflex_pan[k] = sim_q16(pan);
-        lc->reflex_tilt[k] = sim_q16(tilt);
+        lc->reflex_pan[k] = dr_q16_of_double(pan);
+        lc->reflex_tilt[k] = dr_q16_of_double(tilt);
         changed |= 4;
     }
     return changed;

@@ -7,7 +7,7 @@
 
 #include "firmware/map.h"
 #include "tools/experiment/exp_backend.h"
-#include "sim/conv.h"
+#include "common/fixed_host.h"
 #include "tools/experiment/exp_csv.h"
 #include "tools/experiment/exp_fit.h"
 #include "tools/experiment/exp_learner.h"
@@ -266,7 +266,7 @@ static double reflex_sum(const dr_core_cfg_t *cfg)
     int n = cfg->learn.n_reflex > 0 ? cfg->learn.n_reflex : 1;
     for (int k = 0; k < cfg->learn.n_reflex; k++)
         for (int j = 0; j < DR_N_PRIMS; j++)
-            s += sim_q16_to_d(cfg->learn.reflex_c[k][j]);
+            s += dr_q16_to_double(cfg->learn.reflex_c[k][j]);
     return s > 0 ? s / n : 1.0;
 }
 

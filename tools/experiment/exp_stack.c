@@ -27,7 +27,7 @@
 #include "hal/inproc/inproc.h"
 #include "sim/world.h"
 #include "tools/experiment/exp_backend.h"
-#include "sim/conv.h"
+#include "common/fixed_host.h"
 #include "tools/experiment/exp_lcm.h"
 #include "tools/experiment/exp_stack.h"
 
@@ -221,12 +221,12 @@ static void s_sample(void *ctx, exp_sample_t *o)
     o->hand_mm[1] = t.hand_mm[1];
     o->target_mm[0] = t.target_mm[0];
     o->target_mm[1] = t.target_mm[1];
-    o->tau_nm[0] = sim_q16_to_d(s->app.core.torque[0]);
-    o->tau_nm[1] = sim_q16_to_d(s->app.core.torque[1]);
-    dr_rad_q16_t eq[DR_N_JOINTS] = {sim_q16(t.q_rad[0]), sim_q16(t.q_rad[1])};
+    o->tau_nm[0] = dr_q16_to_double(s->app.core.torque[0]);
+    o->tau_nm[1] = dr_q16_to_double(s->app.core.torque[1]);
+    dr_rad_q16_t eq[DR_N_JOINTS] = {dr_q16_of_double(t.q_rad[0]), dr_q16_of_double(t.q_rad[1])};
     dr_field_equilibrium(eq, &s->cfg.field, s->app.core.ramp.c);
-    o->qv_rad[0] = sim_q16_to_d(eq[0]);
-    o->qv_rad[1] = sim_q16_to_d(eq[1]);
+    o->qv_rad[0] = dr_q16_to_double(eq[0]);
+    o->qv_rad[1] = dr_q16_to_double(eq[1]);
     o->phase = s->app.core.learn.phase;
 }
 

@@ -12,6 +12,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "common/fixed_host.h"
 #include "firmware/app/fw_app.h"
 #include "firmware/can/odrive.h"
 #include "firmware/persist.h"
@@ -309,7 +310,8 @@ static void status_line(const dr_app_t *app, double t_s, uint32_t ticks_per_s)
            "drv=(%u,%u) can=%s rx=%u tx=%u txfail=%u rxerr=%u rej=%u unk=%u fix=%u/%u "
            "rec=%u/%u%s ticks/s=%u\n",
            t_s, mode_name(s.mode), phase_name(s.phase), (unsigned)s.faults, (unsigned)s.trials,
-           s.q[0] / 65536.0, s.q[1] / 65536.0, s.torque[0] / 65536.0, s.torque[1] / 65536.0,
+           dr_q16_to_double(s.q[0]), dr_q16_to_double(s.q[1]), dr_q16_to_double(s.torque[0]),
+           dr_q16_to_double(s.torque[1]),
            (unsigned)app->axis[0].state, (unsigned)app->axis[1].state,
            can_state_name(app->can_state), (unsigned)s.can_rx, (unsigned)s.can_tx,
            (unsigned)app->cnt.can_tx_fail, (unsigned)app->cnt.can_rx_errors,
@@ -342,9 +344,9 @@ int main(int argc, char **argv)
         g_ccfg.safety.watchdog_us = (uint32_t)o.watchdog_ms * 1000u;
     for (int j = 0; j < 2; j++) {
         if (o.have_qmin)
-            g_ccfg.safety.q_min[j] = (dr_rad_q16_t)lround(o.q_min[j] * 65536.0);
+            g_ccfg.safety.q_min[j] = dr_q16_of_double(o.q_min[j]);
         if (o.have_qmax)
-            g_ccfg.safety.q_max[j] = (dr_rad_q16_t)lround(o.q_max[j] * 65536.0);
+            g_ccfg.safety.q_max[j] = dr_q16_of_double(o.q_max[j]);
     }
     if ((rc = dr_core_cfg_check(&g_ccfg)) != 0) {
         fprintf(stderr, PROG ": the core rejects the configuration (code %d)\n", rc);
@@ -360,10 +362,10 @@ int main(int argc, char **argv)
     g_acfg.recovery.backoff_max_us = 16u * g_acfg.recovery.backoff_us;
     g_acfg.recovery.stable_us = o.rec_stable_s * 1000000u;
     for (int j = 0; j < 2; j++) {
-        g_acfg.gear_q16[j] = (dr_q16_t)lround(o.gear[j] * 65536.0);
-        g_acfg.q_offset[j] = (dr_rad_q16_t)lround(o.q_offset[j] * 65536.0);
+        g_acfg.gear_q16[j] = dr_q16_of_double(o.gear[j]);
+        g_acfg.q_offset[j] = dr_q16_of_double(o.q_offset[j]);
         g_acfg.home_mode[j] = (uint8_t)o.home;
-        g_acfg.home_q[j] = (dr_rad_q16_t)lround(o.home_q[j] * 65536.0);
+        g_acfg.home_q[j] = dr_q16_of_double(o.home_q[j]);
     }
 
     rc = hal_socketcan_open(&g_can, o.can);

@@ -21,7 +21,7 @@
 #include "hal/linux/lcm_port.h"
 #include "tests/testlib.h"
 #include "tools/experiment/exp.h"
-#include "sim/conv.h"
+#include "common/fixed_host.h"
 #include "tools/experiment/exp_fit.h"
 #include "tools/experiment/exp_learner.h"
 #include "tools/experiment/exp_stack.h"
@@ -104,7 +104,7 @@ static void after_step(void *user)
                 continue;
             h->torque_frames++;
             double t = fr.dlc >= 4u ? (double)f32_of(fr.data) : NAN;
-            double lim = sim_q16_to_d(h->cfg.safety.torque_max[j]);
+            double lim = dr_q16_to_double(h->cfg.safety.torque_max[j]);
             if (!isfinite(t) || fabs(t) > lim + 1e-5)
                 h->torque_bad++;
             if (isfinite(t) && fabs(t) > h->torque_max_seen[j])
@@ -352,8 +352,8 @@ int main(void)
     printf("torque frames %u, outside the limits %u, largest |tau| %.3f / %.3f N m (limits "
            "%.3f / %.3f)\n",
            (unsigned)h->torque_frames, (unsigned)h->torque_bad, h->torque_max_seen[0],
-           h->torque_max_seen[1], sim_q16_to_d(h->cfg.safety.torque_max[0]),
-           sim_q16_to_d(h->cfg.safety.torque_max[1]));
+           h->torque_max_seen[1], dr_q16_to_double(h->cfg.safety.torque_max[0]),
+           dr_q16_to_double(h->cfg.safety.torque_max[1]));
     CHECK(h->torque_frames > 1000u);
     CHECK_EQ(h->torque_bad, 0u);
     CHECK(h->app->core.learn.train_trials >= 9u);

@@ -6,7 +6,7 @@
 #include <string.h>
 
 #include "firmware/field.h"
-#include "sim/conv.h"
+#include "common/fixed_host.h"
 #include "tests/testlib.h"
 #include "tools/experiment/exp_fit.h"
 
@@ -19,10 +19,10 @@ static void fitted_config(void)
     int changed = exp_fit_cfg_to_plant(&cfg, &p);
     (void)changed;
     CHECK_EQ(dr_core_cfg_check(&cfg), 0);
-    CHECK_NEAR(sim_q16_to_d(cfg.map.pan_min), p.pan_range_rad[0], 1e-4);
-    CHECK_NEAR(sim_q16_to_d(cfg.map.pan_max), p.pan_range_rad[1], 1e-4);
-    CHECK_NEAR(sim_q16_to_d(cfg.map.tilt_min), p.tilt_range_rad[0], 1e-4);
-    CHECK_NEAR(sim_q16_to_d(cfg.map.tilt_max), p.tilt_range_rad[1], 1e-4);
+    CHECK_NEAR(dr_q16_to_double(cfg.map.pan_min), p.pan_range_rad[0], 1e-4);
+    CHECK_NEAR(dr_q16_to_double(cfg.map.pan_max), p.pan_range_rad[1], 1e-4);
+    CHECK_NEAR(dr_q16_to_double(cfg.map.tilt_min), p.tilt_range_rad[0], 1e-4);
+    CHECK_NEAR(dr_q16_to_double(cfg.map.tilt_max), p.tilt_range_rad[1], 1e-4);
     CHECK(cfg.learn.n_reflex > 0);
     for (int k = 0; k < cfg.learn.n_reflex; k++) {
         CHECK(cfg.learn.reflex_pan[k] >= cfg.map.pan_min &&

@@ -2,7 +2,7 @@
  * noise and spreading land in the firmware's configuration (Q16 where fixed point), and the
  * default and paper learners give configurations the firmware accepts. */
 #include "firmware/core.h"
-#include "sim/conv.h"
+#include "common/fixed_host.h"
 #include "tests/testlib.h"
 #include "tools/experiment/exp_learner.h"
 
@@ -23,10 +23,10 @@ static void settings_applied(void)
     CHECK_EQ(cfg.map.n_pan, 24);
     CHECK_EQ(cfg.map.n_tilt, 12);
     CHECK_EQ(cfg.map.readout, DR_READOUT_BILINEAR);
-    CHECK_EQ(cfg.map.lr_floor, sim_q16(0.25));
-    CHECK_EQ(cfg.learn.noise_amp, sim_q16(0.05));
-    CHECK_EQ(cfg.map.spread_gain, sim_q16(0.5));
-    CHECK_EQ(cfg.map.spread_sigma, sim_q16(2.0));
+    CHECK_EQ(cfg.map.lr_floor, dr_q16_of_double(0.25));
+    CHECK_EQ(cfg.learn.noise_amp, dr_q16_of_double(0.05));
+    CHECK_EQ(cfg.map.spread_gain, dr_q16_of_double(0.5));
+    CHECK_EQ(cfg.map.spread_sigma, dr_q16_of_double(2.0));
 }
 
 static void presets_accepted(void)

@@ -8,7 +8,7 @@
 
 #include "firmware/field.h"
 #include "firmware/map.h"
-#include "sim/conv.h"
+#include "common/fixed_host.h"
 #include "tests/testlib.h"
 #include "tools/experiment/exp_fit.h"
 #include "tools/experiment/exp_oracle.h"
@@ -26,7 +26,7 @@ static void filled_cells_reach_their_point(void)
     double sum = 0;
     for (int k = 0; k < cfg.learn.n_reflex; k++)
         for (int j = 0; j < DR_N_PRIMS; j++)
-            sum += sim_q16_to_d(cfg.learn.reflex_c[k][j]);
+            sum += dr_q16_to_double(cfg.learn.reflex_c[k][j]);
     sum /= cfg.learn.n_reflex > 0 ? cfg.learn.n_reflex : 1;
     int n = exp_oracle_fill(&g_map, &cfg, &p, sum);
     int cells = cfg.map.n_pan * cfg.map.n_tilt;
@@ -39,7 +39,7 @@ static void filled_cells_reach_their_point(void)
         dr_rad_q16_t pq, tq;
         dr_map_cell_center(&pq, &tq, &cfg.map, (uint16_t)idx);
         double xy[2], q[2];
-        int reachable = sim_head_point(xy, &p, sim_q16_to_d(pq), sim_q16_to_d(tq),
+        int reachable = sim_head_point(xy, &p, dr_q16_to_double(pq), dr_q16_to_double(tq),
                                        p.target_height_mm) == 0 &&
                         sim_plant_ik(q, &p, xy, 0.0) == 0;
         if (c->visits == 0)
@@ -48,9 +48,9 @@ static void filled_cells_reach_their_point(void)
         ok &= reachable;
         dr_act_q16_t cc[DR_N_PRIMS];
         dr_map_cell_c(cc, c);
-        dr_rad_q16_t eq[DR_N_JOINTS] = {sim_q16(q[0]), sim_q16(q[1])};
+        dr_rad_q16_t eq[DR_N_JOINTS] = {dr_q16_of_double(q[0]), dr_q16_of_double(q[1])};
         dr_field_equilibrium(eq, &cfg.field, cc);
-        double qe[2] = {sim_q16_to_d(eq[0]), sim_q16_to_d(eq[1])}, h[2];
+        double qe[2] = {dr_q16_to_double(eq[0]), dr_q16_to_double(eq[1])}, h[2];
         sim_plant_fk(h, NULL, &p, qe);
         double e = hypot(h[0] - xy[0], h[1] - xy[1]);
         /* the posture the actuators can hold: q within their resting positions' span */
@@ -60,7 +60,7 @@ static void filled_cells_reach_their_point(void)
             double lo = 1e9, hi = -1e9;
             for (int i = 0; i < DR_N_ACTS; i++)
                 if (cfg.field.act_joint[i] == j) {
-                    double q0 = sim_q16_to_d(cfg.field.q0[i]);
+                    double q0 = dr_q16_to_double(cfg.field.q0[i]);
                     lo = q0 < lo ? q0 : lo;
                     hi = q0 > hi ? q0 : hi;
                 }

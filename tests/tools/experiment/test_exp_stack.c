@@ -5,7 +5,7 @@
 #include <math.h>
 #include <string.h>
 
-#include "sim/conv.h"
+#include "common/fixed_host.h"
 #include "tests/testlib.h"
 #include "tools/experiment/exp_fit.h"
 #include "tools/experiment/exp_learner.h"
