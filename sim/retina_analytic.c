@@ -28,32 +28,6 @@
 #define EPS_M 1e-9 /* edge and tie tolerance (m): far above rounding, far below a receptor */
 #define EPS_IMG 1e-7 /* silhouette edge tolerance (image plane, tan units) */
 
-/* The generator's step (xoshiro256**), inlined here: it must stay the same as sim/rng.c's
- * sim_rng_u64 (the test compares the generators' states after both renderers). */
-static inline uint64_t rotl64(uint64_t x, int k)
-{
-    return (x << k) | (x >> (64 - k));
-}
-
-static inline uint64_t next_u64(uint64_t *s)
-{
-    uint64_t out = rotl64(s[1] * 5, 7) * 9;
-    uint64_t t = s[1] << 17;
-    s[2] ^= s[0];
-    s[3] ^= s[1];
-    s[1] ^= s[2];
-    s[0] ^= s[3];
-    s[2] ^= t;
-    s[3] = rotl64(s[3], 45);
-    return out;
-}
-
-/* sim_rng_uniform of a draw */
-static inline double uniform_of(uint64_t x)
-{
-    return (double)(x >> 11) * (1.0 / 9007199254740992.0);
-}
-
 /* The segmentation tests of sim/retina.c's is_cls as linear conjuncts a . c > theta: colour
  * cls is segmented when c[p] > 0.45, c[p] - c[q] > 0.3 and c[p] - c[s] > 0.3. */
 typedef struct {
@@ -510,7 +484,7 @@ static __attribute__((noinline)) uint8_t shade_slow(sim_retina_t *r, int cls,
 {
     uint64_t x[6];
     for (int k = 0; k < 6; k++)
-        x[k] = rotl64(s1[k] * 5, 7) * 9;
+        x[k] = sim_rng_rotl64(s1[k] * 5, 7) * 9;
     uint8_t mask = r->quiet_mask[cls];
     /* second chance: each draw's own bound against each test's margin */
     double R[3] = {0, 0, 0};
@@ -531,7 +505,7 @@ static __attribute__((noinline)) uint8_t shade_slow(sim_retina_t *r, int cls,
     r->exact_pixels++;
     float c[3];
     for (int k = 0; k < 3; k++) {
-        double u = 1.0 - uniform_of(x[2 * k]), w = uniform_of(x[2 * k + 1]);
+        double u = 1.0 - sim_rng_uniform_of(x[2 * k]), w = sim_rng_uniform_of(x[2 * k + 1]);
         double nrm = sqrt(-2.0 * log(u)) * cos(6.28318530717958648 * w);
         double val = sim_retina_colours[cls][k];
         val += r->pixel_noise * nrm;
@@ -894,12 +868,12 @@ void sim_retina_render_analytic(sim_retina_t *r, const sim_scene_t *scene,
                 q1 ^= q2;
                 q0 ^= q3;
                 q2 ^= t;
-                q3 = rotl64(q3, 45);
+                q3 = sim_rng_rotl64(q3, 45);
             }
             int cls = r->cls[i];
             const uint64_t *qr = r->quiet_raw[cls];
-            uint64_t x0 = rotl64(s1[0] * 5, 7) * 9, x2 = rotl64(s1[2] * 5, 7) * 9,
-                     x4 = rotl64(s1[4] * 5, 7) * 9;
+            uint64_t x0 = sim_rng_rotl64(s1[0] * 5, 7) * 9, x2 = sim_rng_rotl64(s1[2] * 5, 7) * 9,
+                     x4 = sim_rng_rotl64(s1[4] * 5, 7) * 9;
             r->seg[i] = (x0 <= qr[0]) & (x2 <= qr[1]) & (x4 <= qr[2]) ? r->seg0[cls]
                                                                        : shade_slow(r, cls, s1);
         }

@@ -18,28 +18,14 @@ void sim_rng_seed(sim_rng_t *r, uint64_t seed)
         r->s[i] = splitmix64(&x);
 }
 
-static uint64_t rotl(uint64_t x, int k)
-{
-    return (x << k) | (x >> (64 - k));
-}
-
 uint64_t sim_rng_u64(sim_rng_t *r)
 {
-    uint64_t *s = r->s;
-    uint64_t out = rotl(s[1] * 5, 7) * 9;
-    uint64_t t = s[1] << 17;
-    s[2] ^= s[0];
-    s[3] ^= s[1];
-    s[1] ^= s[2];
-    s[0] ^= s[3];
-    s[2] ^= t;
-    s[3] = rotl(s[3], 45);
-    return out;
+    return sim_rng_step(r->s);
 }
 
 double sim_rng_uniform(sim_rng_t *r)
 {
-    return (double)(sim_rng_u64(r) >> 11) * (1.0 / 9007199254740992.0);
+    return sim_rng_uniform_of(sim_rng_u64(r));
 }
 
 double sim_rng_range(sim_rng_t *r, double lo, double hi)
