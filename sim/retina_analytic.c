@@ -107,7 +107,8 @@ static void quiet_setup(sim_retina_t *r)
             mmax = 0;
         r->quiet_max[c] = (uint64_t)mmax;
         for (int k = 0; k < 3; k++) /* on the raw draw: (x >> 11) <= max */
-            r->quiet_raw[c][k] = (mask >> k) & 1u ? (r->quiet_max[c] << 11) | 0x7ff : UINT64_MAX;
+            r->quiet_raw[c][k] =
+                ((unsigned)mask >> k) & 1u ? (r->quiet_max[c] << 11) | 0x7ff : UINT64_MAX;
     }
 }
 
@@ -489,7 +490,7 @@ static __attribute__((noinline)) uint8_t shade_slow(sim_retina_t *r, int cls,
     /* second chance: each draw's own bound against each test's margin */
     double R[3] = {0, 0, 0};
     for (int k = 0; k < 3; k++)
-        if ((mask >> k) & 1u) {
+        if (((unsigned)mask >> k) & 1u) {
             uint64_t j = (1ull << 53) - (x[2 * k] >> 11);
             int e = 63 - __builtin_clzll(j);
             R[k] = e < 3 ? 1e300 : r->r_hi[e][(j >> (e - 3)) & 7];

@@ -2,7 +2,9 @@
 # drivers_silent: the simulated drivers stop answering (devreach-sim is frozen with SIGSTOP in
 # mid-training) -> the firmware enters its safe state within its feedback watchdog time and says
 # so on LCM (DEVREACH_STATUS: phase 4 "safe", DR_FAULT_FEEDBACK_WATCHDOG and/or
-# DR_FAULT_DRIVER_HEARTBEAT), and commands no torque from then on.
+# DR_FAULT_DRIVER_HEARTBEAT), and commands no torque while they are silent. When they answer
+# again (SIGCONT), the recovery policy (firmware/app, docs/odrive.md) may clear and re-arm them:
+# that is reported, and torque after it is allowed.
 # Measured from the last frame the drivers sent (candump -L, kernel time) to the first status
 # message that reports the safe state (received by tests/hil/hil_lcm, same clock). Allowed:
 # the watchdog + one status period (20 ms) + 150 ms for the VM's scheduling.
@@ -38,6 +40,7 @@ kill -STOP "$sim"
 hil_note "devreach-sim frozen (SIGSTOP) at $t_stop us"
 sleep 2
 hil_alive "$fw" || hil_fail "devreach-fw exited when the drivers went silent (it should stay, safe)"
+t_cont=$(hil_now_us)
 kill -CONT "$sim"
 sleep 0.3
 hil_stop "$fw"
@@ -78,12 +81,16 @@ else
   else
     hil_fail "safe state reported $lat_ms ms after the last driver frame (allowed $lim_ms ms)"
   fi
-  # No torque after the safe state: every Set_Input_Torque (0x00E, 0x02E) from then on is 0.
-  bad=$(tr -d '()' < "$dump" | awk -v ts="$t_safe" '
-    $3 ~ /^(00E|02E)#/ { t = $1 * 1e6; split($3, p, "#"); q = substr(p[2], 1, 8); if (t > ts + 5000 && q != "00000000" && q != "00000080") n++ }
+  # No torque after the safe state while the drivers are silent: every Set_Input_Torque
+  # (0x00E, 0x02E) from then until SIGCONT is 0.
+  bad=$(tr -d '()' < "$dump" | awk -v ts="$t_safe" -v tc="$t_cont" '
+    $3 ~ /^(00E|02E)#/ { t = $1 * 1e6; split($3, p, "#"); q = substr(p[2], 1, 8); if (t > ts + 5000 && t < tc && q != "00000000" && q != "00000080") n++ }
     END { print n + 0 }')
-  [ "$bad" -eq 0 ] && hil_ok "no torque commanded after the safe state" \
-    || hil_fail "$bad non-zero torque commands after the safe state"
+  [ "$bad" -eq 0 ] && hil_ok "no torque commanded after the safe state while the drivers were silent" \
+    || hil_fail "$bad non-zero torque commands after the safe state while the drivers were silent"
+  # After SIGCONT: Clear_Errors (0x018, 0x038) is the recovery policy's first step (reported).
+  ce=$(tr -d '()' < "$dump" | awk -v tc="$t_cont" '$3 ~ /^(018|038)#/ && $1 * 1e6 > tc { n++ } END { print n + 0 }')
+  hil_note "after the drivers answered again: $ce Clear_Errors frame(s) (recovery policy)"
 fi
 hil_tail "$HIL_OUT/fw.log" 4
 hil_end drivers_silent
