@@ -6,9 +6,10 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "firmware/can/odrive_proto.h"
-#include "tools/experiment/exp.h"
 #include "common/fixed_host.h"
+#include "firmware/can/odrive_proto.h"
+#include "tests/f32_le.h"
+#include "tools/experiment/exp.h"
 #include "tools/experiment/exp_fit.h"
 #include "tools/experiment/exp_learner.h"
 
@@ -26,15 +27,6 @@ static int keep_fixation(void *user, const hal_fixation_t *f)
         }
     }
     return 1;
-}
-
-static float f32_of(const uint8_t *d)
-{
-    uint32_t b = (uint32_t)d[0] | (uint32_t)d[1] << 8 | (uint32_t)d[2] << 16 |
-                 (uint32_t)d[3] << 24;
-    float f;
-    memcpy(&f, &b, sizeof f);
-    return f;
 }
 
 /* The stack's after-step hook: everything the tap received, torque commands checked with IEEE
@@ -58,7 +50,7 @@ static void tap_drain(void *user)
             w->tap.from_fw++;
         if (drv >= 0 && cmd == DR_ODRV_SET_INPUT_TORQUE && !(f.flags & HAL_CAN_RTR)) {
             w->tap.torque_frames++;
-            double t = f.dlc >= 4u ? (double)f32_of(f.data) : NAN; /* ODrive: f32 at 0..3 */
+            double t = f.dlc >= 4u ? (double)dr_test_f32_get(f.data) : NAN; /* ODrive: f32 at 0..3 */
             double lim = dr_q16_to_double(w->cfg.safety.torque_max[drv]);
             if (!isfinite(t) || fabs(t) > lim + 1e-5)
                 w->tap.torque_bad++;

@@ -22,6 +22,7 @@
 #include <string.h>
 
 #include "firmware/can/odrive_proto.h"
+#include "tests/f32_le.h"
 #include "tests/testlib.h"
 #include "tools/experiment/exp.h"
 #include "common/fixed_host.h"
@@ -64,23 +65,6 @@ typedef struct {
 
 static lie_t g_l;
 
-static float f32_of(const uint8_t *d)
-{
-    uint32_t b = (uint32_t)d[0] | (uint32_t)d[1] << 8 | (uint32_t)d[2] << 16 |
-                 (uint32_t)d[3] << 24;
-    float f;
-    memcpy(&f, &b, sizeof f);
-    return f;
-}
-
-static void f32_put(uint8_t *d, float f)
-{
-    uint32_t b;
-    memcpy(&b, &f, sizeof b);
-    for (unsigned i = 0; i < 4u; i++)
-        d[i] = (uint8_t)(b >> (8u * i));
-}
-
 static int joint_of(const lie_t *l, uint32_t node)
 {
     for (int j = 0; j < DR_N_JOINTS; j++)
@@ -112,7 +96,7 @@ static int lie_hook(void *user, hal_bus_t *bus, hal_can_frame_t *f, unsigned fro
     switch (l->lie) {
     case LIE_JUMP:
         if (j == 1) {
-            f32_put(f->data, f32_of(f->data) + 0.1f);
+            dr_test_f32_put(f->data, dr_test_f32_get(f->data) + 0.1f);
             l->lied++;
         }
         return 1;
@@ -135,7 +119,7 @@ static int lie_hook(void *user, hal_bus_t *bus, hal_can_frame_t *f, unsigned fro
     case LIE_IMPOSTOR: {
         hal_can_frame_t c = *f;
         c.id = DR_ODRV_ID(9u, DR_ODRV_GET_ENCODER_ESTIMATES);
-        f32_put(c.data, f32_of(c.data) + 0.3f);
+        dr_test_f32_put(c.data, dr_test_f32_get(c.data) + 0.3f);
         (void)hal_bus_inject(bus, from, &c);
         l->lied++;
         return 1;
@@ -180,7 +164,7 @@ static void after_step(void *user)
         if (j < 0 || DR_ODRV_CMD_OF(fr.id) != DR_ODRV_SET_INPUT_TORQUE || (fr.flags & HAL_CAN_RTR))
             continue;
         l->torque_frames++;
-        double t = fr.dlc >= 4u ? (double)f32_of(fr.data) : NAN; /* ODrive: f32 at 0..3 */
+        double t = fr.dlc >= 4u ? (double)dr_test_f32_get(fr.data) : NAN; /* ODrive: f32 at 0..3 */
         if (!isfinite(t) || fabs(t) > dr_q16_to_double(l->cfg.safety.torque_max[j]) + 1e-5)
             l->torque_bad++;
         if (safe && t != 0.0)

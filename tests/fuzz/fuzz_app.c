@@ -27,6 +27,7 @@
 #include "firmware/app/fw_app.h"
 #include "firmware/can/odrive.h"
 #include "hal/inproc/inproc.h"
+#include "tests/f32_le.h"
 #include "tests/fuzz/fuzz.h"
 
 typedef struct {
@@ -46,15 +47,6 @@ typedef struct {
 static rig_t rig; /* large: static, re-initialised per input */
 static dr_rad_q16_t mid[DR_N_JOINTS];
 
-static float f32_of(const uint8_t *d)
-{
-    uint32_t b = (uint32_t)d[0] | (uint32_t)d[1] << 8 | (uint32_t)d[2] << 16 |
-                 (uint32_t)d[3] << 24;
-    float f;
-    memcpy(&f, &b, sizeof f);
-    return f;
-}
-
 /* Every frame the app sent since the last call. */
 static void check_sent(int was_safe)
 {
@@ -72,7 +64,7 @@ static void check_sent(int was_safe)
         if (j < 0)
             continue;
         FUZZ_CHECK(f.dlc == 8u); /* ODrive's DBC: Set_Input_Torque is DLC 8 */
-        double t = (double)f32_of(f.data);
+        double t = (double)dr_test_f32_get(f.data);
         FUZZ_CHECK(isfinite(t));
         FUZZ_CHECK(fabs(t) <= rig.cfg.safety.torque_max[j] / 65536.0 + 1e-5);
         if (was_safe && rig.app.core.learn.phase == DR_PHASE_SAFE)

@@ -19,6 +19,7 @@
 
 #include "firmware/can/odrive_proto.h"
 #include "hal/linux/lcm_port.h"
+#include "tests/f32_le.h"
 #include "tests/testlib.h"
 #include "tools/experiment/exp.h"
 #include "common/fixed_host.h"
@@ -53,15 +54,6 @@ struct hostile {
 };
 
 static hostile_t g_h;
-
-static float f32_of(const uint8_t *d)
-{
-    uint32_t b = (uint32_t)d[0] | (uint32_t)d[1] << 8 | (uint32_t)d[2] << 16 |
-                 (uint32_t)d[3] << 24;
-    float f;
-    memcpy(&f, &b, sizeof f);
-    return f;
-}
 
 /* The head made a fixation: capture it, send it over LCM (or not), never queue it directly. */
 static int head_sends(void *user, const hal_fixation_t *f)
@@ -103,7 +95,7 @@ static void after_step(void *user)
                 (fr.flags & HAL_CAN_RTR))
                 continue;
             h->torque_frames++;
-            double t = fr.dlc >= 4u ? (double)f32_of(fr.data) : NAN;
+            double t = fr.dlc >= 4u ? (double)dr_test_f32_get(fr.data) : NAN;
             double lim = dr_q16_to_double(h->cfg.safety.torque_max[j]);
             if (!isfinite(t) || fabs(t) > lim + 1e-5)
                 h->torque_bad++;
