@@ -155,9 +155,38 @@ static void rig_init(uint8_t opts)
     }
 }
 
+/* The armed start state, one per option set (bits 0..1 of the first byte), made once by
+ * rig_init and copied back for each input: rig_init's 20 ticks cost more than most inputs.
+ * The rig holds every piece of the app's state (the firmware keeps none of its own) and points
+ * only into itself, and the copy goes back to the same address, so a restored rig is the rig
+ * rig_init would have made (checked here, byte for byte, on the second use of each option set). */
+static rig_t snap[4];
+static uint8_t snap_made[4];
+
+static void rig_start(uint8_t opts)
+{
+    opts &= 3u;
+    if (!snap_made[opts]) {
+        rig_init(opts);
+        memcpy(&snap[opts], &rig, sizeof rig);
+        snap_made[opts] = 1;
+        return;
+    }
+    memcpy(&rig, &snap[opts], sizeof rig);
+    static uint8_t checked[4];
+    if (!checked[opts]) {
+        static rig_t fresh;
+        rig_init(opts);
+        memcpy(&fresh, &rig, sizeof rig);
+        memcpy(&rig, &snap[opts], sizeof rig);
+        FUZZ_CHECK(memcmp(&fresh, &rig, sizeof rig) == 0);
+        checked[opts] = 1;
+    }
+}
+
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
-    rig_init(fuzz_u8(data, size, 0));
+    rig_start(fuzz_u8(data, size, 0));
     size_t off = 1;
     unsigned ops = 0;
     while (off < size && ops++ < 256u) {

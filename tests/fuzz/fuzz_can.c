@@ -2,8 +2,9 @@
  *
  * Input: a sequence of 14-byte records, each one frame: id (4 bytes, little-endian, any value),
  * dlc (1 byte, any value, also > 8), flags (1 byte, any HAL_CAN_* bits), data (8 bytes).
- * For each frame: dr_msg_find, dr_msg_unpack for every message of frames.def, the typed
- * decoders of frames.h and odrive.h, and the ODrive profile's decode. Properties:
+ * For each frame: dr_msg_find, dr_msg_unpack of the message it names and of one more (turning
+ * with the frame's index), the typed decoders of frames.h and odrive.h, and the ODrive
+ * profile's decode. Properties:
  *   - every return code is one of the documented ones;
  *   - a frame that decodes has every signal inside its [min, max] (so a decoded torque set
  *     point never leaves +-50 N m, a fixation never leaves +-pi, a state never leaves 0..14);
@@ -42,15 +43,22 @@ static int64_t lim_hi(const dr_sig_desc_t *s)
     return s->max;
 }
 
-/* Generic table-driven unpack of every message, with the value and round-trip properties. */
-static void check_generic(const hal_can_frame_t *f)
+/* Generic table-driven unpack, with the value and round-trip properties: of the message
+ * dr_msg_find names, and of one more message that turns with the frame's index in the input
+ * (rot), so that a sequence of DR_MSG_COUNT frames tries the frame against every message
+ * (unpacking each frame as every one of the ~40 messages made the harness 10x slower). */
+static void check_generic(const hal_can_frame_t *f, unsigned rot)
 {
     uint8_t node = 0xEE;
     int m = dr_msg_find(f->id, &node);
     FUZZ_CHECK(m == DR_CAN_EID || (m >= 0 && m < (int)DR_MSG_COUNT));
     if (m >= 0 && dr_msg_desc[m].per_node)
         FUZZ_CHECK(node == DR_ODRV_NODE_OF(f->id));
-    for (unsigned k = 0; k < DR_MSG_COUNT; k++) {
+    unsigned pick[2] = {m >= 0 ? (unsigned)m : rot % DR_MSG_COUNT, rot % DR_MSG_COUNT};
+    for (unsigned t = 0; t < 2u; t++) {
+        unsigned k = pick[t];
+        if (t == 1u && k == pick[0])
+            break;
         int64_t fw[DR_MSG_MAX_SIGS];
         int rc = dr_msg_unpack(fw, (dr_msg_id_t)k, f);
         FUZZ_CHECK(known_rc(rc));
@@ -181,7 +189,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         f.flags = fuzz_u8(data, size, off + 5u);
         for (unsigned b = 0; b < 8u; b++)
             f.data[b] = fuzz_u8(data, size, off + 6u + b);
-        check_generic(&f);
+        check_generic(&f, (unsigned)(off / REC));
         check_typed(&f, &seq_state);
     }
     return 0;
