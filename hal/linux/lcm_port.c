@@ -152,6 +152,9 @@ void hal_lcm_reset_intake(hal_lcm_t *p)
     p->last_seq = 0;
     p->last_rx_us = 0;
     memset(p->rl, 0, sizeof p->rl);
+    p->clear_received = p->clear_rejected = 0;
+    p->clear_pending = p->clear_joints = 0;
+    memset(&p->clear_rl, 0, sizeof p->clear_rl);
 }
 
 uint32_t hal_lcm_rejected_total(const hal_lcm_t *p)
@@ -258,6 +261,69 @@ static void on_fixation_raw(const lcm_recv_buf_t *rbuf, const char *channel, voi
     p->last_rx_us = now;
     p->q[(p->head + p->count) % HAL_LCM_FIXQ_LEN] = f;
     p->count++;
+}
+
+int hal_lcm_operator_clear_from_msg(uint8_t *joints, const devreach_operator_clear_t *m)
+{
+    uint8_t mask = (uint8_t)m->joints;
+    if (mask == 0u || m->joints == DEVREACH_OPERATOR_CLEAR_T_ALL) {
+        *joints = 0xFFu;
+        return HAL_LCM_OK;
+    }
+    if (mask & (uint8_t)~(uint8_t)((1u << DR_N_JOINTS) - 1u))
+        return HAL_LCM_ERANGE;
+    *joints = mask;
+    return HAL_LCM_OK;
+}
+
+/* One raw DEVREACH_OPERATOR_CLEAR message: decode (no print), check, remember. */
+static void on_clear_raw(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
+{
+    (void)channel;
+    hal_lcm_t *p = user;
+    int64_t now = hal_clock_posix_now_us64();
+    p->clear_received++;
+    devreach_operator_clear_t m;
+    memset(&m, 0, sizeof m);
+    int size = rbuf->data_size > (uint32_t)INT32_MAX ? -1 : (int)rbuf->data_size;
+    int n = size < 0 ? -1 : devreach_operator_clear_t_decode(rbuf->data, 0, size, &m);
+    uint8_t joints = 0;
+    if (n < 0 || n != size || hal_lcm_operator_clear_from_msg(&joints, &m) != HAL_LCM_OK ||
+        too_old(p, m.utime, now)) {
+        if (n >= 0)
+            devreach_operator_clear_t_decode_cleanup(&m);
+        p->clear_rejected++;
+        (void)hal_log_rl_event(&p->clear_rl, p->log, HAL_LOG_WARN,
+                               "lcm: operator clears rejected", now,
+                               (int64_t)p->cfg.log_interval_us);
+        return;
+    }
+    devreach_operator_clear_t_decode_cleanup(&m);
+    if (p->log)
+        hal_log(p->log, HAL_LOG_WARN, "lcm: operator clear received (joints mask)",
+                (int32_t)joints);
+    p->clear_pending = 1;
+    p->clear_joints |= joints;
+}
+
+int hal_lcm_enable_operator_clear(hal_lcm_t *p)
+{
+    if (!p->lcm)
+        return HAL_EIO;
+    if (p->sub_clear)
+        return HAL_OK;
+    p->sub_clear = lcm_subscribe(p->lcm, HAL_LCM_CH_OPERATOR_CLEAR, on_clear_raw, p);
+    return p->sub_clear ? HAL_OK : HAL_EIO;
+}
+
+int hal_lcm_take_operator_clear(hal_lcm_t *p, uint8_t *joints)
+{
+    if (!p->clear_pending)
+        return 0;
+    *joints = p->clear_joints;
+    p->clear_pending = 0;
+    p->clear_joints = 0;
+    return 1;
 }
 
 /* A failed wait or lcm_handle: counted and logged (rate-limited); HAL_EIO unless some message
@@ -407,8 +473,11 @@ void hal_lcm_close(hal_lcm_t *p)
     if (p->lcm) {
         if (p->sub)
             lcm_unsubscribe(p->lcm, p->sub);
+        if (p->sub_clear)
+            lcm_unsubscribe(p->lcm, p->sub_clear);
         lcm_destroy(p->lcm);
     }
     p->lcm = NULL;
     p->sub = NULL;
+    p->sub_clear = NULL;
 }

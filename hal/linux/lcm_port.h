@@ -41,6 +41,7 @@
 #include "devreach_fixation_t.h"
 #include "devreach_gaze_request_t.h"
 #include "devreach_map_cell_t.h"
+#include "devreach_operator_clear_t.h"
 #include "devreach_trial_t.h"
 #include "hal/fixation.h"
 #include "hal/linux/log_stderr.h"
@@ -51,6 +52,7 @@
 #define HAL_LCM_CH_STATUS "DEVREACH_STATUS"
 #define HAL_LCM_CH_TRIAL "DEVREACH_TRIAL"
 #define HAL_LCM_CH_MAP_CELL "DEVREACH_MAP_CELL"
+#define HAL_LCM_CH_OPERATOR_CLEAR "DEVREACH_OPERATOR_CLEAR"
 
 #define HAL_LCM_FIXQ_LEN 32u    /* converted fixations waiting for the firmware */
 #define HAL_LCM_SUB_QUEUE 256   /* LCM's own queue of unhandled DEVREACH_FIXATION messages */
@@ -105,6 +107,13 @@ typedef struct {
     uint32_t last_seq;         /* the furthest-ahead seq passed */
     int64_t last_rx_us;        /* when it was received (CLOCK_MONOTONIC us) */
     hal_log_rl_t rl[HAL_LCM_N_REJ]; /* rate limit of the log lines per reason */
+    lcm_subscription_t *sub_clear; /* raw subscription to DEVREACH_OPERATOR_CLEAR (NULL: off) */
+    uint32_t clear_received;   /* operator clear messages received */
+    uint32_t clear_rejected;   /* of those refused: not a devreach_operator_clear_t, a joint
+                                  bit beyond the arm's, or (with an age limit) stale */
+    uint8_t clear_pending;     /* a clear waits for hal_lcm_take_operator_clear */
+    uint8_t clear_joints;      /* the waiting clears' joint masks, or-ed */
+    hal_log_rl_t clear_rl;     /* rate limit of the rejected-clear log line */
     hal_log_t *log;            /* where those lines go (NULL: nowhere) */
     hal_log_stderr_t log_stderr; /* the default: stderr, prefixed with the program's name */
     hal_fix_t fix;             /* ops + ctx = this object */
@@ -128,6 +137,18 @@ uint32_t hal_lcm_rejected_total(const hal_lcm_t *p);
  * with hal_lcm_cfg_default's checks and the stderr log.
  * HAL_OK or HAL_EIO (bad URL, no multicast route: see lcm's message on stderr). */
 int hal_lcm_open(hal_lcm_t *p, const char *url);
+/* Also take operator clears (DEVREACH_OPERATOR_CLEAR, devreach.operator_clear_t: the faults
+ * that stay latched for a person, docs/odrive.md) from this LCM: each accepted message is
+ * logged and waits, or-ed with others, for hal_lcm_take_operator_clear; a refused one is
+ * counted (clear_rejected) and logged at most once per log interval. Anything on the group can
+ * send it (no authentication: README, "LCM on a network"). HAL_OK or HAL_EIO. */
+int hal_lcm_enable_operator_clear(hal_lcm_t *p);
+/* 1 and *joints (bit j: joint j's driver; 0xFF every driver) when operator clears arrived
+ * since the last call (pumped by the fixation poll or hal_lcm_pump), else 0. */
+int hal_lcm_take_operator_clear(hal_lcm_t *p, uint8_t *joints);
+/* LCM operator clear -> joint mask (0 and ALL: 0xFF): HAL_LCM_OK, or HAL_LCM_ERANGE for a bit
+ * beyond the arm's DR_N_JOINTS (*joints untouched then). */
+int hal_lcm_operator_clear_from_msg(uint8_t *joints, const devreach_operator_clear_t *m);
 /* Unsubscribe and destroy. */
 void hal_lcm_close(hal_lcm_t *p);
 /* Handle waiting LCM messages (at most HAL_LCM_PUMP_MAX), waiting up to timeout_ms for the first

@@ -59,6 +59,11 @@ dr_fuzz_harness(sim_drv SOURCES ${PROJECT_SOURCE_DIR}/sim/drivers.c ${PROJECT_SO
 dr_fuzz_harness(plant SOURCES ${PROJECT_SOURCE_DIR}/sim/plant.c LIBS m)
 # the gaze request: LCM devreach_gaze_request_t and the CAN Gaze_Request frame (devreach-bridge)
 dr_fuzz_harness(gaze LIBS dr_bridge_conv)
+# devreach-head's frame and LCM image decoders (C++ on OpenCV: built when tools/head is)
+if(TARGET dr_head)
+  enable_language(CXX)
+  dr_fuzz_harness(head_frame LIBS dr_head MUTATIONS 3000)
+endif()
 
 if(DR_FUZZ)
   get_property(_h GLOBAL PROPERTY DR_FUZZ_HARNESSES)

@@ -17,7 +17,10 @@
 #include "devreach_arm_status_t.h"
 #include "devreach_fixation_t.h"
 #include "devreach_gaze_request_t.h"
+#include "devreach_head_state_t.h"
+#include "devreach_image_t.h"
 #include "devreach_map_cell_t.h"
+#include "devreach_operator_clear_t.h"
 #include "devreach_sim_truth_t.h"
 #include "devreach_trial_t.h"
 #include "firmware/can/frames.h"
@@ -189,6 +192,32 @@ static void lcm_seeds(void)
     s.trial = 3;
     n = devreach_sim_truth_t_encode(b, 0, sizeof b, &s);
     put("lcm", "sim_truth", b, (size_t)n);
+    devreach_operator_clear_t oc = {77, DEVREACH_OPERATOR_CLEAR_T_ALL};
+    n = devreach_operator_clear_t_encode(b, 0, sizeof b, &oc);
+    put("lcm", "operator_clear", b, (size_t)n);
+    oc.joints = 2;
+    n = devreach_operator_clear_t_encode(b, 0, sizeof b, &oc);
+    put("lcm", "operator_clear_elbow", b, (size_t)n);
+    devreach_head_state_t hs = {5, 0.1, -0.7, 0.12, -0.69, 1, 0, 0.4};
+    n = devreach_head_state_t_encode(b, 0, sizeof b, &hs);
+    put("lcm", "head_state", b, (size_t)n);
+    uint8_t px[4 * 3 * 2];
+    for (unsigned i = 0; i < sizeof px; i++)
+        px[i] = (uint8_t)(i * 37u);
+    devreach_image_t im;
+    memset(&im, 0, sizeof im);
+    im.utime = 9;
+    im.seq = 1;
+    im.width = 4;
+    im.height = 2;
+    im.pixel_format = DEVREACH_IMAGE_T_RGB24;
+    im.fx = im.fy = 100.0;
+    im.cx = 2.0;
+    im.cy = 1.0;
+    im.size = (int32_t)sizeof px;
+    im.data = px;
+    n = devreach_image_t_encode(b, 0, sizeof b, &im);
+    put("lcm", "image_rgb24", b, (size_t)n);
 }
 
 static void map_seeds(void)

@@ -2,7 +2,9 @@
  * to end over LCM memq:// and an in-process CAN bus (hal/inproc) standing for the flash
  * target's bus: LCM fixations come out as HEAD_FIXATION frames, the controller's gaze requests
  * and heartbeat/status frames come out on LCM DEVREACH_GAZE / DEVREACH_STATUS, bad input is
- * counted, and with --gaze-from-lcm LCM gaze requests go to CAN and nothing loops. */
+ * counted, and with --gaze-from-lcm LCM gaze requests go to CAN and nothing loops; LCM operator
+ * clears come out as OPERATOR_CLEAR frames; a message that is not its channel's type is counted
+ * (decode_rej), never printed by LCM. */
 #include <lcm/lcm.h>
 #include <math.h>
 #include <string.h>
@@ -92,6 +94,31 @@ int main(void)
     CHECK_EQ(dr_frm_fix_decode(&fx, &f, 56u, &seq_state), DR_CAN_OK);
     CHECK_EQ(fx.kind, HAL_FIX_HAND);
     CHECK_NEAR(fx.tilt / 65536.0, -1.0, 1e-4);
+    CHECK_EQ(hal_can_recv(mcu, &f), 0);
+
+    /* LCM operator clears -> CAN OPERATOR_CLEAR; a bad mask and undecodable messages counted */
+    devreach_operator_clear_t oc = {.utime = 5, .joints = 2};
+    CHECK_EQ(devreach_operator_clear_t_publish(lcm, DR_BRIDGE_CH_OPERATOR_CLEAR, &oc), 0);
+    oc.joints = 0x40; /* no joint 6 */
+    CHECK_EQ(devreach_operator_clear_t_publish(lcm, DR_BRIDGE_CH_OPERATOR_CLEAR, &oc), 0);
+    oc.joints = DEVREACH_OPERATOR_CLEAR_T_ALL;
+    CHECK_EQ(devreach_operator_clear_t_publish(lcm, DR_BRIDGE_CH_OPERATOR_CLEAR, &oc), 0);
+    const uint8_t junk[7] = {0xde, 0xad, 0xbe, 0xef, 1, 2, 3};
+    CHECK_EQ(lcm_publish(lcm, DR_BRIDGE_CH_OPERATOR_CLEAR, junk, sizeof junk), 0);
+    CHECK_EQ(lcm_publish(lcm, DR_BRIDGE_CH_FIXATION, junk, sizeof junk), 0);
+    CHECK_EQ(devreach_operator_clear_t_publish(lcm, DR_BRIDGE_CH_FIXATION, &oc), 0); /* wrong type */
+    (void)dr_bridge_pump(&b, 0, 150u, 150);
+    CHECK_EQ(b.cnt.clear_fwd, 2);
+    CHECK_EQ(b.cnt.clear_rej, 1);
+    CHECK_EQ(b.cnt.decode_rej, 3);
+    CHECK_EQ(b.cnt.fix_fwd, 2); /* unchanged */
+    uint8_t cj = 0;
+    CHECK_EQ(hal_can_recv(mcu, &f), 1);
+    CHECK_EQ(dr_frm_operator_clear_decode(&cj, &f), DR_CAN_OK);
+    CHECK_EQ(cj, 2);
+    CHECK_EQ(hal_can_recv(mcu, &f), 1);
+    CHECK_EQ(dr_frm_operator_clear_decode(&cj, &f), DR_CAN_OK);
+    CHECK_EQ(cj, 0xFF);
     CHECK_EQ(hal_can_recv(mcu, &f), 0);
 
     /* the controller's frames -> LCM */

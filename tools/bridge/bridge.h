@@ -13,6 +13,7 @@
 #define DR_BRIDGE_CH_FIXATION "DEVREACH_FIXATION"
 #define DR_BRIDGE_CH_GAZE "DEVREACH_GAZE"
 #define DR_BRIDGE_CH_STATUS "DEVREACH_STATUS"
+#define DR_BRIDGE_CH_OPERATOR_CLEAR "DEVREACH_OPERATOR_CLEAR"
 
 typedef struct {
     uint32_t fix_fwd, fix_rej;          /* LCM fixations forwarded / rejected */
@@ -20,6 +21,9 @@ typedef struct {
     uint32_t status_pub;                /* DEVREACH_STATUS published */
     uint32_t frame_rej;                 /* malformed devreach frames */
     uint32_t other_frames;              /* frames that are not the bridge's (driver traffic) */
+    uint32_t clear_fwd, clear_rej;      /* LCM operator clears forwarded / rejected */
+    uint32_t decode_rej;                /* LCM messages that are not their channel's type
+                                           (wrong fingerprint, short, bytes left over) */
     uint32_t can_tx_fail, publish_fail;
 } dr_bridge_counters_t;
 
@@ -29,11 +33,13 @@ typedef struct {
     int gaze_from_lcm;                  /* 1: LCM gaze -> CAN (and CAN gaze not published) */
     dr_bridge_status_t status;
     dr_bridge_counters_t cnt;
-    devreach_fixation_t_subscription_t *sub_fix;
-    devreach_gaze_request_t_subscription_t *sub_gaze;
+    /* raw subscriptions: the bridge decodes itself, so a malformed message is counted
+     * (decode_rej), never printed by LCM's generated handler */
+    lcm_subscription_t *sub_fix, *sub_gaze, *sub_clear;
 } dr_bridge_t;
 
-/* Subscribe on lcm and start forwarding between can and lcm. 0, or -1 when a subscription
+/* Subscribe on lcm (DEVREACH_FIXATION, DEVREACH_OPERATOR_CLEAR, and DEVREACH_GAZE with
+ * gaze_from_lcm) and start forwarding between can and lcm. 0, or -1 when a subscription
  * failed. */
 int dr_bridge_open(dr_bridge_t *b, hal_can_t *can, lcm_t *lcm, int gaze_from_lcm);
 

@@ -40,6 +40,14 @@ int dr_bridge_gaze_to_frame(hal_can_frame_t *f, const devreach_gaze_request_t *m
                                                                             : DR_BRIDGE_OK;
 }
 
+int dr_bridge_clear_to_frame(hal_can_frame_t *f, const devreach_operator_clear_t *m)
+{
+    uint8_t joints;
+    if (hal_lcm_operator_clear_from_msg(&joints, m) != HAL_LCM_OK)
+        return DR_BRIDGE_ERANGE;
+    return dr_frm_operator_clear_encode(f, joints) < 0 ? DR_BRIDGE_EFRAME : DR_BRIDGE_OK;
+}
+
 int dr_bridge_gaze_from_frame(devreach_gaze_request_t *m, const hal_can_frame_t *f,
                               int64_t utime)
 {

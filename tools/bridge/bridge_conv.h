@@ -6,6 +6,7 @@
  *   CAN GAZE_REQUEST (0x205)                     --> LCM DEVREACH_GAZE (devreach_gaze_request_t)
  *   LCM DEVREACH_GAZE (only with --gaze-from-lcm: a head node on CAN) --> CAN GAZE_REQUEST
  *   CAN CTRL_HEARTBEAT (0x201) + CTRL_STATUS_* (0x202..0x204) --> LCM DEVREACH_STATUS
+ *   LCM DEVREACH_OPERATOR_CLEAR (devreach_operator_clear_t) --> CAN OPERATOR_CLEAR (0x206)
  *
  * Frames are encoded and decoded by firmware/can/frames.h, so the bridge and the firmware share
  * one description. Bad input is rejected with a distinct code and counted by the caller:
@@ -18,6 +19,7 @@
 #include "devreach_arm_status_t.h"
 #include "devreach_fixation_t.h"
 #include "devreach_gaze_request_t.h"
+#include "devreach_operator_clear_t.h"
 #include "hal/can.h"
 #include "hal/fixation.h"
 #include "hal/telemetry.h"
@@ -41,6 +43,11 @@ int dr_bridge_fix_to_frame(hal_can_frame_t *f, const devreach_fixation_t *m);
 
 /* An LCM gaze request as a GAZE_REQUEST frame. */
 int dr_bridge_gaze_to_frame(hal_can_frame_t *f, const devreach_gaze_request_t *m);
+
+/* An LCM operator clear as an OPERATOR_CLEAR frame (joint mask as hal/linux/lcm_port.h's
+ * hal_lcm_operator_clear_from_msg: 0 and ALL are every joint; DR_BRIDGE_ERANGE for a bit
+ * beyond the arm's). */
+int dr_bridge_clear_to_frame(hal_can_frame_t *f, const devreach_operator_clear_t *m);
 
 /* A GAZE_REQUEST frame as an LCM gaze request stamped utime. */
 int dr_bridge_gaze_from_frame(devreach_gaze_request_t *m, const hal_can_frame_t *f,

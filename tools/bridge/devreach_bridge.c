@@ -115,10 +115,11 @@ int main(int argc, char **argv)
             last_report = now;
             fprintf(stderr,
                     "devreach-bridge: fix %u fwd %u rej | gaze %u->lcm %u->can %u rej | status %u"
-                    " | frames rej %u other %u | can tx fail %u | lcm pub fail %u\n",
+                    " | operator clear %u fwd %u rej | lcm undecodable %u | frames rej %u"
+                    " other %u | can tx fail %u | lcm pub fail %u\n",
                     c->fix_fwd, c->fix_rej, c->gaze_to_lcm, c->gaze_to_can, c->gaze_rej,
-                    c->status_pub, c->frame_rej, c->other_frames, c->can_tx_fail,
-                    c->publish_fail);
+                    c->status_pub, c->clear_fwd, c->clear_rej, c->decode_rej, c->frame_rej,
+                    c->other_frames, c->can_tx_fail, c->publish_fail);
         }
     }
     dr_bridge_close(&b);

@@ -8,3 +8,8 @@ dr_add_test(NAME test_devreach_fw SOURCES ${PROJECT_SOURCE_DIR}/tests/tools/fw/t
             LABELS unit ARGS $<TARGET_FILE:devreach-fw> TIMEOUT 30)
 target_compile_definitions(test_devreach_fw PRIVATE _GNU_SOURCE)
 add_dependencies(test_devreach_fw devreach-fw)
+
+# devreach-operator-clear: the operator clear on LCM (DEVREACH_OPERATOR_CLEAR, docs/odrive.md).
+add_executable(devreach-operator-clear devreach_operator_clear.c)
+target_compile_definitions(devreach-operator-clear PRIVATE _GNU_SOURCE)
+target_link_libraries(devreach-operator-clear PRIVATE dr_hal_linux dr_lcmtypes dr_warnings)

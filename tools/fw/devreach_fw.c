@@ -76,12 +76,14 @@ static void usage(FILE *out)
             "  --fix-max-age-ms MS  refuse (and count) LCM fixations whose utime is more than\n"
             "                   MS ms from this host's CLOCK_MONOTONIC, 1..60000 (default: no\n"
             "                   age limit: the simulator stamps fixations with simulated time)\n"
+            "  --no-lcm-clear   ignore operator clears on LCM (DEVREACH_OPERATOR_CLEAR): on a\n"
+            "                   network where others can reach the LCM group\n"
             "  --quiet          no status line\n"
             "  --help           this text\n"
             "\n"
             "Faults that stay latched (estop, over-temperature, DC-bus over-voltage, ...) are\n"
-            "cleared by an operator: kill -USR1 <pid>, or the OPERATOR_CLEAR frame:\n"
-            "  cansend IFACE 206#4452434CFF000000   (docs/odrive.md)\n"
+            "cleared by an operator: kill -USR1 <pid>, devreach-operator-clear (LCM), or the\n"
+            "OPERATOR_CLEAR frame: cansend IFACE 206#4452434CFF000000   (docs/odrive.md)\n"
             "Watch it: candump -L IFACE | tools/candecode (tools/devreach.dbc; 0.5:\n"
             "tools/devreach-odrive05.dbc), lcm-spy (tools/lcm-spy).\n");
 }
@@ -101,6 +103,7 @@ typedef struct {
     int home;             /* dr_home_mode_t */
     unsigned rec_tries, rec_backoff_ms, rec_stable_s;
     unsigned fix_max_age_ms; /* 0: no age limit on LCM fixations */
+    int no_lcm_clear;     /* 1: ignore DEVREACH_OPERATOR_CLEAR */
 } opts_t;
 
 /* "A,B" -> x[0], x[1]; 0 or -1. */
@@ -270,6 +273,8 @@ static int parse(opts_t *o, int argc, char **argv)
             o->can_fix = 1;
         } else if (!strcmp(a, "--quiet")) {
             o->quiet = 1;
+        } else if (!strcmp(a, "--no-lcm-clear")) {
+            o->no_lcm_clear = 1;
         } else {
             return bad_flag("unknown flag '%s'", a);
         }
@@ -384,6 +389,12 @@ int main(int argc, char **argv)
         lc.max_age_us = o.fix_max_age_ms * 1000u;
         hal_lcm_set_cfg(&g_lcm, &lc);
     }
+    if (!o.no_lcm_clear && hal_lcm_enable_operator_clear(&g_lcm) != HAL_OK) {
+        fprintf(stderr, PROG ": cannot subscribe to %s\n", HAL_LCM_CH_OPERATOR_CLEAR);
+        hal_lcm_close(&g_lcm);
+        hal_socketcan_close(&g_can);
+        return 1;
+    }
     hal_t hal = {
         .can = &g_can.can,
         .clock = hal_clock_posix(),
@@ -439,6 +450,12 @@ int main(int argc, char **argv)
             g_operator_clear = 0;
             dr_app_operator_clear(&g_app, 0, now);
             fprintf(stderr, PROG ": SIGUSR1: operator clear\n");
+        }
+        uint8_t clear_joints;
+        if (hal_lcm_take_operator_clear(&g_lcm, &clear_joints)) {
+            dr_app_operator_clear(&g_app, clear_joints, now);
+            fprintf(stderr, PROG ": %s: operator clear (joints 0x%02x)\n",
+                    HAL_LCM_CH_OPERATOR_CLEAR, clear_joints);
         }
         dr_app_poll(&g_app, now);
         if (o.lockstep) {

@@ -141,14 +141,16 @@ int dr_head_frame_decode_msg(cv::Mat &bgr, devreach_image_t *meta, const uint8_t
     devreach_image_t m;
     std::memset(&m, 0, sizeof m);
     /* lcm-gen's C decoder trusts the array length: a negative size is handed to memcpy and a
-     * truncated payload leaks the array, so the length is checked here first (fingerprint 8,
-     * utime 8, five int32 20, six doubles 48, then size at byte 84, data from 88). */
+     * truncated payload leaks the array, and a zero size calls memcpy(NULL, .., 0) (undefined;
+     * an image of no bytes is no image anyway), so the length is checked here first
+     * (fingerprint 8, utime 8, five int32 20, six doubles 48, then size at byte 84, data from
+     * 88). */
     const size_t hdr = 88;
     if (!buf || len < hdr || len > 0x7fffffffu)
         return count(st, DR_HEAD_FRAME_EMSG);
     int64_t n = (int32_t)(((uint32_t)buf[84] << 24) | ((uint32_t)buf[85] << 16) |
                           ((uint32_t)buf[86] << 8) | (uint32_t)buf[87]);
-    if (n < 0 || (uint64_t)n > len - hdr || devreach_image_t_decode(buf, 0, (int)len, &m) < 0)
+    if (n <= 0 || (uint64_t)n > len - hdr || devreach_image_t_decode(buf, 0, (int)len, &m) < 0)
         return count(st, DR_HEAD_FRAME_EMSG);
     int rc = dr_head_frame_decode_image(bgr, &m, expect_w, expect_h, st);
     if (meta) {

@@ -2,7 +2,8 @@
  * URL is argv[1]): every devreach type published and received with its values; the fixation
  * input's rejections (decode, non-finite, kind, range, stale, seq jump, overflow) counted,
  * reported and logged rate-limited, never printed per message; a signal during the wait (the
- * cause of issue 20's fuzz failure: libFuzzer's SIGALRM) is not an error. */
+ * cause of issue 20's fuzz failure: libFuzzer's SIGALRM) is not an error; operator clears
+ * (DEVREACH_OPERATOR_CLEAR) taken only when enabled, or-ed, and the bad ones counted. */
 #include <math.h>
 #include <signal.h>
 #include <stdio.h>
@@ -215,10 +216,81 @@ static void test_robustness(const char *url)
     hal_lcm_close(&p);
 }
 
+/* Operator clears: off until enabled; then each joint mask arrives (0 and ALL: every driver),
+ * several before a take are or-ed, and what is not an operator clear, a joint bit beyond the
+ * arm's, or (with an age limit) a stale one is counted and not taken. */
+static void test_operator_clear(const char *url)
+{
+    static hal_lcm_t p;
+    CHECK_EQ(hal_lcm_open(&p, url), HAL_OK);
+    if (!p.lcm)
+        return;
+    hal_lcm_set_log(&p, NULL);
+    uint8_t j = 0x55;
+    devreach_operator_clear_t m = {.utime = hal_clock_posix_now_us64(), .joints = 2};
+    CHECK_EQ(devreach_operator_clear_t_publish(p.lcm, HAL_LCM_CH_OPERATOR_CLEAR, &m), 0);
+    for (int i = 0; i < 20; i++)
+        (void)hal_lcm_pump(&p, 5);
+    CHECK_EQ(hal_lcm_take_operator_clear(&p, &j), 0); /* not subscribed: nothing taken */
+    CHECK_EQ(p.clear_received, 0u);
+    CHECK_EQ(j, 0x55);
+
+    CHECK_EQ(hal_lcm_enable_operator_clear(&p), HAL_OK);
+    CHECK_EQ(hal_lcm_enable_operator_clear(&p), HAL_OK); /* twice: one subscription */
+    const int8_t masks[3] = {1, 0, DEVREACH_OPERATOR_CLEAR_T_ALL};
+    const uint8_t want[3] = {1u, 0xFFu, 0xFFu};
+    for (int k = 0; k < 3; k++) {
+        m.joints = masks[k];
+        uint32_t n0 = p.clear_received;
+        CHECK_EQ(devreach_operator_clear_t_publish(p.lcm, HAL_LCM_CH_OPERATOR_CLEAR, &m), 0);
+        for (int i = 0; i < 200 && p.clear_received == n0; i++)
+            (void)hal_lcm_pump(&p, 10);
+        CHECK_EQ(hal_lcm_take_operator_clear(&p, &j), 1);
+        CHECK_EQ(j, want[k]);
+        CHECK_EQ(hal_lcm_take_operator_clear(&p, &j), 0); /* taken once */
+    }
+    /* two before a take: or-ed */
+    m.joints = 1;
+    devreach_operator_clear_t_publish(p.lcm, HAL_LCM_CH_OPERATOR_CLEAR, &m);
+    m.joints = 2;
+    devreach_operator_clear_t_publish(p.lcm, HAL_LCM_CH_OPERATOR_CLEAR, &m);
+    for (int i = 0; i < 200 && p.clear_received < 5u; i++)
+        (void)hal_lcm_pump(&p, 10);
+    CHECK_EQ(hal_lcm_take_operator_clear(&p, &j), 1);
+    CHECK_EQ(j, 3u);
+    /* refused: a joint beyond the arm's, a fixation on the channel, a short message, a stale
+     * one under an age limit; none is taken, each counted */
+    m.joints = (int8_t)(1u << DR_N_JOINTS);
+    devreach_operator_clear_t_publish(p.lcm, HAL_LCM_CH_OPERATOR_CLEAR, &m);
+    devreach_fixation_t fm = {.utime = 1, .seq = 1, .kind = 0, .confidence = 1.0};
+    devreach_fixation_t_publish(p.lcm, HAL_LCM_CH_OPERATOR_CLEAR, &fm);
+    const uint8_t junk[5] = {1, 2, 3, 4, 5};
+    lcm_publish(p.lcm, HAL_LCM_CH_OPERATOR_CLEAR, junk, sizeof junk);
+    hal_lcm_cfg_t cfg;
+    hal_lcm_cfg_default(&cfg);
+    cfg.max_age_us = 1000000u;
+    hal_lcm_set_cfg(&p, &cfg);
+    m.joints = 1;
+    m.utime = hal_clock_posix_now_us64() - 10000000; /* a replay from 10 s ago */
+    devreach_operator_clear_t_publish(p.lcm, HAL_LCM_CH_OPERATOR_CLEAR, &m);
+    for (int i = 0; i < 200 && p.clear_received < 9u; i++)
+        (void)hal_lcm_pump(&p, 10);
+    CHECK_EQ(p.clear_received, 9u);
+    CHECK_EQ(p.clear_rejected, 4u);
+    CHECK_EQ(hal_lcm_take_operator_clear(&p, &j), 0);
+    CHECK_EQ(hal_lcm_rejected_total(&p), 0u); /* not counted as fixation rejections */
+    /* the helper alone */
+    devreach_operator_clear_t h = {.utime = 0, .joints = 4};
+    CHECK_EQ(hal_lcm_operator_clear_from_msg(&j, &h), HAL_LCM_ERANGE);
+    CHECK_EQ(j, 3u); /* untouched */
+    hal_lcm_close(&p);
+}
+
 int main(int argc, char **argv)
 {
     const char *url = argc > 1 ? argv[1] : "memq://";
     test_robustness(url);
+    test_operator_clear(url);
     static hal_lcm_t p;
     CHECK_EQ(hal_lcm_open(&p, url), HAL_OK);
     if (!p.lcm)

@@ -84,7 +84,7 @@ int main(int argc, char **argv)
     CHECK_EQ(run(exe, (const char *const[]){"--help", NULL}), 0);
     const char *flags[] = {"--can IFACE", "--lcm URL", "--map FILE", "--mode MODE", "--rate HZ",
                            "--lockstep", "--help", "--gear", "--q-offset", "train", "evaluate", "track", "candump",
-                           "lcm-spy", "SIGINT"};
+                           "lcm-spy", "SIGINT", "--no-lcm-clear", "devreach-operator-clear"};
     for (unsigned i = 0; i < sizeof flags / sizeof flags[0]; i++)
         CHECK(strstr(g_out, flags[i]) != NULL);
 

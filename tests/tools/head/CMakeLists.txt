@@ -1,6 +1,6 @@
-# Tests of tools/head (devreach-head, issue 15): C++ programs on tests/testlib.h, and the fuzz
-# harness of the frame and LCM image decoders (tests/fuzz/fuzz_head_frame.c, C), replayed here
-# because tests/fuzz/CMakeLists.txt has no line for it yet (see docs/head.md).
+# Tests of tools/head (devreach-head, issue 15): C++ programs on tests/testlib.h. The fuzz
+# harness of its frame and LCM image decoders is tests/fuzz/fuzz_head_frame.c (registered in
+# tests/fuzz/CMakeLists.txt like every other harness).
 if(NOT TARGET dr_head)
   return()
 endif()
@@ -27,17 +27,6 @@ dr_head_test(test_head_vision LABELS unit sim)
 dr_head_test(test_head_node LABELS sim)
 dr_head_test(test_head_odrive LABELS unit sim)
 dr_head_test(test_head_source LABELS unit)
-
-# The fuzz harness's replay (label unit). When tests/fuzz/CMakeLists.txt gets
-#   dr_fuzz_harness(head_frame LIBS dr_head)
-# (which also builds the libFuzzer executable for tools/fuzz-soak), delete this block.
-set(_fz ${PROJECT_SOURCE_DIR}/tests/fuzz)
-add_executable(fuzz_head_frame_replay ${_fz}/fuzz_head_frame.c ${_fz}/replay_main.c)
-target_link_libraries(fuzz_head_frame_replay PRIVATE dr_head dr_warnings)
-target_include_directories(fuzz_head_frame_replay PRIVATE ${PROJECT_SOURCE_DIR})
-add_test(NAME fuzz_head_frame_replay COMMAND fuzz_head_frame_replay --mutations 3000
-         ${_fz}/corpus/head_frame ${_fz}/regress/head_frame)
-set_tests_properties(fuzz_head_frame_replay PROPERTIES LABELS unit TIMEOUT 300)
 
 # The seed writer of the harness (not a test): mkseeds_head tests/fuzz/corpus/head_frame
 add_executable(mkseeds_head mkseeds_head.cpp)

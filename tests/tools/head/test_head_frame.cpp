@@ -195,6 +195,10 @@ static void test_messages(void)
     neg[84] = 0x10, neg[87] = 0;
     CHECK_EQ(dr_head_frame_decode_msg(out, nullptr, neg.data(), neg.size(), 0, 0, &st),
              DR_HEAD_FRAME_EMSG);
+    /* a zero array length (lcm-gen's decoder would memcpy to NULL: found by fuzz_lcm) */
+    neg[84] = neg[85] = neg[86] = neg[87] = 0;
+    CHECK_EQ(dr_head_frame_decode_msg(out, nullptr, neg.data(), neg.size(), 0, 0, &st),
+             DR_HEAD_FRAME_EMSG);
     /* another type's fingerprint */
     std::vector<uint8_t> fp = msg;
     fp[0] ^= 0x55;
