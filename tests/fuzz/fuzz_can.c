@@ -3,8 +3,8 @@
  * Input: a sequence of 14-byte records, each one frame: id (4 bytes, little-endian, any value),
  * dlc (1 byte, any value, also > 8), flags (1 byte, any HAL_CAN_* bits), data (8 bytes).
  * For each frame: dr_msg_find, dr_msg_unpack of the message it names and of one more (turning
- * with the frame's index), the typed decoders of frames.h and odrive.h, and the ODrive
- * profile's decode. Properties:
+ * with the frame's index), the typed decoders of frames.h and odrive.h, and both ODrive
+ * profiles' decode (0.6 and 0.5). Properties:
  *   - every return code is one of the documented ones;
  *   - a frame that decodes has every signal inside its [min, max] (so a decoded torque set
  *     point never leaves +-50 N m, a fixation never leaves +-pi, a state never leaves 0..14);
@@ -167,15 +167,19 @@ static void check_typed(const hal_can_frame_t *f, uint32_t *seq_state)
         FUZZ_CHECK(*seq_state == before);
     }
 
-    dr_drv_event_t ev;
-    rc = dr_odrv_profile.decode(&ev, f);
-    FUZZ_CHECK(rc == 0 || rc == 1 || known_rc(rc));
-    if (rc == 1) {
-        FUZZ_CHECK(ev.kind == DR_DRV_EV_HEARTBEAT || ev.kind == DR_DRV_EV_ESTIMATE ||
-                   ev.kind == DR_DRV_EV_VERSION);
-        FUZZ_CHECK(ev.node == DR_ODRV_NODE_OF(f->id));
-        if (ev.kind == DR_DRV_EV_ESTIMATE)
-            FUZZ_CHECK(ev.pos >= -5000 * DR_RAD_Q16_2PI && ev.pos <= 5000 * DR_RAD_Q16_2PI);
+    /* both ODrive profiles' decoders: 0.6 (Pro, S1, Micro) and 0.5 (v3.x) */
+    const dr_drv_profile_t *const profiles[2] = {&dr_odrv_profile, &dr_odrv05_profile};
+    for (unsigned p = 0; p < 2u; p++) {
+        dr_drv_event_t ev;
+        rc = profiles[p]->decode(&ev, f);
+        FUZZ_CHECK(rc == 0 || rc == 1 || known_rc(rc));
+        if (rc == 1) {
+            FUZZ_CHECK(ev.kind == DR_DRV_EV_HEARTBEAT || ev.kind == DR_DRV_EV_ESTIMATE ||
+                       ev.kind == DR_DRV_EV_VERSION);
+            FUZZ_CHECK(ev.node == DR_ODRV_NODE_OF(f->id));
+            if (ev.kind == DR_DRV_EV_ESTIMATE)
+                FUZZ_CHECK(ev.pos >= -5000 * DR_RAD_Q16_2PI && ev.pos <= 5000 * DR_RAD_Q16_2PI);
+        }
     }
 }
 

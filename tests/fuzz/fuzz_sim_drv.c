@@ -8,7 +8,8 @@
  *     in CLOSED_LOOP_CONTROL with control mode TORQUE;
  *   - the axis state is an ODrive state (<= 14), the command counters only grow, every frame is
  *     counted once (rx) and a bad one never changes the last accepted torque;
- *   - the heartbeat and estimate frames it encodes are well-formed (DLC 8, the driver's id). */
+ *   - the heartbeat and estimate frames it encodes are well-formed (DLC 8, the driver's id).
+ * Bit 1 of the first byte picks the 0.5 protocol (ODrive v3.x) instead of 0.6. */
 #include <math.h>
 #include <string.h>
 
@@ -21,6 +22,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     sim_plant_default(&p);
     sim_drv_cfg_t cfg;
     sim_drv_cfg_from_plant(&cfg, &p, (int)(fuzz_u8(data, size, 0) & 1u));
+    if (fuzz_u8(data, size, 0) & 2u)
+        cfg.version = DR_ODRV_V05; /* the v3.x board's protocol */
     sim_drv_t d;
     dr_us_t now = 1000;
     sim_drv_init(&d, &cfg, now);
