@@ -89,42 +89,64 @@ int dr_safety_feedback(dr_safety_t *s, const dr_safety_cfg_t *cfg, uint8_t fresh
     return expired;
 }
 
-/* |x| in 64 bits. */
-static int64_t abs64(int64_t x)
+/* 2^32 / 1e6 rounded up (x / 1e6 = (x * 4295) >> 32 within 1e-5), read as a volatile. */
+static const volatile uint32_t k_inv_1e6_q32 = 4295u;
+
+/* |x - y| of two 32-bit values, exact in 32 bits (< 2^32). */
+static inline uint32_t absdiff32(int32_t x, int32_t y)
 {
-    return x < 0 ? -x : x;
+    return x >= y ? (uint32_t)x - (uint32_t)y : (uint32_t)y - (uint32_t)x;
+}
+
+/* |x| > lim for lim > 0, in 32 bits (|INT32_MIN| = 2^31 > any lim). */
+static inline int abs_over(int32_t x, int32_t lim)
+{
+    return x > lim || x < -lim;
+}
+
+/* |x| >= lim, in 32 bits (always for lim <= 0). */
+static inline int abs_at_least(int32_t x, int32_t lim)
+{
+    uint32_t a = x < 0 ? 0u - (uint32_t)x : (uint32_t)x;
+    return lim <= 0 || a >= (uint32_t)lim;
 }
 
 /* jump: |dq| > v_max dt + m; speed: |qd| > v_max; frozen: (q, qd) = prev for freeze_us under
- * |tau| >= freeze_torque. */
+ * |tau| >= freeze_torque. This runs in every control tick: 32-bit arithmetic where it is exact
+ * (the M4 tick budget), the same verdicts as the 64-bit form. */
 uint8_t dr_safety_plausible(dr_safety_t *s, const dr_safety_cfg_t *cfg,
                             const dr_rad_q16_t q[DR_N_JOINTS], const dr_radps_q16_t qd[DR_N_JOINTS],
                             const dr_nm_q16_t tau_prev[DR_N_JOINTS], uint8_t fresh,
                             dr_us_t now_us)
 {
     uint8_t found = 0u;
+    const int32_t vmax = cfg->speed_max; /* >= 0 (a checked configuration) */
     for (int j = 0; j < DR_N_JOINTS; j++) {
         uint8_t bit = (uint8_t)(1u << j);
         if (!(fresh & bit))
             continue;
         if (s->have_est & bit) {
-            uint32_t dt_us = dr_us_elapsed(now_us, s->est_us[j]);
-            if (cfg->speed_max > 0) {
+            if (vmax > 0) {
                 /* Q16 rad/s x us / 1e6 = Q16 rad, without a 64-bit division (the M4 has none):
                  * x / 1e6 = (x * 4295) >> 32 within 1e-5 relative; dt capped at 2^20 us (1.05 s,
                  * where the allowed jump already exceeds any joint's range) keeps x * 4295 in
                  * 64 bits (speed < 2^31) */
+                uint32_t dt_us = dr_us_elapsed(now_us, s->est_us[j]);
                 uint32_t dt_cap = dt_us < (1u << 20) ? dt_us : (1u << 20);
-                uint64_t x = (uint64_t)(uint32_t)cfg->speed_max * dt_cap;
-                int64_t allowed = (int64_t)((x * 4295u) >> 32) + (int64_t)cfg->jump_margin;
-                if (abs64((int64_t)q[j] - (int64_t)s->est_q[j]) > allowed) {
+                uint64_t x = (uint64_t)(uint32_t)vmax * dt_cap;
+                /* (x * 4295) >> 32 from x's halves, exact (x * 4295 < 2^64): two multiplies
+                 * by a constant GCC cannot see (it expands a constant product into ~25
+                 * shifts and adds, twice the instructions of UMULL + MLA) */
+                uint32_t xl = (uint32_t)x, xh = (uint32_t)(x >> 32), k = k_inv_1e6_q32;
+                uint32_t hi = xh * k + (uint32_t)(((uint64_t)xl * k) >> 32);
+                int64_t allowed = (int64_t)hi + (int64_t)cfg->jump_margin;
+                if ((int64_t)absdiff32(q[j], s->est_q[j]) > allowed) {
                     found |= DR_SAFETY_LIE_JUMP;
                     s->lie_jumps++;
                 }
             }
-            int same = q[j] == s->est_q[j] && qd[j] == s->est_qd[j];
-            int torqued = abs64((int64_t)tau_prev[j]) >= (int64_t)cfg->freeze_torque;
-            if (cfg->freeze_us == 0u || !same || !torqued) {
+            if (cfg->freeze_us == 0u || q[j] != s->est_q[j] || qd[j] != s->est_qd[j] ||
+                !abs_at_least(tau_prev[j], cfg->freeze_torque)) {
                 s->same = (uint8_t)(s->same & ~bit);
             } else if (!(s->same & bit)) {
                 s->same = (uint8_t)(s->same | bit);
@@ -135,7 +157,7 @@ uint8_t dr_safety_plausible(dr_safety_t *s, const dr_safety_cfg_t *cfg,
                 s->same = (uint8_t)(s->same & ~bit);
             }
         }
-        if (cfg->speed_max > 0 && abs64((int64_t)qd[j]) > (int64_t)cfg->speed_max) {
+        if (vmax > 0 && abs_over(qd[j], vmax)) {
             found |= DR_SAFETY_LIE_SPEED;
             s->lie_speeds++;
         }
@@ -158,8 +180,13 @@ void dr_safety_apply(dr_nm_q16_t tau[DR_N_JOINTS], dr_safety_report_t *rep,
             tau[j] = 0;
             rep->guarded |= bit;
         }
-        if ((int64_t)q[j] > (int64_t)cfg->q_max[j] + cfg->limit_margin ||
-            (int64_t)q[j] < (int64_t)cfg->q_min[j] - cfg->limit_margin)
+        /* q > q_max + margin or q < q_min - margin, in 32 bits for margin >= 0 (a checked
+         * configuration; |q - limit| is exact as uint32) */
+        int32_t mg = cfg->limit_margin;
+        if (mg >= 0 ? (q[j] > cfg->q_max[j] && (uint32_t)q[j] - (uint32_t)cfg->q_max[j] > (uint32_t)mg) ||
+                          (q[j] < cfg->q_min[j] && (uint32_t)cfg->q_min[j] - (uint32_t)q[j] > (uint32_t)mg)
+                    : ((int64_t)q[j] > (int64_t)cfg->q_max[j] + mg ||
+                       (int64_t)q[j] < (int64_t)cfg->q_min[j] - mg))
             rep->past_hard |= bit;
         if (tau[j] > cfg->torque_max[j] || tau[j] < -cfg->torque_max[j]) {
             tau[j] = dr_clamp32(tau[j], -cfg->torque_max[j], cfg->torque_max[j]);

@@ -316,27 +316,43 @@ void dr_app_status(hal_arm_status_t *out, const dr_app_t *app)
     out->drv_unknown_states = app->cnt.drv_unknown_states;
 }
 
-/* Controller heartbeat and status frames on CAN, at their rates (heartbeat also on change). */
-static void can_reports(dr_app_t *app, const hal_arm_status_t *s, dr_us_t now_us)
+/* The controller heartbeat is due: at its rate, or at once when mode, phase or faults changed
+ * (read from the core's state, what dr_core_status reports). */
+static int can_hb_due(const dr_app_t *app, dr_us_t now_us)
 {
     const dr_app_cfg_t *cfg = app->cfg;
-    if (cfg->can_hb_period_us) {
-        int changed = !app->hb_sent || s->mode != app->hb_mode || s->phase != app->hb_phase ||
-                      s->faults != app->hb_faults;
-        if (changed || dr_us_elapsed(now_us, app->last_hb_us) >= cfg->can_hb_period_us) {
-            dr_frm_ctrl_hb_t hb = {s->mode, s->phase, s->faults, s->trials};
-            hal_can_frame_t f;
-            (void)dr_frm_ctrl_hb_encode(&f, &hb);
-            send(app, &f);
-            app->last_hb_us = now_us;
-            app->hb_mode = s->mode;
-            app->hb_phase = s->phase;
-            app->hb_faults = s->faults;
-            app->hb_sent = 1;
-        }
+    if (!cfg->can_hb_period_us)
+        return 0;
+    const dr_core_t *c = &app->core;
+    return !app->hb_sent || c->learn.mode != app->hb_mode || c->learn.phase != app->hb_phase ||
+           c->faults != app->hb_faults ||
+           dr_us_elapsed(now_us, app->last_hb_us) >= cfg->can_hb_period_us;
+}
+
+/* The CAN status frames are due (at their rate). */
+static int can_status_due(const dr_app_t *app, dr_us_t now_us)
+{
+    const dr_app_cfg_t *cfg = app->cfg;
+    return cfg->can_status_period_us &&
+           dr_us_elapsed(now_us, app->last_can_status_us) >= cfg->can_status_period_us;
+}
+
+/* Controller heartbeat and status frames on CAN, those due (can_hb_due, can_status_due). */
+static void can_reports(dr_app_t *app, const hal_arm_status_t *s, dr_us_t now_us, int hb,
+                        int status)
+{
+    if (hb) {
+        dr_frm_ctrl_hb_t hbf = {s->mode, s->phase, s->faults, s->trials};
+        hal_can_frame_t f;
+        (void)dr_frm_ctrl_hb_encode(&f, &hbf);
+        send(app, &f);
+        app->last_hb_us = now_us;
+        app->hb_mode = s->mode;
+        app->hb_phase = s->phase;
+        app->hb_faults = s->faults;
+        app->hb_sent = 1;
     }
-    if (cfg->can_status_period_us &&
-        dr_us_elapsed(now_us, app->last_can_status_us) >= cfg->can_status_period_us) {
+    if (status) {
         hal_can_frame_t f[3];
         (void)dr_frm_status_encode(f, s);
         for (unsigned i = 0; i < 3u; i++)
@@ -594,9 +610,11 @@ void dr_app_tick(dr_app_t *app, dr_us_t now_us)
     if (out.cell_updated)
         (void)hal_tlm_map_cell(h->tlm, &out.cell);
 
+    /* the status record only in a tick that sends it (telemetry, CAN heartbeat, CAN status) */
     int want_status = cfg->status_period_us &&
                       dr_us_elapsed(now_us, app->last_status_us) >= cfg->status_period_us;
-    if (want_status || cfg->can_hb_period_us || cfg->can_status_period_us) {
+    int want_hb = can_hb_due(app, now_us), want_can_status = can_status_due(app, now_us);
+    if (want_status || want_hb || want_can_status) {
         hal_arm_status_t s;
         dr_app_status(&s, app);
         s.t_us = now_us;
@@ -604,7 +622,7 @@ void dr_app_tick(dr_app_t *app, dr_us_t now_us)
             (void)hal_tlm_arm_status(h->tlm, &s);
             app->last_status_us = now_us;
         }
-        can_reports(app, &s, now_us);
+        can_reports(app, &s, now_us, want_hb, want_can_status);
     }
 }
 

@@ -5,15 +5,19 @@
 #define F32_EXP_MASK 0x7F800000u
 #define F32_FRAC_MASK 0x007FFFFFu
 
-/* Number of significant bits of a (0 for a == 0). */
+/* Number of significant bits of a (0 for a == 0): the CLZ instruction where there is one. */
 static int bitlen64(uint64_t a)
 {
+#if defined(__GNUC__)
+    return a ? 64 - __builtin_clzll(a) : 0;
+#else
     int n = 0;
     while (a) {
         a >>= 1;
         n++;
     }
     return n;
+#endif
 }
 
 /* float32 bits of (-1)^neg * (a + sticky * epsilon) * 2^exp2, rounded to nearest even; sticky
@@ -72,12 +76,10 @@ int dr_f32_to_q16(dr_q16_t *out, uint32_t bits)
 int dr_f32_to_q16_scaled(dr_q16_t *out, uint32_t bits, dr_q16_t scale_q16)
 {
     *out = 0;
-    if (dr_f32_is_nan(bits))
-        return DR_F32_ENAN;
-    if (dr_f32_is_inf(bits))
-        return DR_F32_EINF;
     uint32_t bexp = (bits & F32_EXP_MASK) >> 23;
-    uint64_t m = bits & F32_FRAC_MASK;
+    if (bexp == 0xFFu) /* NaN (fraction non-zero) or Inf */
+        return (bits & F32_FRAC_MASK) ? DR_F32_ENAN : DR_F32_EINF;
+    uint32_t m = bits & F32_FRAC_MASK;
     int e;
     if (bexp == 0u) {
         e = -149; /* subnormal: 0.frac * 2^-126 */
@@ -86,8 +88,8 @@ int dr_f32_to_q16_scaled(dr_q16_t *out, uint32_t bits, dr_q16_t scale_q16)
         e = (int)bexp - 150;
     }
     int neg = ((bits & F32_SIGN) != 0u) != (scale_q16 < 0);
-    uint64_t s = scale_q16 < 0 ? (uint64_t)(-(int64_t)scale_q16) : (uint64_t)scale_q16;
-    uint64_t p = m * s; /* < 2^55 */
+    uint32_t s = scale_q16 < 0 ? 0u - (uint32_t)scale_q16 : (uint32_t)scale_q16;
+    uint64_t p = (uint64_t)m * s; /* < 2^55 */
     uint64_t lim = neg ? 2147483648u : 2147483647u;
     uint64_t r;
     if (p == 0u)

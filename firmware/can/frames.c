@@ -133,10 +133,19 @@ int dr_msg_find(uint32_t can_id, uint8_t *node)
     return dr_msg_find_v(can_id, DR_ODRV_V06, node);
 }
 
-/* round(n / d) for d > 0, ties away from zero. */
+/* round(n / d) for d > 0, ties away from zero; 32-bit division when |n| + d / 2 and d fit
+ * (the M4 has no 64-bit divide), 2^k denominators by a shift: the same quotient. */
 static int64_t div_round(int64_t n, int64_t d)
 {
-    return n >= 0 ? (n + d / 2) / d : -((-n + d / 2) / d);
+    uint64_t a = n >= 0 ? (uint64_t)n : (uint64_t)0 - (uint64_t)n;
+    uint64_t ah = a + (uint64_t)(d / 2), q;
+    if (d == 65536)
+        q = ah >> 16;
+    else if ((ah >> 32) == 0u && ((uint64_t)d >> 32) == 0u)
+        q = (uint32_t)ah / (uint32_t)d;
+    else
+        q = ah / (uint64_t)d;
+    return n >= 0 ? (int64_t)q : -(int64_t)q;
 }
 
 /* clamp(x, lo, hi). */
@@ -197,25 +206,53 @@ static int sig_from_raw(const dr_sig_desc_t *s, uint32_t raw, int64_t *fw)
     return DR_CAN_OK;
 }
 
-/* Payload as a little-endian 64-bit word; signal = bits [start, start + len). */
+/* Index of the first signal after message m's. */
+static unsigned sig_end(unsigned m)
+{
+    return m + 1u < DR_MSG_COUNT ? dr_msg_desc[m + 1u].first_sig : (unsigned)DR_SIG_COUNT;
+}
+
+/* Payload as a little-endian 64-bit word, kept as two 32-bit halves (lo = bytes 0-3, hi =
+ * bytes 4-7); signal = bits [start, start + len), len <= 32. */
 int dr_msg_pack(hal_can_frame_t *f, dr_msg_id_t m, uint8_t node, const int64_t *fw)
 {
     if ((unsigned)m >= DR_MSG_COUNT)
         return DR_CAN_EARG;
     const dr_msg_desc_t *d = &dr_msg_desc[m];
-    uint64_t word = 0;
+    uint32_t lo = 0u, hi = 0u;
     int clamped = 0;
-    unsigned n = dr_msg_nsigs(m);
-    for (unsigned i = 0; i < n; i++) {
-        const dr_sig_desc_t *s = &dr_sig_desc[d->first_sig + i];
-        uint64_t mask = s->len >= 64u ? ~0ull : ((1ull << s->len) - 1u);
-        word |= ((uint64_t)sig_to_raw(s, fw[i], &clamped) & mask) << s->start;
+    unsigned first = d->first_sig, end = sig_end((unsigned)m);
+    for (unsigned i = first; i < end; i++) {
+        const dr_sig_desc_t *s = &dr_sig_desc[i];
+        uint32_t raw = sig_to_raw(s, fw[i - first], &clamped);
+        unsigned st = s->start;
+        if (s->len < 32u)
+            raw &= (1u << s->len) - 1u;
+        if (st >= 32u) {
+            hi |= raw << (st - 32u);
+        } else {
+            lo |= raw << st;
+            if (st)
+                hi |= raw >> (32u - st);
+        }
     }
-    f->id = dr_msg_can_id(m, node);
+    f->id = d->per_node ? DR_ODRV_ID(node & 0x3Fu, d->id) : d->id;
     f->dlc = d->dlc;
     f->flags = 0;
-    for (unsigned b = 0; b < 8u; b++)
-        f->data[b] = (uint8_t)(b < d->dlc ? (word >> (8u * b)) & 0xFFu : 0u);
+    if (d->dlc < 8u) { /* the bytes past the DLC are zero */
+        uint32_t keep = d->dlc >= 4u ? 32u : 8u * d->dlc;
+        lo = keep >= 32u ? lo : lo & ((1u << keep) - 1u);
+        keep = d->dlc > 4u ? 8u * (d->dlc - 4u) : 0u;
+        hi = hi & ((1u << keep) - 1u); /* keep < 32 */
+    }
+    f->data[0] = (uint8_t)lo;
+    f->data[1] = (uint8_t)(lo >> 8);
+    f->data[2] = (uint8_t)(lo >> 16);
+    f->data[3] = (uint8_t)(lo >> 24);
+    f->data[4] = (uint8_t)hi;
+    f->data[5] = (uint8_t)(hi >> 8);
+    f->data[6] = (uint8_t)(hi >> 16);
+    f->data[7] = (uint8_t)(hi >> 24);
     return clamped;
 }
 
@@ -230,16 +267,33 @@ int dr_msg_unpack(int64_t *fw, dr_msg_id_t m, const hal_can_frame_t *f)
     uint32_t want = d->per_node ? DR_ODRV_ID(DR_ODRV_NODE_OF(f->id), d->id) : d->id;
     if (f->id != want)
         return DR_CAN_EID;
-    if (d->per_node ? (f->dlc < dr_msg_min_dlc(m) || f->dlc > 8u) : f->dlc != d->dlc)
+    /* (the minimum DLC is at most 8: a full frame needs no look-up) */
+    if (d->per_node ? (f->dlc > 8u || (f->dlc < 8u && f->dlc < dr_msg_min_dlc(m)))
+                    : f->dlc != d->dlc)
         return DR_CAN_EDLC;
-    uint64_t word = 0;
-    for (unsigned b = 0; b < f->dlc && b < 8u; b++)
-        word |= (uint64_t)f->data[b] << (8u * b);
-    unsigned n = dr_msg_nsigs(m);
-    for (unsigned i = 0; i < n; i++) {
-        const dr_sig_desc_t *s = &dr_sig_desc[d->first_sig + i];
-        uint64_t mask = s->len >= 64u ? ~0ull : ((1ull << s->len) - 1u);
-        int rc = sig_from_raw(s, (uint32_t)((word >> s->start) & mask), &fw[i]);
+    uint32_t lo = 0u, hi = 0u;
+    if (f->dlc >= 8u) {
+        lo = (uint32_t)f->data[0] | (uint32_t)f->data[1] << 8 | (uint32_t)f->data[2] << 16 |
+             (uint32_t)f->data[3] << 24;
+        hi = (uint32_t)f->data[4] | (uint32_t)f->data[5] << 8 | (uint32_t)f->data[6] << 16 |
+             (uint32_t)f->data[7] << 24;
+    } else {
+        for (unsigned b = 0; b < f->dlc; b++) {
+            if (b < 4u)
+                lo |= (uint32_t)f->data[b] << (8u * b);
+            else
+                hi |= (uint32_t)f->data[b] << (8u * (b - 4u));
+        }
+    }
+    unsigned first = d->first_sig, end = sig_end((unsigned)m);
+    for (unsigned i = first; i < end; i++) {
+        const dr_sig_desc_t *s = &dr_sig_desc[i];
+        unsigned st = s->start;
+        uint32_t raw = st >= 32u ? hi >> (st - 32u)
+                                 : (st ? (lo >> st) | (hi << (32u - st)) : lo);
+        if (s->len < 32u)
+            raw &= (1u << s->len) - 1u;
+        int rc = sig_from_raw(s, raw, &fw[i - first]);
         if (rc != DR_CAN_OK)
             return rc;
     }
@@ -250,7 +304,7 @@ int dr_msg_unpack(int64_t *fw, dr_msg_id_t m, const hal_can_frame_t *f)
 
 int dr_frm_ctrl_hb_encode(hal_can_frame_t *f, const dr_frm_ctrl_hb_t *hb)
 {
-    int64_t v[DR_MSG_MAX_SIGS] = {0};
+    int64_t v[DR_MSG_MAX_SIGS]; /* every signal set below */
     v[DR_SIGI(CTRL_HEARTBEAT, Mode)] = hb->mode;
     v[DR_SIGI(CTRL_HEARTBEAT, Phase)] = hb->phase;
     v[DR_SIGI(CTRL_HEARTBEAT, Faults)] = hb->faults;
@@ -275,7 +329,7 @@ int dr_frm_ctrl_hb_decode(dr_frm_ctrl_hb_t *hb, const hal_can_frame_t *f)
 /* status -> Ctrl_Status_Joints, Ctrl_Status_Act, Ctrl_Status_Torque. */
 int dr_frm_status_encode(hal_can_frame_t f[3], const hal_arm_status_t *s)
 {
-    int64_t v[DR_MSG_MAX_SIGS] = {0};
+    int64_t v[DR_MSG_MAX_SIGS]; /* every signal set below */
     int c = 0;
     v[DR_SIGI(CTRL_STATUS_JOINTS, Q_Shoulder)] = s->q[0];
     v[DR_SIGI(CTRL_STATUS_JOINTS, Q_Elbow)] = s->q[1];
@@ -332,7 +386,7 @@ int dr_frm_status_decode(hal_arm_status_t *s, const hal_can_frame_t *f)
 /* (look_at, seq) -> Gaze_Request. */
 int dr_frm_gaze_encode(hal_can_frame_t *f, uint8_t look_at, uint32_t seq)
 {
-    int64_t v[DR_MSG_MAX_SIGS] = {0};
+    int64_t v[DR_MSG_MAX_SIGS]; /* every signal set below */
     v[DR_SIGI(GAZE_REQUEST, Look_At)] = look_at;
     v[DR_SIGI(GAZE_REQUEST, Seq)] = seq;
     return dr_msg_pack(f, DR_MSG_GAZE_REQUEST, 0, v);
@@ -353,7 +407,7 @@ int dr_frm_gaze_decode(uint8_t *look_at, uint32_t *seq, const hal_can_frame_t *f
 /* fixation -> Head_Fixation (seq mod 256). */
 int dr_frm_fix_encode(hal_can_frame_t *f, const hal_fixation_t *fx)
 {
-    int64_t v[DR_MSG_MAX_SIGS] = {0};
+    int64_t v[DR_MSG_MAX_SIGS]; /* every signal set below */
     v[DR_SIGI(HEAD_FIXATION, Kind)] = fx->kind;
     v[DR_SIGI(HEAD_FIXATION, Seq)] = fx->seq & 0xFFu;
     v[DR_SIGI(HEAD_FIXATION, Pan)] = fx->pan;

@@ -13,7 +13,7 @@ static int unpack(int64_t *v, uint8_t *node, dr_msg_id_t m, const hal_can_frame_
 /* heartbeat fields -> Heartbeat (0x01). */
 int dr_odrv_encode_heartbeat(hal_can_frame_t *f, uint8_t node, const dr_odrv_heartbeat_t *hb)
 {
-    int64_t v[DR_MSG_MAX_SIGS] = {0};
+    int64_t v[DR_MSG_MAX_SIGS]; /* every signal set below */
     v[DR_SIGI(ODRV_HEARTBEAT, Axis_Error)] = hb->axis_error;
     v[DR_SIGI(ODRV_HEARTBEAT, Axis_State)] = hb->axis_state;
     v[DR_SIGI(ODRV_HEARTBEAT, Procedure_Result)] = hb->procedure_result;
@@ -68,7 +68,7 @@ int dr_odrv05_decode_heartbeat(dr_odrv05_heartbeat_t *hb, uint8_t *node,
 /* turns = rad / 2 pi (float32, one rounding). */
 int dr_odrv_encode_estimates(hal_can_frame_t *f, uint8_t node, const dr_odrv_estimates_t *e)
 {
-    int64_t v[DR_MSG_MAX_SIGS] = {0};
+    int64_t v[DR_MSG_MAX_SIGS]; /* every signal set below */
     v[DR_SIGI(ODRV_ENCODER_ESTIMATES, Pos_Estimate)] = e->pos;
     v[DR_SIGI(ODRV_ENCODER_ESTIMATES, Vel_Estimate)] = e->vel;
     return dr_msg_pack(f, DR_MSG_ODRV_ENCODER_ESTIMATES, node, v);
@@ -89,7 +89,7 @@ int dr_odrv_decode_estimates(dr_odrv_estimates_t *e, uint8_t *node, const hal_ca
 /* requested_state -> Set_Axis_State (0x07). */
 int dr_odrv_encode_set_axis_state(hal_can_frame_t *f, uint8_t node, uint32_t state)
 {
-    int64_t v[DR_MSG_MAX_SIGS] = {0};
+    int64_t v[DR_MSG_MAX_SIGS]; /* every signal set below */
     v[DR_SIGI(ODRV_SET_AXIS_STATE, Axis_Requested_State)] = state;
     return dr_msg_pack(f, DR_MSG_ODRV_SET_AXIS_STATE, node, v);
 }
@@ -108,7 +108,7 @@ int dr_odrv_decode_set_axis_state(uint32_t *state, uint8_t *node, const hal_can_
 int dr_odrv_encode_set_controller_mode(hal_can_frame_t *f, uint8_t node, uint32_t control_mode,
                                        uint32_t input_mode)
 {
-    int64_t v[DR_MSG_MAX_SIGS] = {0};
+    int64_t v[DR_MSG_MAX_SIGS]; /* every signal set below */
     v[DR_SIGI(ODRV_SET_CONTROLLER_MODE, Control_Mode)] = control_mode;
     v[DR_SIGI(ODRV_SET_CONTROLLER_MODE, Input_Mode)] = input_mode;
     return dr_msg_pack(f, DR_MSG_ODRV_SET_CONTROLLER_MODE, node, v);
@@ -130,7 +130,7 @@ int dr_odrv_decode_set_controller_mode(uint32_t *control_mode, uint32_t *input_m
 /* N m (Q15.16) -> float32, clamped to +-50 N m. */
 int dr_odrv_encode_set_input_torque(hal_can_frame_t *f, uint8_t node, dr_nm_q16_t torque)
 {
-    int64_t v[DR_MSG_MAX_SIGS] = {0};
+    int64_t v[DR_MSG_MAX_SIGS]; /* every signal set below */
     v[DR_SIGI(ODRV_SET_INPUT_TORQUE, Input_Torque)] = torque;
     return dr_msg_pack(f, DR_MSG_ODRV_SET_INPUT_TORQUE, node, v);
 }

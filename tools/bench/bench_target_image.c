@@ -20,7 +20,9 @@
 #include "tests/target/qemu_harness.h"
 
 #define Q(num, den) DR_Q16_RATIO(num, den)
+#ifndef N_TICKS
 #define N_TICKS 9000u
+#endif
 #define N_CAND 6u
 #define REPS 64u
 
@@ -96,6 +98,22 @@ typedef struct {
 /* Fill every cell (a map well into training: the read-outs' windows are full). */
 static void fill_map(void)
 {
+#ifdef DR_BENCH_PROFILE_READOUT
+    /* the profile image: the same cells written directly, the nearest index rebuilt once
+     * (fill_map's 1,024 first visits sweep ~50 M instructions, too long to trace) */
+    for (uint16_t idx = 0; idx < cfg.map.n_pan * cfg.map.n_tilt; idx++) {
+        dr_act_q16_t c[4] = { Q(1, 4) + (idx % 7) * 500, Q(1, 4) - (idx % 5) * 400,
+                              Q(1, 4) + (idx % 3) * 300, Q(1, 4) };
+        dr_map_cell_t *m = &st.map.cell[idx];
+        for (unsigned i = 0; i < 4u; i++)
+            m->c[i] = (uint16_t)c[i];
+        m->visits = 1u;
+        m->gaze[0] = (int16_t)((idx % 3) * 2000);
+        m->gaze[1] = (int16_t)(-(int)(idx % 4) * 2000);
+    }
+    dr_map_rebuild_nearest(&st.map, &cfg.map);
+    return;
+#endif
     for (uint16_t idx = 0; idx < cfg.map.n_pan * cfg.map.n_tilt; idx++) {
         dr_rad_q16_t pan, tilt;
         dr_map_cell_center(&pan, &tilt, &cfg.map, idx);
@@ -104,6 +122,16 @@ static void fill_map(void)
         (void)dr_learn_rule_update(&st.map, &cfg.map, pan + (idx % 3) * 600,
                                    tilt - (idx % 4) * 500, c);
     }
+}
+
+/* One control tick: the fixation of this tick (if any), then the step (not inlined: the
+ * profile image, m4_profile.py --root bench_tick, sees each tick as one call). */
+__attribute__((noinline)) static void bench_tick(dr_core_out_t *out, const hal_fixation_t *fix,
+                                                 const dr_core_in_t *in)
+{
+    if (fix)
+        (void)dr_core_on_fixation(&st, &cfg, fix);
+    dr_core_step(out, &cfg, &st, in);
 }
 
 /* One session; pass 2 (exact != 0) re-times the candidate ticks exactly. */
@@ -186,9 +214,7 @@ static void session(result_t *r, int exact)
             }
         } else {
             uint32_t t0 = t_now();
-            if (have_fix)
-                (void)dr_core_on_fixation(&st, &cfg, &next);
-            dr_core_step(&out, &cfg, &st, &in);
+            bench_tick(&out, have_fix ? &next : 0, &in);
             uint32_t dt_ticks = t_now() - t0 - timer_overhead;
             if (!exact) {
                 r->sum += dt_ticks;
@@ -399,6 +425,24 @@ int main(void)
     put_kv("state_bytes", (uint32_t)sizeof(dr_core_t));
     put_kv("cfg_bytes", (uint32_t)sizeof(dr_core_cfg_t));
     hal_sh_puts("\n");
+#ifdef DR_BENCH_PROFILE_READOUT
+    /* the profile image (target.cmake): one session of one read-out, pass 1 only, traced by
+     * tools/bench/m4_profile.py */
+    {
+        static result_t r;
+        dr_core_cfg_default(&cfg);
+        cfg.map.readout = DR_BENCH_PROFILE_READOUT;
+#ifdef DR_BENCH_PROFILE_SPREAD
+        cfg.map.spread_gain = Q(2, 10);
+        cfg.map.spread_sigma = Q(3, 2);
+        cfg.map.spread_radius = 3;
+        cfg.map.lr_floor = Q(1, 20);
+#endif
+        session(&r, 0);
+        hal_sh_puts("done\n");
+        hal_sh_exit(0);
+    }
+#endif
     bench_parts();
     bench_map_read();
     bench_map_job();

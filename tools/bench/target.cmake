@@ -15,6 +15,24 @@ if(DR_TARGET_CORTEXM)
     set_target_properties(dr-qemu-bench PROPERTIES
       RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tools/bench)
     dr_cm_image(dr-qemu-bench mps2_an386)
+    # profile images (not run by bench_target): one session of one read-out, 1,600 ticks (the
+    # first TARGET and HAND fixations), for tools/bench/m4_profile.py --root bench_tick
+    foreach(_ro nearest:0 bilinear:1 local_linear:2 spread:2)
+      string(REPLACE ":" ";" _ro ${_ro})
+      list(GET _ro 0 _name)
+      list(GET _ro 1 _id)
+      add_executable(dr-qemu-bench-prof-${_name} ${PROJECT_SOURCE_DIR}/tools/bench/bench_target_image.c
+                     ${PROJECT_SOURCE_DIR}/tests/target/qemu_harness.c)
+      target_link_libraries(dr-qemu-bench-prof-${_name} PRIVATE dr_core)
+      target_compile_definitions(dr-qemu-bench-prof-${_name} PRIVATE N_TICKS=1600u
+                                 DR_BENCH_PROFILE_READOUT=${_id})
+      if(_name STREQUAL "spread")
+        target_compile_definitions(dr-qemu-bench-prof-${_name} PRIVATE DR_BENCH_PROFILE_SPREAD)
+      endif()
+      set_target_properties(dr-qemu-bench-prof-${_name} PROPERTIES
+        RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tools/bench)
+      dr_cm_image(dr-qemu-bench-prof-${_name} mps2_an386)
+    endforeach()
   endif()
   return()
 endif()
