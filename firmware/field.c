@@ -67,23 +67,26 @@ int dr_field_cfg_check(const dr_field_cfg_t *cfg)
 static inline void field_act(int32_t a[DR_N_ACTS], const dr_field_cfg_t *cfg,
                              const dr_act_q16_t c[DR_N_PRIMS])
 {
-    uint32_t cc[DR_N_PRIMS];
-    uint8_t big = 0;
-    FIELD_UNROLL for (int j = 0; j < DR_N_PRIMS; j++) {
+    uint32_t cc[DR_N_PRIMS], big = 0u;
+    FIELD_UNROLL for (int j = 0; j < DR_N_PRIMS; j++)
         cc[j] = (uint32_t)dr_clamp32(c[j], 0, DR_ACT_Q16_ONE);
-        FIELD_UNROLL for (int i = 0; i < DR_N_ACTS; i++)
-            big = (uint8_t)(big | cfg->conn[j][i]);
-    }
+    /* the multiply-add and the 0/1 test in one pass over I (each entry loaded once) */
     FIELD_UNROLL for (int i = 0; i < DR_N_ACTS; i++) {
         uint32_t s = 0u; /* <= DR_N_PRIMS 2^16 */
-        if (big <= 1u)
-            FIELD_UNROLL for (int j = 0; j < DR_N_PRIMS; j++)
-                s += cc[j] * cfg->conn[j][i];
-        else
-            FIELD_UNROLL for (int j = 0; j < DR_N_PRIMS; j++)
-                s += cfg->conn[j][i] ? cc[j] : 0u;
+        FIELD_UNROLL for (int j = 0; j < DR_N_PRIMS; j++) {
+            uint32_t k = cfg->conn[j][i];
+            s += cc[j] * k;
+            big |= k;
+        }
         a[i] = (int32_t)s;
     }
+    if (big > 1u) /* an I_ji > 1 (not a checked configuration): it counts as 1 */
+        FIELD_UNROLL for (int i = 0; i < DR_N_ACTS; i++) {
+            uint32_t s = 0u;
+            FIELD_UNROLL for (int j = 0; j < DR_N_PRIMS; j++)
+                s += cfg->conn[j][i] ? cc[j] : 0u;
+            a[i] = (int32_t)s;
+        }
 }
 
 /* a_i = sum_j I_ji clamp(C_j, 0, 1) (Eqs. 4-5). */
@@ -120,6 +123,8 @@ void dr_field_torque(dr_nm_q16_t tau[DR_N_JOINTS], const dr_field_cfg_t *cfg,
     FIELD_UNROLL for (int j = 0; j < DR_N_JOINTS; j++)
         acc[j] = 0;
     field_act(a, cfg, c);
+    /* acc[j] is indexed by each actuator's joint: kept in registers, each actuator's term
+     * added to the joint it drives by comparison (DR_N_JOINTS is small) */
     FIELD_UNROLL for (int i = 0; i < DR_N_ACTS; i++) {
         int j = cfg->act_joint[i] < DR_N_JOINTS ? cfg->act_joint[i] : 0;
         uint32_t k = cfg->kappa[i] > 0 ? (uint32_t)cfg->kappa[i] : 0u;
@@ -128,7 +133,10 @@ void dr_field_torque(dr_nm_q16_t tau[DR_N_JOINTS], const dr_field_cfg_t *cfg,
         uint32_t hi = (uint32_t)(ak64 >> 32), lo = (uint32_t)ak64;
         int32_t ak = hi >= 0x8000u ? INT32_MAX : (int32_t)((hi << 16) | (lo >> 16));
         int32_t dq = field_sub_sat(q[j], cfg->q0[i]); /* Q16 rad */
-        acc[j] -= field_round16((int64_t)ak * dq);    /* Q32 N m (32x32) to Q16 */
+        int64_t t = field_round16((int64_t)ak * dq);  /* Q32 N m (32x32) to Q16 */
+        FIELD_UNROLL for (int jj = 0; jj < DR_N_JOINTS; jj++)
+            if (jj == j)
+                acc[jj] -= t;
     }
     FIELD_UNROLL for (int j = 0; j < DR_N_JOINTS; j++) {
         if (qd) /* dr_q16_mul(b_j, qd_j): rounded, saturated */

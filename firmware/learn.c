@@ -242,8 +242,10 @@ static inline void learn_issue_c(dr_learn_t *l, dr_ramp_t *ramp, const dr_learn_
                                  const dr_act_q16_t f[DR_N_PRIMS],
                                  const dr_act_q16_t n[DR_N_PRIMS])
 {
-    for (int m = 0; m < DR_N_PRIMS; m++)
-        l->c_issued[m] = dr_clamp32(dr_q16_add(f[m], n[m]), 0, DR_ACT_Q16_ONE);
+    for (int m = 0; m < DR_N_PRIMS; m++) { /* = clamp(dr_q16_add(f, n), 0, 1), one clamp */
+        int64_t v = (int64_t)f[m] + n[m];
+        l->c_issued[m] = v < 0 ? 0 : (v > DR_ACT_Q16_ONE ? DR_ACT_Q16_ONE : (dr_act_q16_t)v);
+    }
     dr_ramp_start(ramp, l->c_issued, cfg->reach_ramp_steps);
     learn_enter(l, DR_PHASE_REACH);
 }

@@ -6,6 +6,14 @@
 
 #define Q14 16384
 
+/* The loops of the update (over DR_N_PRIMS and DR_N_HEAD_AXES, in a fixation's control tick)
+ * fully unrolled: GCC at -O2 keeps them rolled. */
+#if defined(__GNUC__) && !defined(__clang__)
+#define RULE_UNROLL _Pragma("GCC unroll 8")
+#else
+#define RULE_UNROLL
+#endif
+
 /* x + r (target - x) in Q16 rate r, rounded. */
 static int32_t rule_blend(int32_t x, int32_t target, int32_t r)
 {
@@ -29,9 +37,9 @@ static int rule_update_cell(dr_map_t *map, const dr_map_cfg_t *cfg, const dr_map
     int32_t nv = dr_map_visit(map, cfg, loc->idx);
     if ((int64_t)lr_floor * nv <= 65536) {
         /* Eq. 16 as written: f (n_v - 1)/n_v + C/n_v = f + (C - f)/n_v, rounded once */
-        for (int m = 0; m < DR_N_PRIMS; m++)
+        RULE_UNROLL for (int m = 0; m < DR_N_PRIMS; m++)
             cell->c[m] = (uint16_t)dr_clamp32(rule_avg(cell->c[m], cs[m], nv), 0, DR_MAP_C_MAX);
-        for (int a = 0; a < DR_N_HEAD_AXES; a++)
+        RULE_UNROLL for (int a = 0; a < DR_N_HEAD_AXES; a++)
             cell->gaze[a] = (int16_t)dr_clamp32(rule_avg(cell->gaze[a], loc->gaze[a], nv), -Q14,
                                                 Q14);
     } else {
@@ -103,7 +111,7 @@ void dr_learn_rule_job_start_rates(dr_learn_rule_job_t *job, const dr_map_t *map
         return;
     }
     job->rc = 0;
-    for (int m = 0; m < DR_N_PRIMS; m++)
+    RULE_UNROLL for (int m = 0; m < DR_N_PRIMS; m++)
         job->cs[m] = dr_clamp32(c[m], 0, DR_MAP_C_MAX);
     if ((job->spread_gain > 0 || want_residual) && map->n_visited > 0) {
         dr_map_job_start(&job->read, cfg, pan, tilt, cfg->readout);

@@ -92,6 +92,18 @@ int dr_safety_feedback(dr_safety_t *s, const dr_safety_cfg_t *cfg, uint8_t fresh
 /* 2^32 / 1e6 rounded up (x / 1e6 = (x * 4295) >> 32 within 1e-5), read as a volatile. */
 static const volatile uint32_t k_inv_1e6_q32 = 4295u;
 
+/* v_max dt + m (Q16 rad) for dt <= 2^20 us: Q16 rad/s x us / 1e6 = Q16 rad, without a 64-bit
+ * division (the M4 has none): x / 1e6 = (x * 4295) >> 32 within 1e-5 relative, x * 4295 in 64
+ * bits (speed < 2^31, dt <= 2^20); taken from x's halves, exact: two multiplies by a constant
+ * GCC cannot see (it expands a constant product into ~25 shifts and adds). */
+static inline int64_t safety_allowed_jump(uint32_t vmax, uint32_t dt_cap, int32_t margin)
+{
+    uint64_t x = (uint64_t)vmax * dt_cap;
+    uint32_t xl = (uint32_t)x, xh = (uint32_t)(x >> 32), k = k_inv_1e6_q32;
+    uint32_t hi = xh * k + (uint32_t)(((uint64_t)xl * k) >> 32);
+    return (int64_t)hi + (int64_t)margin;
+}
+
 /* |x - y| of two 32-bit values, exact in 32 bits (< 2^32). */
 static inline uint32_t absdiff32(int32_t x, int32_t y)
 {
@@ -121,25 +133,22 @@ uint8_t dr_safety_plausible(dr_safety_t *s, const dr_safety_cfg_t *cfg,
 {
     uint8_t found = 0u;
     const int32_t vmax = cfg->speed_max; /* >= 0 (a checked configuration) */
+    uint32_t dt_prev = 0xFFFFFFFFu; /* the last joint's capped dt and its allowed jump: the */
+    int64_t allowed = 0;            /* joints' estimates usually come in the same tick */
     for (int j = 0; j < DR_N_JOINTS; j++) {
         uint8_t bit = (uint8_t)(1u << j);
         if (!(fresh & bit))
             continue;
         if (s->have_est & bit) {
             if (vmax > 0) {
-                /* Q16 rad/s x us / 1e6 = Q16 rad, without a 64-bit division (the M4 has none):
-                 * x / 1e6 = (x * 4295) >> 32 within 1e-5 relative; dt capped at 2^20 us (1.05 s,
-                 * where the allowed jump already exceeds any joint's range) keeps x * 4295 in
-                 * 64 bits (speed < 2^31) */
+                /* dt capped at 2^20 us (1.05 s, where the allowed jump already exceeds any
+                 * joint's range) */
                 uint32_t dt_us = dr_us_elapsed(now_us, s->est_us[j]);
                 uint32_t dt_cap = dt_us < (1u << 20) ? dt_us : (1u << 20);
-                uint64_t x = (uint64_t)(uint32_t)vmax * dt_cap;
-                /* (x * 4295) >> 32 from x's halves, exact (x * 4295 < 2^64): two multiplies
-                 * by a constant GCC cannot see (it expands a constant product into ~25
-                 * shifts and adds, twice the instructions of UMULL + MLA) */
-                uint32_t xl = (uint32_t)x, xh = (uint32_t)(x >> 32), k = k_inv_1e6_q32;
-                uint32_t hi = xh * k + (uint32_t)(((uint64_t)xl * k) >> 32);
-                int64_t allowed = (int64_t)hi + (int64_t)cfg->jump_margin;
+                if (dt_cap != dt_prev) {
+                    dt_prev = dt_cap;
+                    allowed = safety_allowed_jump((uint32_t)vmax, dt_cap, cfg->jump_margin);
+                }
                 if ((int64_t)absdiff32(q[j], s->est_q[j]) > allowed) {
                     found |= DR_SAFETY_LIE_JUMP;
                     s->lie_jumps++;

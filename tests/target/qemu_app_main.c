@@ -230,7 +230,8 @@ int main(void)
                 (uint32_t)-dr_app_load_map(&app));
 
     uint32_t ctrl_hb = 0, ctrl_status = 0, gaze_frames = 0, fixations_sent = 0, n_target = 0;
-    uint32_t worst_ticks = 0, seq = 0, worst_poll = 0, worst_tick = 0, worst_tick_k = 0;
+    uint32_t worst_ticks = 0, worst_total_k = 0, seq = 0, worst_poll = 0, worst_tick = 0;
+    uint32_t worst_tick_k = 0;
     uint64_t sum_ticks = 0;
     uint8_t look = 0xFF;
     int64_t fix_at = -1;
@@ -289,8 +290,10 @@ int main(void)
         uint32_t t1 = dr_mps2_timer_ticks();
         dr_app_tick(&app, now);
         uint32_t t2 = dr_mps2_timer_ticks();
-        if (t2 - t0 > worst_ticks)
+        if (t2 - t0 > worst_ticks) {
             worst_ticks = t2 - t0;
+            worst_total_k = k;
+        }
         if (t1 - t0 > worst_poll)
             worst_poll = t1 - t0;
         if (t2 - t1 > worst_tick) {
@@ -326,6 +329,9 @@ int main(void)
     dr_qh_put_u((uint32_t)(sum_ticks * 40u / N_TICKS));
     hal_sh_puts(" worst ");
     dr_qh_put_u(worst_ticks * 40u);
+    hal_sh_puts(" (tick ");
+    dr_qh_put_u(worst_total_k);
+    hal_sh_puts(")");
     hal_sh_puts(" worst poll ");
     dr_qh_put_u(worst_poll * 40u);
     hal_sh_puts(" worst tick ");

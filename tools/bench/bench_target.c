@@ -175,6 +175,7 @@ int main(int argc, char **argv)
         p = popen(cmd, "r");
         int seen = 0;
         unsigned long mean = 0, app_worst = 0, poll_worst = 0, tick_worst = 0, at = 0;
+        unsigned long worst_at = 0;
         if (p) {
             while (fgets(line, sizeof line, p)) {
                 if (!strncmp(line, "info dr_app_poll", 16)) {
@@ -184,6 +185,7 @@ int main(int argc, char **argv)
                     poll_worst = number_after(line, "worst poll ");
                     tick_worst = number_after(line, "worst tick ");
                     at = number_after(line, " at tick ");
+                    worst_at = number_after(line, " (tick ");
                     seen = 1;
                 }
                 if (strstr(line, "stack depth")) {
@@ -208,10 +210,12 @@ int main(int argc, char **argv)
                              "application tick worst (start-up included)", app_worst,
                              BUDGET_APP_TICK_INSNS, "insns");
             printf("%s  application tick (dr_app_poll + dr_app_tick, CAN drain and codec "
-                   "included), worst case, start-up included: %lu instructions, budget %lu\n",
-                   pa ? "PASS" : "FAIL", app_worst, BUDGET_APP_TICK_INSNS);
+                   "included), worst case, start-up included: %lu instructions (tick %lu), "
+                   "budget %lu\n",
+                   pa ? "PASS" : "FAIL", app_worst, worst_at, BUDGET_APP_TICK_INSNS);
             printf("info  application tick mean %lu instructions; worst dr_app_poll %lu, worst "
-                   "dr_app_tick %lu (tick %lu); 40-instruction resolution\n",
+                   "dr_app_tick %lu (tick %lu, the start-up tick is 0); 40-instruction "
+                   "resolution\n",
                    mean, poll_worst, tick_worst, at);
             printf("info  stack high-water mark of the application image (main + interrupts): "
                    "%lu bytes\n",

@@ -14,7 +14,7 @@ for the mean call and for the worst call. Tracing is slow (~1 us per instruction
 machines): profile the first ticks of a run, or build an image that stops early.
 
 Usage: m4_profile.py ELF [--max-insns N] [--root NAME ...] [--qemu PATH] [--nm PATH]
-                     [--top N] [--trace FILE (an existing trace instead of running QEMU)]
+                     [--top N] [--call K ...] [--trace FILE (a saved trace instead of QEMU)]
 """
 import argparse
 import collections
@@ -82,6 +82,8 @@ def main():
     ap.add_argument("--nm", default="arm-none-eabi-nm")
     ap.add_argument("--top", type=int, default=14)
     ap.add_argument("--trace")
+    ap.add_argument("--call", type=int, action="append",
+                    help="also list the functions of this call (index) of each root")
     args = ap.parse_args()
     roots = set(args.root or ["dr_app_poll", "dr_app_tick", "dr_core_step",
                               "dr_core_on_fixation"])
@@ -142,6 +144,12 @@ def main():
         extra = sorted(set(wi) - set(names[: args.top]), key=lambda k: -wi[k])[:6]
         for k in extra:
             print(f"   {k:34} {mi[k] / n:9.0f} {ms[k] / n:9.0f} {wi[k]:10d} {ws[k]:10d}")
+        for k in args.call or []:
+            if k < n:
+                t, ci, cs = calls[k]
+                print(f"   -- call {k}: {t} instructions; function: inclusive / self")
+                for f in sorted(ci, key=lambda f: -ci[f])[: args.top]:
+                    print(f"      {f:34} {ci[f]:6d} {cs[f]:6d}")
     return 0
 
 
