@@ -214,7 +214,7 @@ int main(int argc, char **argv)
                    "budget %lu\n",
                    pa ? "PASS" : "FAIL", app_worst, worst_at, BUDGET_APP_TICK_INSNS);
             printf("info  application tick mean %lu instructions; worst dr_app_poll %lu, worst "
-                   "dr_app_tick %lu (tick %lu, the start-up tick is 0); 40-instruction "
+                   "dr_app_tick %lu at tick %lu (0: the start-up tick); 40-instruction "
                    "resolution\n",
                    mean, poll_worst, tick_worst, at);
             printf("info  stack high-water mark of the application image (main + interrupts): "
