@@ -1,4 +1,5 @@
-/* head.c: antagonist head actuators and the image-error gaze loop (Fig. 8). */
+/* head.c: antagonist head actuators, the image-error gaze loop (Fig. 8) and the learned gaze
+ * map's saccades (sim/gaze_map.h). */
 #include "sim/head.h"
 
 #include <math.h>
@@ -29,6 +30,10 @@ void sim_head_init(sim_head_t *h, const sim_plant_t *p)
     }
     h->err_deg = -1;
     h->search_pos = -1;
+    sim_gaze_cfg_default(&h->map_cfg, p->tilt_range_rad[0], p->tilt_range_rad[1]);
+    sim_gaze_map_init(&h->map, &h->map_cfg);
+    h->learn = 1;
+    h->land_err_deg = -1;
     /* search grid over the head's ranges (a margin of half a step inside) */
     double step = p->search_step_deg * DEG;
     int np = (int)floor((p->pan_range_rad[1] - p->pan_range_rad[0]) / step);
@@ -86,10 +91,23 @@ void sim_head_ep(const sim_head_t *h, double ep_rad[DR_N_HEAD_AXES])
     }
 }
 
+/* An uncalibrated servo: EP' = c + s g (EP - c), c the range's middle, clamped to the range. */
+static void servo_ep(const sim_plant_t *p, double ep[DR_N_HEAD_AXES])
+{
+    for (int ax = 0; ax < DR_N_HEAD_AXES; ax++) {
+        if (p->servo_gain[ax] == 1.0 && p->axis_sign[ax] == 1)
+            continue;
+        double lo, span = range_of(p, ax, &lo), c = lo + 0.5 * span;
+        double e = c + p->axis_sign[ax] * p->servo_gain[ax] * (ep[ax] - c);
+        ep[ax] = e < lo ? lo : (e > lo + span ? lo + span : e);
+    }
+}
+
 void sim_head_step(sim_head_t *h, double dt_s)
 {
     double ep[DR_N_HEAD_AXES];
     sim_head_ep(h, ep);
+    servo_ep(h->p, ep);
     double k = 1.0 - exp(-dt_s / h->p->head_tau_s);
     for (int ax = 0; ax < DR_N_HEAD_AXES; ax++) {
         double dq = (ep[ax] - h->q[ax]) * k;
@@ -107,6 +125,8 @@ void sim_head_look(sim_head_t *h, int cls, int kind, int track, double t_s)
     h->t_pub_s = -1e9;
     h->err_deg = -1;
     h->search_pos = -1;
+    h->sac = SIM_SAC_READY; /* a saccade in flight is dropped unlearned */
+    h->req_saccades = 0;
 }
 
 void sim_head_stop(sim_head_t *h)
@@ -114,31 +134,150 @@ void sim_head_stop(sim_head_t *h)
     h->mode = SIM_HEAD_IDLE;
 }
 
-int sim_head_frame(sim_head_t *h, const sim_blob_t *blob, double t_s)
+/* The blob not in view: search the grid of postures; a seek gives up after its timeout. */
+static void unseen(sim_head_t *h, double t_s)
 {
     const sim_plant_t *p = h->p;
-    if (h->mode == SIM_HEAD_IDLE)
-        return 0;
+    h->err_deg = -1;
+    h->frames_unseen++;
+    if (h->search_pos < 0) {
+        start_search(h);
+    } else if (++h->search_frames >= p->search_dwell) {
+        h->search_pos = (h->search_pos + 1) % (h->n_search > 0 ? h->n_search : 1);
+        h->search_frames = 0;
+        if (h->n_search > 0)
+            set_ep(h, h->search[h->search_order[h->search_pos]]);
+    }
+    if (h->mode == SIM_HEAD_SEEK && t_s - h->t_start_s > p->seek_timeout_s) {
+        h->timeouts++;
+        h->mode = SIM_HEAD_IDLE;
+    }
+}
+
+/* A seek that has not fixated by head.seek_timeout_s is dropped. Returns 0. */
+static int seek_timeout(sim_head_t *h, double t_s)
+{
+    if (h->mode == SIM_HEAD_SEEK && t_s - h->t_start_s > h->p->seek_timeout_s) {
+        h->timeouts++;
+        h->mode = SIM_HEAD_IDLE;
+    }
+    return 0;
+}
+
+/* Tracking: 1 when a fixation is due at head.track_rate_hz. */
+static int track_due(sim_head_t *h, double t_s)
+{
+    if (t_s - h->t_pub_s >= 1.0 / h->p->track_rate_hz - 1e-9) {
+        h->t_pub_s = t_s;
+        h->fixations++;
+        return 1;
+    }
+    return 0;
+}
+
+/* The learned gaze map's frame (head.h): judge a landed saccade (learn from its residual),
+ * fixate, or start the next saccade du = map(blob, tilt) within the trust region. */
+static int learned_frame(sim_head_t *h, const sim_blob_t *blob, double t_s)
+{
+    const sim_plant_t *p = h->p;
+    double speed = sqrt(h->qd[0] * h->qd[0] + h->qd[1] * h->qd[1]) / DEG;
+    if (blob)
+        h->err_deg = atan(sqrt(blob->x * blob->x + blob->y * blob->y)) / DEG;
+    if (h->sac != SIM_SAC_READY) {
+        if (++h->sac_frames < SIM_HEAD_SETTLE_FRAMES ||
+            speed >= SIM_HEAD_SETTLE_SPEED * p->fix_speed_degps) {
+            if (!blob)
+                h->err_deg = -1;
+            return seek_timeout(h, t_s); /* in flight: the image is not used */
+        }
+        if (h->sac == SIM_SAC_FLYING && blob) { /* landed: the residual is the lesson */
+            double r0 = sqrt(h->sac_r0[0] * h->sac_r0[0] + h->sac_r0[1] * h->sac_r0[1]);
+            double r1 = sqrt(blob->x * blob->x + blob->y * blob->y);
+            if (h->learn)
+                sim_gaze_map_learn(&h->map, &h->map_cfg, h->sac_r0[0], h->sac_r0[1], blob->x,
+                                   blob->y, h->sac_tilt, h->sac_du);
+            sim_gaze_map_outcome(&h->map, &h->map_cfg, r1 < r0, 0);
+            h->landings++;
+            h->lost_streak = 0;
+            h->land_err_deg = h->err_deg;
+        } else if (h->sac == SIM_SAC_FLYING) { /* lost it: go back to where it was seen */
+            sim_gaze_map_outcome(&h->map, &h->map_cfg, 0, 1);
+            h->lost++;
+            h->lost_streak++;
+            set_ep(h, h->sac_ep0);
+            h->sac = SIM_SAC_RETURNING;
+            h->sac_frames = 0;
+            h->err_deg = -1;
+            return seek_timeout(h, t_s);
+        }
+        h->sac = SIM_SAC_READY;
+    }
     if (!blob) {
-        /* not in view: search the grid of postures */
-        h->err_deg = -1;
-        h->frames_unseen++;
-        if (h->search_pos < 0) {
-            start_search(h);
-        } else if (++h->search_frames >= p->search_dwell) {
-            h->search_pos = (h->search_pos + 1) % (h->n_search > 0 ? h->n_search : 1);
-            h->search_frames = 0;
-            if (h->n_search > 0)
-                set_ep(h, h->search[h->search_order[h->search_pos]]);
-        }
-        if (h->mode == SIM_HEAD_SEEK && t_s - h->t_start_s > p->seek_timeout_s) {
-            h->timeouts++;
-            h->mode = SIM_HEAD_IDLE;
-        }
+        unseen(h, t_s);
         return 0;
     }
     h->search_pos = -1;
-    double e[2] = {-atan(blob->x) / cos(h->q[1]), atan(blob->y)};
+    if (speed >= p->fix_speed_degps) /* still moving (a search posture): wait */
+        return h->mode == SIM_HEAD_TRACK ? track_due(h, t_s) : seek_timeout(h, t_s);
+    int fixated = h->err_deg < p->fix_error_deg;
+    if (h->mode == SIM_HEAD_SEEK && fixated) {
+        h->fixations++;
+        h->fix_saccades += h->req_saccades;
+        h->mode = SIM_HEAD_IDLE;
+        return 1;
+    }
+    if (!fixated) { /* a saccade */
+        double du[DR_N_HEAD_AXES], ep[DR_N_HEAD_AXES], ep1[DR_N_HEAD_AXES];
+        sim_gaze_map_command(du, &h->map, &h->map_cfg, blob->x, blob->y, h->q[1]);
+        sim_gaze_map_trust(du, &h->map);
+        if (h->lost_streak % 4) { /* it lost the blob last time: explore another direction */
+            double ang = 1.5707963267948966 * (h->lost_streak % 4);
+            double c = cos(ang), sn = sin(ang), d0 = du[0];
+            du[0] = c * d0 - sn * du[1];
+            du[1] = sn * d0 + c * du[1];
+        }
+        sim_head_ep(h, ep);
+        for (int ax = 0; ax < DR_N_HEAD_AXES; ax++) {
+            h->sac_ep0[ax] = ep[ax];
+            ep1[ax] = ep[ax] + du[ax];
+        }
+        set_ep(h, ep1);
+        sim_head_ep(h, ep1);
+        for (int ax = 0; ax < DR_N_HEAD_AXES; ax++)
+            h->sac_du[ax] = ep1[ax] - ep[ax]; /* what was commanded, within the range */
+        h->sac_r0[0] = blob->x;
+        h->sac_r0[1] = blob->y;
+        h->sac_tilt = h->q[1];
+        h->sac = SIM_SAC_FLYING;
+        h->sac_frames = 0;
+        h->saccades++;
+        h->req_saccades++;
+    }
+    return h->mode == SIM_HEAD_TRACK ? track_due(h, t_s) : seek_timeout(h, t_s);
+}
+
+int sim_head_frame(sim_head_t *h, const sim_blob_t *blob, double t_s)
+{
+    const sim_plant_t *p = h->p;
+    sim_blob_t rolled;
+    if (h->mode == SIM_HEAD_IDLE)
+        return 0;
+    if (blob && p->roll_deg != 0) { /* a rolled camera: the blob at R(-roll) (x, y) */
+        double c = cos(p->roll_deg * DEG), sn = sin(p->roll_deg * DEG);
+        rolled = *blob;
+        rolled.x = c * blob->x + sn * blob->y;
+        rolled.y = -sn * blob->x + c * blob->y;
+        blob = &rolled;
+    }
+    if (p->gaze_map == 1)
+        return learned_frame(h, blob, t_s);
+    if (!blob) {
+        unseen(h, t_s);
+        return 0;
+    }
+    h->search_pos = -1;
+    double e[DR_N_HEAD_AXES]; /* the tuned map: the image error in joint angles */
+    sim_gaze_tuned(e, blob->x, blob->y, h->q[1]);
     h->err_deg = atan(sqrt(blob->x * blob->x + blob->y * blob->y)) / DEG;
     double speed = sqrt(h->qd[0] * h->qd[0] + h->qd[1] * h->qd[1]) / DEG;
     int fixated = h->err_deg < p->fix_error_deg && speed < p->fix_speed_degps;
@@ -147,14 +286,8 @@ int sim_head_frame(sim_head_t *h, const sim_blob_t *blob, double t_s)
         double lo, span = range_of(p, ax, &lo);
         h->a[ax] = clamp01(h->a[ax] + p->gaze_gain * e[ax] / span);
     }
-    if (h->mode == SIM_HEAD_TRACK) {
-        if (t_s - h->t_pub_s >= 1.0 / p->track_rate_hz - 1e-9) {
-            h->t_pub_s = t_s;
-            h->fixations++;
-            return 1;
-        }
-        return 0;
-    }
+    if (h->mode == SIM_HEAD_TRACK)
+        return track_due(h, t_s);
     if (fixated) {
         h->fixations++;
         h->mode = SIM_HEAD_IDLE;

@@ -13,10 +13,27 @@
  * Search: the log-polar periphery is too coarse to resolve a 5 cm target 40 degrees off the
  * axis, so while the blob is not seen the head visits a grid of postures (head.search_step_deg
  * apart over its ranges, nearest to the current gaze first), head.search_dwell frames each,
- * until the blob appears; a seek gives up after head.seek_timeout_s. */
+ * until the blob appears; a seek gives up after head.seek_timeout_s.
+ *
+ * An uncalibrated head (plant keys head.servo_gain, head.axis_sign, camera.roll_deg): the
+ * joints go to EP = c + s g (EP_cmd - c) (c the middle of the axis' range, g the gain, s the
+ * sign; clamped to the range) instead of the commanded EP_cmd, and the camera reports a blob
+ * at R(-roll) (x, y). The defaults (1, 1, 0) leave every computation as it was.
+ *
+ * Gaze maps (head.gaze_map): 0 the tuned servo above; 1 the learned map (sim/gaze_map.h) by
+ * saccades: with the blob seen and the head still (speed under head.fix_speed_degps), a blob
+ * under head.fix_error_deg is a fixation; otherwise the head makes a saccade, commanded
+ * EP += du, du the map's command for the blob (scaled into the map's trust region), and
+ * ignores the image until the head has settled (SIM_HEAD_SETTLE_FRAMES frames at least, then
+ * slower than SIM_HEAD_SETTLE_SPEED head.fix_speed_degps). The blob's position then (the residual retinal error) and the saccade's start give
+ * the map a sample (sim_gaze_map_learn) and the next saccade, if one is needed, starts from
+ * it. A saccade that loses the blob halves the trust and returns to where it started; the
+ * next one is turned 90 degrees (in command space) per loss in a row, so that a map wrong
+ * enough to throw the blob out of view still lands a saccade it can learn from. */
 #ifndef SIM_HEAD_H
 #define SIM_HEAD_H
 
+#include "sim/gaze_map.h"
 #include "sim/plant.h"
 #include "sim/retina.h"
 #include "sim/rng.h"
@@ -37,6 +54,11 @@ typedef enum { SIM_HEAD_MODEL_RETINA = 0, SIM_HEAD_MODEL_IDEAL = 1 } sim_head_mo
 #define SIM_HEAD_IDEAL_TRACK_DELAY_US 20000u /* tracking: position -> fixation (us) */
 
 #define SIM_HEAD_SEARCH_MAX 128
+#define SIM_HEAD_SETTLE_FRAMES 3 /* camera frames a saccade is left to fly before it is judged */
+#define SIM_HEAD_SETTLE_SPEED 0.25 /* it has landed under this share of fix_speed_degps */
+
+/* Saccade phase of the learned gaze map (sim_head_t.sac). */
+typedef enum { SIM_SAC_READY = 0, SIM_SAC_FLYING = 1, SIM_SAC_RETURNING = 2 } sim_sac_phase_t;
 
 typedef struct {
     const sim_plant_t *p;
@@ -55,15 +77,34 @@ typedef struct {
     int search_order[SIM_HEAD_SEARCH_MAX];
     int search_frames;   /* frames spent at the current posture */
     unsigned long fixations, timeouts, frames_unseen;
+    /* the learned gaze map (head.gaze_map = 1) */
+    sim_gaze_cfg_t map_cfg;
+    sim_gaze_map_t map;
+    int learn;           /* learn from saccades (1, the default; 0 freezes the map) */
+    int sac;             /* sim_sac_phase_t */
+    int sac_frames;      /* frames since the saccade started */
+    double sac_r0[2];    /* the blob's image position it started from */
+    double sac_du[DR_N_HEAD_AXES]; /* its command (change of the commanded EP, rad) */
+    double sac_ep0[DR_N_HEAD_AXES]; /* commanded EP before it */
+    double sac_tilt;     /* tilt it started from (rad) */
+    unsigned long saccades;        /* saccades made */
+    unsigned long landings;        /* saccades that landed with the blob in view */
+    unsigned long lost;            /* saccades that lost the blob */
+    int lost_streak;               /* in a row: the next saccade turns 90 deg per loss */
+    unsigned long req_saccades;    /* saccades of the current gaze request */
+    unsigned long fix_saccades;    /* sum over fixations of their gaze request's saccades */
+    double land_err_deg;           /* the last landing's residual retinal error (deg) */
 } sim_head_t;
 
-/* Head at its rest posture, idle. */
+/* Head at its rest posture, idle; the learned map at its prior (the tuned map), learning. */
 void sim_head_init(sim_head_t *h, const sim_plant_t *p);
 
-/* Equilibrium point of the antagonist pairs: EP = lo + a (hi - lo) per axis (rad). */
+/* Commanded equilibrium point of the antagonist pairs: EP = lo + a (hi - lo) per axis (rad)
+ * (an uncalibrated head's joints go elsewhere: sim_head_step). */
 void sim_head_ep(const sim_head_t *h, double ep_rad[DR_N_HEAD_AXES]);
 
-/* Advance the head's actuators by dt_s: q += (EP - q)(1 - exp(-dt / tau_s)). */
+/* Advance the head's actuators by dt_s: q += (EP' - q)(1 - exp(-dt / tau_s)), EP' the
+ * commanded EP through the servo's gain and sign (the commanded EP itself by default). */
 void sim_head_step(sim_head_t *h, double dt_s);
 
 /* Start looking for colour cls (publishing fixations of kind); track != 0 keeps tracking and

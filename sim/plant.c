@@ -94,6 +94,12 @@ static const key_t_ KEYS[] = {
      "TARGET fixations per second while tracking a moving target"},
     {"head.angle_noise_deg", K_DBL, 1, OFF(angle_noise_deg), 0, 10, "0",
      "extra s.d. on published head angles (deg); the retina's own is always there"},
+    {"head.gaze_map", K_INT, 1, OFF(gaze_map), 0, 1, "0",
+     "image-to-motor gaze map: 0 tuned beforehand (paper section 3), 1 learned from saccades"},
+    {"head.servo_gain", K_DBL, 2, OFF(servo_gain), 0.1, 10, "1, 1",
+     "joint motion per commanded motion, pan and tilt, about the range's middle (1: calibrated)"},
+    {"head.axis_sign", K_INT, 2, OFF(axis_sign), -1, 1, "1, 1",
+     "pan and tilt: +1, or -1 for an axis that turns the other way than commanded"},
     {"camera.rate_hz", K_DBL, 1, OFF(camera_rate_hz), 1, 1000, "50",
      "camera frames per second while a gaze is active"},
     {"camera.fov_deg", K_DBL, 1, OFF(fov_deg), 1, 170, "110", "full field of view (deg)"},
@@ -106,6 +112,8 @@ static const key_t_ KEYS[] = {
      "s.d. of the noise on each colour channel (colours in [0, 1])"},
     {"camera.min_blob", K_DBL, 1, OFF(min_blob), 1, 10000, "3",
      "receptors a colour blob needs to count as seen"},
+    {"camera.roll_deg", K_DBL, 1, OFF(roll_deg), -180, 180, "0",
+     "camera rolled about its optical axis (deg, counter-clockwise seen from behind)"},
     {"target.size_mm", K_DBL, 1, OFF(target_mm), 1, 1000, "50",
      "side of the green target square (paper: 5 x 5 cm)"},
     {"target.height_mm", K_DBL, 1, OFF(target_height_mm), 0.1, 500, "2",
@@ -265,6 +273,11 @@ int sim_plant_check(const sim_plant_t *p, char *err, size_t errlen)
                  "key 'head.rest_rad': outside head.pan_range_rad/head.tilt_range_rad");
         return -1;
     }
+    for (int ax = 0; ax < DR_N_HEAD_AXES; ax++)
+        if (p->axis_sign[ax] != 1 && p->axis_sign[ax] != -1) {
+            sim_errf(err, errlen, "key 'head.axis_sign': each value must be 1 or -1");
+            return -1;
+        }
     if (p->head_mm[2] <= p->link_z_mm + p->link_radius_mm) {
         sim_errf(err, errlen, "key 'head.position_mm': the head must be above the arm");
         return -1;

@@ -71,6 +71,10 @@ typedef struct {
     int search_dwell;           /* head.search_dwell: camera frames at each search posture */
     double track_rate_hz;       /* head.track_rate_hz: TARGET fixations while tracking */
     double angle_noise_deg;     /* head.angle_noise_deg: extra noise on published angles */
+    int gaze_map;               /* head.gaze_map: 0 the tuned map, 1 the learned one (gaze_map.h) */
+    /* head.servo_gain: joint motion per commanded motion, per axis (1: calibrated) */
+    double servo_gain[DR_N_HEAD_AXES];
+    int axis_sign[DR_N_HEAD_AXES]; /* head.axis_sign: +1, or -1 for an axis wired reversed */
     /* [camera] */
     double camera_rate_hz;      /* camera.rate_hz: frames per second while the camera runs */
     double fov_deg;             /* camera.fov_deg: full field of view (outer ring diameter) */
@@ -80,6 +84,7 @@ typedef struct {
     int sectors;                /* camera.sectors: receptors per ring */
     double pixel_noise;         /* camera.pixel_noise: s.d. of colour noise per channel [0, 1] */
     double min_blob;            /* camera.min_blob: receptors a blob needs to be seen */
+    double roll_deg;            /* camera.roll_deg: camera rolled about its optical axis */
     /* [target] */
     double target_mm;           /* target.size_mm: side of the green square (paper: 5 x 5 cm) */
     double target_height_mm;    /* target.height_mm: its top over the table */
