@@ -105,6 +105,8 @@ typedef struct {
     int progress;                             /* progress bar on stderr (1 if a tty) */
     int quiet;
     int direct;                               /* --direct: the world's ideal head */
+    int gaze_map;                             /* --gaze-map: -1 the plant's head.gaze_map
+                                                 (tuned by default), 0 tuned, 1 learned */
     exp_change_t change;
     char can_iface[64];                       /* --can IFACE: two processes */
     char lcm_url[256];                        /* --lcm URL (--can's default without it) */
@@ -203,6 +205,10 @@ typedef struct {
     exp_xy_t rest_mm;
     exp_xy_t targets_mm[EXP_N_TARGETS];
     double pan_range_rad[2], tilt_range_rad[2];
+    int gaze_map;                             /* the head's gaze map: 0 tuned, 1 learned */
+    double servo_gain[DR_N_HEAD_AXES];        /* the head's calibration (plant) */
+    int axis_sign[DR_N_HEAD_AXES];
+    double camera_roll_deg;
 } exp_plant_info_t;
 
 /* Everything one run of devreach-experiment produced. */

@@ -75,6 +75,13 @@ void exp_cli_usage(FILE *f, const char *prog)
             "                        --lcm URL (default udpm://239.255.76.67:7667?ttl=0)\n"
             "  -h, --help            this text\n",
             prog, EXP_MAX_REACHES);
+    fputs("Head:\n"
+          "  --gaze-map tuned|learned  the head's image-to-motor gaze map: tuned beforehand\n"
+          "                        (the paper's, the default) or learned from its own saccades\n"
+          "                        (sim/gaze_map.h; e.g. with --plant\n"
+          "                        sim/plants/uncalibrated_head.ini); default: the plant's\n"
+          "                        head.gaze_map (in-process only; with --can set that key)\n",
+          f);
 }
 
 static void defaults(exp_opts_t *o)
@@ -93,6 +100,7 @@ static void defaults(exp_opts_t *o)
     o->track = 1;
     o->progress = isatty(2);
     o->change.every = 10;
+    o->gaze_map = -1;
     o->change.extra_trials = 100;
     o->change.recover_ratio = 1.3;
     snprintf(o->lcm_url, sizeof o->lcm_url, "udpm://239.255.76.67:7667?ttl=0");
@@ -263,6 +271,16 @@ int exp_cli_parse(exp_opts_t *o, int argc, char **argv, FILE *err)
         } else if (strcmp(flag, "--direct") == 0) {
             NO_VALUE();
             o->direct = 1;
+        } else if (strcmp(flag, "--gaze-map") == 0) {
+            NEED_VALUE();
+            if (strcmp(v, "tuned") == 0) {
+                o->gaze_map = 0;
+            } else if (strcmp(v, "learned") == 0) {
+                o->gaze_map = 1;
+            } else {
+                fprintf(err, "%s: --gaze-map: want tuned or learned, got '%s'\n", prog, v);
+                return -1;
+            }
         } else if (strcmp(flag, "--can") == 0) {
             NEED_VALUE();
             if (copy_str(o->can_iface, sizeof o->can_iface, v, flag, err, prog) != 0)
@@ -279,6 +297,11 @@ int exp_cli_parse(exp_opts_t *o, int argc, char **argv, FILE *err)
 #undef NO_VALUE
     }
     (void)paper_flag;
+    if (o->can_iface[0] && o->gaze_map >= 0) {
+        fprintf(err, "%s: --gaze-map: not with --can (devreach-sim reads the plant file: set "
+                     "head.gaze_map there)\n", prog);
+        return -1;
+    }
     if (o->can_iface[0])
         o->lcm_publish = 0; /* the two processes publish on it themselves */
 

@@ -118,6 +118,8 @@ int exp_load_plant(sim_plant_t *p, const exp_opts_t *o)
         fprintf(stderr, "devreach-experiment: --plant: %s\n", err);
         return -1;
     }
+    if (o->gaze_map >= 0)
+        p->gaze_map = o->gaze_map; /* --gaze-map over the plant's head.gaze_map */
     if (sim_plant_check(p, err, sizeof err) != 0) {
         fprintf(stderr, "devreach-experiment: --plant: %s\n", err);
         return -1;

@@ -202,6 +202,16 @@ int exp_write_results_json(const exp_opts_t *o, const exp_run_t *r)
     exp_json_num(&j, NULL, r->plant.tilt_range_rad[0]);
     exp_json_num(&j, NULL, r->plant.tilt_range_rad[1]);
     exp_json_end(&j, ']');
+    exp_json_str(&j, "gaze_map", r->plant.gaze_map == 1 ? "learned" : "tuned");
+    exp_json_arr(&j, "head_servo_gain");
+    for (int k = 0; k < DR_N_HEAD_AXES; k++)
+        exp_json_num(&j, NULL, r->plant.servo_gain[k]);
+    exp_json_end(&j, ']');
+    exp_json_arr(&j, "head_axis_sign");
+    for (int k = 0; k < DR_N_HEAD_AXES; k++)
+        exp_json_int(&j, NULL, r->plant.axis_sign[k]);
+    exp_json_end(&j, ']');
+    exp_json_num(&j, "camera_roll_deg", r->plant.camera_roll_deg);
     exp_json_end(&j, '}');
 
     json_learner(&j, "map", &main_res->learner);

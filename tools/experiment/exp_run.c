@@ -406,6 +406,12 @@ static void fill_plant_info(exp_plant_info_t *pi, const exp_opts_t *o, const sim
     }
     for (int k = 0; k < 3; k++)
         pi->head_mm[k] = p->head_mm[k];
+    pi->gaze_map = p->gaze_map;
+    for (int k = 0; k < DR_N_HEAD_AXES; k++) {
+        pi->servo_gain[k] = p->servo_gain[k];
+        pi->axis_sign[k] = p->axis_sign[k];
+    }
+    pi->camera_roll_deg = p->roll_deg;
     double xy[DR_N_PLANE];
     sim_plant_fk(xy, NULL, p, p->q_rest_rad);
     pi->rest_mm.x_mm = xy[0];
