@@ -216,9 +216,9 @@ static int learned_frame(sim_head_t *h, const sim_blob_t *blob, double t_s)
         unseen(h, t_s);
         return 0;
     }
+    if (speed >= p->fix_speed_degps) /* still moving (to a search posture): wait, the search */
+        return h->mode == SIM_HEAD_TRACK ? track_due(h, t_s) : seek_timeout(h, t_s); /* kept */
     h->search_pos = -1;
-    if (speed >= p->fix_speed_degps) /* still moving (a search posture): wait */
-        return h->mode == SIM_HEAD_TRACK ? track_due(h, t_s) : seek_timeout(h, t_s);
     int fixated = h->err_deg < p->fix_error_deg;
     if (h->mode == SIM_HEAD_SEEK && fixated) {
         h->fixations++;

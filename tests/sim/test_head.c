@@ -1,11 +1,17 @@
 /* test_head.c: sim/head.c through the world: gaze control fixates the calibrated targets and
  * the hand; the fixation point of the published angles lands on them within the retina's
  * resolution; a hand out of view gives no fixation; tracking publishes at its rate; the ideal
- * head (no camera) fixates the ground truth within the fixation noise after its saccade. */
+ * head (no camera) fixates the ground truth within the fixation noise after its saccade.
+ * The learned gaze map (issue 18 part 3): an uncalibrated head (wrong servo gains, the pan axis
+ * reversed, the camera rolled 15 deg), where the tuned map never fixates, learns to fixate
+ * within 0.5 deg in a bounded number of saccades over several seeds (tests/sim/gaze_probe.h:
+ * the head on projected points, simulated time only), and fixates the calibrated targets and
+ * the hand through the world's retina. */
 #include <math.h>
 #include <stdio.h>
 
 #include "sim/world.h"
+#include "tests/sim/gaze_probe.h"
 #include "tests/testlib.h"
 
 static sim_fixation_t last;
@@ -220,11 +226,147 @@ static void ideal_head(void)
     CHECK(err[0] != 0);
 }
 
+/* sim/plants/uncalibrated_head.ini's faults on the default plant. */
+static void uncalibrated(sim_plant_t *p, int gaze_map)
+{
+    sim_plant_default(p);
+    p->servo_gain[0] = 1.3;
+    p->servo_gain[1] = 0.8;
+    p->axis_sign[0] = -1;
+    p->roll_deg = 15;
+    p->gaze_map = gaze_map;
+}
+
+#define ACC_RUN 10        /* gaze requests in a row within 0.5 deg: "accurate" */
+#define ACC_SACCADES 400  /* saccades it may take to get there (bench_gaze 1-10: 5..137) */
+
+static gaze_probe_t probe; /* large: static */
+
+/* Learned map, uncalibrated head, seeds 1-5: within ACC_SACCADES saccades it fixates
+ * ACC_RUN requests in a row within 0.5 deg; its last 30 requests all fixate within 0.5 deg
+ * in under 3.5 saccades each on average; the saccades' residuals shrank. */
+static void uncalibrated_head_learns_to_fixate(void)
+{
+    sim_plant_t p;
+    uncalibrated(&p, 1);
+    for (uint32_t seed = 1; seed <= 5; seed++) {
+        gaze_probe_init(&probe, &p, seed);
+        int run = 0, n_req = 120;
+        long acc_at = -1;
+        unsigned long sac_last = 0;
+        int fixed_last = 0, acc_last = 0;
+        double land_first = 0, land_last = 0;
+        int n_land_first = 0, n_land_last = 0;
+        for (int i = 0; i < n_req; i++) {
+            double xyz[3];
+            gaze_probe_point(&probe, xyz);
+            gaze_probe_look_t o = gaze_probe_look(&probe, xyz);
+            int ok = o.fixated && o.err_deg <= 0.5;
+            run = ok ? run + 1 : 0;
+            if (run == ACC_RUN && acc_at < 0)
+                acc_at = (long)probe.h.saccades;
+            if (i < 10 && o.first_land_deg >= 0) {
+                land_first += o.first_land_deg;
+                n_land_first++;
+            }
+            if (i >= n_req - 30) {
+                sac_last += o.saccades;
+                fixed_last += o.fixated;
+                acc_last += ok;
+                if (o.first_land_deg >= 0) {
+                    land_last += o.first_land_deg;
+                    n_land_last++;
+                }
+            }
+        }
+        printf("seed %u: accurate after %ld saccades; last 30: %d fixated, %.2f saccades each, "
+               "first-saccade residual %.2f deg (first 10: %.2f); %lu lost, %lu samples\n",
+               seed, acc_at, fixed_last, (double)sac_last / 30,
+               n_land_last ? land_last / n_land_last : -1,
+               n_land_first ? land_first / n_land_first : -1, probe.h.lost,
+               probe.h.map.samples);
+        CHECK(acc_at >= 0 && acc_at <= ACC_SACCADES);
+        CHECK_EQ(fixed_last, 30);
+        CHECK_EQ(acc_last, 30);
+        CHECK((double)sac_last / 30 < 3.5);
+        CHECK(n_land_first > 0 && n_land_last > 0);
+        CHECK(land_last / n_land_last < land_first / n_land_first);
+        CHECK(probe.h.map.samples > 0);
+    }
+}
+
+/* The same head with the tuned map, or with the learned map's prior frozen, never fixates:
+ * what the learning is for. */
+static void uncalibrated_head_without_learning_fails(void)
+{
+    sim_plant_t p;
+    for (int mode = 0; mode < 2; mode++) {
+        uncalibrated(&p, mode); /* 0 tuned, 1 learned (frozen below) */
+        gaze_probe_init(&probe, &p, 3);
+        probe.h.learn = 0;
+        int fixed = 0;
+        for (int i = 0; i < 5; i++) {
+            double xyz[3];
+            gaze_probe_point(&probe, xyz);
+            fixed += gaze_probe_look(&probe, xyz).fixated;
+        }
+        CHECK_EQ(fixed, 0);
+        CHECK_EQ(probe.h.timeouts, 5);
+        CHECK_EQ(probe.h.map.samples, 0);
+    }
+}
+
+/* Through the world's log-polar retina: the uncalibrated head with the learned map, after
+ * some requests to learn on, fixates each calibrated target and the hand, the published
+ * angles pointing at them as the calibrated head's do (test fixates_targets_and_hand). */
+static void learned_map_in_the_world(void)
+{
+    sim_world_cfg_t cfg;
+    char err[256];
+    eval_cfg(&cfg);
+    cfg.scenario.count = 10;
+    uncalibrated(&cfg.plant, 1);
+    n_fix = 0;
+    CHECK_EQ(sim_world_init(&w, &cfg, err, sizeof err), 0);
+    const sim_plant_t *p = &w.plant;
+    int fixed = 0, late_ok = 0;
+    for (int i = 0; i < 24; i++) {
+        CHECK_EQ(sim_world_gaze_request(&w, 0, sim_world_now_us(&w)), 1);
+        double t = wait_fix(&w, p->seek_timeout_s + 0.5);
+        if (t < 0)
+            continue;
+        fixed++;
+        double xy[2];
+        CHECK_EQ(sim_head_point(xy, p, last.pan_rad, last.tilt_rad, p->target_height_mm), 0);
+        double e = hypot(xy[0] - w.scen.target_mm[0], xy[1] - w.scen.target_mm[1]);
+        if (i >= 12 && e < 8.0 && t < 1.5)
+            late_ok++;
+        CHECK(wait_fix(&w, 0.3) < 0); /* one fixation per request */
+    }
+    printf("learned map in the world: %d of 24 fixated, last 12: %d within 8 mm and 1.5 s; "
+           "%lu saccades, %lu lost, %lu samples\n", fixed, late_ok, w.head.saccades,
+           w.head.lost, w.head.map.samples);
+    CHECK_EQ(late_ok, 12);
+    CHECK(w.head.map.samples > 0);
+    CHECK_EQ(sim_world_gaze_request(&w, 1, sim_world_now_us(&w)), 1);
+    double t = wait_fix(&w, 2.0);
+    CHECK(t > 0);
+    CHECK_EQ(last.kind, 1);
+    double hand[2], xy[2];
+    sim_arm_hand_mm(&w.arm, hand);
+    CHECK_EQ(sim_head_point(xy, p, last.pan_rad, last.tilt_rad, p->marker_height_mm), 0);
+    CHECK(hypot(xy[0] - hand[0], xy[1] - hand[1]) < 8.0);
+    sim_world_free(&w);
+}
+
 int main(void)
 {
     DR_RUN(fixates_targets_and_hand);
     DR_RUN(hand_out_of_view_times_out);
     DR_RUN(tracks_at_its_rate);
     DR_RUN(ideal_head);
+    DR_RUN(uncalibrated_head_learns_to_fixate);
+    DR_RUN(uncalibrated_head_without_learning_fails);
+    DR_RUN(learned_map_in_the_world);
     return dr_test_end();
 }
