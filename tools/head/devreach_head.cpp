@@ -56,6 +56,9 @@ static const char USAGE[] =
     "  --track               TARGET requests keep tracking (the tracking scenario)\n"
     "  --no-refixate         no re-fixation when the hand covers part of the target\n"
     "  --gaze target|hand    issue one gaze request at start (no firmware needed)\n"
+    "  --gaze-map tuned|learned  image-to-motor gaze map (sim/gaze_map.h; default: the\n"
+    "                        plant's head.gaze_map, tuned); --gaze-map-file FILE: the learned\n"
+    "                        map starts from FILE if it exists and is saved there at exit\n"
     "lcm and run:\n"
     "  --lcm URL             LCM provider (default: LCM's own default)\n"
     "  --max-frames N        stop after N frames; --stats-every S: counters to stderr (5)\n"
@@ -320,7 +323,8 @@ int main(int argc, char **argv)
     src.fps = 0;
     src.reopen_s = 1.0;
     int kind = -1;
-    std::string path, lcm_url, plant_path, can_if, gaze;
+    std::string path, lcm_url, plant_path, can_if, gaze, gaze_map_file;
+    int gaze_map = -1;
     long max_frames = -1;
     double stats_every = 5, fps = 30;
     a.image_channel = "DEVREACH_IMAGE";
@@ -391,6 +395,16 @@ int main(int argc, char **argv)
             i++;
         } else if (!std::strcmp(o, "--plant") && v) {
             plant_path = v, i++;
+        } else if (!std::strcmp(o, "--gaze-map") && v) {
+            if (!std::strcmp(v, "tuned"))
+                gaze_map = 0;
+            else if (!std::strcmp(v, "learned"))
+                gaze_map = 1;
+            else
+                return usage_error("--gaze-map tuned or learned:", v);
+            i++;
+        } else if (!std::strcmp(o, "--gaze-map-file") && v) {
+            gaze_map_file = v, i++;
         } else if (!std::strcmp(o, "--can") && v) {
             can_if = v, i++;
         } else if (!std::strcmp(o, "--nodes") && v) {
@@ -442,6 +456,8 @@ int main(int argc, char **argv)
         if (sim_plant_load(plant_path.c_str(), &cfg.plant, perr, sizeof perr) != 0)
             return usage_error(perr, nullptr);
     }
+    if (gaze_map >= 0)
+        cfg.plant.gaze_map = gaze_map;
     for (int ax = 0; ax < 2; ax++) {
         const double *r = ax == 0 ? cfg.plant.pan_range_rad : cfg.plant.tilt_range_rad;
         ocfg.min_rad[ax] = r[0];
@@ -450,6 +466,18 @@ int main(int argc, char **argv)
     std::string err;
     if (dr_head_node_init(&a.node, &cfg, &err) != 0)
         return usage_error(err.c_str(), nullptr);
+    if (!gaze_map_file.empty()) { /* the learned gaze map carries over between runs */
+        FILE *gf = std::fopen(gaze_map_file.c_str(), "r");
+        if (gf) {
+            char gerr[256] = "";
+            int grc = sim_gaze_map_load(&a.node.head.map, &a.node.head.map_cfg, gf, gerr,
+                                        sizeof gerr);
+            std::fclose(gf);
+            if (grc != 0)
+                return usage_error(("--gaze-map-file " + gaze_map_file + ": " + gerr).c_str(),
+                                   nullptr);
+        }
+    }
     a.use_lcm_image = kind == 99;
     a.lcm = lcm_create(lcm_url.empty() ? nullptr : lcm_url.c_str());
     if (!a.lcm) {
@@ -529,6 +557,22 @@ int main(int argc, char **argv)
                  dr_head_node_stats_line(&a.node).c_str(), src.lost, src.bad_files);
     if (!a.node.layout_err.empty())
         std::fprintf(stderr, "devreach-head: retina: %s\n", a.node.layout_err.c_str());
+    if (a.node.cfg.plant.gaze_map == 1) {
+        const sim_head_t &h = a.node.head;
+        std::fprintf(stderr, "devreach-head: learned gaze map: saccades=%lu landed=%lu lost=%lu "
+                     "samples=%lu rejected=%lu saccades_per_fixation=%.2f\n", h.saccades,
+                     h.landings, h.lost, h.map.samples, h.map.rejected,
+                     h.fixations ? (double)h.fix_saccades / (double)h.fixations : 0.0);
+        if (!gaze_map_file.empty()) {
+            FILE *gf = std::fopen(gaze_map_file.c_str(), "w");
+            if (!gf || sim_gaze_map_save(&h.map, gf) != 0) {
+                std::fprintf(stderr, "devreach-head: cannot save %s\n", gaze_map_file.c_str());
+                rc = 1;
+            }
+            if (gf)
+                std::fclose(gf);
+        }
+    }
     lcm_destroy(a.lcm);
     return rc;
 }

@@ -1,7 +1,9 @@
 /* test_head_node.cpp: tools/head/head_node.cpp in a closed loop (sim/render.c images -> node ->
  * the simulated pan-tilt head): fixation accuracy in degrees against the ground truth, hand
  * fixations, re-fixation on partial occlusion, tracking, and every path where the node must not
- * fixate (no target, frozen and stale streams, bad frames, bad gaze requests). */
+ * fixate (no target, frozen and stale streams, bad frames, bad gaze requests). The learned gaze
+ * map (sim/gaze_map.h, issue 18): on an uncalibrated head where the tuned map cannot fixate,
+ * the node learns from its saccades and fixates within the tuned map's tolerance. */
 #include <cmath>
 #include <cstdio>
 
@@ -305,6 +307,58 @@ static void test_init_errors(void)
     CHECK(!n.layout_err.empty());
 }
 
+/* An uncalibrated head (sim/plants/uncalibrated_head.ini's faults): the tuned map never
+ * fixates; with the learned map one node, gazing at the targets in turn, fixates the last 8
+ * within TOL_TARGET. */
+static void test_learned_gaze_map(void)
+{
+    hscene_t h;
+    hs_init_size(&h, 0.02, 7, 320, 240);
+    h.p.servo_gain[0] = 1.3;
+    h.p.servo_gain[1] = 0.8;
+    h.p.axis_sign[0] = -1;
+    h.p.roll_deg = 15;
+    const sim_plant_t *p0 = &h.p;
+    double targets[8][2] = {{p0->eval_mm[0][0], p0->eval_mm[0][1]},
+                            {p0->eval_mm[1][0], p0->eval_mm[1][1]},
+                            {p0->eval_mm[2][0], p0->eval_mm[2][1]},
+                            {400, -50}, {250, 50}, {300, 250}, {180, 150}, {450, 150}};
+    static dr_head_node_t n;
+    dr_head_fix_t f;
+    double t = 0;
+    h.p.gaze_map = 0; /* tuned */
+    node_for(&n, &h, 0);
+    h.target[0] = targets[0][0];
+    h.target[1] = targets[0][1];
+    CHECK(dr_head_node_gaze(&n, 0, t) == 0);
+    CHECK_EQ(hs_loop(&h, &n, &t, 5.0, FPS, &f), 0);
+    h.p.gaze_map = 1; /* learned */
+    node_for(&n, &h, 0);
+    t = 0;
+    int late_ok = 0, fixed = 0;
+    double worst = 0;
+    for (int k = 0; k < 24; k++) {
+        h.target[0] = targets[k % 8][0];
+        h.target[1] = targets[k % 8][1];
+        CHECK(dr_head_node_gaze(&n, 0, t) == 0);
+        if (!hs_loop(&h, &n, &t, 5.0, FPS, &f))
+            continue;
+        fixed++;
+        double xyz[3];
+        hs_target_xyz(&h, xyz);
+        double e = hs_axis_error_deg(&h, f.pan_rad, f.tilt_rad, xyz);
+        if (k >= 16) {
+            late_ok += e < TOL_TARGET;
+            worst = e > worst ? e : worst;
+        }
+    }
+    std::printf("learned gaze map, uncalibrated head: %d of 24 fixated, last 8: %d within %.1f "
+                "deg (worst %.3f); %lu saccades, %lu lost, %lu samples\n", fixed, late_ok,
+                TOL_TARGET, worst, n.head.saccades, n.head.lost, n.head.map.samples);
+    CHECK_EQ(late_ok, 8);
+    CHECK(n.head.map.samples > 0);
+}
+
 int main(void)
 {
     test_target_accuracy(0.02, 1.0, 0.0);
@@ -318,5 +372,6 @@ int main(void)
     test_track();
     test_bad_streams();
     test_init_errors();
+    test_learned_gaze_map();
     return dr_test_end();
 }
