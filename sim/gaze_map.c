@@ -27,7 +27,7 @@ void sim_gaze_cfg_default(sim_gaze_cfg_t *c, double tilt_lo_rad, double tilt_hi_
     c->prior_var_quad = 1e4;
     c->forget = 1.0;
     c->max_disp_rad = 1.2;
-    c->min_disp_rad = 0.2 * DEG;
+    c->min_disp_rad = 1.0 * DEG;
     c->trust0_rad = 5 * DEG;
     c->trust_max_rad = 180 * DEG;
 }

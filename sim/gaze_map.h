@@ -68,8 +68,9 @@ typedef struct {
     unsigned long rejected;        /* samples refused (non-finite, too large, degenerate) */
 } sim_gaze_map_t;
 
-/* The defaults over a head's tilt range: prior_var 1e4 (linear and second order), forget 1, displacements from 0.2 deg
- * to 1.2 rad, trust 5 deg growing to 180 deg. */
+/* The defaults over a head's tilt range: prior_var 1e4 (linear and second order), forget 1,
+ * displacements from 1 deg (smaller ones are mostly the centroid's noise, which would bias the
+ * fit's gain towards zero) to 1.2 rad, trust 5 deg growing to 180 deg. */
 void sim_gaze_cfg_default(sim_gaze_cfg_t *c, double tilt_lo_rad, double tilt_hi_rad);
 
 /* The tuned (hand-calibrated) map: du = (-atan(x) / cos(tilt), atan(y)) (rad), Fig. 8. */

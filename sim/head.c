@@ -183,6 +183,22 @@ static int learned_frame(sim_head_t *h, const sim_blob_t *blob, double t_s)
     double speed = sqrt(h->qd[0] * h->qd[0] + h->qd[1] * h->qd[1]) / DEG;
     if (blob)
         h->err_deg = atan(sqrt(blob->x * blob->x + blob->y * blob->y)) / DEG;
+    if (h->sac == SIM_SAC_CHECK) { /* one frame after the landing: did the blob hold still? */
+        h->sac = SIM_SAC_READY;
+        if (blob) {
+            double dx = blob->x - h->sac_r1[0], dy = blob->y - h->sac_r1[1];
+            double ecc = atan(sqrt(h->sac_r1[0] * h->sac_r1[0] + h->sac_r1[1] * h->sac_r1[1]));
+            if (atan(sqrt(dx * dx + dy * dy)) / DEG <=
+                    SIM_HEAD_STILL_DEG + SIM_HEAD_STILL_K * ecc / DEG &&
+                speed < SIM_HEAD_SETTLE_SPEED * p->fix_speed_degps) {
+                if (h->learn)
+                    sim_gaze_map_learn(&h->map, &h->map_cfg, h->sac_r0[0], h->sac_r0[1],
+                                       h->sac_r1[0], h->sac_r1[1], h->sac_tilt, h->sac_du);
+            } else {
+                h->moved++; /* the blob moved by itself: no lesson in this saccade */
+            }
+        }
+    }
     if (h->sac != SIM_SAC_READY) {
         if (++h->sac_frames < SIM_HEAD_SETTLE_FRAMES ||
             speed >= SIM_HEAD_SETTLE_SPEED * p->fix_speed_degps) {
@@ -193,13 +209,14 @@ static int learned_frame(sim_head_t *h, const sim_blob_t *blob, double t_s)
         if (h->sac == SIM_SAC_FLYING && blob) { /* landed: the residual is the lesson */
             double r0 = sqrt(h->sac_r0[0] * h->sac_r0[0] + h->sac_r0[1] * h->sac_r0[1]);
             double r1 = sqrt(blob->x * blob->x + blob->y * blob->y);
-            if (h->learn)
-                sim_gaze_map_learn(&h->map, &h->map_cfg, h->sac_r0[0], h->sac_r0[1], blob->x,
-                                   blob->y, h->sac_tilt, h->sac_du);
             sim_gaze_map_outcome(&h->map, &h->map_cfg, r1 < r0, 0);
             h->landings++;
             h->lost_streak = 0;
             h->land_err_deg = h->err_deg;
+            h->sac_r1[0] = blob->x;
+            h->sac_r1[1] = blob->y;
+            h->sac = SIM_SAC_CHECK; /* learned from on the next frame if the blob held still */
+            return seek_timeout(h, t_s);
         } else if (h->sac == SIM_SAC_FLYING) { /* lost it: go back to where it was seen */
             sim_gaze_map_outcome(&h->map, &h->map_cfg, 0, 1);
             h->lost++;

@@ -25,10 +25,13 @@
  * under head.fix_error_deg is a fixation; otherwise the head makes a saccade, commanded
  * EP += du, du the map's command for the blob (scaled into the map's trust region), and
  * ignores the image until the head has settled (SIM_HEAD_SETTLE_FRAMES frames at least, then
- * slower than SIM_HEAD_SETTLE_SPEED head.fix_speed_degps). The blob's position then (the residual retinal error) and the saccade's start give
- * the map a sample (sim_gaze_map_learn) and the next saccade, if one is needed, starts from
- * it. A saccade that loses the blob halves the trust and returns to where it started; the
- * next one is turned 90 degrees (in command space) per loss in a row, so that a map wrong
+ * slower than SIM_HEAD_SETTLE_SPEED head.fix_speed_degps). The blob's position then (the
+ * residual retinal error) and the saccade's start give the map a sample (sim_gaze_map_learn)
+ * if the blob holds still over the next frame (within SIM_HEAD_STILL_DEG plus
+ * SIM_HEAD_STILL_K of its eccentricity: a hand still moving teaches nothing about the head),
+ * and the next saccade, if one is needed, starts from there. A saccade that loses the blob
+ * halves the trust and returns to where it started; the next one is turned 90 degrees (in
+ * command space) per loss in a row, so that a map wrong
  * enough to throw the blob out of view still lands a saccade it can learn from. */
 #ifndef SIM_HEAD_H
 #define SIM_HEAD_H
@@ -58,7 +61,14 @@ typedef enum { SIM_HEAD_MODEL_RETINA = 0, SIM_HEAD_MODEL_IDEAL = 1 } sim_head_mo
 #define SIM_HEAD_SETTLE_SPEED 0.25 /* it has landed under this share of fix_speed_degps */
 
 /* Saccade phase of the learned gaze map (sim_head_t.sac). */
-typedef enum { SIM_SAC_READY = 0, SIM_SAC_FLYING = 1, SIM_SAC_RETURNING = 2 } sim_sac_phase_t;
+typedef enum {
+    SIM_SAC_READY = 0,     /* deciding: fixated, or the next saccade */
+    SIM_SAC_FLYING = 1,    /* a saccade in flight */
+    SIM_SAC_RETURNING = 2, /* back to where a lost blob was seen */
+    SIM_SAC_CHECK = 3      /* landed: one more frame to see the blob hold still */
+} sim_sac_phase_t;
+#define SIM_HEAD_STILL_DEG 0.25 /* a blob that moved more in that frame moved by itself, */
+#define SIM_HEAD_STILL_K 0.05   /* plus this share of its eccentricity (coarser periphery) */
 
 typedef struct {
     const sim_plant_t *p;
@@ -84,12 +94,14 @@ typedef struct {
     int sac;             /* sim_sac_phase_t */
     int sac_frames;      /* frames since the saccade started */
     double sac_r0[2];    /* the blob's image position it started from */
+    double sac_r1[2];    /* and where it landed */
     double sac_du[DR_N_HEAD_AXES]; /* its command (change of the commanded EP, rad) */
     double sac_ep0[DR_N_HEAD_AXES]; /* commanded EP before it */
     double sac_tilt;     /* tilt it started from (rad) */
     unsigned long saccades;        /* saccades made */
     unsigned long landings;        /* saccades that landed with the blob in view */
     unsigned long lost;            /* saccades that lost the blob */
+    unsigned long moved;           /* landed saccades not learned from: the blob moved */
     int lost_streak;               /* in a row: the next saccade turns 90 deg per loss */
     unsigned long req_saccades;    /* saccades of the current gaze request */
     unsigned long fix_saccades;    /* sum over fixations of their gaze request's saccades */

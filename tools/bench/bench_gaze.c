@@ -2,11 +2,13 @@
  * seed, a head with sim/plants/uncalibrated_head.ini's faults (or --plant FILE's) looks at
  * random points of the workspace (tests/sim/gaze_probe.h: sim/head.c's saccades on projected
  * points) and prints: saccades until fixation accuracy is within 0.5 deg (the saccades made
- * before the first of 10 gaze requests in a row that each fixate within 0.5 deg of the point),
+ * until the end of the first of 10 gaze requests in a row that each fixate within 0.5 deg of
+ * the point),
  * saccades per fixation before learning (the prior map, frozen) and after (the last 50 of
  * --looks requests), the residual after each request's first saccade, and the tuned map on the
  * same head and on a calibrated one. Not a test: run
- *   build/release/tools/bench/bench_gaze [SEEDS] [--looks N] [--plant FILE]   (default 1-10, 200) */
+ *   build/release/tools/bench/bench_gaze [SEEDS] [--looks N] [--plant FILE]
+ * (default seeds 1-10, 200 requests). */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
