@@ -159,8 +159,8 @@ int main(int argc, char **argv)
         sum_tc += t;
         sum_t += ta;
     }
-    printf("| mean | %.1f (%d of %d seeds) | %.1f, %.0f %% | %.2f, %.0f %%, %.2f, %.2f, %.2f | %.1f "
-           "| %.0f %% | %.2f |\n", n_acc ? sum_acc / n_acc : -1, n_acc, ns, sum_b / ns,
+    printf("| mean | %.1f (%d of %d seeds) | %.1f, %.0f %% | %.2f, %.0f %%, %.2f, %.2f, %.2f "
+           "| %.1f | %.0f %% | %.2f |\n", n_acc ? sum_acc / n_acc : -1, n_acc, ns, sum_b / ns,
            100 * sum_bf / ns, sum_a / ns, 100 * sum_af / ns, sum_e / ns, sum_l / ns, sum_t / ns,
            sum_fl / ns, 100 * sum_tu / ns, sum_tc / ns);
     return 0;
