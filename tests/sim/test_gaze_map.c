@@ -3,7 +3,8 @@
  * camera (image displacement linear in the command) it learns, in 60 samples, to land within
  * 0.25 deg on average (1 deg at worst) where the prior missed by over a degree, over seeds;
  * bad samples are refused and counted with the map unchanged; an untrained node reads out the
- * nearest trained one; the trust region scales and adapts within its bounds; a saved map loads back, a malformed file is an error. */
+ * nearest trained one; the trust region scales and adapts within its bounds; a saved map
+ * loads back, a malformed file is an error. */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
