@@ -97,6 +97,7 @@ typedef struct {
     uint8_t quiet_cons_mask[5][6];
     double quiet_cons_limit[5][6];
     double r_hi[54][8];                   /* upper bound of sqrt(-2 ln u) per bin of the draw */
+    double cos_hi[64];                    /* upper bound of |cos(2 pi v)| per 1/64 of v */
     float ring_ecc[1024];                 /* eccentricity of each ring's receptors (rad) */
     sim_rng_t rng0;                       /* the generator at the last frame's start */
     int noisy;                            /* the last frame drew colour noise from rng0 */

@@ -57,6 +57,12 @@ static void quiet_setup(sim_retina_t *r)
             double ulo = ldexp(8.0 + f, e - 3 - 53);
             r->r_hi[e][f] = ulo >= 1 ? 0 : sqrt(-2.0 * log(ulo)) * (1 + 1e-9) + 1e-12;
         }
+    /* cos_hi[b]: w = (x >> 11) 2^-53 with top bits b = x >> 58 lies in [b / 64, (b + 1) / 64),
+     * where |cos(2 pi w)| is monotonic (its extremes are at multiples of 1/4 = 16/64), so
+     * |cos(2 pi w)| <= cos_hi[b] */
+    for (int b = 0; b < 64; b++)
+        r->cos_hi[b] = fmax(fabs(cos(6.28318530717958648 * b / 64.0)),
+                            fabs(cos(6.28318530717958648 * (b + 1) / 64.0))) * (1 + 1e-9) + 1e-12;
     for (int c = 0; c < 5; c++) {
         const float *col = sim_retina_colours[c];
         r->seg0[c] = sim_retina_segment(col);
@@ -487,13 +493,14 @@ static __attribute__((noinline)) uint8_t shade_slow(sim_retina_t *r, int cls,
     for (int k = 0; k < 6; k++)
         x[k] = sim_rng_rotl64(s1[k] * 5, 7) * 9;
     uint8_t mask = r->quiet_mask[cls];
-    /* second chance: each draw's own bound against each test's margin */
+    /* second chance: each draw's own bound |N_k| <= sqrt(-2 ln u_k) |cos(2 pi v_k)| (the bins
+     * of u_k and v_k) against each test's margin */
     double R[3] = {0, 0, 0};
     for (int k = 0; k < 3; k++)
         if (((unsigned)mask >> k) & 1u) {
             uint64_t j = (1ull << 53) - (x[2 * k] >> 11);
             int e = 63 - __builtin_clzll(j);
-            R[k] = e < 3 ? 1e300 : r->r_hi[e][(j >> (e - 3)) & 7];
+            R[k] = (e < 3 ? 1e300 : r->r_hi[e][(j >> (e - 3)) & 7]) * r->cos_hi[x[2 * k + 1] >> 58];
         }
     int held = 1;
     for (int q = 0; q < r->n_quiet_cons[cls]; q++) {
