@@ -28,9 +28,9 @@ static void support(const void *obj, const ccd_vec3_t *dir, ccd_vec3_t *out)
 {
     const shape_t *s = obj;
     double d[3] = {ccdVec3X(dir), ccdVec3Y(dir), ccdVec3Z(dir)};
-    double n = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
     double p[3];
     if (s->kind == 0) {
+        double n = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]); /* the capsule's alone */
         double da = d[0] * s->a[0] + d[1] * s->a[1] + d[2] * s->a[2];
         double db = d[0] * s->b[0] + d[1] * s->b[1] + d[2] * s->b[2];
         const double *e = da > db ? s->a : s->b;
