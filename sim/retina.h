@@ -98,6 +98,7 @@ typedef struct {
     double quiet_cons_limit[5][6];
     double r_hi[54][8];                   /* upper bound of sqrt(-2 ln u) per bin of the draw */
     double cos_hi[64];                    /* upper bound of |cos(2 pi v)| per 1/64 of v */
+    double ru_hi[2048];                   /* upper bound of sqrt(-2 ln u) per 1/2048 of u */
     float ring_ecc[1024];                 /* eccentricity of each ring's receptors (rad) */
     sim_rng_t rng0;                       /* the generator at the last frame's start */
     int noisy;                            /* the last frame drew colour noise from rng0 */

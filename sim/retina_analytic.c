@@ -57,6 +57,12 @@ static void quiet_setup(sim_retina_t *r)
             double ulo = ldexp(8.0 + f, e - 3 - 53);
             r->r_hi[e][f] = ulo >= 1 ? 0 : sqrt(-2.0 * log(ulo)) * (1 + 1e-9) + 1e-12;
         }
+    /* ru_hi[b]: u = 1 - (x >> 11) 2^-53 with top bits b = x >> 53 lies in
+     * (1 - (b + 1) / 2048, 1 - b / 2048], so sqrt(-2 ln u) < ru_hi[b] */
+    for (int b = 0; b < 2048; b++) {
+        double ulo = 1.0 - (b + 1) / 2048.0;
+        r->ru_hi[b] = ulo > 0 ? sqrt(-2.0 * log(ulo)) * (1 + 1e-9) + 1e-12 : 1e300;
+    }
     /* cos_hi[b]: w = (x >> 11) 2^-53 with top bits b = x >> 58 lies in [b / 64, (b + 1) / 64),
      * where |cos(2 pi w)| is monotonic (its extremes are at multiples of 1/4 = 16/64), so
      * |cos(2 pi w)| <= cos_hi[b] */
@@ -489,18 +495,24 @@ static void obj_setup(obj_t *ob, const sim_scene_obj_t *so, const sim_retina_vie
 static __attribute__((noinline)) uint8_t shade_slow(sim_retina_t *r, int cls,
                                                     const uint64_t s1[6])
 {
-    uint64_t x[6];
-    for (int k = 0; k < 6; k++)
-        x[k] = sim_rng_rotl64(s1[k] * 5, 7) * 9;
     uint8_t mask = r->quiet_mask[cls];
     /* second chance: each draw's own bound |N_k| <= sqrt(-2 ln u_k) |cos(2 pi v_k)| (the bins
      * of u_k and v_k) against each test's margin */
     double R[3] = {0, 0, 0};
     for (int k = 0; k < 3; k++)
         if (((unsigned)mask >> k) & 1u) {
-            uint64_t j = (1ull << 53) - (x[2 * k] >> 11);
-            int e = 63 - __builtin_clzll(j);
-            R[k] = (e < 3 ? 1e300 : r->r_hi[e][(j >> (e - 3)) & 7]) * r->cos_hi[x[2 * k + 1] >> 58];
+            uint64_t xu = sim_rng_rotl64(s1[2 * k] * 5, 7) * 9;
+            uint64_t xv = sim_rng_rotl64(s1[2 * k + 1] * 5, 7) * 9;
+            unsigned b = (unsigned)(xu >> 53);
+            double ru;
+            if (b < 2040) {
+                ru = r->ru_hi[b];
+            } else { /* u < 1/256: the finer bins of its exponent */
+                uint64_t j = (1ull << 53) - (xu >> 11);
+                int e = 63 - __builtin_clzll(j);
+                ru = e < 3 ? 1e300 : r->r_hi[e][(j >> (e - 3)) & 7];
+            }
+            R[k] = ru * r->cos_hi[xv >> 58];
         }
     int held = 1;
     for (int q = 0; q < r->n_quiet_cons[cls]; q++) {
@@ -511,6 +523,9 @@ static __attribute__((noinline)) uint8_t shade_slow(sim_retina_t *r, int cls,
     if (held)
         return r->seg0[cls];
     r->exact_pixels++;
+    uint64_t x[6];
+    for (int k = 0; k < 6; k++)
+        x[k] = sim_rng_rotl64(s1[k] * 5, 7) * 9;
     float c[3];
     for (int k = 0; k < 3; k++) {
         double u = 1.0 - sim_rng_uniform_of(x[2 * k]), w = sim_rng_uniform_of(x[2 * k + 1]);
