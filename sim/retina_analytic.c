@@ -248,6 +248,24 @@ static int hit_capsule(const obj_t *o, const double d[3], double *t)
     return hit_sphere_at(o->s, d, c, o->r, t);
 }
 
+/* The ray misses capsule or cylinder o for sure: it passes its axis's line farther than the
+ * radius (the caps lie inside that infinite cylinder too), decided as hit_capsule and
+ * hit_cylinder decide it (the same direction in the object's frame, hit_side's own test), so
+ * that slow_ray would have found nothing either. */
+static inline int axis_missed(const obj_t *o, const double dc[3])
+{
+    double d0 = o->M[0][0] * dc[0] + o->M[0][1] * dc[1] + o->M[0][2] * dc[2];
+    double d1 = o->M[1][0] * dc[0] + o->M[1][1] * dc[1] + o->M[1][2] * dc[2];
+    const double *s = o->s;
+    double A = d0 * d0 + d1 * d1; /* hit_side's arithmetic, to its miss verdict */
+    if (A < 1e-12)
+        return 0;
+    double B = s[0] * d0 + s[1] * d1;
+    double C = s[0] * s[0] + s[1] * s[1] - o->r * o->r;
+    double disc = B * B - A * C;
+    return disc < -2 * o->r * EPS_M * A;
+}
+
 static int hit_cylinder(const obj_t *o, const double d[3], double *t, int *top)
 {
     double best = 1e300;
@@ -846,7 +864,8 @@ void sim_retina_render_analytic(sim_retina_t *r, const sim_scene_t *scene,
             const obj_t *o = &ob[g];
             if (!o->sil) {
                 double along = o->wc[0] * dc[0] + o->wc[1] * dc[1] + o->wc[2] * dc[2];
-                if (!(along + o->rad < 0 || o->w2 - along * along > o->rad2))
+                if (!(along + o->rad < 0 || o->w2 - along * along > o->rad2) &&
+                    !((o->kind == K_CAPSULE || o->kind == K_CYLINDER) && axis_missed(o, dc)))
                     simple = 0;
                 continue;
             }
