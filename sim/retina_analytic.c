@@ -57,6 +57,18 @@ static void quiet_setup(sim_retina_t *r)
             double ulo = ldexp(8.0 + f, e - 3 - 53);
             r->r_hi[e][f] = ulo >= 1 ? 0 : sqrt(-2.0 * log(ulo)) * (1 + 1e-9) + 1e-12;
         }
+    /* ru_hi[b]: u = 1 - (x >> 11) 2^-53 with top bits b = x >> 53 lies in
+     * (1 - (b + 1) / 2048, 1 - b / 2048], so sqrt(-2 ln u) < ru_hi[b] */
+    for (int b = 0; b < 2048; b++) {
+        double ulo = 1.0 - (b + 1) / 2048.0;
+        r->ru_hi[b] = ulo > 0 ? sqrt(-2.0 * log(ulo)) * (1 + 1e-9) + 1e-12 : 1e300;
+    }
+    /* cos_hi[b]: w = (x >> 11) 2^-53 with top bits b = x >> 58 lies in [b / 64, (b + 1) / 64),
+     * where |cos(2 pi w)| is monotonic (its extremes are at multiples of 1/4 = 16/64), so
+     * |cos(2 pi w)| <= cos_hi[b] */
+    for (int b = 0; b < 64; b++)
+        r->cos_hi[b] = fmax(fabs(cos(6.28318530717958648 * b / 64.0)),
+                            fabs(cos(6.28318530717958648 * (b + 1) / 64.0))) * (1 + 1e-9) + 1e-12;
     for (int c = 0; c < 5; c++) {
         const float *col = sim_retina_colours[c];
         r->seg0[c] = sim_retina_segment(col);
@@ -234,6 +246,24 @@ static int hit_capsule(const obj_t *o, const double d[3], double *t)
     /* beyond the body: the cap on that side is met first, if at all */
     double c[3] = {0, 0, z > 0 ? o->hl : -o->hl};
     return hit_sphere_at(o->s, d, c, o->r, t);
+}
+
+/* The ray misses capsule or cylinder o for sure: it passes its axis's line farther than the
+ * radius (the caps lie inside that infinite cylinder too), decided as hit_capsule and
+ * hit_cylinder decide it (the same direction in the object's frame, hit_side's own test), so
+ * that slow_ray would have found nothing either. */
+static inline int axis_missed(const obj_t *o, const double dc[3])
+{
+    double d0 = o->M[0][0] * dc[0] + o->M[0][1] * dc[1] + o->M[0][2] * dc[2];
+    double d1 = o->M[1][0] * dc[0] + o->M[1][1] * dc[1] + o->M[1][2] * dc[2];
+    const double *s = o->s;
+    double A = d0 * d0 + d1 * d1; /* hit_side's arithmetic, to its miss verdict */
+    if (A < 1e-12)
+        return 0;
+    double B = s[0] * d0 + s[1] * d1;
+    double C = s[0] * s[0] + s[1] * s[1] - o->r * o->r;
+    double disc = B * B - A * C;
+    return disc < -2 * o->r * EPS_M * A;
 }
 
 static int hit_cylinder(const obj_t *o, const double d[3], double *t, int *top)
@@ -483,17 +513,24 @@ static void obj_setup(obj_t *ob, const sim_scene_obj_t *so, const sim_retina_vie
 static __attribute__((noinline)) uint8_t shade_slow(sim_retina_t *r, int cls,
                                                     const uint64_t s1[6])
 {
-    uint64_t x[6];
-    for (int k = 0; k < 6; k++)
-        x[k] = sim_rng_rotl64(s1[k] * 5, 7) * 9;
     uint8_t mask = r->quiet_mask[cls];
-    /* second chance: each draw's own bound against each test's margin */
+    /* second chance: each draw's own bound |N_k| <= sqrt(-2 ln u_k) |cos(2 pi v_k)| (the bins
+     * of u_k and v_k) against each test's margin */
     double R[3] = {0, 0, 0};
     for (int k = 0; k < 3; k++)
         if (((unsigned)mask >> k) & 1u) {
-            uint64_t j = (1ull << 53) - (x[2 * k] >> 11);
-            int e = 63 - __builtin_clzll(j);
-            R[k] = e < 3 ? 1e300 : r->r_hi[e][(j >> (e - 3)) & 7];
+            uint64_t xu = sim_rng_rotl64(s1[2 * k] * 5, 7) * 9;
+            uint64_t xv = sim_rng_rotl64(s1[2 * k + 1] * 5, 7) * 9;
+            unsigned b = (unsigned)(xu >> 53);
+            double ru;
+            if (b < 2040) {
+                ru = r->ru_hi[b];
+            } else { /* u < 1/256: the finer bins of its exponent */
+                uint64_t j = (1ull << 53) - (xu >> 11);
+                int e = 63 - __builtin_clzll(j);
+                ru = e < 3 ? 1e300 : r->r_hi[e][(j >> (e - 3)) & 7];
+            }
+            R[k] = ru * r->cos_hi[xv >> 58];
         }
     int held = 1;
     for (int q = 0; q < r->n_quiet_cons[cls]; q++) {
@@ -504,6 +541,9 @@ static __attribute__((noinline)) uint8_t shade_slow(sim_retina_t *r, int cls,
     if (held)
         return r->seg0[cls];
     r->exact_pixels++;
+    uint64_t x[6];
+    for (int k = 0; k < 6; k++)
+        x[k] = sim_rng_rotl64(s1[k] * 5, 7) * 9;
     float c[3];
     for (int k = 0; k < 3; k++) {
         double u = 1.0 - sim_rng_uniform_of(x[2 * k]), w = sim_rng_uniform_of(x[2 * k + 1]);
@@ -824,7 +864,8 @@ void sim_retina_render_analytic(sim_retina_t *r, const sim_scene_t *scene,
             const obj_t *o = &ob[g];
             if (!o->sil) {
                 double along = o->wc[0] * dc[0] + o->wc[1] * dc[1] + o->wc[2] * dc[2];
-                if (!(along + o->rad < 0 || o->w2 - along * along > o->rad2))
+                if (!(along + o->rad < 0 || o->w2 - along * along > o->rad2) &&
+                    !((o->kind == K_CAPSULE || o->kind == K_CYLINDER) && axis_missed(o, dc)))
                     simple = 0;
                 continue;
             }
