@@ -87,6 +87,12 @@ typedef struct {
     double recover_ratio; /* "back" = within this factor of the pre-change error (1.3) */
 } exp_change_t;
 
+/* Which head makes the fixations (--head): the world's built-in log-polar retina, devreach-head
+ * in the loop (exp_headnode.h), or both side by side (each learner twice). */
+typedef enum { EXP_HEAD_RETINA = 0, EXP_HEAD_NODE = 1, EXP_HEAD_BOTH = 2 } exp_head_t;
+
+#define EXP_MAX_RESULTS 4 /* learners (2 with --compare) x heads (2 with --head both) */
+
 /* Every flag of devreach-experiment. */
 typedef struct {
     int trials;                               /* total training trials per seed */
@@ -105,6 +111,10 @@ typedef struct {
     int progress;                             /* progress bar on stderr (1 if a tty) */
     int quiet;
     int direct;                               /* --direct: the world's ideal head */
+    int head;                                 /* --head: exp_head_t (retina, node, both) */
+    char head_lcm[256];                       /* --head-lcm URL: the node's LCM (memq://) */
+    int head_width, head_height;              /* --head-size WxH: the node's images */
+    double head_hfov_deg;                     /* --head-hfov DEG */
     exp_change_t change;
     char can_iface[64];                       /* --can IFACE: two processes */
     char lcm_url[256];                        /* --lcm URL (--can's default without it) */
@@ -176,6 +186,7 @@ typedef struct {
 /* One learner's whole result. */
 typedef struct {
     exp_learner_t learner;
+    int head_node;                            /* 1: devreach-head made the fixations */
     int n_checkpoints;
     exp_eval_t checkpoints[EXP_MAX_CHECKPOINTS];
     int has_oracle;
@@ -208,8 +219,8 @@ typedef struct {
 /* Everything one run of devreach-experiment produced. */
 typedef struct {
     exp_plant_info_t plant;
-    int n_results;                            /* 1, or 2 with --compare */
-    exp_result_t results[2];
+    int n_results;                            /* 1, 2 with --compare or --head both, 4 with both */
+    exp_result_t results[EXP_MAX_RESULTS];
     double wall_s;
     int mode_can;                             /* 0 in-process, 1 --can */
 } exp_run_t;

@@ -58,7 +58,18 @@ void exp_cli_usage(FILE *f, const char *prog)
             "  --no-progress         no progress bar on stderr\n"
             "  --quiet               print nothing but errors\n"
             "  --direct              diagnostic: the simulator's ideal head (ground-truth head\n"
-            "                        angles + fixation noise, no camera); fast\n"
+            "                        angles + fixation noise, no camera); fast\n",
+            prog, EXP_MAX_REACHES);
+    fputs("Head (issue 15, docs/head.md):\n"
+            "  --head retina|node|both  who makes the fixations: the simulator's built-in\n"
+            "                        log-polar retina (default), devreach-head in the loop (the\n"
+            "                        simulator renders images, sim/render.c, on an LCM image\n"
+            "                        channel; the node's fixations go to the firmware; lockstep),\n"
+            "                        or both side by side in one table\n"
+            "  --head-lcm URL        the node's LCM: memq:// (default, the node in this process)\n"
+            "                        or udpm://... (the devreach-head program as a child process)\n"
+            "  --head-size WxH       the rendered images (default 320x240)\n"
+            "  --head-hfov DEG       their horizontal field of view (default 60)\n"
             "Monitoring:\n"
             "  --lcm URL             publish every devreach channel on LCM while the experiment\n"
             "                        runs, e.g. --lcm 'udpm://239.255.76.67:7667?ttl=0', then\n"
@@ -74,7 +85,7 @@ void exp_cli_usage(FILE *f, const char *prog)
             "                        SocketCAN IFACE (e.g. vcan0) and LCM udpm; they publish on\n"
             "                        --lcm URL (default udpm://239.255.76.67:7667?ttl=0)\n"
             "  -h, --help            this text\n",
-            prog, EXP_MAX_REACHES);
+        f);
 }
 
 static void defaults(exp_opts_t *o)
@@ -92,6 +103,11 @@ static void defaults(exp_opts_t *o)
     o->plots = 1;
     o->track = 1;
     o->progress = isatty(2);
+    o->head = EXP_HEAD_RETINA;
+    snprintf(o->head_lcm, sizeof o->head_lcm, "memq://");
+    o->head_width = 320;
+    o->head_height = 240;
+    o->head_hfov_deg = 60;
     o->change.every = 10;
     o->change.extra_trials = 100;
     o->change.recover_ratio = 1.3;
@@ -263,6 +279,43 @@ int exp_cli_parse(exp_opts_t *o, int argc, char **argv, FILE *err)
         } else if (strcmp(flag, "--direct") == 0) {
             NO_VALUE();
             o->direct = 1;
+        } else if (strcmp(flag, "--head") == 0) {
+            NEED_VALUE();
+            if (strcmp(v, "retina") == 0)
+                o->head = EXP_HEAD_RETINA;
+            else if (strcmp(v, "node") == 0)
+                o->head = EXP_HEAD_NODE;
+            else if (strcmp(v, "both") == 0)
+                o->head = EXP_HEAD_BOTH;
+            else {
+                fprintf(err, "%s: --head: retina, node or both, got '%s'\n", prog, v);
+                return -1;
+            }
+        } else if (strcmp(flag, "--head-lcm") == 0) {
+            NEED_VALUE();
+            if (copy_str(o->head_lcm, sizeof o->head_lcm, v, flag, err, prog) != 0)
+                return -1;
+            if (strncmp(v, "memq://", 7) != 0 && strncmp(v, "udpm://", 7) != 0) {
+                fprintf(err, "%s: --head-lcm: memq:// or udpm://..., got '%s'\n", prog, v);
+                return -1;
+            }
+        } else if (strcmp(flag, "--head-size") == 0) {
+            NEED_VALUE();
+            char tail = 0;
+            if (sscanf(v, "%dx%d%c", &o->head_width, &o->head_height, &tail) != 2 ||
+                o->head_width < 16 || o->head_width > 4096 || o->head_height < 16 ||
+                o->head_height > 4096) {
+                fprintf(err, "%s: --head-size: WxH, 16..4096 each, got '%s'\n", prog, v);
+                return -1;
+            }
+        } else if (strcmp(flag, "--head-hfov") == 0) {
+            NEED_VALUE();
+            char *end;
+            o->head_hfov_deg = strtod(v, &end);
+            if (end == v || *end || !(o->head_hfov_deg >= 10 && o->head_hfov_deg <= 150)) {
+                fprintf(err, "%s: --head-hfov: degrees in [10, 150], got '%s'\n", prog, v);
+                return -1;
+            }
         } else if (strcmp(flag, "--can") == 0) {
             NEED_VALUE();
             if (copy_str(o->can_iface, sizeof o->can_iface, v, flag, err, prog) != 0)
@@ -279,6 +332,12 @@ int exp_cli_parse(exp_opts_t *o, int argc, char **argv, FILE *err)
 #undef NO_VALUE
     }
     (void)paper_flag;
+    if (o->head != EXP_HEAD_RETINA && (o->direct || o->can_iface[0])) {
+        fprintf(err, "%s: --head %s: not with %s (the node replaces the retina in the in-process "
+                     "loop)\n", prog, o->head == EXP_HEAD_NODE ? "node" : "both",
+                o->direct ? "--direct" : "--can");
+        return -1;
+    }
     if (o->can_iface[0])
         o->lcm_publish = 0; /* the two processes publish on it themselves */
 

@@ -159,6 +159,17 @@ int exp_write_results_json(const exp_opts_t *o, const exp_run_t *r)
     exp_json_int(&j, "schema_version", 1);
     exp_json_str(&j, "program", "devreach-experiment");
     exp_json_str(&j, "mode", r->mode_can ? "can" : "inproc");
+    /* --head node / both: which head made the main result's fixations (absent: the built-in
+     * retina, or --direct's ideal head) */
+    if (o->head != EXP_HEAD_RETINA) {
+        exp_json_str(&j, "head", main_res->head_node ? "node" : "retina");
+        exp_json_str(&j, "head_lcm", o->head_lcm);
+        exp_json_arr(&j, "head_image_px");
+        exp_json_int(&j, NULL, o->head_width);
+        exp_json_int(&j, NULL, o->head_height);
+        exp_json_end(&j, ']');
+        exp_json_num(&j, "head_hfov_deg", o->head_hfov_deg);
+    }
     exp_json_arr(&j, "seeds");
     for (int s = 0; s < o->n_seeds; s++)
         exp_json_int(&j, NULL, o->seeds[s]);
@@ -232,6 +243,8 @@ int exp_write_results_json(const exp_opts_t *o, const exp_run_t *r)
     for (int k = 1; k < r->n_results; k++) {
         exp_json_obj(&j, NULL);
         json_learner(&j, "map", &r->results[k].learner);
+        if (o->head != EXP_HEAD_RETINA)
+            exp_json_str(&j, "head", r->results[k].head_node ? "node" : "retina");
         json_checkpoints(&j, &r->results[k]);
         json_adapt(&j, o, &r->results[k]);
         exp_json_num(&j, "wall_s", r->results[k].wall_s);
@@ -269,9 +282,18 @@ static void learner_label(char *buf, size_t n, const exp_learner_t *l)
         snprintf(buf + k, n - (size_t)k, ", spreading %.2g", l->spread_gain);
 }
 
+/* A result's column label: its learner, and with --head node / both which head. */
+static void result_label(char *buf, size_t n, const exp_opts_t *o, const exp_result_t *res)
+{
+    learner_label(buf, n, &res->learner);
+    size_t k = strlen(buf);
+    if (o->head != EXP_HEAD_RETINA && k < n)
+        snprintf(buf + k, n - k, "; %s", res->head_node ? "devreach-head" : "built-in retina");
+}
+
 static void table(FILE *f, const exp_opts_t *o, const exp_run_t *r)
 {
-    char lab[128];
+    char lab[192];
     fprintf(f, "# devreach experiment: Table 1 (reaching error, mm, mean ± s.d.)\n\n");
     fprintf(f, "Evaluation: the 3 calibrated targets x %d reaches, noise off, map frozen; "
                "%d seed%s (",
@@ -282,7 +304,7 @@ static void table(FILE *f, const exp_opts_t *o, const exp_run_t *r)
             r->plant.file[0] ? r->plant.file : "sim/plants/default.ini");
     fprintf(f, "| trials | paper (1999) |");
     for (int k = 0; k < r->n_results; k++) {
-        learner_label(lab, sizeof lab, &r->results[k].learner);
+        result_label(lab, sizeof lab, o, &r->results[k]);
         fprintf(f, " %s |", lab);
     }
     fprintf(f, "\n|---|---|");
@@ -319,6 +341,11 @@ static void table(FILE *f, const exp_opts_t *o, const exp_run_t *r)
             fprintf(f, " – |");
     }
     fprintf(f, "\n\n");
+    if (o->head != EXP_HEAD_RETINA)
+        fprintf(f, "Fixations: devreach-head in the loop (%s, %dx%d images at %.0f degrees, "
+                   "sim/render.c) where the column says so, the simulator's built-in log-polar "
+                   "retina elsewhere.\n\n",
+                o->head_lcm, o->head_width, o->head_height, o->head_hfov_deg);
     fprintf(f, "The oracle floor is the same evaluation with a map of the same size filled from "
                "the simulator's ground-truth inverse kinematics (a diagnostic; the firmware never "
                "sees it). A learned map can end below it: the oracle puts each equilibrium "

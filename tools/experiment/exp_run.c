@@ -10,6 +10,7 @@
 #include "common/fixed_host.h"
 #include "tools/experiment/exp_csv.h"
 #include "tools/experiment/exp_fit.h"
+#include "tools/experiment/exp_headnode.h"
 #include "tools/experiment/exp_learner.h"
 #include "tools/experiment/exp_lcm.h"
 #include "tools/experiment/exp_oracle.h"
@@ -30,6 +31,7 @@ typedef struct {
     int first_seed;
     int trials_done;
     exp_lcm_t *lcm;  /* --lcm: NULL off */
+    int head_node;   /* this run's fixations come from devreach-head (--head node) */
 } ctx_t;
 
 static int open_csv(FILE **f, const exp_opts_t *o, const char *name, const char *header)
@@ -252,6 +254,18 @@ static int make_cfg(dr_core_cfg_t *cfg, const ctx_t *c, const exp_learner_t *l, 
 static int make_world(exp_backend_t *be, const ctx_t *c, const dr_core_cfg_t *cfg,
                       const sim_plant_t *p, uint32_t seed)
 {
+    if (c->head_node) {
+        exp_headnode_cfg_t hc;
+        exp_headnode_cfg_default(&hc);
+        snprintf(hc.url, sizeof hc.url, "%s", c->o->head_lcm);
+        snprintf(hc.head_bin, sizeof hc.head_bin, "%s/tools/head/devreach-head", c->o->bin_dir);
+        snprintf(hc.plant_file, sizeof hc.plant_file, "%s", c->o->plant);
+        hc.width = c->o->head_width;
+        hc.height = c->o->head_height;
+        hc.hfov_deg = c->o->head_hfov_deg;
+        hc.quiet = c->o->quiet;
+        return exp_headnode_create(be, p, cfg, seed, c->lcm, &hc);
+    }
     exp_stack_opts_t so;
     exp_stack_opts_default(&so);
     so.lcm = c->lcm;
@@ -436,6 +450,9 @@ int exp_run_inproc(const exp_opts_t *o, exp_run_t *r)
             exp_learner_paper(&learners[1]);
         n_learners = 2;
     }
+    /* the runs: each learner with each head (--head both: the retina, then the node) */
+    int n_heads = o->head == EXP_HEAD_BOTH ? 2 : 1;
+    int n_runs = n_learners * n_heads;
     if (open_csv(&c.reaches, o, "reaches.csv",
                  "learner,seed,phase,trials,target,reach,target_x_mm,target_y_mm,hand_x_mm,"
                  "hand_y_mm,error_mm,settled") != 0 ||
@@ -455,12 +472,14 @@ int exp_run_inproc(const exp_opts_t *o, exp_run_t *r)
         }
         c.lcm = &lcm;
     }
-    exp_progress_start(&c.prog, o->progress, total_units(o, n_learners));
+    exp_progress_start(&c.prog, o->progress, total_units(o, n_runs));
     int rc = 0;
-    for (int li = 0; li < n_learners && rc == 0; li++) {
+    for (int li = 0; li < n_runs && rc == 0; li++) {
         exp_result_t *res = &r->results[li];
         memset(res, 0, sizeof *res);
-        res->learner = learners[li];
+        res->learner = learners[li / n_heads];
+        res->head_node = o->head == EXP_HEAD_NODE || (o->head == EXP_HEAD_BOTH && li % 2 == 1);
+        c.head_node = res->head_node;
         res->n_checkpoints = o->n_checkpoints;
         for (int k = 0; k < o->n_checkpoints; k++)
             eval_init(&res->checkpoints[k], o->checkpoints[k]);
@@ -469,7 +488,7 @@ int exp_run_inproc(const exp_opts_t *o, exp_run_t *r)
         c.learner_ix = li;
         double t0 = exp_now_s();
         for (int si = 0; si < o->n_seeds && rc == 0; si++)
-            rc = run_seed(&c, res, &learners[li], si);
+            rc = run_seed(&c, res, &res->learner, si);
         res->wall_s = exp_now_s() - t0;
         r->n_results = li + 1;
     }

@@ -94,6 +94,8 @@ static void on_gaze(void *user, uint8_t look_at, uint32_t seq)
     if (s->done)
         return;
     int acted = sim_world_gaze_request(&s->world, look_at, s->now_us);
+    if (s->opt.on_gaze)
+        s->opt.on_gaze(s->opt.user, look_at);
     if (!acted && look_at == HAL_GAZE_TARGET && sim_world_done(&s->world))
         s->done = s->sc != EXP_SC_TRAIN || s->n_updates >= s->n_goal;
 }

@@ -38,7 +38,10 @@ typedef struct {
     /* After every lockstep step (after sim_world_step, before time advances): e.g. drain an
      * extra node. NULL: none. */
     void (*after_step)(void *user);
-    void *user;                    /* for the two hooks */
+    /* Each gaze request of the firmware, after the world has acted on it (a head outside the
+     * world: --head node, exp_headnode.h). NULL: none. */
+    void (*on_gaze)(void *user, uint8_t look_at);
+    void *user;                    /* for the three hooks */
     struct exp_lcm *lcm;           /* --lcm (exp_lcm.h): NULL, publish nothing */
     int head_model;                /* the world's head (sim/head.h sim_head_model_t):
                                       SIM_HEAD_MODEL_RETINA (0, the camera), or

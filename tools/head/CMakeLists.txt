@@ -1,6 +1,7 @@
 # tools/head: devreach-head, the camera node on real images (issue 15, docs/head.md).
 #   dr_head        library: frame decoder, HSV segmentation, log-polar retina (OpenCV, C++),
-#                  the node (sim/head.c's gaze servo), the ODrive pan-tilt head (C)
+#                  the node (sim/head.c's gaze servo), the node on LCM (head_lcm.cpp), the
+#                  ODrive pan-tilt head (C)
 #   devreach-head  the program: V4L2 camera, video file, image folder or LCM images in,
 #                  DEVREACH_FIXATION out, DEVREACH_GAZE obeyed; `calibrate` picks HSV thresholds
 #   sim_camera     sim/render.c's pinhole images of a plant's scene on DEVREACH_IMAGE
@@ -31,11 +32,11 @@ if(DR_SANITIZE)
   target_link_options(dr_head_cxx_warnings INTERFACE -fsanitize=address,undefined)
 endif()
 
-add_library(dr_head STATIC head_frame.cpp head_vision.cpp head_node.cpp head_source.cpp
+add_library(dr_head STATIC head_frame.cpp head_vision.cpp head_node.cpp head_source.cpp head_lcm.cpp
             head_odrive.c)
 target_include_directories(dr_head PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(dr_head SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(dr_head PUBLIC ${OpenCV_LIBS} dr_sim dr_can dr_lcmtypes m
+target_link_libraries(dr_head PUBLIC ${OpenCV_LIBS} dr_sim dr_can dr_lcmtypes PkgConfig::LCM m
                       PRIVATE dr_head_cxx_warnings)
 
 add_executable(devreach-head devreach_head.cpp)

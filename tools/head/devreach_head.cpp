@@ -20,11 +20,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <string>
 
-#include "devreach_fixation_t.h"
-#include "devreach_gaze_request_t.h"
-#include "devreach_head_state_t.h"
-#include "devreach_image_t.h"
 #include "tools/head/head_frame.h"
+#include "tools/head/head_lcm.hpp"
 #include "tools/head/head_node.hpp"
 #include "tools/head/head_odrive.h"
 #include "tools/head/head_source.hpp"
@@ -43,6 +40,8 @@ static const char USAGE[] =
     "  --images DIR          a folder of png/jpg/ppm images, in name order (--fps sets time)\n"
     "  --lcm-image [CHANNEL] DEVREACH_IMAGE messages (sim_camera, another bridge)\n"
     "  --loop                start a file or folder again at its end\n"
+    "  --snapshot FILE       save the 30th frame (exposure settled) to FILE (png, jpg) and exit:\n"
+    "                        the reference image for calibrate\n"
     "vision:\n"
     "  --target-hsv H,H,S,S,V,V  --hand-hsv H,H,S,S,V,V   thresholds (OpenCV HSV, hue 0..179)\n"
     "  --hsv-file FILE       'target = ...' / 'hand = ...' lines, as calibrate prints them\n"
@@ -173,129 +172,10 @@ static int cmd_calibrate(int argc, char **argv)
 }
 
 struct app_t {
-    dr_head_node_t node;
-    lcm_t *lcm = nullptr;
-    std::string image_channel;
-    int use_lcm_image = 0;
-    int quiet = 0;
-    /* the latest LCM image, decoded */
-    cv::Mat pending;
-    int have_pending = 0;
-    double pending_t = 0;
-    int64_t pending_utime = 0;
-    double pending_pose[2] = {NAN, NAN};
-    double img_intr[4] = {0, 0, 0, 0};
-    int sim_head = 1;
-    int gaze_pending = -1;
-    double t_prev = -1;
+    dr_head_lcm_t h;             /* the node behind its LCM channels (head_lcm.hpp) */
     dr_head_odrv_t odrv;
     hal_socketcan_t can;
 };
-
-static void on_gaze(const lcm_recv_buf_t *rbuf, const char *, void *user)
-{
-    app_t *a = (app_t *)user;
-    devreach_gaze_request_t g;
-    if (devreach_gaze_request_t_decode(rbuf->data, 0, (int)rbuf->data_size, &g) < 0) {
-        a->node.st.gaze_rejected++;
-        return;
-    }
-    dr_head_node_gaze(&a->node, g.look_at, a->t_prev >= 0 ? a->t_prev : 0);
-    devreach_gaze_request_t_decode_cleanup(&g);
-}
-
-static void on_image(const lcm_recv_buf_t *rbuf, const char *, void *user)
-{
-    app_t *a = (app_t *)user;
-    devreach_image_t meta;
-    cv::Mat bgr;
-    int expect_w = a->node.have_layout ? a->node.retina.width : 0;
-    int expect_h = a->node.have_layout ? a->node.retina.height : 0;
-    int rc = dr_head_frame_decode_msg(bgr, &meta, (const uint8_t *)rbuf->data,
-                                      (size_t)rbuf->data_size, expect_w, expect_h,
-                                      &a->node.st.frame);
-    if (rc != DR_HEAD_FRAME_OK)
-        return;
-    if (!a->node.have_layout && meta.fx > 0 && meta.fy > 0 && !(a->node.cfg.fx > 0)) {
-        a->node.cfg.fx = meta.fx;
-        a->node.cfg.fy = meta.fy;
-        a->node.cfg.cx = meta.cx;
-        a->node.cfg.cy = meta.cy;
-    }
-    a->pending = bgr;
-    a->have_pending = 1;
-    a->pending_utime = meta.utime;
-    a->pending_t = (double)meta.utime * 1e-6;
-    a->pending_pose[0] = meta.pan_rad;
-    a->pending_pose[1] = meta.tilt_rad;
-}
-
-static void publish(app_t *a, const dr_head_fix_t &f)
-{
-    devreach_fixation_t m;
-    m.utime = f.utime;
-    m.seq = f.seq;
-    m.kind = (int8_t)f.kind;
-    m.pan_rad = f.pan_rad;
-    m.tilt_rad = f.tilt_rad;
-    m.confidence = f.confidence;
-    if (a->lcm)
-        devreach_fixation_t_publish(a->lcm, "DEVREACH_FIXATION", &m);
-    if (!a->quiet)
-        std::printf("fixation seq=%d kind=%s pan=%.5f tilt=%.5f confidence=%.3f err=%.3fdeg%s\n",
-                    f.seq, f.kind ? "hand" : "target", f.pan_rad, f.tilt_rad, f.confidence,
-                    f.err_deg, f.refixation ? " refixation" : "");
-    std::fflush(stdout);
-}
-
-static void publish_state(app_t *a, int64_t utime)
-{
-    if (!a->lcm)
-        return;
-    devreach_head_state_t s;
-    double ep[2];
-    dr_head_node_command(&a->node, ep);
-    s.utime = utime;
-    s.pan_rad = a->node.head.q[0];
-    s.tilt_rad = a->node.head.q[1];
-    s.ep_pan_rad = ep[0];
-    s.ep_tilt_rad = ep[1];
-    s.mode = (int8_t)a->node.head.mode;
-    s.looking_at = (int8_t)a->node.head.kind;
-    s.error_deg = a->node.head.err_deg;
-    devreach_head_state_t_publish(a->lcm, "DEVREACH_HEAD_STATE", &s);
-}
-
-/* One frame through the node, with the head's motors around it. */
-static void run_frame(app_t *a, const cv::Mat &bgr, double t, int64_t utime,
-                      const double *pose = nullptr)
-{
-    if (a->gaze_pending >= 0) { /* --gaze: on the first frame's clock */
-        dr_head_node_gaze(&a->node, a->gaze_pending, t);
-        a->gaze_pending = -1;
-    }
-    if (a->sim_head) {
-        if (a->t_prev >= 0 && t > a->t_prev)
-            dr_head_node_step(&a->node, t - a->t_prev);
-    } else {
-        dr_head_odrv_poll(&a->odrv);
-        if (a->odrv.have_est[0] && a->odrv.have_est[1])
-            dr_head_node_set_joints(&a->node, a->odrv.q_rad, a->odrv.qd_radps);
-    }
-    a->t_prev = t;
-    dr_head_fix_t f;
-    /* a real head that has not reported its angles yet cannot fixate */
-    int can_fix = a->sim_head || (a->odrv.have_est[0] && a->odrv.have_est[1]);
-    if (dr_head_node_frame_at(&a->node, bgr, t, utime, pose ? pose[0] : NAN,
-                              pose ? pose[1] : NAN, &f) && can_fix)
-        publish(a, f);
-    if (!a->sim_head) {
-        double ep[2];
-        dr_head_node_command(&a->node, ep);
-        dr_head_odrv_command(&a->odrv, ep);
-    }
-    publish_state(a, utime);
-}
 
 static int usage_error(const char *m, const char *arg)
 {
@@ -320,10 +200,10 @@ int main(int argc, char **argv)
     src.fps = 0;
     src.reopen_s = 1.0;
     int kind = -1;
-    std::string path, lcm_url, plant_path, can_if, gaze;
+    std::string path, lcm_url, plant_path, can_if, gaze, snapshot;
     long max_frames = -1;
+    int quiet = 0;
     double stats_every = 5, fps = 30;
-    a.image_channel = "DEVREACH_IMAGE";
     int first = argc > 1 && !std::strcmp(argv[1], "run") ? 2 : 1;
     for (int i = first; i < argc; i++) {
         const char *o = argv[i];
@@ -341,7 +221,9 @@ int main(int argc, char **argv)
         } else if (!std::strcmp(o, "--lcm-image")) {
             kind = 99;
             if (v && v[0] != '-')
-                a.image_channel = v, i++;
+                a.h.image_channel = v, i++;
+        } else if (!std::strcmp(o, "--snapshot") && v) {
+            snapshot = v, i++;
         } else if (!std::strcmp(o, "--loop")) {
             src.loop = 1;
         } else if (!std::strcmp(o, "--fourcc") && v) {
@@ -430,13 +312,16 @@ int main(int argc, char **argv)
                 return usage_error("--stats-every S:", v);
             i++;
         } else if (!std::strcmp(o, "--quiet")) {
-            a.quiet = 1;
+            quiet = 1;
         } else {
             return usage_error("unknown or incomplete option", o);
         }
     }
     if (kind < 0)
         return usage_error("no input: --camera, --video, --images or --lcm-image", nullptr);
+    if (kind == 99 && !snapshot.empty())
+        return usage_error("--snapshot takes a camera, a video or a folder, not --lcm-image",
+                           nullptr);
     if (!plant_path.empty()) {
         char perr[256];
         if (sim_plant_load(plant_path.c_str(), &cfg.plant, perr, sizeof perr) != 0)
@@ -448,20 +333,19 @@ int main(int argc, char **argv)
         ocfg.max_rad[ax] = r[1];
     }
     std::string err;
-    if (dr_head_node_init(&a.node, &cfg, &err) != 0)
+    if (dr_head_node_init(&a.h.node, &cfg, &err) != 0)
         return usage_error(err.c_str(), nullptr);
-    a.use_lcm_image = kind == 99;
-    a.lcm = lcm_create(lcm_url.empty() ? nullptr : lcm_url.c_str());
-    if (!a.lcm) {
+    int use_lcm_image = kind == 99;
+    a.h.quiet = quiet;
+    lcm_t *lcm = lcm_create(lcm_url.empty() ? nullptr : lcm_url.c_str());
+    if (!lcm) {
         std::fprintf(stderr, "devreach-head: cannot open LCM %s\n", lcm_url.c_str());
         return 1;
     }
-    lcm_subscribe(a.lcm, "DEVREACH_GAZE", on_gaze, &a);
-    if (a.use_lcm_image)
-        lcm_subscribe(a.lcm, a.image_channel.c_str(), on_image, &a);
-    else if (dr_head_source_open(&src, kind, path, &err) != 0) {
+    dr_head_lcm_attach(&a.h, lcm, use_lcm_image);
+    if (!use_lcm_image && dr_head_source_open(&src, kind, path, &err) != 0) {
         std::fprintf(stderr, "devreach-head: %s\n", err.c_str());
-        lcm_destroy(a.lcm);
+        lcm_destroy(lcm);
         return 1;
     }
     if (!can_if.empty()) {
@@ -469,66 +353,83 @@ int main(int argc, char **argv)
         if (rc != HAL_OK) {
             std::fprintf(stderr, "devreach-head: CAN %s: %s\n", can_if.c_str(),
                          hal_socketcan_strerror(rc));
-            lcm_destroy(a.lcm);
+            lcm_destroy(lcm);
             return 1;
         }
         dr_head_odrv_init(&a.odrv, &ocfg, &a.can.can);
-        a.sim_head = 0;
+        a.h.odrv = &a.odrv;
+        a.h.sim_head = 0;
         if (dr_head_odrv_arm(&a.odrv) != 0)
             std::fprintf(stderr, "devreach-head: CAN %s refused arming frames\n", can_if.c_str());
     }
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
     std::fprintf(stderr, "devreach-head: %s head, input %s\n",
-                 a.sim_head ? "simulated" : "ODrive",
-                 a.use_lcm_image ? a.image_channel.c_str() : path.c_str());
-    a.gaze_pending = gaze.empty() ? -1 : (gaze == "hand" ? 1 : 0);
+                 a.h.sim_head ? "simulated" : "ODrive",
+                 use_lcm_image ? a.h.image_channel.c_str() : path.c_str());
+    a.h.gaze_pending = gaze.empty() ? -1 : (gaze == "hand" ? 1 : 0);
     double t0 = mono_s(), t_stats = t0;
     long n_frames = 0;
     int rc = 0;
     while (!g_stop && (max_frames < 0 || n_frames < max_frames)) {
         double now = mono_s();
-        if (a.use_lcm_image) {
-            lcm_handle_timeout(a.lcm, 50);
-            if (a.have_pending) {
-                a.have_pending = 0;
-                run_frame(&a, a.pending, a.pending_t, a.pending_utime, a.pending_pose);
+        if (use_lcm_image) {
+            lcm_handle_timeout(lcm, 50);
+            if (dr_head_lcm_run_pending(&a.h)) {
                 n_frames++;
             } else {
-                dr_head_node_tick(&a.node, a.t_prev >= 0 ? a.t_prev + (mono_s() - now) : 0);
+                dr_head_node_tick(&a.h.node, a.h.t_prev >= 0 ? a.h.t_prev + (mono_s() - now) : 0);
             }
         } else {
-            while (lcm_handle_timeout(a.lcm, 0) > 0) {
+            while (lcm_handle_timeout(lcm, 0) > 0) {
             }
             cv::Mat bgr;
             int r = dr_head_source_read(&src, bgr, now);
             if (r < 0)
                 break;
             if (r == 0) {
-                dr_head_node_tick(&a.node, now - t0);
-                lcm_handle_timeout(a.lcm, 10);
+                dr_head_node_tick(&a.h.node, now - t0);
+                lcm_handle_timeout(lcm, 10);
                 continue;
             }
-            a.node.st.frame.n[DR_HEAD_FRAME_OK]++; /* decoded by OpenCV's capture */
+            a.h.node.st.frame.n[DR_HEAD_FRAME_OK]++; /* decoded by OpenCV's capture */
             /* files and folders: time from the frame index (repeatable); cameras: the clock */
             double t = src.kind == DR_HEAD_SRC_CAMERA ? now - t0 : (double)n_frames / fps;
-            run_frame(&a, bgr, t, wall_us());
+            if (!snapshot.empty()) { /* the reference image: no vision, no head */
+                if (++n_frames < 30)
+                    continue;
+                if (!cv::imwrite(snapshot, bgr)) {
+                    std::fprintf(stderr, "devreach-head: cannot write %s\n", snapshot.c_str());
+                    rc = 1;
+                } else {
+                    std::fprintf(stderr, "devreach-head: frame %ld (%dx%d) saved to %s\n",
+                                 n_frames, bgr.cols, bgr.rows, snapshot.c_str());
+                }
+                snapshot.clear();
+                break;
+            }
+            dr_head_lcm_run_frame(&a.h, bgr, t, wall_us(), nullptr);
             n_frames++;
         }
         if (stats_every > 0 && mono_s() - t_stats >= stats_every) {
             t_stats = mono_s();
             std::fprintf(stderr, "devreach-head: %s lost=%lu bad_files=%lu\n",
-                         dr_head_node_stats_line(&a.node).c_str(), src.lost, src.bad_files);
+                         dr_head_node_stats_line(&a.h.node).c_str(), src.lost, src.bad_files);
         }
     }
-    if (!a.sim_head) {
+    if (!snapshot.empty()) {
+        std::fprintf(stderr, "devreach-head: --snapshot: the input ended after %ld frames\n",
+                     n_frames);
+        rc = 1;
+    }
+    if (!a.h.sim_head) {
         dr_head_odrv_disarm(&a.odrv);
         hal_socketcan_close(&a.can);
     }
     std::fprintf(stderr, "devreach-head: done: %s lost=%lu bad_files=%lu\n",
-                 dr_head_node_stats_line(&a.node).c_str(), src.lost, src.bad_files);
-    if (!a.node.layout_err.empty())
-        std::fprintf(stderr, "devreach-head: retina: %s\n", a.node.layout_err.c_str());
-    lcm_destroy(a.lcm);
+                 dr_head_node_stats_line(&a.h.node).c_str(), src.lost, src.bad_files);
+    if (!a.h.node.layout_err.empty())
+        std::fprintf(stderr, "devreach-head: retina: %s\n", a.h.node.layout_err.c_str());
+    lcm_destroy(lcm);
     return rc;
 }

@@ -3,12 +3,17 @@
  *   sim_camera [options]                 DEVREACH_IMAGE at --rate Hz, looking from the head pose
  *                                        of DEVREACH_HEAD_STATE (devreach-head's head)
  *   sim_camera --write FILE [options]    one image to FILE (png, jpg, ppm), no LCM
+ *   sim_camera --v4l2-out DEV [options]  the frames as YUYV to a V4L2 output device (write()
+ *                                        I/O, e.g. vivid's HDMI output looped to its capture:
+ *                                        tests/hil/cases/vivid.sh) instead of LCM images
+ *   sim_camera --print-truth [options]   the head angles towards the target's top, then exit
  *
  * The scene: the plant's table, torso, arm at --q (or DEVREACH_SIM_TRUTH's joint angles with
  * --follow-truth) and the green target at --target (or the truth's). docs/head.md. */
 #include <lcm/lcm.h>
 
 #include <chrono>
+#include <csignal>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -17,6 +22,11 @@
 #include <opencv2/imgproc.hpp>
 #include <string>
 #include <vector>
+
+#include <fcntl.h>
+#include <linux/videodev2.h>
+#include <sys/ioctl.h>
+#include <unistd.h>
 
 #include "devreach_head_state_t.h"
 #include "devreach_image_t.h"
@@ -42,6 +52,8 @@ static const char USAGE[] =
     "  --format rgb|yuyv|mjpeg   pixel format on LCM (rgb)\n"
     "  --rate HZ           frames per second (30); --frames N stop after N\n"
     "  --channel NAME      LCM channel (DEVREACH_IMAGE); --lcm URL provider\n"
+    "  --v4l2-out DEV      write YUYV frames to V4L2 output DEV instead of LCM images\n"
+    "  --print-truth       print the head angles towards the target's top and exit\n"
     "  --seed N            noise seed (1)\n";
 
 static int parse2(const char *s, double o[2])
@@ -92,6 +104,9 @@ static void on_truth(const lcm_recv_buf_t *rbuf, const char *, void *user)
     }
 }
 
+static volatile sig_atomic_t g_stop = 0;
+static void on_signal(int) { g_stop = 1; }
+
 int main(int argc, char **argv)
 {
     static cam_t c;
@@ -101,7 +116,8 @@ int main(int argc, char **argv)
     double hfov = 60, rate = 30, pan = NAN, tilt = NAN, q[2] = {NAN, NAN}, tgt[2] = {NAN, NAN};
     long frames = -1;
     unsigned long seed = 1;
-    int no_target = 0;
+    int no_target = 0, print_truth = 0;
+    std::string v4l2_out;
     sim_render_light_t light;
     sim_render_light_default(&light);
     for (int i = 1; i < argc; i++) {
@@ -114,6 +130,8 @@ int main(int argc, char **argv)
             c.follow_truth = 1;
         } else if (!std::strcmp(o, "--no-target")) {
             no_target = 1;
+        } else if (!std::strcmp(o, "--print-truth")) {
+            print_truth = 1;
         } else if (!v) {
             bad = 1;
         } else if (!std::strcmp(o, "--plant")) {
@@ -149,6 +167,8 @@ int main(int argc, char **argv)
             bad = !(rate > 0 && rate <= 1000);
         } else if (!std::strcmp(o, "--frames")) {
             frames = std::atol(v);
+        } else if (!std::strcmp(o, "--v4l2-out")) {
+            v4l2_out = v;
         } else if (!std::strcmp(o, "--channel")) {
             channel = v;
         } else if (!std::strcmp(o, "--lcm")) {
@@ -163,7 +183,8 @@ int main(int argc, char **argv)
                          USAGE);
             return 2;
         }
-        if (v && std::strcmp(o, "--follow-truth") && std::strcmp(o, "--no-target"))
+        if (v && std::strcmp(o, "--follow-truth") && std::strcmp(o, "--no-target") &&
+            std::strcmp(o, "--print-truth"))
             i++;
     }
     char perr[256];
@@ -184,6 +205,12 @@ int main(int argc, char **argv)
     c.has_target = !no_target;
     c.pan = std::isfinite(pan) ? pan : p->head_rest_rad[0];
     c.tilt = std::isfinite(tilt) ? tilt : p->head_rest_rad[1];
+    if (print_truth) {
+        double xyz[3] = {c.target[0], c.target[1], p->target_height_mm}, pan_t, tilt_t;
+        sim_head_angles(&pan_t, &tilt_t, p, xyz);
+        std::printf("truth pan=%.5f tilt=%.5f\n", pan_t, tilt_t);
+        return 0;
+    }
     sim_rng_t rng;
     sim_rng_seed(&rng, seed);
     cv::Mat rgb(h, w, CV_8UC3), bgr;
@@ -209,6 +236,36 @@ int main(int argc, char **argv)
         std::fprintf(stderr, "sim_camera: cannot open LCM\n");
         return 1;
     }
+    int vfd = -1;
+    size_t v_bpl = 0;
+    unsigned long v_written = 0, v_failed = 0;
+    if (!v4l2_out.empty()) { /* the output's format: YUYV w x h, progressive */
+        vfd = open(v4l2_out.c_str(), O_RDWR);
+        v4l2_format f;
+        std::memset(&f, 0, sizeof f);
+        f.type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
+        if (vfd < 0 || ioctl(vfd, VIDIOC_G_FMT, &f) != 0) {
+            std::fprintf(stderr, "sim_camera: %s is not a V4L2 output device\n", v4l2_out.c_str());
+            lcm_destroy(lcm);
+            return 1;
+        }
+        f.fmt.pix.width = (uint32_t)w;
+        f.fmt.pix.height = (uint32_t)h;
+        f.fmt.pix.pixelformat = V4L2_PIX_FMT_YUYV;
+        f.fmt.pix.field = V4L2_FIELD_NONE;
+        f.fmt.pix.bytesperline = (uint32_t)(2 * w);
+        if (ioctl(vfd, VIDIOC_S_FMT, &f) != 0 || f.fmt.pix.width != (uint32_t)w ||
+            f.fmt.pix.height != (uint32_t)h || f.fmt.pix.pixelformat != V4L2_PIX_FMT_YUYV ||
+            f.fmt.pix.bytesperline < (uint32_t)(2 * w)) {
+            std::fprintf(stderr, "sim_camera: %s refuses YUYV %dx%d (it offers %ux%u)\n",
+                         v4l2_out.c_str(), w, h, f.fmt.pix.width, f.fmt.pix.height);
+            close(vfd);
+            lcm_destroy(lcm);
+            return 1;
+        }
+        v_bpl = f.fmt.pix.bytesperline;
+        std::fprintf(stderr, "sim_camera: writing YUYV %dx%d to %s\n", w, h, v4l2_out.c_str());
+    }
     lcm_subscribe(lcm, "DEVREACH_HEAD_STATE", on_state, &c);
     lcm_subscribe(lcm, "DEVREACH_SIM_TRUTH", on_truth, &c);
     using clk = std::chrono::steady_clock;
@@ -216,16 +273,43 @@ int main(int argc, char **argv)
     auto period =
         std::chrono::duration_cast<clk::duration>(std::chrono::duration<double>(1.0 / rate));
     int32_t seq = 0;
-    while (frames < 0 || seq < frames) {
-        for (;;) {
+    std::vector<uint8_t> vbuf; /* the last frame for the V4L2 output, row stride v_bpl */
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+    while (!g_stop && (frames < 0 || seq < frames)) {
+        for (; !g_stop;) {
             auto now = clk::now();
             if (now >= next)
                 break;
+            if (vfd >= 0 && !vbuf.empty()) {
+                /* a V4L2 output consumes frames at its own rate (vivid's HDMI: the DV
+                 * timings' 60 Hz) and loops nothing while its queue is empty: keep it fed
+                 * with the last frame; write() blocks while every buffer is queued */
+                if (write(vfd, vbuf.data(), vbuf.size()) == (ssize_t)vbuf.size())
+                    v_written++;
+                else
+                    v_failed++;
+                lcm_handle_timeout(lcm, 0);
+                continue;
+            }
             int ms = (int)std::chrono::duration_cast<std::chrono::milliseconds>(next - now).count();
             lcm_handle_timeout(lcm, ms > 0 ? ms : 1);
         }
         next += period;
         render();
+        if (vfd >= 0) {
+            std::vector<uint8_t> yuyv = dr_head_frame_encode_yuyv(bgr);
+            vbuf.assign(v_bpl * (size_t)h, 0);
+            for (int r = 0; r < h; r++)
+                std::memcpy(&vbuf[v_bpl * (size_t)r], &yuyv[(size_t)(2 * w) * (size_t)r],
+                            (size_t)(2 * w));
+            if (write(vfd, vbuf.data(), vbuf.size()) == (ssize_t)vbuf.size())
+                v_written++;
+            else
+                v_failed++;
+            ++seq;
+            continue;
+        }
         std::vector<uint8_t> payload;
         devreach_image_t m;
         std::memset(&m, 0, sizeof m);
@@ -251,6 +335,11 @@ int main(int argc, char **argv)
         m.size = (int32_t)payload.size();
         m.data = payload.data();
         devreach_image_t_publish(lcm, channel.c_str(), &m);
+    }
+    if (vfd >= 0) {
+        std::fprintf(stderr, "sim_camera: %lu frames written to %s, %lu failed\n", v_written,
+                     v4l2_out.c_str(), v_failed);
+        close(vfd);
     }
     lcm_destroy(lcm);
     return 0;

@@ -14,6 +14,9 @@
 #                               results.json matches results.schema.json, the CSVs exist
 #   test_exp_adapt       (sim)  --change-body on a short run fills the adaptation report; the
 #                               body-change detector on recovers faster than off over 3 seeds
+#   test_exp_headnode    (sim)  --head node: a short run with devreach-head in the loop learns
+#                               (the error falls); memq in-process and udpm child give the same
+#                               reaches (only where OpenCV is: tools/head)
 #   test_exp_lcm         (lcm)  --lcm URL: a short run publishes every devreach channel (udpm on
 #                               loopback, decoded with dr_lcmtypes), the results unchanged
 dr_add_test(NAME test_exp_cfg SOURCES test_exp_cfg.c LABELS unit LIBS dr_experiment_base)
@@ -49,4 +52,14 @@ if(TARGET dr_experiment)
     DR_TEST_OUT="${CMAKE_CURRENT_BINARY_DIR}/out_lcm"
     DR_TEST_EXE="$<TARGET_FILE:devreach-experiment>")
   add_dependencies(test_exp_lcm devreach-experiment)
+  if(TARGET dr_experiment_head)
+    enable_language(CXX) # dr_head is C++
+    dr_add_test(NAME test_exp_headnode SOURCES test_exp_headnode.c LABELS sim
+                LIBS dr_experiment_head dr_experiment TIMEOUT 900)
+    target_compile_definitions(test_exp_headnode PRIVATE _POSIX_C_SOURCE=200809L
+      DR_SOURCE_DIR="${PROJECT_SOURCE_DIR}" DR_TEST_PYTHON="${_py}"
+      DR_TEST_OUT="${CMAKE_CURRENT_BINARY_DIR}/out_headnode"
+      DR_TEST_EXE="$<TARGET_FILE:devreach-experiment>")
+    add_dependencies(test_exp_headnode devreach-experiment devreach-head)
+  endif()
 endif()
