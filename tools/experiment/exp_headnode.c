@@ -165,8 +165,10 @@ static void frame(hn_t *h, dr_us_t now_us)
             return;
         }
         if (now - t0 > ACK_GIVE_UP_MS) {
-            fprintf(stderr, "\ndevreach-experiment: --head node: no answer from "
-                                 "devreach-head on %s in %d s\n", h->cfg.url, ACK_GIVE_UP_MS / 1000);
+            fprintf(stderr,
+                    "\ndevreach-experiment: --head node: no answer from devreach-head on %s in "
+                    "%d s\n",
+                    h->cfg.url, ACK_GIVE_UP_MS / 1000);
             h->fault = 1;
             return;
         }
@@ -219,9 +221,10 @@ static int hn_start(void *ctx, exp_sc_t sc, int n)
     if (h->node)
         dr_head_lcm_node_set_track(h->node, h->track);
     else if (h->track)
-        fprintf(stderr, "devreach-experiment: --head node on %s: the child node does not "
-                             "track (run the tracking scenario in-process, memq://)\n",
-                     h->cfg.url);
+        fprintf(stderr,
+                "devreach-experiment: --head node on %s: the child node does not track (run "
+                "the tracking scenario in-process, memq://)\n",
+                h->cfg.url);
     return h->inner.start(h->inner.ctx, sc, n);
 }
 
@@ -286,9 +289,9 @@ static void hn_destroy(void *ctx)
     hn_t *h = (hn_t *)ctx;
     if (!h->cfg.quiet)
         fprintf(stderr,
-                     "\ndevreach-experiment: devreach-head in the loop (%s): %lu frames, %lu "
-                     "fixations, %lu images sent again\n",
-                     h->cfg.url, h->frames, h->fixations, h->resends);
+                "\ndevreach-experiment: devreach-head in the loop (%s): %lu frames, %lu "
+                "fixations, %lu images sent again\n",
+                h->cfg.url, h->frames, h->fixations, h->resends);
     h->inner.destroy(h->inner.ctx);
     hn_free(h);
 }
@@ -311,7 +314,7 @@ static int spawn_child(hn_t *h)
     argv[n] = NULL;
     if (access(h->cfg.head_bin, X_OK) != 0) {
         fprintf(stderr, "devreach-experiment: --head node: no devreach-head at %s\n",
-                     h->cfg.head_bin);
+                h->cfg.head_bin);
         return -1;
     }
     pid_t pid = fork();
@@ -345,9 +348,8 @@ int exp_headnode_available(void)
     return 1;
 }
 
-int exp_headnode_create(exp_backend_t *be, const sim_plant_t *p,
-                                   const dr_core_cfg_t *cfg, uint32_t seed, struct exp_lcm *lcm,
-                                   const exp_headnode_cfg_t *hc)
+int exp_headnode_create(exp_backend_t *be, const sim_plant_t *p, const dr_core_cfg_t *cfg,
+                        uint32_t seed, struct exp_lcm *lcm, const exp_headnode_cfg_t *hc)
 {
     hn_t *h = calloc(1, sizeof *h);
     if (!h)
@@ -357,8 +359,8 @@ int exp_headnode_create(exp_backend_t *be, const sim_plant_t *p,
     h->cfg = *hc;
     h->mon = lcm;
     if (sim_render_intr_fov(&h->intr, hc->width, hc->height, hc->hfov_deg) != 0) {
-        fprintf(stderr, "devreach-experiment: --head-size %dx%d, --head-hfov %g: out of "
-                             "range\n", hc->width, hc->height, hc->hfov_deg);
+        fprintf(stderr, "devreach-experiment: --head-size %dx%d, --head-hfov %g: out of range\n",
+                hc->width, hc->height, hc->hfov_deg);
         free(h);
         return -1;
     }

@@ -3,8 +3,8 @@
  *   sim_camera [options]                 DEVREACH_IMAGE at --rate Hz, looking from the head pose
  *                                        of DEVREACH_HEAD_STATE (devreach-head's head)
  *   sim_camera --write FILE [options]    one image to FILE (png, jpg, ppm), no LCM
- *   sim_camera --v4l2-out DEV [options]  the frames as YUYV to a V4L2 output device (write()
- *                                        I/O, e.g. vivid's HDMI output looped to its capture:
+ *   sim_camera --v4l2-out DEV [options]  the frames as YUYV to a V4L2 output device (MMAP
+ *                                        streaming, e.g. vivid's HDMI output looped to its capture:
  *                                        tests/hil/cases/vivid.sh) instead of LCM images
  *   sim_camera --print-truth [options]   the head angles towards the target's top, then exit
  *
@@ -23,9 +23,12 @@
 #include <string>
 #include <vector>
 
+#include <cerrno>
 #include <fcntl.h>
 #include <linux/videodev2.h>
+#include <poll.h>
 #include <sys/ioctl.h>
+#include <sys/mman.h>
 #include <unistd.h>
 
 #include "devreach_head_state_t.h"
@@ -53,8 +56,78 @@ static const char USAGE[] =
     "  --rate HZ           frames per second (30); --frames N stop after N\n"
     "  --channel NAME      LCM channel (DEVREACH_IMAGE); --lcm URL provider\n"
     "  --v4l2-out DEV      write YUYV frames to V4L2 output DEV instead of LCM images\n"
+    "  --render-scale N    ray-cast 1/N of the size and enlarge (a slow machine; 1)\n"
     "  --print-truth       print the head angles towards the target's top and exit\n"
     "  --seed N            noise seed (1)\n";
+
+/* A V4L2 output device fed by MMAP streaming: N_OUT_BUFS buffers queued; each frame is copied
+ * into the next free one (dequeued as the device releases them). */
+#define N_OUT_BUFS 4
+struct vout_t {
+    int fd = -1;
+    void *mem[N_OUT_BUFS] = {};
+    size_t len[N_OUT_BUFS] = {};
+    int n = 0, queued = 0, streaming = 0;
+    int err = 0; /* errno of the last failure */
+};
+
+static int vout_start(vout_t *v)
+{
+    v4l2_requestbuffers rb;
+    std::memset(&rb, 0, sizeof rb);
+    rb.count = N_OUT_BUFS;
+    rb.type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
+    rb.memory = V4L2_MEMORY_MMAP;
+    if (ioctl(v->fd, VIDIOC_REQBUFS, &rb) != 0 || rb.count < 2)
+        return v->err = errno, -1;
+    v->n = (int)(rb.count < N_OUT_BUFS ? rb.count : N_OUT_BUFS);
+    for (int i = 0; i < v->n; i++) {
+        v4l2_buffer b;
+        std::memset(&b, 0, sizeof b);
+        b.type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
+        b.memory = V4L2_MEMORY_MMAP;
+        b.index = (uint32_t)i;
+        if (ioctl(v->fd, VIDIOC_QUERYBUF, &b) != 0)
+            return v->err = errno, -1;
+        v->len[i] = b.length;
+        v->mem[i] = mmap(nullptr, b.length, PROT_READ | PROT_WRITE, MAP_SHARED, v->fd, b.m.offset);
+        if (v->mem[i] == MAP_FAILED)
+            return v->mem[i] = nullptr, v->err = errno, -1;
+    }
+    return 0;
+}
+
+/* Queue one frame (bytes, size): a never-queued buffer first, then whichever the device has
+ * released (waits up to 1 s for one). 0, or -1 (v->err). */
+static int vout_put(vout_t *v, const uint8_t *bytes, size_t size)
+{
+    v4l2_buffer b;
+    std::memset(&b, 0, sizeof b);
+    b.type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
+    b.memory = V4L2_MEMORY_MMAP;
+    if (v->queued < v->n) {
+        b.index = (uint32_t)v->queued;
+    } else {
+        pollfd pf = {v->fd, POLLOUT, 0};
+        if (poll(&pf, 1, 1000) <= 0 || ioctl(v->fd, VIDIOC_DQBUF, &b) != 0)
+            return v->err = errno ? errno : ETIMEDOUT, -1;
+    }
+    size_t n = size < v->len[b.index] ? size : v->len[b.index];
+    std::memcpy(v->mem[b.index], bytes, n);
+    b.bytesused = (uint32_t)n;
+    b.field = V4L2_FIELD_NONE;
+    if (ioctl(v->fd, VIDIOC_QBUF, &b) != 0)
+        return v->err = errno, -1;
+    if (v->queued < v->n)
+        v->queued++;
+    if (!v->streaming) {
+        int type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
+        if (ioctl(v->fd, VIDIOC_STREAMON, &type) != 0)
+            return v->err = errno, -1;
+        v->streaming = 1;
+    }
+    return 0;
+}
 
 static int parse2(const char *s, double o[2])
 {
@@ -116,7 +189,7 @@ int main(int argc, char **argv)
     double hfov = 60, rate = 30, pan = NAN, tilt = NAN, q[2] = {NAN, NAN}, tgt[2] = {NAN, NAN};
     long frames = -1;
     unsigned long seed = 1;
-    int no_target = 0, print_truth = 0;
+    int no_target = 0, print_truth = 0, render_scale = 1;
     std::string v4l2_out;
     sim_render_light_t light;
     sim_render_light_default(&light);
@@ -167,6 +240,9 @@ int main(int argc, char **argv)
             bad = !(rate > 0 && rate <= 1000);
         } else if (!std::strcmp(o, "--frames")) {
             frames = std::atol(v);
+        } else if (!std::strcmp(o, "--render-scale")) {
+            render_scale = std::atoi(v);
+            bad = render_scale < 1 || render_scale > 8;
         } else if (!std::strcmp(o, "--v4l2-out")) {
             v4l2_out = v;
         } else if (!std::strcmp(o, "--channel")) {
@@ -193,7 +269,8 @@ int main(int argc, char **argv)
         return 2;
     }
     sim_render_intr_t in;
-    if (sim_render_intr_fov(&in, w, h, hfov) != 0 || (format == "yuyv" && (w & 1))) {
+    if (sim_render_intr_fov(&in, w, h, hfov) != 0 || (format == "yuyv" && (w & 1)) ||
+        w / render_scale < 1 || h / render_scale < 1) {
         std::fprintf(stderr, "sim_camera: bad --size or --hfov (yuyv needs an even width)\n");
         return 2;
     }
@@ -213,11 +290,25 @@ int main(int argc, char **argv)
     }
     sim_rng_t rng;
     sim_rng_seed(&rng, seed);
-    cv::Mat rgb(h, w, CV_8UC3), bgr;
+    /* --render-scale N: ray-cast (w/N) x (h/N) pixels with the intrinsics scaled, then
+     * enlarge (bilinear) to w x h: the same view, N^2 times cheaper (a slow VM) */
+    sim_render_intr_t rin = in;
+    rin.width = w / render_scale;
+    rin.height = h / render_scale;
+    rin.fx = in.fx / render_scale, rin.fy = in.fy / render_scale;
+    rin.cx = in.cx / render_scale, rin.cy = in.cy / render_scale;
+    cv::Mat rgb(h, w, CV_8UC3), small(rin.height, rin.width, CV_8UC3), bgr;
     auto render = [&]() {
         sim_render_scene_t s;
         sim_render_scene_from_plant(&s, p, c.q, c.has_target ? c.target : nullptr);
-        sim_render(rgb.data, rgb.step, nullptr, &in, &light, &s, p->head_mm, c.pan, c.tilt, &rng);
+        if (render_scale == 1) {
+            sim_render(rgb.data, rgb.step, nullptr, &in, &light, &s, p->head_mm, c.pan, c.tilt,
+                       &rng);
+        } else {
+            sim_render(small.data, small.step, nullptr, &rin, &light, &s, p->head_mm, c.pan,
+                       c.tilt, &rng);
+            cv::resize(small, rgb, rgb.size(), 0, 0, cv::INTER_LINEAR);
+        }
         cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
     };
     if (!write_path.empty()) {
@@ -237,6 +328,7 @@ int main(int argc, char **argv)
         return 1;
     }
     int vfd = -1;
+    vout_t vout;
     size_t v_bpl = 0;
     unsigned long v_written = 0, v_failed = 0;
     if (!v4l2_out.empty()) { /* the output's format: YUYV w x h, progressive */
@@ -264,6 +356,14 @@ int main(int argc, char **argv)
             return 1;
         }
         v_bpl = f.fmt.pix.bytesperline;
+        vout.fd = vfd;
+        if (vout_start(&vout) != 0) {
+            std::fprintf(stderr, "sim_camera: %s: no MMAP output buffers: %s\n",
+                         v4l2_out.c_str(), std::strerror(vout.err));
+            close(vfd);
+            lcm_destroy(lcm);
+            return 1;
+        }
         std::fprintf(stderr, "sim_camera: writing YUYV %dx%d to %s\n", w, h, v4l2_out.c_str());
     }
     lcm_subscribe(lcm, "DEVREACH_HEAD_STATE", on_state, &c);
@@ -284,8 +384,8 @@ int main(int argc, char **argv)
             if (vfd >= 0 && !vbuf.empty()) {
                 /* a V4L2 output consumes frames at its own rate (vivid's HDMI: the DV
                  * timings' 60 Hz) and loops nothing while its queue is empty: keep it fed
-                 * with the last frame; write() blocks while every buffer is queued */
-                if (write(vfd, vbuf.data(), vbuf.size()) == (ssize_t)vbuf.size())
+                 * with the last frame (vout_put waits for a buffer the device releases) */
+                if (vout_put(&vout, vbuf.data(), vbuf.size()) == 0)
                     v_written++;
                 else
                     v_failed++;
@@ -303,7 +403,7 @@ int main(int argc, char **argv)
             for (int r = 0; r < h; r++)
                 std::memcpy(&vbuf[v_bpl * (size_t)r], &yuyv[(size_t)(2 * w) * (size_t)r],
                             (size_t)(2 * w));
-            if (write(vfd, vbuf.data(), vbuf.size()) == (ssize_t)vbuf.size())
+            if (vout_put(&vout, vbuf.data(), vbuf.size()) == 0)
                 v_written++;
             else
                 v_failed++;
@@ -337,8 +437,9 @@ int main(int argc, char **argv)
         devreach_image_t_publish(lcm, channel.c_str(), &m);
     }
     if (vfd >= 0) {
-        std::fprintf(stderr, "sim_camera: %lu frames written to %s, %lu failed\n", v_written,
-                     v4l2_out.c_str(), v_failed);
+        std::fprintf(stderr, "sim_camera: %lu frames written to %s, %lu failed%s%s\n", v_written,
+                     v4l2_out.c_str(), v_failed, v_failed ? ": " : "",
+                     v_failed ? std::strerror(vout.err) : "");
         close(vfd);
     }
     lcm_destroy(lcm);

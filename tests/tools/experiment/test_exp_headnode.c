@@ -1,9 +1,9 @@
 /* test_exp_headnode.c: `devreach experiment --head node` (tools/experiment/exp_headnode.c):
  * devreach-head's node in the experiment's loop instead of the built-in retina, the simulator's
  * rendered images (sim/render.c) on an LCM image channel.
- *   - a short run in-process (memq://): every evaluation reach is measured, the error falls
- *     from the reflex-only map after 16 trials, results.json says "head": "node" and matches
- *     the schema;
+ *   - a short run in-process (memq://, 160x120 images): every evaluation reach is measured,
+ *     the error falls from the reflex-only map after 16 trials, results.json says "head":
+ *     "node" and matches the schema;
  *   - lockstep: the same tiny run with the devreach-head program as a child process on udpm
  *     gives the same reaches, byte for byte, as the in-process node on memq;
  *   - the flags: --head with --direct, an unknown head, a bad --head-lcm exit 2. */
@@ -27,9 +27,11 @@ static int sh(const char *cmd)
 int main(void)
 {
     const char *out = DR_TEST_OUT;
-    char *argv[] = {"devreach-experiment", "--head", "node", "--trials", "16", "--checkpoints",
-                    "0,16", "--reaches", "3", "--out", (char *)out, "--no-plots", "--no-track",
-                    "--no-compare", "--no-oracle", "--no-progress", "--quiet", NULL};
+    /* 160x120 images: a quarter of the default's rendering and vision (a debug build) */
+    char *argv[] = {"devreach-experiment", "--head", "node", "--head-size", "160x120",
+                    "--trials", "16", "--checkpoints", "0,16", "--reaches", "3", "--out",
+                    (char *)out, "--no-plots", "--no-track", "--no-compare", "--no-oracle",
+                    "--no-progress", "--quiet", NULL};
     int argc = (int)(sizeof argv / sizeof argv[0]) - 1;
     CHECK_EQ(exp_cli_parse(&o, argc, argv, stderr), 0);
     CHECK_EQ(o.head, EXP_HEAD_NODE);
@@ -62,8 +64,8 @@ int main(void)
     CHECK_EQ(sh(cmd), 0);
 
     /* memq (in-process node) and udpm (the devreach-head program) give the same reaches */
-    const char *tiny = "--head node --trials 2 --checkpoints 2 --reaches 1 --no-plots "
-                       "--no-track --no-compare --no-oracle --no-progress --quiet";
+    const char *tiny = "--head node --head-size 160x120 --trials 2 --checkpoints 2 --reaches 1 "
+                       "--no-plots --no-track --no-compare --no-oracle --no-progress --quiet";
     snprintf(cmd, sizeof cmd, "%s %s --out %s/memq", DR_TEST_EXE, tiny, out);
     CHECK_EQ(sh(cmd), 0);
     int port = 7700 + (int)(getpid() % 250); /* not the default group's port: no crosstalk */
