@@ -31,6 +31,9 @@ static int open_camera(dr_head_source_t *s)
         s->cap.set(cv::CAP_PROP_FRAME_HEIGHT, s->height);
     if (s->fps > 0)
         s->cap.set(cv::CAP_PROP_FPS, s->fps);
+    /* the fewest driver buffers: a node slower than the camera gets its newest frames, not
+     * ones queued a few frames ago (latency in a servo loop) */
+    s->cap.set(cv::CAP_PROP_BUFFERSIZE, 1);
     return 0;
 }
 

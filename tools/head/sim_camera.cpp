@@ -396,6 +396,9 @@ int main(int argc, char **argv)
             lcm_handle_timeout(lcm, ms > 0 ? ms : 1);
         }
         next += period;
+        /* the latest head pose, even when rendering is slower than --rate (no wait above) */
+        while (lcm_handle_timeout(lcm, 0) > 0) {
+        }
         render();
         if (vfd >= 0) {
             std::vector<uint8_t> yuyv = dr_head_frame_encode_yuyv(bgr);
@@ -407,7 +410,9 @@ int main(int argc, char **argv)
                 v_written++;
             else
                 v_failed++;
-            ++seq;
+            if (++seq % 10 == 1)
+                std::fprintf(stderr, "sim_camera: frame %d at pan %.4f tilt %.4f\n", seq, c.pan,
+                             c.tilt);
             continue;
         }
         std::vector<uint8_t> payload;
