@@ -3,12 +3,17 @@
  *   sim_camera [options]                 DEVREACH_IMAGE at --rate Hz, looking from the head pose
  *                                        of DEVREACH_HEAD_STATE (devreach-head's head)
  *   sim_camera --write FILE [options]    one image to FILE (png, jpg, ppm), no LCM
+ *   sim_camera --v4l2-out DEV [options]  the frames as YUYV to a V4L2 output device (MMAP
+ *                                        streaming, e.g. vivid's HDMI output looped to its capture:
+ *                                        tests/hil/cases/vivid.sh) instead of LCM images
+ *   sim_camera --print-truth [options]   the head angles towards the target's top, then exit
  *
  * The scene: the plant's table, torso, arm at --q (or DEVREACH_SIM_TRUTH's joint angles with
  * --follow-truth) and the green target at --target (or the truth's). docs/head.md. */
 #include <lcm/lcm.h>
 
 #include <chrono>
+#include <csignal>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -17,6 +22,14 @@
 #include <opencv2/imgproc.hpp>
 #include <string>
 #include <vector>
+
+#include <cerrno>
+#include <fcntl.h>
+#include <linux/videodev2.h>
+#include <poll.h>
+#include <sys/ioctl.h>
+#include <sys/mman.h>
+#include <unistd.h>
 
 #include "devreach_head_state_t.h"
 #include "devreach_image_t.h"
@@ -42,7 +55,79 @@ static const char USAGE[] =
     "  --format rgb|yuyv|mjpeg   pixel format on LCM (rgb)\n"
     "  --rate HZ           frames per second (30); --frames N stop after N\n"
     "  --channel NAME      LCM channel (DEVREACH_IMAGE); --lcm URL provider\n"
+    "  --v4l2-out DEV      write YUYV frames to V4L2 output DEV instead of LCM images\n"
+    "  --render-scale N    ray-cast 1/N of the size and enlarge (a slow machine; 1)\n"
+    "  --print-truth       print the head angles towards the target's top and exit\n"
     "  --seed N            noise seed (1)\n";
+
+/* A V4L2 output device fed by MMAP streaming: N_OUT_BUFS buffers queued; each frame is copied
+ * into the next free one (dequeued as the device releases them). */
+#define N_OUT_BUFS 4
+struct vout_t {
+    int fd = -1;
+    void *mem[N_OUT_BUFS] = {};
+    size_t len[N_OUT_BUFS] = {};
+    int n = 0, queued = 0, streaming = 0;
+    int err = 0; /* errno of the last failure */
+};
+
+static int vout_start(vout_t *v)
+{
+    v4l2_requestbuffers rb;
+    std::memset(&rb, 0, sizeof rb);
+    rb.count = N_OUT_BUFS;
+    rb.type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
+    rb.memory = V4L2_MEMORY_MMAP;
+    if (ioctl(v->fd, VIDIOC_REQBUFS, &rb) != 0 || rb.count < 2)
+        return v->err = errno, -1;
+    v->n = (int)(rb.count < N_OUT_BUFS ? rb.count : N_OUT_BUFS);
+    for (int i = 0; i < v->n; i++) {
+        v4l2_buffer b;
+        std::memset(&b, 0, sizeof b);
+        b.type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
+        b.memory = V4L2_MEMORY_MMAP;
+        b.index = (uint32_t)i;
+        if (ioctl(v->fd, VIDIOC_QUERYBUF, &b) != 0)
+            return v->err = errno, -1;
+        v->len[i] = b.length;
+        v->mem[i] = mmap(nullptr, b.length, PROT_READ | PROT_WRITE, MAP_SHARED, v->fd, b.m.offset);
+        if (v->mem[i] == MAP_FAILED)
+            return v->mem[i] = nullptr, v->err = errno, -1;
+    }
+    return 0;
+}
+
+/* Queue one frame (bytes, size): a never-queued buffer first, then whichever the device has
+ * released (waits up to 1 s for one). 0, or -1 (v->err). */
+static int vout_put(vout_t *v, const uint8_t *bytes, size_t size)
+{
+    v4l2_buffer b;
+    std::memset(&b, 0, sizeof b);
+    b.type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
+    b.memory = V4L2_MEMORY_MMAP;
+    if (v->queued < v->n) {
+        b.index = (uint32_t)v->queued;
+    } else {
+        pollfd pf = {v->fd, POLLOUT, 0};
+        if (poll(&pf, 1, 1000) <= 0 || ioctl(v->fd, VIDIOC_DQBUF, &b) != 0)
+            return v->err = errno ? errno : ETIMEDOUT, -1;
+    }
+    size_t n = size < v->len[b.index] ? size : v->len[b.index];
+    std::memcpy(v->mem[b.index], bytes, n);
+    b.bytesused = (uint32_t)n;
+    b.field = V4L2_FIELD_NONE;
+    if (ioctl(v->fd, VIDIOC_QBUF, &b) != 0)
+        return v->err = errno, -1;
+    if (v->queued < v->n)
+        v->queued++;
+    if (!v->streaming) {
+        int type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
+        if (ioctl(v->fd, VIDIOC_STREAMON, &type) != 0)
+            return v->err = errno, -1;
+        v->streaming = 1;
+    }
+    return 0;
+}
 
 static int parse2(const char *s, double o[2])
 {
@@ -92,6 +177,9 @@ static void on_truth(const lcm_recv_buf_t *rbuf, const char *, void *user)
     }
 }
 
+static volatile sig_atomic_t g_stop = 0;
+static void on_signal(int) { g_stop = 1; }
+
 int main(int argc, char **argv)
 {
     static cam_t c;
@@ -101,7 +189,8 @@ int main(int argc, char **argv)
     double hfov = 60, rate = 30, pan = NAN, tilt = NAN, q[2] = {NAN, NAN}, tgt[2] = {NAN, NAN};
     long frames = -1;
     unsigned long seed = 1;
-    int no_target = 0;
+    int no_target = 0, print_truth = 0, render_scale = 1;
+    std::string v4l2_out;
     sim_render_light_t light;
     sim_render_light_default(&light);
     for (int i = 1; i < argc; i++) {
@@ -114,6 +203,8 @@ int main(int argc, char **argv)
             c.follow_truth = 1;
         } else if (!std::strcmp(o, "--no-target")) {
             no_target = 1;
+        } else if (!std::strcmp(o, "--print-truth")) {
+            print_truth = 1;
         } else if (!v) {
             bad = 1;
         } else if (!std::strcmp(o, "--plant")) {
@@ -149,6 +240,11 @@ int main(int argc, char **argv)
             bad = !(rate > 0 && rate <= 1000);
         } else if (!std::strcmp(o, "--frames")) {
             frames = std::atol(v);
+        } else if (!std::strcmp(o, "--render-scale")) {
+            render_scale = std::atoi(v);
+            bad = render_scale < 1 || render_scale > 8;
+        } else if (!std::strcmp(o, "--v4l2-out")) {
+            v4l2_out = v;
         } else if (!std::strcmp(o, "--channel")) {
             channel = v;
         } else if (!std::strcmp(o, "--lcm")) {
@@ -163,7 +259,8 @@ int main(int argc, char **argv)
                          USAGE);
             return 2;
         }
-        if (v && std::strcmp(o, "--follow-truth") && std::strcmp(o, "--no-target"))
+        if (v && std::strcmp(o, "--follow-truth") && std::strcmp(o, "--no-target") &&
+            std::strcmp(o, "--print-truth"))
             i++;
     }
     char perr[256];
@@ -172,7 +269,8 @@ int main(int argc, char **argv)
         return 2;
     }
     sim_render_intr_t in;
-    if (sim_render_intr_fov(&in, w, h, hfov) != 0 || (format == "yuyv" && (w & 1))) {
+    if (sim_render_intr_fov(&in, w, h, hfov) != 0 || (format == "yuyv" && (w & 1)) ||
+        w / render_scale < 1 || h / render_scale < 1) {
         std::fprintf(stderr, "sim_camera: bad --size or --hfov (yuyv needs an even width)\n");
         return 2;
     }
@@ -184,13 +282,33 @@ int main(int argc, char **argv)
     c.has_target = !no_target;
     c.pan = std::isfinite(pan) ? pan : p->head_rest_rad[0];
     c.tilt = std::isfinite(tilt) ? tilt : p->head_rest_rad[1];
+    if (print_truth) {
+        double xyz[3] = {c.target[0], c.target[1], p->target_height_mm}, pan_t, tilt_t;
+        sim_head_angles(&pan_t, &tilt_t, p, xyz);
+        std::printf("truth pan=%.5f tilt=%.5f\n", pan_t, tilt_t);
+        return 0;
+    }
     sim_rng_t rng;
     sim_rng_seed(&rng, seed);
-    cv::Mat rgb(h, w, CV_8UC3), bgr;
+    /* --render-scale N: ray-cast (w/N) x (h/N) pixels with the intrinsics scaled, then
+     * enlarge (bilinear) to w x h: the same view, N^2 times cheaper (a slow VM) */
+    sim_render_intr_t rin = in;
+    rin.width = w / render_scale;
+    rin.height = h / render_scale;
+    rin.fx = in.fx / render_scale, rin.fy = in.fy / render_scale;
+    rin.cx = in.cx / render_scale, rin.cy = in.cy / render_scale;
+    cv::Mat rgb(h, w, CV_8UC3), small(rin.height, rin.width, CV_8UC3), bgr;
     auto render = [&]() {
         sim_render_scene_t s;
         sim_render_scene_from_plant(&s, p, c.q, c.has_target ? c.target : nullptr);
-        sim_render(rgb.data, rgb.step, nullptr, &in, &light, &s, p->head_mm, c.pan, c.tilt, &rng);
+        if (render_scale == 1) {
+            sim_render(rgb.data, rgb.step, nullptr, &in, &light, &s, p->head_mm, c.pan, c.tilt,
+                       &rng);
+        } else {
+            sim_render(small.data, small.step, nullptr, &rin, &light, &s, p->head_mm, c.pan,
+                       c.tilt, &rng);
+            cv::resize(small, rgb, rgb.size(), 0, 0, cv::INTER_LINEAR);
+        }
         cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
     };
     if (!write_path.empty()) {
@@ -209,6 +327,45 @@ int main(int argc, char **argv)
         std::fprintf(stderr, "sim_camera: cannot open LCM\n");
         return 1;
     }
+    int vfd = -1;
+    vout_t vout;
+    size_t v_bpl = 0;
+    unsigned long v_written = 0, v_failed = 0;
+    if (!v4l2_out.empty()) { /* the output's format: YUYV w x h, progressive */
+        vfd = open(v4l2_out.c_str(), O_RDWR);
+        v4l2_format f;
+        std::memset(&f, 0, sizeof f);
+        f.type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
+        if (vfd < 0 || ioctl(vfd, VIDIOC_G_FMT, &f) != 0) {
+            std::fprintf(stderr, "sim_camera: %s is not a V4L2 output device\n", v4l2_out.c_str());
+            lcm_destroy(lcm);
+            return 1;
+        }
+        f.fmt.pix.width = (uint32_t)w;
+        f.fmt.pix.height = (uint32_t)h;
+        f.fmt.pix.pixelformat = V4L2_PIX_FMT_YUYV;
+        f.fmt.pix.field = V4L2_FIELD_NONE;
+        f.fmt.pix.bytesperline = (uint32_t)(2 * w);
+        if (ioctl(vfd, VIDIOC_S_FMT, &f) != 0 || f.fmt.pix.width != (uint32_t)w ||
+            f.fmt.pix.height != (uint32_t)h || f.fmt.pix.pixelformat != V4L2_PIX_FMT_YUYV ||
+            f.fmt.pix.bytesperline < (uint32_t)(2 * w)) {
+            std::fprintf(stderr, "sim_camera: %s refuses YUYV %dx%d (it offers %ux%u)\n",
+                         v4l2_out.c_str(), w, h, f.fmt.pix.width, f.fmt.pix.height);
+            close(vfd);
+            lcm_destroy(lcm);
+            return 1;
+        }
+        v_bpl = f.fmt.pix.bytesperline;
+        vout.fd = vfd;
+        if (vout_start(&vout) != 0) {
+            std::fprintf(stderr, "sim_camera: %s: no MMAP output buffers: %s\n",
+                         v4l2_out.c_str(), std::strerror(vout.err));
+            close(vfd);
+            lcm_destroy(lcm);
+            return 1;
+        }
+        std::fprintf(stderr, "sim_camera: writing YUYV %dx%d to %s\n", w, h, v4l2_out.c_str());
+    }
     lcm_subscribe(lcm, "DEVREACH_HEAD_STATE", on_state, &c);
     lcm_subscribe(lcm, "DEVREACH_SIM_TRUTH", on_truth, &c);
     using clk = std::chrono::steady_clock;
@@ -216,16 +373,48 @@ int main(int argc, char **argv)
     auto period =
         std::chrono::duration_cast<clk::duration>(std::chrono::duration<double>(1.0 / rate));
     int32_t seq = 0;
-    while (frames < 0 || seq < frames) {
-        for (;;) {
+    std::vector<uint8_t> vbuf; /* the last frame for the V4L2 output, row stride v_bpl */
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+    while (!g_stop && (frames < 0 || seq < frames)) {
+        for (; !g_stop;) {
             auto now = clk::now();
             if (now >= next)
                 break;
+            if (vfd >= 0 && !vbuf.empty()) {
+                /* a V4L2 output consumes frames at its own rate (vivid's HDMI: the DV
+                 * timings' 60 Hz) and loops nothing while its queue is empty: keep it fed
+                 * with the last frame (vout_put waits for a buffer the device releases) */
+                if (vout_put(&vout, vbuf.data(), vbuf.size()) == 0)
+                    v_written++;
+                else
+                    v_failed++;
+                lcm_handle_timeout(lcm, 0);
+                continue;
+            }
             int ms = (int)std::chrono::duration_cast<std::chrono::milliseconds>(next - now).count();
             lcm_handle_timeout(lcm, ms > 0 ? ms : 1);
         }
         next += period;
+        /* the latest head pose, even when rendering is slower than --rate (no wait above) */
+        while (lcm_handle_timeout(lcm, 0) > 0) {
+        }
         render();
+        if (vfd >= 0) {
+            std::vector<uint8_t> yuyv = dr_head_frame_encode_yuyv(bgr);
+            vbuf.assign(v_bpl * (size_t)h, 0);
+            for (int r = 0; r < h; r++)
+                std::memcpy(&vbuf[v_bpl * (size_t)r], &yuyv[(size_t)(2 * w) * (size_t)r],
+                            (size_t)(2 * w));
+            if (vout_put(&vout, vbuf.data(), vbuf.size()) == 0)
+                v_written++;
+            else
+                v_failed++;
+            if (++seq % 10 == 1)
+                std::fprintf(stderr, "sim_camera: frame %d at pan %.4f tilt %.4f\n", seq, c.pan,
+                             c.tilt);
+            continue;
+        }
         std::vector<uint8_t> payload;
         devreach_image_t m;
         std::memset(&m, 0, sizeof m);
@@ -251,6 +440,12 @@ int main(int argc, char **argv)
         m.size = (int32_t)payload.size();
         m.data = payload.data();
         devreach_image_t_publish(lcm, channel.c_str(), &m);
+    }
+    if (vfd >= 0) {
+        std::fprintf(stderr, "sim_camera: %lu frames written to %s, %lu failed%s%s\n", v_written,
+                     v4l2_out.c_str(), v_failed, v_failed ? ": " : "",
+                     v_failed ? std::strerror(vout.err) : "");
+        close(vfd);
     }
     lcm_destroy(lcm);
     return 0;
