@@ -22,7 +22,8 @@ target_include_directories(dr_experiment PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(dr_experiment PRIVATE
   DR_SOURCE_DIR="${PROJECT_SOURCE_DIR}" DR_BINARY_DIR="${PROJECT_BINARY_DIR}")
 target_link_libraries(dr_experiment PRIVATE dr_warnings
-  PUBLIC dr_experiment_base dr_app dr_core dr_hal_inproc dr_hal_linux dr_sim dr_sim_lcm m)
+  PUBLIC dr_experiment_base dr_app dr_core dr_hal_inproc dr_hal_linux dr_sim dr_sim_lcm
+  dr_fw_lockstep m)
 
 add_executable(devreach-experiment main.c)
 target_link_libraries(devreach-experiment PRIVATE dr_warnings dr_experiment)

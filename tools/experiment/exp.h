@@ -108,6 +108,8 @@ typedef struct {
     exp_change_t change;
     char can_iface[64];                       /* --can IFACE: two processes */
     char lcm_url[256];                        /* --lcm URL (--can's default without it) */
+    double can_watchdog_s;                    /* --can-watchdog S: a peer with no progress at
+                                                 all for S wall-clock s is reported (120) */
     int lcm_publish;                          /* --lcm given in-process: publish on lcm_url */
     char python[EXP_PATH_MAX];                /* interpreter for report.py */
     char report_py[EXP_PATH_MAX];             /* path of report.py */
@@ -123,6 +125,9 @@ void exp_learner_paper(exp_learner_t *l);
 /* Apply one --map-config argument to *l: an existing file of key=value lines (# comments) or an
  * inline comma-separated list. 0 on success; -1 with a message in err naming the bad key. */
 int exp_learner_parse(exp_learner_t *l, const char *arg, char *err, size_t errlen);
+/* Write every key of *l as a --map-config file (exp_learner_parse reads it back into the same
+ * learner, bit for bit: the --can backend hands devreach-fw its learner this way). 0 or -1. */
+int exp_learner_write(FILE *f, const exp_learner_t *l);
 /* Parse "forearm=1.1@134" (or upperarm=..., link1=, link2=) into *c. 0 or -1 with err. */
 int exp_change_parse(exp_change_t *c, const char *arg, char *err, size_t errlen);
 /* Parse a list "1,2,5" or a range "1-10" (or both, "1-3,7") of positive integers into out.

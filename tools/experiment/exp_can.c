@@ -1,19 +1,39 @@
-/* exp_can.c: --can IFACE: the same protocol with devreach-fw and devreach-sim as two processes
- * over SocketCAN (the ODrive frames) and LCM udpm (fixations, gaze requests), in lockstep
- * (devreach-fw --lockstep; devreach-sim steps once the commands for a step arrived).
+/* exp_can.c: --can IFACE: the experiment with the firmware as its own process, devreach-fw on
+ * hal/linux, talking to the simulated body over SocketCAN (the ODrive frames) and LCM udpm (the
+ * head's fixations out, the firmware's gaze requests in), in lockstep (tools/fw/fw_lockstep.h).
  *
- * Each phase of the protocol is one pair of processes: devreach-sim --scenario train:N or
- * evaluate:R writes its reaches CSV and exits when the scenario is done; devreach-fw --mode
- * train|evaluate keeps the map in FILE.0/FILE.1 (loaded at start, saved at SIGTERM), so the map
- * carries over from phase to phase; it starts with the experiment's ATNR reflex cells
- * (exp_can_write_start_map). The errors come from the simulator's reaches CSV.
- * Limits (said in the output): devreach-fw runs its built-in configuration (the learner of
- * --map-config and the oracle are in-process only), and its noise seed is its own.
+ * This is a second backend of the one protocol driver (exp_run.c, exp_backend.h): this process
+ * holds the simulator (dr_sim's sim_world, the same world devreach-sim runs: its two virtual
+ * ODrive drivers on IFACE through a fence port, its head publishing DEVREACH_FIXATION), devreach-fw
+ * holds the firmware, started once per learner and seed with the experiment's own configuration
+ * (--plant, --map-config FILE with every key of the learner, --seed: exp_can_core_cfg on both
+ * sides). One lockstep step is the in-process step (exp_stack.c) cut at the process boundary:
  *
- * This host has no SocketCAN: check_iface gives a clear error when the interface or the
+ *   STEP(now, fixations so far) -> devreach-fw: fixations fenced in, dr_app_poll, dr_app_tick when
+ *   the estimates are in, ACK(phase, trial, gaze seq) -> here: its frames to the drivers, its gaze
+ *   request (LCM) fenced in, sim_world_step(now), now += dt.
+ *
+ * So the firmware sees the same frames and fixations at the same simulated times as in process
+ * and the results are the same, bit for bit (the ODrive frames carry float32 both ways; the
+ * fixations are doubles on LCM, the Q15.16 conversion is the same function). What the driver
+ * reads from the firmware's core between scenarios (the map for the CSVs and the oracle swap, the
+ * adaptation counters) is a snapshot: devreach-fw writes its dr_core_t to DIR/core.bin on
+ * request; a map the driver changed in the snapshot is written to DIR/map.bin and loaded by
+ * devreach-fw before the next scenario (the oracle floor). Only the trajectory samples differ
+ * (traj.csv: the torques are the drivers' applied ones, qv is not known here).
+ *
+ * No wall clock decides anything: each side waits for the other's control frame; a peer that
+ * makes no progress at all for --can-watchdog seconds (default 120) is reported with what this
+ * side saw last (devreach-fw reports its side the same way) and the run fails.
+ *
+ * This host may have no SocketCAN: check_iface gives a clear error when the interface or the
  * protocol family is missing (tests/hil/ runs the two processes in a VM). */
+#define _GNU_SOURCE
 #include <errno.h>
+#include <sched.h>
+#include <lcm/lcm.h>
 #include <net/if.h>
+#include <poll.h>
 #include <signal.h>
 #include <stdlib.h>
 #include <string.h>
@@ -22,16 +42,25 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "firmware/persist.h"
-#include "hal/inproc/storage_mem.h"
+#include "devreach_fixation_t.h"
+#include "devreach_gaze_request_t.h"
 #include "common/fixed_host.h"
+#include "hal/linux/can_socketcan.h"
+#include "hal/linux/lcm_port.h"
+#include "sim/world.h"
+#include "tools/experiment/exp_backend.h"
 #include "tools/experiment/exp_can.h"
 #include "tools/experiment/exp_fit.h"
 #include "tools/experiment/exp_learner.h"
+#include "tools/fw/fw_lockstep.h"
 
 #ifndef PF_CAN
 #define PF_CAN 29
 #endif
+
+#define MAX_RECS 16
+#define GAZE_Q 16
+#define TARGET_REREQUEST_US 2000000u /* exp_stack.c's: > the head's seek timeout */
 
 /* 0 if IFACE exists and the kernel speaks CAN, else -1 with a one-line reason. */
 static int check_iface(const char *iface)
@@ -56,283 +85,643 @@ static int check_iface(const char *iface)
     return 0;
 }
 
-static pid_t spawn(char *const argv[], int quiet)
+/* The two processes take turns, never run at once: on one CPU a turn is a context switch, on
+ * two a wake-up of the other CPU (in a TCG VM a whole host thread, milliseconds). This process
+ * (its LCM thread, and devreach-fw, which inherits it) stays on the CPU it runs on now. */
+static void pin_cpu(void)
 {
-    pid_t pid = fork();
-    if (pid == 0) {
-        if (quiet) {
-            FILE *n = freopen("/dev/null", "w", stdout);
-            (void)n;
+    int cpu = sched_getcpu();
+    if (cpu < 0)
+        return;
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    CPU_SET((size_t)cpu, &set);
+    (void)sched_setaffinity(0, sizeof set, &set);
+}
+
+int exp_can_core_cfg(dr_core_cfg_t *cfg, const sim_plant_t *p, const exp_learner_t *l,
+                     uint32_t seed)
+{
+    dr_core_cfg_default(cfg);
+    exp_fit_cfg_to_plant(cfg, p);
+    exp_apply_learner(cfg, l);
+    cfg->seed = seed;
+    cfg->learn.target_rerequest_us = TARGET_REREQUEST_US;
+    return dr_core_cfg_check(cfg);
+}
+
+typedef struct {
+    uint8_t look_at;
+    uint16_t seq;
+} gaze_t;
+
+typedef struct {
+    const exp_opts_t *o;
+    sim_plant_t plant;
+    sim_world_cfg_t wcfg;
+    sim_world_t world;
+    int world_ok;
+    hal_socketcan_t sock;
+    int sock_ok;
+    fw_ls_port_t port;
+    lcm_t *lcm;
+    lcm_subscription_t *sub;
+    dr_core_cfg_t cfg;
+    dr_core_t mirror;     /* the firmware's core as of the last snapshot */
+    dr_map_t synced_map;  /* the firmware's map as of the last snapshot or load */
+    int snap_stale;       /* steps ran since the snapshot */
+    dr_us_t now_us;
+    exp_sc_t sc;
+    int n_goal, n_updates, done, failed;
+    exp_rec_t cur;
+    exp_rec_t recs[MAX_RECS];
+    int n_recs;
+    uint32_t lost_recs;
+    /* lockstep */
+    pid_t fw_pid;
+    char dir[EXP_PATH_MAX];
+    uint8_t step_seq;
+    uint64_t steps;
+    uint32_t fix_pub;     /* fixations published */
+    gaze_t gq[GAZE_Q];    /* gaze requests received, not yet taken */
+    unsigned gq_n;
+    uint16_t gaze_taken;  /* the firmware's gaze seq up to which requests were acted on */
+    uint32_t gaze_rx, gaze_bad, bad_acks;
+    fw_ls_ack_t ack;      /* the last answer */
+    uint8_t phase;
+    double watchdog_s;
+} can_t;
+
+/* ---- the firmware process ---- */
+
+/* What this side saw last, for a stall report. */
+static void report(const can_t *s, const char *what)
+{
+    fprintf(stderr,
+            "\ndevreach-experiment: --can: %s; last seen here: step %llu (t=%.3f s simulated, "
+            "STEP #%u sent), last answer op %u arg %u phase %u flags 0x%02x gaze seq %u faults "
+            "0x%04x, %u fixations published, %u gaze requests received (%u waiting, taken up to seq %u, "
+            "%u bad), %u bad answers, fence port: %u control frames, %u frames queued\n",
+            what, (unsigned long long)s->steps, (double)s->now_us * 1e-6, s->step_seq, s->ack.op,
+            s->ack.arg, s->ack.phase, s->ack.flags, s->ack.gaze_seq, s->ack.faults, s->fix_pub,
+            s->gaze_rx, s->gq_n, s->gaze_taken, s->gaze_bad, s->bad_acks, s->port.ctl_frames,
+            s->port.count);
+}
+
+/* 1 while devreach-fw runs; 0 (reported) when it has exited. */
+static int fw_alive(can_t *s)
+{
+    if (s->fw_pid <= 0)
+        return 0;
+    int st = 0;
+    pid_t r = waitpid(s->fw_pid, &st, WNOHANG);
+    if (r == 0)
+        return 1;
+    char what[128];
+    if (r == s->fw_pid && WIFEXITED(st))
+        snprintf(what, sizeof what, "devreach-fw exited with %d", WEXITSTATUS(st));
+    else if (r == s->fw_pid && WIFSIGNALED(st))
+        snprintf(what, sizeof what, "devreach-fw was killed by signal %d", WTERMSIG(st));
+    else
+        snprintf(what, sizeof what, "devreach-fw is gone");
+    s->fw_pid = -1;
+    report(s, what);
+    return 0;
+}
+
+/* Wait (no longer than the watchdog allows without progress) for something on the CAN socket or
+ * LCM. 0, or -1 when the watchdog ran out or the firmware died (reported). */
+static int wait_io(can_t *s, double *last_progress, const char *waiting_for)
+{
+    struct pollfd pfd[2] = {{s->sock.fd, POLLIN, 0}, {lcm_get_fileno(s->lcm), POLLIN, 0}};
+    int r = poll(pfd, 2, 200);
+    if (r > 0) {
+        if (pfd[1].revents & POLLIN)
+            lcm_handle(s->lcm);
+        *last_progress = exp_now_s();
+        return 0;
+    }
+    if (!fw_alive(s))
+        return -1;
+    if (exp_now_s() - *last_progress > s->watchdog_s) {
+        char what[160];
+        snprintf(what, sizeof what, "no progress for %.0f s (wall clock) waiting for %s",
+                 s->watchdog_s, waiting_for);
+        report(s, what);
+        return -1;
+    }
+    return 0;
+}
+
+/* Take LCM messages that are already there (no wait). */
+static void drain_lcm(can_t *s)
+{
+    struct pollfd p = {lcm_get_fileno(s->lcm), POLLIN, 0};
+    while (poll(&p, 1, 0) > 0 && (p.revents & POLLIN))
+        if (lcm_handle(s->lcm) != 0)
+            break;
+}
+
+/* The firmware's answer to op (its frames before it queued for the drivers). 0 or -1. */
+static int wait_ack(can_t *s, uint8_t op)
+{
+    double last = exp_now_s();
+    for (;;) {
+        hal_can_frame_t f;
+        if (fw_ls_port_pump(&s->port, &f) == 1) {
+            fw_ls_ack_t a;
+            if (fw_ls_ack_decode(&a, &f) != 0) {
+                s->bad_acks++;
+                continue;
+            }
+            s->ack = a;
+            if (a.op != op) {
+                report(s, "devreach-fw answered another request");
+                return -1;
+            }
+            if (a.flags & FW_LS_F_ERROR) {
+                report(s, "devreach-fw could not carry out a request");
+                return -1;
+            }
+            return 0;
         }
+        char what[64];
+        snprintf(what, sizeof what, "devreach-fw's answer to op %u", op);
+        if (wait_io(s, &last, what) != 0)
+            return -1;
+    }
+}
+
+static int send_ctl(can_t *s, uint8_t op, uint8_t arg)
+{
+    fw_ls_ctl_t c = {op, arg, (uint16_t)s->fix_pub, s->now_us};
+    hal_can_frame_t f;
+    fw_ls_ctl_encode(&f, &c);
+    int rc = hal_can_send(&s->sock.can, &f);
+    if (rc != HAL_OK) {
+        report(s, "cannot send a control frame");
+        return -1;
+    }
+    return 0;
+}
+
+static int request(can_t *s, uint8_t op, uint8_t arg)
+{
+    if (send_ctl(s, op, arg) != 0 || wait_ack(s, op) != 0) {
+        s->failed = 1;
+        return -1;
+    }
+    return 0;
+}
+
+static void on_gaze_msg(const lcm_recv_buf_t *rbuf, const char *ch, void *user)
+{
+    (void)ch;
+    can_t *s = user;
+    devreach_gaze_request_t m;
+    int size = rbuf->data_size > 0x7FFFFFFF ? -1 : (int)rbuf->data_size;
+    int n = size < 0 ? -1 : devreach_gaze_request_t_decode(rbuf->data, 0, size, &m);
+    if (n != size || (m.look_at != HAL_GAZE_TARGET && m.look_at != HAL_GAZE_HAND)) {
+        if (n >= 0)
+            devreach_gaze_request_t_decode_cleanup(&m);
+        s->gaze_bad++;
+        return;
+    }
+    s->gaze_rx++;
+    if (s->gq_n < GAZE_Q)
+        s->gq[s->gq_n++] = (gaze_t){(uint8_t)m.look_at, (uint16_t)m.seq};
+    devreach_gaze_request_t_decode_cleanup(&m);
+}
+
+/* ---- the world's callbacks and the step (exp_stack.c's, cut at the process boundary) ---- */
+
+static void on_fixation(void *ctx, const sim_fixation_t *f)
+{
+    can_t *s = ctx;
+    hal_fixation_t h;
+    sim_fixation_to_hal(&h, f); /* what the in-process queue gets: doubles -> Q15.16 */
+    devreach_fixation_t m;
+    hal_lcm_fixation_to_msg(&m, &h); /* exact: Q15.16 -> double, read back the same */
+    if (devreach_fixation_t_publish(s->lcm, HAL_LCM_CH_FIXATION, &m) == 0)
+        s->fix_pub++;
+}
+
+static void on_reach(void *ctx, const sim_reach_t *r)
+{
+    can_t *s = ctx;
+    memset(&s->cur, 0, sizeof s->cur);
+    s->cur.target = s->sc == EXP_SC_EVAL ? r->target_index : -1;
+    s->cur.target_mm[0] = r->target_mm[0];
+    s->cur.target_mm[1] = r->target_mm[1];
+    s->cur.hand_mm[0] = r->hand_mm[0];
+    s->cur.hand_mm[1] = r->hand_mm[1];
+    s->cur.error_mm = r->error_mm;
+    s->cur.measured = 1;
+}
+
+static void on_gaze(can_t *s, uint8_t look_at)
+{
+    if (s->done)
+        return;
+    int acted = sim_world_gaze_request(&s->world, look_at, s->now_us);
+    if (!acted && look_at == HAL_GAZE_TARGET && sim_world_done(&s->world))
+        s->done = s->sc != EXP_SC_TRAIN || s->n_updates >= s->n_goal;
+}
+
+static void on_trial(can_t *s, int settled, int updated)
+{
+    exp_rec_t r = s->cur;
+    if (!r.measured) {
+        memset(&r, 0, sizeof r);
+        r.target = -1;
+    }
+    r.settled = settled;
+    r.updated = updated;
+    if (s->n_recs < MAX_RECS)
+        s->recs[s->n_recs++] = r;
+    else
+        s->lost_recs++;
+    if (updated)
+        s->n_updates++;
+    s->cur.measured = 0;
+}
+
+/* The gaze request the firmware made in this step (its seq in the answer), from LCM. 0 or -1. */
+static int take_gaze(can_t *s)
+{
+    double last = exp_now_s();
+    for (;;) {
+        for (unsigned i = 0; i < s->gq_n; i++) {
+            if (s->gq[i].seq != s->ack.gaze_seq)
+                continue;
+            uint8_t look = s->gq[i].look_at;
+            s->gq_n = 0; /* at most one request a tick: older ones were taken or repeats */
+            s->gaze_taken = s->ack.gaze_seq;
+            on_gaze(s, look);
+            return 0;
+        }
+        if (wait_io(s, &last, "the firmware's gaze request on LCM") != 0)
+            return -1;
+    }
+}
+
+static void set_world_scenario(can_t *s, int kind, int count)
+{
+    sim_scenario_t sc = {kind, count > 0 ? count : 1};
+    sim_world_set_scenario(&s->world, &sc);
+}
+
+/* One lockstep step. 0 or -1 (reported). */
+static int step_loop(can_t *s)
+{
+    s->step_seq++;
+    if (send_ctl(s, FW_LS_STEP, s->step_seq) != 0 || wait_ack(s, FW_LS_STEP) != 0)
+        return -1;
+    if (s->ack.arg != s->step_seq) {
+        report(s, "devreach-fw answered another step");
+        return -1;
+    }
+    s->phase = s->ack.phase;
+    s->snap_stale = 1;
+    drain_lcm(s);
+    if (s->ack.gaze_seq != s->gaze_taken && take_gaze(s) != 0)
+        return -1;
+    if (s->ack.flags & FW_LS_F_TRIAL)
+        on_trial(s, !!(s->ack.flags & FW_LS_F_SETTLED), !!(s->ack.flags & FW_LS_F_UPDATED));
+    sim_world_step(&s->world, s->now_us);
+    s->now_us += sim_world_dt_us(&s->world);
+    s->steps++;
+    return 0;
+}
+
+/* Bring the snapshot up to date. 0 or -1. */
+static int snapshot(can_t *s)
+{
+    if (!s->snap_stale)
+        return 0;
+    if (request(s, FW_LS_SNAPSHOT, 0) != 0)
+        return -1;
+    char path[EXP_PATH_MAX + 16];
+    snprintf(path, sizeof path, "%s/core.bin", s->dir);
+    FILE *f = fopen(path, "rb");
+    size_t n = f ? fread(&s->mirror, 1, sizeof s->mirror, f) : 0;
+    if (f)
+        fclose(f);
+    if (n != sizeof s->mirror) {
+        fprintf(stderr, "devreach-experiment: --can: %s: short or missing snapshot\n", path);
+        s->failed = 1;
+        return -1;
+    }
+    s->synced_map = s->mirror.map;
+    s->snap_stale = 0;
+    return 0;
+}
+
+/* A map the driver put into the snapshot (the oracle's, or the learned one back) goes to the
+ * firmware. 0 or -1. */
+static int push_map(can_t *s)
+{
+    if (s->snap_stale || memcmp(&s->mirror.map, &s->synced_map, sizeof s->synced_map) == 0)
+        return 0;
+    char path[EXP_PATH_MAX + 16];
+    snprintf(path, sizeof path, "%s/map.bin", s->dir);
+    FILE *f = fopen(path, "wb");
+    size_t n = f ? fwrite(&s->mirror.map, 1, sizeof s->mirror.map, f) : 0;
+    if (!f || fclose(f) != 0 || n != sizeof s->mirror.map) {
+        fprintf(stderr, "devreach-experiment: --can: cannot write %s\n", path);
+        return -1;
+    }
+    if (request(s, FW_LS_LOAD_MAP, 0) != 0)
+        return -1;
+    s->synced_map = s->mirror.map;
+    return 0;
+}
+
+static int c_start(void *ctx, exp_sc_t sc, int n)
+{
+    can_t *s = ctx;
+    if (s->failed || push_map(s) != 0)
+        return -1;
+    s->sc = sc;
+    s->n_goal = n;
+    s->n_updates = 0;
+    s->done = 0;
+    s->n_recs = 0;
+    s->cur.measured = 0;
+    dr_mode_t mode = sc == EXP_SC_TRAIN  ? DR_MODE_TRAIN
+                     : sc == EXP_SC_EVAL ? DR_MODE_EVALUATE
+                                         : DR_MODE_TRACK;
+    if (request(s, FW_LS_MODE, (uint8_t)mode) != 0)
+        return -1;
+    set_world_scenario(s, sc == EXP_SC_TRAIN  ? SIM_SCEN_TRAIN
+                          : sc == EXP_SC_EVAL ? SIM_SCEN_EVALUATE
+                                              : SIM_SCEN_TRACK,
+                       n);
+    return 0;
+}
+
+static int c_step(void *ctx)
+{
+    can_t *s = ctx;
+    if (s->failed)
+        return -1;
+    if (s->done)
+        return 0;
+    if (step_loop(s) != 0) {
+        s->failed = 1;
+        return -1;
+    }
+    if (s->sc == EXP_SC_TRAIN && sim_world_done(&s->world) && s->n_updates < s->n_goal &&
+        s->phase == DR_PHASE_REST)
+        set_world_scenario(s, SIM_SCEN_TRAIN, s->n_goal - s->n_updates);
+    if (s->sc == EXP_SC_TRACK && sim_world_done(&s->world)) {
+        s->done = 1;
+        if (request(s, FW_LS_MODE, (uint8_t)DR_MODE_TRAIN) != 0)
+            return -1;
+    }
+    if (s->phase == DR_PHASE_SAFE) {
+        fprintf(stderr,
+                "\ndevreach-experiment: the firmware went to its safe state (faults 0x%04x)\n",
+                (unsigned)s->ack.faults);
+        return -1;
+    }
+    return s->done ? 0 : 1;
+}
+
+static int c_poll(void *ctx, exp_rec_t *rec)
+{
+    can_t *s = ctx;
+    if (s->n_recs == 0)
+        return 0;
+    *rec = s->recs[0];
+    memmove(&s->recs[0], &s->recs[1], sizeof s->recs[0] * (size_t)(s->n_recs - 1));
+    s->n_recs--;
+    return 1;
+}
+
+static dr_core_t *c_core(void *ctx)
+{
+    can_t *s = ctx;
+    if (!s->failed)
+        (void)snapshot(s);
+    return &s->mirror;
+}
+
+static const dr_core_cfg_t *c_cfg(void *ctx)
+{
+    return &((can_t *)ctx)->cfg;
+}
+
+static void c_sample(void *ctx, exp_sample_t *o)
+{
+    can_t *s = ctx;
+    sim_truth_t t;
+    sim_world_truth(&s->world, &t);
+    memset(o, 0, sizeof *o);
+    o->t_s = (double)t.t_us * 1e-6;
+    for (int j = 0; j < DR_N_JOINTS; j++) {
+        o->q_rad[j] = t.q_rad[j];
+        o->qv_rad[j] = NAN; /* the firmware's ramp is in the other process */
+        o->tau_nm[j] = s->world.tau_nm[j];
+    }
+    o->hand_mm[0] = t.hand_mm[0];
+    o->hand_mm[1] = t.hand_mm[1];
+    o->target_mm[0] = t.target_mm[0];
+    o->target_mm[1] = t.target_mm[1];
+    o->phase = s->phase;
+}
+
+static int c_change_body(void *ctx, int link, double scale)
+{
+    can_t *s = ctx;
+    if (link < 0 || link >= DR_N_JOINTS)
+        return -1;
+    return sim_world_set_link_mm(&s->world, link, s->world.plant.link_mm[link] * scale);
+}
+
+static double c_time(void *ctx)
+{
+    return (double)((can_t *)ctx)->now_us * 1e-6;
+}
+
+static void stop_fw(can_t *s)
+{
+    if (s->fw_pid <= 0)
+        return;
+    if (!s->failed)
+        (void)request(s, FW_LS_QUIT, 0);
+    /* it exits by itself after QUIT; a firmware that does not is told to */
+    for (int i = 0; i < 500; i++) {
+        int st;
+        if (waitpid(s->fw_pid, &st, WNOHANG) != 0) {
+            s->fw_pid = -1;
+            return;
+        }
+        if (i == 250)
+            kill(s->fw_pid, SIGTERM);
+        struct timespec ts = {0, 20000000L};
+        nanosleep(&ts, NULL);
+    }
+    kill(s->fw_pid, SIGKILL);
+    waitpid(s->fw_pid, NULL, 0);
+    s->fw_pid = -1;
+}
+
+static void c_destroy(void *ctx)
+{
+    can_t *s = ctx;
+    stop_fw(s);
+    if (s->world_ok)
+        sim_world_free(&s->world);
+    if (s->lcm) {
+        if (s->sub)
+            lcm_unsubscribe(s->lcm, s->sub);
+        lcm_destroy(s->lcm);
+    }
+    if (s->sock_ok)
+        hal_socketcan_close(&s->sock);
+    free(s);
+}
+
+/* Start devreach-fw with this run's configuration and wait for its HELLO. 0 or -1. */
+static int start_fw(can_t *s, const exp_learner_t *l, uint32_t seed)
+{
+    const exp_opts_t *o = s->o;
+    char fw[EXP_PATH_MAX + 32], lfile[EXP_PATH_MAX + 16], seed_s[16];
+    snprintf(fw, sizeof fw, "%s/tools/fw/devreach-fw", o->bin_dir);
+    snprintf(lfile, sizeof lfile, "%s/learner.cfg", s->dir);
+    snprintf(seed_s, sizeof seed_s, "%u", seed);
+    FILE *f = fopen(lfile, "w");
+    if (!f || exp_learner_write(f, l) != 0 || fclose(f) != 0) {
+        fprintf(stderr, "devreach-experiment: --can: cannot write %s\n", lfile);
+        return -1;
+    }
+    char *argv[20];
+    int n = 0;
+    argv[n++] = fw;
+    argv[n++] = "--can";
+    argv[n++] = (char *)o->can_iface;
+    argv[n++] = "--lcm";
+    argv[n++] = (char *)o->lcm_url;
+    argv[n++] = "--exp-lockstep";
+    argv[n++] = s->dir;
+    argv[n++] = "--map-config";
+    argv[n++] = lfile;
+    argv[n++] = "--seed";
+    argv[n++] = seed_s;
+    argv[n++] = "--plant";
+    argv[n++] = o->plant[0] ? (char *)o->plant : "default";
+    argv[n++] = "--quiet";
+    argv[n] = NULL;
+    fflush(NULL);
+    pid_t pid = fork();
+    if (pid < 0)
+        return -1;
+    if (pid == 0) {
+        FILE *nul = freopen("/dev/null", "w", stdout);
+        (void)nul;
         execv(argv[0], argv);
         fprintf(stderr, "devreach-experiment: cannot run %s: %s\n", argv[0], strerror(errno));
         _exit(127);
     }
-    return pid;
-}
-
-static void sleep_s(double s)
-{
-    struct timespec ts = {(time_t)s, (long)((s - (double)(time_t)s) * 1e9)};
-    nanosleep(&ts, NULL);
-}
-
-/* Wait for pid up to timeout_s; -1 on timeout (the process is then killed), else its status. */
-static int wait_for(pid_t pid, double timeout_s)
-{
-    double t0 = exp_now_s();
-    for (;;) {
-        int st = 0;
-        pid_t r = waitpid(pid, &st, WNOHANG);
-        if (r == pid)
-            return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + (WIFSIGNALED(st) ? WTERMSIG(st) : 0);
-        if (r < 0)
-            return -1;
-        if (exp_now_s() - t0 > timeout_s) {
-            kill(pid, SIGKILL);
-            waitpid(pid, &st, 0);
-            return -1;
-        }
-        sleep_s(0.02);
-    }
-}
-
-/* One phase: devreach-sim with `scenario`, devreach-fw in `mode`; reaches into csv. 0 or -1. */
-static int phase(const exp_opts_t *o, uint32_t seed, const char *scenario, const char *mode,
-                 const char *map, const char *csv, double timeout_s)
-{
-    char fw[EXP_PATH_MAX + 32], sim[EXP_PATH_MAX + 32], seed_s[16];
-    snprintf(fw, sizeof fw, "%s/tools/fw/devreach-fw", o->bin_dir);
-    snprintf(sim, sizeof sim, "%s/sim/devreach-sim", o->bin_dir);
-    snprintf(seed_s, sizeof seed_s, "%u", seed);
-    char *sargv[16];
-    int n = 0;
-    sargv[n++] = sim;
-    sargv[n++] = "--can";
-    sargv[n++] = (char *)o->can_iface;
-    sargv[n++] = "--lcm";
-    sargv[n++] = (char *)o->lcm_url;
-    sargv[n++] = "--scenario";
-    sargv[n++] = (char *)scenario;
-    sargv[n++] = "--seed";
-    sargv[n++] = seed_s;
-    sargv[n++] = "--reaches";
-    sargv[n++] = (char *)csv;
-    if (o->plant[0]) {
-        sargv[n++] = "--plant";
-        sargv[n++] = (char *)o->plant;
-    }
-    sargv[n] = NULL;
-    char *fargv[] = {fw,     "--can",  (char *)o->can_iface, "--lcm",   (char *)o->lcm_url,
-                     "--map", (char *)map, "--mode",       (char *)mode, "--lockstep",
-                     "--quiet", NULL};
-    /* the simulator first: its drivers wait for the firmware's commands, its head for the
-     * firmware's first TARGET gaze request */
-    pid_t ps = spawn(sargv, 1);
-    if (ps < 0)
+    s->fw_pid = pid;
+    if (wait_ack(s, FW_LS_HELLO) != 0)
         return -1;
-    sleep_s(0.3);
-    pid_t pf = spawn(fargv, 1);
-    if (pf < 0) {
-        kill(ps, SIGTERM);
-        wait_for(ps, 5);
-        return -1;
-    }
-    int rs = wait_for(ps, timeout_s);
-    kill(pf, SIGTERM);
-    int rf = wait_for(pf, 10.0);
-    if (rs != 0) {
-        fprintf(stderr, "devreach-experiment: --can: devreach-sim --scenario %s %s (%d)\n",
-                scenario, rs < 0 ? "timed out" : "failed", rs);
-        return -1;
-    }
-    if (rf != 0)
-        fprintf(stderr, "devreach-experiment: --can: devreach-fw exited with %d\n", rf);
+    s->gaze_taken = s->ack.gaze_seq;
     return 0;
 }
 
-long exp_can_read_reaches(exp_eval_t *ev, exp_acc_t *seed_acc, const char *csv)
+int exp_can_create(exp_backend_t *be, const exp_opts_t *o, const sim_plant_t *p,
+                   const exp_learner_t *l, uint32_t seed, int head_model)
 {
-    FILE *f = fopen(csv, "r");
-    if (!f)
+    can_t *s = calloc(1, sizeof *s);
+    if (!s)
         return -1;
-    char line[512];
-    long n = 0;
-    if (!fgets(line, sizeof line, f)) {
-        fclose(f);
-        return 0;
+    s->o = o;
+    s->plant = *p;
+    s->fw_pid = -1;
+    s->snap_stale = 1;
+    s->watchdog_s = o->can_watchdog_s > 0 ? o->can_watchdog_s : 120.0;
+    pin_cpu();
+    memset(be, 0, sizeof *be);
+    be->name = "can";
+    be->ctx = s;
+    be->destroy = c_destroy;
+    int rc = exp_can_core_cfg(&s->cfg, p, l, seed);
+    if (rc != 0) {
+        fprintf(stderr, "devreach-experiment: the firmware rejects this learner (code %d)\n", rc);
+        goto fail;
     }
-    while (fgets(line, sizeof line, f)) {
-        double t_us, tx, ty, hx, hy, err;
-        int trial, ti;
-        if (sscanf(line, "%lf,%d,%d,%lf,%lf,%lf,%lf,%lf", &t_us, &trial, &ti, &tx, &ty, &hx, &hy,
-                   &err) != 8)
-            continue;
-        if (!ev) {
-            n++;
-            continue;
-        }
-        if (ti < 0 || ti >= EXP_N_TARGETS)
-            continue;
-        exp_acc_add(&ev->all, err);
-        exp_acc_add(&ev->per_target[ti], err);
-        exp_acc_add(seed_acc, err);
-        n++;
+    char sub[EXP_PATH_MAX], name[64];
+    snprintf(name, sizeof name, "seed%u_%s", seed, l->name);
+    if (exp_path(sub, o->out, "can") != 0 || exp_mkdirs(sub) != 0 ||
+        exp_path(s->dir, sub, name) != 0 || exp_mkdirs(s->dir) != 0) {
+        fprintf(stderr, "devreach-experiment: --can: cannot create %s/can/%s\n", o->out, name);
+        goto fail;
     }
-    fclose(f);
-    return n;
-}
-
-/* Write devreach-fw's starting map into FILE.0/FILE.1: its own configuration (the defaults)
- * with the experiment's ATNR reflex cells (exp_fit_cfg_to_plant), so that both ways of running
- * start from the same reflexes. 0, 1 when the plant's head ranges are not devreach-fw's (it
- * then starts from its built-in reflexes), -1 on an error. */
-int exp_can_write_start_map(const char *map, const sim_plant_t *plant)
-{
-    static dr_core_cfg_t def, cfg;
-    static dr_core_t st;
-    dr_core_cfg_default(&def);
-    cfg = def;
-    exp_fit_cfg_to_plant(&cfg, plant);
-    if (memcmp(&cfg.map, &def.map, sizeof cfg.map) != 0 ||
-        memcmp(&cfg.field, &def.field, sizeof cfg.field) != 0)
-        return 1;
-    if (dr_core_init(&st, &cfg) != 0)
-        return -1;
-    /* persist into two RAM slots, then store each slot the way hal/linux's storage_file does
-     * (FILE.N holds the slot's bytes up to the last one that is not erased, 0xFF) */
-    uint32_t size = dr_persist_size(&cfg.map);
-    static uint8_t buf[2u * 65536u];
-    if (2u * size > sizeof buf)
-        return -1;
-    static hal_storage_mem_t sto;
-    hal_storage_mem_init(&sto, buf, size);
-    uint32_t gen = 0;
-    if (dr_persist_save(&sto.storage, &cfg.map, &st.map, &gen) != 0)
-        return -1;
-    for (unsigned k = 0; k < 2; k++) {
-        const uint8_t *slot = hal_storage_mem_slot(&sto, k);
-        uint32_t used = size;
-        while (used > 0 && slot[used - 1] == 0xFF)
-            used--;
-        char name[EXP_PATH_MAX + 8];
-        snprintf(name, sizeof name, "%s.%u", map, k);
-        if (used == 0) {
-            remove(name);
-            continue;
-        }
-        FILE *f = fopen(name, "wb");
-        if (!f)
-            return -1;
-        size_t w = fwrite(slot, 1, used, f);
-        if (fclose(f) != 0 || w != used)
-            return -1;
+    rc = hal_socketcan_open(&s->sock, o->can_iface);
+    if (rc != HAL_OK) {
+        fprintf(stderr, "devreach-experiment: --can %s: %s\n", o->can_iface,
+                hal_socketcan_strerror(rc));
+        goto fail;
     }
+    s->sock_ok = 1;
+    fw_ls_port_init(&s->port, &s->sock.can, FW_LS_ID_ACK);
+    s->lcm = lcm_create(o->lcm_url);
+    if (!s->lcm) {
+        fprintf(stderr, "devreach-experiment: --can: cannot open LCM '%s'\n", o->lcm_url);
+        goto fail;
+    }
+    s->sub = lcm_subscribe(s->lcm, HAL_LCM_CH_GAZE, on_gaze_msg, s);
+    sim_world_cfg_default(&s->wcfg);
+    s->wcfg.plant = *p;
+    s->wcfg.scenario.kind = SIM_SCEN_EVALUATE;
+    s->wcfg.scenario.count = 1;
+    s->wcfg.seed = seed;
+    s->wcfg.can = &s->port.can;
+    s->wcfg.on_fixation = on_fixation;
+    s->wcfg.fix_ctx = s;
+    s->wcfg.on_reach = on_reach;
+    s->wcfg.reach_ctx = s;
+    s->wcfg.head_model = head_model;
+    /* the firmware first: the world's drivers publish their first estimates at init, which the
+     * in-process firmware finds in its queue at its first poll */
+    if (start_fw(s, l, seed) != 0)
+        goto fail;
+    char err[256];
+    if (sim_world_init(&s->world, &s->wcfg, err, sizeof err) != 0) {
+        fprintf(stderr, "devreach-experiment: simulator: %s\n", err);
+        goto fail;
+    }
+    s->world_ok = 1;
+    s->done = 1;
+    be->start = c_start;
+    be->step = c_step;
+    be->poll = c_poll;
+    be->core = c_core;
+    be->cfg = c_cfg;
+    be->sample = c_sample;
+    be->change_body = c_change_body;
+    be->sim_time = c_time;
     return 0;
+fail:
+    s->failed = 1;
+    c_destroy(s);
+    memset(be, 0, sizeof *be);
+    return -1;
 }
 
 int exp_run_can(const exp_opts_t *o, exp_run_t *r)
 {
     if (check_iface(o->can_iface) != 0)
         return -1;
-    char fw[EXP_PATH_MAX + 32], sim[EXP_PATH_MAX + 32];
+    char fw[EXP_PATH_MAX + 32];
     snprintf(fw, sizeof fw, "%s/tools/fw/devreach-fw", o->bin_dir);
-    snprintf(sim, sizeof sim, "%s/sim/devreach-sim", o->bin_dir);
-    if (access(fw, X_OK) != 0 || access(sim, X_OK) != 0) {
-        fprintf(stderr, "devreach-experiment: --can: needs %s and %s (build them)\n", fw, sim);
+    if (access(fw, X_OK) != 0) {
+        fprintf(stderr, "devreach-experiment: --can: needs %s (build it)\n", fw);
         return -1;
     }
-    if (strcmp(o->learner.name, "devreach") != 0 || o->compare || o->change.enabled)
-        fprintf(stderr, "devreach-experiment: --can: devreach-fw runs its built-in learner; "
-                        "--map-config, --paper, --compare and --change-body are in-process "
-                        "only and are ignored\n");
-    sim_plant_t plant;
-    if (exp_load_plant(&plant, o) != 0)
-        return -1;
-    memset(&r->plant, 0, sizeof r->plant);
-    snprintf(r->plant.file, sizeof r->plant.file, "%s", o->plant);
-    for (int k = 0; k < 2; k++) {
-        r->plant.link_mm[k] = plant.link_mm[k];
-        r->plant.pan_range_rad[k] = plant.pan_range_rad[k];
-        r->plant.tilt_range_rad[k] = plant.tilt_range_rad[k];
-    }
-    for (int k = 0; k < 3; k++)
-        r->plant.head_mm[k] = plant.head_mm[k];
-    double xy[DR_N_PLANE];
-    sim_plant_fk(xy, NULL, &plant, plant.q_rest_rad);
-    r->plant.rest_mm.x_mm = xy[0];
-    r->plant.rest_mm.y_mm = xy[1];
-    for (int t = 0; t < EXP_N_TARGETS; t++) {
-        r->plant.targets_mm[t].x_mm = plant.eval_mm[t][0];
-        r->plant.targets_mm[t].y_mm = plant.eval_mm[t][1];
-    }
+    int rc = exp_run_inproc(o, r);
     r->mode_can = 1;
-    r->n_results = 1;
-    exp_result_t *res = &r->results[0];
-    memset(res, 0, sizeof *res);
-    res->learner = o->learner;
-    res->n_checkpoints = o->n_checkpoints;
-    for (int k = 0; k < o->n_checkpoints; k++) {
-        res->checkpoints[k].trials = o->checkpoints[k];
-        exp_acc_reset(&res->checkpoints[k].all);
-        for (int t = 0; t < EXP_N_TARGETS; t++)
-            exp_acc_reset(&res->checkpoints[k].per_target[t]);
-    }
-    exp_acc_reset(&res->train_miss);
-    char dir[EXP_PATH_MAX];
-    if (exp_path(dir, o->out, "can") != 0 || exp_mkdirs(dir) != 0)
-        return -1;
-    double t0 = exp_now_s();
-    for (int si = 0; si < o->n_seeds; si++) {
-        uint32_t seed = o->seeds[si];
-        char map[EXP_PATH_MAX], csv[EXP_PATH_MAX], scen[64], name[64];
-        snprintf(name, sizeof name, "seed%u.map", seed);
-        if (exp_path(map, dir, name) != 0)
-            return -1;
-        for (int k = 0; k < 2; k++) {
-            char slot[EXP_PATH_MAX + 4];
-            snprintf(slot, sizeof slot, "%s.%d", map, k);
-            remove(slot);
-        }
-        int wm = exp_can_write_start_map(map, &plant);
-        if (wm < 0) {
-            fprintf(stderr, "devreach-experiment: --can: cannot write the starting map %s\n",
-                    map);
-            return -1;
-        }
-        if (wm > 0 && !o->quiet)
-            fprintf(stderr, "devreach-experiment: --can: this plant's head ranges are not "
-                            "devreach-fw's: it starts from its built-in reflexes\n");
-        int trained = 0;
-        for (int k = 0; k < o->n_checkpoints; k++) {
-            int n = o->checkpoints[k] - trained;
-            if (n > 0) {
-                snprintf(scen, sizeof scen, "train:%d", n);
-                snprintf(name, sizeof name, "seed%u_train_%d.csv", seed, o->checkpoints[k]);
-                if (exp_path(csv, dir, name) != 0 ||
-                    phase(o, seed, scen, "train", map, csv, 60.0 + 20.0 * n) != 0)
-                    return -1;
-                trained = o->checkpoints[k];
-            }
-            snprintf(scen, sizeof scen, "evaluate:%d", o->reaches);
-            snprintf(name, sizeof name, "seed%u_eval_%d.csv", seed, o->checkpoints[k]);
-            if (exp_path(csv, dir, name) != 0 ||
-                phase(o, seed, scen, "evaluate", map, csv, 60.0 + 60.0 * o->reaches) != 0)
-                return -1;
-            exp_acc_t acc;
-            exp_acc_reset(&acc);
-            exp_eval_t *ev = &res->checkpoints[k];
-            if (exp_can_read_reaches(ev, &acc, csv) <= 0) {
-                fprintf(stderr, "devreach-experiment: --can: no reach in %s\n", csv);
-                return -1;
-            }
-            if (ev->n_seed_means < EXP_MAX_SEEDS)
-                ev->seed_mean_mm[ev->n_seed_means++] = exp_acc_mean(&acc);
-            if (!o->quiet)
-                fprintf(stderr, "devreach-experiment: --can: seed %u, %d trials: %.1f mm\n", seed,
-                        o->checkpoints[k], exp_acc_mean(&acc));
-        }
-    }
-    res->wall_s = exp_now_s() - t0;
-    return 0;
+    return rc;
 }

@@ -1,19 +1,26 @@
-/* exp_can.h: the parts of --can (exp_can.c: devreach-fw and devreach-sim as two processes over
- * SocketCAN) that the tests reach: the simulator's reaches CSV read back, the starting map. */
+/* exp_can.h: --can (exp_can.c): the experiment's second backend, the firmware as its own
+ * process (devreach-fw --exp-lockstep on SocketCAN + LCM) and the simulated body here, in
+ * lockstep (tools/fw/fw_lockstep.h). */
 #ifndef EXP_CAN_H
 #define EXP_CAN_H
 
+#include "firmware/core.h"
 #include "sim/plant.h"
 #include "tools/experiment/exp.h"
+#include "tools/experiment/exp_backend.h"
 
-/* --can: add the evaluation reaches of a devreach-sim reaches CSV (sim/truth.h's table:
- * t_us,trial,target_index,target_x_mm,target_y_mm,hand_x_mm,hand_y_mm,error_mm,...) to *ev and
- * *seed_acc (ev NULL: only count rows). Returns the reaches read, -1 if the file is missing. */
-long exp_can_read_reaches(exp_eval_t *ev, exp_acc_t *seed_acc, const char *csv);
+/* The firmware's configuration of an experiment run, the same on both sides (exp_run.c's
+ * in-process loop and devreach-fw --plant/--map-config/--seed): the defaults fitted to plant p
+ * (exp_fit_cfg_to_plant), the learner l (exp_apply_learner), the noise seed (Eq. 15), the
+ * target re-request period of the experiment's loop (2 s). Returns dr_core_cfg_check(cfg). */
+int exp_can_core_cfg(dr_core_cfg_t *cfg, const sim_plant_t *p, const exp_learner_t *l,
+                     uint32_t seed);
 
-/* --can: write devreach-fw's starting map into map.0 / map.1 (firmware/persist.h format): its
- * built-in configuration with the experiment's ATNR reflex cells. 0, 1 when the plant's head
- * ranges or actuators are not devreach-fw's (nothing written), -1 on an error. */
-int exp_can_write_start_map(const char *map, const sim_plant_t *plant);
+/* Create the --can backend for plant p, learner l and seed: the world here (head_model: the
+ * world's head, SIM_HEAD_MODEL_*), its drivers on o->can_iface, its head on o->lcm_url, and
+ * devreach-fw started with the same configuration (o->bin_dir/tools/fw/devreach-fw), its files
+ * in o->out/can/seedN_LEARNER/. 0, or -1 with a message on stderr (nothing left running). */
+int exp_can_create(exp_backend_t *be, const exp_opts_t *o, const sim_plant_t *p,
+                   const exp_learner_t *l, uint32_t seed, int head_model);
 
 #endif

@@ -384,3 +384,28 @@ int exp_parse_int_list(int *out, int max, const char *arg, int lo, int hi, char 
     }
     return n;
 }
+
+int exp_learner_write(FILE *f, const exp_learner_t *l)
+{
+    /* %.17g: every double reads back bit for bit */
+    int n = fprintf(f,
+                    "# the learner of a devreach-experiment run (exp_learner_write), every key\n"
+                    "learner = %s\n"
+                    "grid = %dx%d\n"
+                    "readout = %s\n"
+                    "lr_floor = %.17g\n"
+                    "noise = %.17g\n"
+                    "spread_gain = %.17g\n"
+                    "spread_sigma = %.17g\n"
+                    "adapt = %s\n"
+                    "adapt_ratio = %.17g\n"
+                    "adapt_thresh = %.17g\n"
+                    "adapt_boost = %.17g\n"
+                    "adapt_warmup = %d\n"
+                    "adapt_decay = %d\n",
+                    strcmp(l->name, "paper") == 0 ? "paper" : "devreach", l->grid_pan,
+                    l->grid_tilt, exp_readout_name(l->readout), l->lr_floor, l->noise,
+                    l->spread_gain, l->spread_sigma, l->adapt ? "on" : "off", l->adapt_ratio,
+                    l->adapt_thresh, l->adapt_boost, l->adapt_warmup, l->adapt_decay);
+    return n < 0 ? -1 : 0;
+}

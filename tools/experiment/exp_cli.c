@@ -70,9 +70,9 @@ void exp_cli_usage(FILE *f, const char *prog)
             "                        time, which monitors and logs take fine; the results do not\n"
             "                        change.\n"
             "Two processes:\n"
-            "  --can IFACE           run devreach-fw and devreach-sim as two processes over\n"
-            "                        SocketCAN IFACE (e.g. vcan0) and LCM udpm; they publish on\n"
-            "                        --lcm URL (default udpm://239.255.76.67:7667?ttl=0)\n"
+            "  --can IFACE           the firmware as its own process (devreach-fw) over SocketCAN\n"
+            "                        IFACE (vcan0) and LCM udpm (--lcm URL), in lockstep\n"
+            "  --can-watchdog S      --can: stop if a process makes no progress for S s (120)\n"
             "  -h, --help            this text\n",
             prog, EXP_MAX_REACHES);
 }
@@ -95,6 +95,7 @@ static void defaults(exp_opts_t *o)
     o->change.every = 10;
     o->change.extra_trials = 100;
     o->change.recover_ratio = 1.3;
+    o->can_watchdog_s = 120.0;
     snprintf(o->lcm_url, sizeof o->lcm_url, "udpm://239.255.76.67:7667?ttl=0");
     snprintf(o->python, sizeof o->python, "%s/.venv/bin/python", DR_SOURCE_DIR);
     if (access(o->python, X_OK) != 0)
@@ -266,6 +267,9 @@ int exp_cli_parse(exp_opts_t *o, int argc, char **argv, FILE *err)
         } else if (strcmp(flag, "--can") == 0) {
             NEED_VALUE();
             if (copy_str(o->can_iface, sizeof o->can_iface, v, flag, err, prog) != 0)
+                return -1;
+        } else if (strcmp(flag, "--can-watchdog") == 0) {
+            if (sim_opt_double(&op, &o->can_watchdog_s, 1.0, 86400.0) != 0)
                 return -1;
         } else if (strcmp(flag, "--lcm") == 0) {
             NEED_VALUE();

@@ -7,6 +7,7 @@
 
 #include "firmware/map.h"
 #include "tools/experiment/exp_backend.h"
+#include "tools/experiment/exp_can.h"
 #include "common/fixed_host.h"
 #include "tools/experiment/exp_csv.h"
 #include "tools/experiment/exp_fit.h"
@@ -234,11 +235,7 @@ static void on_none(ctx_t *c, const exp_rec_t *r, void *argp)
 
 static int make_cfg(dr_core_cfg_t *cfg, const ctx_t *c, const exp_learner_t *l, uint32_t seed)
 {
-    dr_core_cfg_default(cfg);
-    exp_fit_cfg_to_plant(cfg, &c->plant);
-    exp_apply_learner(cfg, l);
-    cfg->seed = seed;
-    int rc = dr_core_cfg_check(cfg);
+    int rc = exp_can_core_cfg(cfg, &c->plant, l, seed); /* devreach-fw makes the same */
     if (rc != 0) {
         fprintf(stderr, "devreach-experiment: the firmware rejects this learner (%dx%d, %s): "
                         "configuration error %d (grid at most %d x %d)\n",
@@ -250,8 +247,11 @@ static int make_cfg(dr_core_cfg_t *cfg, const ctx_t *c, const exp_learner_t *l, 
 }
 
 static int make_world(exp_backend_t *be, const ctx_t *c, const dr_core_cfg_t *cfg,
-                      const sim_plant_t *p, uint32_t seed)
+                      const exp_learner_t *l, const sim_plant_t *p, uint32_t seed)
 {
+    if (c->o->can_iface[0]) /* --can: the firmware in devreach-fw, the body here */
+        return exp_can_create(be, c->o, p, l, seed,
+                              c->o->direct ? SIM_HEAD_MODEL_IDEAL : SIM_HEAD_MODEL_RETINA);
     exp_stack_opts_t so;
     exp_stack_opts_default(&so);
     so.lcm = c->lcm;
@@ -283,7 +283,7 @@ static int run_seed(ctx_t *c, exp_result_t *res, const exp_learner_t *l, int si)
     if (make_cfg(&cfg, c, l, c->seed) != 0)
         return -1;
     exp_backend_t be;
-    if (make_world(&be, c, &cfg, &c->plant, c->seed) != 0)
+    if (make_world(&be, c, &cfg, l, &c->plant, c->seed) != 0)
         return -1;
     char path[EXP_PATH_MAX];
     int rc = 0;

@@ -1,7 +1,14 @@
 # tools/fw: devreach-fw, the Linux firmware process (dr_app on hal/linux).
+# dr_fw_lockstep: the experiment's lockstep over CAN (fw_lockstep.h), both sides of it.
+add_library(dr_fw_lockstep STATIC fw_lockstep.c)
+target_include_directories(dr_fw_lockstep PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(dr_fw_lockstep PRIVATE dr_warnings)
+
 add_executable(devreach-fw devreach_fw.c)
 target_compile_definitions(devreach-fw PRIVATE _GNU_SOURCE)
-target_link_libraries(devreach-fw PRIVATE dr_app dr_hal_linux dr_warnings)
+# the experiment's configuration (--plant, --map-config, --seed: exp_can_core_cfg)
+target_link_libraries(devreach-fw PRIVATE dr_app dr_hal_linux dr_hal_inproc dr_fw_lockstep
+  dr_experiment dr_warnings)
 
 # Its command line (label unit); the source mirrors this folder under tests/tools/fw/.
 dr_add_test(NAME test_devreach_fw SOURCES ${PROJECT_SOURCE_DIR}/tests/tools/fw/test_devreach_fw.c

@@ -16,7 +16,12 @@
 #include "firmware/app/fw_app.h"
 #include "firmware/can/odrive.h"
 #include "firmware/persist.h"
+#include "hal/inproc/clock_sim.h"
 #include "hal/linux/linux.h"
+#include "sim/plant.h"
+#include "tools/experiment/exp.h"
+#include "tools/experiment/exp_can.h"
+#include "tools/fw/fw_lockstep.h"
 
 #define PROG "devreach-fw"
 
@@ -51,7 +56,23 @@ static void usage(FILE *out)
             "  --mode MODE      train (default), evaluate or track\n"
             "  --rate HZ        control rate, 10..10000 (default 1000)\n"
             "  --lockstep       tick when a complete set of encoder estimates has arrived\n"
-            "                   (deterministic, as fast as they come) instead of on the clock\n"
+            "                   (deterministic, as fast as they come) instead of on the clock\n");
+    fprintf(out,
+            "  --exp-lockstep DIR  the experiment's lockstep (devreach-experiment --can): time\n"
+            "                   comes from the simulator's STEP frames on CAN (id 0x7F0), each\n"
+            "                   answered (0x7F1) after the tick; snapshots of the core and map\n"
+            "                   swaps go through DIR (tools/fw/fw_lockstep.h). No wall clock\n"
+            "                   decides anything; see --progress-watchdog\n"
+            "  --progress-watchdog S  --exp-lockstep: no control frame at all for S wall-clock\n"
+            "                   seconds: say what was seen last and exit 1 (default 120)\n"
+            "  --plant FILE     fit the configuration to the simulator's plant FILE (or\n"
+            "                   'default') the way devreach-experiment does (exp_can_core_cfg);\n"
+            "                   with it the learner is the experiment's (devreach by default)\n"
+            "  --map-config ARG the experiment's learner keys (a file or key=value,...; see\n"
+            "                   devreach-experiment --help), applied in order; implies --plant\n"
+            "                   default when --plant is not given\n"
+            "  --paper          start from the paper's learner instead of devreach's\n"
+            "  --seed N         seed of the exploration noise (Eq. 15), 0..4294967295\n"
             "  --can-fixations  also accept HEAD_FIXATION frames on CAN (no-LCM heads)\n"
             "  --duration S     exit after S seconds (default: run until a signal)\n"
             "  --watchdog-ms MS feedback watchdog: safe state when a joint's estimates stop for\n"
@@ -101,6 +122,14 @@ typedef struct {
     int home;             /* dr_home_mode_t */
     unsigned rec_tries, rec_backoff_ms, rec_stable_s;
     unsigned fix_max_age_ms; /* 0: no age limit on LCM fixations */
+    const char *exp_dir;  /* --exp-lockstep DIR, NULL off */
+    double watchdog_s;    /* --progress-watchdog */
+    const char *plant;    /* --plant FILE or "default"; NULL: the built-in configuration */
+    const char *map_cfg[8];
+    int n_map_cfg;
+    int paper;
+    int have_seed;
+    uint32_t seed;
 } opts_t;
 
 /* "A,B" -> x[0], x[1]; 0 or -1. */
@@ -141,7 +170,7 @@ static int parse(opts_t *o, int argc, char **argv)
 {
     *o = (opts_t){.mode = DR_MODE_TRAIN, .rate = 1000, .gear = {1.0, 1.0},
                   .odrive = DR_ODRV_V06, .home = DR_HOME_NONE, .rec_tries = 5,
-                  .rec_backoff_ms = 1000, .rec_stable_s = 10};
+                  .rec_backoff_ms = 1000, .rec_stable_s = 10, .watchdog_s = 120.0};
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         const char *v = i + 1 < argc ? argv[i + 1] : NULL;
@@ -152,7 +181,9 @@ static int parse(opts_t *o, int argc, char **argv)
                     !strcmp(a, "--q-min") || !strcmp(a, "--q-max") || !strcmp(a, "--home") ||
                     !strcmp(a, "--home-q") || !strcmp(a, "--recover-tries") ||
                     !strcmp(a, "--recover-backoff-ms") || !strcmp(a, "--recover-stable-s") ||
-                    !strcmp(a, "--fix-max-age-ms");
+                    !strcmp(a, "--fix-max-age-ms") || !strcmp(a, "--exp-lockstep") ||
+                    !strcmp(a, "--progress-watchdog") || !strcmp(a, "--plant") ||
+                    !strcmp(a, "--map-config") || !strcmp(a, "--seed");
         if (needs && !v)
             return bad_flag("%s needs a value", a);
         if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
@@ -264,6 +295,30 @@ static int parse(opts_t *o, int argc, char **argv)
             if (r < 0)
                 return bad_flag("--fix-max-age-ms '%s': 1 to 60000 ms", v);
             o->fix_max_age_ms = (unsigned)r;
+        } else if (!strcmp(a, "--exp-lockstep")) {
+            o->exp_dir = v;
+        } else if (!strcmp(a, "--progress-watchdog")) {
+            char *end;
+            double d = strtod(v, &end);
+            if (*end || end == v || !(d >= 1.0) || d > 86400.0)
+                return bad_flag("--progress-watchdog '%s': seconds, 1 to 86400", v);
+            o->watchdog_s = d;
+        } else if (!strcmp(a, "--plant")) {
+            o->plant = v;
+        } else if (!strcmp(a, "--map-config")) {
+            if (o->n_map_cfg >= 8)
+                return bad_flag("%s: at most 8 of them", a);
+            o->map_cfg[o->n_map_cfg++] = v;
+        } else if (!strcmp(a, "--paper")) {
+            o->paper = 1;
+        } else if (!strcmp(a, "--seed")) {
+            char *end;
+            errno = 0;
+            unsigned long long r = strtoull(v, &end, 10);
+            if (errno || *end || end == v || v[0] == '-' || r > 0xFFFFFFFFull)
+                return bad_flag("--seed '%s': an integer from 0 to 4294967295", v);
+            o->seed = (uint32_t)r;
+            o->have_seed = 1;
         } else if (!strcmp(a, "--lockstep")) {
             o->lockstep = 1;
         } else if (!strcmp(a, "--can-fixations")) {
@@ -329,6 +384,206 @@ static dr_core_cfg_t g_ccfg;
 static dr_app_cfg_t g_acfg;
 static dr_app_t g_app;
 
+static fw_ls_port_t g_port;
+static hal_clock_sim_t g_clk;
+static dr_us_t g_t0;
+
+/* --exp-lockstep: the telemetry to LCM, and what the tick reported kept for the answer. */
+typedef struct {
+    hal_tlm_t *lower;
+    uint8_t flags; /* FW_LS_F_TRIAL | _SETTLED | _UPDATED of this step */
+    hal_tlm_t tlm;
+} tee_t;
+
+static tee_t g_tee;
+
+static int tee_gaze(void *ctx, uint8_t look_at, uint32_t seq)
+{
+    tee_t *t = ctx;
+    return hal_tlm_gaze_request(t->lower, look_at, seq);
+}
+
+static int tee_status(void *ctx, const hal_arm_status_t *s)
+{
+    tee_t *t = ctx;
+    return hal_tlm_arm_status(t->lower, s);
+}
+
+static int tee_trial(void *ctx, const hal_trial_t *tr)
+{
+    tee_t *t = ctx;
+    t->flags |= FW_LS_F_TRIAL;
+    if (tr->settled)
+        t->flags |= FW_LS_F_SETTLED;
+    if (tr->updated)
+        t->flags |= FW_LS_F_UPDATED;
+    return hal_tlm_trial(t->lower, tr);
+}
+
+static int tee_cell(void *ctx, const hal_map_cell_t *c)
+{
+    tee_t *t = ctx;
+    return hal_tlm_map_cell(t->lower, c);
+}
+
+static const hal_tlm_ops_t g_tee_ops = {tee_gaze, tee_status, tee_trial, tee_cell};
+
+static double wall_s(void)
+{
+    return (double)hal_clock_posix_now_us64() * 1e-6;
+}
+
+/* What this side saw last, for a stall report. */
+static void ls_report(const char *what, const fw_ls_ctl_t *c, uint64_t steps, uint32_t bad)
+{
+    fprintf(stderr,
+            PROG ": --exp-lockstep: %s; last seen here: control op %u arg %u (t=%.3f s "
+            "simulated, %u fixations announced), %llu steps, %u fixations received (%u "
+            "rejected), %u gaze requests made, phase %u, faults 0x%04x, %u bad control "
+            "frames, %u frames queued for the firmware\n",
+            what, c->op, c->arg, (double)c->now_us * 1e-6, c->fix_count,
+            (unsigned long long)steps, (unsigned)g_lcm.received,
+            (unsigned)hal_lcm_rejected_total(&g_lcm), (unsigned)g_app.gaze_seq,
+            (unsigned)g_app.core.learn.phase, (unsigned)g_app.core.faults, (unsigned)bad,
+            g_port.count);
+}
+
+static int ls_file(char *path, size_t n, const char *dir, const char *name)
+{
+    return snprintf(path, n, "%s/%s", dir, name) < (int)n ? 0 : -1;
+}
+
+/* The lockstep of devreach-experiment --can (tools/fw/fw_lockstep.h): each STEP is the
+ * in-process loop's firmware half (exp_stack.c: poll, tick when the estimates are in) at the
+ * simulator's time. 0 after QUIT or a signal, 1 when the watchdog ran out. */
+static int exp_lockstep(const opts_t *o)
+{
+    g_tee.tlm.ops = &g_tee_ops;
+    g_tee.tlm.ctx = &g_tee;
+    fw_ls_ack_t a = {FW_LS_HELLO, (uint8_t)g_app.core.learn.phase, 0, 0,
+                     (uint16_t)g_app.gaze_seq, (uint16_t)g_app.core.faults};
+    hal_can_frame_t f;
+    fw_ls_ack_encode(&f, &a);
+    if (hal_can_send(&g_can.can, &f) != HAL_OK) {
+        fprintf(stderr, PROG ": --exp-lockstep: cannot send on %s\n", o->can);
+        return 1;
+    }
+    fw_ls_ctl_t c = {0, 0, 0, 0};
+    uint64_t steps = 0;
+    uint32_t bad = 0;
+    double last = wall_s();
+    while (!g_stop) {
+        if (fw_ls_port_pump(&g_port, &f) != 1) {
+            struct pollfd p = {g_can.fd, POLLIN, 0};
+            if (poll(&p, 1, 200) <= 0 && wall_s() - last > o->watchdog_s) {
+                char what[96];
+                snprintf(what, sizeof what, "no control frame for %.0f s (wall clock)",
+                         o->watchdog_s);
+                ls_report(what, &c, steps, bad);
+                return 1;
+            }
+            continue;
+        }
+        last = wall_s();
+        fw_ls_ctl_t in;
+        if (fw_ls_ctl_decode(&in, &f) != 0) {
+            bad++;
+            continue;
+        }
+        c = in;
+        a = (fw_ls_ack_t){c.op, 0, 0, c.arg, 0, 0};
+        int quit = 0;
+        char path[1100];
+        if (c.op == FW_LS_STEP) {
+            /* the fixations the simulator published before this step, all of them */
+            while ((uint16_t)g_lcm.received != c.fix_count && !g_stop) {
+                if (hal_lcm_pump(&g_lcm, 200) > 0) {
+                    last = wall_s();
+                } else if (wall_s() - last > o->watchdog_s) {
+                    char what[96];
+                    snprintf(what, sizeof what, "the announced fixations did not come for %.0f s",
+                             o->watchdog_s);
+                    ls_report(what, &c, steps, bad);
+                    return 1;
+                }
+            }
+            hal_clock_sim_set(&g_clk, c.now_us);
+            g_tee.flags = 0;
+            dr_app_poll(&g_app, c.now_us);
+            if (dr_app_tick_ready(&g_app)) {
+                dr_app_tick(&g_app, c.now_us);
+                a.flags |= FW_LS_F_TICKED;
+            }
+            a.flags |= g_tee.flags;
+            steps++;
+        } else if (c.op == FW_LS_MODE) {
+            if (c.arg > (uint8_t)DR_MODE_IDLE)
+                a.flags |= FW_LS_F_ERROR;
+            else
+                dr_app_set_mode(&g_app, (dr_mode_t)c.arg);
+        } else if (c.op == FW_LS_SNAPSHOT) {
+            FILE *sf = NULL;
+            size_t n = 0;
+            if (ls_file(path, sizeof path, o->exp_dir, "core.bin") == 0 &&
+                (sf = fopen(path, "wb")) != NULL)
+                n = fwrite(&g_app.core, 1, sizeof g_app.core, sf);
+            if (!sf || fclose(sf) != 0 || n != sizeof g_app.core)
+                a.flags |= FW_LS_F_ERROR;
+        } else if (c.op == FW_LS_LOAD_MAP) {
+            static dr_map_t m;
+            FILE *mf = NULL;
+            size_t n = 0;
+            if (ls_file(path, sizeof path, o->exp_dir, "map.bin") == 0 &&
+                (mf = fopen(path, "rb")) != NULL) {
+                n = fread(&m, 1, sizeof m, mf);
+                fclose(mf);
+            }
+            if (n != sizeof m)
+                a.flags |= FW_LS_F_ERROR;
+            else
+                g_app.core.map = m;
+        } else if (c.op == FW_LS_QUIT) {
+            quit = 1;
+        }
+        a.phase = (uint8_t)g_app.core.learn.phase;
+        a.gaze_seq = (uint16_t)g_app.gaze_seq;
+        a.faults = (uint16_t)g_app.core.faults;
+        fw_ls_ack_encode(&f, &a);
+        if (hal_can_send(&g_can.can, &f) != HAL_OK)
+            fprintf(stderr, PROG ": --exp-lockstep: an answer could not be sent\n");
+        if (quit)
+            break;
+    }
+    return 0;
+}
+
+/* Disarm, save the map (--map), print the last status line, close. The exit code: rc, or 1
+ * when the map could not be saved. */
+static int finish(const opts_t *o, hal_t *hal, int rc)
+{
+    dr_us_t now = hal_clock_now_us(hal->clock);
+    int n = dr_app_shutdown(&g_app, now);
+    fprintf(stderr, PROG ": %s: drivers disarmed (%d frames)\n",
+            g_stop == SIGINT ? "SIGINT" : (g_stop == SIGTERM ? "SIGTERM" : "done"), n);
+    int exit_code = rc;
+    if (o->map) {
+        rc = dr_app_save_map(&g_app);
+        if (rc == 0) {
+            fprintf(stderr, PROG ": map saved to %s (generation %u)\n", o->map,
+                    (unsigned)g_app.map_generation);
+        } else {
+            fprintf(stderr, PROG ": saving the map to %s failed (code %d)\n", o->map, rc);
+            exit_code = 1;
+        }
+        hal_storage_file_close(&g_sto);
+    }
+    if (!o->quiet)
+        status_line(&g_app, (double)dr_us_elapsed(now, g_t0) / 1e6, 0);
+    hal_lcm_close(&g_lcm);
+    hal_socketcan_close(&g_can);
+    return exit_code;
+}
+
 int main(int argc, char **argv)
 {
     opts_t o;
@@ -339,7 +594,42 @@ int main(int argc, char **argv)
         return rc;
 
     dr_core_cfg_default(&g_ccfg);
-    dr_core_cfg_set_rate(&g_ccfg, o.rate);
+    static sim_plant_t plant;
+    int exp_cfg = o.plant || o.n_map_cfg || o.paper;
+    if (exp_cfg) {
+        /* the experiment's configuration: its plant fit, learner and noise seed */
+        char err[512];
+        sim_plant_default(&plant);
+        if (o.plant && strcmp(o.plant, "default") != 0 &&
+            sim_plant_load(o.plant, &plant, err, sizeof err) != 0) {
+            fprintf(stderr, PROG ": --plant: %s\n", err);
+            return 2;
+        }
+        if (sim_plant_check(&plant, err, sizeof err) != 0) {
+            fprintf(stderr, PROG ": --plant: %s\n", err);
+            return 2;
+        }
+        exp_learner_t l;
+        if (o.paper)
+            exp_learner_paper(&l);
+        else
+            exp_learner_default(&l);
+        for (int k = 0; k < o.n_map_cfg; k++)
+            if (exp_learner_parse(&l, o.map_cfg[k], err, sizeof err) != 0) {
+                fprintf(stderr, PROG ": --map-config: %s\n", err);
+                return 2;
+            }
+        if ((rc = exp_can_core_cfg(&g_ccfg, &plant, &l, o.have_seed ? o.seed : g_ccfg.seed)) !=
+            0) {
+            fprintf(stderr, PROG ": the core rejects the experiment's configuration (code %d)\n",
+                    rc);
+            return 2;
+        }
+    } else {
+        dr_core_cfg_set_rate(&g_ccfg, o.rate);
+        if (o.have_seed)
+            g_ccfg.seed = o.seed;
+    }
     if (o.watchdog_ms)
         g_ccfg.safety.watchdog_us = (uint32_t)o.watchdog_ms * 1000u;
     for (int j = 0; j < 2; j++) {
@@ -367,6 +657,11 @@ int main(int argc, char **argv)
         g_acfg.home_mode[j] = (uint8_t)o.home;
         g_acfg.home_q[j] = dr_q16_of_double(o.home_q[j]);
     }
+    if (o.exp_dir) /* the experiment's loop: dr_app's defaults, as in process (exp_stack.c) */
+        dr_app_cfg_default(&g_acfg);
+    if (exp_cfg)
+        for (int j = 0; j < 2; j++)
+            g_acfg.node[j] = (uint8_t)plant.node_id[j];
 
     rc = hal_socketcan_open(&g_can, o.can);
     if (rc != HAL_OK) {
@@ -384,12 +679,16 @@ int main(int argc, char **argv)
         lc.max_age_us = o.fix_max_age_ms * 1000u;
         hal_lcm_set_cfg(&g_lcm, &lc);
     }
+    if (o.exp_dir) {
+        fw_ls_port_init(&g_port, &g_can.can, FW_LS_ID_CTL);
+        g_tee.lower = &g_lcm.tlm;
+    }
     hal_t hal = {
-        .can = &g_can.can,
-        .clock = hal_clock_posix(),
+        .can = o.exp_dir ? &g_port.can : &g_can.can,
+        .clock = o.exp_dir ? hal_clock_sim_init(&g_clk, 0) : hal_clock_posix(),
         .storage = NULL,
         .fix = &g_lcm.fix,
-        .tlm = &g_lcm.tlm,
+        .tlm = o.exp_dir ? &g_tee.tlm : &g_lcm.tlm,
         .log = hal_log_stderr_init(&g_log, PROG, HAL_LOG_INFO),
     };
     if (o.map) {
@@ -425,11 +724,19 @@ int main(int argc, char **argv)
     sa.sa_handler = on_usr1;
     sigaction(SIGUSR1, &sa, NULL);
 
+    if (o.exp_dir) {
+        fprintf(stderr, PROG ": running on %s in the experiment's lockstep (%s), seed %u\n",
+                o.can, exp_cfg ? "its configuration" : "the built-in configuration",
+                (unsigned)g_ccfg.seed);
+        rc = exp_lockstep(&o);
+        return finish(&o, &hal, rc);
+    }
     fprintf(stderr, PROG ": running on %s at %u Hz (%s), mode %s, %s, recovery %s\n", o.can,
             o.rate, o.lockstep ? "lockstep" : "real time", mode_name((unsigned)o.mode),
             g_acfg.profile->name, o.rec_tries ? "on" : "off");
     const uint32_t period = 1000000u / o.rate;
     const dr_us_t t0 = hal_clock_now_us(hal.clock);
+    g_t0 = t0;
     dr_us_t next_tick = t0 + period, last_tick = t0, next_status = t0 + 1000000u;
     uint32_t ticks_at_status = 0;
     struct pollfd pfd[2] = {{g_can.fd, POLLIN, 0}, {hal_lcm_fileno(&g_lcm), POLLIN, 0}};
@@ -472,25 +779,5 @@ int main(int argc, char **argv)
             break;
     }
 
-    dr_us_t now = hal_clock_now_us(hal.clock);
-    int n = dr_app_shutdown(&g_app, now);
-    fprintf(stderr, PROG ": %s: drivers disarmed (%d frames)\n",
-            g_stop == SIGINT ? "SIGINT" : (g_stop == SIGTERM ? "SIGTERM" : "done"), n);
-    int exit_code = 0;
-    if (o.map) {
-        rc = dr_app_save_map(&g_app);
-        if (rc == 0) {
-            fprintf(stderr, PROG ": map saved to %s (generation %u)\n", o.map,
-                    (unsigned)g_app.map_generation);
-        } else {
-            fprintf(stderr, PROG ": saving the map to %s failed (code %d)\n", o.map, rc);
-            exit_code = 1;
-        }
-        hal_storage_file_close(&g_sto);
-    }
-    if (!o.quiet)
-        status_line(&g_app, (double)dr_us_elapsed(now, t0) / 1e6, 0);
-    hal_lcm_close(&g_lcm);
-    hal_socketcan_close(&g_can);
-    return exit_code;
+    return finish(&o, &hal, 0);
 }

@@ -1,110 +1,93 @@
 /* test_exp_can.c: the two-process path of the experiment (tools/experiment/exp_can.c) as far as
- * this host allows: the reaches CSV devreach-sim writes (sim/truth.c's sim_reach_row) is read
- * back into the evaluation figures exactly, training rows (target_index -1) are not counted as
- * evaluation reaches, a missing file is an error, and --can on an interface that does not exist
- * (or a kernel without SocketCAN) fails cleanly, and the starting map written for devreach-fw
- * loads back (firmware/persist.c) with the experiment's reflex cells. The two processes themselves run in the hil
- * tests' VM. */
-#include <math.h>
+ * this host allows: devreach-fw gets the experiment's learner through a file that reads back
+ * into the same learner, bit for bit (exp_learner_write / exp_learner_parse: devreach's, the
+ * paper's and a custom one with awkward decimals); the shared configuration (exp_can_core_cfg)
+ * carries the learner, the plant fit and the noise seed; and --can on an interface that does
+ * not exist (or a kernel without SocketCAN) fails cleanly. The two processes themselves run in
+ * the hil tests' VM (tests/hil/cases/experiment_can.sh compares their results.json with the
+ * in-process one, field by field). */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
-#include "firmware/persist.h"
-#include "hal/linux/storage_file.h"
-#include "sim/truth.h"
+#include "common/fixed_host.h"
 #include "tests/testlib.h"
 #include "tools/experiment/exp_can.h"
-#include "tools/experiment/exp_fit.h"
+#include "tools/experiment/exp_learner.h"
 
 static exp_opts_t o;
 static exp_run_t r;
 
-int main(void)
+/* The learner's numbers equal (the name aside: a parsed file may call itself "custom"). */
+static int same_learner(const exp_learner_t *a, const exp_learner_t *b)
 {
-    char path[] = "/tmp/test_exp_can_XXXXXX";
+    return a->grid_pan == b->grid_pan && a->grid_tilt == b->grid_tilt &&
+           a->readout == b->readout && a->lr_floor == b->lr_floor && a->noise == b->noise &&
+           a->spread_gain == b->spread_gain && a->spread_sigma == b->spread_sigma &&
+           a->adapt == b->adapt && a->adapt_ratio == b->adapt_ratio &&
+           a->adapt_thresh == b->adapt_thresh && a->adapt_boost == b->adapt_boost &&
+           a->adapt_warmup == b->adapt_warmup && a->adapt_decay == b->adapt_decay;
+}
+
+static void round_trip(const exp_learner_t *l, int from_paper)
+{
+    char path[] = "/tmp/test_exp_can_learner_XXXXXX";
     int fd = mkstemp(path);
     CHECK(fd >= 0);
     FILE *f = fdopen(fd, "w");
     CHECK(f != NULL);
-    if (!f)
-        return dr_test_end();
-    sim_reach_header(f);
-    const double err[6] = {12.5, 3.25, 40.0, 7.0, 1.5, 99.0};
-    for (int i = 0; i < 6; i++) {
-        sim_reach_t rr;
-        memset(&rr, 0, sizeof rr);
-        rr.t_us = (dr_us_t)(1000000u * (unsigned)(i + 1));
-        rr.trial = i + 1;
-        rr.target_index = i == 5 ? -1 : i % 3; /* the last one is a training reach */
-        rr.target_mm[0] = 350;
-        rr.target_mm[1] = 100;
-        rr.hand_mm[0] = 350 + err[i];
-        rr.hand_mm[1] = 100;
-        rr.error_mm = err[i];
-        sim_reach_row(f, &rr);
-    }
-    fclose(f);
-
-    exp_eval_t ev;
-    memset(&ev, 0, sizeof ev);
-    exp_acc_reset(&ev.all);
-    for (int t = 0; t < EXP_N_TARGETS; t++)
-        exp_acc_reset(&ev.per_target[t]);
-    exp_acc_t seed;
-    exp_acc_reset(&seed);
-    CHECK_EQ(exp_can_read_reaches(&ev, &seed, path), 5);
-    CHECK_EQ(ev.all.n, 5);
-    CHECK_NEAR(exp_acc_mean(&ev.all), (12.5 + 3.25 + 40.0 + 7.0 + 1.5) / 5.0, 1e-3);
-    CHECK_EQ(ev.per_target[0].n, 2);
-    CHECK_NEAR(exp_acc_mean(&ev.per_target[0]), (12.5 + 7.0) / 2.0, 1e-3);
-    CHECK_NEAR(exp_acc_mean(&ev.per_target[1]), (3.25 + 1.5) / 2.0, 1e-3);
-    CHECK_NEAR(exp_acc_mean(&ev.per_target[2]), 40.0, 1e-3);
-    CHECK_EQ(seed.n, 5);
-    CHECK_EQ(exp_can_read_reaches(NULL, NULL, path), 6); /* counting every row */
+    CHECK_EQ(exp_learner_write(f, l), 0);
+    CHECK_EQ(fclose(f), 0);
+    /* devreach-fw starts from devreach's learner (or the paper's with --paper) */
+    exp_learner_t back;
+    if (from_paper)
+        exp_learner_paper(&back);
+    else
+        exp_learner_default(&back);
+    char err[256];
+    CHECK_EQ(exp_learner_parse(&back, path, err, sizeof err), 0);
+    CHECK(same_learner(&back, l));
     remove(path);
-    CHECK_EQ(exp_can_read_reaches(&ev, &seed, path), -1);
+}
 
-    /* the starting map devreach-fw loads: its configuration, the experiment's reflex cells */
-    char mdir[] = "/tmp/test_exp_can_map_XXXXXX";
-    CHECK(mkdtemp(mdir) != NULL);
-    char map[sizeof mdir + 16];
-    snprintf(map, sizeof map, "%s/m", mdir);
-    static sim_plant_t plant;
+int main(void)
+{
+    exp_learner_t dev, paper, custom;
+    exp_learner_default(&dev);
+    exp_learner_paper(&paper);
+    round_trip(&dev, 0);
+    round_trip(&dev, 1);
+    round_trip(&paper, 0);
+    custom = dev;
+    char err[256];
+    CHECK_EQ(exp_learner_parse(&custom,
+                               "grid=20x24,readout=bilinear,noise=0.123456789012345,"
+                               "lr_floor=0.1,spread_sigma=0.7,adapt=off,adapt_decay=3",
+                               err, sizeof err),
+             0);
+    CHECK(!same_learner(&custom, &dev));
+    round_trip(&custom, 0);
+
+    /* the configuration both processes make */
+    sim_plant_t plant;
     sim_plant_default(&plant);
-    CHECK_EQ(exp_can_write_start_map(map, &plant), 0);
-    static dr_core_cfg_t def, cfg;
-    dr_core_cfg_default(&def);
-    cfg = def;
-    exp_fit_cfg_to_plant(&cfg, &plant);
-    static hal_storage_file_t sto;
-    CHECK_EQ(hal_storage_file_open(&sto, map, dr_persist_size(&def.map)), HAL_OK);
-    static dr_map_t loaded;
-    uint32_t gen = 0;
-    CHECK_EQ(dr_persist_load(&loaded, &def.map, &sto.storage, &gen), 0);
-    hal_storage_file_close(&sto);
-    CHECK_EQ(loaded.n_visited, cfg.learn.n_reflex);
-    for (int k = 0; k < cfg.learn.n_reflex; k++) {
-        int idx = dr_map_index(&def.map, cfg.learn.reflex_pan[k], cfg.learn.reflex_tilt[k]);
-        CHECK(idx >= 0);
-        if (idx < 0)
-            continue;
-        CHECK(loaded.cell[idx].visits > 0);
-        dr_act_q16_t c[DR_N_PRIMS];
-        dr_map_cell_c(c, &loaded.cell[idx]);
-        for (int j = 0; j < DR_N_PRIMS; j++)
-            CHECK(abs(c[j] - cfg.learn.reflex_c[k][j]) <= 2); /* Q0.16 storage */
-    }
-    for (int k = 0; k < 2; k++) {
-        char slot[sizeof map + 4];
-        snprintf(slot, sizeof slot, "%s.%d", map, k);
-        remove(slot);
-    }
-    remove(mdir);
+    static dr_core_cfg_t a, b; /* zeroed padding: memcmp below */
+    CHECK_EQ(exp_can_core_cfg(&a, &plant, &custom, 7u), 0);
+    CHECK_EQ(a.seed, 7u);
+    CHECK_EQ(a.map.n_pan, 20);
+    CHECK_EQ(a.map.n_tilt, 24);
+    CHECK_EQ(a.learn.noise_amp, dr_q16_of_double(0.123456789012345));
+    CHECK_EQ(a.learn.target_rerequest_us, 2000000u);
+    CHECK_EQ(exp_can_core_cfg(&b, &plant, &custom, 8u), 0);
+    CHECK(a.seed != b.seed);
+    b.seed = a.seed;
+    CHECK(memcmp(&a, &b, sizeof a) == 0); /* the seed is all that differs */
 
     char *argv[] = {"devreach-experiment", "--can", "devreach-none0", "--out",
                     "/tmp/test_exp_can_out", "--quiet", NULL};
     CHECK_EQ(exp_cli_parse(&o, 6, argv, stderr), 0);
+    CHECK_EQ(o.can_watchdog_s, 120.0);
     CHECK_EQ(exp_run_can(&o, &r), -1);
     return dr_test_end();
 }
