@@ -61,8 +61,29 @@ typedef struct {
     lcm_t *lcm;
     int32_t last_gaze_seq;
     int have_seq;
-    unsigned long gaze_rx, gaze_bad;
+    unsigned long gaze_rx, gaze_bad;   /* accepted; refused (bad look_at or undecodable) */
+    unsigned long gaze_undecodable;    /* of gaze_bad: not a devreach_gaze_request_t */
+    unsigned long bad_unreported;      /* refused since the last log line */
+    double last_bad_log_s;             /* wall clock of that line */
 } app_t;
+
+static double wall_s(void);
+
+/* A refused gaze request: counted; one log line a second at most, with the count since the
+ * last one (a flooder cannot flood the log). */
+static void gaze_refused(app_t *a, const char *why)
+{
+    a->gaze_bad++;
+    a->bad_unreported++;
+    double now = wall_s();
+    if (a->last_bad_log_s == 0 || now - a->last_bad_log_s >= 1.0) {
+        fprintf(stderr, "devreach-sim: %lu gaze request(s) refused on DEVREACH_GAZE (last: %s; "
+                        "%lu refused in all)\n",
+                a->bad_unreported, why, a->gaze_bad);
+        a->bad_unreported = 0;
+        a->last_bad_log_s = now;
+    }
+}
 
 static void on_fix(void *ctx, const sim_fixation_t *f)
 {
@@ -80,8 +101,7 @@ static void on_gaze(const lcm_recv_buf_t *rbuf, const char *ch, const devreach_g
     (void)ch;
     app_t *a = ctx;
     if (m->look_at != DEVREACH_GAZE_REQUEST_T_TARGET && m->look_at != DEVREACH_GAZE_REQUEST_T_HAND) {
-        a->gaze_bad++;
-        fprintf(stderr, "devreach-sim: ignored gaze request with look_at %d\n", m->look_at);
+        gaze_refused(a, "look_at neither TARGET nor HAND");
         return;
     }
     if (a->have_seq && m->seq == a->last_gaze_seq)
@@ -90,6 +110,25 @@ static void on_gaze(const lcm_recv_buf_t *rbuf, const char *ch, const devreach_g
     a->last_gaze_seq = m->seq;
     a->gaze_rx++;
     sim_world_gaze_request(a->w, m->look_at, sim_world_now_us(a->w));
+}
+
+/* DEVREACH_GAZE subscribed raw and decoded here: LCM's generated handler prints "error -1
+ * decoding ..." for each malformed message; here each is counted (gaze_refused). */
+static void on_gaze_raw(const lcm_recv_buf_t *rbuf, const char *ch, void *ctx)
+{
+    app_t *a = ctx;
+    devreach_gaze_request_t m;
+    int size = rbuf->data_size > (uint32_t)INT_MAX ? -1 : (int)rbuf->data_size;
+    int n = size < 0 ? -1 : devreach_gaze_request_t_decode(rbuf->data, 0, size, &m);
+    if (n != size) {
+        if (n >= 0)
+            devreach_gaze_request_t_decode_cleanup(&m);
+        a->gaze_undecodable++;
+        gaze_refused(a, "not a devreach_gaze_request_t");
+        return;
+    }
+    on_gaze(rbuf, ch, &m, ctx);
+    devreach_gaze_request_t_decode_cleanup(&m);
 }
 
 static double wall_s(void)
@@ -210,7 +249,10 @@ int main(int argc, char **argv)
         return 1;
     }
     app.w = &w;
-    devreach_gaze_request_t_subscribe(app.lcm, "DEVREACH_GAZE", on_gaze, &app);
+    if (!lcm_subscribe(app.lcm, "DEVREACH_GAZE", on_gaze_raw, &app)) {
+        fprintf(stderr, "devreach-sim: cannot subscribe to DEVREACH_GAZE\n");
+        return 1;
+    }
     signal(SIGINT, on_signal);
     signal(SIGTERM, on_signal);
     fprintf(stderr, "devreach-sim: %s on %s, scenario %s, seed %llu, %s\n",
@@ -272,10 +314,10 @@ int main(int argc, char **argv)
     sim_world_error_stats(&w, &mean, &sd);
     fprintf(stderr,
             "devreach-sim: %.2f s simulated in %.2f s, %d reaches, error %.1f +- %.1f mm, "
-            "%lu gaze requests (%lu bad), %lu forced steps, watchdog trips %u/%u, "
+            "%lu gaze requests (%lu refused, %lu undecodable), %lu forced steps, watchdog trips %u/%u, "
             "rejected frames %u/%u, unknown %u/%u, torque commands %u/%u\n",
             sim_world_now_us(&w) * 1e-6, wall_s() - t0, sim_world_n_reaches(&w), mean, sd,
-            app.gaze_rx, app.gaze_bad, forced, w.drv.drv[0].stats.watchdog_trips,
+            app.gaze_rx, app.gaze_bad, app.gaze_undecodable, forced, w.drv.drv[0].stats.watchdog_trips,
             w.drv.drv[1].stats.watchdog_trips, w.drv.drv[0].stats.rejected,
             w.drv.drv[1].stats.rejected, w.drv.drv[0].stats.unknown, w.drv.drv[1].stats.unknown,
             w.drv.drv[0].stats.torque_cmds, w.drv.drv[1].stats.torque_cmds);

@@ -257,7 +257,10 @@ static int send_ctl(can_t *s, uint8_t op, uint8_t arg)
     fw_ls_ctl_t c = {op, arg, (uint16_t)s->fix_pub, s->now_us};
     hal_can_frame_t f;
     fw_ls_ctl_encode(&f, &c);
-    int rc = hal_can_send(&s->sock.can, &f);
+    /* after the frames the world sent in this turn, in one batch */
+    int rc = hal_can_send(&s->port.can, &f);
+    if (rc == HAL_OK)
+        rc = fw_ls_port_flush(&s->port);
     if (rc != HAL_OK) {
         report(s, "cannot send a control frame");
         return -1;
@@ -666,7 +669,7 @@ int exp_can_create(exp_backend_t *be, const exp_opts_t *o, const sim_plant_t *p,
         goto fail;
     }
     s->sock_ok = 1;
-    fw_ls_port_init(&s->port, &s->sock.can, FW_LS_ID_ACK);
+    fw_ls_port_init_fd(&s->port, &s->sock.can, s->sock.fd, FW_LS_ID_ACK);
     s->lcm = lcm_create(o->lcm_url);
     if (!s->lcm) {
         fprintf(stderr, "devreach-experiment: --can: cannot open LCM '%s'\n", o->lcm_url);

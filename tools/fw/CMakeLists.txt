@@ -15,3 +15,7 @@ dr_add_test(NAME test_devreach_fw SOURCES ${PROJECT_SOURCE_DIR}/tests/tools/fw/t
             LABELS unit ARGS $<TARGET_FILE:devreach-fw> TIMEOUT 30)
 target_compile_definitions(test_devreach_fw PRIVATE _GNU_SOURCE)
 add_dependencies(test_devreach_fw devreach-fw)
+
+# The lockstep's control frames and fence port (label unit).
+dr_add_test(NAME test_fw_lockstep SOURCES ${PROJECT_SOURCE_DIR}/tests/tools/fw/test_fw_lockstep.c
+            LABELS unit LIBS dr_fw_lockstep dr_hal_inproc)

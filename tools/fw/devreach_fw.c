@@ -464,7 +464,7 @@ static int exp_lockstep(const opts_t *o)
                      (uint16_t)g_app.gaze_seq, (uint16_t)g_app.core.faults};
     hal_can_frame_t f;
     fw_ls_ack_encode(&f, &a);
-    if (hal_can_send(&g_can.can, &f) != HAL_OK) {
+    if (hal_can_send(&g_port.can, &f) != HAL_OK || fw_ls_port_flush(&g_port) != HAL_OK) {
         fprintf(stderr, PROG ": --exp-lockstep: cannot send on %s\n", o->can);
         return 1;
     }
@@ -549,7 +549,8 @@ static int exp_lockstep(const opts_t *o)
         a.gaze_seq = (uint16_t)g_app.gaze_seq;
         a.faults = (uint16_t)g_app.core.faults;
         fw_ls_ack_encode(&f, &a);
-        if (hal_can_send(&g_can.can, &f) != HAL_OK)
+        /* after the firmware's frames of this turn, in one batch */
+        if (hal_can_send(&g_port.can, &f) != HAL_OK || fw_ls_port_flush(&g_port) != HAL_OK)
             fprintf(stderr, PROG ": --exp-lockstep: an answer could not be sent\n");
         if (quit)
             break;
@@ -563,6 +564,8 @@ static int finish(const opts_t *o, hal_t *hal, int rc)
 {
     dr_us_t now = hal_clock_now_us(hal->clock);
     int n = dr_app_shutdown(&g_app, now);
+    if (o->exp_dir)
+        (void)fw_ls_port_flush(&g_port);
     fprintf(stderr, PROG ": %s: drivers disarmed (%d frames)\n",
             g_stop == SIGINT ? "SIGINT" : (g_stop == SIGTERM ? "SIGTERM" : "done"), n);
     int exit_code = rc;
@@ -680,7 +683,7 @@ int main(int argc, char **argv)
         hal_lcm_set_cfg(&g_lcm, &lc);
     }
     if (o.exp_dir) {
-        fw_ls_port_init(&g_port, &g_can.can, FW_LS_ID_CTL);
+        fw_ls_port_init_fd(&g_port, &g_can.can, g_can.fd, FW_LS_ID_CTL);
         g_tee.lower = &g_lcm.tlm;
     }
     hal_t hal = {

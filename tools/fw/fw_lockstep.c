@@ -1,7 +1,13 @@
 /* fw_lockstep.c: the experiment's lockstep control frames and the fence port (fw_lockstep.h). */
+#define _GNU_SOURCE
 #include "tools/fw/fw_lockstep.h"
 
 #include <string.h>
+#ifdef __linux__
+#include <errno.h>
+#include <linux/can.h>
+#include <sys/socket.h>
+#endif
 
 static void put16(uint8_t *p, uint16_t v)
 {
@@ -91,7 +97,14 @@ static int passes(const fw_ls_port_t *p, const hal_can_frame_t *f)
 static int port_send(void *ctx, const hal_can_frame_t *f)
 {
     fw_ls_port_t *p = ctx;
-    return hal_can_send(p->lower, f);
+    if (p->fd < 0)
+        return hal_can_send(p->lower, f);
+    if (f->dlc > 8u || (!(f->flags & HAL_CAN_EFF) && f->id > 0x7FFu) || f->id > 0x1FFFFFFFu)
+        return HAL_EINVAL;
+    if (p->n_tx >= FW_LS_PORT_TX)
+        (void)fw_ls_port_flush(p);
+    p->tx[p->n_tx++] = *f;
+    return HAL_OK;
 }
 
 static int port_recv(void *ctx, hal_can_frame_t *f)
@@ -141,30 +154,148 @@ hal_can_t *fw_ls_port_init(fw_ls_port_t *p, hal_can_t *lower, uint32_t ctl_id)
     memset(p, 0, sizeof *p);
     p->lower = lower;
     p->ctl_id = ctl_id;
+    p->fd = -1;
     p->can.ops = &g_port_ops;
     p->can.ctx = p;
     return &p->can;
 }
 
+hal_can_t *fw_ls_port_init_fd(fw_ls_port_t *p, hal_can_t *lower, int fd, uint32_t ctl_id)
+{
+    fw_ls_port_init(p, lower, ctl_id);
+#ifdef __linux__
+    p->fd = fd;
+#else
+    (void)fd;
+#endif
+    return &p->can;
+}
+
+/* One frame read: held back (a control frame) or queued through the filters. */
+static void take(fw_ls_port_t *p, const hal_can_frame_t *f)
+{
+    if (f->id == p->ctl_id && !(f->flags & HAL_CAN_EFF)) {
+        p->ctl_frames++;
+        if (p->n_held < FW_LS_PORT_HELD)
+            p->held[p->n_held++] = *f;
+        else
+            p->overrun++;
+        return;
+    }
+    if (!passes(p, f)) {
+        p->filtered++;
+        return;
+    }
+    if (p->count >= FW_LS_PORT_Q) {
+        p->overrun++;
+        return;
+    }
+    p->q[(p->head + p->count) % FW_LS_PORT_Q] = *f;
+    p->count++;
+}
+
+static int pop_held(fw_ls_port_t *p, hal_can_frame_t *ctl)
+{
+    if (p->n_held == 0u)
+        return 0;
+    *ctl = p->held[0];
+    memmove(&p->held[0], &p->held[1], sizeof p->held[0] * (p->n_held - 1u));
+    p->n_held--;
+    return 1;
+}
+
+#ifdef __linux__
+#define BATCH 32
+/* Every frame on the socket now, in batches of BATCH. */
+static void pump_fd(fw_ls_port_t *p)
+{
+    struct can_frame fr[BATCH];
+    struct iovec iov[BATCH];
+    struct mmsghdr mh[BATCH];
+    for (;;) {
+        memset(mh, 0, sizeof mh);
+        for (int i = 0; i < BATCH; i++) {
+            iov[i].iov_base = &fr[i];
+            iov[i].iov_len = sizeof fr[i];
+            mh[i].msg_hdr.msg_iov = &iov[i];
+            mh[i].msg_hdr.msg_iovlen = 1;
+        }
+        int n = recvmmsg(p->fd, mh, BATCH, MSG_DONTWAIT, NULL);
+        if (n <= 0)
+            return;
+        for (int i = 0; i < n; i++) {
+            const struct can_frame *c = &fr[i];
+            if (mh[i].msg_len < sizeof *c || (c->can_id & CAN_ERR_FLAG) || c->can_dlc > 8u)
+                continue; /* error frames: the lower port's business */
+            hal_can_frame_t f;
+            memset(&f, 0, sizeof f);
+            f.flags = (uint8_t)(((c->can_id & CAN_EFF_FLAG) ? HAL_CAN_EFF : 0u) |
+                                ((c->can_id & CAN_RTR_FLAG) ? HAL_CAN_RTR : 0u));
+            f.id = c->can_id & ((c->can_id & CAN_EFF_FLAG) ? CAN_EFF_MASK : CAN_SFF_MASK);
+            f.dlc = c->can_dlc;
+            memcpy(f.data, c->data, f.dlc);
+            take(p, &f);
+        }
+        if (n < BATCH)
+            return;
+    }
+}
+#endif
+
 int fw_ls_port_pump(fw_ls_port_t *p, hal_can_frame_t *ctl)
 {
-    hal_can_frame_t f;
-    while (hal_can_recv(p->lower, &f) == 1) {
-        if (f.id == p->ctl_id && !(f.flags & HAL_CAN_EFF)) {
-            p->ctl_frames++;
-            *ctl = f;
-            return 1;
-        }
-        if (!passes(p, &f)) {
-            p->filtered++;
-            continue;
-        }
-        if (p->count >= FW_LS_PORT_Q) {
-            p->overrun++;
-            continue;
-        }
-        p->q[(p->head + p->count) % FW_LS_PORT_Q] = f;
-        p->count++;
+    if (pop_held(p, ctl))
+        return 1;
+#ifdef __linux__
+    if (p->fd >= 0) {
+        pump_fd(p);
+        return pop_held(p, ctl);
     }
-    return 0;
+#endif
+    hal_can_frame_t f;
+    while (p->n_held == 0u && hal_can_recv(p->lower, &f) == 1)
+        take(p, &f);
+    return pop_held(p, ctl);
+}
+
+int fw_ls_port_flush(fw_ls_port_t *p)
+{
+    if (p->n_tx == 0u)
+        return HAL_OK;
+    int rc = HAL_OK;
+#ifdef __linux__
+    struct can_frame fr[FW_LS_PORT_TX];
+    struct iovec iov[FW_LS_PORT_TX];
+    struct mmsghdr mh[FW_LS_PORT_TX];
+    memset(fr, 0, sizeof fr);
+    memset(mh, 0, sizeof mh);
+    for (unsigned i = 0; i < p->n_tx; i++) {
+        const hal_can_frame_t *f = &p->tx[i];
+        fr[i].can_id = f->id | ((f->flags & HAL_CAN_EFF) ? CAN_EFF_FLAG : 0u) |
+                       ((f->flags & HAL_CAN_RTR) ? CAN_RTR_FLAG : 0u);
+        fr[i].can_dlc = f->dlc;
+        memcpy(fr[i].data, f->data, f->dlc);
+        iov[i].iov_base = &fr[i];
+        iov[i].iov_len = sizeof fr[i];
+        mh[i].msg_hdr.msg_iov = &iov[i];
+        mh[i].msg_hdr.msg_iovlen = 1;
+    }
+    unsigned sent = 0;
+    while (sent < p->n_tx) {
+        int n = sendmmsg(p->fd, &mh[sent], p->n_tx - sent, 0);
+        if (n < 0 && errno == EINTR)
+            continue;
+        if (n <= 0) {
+            p->tx_failed += p->n_tx - sent;
+            rc = HAL_EIO;
+            break;
+        }
+        sent += (unsigned)n;
+    }
+#else
+    p->tx_failed += p->n_tx;
+    rc = HAL_EIO;
+#endif
+    p->n_tx = 0;
+    return rc;
 }

@@ -73,6 +73,8 @@ int fw_ls_ack_decode(fw_ls_ack_t *out, const hal_can_frame_t *f);
 
 #define FW_LS_PORT_Q 512u /* frames queued between two control frames (the in-process bus's) */
 #define FW_LS_PORT_FILTERS 16u
+#define FW_LS_PORT_TX 64u   /* frames sent between two flushes (more: flushed early) */
+#define FW_LS_PORT_HELD 8u
 
 /* A hal_can_t in front of another (the SocketCAN port): frames read from it wait in a queue,
  * through software acceptance filters (those of hal/inproc's bus: set_filters is kept here, the
@@ -88,14 +90,30 @@ typedef struct {
     uint32_t overrun;         /* frames lost: the queue was full */
     uint32_t filtered;        /* frames the filters refused */
     uint32_t ctl_frames;      /* control frames taken */
+    /* batch I/O (fw_ls_port_init_fd): straight on the SocketCAN descriptor, one recvmmsg per
+     * pump and one sendmmsg per flush, so that a lockstep turn is two system calls and one
+     * wake-up of the other side rather than one of each per frame */
+    int fd;                   /* -1: through lower */
+    hal_can_frame_t tx[FW_LS_PORT_TX];
+    unsigned n_tx;
+    hal_can_frame_t held[FW_LS_PORT_HELD]; /* control frames read, not yet taken */
+    unsigned n_held;
+    uint32_t tx_failed;       /* frames the kernel refused */
     hal_can_t can;            /* ops + ctx = this object */
 } fw_ls_port_t;
 
 /* Put p in front of lower; it holds frames with identifier ctl_id (standard) back. Returns
  * &p->can. */
 hal_can_t *fw_ls_port_init(fw_ls_port_t *p, hal_can_t *lower, uint32_t ctl_id);
-/* Read the lower port (without waiting) until a control frame: 1 (*ctl filled), or 0 when none
- * is there yet; the other frames go to the queue. */
+/* The same with batch I/O on fd, the raw CAN socket of lower (hal_socketcan_t.fd): frames sent
+ * wait in the port until fw_ls_port_flush; pumps read every frame there in one call (error
+ * frames are skipped; lower still serves state and poll). Linux only. */
+hal_can_t *fw_ls_port_init_fd(fw_ls_port_t *p, hal_can_t *lower, int fd, uint32_t ctl_id);
+/* Read (without waiting) until a control frame: 1 (*ctl filled), or 0 when none is there yet;
+ * the other frames go to the queue. */
 int fw_ls_port_pump(fw_ls_port_t *p, hal_can_frame_t *ctl);
+/* Send the frames waiting in the port (batch I/O; without it nothing waits): HAL_OK, or HAL_EIO
+ * when the kernel refused some (counted in tx_failed). */
+int fw_ls_port_flush(fw_ls_port_t *p);
 
 #endif
