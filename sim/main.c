@@ -118,6 +118,7 @@ static void on_gaze_raw(const lcm_recv_buf_t *rbuf, const char *ch, void *ctx)
 {
     app_t *a = ctx;
     devreach_gaze_request_t m;
+    memset(&m, 0, sizeof m);
     int size = rbuf->data_size > (uint32_t)INT_MAX ? -1 : (int)rbuf->data_size;
     int n = size < 0 ? -1 : devreach_gaze_request_t_decode(rbuf->data, 0, size, &m);
     if (n != size) {
@@ -314,11 +315,11 @@ int main(int argc, char **argv)
     sim_world_error_stats(&w, &mean, &sd);
     fprintf(stderr,
             "devreach-sim: %.2f s simulated in %.2f s, %d reaches, error %.1f +- %.1f mm, "
-            "%lu gaze requests (%lu refused, %lu undecodable), %lu forced steps, watchdog trips %u/%u, "
-            "rejected frames %u/%u, unknown %u/%u, torque commands %u/%u\n",
+            "%lu gaze requests (%lu refused, %lu undecodable), %lu forced steps, watchdog "
+            "trips %u/%u, rejected frames %u/%u, unknown %u/%u, torque commands %u/%u\n",
             sim_world_now_us(&w) * 1e-6, wall_s() - t0, sim_world_n_reaches(&w), mean, sd,
-            app.gaze_rx, app.gaze_bad, app.gaze_undecodable, forced, w.drv.drv[0].stats.watchdog_trips,
-            w.drv.drv[1].stats.watchdog_trips, w.drv.drv[0].stats.rejected,
+            app.gaze_rx, app.gaze_bad, app.gaze_undecodable, forced,
+            w.drv.drv[0].stats.watchdog_trips, w.drv.drv[1].stats.watchdog_trips, w.drv.drv[0].stats.rejected,
             w.drv.drv[1].stats.rejected, w.drv.drv[0].stats.unknown, w.drv.drv[1].stats.unknown,
             w.drv.drv[0].stats.torque_cmds, w.drv.drv[1].stats.torque_cmds);
     if (tf)

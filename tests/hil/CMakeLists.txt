@@ -53,4 +53,4 @@ dr_hil_case(drivers_silent NEEDS devreach-fw devreach-sim hil_lcm TIMEOUT 120)
 dr_hil_case(fw_killed NEEDS devreach-fw devreach-sim TIMEOUT 180)
 dr_hil_case(learning NEEDS devreach-fw devreach-sim TIMEOUT 330)
 # The experiment with devreach-fw as its own process equals the in-process one (tools/experiment/exp_can.c).
-dr_hil_case(experiment_can NEEDS devreach-experiment devreach-fw TIMEOUT 1500)
+dr_hil_case(experiment_can NEEDS devreach-experiment devreach-fw TIMEOUT 1800)

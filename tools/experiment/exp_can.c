@@ -160,8 +160,8 @@ static void report(const can_t *s, const char *what)
     fprintf(stderr,
             "\ndevreach-experiment: --can: %s; last seen here: step %llu (t=%.3f s simulated, "
             "STEP #%u sent), last answer op %u arg %u phase %u flags 0x%02x gaze seq %u faults "
-            "0x%04x, %u fixations published, %u gaze requests received (%u waiting, taken up to seq %u, "
-            "%u bad), %u bad answers, fence port: %u control frames, %u frames queued\n",
+            "0x%04x, %u fixations published, %u gaze requests received (%u waiting, taken up "
+            "to seq %u, %u bad), %u bad answers, fence port: %u control frames, %u frames queued\n",
             what, (unsigned long long)s->steps, (double)s->now_us * 1e-6, s->step_seq, s->ack.op,
             s->ack.arg, s->ack.phase, s->ack.flags, s->ack.gaze_seq, s->ack.faults, s->fix_pub,
             s->gaze_rx, s->gq_n, s->gaze_taken, s->gaze_bad, s->bad_acks, s->port.ctl_frames,
@@ -282,6 +282,7 @@ static void on_gaze_msg(const lcm_recv_buf_t *rbuf, const char *ch, void *user)
     (void)ch;
     can_t *s = user;
     devreach_gaze_request_t m;
+    memset(&m, 0, sizeof m);
     int size = rbuf->data_size > 0x7FFFFFFF ? -1 : (int)rbuf->data_size;
     int n = size < 0 ? -1 : devreach_gaze_request_t_decode(rbuf->data, 0, size, &m);
     if (n != size || (m.look_at != HAL_GAZE_TARGET && m.look_at != HAL_GAZE_HAND)) {

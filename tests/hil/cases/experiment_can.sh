@@ -8,9 +8,11 @@
 # mode aside), the reaches CSV equal row by row and the firmware's maps (before and after
 # training, the oracle's) equal cell by cell.
 # The protocol: EXPCAN_TRIALS training trials (default 20), evaluations after 0 and after them,
-# EXPCAN_REACHES reaches per target (default 2), the oracle floor, one seed, no tracking, the
-# ideal head (--direct; EXPCAN_HEAD=camera for the log-polar camera). Lockstep: nothing depends on
-# the VM's speed; --can-watchdog only ends a run in which a process made no progress at all.
+# EXPCAN_REACHES reaches per target (default 2), the oracle floor, one seed, one learner
+# (devreach's), no tracking, the ideal head (--direct; EXPCAN_HEAD=camera for the log-polar
+# camera: the same comparison, slower). Lockstep: nothing depends on the VM's speed; the
+# --can-watchdog only ends a run in which a process made no progress at all. It takes ~6 min in
+# the VM on this 2-core host (~300 lockstep steps/s two-process: tools/bench/bench_twoproc).
 . "$HIL_SRC/tests/hil/lib.sh"
 exp="$HIL_BUILD/tools/experiment/devreach-experiment"
 hil_need "$exp" "$HIL_FW"
@@ -19,8 +21,8 @@ reaches=${EXPCAN_REACHES:-2}
 head=--direct
 [ "${EXPCAN_HEAD:-ideal}" = camera ] && head=
 hil_warm
-common="--trials $trials --checkpoints 0,$trials --reaches $reaches --seeds 1 --no-track \
-  --no-plots --no-progress $head"
+common="--trials $trials --checkpoints 0,$trials --reaches $reaches --seeds 1 --no-compare \
+  --no-track --no-plots --no-progress $head"
 rm -rf "$HIL_OUT/inproc" "$HIL_OUT/can"
 hil_note "in process: devreach-experiment $common"
 t0=$(date +%s)
