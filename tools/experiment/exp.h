@@ -23,7 +23,8 @@
  *   exp_fit.c      the plant loaded, the firmware's configuration fitted to it (exp_fit.h)
  *   exp_learner.c  a learner's settings into the firmware's configuration (exp_learner.h)
  *   exp_csv.c      the map and basis-field CSVs (exp_csv.h)
- *   exp_can.c      --can: devreach-fw and devreach-sim as two processes (exp_can.h)
+ *   exp_can.c      --can: the second backend, devreach-fw as its own process over SocketCAN +
+ *                  LCM, the body here, in lockstep (exp_can.h)
  *   exp_progress.c the progress bar on stderr
  *   exp_lcm.c      --lcm: every devreach channel published on LCM while the run goes on
  *   exp_stack.c    the one loop: dr_app on hal/inproc + sim_world in lockstep, the world's
@@ -258,8 +259,8 @@ double exp_now_s(void);
 /* Run the whole experiment in one process (lockstep). Fills *r. CSVs for the plots are written
  * into o->out. 0 on success, -1 with a message on stderr. */
 int exp_run_inproc(const exp_opts_t *o, exp_run_t *r);
-/* --can IFACE: devreach-fw and devreach-sim as two processes. 0 or -1 (clear error when the
- * interface does not exist). */
+/* --can IFACE: exp_run_inproc's driver on the --can backend (exp_can.h): the same results. 0 or
+ * -1 (clear error when the interface does not exist). */
 int exp_run_can(const exp_opts_t *o, exp_run_t *r);
 
 #endif

@@ -1,7 +1,8 @@
 /* exp_backend.h: what the experiment's driver (exp_run.c) needs from a world: the firmware and
  * the simulated body, stepped in lockstep, with scenarios and ground-truth reach records.
  *
- * One backend, exp_stack.c: the firmware application (dr_app: core + ODrive codec) on the
+ * Two backends. exp_can.c (--can): the firmware as its own process (devreach-fw over SocketCAN +
+ * LCM, in lockstep), the simulator here; the same results. exp_stack.c: the firmware application (dr_app: core + ODrive codec) on the
  * hal/inproc port, and the simulator (dr_sim's sim_world: ODE arm, virtual ODrive drivers on the
  * in-process CAN bus, the head, scenarios) as a library. The world's head is its log-polar
  * camera with the gaze loop (the default) or, for --direct, the ideal head of sim/head.h
