@@ -55,3 +55,5 @@ dr_hil_case(learning NEEDS devreach-fw devreach-sim TIMEOUT 330)
 # devreach-head's V4L2 path: sim_camera -> vivid's HDMI output -> loop -> vivid's capture ->
 # devreach-head (issue 15; the VM loads vivid.ko).
 dr_hil_case(vivid NEEDS devreach-head sim_camera TIMEOUT 600)
+# The experiment with devreach-fw as its own process equals the in-process one (tools/experiment/exp_can.c).
+dr_hil_case(experiment_can NEEDS devreach-experiment devreach-fw TIMEOUT 1800)

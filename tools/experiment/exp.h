@@ -23,7 +23,8 @@
  *   exp_fit.c      the plant loaded, the firmware's configuration fitted to it (exp_fit.h)
  *   exp_learner.c  a learner's settings into the firmware's configuration (exp_learner.h)
  *   exp_csv.c      the map and basis-field CSVs (exp_csv.h)
- *   exp_can.c      --can: devreach-fw and devreach-sim as two processes (exp_can.h)
+ *   exp_can.c      --can: the second backend, devreach-fw as its own process over SocketCAN +
+ *                  LCM, the body here, in lockstep (exp_can.h)
  *   exp_progress.c the progress bar on stderr
  *   exp_lcm.c      --lcm: every devreach channel published on LCM while the run goes on
  *   exp_stack.c    the one loop: dr_app on hal/inproc + sim_world in lockstep, the world's
@@ -120,6 +121,8 @@ typedef struct {
     exp_change_t change;
     char can_iface[64];                       /* --can IFACE: two processes */
     char lcm_url[256];                        /* --lcm URL (--can's default without it) */
+    double can_watchdog_s;                    /* --can-watchdog S: a peer with no progress at
+                                                 all for S wall-clock s is reported (120) */
     int lcm_publish;                          /* --lcm given in-process: publish on lcm_url */
     char python[EXP_PATH_MAX];                /* interpreter for report.py */
     char report_py[EXP_PATH_MAX];             /* path of report.py */
@@ -135,6 +138,9 @@ void exp_learner_paper(exp_learner_t *l);
 /* Apply one --map-config argument to *l: an existing file of key=value lines (# comments) or an
  * inline comma-separated list. 0 on success; -1 with a message in err naming the bad key. */
 int exp_learner_parse(exp_learner_t *l, const char *arg, char *err, size_t errlen);
+/* Write every key of *l as a --map-config file (exp_learner_parse reads it back into the same
+ * learner, bit for bit: the --can backend hands devreach-fw its learner this way). 0 or -1. */
+int exp_learner_write(FILE *f, const exp_learner_t *l);
 /* Parse "forearm=1.1@134" (or upperarm=..., link1=, link2=) into *c. 0 or -1 with err. */
 int exp_change_parse(exp_change_t *c, const char *arg, char *err, size_t errlen);
 /* Parse a list "1,2,5" or a range "1-10" (or both, "1-3,7") of positive integers into out.
@@ -270,8 +276,8 @@ double exp_now_s(void);
 /* Run the whole experiment in one process (lockstep). Fills *r. CSVs for the plots are written
  * into o->out. 0 on success, -1 with a message on stderr. */
 int exp_run_inproc(const exp_opts_t *o, exp_run_t *r);
-/* --can IFACE: devreach-fw and devreach-sim as two processes. 0 or -1 (clear error when the
- * interface does not exist). */
+/* --can IFACE: exp_run_inproc's driver on the --can backend (exp_can.h): the same results. 0 or
+ * -1 (clear error when the interface does not exist). */
 int exp_run_can(const exp_opts_t *o, exp_run_t *r);
 
 #endif

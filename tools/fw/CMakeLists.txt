@@ -1,7 +1,14 @@
 # tools/fw: devreach-fw, the Linux firmware process (dr_app on hal/linux).
+# dr_fw_lockstep: the experiment's lockstep over CAN (fw_lockstep.h), both sides of it.
+add_library(dr_fw_lockstep STATIC fw_lockstep.c)
+target_include_directories(dr_fw_lockstep PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(dr_fw_lockstep PRIVATE dr_warnings)
+
 add_executable(devreach-fw devreach_fw.c)
 target_compile_definitions(devreach-fw PRIVATE _GNU_SOURCE)
-target_link_libraries(devreach-fw PRIVATE dr_app dr_hal_linux dr_warnings)
+# the experiment's configuration (--plant, --map-config, --seed: exp_can_core_cfg)
+target_link_libraries(devreach-fw PRIVATE dr_app dr_hal_linux dr_hal_inproc dr_fw_lockstep
+  dr_experiment dr_warnings)
 
 # Its command line (label unit); the source mirrors this folder under tests/tools/fw/.
 dr_add_test(NAME test_devreach_fw SOURCES ${PROJECT_SOURCE_DIR}/tests/tools/fw/test_devreach_fw.c
@@ -13,3 +20,6 @@ add_dependencies(test_devreach_fw devreach-fw)
 add_executable(devreach-operator-clear devreach_operator_clear.c)
 target_compile_definitions(devreach-operator-clear PRIVATE _GNU_SOURCE)
 target_link_libraries(devreach-operator-clear PRIVATE dr_hal_linux dr_lcmtypes dr_warnings)
+# The lockstep's control frames and fence port (label unit).
+dr_add_test(NAME test_fw_lockstep SOURCES ${PROJECT_SOURCE_DIR}/tests/tools/fw/test_fw_lockstep.c
+            LABELS unit LIBS dr_fw_lockstep dr_hal_inproc)
