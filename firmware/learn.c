@@ -35,7 +35,7 @@ void dr_learn_cfg_default(dr_learn_cfg_t *cfg, const dr_field_cfg_t *fcfg)
     cfg->min_confidence = 0;
     cfg->n_reflex = LEARN_N_REFLEX_DEFAULT;
     cfg->reflex_visits = 1;
-    dr_learn_adapt_cfg_on(&cfg->adapt);
+    dr_learn_adapt_cfg_on(&cfg->adapt, fcfg);
     cfg->adapt.ratio = 0; /* off */
     if (dr_field_direction(cfg->c_rest, fcfg, k_rest_arm) != 0)
         for (int m = 0; m < DR_N_PRIMS; m++)
@@ -50,34 +50,90 @@ void dr_learn_cfg_default(dr_learn_cfg_t *cfg, const dr_field_cfg_t *fcfg)
     }
 }
 
-/* The detector's settings of learn.h. */
-void dr_learn_adapt_cfg_on(dr_learn_adapt_cfg_t *a)
+/* The detector's settings of learn.h; eq_w[j][m] = sum_{i on j} I_mi kappa_i, eq_wq[j][m] =
+ * sum_{i on j} I_mi kappa_i q0_i (Eq. 12 per primitive). */
+void dr_learn_adapt_cfg_on(dr_learn_adapt_cfg_t *a, const dr_field_cfg_t *fcfg)
 {
-    a->ratio = DR_Q16_RATIO(105, 100);
-    a->thresh = 2 * DR_Q16_ONE;
+    a->ratio = DR_Q16_RATIO(5, 4);
+    a->thresh = 3 * DR_Q16_ONE;
+    a->clip = DR_Q16_RATIO(5, 2);
     a->boost_lr = DR_Q16_RATIO(9, 10);
     a->boost_gain = DR_Q16_RATIO(9, 10);
+    a->boost_sigma = 3 * DR_Q16_ONE;
+    a->boost_radius = DR_MAP_SPREAD_MAX_RADIUS;
     a->slow_shift = 6u;
     a->decay_shift = 5u;
     a->warmup = 134u;
+    for (int j = 0; j < DR_N_JOINTS; j++)
+        for (int m = 0; m < DR_N_PRIMS; m++) {
+            int64_t w = 0, wq = 0;
+            for (int i = 0; i < DR_N_ACTS; i++)
+                if (fcfg->conn[m][i] && fcfg->act_joint[i] == j) {
+                    w += fcfg->kappa[i];
+                    wq += ((int64_t)fcfg->kappa[i] * fcfg->q0[i]) >> 16;
+                }
+            a->eq_w[j][m] = dr_sat32(w);
+            a->eq_wq[j][m] = dr_sat32(wq);
+        }
 }
 
-/* b += (e - b) / min(n, 2^slow) (a running mean first); after the warmup
- * S = max(0, S + e - ratio b), and S > thresh b fires: s = 1, S = 0; else s -= s / 2^decay
- * (learn.h). */
+/* q*_j = sum_m wq_m c_m / sum_m w_m c_m (Eq. 12, Q16 rad); 0 with *ok = 0 if sum w c <= 0. */
+static int32_t learn_adapt_eq(const int32_t w[DR_N_PRIMS], const int32_t wq[DR_N_PRIMS],
+                              const int32_t c[DR_N_PRIMS], int *ok)
+{
+    int64_t num = 0, den = 0;
+    for (int m = 0; m < DR_N_PRIMS; m++) {
+        int32_t cm = c[m] > 0 ? c[m] : 0;
+        num += (int64_t)wq[m] * cm;
+        den += (int64_t)w[m] * cm;
+    }
+    *ok = den > 0;
+    if (den >= ((int64_t)1 << 32)) { /* large stiffnesses: keep num * 2^16 in 64 bits */
+        num /= 65536;
+        den /= 65536;
+    }
+    return den > 0 ? dr_sat32(num * 65536 / den) : 0;
+}
+
+/* e = sum_j |q*_j(c) - q*_j(f)| (Eq. 12's postures, learn.h). */
+int32_t dr_learn_adapt_residual(const dr_learn_adapt_cfg_t *a, const int32_t c[DR_N_PRIMS],
+                                const int32_t f[DR_N_PRIMS])
+{
+    int64_t e = 0;
+    for (int j = 0; j < DR_N_JOINTS; j++) {
+        int okc, okf;
+        int32_t qc = learn_adapt_eq(a->eq_w[j], a->eq_wq[j], c, &okc);
+        int32_t qf = learn_adapt_eq(a->eq_w[j], a->eq_wq[j], f, &okf);
+        if (okc && okf) {
+            int64_t d = (int64_t)qc - qf;
+            e += d >= 0 ? d : -d;
+        }
+    }
+    return dr_sat32(e);
+}
+
+/* x = min(e, clip b) once b has DR_LEARN_ADAPT_CLIP_AFTER residuals; b += (x - b) / min(n, 2^slow) (a running mean first);
+ * after the warmup S = max(0, S + x - ratio b), and S > thresh b fires: s = 1, S = 0; else
+ * s -= s / 2^decay (learn.h). */
 void dr_learn_adapt_feed(dr_learn_adapt_t *st, const dr_learn_adapt_cfg_t *a, int32_t e)
 {
     if (a->ratio <= 0)
         return;
-    e = dr_clamp32(e, 0, DR_N_PRIMS * DR_Q16_ONE);
+    e = dr_clamp32(e, 0, 64 * DR_Q16_ONE);
     if (st->n < 0xFFFFFFFFu)
         st->n++;
+    int armed = st->n > a->warmup;
+    if (st->n > DR_LEARN_ADAPT_CLIP_AFTER && a->clip > 0) {
+        int64_t lim = ((int64_t)a->clip * st->slow) >> 16;
+        if (e > lim)
+            e = (int32_t)lim;
+    }
     uint32_t slow_n = 1u << a->slow_shift;
     int32_t n = (int32_t)(st->n < slow_n ? st->n : slow_n);
     int32_t ds = e - st->slow;
     st->slow += (ds >= 0 ? ds + n / 2 : ds - n / 2) / n;
     int fire = 0;
-    if (st->n > a->warmup) {
+    if (armed) {
         int64_t k = ((int64_t)a->ratio * st->slow) >> 16;
         int64_t cs = (int64_t)st->cusum + e - k;
         st->cusum = cs > 0 ? dr_sat32(cs) : 0;
@@ -92,27 +148,15 @@ void dr_learn_adapt_feed(dr_learn_adapt_t *st, const dr_learn_adapt_cfg_t *a, in
     }
 }
 
-/* The detector's residual of a finished update: e = sum_m |C_m / sum(C) - f_m / sum(f)| (Q16),
- * the equilibrium direction only (Eq. 12: sum(C) sets the stiffness, not the posture, and the
- * noise of Eq. 15 moves sum(C) far more than a good map's error; the raw C - f is dominated by
- * it). f = C - res, the read-out at the hand's gaze before the update. */
-static int32_t learn_adapt_residual(const dr_learn_rule_job_t *job)
+/* The detector's residual of a finished update (learn.h): the issued C (clamped) against
+ * f = C - res, the read-out at the hand's gaze before the update. */
+static int32_t learn_adapt_residual(const dr_learn_adapt_cfg_t *a,
+                                    const dr_learn_rule_job_t *job)
 {
-    int64_t sc = 0, sf = 0;
     int32_t f[DR_N_PRIMS];
-    for (int m = 0; m < DR_N_PRIMS; m++) {
+    for (int m = 0; m < DR_N_PRIMS; m++)
         f[m] = dr_clamp32(job->cs[m] - job->res[m], 0, DR_MAP_C_MAX);
-        sc += job->cs[m];
-        sf += f[m];
-    }
-    if (sc <= 0 || sf <= 0)
-        return 0;
-    int64_t e = 0;
-    for (int m = 0; m < DR_N_PRIMS; m++) {
-        int64_t d = ((int64_t)job->cs[m] << 16) / sc - ((int64_t)f[m] << 16) / sf;
-        e += d >= 0 ? d : -d;
-    }
-    return dr_sat32(e);
+    return dr_learn_adapt_residual(a, job->cs, f);
 }
 
 /* This update's rate: base + s (boosted - base), Q16. */
@@ -163,8 +207,12 @@ int dr_learn_cfg_check(const dr_learn_cfg_t *cfg, const dr_map_cfg_t *mcfg)
         (cfg->adapt.ratio > 0 &&
          (cfg->adapt.ratio <= DR_Q16_ONE || cfg->adapt.ratio > 16 * DR_Q16_ONE ||
           cfg->adapt.thresh <= 0 || cfg->adapt.thresh > 1024 * DR_Q16_ONE ||
+          cfg->adapt.clip < 0 || cfg->adapt.clip > 1024 * DR_Q16_ONE ||
+          (cfg->adapt.clip > 0 && cfg->adapt.clip < cfg->adapt.ratio) ||
           cfg->adapt.boost_lr < 0 || cfg->adapt.boost_lr > DR_Q16_ONE ||
           cfg->adapt.boost_gain < 0 || cfg->adapt.boost_gain > DR_Q16_ONE ||
+          cfg->adapt.boost_sigma <= 0 || cfg->adapt.boost_sigma > 16 * DR_Q16_ONE ||
+          cfg->adapt.boost_radius > DR_MAP_SPREAD_MAX_RADIUS ||
           cfg->adapt.slow_shift < 1u || cfg->adapt.slow_shift > 15u ||
           cfg->adapt.decay_shift < 1u ||
           cfg->adapt.decay_shift > 15u)))
@@ -312,7 +360,8 @@ static void learn_update_done(dr_learn_t *l, dr_ramp_t *ramp, const dr_learn_cfg
 {
     l->job_kind = DR_LEARN_JOB_NONE;
     if (cfg->adapt.ratio > 0 && l->job.update.spread)
-        dr_learn_adapt_feed(&l->adapt, &cfg->adapt, learn_adapt_residual(&l->job.update));
+        dr_learn_adapt_feed(&l->adapt, &cfg->adapt,
+                            learn_adapt_residual(&cfg->adapt, &l->job.update));
     learn_hand_done(l, ramp, cfg, map, hand, l->job.update.rc);
 }
 
@@ -419,6 +468,10 @@ int dr_learn_on_fixation(dr_learn_t *l, dr_ramp_t *ramp, dr_map_t *map, dr_prng_
                     &l->job.update, map, mcfg, fix->pan, fix->tilt, l->c_issued,
                     learn_adapt_rate(mcfg->lr_floor, cfg->adapt.boost_lr, l->adapt.boost),
                     learn_adapt_rate(mcfg->spread_gain, cfg->adapt.boost_gain, l->adapt.boost),
+                    learn_adapt_rate(mcfg->spread_sigma, cfg->adapt.boost_sigma, l->adapt.boost),
+                    l->adapt.boost >= DR_Q16_ONE / 8 && cfg->adapt.boost_radius > mcfg->spread_radius
+                        ? cfg->adapt.boost_radius
+                        : mcfg->spread_radius,
                     1);
             else
                 dr_learn_rule_job_start(&l->job.update, map, mcfg, fix->pan, fix->tilt,

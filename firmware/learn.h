@@ -41,35 +41,58 @@
  *
  * What it watches: the residual of every training update, the issued C against the map's
  * read-out f^(q_hand) at the hand's fixation before the update (what the spreading of
- * learn_rule.h uses; the firmware sees nothing else of the body), as directions (Eq. 12:
- * sum(C) sets the stiffness, not the posture, and Eq. 15's noise moves it far more than a good
- * map errs): e = sum_m |C_m / sum(C) - f^_m / sum(f^)| (Q16). With a good map e is the
- * read-out's error, friction and fixation noise; after a change of the body it rises wherever
- * the hand goes. One residual is noisy (its s.d. is about its mean; a 10 % longer forearm
- * raises the mean by only ~35 %), so the test is a one-sided CUSUM on a slow baseline:
- *   baseline  b += (e - b) / min(n, 2^slow_shift)  (a running mean first, then an EMA)
- *   after the warmup: S = max(0, S + e - ratio b); S > thresh b fires: s = 1, S = 0
+ * learn_rule.h uses; the firmware sees nothing else of the body), as the distance of their
+ * equilibrium postures (Eq. 12): e = sum_j |q*_j(C) - q*_j(f^)| (rad, Q16), q*_j(C) =
+ * sum_m eq_wq[j][m] C_m / sum_m eq_w[j][m] C_m (field.h's closed form, folded into per-primitive
+ * weights by dr_learn_adapt_cfg_on from the field in force). Why postures and not C: Eq. 15's
+ * noise moves C in all four dimensions, Eq. 12 sees two of them (sum(C) sets the stiffness and
+ * the direction (1, 1, -1, -1) of the paper's table drives no joint), so the residual of C
+ * itself is dominated by noise no map can predict; measured (forearm x 1.1 after 134 trials,
+ * seeds 1-5), the direction residual sum_m |C_m/sum(C) - f^_m/sum(f^)| did not rise at all
+ * (0.14 before and after), the posture residual rose 3x (median 5-8x). Its outliers (a reach
+ * stopped short by friction, a hand seen at the edge of the map) are clipped at clip baselines
+ * once the baseline is set. The test is a one-sided CUSUM on a slow baseline:
+ *   x = min(e, clip b) after the first DR_LEARN_ADAPT_CLIP_AFTER residuals (e before: the
+ *   baseline must exist; clipping through the warmup keeps the first trials' outliers out of
+ *   the baseline, which would otherwise stay too high to see a 10 % longer upper arm)
+ *   baseline  b += (x - b) / min(n, 2^slow_shift)  (a running mean first, then an EMA)
+ *   after the warmup: S = max(0, S + x - ratio b); S > thresh b fires: s = 1, S = 0
  *   otherwise the boost decays: s -= s / 2^decay_shift per update
  *   this update's rates: lr_floor + s (boost_lr - lr_floor), spread_gain + s (boost_gain -
  *   spread_gain), applied to the cells the update touches (its cell and the neighbours it
- *   spreads to).
+ *   spreads to), and its kernel: sigma + s (boost_sigma - sigma), reach boost_radius while
+ *   s >= 1/8 (a change of the body moves the whole map smoothly, so one residual says much
+ *   about the cells around it: a wide kernel corrects the neighbourhood of the evaluation's
+ *   targets from hands that land a few cells away, where Eq. 16 alone would wait for a hand
+ *   in each cell; as s decays the kernel shrinks back to the map's and the map averages).
  * Why one global level and not a rate per cell: a change of the body (a link, a mass, the
  * friction, the head) is global, so every cell the hand visits shows it at once, while one
  * cell is visited about once in a few hundred trials (32 x 32 map): a per-cell detector would
  * need many samples per cell to fire, and a per-cell rate would add a byte to the 14 persisted
- * bytes of each cell (and change the map file format). The global level costs 16 bytes of
- * state, O(1) work per update (a few multiplies and 8 divisions, in the tick that finishes the
+ * bytes of each cell (and change the map file format). The global level costs 20 bytes of
+ * state, O(1) work per update (a few multiplies and 6 divisions, in the tick that finishes the
  * update job, no new job step) and raises the rate only of the cells the updates touch, so
  * cells away from the hand's path keep their averages. ratio = 0: off (the firmware's
  * default; then the learner is exactly learn_rule.h's). */
+#define DR_LEARN_ADAPT_CLIP_AFTER 16u
+
 typedef struct {
     dr_q16_t ratio;        /* CUSUM reference, in baselines (Q16, in (1, 16]; 0 = off) */
     dr_q16_t thresh;       /* CUSUM threshold, in baselines (Q16, in (0, 1024]) */
+    dr_q16_t clip;         /* a residual counts at most this many baselines (Q16, in
+                              [ratio, 1024]; 0 = no clipping) */
     dr_q16_t boost_lr;     /* rate floor while fired (Q16, [0, 1]) */
     dr_q16_t boost_gain;   /* spreading gain while fired (Q16, [0, 1]) */
+    dr_q16_t boost_sigma;  /* spreading kernel sigma while fired (cells, Q16, (0, 16]) */
+    uint8_t boost_radius;  /* spreading reach while s >= 1/8 (cells, 0..DR_MAP_SPREAD_MAX_RADIUS) */
     uint8_t slow_shift;    /* baseline's EMA 2^-slow_shift (1..15) */
     uint8_t decay_shift;   /* boost decay 2^-decay_shift per update (1..15) */
     uint16_t warmup;       /* updates before the detector may fire (the map's first learning) */
+    /* Eq. 12 folded per primitive (dr_learn_adapt_cfg_on): q*_j = sum_m eq_wq[j][m] C_m /
+     * sum_m eq_w[j][m] C_m, eq_w = sum_{i on j} I_mi kappa_i (N m/rad), eq_wq = sum_{i on j}
+     * I_mi kappa_i q0_i (N m), Q16 */
+    int32_t eq_w[DR_N_JOINTS][DR_N_PRIMS];
+    int32_t eq_wq[DR_N_JOINTS][DR_N_PRIMS];
 } dr_learn_adapt_cfg_t;
 
 /* The body-change detector's state (dr_learn_t.adapt). */
@@ -195,16 +218,23 @@ void dr_learn_step(dr_learn_t *l, dr_ramp_t *ramp, const dr_learn_cfg_t *cfg, dr
 void dr_learn_service(dr_learn_t *l, dr_ramp_t *ramp, dr_map_t *map, const dr_learn_cfg_t *cfg,
                       const dr_map_cfg_t *mcfg, dr_us_t now_us);
 
-/* Detector settings when turned on (dr_learn_cfg_default leaves ratio 0: off): ratio 1.05,
- * thresh 2, boost_lr 0.9, boost_gain 0.9, slow 2^-6, decay 2^-5, warmup 134 updates (Table 1's
- * training: the map must be learnt before its residual is a baseline; earlier, while the map
- * still improves fast, the residual's swings fire it for nothing). Measured (forearm x 1.1
- * after 134 trials, seeds 1-5; devreach-experiment --change-body): thresh 2 recovers as fast
- * on average as thresh 1 (5.3 mm 50 trials after the change against 11.9 mm with the detector
- * off) and fires 1 time in 150 updates on an unchanged body instead of 3.3. */
-void dr_learn_adapt_cfg_on(dr_learn_adapt_cfg_t *a);
+/* Detector settings when turned on (dr_learn_cfg_default leaves ratio 0: off): ratio 1.25,
+ * thresh 3, clip 2.5, boost_lr 0.9, boost_gain 0.9, slow 2^-6, decay 2^-5, warmup 134 updates
+ * (Table 1's training: the map must be learnt before its residual is a baseline; earlier, while
+ * the map still improves fast, the residual's swings fire it for nothing), and Eq. 12's weights
+ * from the field fcfg (the one in force: call it again after changing the field). Measured on
+ * the posture residual (after 134 trials, replayed offline): it fires 3 updates after a 10 %
+ * longer forearm (seeds 1-5), 7 after a 10 % longer upper arm (seed 1; ratio 1.5 never fired
+ * there), and not once in 3 x 50 updates of an unchanged body (ratio 1.2: twice). */
+void dr_learn_adapt_cfg_on(dr_learn_adapt_cfg_t *a, const dr_field_cfg_t *fcfg);
 
-/* The residual e (Q16) of a finished update fed to the detector (b, S, s as above). */
+/* The detector's residual e = sum_j |q*_j(c) - q*_j(f)| (rad, Q16) of an issued C c against a
+ * read-out f (activations, Q16; negatives count as 0), with Eq. 12's weights of a; a joint that
+ * either C leaves without activation adds nothing. */
+int32_t dr_learn_adapt_residual(const dr_learn_adapt_cfg_t *a, const int32_t c[DR_N_PRIMS],
+                                const int32_t f[DR_N_PRIMS]);
+
+/* The residual e (rad, Q16) of a finished update fed to the detector (x, b, S, s as above). */
 void dr_learn_adapt_feed(dr_learn_adapt_t *st, const dr_learn_adapt_cfg_t *a, int32_t e);
 
 /* Request a mode change (dr_mode_t; unknown values are ignored). It is applied at the next

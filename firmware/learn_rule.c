@@ -48,9 +48,9 @@ static int rule_update_cell(dr_map_t *map, const dr_map_cfg_t *cfg, const dr_map
 
 /* Spreading exponent per cell^2: 1 / (2 sigma^2) (Q16), saturated to 32 bits (a larger one
  * saturates the exponent of every d^2 >= 1 just the same). */
-static int32_t rule_spread_per_d2(const dr_map_cfg_t *cfg)
+static int32_t rule_spread_per_d2(dr_q16_t sigma)
 {
-    int64_t s2 = (int64_t)cfg->spread_sigma * cfg->spread_sigma / 65536; /* Q16 cells^2 */
+    int64_t s2 = (int64_t)sigma * sigma / 65536; /* Q16 cells^2 */
     return dr_sat32(((int64_t)65536 * 65536) / (2 * s2 + 1));
 }
 
@@ -60,7 +60,7 @@ static int32_t rule_spread_per_d2(const dr_map_cfg_t *cfg)
 static void rule_spread_range(dr_map_t *map, const dr_map_cfg_t *cfg,
                               const dr_learn_rule_job_t *job, int p0, int p1)
 {
-    int rad = cfg->spread_radius, side = 2 * rad + 1, idx = job->rc;
+    int rad = job->radius, side = 2 * rad + 1, idx = job->rc;
     int ip = idx % cfg->n_pan, it = idx / cfg->n_pan;
     for (int p = p0; p < p1; p++) {
         int di = p % side - rad, dj = p / side - rad;
@@ -84,15 +84,19 @@ void dr_learn_rule_job_start(dr_learn_rule_job_t *job, const dr_map_t *map,
                              const dr_act_q16_t c[DR_N_PRIMS])
 {
     dr_learn_rule_job_start_rates(job, map, cfg, pan, tilt, c, cfg->lr_floor, cfg->spread_gain,
-                                  0);
+                                  cfg->spread_sigma, cfg->spread_radius, 0);
 }
 
-/* As dr_learn_rule_job_start, the rates given (clamped to [0, 1]). */
+/* As dr_learn_rule_job_start, the rates given (clamped to [0, 1]), the kernel's sigma (at
+ * least 1/16 cell) and reach (at most DR_MAP_SPREAD_MAX_RADIUS). */
 void dr_learn_rule_job_start_rates(dr_learn_rule_job_t *job, const dr_map_t *map,
                                    const dr_map_cfg_t *cfg, dr_rad_q16_t pan, dr_rad_q16_t tilt,
                                    const dr_act_q16_t c[DR_N_PRIMS], dr_q16_t lr_floor,
-                                   dr_q16_t spread_gain, int want_residual)
+                                   dr_q16_t spread_gain, dr_q16_t spread_sigma, uint8_t radius,
+                                   int want_residual)
 {
+    job->spread_sigma = spread_sigma > DR_Q16_ONE / 16 ? spread_sigma : DR_Q16_ONE / 16;
+    job->radius = radius < DR_MAP_SPREAD_MAX_RADIUS ? radius : DR_MAP_SPREAD_MAX_RADIUS;
     job->spread = 0;
     job->pos = 0;
     job->lr_floor = dr_clamp32(lr_floor, 0, DR_Q16_ONE);
@@ -120,7 +124,7 @@ static int rule_job_update(dr_learn_rule_job_t *job, dr_map_t *map, const dr_map
     if (job->spread && job->spread_gain > 0) {
         for (int d2 = 0; d2 < DR_LEARN_RULE_KERN_LEN; d2++)
             job->kern[d2] = -1;
-        job->per_d2 = rule_spread_per_d2(cfg);
+        job->per_d2 = rule_spread_per_d2(job->spread_sigma);
         job->pos = 0;
         job->stage = DR_LEARN_RULE_KERN;
         return 0;
@@ -150,7 +154,7 @@ int dr_learn_rule_job_step(dr_learn_rule_job_t *job, dr_map_t *map, const dr_map
         return rule_job_update(job, map, cfg);
     case DR_LEARN_RULE_KERN: {
         /* g exp(-d^2 / (2 sigma^2)) for every d^2 = a^2 + b^2 > 0 of the window, 2 per step */
-        int r1 = cfg->spread_radius + 1, done = 0;
+        int r1 = job->radius + 1, done = 0;
         while (job->pos < r1 * r1 && done < 2) {
             int ia = job->pos / r1, ib = job->pos % r1, d2 = ia * ia + ib * ib;
             job->pos++;
@@ -167,7 +171,7 @@ int dr_learn_rule_job_step(dr_learn_rule_job_t *job, dr_map_t *map, const dr_map
         return 0;
     }
     case DR_LEARN_RULE_SPREAD: {
-        int n = (2 * cfg->spread_radius + 1) * (2 * cfg->spread_radius + 1);
+        int n = (2 * job->radius + 1) * (2 * job->radius + 1);
         int end = job->pos + (int)DR_LEARN_RULE_SPREAD_PER_STEP;
         if (end > n)
             end = n;

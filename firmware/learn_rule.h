@@ -53,6 +53,8 @@ typedef struct {
     int32_t per_d2;          /* spreading exponent per cell^2: 1 / (2 sigma^2) (Q16, saturated) */
     dr_q16_t lr_floor;       /* this update's Eq. 16 rate floor (cfg's, or raised: learn.h) */
     dr_q16_t spread_gain;    /* this update's spreading gain (likewise) */
+    dr_q16_t spread_sigma;   /* this update's kernel sigma (cells, Q16; likewise) */
+    uint8_t radius;          /* this update's spreading reach (cells; likewise) */
 } dr_learn_rule_job_t;
 
 /* Start an update of the map at the head posture (pan, tilt) (rad) with the sample C (c,
@@ -63,13 +65,15 @@ void dr_learn_rule_job_start(dr_learn_rule_job_t *job, const dr_map_t *map,
                              const dr_act_q16_t c[DR_N_PRIMS]);
 
 /* As dr_learn_rule_job_start with this update's own rate floor and spreading gain (Q16, in
- * [0, 1]; the change detector of learn.h raises them above cfg's) in place of cfg's; with
- * want_residual the read-out f^(q) runs even when spread_gain is 0, so .res (C - f^(q)) is
- * there when the job is DONE with .spread set. */
+ * [0, 1]), kernel sigma (cells, Q16, > 0) and reach (cells, 0..DR_MAP_SPREAD_MAX_RADIUS; the
+ * change detector of learn.h raises them above cfg's) in place of cfg's; with want_residual
+ * the read-out f^(q) runs even when spread_gain is 0, so .res (C - f^(q)) is there when the
+ * job is DONE with .spread set. */
 void dr_learn_rule_job_start_rates(dr_learn_rule_job_t *job, const dr_map_t *map,
                                    const dr_map_cfg_t *cfg, dr_rad_q16_t pan, dr_rad_q16_t tilt,
                                    const dr_act_q16_t c[DR_N_PRIMS], dr_q16_t lr_floor,
-                                   dr_q16_t spread_gain, int want_residual);
+                                   dr_q16_t spread_gain, dr_q16_t spread_sigma, uint8_t radius,
+                                   int want_residual);
 
 /* One step of an update job (one read-out step, Eq. 16, 2 kernel entries or
  * DR_LEARN_RULE_SPREAD_PER_STEP neighbours). Returns 1 when DONE (or IDLE), 0 while it runs.

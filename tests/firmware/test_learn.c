@@ -542,22 +542,58 @@ static void test_cfg(void)
     CHECK_NEAR(q[1] / 65536.0, 1.744, 1e-3);
 }
 
+/* The detector's residual (dr_learn_adapt_residual) is the distance of Eq. 12's postures: 0
+ * for the same C, for C with another stiffness (2 C) and for C moved along the paper's null
+ * direction (1, 1, -1, -1); for another posture it is sum_j |q*_j - q*'_j| of
+ * dr_field_equilibrium. */
+static void test_adapt_residual(void)
+{
+    dr_field_cfg_t f;
+    dr_field_cfg_default(&f);
+    dr_learn_adapt_cfg_t a;
+    dr_learn_adapt_cfg_on(&a, &f);
+    const int32_t c[DR_N_PRIMS] = {DR_Q16_RATIO(3, 10), DR_Q16_RATIO(2, 10),
+                                   DR_Q16_RATIO(25, 100), DR_Q16_RATIO(25, 100)};
+    int32_t twice[DR_N_PRIMS], nul[DR_N_PRIMS], other[DR_N_PRIMS];
+    const int32_t dn[DR_N_PRIMS] = {1, 1, -1, -1};
+    for (int m = 0; m < DR_N_PRIMS; m++) {
+        twice[m] = 2 * c[m];
+        nul[m] = c[m] + dn[m] * DR_Q16_RATIO(1, 10);
+        other[m] = c[m] + (m == 0 ? DR_Q16_RATIO(2, 10) : 0);
+    }
+    CHECK_EQ(dr_learn_adapt_residual(&a, c, c), 0);
+    CHECK(dr_learn_adapt_residual(&a, c, twice) <= 2);
+    CHECK(dr_learn_adapt_residual(&a, c, nul) <= 2);
+    dr_rad_q16_t q1[DR_N_JOINTS], q2[DR_N_JOINTS];
+    CHECK_EQ(dr_field_equilibrium(q1, &f, c), 0);
+    CHECK_EQ(dr_field_equilibrium(q2, &f, other), 0);
+    int32_t want = 0;
+    for (int j = 0; j < DR_N_JOINTS; j++)
+        want += dr_abs32(q1[j] - q2[j]);
+    CHECK(want > DR_Q16_RATIO(1, 10));
+    CHECK(dr_abs32(dr_learn_adapt_residual(&a, c, other) - want) <= 4);
+    const int32_t zero[DR_N_PRIMS] = {0, 0, 0, 0};
+    CHECK_EQ(dr_learn_adapt_residual(&a, c, zero), 0); /* no equilibrium: nothing counted */
+}
+
 /* The body-change detector (dr_learn_adapt_feed): off it does nothing; on, a stationary
- * residual (alternating 0.5 b .. 1.5 b about a mean b) never fires it; a 50 % rise of the
- * mean fires it within a few updates (s = 1), and with the rise gone the boost decays to 0;
- * nothing fires during the warmup; the configuration check. */
+ * residual (alternating 0.5 b .. 1.5 b about a mean b) never fires it, nor does one outlier of
+ * 50 b (clipped); a 50 % rise of the mean fires it within a few updates (s = 1), and with the
+ * rise gone the boost decays to 0; nothing fires during the warmup; the configuration check. */
 static void test_adapt(void)
 {
+    dr_field_cfg_t fc;
+    dr_field_cfg_default(&fc);
     dr_learn_adapt_cfg_t a;
     dr_learn_adapt_t st;
     memset(&st, 0, sizeof st);
-    dr_learn_adapt_cfg_on(&a);
+    dr_learn_adapt_cfg_on(&a, &fc);
     a.ratio = 0;
     dr_learn_adapt_feed(&st, &a, DR_Q16_ONE);
     CHECK_EQ(st.n, 0u);
     CHECK_EQ(st.boost, 0);
 
-    dr_learn_adapt_cfg_on(&a);
+    dr_learn_adapt_cfg_on(&a, &fc);
     a.warmup = 100u;
     memset(&st, 0, sizeof st);
     const int32_t b = DR_Q16_RATIO(1, 10);
@@ -566,13 +602,17 @@ static void test_adapt(void)
     CHECK_EQ(st.fired, 0u);
     CHECK_EQ(st.boost, 0);
     CHECK(st.slow > b * 9 / 10 && st.slow < b * 11 / 10);
+    dr_learn_adapt_feed(&st, &a, 50 * b); /* one outlier: clipped to 2.5 b */
+    for (int k = 0; k < 100; k++)
+        dr_learn_adapt_feed(&st, &a, k % 2 ? b / 2 : 3 * b / 2);
+    CHECK_EQ(st.fired, 0u);
     int first = -1;
     for (int k = 0; k < 40 && first < 0; k++) { /* the mean rises by 50 % */
         dr_learn_adapt_feed(&st, &a, k % 2 ? 3 * b / 4 : 9 * b / 4);
         if (st.fired)
             first = k;
     }
-    CHECK(first >= 0 && first < 20);
+    CHECK(first >= 0 && first < 30);
     CHECK_EQ(st.boost, DR_Q16_ONE);
     for (int k = 0; k < 400; k++) /* back to the old level: the boost decays away */
         dr_learn_adapt_feed(&st, &a, k % 2 ? b / 2 : 3 * b / 2);
@@ -589,15 +629,24 @@ static void test_adapt(void)
     dr_core_cfg_default(&cfg);
     CHECK_EQ(cfg.learn.adapt.ratio, 0);
     CHECK_EQ(dr_learn_cfg_check(&cfg.learn, &cfg.map), 0);
-    dr_learn_adapt_cfg_on(&cfg.learn.adapt);
+    dr_learn_adapt_cfg_on(&cfg.learn.adapt, &cfg.field);
     CHECK_EQ(dr_learn_cfg_check(&cfg.learn, &cfg.map), 0);
     cfg.learn.adapt.ratio = DR_Q16_ONE; /* must exceed 1 */
     CHECK_EQ(dr_learn_cfg_check(&cfg.learn, &cfg.map), DR_ECFG_LEARN_ADAPT);
-    dr_learn_adapt_cfg_on(&cfg.learn.adapt);
+    dr_learn_adapt_cfg_on(&cfg.learn.adapt, &cfg.field);
     cfg.learn.adapt.boost_lr = DR_Q16_ONE + 1;
     CHECK_EQ(dr_learn_cfg_check(&cfg.learn, &cfg.map), DR_ECFG_LEARN_ADAPT);
-    dr_learn_adapt_cfg_on(&cfg.learn.adapt);
+    dr_learn_adapt_cfg_on(&cfg.learn.adapt, &cfg.field);
     cfg.learn.adapt.decay_shift = 0;
+    CHECK_EQ(dr_learn_cfg_check(&cfg.learn, &cfg.map), DR_ECFG_LEARN_ADAPT);
+    dr_learn_adapt_cfg_on(&cfg.learn.adapt, &cfg.field);
+    cfg.learn.adapt.clip = DR_Q16_ONE; /* below the reference */
+    CHECK_EQ(dr_learn_cfg_check(&cfg.learn, &cfg.map), DR_ECFG_LEARN_ADAPT);
+    dr_learn_adapt_cfg_on(&cfg.learn.adapt, &cfg.field);
+    cfg.learn.adapt.boost_radius = DR_MAP_SPREAD_MAX_RADIUS + 1;
+    CHECK_EQ(dr_learn_cfg_check(&cfg.learn, &cfg.map), DR_ECFG_LEARN_ADAPT);
+    dr_learn_adapt_cfg_on(&cfg.learn.adapt, &cfg.field);
+    cfg.learn.adapt.boost_sigma = 0;
     CHECK_EQ(dr_learn_cfg_check(&cfg.learn, &cfg.map), DR_ECFG_LEARN_ADAPT);
 }
 
@@ -614,6 +663,7 @@ int main(void)
     test_o1_jobs();
     test_rejections();
     test_cfg();
+    test_adapt_residual();
     test_adapt();
     return dr_test_end();
 }

@@ -255,9 +255,11 @@ static void test_job_stages(dr_map_cfg_t cfg)
 }
 
 /* dr_learn_rule_job_start_rates: the rates given replace cfg's (a raised floor moves the cell
- * by it: f + 0.9 (C - f); a raised spreading gain spreads with it though cfg's gain is 0), and
- * want_residual runs the read-out without spreading (.spread set, .res = C - f^(q), no
- * neighbour changed); cfg's own rates give the map of dr_learn_rule_update. */
+ * by it: f + 0.9 (C - f); a raised spreading gain spreads with it though cfg's gain is 0; a
+ * wider kernel, sigma 3 cells and reach 4, spreads with its own weights and reaches a cell 4
+ * columns away, which cfg's reach 3 leaves alone), and want_residual runs the read-out without
+ * spreading (.spread set, .res = C - f^(q), no neighbour changed); cfg's own rates give the map
+ * of dr_learn_rule_update. */
 static void test_job_rates(dr_map_cfg_t cfg)
 {
     cfg.readout = DR_READOUT_NEAREST;
@@ -270,14 +272,18 @@ static void test_job_rates(dr_map_cfg_t cfg)
     double p, t;
     centre(&p, &t, &cfg, 10, 10);
     dr_learn_rule_job_t job;
-    for (int pass = 0; pass < 3; pass++) {
+    for (int pass = 0; pass < 4; pass++) {
         dr_map_reset(&g_map, &cfg);
-        for (int v = 0; v < 10; v++) /* the cell seen 10 times, a neighbour once */
+        for (int v = 0; v < 10; v++) /* the cell seen 10 times, neighbours once */
             dr_learn_rule_update(&g_map, &cfg, q16(p), q16(t), base);
         dr_map_set(&g_map, &cfg, (uint16_t)(10 * 32 + 11), base, 1);
+        dr_map_set(&g_map, &cfg, (uint16_t)(10 * 32 + 14), base, 1);
         dr_q16_t lr = pass == 0 ? cfg.lr_floor : DR_Q16_RATIO(9, 10);
-        dr_q16_t gain = pass == 2 ? DR_Q16_RATIO(5, 10) : 0;
-        dr_learn_rule_job_start_rates(&job, &g_map, &cfg, q16(p), q16(t), c, lr, gain, 1);
+        dr_q16_t gain = pass >= 2 ? DR_Q16_RATIO(5, 10) : 0;
+        double sigma = pass == 3 ? 3.0 : 1.5;
+        uint8_t radius = pass == 3 ? DR_MAP_SPREAD_MAX_RADIUS : cfg.spread_radius;
+        dr_learn_rule_job_start_rates(&job, &g_map, &cfg, q16(p), q16(t), c, lr, gain,
+                                      q16(sigma), radius, 1);
         CHECK(run_job(&job, &g_map, &cfg) > 0);
         CHECK_EQ(job.rc, 10 * 32 + 10);
         CHECK(job.spread);
@@ -286,18 +292,24 @@ static void test_job_rates(dr_map_cfg_t cfg)
             CHECK_NEAR(g_map.cell[job.rc].c[m] / 65536.0,
                        d16(base[m]) + d16(lr) * (d16(c[m]) - d16(base[m])), 2.0 / 65536.0);
         }
-        const dr_map_cell_t *nb = &g_map.cell[10 * 32 + 11];
-        double w = 0.5 * exp(-1.0 / (2.0 * 1.5 * 1.5));
-        for (int m = 0; m < DR_N_PRIMS; m++)
+        const dr_map_cell_t *nb = &g_map.cell[10 * 32 + 11], *far = &g_map.cell[10 * 32 + 14];
+        double w = 0.5 * exp(-1.0 / (2.0 * sigma * sigma));
+        double wf = 0.5 * exp(-16.0 / (2.0 * sigma * sigma));
+        for (int m = 0; m < DR_N_PRIMS; m++) {
             CHECK_NEAR(nb->c[m] / 65536.0,
-                       d16(base[m]) + (pass == 2 ? w : 0.0) * (d16(c[m]) - d16(base[m])),
+                       d16(base[m]) + (pass >= 2 ? w : 0.0) * (d16(c[m]) - d16(base[m])),
                        3.0 / 65536.0);
+            CHECK_NEAR(far->c[m] / 65536.0,
+                       d16(base[m]) + (pass == 3 ? wf : 0.0) * (d16(c[m]) - d16(base[m])),
+                       3.0 / 65536.0);
+        }
         if (pass == 0) { /* cfg's rates: the one-call update's map */
             memcpy(&g_map2, &g_map, sizeof g_map);
             dr_map_reset(&g_map, &cfg);
             for (int v = 0; v < 10; v++)
                 dr_learn_rule_update(&g_map, &cfg, q16(p), q16(t), base);
             dr_map_set(&g_map, &cfg, (uint16_t)(10 * 32 + 11), base, 1);
+            dr_map_set(&g_map, &cfg, (uint16_t)(10 * 32 + 14), base, 1);
             dr_learn_rule_update(&g_map, &cfg, q16(p), q16(t), c);
             CHECK(memcmp(&g_map, &g_map2, sizeof g_map) == 0);
         }

@@ -3,15 +3,23 @@
  * before the change, right after it and every --every trials after it, and the trials to
  * recovery: the first evaluation whose error is within max(1.5 x the pre-change error, the
  * oracle floor of the changed body) (firmware/learn.h, tools/experiment/SCHEMA.md). Prints one
- * table per learner and a summary table (mean over seeds; "-" = not within the trials run).
- * Not a test: build with the release preset and run
+ * table per learner (a row per seed and the mean curve) and a summary table: the trials after
+ * which the mean curve over the seeds is within the mean threshold ("> N": not within the
+ * trials run) and how many seeds recovered on their own. Not a test: build with the release
+ * preset and run
  *   build/release/tools/bench/bench_adapt [SEEDS] [--trials N] [--every K] [--only CHANGE]
- * (default seeds 1-5, 50 trials after the change, an evaluation every 10). The changes are the
- * ones the world can make at run time (sim_world_set_link_mm): each link 10 % shorter and
- * longer, after the 134 trials of Table 1's protocol. */
+ *       [--learner devreach|paper] [--jobs J] [--csv FILE] [--no-detector]
+ * (default seeds 1-5, 50 trials after the change, an evaluation every 10, 2 runs at a time);
+ * --csv writes every curve for tools/bench/plot_adapt.py (the PNG). --no-detector runs
+ * devreach's learner with its body-change detector off (the comparison). The changes (after the
+ * 134 trials of Table 1's protocol): each link 10 % shorter and longer, the hand's mass x 2,
+ * the joints' friction x 2, the head moved 5 cm forward. Each run is a child process (the
+ * experiment's state is static) and evaluates after 0 trials and around the change only (no
+ * Table 1 checkpoints: bench_experiment has those). */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include "tools/experiment/exp.h"
@@ -19,31 +27,45 @@
 #define MAX_POINTS 64
 
 static const char *const k_changes[] = {"upperarm=0.9@134", "upperarm=1.1@134",
-                                        "forearm=0.9@134", "forearm=1.1@134"};
+                                        "forearm=0.9@134",  "forearm=1.1@134",
+                                        "hand_mass=2@134",  "friction=2@134",
+                                        "head=50@134"};
 #define N_CHANGES ((int)(sizeof k_changes / sizeof k_changes[0]))
+#define N_LEARNERS 2
+static const char *const k_learners[N_LEARNERS] = {"devreach", "paper"};
+
+/* One run's result (written by its child into a file). */
+typedef struct {
+    int ok;
+    double pre, floor_mm;
+    int n_points;
+    unsigned long fired;
+    double curve[MAX_POINTS];
+} run_t;
 
 static exp_opts_t o;
 static exp_run_t r;
 
-/* One seed, one learner, one change; fills the curve. 0 or -1. */
-static int run_one(const char *change, const char *learner, uint32_t seed, int trials, int every,
-                   double *pre, double *floor_mm, double curve[MAX_POINTS], int *n_points)
+/* One seed, one learner, one change, in this (child) process. 0 or -1. */
+static int run_one(run_t *out, const char *change, const char *learner, int no_detector,
+                   uint32_t seed, int trials, int every, const char *dir)
 {
-    char seedv[16], tv[16], ev[16], cfgv[64], out[256];
+    char seedv[16], tv[16], ev[16], cfgv[64], outd[512];
     snprintf(seedv, sizeof seedv, "%u", seed);
     snprintf(tv, sizeof tv, "%d", trials);
     snprintf(ev, sizeof ev, "%d", every);
-    snprintf(cfgv, sizeof cfgv, "learner=%s", learner);
-    snprintf(out, sizeof out, "/tmp/bench_adapt.%d", (int)getpid());
+    snprintf(cfgv, sizeof cfgv, "learner=%s%s", learner, no_detector ? ",adapt=off" : "");
+    snprintf(outd, sizeof outd, "%s/run.%d", dir, (int)getpid());
     char *argv[] = {"bench_adapt", "--seeds", seedv, "--map-config", cfgv, "--change-body",
-                    (char *)change, "--adapt-trials", tv, "--adapt-every", ev, "--out", out,
+                    (char *)change, "--adapt-trials", tv, "--adapt-every", ev, "--checkpoints",
+                    "0", "--out", outd,
                     "--no-plots", "--no-track", "--no-compare", "--no-progress", "--quiet",
                     NULL};
     int argc = (int)(sizeof argv / sizeof argv[0]) - 1;
     if (exp_cli_parse(&o, argc, argv, stderr) != 0)
         return -1;
-    char sub[512];
-    snprintf(sub, sizeof sub, "%s/csv", out);
+    char sub[600];
+    snprintf(sub, sizeof sub, "%s/csv", outd);
     if (exp_mkdirs(sub) != 0)
         return -1;
     memset(&r, 0, sizeof r);
@@ -52,11 +74,13 @@ static int run_one(const char *change, const char *learner, uint32_t seed, int t
     const exp_result_t *res = &r.results[0];
     if (!res->has_adapt)
         return -1;
-    *pre = res->adapt_pre_mm;
-    *floor_mm = res->adapt_floor_mm;
-    *n_points = res->n_adapt < MAX_POINTS ? res->n_adapt : MAX_POINTS;
-    for (int k = 0; k < *n_points; k++)
-        curve[k] = res->adapt_mean_mm[k];
+    out->pre = res->adapt_pre_mm;
+    out->floor_mm = res->adapt_floor_mm;
+    out->fired = res->adapt_fired;
+    out->n_points = res->n_adapt < MAX_POINTS ? res->n_adapt : MAX_POINTS;
+    for (int k = 0; k < out->n_points; k++)
+        out->curve[k] = res->adapt_mean_mm[k];
+    out->ok = 1;
     return 0;
 }
 
@@ -71,8 +95,8 @@ static int recovery(const double *curve, int n, double thr, int every)
 
 int main(int argc, char **argv)
 {
-    const char *seeds_arg = "1-5", *only = NULL;
-    int trials = 50, every = 10;
+    const char *seeds_arg = "1-5", *only = NULL, *only_learner = NULL, *csv = NULL;
+    int trials = 50, every = 10, jobs = 2, no_detector = 0;
     for (int i = 1; i < argc; i++) {
         if (strcmp(argv[i], "--trials") == 0 && i + 1 < argc)
             trials = atoi(argv[++i]);
@@ -80,16 +104,25 @@ int main(int argc, char **argv)
             every = atoi(argv[++i]);
         else if (strcmp(argv[i], "--only") == 0 && i + 1 < argc)
             only = argv[++i];
+        else if (strcmp(argv[i], "--learner") == 0 && i + 1 < argc)
+            only_learner = argv[++i];
+        else if (strcmp(argv[i], "--jobs") == 0 && i + 1 < argc)
+            jobs = atoi(argv[++i]);
+        else if (strcmp(argv[i], "--csv") == 0 && i + 1 < argc)
+            csv = argv[++i];
+        else if (strcmp(argv[i], "--no-detector") == 0)
+            no_detector = 1;
         else if (argv[i][0] != '-')
             seeds_arg = argv[i];
         else {
-            fprintf(stderr,
-                    "usage: bench_adapt [SEEDS] [--trials N] [--every K] [--only CHANGE]\n");
+            fprintf(stderr, "usage: bench_adapt [SEEDS] [--trials N] [--every K] [--only CHANGE] "
+                            "[--learner devreach|paper] [--jobs J] [--csv FILE] "
+                            "[--no-detector]\n");
             return 2;
         }
     }
-    if (trials < 1 || every < 1 || trials / every + 1 > MAX_POINTS) {
-        fprintf(stderr, "bench_adapt: --trials/--every out of range\n");
+    if (trials < 1 || every < 1 || trials / every + 1 > MAX_POINTS || jobs < 1 || jobs > 64) {
+        fprintf(stderr, "bench_adapt: --trials/--every/--jobs out of range\n");
         return 2;
     }
     int seeds[EXP_MAX_SEEDS];
@@ -100,74 +133,166 @@ int main(int argc, char **argv)
         fprintf(stderr, "bench_adapt: %s\n", err);
         return 2;
     }
-    static const char *const learners[] = {"devreach", "paper"};
-    static double summary[2][N_CHANGES][3]; /* mean recovery (trials), recovered seeds, runs */
-    for (int li = 0; li < 2; li++) {
-        printf("\n%s's learner: error (mm) before the change, 0 / %d / ... trials after it, "
-               "threshold max(1.5 x pre, changed oracle floor), trials to recovery\n",
-               learners[li], every);
+    char dir[] = "/tmp/bench_adapt.XXXXXX";
+    if (!mkdtemp(dir)) {
+        perror("bench_adapt: mkdtemp");
+        return 1;
+    }
+    /* the runs: (learner, change, seed), each in a child, up to `jobs` at a time */
+    int n_runs = N_LEARNERS * N_CHANGES * n_seeds;
+    static run_t runs[N_LEARNERS * N_CHANGES * EXP_MAX_SEEDS];
+    int running = 0;
+    for (int k = 0; k <= n_runs; k++) {
+        while (running > 0 && (running >= jobs || k == n_runs)) {
+            if (wait(NULL) > 0)
+                running--;
+            else
+                break;
+        }
+        if (k == n_runs)
+            break;
+        int li = k / (N_CHANGES * n_seeds), ci = k / n_seeds % N_CHANGES, si = k % n_seeds;
+        if ((only && strcmp(only, k_changes[ci]) != 0) ||
+            (only_learner && strcmp(only_learner, k_learners[li]) != 0))
+            continue;
+        fflush(stdout);
+        pid_t pid = fork();
+        if (pid < 0) {
+            perror("bench_adapt: fork");
+            return 1;
+        }
+        if (pid == 0) {
+            run_t res;
+            memset(&res, 0, sizeof res);
+            if (run_one(&res, k_changes[ci], k_learners[li], li == 0 && no_detector,
+                        (uint32_t)seeds[si], trials, every, dir) != 0)
+                fprintf(stderr, "bench_adapt: %s, %s, seed %d failed\n", k_changes[ci],
+                        k_learners[li], seeds[si]);
+            char path[600];
+            snprintf(path, sizeof path, "%s/res.%d", dir, k);
+            FILE *f = fopen(path, "wb");
+            if (f) {
+                fwrite(&res, sizeof res, 1, f);
+                fclose(f);
+            }
+            _exit(res.ok ? 0 : 1);
+        }
+        running++;
+    }
+    for (int k = 0; k < n_runs; k++) {
+        char path[600];
+        snprintf(path, sizeof path, "%s/res.%d", dir, k);
+        FILE *f = fopen(path, "rb");
+        if (f) {
+            if (fread(&runs[k], sizeof runs[k], 1, f) != 1)
+                runs[k].ok = 0;
+            fclose(f);
+            remove(path);
+        }
+    }
+    char cmd[700];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+    if (system(cmd) != 0)
+        fprintf(stderr, "bench_adapt: could not remove %s\n", dir);
+
+    FILE *cf = csv ? fopen(csv, "w") : NULL;
+    if (csv && !cf) {
+        perror(csv);
+        return 1;
+    }
+    if (cf)
+        fprintf(cf, "learner,change,seed,pre_mm,threshold_mm,fired,trials_after_change,mean_mm\n");
+    static double summary[N_LEARNERS][N_CHANGES][4]; /* mean-curve recovery, seeds, runs, mean */
+    int failed = 0;
+    for (int li = 0; li < N_LEARNERS; li++) {
+        if (only_learner && strcmp(only_learner, k_learners[li]) != 0)
+            continue;
+        printf("\n%s's learner%s: error (mm) before the change, 0 / %d / ... trials after it, "
+               "threshold max(1.5 x pre, changed oracle floor), detector fires, trials to "
+               "recovery\n",
+               k_learners[li], li == 0 && no_detector ? " (detector off)" : "", every);
         for (int ci = 0; ci < N_CHANGES; ci++) {
             if (only && strcmp(only, k_changes[ci]) != 0)
                 continue;
-            double rec_sum = 0;
-            int n_rec = 0, n_runs = 0;
-            double mean_curve[MAX_POINTS] = {0}, mean_pre = 0, mean_thr = 0;
-            int np = 0;
+            int n_rec = 0, n_ok = 0, np = 0;
+            double mean_curve[MAX_POINTS] = {0}, mean_pre = 0, mean_thr = 0, rec_sum = 0;
             for (int si = 0; si < n_seeds; si++) {
-                double pre, fl, curve[MAX_POINTS];
-                if (run_one(k_changes[ci], learners[li], (uint32_t)seeds[si], trials, every,
-                            &pre, &fl, curve, &np) != 0) {
-                    fprintf(stderr, "bench_adapt: %s, %s, seed %d failed\n", k_changes[ci],
-                            learners[li], seeds[si]);
-                    return 1;
+                const run_t *u = &runs[(li * N_CHANGES + ci) * n_seeds + si];
+                if (!u->ok) {
+                    failed++;
+                    continue;
                 }
-                double thr = 1.5 * pre > fl ? 1.5 * pre : fl;
-                int rec = recovery(curve, np, thr, every);
-                printf("  %-17s seed %3d  pre %5.1f  thr %5.1f |", k_changes[ci], seeds[si], pre,
-                       thr);
-                for (int k = 0; k < np; k++)
-                    printf(" %5.1f", curve[k]);
-                if (rec >= 0)
-                    printf(" | %d\n", rec);
-                else
-                    printf(" | -\n");
-                n_runs++;
+                n_ok++;
+                np = u->n_points;
+                double thr = 1.5 * u->pre > u->floor_mm ? 1.5 * u->pre : u->floor_mm;
+                int rec = recovery(u->curve, np, thr, every);
+                printf("  %-17s seed %3d  pre %5.1f  thr %5.1f  fired %3lu |", k_changes[ci],
+                       seeds[si], u->pre, thr, u->fired);
+                for (int k = 0; k < np; k++) {
+                    printf(" %5.1f", u->curve[k]);
+                    if (cf)
+                        fprintf(cf, "%s%s,%s,%d,%.3f,%.3f,%lu,%d,%.3f\n", k_learners[li],
+                                li == 0 && no_detector ? "-off" : "", k_changes[ci], seeds[si],
+                                u->pre, thr, u->fired, k * every, u->curve[k]);
+                }
+                printf(rec >= 0 ? " | %d\n" : " | -\n", rec);
                 if (rec >= 0) {
                     n_rec++;
                     rec_sum += rec;
+                } else {
+                    rec_sum += trials + every; /* not within the run: counted as one step past */
                 }
-                mean_pre += pre / n_seeds;
-                mean_thr += thr / n_seeds;
+                mean_pre += u->pre;
+                mean_thr += thr;
                 for (int k = 0; k < np; k++)
-                    mean_curve[k] += curve[k] / n_seeds;
+                    mean_curve[k] += u->curve[k];
             }
+            if (n_ok == 0)
+                continue;
+            mean_pre /= n_ok;
+            mean_thr /= n_ok;
+            for (int k = 0; k < np; k++)
+                mean_curve[k] /= n_ok;
             int mrec = recovery(mean_curve, np, mean_thr, every);
-            printf("  %-17s mean      pre %5.1f  thr %5.1f |", k_changes[ci], mean_pre, mean_thr);
+            printf("  %-17s mean      pre %5.1f  thr %5.1f            |", k_changes[ci], mean_pre,
+                   mean_thr);
             for (int k = 0; k < np; k++)
                 printf(" %5.1f", mean_curve[k]);
-            printf(" | %s\n", mrec >= 0 ? "" : "-");
-            if (mrec >= 0)
-                printf("    (mean curve within the mean threshold after %d trials)\n", mrec);
+            printf(mrec >= 0 ? " | %d\n" : " | -\n", mrec);
             summary[li][ci][0] = mrec;
             summary[li][ci][1] = n_rec;
-            summary[li][ci][2] = n_runs;
-            (void)rec_sum;
+            summary[li][ci][2] = n_ok;
+            summary[li][ci][3] = rec_sum / n_ok;
         }
     }
-    printf("\n| change | devreach: trials to recovery (mean curve) | seeds recovered | paper: "
-           "trials to recovery | seeds recovered |\n|---|---|---|---|---|\n");
+    if (cf)
+        fclose(cf);
+    printf("\nTrials to recovery after each change (%d seeds; mean curve within the mean "
+           "threshold; seeds that recovered on their own; mean of the seeds' trials, a seed "
+           "not recovered counted as %d)\n\n",
+           n_seeds, trials + every);
+    printf("| change | devreach%s: mean curve | seeds | seeds' mean | paper: mean curve | seeds "
+           "| seeds' mean |\n|---|---|---|---|---|---|---|\n",
+           no_detector ? " (detector off)" : "");
     for (int ci = 0; ci < N_CHANGES; ci++) {
         if (only && strcmp(only, k_changes[ci]) != 0)
             continue;
         printf("| %s |", k_changes[ci]);
-        for (int li = 0; li < 2; li++) {
+        for (int li = 0; li < N_LEARNERS; li++) {
+            if (summary[li][ci][2] == 0) {
+                printf(" | | |");
+                continue;
+            }
             if (summary[li][ci][0] >= 0)
                 printf(" %.0f |", summary[li][ci][0]);
             else
                 printf(" > %d |", trials);
-            printf(" %.0f / %.0f |", summary[li][ci][1], summary[li][ci][2]);
+            printf(" %.0f / %.0f | %.0f |", summary[li][ci][1], summary[li][ci][2],
+                   summary[li][ci][3]);
         }
         printf("\n");
     }
-    return 0;
+    if (failed)
+        fprintf(stderr, "bench_adapt: %d runs failed\n", failed);
+    return failed ? 1 : 0;
 }

@@ -58,7 +58,7 @@ typedef enum {
  * 1/n_v floored at this, 0 = the paper's plain running mean), noise (Eq. 15's uniform noise
  * amplitude, a fraction of the activation range [0, 1]), spread_gain, spread_sigma (residual
  * spreading to visited neighbours, sigma in cells; gain 0 = off), adapt=on|off (the
- * firmware's body-change detector, learn.h), adapt_ratio, adapt_boost, adapt_warmup. */
+ * firmware's body-change detector, learn.h), adapt_ratio, adapt_thresh, adapt_clip, adapt_boost, adapt_warmup, adapt_decay. */
 typedef struct {
     char name[32];        /* "devreach" or "paper" or "custom" */
     int grid_pan;         /* cells along pan */
@@ -71,16 +71,26 @@ typedef struct {
     int adapt;            /* the firmware's body-change detector on (learn.h) */
     double adapt_ratio;   /* CUSUM reference of its residual, in baselines (learn.h) */
     double adapt_thresh;  /* CUSUM threshold, in baselines */
+    double adapt_clip;    /* a residual counts at most this many baselines (0 = no clip) */
+    double adapt_sigma;   /* spreading kernel sigma while fired (cells) */
     double adapt_boost;   /* rate floor and spreading gain while fired, [0, 1] */
     int adapt_warmup;     /* training updates before it may fire */
     int adapt_decay;      /* the boost decays by 2^-adapt_decay per update (1..15) */
 } exp_learner_t;
 
-/* One body change: scale a link's length by `scale` after `at_trial` training trials. */
+/* What a body change changes (issue 18's suite); link = the kind. */
+#define EXP_CHANGE_UPPERARM 0 /* upper arm length x scale */
+#define EXP_CHANGE_FOREARM 1  /* forearm length x scale */
+#define EXP_CHANGE_HAND 2     /* hand mass x scale */
+#define EXP_CHANGE_FRICTION 3 /* every joint's viscous and Coulomb friction x scale */
+#define EXP_CHANGE_HEAD 4     /* the head moved by scale mm along x (forward) */
+#define EXP_N_CHANGES 5
+
+/* One body change after `at_trial` training trials. */
 typedef struct {
     int enabled;
-    int link;             /* 0 upper arm, 1 forearm */
-    double scale;         /* e.g. 1.1 */
+    int link;             /* EXP_CHANGE_*: 0 upper arm, 1 forearm, ... */
+    double scale;         /* e.g. 1.1 (a length, mass or friction factor; mm for the head) */
     int at_trial;         /* training trials before the change */
     int every;            /* evaluate every this many trials after the change */
     int extra_trials;     /* training trials after the change */
@@ -125,6 +135,10 @@ void exp_learner_paper(exp_learner_t *l);
 int exp_learner_parse(exp_learner_t *l, const char *arg, char *err, size_t errlen);
 /* Parse "forearm=1.1@134" (or upperarm=..., link1=, link2=) into *c. 0 or -1 with err. */
 int exp_change_parse(exp_change_t *c, const char *arg, char *err, size_t errlen);
+
+/* The change's name in --change-body and results.json (upperarm, forearm, hand_mass, friction,
+ * head). */
+const char *exp_change_name(int link);
 /* Parse a list "1,2,5" or a range "1-10" (or both, "1-3,7") of positive integers into out.
  * Returns the count, or -1 with err (empty, not a number, too many, out of [lo, hi]). */
 int exp_parse_int_list(int *out, int max, const char *arg, int lo, int hi, char *err,

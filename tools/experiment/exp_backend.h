@@ -57,9 +57,9 @@ typedef struct {
     const dr_core_cfg_t *(*cfg)(void *ctx);
     /* The current sample. */
     void (*sample)(void *ctx, exp_sample_t *s);
-    /* Scale link `link` (0 upper arm, 1 forearm) by `scale` (the body changes; the firmware
-     * is not told). 0 or -1. */
-    int (*change_body)(void *ctx, int link, double scale);
+    /* Make the body change (exp.h's exp_change_t: a link, the hand's mass, the friction, the
+     * head; the firmware is not told). 0 or -1. */
+    int (*change_body)(void *ctx, const exp_change_t *change);
     /* Simulated seconds so far. */
     double (*sim_time)(void *ctx);
     void (*destroy)(void *ctx);

@@ -23,8 +23,10 @@ void exp_learner_default(exp_learner_t *l)
     l->spread_gain = 0.2;
     l->spread_sigma = 1.5;
     l->adapt = 1;
-    l->adapt_ratio = 1.05;
-    l->adapt_thresh = 2.0;
+    l->adapt_ratio = 1.25;
+    l->adapt_thresh = 3.0;
+    l->adapt_clip = 2.5;
+    l->adapt_sigma = 3.0;
     l->adapt_boost = 0.9;
     l->adapt_warmup = 134;
     l->adapt_decay = 5;
@@ -43,8 +45,10 @@ void exp_learner_paper(exp_learner_t *l)
     l->spread_gain = 0.0;
     l->spread_sigma = 1.5;
     l->adapt = 0;
-    l->adapt_ratio = 1.05;
-    l->adapt_thresh = 2.0;
+    l->adapt_ratio = 1.25;
+    l->adapt_thresh = 3.0;
+    l->adapt_clip = 2.5;
+    l->adapt_sigma = 3.0;
     l->adapt_boost = 0.9;
     l->adapt_warmup = 134;
     l->adapt_decay = 5;
@@ -174,6 +178,20 @@ static int learner_kv(exp_learner_t *l, char *key, char *val, char *err, size_t 
                      val);
             return -1;
         }
+    } else if (strcmp(key, "adapt_clip") == 0) {
+        if (parse_double(val, 0.0, 1000.0, &l->adapt_clip) != 0 ||
+            (l->adapt_clip > 0 && l->adapt_clip < l->adapt_ratio)) {
+            snprintf(err, errlen,
+                     "map-config: adapt_clip '%s' (want 0 or a number in [adapt_ratio, 1000])",
+                     val);
+            return -1;
+        }
+    } else if (strcmp(key, "adapt_sigma") == 0) {
+        if (parse_double(val, 0.1, 16.0, &l->adapt_sigma) != 0) {
+            snprintf(err, errlen, "map-config: adapt_sigma '%s' (want a number in [0.1, 16])",
+                     val);
+            return -1;
+        }
     } else if (strcmp(key, "adapt_boost") == 0) {
         if (parse_double(val, 0.0, 1.0, &l->adapt_boost) != 0) {
             snprintf(err, errlen, "map-config: adapt_boost '%s' (want a number in [0, 1])", val);
@@ -208,8 +226,8 @@ static int learner_kv(exp_learner_t *l, char *key, char *val, char *err, size_t 
     } else {
         snprintf(err, errlen,
                  "map-config: unknown key '%s' (keys: learner, grid, readout, lr_floor, noise, "
-                 "spread_gain, spread_sigma, adapt, adapt_ratio, adapt_thresh, adapt_boost, "
-                 "adapt_warmup, adapt_decay)",
+                 "spread_gain, spread_sigma, adapt, adapt_ratio, adapt_thresh, adapt_clip, "
+                 "adapt_sigma, adapt_boost, adapt_warmup, adapt_decay)",
                  key);
         return -1;
     }
@@ -300,6 +318,14 @@ int exp_learner_parse(exp_learner_t *l, const char *arg, char *err, size_t errle
     return 0;
 }
 
+static const char *const k_change_names[EXP_N_CHANGES] = {"upperarm", "forearm", "hand_mass",
+                                                           "friction", "head"};
+
+const char *exp_change_name(int link)
+{
+    return link >= 0 && link < EXP_N_CHANGES ? k_change_names[link] : "?";
+}
+
 int exp_change_parse(exp_change_t *c, const char *arg, char *err, size_t errlen)
 {
     char buf[128];
@@ -312,24 +338,37 @@ int exp_change_parse(exp_change_t *c, const char *arg, char *err, size_t errlen)
     char *at = strchr(buf, '@');
     if (!eq || !at || at < eq) {
         snprintf(err, errlen,
-                 "change-body: '%s' (want LINK=SCALE@TRIALS, e.g. forearm=1.1@134; LINK is "
-                 "upperarm or forearm)",
+                 "change-body: '%s' (want WHAT=VALUE@TRIALS, e.g. forearm=1.1@134; WHAT is "
+                 "upperarm, forearm, hand_mass, friction (factors) or head (mm along x))",
                  arg);
         return -1;
     }
     *eq = '\0';
     *at = '\0';
     const char *link = trim(buf);
-    if (strcmp(link, "forearm") == 0 || strcmp(link, "link2") == 0)
-        c->link = 1;
-    else if (strcmp(link, "upperarm") == 0 || strcmp(link, "link1") == 0)
-        c->link = 0;
-    else {
-        snprintf(err, errlen, "change-body: link '%s' (want upperarm or forearm)", link);
+    int kind = -1;
+    for (int k = 0; k < EXP_N_CHANGES; k++)
+        if (strcmp(link, k_change_names[k]) == 0)
+            kind = k;
+    if (strcmp(link, "link2") == 0)
+        kind = EXP_CHANGE_FOREARM;
+    else if (strcmp(link, "link1") == 0)
+        kind = EXP_CHANGE_UPPERARM;
+    if (kind < 0) {
+        snprintf(err, errlen,
+                 "change-body: '%s' (want upperarm, forearm, hand_mass, friction or head)", link);
         return -1;
     }
-    if (parse_double(trim(eq + 1), 0.5, 2.0, &c->scale) != 0) {
-        snprintf(err, errlen, "change-body: scale '%s' (want a number in [0.5, 2])", eq + 1);
+    c->link = kind;
+    if (kind == EXP_CHANGE_HEAD) {
+        if (parse_double(trim(eq + 1), -200.0, 200.0, &c->scale) != 0) {
+            snprintf(err, errlen, "change-body: head '%s' (want mm in [-200, 200])", eq + 1);
+            return -1;
+        }
+    } else if (parse_double(trim(eq + 1), kind <= EXP_CHANGE_FOREARM ? 0.5 : 0.25,
+                            kind <= EXP_CHANGE_FOREARM ? 2.0 : 4.0, &c->scale) != 0) {
+        snprintf(err, errlen, "change-body: %s '%s' (want a factor in [%s])", link, eq + 1,
+                 kind <= EXP_CHANGE_FOREARM ? "0.5, 2" : "0.25, 4");
         return -1;
     }
     if (parse_int(trim(at + 1), 0, 100000, &c->at_trial) != 0) {

@@ -124,3 +124,20 @@ int exp_load_plant(sim_plant_t *p, const exp_opts_t *o)
     }
     return 0;
 }
+
+void exp_change_apply(sim_plant_t *p, const exp_change_t *c)
+{
+    switch (c->link) {
+    case EXP_CHANGE_UPPERARM:
+    case EXP_CHANGE_FOREARM: p->link_mm[c->link] *= c->scale; break;
+    case EXP_CHANGE_HAND: p->hand_kg *= c->scale; break;
+    case EXP_CHANGE_FRICTION:
+        for (int j = 0; j < DR_N_JOINTS; j++) {
+            p->viscous_nmsprad[j] *= c->scale;
+            p->coulomb_nm[j] *= c->scale;
+        }
+        break;
+    case EXP_CHANGE_HEAD: p->head_mm[0] += c->scale; break;
+    default: break;
+    }
+}

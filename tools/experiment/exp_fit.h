@@ -17,6 +17,10 @@
  * changed (1 field, 2 rest, 4 reflexes, 8 map ranges). */
 int exp_fit_cfg_to_plant(dr_core_cfg_t *cfg, const sim_plant_t *plant);
 
+/* Make the body change c on plant p (exp.h's EXP_CHANGE_*: what the world's body becomes, and
+ * the changed body's oracle plant). */
+void exp_change_apply(sim_plant_t *p, const exp_change_t *c);
+
 /* Load --plant (or the default plant) and check it. 0 or -1 (message on stderr). */
 int exp_load_plant(sim_plant_t *p, const exp_opts_t *o);
 

@@ -13,11 +13,13 @@ void exp_apply_learner(dr_core_cfg_t *cfg, const exp_learner_t *l)
     cfg->map.spread_gain = dr_q16_of_double(l->spread_gain);
     cfg->map.spread_sigma = dr_q16_of_double(l->spread_sigma);
     cfg->learn.noise_amp = dr_q16_of_double(l->noise);
-    dr_learn_adapt_cfg_on(&cfg->learn.adapt);
+    dr_learn_adapt_cfg_on(&cfg->learn.adapt, &cfg->field); /* the fitted field */
     cfg->learn.adapt.ratio = l->adapt ? dr_q16_of_double(l->adapt_ratio) : 0;
     cfg->learn.adapt.thresh = dr_q16_of_double(l->adapt_thresh);
+    cfg->learn.adapt.clip = dr_q16_of_double(l->adapt_clip);
     cfg->learn.adapt.boost_lr = dr_q16_of_double(l->adapt_boost);
     cfg->learn.adapt.boost_gain = dr_q16_of_double(l->adapt_boost);
+    cfg->learn.adapt.boost_sigma = dr_q16_of_double(l->adapt_sigma);
     cfg->learn.adapt.warmup = (uint16_t)l->adapt_warmup;
     cfg->learn.adapt.decay_shift = (uint8_t)l->adapt_decay;
 }

@@ -103,7 +103,7 @@ static void json_adapt(exp_json_t *j, const exp_opts_t *o, const exp_result_t *r
         return;
     }
     exp_json_obj(j, "adaptation");
-    exp_json_str(j, "link", o->change.link == 0 ? "upperarm" : "forearm");
+    exp_json_str(j, "link", exp_change_name(o->change.link));
     exp_json_num(j, "scale", o->change.scale);
     exp_json_int(j, "at_trial", o->change.at_trial);
     exp_json_int(j, "every", o->change.every);
@@ -338,7 +338,7 @@ static void table(FILE *f, const exp_opts_t *o, const exp_run_t *r)
             continue;
         learner_label(lab, sizeof lab, &ra->learner);
         fprintf(f, "\n## Adaptation (%s): %s x %.3g after %d trials\n\n", lab,
-                o->change.link == 0 ? "upper arm" : "forearm", o->change.scale,
+                exp_change_name(o->change.link), o->change.scale,
                 o->change.at_trial);
         fprintf(f, "Error before the change %.1f mm, right after it %.1f mm; ", ra->adapt_pre_mm,
                 ra->adapt_post_mm);

@@ -336,7 +336,7 @@ static int run_seed(ctx_t *c, exp_result_t *res, const exp_learner_t *l, int si)
             eval_init(&ev, c->trials_done);
             rc = evaluate(c, &be, &ev, "adapt", NULL, &pre);
         }
-        if (rc == 0 && be.change_body(be.ctx, o->change.link, o->change.scale) != 0) {
+        if (rc == 0 && be.change_body(be.ctx, &o->change) != 0) {
             fprintf(stderr, "devreach-experiment: the body change failed\n");
             rc = -1;
         }
@@ -368,7 +368,7 @@ static int run_seed(ctx_t *c, exp_result_t *res, const exp_learner_t *l, int si)
         if (rc == 0 && o->oracle) {
             static dr_map_t saved;
             sim_plant_t changed = c->plant;
-            changed.link_mm[o->change.link] *= o->change.scale;
+            exp_change_apply(&changed, &o->change);
             dr_core_t *st = be.core(be.ctx);
             saved = st->map;
             exp_oracle_fill(&st->map, be.cfg(be.ctx), &changed, reflex_sum(be.cfg(be.ctx)));

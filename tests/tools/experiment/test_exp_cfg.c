@@ -96,7 +96,7 @@ static void shipped_learner_files(void)
     CHECK(memcmp(&l, &ref, sizeof l) == 0); /* the file spells out the default */
 }
 
-/* --change-body specs: LINK=SCALE@TRIALS. */
+/* --change-body specs: WHAT=VALUE@TRIALS (links, hand mass, friction, head in mm). */
 static void change_body_spec(void)
 {
     char err[256];
@@ -109,6 +109,17 @@ static void change_body_spec(void)
     CHECK_EQ(c.at_trial, 134);
     CHECK_EQ(exp_change_parse(&c, "upperarm=0.9@0", err, sizeof err), 0);
     CHECK_EQ(c.link, 0);
+    CHECK_EQ(exp_change_parse(&c, "hand_mass=2@134", err, sizeof err), 0);
+    CHECK_EQ(c.link, EXP_CHANGE_HAND);
+    CHECK_NEAR(c.scale, 2.0, 1e-12);
+    CHECK_EQ(exp_change_parse(&c, "friction=2@134", err, sizeof err), 0);
+    CHECK_EQ(c.link, EXP_CHANGE_FRICTION);
+    CHECK_EQ(exp_change_parse(&c, "head=50@134", err, sizeof err), 0);
+    CHECK_EQ(c.link, EXP_CHANGE_HEAD);
+    CHECK_NEAR(c.scale, 50.0, 1e-12);
+    CHECK_EQ(exp_change_parse(&c, "head=500@134", err, sizeof err), -1);
+    CHECK_EQ(exp_change_parse(&c, "friction=9@134", err, sizeof err), -1);
+    CHECK(strstr(err, "friction") != NULL);
     CHECK_EQ(exp_change_parse(&c, "hand=1.1@10", err, sizeof err), -1);
     CHECK_EQ(exp_change_parse(&c, "forearm=5@10", err, sizeof err), -1);
     CHECK_EQ(exp_change_parse(&c, "forearm=1.1", err, sizeof err), -1);

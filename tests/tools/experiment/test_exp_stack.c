@@ -80,11 +80,30 @@ static void body_change(void)
     exp_stack_t *s = exp_stack_of(&be);
     if (!s)
         return;
-    double l1 = exp_stack_world(s)->plant.link_mm[1];
-    CHECK_EQ(be.change_body(be.ctx, 1, 1.1), 0);
-    CHECK_NEAR(exp_stack_world(s)->plant.link_mm[1], 1.1 * l1, 1e-9);
-    CHECK_EQ(be.change_body(be.ctx, 2, 1.1), -1);
-    CHECK_EQ(be.change_body(be.ctx, -1, 1.1), -1);
+    sim_plant_t p0 = exp_stack_world(s)->plant;
+    exp_change_t c = {.enabled = 1, .link = EXP_CHANGE_FOREARM, .scale = 1.1};
+    CHECK_EQ(be.change_body(be.ctx, &c), 0);
+    CHECK_NEAR(exp_stack_world(s)->plant.link_mm[1], 1.1 * p0.link_mm[1], 1e-9);
+    c.link = EXP_CHANGE_HAND; /* the hand's mass x 2, the arm rebuilt */
+    c.scale = 2.0;
+    CHECK_EQ(be.change_body(be.ctx, &c), 0);
+    CHECK_NEAR(exp_stack_world(s)->plant.hand_kg, 2.0 * p0.hand_kg, 1e-12);
+    c.link = EXP_CHANGE_FRICTION;
+    CHECK_EQ(be.change_body(be.ctx, &c), 0);
+    for (int j = 0; j < DR_N_JOINTS; j++) {
+        CHECK_NEAR(exp_stack_world(s)->plant.viscous_nmsprad[j], 2.0 * p0.viscous_nmsprad[j],
+                   1e-12);
+        CHECK_NEAR(exp_stack_world(s)->plant.coulomb_nm[j], 2.0 * p0.coulomb_nm[j], 1e-12);
+    }
+    c.link = EXP_CHANGE_HEAD; /* 5 cm forward */
+    c.scale = 50.0;
+    CHECK_EQ(be.change_body(be.ctx, &c), 0);
+    CHECK_NEAR(exp_stack_world(s)->plant.head_mm[0], p0.head_mm[0] + 50.0, 1e-9);
+    CHECK_NEAR(exp_stack_world(s)->plant.link_mm[1], 1.1 * p0.link_mm[1], 1e-9);
+    c.link = EXP_N_CHANGES;
+    CHECK_EQ(be.change_body(be.ctx, &c), -1);
+    c.link = -1;
+    CHECK_EQ(be.change_body(be.ctx, &c), -1);
     double h[2];
     sim_arm_hand_mm(&exp_stack_world(s)->arm, h);
     CHECK(isfinite(h[0]) && isfinite(h[1]));
