@@ -67,11 +67,11 @@ def main(argv):
     width = 0.8 / max(1, len(learners))
     xmax = max([t for key in curves for t in curves[key]] + [1])
     for k, ln in enumerate(learners):
-        xs = [i + k * width for i in range(n)]
-        ys = [recov[ln].get(ch) for ch in changes]
+        pts = [(i + k * width, recov[ln][ch]) for i, ch in enumerate(changes) if ch in recov[ln]]
+        xs = [x for x, _ in pts]
+        ys = [y for _, y in pts]
         bar.bar(xs, [y if y is not None else xmax + 10 for y in ys], width,
-                color=colours.get(ln, None), label=ln,
-                hatch=None)
+                color=colours.get(ln, None), label=ln)
         for x, y in zip(xs, ys):
             bar.text(x, (y if y is not None else xmax + 10) + 1,
                      str(y) if y is not None else "> %d" % xmax, ha="center", fontsize=7)
