@@ -535,12 +535,9 @@ static void c_sample(void *ctx, exp_sample_t *o)
     o->phase = s->phase;
 }
 
-static int c_change_body(void *ctx, int link, double scale)
+static int c_change_body(void *ctx, const exp_change_t *c)
 {
-    can_t *s = ctx;
-    if (link < 0 || link >= DR_N_JOINTS)
-        return -1;
-    return sim_world_set_link_mm(&s->world, link, s->world.plant.link_mm[link] * scale);
+    return exp_change_world(&((can_t *)ctx)->world, c);
 }
 
 static double c_time(void *ctx)

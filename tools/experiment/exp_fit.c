@@ -127,6 +127,22 @@ int exp_load_plant(sim_plant_t *p, const exp_opts_t *o)
     return 0;
 }
 
+int exp_change_world(sim_world_t *w, const exp_change_t *c)
+{
+    sim_plant_t np = w->plant;
+    exp_change_apply(&np, c);
+    switch (c->link) {
+    case EXP_CHANGE_UPPERARM:
+    case EXP_CHANGE_FOREARM: return sim_world_set_link_mm(w, c->link, np.link_mm[c->link]);
+    case EXP_CHANGE_HAND:
+        w->plant.hand_kg = np.hand_kg;
+        return sim_world_set_link_mm(w, 0, np.link_mm[0]);
+    case EXP_CHANGE_FRICTION:
+    case EXP_CHANGE_HEAD: w->plant = np; return 0;
+    default: return -1;
+    }
+}
+
 void exp_change_apply(sim_plant_t *p, const exp_change_t *c)
 {
     switch (c->link) {

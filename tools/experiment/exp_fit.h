@@ -5,6 +5,7 @@
 
 #include "firmware/core.h"
 #include "sim/plant.h"
+#include "sim/world.h"
 #include "tools/experiment/exp.h"
 
 /* Make the firmware's configuration fit the plant the way the experimenter of the paper did
@@ -20,6 +21,12 @@ int exp_fit_cfg_to_plant(dr_core_cfg_t *cfg, const sim_plant_t *plant);
 /* Make the body change c on plant p (exp.h's EXP_CHANGE_*: what the world's body becomes, and
  * the changed body's oracle plant). */
 void exp_change_apply(sim_plant_t *p, const exp_change_t *c);
+
+/* Make the body change c in the running world w, under the firmware (both backends, in process
+ * and --can): a link at the same posture, or the hand's mass (sim_world_set_link_mm rebuilds
+ * the arm and the camera's view of it); the friction and the head's position, which the arm
+ * and the camera read from the plant at every step. 0, or -1 (unknown change, bad length). */
+int exp_change_world(sim_world_t *w, const exp_change_t *c);
 
 /* Load --plant (or the default plant) and check it. 0 or -1 (message on stderr). */
 int exp_load_plant(sim_plant_t *p, const exp_opts_t *o);

@@ -259,10 +259,10 @@ static void hn_sample(void *ctx, exp_sample_t *s)
     h->inner.sample(h->inner.ctx, s);
 }
 
-static int hn_change_body(void *ctx, int link, double scale)
+static int hn_change_body(void *ctx, const exp_change_t *c)
 {
     hn_t *h = (hn_t *)ctx;
-    return h->inner.change_body(h->inner.ctx, link, scale);
+    return h->inner.change_body(h->inner.ctx, c);
 }
 
 static double hn_time(void *ctx)

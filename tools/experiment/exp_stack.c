@@ -233,25 +233,9 @@ static void s_sample(void *ctx, exp_sample_t *o)
     o->phase = s->app.core.learn.phase;
 }
 
-/* The body changes under the firmware (exp_change_apply on the world's plant): a link at the
- * same posture, or the hand's mass (sim_world_set_link_mm rebuilds the arm and the camera's
- * view of it); the friction and the head's position, which the arm and the camera read from
- * the plant at every step. */
 static int s_change_body(void *ctx, const exp_change_t *c)
 {
-    exp_stack_t *s = ctx;
-    sim_plant_t np = s->world.plant;
-    exp_change_apply(&np, c);
-    switch (c->link) {
-    case EXP_CHANGE_UPPERARM:
-    case EXP_CHANGE_FOREARM: return sim_world_set_link_mm(&s->world, c->link, np.link_mm[c->link]);
-    case EXP_CHANGE_HAND:
-        s->world.plant.hand_kg = np.hand_kg;
-        return sim_world_set_link_mm(&s->world, 0, np.link_mm[0]);
-    case EXP_CHANGE_FRICTION:
-    case EXP_CHANGE_HEAD: s->world.plant = np; return 0;
-    default: return -1;
-    }
+    return exp_change_world(&((exp_stack_t *)ctx)->world, c);
 }
 
 static double s_time(void *ctx)
