@@ -1,7 +1,9 @@
 # Hardware-in-the-loop tests (label hil): devreach-fw and devreach-sim as two processes on a
 # SocketCAN vcan bus, LCM udpm between them. Each ctest entry runs tests/hil/hil-run with one case
 # (tests/hil/cases/<case>.sh): directly when this host can create vcan interfaces, otherwise in a
-# QEMU VM (TCG) on a Debian kernel with CAN modules, fetched once into build/hil-cache.
+# QEMU VM (TCG) on a Debian kernel with CAN modules, fetched once into build/hil-cache. The VM is
+# booted once per ctest run (fixture hil_vm: hil_vm_start before the first case, hil_vm_stop
+# after the last); every case is a job in it, with its own entry, verdict and time.
 # Exit 77 is a skip (neither path works); under CI=true hil-run fails instead.
 find_program(DR_HIL_BASH bash REQUIRED)
 
@@ -14,13 +16,23 @@ set(DR_HIL_CACHE ${PROJECT_SOURCE_DIR}/build/hil-cache CACHE PATH
 set(_run ${DR_HIL_BASH} ${CMAKE_CURRENT_SOURCE_DIR}/hil-run --build-dir ${CMAKE_BINARY_DIR}
          --cache ${DR_HIL_CACHE})
 
-# Fetch and unpack the kernel once, before the cases (or check the host has vcan).
+# Fetch and unpack the kernel once, before the cases (or check the host has vcan); boot the VM
+# the cases share; power it off after the last.
 add_test(NAME hil_prepare COMMAND ${_run} --prepare)
-set_tests_properties(hil_prepare PROPERTIES LABELS hil TIMEOUT 300 FIXTURES_SETUP hil_vm
+set_tests_properties(hil_prepare PROPERTIES LABELS hil TIMEOUT 300 FIXTURES_SETUP hil_kernel
                      RUN_SERIAL TRUE)
+add_test(NAME hil_vm_start COMMAND ${_run} --vm-start)
+set_tests_properties(hil_vm_start PROPERTIES LABELS hil TIMEOUT 400 SKIP_RETURN_CODE 77
+                     FIXTURES_REQUIRED hil_kernel FIXTURES_SETUP hil_vm RUN_SERIAL TRUE)
+add_test(NAME hil_vm_stop COMMAND ${_run} --vm-stop)
+set_tests_properties(hil_vm_stop PROPERTIES LABELS hil TIMEOUT 60 FIXTURES_CLEANUP hil_vm)
 
 # dr_hil_case(<case> [NEEDS target...] [TIMEOUT s]): one ctest entry hil_<case>. When a target it
-# NEEDS is not part of this build, the case is not registered (and configure says so).
+# NEEDS is not part of this build, the case is not registered (and configure says so). TIMEOUT
+# is the case's limit on this machine (default 120 s); hil-run multiplies it by the speed factor
+# it measures in the VM before the case (HIL_SLOW, at least 1) and ends the case there. ctest's
+# own timeout is only a backstop above that: room for HIL_SLOW up to 5 and one retry after a VM
+# crash (with a fresh boot).
 function(dr_hil_case name)
   cmake_parse_arguments(H "" "TIMEOUT" "NEEDS" ${ARGN})
   foreach(t ${H_NEEDS})
@@ -32,9 +44,9 @@ function(dr_hil_case name)
   if(NOT H_TIMEOUT)
     set(H_TIMEOUT 120)
   endif()
-  math(EXPR _vm_timeout "${H_TIMEOUT} - 10")
-  add_test(NAME hil_${name} COMMAND ${_run} --timeout ${_vm_timeout} ${name})
-  set_tests_properties(hil_${name} PROPERTIES LABELS hil TIMEOUT ${H_TIMEOUT}
+  math(EXPR _backstop "${H_TIMEOUT} * 10 + 400")
+  add_test(NAME hil_${name} COMMAND ${_run} --timeout ${H_TIMEOUT} ${name})
+  set_tests_properties(hil_${name} PROPERTIES LABELS hil TIMEOUT ${_backstop}
                        SKIP_RETURN_CODE 77 RUN_SERIAL TRUE FIXTURES_REQUIRED hil_vm)
 endfunction()
 
@@ -52,3 +64,4 @@ dr_hil_case(protocol NEEDS devreach-fw devreach-sim TIMEOUT 120)
 dr_hil_case(drivers_silent NEEDS devreach-fw devreach-sim hil_lcm TIMEOUT 120)
 dr_hil_case(fw_killed NEEDS devreach-fw devreach-sim TIMEOUT 180)
 dr_hil_case(learning NEEDS devreach-fw devreach-sim TIMEOUT 330)
+dr_hil_case(netem NEEDS devreach-fw devreach-sim TIMEOUT 330)

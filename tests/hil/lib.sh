@@ -1,6 +1,7 @@
 # tests/hil/lib.sh: helpers of the hil cases (POSIX sh; sourced by tests/hil/cases/*.sh).
 # A case runs with HIL_CAN, HIL_LCM, HIL_BUILD, HIL_SRC, HIL_OUT, HIL_PY, HIL_MODE set by
-# tests/hil/hil-run. Every helper that fails says why on stdout (the console ctest shows).
+# tests/hil/hil-run (and HIL_SLOW, HIL_CALIB_MS: the speed it measured before the case). Every
+# helper that fails says why on stdout (the console ctest shows).
 
 HIL_FW="$HIL_BUILD/tools/fw/devreach-fw"
 HIL_SIM="$HIL_BUILD/sim/devreach-sim"
@@ -15,6 +16,14 @@ HIL_DRV_WATCHDOG_MS=$(sed -n 's/^watchdog_ms *= *\([0-9]*\).*/\1/p' "$HIL_PLANT"
 HIL_DRV_HB_HZ=$(sed -n 's/^heartbeat_rate_hz *= *\([0-9.]*\).*/\1/p' "$HIL_PLANT")
 HIL_FAILS=0
 HIL_PIDS=""
+# The speed factor hil-run measured before the case (1: this 2-core host's VM when idle; 4: four
+# times slower), and the same in percent for shell arithmetic. hil_wait_exit and hil_wait_grep
+# scale their timeouts by it; cases scale their own allowances with hil_scale.
+HIL_SLOW=${HIL_SLOW:-1}
+HIL_SLOW_PCT=$(awk -v s="$HIL_SLOW" 'BEGIN { p = int(s * 100 + 0.5); print (p < 100) ? 100 : p }')
+
+# hil_scale N: the integer N (a time, s or ms) times HIL_SLOW, rounded up.
+hil_scale() { echo $(( ($1 * HIL_SLOW_PCT + 99) / 100 )); }
 
 # hil_note TEXT: one line of the case's narrative.
 hil_note() { echo "[$(date +%H:%M:%S.%N | cut -c1-12)] $*"; }
@@ -99,12 +108,12 @@ hil_stop_all() {
 }
 trap 'hil_stop_all' EXIT
 
-# hil_wait_exit PID SECONDS: wait for PID to end by itself; sets HIL_RC (124 on timeout, after
-# which the process is killed).
+# hil_wait_exit PID SECONDS: wait for PID to end by itself, SECONDS x HIL_SLOW at most; sets
+# HIL_RC (124 on timeout, after which the process is killed).
 hil_wait_exit() {
   pid=$1
   n=0
-  lim=$(($2 * 4))
+  lim=$(( $2 * 4 * HIL_SLOW_PCT / 100 ))
   while hil_alive "$pid" && [ $n -lt $lim ]; do sleep 0.25; n=$((n + 1)); done
   if hil_alive "$pid"; then
     hil_stop "$pid" KILL
@@ -115,10 +124,11 @@ hil_wait_exit() {
   wait "$pid" 2>/dev/null || HIL_RC=$?
 }
 
-# hil_wait_grep FILE REGEX SECONDS: wait until FILE has a line matching REGEX (grep -E).
+# hil_wait_grep FILE REGEX SECONDS: wait until FILE has a line matching REGEX (grep -E), SECONDS x
+# HIL_SLOW at most.
 hil_wait_grep() {
   n=0
-  lim=$(($3 * 4))
+  lim=$(( $3 * 4 * HIL_SLOW_PCT / 100 ))
   while [ $n -lt $lim ]; do
     grep -Eq "$2" "$1" 2>/dev/null && return 0
     sleep 0.25
@@ -138,6 +148,46 @@ hil_candump() {
   candump -L -r 8388608 "$spec" > "$1" 2>"$1.err" &
   HIL_DUMP_PID=$!
   HIL_PIDS="$HIL_PIDS $HIL_DUMP_PID"
+}
+
+# hil_drain FILE: wait until a recorder's FILE (candump -L) has stopped growing for 0.5 s, at most
+# 10 s x HIL_SLOW: candump under TCG falls behind in bursts, and stopping it early loses what its
+# socket still holds (the frames of the last seconds, measured on a loaded host).
+hil_drain() {
+  prev=-1; same=0; n=0; lim=$(( 40 * HIL_SLOW_PCT / 100 ))
+  while [ $n -lt $lim ] && [ $same -lt 2 ]; do
+    cur=$(wc -c < "$1" 2>/dev/null || echo 0)
+    if [ "$cur" = "$prev" ]; then same=$((same + 1)); else same=0; fi
+    prev=$cur
+    sleep 0.25
+    n=$((n + 1))
+  done
+}
+
+# hil_dump_until FILE T_US: wait until the candump -L log FILE has a frame stamped T_US or later
+# (the recorder has caught up with that time), at most 10 s x HIL_SLOW.
+hil_dump_until() {
+  n=0; lim=$(( 40 * HIL_SLOW_PCT / 100 ))
+  while [ $n -lt $lim ]; do
+    last=$(tail -n 1 "$1" 2>/dev/null | tr -d '()' | awk '{ printf "%.0f", $1 * 1e6 }')
+    [ -n "$last" ] && [ "$last" -ge "$2" ] && return 0
+    sleep 0.25
+    n=$((n + 1))
+  done
+  return 1
+}
+
+# hil_slow_rates: for the real-time cases about logic (protocol, drivers_silent, fw_killed), the
+# bus rates the measured speed allows: the firmware's control rate and the drivers' encoder rate
+# (HIL_RATE, 250 Hz on this host's VM) become 125 Hz from HIL_SLOW 1.5 and 50 Hz from 3, both
+# divisors of the 500 Hz physics; HIL_PLANT becomes a copy of the hil plant with that rate.
+hil_slow_rates() {
+  if [ "$HIL_SLOW_PCT" -ge 300 ]; then HIL_RATE=50
+  elif [ "$HIL_SLOW_PCT" -ge 150 ]; then HIL_RATE=125
+  else return 0; fi
+  sed "s/^encoder_rate_hz *=.*/encoder_rate_hz = $HIL_RATE/" "$HIL_PLANT" > "$HIL_OUT/plant-slow.ini"
+  HIL_PLANT="$HIL_OUT/plant-slow.ini"
+  hil_note "HIL_SLOW $HIL_SLOW: control and encoder rate $HIL_RATE Hz (plant $HIL_PLANT)"
 }
 
 # hil_lcmdump FILE SECONDS: record devreach's LCM traffic, decoded, into FILE; sets HIL_LCM_PID.
@@ -162,4 +212,124 @@ hil_end() {
   fi
   echo "$1: $HIL_FAILS check(s) failed"
   exit 1
+}
+
+# ---------------------------------------------------------------------------------------------
+# Learning over the bus (the cases learning and netem): devreach-fw and devreach-sim in real time,
+# three phases that carry the map in its file (as tools/experiment --can does):
+#   eval0  evaluate the reflex-only map (devreach-fw --mode evaluate: no noise, no update; the
+#          simulator's --scenario evaluate:R, R reaches per calibrated target);
+#   train  N trials on random workspace targets (--scenario train:N, the simulator's --seed);
+#          the map is saved at the end (SIGTERM);
+#   eval1  evaluate again, the same targets, with the map loaded from its file.
+# The evaluation uses tests/hil/plants/hil-eval.ini, whose calibrated targets lie between the
+# reflexes (on the default ones the reflexes reach ~10 mm, measured: nothing to learn).
+
+# hil_learn_phase NAME SCENARIO MODE TIMEOUT_S PLANT SEED: one pair of processes; 0 when the
+# scenario finished without the safe state and the map was saved. TIMEOUT_S is scaled by HIL_SLOW.
+hil_learn_phase() {
+  name=$1; scen=$2; fwmode=$3; lim=$(hil_scale "$4"); plant=$5; seed=$6
+  hil_note "phase $name: devreach-sim --scenario $scen --seed $seed, devreach-fw --mode $fwmode (limit $lim s)"
+  HIL_PLANT=$plant hil_sim "$HIL_OUT/$name-sim.log" --scenario "$scen" --seed "$seed" \
+    --reaches "$HIL_OUT/$name.csv"
+  sim=$HIL_LAST_PID
+  sleep 0.3
+  hil_fw "$HIL_OUT/$name-fw.log" --map "$HIL_LEARN_MAP" --mode "$fwmode" --duration $((lim + 10))
+  fw=$HIL_LAST_PID
+  n=0; safe=0; exited=0; sim_rc=0; stuck=0; last_r=""; last_n=0; in_safe=0
+  HIL_SAFE_EPISODES=${HIL_SAFE_EPISODES:-0}
+  # 40 s (x HIL_SLOW) without a new trial or phase (a reach takes ~3-5 s) is a stuck run.
+  stuck_ticks=$(hil_scale 80)
+  while hil_alive "$sim" && [ $n -lt $((lim * 2)) ]; do
+    st=$(grep '^t=' "$HIL_OUT/$name-fw.log" | tail -1)
+    case "$st" in
+      *phase=safe*)
+        # The simulator's drivers go quiet when its scenario is done: the safe state then is
+        # normal. Before that it is a late driver heartbeat or estimate (a VM stalled longer
+        # than the firmware's watchdogs): its recovery policy re-arms the drivers, the phase
+        # goes on; it is counted and reported. One it does not recover from stops progress.
+        if [ $in_safe -eq 0 ]; then
+          in_safe=1
+          k=0
+          while hil_alive "$sim" && [ $k -lt 8 ]; do sleep 0.25; k=$((k + 1)); done
+          if ! hil_alive "$sim"; then
+            exited=1
+            HIL_RC=0
+            wait "$sim" 2>/dev/null || HIL_RC=$?
+            [ "$HIL_RC" -eq 0 ] || { safe=1; sim_rc=$HIL_RC; }
+            break
+          fi
+        fi ;;
+      *)
+        if [ $in_safe -eq 1 ]; then
+          in_safe=0
+          HIL_SAFE_EPISODES=$((HIL_SAFE_EPISODES + 1))
+          hil_note "phase $name: the firmware recovered from a safe state ($(grep -c 'phase=safe' "$HIL_OUT/$name-fw.log") status line(s) so far)"
+        fi ;;
+    esac
+    sleep 0.5
+    n=$((n + 1))
+    if [ $((n % 20)) -eq 0 ]; then
+      r=$(sed -n 's/.* phase=\([a-z-]*\) .* trials=\([0-9]*\) .*/\2 \1/p' "$HIL_OUT/$name-fw.log" | tail -1)
+      if [ "$r" != "$last_r" ]; then last_r=$r; last_n=$n
+      elif [ $((n - last_n)) -ge "$stuck_ticks" ]; then stuck=1; break; fi
+    fi
+  done
+  [ $in_safe -eq 1 ] && [ $exited -eq 0 ] && safe=1
+  rc_ok=1
+  if [ $stuck -eq 1 ]; then
+    hil_fail "phase $name: the firmware made no progress for $((stuck_ticks / 2)) s (same trial and phase): $(grep '^t=' "$HIL_OUT/$name-fw.log" | tail -1 | cut -c1-100)"
+    hil_stop "$sim"
+    hil_stop "$fw"
+    return 1
+  fi
+  if [ $safe -eq 1 ]; then
+    hil_fail "phase $name: the firmware entered its safe state (devreach-sim then: $( [ "$sim_rc" = 124 ] && echo "still running, killed" || echo "exit $sim_rc")): $(grep -m1 'phase=safe' "$HIL_OUT/$name-fw.log")"
+    rc_ok=0
+    hil_stop "$sim"
+  elif hil_alive "$sim"; then
+    hil_fail "phase $name: devreach-sim --scenario $scen did not finish in $lim s"
+    rc_ok=0
+    hil_stop "$sim"
+  else
+    [ $exited -eq 1 ] || hil_wait_exit "$sim" 1
+    [ "$HIL_RC" -eq 0 ] || { hil_fail "phase $name: devreach-sim exited $HIL_RC"; rc_ok=0; }
+    [ $HIL_SAFE_EPISODES -eq 0 ] || hil_note "note: $HIL_SAFE_EPISODES safe-state episode(s) so far, each recovered by the firmware (late heartbeats on a loaded VM)"
+  fi
+  hil_stop "$fw" TERM
+  grep -q 'map saved to' "$HIL_OUT/$name-fw.log" || { hil_fail "phase $name: the firmware did not save its map"; rc_ok=0; }
+  hil_tail "$HIL_OUT/$name-sim.log" 1
+  grep -E 'map (loaded|saved)|no map|reflexes only' "$HIL_OUT/$name-fw.log" | sed 's/^/    /'
+  [ $rc_ok -eq 1 ]
+}
+
+# hil_mean_error CSV: "mean n" of the error_mm column over the evaluation reaches (target >= 0).
+hil_mean_error() {
+  awk -F, 'NR > 1 && $3 >= 0 { s += $8; n++ } END { if (n) printf "%.2f %d\n", s / n, n; else print "nan 0" }' "$1"
+}
+
+# hil_learn TRIALS EVAL_REACHES SEED: the three phases; sets HIL_E0, HIL_E1 (mean evaluation
+# errors, mm) and checks each evaluation has 3 x EVAL_REACHES reaches and eval1 loaded the map.
+# 0 when every phase ran (the errors are then set).
+hil_learn() {
+  trials=$1; reps=$2; lseed=$3
+  HIL_LEARN_MAP="$HIL_OUT/map.bin"
+  rm -f "$HIL_LEARN_MAP".* "$HIL_OUT"/eval0.csv "$HIL_OUT"/eval1.csv "$HIL_OUT"/train.csv
+  hil_warm
+  eplant="$HIL_SRC/tests/hil/plants/hil-eval.ini"
+  # a reach of the evaluation takes ~4 s, a training trial ~3-5 s (real time, this host)
+  elim=$((reps * 3 * 6 + 20))
+  hil_learn_phase eval0 "evaluate:$reps" evaluate "$elim" "$eplant" "$lseed" &&
+    hil_learn_phase train "train:$trials" train $((trials * 6 + 20)) "$HIL_PLANT" "$lseed" &&
+    hil_learn_phase eval1 "evaluate:$reps" evaluate "$elim" "$eplant" "$lseed" || return 1
+  set -- $(hil_mean_error "$HIL_OUT/eval0.csv"); HIL_E0=$1; n0=$2
+  set -- $(hil_mean_error "$HIL_OUT/eval1.csv"); HIL_E1=$1; n1=$2
+  want=$((3 * reps))
+  [ "$n0" -eq $want ] || hil_fail "reflex-only evaluation: $n0 reaches in eval0.csv, want $want"
+  [ "$n1" -eq $want ] || hil_fail "trained evaluation: $n1 reaches in eval1.csv, want $want"
+  grep -q 'map loaded from .*cells visited' "$HIL_OUT/eval1-fw.log" \
+    || hil_fail "the trained evaluation did not load the trained map"
+  paste -d, "$HIL_OUT/eval0.csv" "$HIL_OUT/eval1.csv" | awk -F, -v k=11 'NR > 1 { printf "  target (%s, %s) mm: reflex-only %s mm, trained %s mm\n", $4, $5, $8, $(8 + k) }'
+  echo "evaluation error: reflex-only $HIL_E0 mm ($n0 reaches), after $trials trials $HIL_E1 mm ($n1 reaches)"
+  return 0
 }

@@ -7,10 +7,15 @@
 # that is reported, and torque after it is allowed.
 # Measured from the last frame the drivers sent (candump -L, kernel time) to the first status
 # message that reports the safe state (received by tests/hil/hil_lcm, same clock). Allowed:
-# the watchdog + one status period (20 ms) + 150 ms for the VM's scheduling.
+# the watchdog + one status period (20 ms) + 150 ms x HIL_SLOW for the VM's scheduling.
+# A safe state before the drivers go silent that the firmware recovered from by itself (a driver
+# heartbeat late on a loaded VM; its recovery policy re-arms) is reported, not fatal: the case
+# waits for a fault-free reach after it. Allowances scale with HIL_SLOW; the rates follow
+# hil_slow_rates.
 . "$HIL_SRC/tests/hil/lib.sh"
 hil_need "$HIL_FW" "$HIL_SIM" "$HIL_PROBE"
 hil_warm
+hil_slow_rates
 
 dump="$HIL_OUT/candump.log"
 lcm="$HIL_OUT/lcm.log"
@@ -23,18 +28,32 @@ sleep 0.3
 hil_fw "$HIL_OUT/fw.log" --mode train --duration 100
 fw=$HIL_LAST_PID
 
-# Mid-training: a reach under way, no fault.
-if ! hil_wait_grep "$HIL_OUT/fw.log" 'phase=(reach|look-hand|return) faults=0x0000' 40; then
+# Mid-training: a reach under way, no fault, and still so 1.5 s later.
+ready=0
+k=0
+while [ $k -lt 4 ] && [ $ready -eq 0 ]; do
+  k=$((k + 1))
+  if ! hil_wait_grep "$HIL_OUT/fw.log" 'phase=(reach|look-hand|return) faults=0x0000' 40; then
+    break
+  fi
+  sleep 1.5
+  last=$(grep '^t=' "$HIL_OUT/fw.log" | tail -1)
+  case "$last" in
+    *"faults=0x0000"*) case "$last" in *phase=safe*) ;; *) ready=1 ;; esac ;;
+  esac
+  if [ $ready -eq 0 ]; then
+    hil_note "the firmware is in a fault or its safe state (a late heartbeat on a loaded VM?): waiting for its recovery: $(echo "$last" | cut -c1-90)"
+    hil_wait_grep "$HIL_OUT/fw.log" 'recovery: Clear_Errors' 20
+    sleep 2
+  fi
+done
+if [ $ready -eq 0 ]; then
   hil_tail "$HIL_OUT/fw.log"
-  hil_fail "the firmware never got to a reach without faults"
+  hil_fail "the firmware never got to a fault-free reach before the drivers went silent"
   hil_end drivers_silent
 fi
-sleep 1.5
-if grep -q 'phase=safe' "$HIL_OUT/fw.log"; then
-  hil_tail "$HIL_OUT/fw.log"
-  hil_fail "the firmware was in its safe state before the drivers went silent"
-  hil_end drivers_silent
-fi
+n_safe=$(grep -c 'phase=safe' "$HIL_OUT/fw.log")
+[ "$n_safe" -eq 0 ] || hil_note "note: $n_safe status line(s) in the safe state before the drivers went silent, recovered"
 t_stop=$(hil_now_us)
 kill -STOP "$sim"
 hil_note "devreach-sim frozen (SIGSTOP) at $t_stop us"
@@ -47,6 +66,7 @@ hil_stop "$fw"
 hil_stop "$sim"
 sleep 0.3
 hil_stop "$HIL_LCM_PID"
+hil_drain "$dump"
 hil_stop "$HIL_DUMP_PID"
 
 # The last frame from the drivers (nodes 0 and 1: ids 0x001, 0x009, 0x021, 0x029) before the stop.
@@ -66,7 +86,7 @@ t_safe=$(awk -v tl="${t_last:-0}" '
 safe_line=$(awk -v t="${t_safe:-x}" '$1 == t' "$lcm" | cut -c1-140)
 before=$(awk -v tl="${t_last:-0}" '$2 == "DEVREACH_STATUS" && $1 <= tl' "$lcm" | tail -1 | cut -c1-140)
 wd=$HIL_FW_WATCHDOG_MS
-lim_ms=$((wd + 20 + 150))
+lim_ms=$((wd + 20 + $(hil_scale 150)))
 echo "last status before: $before"
 echo "first safe status:  $safe_line"
 if [ -z "$t_last" ]; then

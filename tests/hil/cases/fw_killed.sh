@@ -11,9 +11,11 @@
 #      drivers: its recovery policy sends Clear_Errors (the watchdog error is latched in the
 #      drivers) and Set_Axis_State(CLOSED_LOOP): within the recovery backoff + 5 s both
 #      heartbeats say Axis_State 8 with Axis_Error 0, and its status line says a try was made.
+# Allowances scale with HIL_SLOW, the rates follow hil_slow_rates (tests/hil/lib.sh).
 . "$HIL_SRC/tests/hil/lib.sh"
 hil_need "$HIL_FW" "$HIL_SIM"
 hil_warm
+hil_slow_rates
 
 map="$HIL_OUT/map.bin"
 rm -f "$map".*
@@ -30,7 +32,7 @@ trials_in() { sed -n 's/.* trials=\([0-9]*\) .*/\1/p' "$1" | tail -1; }
 # reported, not fatal; one it did not recover from ends the wait when the time is up.
 wait_trials() {
   k=0
-  while [ $k -lt $(($3 * 2)) ]; do
+  while [ $k -lt $(hil_scale $(($3 * 2))) ]; do
     t=$(trials_in "$1")
     [ -n "$t" ] && [ "$t" -ge "$2" ] && break
     sleep 0.5
@@ -76,8 +78,9 @@ kill -KILL "$fw"
 wait "$fw" 2>/dev/null
 hil_note "devreach-fw killed (SIGKILL) at $t_kill us, $(trials_in "$HIL_OUT/fw-b.log") trials into run B"
 hb_ms=$(awk -v hz="$HIL_DRV_HB_HZ" 'BEGIN { printf "%d", 1000 / hz + 0.5 }')
-lim_ms=$((HIL_DRV_WATCHDOG_MS + hb_ms + 150))
+lim_ms=$((HIL_DRV_WATCHDOG_MS + hb_ms + $(hil_scale 150)))
 sleep $(awk -v ms="$lim_ms" 'BEGIN { printf "%.1f", ms / 1000 + 0.7 }')
+hil_dump_until "$dump" $((t_kill + lim_ms * 1000 + 200000))
 
 # Heartbeats (id 0x001 shoulder, 0x021 elbow): byte 0-3 Axis_Error LE, byte 4 Axis_State.
 for node in 001:shoulder 021:elbow; do
@@ -122,6 +125,7 @@ else
   hil_fail "run C did not re-arm the drivers: $(grep '^t=' "$HIL_OUT/fw-c.log" | tail -1 | cut -c1-120)"
 fi
 sleep 0.5
+hil_dump_until "$dump" $(hil_now_us)
 for node in 001:shoulder 021:elbow; do
   id=${node%%:*}
   nm=${node#*:}

@@ -3,10 +3,13 @@
 # seconds while candump -L records every frame; protocol.check (on the host, after the run)
 # decodes the whole log with tools/devreach.dbc (cantools): no unknown id, every frame with the
 # DBC's length and its signals in range, and the frame rates as configured (the hil plant's
-# encoder and heartbeat rates, devreach-fw's --rate and its CAN status rate).
+# encoder and heartbeat rates, devreach-fw's --rate and its CAN status rate). On a slow VM the
+# encoder and control rates are lowered to what it sustains (lib.sh: hil_slow_rates); the check
+# compares with the rates configured.
 . "$HIL_SRC/tests/hil/lib.sh"
 hil_need "$HIL_FW" "$HIL_SIM"
 hil_warm
+hil_slow_rates
 dump="$HIL_OUT/candump.log"
 secs=10
 hil_candump "$dump"
@@ -20,6 +23,7 @@ hil_wait_exit "$fw" $((secs + 10))
 [ "$HIL_RC" -eq 0 ] || hil_fail "devreach-fw --duration $secs exited $HIL_RC"
 sleep 0.3
 hil_stop "$sim"
+hil_drain "$dump"
 hil_stop "$HIL_DUMP_PID"
 hil_tail "$HIL_OUT/fw.log" 3
 grep -q 'phase=safe' "$HIL_OUT/fw.log" && hil_fail "the firmware entered its safe state during the run"

@@ -11,7 +11,7 @@ rc=0
 cat "$HIL_OUT/inner.log"
 fail=0
 [ $rc -eq 0 ] || { echo "runner_host_path: hil-run --mode host exited $rc"; fail=1; }
-grep -q '^=== hil case smoke (host)$' "$HIL_OUT/inner.log" || { echo "runner_host_path: smoke did not run on the host path"; fail=1; }
+grep -Eq '^=== hil case smoke \(host[;)]' "$HIL_OUT/inner.log" || { echo "runner_host_path: smoke did not run on the host path"; fail=1; }
 grep -q '^2 passed, 0 failed, 0 skipped$' "$HIL_OUT/inner.log" || { echo "runner_host_path: no '2 passed' summary"; fail=1; }
 for c in smoke runner_no_path; do
   [ "$(cat "$inner/$c/rc" 2>/dev/null)" = 0 ] || { echo "runner_host_path: $c left no rc 0"; fail=1; }

@@ -1,0 +1,90 @@
+#!/bin/sh
+# netem: learning on a lossy, late bus. The kernel's netem qdisc on $HIL_CAN loses 1 % of the
+# frames and delays every frame by 5 ms, both directions (tests/faults' drop1 and delay5ms at
+# once, on a real SocketCAN bus: in the VM, vcan has echo=1, so every socket receives a frame
+# only after the qdisc). Then the learning case's three phases (tests/hil/lib.sh: hil_learn).
+# The bounds of tests/faults (test_fault_inject.c) that one run can check:
+#   - the firmware never goes to its safe state (no lost heartbeat, no watchdog);
+#   - no commanded torque leaves its limits: every Set_Input_Torque on the wire (candump, after
+#     netem) is finite and within the firmware's torque_max, 8 N m (netem.check, on the host);
+#   - the loss netem made is its probability within 5 standard deviations (tc -s: dropped over
+#     dropped + sent), and the delay is there (a probe frame seen >= 5 ms after it was sent);
+#   - the firmware rejected no frame (no corruption: rej=0) and counted no CAN error;
+#   - learning still converges: the evaluation error falls by at least 30 % (the learning
+#     case's bound). tests/faults bounds the trained error by 1.5 x the fault-free one averaged
+#     over 6 seeds of 134 trials: one seed's ratio measures the seed-to-seed scatter (its own
+#     note), so a single hil run checks convergence instead.
+# Environment: HIL_TRAIN_TRIALS (default 30), HIL_EVAL_REACHES (default 1), HIL_SEED (1).
+. "$HIL_SRC/tests/hil/lib.sh"
+hil_need "$HIL_FW" "$HIL_SIM"
+command -v tc >/dev/null || { echo "FAIL: no tc (iproute2) here"; exit 1; }
+
+loss_pct=1
+delay_ms=5
+trials=${HIL_TRAIN_TRIALS:-30}
+reps=${HIL_EVAL_REACHES:-1}
+seed=${HIL_SEED:-1}
+tc qdisc del dev "$HIL_CAN" root 2>/dev/null
+if ! tc qdisc add dev "$HIL_CAN" root netem loss "$loss_pct%" delay "${delay_ms}ms" limit 100000; then
+  echo "FAIL: tc qdisc add dev $HIL_CAN root netem failed (sch_netem not loaded?)"
+  exit 1
+fi
+trap 'tc qdisc del dev "$HIL_CAN" root 2>/dev/null; hil_stop_all' EXIT
+hil_note "$(tc qdisc show dev "$HIL_CAN")"
+
+# The delay: probe frames (id 0x7FF, unused by devreach), each seen on the bus >= 5 ms after
+# cansend sent it (the probe's own loss is allowed: 1 %).
+probe="$HIL_OUT/probe.log"
+candump -L "$HIL_CAN,7FF:7FF" > "$probe" 2>/dev/null &
+pd=$!
+sleep 0.3
+: > "$HIL_OUT/probe.sent"
+for i in 1 2 3 4 5; do
+  echo "$i $(hil_now_us)" >> "$HIL_OUT/probe.sent"
+  cansend "$HIL_CAN" "7FF#0$i"
+  sleep 0.05
+done
+sleep 0.3
+kill "$pd" 2>/dev/null; wait "$pd" 2>/dev/null
+delays=$(tr -d '()' < "$probe" | awk 'NR == FNR { sent[$1] = $2; next }
+  { split($3, p, "#"); i = substr(p[2], 2, 1) + 0; if (i in sent) printf "%d ", ($1 * 1e6 - sent[i]) / 1000 }' "$HIL_OUT/probe.sent" -)
+echo "probe frames: seen $(echo $delays | wc -w) of 5, delay from cansend to candump (ms): $delays"
+mind=$(echo "$delays" | awk '{ m = 1e9; for (i = 1; i <= NF; i++) if ($i < m) m = $i; print (NF ? m : -1) }')
+if [ "$mind" -ge "$delay_ms" ]; then hil_ok "netem delays the frames: every probe >= $delay_ms ms late"
+else hil_fail "a probe frame was seen $mind ms after cansend (netem delay $delay_ms ms not applied?)"; fi
+
+# The torque set points (0x00E, 0x02E) on the wire, for netem.check.
+hil_candump "$HIL_OUT/torque.log" 00E:7FF,02E:7FF
+hil_learn "$trials" "$reps" "$seed"
+learned=$?
+hil_stop "$HIL_DUMP_PID"
+
+# What netem did: "Sent B bytes S pkt (dropped D, ...)".
+stats=$(tc -s qdisc show dev "$HIL_CAN")
+echo "$stats" | sed 's/^/    /'
+set -- $(echo "$stats" | awk '/Sent/ { for (i = 1; i <= NF; i++) { if ($i == "pkt") s = $(i - 1); if ($i == "(dropped") d = $(i + 1) } } END { sub(",", "", d); print s + 0, d + 0 }')
+sent=$1; dropped=$2
+awk -v s="$sent" -v d="$dropped" -v p="$loss_pct" 'BEGIN { n = s + d; p /= 100; sd = sqrt(n * p * (1 - p))
+  printf "netem: %d frames, %d lost (%.2f %%), expected %.0f +- %.0f (5 sd)\n", n, d, n ? 100 * d / n : 0, n * p, 5 * sd
+  exit !(n > 10000 && d > 0 && (d - n * p) ^ 2 <= (5 * sd + 1) ^ 2) }' \
+  && hil_ok "netem lost $dropped of $((sent + dropped)) frames: 1 % within 5 sd" \
+  || hil_fail "netem lost $dropped of $((sent + dropped)) frames: not 1 % within 5 sd (or too few frames)"
+
+if [ "${HIL_SAFE_EPISODES:-0}" -gt 0 ]; then
+  hil_fail "the firmware went to its safe state $HIL_SAFE_EPISODES time(s) (and recovered): tests/faults allows none"
+fi
+if [ $learned -eq 0 ]; then
+  for ph in eval0 train eval1; do
+    last=$(grep '^t=' "$HIL_OUT/$ph-fw.log" | tail -1)
+    case "$last" in
+      *" rxerr=0 rej=0 "*) ;;
+      *) hil_fail "phase $ph: the firmware rejected frames or counted CAN errors: $(echo "$last" | cut -c1-160)" ;;
+    esac
+  done
+  if awk -v a="$HIL_E0" -v b="$HIL_E1" 'BEGIN { exit !(a > 0 && b <= 0.7 * a) }'; then
+    hil_ok "with 1 % loss and 5 ms delay the error fell by $(awk -v a="$HIL_E0" -v b="$HIL_E1" 'BEGIN { printf "%.0f", 100 * (1 - b / a) }') % (at least 30 % wanted)"
+  else
+    hil_fail "with 1 % loss and 5 ms delay the error fell from $HIL_E0 to $HIL_E1 mm: less than 30 %"
+  fi
+fi
+hil_end netem
