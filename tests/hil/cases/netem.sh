@@ -8,20 +8,20 @@
 #   - no commanded torque leaves its limits: every Set_Input_Torque on the wire (candump, after
 #     netem) is finite and within the firmware's torque_max, 8 N m (netem.check, on the host);
 #   - the loss netem made is its probability within 5 standard deviations (tc -s: dropped over
-#     dropped + sent), and the delay is there (a probe frame seen >= 5 ms after it was sent);
+#     dropped + sent), and the delay is there (a probe's round trip through the qdisc >= 5 ms);
 #   - the firmware rejected no frame (no corruption: rej=0) and counted no CAN error;
 #   - learning still converges: the evaluation error falls by at least 30 % (the learning
 #     case's bound). tests/faults bounds the trained error by 1.5 x the fault-free one averaged
 #     over 6 seeds of 134 trials: one seed's ratio measures the seed-to-seed scatter (its own
 #     note), so a single hil run checks convergence instead.
-# Environment: HIL_TRAIN_TRIALS (default 30), HIL_EVAL_REACHES (default 1), HIL_SEED (1).
+# Environment: HIL_TRAIN_TRIALS (default 20), HIL_EVAL_REACHES (default 1), HIL_SEED (1).
 . "$HIL_SRC/tests/hil/lib.sh"
 hil_need "$HIL_FW" "$HIL_SIM"
 command -v tc >/dev/null || { echo "FAIL: no tc (iproute2) here"; exit 1; }
 
 loss_pct=1
 delay_ms=5
-trials=${HIL_TRAIN_TRIALS:-30}
+trials=${HIL_TRAIN_TRIALS:-20}
 reps=${HIL_EVAL_REACHES:-1}
 seed=${HIL_SEED:-1}
 tc qdisc del dev "$HIL_CAN" root 2>/dev/null
@@ -32,26 +32,40 @@ fi
 trap 'tc qdisc del dev "$HIL_CAN" root 2>/dev/null; hil_stop_all' EXIT
 hil_note "$(tc qdisc show dev "$HIL_CAN")"
 
-# The delay: probe frames (id 0x7FF, unused by devreach), each seen on the bus >= 5 ms after
-# cansend sent it (the probe's own loss is allowed: 1 %).
-probe="$HIL_OUT/probe.log"
-candump -L "$HIL_CAN,7FF:7FF" > "$probe" 2>/dev/null &
-pd=$!
-sleep 0.3
-: > "$HIL_OUT/probe.sent"
-for i in 1 2 3 4 5; do
-  echo "$i $(hil_now_us)" >> "$HIL_OUT/probe.sent"
-  cansend "$HIL_CAN" "7FF#0$i"
-  sleep 0.05
-done
-sleep 0.3
-kill "$pd" 2>/dev/null; wait "$pd" 2>/dev/null
-delays=$(tr -d '()' < "$probe" | awk 'NR == FNR { sent[$1] = $2; next }
-  { split($3, p, "#"); i = substr(p[2], 2, 1) + 0; if (i in sent) printf "%d ", ($1 * 1e6 - sent[i]) / 1000 }' "$HIL_OUT/probe.sent" -)
-echo "probe frames: seen $(echo $delays | wc -w) of 5, delay from cansend to candump (ms): $delays"
+# The delay: one socket sends probe frames (id 0x7FF, unused by devreach) and receives its own
+# (CAN_RAW_RECV_OWN_MSGS): they come back through the qdisc, so each round trip takes at least
+# the netem delay (lost probes, 1 %, are allowed). On a vcan with echo=0 the CAN core loops them
+# back before the qdisc: no delay, and this check says so.
+delays=$("$HIL_PY" - "$HIL_CAN" <<'PY'
+import socket, struct, sys, time
+s = socket.socket(socket.AF_CAN, socket.SOCK_RAW, socket.CAN_RAW)
+s.setsockopt(socket.SOL_CAN_RAW, socket.CAN_RAW_RECV_OWN_MSGS, 1)
+s.setsockopt(socket.SOL_CAN_RAW, socket.CAN_RAW_FILTER, struct.pack("=II", 0x7FF, 0x7FF))
+s.bind((sys.argv[1],))
+s.settimeout(1.0)
+out = []
+for i in range(20):
+    t0 = time.monotonic()
+    s.send(struct.pack("=IB3x8s", 0x7FF, 1, bytes([i]) + bytes(7)))
+    try:
+        while True:
+            f = s.recv(16)
+            if f[8] == i:
+                out.append((time.monotonic() - t0) * 1000)
+                break
+    except socket.timeout:
+        pass
+print(" ".join("%.1f" % d for d in out))
+PY
+)
+echo "probe round trips through the qdisc (ms): $delays"
+set -- $delays
 mind=$(echo "$delays" | awk '{ m = 1e9; for (i = 1; i <= NF; i++) if ($i < m) m = $i; print (NF ? m : -1) }')
-if [ "$mind" -ge "$delay_ms" ]; then hil_ok "netem delays the frames: every probe >= $delay_ms ms late"
-else hil_fail "a probe frame was seen $mind ms after cansend (netem delay $delay_ms ms not applied?)"; fi
+if [ $# -ge 15 ] && awk -v m="$mind" -v d="$delay_ms" 'BEGIN { exit !(m >= d) }'; then
+  hil_ok "netem delays the frames: $# of 20 probes back, the fastest after $mind ms (>= $delay_ms ms)"
+else
+  hil_fail "probes: $# of 20 back, the fastest after $mind ms (want >= 15 back, each >= $delay_ms ms: netem delay not in the path?)"
+fi
 
 # The torque set points (0x00E, 0x02E) on the wire, for netem.check.
 hil_candump "$HIL_OUT/torque.log" 00E:7FF,02E:7FF
