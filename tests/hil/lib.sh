@@ -243,6 +243,12 @@ hil_learn_phase() {
   while hil_alive "$sim" && [ $n -lt $((lim * 2)) ]; do
     st=$(grep '^t=' "$HIL_OUT/$name-fw.log" | tail -1)
     case "$st" in
+      *LATCHED*)
+        # Its recovery policy gave up (too many tries a minute): nothing more will happen.
+        hil_fail "phase $name: the firmware's faults latched (recovery gave up): $(echo "$st" | cut -c1-120)"
+        hil_stop "$sim"
+        hil_stop "$fw"
+        return 1 ;;
       *phase=safe*)
         # The simulator's drivers go quiet when its scenario is done: the safe state then is
         # normal. Before that it is a late driver heartbeat or estimate (a VM stalled longer

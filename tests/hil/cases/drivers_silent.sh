@@ -28,25 +28,26 @@ sleep 0.3
 hil_fw "$HIL_OUT/fw.log" --mode train --duration 100
 fw=$HIL_LAST_PID
 
-# Mid-training: a reach under way, no fault, and still so 1.5 s later.
+# Mid-training: a reach under way without a fault (the status line), and the last status on LCM
+# (20 ms period) says so too, right before the freeze. Until then, up to 20 tries a second apart.
 ready=0
 k=0
-while [ $k -lt 4 ] && [ $ready -eq 0 ]; do
-  k=$((k + 1))
-  if ! hil_wait_grep "$HIL_OUT/fw.log" 'phase=(reach|look-hand|return) faults=0x0000' 40; then
-    break
-  fi
-  sleep 1.5
-  last=$(grep '^t=' "$HIL_OUT/fw.log" | tail -1)
-  case "$last" in
-    *"faults=0x0000"*) case "$last" in *phase=safe*) ;; *) ready=1 ;; esac ;;
-  esac
-  if [ $ready -eq 0 ]; then
-    hil_note "the firmware is in a fault or its safe state (a late heartbeat on a loaded VM?): waiting for its recovery: $(echo "$last" | cut -c1-90)"
-    hil_wait_grep "$HIL_OUT/fw.log" 'recovery: Clear_Errors' 20
-    sleep 2
-  fi
-done
+if hil_wait_grep "$HIL_OUT/fw.log" 'phase=(reach|look-hand|return) faults=0x0000' 40; then
+  while [ $k -lt 20 ] && [ $ready -eq 0 ]; do
+    k=$((k + 1))
+    sleep 1
+    last=$(grep '^t=' "$HIL_OUT/fw.log" | tail -1)
+    lst=$(grep ' DEVREACH_STATUS ' "$lcm" | tail -1)
+    case "$last" in
+      *phase=reach\ faults=0x0000*|*phase=look-hand\ faults=0x0000*|*phase=return\ faults=0x0000*)
+        case "$lst" in
+          *" phase=4 "*) ;;
+          *" faults=0x0000 "*) ready=1 ;;
+        esac ;;
+    esac
+    [ $ready -eq 1 ] || [ $k -gt 1 ] || hil_note "the firmware is not in a fault-free reach (a late heartbeat on a loaded VM?): waiting: $(echo "$last" | cut -c1-90)"
+  done
+fi
 if [ $ready -eq 0 ]; then
   hil_tail "$HIL_OUT/fw.log"
   hil_fail "the firmware never got to a fault-free reach before the drivers went silent"
