@@ -22,6 +22,23 @@ HIL_PIDS=""
 HIL_SLOW=${HIL_SLOW:-1}
 HIL_SLOW_PCT=$(awk -v s="$HIL_SLOW" 'BEGIN { p = int(s * 100 + 0.5); print (p < 100) ? 100 : p }')
 
+# hil_realtime_ok: the real-time cases' gate. Their bus runs on the wall clock (the drivers'
+# heartbeats, the firmware's 500 ms heartbeat timeout), so a VM far slower than this host's
+# cannot keep them: above HIL_SLOW_MAX (default 5, the "4x slower machine" with room)
+# the case is skipped (exit 77) and says why, rather than failing on the machine's speed. Under
+# CI=true it fails instead, as hil-run does when there is no bus.
+hil_realtime_ok() {
+  max=${HIL_SLOW_MAX:-5}
+  if [ "$HIL_SLOW_PCT" -gt $((max * 100)) ]; then
+    if [ "${CI:-}" = true ]; then
+      echo "FAIL: the VM runs ${HIL_SLOW}x slower than this host's idle VM (calibration loop $HIL_CALIB_MS ms); real-time cases need at most ${max}x (HIL_SLOW_MAX; CI=true: not skipping)"
+      exit 1
+    fi
+    echo "SKIP: the VM runs ${HIL_SLOW}x slower than this host's idle VM (calibration loop $HIL_CALIB_MS ms); real-time cases need at most ${max}x (HIL_SLOW_MAX)"
+    exit 77
+  fi
+}
+
 # hil_scale N: the integer N (a time, s or ms) times HIL_SLOW, rounded up.
 hil_scale() { echo $(( ($1 * HIL_SLOW_PCT + 99) / 100 )); }
 

@@ -13,6 +13,7 @@
 # waits for a fault-free reach after it. Allowances scale with HIL_SLOW; the rates follow
 # hil_slow_rates.
 . "$HIL_SRC/tests/hil/lib.sh"
+hil_realtime_ok
 hil_need "$HIL_FW" "$HIL_SIM" "$HIL_PROBE"
 hil_warm
 hil_slow_rates

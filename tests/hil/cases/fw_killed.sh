@@ -13,6 +13,7 @@
 #      heartbeats say Axis_State 8 with Axis_Error 0, and its status line says a try was made.
 # Allowances scale with HIL_SLOW, the rates follow hil_slow_rates (tests/hil/lib.sh).
 . "$HIL_SRC/tests/hil/lib.sh"
+hil_realtime_ok
 hil_need "$HIL_FW" "$HIL_SIM"
 hil_warm
 hil_slow_rates

@@ -9,6 +9,7 @@
 # Environment: HIL_TRAIN_TRIALS (N, default 30), HIL_EVAL_REACHES (R, default 2), HIL_SEED (the
 # simulator's seed: the training targets; default 1). Held on 20 seeds in 20 (README: hil).
 . "$HIL_SRC/tests/hil/lib.sh"
+hil_realtime_ok
 hil_need "$HIL_FW" "$HIL_SIM"
 
 trials=${HIL_TRAIN_TRIALS:-30}

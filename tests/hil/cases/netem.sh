@@ -16,6 +16,7 @@
 #     note), so a single hil run checks convergence instead.
 # Environment: HIL_TRAIN_TRIALS (default 20), HIL_EVAL_REACHES (default 1), HIL_SEED (1).
 . "$HIL_SRC/tests/hil/lib.sh"
+hil_realtime_ok
 hil_need "$HIL_FW" "$HIL_SIM"
 command -v tc >/dev/null || { echo "FAIL: no tc (iproute2) here"; exit 1; }
 

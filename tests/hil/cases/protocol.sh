@@ -7,6 +7,7 @@
 # encoder and control rates are lowered to what it sustains (lib.sh: hil_slow_rates); the check
 # compares with the rates configured.
 . "$HIL_SRC/tests/hil/lib.sh"
+hil_realtime_ok
 hil_need "$HIL_FW" "$HIL_SIM"
 hil_warm
 hil_slow_rates
