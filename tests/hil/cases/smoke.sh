@@ -6,9 +6,16 @@ fail=0
 log="$HIL_OUT/candump.log"
 candump -L "$HIL_CAN" > "$log" &
 dump=$!
-sleep 0.3
-cansend "$HIL_CAN" 123#DEADBEEF
-sleep 0.3
+# candump may take a while to open its socket on a slow VM: send until it has seen the frame
+# (at most 40 tries, 0.5 s apart).
+i=0
+while [ $i -lt 40 ]; do
+  sleep 0.5
+  cansend "$HIL_CAN" 123#DEADBEEF
+  sleep 0.2
+  grep -q " $HIL_CAN 123#DEADBEEF\$" "$log" 2>/dev/null && break
+  i=$((i + 1))
+done
 kill $dump 2>/dev/null
 wait $dump 2>/dev/null
 cat "$log"
