@@ -194,8 +194,8 @@ hil_dump_until() {
   return 1
 }
 
-# hil_slow_rates: for the real-time cases about logic (protocol, drivers_silent, fw_killed), the
-# bus rates the measured speed allows: the firmware's control rate and the drivers' encoder rate
+# hil_slow_rates: for the real-time cases (protocol, drivers_silent, fw_killed, and the learning
+# of learning and netem), the bus rates the measured speed allows: the firmware's control rate and the drivers' encoder rate
 # (HIL_RATE, 250 Hz on this host's VM) become 125 Hz from HIL_SLOW 1.5 and 50 Hz from 3, both
 # divisors of the 500 Hz physics; HIL_PLANT becomes a copy of the hil plant with that rate.
 hil_slow_rates() {
@@ -340,6 +340,12 @@ hil_learn() {
   rm -f "$HIL_LEARN_MAP".* "$HIL_OUT"/eval0.csv "$HIL_OUT"/eval1.csv "$HIL_OUT"/train.csv
   hil_warm
   eplant="$HIL_SRC/tests/hil/plants/hil-eval.ini"
+  # On a slow VM, the bus rates it sustains (hil_slow_rates), the evaluation plant's too.
+  hil_slow_rates
+  if [ "$HIL_RATE" != 250 ]; then
+    sed "s/^encoder_rate_hz *=.*/encoder_rate_hz = $HIL_RATE/" "$eplant" > "$HIL_OUT/plant-eval-slow.ini"
+    eplant="$HIL_OUT/plant-eval-slow.ini"
+  fi
   # a reach of the evaluation takes ~4 s, a training trial ~3-5 s (real time, this host)
   elim=$((reps * 3 * 6 + 20))
   hil_learn_phase eval0 "evaluate:$reps" evaluate "$elim" "$eplant" "$lseed" &&
