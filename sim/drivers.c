@@ -1,7 +1,10 @@
 /* drivers.c: virtual ODrive CANSimple nodes. */
 #include "sim/drivers.h"
 
+#include <errno.h>
 #include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #define TWO_PI 6.28318530717958648
@@ -260,6 +263,8 @@ void sim_drv_estimates_frame(const sim_drv_t *d, hal_can_frame_t *f, double q_ra
     if (d->cfg.encoder_cpr > 0)
         turns = floor(turns * d->cfg.encoder_cpr + 0.5) / d->cfg.encoder_cpr;
     turns += d->pos_offset_turns;
+    if (d->lie.jump_turns != 0)
+        turns += d->lie.jump_turns; /* injected: an encoder that jumped */
     memset(f, 0, sizeof *f);
     f->id = DR_ODRV_ID(d->cfg.node, DR_ODRV_GET_ENCODER_ESTIMATES);
     f->dlc = 8;
@@ -278,10 +283,195 @@ void sim_drv_bank_init(sim_drv_bank_t *b, const sim_plant_t *p, hal_can_t *can, 
     }
 }
 
+static const char *const k_inj_names[SIM_INJ_N_KINDS] = {
+    "none", "estop", "reboot", "error", "state", "jump", "freeze", "wrong-node", "burst"};
+
+const char *sim_inj_kind_name(int kind)
+{
+    return kind > SIM_INJ_NONE && kind < SIM_INJ_N_KINDS ? k_inj_names[kind] : "?";
+}
+
+/* A number in [lo, hi] filling s[0..len) exactly (strtod or strtoul base 0): 0 or -1. */
+static int num_in(const char *s, size_t len, int integer, double lo, double hi, double *out)
+{
+    char buf[48];
+    if (len == 0 || len >= sizeof buf)
+        return -1;
+    memcpy(buf, s, len);
+    buf[len] = 0;
+    char *end;
+    errno = 0;
+    double v;
+    if (integer) {
+        if (buf[0] == '-' || buf[0] == '+')
+            return -1;
+        v = (double)strtoull(buf, &end, 0);
+    } else {
+        v = strtod(buf, &end);
+    }
+    if (errno || *end || end == buf || !isfinite(v) || v < lo || v > hi)
+        return -1;
+    *out = v;
+    return 0;
+}
+
+int sim_inj_parse(sim_inj_t *out, const char *spec, char *err, size_t err_n)
+{
+    memset(out, 0, sizeof *out);
+    out->node = -1;
+    const char *at = strchr(spec, '@');
+    if (!at) {
+        snprintf(err, err_n, "'%s': want KIND@SECONDS[:NODE]", spec);
+        return -1;
+    }
+    size_t klen = (size_t)(at - spec);
+    const char *colon = memchr(spec, ':', klen);
+    size_t nlen = colon ? (size_t)(colon - spec) : klen;
+    for (int k = SIM_INJ_NONE + 1; k < SIM_INJ_N_KINDS; k++)
+        if (strlen(k_inj_names[k]) == nlen && !memcmp(spec, k_inj_names[k], nlen))
+            out->kind = (uint8_t)k;
+    if (!out->kind) {
+        snprintf(err, err_n, "'%.*s': not a fault kind (estop, reboot, error:BITS, state:N, "
+                 "jump:TURNS, freeze:S, wrong-node[:ID], burst:S)", (int)klen, spec);
+        return -1;
+    }
+    const char *arg = colon ? colon + 1 : NULL;
+    size_t alen = colon ? klen - nlen - 1 : 0;
+    double v = 0;
+    int bad = 0;
+    switch (out->kind) {
+    case SIM_INJ_ESTOP:
+    case SIM_INJ_REBOOT:
+        bad = arg != NULL;
+        break;
+    case SIM_INJ_ERROR:
+        bad = !arg || num_in(arg, alen, 1, 1, 4294967295.0, &v);
+        out->arg_u = (uint32_t)v;
+        break;
+    case SIM_INJ_STATE:
+        bad = !arg || num_in(arg, alen, 1, 0, 255, &v);
+        out->arg_u = (uint32_t)v;
+        break;
+    case SIM_INJ_JUMP:
+        bad = !arg || num_in(arg, alen, 0, -1000, 1000, &v) || v == 0;
+        out->arg = v;
+        break;
+    case SIM_INJ_FREEZE:
+    case SIM_INJ_BURST:
+        bad = !arg || num_in(arg, alen, 0, 1e-6, 3600, &v);
+        out->arg = v;
+        break;
+    case SIM_INJ_WRONG_NODE:
+    default:
+        out->arg_u = SIM_INJ_OTHER_NODE;
+        if (arg) {
+            bad = num_in(arg, alen, 1, 0, 63, &v);
+            out->arg_u = (uint32_t)v;
+        }
+        break;
+    }
+    if (bad) {
+        snprintf(err, err_n, "'%.*s': bad or missing value (error:BITS with BITS > 0, state:0..255, "
+                 "jump:TURNS within +-1000, freeze:S and burst:S > 0, wrong-node[:0..63]; estop "
+                 "and reboot take none)", (int)klen, spec);
+        return -1;
+    }
+    const char *t = at + 1, *tc = strchr(t, ':');
+    size_t tlen = tc ? (size_t)(tc - t) : strlen(t);
+    if (num_in(t, tlen, 0, 0, 4000, &v)) {
+        snprintf(err, err_n, "'%s': the time must be simulated seconds in [0, 4000]", spec);
+        return -1;
+    }
+    out->at_us = (dr_us_t)llround(v * 1e6);
+    if (tc) {
+        if (num_in(tc + 1, strlen(tc + 1), 1, 0, 63, &v)) {
+            snprintf(err, err_n, "'%s': the node must be an id in 0..63", spec);
+            return -1;
+        }
+        out->node = (int16_t)v;
+    } else if (out->kind == SIM_INJ_WRONG_NODE) {
+        snprintf(err, err_n, "'%s': wrong-node needs the node it hits: wrong-node@S:NODE", spec);
+        return -1;
+    }
+    return 0;
+}
+
+int sim_drv_bank_inject(sim_drv_bank_t *b, const sim_inj_t *inj)
+{
+    if (b->n_inj >= SIM_INJ_MAX || inj->kind <= SIM_INJ_NONE || inj->kind >= SIM_INJ_N_KINDS)
+        return -1;
+    int hit = inj->node < 0;
+    for (int j = 0; j < SIM_N_JOINTS; j++)
+        hit |= inj->node == (int16_t)b->drv[j].cfg.node;
+    if (!hit)
+        return -1;
+    b->inj[b->n_inj] = *inj;
+    b->inj[b->n_inj].fired = 0;
+    b->n_inj++;
+    return 0;
+}
+
+void sim_drv_inject(sim_drv_t *d, const sim_inj_t *inj, uint8_t other, dr_us_t now_us)
+{
+    sim_drv_lie_t *l = &d->lie;
+    switch (inj->kind) {
+    case SIM_INJ_ESTOP: /* as the Estop command */
+        d->axis_error |= err_bit(d, 1);
+        go_idle(d);
+        break;
+    case SIM_INJ_REBOOT:
+        sim_drv_reboot(d, now_us);
+        break;
+    case SIM_INJ_ERROR: /* ODrive disarms on any error; it stays until Clear_Errors */
+        d->axis_error |= inj->arg_u;
+        go_idle(d);
+        break;
+    case SIM_INJ_STATE: /* a procedure of a newer firmware: no torque, no error */
+        d->axis_state = inj->arg_u;
+        d->torque_cmd_nm = 0;
+        break;
+    case SIM_INJ_JUMP:
+        l->jump_turns += inj->arg;
+        break;
+    case SIM_INJ_FREEZE:
+        l->freezing = 1;
+        l->have_frozen = 0;
+        l->freeze_until_us = now_us + (dr_us_t)llround(inj->arg * 1e6);
+        break;
+    case SIM_INJ_WRONG_NODE:
+        l->wrong_node_on = 1;
+        l->wrong_node = inj->arg_u == SIM_INJ_OTHER_NODE ? other : (uint8_t)inj->arg_u;
+        break;
+    case SIM_INJ_BURST:
+        l->holding = 1;
+        l->hold_until_us = now_us + (dr_us_t)llround(inj->arg * 1e6);
+        break;
+    default:
+        break;
+    }
+}
+
+/* Fire the injections due at now_us. */
+static void fire_due(sim_drv_bank_t *b, dr_us_t now_us)
+{
+    for (unsigned i = 0; i < b->n_inj; i++) {
+        sim_inj_t *in = &b->inj[i];
+        if (in->fired || !due(now_us, in->at_us))
+            continue;
+        in->fired = 1;
+        b->n_fired++;
+        for (int j = 0; j < SIM_N_JOINTS; j++)
+            if (in->node < 0 || in->node == (int16_t)b->drv[j].cfg.node)
+                sim_drv_inject(&b->drv[j], in, b->drv[SIM_N_JOINTS - 1 - j].cfg.node, now_us);
+    }
+}
+
 int sim_drv_bank_poll(sim_drv_bank_t *b, dr_us_t now_us)
 {
     int n = 0;
     hal_can_frame_t f;
+    if (b->n_fired < b->n_inj)
+        fire_due(b, now_us);
     while (b->can && n < 4096 && hal_can_recv(b->can, &f) == 1) {
         n++;
         uint8_t node = DR_ODRV_NODE_OF(f.id);
@@ -318,6 +508,46 @@ static int send(sim_drv_bank_t *b, sim_drv_t *d, const hal_can_frame_t *f)
     return 0;
 }
 
+/* One estimate frame through the injected lies: frozen payload, another node id, held back
+ * during a burst's gap (then sent before it). */
+static int send_estimate(sim_drv_bank_t *b, sim_drv_t *d, hal_can_frame_t *f, dr_us_t now_us)
+{
+    sim_drv_lie_t *l = &d->lie;
+    int n = 0;
+    if (l->jump_turns != 0)
+        l->lied++;
+    if (l->freezing) {
+        if (due(now_us, l->freeze_until_us)) {
+            l->freezing = 0;
+        } else if (!l->have_frozen) {
+            memcpy(l->frozen, f->data, 8);
+            l->have_frozen = 1;
+        } else {
+            memcpy(f->data, l->frozen, 8);
+            l->lied++;
+        }
+    }
+    if (l->wrong_node_on) {
+        f->id = DR_ODRV_ID(l->wrong_node, DR_ODRV_GET_ENCODER_ESTIMATES);
+        l->lied++;
+    }
+    if (l->holding) {
+        if (!due(now_us, l->hold_until_us)) {
+            if (l->n_held < SIM_DRV_HELD_MAX)
+                l->held[l->n_held++] = *f;
+            else
+                l->held_dropped++;
+            l->lied++;
+            return 0;
+        }
+        l->holding = 0;
+        for (unsigned k = 0; k < l->n_held; k++)
+            n += send(b, d, &l->held[k]);
+        l->n_held = 0;
+    }
+    return n + send(b, d, f);
+}
+
 int sim_drv_bank_publish(sim_drv_bank_t *b, dr_us_t now_us, const double q_rad[SIM_N_JOINTS],
                          const double qd_radps[SIM_N_JOINTS])
 {
@@ -340,7 +570,7 @@ int sim_drv_bank_publish(sim_drv_bank_t *b, dr_us_t now_us, const double q_rad[S
         if (d->enc_requested || due(now_us, d->next_enc_us)) {
             sim_drv_estimates_frame(d, &f, q_rad[j], qd_radps[j]);
             d->last_turns = q_rad[j] / TWO_PI;
-            n += send(b, d, &f);
+            n += send_estimate(b, d, &f, now_us);
             if (due(now_us, d->next_enc_us)) {
                 d->next_enc_us += d->cfg.enc_period_us;
                 if (due(now_us, d->next_enc_us)) /* fell behind: resynchronise */

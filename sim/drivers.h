@@ -21,10 +21,21 @@
  * latches WATCHDOG_TIMER_EXPIRED (0.6 0x01000000, 0.5 0x800) and drops to IDLE. Estop latches
  * ESTOP_REQUESTED (0.6 0x02000000, 0.5 0x4000). Reboot (or sim_drv_reboot): silent for
  * reboot_us, then IDLE with no error. Bad frames (short DLC, NaN or infinite torque, unknown
- * command) are counted, never applied. */
+ * command) are counted, never applied.
+ *
+ * Fault injection (sim_inj_*, devreach-sim --inject, sim/README.md): a schedule of faults in
+ * simulated time, each on one node or on every driver of the bank, fired by sim_drv_bank_poll.
+ * As a board would: estop (as the Estop command), reboot (as the Reboot command),
+ * error:BITS (ODriveError bits latch, the axis drops to IDLE; until Clear_Errors),
+ * state:N (the axis enters axis state N, torque off, no error, until the host requests a
+ * state). As a bus that lies (the heartbeats go on untouched): jump:TURNS (the estimates are
+ * offset by TURNS from then on), freeze:S (the same estimate payload, again and again, for S
+ * s), wrong-node[:ID] (the estimates go out under node id ID, default the other joint's),
+ * burst:S (the estimates are held back for S s, then all sent at once). */
 #ifndef SIM_DRIVERS_H
 #define SIM_DRIVERS_H
 
+#include <stddef.h>
 #include <stdint.h>
 
 #include "firmware/can/odrive_proto.h"
@@ -63,6 +74,53 @@ typedef struct {
     uint32_t version_answers; /* Get_Version answers sent */
 } sim_drv_stats_t;
 
+/* Fault-injection kinds (see the top of this file). */
+typedef enum {
+    SIM_INJ_NONE = 0,
+    SIM_INJ_ESTOP,
+    SIM_INJ_REBOOT,
+    SIM_INJ_ERROR,      /* arg_u: ODriveError bits */
+    SIM_INJ_STATE,      /* arg_u: axis state */
+    SIM_INJ_JUMP,       /* arg: turns */
+    SIM_INJ_FREEZE,     /* arg: seconds */
+    SIM_INJ_WRONG_NODE, /* arg_u: node id (SIM_INJ_OTHER_NODE: the other joint's) */
+    SIM_INJ_BURST,      /* arg: gap (seconds) */
+    SIM_INJ_N_KINDS
+} sim_inj_kind_t;
+
+/* wrong-node without an id: the other joint's node id. */
+#define SIM_INJ_OTHER_NODE 0xFFFFFFFFu
+/* Injections a bank holds. */
+#define SIM_INJ_MAX 16
+/* Estimate frames one driver holds back during a burst's gap (more are dropped, counted). */
+#define SIM_DRV_HELD_MAX 256
+
+/* One scheduled fault. */
+typedef struct {
+    uint8_t kind;             /* sim_inj_kind_t */
+    int16_t node;             /* node id it hits; -1: every driver of the bank */
+    dr_us_t at_us;            /* simulated time it fires */
+    uint32_t arg_u;           /* error bits, axis state or node id (see the kinds) */
+    double arg;               /* turns or seconds (see the kinds) */
+    uint8_t fired;            /* 1 once fired (sim_drv_bank_poll) */
+} sim_inj_t;
+
+/* What a lying bus does to one driver's estimates now. */
+typedef struct {
+    double jump_turns;        /* added to every estimate */
+    dr_us_t freeze_until_us;  /* frozen until then */
+    uint8_t freezing, have_frozen;
+    uint8_t frozen[8];        /* the payload repeated */
+    uint8_t wrong_node_on;
+    uint8_t wrong_node;       /* the node id the estimates go out with */
+    uint8_t holding;          /* a burst's gap is under way */
+    dr_us_t hold_until_us;
+    uint16_t n_held;
+    hal_can_frame_t held[SIM_DRV_HELD_MAX];
+    uint32_t lied;            /* estimate frames altered, held back or re-addressed */
+    uint32_t held_dropped;    /* held frames beyond SIM_DRV_HELD_MAX */
+} sim_drv_lie_t;
+
 typedef struct {
     sim_drv_cfg_t cfg;
     uint32_t axis_state;      /* DR_ODRV_AXIS_STATE_* */
@@ -78,6 +136,7 @@ typedef struct {
     uint8_t rebooting;
     double pos_offset_turns;  /* Set_Absolute_Position: reported = joint turns + offset */
     double last_turns;        /* joint turns of the last estimate (for Set_Absolute_Position) */
+    sim_drv_lie_t lie;        /* fault injection: the bus lies about this driver */
     sim_drv_stats_t stats;
 } sim_drv_t;
 
@@ -86,6 +145,8 @@ typedef struct {
     sim_drv_t drv[SIM_N_JOINTS];
     hal_can_t *can;
     uint32_t foreign;         /* frames for other nodes, ignored */
+    sim_inj_t inj[SIM_INJ_MAX]; /* fault injections scheduled (sim_drv_bank_inject) */
+    unsigned n_inj, n_fired;
 } sim_drv_bank_t;
 
 /* Driver configuration of joint j from the plant's [drivers] section. */
@@ -118,17 +179,34 @@ void sim_drv_estimates_frame(const sim_drv_t *d, hal_can_frame_t *f, double q_ra
 /* Bank: both drivers from plant p on port can, at now_us. */
 void sim_drv_bank_init(sim_drv_bank_t *b, const sim_plant_t *p, hal_can_t *can, dr_us_t now_us);
 
-/* Take every waiting frame from the port and dispatch it, then run the watchdogs. Returns the
- * number of frames taken. */
+/* Fire the injections due at now_us, take every waiting frame from the port and dispatch it,
+ * then run the watchdogs. Returns the number of frames taken. */
 int sim_drv_bank_poll(sim_drv_bank_t *b, dr_us_t now_us);
 
 /* Joint torques the drivers apply (N m). */
 void sim_drv_bank_torque(const sim_drv_bank_t *b, double tau_nm[SIM_N_JOINTS]);
 
-/* Send what is due at now_us: encoder estimates (period or RTR) and heartbeats. Returns the
- * number of frames sent. */
+/* Send what is due at now_us: encoder estimates (period or RTR; as the injected lies alter,
+ * hold back or re-address them) and heartbeats. Returns the number of frames sent. */
 int sim_drv_bank_publish(sim_drv_bank_t *b, dr_us_t now_us, const double q_rad[SIM_N_JOINTS],
                          const double qd_radps[SIM_N_JOINTS]);
+
+/* Parse one injection "KIND@SECONDS[:NODE]" (KIND: estop, reboot, error:BITS, state:N,
+ * jump:TURNS, freeze:S, wrong-node[:ID], burst:S; BITS and ID decimal or 0x hex; NODE 0..63,
+ * omitted: every driver, except wrong-node, which needs one) into *out: 0, or -1 with the
+ * reason in err. */
+int sim_inj_parse(sim_inj_t *out, const char *spec, char *err, size_t err_n);
+
+/* The name of an injection kind ("estop", "error", ...; "?" for none). */
+const char *sim_inj_kind_name(int kind);
+
+/* Schedule *inj on bank b: 0, or -1 when SIM_INJ_MAX are scheduled or its node is none of
+ * the bank's drivers. */
+int sim_drv_bank_inject(sim_drv_bank_t *b, const sim_inj_t *inj);
+
+/* Apply one injection to driver d now (what sim_drv_bank_poll does when it is due); other is
+ * the node id of the other joint (wrong-node's default). */
+void sim_drv_inject(sim_drv_t *d, const sim_inj_t *inj, uint8_t other, dr_us_t now_us);
 
 /* 1 when every axis in closed loop got a torque command since the last call (lockstep gate);
  * clears the marks. With no axis in closed loop, returns 1. */

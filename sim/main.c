@@ -49,6 +49,11 @@ static void usage(FILE *f)
           "  --reaches FILE    one CSV row per reach (at each HAND gaze request)\n"
           "  --truth-hz HZ     DEVREACH_SIM_TRUTH rate (default 50, 0: off)\n"
           "  --duration S      stop after S simulated seconds (default: when the scenario ends)\n"
+          "  --inject SPEC     fault injection (repeatable, up to 16): KIND@SECONDS[:NODE] at\n"
+          "                    SECONDS of simulated time on driver NODE (default: every one):\n"
+          "                    estop, reboot, error:BITS, state:N, jump:TURNS, freeze:S,\n"
+          "                    wrong-node[:ID], burst:S (sim/README.md); each is logged when\n"
+          "                    it fires, with the wall clock (CLOCK_REALTIME, us)\n"
           "  --print-plant     print the default plant file (every key documented) and exit\n"
           "  --help            this text\n"
           "\n"
@@ -92,6 +97,26 @@ static void on_gaze(const lcm_recv_buf_t *rbuf, const char *ch, const devreach_g
     sim_world_gaze_request(a->w, m->look_at, sim_world_now_us(a->w));
 }
 
+/* Log the injections fired since the last call (one line each, with CLOCK_REALTIME in us,
+ * the clock candump -L stamps frames with). */
+static void report_fired(const sim_drv_bank_t *b, dr_us_t sim_now_us)
+{
+    static uint8_t told[SIM_INJ_MAX];
+    struct timespec ts;
+    clock_gettime(CLOCK_REALTIME, &ts);
+    for (unsigned i = 0; i < b->n_inj; i++) {
+        const sim_inj_t *in = &b->inj[i];
+        if (!in->fired || told[i])
+            continue;
+        told[i] = 1;
+        fprintf(stderr, "devreach-sim: injected %s (%g, 0x%x) on node %d, due at %.3f s, "
+                        "fired by %.3f s simulated (wall %lld us)\n",
+                sim_inj_kind_name(in->kind), in->arg, (unsigned)in->arg_u, in->node,
+                in->at_us * 1e-6, sim_now_us * 1e-6,
+                (long long)ts.tv_sec * 1000000 + ts.tv_nsec / 1000);
+    }
+}
+
 static double wall_s(void)
 {
     struct timespec ts;
@@ -124,6 +149,9 @@ int main(int argc, char **argv)
     unsigned long long seed = 1;
     int realtime = 0;
     double duration = 0, truth_hz = 50;
+    static sim_inj_t inj[SIM_INJ_MAX];
+    unsigned n_inj = 0;
+    char ierr[256];
     sim_opt_t op;
     sim_opt_init(&op, argc, argv, "devreach-sim", stderr);
     while (sim_opt_next(&op)) {
@@ -155,6 +183,18 @@ int main(int argc, char **argv)
             bad = sim_opt_double(&op, &duration, 0, 1e9);
         } else if (sim_opt_is(&op, "--truth-hz")) {
             bad = sim_opt_double(&op, &truth_hz, 0, 1000);
+        } else if (sim_opt_is(&op, "--inject")) {
+            const char *v = NULL;
+            bad = sim_opt_value(&op, &v);
+            if (!bad && n_inj >= SIM_INJ_MAX) {
+                fprintf(stderr, "devreach-sim: --inject: at most %d\n", SIM_INJ_MAX);
+                bad = 1;
+            } else if (!bad && sim_inj_parse(&inj[n_inj], v, ierr, sizeof ierr) != 0) {
+                fprintf(stderr, "devreach-sim: --inject %s (try --help)\n", ierr);
+                bad = 1;
+            } else if (!bad) {
+                n_inj++;
+            }
         } else {
             bad = sim_opt_unknown(&op);
         }
@@ -210,6 +250,13 @@ int main(int argc, char **argv)
         return 1;
     }
     app.w = &w;
+    for (unsigned i = 0; i < n_inj; i++) {
+        if (sim_drv_bank_inject(&w.drv, &inj[i]) != 0) {
+            fprintf(stderr, "devreach-sim: --inject: node %d is none of the plant's drivers\n",
+                    inj[i].node);
+            return 2;
+        }
+    }
     devreach_gaze_request_t_subscribe(app.lcm, "DEVREACH_GAZE", on_gaze, &app);
     signal(SIGINT, on_signal);
     signal(SIGTERM, on_signal);
@@ -221,6 +268,7 @@ int main(int argc, char **argv)
     const uint64_t truth_every = truth_hz > 0 ? (uint64_t)llround(1.0 / (truth_hz * dt)) : 0;
     double t0 = wall_s(), wait_start = t0;
     unsigned long forced = 0;
+    unsigned fired_seen = 0;
     int starved = 0;
     while (!g_stop && !sim_world_done(&w) &&
            (duration <= 0 || sim_world_now_us(&w) * 1e-6 < duration)) {
@@ -260,6 +308,10 @@ int main(int argc, char **argv)
             wait_start = wall_s();
         }
         sim_world_step(&w, sim_world_now_us(&w));
+        if (w.drv.n_fired != fired_seen) {
+            report_fired(&w.drv, sim_world_now_us(&w));
+            fired_seen = w.drv.n_fired;
+        }
         if (truth_every && w.steps % truth_every == 0) {
             sim_truth_t t;
             sim_world_truth(&w, &t);

@@ -56,6 +56,9 @@ static void usage(FILE *out)
             "  --duration S     exit after S seconds (default: run until a signal)\n"
             "  --watchdog-ms MS feedback watchdog: safe state when a joint's estimates stop for\n"
             "                   MS ms, 1..5000 (default: the core's, 50)\n"
+            "  --freeze-ms MS   plausibility: safe state when a joint's estimate stays\n"
+            "                   bit-identical for MS ms under torque (a frozen encoder), 1..5000;\n"
+            "                   100 for an arm (default: off, firmware/safety.h)\n"
             "  --gear G1,G2     motor turns per joint turn of the shoulder and elbow drivers\n"
             "                   (negative: reversed), 0.01..1000 in size (default 1,1)\n"
             "  --q-offset A1,A2 joint angles (rad) at motor position 0 (default 0,0)\n"
@@ -93,6 +96,7 @@ typedef struct {
     int lockstep, can_fix, quiet;
     double duration;
     unsigned watchdog_ms; /* 0: the core's default */
+    unsigned freeze_ms;   /* 0: the freeze check off */
     double gear[2], q_offset[2];
     unsigned odrive;      /* DR_ODRV_V05 / DR_ODRV_V06 */
     int version_check;
@@ -147,7 +151,8 @@ static int parse(opts_t *o, int argc, char **argv)
         const char *v = i + 1 < argc ? argv[i + 1] : NULL;
         int needs = !strcmp(a, "--can") || !strcmp(a, "--lcm") || !strcmp(a, "--map") ||
                     !strcmp(a, "--mode") || !strcmp(a, "--rate") || !strcmp(a, "--duration") ||
-                    !strcmp(a, "--watchdog-ms") || !strcmp(a, "--gear") ||
+                    !strcmp(a, "--watchdog-ms") || !strcmp(a, "--freeze-ms") ||
+                    !strcmp(a, "--gear") ||
                     !strcmp(a, "--q-offset") || !strcmp(a, "--odrive") ||
                     !strcmp(a, "--q-min") || !strcmp(a, "--q-max") || !strcmp(a, "--home") ||
                     !strcmp(a, "--home-q") || !strcmp(a, "--recover-tries") ||
@@ -193,6 +198,11 @@ static int parse(opts_t *o, int argc, char **argv)
             if (errno || *end || end == v || v[0] == '-' || w < 1 || w > 5000)
                 return bad_flag("--watchdog-ms '%s': an integer from 1 to 5000 ms", v);
             o->watchdog_ms = (unsigned)w;
+        } else if (!strcmp(a, "--freeze-ms")) {
+            long r = bounded(v, 1, 5000);
+            if (r < 0)
+                return bad_flag("--freeze-ms '%s': an integer from 1 to 5000 ms", v);
+            o->freeze_ms = (unsigned)r;
         } else if (!strcmp(a, "--gear") || !strcmp(a, "--q-offset")) {
             int gear = !strcmp(a, "--gear");
             double x[2];
@@ -342,6 +352,7 @@ int main(int argc, char **argv)
     dr_core_cfg_set_rate(&g_ccfg, o.rate);
     if (o.watchdog_ms)
         g_ccfg.safety.watchdog_us = (uint32_t)o.watchdog_ms * 1000u;
+    g_ccfg.safety.freeze_us = (uint32_t)o.freeze_ms * 1000u;
     for (int j = 0; j < 2; j++) {
         if (o.have_qmin)
             g_ccfg.safety.q_min[j] = dr_q16_of_double(o.q_min[j]);
