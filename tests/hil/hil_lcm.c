@@ -96,11 +96,13 @@ static void on_status(const lcm_recv_buf_t *rbuf, const char *channel,
     (void)user;
     printf("%" PRId64 " %s utime=%" PRId64 " mode=%d phase=%d faults=0x%04x q0=%.4f q1=%.4f"
            " tau0=%.4f tau1=%.4f trials=%d visited=%d can_rx=%d can_tx=%d can_rejected=%d"
-           " can_unknown=%d fix_accepted=%d fix_rejected=%d watchdog_trips=%d torque_clamps=%d\n",
+           " can_unknown=%d fix_accepted=%d fix_rejected=%d watchdog_trips=%d torque_clamps=%d"
+           " drv_rec_attempts=%d drv_recovered=%d drv_latched=%d drv_unknown_states=%d\n",
            now_us(), channel, m->utime, m->mode, m->phase, (unsigned)(uint16_t)m->faults,
            m->q_rad[0], m->q_rad[1], m->torque_nm[0], m->torque_nm[1], m->trials,
            m->visited_cells, m->can_rx, m->can_tx, m->can_rejected, m->can_unknown,
-           m->fix_accepted, m->fix_rejected, m->watchdog_trips, m->torque_clamps);
+           m->fix_accepted, m->fix_rejected, m->watchdog_trips, m->torque_clamps,
+           m->drv_rec_attempts, m->drv_recovered, m->drv_latched, m->drv_unknown_states);
     fflush(stdout);
 }
 

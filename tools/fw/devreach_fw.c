@@ -317,7 +317,7 @@ static void status_line(const dr_app_t *app, double t_s, uint32_t ticks_per_s)
     hal_arm_status_t s;
     dr_app_status(&s, app);
     printf("t=%.1fs mode=%s phase=%s faults=0x%04x trials=%u q=(%.3f,%.3f) tau=(%.2f,%.2f) "
-           "drv=(%u,%u) can=%s rx=%u tx=%u txfail=%u rxerr=%u rej=%u unk=%u fix=%u/%u "
+           "drv=(%u,%u) can=%s rx=%u tx=%u txfail=%u rxerr=%u rej=%u unk=%u ign=%u fix=%u/%u "
            "rec=%u/%u%s ticks/s=%u\n",
            t_s, mode_name(s.mode), phase_name(s.phase), (unsigned)s.faults, (unsigned)s.trials,
            dr_q16_to_double(s.q[0]), dr_q16_to_double(s.q[1]), dr_q16_to_double(s.torque[0]),
@@ -325,7 +325,8 @@ static void status_line(const dr_app_t *app, double t_s, uint32_t ticks_per_s)
            (unsigned)app->axis[0].state, (unsigned)app->axis[1].state,
            can_state_name(app->can_state), (unsigned)s.can_rx, (unsigned)s.can_tx,
            (unsigned)app->cnt.can_tx_fail, (unsigned)app->cnt.can_rx_errors,
-           (unsigned)s.can_rejected, (unsigned)s.can_unknown, (unsigned)s.fix_accepted,
+           (unsigned)s.can_rejected, (unsigned)s.can_unknown, (unsigned)app->cnt.can_ignored,
+           (unsigned)s.fix_accepted,
            (unsigned)s.fix_rejected, (unsigned)s.drv_rec_attempts, (unsigned)s.drv_recovered,
            s.drv_latched ? " LATCHED(operator clear: SIGUSR1)" : "", (unsigned)ticks_per_s);
     fflush(stdout);
