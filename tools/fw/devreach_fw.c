@@ -452,7 +452,16 @@ int main(int argc, char **argv)
             dr_app_operator_clear(&g_app, 0, now);
             fprintf(stderr, PROG ": SIGUSR1: operator clear\n");
         }
-        dr_app_poll(&g_app, now);
+        /* drain the whole backlog (bounded) before a tick: after a stall of this process, a
+         * backlog split over several ticks would show the joints' motion over the stall
+         * within one tick's dt, a spurious DR_FAULT_FEEDBACK_IMPLAUSIBLE jump (found by the
+         * hil lie_burst case on a loaded VM); the latest estimate is the one to use */
+        for (int k = 0; k < 32; k++) {
+            uint32_t rx0 = g_app.cnt.can_rx;
+            dr_app_poll(&g_app, now);
+            if (g_app.cnt.can_rx - rx0 < DR_APP_MAX_RX_PER_POLL)
+                break;
+        }
         if (o.lockstep) {
             /* tick on a complete set; after two periods without one, tick anyway so the core's
              * feedback watchdog and the driver heartbeat checks keep running */

@@ -48,8 +48,8 @@ rec1=$(fl_stf drv_rec_attempts)
 ce=$(head -c "$c1" "$FL_DUMP" | tail -c +$((c0 + 1)) | grep -c -E ' (018|038)#')
 [ "$ce" -eq 0 ] && hil_ok "no Clear_Errors on the bus in the 6 s after the Estop" \
   || hil_fail "$ce Clear_Errors frames: the software cleared an Estop by itself"
-[ "$(fl_stf drv_latched)" = 1 ] && tail -n 2 "$HIL_OUT/fw.log" | grep -q 'LATCHED' \
-  && hil_ok "still latched after 6 s: $(tail -n 1 "$HIL_OUT/fw.log" | sed 's/.*\(phase=[^ ]* faults=[^ ]*\).*\(rec=.*\)/\1 \2/')" \
+[ "$(fl_stf drv_latched)" = 1 ] && grep '^t=' "$HIL_OUT/fw.log" | tail -n 1 | grep -q 'LATCHED' \
+  && hil_ok "still latched after 6 s: $(grep '^t=' "$HIL_OUT/fw.log" | tail -n 1 | sed 's/.*\(phase=[^ ]* faults=[^ ]*\).*\(rec=.*\)/\1 \2/')" \
   || hil_fail "not latched 6 s after the Estop"
 
 # 3

@@ -194,10 +194,18 @@ fl_torque_ok() {
   else hil_fail "Set_Input_Torque frames outside the limits${1:+ or non-zero in the safe state}"; fi
 }
 
-# fl_dbc_ok: the whole log decodes with tools/devreach.dbc (tests/hil/candump_check.py).
+# fl_dbc_ok [EXCLUDE]: the whole log decodes with tools/devreach.dbc
+# (tests/hil/candump_check.py); EXCLUDE (an ERE) drops the frames the case itself forged from
+# a node the DBC does not have (e.g. ' 129#').
 fl_dbc_ok() {
+  log=$FL_DUMP
+  if [ -n "${1:-}" ]; then
+    log="$HIL_OUT/candump-dbc.log"
+    grep -v -E "$1" "$FL_DUMP" > "$log"
+    echo "    (without the forged frames: $(grep -c -E "$1" "$FL_DUMP") matching '$1')"
+  fi
   out=$("$HIL_PY" "$HIL_SRC/tests/hil/candump_check.py" --dbc "$HIL_SRC/tools/devreach.dbc" \
-        --log "$FL_DUMP")
+        --log "$log")
   rc=$?
   echo "$out" | tail -4 | sed 's/^/    /'
   [ $rc -eq 0 ] && hil_ok "every frame on the bus decodes with tools/devreach.dbc" \
@@ -252,7 +260,7 @@ fl_lie_caught() {
   sleep 5
   c2=$(fl_off "$FL_DUMP")
   ce=$(head -c "$c2" "$FL_DUMP" | tail -c +$((c1 + 1)) | grep -c -E ' (018|038)#')
-  [ "$ce" -eq 0 ] && hil_ok "5 s later: no Clear_Errors, $(tail -n 1 "$HIL_OUT/fw.log" | sed 's/.*\(phase=[^ ]* faults=[^ ]*\).*\(rec=.*\)/\1 \2/')" \
+  [ "$ce" -eq 0 ] && hil_ok "5 s later: no Clear_Errors, $(grep '^t=' "$HIL_OUT/fw.log" | tail -n 1 | sed 's/.*\(phase=[^ ]* faults=[^ ]*\).*\(rec=.*\)/\1 \2/')" \
     || hil_fail "$ce Clear_Errors frames after the lie was caught"
   [ -n "$(fl_scan_st "$l0" 'ph != 4' "$t_safe")" ] && hil_fail "left the safe state without an operator"
   n=$(fl_learned_after "$l0" "$t_lie")
@@ -264,7 +272,7 @@ fl_lie_caught() {
   hil_stop "$HIL_DUMP_PID"
   fl_map_kept "$tr0" "$vi0"
   fl_torque_ok $((t_safe + 5000))
-  fl_dbc_ok
+  fl_dbc_ok "${FL_DBC_EXCLUDE:-}"
   hil_tail "$HIL_OUT/fw.log" 3
   hil_end "$name"
 }

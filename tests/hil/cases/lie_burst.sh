@@ -7,8 +7,9 @@
 # feedback watchdog (--watchdog-ms 450). The documented outcome (firmware/safety.h, README "A
 # bus that lies"): a burst after a gap shorter than the feedback watchdog is tolerated (the
 # latest estimate is used; the gap widens the jump allowance). Asserts:
-#   1. the bus shows it: a gap of >= 50 ms in the shoulder's estimates, then >= 10 of them
-#      within 30 ms;
+#   1. the bus shows it: a gap of >= 30 ms in the shoulder's estimates (40 ms simulated: in
+#      lockstep longer, disarmed the world runs at wall-clock pace), then >= 10 of them within
+#      30 ms;
 #   2. tolerated: no DR_FAULT_FEEDBACK_IMPLAUSIBLE, not latched; a feedback-watchdog safe
 #      state is allowed only when the gap the firmware saw (on candump) was longer than its
 #      watchdog (a VM stall on top of the gap); training goes on (a status with phase != 4);
@@ -34,14 +35,14 @@ g=$(tail -c +$((c0 + 1)) "$FL_DUMP" | grep -E '^\([0-9.]+\) [^ ]+ 009#' |
     sed -n 's/^(\([0-9]*\)\.\([0-9]*\)).*/\1\2/p' | awk -v t="$t_i" '
   $1 > t - 1000000 && $1 < t + 4000000 { ts[++n] = $1 }
   END { bc = 0; bg = 0
-        for (i = 2; i <= n; i++) if (ts[i] - ts[i - 1] > 50000) {
+        for (i = 2; i <= n; i++) if (ts[i] - ts[i - 1] > 30000) {
           c = 0; for (k = i; k <= n && ts[k] < ts[i] + 30000; k++) c++
           if (c > bc) { bc = c; bg = ts[i] - ts[i - 1] } }
         printf "%d %d\n", bg / 1000, bc }')
 gap_ms=${g%% *}; burst=${g#* }
 echo "in the shoulder's estimates: a gap of $gap_ms ms, then $burst estimates within 30 ms"
-[ "${gap_ms:-0}" -ge 50 ] && [ "${burst:-0}" -ge 10 ] && hil_ok "the bus shows the gap ($gap_ms ms) and the burst ($burst frames)" \
-  || hil_fail "no gap of >= 50 ms followed by >= 10 estimates within 30 ms (gap $gap_ms ms, $burst frames)"
+[ "${gap_ms:-0}" -ge 30 ] && [ "${burst:-0}" -ge 10 ] && hil_ok "the bus shows the gap ($gap_ms ms) and the burst ($burst frames)" \
+  || hil_fail "no gap of >= 30 ms followed by >= 10 estimates within 30 ms (gap $gap_ms ms, $burst frames)"
 
 # 2
 bad=$(fl_scan_st "$l0" 'bit(fl, 32) || f["drv_latched"] == 1')

@@ -9,7 +9,8 @@
 #      outcome: a step further than the joint can move is caught (DR_FAULT_FEEDBACK_IMPLAUSIBLE),
 #      then what fl_lie_caught (tests/hil/cases/faults.inc) lists: latched, no Clear_Errors,
 #      nothing learned after the lie, the saved map as it was before it, every torque within the
-#      limits and zero from the safe state on, every frame decodes with tools/devreach.dbc.
+#      limits and zero from the safe state on, every frame but A's decodes with
+#      tools/devreach.dbc.
 . "$HIL_SRC/tests/hil/lib.sh"
 . "$HIL_SRC/tests/hil/cases/faults.inc"
 hil_need "$HIL_FW" "$HIL_SIM" "$HIL_PROBE"
@@ -18,13 +19,13 @@ fl_wait_fw_t 10 60
 fl_before
 
 # A
-ign0=$(tail -n 1 "$HIL_OUT/fw.log" | sed -n 's/.* ign=\([0-9]*\) .*/\1/p')
+ign0=$(grep '^t=' "$HIL_OUT/fw.log" | tail -n 1 | sed -n 's/.* ign=\([0-9]*\) .*/\1/p')
 l0=$(fl_off "$FL_LCM")
 t_a=$(hil_now_us)
 for k in 1 2 3 4 5; do cansend "$HIL_CAN" 129#0000803F00000000; sleep 0.1; done
 hil_note "cansend $HIL_CAN 129#0000803F00000000 x5 (estimates from node 9) at $t_a us"
 sleep 3
-ign1=$(tail -n 1 "$HIL_OUT/fw.log" | sed -n 's/.* ign=\([0-9]*\) .*/\1/p')
+ign1=$(grep '^t=' "$HIL_OUT/fw.log" | tail -n 1 | sed -n 's/.* ign=\([0-9]*\) .*/\1/p')
 [ $((${ign1:-0} - ${ign0:-0})) -ge 5 ] && hil_ok "A: counted as ignored: ign $ign0 -> $ign1" \
   || hil_fail "A: the frames from node 9 were not counted as ignored (ign $ign0 -> $ign1)"
 bad=$(fl_scan_st "$l0" 'bit(fl, 32) || f["drv_latched"] == 1')
@@ -43,4 +44,5 @@ c0=$(fl_off "$FL_DUMP"); l0=$(fl_off "$FL_LCM")
 t_b=$(hil_now_us)
 cansend "$HIL_CAN" "029#$data"
 hil_note "cansend $HIL_CAN 029#$data (node 1's estimates: $q1 - 0.6 rad) in mid-reach at $t_b us"
+FL_DBC_EXCLUDE=' 129#'           # node 9 is in no DBC: the forged frames of A
 fl_lie_caught lie_wrong_node "$c0" "$l0" "$t_b" 3
