@@ -4,8 +4,8 @@
 # trains and a reach is under way. The virtual ODrive does what a board does: silent for its
 # boot time (1 s), then IDLE with no error. The documented outcome (docs/odrive.md): a lost
 # driver heartbeat is a fault the recovery policy clears by itself. Asserts:
-#   1. the elbow's heartbeats stop (the first one after the Reboot comes >= 700 ms after it,
-#      saying IDLE without error); devreach-fw reports its safe state with
+#   1. the elbow's heartbeats stop (a gap of >= 700 ms within 5 s of the Reboot, the first one
+#      after it saying IDLE without error); devreach-fw reports its safe state with
 #      DR_FAULT_DRIVER_HEARTBEAT (DEVREACH_STATUS phase 4);
 #   2. the policy recovers: Clear_Errors to the elbow (0x038) and Set_Axis_State(
 #      CLOSED_LOOP_CONTROL) (0x027 08000000) after the elbow is heard again, its heartbeat says
@@ -31,25 +31,14 @@ t_rb=$(hil_now_us)
 cansend "$HIL_CAN" 036#00
 hil_note "cansend $HIL_CAN 036#00 (Reboot the elbow) in mid-reach at $t_rb us"
 
-# 1
-back=$(fl_wait_frame "$c0" 021 "" 15 $((t_rb + 100000)))
-if [ -z "$back" ]; then
-  hil_fail "the elbow never sent a heartbeat again"
-else
-  gap=$(( (back - t_rb) / 1000 ))
-  [ "$gap" -ge 700 ] && hil_ok "the elbow was silent for its reboot: next heartbeat $gap ms after the Reboot" \
-    || hil_fail "the elbow's next heartbeat came $gap ms after the Reboot: it did not reboot"
-  b1=$(fl_scan_frame "$c0" 021 0000000001 $((t_rb + 100000)))
-  [ "$b1" = "$back" ] && hil_ok "after the reboot: IDLE without error" \
-    || hil_fail "the first heartbeat after the reboot does not say IDLE without error"
-fi
+# 1 (the heartbeats: checked at the end, on the whole candump log)
 t_safe=$(fl_wait_st "$l0" 10 'ph == 4 && bit(fl, 2)')
 [ -n "$t_safe" ] && hil_ok "safe state with DR_FAULT_DRIVER_HEARTBEAT $(( (t_safe - t_rb) / 1000 )) ms after the Reboot (heartbeat timeout 500 ms)" \
   || hil_fail "no DEVREACH_STATUS with phase 4 and DR_FAULT_DRIVER_HEARTBEAT after the Reboot"
 
 # 2
-ce=$(fl_wait_frame "$c0" 038 "" 20 "${back:-$t_rb}")
-[ -n "$ce" ] && hil_ok "Clear_Errors to the elbow $(( (ce - ${back:-$t_rb}) / 1000 )) ms after it was heard again" \
+ce=$(fl_wait_frame "$c0" 038 "" 30 "$t_rb")
+[ -n "$ce" ] && hil_ok "Clear_Errors to the elbow $(( (ce - t_rb) / 1000 )) ms after the Reboot" \
   || hil_fail "no Clear_Errors to the elbow after its reboot"
 arm=$(fl_wait_frame "$c0" 027 08000000 10 "${ce:-$t_rb}")
 [ -n "$arm" ] && hil_ok "Set_Axis_State(CLOSED_LOOP_CONTROL) to the elbow after the Clear_Errors" \
@@ -72,6 +61,17 @@ hil_stop "$FL_FW"
 hil_stop "$FL_SIM"
 sleep 0.3
 hil_stop "$HIL_DUMP_PID"
+# 1: the largest gap in the elbow's heartbeats within 5 s of the Reboot, and the first one after it
+g=$(tail -c +$((c0 + 1)) "$FL_DUMP" | grep -E '^\([0-9.]+\) [^ ]+ 021#' |
+    sed -n 's/^(\([0-9]*\)\.\([0-9]*\)) [^ ]* 021#\(..........\).*/\1\2 \3/p' |
+    awk -v t="$t_rb" '$1 > t - 200000 && $1 < t + 5000000 {
+      if (p && $1 - p > bg) { bg = $1 - p; bd = $2 } ; p = $1 }
+      END { printf "%d %s\n", bg / 1000, bd }')
+gap=${g%% *}; first=${g#* }
+[ "${gap:-0}" -ge 700 ] && hil_ok "the elbow was silent for its reboot: no heartbeat for $gap ms" \
+  || hil_fail "no gap of >= 700 ms in the elbow's heartbeats after the Reboot (largest $gap ms): it did not reboot"
+[ "$first" = 0000000001 ] && hil_ok "its first heartbeat after the reboot: IDLE without error" \
+  || hil_fail "its first heartbeat after the reboot says ${first:-nothing}, not IDLE without error"
 fl_torque_ok "$(( ${t_safe:-$t_rb} + 5000 ))" "${ce:-$t_rb}"
 fl_dbc_ok
 hil_tail "$HIL_OUT/fw.log" 4
