@@ -26,7 +26,8 @@ fl_before
 c0=$(fl_off "$FL_DUMP"); l0=$(fl_off "$FL_LCM")
 t_estop=$(hil_now_us)
 cansend "$HIL_CAN" 002#
-hil_note "cansend $HIL_CAN 002# (Estop to the shoulder) in mid-reach at $t_estop us"
+t_estop=$(fl_wait_frame "$c0" 002 "" 10) || t_estop=$(hil_now_us)   # its time on the bus
+hil_note "cansend $HIL_CAN 002# (Estop to the shoulder) in mid-reach: on the bus at $t_estop us"
 
 # 1
 hb=$(fl_wait_frame "$c0" 001 0000000201 10)

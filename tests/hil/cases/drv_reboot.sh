@@ -29,7 +29,9 @@ rec0=$(fl_stf drv_rec_attempts)
 c0=$(fl_off "$FL_DUMP"); l0=$(fl_off "$FL_LCM")
 t_rb=$(hil_now_us)
 cansend "$HIL_CAN" 036#00
-hil_note "cansend $HIL_CAN 036#00 (Reboot the elbow) in mid-reach at $t_rb us"
+# the Reboot's own time on the bus (cansend itself takes up to a second to start on the VM)
+t_rb=$(fl_wait_frame "$c0" 036 00 10) || t_rb=$(hil_now_us)
+hil_note "cansend $HIL_CAN 036#00 (Reboot the elbow) in mid-reach: on the bus at $t_rb us"
 
 # 1 (the heartbeats: checked at the end, on the whole candump log)
 t_safe=$(fl_wait_st "$l0" 10 'ph == 4 && bit(fl, 2)')

@@ -43,6 +43,7 @@ data=$("$HIL_PY" -c 'import struct, sys; print(struct.pack("<ff", (float(sys.arg
 c0=$(fl_off "$FL_DUMP"); l0=$(fl_off "$FL_LCM")
 t_b=$(hil_now_us)
 cansend "$HIL_CAN" "029#$data"
+t_b=$(fl_wait_frame "$c0" 029 "$data" 10) || t_b=$(hil_now_us)   # its time on the bus
 hil_note "cansend $HIL_CAN 029#$data (node 1's estimates: $q1 - 0.6 rad) in mid-reach at $t_b us"
 FL_DBC_EXCLUDE=' 129#'           # node 9 is in no DBC: the forged frames of A
 fl_lie_caught lie_wrong_node "$c0" "$l0" "$t_b" 3
