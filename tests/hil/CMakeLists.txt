@@ -70,3 +70,12 @@ dr_hil_case(netem NEEDS devreach-fw devreach-sim TIMEOUT 330)
 dr_hil_case(vivid NEEDS devreach-head sim_camera TIMEOUT 600)
 # The experiment with devreach-fw as its own process equals the in-process one (tools/experiment/exp_can.c).
 dr_hil_case(experiment_can NEEDS devreach-experiment devreach-fw TIMEOUT 1800)
+# Issue 13's driver faults and issue 20's lying bus (tests/hil/cases/faults.inc).
+dr_hil_case(drv_estop NEEDS devreach-fw devreach-sim hil_lcm TIMEOUT 420)
+dr_hil_case(drv_error NEEDS devreach-fw devreach-sim hil_lcm TIMEOUT 480)
+dr_hil_case(drv_reboot NEEDS devreach-fw devreach-sim hil_lcm TIMEOUT 420)
+dr_hil_case(drv_unknown_state NEEDS devreach-fw devreach-sim hil_lcm TIMEOUT 420)
+dr_hil_case(lie_jump NEEDS devreach-fw devreach-sim hil_lcm TIMEOUT 420)
+dr_hil_case(lie_freeze NEEDS devreach-fw devreach-sim hil_lcm TIMEOUT 420)
+dr_hil_case(lie_wrong_node NEEDS devreach-fw devreach-sim hil_lcm TIMEOUT 420)
+dr_hil_case(lie_burst NEEDS devreach-fw devreach-sim hil_lcm TIMEOUT 420)

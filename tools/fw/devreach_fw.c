@@ -77,6 +77,9 @@ static void usage(FILE *out)
             "  --duration S     exit after S seconds (default: run until a signal)\n"
             "  --watchdog-ms MS feedback watchdog: safe state when a joint's estimates stop for\n"
             "                   MS ms, 1..5000 (default: the core's, 50)\n"
+            "  --freeze-ms MS   plausibility: safe state when a joint's estimate stays\n"
+            "                   bit-identical for MS ms under torque (a frozen encoder), 1..5000;\n"
+            "                   100 for an arm (default: off, firmware/safety.h)\n"
             "  --gear G1,G2     motor turns per joint turn of the shoulder and elbow drivers\n"
             "                   (negative: reversed), 0.01..1000 in size (default 1,1)\n"
             "  --q-offset A1,A2 joint angles (rad) at motor position 0 (default 0,0)\n"
@@ -116,6 +119,7 @@ typedef struct {
     int lockstep, can_fix, quiet;
     double duration;
     unsigned watchdog_ms; /* 0: the core's default */
+    unsigned freeze_ms;   /* 0: the freeze check off */
     double gear[2], q_offset[2];
     unsigned odrive;      /* DR_ODRV_V05 / DR_ODRV_V06 */
     int version_check;
@@ -179,7 +183,8 @@ static int parse(opts_t *o, int argc, char **argv)
         const char *v = i + 1 < argc ? argv[i + 1] : NULL;
         int needs = !strcmp(a, "--can") || !strcmp(a, "--lcm") || !strcmp(a, "--map") ||
                     !strcmp(a, "--mode") || !strcmp(a, "--rate") || !strcmp(a, "--duration") ||
-                    !strcmp(a, "--watchdog-ms") || !strcmp(a, "--gear") ||
+                    !strcmp(a, "--watchdog-ms") || !strcmp(a, "--freeze-ms") ||
+                    !strcmp(a, "--gear") ||
                     !strcmp(a, "--q-offset") || !strcmp(a, "--odrive") ||
                     !strcmp(a, "--q-min") || !strcmp(a, "--q-max") || !strcmp(a, "--home") ||
                     !strcmp(a, "--home-q") || !strcmp(a, "--recover-tries") ||
@@ -227,6 +232,11 @@ static int parse(opts_t *o, int argc, char **argv)
             if (errno || *end || end == v || v[0] == '-' || w < 1 || w > 5000)
                 return bad_flag("--watchdog-ms '%s': an integer from 1 to 5000 ms", v);
             o->watchdog_ms = (unsigned)w;
+        } else if (!strcmp(a, "--freeze-ms")) {
+            long r = bounded(v, 1, 5000);
+            if (r < 0)
+                return bad_flag("--freeze-ms '%s': an integer from 1 to 5000 ms", v);
+            o->freeze_ms = (unsigned)r;
         } else if (!strcmp(a, "--gear") || !strcmp(a, "--q-offset")) {
             int gear = !strcmp(a, "--gear");
             double x[2];
@@ -367,7 +377,7 @@ static void status_line(const dr_app_t *app, double t_s, uint32_t ticks_per_s)
     hal_arm_status_t s;
     dr_app_status(&s, app);
     printf("t=%.1fs mode=%s phase=%s faults=0x%04x trials=%u q=(%.3f,%.3f) tau=(%.2f,%.2f) "
-           "drv=(%u,%u) can=%s rx=%u tx=%u txfail=%u rxerr=%u rej=%u unk=%u fix=%u/%u "
+           "drv=(%u,%u) can=%s rx=%u tx=%u txfail=%u rxerr=%u rej=%u unk=%u ign=%u fix=%u/%u "
            "rec=%u/%u%s ticks/s=%u\n",
            t_s, mode_name(s.mode), phase_name(s.phase), (unsigned)s.faults, (unsigned)s.trials,
            dr_q16_to_double(s.q[0]), dr_q16_to_double(s.q[1]), dr_q16_to_double(s.torque[0]),
@@ -375,7 +385,8 @@ static void status_line(const dr_app_t *app, double t_s, uint32_t ticks_per_s)
            (unsigned)app->axis[0].state, (unsigned)app->axis[1].state,
            can_state_name(app->can_state), (unsigned)s.can_rx, (unsigned)s.can_tx,
            (unsigned)app->cnt.can_tx_fail, (unsigned)app->cnt.can_rx_errors,
-           (unsigned)s.can_rejected, (unsigned)s.can_unknown, (unsigned)s.fix_accepted,
+           (unsigned)s.can_rejected, (unsigned)s.can_unknown, (unsigned)app->cnt.can_ignored,
+           (unsigned)s.fix_accepted,
            (unsigned)s.fix_rejected, (unsigned)s.drv_rec_attempts, (unsigned)s.drv_recovered,
            s.drv_latched ? " LATCHED(operator clear: SIGUSR1)" : "", (unsigned)ticks_per_s);
     fflush(stdout);
@@ -640,6 +651,7 @@ int main(int argc, char **argv)
     }
     if (o.watchdog_ms)
         g_ccfg.safety.watchdog_us = (uint32_t)o.watchdog_ms * 1000u;
+    g_ccfg.safety.freeze_us = (uint32_t)o.freeze_ms * 1000u;
     for (int j = 0; j < 2; j++) {
         if (o.have_qmin)
             g_ccfg.safety.q_min[j] = dr_q16_of_double(o.q_min[j]);
@@ -767,7 +779,16 @@ int main(int argc, char **argv)
             fprintf(stderr, PROG ": %s: operator clear (joints 0x%02x)\n",
                     HAL_LCM_CH_OPERATOR_CLEAR, clear_joints);
         }
-        dr_app_poll(&g_app, now);
+        /* drain the whole backlog (bounded) before a tick: after a stall of this process, a
+         * backlog split over several ticks would show the joints' motion over the stall
+         * within one tick's dt, a spurious DR_FAULT_FEEDBACK_IMPLAUSIBLE jump (found by the
+         * hil lie_burst case on a loaded VM); the latest estimate is the one to use */
+        for (int k = 0; k < 32; k++) {
+            uint32_t rx0 = g_app.cnt.can_rx;
+            dr_app_poll(&g_app, now);
+            if (g_app.cnt.can_rx - rx0 < DR_APP_MAX_RX_PER_POLL)
+                break;
+        }
         if (o.lockstep) {
             /* tick on a complete set; after two periods without one, tick anyway so the core's
              * feedback watchdog and the driver heartbeat checks keep running */
