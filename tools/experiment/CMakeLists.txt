@@ -17,7 +17,7 @@ target_compile_definitions(dr_experiment_base PUBLIC _POSIX_C_SOURCE=200809L)
 target_link_libraries(dr_experiment_base PRIVATE dr_warnings PUBLIC dr_opt m)
 
 add_library(dr_experiment STATIC exp_run.c exp_stack.c exp_oracle.c exp_fit.c exp_learner.c exp_csv.c
-  exp_can.c exp_lcm.c exp_headnode_none.c)
+  exp_can.c exp_lcm.c exp_headnode_none.c exp_book.c)
 target_include_directories(dr_experiment PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(dr_experiment PRIVATE
   DR_SOURCE_DIR="${PROJECT_SOURCE_DIR}" DR_BINARY_DIR="${PROJECT_BINARY_DIR}")

@@ -50,6 +50,7 @@
 #include "sim/world.h"
 #include "tools/experiment/exp_backend.h"
 #include "tools/experiment/exp_can.h"
+#include "tools/experiment/exp_book.h"
 #include "tools/experiment/exp_fit.h"
 #include "tools/experiment/exp_learner.h"
 #include "tools/fw/fw_lockstep.h"
@@ -58,7 +59,6 @@
 #define PF_CAN 29
 #endif
 
-#define MAX_RECS 16
 #define GAZE_Q 16
 #define TARGET_REREQUEST_US 2000000u /* exp_stack.c's: > the head's seek timeout */
 
@@ -131,12 +131,8 @@ typedef struct {
     dr_map_t synced_map;  /* the firmware's map as of the last snapshot or load */
     int snap_stale;       /* steps ran since the snapshot */
     dr_us_t now_us;
-    exp_sc_t sc;
-    int n_goal, n_updates, done, failed;
-    exp_rec_t cur;
-    exp_rec_t recs[MAX_RECS];
-    int n_recs;
-    uint32_t lost_recs;
+    exp_book_t book;      /* the scenario's reaches, trials and end */
+    int failed;
     /* lockstep */
     pid_t fw_pid;
     char dir[EXP_PATH_MAX];
@@ -312,42 +308,20 @@ static void on_fixation(void *ctx, const sim_fixation_t *f)
 
 static void on_reach(void *ctx, const sim_reach_t *r)
 {
-    can_t *s = ctx;
-    memset(&s->cur, 0, sizeof s->cur);
-    s->cur.target = s->sc == EXP_SC_EVAL ? r->target_index : -1;
-    s->cur.target_mm[0] = r->target_mm[0];
-    s->cur.target_mm[1] = r->target_mm[1];
-    s->cur.hand_mm[0] = r->hand_mm[0];
-    s->cur.hand_mm[1] = r->hand_mm[1];
-    s->cur.error_mm = r->error_mm;
-    s->cur.measured = 1;
+    exp_book_reach(&((can_t *)ctx)->book, r);
 }
 
 static void on_gaze(can_t *s, uint8_t look_at)
 {
-    if (s->done)
+    if (s->book.done)
         return;
     int acted = sim_world_gaze_request(&s->world, look_at, s->now_us);
-    if (!acted && look_at == HAL_GAZE_TARGET && sim_world_done(&s->world))
-        s->done = s->sc != EXP_SC_TRAIN || s->n_updates >= s->n_goal;
+    exp_book_gaze(&s->book, &s->world, look_at, acted);
 }
 
 static void on_trial(can_t *s, int settled, int updated)
 {
-    exp_rec_t r = s->cur;
-    if (!r.measured) {
-        memset(&r, 0, sizeof r);
-        r.target = -1;
-    }
-    r.settled = settled;
-    r.updated = updated;
-    if (s->n_recs < MAX_RECS)
-        s->recs[s->n_recs++] = r;
-    else
-        s->lost_recs++;
-    if (updated)
-        s->n_updates++;
-    s->cur.measured = 0;
+    exp_book_trial(&s->book, settled, updated);
 }
 
 /* The gaze request the firmware made in this step (its seq in the answer), from LCM. 0 or -1. */
@@ -446,12 +420,7 @@ static int c_start(void *ctx, exp_sc_t sc, int n)
     can_t *s = ctx;
     if (s->failed || push_map(s) != 0)
         return -1;
-    s->sc = sc;
-    s->n_goal = n;
-    s->n_updates = 0;
-    s->done = 0;
-    s->n_recs = 0;
-    s->cur.measured = 0;
+    exp_book_start(&s->book, sc, n);
     dr_mode_t mode = sc == EXP_SC_TRAIN  ? DR_MODE_TRAIN
                      : sc == EXP_SC_EVAL ? DR_MODE_EVALUATE
                                          : DR_MODE_TRACK;
@@ -469,17 +438,17 @@ static int c_step(void *ctx)
     can_t *s = ctx;
     if (s->failed)
         return -1;
-    if (s->done)
+    if (s->book.done)
         return 0;
     if (step_loop(s) != 0) {
         s->failed = 1;
         return -1;
     }
-    if (s->sc == EXP_SC_TRAIN && sim_world_done(&s->world) && s->n_updates < s->n_goal &&
-        s->phase == DR_PHASE_REST)
-        set_world_scenario(s, SIM_SCEN_TRAIN, s->n_goal - s->n_updates);
-    if (s->sc == EXP_SC_TRACK && sim_world_done(&s->world)) {
-        s->done = 1;
+    int more = exp_book_train_more(&s->book, &s->world, s->phase);
+    if (more > 0)
+        set_world_scenario(s, SIM_SCEN_TRAIN, more);
+    if (s->book.sc == EXP_SC_TRACK && sim_world_done(&s->world)) {
+        s->book.done = 1;
         if (request(s, FW_LS_MODE, (uint8_t)DR_MODE_TRAIN) != 0)
             return -1;
     }
@@ -489,18 +458,12 @@ static int c_step(void *ctx)
                 (unsigned)s->ack.faults);
         return -1;
     }
-    return s->done ? 0 : 1;
+    return s->book.done ? 0 : 1;
 }
 
 static int c_poll(void *ctx, exp_rec_t *rec)
 {
-    can_t *s = ctx;
-    if (s->n_recs == 0)
-        return 0;
-    *rec = s->recs[0];
-    memmove(&s->recs[0], &s->recs[1], sizeof s->recs[0] * (size_t)(s->n_recs - 1));
-    s->n_recs--;
-    return 1;
+    return exp_book_poll(&((can_t *)ctx)->book, rec);
 }
 
 static dr_core_t *c_core(void *ctx)
@@ -695,7 +658,7 @@ int exp_can_create(exp_backend_t *be, const exp_opts_t *o, const sim_plant_t *p,
         goto fail;
     }
     s->world_ok = 1;
-    s->done = 1;
+    s->book.done = 1;
     be->start = c_start;
     be->step = c_step;
     be->poll = c_poll;

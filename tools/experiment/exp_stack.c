@@ -27,12 +27,12 @@
 #include "hal/inproc/inproc.h"
 #include "sim/world.h"
 #include "tools/experiment/exp_backend.h"
+#include "tools/experiment/exp_book.h"
 #include "tools/experiment/exp_fit.h"
 #include "common/fixed_host.h"
 #include "tools/experiment/exp_lcm.h"
 #include "tools/experiment/exp_stack.h"
 
-#define MAX_RECS 16
 #define TARGET_REREQUEST_US 2000000u /* > the head's seek timeout: a lost target is re-asked */
 
 struct exp_stack {
@@ -49,14 +49,8 @@ struct exp_stack {
     dr_core_cfg_t cfg;
     dr_app_t app;
     dr_us_t now_us;
-    exp_sc_t sc;
-    int n_goal, n_updates, done;
+    exp_book_t book;     /* the scenario's reaches, trials and end */
     uint32_t fix_dropped;
-    /* the reach being measured (world's record at the HAND request) */
-    exp_rec_t cur;
-    exp_rec_t recs[MAX_RECS];
-    int n_recs;
-    uint32_t lost_recs;
     int eval_index;      /* evaluation reaches presented (for the target of each) */
     exp_lcm_t *lcm;      /* --lcm: NULL off */
     exp_lcm_tee_t tee;   /* the firmware's telemetry to tlmq and LCM */
@@ -77,47 +71,24 @@ static void on_fixation(void *ctx, const sim_fixation_t *f)
 
 static void on_reach(void *ctx, const sim_reach_t *r)
 {
-    exp_stack_t *s = ctx;
-    memset(&s->cur, 0, sizeof s->cur);
-    s->cur.target = s->sc == EXP_SC_EVAL ? r->target_index : -1;
-    s->cur.target_mm[0] = r->target_mm[0];
-    s->cur.target_mm[1] = r->target_mm[1];
-    s->cur.hand_mm[0] = r->hand_mm[0];
-    s->cur.hand_mm[1] = r->hand_mm[1];
-    s->cur.error_mm = r->error_mm;
-    s->cur.measured = 1;
+    exp_book_reach(&((exp_stack_t *)ctx)->book, r);
 }
 
 static void on_gaze(void *user, uint8_t look_at, uint32_t seq)
 {
     exp_stack_t *s = user;
     (void)seq;
-    if (s->done)
+    if (s->book.done)
         return;
     int acted = sim_world_gaze_request(&s->world, look_at, s->now_us);
     if (s->opt.on_gaze)
         s->opt.on_gaze(s->opt.user, look_at);
-    if (!acted && look_at == HAL_GAZE_TARGET && sim_world_done(&s->world))
-        s->done = s->sc != EXP_SC_TRAIN || s->n_updates >= s->n_goal;
+    exp_book_gaze(&s->book, &s->world, look_at, acted);
 }
 
 static void on_trial(void *user, const hal_trial_t *t)
 {
-    exp_stack_t *s = user;
-    exp_rec_t r = s->cur;
-    if (!r.measured) {
-        memset(&r, 0, sizeof r);
-        r.target = -1;
-    }
-    r.settled = t->settled;
-    r.updated = t->updated;
-    if (s->n_recs < MAX_RECS)
-        s->recs[s->n_recs++] = r;
-    else
-        s->lost_recs++;
-    if (t->updated)
-        s->n_updates++;
-    s->cur.measured = 0;
+    exp_book_trial(&((exp_stack_t *)user)->book, t->settled, t->updated);
 }
 
 static void set_world_scenario(exp_stack_t *s, int kind, int count)
@@ -129,12 +100,7 @@ static void set_world_scenario(exp_stack_t *s, int kind, int count)
 static int s_start(void *ctx, exp_sc_t sc, int n)
 {
     exp_stack_t *s = ctx;
-    s->sc = sc;
-    s->n_goal = n;
-    s->n_updates = 0;
-    s->done = 0;
-    s->n_recs = 0;
-    s->cur.measured = 0;
+    exp_book_start(&s->book, sc, n);
     dr_app_set_mode(&s->app, sc == EXP_SC_TRAIN  ? DR_MODE_TRAIN
                              : sc == EXP_SC_EVAL ? DR_MODE_EVALUATE
                                                  : DR_MODE_TRACK);
@@ -169,16 +135,16 @@ static void step_loop(exp_stack_t *s)
 static int s_step(void *ctx)
 {
     exp_stack_t *s = ctx;
-    if (s->done)
+    if (s->book.done)
         return 0;
     step_loop(s);
     /* training: the world's N targets are done but some trials did not update the map
      * (the hand was not seen): present the remaining ones */
-    if (s->sc == EXP_SC_TRAIN && sim_world_done(&s->world) && s->n_updates < s->n_goal &&
-        s->app.core.learn.phase == DR_PHASE_REST)
-        set_world_scenario(s, SIM_SCEN_TRAIN, s->n_goal - s->n_updates);
-    if (s->sc == EXP_SC_TRACK && sim_world_done(&s->world)) {
-        s->done = 1;
+    int more = exp_book_train_more(&s->book, &s->world, s->app.core.learn.phase);
+    if (more > 0)
+        set_world_scenario(s, SIM_SCEN_TRAIN, more);
+    if (s->book.sc == EXP_SC_TRACK && sim_world_done(&s->world)) {
+        s->book.done = 1;
         dr_app_set_mode(&s->app, DR_MODE_TRAIN);
     }
     if (s->app.core.learn.phase == DR_PHASE_SAFE) {
@@ -187,18 +153,12 @@ static int s_step(void *ctx)
                 (unsigned)s->app.core.faults);
         return -1;
     }
-    return s->done ? 0 : 1;
+    return s->book.done ? 0 : 1;
 }
 
 static int s_poll(void *ctx, exp_rec_t *rec)
 {
-    exp_stack_t *s = ctx;
-    if (s->n_recs == 0)
-        return 0;
-    *rec = s->recs[0];
-    memmove(&s->recs[0], &s->recs[1], sizeof s->recs[0] * (size_t)(s->n_recs - 1));
-    s->n_recs--;
-    return 1;
+    return exp_book_poll(&((exp_stack_t *)ctx)->book, rec);
 }
 
 static dr_core_t *s_core(void *ctx)
@@ -308,7 +268,7 @@ int exp_stack_create_opts(exp_backend_t *be, const sim_plant_t *p, const dr_core
         return -1;
     }
     /* the world starts with a scenario; the experiment sets its own at each phase */
-    s->done = 1;
+    s->book.done = 1;
     hal_tlmq_callbacks_t cb;
     memset(&cb, 0, sizeof cb);
     cb.on_gaze = on_gaze;

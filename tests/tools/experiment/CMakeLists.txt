@@ -2,6 +2,7 @@
 #   test_exp_cli         (unit) the command line (exp_cli.c)
 #   test_exp_cfg         (unit) learner configuration and body-change specs (exp_cfg.c)
 #   test_exp_stats       (unit) the statistics (exp_stats.c)
+#   test_exp_book        (unit) a backend's bookkeeping of a scenario (exp_book.c)
 #   test_exp_json        (unit) the JSON writer
 #   test_exp_out         (unit) results.json and table.md of a made-up run
 #   test_exp_oracle      (unit) the oracle map: filled cells' equilibria reach their points
@@ -27,7 +28,7 @@ dr_add_test(NAME test_exp_out SOURCES test_exp_out.c LABELS unit LIBS dr_experim
 target_compile_definitions(test_exp_out PRIVATE _DEFAULT_SOURCE)
 dr_add_test(NAME test_exp_json SOURCES test_exp_json.c LABELS unit LIBS dr_experiment_base)
 if(TARGET dr_experiment)
-  foreach(t oracle fit learner csv)
+  foreach(t oracle fit learner csv book)
     dr_add_test(NAME test_exp_${t} SOURCES test_exp_${t}.c LABELS unit LIBS dr_experiment)
   endforeach()
   dr_add_test(NAME test_exp_stack SOURCES test_exp_stack.c LABELS sim LIBS dr_experiment
