@@ -64,7 +64,7 @@ dr_hil_case(protocol NEEDS devreach-fw devreach-sim TIMEOUT 120)
 dr_hil_case(drivers_silent NEEDS devreach-fw devreach-sim hil_lcm TIMEOUT 120)
 dr_hil_case(fw_killed NEEDS devreach-fw devreach-sim TIMEOUT 180)
 dr_hil_case(learning NEEDS devreach-fw devreach-sim TIMEOUT 330)
-dr_hil_case(netem NEEDS devreach-fw devreach-sim TIMEOUT 330)
+dr_hil_case(netem NEEDS devreach-fw devreach-sim TIMEOUT 480)
 # devreach-head's V4L2 path: sim_camera -> vivid's HDMI output -> loop -> vivid's capture ->
 # devreach-head (issue 15; the VM loads vivid.ko).
 dr_hil_case(vivid NEEDS devreach-head sim_camera TIMEOUT 600)

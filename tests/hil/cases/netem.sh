@@ -14,7 +14,8 @@
 #     case's bound). tests/faults bounds the trained error by 1.5 x the fault-free one averaged
 #     over 6 seeds of 134 trials: one seed's ratio measures the seed-to-seed scatter (its own
 #     note), so a single hil run checks convergence instead.
-# Environment: HIL_TRAIN_TRIALS (default 20), HIL_EVAL_REACHES (default 1), HIL_SEED (1).
+# Environment: HIL_TRAIN_TRIALS (default 40), HIL_EVAL_REACHES (default 2: 6 reaches per
+# evaluation; with 20 trials and 3 reaches one run fell 27 %, a target not yet trained), HIL_SEED (1).
 . "$HIL_SRC/tests/hil/lib.sh"
 hil_realtime_ok
 hil_need "$HIL_FW" "$HIL_SIM"
@@ -22,8 +23,8 @@ command -v tc >/dev/null || { echo "FAIL: no tc (iproute2) here"; exit 1; }
 
 loss_pct=1
 delay_ms=5
-trials=${HIL_TRAIN_TRIALS:-20}
-reps=${HIL_EVAL_REACHES:-1}
+trials=${HIL_TRAIN_TRIALS:-40}
+reps=${HIL_EVAL_REACHES:-2}
 seed=${HIL_SEED:-1}
 tc qdisc del dev "$HIL_CAN" root 2>/dev/null
 if ! tc qdisc add dev "$HIL_CAN" root netem loss "$loss_pct%" delay "${delay_ms}ms" limit 100000; then
