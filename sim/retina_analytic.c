@@ -916,8 +916,8 @@ void sim_retina_render_analytic(sim_retina_t *r, const sim_scene_t *scene,
             const uint64_t *qr = r->quiet_raw[cls];
             uint64_t x0 = sim_rng_rotl64(s1[0] * 5, 7) * 9, x2 = sim_rng_rotl64(s1[2] * 5, 7) * 9,
                      x4 = sim_rng_rotl64(s1[4] * 5, 7) * 9;
-            r->seg[i] = (x0 <= qr[0]) & (x2 <= qr[1]) & (x4 <= qr[2]) ? r->seg0[cls]
-                                                                       : shade_slow(r, cls, s1);
+            r->seg[i] = ((x0 <= qr[0]) & (x2 <= qr[1]) & (x4 <= qr[2])) ? r->seg0[cls]
+                                                                         : shade_slow(r, cls, s1);
         }
         st[0] = q0;
         st[1] = q1;
