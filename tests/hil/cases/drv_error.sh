@@ -32,7 +32,7 @@ if ! t_a=$(fl_injected 'error .0, 0x200.' 200); then
   hil_end drv_error
 fi
 hil_note "devreach-sim: shoulder DC_BUS_UNDER_VOLTAGE at $t_a us"
-c0=$(fl_off_at "$FL_DUMP" "$c0" $((t_a - 1000000))); l0=$(fl_off_at "$FL_LCM" "$l0" $((t_a - 1000000)))
+c0=$(fl_off_at "$FL_DUMP" 0 $((t_a - 1000000))); l0=$(fl_off_at "$FL_LCM" 0 $((t_a - 1000000)))
 hb=$(fl_wait_frame "$c0" 001 0002000001 10)
 [ -n "$hb" ] && hil_ok "A: shoulder heartbeat: IDLE with DC_BUS_UNDER_VOLTAGE" \
   || hil_fail "A: no shoulder heartbeat with IDLE and 0x200"
@@ -60,7 +60,7 @@ if ! t_b=$(fl_injected 'error .0, 0x2000.' 300); then
   hil_end drv_error
 fi
 hil_note "devreach-sim: elbow MOTOR_OVER_TEMP at $t_b us"
-c1=$(fl_off_at "$FL_DUMP" "$c1" $((t_b - 1000000))); l1=$(fl_off_at "$FL_LCM" "$l1" $((t_b - 1000000)))
+c1=$(fl_off_at "$FL_DUMP" "$c0" $((t_b - 1000000))); l1=$(fl_off_at "$FL_LCM" "$l0" $((t_b - 1000000)))
 [ -z "$(fl_scan_st "$l0" "f[\"drv_latched\"] == 1 && \$1 < $t_b")" ] && hil_ok "A: never latched" \
   || hil_fail "A: latched, but DC_BUS_UNDER_VOLTAGE is one the policy clears"
 hb=$(fl_wait_frame "$c1" 021 0020000001 10)

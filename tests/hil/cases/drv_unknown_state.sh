@@ -26,7 +26,10 @@ if ! t_i=$(fl_injected state 200); then
   hil_end drv_unknown_state
 fi
 hil_note "devreach-sim: shoulder in axis state 42 at $t_i us"
-c0=$(fl_off_at "$FL_DUMP" "$c0" $((t_i - 1000000))); l0=$(fl_off_at "$FL_LCM" "$l0" $((t_i - 1000000)))
+# the marks from 1 s before the injection, found in the logs from their start: in lockstep the
+# pair may run faster than real time, and the injection come before the wait above ends
+c0=$(fl_off_at "$FL_DUMP" 0 $((t_i - 1000000))); l0=$(fl_off_at "$FL_LCM" 0 $((t_i - 1000000)))
+u0=$(fl_st_before 0 "$t_i" drv_unknown_states)
 
 # 1
 hb=$(fl_wait_frame "$c0" 001 000000002A 10)

@@ -55,7 +55,9 @@ fl_start() {
 fl_off() { stat -c %s "$1" 2>/dev/null || echo 0; }
 
 # fl_off_at FILE OFF T: the byte offset of the first line after byte OFF of FILE (a candump -L
-# log or the LCM dump) stamped at or after T: a mark for a time already past.
+# log or the LCM dump) stamped at or after T: a mark for a time already past. The cases take
+# the mark before an injection from OFF 0: devreach-sim's injections are due in simulated time,
+# and a lockstep pair on an idle machine runs faster than the wall clock the cases wait on.
 fl_off_at() {
   tail -c +$(($2 + 1)) "$1" | awk -v off="$2" -v t="$3" '
     { s = $1; gsub(/[().]/, "", s); if (s + 0 >= t + 0) { print off; found = 1; exit } off += length($0) + 1 }

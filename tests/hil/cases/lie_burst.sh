@@ -28,7 +28,7 @@ if ! t_i=$(fl_injected burst 200); then
   hil_end lie_burst
 fi
 hil_note "devreach-sim: estimates held back for 20 ms (simulated) from $t_i us"
-c0=$(fl_off_at "$FL_DUMP" "$c0" $((t_i - 1000000))); l0=$(fl_off_at "$FL_LCM" "$l0" $((t_i - 1000000)))
+c0=$(fl_off_at "$FL_DUMP" 0 $((t_i - 1000000))); l0=$(fl_off_at "$FL_LCM" 0 $((t_i - 1000000)))
 sleep 5
 
 # 2

@@ -24,5 +24,5 @@ if ! t_i=$(fl_injected freeze 200); then
   hil_end lie_freeze
 fi
 hil_note "devreach-sim: the shoulder's estimate frozen for 10 s from $t_i us"
-c0=$(fl_off_at "$FL_DUMP" "$c0" $((t_i - 1000000))); l0=$(fl_off_at "$FL_LCM" "$l0" $((t_i - 1000000)))
+c0=$(fl_off_at "$FL_DUMP" 0 $((t_i - 1000000))); l0=$(fl_off_at "$FL_LCM" 0 $((t_i - 1000000)))
 fl_lie_caught lie_freeze "$c0" "$l0" "$t_i" 60
