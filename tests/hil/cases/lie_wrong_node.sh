@@ -4,7 +4,7 @@
 #   A. a device with a node id that is none of the joints' (9): five Get_Encoder_Estimates
 #      (id 0x129). The documented outcome (README "A bus that lies"): counted as ignored
 #      (devreach-fw's status line: ign=) and tolerated: no fault, not latched.
-#   B. in mid-reach, a device that claims the elbow's node id (1): one Get_Encoder_Estimates
+#   B. in mid-reach, a device that claims the elbow's node id (1): twenty Get_Encoder_Estimates
 #      (id 0x029) 0.6 rad from the elbow's angle (still within its limits). The documented
 #      outcome: a step further than the joint can move is caught (DR_FAULT_FEEDBACK_IMPLAUSIBLE),
 #      then what fl_lie_caught (tests/hil/cases/faults.inc) lists: latched, no Clear_Errors,
@@ -42,8 +42,11 @@ q1=$(fl_stf q1)
 data=$("$HIL_PY" -c 'import struct, sys; print(struct.pack("<ff", (float(sys.argv[1]) - 0.6) / 6.283185307179586, 0.0).hex().upper())' "$q1")
 c0=$(fl_off "$FL_DUMP"); l0=$(fl_off "$FL_LCM")
 t_b=$(hil_now_us)
-cansend "$HIL_CAN" "029#$data"
+# a forger that keeps sending (20 frames, one cansend each): the firmware drains its whole
+# backlog before a tick and uses the newest estimate, so a single forged frame followed by the
+# drive's own within the same tick is never used at all; one that keeps sending is used
+for k in 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20; do cansend "$HIL_CAN" "029#$data"; done
 t_b=$(fl_wait_frame "$c0" 029 "$data" 10) || t_b=$(hil_now_us)   # its time on the bus
-hil_note "cansend $HIL_CAN 029#$data (node 1's estimates: $q1 - 0.6 rad) in mid-reach at $t_b us"
+hil_note "cansend $HIL_CAN 029#$data x20 (node 1's estimates: $q1 - 0.6 rad) in mid-reach from $t_b us"
 FL_DBC_EXCLUDE=' 129#'           # node 9 is in no DBC: the forged frames of A
 fl_lie_caught lie_wrong_node "$c0" "$l0" "$t_b" 3
