@@ -74,16 +74,18 @@ hil_warm() {
 hil_sim() {
   log=$1
   shift
-  hil_bg "$log" "$HIL_SIM" --can "$HIL_CAN" --lcm "$HIL_LCM" --plant "$HIL_PLANT" --realtime \
-    --truth-hz 0 "$@"
+  # shellcheck disable=SC2086
+  hil_bg "$log" "$HIL_SIM" --can "$HIL_CAN" --lcm "$HIL_LCM" --plant "$HIL_PLANT" \
+    ${HIL_SIM_PACE---realtime} --truth-hz 0 "$@"
 }
 
 # hil_fw LOG ARGS...: devreach-fw on the bus at the hil rate and watchdog.
 hil_fw() {
   log=$1
   shift
+  # shellcheck disable=SC2086
   hil_bg "$log" "$HIL_FW" --can "$HIL_CAN" --lcm "$HIL_LCM" --rate "$HIL_RATE" \
-    --watchdog-ms "$HIL_FW_WATCHDOG_MS" "$@"
+    --watchdog-ms "$HIL_FW_WATCHDOG_MS" ${HIL_FW_PACE:-} "$@"
 }
 
 # hil_now_us: wall clock in microseconds (the clock candump -L and hil_lcm dump stamp with).
@@ -340,9 +342,25 @@ hil_learn() {
   rm -f "$HIL_LEARN_MAP".* "$HIL_OUT"/eval0.csv "$HIL_OUT"/eval1.csv "$HIL_OUT"/train.csv
   hil_warm
   eplant="$HIL_SRC/tests/hil/plants/hil-eval.ini"
-  # On a slow VM, the bus rates it sustains (hil_slow_rates), the evaluation plant's too.
-  hil_slow_rates
-  if [ "$HIL_RATE" != 250 ]; then
+  if [ "${HIL_LEARN_LOCKSTEP:-0}" = 1 ]; then
+    # Lockstep (a case about logic, issue 14): devreach-sim steps when the firmware's torques
+    # arrive, devreach-fw ticks on each complete set of estimates, at 500 Hz both (the fault
+    # cases' plant rates): what is learned does not depend on the machine's speed.
+    HIL_SIM_PACE=""
+    HIL_FW_PACE="--lockstep"
+    HIL_RATE=500
+    for pl in HIL_PLANT eplant; do
+      eval "src=\$$pl"
+      sed -e "s/^encoder_rate_hz *=.*/encoder_rate_hz = 500/" \
+          -e "s/^heartbeat_rate_hz *=.*/heartbeat_rate_hz = 100/" "$src" > "$HIL_OUT/$pl-ls.ini"
+      eval "$pl=\$HIL_OUT/$pl-ls.ini"
+    done
+    hil_note "lockstep: devreach-sim steps on the firmware's torques, devreach-fw --lockstep at 500 Hz"
+  else
+    # On a slow VM, the bus rates it sustains (hil_slow_rates), the evaluation plant's too.
+    hil_slow_rates
+  fi
+  if [ "$HIL_RATE" != 250 ] && [ "${HIL_LEARN_LOCKSTEP:-0}" != 1 ]; then
     sed "s/^encoder_rate_hz *=.*/encoder_rate_hz = $HIL_RATE/" "$eplant" > "$HIL_OUT/plant-eval-slow.ini"
     eplant="$HIL_OUT/plant-eval-slow.ini"
   fi

@@ -1,15 +1,17 @@
 #!/bin/sh
 # learning: the firmware learns from its reflexes over the bus. devreach-fw and devreach-sim run
 # as two processes on $HIL_CAN (ODrive CANSimple) with LCM udpm between the camera side and the
-# firmware, in real time, in three phases that carry the map in its file (tests/hil/lib.sh:
+# firmware, in lockstep (devreach-sim steps on the firmware's torques, devreach-fw --lockstep:
+# a case about logic, so its verdict does not depend on the machine's speed; netem is the
+# real-time one), in three phases that carry the map in its file (tests/hil/lib.sh:
 # hil_learn): evaluate the reflex-only map, train N trials, evaluate the trained map.
 # Pass: the mean evaluation error (the simulator's ground truth, its reaches CSV) falls by at
 # least 30 % from the reflex-only map to the trained one, and no phase ran into the firmware's
 # safe state. The evaluation makes R reaches per calibrated target (3 targets).
 # Environment: HIL_TRAIN_TRIALS (N, default 30), HIL_EVAL_REACHES (R, default 2), HIL_SEED (the
-# simulator's seed: the training targets; default 1). Held on 20 seeds in 20 (README: hil).
+# simulator's seed: the training targets; default 1).
 . "$HIL_SRC/tests/hil/lib.sh"
-hil_realtime_ok
+HIL_LEARN_LOCKSTEP=1
 hil_need "$HIL_FW" "$HIL_SIM"
 
 trials=${HIL_TRAIN_TRIALS:-30}
