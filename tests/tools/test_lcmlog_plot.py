@@ -62,7 +62,9 @@ def main():
     work = t.workdir()
     log = os.path.join(work, "session.lcm")
     want = t.read_events(t.fixture_log(os.path.join(work, "direct.lcm"), ROUNDS))
-    rc, err, got, _ = t.record_exact(log, ROUNDS, want, period_ms=2)
+    # 5 ms between rounds (1.25 s of session), five tries: at 2 ms a loaded machine left
+    # lcm-logger unscheduled long enough for its socket buffer to overflow in all three tries.
+    rc, err, got, _ = t.record_exact(log, ROUNDS, want, period_ms=5, attempts=5)
     t.check(rc == 0 and got == want, "recorded a session with lcm-logger, every event", err)
 
     out = os.path.join(work, "plots")
