@@ -84,6 +84,11 @@ endforeach()
 dr_hil_case(vivid NEEDS devreach-head sim_camera TIMEOUT 600)
 # The experiment with devreach-fw as its own process equals the in-process one (tools/experiment/exp_can.c).
 dr_hil_case(experiment_can NEEDS devreach-experiment devreach-fw TIMEOUT 1800)
+# The same with the default protocol, the whole Table 1 (hours in the VM): by hand only.
+dr_hil_case(table1_can NEEDS devreach-experiment devreach-fw TIMEOUT 30000)
+if(TEST hil_table1_can)
+  set_tests_properties(hil_table1_can PROPERTIES DISABLED TRUE)
+endif()
 # Issue 13's driver faults and issue 20's lying bus (tests/hil/cases/faults.inc).
 dr_hil_case(drv_estop NEEDS devreach-fw devreach-sim hil_lcm TIMEOUT 420)
 dr_hil_case(drv_error NEEDS devreach-fw devreach-sim hil_lcm TIMEOUT 480)

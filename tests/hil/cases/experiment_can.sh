@@ -13,6 +13,9 @@
 # camera: the same comparison, slower). Lockstep: nothing depends on the VM's speed; the
 # --can-watchdog only ends a run in which a process made no progress at all. It takes ~6 min in
 # the VM on this 2-core host (~300 lockstep steps/s two-process: tools/bench/bench_twoproc).
+# EXPCAN_FULL=1 runs the default protocol instead (Table 1: 134 trials, checkpoints 0,51,134, 10
+# reaches per target, both learners, the oracle floor, tracking, the camera; plots off): the case
+# table1_can, hours in the VM, not in the default run.
 . "$HIL_SRC/tests/hil/lib.sh"
 exp="$HIL_BUILD/tools/experiment/devreach-experiment"
 hil_need "$exp" "$HIL_FW"
@@ -23,6 +26,7 @@ head=--direct
 hil_warm
 common="--trials $trials --checkpoints 0,$trials --reaches $reaches --seeds 1 --no-compare \
   --no-track --no-plots --no-progress $head"
+[ "${EXPCAN_FULL:-0}" = 1 ] && common="--no-plots --no-progress"
 rm -rf "$HIL_OUT/inproc" "$HIL_OUT/can"
 hil_note "in process: devreach-experiment $common"
 t0=$(date +%s)
@@ -36,8 +40,8 @@ fi
 hil_note "two processes: devreach-experiment $common --can $HIL_CAN --lcm $HIL_LCM"
 t0=$(date +%s)
 # shellcheck disable=SC2086
-if "$exp" $common --can "$HIL_CAN" --lcm "$HIL_LCM" --can-watchdog 300 --out "$HIL_OUT/can" \
-    > "$HIL_OUT/can.log" 2>&1; then
+if "$exp" $common --can "$HIL_CAN" --lcm "$HIL_LCM" --can-watchdog "${EXPCAN_WATCHDOG_S:-300}" \
+    --out "$HIL_OUT/can" > "$HIL_OUT/can.log" 2>&1; then
   hil_ok "two processes ($(( $(date +%s) - t0 )) s)"
 else
   hil_fail "the two-process run failed"
@@ -49,6 +53,7 @@ if [ -f "$HIL_OUT/inproc/results.json" ] && [ -f "$HIL_OUT/can/results.json" ]; 
   else
     hil_fail "the two runs differ"
   fi
-  grep -A4 "^| trials" "$HIL_OUT/can/table.md" 2>/dev/null | head -6
+  hil_note "in process:"; cat "$HIL_OUT/inproc/table.md" 2>/dev/null
+  hil_note "two processes:"; cat "$HIL_OUT/can/table.md" 2>/dev/null
 fi
-hil_end experiment_can
+hil_end "${EXPCAN_NAME:-experiment_can}"
