@@ -92,6 +92,8 @@ static arm_fig_t bench_arm(double sim_s)
     uint64_t n = (uint64_t)(sim_s / p->dt_s), frames = 0;
     double t0 = wall_s(), c0 = cpu_s();
     dr_us_t now = 0;
+    uint64_t contact_steps = 0, stop_steps = 0; /* steps a special-cased ODE step would not
+                                                   cover: a torso contact, a joint at a stop */
     for (uint64_t k = 0; k < n; k++) {
         hal_can_frame_t f;
         while (hal_can_recv(c, &f) == 1) {
@@ -108,17 +110,25 @@ static arm_fig_t bench_arm(double sim_s)
         const double *g = goals[(k / 2000) % 2]; /* a new posture every 2 s */
         for (int j = 0; j < 2; j++)
             put_torque(c, p->node_id[j], 8.0 * (g[j] - q[j]) - 1.0 * qd[j]);
+        unsigned long contacts = w.arm.contacts_made;
         sim_world_step(&w, now);
         now += sim_world_dt_us(&w);
+        contact_steps += w.arm.contacts_made != contacts;
+        int at_stop = 0; /* by the encoder estimates, within 1 mrad */
+        for (int j = 0; j < 2; j++)
+            at_stop |= q[j] <= p->q_min_rad[j] + 1e-3 || q[j] >= p->q_max_rad[j] - 1e-3;
+        stop_steps += (uint64_t)at_stop;
     }
     double dt = wall_s() - t0, dc = cpu_s() - c0;
     double rtf = sim_s / dt;
     arm_fig_t fig = {rtf, sim_s / dc, dc / (double)n * 1e6};
     printf("arm alone:  %.0f s simulated in %.3f s wall (%.3f s CPU): %.0f x real time by the "
            "wall clock, %.0f x by CPU time (%.2f us/step, %llu frames to the controller, "
-           "%u watchdog trips)\n",
+           "%u watchdog trips; %.1f %% of the steps with a torso contact, %.1f %% with a joint "
+           "within 1 mrad of a stop)\n",
            sim_s, dt, dc, rtf, sim_s / dc, dt / (double)n * 1e6, (unsigned long long)frames,
-           w.drv.drv[0].stats.watchdog_trips + w.drv.drv[1].stats.watchdog_trips);
+           w.drv.drv[0].stats.watchdog_trips + w.drv.drv[1].stats.watchdog_trips,
+           100.0 * (double)contact_steps / (double)n, 100.0 * (double)stop_steps / (double)n);
     sim_world_free(&w);
     return fig;
 }
@@ -272,20 +282,30 @@ int main(int argc, char **argv)
     snprintf(venv, sizeof venv, "%s/.venv/bin/python", DR_SOURCE_DIR);
     if (!python || !*python)
         python = venv;
-    int peer = 1;
+    int peer = 1, camera_only = 0;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--python") && i + 1 < argc)
             python = argv[++i];
         else if (!strcmp(argv[i], "--no-peer"))
             peer = 0;
+        else if (!strcmp(argv[i], "--camera-only"))
+            camera_only = 1;
         else if (argv[i][0] != '-')
             sim_s = atof(argv[i]);
         else
             sim_s = -1;
     }
     if (!(sim_s > 0) || sim_s > 1e6) {
-        fprintf(stderr, "usage: bench_sim [sim_seconds > 0] [--python PATH | --no-peer]\n");
+        fprintf(stderr, "usage: bench_sim [sim_seconds > 0] [--python PATH | --no-peer] "
+                "[--camera-only]\n");
         return 2;
+    }
+    if (camera_only) { /* the analytic world run (for its frames), then the camera alone */
+        bench_world(sim_s, SIM_RETINA_ANALYTIC);
+        double cam = bench_camera();
+        printf("target: camera frame <= 0.1 x the reference: %.3f, %s\n", cam,
+               cam <= 0.1 ? "met" : "NOT met");
+        return 0;
     }
     /* the arm alone, 5 runs of a fifth each: the best one is the machine's figure when nothing
      * else runs on its cores; the median shows the effect of other loads */
