@@ -50,8 +50,16 @@ typedef enum { SIM_HEAD_IDLE = 0, SIM_HEAD_SEEK = 1, SIM_HEAD_TRACK = 2 } sim_he
  *           per axis (sim_head_ideal_angles), published SIM_HEAD_IDEAL_SACCADE_US after the
  *           gaze request (while tracking: every 1 / head.track_rate_hz, the target's position
  *           SIM_HEAD_IDEAL_TRACK_DELAY_US old), confidence 1. A diagnostic of the learner
- *           alone (devreach-experiment --direct). */
-typedef enum { SIM_HEAD_MODEL_RETINA = 0, SIM_HEAD_MODEL_IDEAL = 1 } sim_head_model_t;
+ *           alone (devreach-experiment --direct);
+ *   ODRIVE  the head's joints are two virtual ODrive axes in position control (sim/head_drv.h,
+ *           nodes 2 and 3 on the world's CAN bus), commanded by a node outside the world
+ *           (devreach-head: tools/head/head_odrive.c); the world runs no camera and publishes
+ *           no fixation (the node does). devreach-sim --head odrive. */
+typedef enum {
+    SIM_HEAD_MODEL_RETINA = 0,
+    SIM_HEAD_MODEL_IDEAL = 1,
+    SIM_HEAD_MODEL_ODRIVE = 2
+} sim_head_model_t;
 
 #define SIM_HEAD_IDEAL_SACCADE_US 150000u   /* gaze request -> fixation (us) */
 #define SIM_HEAD_IDEAL_TRACK_DELAY_US 20000u /* tracking: position -> fixation (us) */

@@ -49,6 +49,15 @@ static void usage(FILE *f)
           "  --reaches FILE    one CSV row per reach (at each HAND gaze request)\n"
           "  --truth-hz HZ     DEVREACH_SIM_TRUTH rate (default 50, 0: off)\n"
           "  --duration S      stop after S simulated seconds (default: when the scenario ends)\n"
+          "  --head servo|odrive  the head's motors: servo (default) the built-in antagonist\n"
+          "                    servo and its log-polar camera, which publishes fixations;\n"
+          "                    odrive two virtual ODrive axes in position control on IFACE\n"
+          "                    (nodes 2 pan, 3 tilt; sim/head_drv.h) driven by devreach-head\n"
+          "                    --can IFACE, which then fixates: no camera, no fixations here\n"
+          "  --head-drive [pan.|tilt.]KEY=VALUE  a head axis setting (repeatable; no prefix:\n"
+          "                    both): node, gear, dir, zero_rad, pos_gain, vel_gain,\n"
+          "                    vel_integrator_gain, vel_limit, input_filter_bandwidth,\n"
+          "                    torque_limit_nm, inertia_kgm2, watchdog_ms, ... (docs/head.md)\n"
           "  --inject SPEC     fault injection (repeatable, up to 16): KIND@SECONDS[:NODE] at\n"
           "                    SECONDS of simulated time on driver NODE (default: every one):\n"
           "                    estop, reboot, error:BITS, state:N, jump:TURNS, freeze:S,\n"
@@ -192,6 +201,9 @@ int main(int argc, char **argv)
     static sim_inj_t inj[SIM_INJ_MAX];
     unsigned n_inj = 0;
     char ierr[256];
+    int head_odrive = 0;
+    static const char *head_kv[64];
+    unsigned n_head_kv = 0;
     sim_opt_t op;
     sim_opt_init(&op, argc, argv, "devreach-sim", stderr);
     while (sim_opt_next(&op)) {
@@ -223,6 +235,26 @@ int main(int argc, char **argv)
             bad = sim_opt_double(&op, &duration, 0, 1e9);
         } else if (sim_opt_is(&op, "--truth-hz")) {
             bad = sim_opt_double(&op, &truth_hz, 0, 1000);
+        } else if (sim_opt_is(&op, "--head")) {
+            const char *v = NULL;
+            bad = sim_opt_value(&op, &v);
+            if (!bad && !strcmp(v, "odrive")) {
+                head_odrive = 1;
+            } else if (!bad && !strcmp(v, "servo")) {
+                head_odrive = 0;
+            } else if (!bad) {
+                fprintf(stderr, "devreach-sim: --head %s: servo or odrive\n", v);
+                bad = 1;
+            }
+        } else if (sim_opt_is(&op, "--head-drive")) {
+            const char *v = NULL;
+            bad = sim_opt_value(&op, &v);
+            if (!bad && n_head_kv >= sizeof head_kv / sizeof head_kv[0]) {
+                fprintf(stderr, "devreach-sim: --head-drive: at most 64\n");
+                bad = 1;
+            } else if (!bad) {
+                head_kv[n_head_kv++] = v;
+            }
         } else if (sim_opt_is(&op, "--inject")) {
             const char *v = NULL;
             bad = sim_opt_value(&op, &v);
@@ -257,7 +289,49 @@ int main(int argc, char **argv)
         return 2;
     }
     cfg.seed = seed;
-    static hal_socketcan_t sc;
+    if (n_head_kv && !head_odrive) {
+        fprintf(stderr, "devreach-sim: --head-drive needs --head odrive\n");
+        return 2;
+    }
+    if (head_odrive) { /* the head's axes: defaults, then each --head-drive */
+        cfg.head_model = SIM_HEAD_MODEL_ODRIVE;
+        cfg.head_drv_set = 1;
+        for (int ax = 0; ax < DR_N_HEAD_AXES; ax++)
+            sim_hdrv_cfg_default(&cfg.head_drv[ax], &cfg.plant, ax);
+        for (unsigned i = 0; i < n_head_kv; i++) {
+            const char *kv = head_kv[i];
+            int only = -1;
+            if (!strncmp(kv, "pan.", 4))
+                only = 0, kv += 4;
+            else if (!strncmp(kv, "tilt.", 5))
+                only = 1, kv += 5;
+            for (int ax = 0; ax < DR_N_HEAD_AXES; ax++) {
+                if (only >= 0 && ax != only)
+                    continue;
+                if (sim_hdrv_cfg_set(&cfg.head_drv[ax], kv, err, sizeof err) != 0) {
+                    fprintf(stderr, "devreach-sim: --head-drive %s\n", err);
+                    return 2;
+                }
+            }
+        }
+        for (int ax = 0; ax < DR_N_HEAD_AXES; ax++) {
+            if (sim_hdrv_cfg_check(&cfg.head_drv[ax], err, sizeof err) != 0) {
+                fprintf(stderr, "devreach-sim: --head-drive: %s\n", err);
+                return 2;
+            }
+            for (int j = 0; j < SIM_N_JOINTS; j++)
+                if (cfg.head_drv[ax].node == (uint8_t)cfg.plant.node_id[j]) {
+                    fprintf(stderr, "devreach-sim: --head-drive: node %u is the arm's\n",
+                            (unsigned)cfg.head_drv[ax].node);
+                    return 2;
+                }
+        }
+        if (cfg.head_drv[0].node == cfg.head_drv[1].node) {
+            fprintf(stderr, "devreach-sim: --head-drive: pan and tilt need two node ids\n");
+            return 2;
+        }
+    }
+    static hal_socketcan_t sc, hsc;
     int crc = hal_socketcan_open(&sc, iface);
     if (crc != HAL_OK) {
         fprintf(stderr, "devreach-sim: CAN interface '%s': %s\n", iface,
@@ -265,6 +339,15 @@ int main(int argc, char **argv)
         return 1;
     }
     cfg.can = &sc.can;
+    if (head_odrive) { /* a second socket on the same bus: the head's axes */
+        crc = hal_socketcan_open(&hsc, iface);
+        if (crc != HAL_OK) {
+            fprintf(stderr, "devreach-sim: CAN interface '%s' (head): %s\n", iface,
+                    hal_socketcan_strerror(crc));
+            return 1;
+        }
+        cfg.head_can = &hsc.can;
+    }
     FILE *tf = NULL, *rf = NULL;
     if (truth_path && !(tf = fopen(truth_path, "w"))) {
         fprintf(stderr, "devreach-sim: --truth %s: %s\n", truth_path, strerror(errno));
@@ -303,9 +386,10 @@ int main(int argc, char **argv)
     }
     signal(SIGINT, on_signal);
     signal(SIGTERM, on_signal);
-    fprintf(stderr, "devreach-sim: %s on %s, scenario %s, seed %llu, %s\n",
+    fprintf(stderr, "devreach-sim: %s on %s, scenario %s, seed %llu, %s, head %s\n",
             plant_path ? plant_path : "default plant", iface, scen, seed,
-            realtime ? "real time" : "lockstep");
+            realtime ? "real time" : "lockstep",
+            head_odrive ? "on ODrive axes (nodes from --head-drive, default 2, 3)" : "servo");
 
     const double dt = w.plant.dt_s;
     const uint64_t truth_every = truth_hz > 0 ? (uint64_t)llround(1.0 / (truth_hz * dt)) : 0;
@@ -317,6 +401,8 @@ int main(int argc, char **argv)
            (duration <= 0 || sim_world_now_us(&w) * 1e-6 < duration)) {
         handle_lcm(app.lcm, 0);
         hal_can_poll(&sc.can, (dr_us_t)(uint64_t)(wall_s() * 1e6)); /* bus-off restart */
+        if (head_odrive)
+            hal_can_poll(&hsc.can, (dr_us_t)(uint64_t)(wall_s() * 1e6));
         if (realtime) {
             double due = t0 + (double)(w.steps + 1) * dt, now = wall_s();
             if (now < due) {
@@ -374,6 +460,18 @@ int main(int argc, char **argv)
             w.drv.drv[0].stats.watchdog_trips, w.drv.drv[1].stats.watchdog_trips, w.drv.drv[0].stats.rejected,
             w.drv.drv[1].stats.rejected, w.drv.drv[0].stats.unknown, w.drv.drv[1].stats.unknown,
             w.drv.drv[0].stats.torque_cmds, w.drv.drv[1].stats.torque_cmds);
+    if (head_odrive)
+        for (int ax = 0; ax < DR_N_HEAD_AXES; ax++) {
+            const sim_hdrv_t *a = &w.hdrv.ax[ax];
+            fprintf(stderr,
+                    "devreach-sim: head axis %s (node %u): state %u, error 0x%x, %u position "
+                    "commands, %u rejected, %u unknown, %u modes refused, %u end-stop hits, "
+                    "%u watchdog trips, %u overspeed\n",
+                    ax == 0 ? "pan" : "tilt", (unsigned)a->cfg.node, (unsigned)a->drv.axis_state,
+                    (unsigned)a->drv.axis_error, a->stats.pos_cmds, a->drv.stats.rejected,
+                    a->drv.stats.unknown, a->stats.mode_refused, a->stats.stop_hits,
+                    a->drv.stats.watchdog_trips, a->stats.overspeed);
+        }
     if (tf)
         fclose(tf);
     if (rf)
@@ -381,5 +479,7 @@ int main(int argc, char **argv)
     sim_world_free(&w);
     lcm_destroy(app.lcm);
     hal_socketcan_close(&sc);
+    if (head_odrive)
+        hal_socketcan_close(&hsc);
     return 0;
 }

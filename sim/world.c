@@ -41,7 +41,8 @@ int sim_world_init(sim_world_t *w, const sim_world_cfg_t *cfg, char *err, size_t
         sim_errf(err, errlen, "plant: %s", cerr);
         return -1;
     }
-    if (cfg->head_model != SIM_HEAD_MODEL_RETINA && cfg->head_model != SIM_HEAD_MODEL_IDEAL) {
+    if (cfg->head_model != SIM_HEAD_MODEL_RETINA && cfg->head_model != SIM_HEAD_MODEL_IDEAL &&
+        cfg->head_model != SIM_HEAD_MODEL_ODRIVE) {
         sim_errf(err, errlen, "head: unknown model %d", cfg->head_model);
         return -1;
     }
@@ -56,14 +57,33 @@ int sim_world_init(sim_world_t *w, const sim_world_cfg_t *cfg, char *err, size_t
         sim_errf(err, errlen, "ODE could not be initialised");
         return -1;
     }
-    hal_can_t *can = cfg->can;
-    if (!can) {
-        sim_bus_init(&w->bus, 2);
-        can = sim_bus_port(&w->bus, 1);
+    int odrive_head = cfg->head_model == SIM_HEAD_MODEL_ODRIVE;
+    sim_hdrv_cfg_t hc[DR_N_HEAD_AXES];
+    for (int ax = 0; ax < DR_N_HEAD_AXES && odrive_head; ax++) {
+        if (cfg->head_drv_set)
+            hc[ax] = cfg->head_drv[ax];
+        else
+            sim_hdrv_cfg_default(&hc[ax], p, ax);
+        if (sim_hdrv_cfg_check(&hc[ax], cerr, sizeof cerr) != 0) {
+            sim_errf(err, errlen, "%s", cerr);
+            sim_arm_free(&w->arm);
+            return -1;
+        }
+    }
+    hal_can_t *can = cfg->can, *head_can = cfg->head_can;
+    if (!can || (odrive_head && !head_can)) {
+        /* 0 the firmware, 1 the arm's drivers; with the ODrive head 2 its axes, 3 its host */
+        sim_bus_init(&w->bus, odrive_head ? 4 : 2);
+        if (!can)
+            can = sim_bus_port(&w->bus, 1);
+        if (odrive_head && !head_can)
+            head_can = sim_bus_port(&w->bus, 2);
     }
     w->dt_us = (uint32_t)lround(p->dt_s * 1e6);
     sim_drv_bank_init(&w->drv, p, can, 0);
     sim_head_init(&w->head, p);
+    if (odrive_head)
+        sim_hdrv_bank_init(&w->hdrv, hc, p->head_rest_rad, head_can, 0);
     if (sim_retina_init(&w->retina, p) != 0) {
         sim_errf(err, errlen, "camera: too many receptors");
         sim_arm_free(&w->arm);
@@ -101,6 +121,8 @@ int sim_world_init(sim_world_t *w, const sim_world_cfg_t *cfg, char *err, size_t
     sim_arm_q(&w->arm, q);
     sim_arm_qd(&w->arm, qd);
     sim_drv_bank_publish(&w->drv, 0, q, qd);
+    if (odrive_head)
+        sim_hdrv_bank_publish(&w->hdrv, 0);
     return 0;
 }
 
@@ -118,6 +140,13 @@ void sim_world_free(sim_world_t *w)
 hal_can_t *sim_world_host_can(sim_world_t *w)
 {
     return w->cfg.can ? NULL : sim_bus_port(&w->bus, 0);
+}
+
+hal_can_t *sim_world_head_host_can(sim_world_t *w)
+{
+    if (w->cfg.head_model != SIM_HEAD_MODEL_ODRIVE || w->cfg.head_can)
+        return NULL;
+    return sim_bus_port(&w->bus, 3);
 }
 
 dr_us_t sim_world_now_us(const sim_world_t *w)
@@ -292,6 +321,8 @@ int sim_world_gaze_request(sim_world_t *w, int kind, dr_us_t now_us)
         place_target(w);
         if (ideal(w))
             ideal_look(w, 0, track);
+        else if (w->cfg.head_model == SIM_HEAD_MODEL_ODRIVE)
+            ; /* the node outside looks for it */
         else if (!(track && w->head.mode == SIM_HEAD_TRACK))
             sim_head_look(&w->head, SIM_CLS_GREEN, 0, track, t_s(w));
         return 1;
@@ -304,7 +335,7 @@ int sim_world_gaze_request(sim_world_t *w, int kind, dr_us_t now_us)
             record_reach(w, trial);
         if (!track && ideal(w))
             ideal_look(w, 1, 0);
-        else if (!track)
+        else if (!track && w->cfg.head_model != SIM_HEAD_MODEL_ODRIVE)
             sim_head_look(&w->head, SIM_CLS_RED, 1, 0, t_s(w));
         return 1;
     }
@@ -345,8 +376,13 @@ void sim_world_step(sim_world_t *w, dr_us_t now_us)
     w->tau_nm[1] = tau[1];
     sim_arm_step(&w->arm, tau);
     w->steps++;
+    if (w->cfg.head_model == SIM_HEAD_MODEL_ODRIVE) { /* the head's axes, commanded outside */
+        sim_hdrv_bank_poll(&w->hdrv, now_us);
+        sim_hdrv_bank_step(&w->hdrv, p->dt_s, w->head.q, w->head.qd);
+        sim_hdrv_bank_publish(&w->hdrv, now_us + w->dt_us);
+    }
     if (!w->cfg.no_camera) {
-        if (!ideal(w))
+        if (!ideal(w) && w->cfg.head_model != SIM_HEAD_MODEL_ODRIVE)
             sim_head_step(&w->head, p->dt_s);
         sim_scen_update(&w->scen, t_s(w));
         if (w->scen.sc.kind == SIM_SCEN_TRACK)

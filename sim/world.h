@@ -31,6 +31,7 @@
 #include "sim/bus.h"
 #include "sim/drivers.h"
 #include "sim/head.h"
+#include "sim/head_drv.h"
 #include "sim/plant.h"
 #include "sim/retina.h"
 #include "sim/rng.h"
@@ -64,7 +65,15 @@ typedef struct {
     int no_camera;             /* 1: never render (the arm alone, for benchmarks) */
     int head_model;            /* sim_head_model_t (sim/head.h): SIM_HEAD_MODEL_RETINA (0, the
                                   camera and gaze loop) or SIM_HEAD_MODEL_IDEAL (ground-truth
-                                  angles + fixation noise, no camera) */
+                                  angles + fixation noise, no camera) or
+                                  SIM_HEAD_MODEL_ODRIVE (the joints on two virtual ODrive axes,
+                                  commanded from outside) */
+    hal_can_t *head_can;       /* SIM_HEAD_MODEL_ODRIVE: the head axes' port (may be another
+                                  socket on the arm's bus); NULL: the world's own sim_bus, whose
+                                  node for the head's host is sim_world_head_host_can() */
+    int head_drv_set;          /* 1: head_drv below is the axes' configuration; 0: defaults
+                                  (sim_hdrv_cfg_default) */
+    sim_hdrv_cfg_t head_drv[DR_N_HEAD_AXES];
 } sim_world_cfg_t;
 
 #define SIM_REACH_KEEP 256 /* last reaches kept in the world (all go to on_reach) */
@@ -98,6 +107,7 @@ typedef struct {
     int ideal_tracking;        /* tracking: a fixation every ideal_track_us */
     dr_us_t ideal_next_track_us;
     uint32_t ideal_track_us;
+    sim_hdrv_bank_t hdrv;      /* the head's axes (head_model SIM_HEAD_MODEL_ODRIVE) */
 } sim_world_t;
 
 /* Default configuration: default plant, train:134, seed 1, own bus, no sinks, the retina
@@ -112,6 +122,10 @@ void sim_world_free(sim_world_t *w);
 
 /* The firmware's side of the world's own bus (NULL when cfg.can was given). */
 hal_can_t *sim_world_host_can(sim_world_t *w);
+
+/* The head's host side of the world's own bus (head_model SIM_HEAD_MODEL_ODRIVE without
+ * cfg.head_can; else NULL): where devreach-head's ODrive head (or a test) sends its commands. */
+hal_can_t *sim_world_head_host_can(sim_world_t *w);
 
 /* A gaze request from the firmware (0 TARGET, 1 HAND, hal_gaze_kind_t) at now_us. TARGET: the
  * scenario presents its next target and the head looks for it. HAND: the reach is recorded

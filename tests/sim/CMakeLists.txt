@@ -21,6 +21,7 @@ dr_add_test(NAME test_sim_retina_analytic SOURCES test_retina_analytic.c LABELS 
 dr_add_test(NAME test_sim_gaze_map SOURCES test_gaze_map.c LABELS sim unit LIBS dr_gaze_map
             TIMEOUT 30)
 dr_add_test(NAME test_sim_head SOURCES test_head.c LABELS sim LIBS dr_sim TIMEOUT 60)
+dr_add_test(NAME test_sim_head_drv SOURCES test_head_drv.c LABELS sim LIBS dr_sim TIMEOUT 60)
 dr_add_test(NAME test_sim_world SOURCES test_world.c scripted_fw.c LABELS sim LIBS dr_sim TIMEOUT 60)
 if(TARGET dr_hal_inproc)
   target_link_libraries(test_sim_world PRIVATE dr_hal_inproc)

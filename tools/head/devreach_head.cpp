@@ -51,7 +51,11 @@ static const char USAGE[] =
     "head:\n"
     "  --plant FILE          plant file whose [head] section configures the gaze servo\n"
     "  --can IFACE           ODrive pan-tilt head on SocketCAN IFACE (without: simulated head)\n"
-    "  --nodes P,T           its CAN node ids (2,3); --gear G,G --dir D,D --zero Z,Z (rad)\n"
+    "  --nodes P,T           its CAN node ids (2,3); --gear G,G motor turns per joint turn\n"
+    "                        (1,1) or --turns-per-rad T,T (= gear / 2 pi); --dir D,D (+1 or -1);\n"
+    "                        --zero Z,Z joint angle (rad) at motor position 0 (0,0)\n"
+    "  --input-mode filter|passthrough   ODrive input mode it arms the axes with (filter:\n"
+    "                        POS_FILTER, set input_filter_bandwidth on the ODrive; docs/head.md)\n"
     "  --track               TARGET requests keep tracking (the tracking scenario)\n"
     "  --no-refixate         no re-fixation when the hand covers part of the target\n"
     "  --gaze target|hand    issue one gaze request at start (no firmware needed)\n"
@@ -299,6 +303,22 @@ int main(int argc, char **argv)
             if (parse_doubles(v, ocfg.gear, 2) != 0 || !(std::fabs(ocfg.gear[0]) > 1e-6) ||
                 !(std::fabs(ocfg.gear[1]) > 1e-6))
                 return usage_error("--gear G,G (non-zero):", v);
+            i++;
+        } else if (!std::strcmp(o, "--turns-per-rad") && v) {
+            double tpr[2];
+            if (parse_doubles(v, tpr, 2) != 0 || !(std::fabs(tpr[0]) > 1e-7) ||
+                !(std::fabs(tpr[1]) > 1e-7) || !std::isfinite(tpr[0]) || !std::isfinite(tpr[1]))
+                return usage_error("--turns-per-rad T,T (non-zero):", v);
+            ocfg.gear[0] = tpr[0] * 2 * M_PI;
+            ocfg.gear[1] = tpr[1] * 2 * M_PI;
+            i++;
+        } else if (!std::strcmp(o, "--input-mode") && v) {
+            if (!std::strcmp(v, "filter"))
+                ocfg.input_mode = DR_HEAD_ODRV_INPUT_MODE_POS_FILTER;
+            else if (!std::strcmp(v, "passthrough"))
+                ocfg.input_mode = DR_HEAD_ODRV_INPUT_MODE_PASSTHROUGH;
+            else
+                return usage_error("--input-mode filter|passthrough:", v);
             i++;
         } else if (!std::strcmp(o, "--dir") && v) {
             if (parse_doubles(v, ocfg.dir, 2) != 0 || std::fabs(ocfg.dir[0]) != 1 ||

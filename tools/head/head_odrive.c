@@ -1,72 +1,44 @@
-/* head_odrive.c: Set_Input_Pos and the two head axes over firmware/can's ODrive codec. */
+/* head_odrive.c: the two head axes over firmware/can's ODrive codec (head_odrive.h). */
 #include "tools/head/head_odrive.h"
 
 #include <math.h>
 #include <string.h>
 
+#include "firmware/can/frames.h"
 #include "firmware/can/odrive.h"
 
 #define PI2 6.28318530717958648
 
-static void put_u16(uint8_t *d, uint16_t v)
-{
-    d[0] = (uint8_t)(v & 0xFFu);
-    d[1] = (uint8_t)(v >> 8);
-}
-
-static int16_t clamp_i16(double v, int *clamped)
-{
-    double r = floor(v + 0.5);
-    if (r > 32767.0) {
-        (*clamped)++;
-        return 32767;
-    }
-    if (r < -32768.0) {
-        (*clamped)++;
-        return -32768;
-    }
-    return (int16_t)r;
-}
-
+/* Through frames.def's table (firmware/can/frames.h, dr_msg_pack): the firmware values of
+ * Set_Input_Pos are Q15.16 of turns, turns/s and N m; the codec rounds and clamps (Input_Pos
+ * to +-32767 turns, the feed-forwards to int16 x 0.001) and counts what it clamped. */
 int dr_head_odrv_encode_set_input_pos(hal_can_frame_t *f, uint8_t node, double pos_turns,
                                       double vel_ff_turnsps, double torque_ff_nm)
 {
     if (node > 63u || !isfinite(pos_turns) || !isfinite(vel_ff_turnsps) ||
-        !isfinite(torque_ff_nm))
+        !isfinite(torque_ff_nm) || fabs(pos_turns) > DR_HEAD_ODRV_MAX_TURNS)
         return -1;
-    int clamped = 0;
-    float p = (float)pos_turns;
-    if (!isfinite(p))
-        return -1;
+    int64_t fw[DR_MSG_MAX_SIGS] = {0};
+    /* feed-forwards beyond +-1e6 are clamped here already (the codec clamps them further) */
+    double v = vel_ff_turnsps > 1e6 ? 1e6 : (vel_ff_turnsps < -1e6 ? -1e6 : vel_ff_turnsps);
+    double t = torque_ff_nm > 1e6 ? 1e6 : (torque_ff_nm < -1e6 ? -1e6 : torque_ff_nm);
+    fw[DR_SIGI(ODRV_SET_INPUT_POS, Input_Pos)] = llround(pos_turns * 65536.0);
+    fw[DR_SIGI(ODRV_SET_INPUT_POS, Vel_FF)] = llround(v * 65536.0);
+    fw[DR_SIGI(ODRV_SET_INPUT_POS, Torque_FF)] = llround(t * 65536.0);
     memset(f, 0, sizeof *f);
-    f->id = DR_ODRV_ID(node, DR_HEAD_ODRV_SET_INPUT_POS);
-    f->dlc = 8;
-    uint32_t bits;
-    memcpy(&bits, &p, 4);
-    for (int i = 0; i < 4; i++)
-        f->data[i] = (uint8_t)(bits >> (8 * i));
-    put_u16(f->data + 4, (uint16_t)clamp_i16(vel_ff_turnsps * 1000.0, &clamped));
-    put_u16(f->data + 6, (uint16_t)clamp_i16(torque_ff_nm * 1000.0, &clamped));
-    return clamped;
+    return dr_msg_pack(f, DR_MSG_ODRV_SET_INPUT_POS, node, fw);
 }
 
 int dr_head_odrv_decode_set_input_pos(double *pos_turns, double *vel_ff_turnsps,
                                       double *torque_ff_nm, uint8_t *node,
                                       const hal_can_frame_t *f)
 {
-    if (f->flags != 0 || f->dlc != 8 || f->id > 0x7FFu ||
-        DR_ODRV_CMD_OF(f->id) != DR_HEAD_ODRV_SET_INPUT_POS)
+    int64_t fw[DR_MSG_MAX_SIGS];
+    if (f->id > 0x7FFu || dr_msg_unpack(fw, DR_MSG_ODRV_SET_INPUT_POS, f) != DR_CAN_OK)
         return -1;
-    uint32_t bits = 0;
-    for (int i = 0; i < 4; i++)
-        bits |= (uint32_t)f->data[i] << (8 * i);
-    float p;
-    memcpy(&p, &bits, 4);
-    if (!isfinite(p))
-        return -1;
-    *pos_turns = p;
-    *vel_ff_turnsps = (int16_t)(f->data[4] | (f->data[5] << 8)) / 1000.0;
-    *torque_ff_nm = (int16_t)(f->data[6] | (f->data[7] << 8)) / 1000.0;
+    *pos_turns = (double)fw[DR_SIGI(ODRV_SET_INPUT_POS, Input_Pos)] / 65536.0;
+    *vel_ff_turnsps = (double)fw[DR_SIGI(ODRV_SET_INPUT_POS, Vel_FF)] / 65536.0;
+    *torque_ff_nm = (double)fw[DR_SIGI(ODRV_SET_INPUT_POS, Torque_FF)] / 65536.0;
     *node = DR_ODRV_NODE_OF(f->id);
     return 0;
 }
@@ -84,6 +56,7 @@ void dr_head_odrv_cfg_default(dr_head_odrv_cfg_t *c)
     c->max_rad[0] = 1.2;
     c->min_rad[1] = -1.4;
     c->max_rad[1] = -0.3;
+    c->input_mode = DR_HEAD_ODRV_INPUT_MODE_POS_FILTER;
 }
 
 void dr_head_odrv_init(dr_head_odrv_t *o, const dr_head_odrv_cfg_t *cfg, hal_can_t *can)
@@ -112,7 +85,7 @@ int dr_head_odrv_arm(dr_head_odrv_t *o)
         dr_odrv_encode_clear_errors(&f, n);
         bad += send(o, &f);
         dr_odrv_encode_set_controller_mode(&f, n, DR_HEAD_ODRV_CONTROL_MODE_POSITION,
-                                           DR_HEAD_ODRV_INPUT_MODE_POS_FILTER);
+                                           o->cfg.input_mode);
         bad += send(o, &f);
         dr_odrv_encode_set_axis_state(&f, n, DR_ODRV_AXIS_STATE_CLOSED_LOOP_CONTROL);
         bad += send(o, &f);
