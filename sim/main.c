@@ -347,6 +347,14 @@ int main(int argc, char **argv)
             return 1;
         }
         cfg.head_can = &hsc.can;
+        hal_can_filter_t hf[DR_N_HEAD_AXES]; /* only the head's nodes: id node << 5, 0x7E0 */
+        for (int ax = 0; ax < DR_N_HEAD_AXES; ax++) {
+            hf[ax].id = (uint32_t)cfg.head_drv[ax].node << 5;
+            hf[ax].mask = 0x7E0u;
+        }
+        if (hal_can_set_filters(&hsc.can, hf, DR_N_HEAD_AXES) != HAL_OK)
+            fprintf(stderr, "devreach-sim: CAN interface '%s' (head): no acceptance filters\n",
+                    iface);
     }
     FILE *tf = NULL, *rf = NULL;
     if (truth_path && !(tf = fopen(truth_path, "w"))) {
@@ -464,10 +472,12 @@ int main(int argc, char **argv)
         for (int ax = 0; ax < DR_N_HEAD_AXES; ax++) {
             const sim_hdrv_t *a = &w.hdrv.ax[ax];
             fprintf(stderr,
-                    "devreach-sim: head axis %s (node %u): state %u, error 0x%x, %u position "
+                    "devreach-sim: head axis %s (node %u): joint %.5f rad, state %u, error 0x%x, "
+                    "%u position "
                     "commands, %u rejected, %u unknown, %u modes refused, %u end-stop hits, "
                     "%u watchdog trips, %u overspeed\n",
-                    ax == 0 ? "pan" : "tilt", (unsigned)a->cfg.node, (unsigned)a->drv.axis_state,
+                    ax == 0 ? "pan" : "tilt", (unsigned)a->cfg.node, w.head.q[ax],
+                    (unsigned)a->drv.axis_state,
                     (unsigned)a->drv.axis_error, a->stats.pos_cmds, a->drv.stats.rejected,
                     a->drv.stats.unknown, a->stats.mode_refused, a->stats.stop_hits,
                     a->drv.stats.watchdog_trips, a->stats.overspeed);

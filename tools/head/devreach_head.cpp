@@ -405,6 +405,9 @@ int main(int argc, char **argv)
             return 1;
         }
         dr_head_odrv_init(&a.odrv, &ocfg, &a.can.can);
+        if (dr_head_odrv_filter(&a.odrv) != HAL_OK)
+            std::fprintf(stderr, "devreach-head: CAN %s: cannot set the acceptance filters (every "
+                                 "frame on the bus is read)\n", can_if.c_str());
         a.h.odrv = &a.odrv;
         a.h.sim_head = 0;
         if (dr_head_odrv_arm(&a.odrv) != 0)
@@ -421,6 +424,8 @@ int main(int argc, char **argv)
     int rc = 0;
     while (!g_stop && (max_frames < 0 || n_frames < max_frames)) {
         double now = mono_s();
+        if (!a.h.sim_head)
+            dr_head_odrv_poll(&a.odrv); /* the latest estimates, between frames too */
         if (use_lcm_image) {
             lcm_handle_timeout(lcm, 50);
             if (dr_head_lcm_run_pending(&a.h)) {
@@ -471,6 +476,14 @@ int main(int argc, char **argv)
         rc = 1;
     }
     if (!a.h.sim_head) {
+        const dr_head_odrv_t *o = &a.odrv;
+        std::fprintf(stderr,
+                     "devreach-head: odrive: nodes %u,%u rx=%lu rx_rejected=%lu heartbeats=%lu "
+                     "estimates=%lu tx=%lu tx_failed=%lu commands_clamped=%lu ready=%d "
+                     "q=%.5f,%.5f\n",
+                     (unsigned)o->cfg.node[0], (unsigned)o->cfg.node[1], o->rx, o->rx_rejected,
+                     o->heartbeats, o->estimates, o->tx, o->tx_failed, o->commands_clamped,
+                     dr_head_odrv_ready(o), o->q_rad[0], o->q_rad[1]);
         dr_head_odrv_disarm(&a.odrv);
         hal_socketcan_close(&a.can);
     }

@@ -66,6 +66,16 @@ void dr_head_odrv_init(dr_head_odrv_t *o, const dr_head_odrv_cfg_t *cfg, hal_can
     o->can = can;
 }
 
+int dr_head_odrv_filter(dr_head_odrv_t *o)
+{
+    hal_can_filter_t f[DR_N_HEAD_AXES];
+    for (int ax = 0; ax < DR_N_HEAD_AXES; ax++) {
+        f[ax].id = DR_ODRV_ID(o->cfg.node[ax], 0);
+        f[ax].mask = 0x7E0u;
+    }
+    return hal_can_set_filters(o->can, f, DR_N_HEAD_AXES);
+}
+
 static int send(dr_head_odrv_t *o, const hal_can_frame_t *f)
 {
     if (hal_can_send(o->can, f) == HAL_OK) {

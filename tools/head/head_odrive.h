@@ -71,6 +71,11 @@ void dr_head_odrv_cfg_default(dr_head_odrv_cfg_t *c);
 /* Bind to a bus. */
 void dr_head_odrv_init(dr_head_odrv_t *o, const dr_head_odrv_cfg_t *cfg, hal_can_t *can);
 
+/* Accept only the two nodes' frames on the port (acceptance filters id node << 5, mask 0x7E0):
+ * the arm's 1 kHz estimates on the same bus then never crowd a socket that is read once a
+ * camera frame. Returns hal_can_set_filters' result. */
+int dr_head_odrv_filter(dr_head_odrv_t *o);
+
 /* Arm both axes: Clear_Errors, Set_Controller_Mode(POSITION_CONTROL, cfg.input_mode),
  * Set_Axis_State(CLOSED_LOOP_CONTROL). Returns the number of frames the bus refused. */
 int dr_head_odrv_arm(dr_head_odrv_t *o);

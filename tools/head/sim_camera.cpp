@@ -52,6 +52,9 @@ static const char USAGE[] =
     "  --q Q0,Q1           arm joint angles (rad; default the plant's rest)\n"
     "  --pan P --tilt T    head pose until DEVREACH_HEAD_STATE says otherwise (plant's rest)\n"
     "  --follow-truth      arm and target from DEVREACH_SIM_TRUTH (a running devreach-sim)\n"
+    "  --pose-from-truth   head pose from DEVREACH_SIM_TRUTH's pan and tilt instead of\n"
+    "                      DEVREACH_HEAD_STATE (devreach-sim --head odrive: the head's joints\n"
+    "                      are the simulator's virtual ODrive axes)\n"
     "  --format rgb|yuyv|mjpeg   pixel format on LCM (rgb)\n"
     "  --rate HZ           frames per second (30); --frames N stop after N\n"
     "  --channel NAME      LCM channel (DEVREACH_IMAGE); --lcm URL provider\n"
@@ -145,12 +148,15 @@ struct cam_t {
     double q[2], target[2], pan, tilt;
     int has_target;
     int follow_truth;
+    int pose_from_truth;
 };
 
 static void on_state(const lcm_recv_buf_t *rbuf, const char *, void *user)
 {
     cam_t *c = (cam_t *)user;
     devreach_head_state_t s;
+    if (c->pose_from_truth)
+        return;
     if (devreach_head_state_t_decode(rbuf->data, 0, (int)rbuf->data_size, &s) < 0)
         return;
     if (std::isfinite(s.pan_rad) && std::isfinite(s.tilt_rad)) {
@@ -163,8 +169,14 @@ static void on_truth(const lcm_recv_buf_t *rbuf, const char *, void *user)
 {
     cam_t *c = (cam_t *)user;
     devreach_sim_truth_t t;
-    if (!c->follow_truth ||
+    if ((!c->follow_truth && !c->pose_from_truth) ||
         devreach_sim_truth_t_decode(rbuf->data, 0, (int)rbuf->data_size, &t) < 0)
+        return;
+    if (c->pose_from_truth && std::isfinite(t.head_pan_rad) && std::isfinite(t.head_tilt_rad)) {
+        c->pan = t.head_pan_rad;
+        c->tilt = t.head_tilt_rad;
+    }
+    if (!c->follow_truth)
         return;
     if (std::isfinite(t.q_rad[0]) && std::isfinite(t.q_rad[1])) {
         c->q[0] = t.q_rad[0];
@@ -203,6 +215,8 @@ int main(int argc, char **argv)
             c.follow_truth = 1;
         } else if (!std::strcmp(o, "--no-target")) {
             no_target = 1;
+        } else if (!std::strcmp(o, "--pose-from-truth")) {
+            c.pose_from_truth = 1;
         } else if (!std::strcmp(o, "--print-truth")) {
             print_truth = 1;
         } else if (!v) {
@@ -260,6 +274,7 @@ int main(int argc, char **argv)
             return 2;
         }
         if (v && std::strcmp(o, "--follow-truth") && std::strcmp(o, "--no-target") &&
+            std::strcmp(o, "--pose-from-truth") &&
             std::strcmp(o, "--print-truth"))
             i++;
     }
