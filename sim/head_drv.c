@@ -9,21 +9,25 @@
 
 #define TWO_PI 6.28318530717958648
 
+/* now is at or after t on the wrapping microsecond clock */
 static int due(dr_us_t now, dr_us_t t)
 {
     return (int32_t)(now - t) >= 0;
 }
 
+/* little-endian u32 */
 static uint32_t rd_u32(const uint8_t *p)
 {
     return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
 }
 
+/* x within [lo, hi] */
 static double clampd(double x, double lo, double hi)
 {
     return x < lo ? lo : (x > hi ? hi : x);
 }
 
+/* node 2 + ax, end stops = the plant's head range, ODrive-like gains (head_drv.h) */
 void sim_hdrv_cfg_default(sim_hdrv_cfg_t *c, const sim_plant_t *p, int ax)
 {
     memset(c, 0, sizeof *c);
@@ -50,13 +54,16 @@ void sim_hdrv_cfg_default(sim_hdrv_cfg_t *c, const sim_plant_t *p, int ax)
     c->watchdog_us = 0;
 }
 
+/* The keys of sim_hdrv_cfg_set: a double field (off), or one converted on the way (kind). */
+enum { HK_DOUBLE = 0, HK_NODE, HK_ENC_HZ, HK_HB_HZ, HK_WATCHDOG_MS };
 typedef struct {
     const char *key;
-    size_t off;       /* offsetof a double field, or SIZE_MAX for the special ones */
+    int kind;
+    size_t off;       /* HK_DOUBLE: offsetof the field */
     double lo, hi;
 } hkey_t;
 
-#define HOFF(f) offsetof(sim_hdrv_cfg_t, f)
+#define HOFF(f) HK_DOUBLE, offsetof(sim_hdrv_cfg_t, f)
 static const hkey_t k_keys[] = {
     {"gear", HOFF(gear), -1e4, 1e4},
     {"dir", HOFF(dir), -1, 1},
@@ -74,12 +81,13 @@ static const hkey_t k_keys[] = {
     {"friction_nms", HOFF(friction_nms), 0, 10},
     {"encoder_cpr", HOFF(encoder_cpr), 0, 1e9},
     {"loop_hz", HOFF(loop_hz), 100, 1e5},
-    {"node", (size_t)-1, 0, 63},
-    {"encoder_rate_hz", (size_t)-2, 0.1, 10000},
-    {"heartbeat_rate_hz", (size_t)-3, 0.1, 10000},
-    {"watchdog_ms", (size_t)-4, 0, 60000},
+    {"node", HK_NODE, 0, 0, 63},
+    {"encoder_rate_hz", HK_ENC_HZ, 0, 0.1, 10000},
+    {"heartbeat_rate_hz", HK_HB_HZ, 0, 0.1, 10000},
+    {"watchdog_ms", HK_WATCHDOG_MS, 0, 0, 60000},
 };
 
+/* KEY=VALUE: the key looked up in k_keys, the value strtod'd whole and range-checked. */
 int sim_hdrv_cfg_set(sim_hdrv_cfg_t *c, const char *kv, char *err, size_t errlen)
 {
     const char *eq = strchr(kv, '=');
@@ -107,24 +115,31 @@ int sim_hdrv_cfg_set(sim_hdrv_cfg_t *c, const char *kv, char *err, size_t errlen
         snprintf(err, errlen, "'%s': the value must be a number in [%g, %g]", kv, k->lo, k->hi);
         return -1;
     }
-    if (k->off == (size_t)-1) {
+    switch (k->kind) {
+    case HK_NODE:
         if (v != floor(v)) {
             snprintf(err, errlen, "'%s': a node id is an integer", kv);
             return -1;
         }
         c->node = (uint8_t)v;
-    } else if (k->off == (size_t)-2) {
+        break;
+    case HK_ENC_HZ:
         c->enc_period_us = (uint32_t)lround(1e6 / v);
-    } else if (k->off == (size_t)-3) {
+        break;
+    case HK_HB_HZ:
         c->hb_period_us = (uint32_t)lround(1e6 / v);
-    } else if (k->off == (size_t)-4) {
+        break;
+    case HK_WATCHDOG_MS:
         c->watchdog_us = (uint32_t)lround(v * 1000.0);
-    } else {
+        break;
+    default:
         memcpy((char *)c + k->off, &v, sizeof v);
+        break;
     }
     return 0;
 }
 
+/* gear != 0, dir = +-1, min < max, gains, limits, inertia and rates > 0 */
 int sim_hdrv_cfg_check(const sim_hdrv_cfg_t *c, char *err, size_t errlen)
 {
     const char *why = NULL;
@@ -157,6 +172,7 @@ static double turns_of(const sim_hdrv_cfg_t *c, double q_rad)
     return (q_rad - c->zero_rad) * c->gear * c->dir / TWO_PI;
 }
 
+/* q = zero + dir x 2 pi x turns / gear, qd = dir x 2 pi x turns/s / gear */
 void sim_hdrv_joint(const sim_hdrv_t *a, double *q_rad, double *qd_radps)
 {
     const sim_hdrv_cfg_t *c = &a->cfg;
@@ -167,6 +183,7 @@ void sim_hdrv_joint(const sim_hdrv_t *a, double *q_rad, double *qd_radps)
         *qd_radps = k * a->vel_turnsps;
 }
 
+/* the protocol side as an arm driver of the axis' node; the motor at turns_of(q0) */
 void sim_hdrv_init(sim_hdrv_t *a, const sim_hdrv_cfg_t *cfg, double q0_rad, dr_us_t now_us)
 {
     memset(a, 0, sizeof *a);
@@ -194,6 +211,7 @@ static void hold_here(sim_hdrv_t *a)
     a->integrator_nm = 0;
 }
 
+/* POSITION_CONTROL with PASSTHROUGH or POS_FILTER: the modes modelled */
 static int supported(uint32_t control_mode, uint32_t input_mode)
 {
     return control_mode == DR_ODRV_CONTROL_MODE_POSITION_CONTROL &&
@@ -201,6 +219,7 @@ static int supported(uint32_t control_mode, uint32_t input_mode)
             input_mode == DR_ODRV_INPUT_MODE_POS_FILTER);
 }
 
+/* Set_Input_Pos: f32 turns, i16 x 0.001 turns/s, i16 x 0.001 N m (DLC 4..8; the rest 0) */
 static void set_input_pos(sim_hdrv_t *a, const hal_can_frame_t *f, dr_us_t now_us)
 {
     sim_drv_t *d = &a->drv;
@@ -232,6 +251,7 @@ static void set_input_pos(sim_hdrv_t *a, const hal_can_frame_t *f, dr_us_t now_u
     d->cmd_since_step = 1;
 }
 
+/* Set_Input_Pos here; the rest by sim_drv_handle, then unmodelled modes undone, closed loop held */
 void sim_hdrv_handle(sim_hdrv_t *a, const hal_can_frame_t *f, dr_us_t now_us)
 {
     sim_drv_t *d = &a->drv;
@@ -302,6 +322,7 @@ static double control(sim_hdrv_t *a, double dt)
     return t;
 }
 
+/* n = ceil(dt x loop_hz) steps of h = dt / n: control, J dw/dt = t - b w, end stops */
 void sim_hdrv_step(sim_hdrv_t *a, double dt_s)
 {
     const sim_hdrv_cfg_t *c = &a->cfg;
@@ -337,6 +358,7 @@ void sim_hdrv_step(sim_hdrv_t *a, double dt_s)
     }
 }
 
+/* both axes on one port */
 void sim_hdrv_bank_init(sim_hdrv_bank_t *b, const sim_hdrv_cfg_t cfg[DR_N_HEAD_AXES],
                         const double q0_rad[DR_N_HEAD_AXES], hal_can_t *can, dr_us_t now_us)
 {
@@ -346,6 +368,7 @@ void sim_hdrv_bank_init(sim_hdrv_bank_t *b, const sim_hdrv_cfg_t cfg[DR_N_HEAD_A
         sim_hdrv_init(&b->ax[ax], &cfg[ax], q0_rad[ax], now_us);
 }
 
+/* frames of the two nodes to their axis, the rest counted foreign; then the watchdogs */
 int sim_hdrv_bank_poll(sim_hdrv_bank_t *b, dr_us_t now_us)
 {
     int n = 0;
@@ -369,6 +392,7 @@ int sim_hdrv_bank_poll(sim_hdrv_bank_t *b, dr_us_t now_us)
     return n;
 }
 
+/* each axis by dt, then its joint */
 void sim_hdrv_bank_step(sim_hdrv_bank_t *b, double dt_s, double q_rad[DR_N_HEAD_AXES],
                         double qd_radps[DR_N_HEAD_AXES])
 {
@@ -378,6 +402,7 @@ void sim_hdrv_bank_step(sim_hdrv_bank_t *b, double dt_s, double q_rad[DR_N_HEAD_
     }
 }
 
+/* one frame out, counted (sent or dropped) */
 static int send(sim_hdrv_bank_t *b, sim_drv_t *d, const hal_can_frame_t *f)
 {
     if (!b->can)
@@ -390,6 +415,7 @@ static int send(sim_hdrv_bank_t *b, sim_drv_t *d, const hal_can_frame_t *f)
     return 0;
 }
 
+/* estimates at enc_period (or on RTR), heartbeats at hb_period, as the arm's drivers */
 int sim_hdrv_bank_publish(sim_hdrv_bank_t *b, dr_us_t now_us)
 {
     int n = 0;

@@ -54,7 +54,9 @@ static const char USAGE[] =
     "  --follow-truth      arm and target from DEVREACH_SIM_TRUTH (a running devreach-sim)\n"
     "  --pose-from-truth   head pose from DEVREACH_SIM_TRUTH's pan and tilt instead of\n"
     "                      DEVREACH_HEAD_STATE (devreach-sim --head odrive: the head's joints\n"
-    "                      are the simulator's virtual ODrive axes)\n"
+    "                      are the simulator's virtual ODrive axes); frames then follow the\n"
+    "                      simulator's clock: one per --rate period of its time (at most one\n"
+    "                      per truth message), stamped with it\n"
     "  --format rgb|yuyv|mjpeg   pixel format on LCM (rgb)\n"
     "  --rate HZ           frames per second (30); --frames N stop after N\n"
     "  --channel NAME      LCM channel (DEVREACH_IMAGE); --lcm URL provider\n"
@@ -149,6 +151,7 @@ struct cam_t {
     int has_target;
     int follow_truth;
     int pose_from_truth;
+    int64_t truth_utime = -1;    /* the last truth's time (the simulator's clock, us) */
 };
 
 static void on_state(const lcm_recv_buf_t *rbuf, const char *, void *user)
@@ -175,6 +178,7 @@ static void on_truth(const lcm_recv_buf_t *rbuf, const char *, void *user)
     if (c->pose_from_truth && std::isfinite(t.head_pan_rad) && std::isfinite(t.head_tilt_rad)) {
         c->pan = t.head_pan_rad;
         c->tilt = t.head_tilt_rad;
+        c->truth_utime = t.utime;
     }
     if (!c->follow_truth)
         return;
@@ -391,8 +395,16 @@ int main(int argc, char **argv)
     std::vector<uint8_t> vbuf; /* the last frame for the V4L2 output, row stride v_bpl */
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
+    const int64_t period_us = (int64_t)std::llround(1e6 / rate);
+    int64_t frame_utime = -1; /* --pose-from-truth: the simulator's time of the last frame */
     while (!g_stop && (frames < 0 || seq < frames)) {
-        for (; !g_stop;) {
+        /* --pose-from-truth: the next frame when the simulator's clock has moved on by a period
+         * (its speed against the wall clock does not change what the node sees per frame) */
+        while (c.pose_from_truth && !g_stop &&
+               (c.truth_utime < 0 ||
+                (frame_utime >= 0 && c.truth_utime < frame_utime + period_us)))
+            lcm_handle_timeout(lcm, 50);
+        for (; !g_stop && !c.pose_from_truth;) {
             auto now = clk::now();
             if (now >= next)
                 break;
@@ -415,6 +427,8 @@ int main(int argc, char **argv)
         while (lcm_handle_timeout(lcm, 0) > 0) {
         }
         render();
+        if (c.pose_from_truth)
+            frame_utime = c.truth_utime; /* the time of the pose just rendered */
         if (vfd >= 0) {
             std::vector<uint8_t> yuyv = dr_head_frame_encode_yuyv(bgr);
             vbuf.assign(v_bpl * (size_t)h, 0);
@@ -433,8 +447,10 @@ int main(int argc, char **argv)
         std::vector<uint8_t> payload;
         devreach_image_t m;
         std::memset(&m, 0, sizeof m);
-        m.utime = std::chrono::duration_cast<std::chrono::microseconds>(
-                      std::chrono::system_clock::now().time_since_epoch()).count();
+        m.utime = c.pose_from_truth ? frame_utime
+                                    : std::chrono::duration_cast<std::chrono::microseconds>(
+                                          std::chrono::system_clock::now().time_since_epoch())
+                                          .count();
         m.seq = ++seq;
         m.width = w;
         m.height = h;

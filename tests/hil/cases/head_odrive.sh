@@ -12,8 +12,10 @@
 # angles towards the target's top). No frame may be rejected on either side.
 #
 # Speed: the verdict waits for a fixation, which needs the image error under head.fix_error_deg
-# with the head still (its estimated speed under head.fix_speed_degps); the seek timeout is
-# 1000 s, so a slow VM (a frame a second) only takes longer.
+# with the head still (its estimated speed under head.fix_speed_degps). devreach-sim runs with
+# --realtime (no firmware here: the arm stays IDLE). A seek that times out (head.seek_timeout_s,
+# 100 s of image time) is started again, up to 5 times, from where the head stopped (entering
+# closed loop, an axis holds where it is), so a slow VM (a frame a second) only takes longer.
 set -u
 TOL_DEG=1.0
 sim="$HIL_BUILD/sim/devreach-sim"
@@ -32,7 +34,7 @@ case "$HIL_LCM" in
   *\?*) lcm="$HIL_LCM&recv_buf_size=4194304" ;;
   *) lcm="$HIL_LCM?recv_buf_size=4194304" ;;
 esac
-printf '[head]\nseek_timeout_s = 1000\n' > "$HIL_OUT/plant.ini"
+printf '[head]\nseek_timeout_s = 100\n' > "$HIL_OUT/plant.ini"
 deg() { # deg "pan=A tilt=B" "pan=C tilt=D": |A-C| |B-D| in degrees
   echo "$1 $2" | awk '{
       for (i = 1; i <= NF; i++) {
@@ -51,7 +53,7 @@ for target in 260,210 350,100; do
   candump -L "$HIL_CAN" > "$HIL_OUT/candump$n.log" &
   pids="$pids $!"
   "$sim" --can "$HIL_CAN" --lcm "$lcm" --head odrive --scenario evaluate:1 --duration 100000 \
-      --truth-hz 20 > "$HIL_OUT/sim$n.out" 2>&1 &
+      --realtime --truth-hz 20 > "$HIL_OUT/sim$n.out" 2>&1 &
   simpid=$!
   # both head axes' heartbeats (ids 0x041, 0x061) before devreach-head arms them
   i=0
@@ -65,24 +67,31 @@ for target in 260,210 350,100; do
   "$cam" --lcm "$lcm" --pose-from-truth --target "$target" --format mjpeg --size 320x240 \
       --rate 10 --noise 0.02 > "$HIL_OUT/cam$n.out" 2>&1 &
   pids="$pids $!"
-  "$head" --lcm-image --lcm "$lcm" --can "$HIL_CAN" --nodes 2,3 --plant "$HIL_OUT/plant.ini" \
-      --gaze target --stats-every 10 > "$HIL_OUT/head$n.out" 2> "$HIL_OUT/head$n.err" &
-  headpid=$!
-  i=0
-  while ! grep -q '^fixation ' "$HIL_OUT/head$n.out" 2>/dev/null && kill -0 $headpid 2>/dev/null \
-        && [ $i -lt 6000 ]; do
-    sleep 0.1
-    i=$((i + 1))
+  attempt=0
+  fix=""
+  while [ -z "$fix" ] && [ $attempt -lt 5 ]; do
+    attempt=$((attempt + 1))
+    hout="$HIL_OUT/head$n.$attempt.out"
+    herr="$HIL_OUT/head$n.$attempt.err"
+    "$head" --lcm-image --lcm "$lcm" --can "$HIL_CAN" --nodes 2,3 --plant "$HIL_OUT/plant.ini" \
+        --gaze target --stats-every 5 > "$hout" 2> "$herr" &
+    headpid=$!
+    while kill -0 $headpid 2>/dev/null && ! grep -q '^fixation ' "$hout" 2>/dev/null \
+          && ! grep -q 'timeouts=[1-9]' "$herr" 2>/dev/null; do
+      sleep 0.2
+    done
+    grep -q '^fixation ' "$hout" && sleep 1 # the head holds still where it fixated
+    kill -TERM $headpid 2>/dev/null
+    wait $headpid 2>/dev/null
+    fix=$(grep -m1 '^fixation ' "$hout")
+    [ -n "$fix" ] || echo "head_odrive: target $target: attempt $attempt: no fixation (seek timed out)"
   done
-  sleep 1 # the head holds still where it fixated
-  kill -TERM $headpid 2>/dev/null
-  wait $headpid 2>/dev/null
   sleep 0.5 # devreach-head's IDLE frames reach the axes; the joints stay where they are
   kill -TERM $simpid 2>/dev/null
   wait $simpid 2>/dev/null
   stop_all
-  cat "$HIL_OUT/head$n.err" "$HIL_OUT/sim$n.out"
-  fix=$(grep -m1 '^fixation ' "$HIL_OUT/head$n.out")
+  grep -v 'LCM UDP\|is smaller than\|multicast_setup\|^$\|^\*\*' "$herr"
+  cat "$HIL_OUT/sim$n.out"
   [ -n "$fix" ] || fail "target $target: no fixation from devreach-head"
   echo "head_odrive: target $target: $fix"
   echo "head_odrive: target $target: $truth"
@@ -103,7 +112,7 @@ for target in 260,210 350,100; do
     echo "$line" | grep -q " 0 position commands" \
       && fail "target $target: the $ax axis got no position command"
   done
-  grep -q "odrive: .* rx_rejected=0 " "$HIL_OUT/head$n.err" \
+  grep -q "odrive: .* rx_rejected=0 " "$herr" \
     || fail "target $target: devreach-head rejected frames from the axes (or printed no counters)"
 done
 echo "head_odrive: ok ($n targets fixated by devreach-head through the simulator's ODrive head axes within $TOL_DEG degrees)"

@@ -23,6 +23,8 @@ extern "C" {
 struct fake_bus_t {
     std::deque<hal_can_frame_t> rx, tx;
     int refuse = 0;
+    hal_can_filter_t filters[8] = {};
+    unsigned n_filters = 0;
 };
 
 static int fb_send(void *ctx, const hal_can_frame_t *f)
@@ -44,7 +46,16 @@ static int fb_recv(void *ctx, hal_can_frame_t *f)
     return 1;
 }
 
-static int fb_filters(void *, const hal_can_filter_t *, unsigned) { return HAL_OK; }
+static int fb_filters(void *ctx, const hal_can_filter_t *f, unsigned n)
+{
+    fake_bus_t *b = (fake_bus_t *)ctx;
+    if (n > 8)
+        return HAL_EINVAL;
+    for (unsigned i = 0; i < n; i++)
+        b->filters[i] = f[i];
+    b->n_filters = n;
+    return HAL_OK;
+}
 static hal_can_state_t fb_state(void *, hal_can_stats_t *) { return HAL_CAN_ACTIVE; }
 static const hal_can_ops_t FB_OPS = {fb_send, fb_recv, fb_filters, fb_state, nullptr};
 
@@ -122,6 +133,10 @@ static void test_documented_frames(void)
     CHECK(bus.tx[5].dlc >= 4);
     CHECK(std::memcmp(bus.tx[5].data, want_cl, 4) == 0);
     CHECK_EQ(bus.tx[0].id, 0x058u); /* node 2 first */
+    /* acceptance filters: the two nodes' ids, node << 5 under mask 0x7E0 */
+    CHECK_EQ(dr_head_odrv_filter(&o), HAL_OK);
+    CHECK(bus.n_filters == 2 && bus.filters[0].id == 0x040u && bus.filters[0].mask == 0x7E0u &&
+          bus.filters[1].id == 0x060u && bus.filters[1].mask == 0x7E0u);
     /* PASSTHROUGH when configured so */
     bus.tx.clear();
     c.input_mode = DR_HEAD_ODRV_INPUT_MODE_PASSTHROUGH;
