@@ -84,7 +84,7 @@ endforeach()
 dr_hil_case(vivid NEEDS devreach-head sim_camera TIMEOUT 600)
 # The head's motors as two ODrive axes (nodes 2, 3) on the vcan bus: devreach-sim --head odrive
 # driven by devreach-head --can (issue 15).
-dr_hil_case(head_odrive NEEDS devreach-sim devreach-head sim_camera TIMEOUT 1500)
+dr_hil_case(head_odrive NEEDS devreach-sim devreach-head sim_camera TIMEOUT 900)
 # The experiment with devreach-fw as its own process equals the in-process one (tools/experiment/exp_can.c).
 dr_hil_case(experiment_can NEEDS devreach-experiment devreach-fw TIMEOUT 1800)
 # Issue 13's driver faults and issue 20's lying bus (tests/hil/cases/faults.inc).

@@ -12,8 +12,10 @@
 # angles towards the target's top). No frame may be rejected on either side.
 #
 # Speed: the verdict waits for a fixation, which needs the image error under head.fix_error_deg
-# with the head still (its estimated speed under head.fix_speed_degps). devreach-sim runs with
-# --realtime (no firmware here: the arm stays IDLE). A seek that times out (head.seek_timeout_s,
+# with the head still (its estimated speed under head.fix_speed_degps). sim_camera's frames
+# follow the simulator's clock (--pose-from-truth: one per 100 ms of simulated time, stamped
+# with it), so the head moves as far between two frames however fast the VM runs devreach-sim
+# (no firmware here: the arm stays IDLE, its estimates at 100 Hz to spare the VM). A seek that times out (head.seek_timeout_s,
 # 100 s of image time) is started again, up to 5 times, from where the head stopped (entering
 # closed loop, an axis holds where it is), so a slow VM (a frame a second) only takes longer.
 set -u
@@ -35,6 +37,7 @@ case "$HIL_LCM" in
   *) lcm="$HIL_LCM?recv_buf_size=4194304" ;;
 esac
 printf '[head]\nseek_timeout_s = 100\n' > "$HIL_OUT/plant.ini"
+printf '[drivers]\nencoder_rate_hz = 100\n' > "$HIL_OUT/sim_plant.ini"
 deg() { # deg "pan=A tilt=B" "pan=C tilt=D": |A-C| |B-D| in degrees
   echo "$1 $2" | awk '{
       for (i = 1; i <= NF; i++) {
@@ -50,10 +53,10 @@ n=0
 for target in 260,210 350,100; do
   n=$((n + 1))
   truth=$("$cam" --print-truth --target "$target") || fail "sim_camera --print-truth failed"
-  candump -L "$HIL_CAN" > "$HIL_OUT/candump$n.log" &
+  candump -L "$HIL_CAN,040:7C0" > "$HIL_OUT/candump$n.log" & # nodes 2 and 3 only
   pids="$pids $!"
-  "$sim" --can "$HIL_CAN" --lcm "$lcm" --head odrive --scenario evaluate:1 --duration 100000 \
-      --realtime --truth-hz 20 > "$HIL_OUT/sim$n.out" 2>&1 &
+  "$sim" --can "$HIL_CAN" --lcm "$lcm" --plant "$HIL_OUT/sim_plant.ini" --head odrive \
+      --scenario evaluate:1 --duration 100000 --truth-hz 20 > "$HIL_OUT/sim$n.out" 2>&1 &
   simpid=$!
   # both head axes' heartbeats (ids 0x041, 0x061) before devreach-head arms them
   i=0
