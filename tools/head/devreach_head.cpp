@@ -51,7 +51,11 @@ static const char USAGE[] =
     "head:\n"
     "  --plant FILE          plant file whose [head] section configures the gaze servo\n"
     "  --can IFACE           ODrive pan-tilt head on SocketCAN IFACE (without: simulated head)\n"
-    "  --nodes P,T           its CAN node ids (2,3); --gear G,G --dir D,D --zero Z,Z (rad)\n"
+    "  --nodes P,T           its CAN node ids (2,3); --gear G,G motor turns per joint turn\n"
+    "                        (1,1) or --turns-per-rad T,T (= gear / 2 pi); --dir D,D (+1 or -1);\n"
+    "                        --zero Z,Z joint angle (rad) at motor position 0 (0,0)\n"
+    "  --input-mode filter|passthrough   ODrive input mode it arms the axes with (filter:\n"
+    "                        POS_FILTER, set input_filter_bandwidth on the ODrive; docs/head.md)\n"
     "  --track               TARGET requests keep tracking (the tracking scenario)\n"
     "  --no-refixate         no re-fixation when the hand covers part of the target\n"
     "  --gaze target|hand    issue one gaze request at start (no firmware needed)\n"
@@ -300,6 +304,22 @@ int main(int argc, char **argv)
                 !(std::fabs(ocfg.gear[1]) > 1e-6))
                 return usage_error("--gear G,G (non-zero):", v);
             i++;
+        } else if (!std::strcmp(o, "--turns-per-rad") && v) {
+            double tpr[2];
+            if (parse_doubles(v, tpr, 2) != 0 || !(std::fabs(tpr[0]) > 1e-7) ||
+                !(std::fabs(tpr[1]) > 1e-7) || !std::isfinite(tpr[0]) || !std::isfinite(tpr[1]))
+                return usage_error("--turns-per-rad T,T (non-zero):", v);
+            ocfg.gear[0] = tpr[0] * 2 * M_PI;
+            ocfg.gear[1] = tpr[1] * 2 * M_PI;
+            i++;
+        } else if (!std::strcmp(o, "--input-mode") && v) {
+            if (!std::strcmp(v, "filter"))
+                ocfg.input_mode = DR_HEAD_ODRV_INPUT_MODE_POS_FILTER;
+            else if (!std::strcmp(v, "passthrough"))
+                ocfg.input_mode = DR_HEAD_ODRV_INPUT_MODE_PASSTHROUGH;
+            else
+                return usage_error("--input-mode filter|passthrough:", v);
+            i++;
         } else if (!std::strcmp(o, "--dir") && v) {
             if (parse_doubles(v, ocfg.dir, 2) != 0 || std::fabs(ocfg.dir[0]) != 1 ||
                 std::fabs(ocfg.dir[1]) != 1)
@@ -385,6 +405,9 @@ int main(int argc, char **argv)
             return 1;
         }
         dr_head_odrv_init(&a.odrv, &ocfg, &a.can.can);
+        if (dr_head_odrv_filter(&a.odrv) != HAL_OK)
+            std::fprintf(stderr, "devreach-head: CAN %s: cannot set the acceptance filters (every "
+                                 "frame on the bus is read)\n", can_if.c_str());
         a.h.odrv = &a.odrv;
         a.h.sim_head = 0;
         if (dr_head_odrv_arm(&a.odrv) != 0)
@@ -401,6 +424,8 @@ int main(int argc, char **argv)
     int rc = 0;
     while (!g_stop && (max_frames < 0 || n_frames < max_frames)) {
         double now = mono_s();
+        if (!a.h.sim_head)
+            dr_head_odrv_poll(&a.odrv); /* the latest estimates, between frames too */
         if (use_lcm_image) {
             lcm_handle_timeout(lcm, 50);
             if (dr_head_lcm_run_pending(&a.h)) {
@@ -451,6 +476,14 @@ int main(int argc, char **argv)
         rc = 1;
     }
     if (!a.h.sim_head) {
+        const dr_head_odrv_t *o = &a.odrv;
+        std::fprintf(stderr,
+                     "devreach-head: odrive: nodes %u,%u rx=%lu rx_rejected=%lu heartbeats=%lu "
+                     "estimates=%lu tx=%lu tx_failed=%lu commands_clamped=%lu ready=%d "
+                     "q=%.5f,%.5f\n",
+                     (unsigned)o->cfg.node[0], (unsigned)o->cfg.node[1], o->rx, o->rx_rejected,
+                     o->heartbeats, o->estimates, o->tx, o->tx_failed, o->commands_clamped,
+                     dr_head_odrv_ready(o), o->q_rad[0], o->q_rad[1]);
         dr_head_odrv_disarm(&a.odrv);
         hal_socketcan_close(&a.can);
     }

@@ -52,6 +52,11 @@ static const char USAGE[] =
     "  --q Q0,Q1           arm joint angles (rad; default the plant's rest)\n"
     "  --pan P --tilt T    head pose until DEVREACH_HEAD_STATE says otherwise (plant's rest)\n"
     "  --follow-truth      arm and target from DEVREACH_SIM_TRUTH (a running devreach-sim)\n"
+    "  --pose-from-truth   head pose from DEVREACH_SIM_TRUTH's pan and tilt instead of\n"
+    "                      DEVREACH_HEAD_STATE (devreach-sim --head odrive: the head's joints\n"
+    "                      are the simulator's virtual ODrive axes); frames then follow the\n"
+    "                      simulator's clock: one per --rate period of its time (at most one\n"
+    "                      per truth message), stamped with it\n"
     "  --format rgb|yuyv|mjpeg   pixel format on LCM (rgb)\n"
     "  --rate HZ           frames per second (30); --frames N stop after N\n"
     "  --channel NAME      LCM channel (DEVREACH_IMAGE); --lcm URL provider\n"
@@ -145,12 +150,16 @@ struct cam_t {
     double q[2], target[2], pan, tilt;
     int has_target;
     int follow_truth;
+    int pose_from_truth;
+    int64_t truth_utime = -1;    /* the last truth's time (the simulator's clock, us) */
 };
 
 static void on_state(const lcm_recv_buf_t *rbuf, const char *, void *user)
 {
     cam_t *c = (cam_t *)user;
     devreach_head_state_t s;
+    if (c->pose_from_truth)
+        return;
     if (devreach_head_state_t_decode(rbuf->data, 0, (int)rbuf->data_size, &s) < 0)
         return;
     if (std::isfinite(s.pan_rad) && std::isfinite(s.tilt_rad)) {
@@ -163,8 +172,15 @@ static void on_truth(const lcm_recv_buf_t *rbuf, const char *, void *user)
 {
     cam_t *c = (cam_t *)user;
     devreach_sim_truth_t t;
-    if (!c->follow_truth ||
+    if ((!c->follow_truth && !c->pose_from_truth) ||
         devreach_sim_truth_t_decode(rbuf->data, 0, (int)rbuf->data_size, &t) < 0)
+        return;
+    if (c->pose_from_truth && std::isfinite(t.head_pan_rad) && std::isfinite(t.head_tilt_rad)) {
+        c->pan = t.head_pan_rad;
+        c->tilt = t.head_tilt_rad;
+        c->truth_utime = t.utime;
+    }
+    if (!c->follow_truth)
         return;
     if (std::isfinite(t.q_rad[0]) && std::isfinite(t.q_rad[1])) {
         c->q[0] = t.q_rad[0];
@@ -203,6 +219,8 @@ int main(int argc, char **argv)
             c.follow_truth = 1;
         } else if (!std::strcmp(o, "--no-target")) {
             no_target = 1;
+        } else if (!std::strcmp(o, "--pose-from-truth")) {
+            c.pose_from_truth = 1;
         } else if (!std::strcmp(o, "--print-truth")) {
             print_truth = 1;
         } else if (!v) {
@@ -260,6 +278,7 @@ int main(int argc, char **argv)
             return 2;
         }
         if (v && std::strcmp(o, "--follow-truth") && std::strcmp(o, "--no-target") &&
+            std::strcmp(o, "--pose-from-truth") &&
             std::strcmp(o, "--print-truth"))
             i++;
     }
@@ -376,8 +395,16 @@ int main(int argc, char **argv)
     std::vector<uint8_t> vbuf; /* the last frame for the V4L2 output, row stride v_bpl */
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
+    const int64_t period_us = (int64_t)std::llround(1e6 / rate);
+    int64_t frame_utime = -1; /* --pose-from-truth: the simulator's time of the last frame */
     while (!g_stop && (frames < 0 || seq < frames)) {
-        for (; !g_stop;) {
+        /* --pose-from-truth: the next frame when the simulator's clock has moved on by a period
+         * (its speed against the wall clock does not change what the node sees per frame) */
+        while (c.pose_from_truth && !g_stop &&
+               (c.truth_utime < 0 ||
+                (frame_utime >= 0 && c.truth_utime < frame_utime + period_us)))
+            lcm_handle_timeout(lcm, 50);
+        for (; !g_stop && !c.pose_from_truth;) {
             auto now = clk::now();
             if (now >= next)
                 break;
@@ -400,6 +427,8 @@ int main(int argc, char **argv)
         while (lcm_handle_timeout(lcm, 0) > 0) {
         }
         render();
+        if (c.pose_from_truth)
+            frame_utime = c.truth_utime; /* the time of the pose just rendered */
         if (vfd >= 0) {
             std::vector<uint8_t> yuyv = dr_head_frame_encode_yuyv(bgr);
             vbuf.assign(v_bpl * (size_t)h, 0);
@@ -418,8 +447,10 @@ int main(int argc, char **argv)
         std::vector<uint8_t> payload;
         devreach_image_t m;
         std::memset(&m, 0, sizeof m);
-        m.utime = std::chrono::duration_cast<std::chrono::microseconds>(
-                      std::chrono::system_clock::now().time_since_epoch()).count();
+        m.utime = c.pose_from_truth ? frame_utime
+                                    : std::chrono::duration_cast<std::chrono::microseconds>(
+                                          std::chrono::system_clock::now().time_since_epoch())
+                                          .count();
         m.seq = ++seq;
         m.width = w;
         m.height = h;
