@@ -127,6 +127,7 @@ void sim_head_look(sim_head_t *h, int cls, int kind, int track, double t_s)
     h->search_pos = -1;
     h->sac = SIM_SAC_READY; /* a saccade in flight is dropped unlearned */
     h->req_saccades = 0;
+    h->seen_ok = 0;
 }
 
 void sim_head_stop(sim_head_t *h)
@@ -175,6 +176,15 @@ static int track_due(sim_head_t *h, double t_s)
     return 0;
 }
 
+/* 1 if the blob at (x, y) is where it was one frame before, (x0, y0): within
+ * SIM_HEAD_STILL_DEG + SIM_HEAD_STILL_K of its eccentricity. */
+static int held_still(double x, double y, double x0, double y0)
+{
+    double dx = x - x0, dy = y - y0, ecc = atan(sqrt(x0 * x0 + y0 * y0));
+    return atan(sqrt(dx * dx + dy * dy)) / DEG <=
+           SIM_HEAD_STILL_DEG + SIM_HEAD_STILL_K * ecc / DEG;
+}
+
 /* The learned gaze map's frame (head.h): judge a landed saccade (learn from its residual),
  * fixate, or start the next saccade du = map(blob, tilt) within the trust region. */
 static int learned_frame(sim_head_t *h, const sim_blob_t *blob, double t_s)
@@ -186,10 +196,7 @@ static int learned_frame(sim_head_t *h, const sim_blob_t *blob, double t_s)
     if (h->sac == SIM_SAC_CHECK) { /* one frame after the landing: did the blob hold still? */
         h->sac = SIM_SAC_READY;
         if (blob) {
-            double dx = blob->x - h->sac_r1[0], dy = blob->y - h->sac_r1[1];
-            double ecc = atan(sqrt(h->sac_r1[0] * h->sac_r1[0] + h->sac_r1[1] * h->sac_r1[1]));
-            if (atan(sqrt(dx * dx + dy * dy)) / DEG <=
-                    SIM_HEAD_STILL_DEG + SIM_HEAD_STILL_K * ecc / DEG &&
+            if (held_still(blob->x, blob->y, h->sac_r1[0], h->sac_r1[1]) &&
                 speed < SIM_HEAD_SETTLE_SPEED * p->fix_speed_degps) {
                 if (h->learn)
                     sim_gaze_map_learn(&h->map, &h->map_cfg, h->sac_r0[0], h->sac_r0[1],
@@ -204,6 +211,7 @@ static int learned_frame(sim_head_t *h, const sim_blob_t *blob, double t_s)
             speed >= SIM_HEAD_SETTLE_SPEED * p->fix_speed_degps) {
             if (!blob)
                 h->err_deg = -1;
+            h->seen_ok = 0;
             return seek_timeout(h, t_s); /* in flight: the image is not used */
         }
         if (h->sac == SIM_SAC_FLYING && blob) { /* landed: the residual is the lesson */
@@ -211,10 +219,19 @@ static int learned_frame(sim_head_t *h, const sim_blob_t *blob, double t_s)
             double r1 = sqrt(blob->x * blob->x + blob->y * blob->y);
             sim_gaze_map_outcome(&h->map, &h->map_cfg, r1 < r0, 0);
             h->landings++;
-            h->lost_streak = 0;
+            /* a clipped saccade that brought the blob no closer from afar: the map pushes an
+             * axis against its range end, and the clipped axis (du 0) cannot teach it the way
+             * back; explore (turn the next saccade) as after a loss */
+            if (r1 < r0 || !h->sac_clipped || atan(r0) < SIM_HEAD_EXPLORE_DEG * DEG)
+                h->lost_streak = 0;
+            else
+                h->lost_streak++;
             h->land_err_deg = h->err_deg;
             h->sac_r1[0] = blob->x;
             h->sac_r1[1] = blob->y;
+            h->seen_r[0] = blob->x;
+            h->seen_r[1] = blob->y;
+            h->seen_ok = 1;
             h->sac = SIM_SAC_CHECK; /* learned from on the next frame if the blob held still */
             return seek_timeout(h, t_s);
         } else if (h->sac == SIM_SAC_FLYING) { /* lost it: go back to where it was seen */
@@ -225,17 +242,30 @@ static int learned_frame(sim_head_t *h, const sim_blob_t *blob, double t_s)
             h->sac = SIM_SAC_RETURNING;
             h->sac_frames = 0;
             h->err_deg = -1;
+            h->seen_ok = 0;
             return seek_timeout(h, t_s);
         }
         h->sac = SIM_SAC_READY;
     }
     if (!blob) {
+        h->seen_ok = 0;
         unseen(h, t_s);
         return 0;
     }
-    if (speed >= p->fix_speed_degps) /* still moving (to a search posture): wait, the search */
-        return h->mode == SIM_HEAD_TRACK ? track_due(h, t_s) : seek_timeout(h, t_s); /* kept */
+    if (speed >= p->fix_speed_degps) { /* still moving (to a search posture): wait, the */
+        h->seen_ok = 0;                /* search kept */
+        return h->mode == SIM_HEAD_TRACK ? track_due(h, t_s) : seek_timeout(h, t_s);
+    }
     h->search_pos = -1;
+    /* a saccade starts only from a blob seen at the same place on two still frames in a row:
+     * a centroid that jumps for one frame (the world's retina, the hand at rest: up to 14 deg)
+     * neither starts a saccade nor becomes a saccade's start in the map */
+    int confirmed = h->seen_ok && held_still(blob->x, blob->y, h->seen_r[0], h->seen_r[1]);
+    if (h->seen_ok && !confirmed)
+        h->jumps++;
+    h->seen_r[0] = blob->x;
+    h->seen_r[1] = blob->y;
+    h->seen_ok = 1;
     int fixated = h->err_deg < p->fix_error_deg;
     if (h->mode == SIM_HEAD_SEEK && fixated) {
         h->fixations++;
@@ -243,7 +273,7 @@ static int learned_frame(sim_head_t *h, const sim_blob_t *blob, double t_s)
         h->mode = SIM_HEAD_IDLE;
         return 1;
     }
-    if (!fixated) { /* a saccade */
+    if (!fixated && confirmed) { /* a saccade */
         double du[DR_N_HEAD_AXES], ep[DR_N_HEAD_AXES], ep1[DR_N_HEAD_AXES];
         sim_gaze_map_command(du, &h->map, &h->map_cfg, blob->x, blob->y, h->q[1]);
         sim_gaze_map_trust(du, &h->map);
@@ -260,8 +290,12 @@ static int learned_frame(sim_head_t *h, const sim_blob_t *blob, double t_s)
         }
         set_ep(h, ep1);
         sim_head_ep(h, ep1);
-        for (int ax = 0; ax < DR_N_HEAD_AXES; ax++)
+        h->sac_clipped = 0;
+        for (int ax = 0; ax < DR_N_HEAD_AXES; ax++) {
             h->sac_du[ax] = ep1[ax] - ep[ax]; /* what was commanded, within the range */
+            if (fabs(h->sac_du[ax] - du[ax]) > 1e-9)
+                h->sac_clipped = 1;
+        }
         h->sac_r0[0] = blob->x;
         h->sac_r0[1] = blob->y;
         h->sac_tilt = h->q[1];

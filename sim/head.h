@@ -29,10 +29,16 @@
  * residual retinal error) and the saccade's start give the map a sample (sim_gaze_map_learn)
  * if the blob holds still over the next frame (within SIM_HEAD_STILL_DEG plus
  * SIM_HEAD_STILL_K of its eccentricity: a hand still moving teaches nothing about the head),
- * and the next saccade, if one is needed, starts from there. A saccade that loses the blob
+ * and the next saccade, if one is needed, starts from there. A saccade starts only from a
+ * blob seen at the same place (the same tolerance) on two still frames in a row: the world's
+ * retina sometimes puts a blob's centre degrees off for one frame (up to 14 deg, the hand at
+ * rest), and a saccade to such a frame wastes two saccades and, learned from, teaches the
+ * map a displacement the head never made. A saccade that loses the blob
  * halves the trust and returns to where it started; the next one is turned 90 degrees (in
  * command space) per loss in a row, so that a map wrong
- * enough to throw the blob out of view still lands a saccade it can learn from. */
+ * enough to throw the blob out of view still lands a saccade it can learn from; so is the
+ * next one after a saccade clipped to the range that brought the blob no closer from beyond
+ * SIM_HEAD_EXPLORE_DEG (the map pushing an axis against its end, where it cannot learn). */
 #ifndef SIM_HEAD_H
 #define SIM_HEAD_H
 
@@ -69,6 +75,8 @@ typedef enum {
 } sim_sac_phase_t;
 #define SIM_HEAD_STILL_DEG 0.25 /* a blob that moved more in that frame moved by itself, */
 #define SIM_HEAD_STILL_K 0.05   /* plus this share of its eccentricity (coarser periphery) */
+#define SIM_HEAD_EXPLORE_DEG 2.0 /* a saccade clipped to the range that brings a blob from */
+                                 /* farther no closer turns the next one as a loss does */
 
 typedef struct {
     const sim_plant_t *p;
@@ -98,14 +106,20 @@ typedef struct {
     double sac_du[DR_N_HEAD_AXES]; /* its command (change of the commanded EP, rad) */
     double sac_ep0[DR_N_HEAD_AXES]; /* commanded EP before it */
     double sac_tilt;     /* tilt it started from (rad) */
+    int sac_clipped;     /* its command was clipped to the range on an axis */
     unsigned long saccades;        /* saccades made */
     unsigned long landings;        /* saccades that landed with the blob in view */
     unsigned long lost;            /* saccades that lost the blob */
     unsigned long moved;           /* landed saccades not learned from: the blob moved */
-    int lost_streak;               /* in a row: the next saccade turns 90 deg per loss */
+    int lost_streak;               /* losses (or clipped landings no closer, from beyond
+                                      SIM_HEAD_EXPLORE_DEG) in a row: the next saccade turns
+                                      90 deg per one */
     unsigned long req_saccades;    /* saccades of the current gaze request */
     unsigned long fix_saccades;    /* sum over fixations of their gaze request's saccades */
     double land_err_deg;           /* the last landing's residual retinal error (deg) */
+    double seen_r[2];              /* the blob's image position on the last still frame */
+    int seen_ok;                   /* seen_r holds (the head was still, the blob in view) */
+    unsigned long jumps;           /* saccades put off: the blob jumped since the last frame */
 } sim_head_t;
 
 /* Head at its rest posture, idle; the learned map at its prior (the tuned map), learning. */

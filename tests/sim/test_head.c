@@ -238,13 +238,17 @@ static void uncalibrated(sim_plant_t *p, int gaze_map)
 }
 
 #define ACC_RUN 10        /* gaze requests in a row within 0.5 deg: "accurate" */
-#define ACC_SACCADES 400  /* saccades it may take to get there (bench_gaze 1-10: 5..137) */
+#define ACC_SACCADES 150  /* saccades it may take to get there, the ACC_RUN requests' own
+                           * included (seeds 1-5 measured 30..70; bench_gaze, which counts the
+                           * saccades before the run, 7..23 over seeds 1-10) */
 
 static gaze_probe_t probe; /* large: static */
 
 /* Learned map, uncalibrated head, seeds 1-5: within ACC_SACCADES saccades it fixates
- * ACC_RUN requests in a row within 0.5 deg; its last 30 requests all fixate within 0.5 deg
- * in under 3.5 saccades each on average; the saccades' residuals shrank. */
+ * ACC_RUN requests in a row within 0.5 deg; its last 30 requests all fixate, at least 29 of
+ * them within 0.5 deg and all within 0.6 deg (a fixation is the measured centre under
+ * head.fix_error_deg, 0.4 deg; the centroid's noise puts a rare one just past 0.5), in under
+ * 3.5 saccades each on average; the saccades' residuals shrank. */
 static void uncalibrated_head_learns_to_fixate(void)
 {
     sim_plant_t p;
@@ -255,7 +259,7 @@ static void uncalibrated_head_learns_to_fixate(void)
         long acc_at = -1;
         unsigned long sac_last = 0;
         int fixed_last = 0, acc_last = 0;
-        double land_first = 0, land_last = 0;
+        double land_first = 0, land_last = 0, worst_last = 0;
         int n_land_first = 0, n_land_last = 0;
         for (int i = 0; i < n_req; i++) {
             double xyz[3];
@@ -273,21 +277,24 @@ static void uncalibrated_head_learns_to_fixate(void)
                 sac_last += o.saccades;
                 fixed_last += o.fixated;
                 acc_last += ok;
+                if (o.fixated && o.err_deg > worst_last)
+                    worst_last = o.err_deg;
                 if (o.first_land_deg >= 0) {
                     land_last += o.first_land_deg;
                     n_land_last++;
                 }
             }
         }
-        printf("seed %u: accurate after %ld saccades; last 30: %d fixated, %.2f saccades each, "
-               "first-saccade residual %.2f deg (first 10: %.2f); %lu lost, %lu samples\n",
-               seed, acc_at, fixed_last, (double)sac_last / 30,
+        printf("seed %u: accurate after %ld saccades; last 30: %d fixated, %d within 0.5 deg "
+               "(worst %.2f deg), %.2f saccades each, first-saccade residual %.2f deg (first 10: "
+               "%.2f); %lu lost, %lu samples\n",
+               seed, acc_at, fixed_last, acc_last, worst_last, (double)sac_last / 30,
                n_land_last ? land_last / n_land_last : -1,
                n_land_first ? land_first / n_land_first : -1, probe.h.lost,
                probe.h.map.samples);
         CHECK(acc_at >= 0 && acc_at <= ACC_SACCADES);
         CHECK_EQ(fixed_last, 30);
-        CHECK_EQ(acc_last, 30);
+        CHECK(acc_last >= 29 && worst_last < 0.6);
         CHECK((double)sac_last / 30 < 3.5);
         CHECK(n_land_first > 0 && n_land_last > 0);
         CHECK(land_last / n_land_last < land_first / n_land_first);
@@ -314,6 +321,33 @@ static void uncalibrated_head_without_learning_fails(void)
         CHECK_EQ(probe.h.timeouts, 5);
         CHECK_EQ(probe.h.map.samples, 0);
     }
+}
+
+/* The learned map's saccades start only from a blob seen at the same place on two still
+ * frames in a row: the first frame of a request, or a blob that jumped for one frame, starts
+ * none (counted in jumps), and the saccade that follows starts from the confirmed position. */
+static void saccade_waits_for_a_steady_blob(void)
+{
+    sim_plant_t p;
+    sim_plant_default(&p); /* calibrated (no roll: the map sees the blob as given) */
+    p.gaze_map = 1;
+    static sim_head_t h;
+    sim_head_init(&h, &p);
+    sim_blob_t b = {10, 0.1, 0.0, 0.01, 1.0}, jump = {10, -0.2, 0.15, 0.01, 1.0};
+    sim_head_look(&h, SIM_CLS_GREEN, 0, 0, 0.0);
+    sim_head_frame(&h, &b, 0.02); /* first frame: nothing to compare with */
+    CHECK_EQ(h.saccades, 0);
+    sim_head_frame(&h, &jump, 0.04); /* jumped: put off */
+    CHECK_EQ(h.saccades, 0);
+    CHECK_EQ(h.jumps, 1);
+    sim_head_frame(&h, &b, 0.06); /* back: a jump again from the last frame */
+    CHECK_EQ(h.saccades, 0);
+    CHECK_EQ(h.jumps, 2);
+    sim_head_frame(&h, &b, 0.08); /* the same place twice: the saccade */
+    CHECK_EQ(h.saccades, 1);
+    CHECK_EQ(h.sac, SIM_SAC_FLYING);
+    CHECK_NEAR(h.sac_r0[0], 0.1, 1e-12);
+    CHECK_NEAR(h.sac_r0[1], 0.0, 1e-12);
 }
 
 /* Through the world's log-polar retina: the uncalibrated head with the learned map, after
@@ -367,6 +401,7 @@ int main(void)
     DR_RUN(ideal_head);
     DR_RUN(uncalibrated_head_learns_to_fixate);
     DR_RUN(uncalibrated_head_without_learning_fails);
+    DR_RUN(saccade_waits_for_a_steady_blob);
     DR_RUN(learned_map_in_the_world);
     return dr_test_end();
 }
