@@ -8,10 +8,12 @@
  * --looks requests), the residual after each request's first saccade, and the tuned map on the
  * same head and on a calibrated one. Not a test: run
  *   build/release/tools/bench/bench_gaze [SEEDS] [--looks N] [--plant FILE]
- * (default seeds 1-10, 200 requests). Measured at its commit (seeds 1-10): 15.6 saccades to
- * 0.5 deg; the frozen prior 46 saccades per request and no fixation (4 s timeouts), the learned
- * map 2.06 saccades per fixation, every request fixated, 0.17 deg from the point; the tuned map
- * fixates none on this head. */
+ * (default seeds 1-10, 200 requests). Measured at its commit (seeds 1-10): 14.1 saccades to
+ * 0.5 deg (7 to 23; 15.6, 6 to 35 before saccades waited for a steady blob and a clipped
+ * saccade that made no progress turned the next one); the frozen prior 19.2 saccades per
+ * request and 1 % fixated (4 s timeouts; the turned saccades find a blob now and then), the
+ * learned map 2.13 saccades per fixation, every request fixated, 0.17 deg from the point; the
+ * tuned map fixates none on this head. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
