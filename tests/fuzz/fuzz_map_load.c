@@ -48,9 +48,26 @@ static void fix_crc(uint8_t *s, uint32_t n)
         s[len + i] = (uint8_t)(crc >> (8u * i));
 }
 
-static void ref_map(dr_map_t *m, const dr_map_cfg_t *cfg, uint32_t seed)
+/* What dr_map_reset makes (every cell empty; it reads nothing of cfg), made once and copied:
+ * dr_map_reset walks all DR_MAP_MAX_CELLS cells, 1024 where the harness's grids have at most
+ * 64, and was a quarter of the harness's time. Every 4096th use compares a fresh reset with it. */
+static void map_empty(dr_map_t *m, const dr_map_cfg_t *cfg)
 {
-    dr_map_reset(m, cfg);
+    static dr_map_t empty;
+    static uint32_t uses;
+    if (uses++ % 4096u == 0u) {
+        dr_map_reset(m, cfg);
+        if (uses == 1u)
+            empty = *m;
+        FUZZ_CHECK(memcmp(m, &empty, sizeof empty) == 0);
+        return;
+    }
+    memcpy(m, &empty, sizeof empty);
+}
+
+static void ref_map_make(dr_map_t *m, const dr_map_cfg_t *cfg, uint32_t seed)
+{
+    map_empty(m, cfg);
     uint32_t x = seed | 1u;
     unsigned n = (unsigned)cfg->n_pan * cfg->n_tilt;
     for (unsigned i = 0; i < n; i++) {
@@ -64,6 +81,59 @@ static void ref_map(dr_map_t *m, const dr_map_cfg_t *cfg, uint32_t seed)
             FUZZ_CHECK(dr_map_set(m, cfg, (uint16_t)i, c, (uint16_t)(1u + (x >> 24))) == 0);
         }
     }
+}
+
+/* The reference maps and the slots of the structured mode depend only on the grid and the seed
+ * (bytes 1..2 and 4..7), which most mutations leave alone: both are kept in a small
+ * direct-mapped cache, filled by ref_map_make and two dr_persist_save calls on a miss (a map
+ * costs n dr_map_set calls and their nearest-index sweeps, O(cells x visited)). Every 256th hit
+ * is recomputed and compared byte for byte, so the cache returns what the computation would. */
+#define CACHE_N 32u
+
+typedef struct {
+    uint8_t used;
+    uint16_t n_pan, n_tilt;
+    uint32_t seed;
+} cache_key_t;
+
+typedef struct {
+    cache_key_t key;
+    dr_map_t map;
+} ref_entry_t;
+
+static uint32_t cache_slot(const dr_map_cfg_t *cfg, uint32_t seed)
+{
+    uint32_t h = seed * 0x9E3779B1u ^ (uint32_t)cfg->n_pan * 0x85EBCA77u ^ cfg->n_tilt;
+    return (h >> 16) % CACHE_N;
+}
+
+/* 1 when key holds (cfg, seed); otherwise 0, and key is set to it (the caller fills the entry). */
+static int cache_hit(cache_key_t *key, const dr_map_cfg_t *cfg, uint32_t seed)
+{
+    if (key->used && key->seed == seed && key->n_pan == cfg->n_pan && key->n_tilt == cfg->n_tilt)
+        return 1;
+    key->used = 1;
+    key->seed = seed;
+    key->n_pan = cfg->n_pan;
+    key->n_tilt = cfg->n_tilt;
+    return 0;
+}
+
+static void ref_map(dr_map_t *m, const dr_map_cfg_t *cfg, uint32_t seed, ref_entry_t *cache)
+{
+    static uint32_t hits;
+    ref_entry_t *e = &cache[cache_slot(cfg, seed)];
+    if (cache_hit(&e->key, cfg, seed)) {
+        if (hits++ % 256u == 0u) {
+            ref_map_make(m, cfg, seed);
+            FUZZ_CHECK(memcmp(m, &e->map, sizeof *m) == 0);
+        } else {
+            memcpy(m, &e->map, sizeof *m);
+        }
+        return;
+    }
+    ref_map_make(m, cfg, seed);
+    e->map = *m;
 }
 
 static void check_map(const dr_map_t *m, const dr_map_cfg_t *cfg)
@@ -106,6 +176,32 @@ static void check_read(const dr_map_t *m, const dr_map_cfg_t *cfg, dr_rad_q16_t 
     }
 }
 
+/* Both slots hold the reference map of (cfg, seed), saved twice (generations 1 and 2): the
+ * bytes of the two saves, from a cache like ref_map's (checked the same way). */
+static void structured_slots(hal_storage_t *st, uint8_t *buf, const dr_map_cfg_t *cfg,
+                             uint32_t seed, uint32_t slot_size)
+{
+    static cache_key_t keys[CACHE_N];
+    static uint8_t bytes[CACHE_N][2 * MAX_SLOT];
+    static uint32_t hits;
+    uint32_t k = cache_slot(cfg, seed);
+    int hit = cache_hit(&keys[k], cfg, seed);
+    if (hit && hits++ % 256u != 0u) {
+        memcpy(buf, bytes[k], 2u * slot_size);
+        return;
+    }
+    static dr_map_t ref;
+    ref_map_make(&ref, cfg, seed);
+    uint32_t g = 0;
+    FUZZ_CHECK(dr_persist_save(st, cfg, &ref, &g) == 0);
+    FUZZ_CHECK(dr_persist_save(st, cfg, &ref, &g) == 0 && g == 2u);
+    if (hit) {
+        FUZZ_CHECK(memcmp(buf, bytes[k], 2u * slot_size) == 0);
+        return;
+    }
+    memcpy(bytes[k], buf, 2u * slot_size);
+}
+
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
     uint8_t flags = fuzz_u8(data, size, 0);
@@ -122,13 +218,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     FUZZ_CHECK(slot_size <= MAX_SLOT);
     hal_storage_mem_t mem;
     hal_storage_t *st = hal_storage_mem_init(&mem, buf, slot_size);
-    static dr_map_t ref;
-    ref_map(&ref, &cfg, seed);
-    if (flags & 1u) {
-        uint32_t g = 0;
-        FUZZ_CHECK(dr_persist_save(st, &cfg, &ref, &g) == 0);
-        FUZZ_CHECK(dr_persist_save(st, &cfg, &ref, &g) == 0 && g == 2u);
-    }
+    if (flags & 1u)
+        structured_slots(st, buf, &cfg, seed, slot_size);
     const uint8_t *body = size > HDR ? data + HDR : data;
     size_t blen = size > HDR ? size - HDR : 0u, half = (blen + 1u) / 2u;
     for (unsigned k = 0; k < 2u; k++) {
@@ -145,7 +236,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     }
 
     static dr_map_t map, before;
-    ref_map(&map, &cfg, ~seed);
+    static ref_entry_t before_cache[CACHE_N];
+    ref_map(&map, &cfg, ~seed, before_cache);
     before = map;
     uint32_t gen = 0xDEADBEEFu;
     int rc = dr_persist_load(&map, &cfg, st, &gen);
@@ -182,7 +274,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     uint32_t g2 = gen;
     FUZZ_CHECK(dr_persist_save(st2, &cfg, &map, &g2) == 0);
     static dr_map_t back;
-    dr_map_reset(&back, &cfg);
+    map_empty(&back, &cfg);
     FUZZ_CHECK(dr_persist_load(&back, &cfg, st2, NULL) == 0);
     for (unsigned i = 0; i < n; i++) {
         FUZZ_CHECK(memcmp(back.cell[i].c, map.cell[i].c, sizeof map.cell[i].c) == 0);
