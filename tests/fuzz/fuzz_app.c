@@ -45,6 +45,7 @@ typedef struct {
 } rig_t;
 
 static rig_t rig; /* large: static, re-initialised per input */
+static unsigned n_ticks; /* ticks of the current input (DR_FUZZ_VERBOSE) */
 static dr_rad_q16_t mid[DR_N_JOINTS];
 
 /* Every frame the app sent since the last call. */
@@ -98,31 +99,50 @@ static void send_from_drv(const hal_can_frame_t *f)
         rig.sent_to_app++;
 }
 
-static void estimates(dr_rad_q16_t q0, dr_rad_q16_t q1)
+/* The drivers' estimate frames for positions (q0, q1), velocity 0: encoded once per ticks
+ * operation (the same two frames every tick of it; encoding them per tick was a tenth of the
+ * harness's time). */
+static void estimates_encode(hal_can_frame_t f[DR_N_JOINTS], dr_rad_q16_t q0, dr_rad_q16_t q1)
 {
     dr_odrv_estimates_t e = {q0, 0};
-    hal_can_frame_t f;
-    (void)dr_odrv_encode_estimates(&f, rig.acfg.node[0], &e);
-    send_from_drv(&f);
+    (void)dr_odrv_encode_estimates(&f[0], rig.acfg.node[0], &e);
     e.pos = q1;
-    (void)dr_odrv_encode_estimates(&f, rig.acfg.node[1], &e);
-    send_from_drv(&f);
+    (void)dr_odrv_encode_estimates(&f[1], rig.acfg.node[1], &e);
 }
 
+static void estimates_send(const hal_can_frame_t f[DR_N_JOINTS])
+{
+    for (int j = 0; j < DR_N_JOINTS; j++)
+        send_from_drv(&f[j]);
+}
+
+static void estimates(dr_rad_q16_t q0, dr_rad_q16_t q1)
+{
+    hal_can_frame_t f[DR_N_JOINTS];
+    estimates_encode(f, q0, q1);
+    estimates_send(f);
+}
+
+/* Closed-loop heartbeats of both drivers (the frames encoded once: they never change). */
 static void heartbeats(void)
 {
-    dr_odrv_heartbeat_t hb = {0, DR_ODRV_AXIS_STATE_CLOSED_LOOP_CONTROL, 0, 0};
-    hal_can_frame_t f;
-    for (int j = 0; j < DR_N_JOINTS; j++) {
-        (void)dr_odrv_encode_heartbeat(&f, rig.acfg.node[j], &hb);
-        send_from_drv(&f);
+    static hal_can_frame_t f[DR_N_JOINTS];
+    static int made;
+    if (!made) {
+        dr_odrv_heartbeat_t hb = {0, DR_ODRV_AXIS_STATE_CLOSED_LOOP_CONTROL, 0, 0};
+        for (int j = 0; j < DR_N_JOINTS; j++)
+            (void)dr_odrv_encode_heartbeat(&f[j], rig.acfg.node[j], &hb);
+        made = 1;
     }
+    for (int j = 0; j < DR_N_JOINTS; j++)
+        send_from_drv(&f[j]);
 }
 
 /* One 1 ms lockstep tick. */
 static void tick(void)
 {
     int was_safe = rig.app.core.learn.phase == DR_PHASE_SAFE;
+    n_ticks++;
     rig.now += 1000u;
     hal_clock_sim_set(&rig.clk, rig.now);
     hal_bus_advance(&rig.bus, rig.now);
@@ -187,6 +207,7 @@ static void rig_start(uint8_t opts)
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
     rig_start(fuzz_u8(data, size, 0));
+    n_ticks = 0;
     size_t off = 1;
     unsigned ops = 0;
     while (off < size && ops++ < 256u) {
@@ -222,10 +243,12 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             dr_rad_q16_t q0 = mid[0] + (dr_rad_q16_t)(int8_t)fuzz_u8(data, size, off + 1u) * 256;
             dr_rad_q16_t q1 = mid[1] + (dr_rad_q16_t)(int8_t)fuzz_u8(data, size, off + 2u) * 256;
             off += 3u;
+            hal_can_frame_t est[DR_N_JOINTS];
+            estimates_encode(est, q0, q1);
             for (unsigned i = 0; i < n; i++) {
                 if ((rig.now / 1000u) % 100u == 0u)
                     heartbeats();
-                estimates(q0, q1);
+                estimates_send(est);
                 tick();
             }
             break;
@@ -254,9 +277,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         verbose = getenv("DR_FUZZ_VERBOSE") != NULL;
     if (verbose) {
         const dr_app_counters_t *c = &rig.app.cnt;
-        fprintf(stderr, "fuzz_app: %u ops, t %u ms, phase %u, faults 0x%x, axes %u/%u, rx %u, "
+        fprintf(stderr, "fuzz_app: %u ops, %u ticks, t %u ms, phase %u, faults 0x%x, axes %u/%u, rx %u, "
                         "rejected %u, unknown %u, ignored %u, fixations %u/%u/%u, trials %u\n",
-                ops, (unsigned)(rig.now / 1000u), rig.app.core.learn.phase, rig.app.core.faults,
+                ops, n_ticks, (unsigned)(rig.now / 1000u), rig.app.core.learn.phase, rig.app.core.faults,
                 rig.app.axis[0].state, rig.app.axis[1].state, c->can_rx,
                 c->rej_dlc + c->rej_nan + c->rej_inf + c->rej_range + c->rej_kind + c->rej_other,
                 c->can_unknown, c->can_ignored, c->fix_accepted, c->fix_ignored, c->fix_rejected,
