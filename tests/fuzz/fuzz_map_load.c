@@ -18,7 +18,11 @@
  *     of the grid (NONE only in an empty map), cells beyond the grid are empty;
  *   - every read-out of the loaded map at every cell centre and at a few points from the input
  *     returns a cell of the grid or DR_EMAP_EMPTY, with activations in [0, 4];
- *   - saving the loaded map into fresh storage and loading it back gives the same cells. */
+ *   - saving the loaded map into fresh storage and loading it back gives the same cells.
+ * Speed (a 10-million-execution soak, issue 20): the empty map, the reference maps and the
+ * structured slots come from caches (checked against a recomputation now and then), and a
+ * loaded map already checked at its cell centres and round-tripped is not checked again
+ * (the read-outs at the input's own points still are); see map_empty, ref_map, seen_find. */
 #include <string.h>
 
 #include "firmware/crc32.h"
@@ -176,6 +180,51 @@ static void check_read(const dr_map_t *m, const dr_map_cfg_t *cfg, dr_rad_q16_t 
     }
 }
 
+/* Loaded maps whose read-outs at the cell centres and round trip were checked: those checks
+ * are deterministic functions of (grid, read-out, generation, the map's bytes), and about half
+ * the good loads of a fuzzing run give a map checked before (mutations in the other slot, in
+ * the slack after the image, in flag bits that do not matter). Direct-mapped by a hash of the
+ * grid's cells, confirmed by comparing the whole map: a hit is that same map, byte for byte. */
+#define SEEN_N 64u
+
+typedef struct {
+    uint8_t used, readout;
+    uint16_t n_pan, n_tilt;
+    uint32_t gen;
+    dr_map_t map;
+} seen_entry_t;
+
+static seen_entry_t seen_tab[SEEN_N];
+
+/* NULL when (map, cfg, gen) was checked before; otherwise the entry to record it in. */
+static seen_entry_t *seen_find(const dr_map_t *m, const dr_map_cfg_t *cfg, uint32_t gen)
+{
+    const uint8_t *p = (const uint8_t *)m->cell;
+    size_t len = (size_t)cfg->n_pan * cfg->n_tilt * sizeof m->cell[0];
+    uint64_t h = 1469598103934665603ull ^ gen ^ (uint64_t)cfg->readout << 32;
+    for (size_t i = 0; i + 8u <= len; i += 8u) {
+        uint64_t w;
+        memcpy(&w, p + i, 8u);
+        h = (h ^ w) * 1099511628211ull;
+    }
+    seen_entry_t *e = &seen_tab[(h ^ h >> 29) % SEEN_N];
+    if (e->used && e->gen == gen && e->readout == cfg->readout && e->n_pan == cfg->n_pan &&
+        e->n_tilt == cfg->n_tilt && memcmp(&e->map, m, sizeof *m) == 0)
+        return NULL;
+    return e;
+}
+
+static void seen_record(seen_entry_t *e, const dr_map_t *m, const dr_map_cfg_t *cfg,
+                        uint32_t gen)
+{
+    e->used = 1;
+    e->readout = cfg->readout;
+    e->n_pan = cfg->n_pan;
+    e->n_tilt = cfg->n_tilt;
+    e->gen = gen;
+    e->map = *m;
+}
+
 /* Both slots hold the reference map of (cfg, seed), saved twice (generations 1 and 2): the
  * bytes of the two saves, from a cache like ref_map's (checked the same way). */
 static void structured_slots(hal_storage_t *st, uint8_t *buf, const dr_map_cfg_t *cfg,
@@ -256,14 +305,17 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     check_map(&map, &cfg);
 
     unsigned n = (unsigned)cfg.n_pan * cfg.n_tilt;
+    for (size_t off = HDR; off + 8u <= size && off < HDR + 64u; off += 8u)
+        check_read(&map, &cfg, (dr_rad_q16_t)fuzz_u32(data, size, off) % (2 * DR_RAD_Q16_PI),
+                   (dr_rad_q16_t)fuzz_u32(data, size, off + 4u) % (2 * DR_RAD_Q16_PI));
+    seen_entry_t *seen = seen_find(&map, &cfg, gen);
+    if (seen == NULL)
+        return 0; /* this very map was loaded and checked before */
     for (unsigned i = 0; i < n; i++) {
         dr_rad_q16_t pan, tilt;
         dr_map_cell_center(&pan, &tilt, &cfg, (uint16_t)i);
         check_read(&map, &cfg, pan, tilt);
     }
-    for (size_t off = HDR; off + 8u <= size && off < HDR + 64u; off += 8u)
-        check_read(&map, &cfg, (dr_rad_q16_t)fuzz_u32(data, size, off) % (2 * DR_RAD_Q16_PI),
-                   (dr_rad_q16_t)fuzz_u32(data, size, off + 4u) % (2 * DR_RAD_Q16_PI));
     check_read(&map, &cfg, cfg.pan_min, cfg.tilt_min);
     check_read(&map, &cfg, cfg.pan_max, cfg.tilt_max);
 
@@ -282,5 +334,6 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         FUZZ_CHECK(back.cell[i].gaze[0] == map.cell[i].gaze[0]);
         FUZZ_CHECK(back.cell[i].gaze[1] == map.cell[i].gaze[1]);
     }
+    seen_record(seen, &map, &cfg, gen);
     return 0;
 }
