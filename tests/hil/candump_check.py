@@ -2,7 +2,8 @@
 """candump_check.py: protocol conformance of a `candump -L` log against tools/devreach.dbc.
 
 Every frame of the log must decode with the DBC (cantools, strict): a known frame id, the DBC's
-DLC, each signal inside its [minimum, maximum]; no RTR, no 29-bit id, no error frame, no CAN FD.
+DLC, each signal inside its [minimum, maximum]; no RTR, no 29-bit id, no error frame, no CAN FD; no
+"DROPCOUNT" line (candump -d: the recorder dropped frames, so the log is not the bus).
 Optionally, frame rates: --rate ID_OR_NAME=HZ checks that the frames of that id (a hex id such as
 0x00E, or a DBC message name) came at HZ within --tol (relative), measured over the log's frames
 of that id after --warmup seconds. --min-count ID_OR_NAME=N asks for at least N frames.
@@ -17,6 +18,8 @@ import re
 import sys
 
 LINE = re.compile(r"^\((\d+\.\d+)\)\s+(\S+)\s+([0-9A-Fa-f]{3}|[0-9A-Fa-f]{8})(#|##)(\S*)$")
+# candump -d's report of frames its socket dropped (the log then misses them)
+DROPS = re.compile(r"^DROPCOUNT: dropped (\d+) CAN frame")
 
 
 def parse_args(argv):
@@ -90,6 +93,10 @@ def main(argv):
 
     for n, line in enumerate(lines, 1):
         if not line.strip():
+            continue
+        d = DROPS.match(line.strip())
+        if d:
+            problem(n, f"candump dropped {d.group(1)} frame(s) here: the log misses them")
             continue
         m = LINE.match(line.strip())
         if not m:

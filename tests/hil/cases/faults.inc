@@ -19,7 +19,14 @@
 
 FL_TORQUE_MAX=8                                   # dr_safety_cfg_default: 8 N m per joint
 FL_FRAMES="$HIL_SRC/tests/hil/fault_frames.py"
-FL_DUMP="$HIL_OUT/candump.log"
+# The candump log is written on a local file system (the VM's /tmp is a tmpfs) and copied into
+# HIL_OUT/candump.log when the case ends (fl_keep_dump, on exit). Written straight into HIL_OUT
+# (a 9p share without cache in the VM), candump -L, which flushes every frame, costs a 9p round
+# trip per frame: measured on the loaded VM (HIL_SLOW 3.6), it recorded ~100 frames/s of the
+# ~150 the bus carried, fell ~65 s behind, and the stop discarded what its socket still held
+# (the log ended 30 s before lie_burst's burst).
+FL_DUMP_DIR=$(mktemp -d "${TMPDIR:-/tmp}/hil-candump.XXXXXX")
+FL_DUMP="$FL_DUMP_DIR/candump.log"
 FL_LCM="$HIL_OUT/lcm.log"
 FL_MAP="$HIL_OUT/map.bin"
 FL_PLANT="$HIL_SRC/tests/hil/plants/hil-lockstep.ini"
@@ -33,7 +40,7 @@ FL_RATE=500                                       # = the plant's encoder rate
 fl_start() {
   rm -f "$FL_MAP".*
   hil_warm
-  hil_candump "$FL_DUMP" ${FL_CAN_FILTER:-}
+  fl_candump ${FL_CAN_FILTER:-}
   hil_lcmdump "$FL_LCM" "${FL_LCM_S:-300}"
   sleep 0.5
   hil_bg "$HIL_OUT/sim.log" "$HIL_SIM" --can "$HIL_CAN" --lcm "$HIL_LCM" --plant "$FL_PLANT" \
@@ -44,6 +51,42 @@ fl_start() {
   hil_fw "$HIL_OUT/fw.log" --rate $FL_RATE --lockstep --map "$FL_MAP" --mode train \
     --duration 900 --recover-tries 16 ${FL_FW_ARGS:-}
   FL_FW=$HIL_LAST_PID
+}
+
+# fl_candump [FILTERS]: candump -L -d (a line "DROPCOUNT: ..." when its socket dropped frames)
+# into FL_DUMP, its stderr into HIL_OUT/candump.log.err, with lib.sh's large socket buffer.
+# Sets HIL_DUMP_PID.
+fl_candump() {
+  sysctl -qw net.core.rmem_max=8388608 2>/dev/null
+  spec=$HIL_CAN
+  [ -n "${1:-}" ] && spec="$HIL_CAN,$1"
+  candump -L -d -r 8388608 "$spec" > "$FL_DUMP" 2>"$HIL_OUT/candump.log.err" &
+  HIL_DUMP_PID=$!
+  HIL_PIDS="$HIL_PIDS $HIL_DUMP_PID"
+}
+
+# fl_keep_dump: the candump log into HIL_OUT/candump.log (the record of the run), once candump
+# has stopped; run on exit.
+fl_keep_dump() {
+  [ -f "$FL_DUMP" ] || return 0
+  hil_alive "${HIL_DUMP_PID:-0}" && return 0
+  cp "$FL_DUMP" "$HIL_OUT/candump.log" 2>/dev/null
+  rm -rf "$FL_DUMP_DIR"
+  return 0
+}
+trap 'hil_stop_all; fl_keep_dump' EXIT
+
+# fl_dump_stop: once the processes under test are stopped, let candump write what its socket
+# still holds (the log stops growing for 0.5 s: hil_drain), then stop it. Prints the log's lines,
+# how long before the stop its last frame was stamped (ms: the bus is quiet once the processes
+# under test stopped; a recorder that fell behind shows as a log ending long before) and the
+# drop reports.
+fl_dump_stop() {
+  hil_drain "$FL_DUMP"
+  now=$(hil_now_us)
+  hil_stop "$HIL_DUMP_PID"
+  last=$(tail -n 1 "$FL_DUMP" 2>/dev/null | sed -n 's/^(\([0-9]*\)\.\([0-9]*\)).*/\1\2/p')
+  hil_note "candump stopped: $(wc -l < "$FL_DUMP") lines, the last frame stamped $(( (now - ${last:-0}) / 1000 )) ms before the stop, $(grep -c '^DROPCOUNT' "$FL_DUMP") drop reports"
 }
 
 # While a case runs, its checks read only what was written since a mark (fl_off: a file's size
@@ -270,8 +313,7 @@ fl_lie_caught() {
     || hil_fail "$n map updates after the lie"
   hil_stop "$FL_FW"
   hil_stop "$FL_SIM"
-  sleep 0.3
-  hil_stop "$HIL_DUMP_PID"
+  fl_dump_stop
   fl_map_kept "$tr0" "$vi0"
   fl_torque_ok $((t_safe + 5000))
   fl_dbc_ok "${FL_DBC_EXCLUDE:-}"

@@ -10,7 +10,7 @@
 # trips the watchdog, a fault the recovery policy clears. Asserts (the bus on the whole
 # candump log, at the end):
 #   1. the bus shows it: a gap of >= 15 ms in the shoulder's estimates, then >= 8 of them
-#      within 30 ms;
+#      within 30 ms, in a candump log that covers the burst +-1 s and dropped nothing;
 #   2. never DR_FAULT_FEEDBACK_IMPLAUSIBLE, never latched; a feedback-watchdog safe state right
 #      after the burst only when the gap on the bus was longer than the watchdog; training goes
 #      on (a status with phase != 4 after the burst);
@@ -41,9 +41,12 @@ bad=$(fl_scan_st "$l0" 'bit(fl, 32) || f["drv_latched"] == 1')
 # 3
 hil_stop "$FL_FW"
 hil_stop "$FL_SIM"
-sleep 0.3
-hil_stop "$HIL_DUMP_PID"
-# 1
+fl_dump_stop
+# 1 (the log must cover the burst: candump on a local file keeps up, fl_dump_stop lets it write
+# its backlog; a log that ends early, or with frames candump dropped, is a failure, not a skip)
+first=$(grep -m1 -E '^\([0-9.]+\) ' "$FL_DUMP" | sed -n 's/^(\([0-9]*\)\.\([0-9]*\)).*/\1\2/p')
+last=$(grep -E '^\([0-9.]+\) ' "$FL_DUMP" | tail -n 1 | sed -n 's/^(\([0-9]*\)\.\([0-9]*\)).*/\1\2/p')
+drops=$(grep -c '^DROPCOUNT' "$FL_DUMP")
 g=$(tail -c +$((c0 + 1)) "$FL_DUMP" | grep -E '^\([0-9.]+\) [^ ]+ 009#' |
     sed -n 's/^(\([0-9]*\)\.\([0-9]*\)).*/\1\2/p' | awk -v t="$t_i" '
   $1 > t - 1000000 && $1 < t + 4000000 { ts[++n] = $1 }
@@ -54,11 +57,10 @@ g=$(tail -c +$((c0 + 1)) "$FL_DUMP" | grep -E '^\([0-9.]+\) [^ ]+ 009#' |
         printf "%d %d\n", bg / 1000, bc }')
 gap_ms=${g%% *}; burst=${g#* }
 echo "in the shoulder's estimates: a gap of $gap_ms ms, then $burst estimates within 30 ms"
-last=$(tail -n 1 "$FL_DUMP" | sed -n 's/^(\([0-9]*\)\.\([0-9]*\)).*/\1\2/p')
-if [ "${last:-0}" -lt $((t_i + 1000000)) ]; then
-  # seen twice on the loaded VM: candump -L stopped writing some 20 s into the run (cause not
-  # found); the bus shape cannot be checked then, the firmware's outcome (above) still is
-  hil_note "NOT CHECKED: candump's log ends at $last us, before the burst ($t_i us)"
+if [ -z "$last" ] || [ "${first:-0}" -gt $((t_i - 1000000)) ] || [ "$last" -lt $((t_i + 1000000)) ]; then
+  hil_fail "candump's log does not cover the burst ($t_i us) +-1 s: it holds ${first:-nothing} .. ${last:-nothing} us"
+elif [ "$drops" -gt 0 ]; then
+  hil_fail "candump dropped frames ($drops DROPCOUNT lines): the log is not the bus"
 elif [ "${gap_ms:-0}" -ge 15 ] && [ "${burst:-0}" -ge 8 ]; then
   hil_ok "the bus shows the gap ($gap_ms ms) and the burst ($burst frames)"
 else
