@@ -88,11 +88,12 @@ static void ref_map_make(dr_map_t *m, const dr_map_cfg_t *cfg, uint32_t seed)
 }
 
 /* The reference maps and the slots of the structured mode depend only on the grid and the seed
- * (bytes 1..2 and 4..7), which most mutations leave alone: both are kept in a small
- * direct-mapped cache, filled by ref_map_make and two dr_persist_save calls on a miss (a map
- * costs n dr_map_set calls and their nearest-index sweeps, O(cells x visited)). Every 256th hit
- * is recomputed and compared byte for byte, so the cache returns what the computation would. */
-#define CACHE_N 32u
+ * (bytes 1..2 and 4..7), which most mutations leave alone: both are kept in a direct-mapped
+ * cache (512 entries, about one per corpus input), filled by ref_map_make and two
+ * dr_persist_save calls on a miss (a map costs n dr_map_set calls and their nearest-index
+ * sweeps, O(cells x visited)). Every 256th hit is recomputed and compared byte for byte, so the
+ * cache returns what the computation would. */
+#define CACHE_N 512u
 
 typedef struct {
     uint8_t used;
