@@ -25,6 +25,6 @@ set(DR_SIM_PLANTS_DIR ${CMAKE_CURRENT_SOURCE_DIR}/plants CACHE INTERNAL "sim/pla
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/main.c)
   add_executable(devreach-sim main.c)
-  target_link_libraries(devreach-sim PRIVATE dr_sim dr_sim_lcm dr_opt dr_hal_linux dr_lcmtypes PkgConfig::LCM
+  target_link_libraries(devreach-sim PRIVATE dr_sim dr_sim_lcm dr_opt dr_hal_linux dr_lcmtypes PkgConfig::LCM dr_fw_lockstep
                                              dr_warnings)
 endif()

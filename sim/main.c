@@ -6,6 +6,7 @@
 #include <limits.h>
 #include <lcm/lcm.h>
 #include <math.h>
+#include <poll.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -20,6 +21,8 @@
 #include "sim/lcm_conv.h"
 #include "sim/opt.h"
 #include "sim/world.h"
+#include "tools/fw/fw_lockstep.h"
+#include "tools/fw/fw_ls_sync.h"
 
 static volatile sig_atomic_t g_stop;
 
@@ -45,6 +48,16 @@ static void usage(FILE *f)
           "  --seed N          seed of the simulator's PRNG (default 1)\n"
           "  --realtime        pace physics by the wall clock; default is lockstep: a step runs\n"
           "                    once every armed axis got its torque command for it\n"
+          "  --lockstep-strict the strict lockstep with devreach-fw --lockstep-strict: each\n"
+          "                    step is a STEP frame (CAN id 0x7F0: its simulated time and the\n"
+          "                    fixations published so far) that the firmware answers (0x7F1)\n"
+          "                    after its tick; its gaze requests are acted on at the step its\n"
+          "                    answer announces them. Waits for the firmware's HELLO first; at\n"
+          "                    the end it sends QUIT. No wall clock decides anything\n"
+          "                    (tools/fw/fw_ls_sync.h)\n"
+          "  --progress-watchdog S  --lockstep-strict: no progress at all (no frame, no LCM\n"
+          "                    message) for S wall-clock seconds: say what was seen last and\n"
+          "                    exit 1 (default 120)\n"
           "  --truth FILE      ground-truth samples CSV (sim.truth_rate_hz rows/s)\n"
           "  --reaches FILE    one CSV row per reach (at each HAND gaze request)\n"
           "  --truth-hz HZ     DEVREACH_SIM_TRUTH rate (default 50, 0: off)\n"
@@ -57,7 +70,8 @@ static void usage(FILE *f)
           "  --print-plant     print the default plant file (every key documented) and exit\n"
           "  --help            this text\n"
           "\n"
-          "Exit status: 0 scenario done (or --duration reached), 1 runtime error, 2 bad usage.\n",
+          "Exit status: 0 scenario done (or --duration reached), 1 runtime error (or the\n"
+          "progress watchdog ran out), 2 bad usage.\n",
           f);
 }
 
@@ -70,7 +84,25 @@ typedef struct {
     unsigned long gaze_undecodable;    /* of gaze_bad: not a devreach_gaze_request_t */
     unsigned long bad_unreported;      /* refused since the last log line */
     double last_bad_log_s;             /* wall clock of that line */
+    int strict;                        /* --lockstep-strict: gaze requests wait in the fence */
 } app_t;
+
+/* --lockstep-strict: this side of the lockstep (tools/fw/fw_ls_sync.h). */
+typedef struct {
+    fw_ls_port_t port;     /* in front of the SocketCAN port: holds the answers back */
+    int can_fd;
+    fw_ls_gaze_t gaze;     /* gaze requests received, acted on when an answer announces them */
+    fw_ls_watchdog_t wd;   /* wall clock: no progress at all */
+    uint8_t seq;           /* STEP counter mod 256 */
+    uint64_t steps;        /* STEPs answered */
+    uint32_t fix_pub;      /* fixations published */
+    fw_ls_ack_t ack;       /* the last answer */
+    uint32_t bad_acks, hellos_skipped;
+    dr_us_t now_us;        /* the last STEP's time */
+    int pending;           /* a STEP sent, its answer not taken yet */
+} strict_t;
+
+static strict_t g_ls;
 
 static double wall_s(void);
 
@@ -95,8 +127,8 @@ static void on_fix(void *ctx, const sim_fixation_t *f)
     app_t *a = ctx;
     devreach_fixation_t m;
     sim_lcm_fixation(&m, f, (int64_t)f->t_us);
-    if (a->lcm)
-        devreach_fixation_t_publish(a->lcm, "DEVREACH_FIXATION", &m);
+    if (a->lcm && devreach_fixation_t_publish(a->lcm, "DEVREACH_FIXATION", &m) == 0)
+        g_ls.fix_pub++; /* the count the next STEP announces (--lockstep-strict) */
 }
 
 static void on_gaze(const lcm_recv_buf_t *rbuf, const char *ch, const devreach_gaze_request_t *m,
@@ -114,7 +146,10 @@ static void on_gaze(const lcm_recv_buf_t *rbuf, const char *ch, const devreach_g
     a->have_seq = 1;
     a->last_gaze_seq = m->seq;
     a->gaze_rx++;
-    sim_world_gaze_request(a->w, m->look_at, sim_world_now_us(a->w));
+    if (a->strict)
+        fw_ls_gaze_push(&g_ls.gaze, (uint8_t)m->look_at, (uint16_t)m->seq);
+    else
+        sim_world_gaze_request(a->w, m->look_at, sim_world_now_us(a->w));
 }
 
 /* DEVREACH_GAZE subscribed raw and decoded here: LCM's generated handler prints "error -1
@@ -181,14 +216,129 @@ static void handle_lcm(lcm_t *l, int timeout_us)
     }
 }
 
+/* --lockstep-strict: what this side saw last, for a stall report. */
+static void ls_report(const app_t *a, const char *what)
+{
+    fprintf(stderr,
+            "devreach-sim: --lockstep-strict: %s; last seen here: step %llu (t=%.3f s simulated, "
+            "STEP #%u sent), last answer op %u arg %u phase %u flags 0x%02x gaze seq %u faults "
+            "0x%04x, %u fixations published, %lu gaze requests received (%u waiting, taken up to "
+            "seq %u), %u bad answers, %u repeated HELLOs, fence port: %u control frames, %u "
+            "frames queued for the drivers\n",
+            what, (unsigned long long)g_ls.steps, (double)g_ls.now_us * 1e-6, g_ls.seq,
+            g_ls.ack.op, g_ls.ack.arg, g_ls.ack.phase, g_ls.ack.flags, g_ls.ack.gaze_seq,
+            g_ls.ack.faults, g_ls.fix_pub, a->gaze_rx, g_ls.gaze.n, g_ls.gaze.taken,
+            g_ls.bad_acks, g_ls.hellos_skipped, g_ls.port.ctl_frames, g_ls.port.count);
+}
+
+/* Wait up to 200 ms for a frame or an LCM message (handled). 0; -1 when the progress watchdog
+ * ran out (reported) or a signal came. */
+static int ls_wait_io(app_t *a, const char *waiting_for)
+{
+    struct pollfd p[2] = {{g_ls.can_fd, POLLIN, 0}, {lcm_get_fileno(a->lcm), POLLIN, 0}};
+    int r = poll(p, 2, 200);
+    if (r > 0) {
+        if (p[1].revents & POLLIN)
+            lcm_handle(a->lcm);
+        fw_ls_watchdog_progress(&g_ls.wd, wall_s());
+        return 0;
+    }
+    if (g_stop)
+        return -1;
+    if (fw_ls_watchdog_expired(&g_ls.wd, wall_s())) {
+        char what[160];
+        snprintf(what, sizeof what, "no progress for %.0f s (wall clock) waiting for %s",
+                 g_ls.wd.limit_s, waiting_for);
+        ls_report(a, what);
+        return -1;
+    }
+    return 0;
+}
+
+/* The firmware's answer to (op, arg): its frames before it are queued for the drivers. 0 or
+ * -1 (reported). */
+static int ls_wait_ack(app_t *a, uint8_t op, uint8_t arg)
+{
+    for (;;) {
+        hal_can_frame_t f;
+        if (fw_ls_port_pump(&g_ls.port, &f) == 1) {
+            fw_ls_ack_t k;
+            if (fw_ls_ack_decode(&k, &f) != 0) {
+                g_ls.bad_acks++;
+                continue;
+            }
+            int m = fw_ls_ack_match(k.op, k.arg, k.flags, op, arg);
+            if (m == FW_LS_ACK_SKIP) {
+                g_ls.hellos_skipped++;
+                continue;
+            }
+            g_ls.ack = k;
+            if (m != FW_LS_ACK_OK) {
+                ls_report(a, "devreach-fw answered another request (or could not carry it out)");
+                return -1;
+            }
+            fw_ls_watchdog_progress(&g_ls.wd, wall_s());
+            return 0;
+        }
+        char what[64];
+        snprintf(what, sizeof what, "devreach-fw's answer to op %u", op);
+        if (ls_wait_io(a, what) != 0)
+            return -1;
+    }
+}
+
+/* Send a control frame (after the frames the world sent in this turn, in one batch). 0 or -1. */
+static int ls_send(app_t *a, uint8_t op, uint8_t arg)
+{
+    fw_ls_ctl_t c = {op, arg, (uint16_t)g_ls.fix_pub, g_ls.now_us};
+    hal_can_frame_t f;
+    fw_ls_ctl_encode(&f, &c);
+    int rc = hal_can_send(&g_ls.port.can, &f);
+    if (rc == HAL_OK)
+        rc = fw_ls_port_flush(&g_ls.port);
+    if (rc != HAL_OK) {
+        ls_report(a, "cannot send a control frame");
+        return -1;
+    }
+    return 0;
+}
+
+/* The firmware's half of one step: STEP(now, fixations so far), its answer, the gaze request
+ * it announces (from LCM, waited for). The caller then steps the world at now. 0 or -1. */
+static int ls_step(app_t *a)
+{
+    g_ls.now_us = sim_world_now_us(a->w);
+    g_ls.seq++;
+    if (ls_send(a, FW_LS_STEP, g_ls.seq) != 0)
+        return -1;
+    g_ls.pending = 1;
+    if (ls_wait_ack(a, FW_LS_STEP, g_ls.seq) != 0)
+        return -1;
+    g_ls.pending = 0;
+    g_ls.steps++;
+    handle_lcm(a->lcm, 0);
+    for (;;) {
+        uint8_t look;
+        int r = fw_ls_gaze_take(&g_ls.gaze, g_ls.ack.gaze_seq, &look);
+        if (r == 0)
+            return 0;
+        if (r == 1) {
+            sim_world_gaze_request(a->w, look, g_ls.now_us);
+            return 0;
+        }
+        if (ls_wait_io(a, "the firmware's gaze request on LCM") != 0)
+            return -1;
+    }
+}
+
 int main(int argc, char **argv)
 {
     const char *iface = NULL, *url = NULL, *plant_path = NULL, *truth_path = NULL,
                *reach_path = NULL;
     const char *scen = "train:134";
     unsigned long long seed = 1;
-    int realtime = 0;
-    double duration = 0, truth_hz = 50;
+    int realtime = 0, strict = 0;
+    double duration = 0, truth_hz = 50, watchdog_s = 120;
     static sim_inj_t inj[SIM_INJ_MAX];
     unsigned n_inj = 0;
     char ierr[256];
@@ -205,6 +355,11 @@ int main(int argc, char **argv)
         } else if (sim_opt_is(&op, "--realtime")) {
             bad = sim_opt_no_value(&op);
             realtime = 1;
+        } else if (sim_opt_is(&op, "--lockstep-strict")) {
+            bad = sim_opt_no_value(&op);
+            strict = 1;
+        } else if (sim_opt_is(&op, "--progress-watchdog")) {
+            bad = sim_opt_double(&op, &watchdog_s, 1, 86400);
         } else if (sim_opt_is(&op, "--can")) {
             bad = sim_opt_value(&op, &iface);
         } else if (sim_opt_is(&op, "--lcm")) {
@@ -245,6 +400,10 @@ int main(int argc, char **argv)
         fprintf(stderr, "devreach-sim: no CAN interface: give --can IFACE (e.g. vcan0)\n");
         return 2;
     }
+    if (strict && realtime) {
+        fprintf(stderr, "devreach-sim: --lockstep-strict and --realtime exclude each other\n");
+        return 2;
+    }
     char err[512];
     sim_world_cfg_t cfg;
     sim_world_cfg_default(&cfg);
@@ -265,6 +424,11 @@ int main(int argc, char **argv)
         return 1;
     }
     cfg.can = &sc.can;
+    if (strict) {
+        fw_ls_port_init_fd(&g_ls.port, &sc.can, sc.fd, FW_LS_ID_ACK);
+        g_ls.can_fd = sc.fd;
+        cfg.can = &g_ls.port.can;
+    }
     FILE *tf = NULL, *rf = NULL;
     if (truth_path && !(tf = fopen(truth_path, "w"))) {
         fprintf(stderr, "devreach-sim: --truth %s: %s\n", truth_path, strerror(errno));
@@ -284,6 +448,20 @@ int main(int argc, char **argv)
     }
     cfg.on_fixation = on_fix;
     cfg.fix_ctx = &app;
+    app.strict = strict;
+    signal(SIGINT, on_signal);
+    signal(SIGTERM, on_signal);
+    if (strict) {
+        /* the firmware first: the world's drivers publish their first estimates at init */
+        fprintf(stderr, "devreach-sim: --lockstep-strict: waiting for devreach-fw's HELLO\n");
+        fw_ls_watchdog_init(&g_ls.wd, watchdog_s, wall_s());
+        if (ls_wait_ack(&app, FW_LS_HELLO, 0) != 0) {
+            if (!g_stop)
+                ls_report(&app, "no HELLO from devreach-fw --lockstep-strict");
+            return 1;
+        }
+        fw_ls_gaze_init(&g_ls.gaze, g_ls.ack.gaze_seq);
+    }
     static sim_world_t w;
     if (sim_world_init(&w, &cfg, err, sizeof err) != 0) {
         fprintf(stderr, "devreach-sim: %s\n", err);
@@ -301,29 +479,34 @@ int main(int argc, char **argv)
         fprintf(stderr, "devreach-sim: cannot subscribe to DEVREACH_GAZE\n");
         return 1;
     }
-    signal(SIGINT, on_signal);
-    signal(SIGTERM, on_signal);
     fprintf(stderr, "devreach-sim: %s on %s, scenario %s, seed %llu, %s\n",
             plant_path ? plant_path : "default plant", iface, scen, seed,
-            realtime ? "real time" : "lockstep");
+            strict ? "strict lockstep" : (realtime ? "real time" : "lockstep"));
 
     const double dt = w.plant.dt_s;
     const uint64_t truth_every = truth_hz > 0 ? (uint64_t)llround(1.0 / (truth_hz * dt)) : 0;
     double t0 = wall_s(), wait_start = t0;
     unsigned long forced = 0;
     unsigned fired_seen = 0;
-    int starved = 0;
+    int starved = 0, failed = 0;
     while (!g_stop && !sim_world_done(&w) &&
            (duration <= 0 || sim_world_now_us(&w) * 1e-6 < duration)) {
         handle_lcm(app.lcm, 0);
-        hal_can_poll(&sc.can, (dr_us_t)(uint64_t)(wall_s() * 1e6)); /* bus-off restart */
-        if (realtime) {
+        if (strict) {
+            hal_can_poll(&sc.can, sim_world_now_us(&w)); /* bus-off restart, simulated time */
+            if (ls_step(&app) != 0) {
+                failed = !g_stop;
+                break;
+            }
+        } else if (realtime) {
+            hal_can_poll(&sc.can, (dr_us_t)(uint64_t)(wall_s() * 1e6)); /* bus-off restart */
             double due = t0 + (double)(w.steps + 1) * dt, now = wall_s();
             if (now < due) {
                 handle_lcm(app.lcm, (int)((due - now) * 1e6));
                 continue;
             }
         } else {
+            hal_can_poll(&sc.can, (dr_us_t)(uint64_t)(wall_s() * 1e6)); /* bus-off restart */
             /* lockstep: take the commands now on the bus; step once every armed axis has its
              * command. Disarmed, the world runs at wall-clock pace; a firmware that stops
              * sending is waited for 100 ms, then time goes on at wall-clock pace (its drivers'
@@ -363,6 +546,25 @@ int main(int argc, char **argv)
             devreach_sim_truth_t_publish(app.lcm, "DEVREACH_SIM_TRUTH", &m);
         }
     }
+    if (strict && !failed) {
+        /* the firmware ends too (drivers disarmed, its map saved); a stop before the answer
+         * is reported by the watchdog */
+        volatile sig_atomic_t stop0 = g_stop;
+        g_stop = 0;
+        g_ls.now_us = sim_world_now_us(&w);
+        fw_ls_watchdog_init(&g_ls.wd, watchdog_s < 10 ? watchdog_s : 10, wall_s());
+        if ((g_ls.pending && ls_wait_ack(&app, FW_LS_STEP, g_ls.seq) != 0) ||
+            ls_send(&app, FW_LS_QUIT, 0) != 0 || ls_wait_ack(&app, FW_LS_QUIT, 0) != 0)
+            failed = 1;
+        g_stop = stop0;
+    }
+    if (strict)
+        fprintf(stderr, "devreach-sim: --lockstep-strict: %s, %llu steps answered, %u "
+                        "fixations published, gaze taken up to seq %u (%u dropped from the "
+                        "fence)\n",
+                sim_world_done(&w) ? "scenario done" : "scenario not done",
+                (unsigned long long)g_ls.steps, g_ls.fix_pub, g_ls.gaze.taken,
+                g_ls.gaze.dropped);
     double mean, sd;
     sim_world_error_stats(&w, &mean, &sd);
     fprintf(stderr,
@@ -381,5 +583,5 @@ int main(int argc, char **argv)
     sim_world_free(&w);
     lcm_destroy(app.lcm);
     hal_socketcan_close(&sc);
-    return 0;
+    return failed ? 1 : 0;
 }

@@ -234,8 +234,12 @@ hil_end() {
 }
 
 # ---------------------------------------------------------------------------------------------
-# Learning over the bus (the cases learning and netem): devreach-fw and devreach-sim in real time,
-# three phases that carry the map in its file (as tools/experiment --can does):
+# Learning over the bus (the cases learning and netem): devreach-fw and devreach-sim in real time
+# (netem) or in strict lockstep (learning, HIL_LEARN_LOCKSTEP=1: devreach-sim --lockstep-strict
+# drives devreach-fw --lockstep-strict, tools/fw/fw_ls_sync.h: every step, fixation and gaze
+# request at the same simulated time whatever the machine's speed, so a seed gives the same
+# errors in every run), three phases that carry the map in its file (as tools/experiment --can
+# does):
 #   eval0  evaluate the reflex-only map (devreach-fw --mode evaluate: no noise, no update; the
 #          simulator's --scenario evaluate:R, R reaches per calibrated target);
 #   train  N trials on random workspace targets (--scenario train:N, the simulator's --seed);
@@ -245,9 +249,35 @@ hil_end() {
 # reflexes (on the default ones the reflexes reach ~10 mm, measured: nothing to learn).
 
 # hil_learn_phase NAME SCENARIO MODE TIMEOUT_S PLANT SEED: one pair of processes; 0 when the
-# scenario finished without the safe state and the map was saved. TIMEOUT_S is scaled by HIL_SLOW.
+# scenario finished without the safe state and the map was saved. TIMEOUT_S is scaled by HIL_SLOW
+# in real time; in lockstep it is simulated seconds (devreach-sim --duration: a scenario not done
+# by then fails, whatever the machine's speed), and the wall clock only ends a pair whose
+# progress watchdog (HIL_LS_WATCHDOG_S, scaled) found no progress at all.
 hil_learn_phase() {
   name=$1; scen=$2; fwmode=$3; lim=$(hil_scale "$4"); plant=$5; seed=$6
+  t_phase=$(date +%s)
+  if [ "${HIL_LEARN_LOCKSTEP:-0}" = 1 ]; then
+    lim=$4
+    wd=$(hil_scale "${HIL_LS_WATCHDOG_S:-60}")
+    hil_note "phase $name: devreach-sim --scenario $scen --seed $seed, devreach-fw --mode $fwmode (strict lockstep, limit $lim s simulated, progress watchdog $wd s)"
+    # Both on one CPU, as devreach-experiment --can pins them: they take turns, and a turn is a
+    # context switch rather than a wake-up of the other vCPU (a host thread under TCG).
+    pin=""
+    command -v taskset > /dev/null 2>&1 && pin="taskset -c ${HIL_LS_CPU:-0}"
+    # shellcheck disable=SC2086
+    hil_bg "$HIL_OUT/$name-sim.log" $pin "$HIL_SIM" --can "$HIL_CAN" --lcm "$HIL_LCM" \
+      --plant "$plant" --lockstep-strict --progress-watchdog "$wd" --truth-hz 0 \
+      --scenario "$scen" --seed "$seed" --reaches "$HIL_OUT/$name.csv" --duration "$lim"
+    sim=$HIL_LAST_PID
+    # shellcheck disable=SC2086
+    hil_bg "$HIL_OUT/$name-fw.log" $pin "$HIL_FW" --can "$HIL_CAN" --lcm "$HIL_LCM" \
+      --rate "$HIL_RATE" --watchdog-ms "$HIL_FW_WATCHDOG_MS" --lockstep-strict \
+      --progress-watchdog "$wd" --map "$HIL_LEARN_MAP" --mode "$fwmode"
+    fw=$HIL_LAST_PID
+    # no wall-clock limit of its own: the watchdogs end a stalled pair, hil-run's timeout is
+    # the backstop
+    lim=1000000
+  else
   hil_note "phase $name: devreach-sim --scenario $scen --seed $seed, devreach-fw --mode $fwmode (limit $lim s)"
   HIL_PLANT=$plant hil_sim "$HIL_OUT/$name-sim.log" --scenario "$scen" --seed "$seed" \
     --reaches "$HIL_OUT/$name.csv"
@@ -255,10 +285,13 @@ hil_learn_phase() {
   sleep 0.3
   hil_fw "$HIL_OUT/$name-fw.log" --map "$HIL_LEARN_MAP" --mode "$fwmode" --duration $((lim + 10))
   fw=$HIL_LAST_PID
+  fi
   n=0; safe=0; exited=0; sim_rc=0; stuck=0; last_r=""; last_n=0; in_safe=0
   HIL_SAFE_EPISODES=${HIL_SAFE_EPISODES:-0}
-  # 40 s (x HIL_SLOW) without a new trial or phase (a reach takes ~3-5 s) is a stuck run.
+  # 40 s (x HIL_SLOW) without a new trial or phase (a reach takes ~3-5 s) is a stuck run (real
+  # time; in lockstep the progress watchdogs judge).
   stuck_ticks=$(hil_scale 80)
+  [ "${HIL_LEARN_LOCKSTEP:-0}" = 1 ] && stuck_ticks=1000000000
   while hil_alive "$sim" && [ $n -lt $((lim * 2)) ]; do
     st=$(grep '^t=' "$HIL_OUT/$name-fw.log" | tail -1)
     case "$st" in
@@ -321,8 +354,17 @@ hil_learn_phase() {
     [ "$HIL_RC" -eq 0 ] || { hil_fail "phase $name: devreach-sim exited $HIL_RC"; rc_ok=0; }
     [ $HIL_SAFE_EPISODES -eq 0 ] || hil_note "note: $HIL_SAFE_EPISODES safe-state episode(s) so far, each recovered by the firmware (late heartbeats on a loaded VM)"
   fi
+  if [ "${HIL_LEARN_LOCKSTEP:-0}" = 1 ]; then
+    # devreach-sim sent QUIT at the end: devreach-fw saves its map and exits by itself
+    k=0
+    while hil_alive "$fw" && [ $k -lt 40 ]; do sleep 0.25; k=$((k + 1)); done
+    grep -q 'scenario done' "$HIL_OUT/$name-sim.log" ||
+      { hil_fail "phase $name: devreach-sim's scenario $scen was not done in $4 s simulated"; rc_ok=0; }
+    grep -h 'lockstep-strict' "$HIL_OUT/$name-sim.log" "$HIL_OUT/$name-fw.log" | sed 's/^/    /'
+  fi
   hil_stop "$fw" TERM
   grep -q 'map saved to' "$HIL_OUT/$name-fw.log" || { hil_fail "phase $name: the firmware did not save its map"; rc_ok=0; }
+  hil_note "phase $name: $(( $(date +%s) - t_phase )) s"
   hil_tail "$HIL_OUT/$name-sim.log" 1
   grep -E 'map (loaded|saved)|no map|reflexes only' "$HIL_OUT/$name-fw.log" | sed 's/^/    /'
   [ $rc_ok -eq 1 ]
@@ -343,11 +385,9 @@ hil_learn() {
   hil_warm
   eplant="$HIL_SRC/tests/hil/plants/hil-eval.ini"
   if [ "${HIL_LEARN_LOCKSTEP:-0}" = 1 ]; then
-    # Lockstep (a case about logic, issue 14): devreach-sim steps when the firmware's torques
-    # arrive, devreach-fw ticks on each complete set of estimates, at 500 Hz both (the fault
+    # Strict lockstep (a case about logic, issue 14): devreach-sim's STEP frames are the only
+    # clock, devreach-fw ticks on each complete set of estimates, at 500 Hz both (the fault
     # cases' plant rates): what is learned does not depend on the machine's speed.
-    HIL_SIM_PACE=""
-    HIL_FW_PACE="--lockstep"
     HIL_RATE=500
     for pl in HIL_PLANT eplant; do
       eval "src=\$$pl"
@@ -355,7 +395,7 @@ hil_learn() {
           -e "s/^heartbeat_rate_hz *=.*/heartbeat_rate_hz = 100/" "$src" > "$HIL_OUT/$pl-ls.ini"
       eval "$pl=\$HIL_OUT/$pl-ls.ini"
     done
-    hil_note "lockstep: devreach-sim steps on the firmware's torques, devreach-fw --lockstep at 500 Hz"
+    hil_note "strict lockstep: devreach-sim --lockstep-strict, devreach-fw --lockstep-strict at 500 Hz"
   else
     # On a slow VM, the bus rates it sustains (hil_slow_rates), the evaluation plant's too.
     hil_slow_rates

@@ -1,6 +1,7 @@
 # tools/fw: devreach-fw, the Linux firmware process (dr_app on hal/linux).
-# dr_fw_lockstep: the experiment's lockstep over CAN (fw_lockstep.h), both sides of it.
-add_library(dr_fw_lockstep STATIC fw_lockstep.c)
+# dr_fw_lockstep: the experiment's lockstep over CAN (fw_lockstep.h), both sides of it, and the
+# strict lockstep's bus-free decisions (fw_ls_sync.h: devreach-sim/devreach-fw --lockstep-strict).
+add_library(dr_fw_lockstep STATIC fw_lockstep.c fw_ls_sync.c)
 target_include_directories(dr_fw_lockstep PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dr_fw_lockstep PRIVATE dr_warnings)
 
@@ -23,3 +24,7 @@ target_link_libraries(devreach-operator-clear PRIVATE dr_hal_linux dr_lcmtypes d
 # The lockstep's control frames and fence port (label unit).
 dr_add_test(NAME test_fw_lockstep SOURCES ${PROJECT_SOURCE_DIR}/tests/tools/fw/test_fw_lockstep.c
             LABELS unit LIBS dr_fw_lockstep dr_hal_inproc)
+# The strict lockstep's decisions: tick rule, simulated-time periods, gaze fence, answers,
+# progress watchdog (label unit).
+dr_add_test(NAME test_fw_ls_sync SOURCES ${PROJECT_SOURCE_DIR}/tests/tools/fw/test_fw_ls_sync.c
+            LABELS unit LIBS dr_fw_lockstep)

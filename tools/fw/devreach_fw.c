@@ -22,6 +22,7 @@
 #include "tools/experiment/exp.h"
 #include "tools/experiment/exp_can.h"
 #include "tools/fw/fw_lockstep.h"
+#include "tools/fw/fw_ls_sync.h"
 
 #define PROG "devreach-fw"
 
@@ -55,15 +56,26 @@ static void usage(FILE *out)
             "                   saved at exit); default: no persistence\n"
             "  --mode MODE      train (default), evaluate or track\n"
             "  --rate HZ        control rate, 10..10000 (default 1000)\n"
-            "  --lockstep       tick when a complete set of encoder estimates has arrived\n"
-            "                   (deterministic, as fast as they come) instead of on the clock\n");
+            "  --lockstep       tick when a complete set of encoder estimates has arrived, as\n"
+            "                   fast as they come, instead of on the clock; after two periods\n"
+            "                   (wall clock) without one, tick anyway: for devreach-sim's default\n"
+            "                   mode (a step per torque command) and hand-driven drivers; not\n"
+            "                   deterministic under load (use --lockstep-strict)\n"
+            "  --lockstep-strict  strict lockstep with devreach-sim --lockstep-strict: time comes\n"
+            "                   only from its STEP frames (CAN id 0x7F0, tools/fw/fw_ls_sync.h),\n"
+            "                   each answered (0x7F1) after the step; a tick on each complete set\n"
+            "                   of estimates, or after two control periods of simulated time\n"
+            "                   without one; every timeout, the status line and --duration count\n"
+            "                   simulated time; the fixations announced by a STEP are waited for.\n"
+            "                   No wall clock decides anything; see --progress-watchdog\n");
     fprintf(out,
             "  --exp-lockstep DIR  the experiment's lockstep (devreach-experiment --can): time\n"
             "                   comes from the simulator's STEP frames on CAN (id 0x7F0), each\n"
             "                   answered (0x7F1) after the tick; snapshots of the core and map\n"
             "                   swaps go through DIR (tools/fw/fw_lockstep.h). No wall clock\n"
             "                   decides anything; see --progress-watchdog\n"
-            "  --progress-watchdog S  --exp-lockstep: no control frame at all for S wall-clock\n"
+            "  --progress-watchdog S  --exp-lockstep, --lockstep-strict: no control frame at all\n"
+            "                   (nor an announced fixation) for S wall-clock\n"
             "                   seconds: say what was seen last and exit 1 (default 120)\n"
             "  --plant FILE     fit the configuration to the simulator's plant FILE (or\n"
             "                   'default') the way devreach-experiment does (exp_can_core_cfg);\n"
@@ -117,6 +129,7 @@ typedef struct {
     int mode;
     unsigned rate;
     int lockstep, can_fix, quiet;
+    int strict;           /* --lockstep-strict */
     double duration;
     unsigned watchdog_ms; /* 0: the core's default */
     unsigned freeze_ms;   /* 0: the freeze check off */
@@ -334,6 +347,8 @@ static int parse(opts_t *o, int argc, char **argv)
             o->have_seed = 1;
         } else if (!strcmp(a, "--lockstep")) {
             o->lockstep = 1;
+        } else if (!strcmp(a, "--lockstep-strict")) {
+            o->strict = 1;
         } else if (!strcmp(a, "--can-fixations")) {
             o->can_fix = 1;
         } else if (!strcmp(a, "--quiet")) {
@@ -348,6 +363,11 @@ static int parse(opts_t *o, int argc, char **argv)
     }
     if (!o->can)
         return bad_flag("%s", "--can IFACE is required");
+    if (o->strict && (o->lockstep || o->exp_dir))
+        return bad_flag("%s", "--lockstep-strict: not with --lockstep or --exp-lockstep");
+    if (o->strict && o->fix_max_age_ms)
+        return bad_flag("%s", "--fix-max-age-ms: not with --lockstep-strict (its clock is the "
+                              "simulator's)");
     if (o->home == DR_HOME_SET_ABS && o->odrive == DR_ODRV_V05)
         return bad_flag("%s", "--home set-abs needs --odrive 0.6 (0.5 has no "
                               "Set_Absolute_Position): use --home capture");
@@ -449,15 +469,17 @@ static double wall_s(void)
     return (double)hal_clock_posix_now_us64() * 1e-6;
 }
 
-/* What this side saw last, for a stall report. */
-static void ls_report(const char *what, const fw_ls_ctl_t *c, uint64_t steps, uint32_t bad)
+/* What this side saw last, for a stall report (flag: the mode, --exp-lockstep or
+ * --lockstep-strict). */
+static void ls_report(const char *flag, const char *what, const fw_ls_ctl_t *c, uint64_t steps,
+                      uint32_t bad)
 {
     fprintf(stderr,
-            PROG ": --exp-lockstep: %s; last seen here: control op %u arg %u (t=%.3f s "
+            PROG ": %s: %s; last seen here: control op %u arg %u (t=%.3f s "
             "simulated, %u fixations announced), %llu steps, %u fixations received (%u "
             "rejected), %u gaze requests made, phase %u, faults 0x%04x, %u bad control "
             "frames, %u frames queued for the firmware\n",
-            what, c->op, c->arg, (double)c->now_us * 1e-6, c->fix_count,
+            flag, what, c->op, c->arg, (double)c->now_us * 1e-6, c->fix_count,
             (unsigned long long)steps, (unsigned)g_lcm.received,
             (unsigned)hal_lcm_rejected_total(&g_lcm), (unsigned)g_app.gaze_seq,
             (unsigned)g_app.core.learn.phase, (unsigned)g_app.core.faults, (unsigned)bad,
@@ -466,47 +488,74 @@ static void ls_report(const char *what, const fw_ls_ctl_t *c, uint64_t steps, ui
 
 static int ls_file(char *path, size_t n, const char *dir, const char *name)
 {
-    return snprintf(path, n, "%s/%s", dir, name) < (int)n ? 0 : -1;
+    return dir && snprintf(path, n, "%s/%s", dir, name) < (int)n ? 0 : -1;
 }
 
-/* The lockstep of devreach-experiment --can (tools/fw/fw_lockstep.h): each STEP is the
- * in-process loop's firmware half (exp_stack.c: poll, tick when the estimates are in) at the
- * simulator's time. 0 after QUIT or a signal, 1 when the watchdog ran out. */
-static int exp_lockstep(const opts_t *o)
+static int ls_send_hello(void)
 {
-    g_tee.tlm.ops = &g_tee_ops;
-    g_tee.tlm.ctx = &g_tee;
     fw_ls_ack_t a = {FW_LS_HELLO, (uint8_t)g_app.core.learn.phase, 0, 0,
                      (uint16_t)g_app.gaze_seq, (uint16_t)g_app.core.faults};
     hal_can_frame_t f;
     fw_ls_ack_encode(&f, &a);
-    if (hal_can_send(&g_port.can, &f) != HAL_OK || fw_ls_port_flush(&g_port) != HAL_OK) {
-        fprintf(stderr, PROG ": --exp-lockstep: cannot send on %s\n", o->can);
+    return hal_can_send(&g_port.can, &f) != HAL_OK || fw_ls_port_flush(&g_port) != HAL_OK ? -1
+                                                                                         : 0;
+}
+
+/* The lockstep of devreach-experiment --can (--exp-lockstep, tools/fw/fw_lockstep.h) and of
+ * devreach-sim --lockstep-strict (fw_ls_sync.h): each STEP is the in-process loop's firmware half
+ * (exp_stack.c: poll, tick when the estimates are in) at the simulator's time. Strict adds, all
+ * in simulated time: a tick after two control periods without a complete set of estimates
+ * (fw_ls_tick_due), the operator clears, the status line every simulated second, --duration;
+ * and HELLO repeated every wall-clock second until the first control frame (the simulator may
+ * start later). 0 after QUIT, --duration or a signal, 1 when the watchdog ran out. */
+static int exp_lockstep(const opts_t *o)
+{
+    const int strict = o->strict;
+    const char *flag = strict ? "--lockstep-strict" : "--exp-lockstep";
+    g_tee.tlm.ops = &g_tee_ops;
+    g_tee.tlm.ctx = &g_tee;
+    if (ls_send_hello() != 0) {
+        fprintf(stderr, PROG ": %s: cannot send on %s\n", flag, o->can);
         return 1;
     }
+    hal_can_frame_t f;
+    fw_ls_ack_t a;
     fw_ls_ctl_t c = {0, 0, 0, 0};
     uint64_t steps = 0;
     uint32_t bad = 0;
-    double last = wall_s();
+    fw_ls_watchdog_t wd;
+    fw_ls_watchdog_init(&wd, o->watchdog_s, wall_s());
+    /* strict only */
+    const uint32_t period = 1000000u / o->rate;
+    dr_us_t last_tick = 0, status_at = 0, prev_now = 0;
+    uint64_t sim_us = 0; /* simulated time since the first STEP */
+    uint32_t ticks_at_status = 0;
+    int seen_ctl = 0;
+    double hello_at = wall_s();
     while (!g_stop) {
         if (fw_ls_port_pump(&g_port, &f) != 1) {
             struct pollfd p = {g_can.fd, POLLIN, 0};
-            if (poll(&p, 1, 200) <= 0 && wall_s() - last > o->watchdog_s) {
+            if (poll(&p, 1, 200) <= 0 && fw_ls_watchdog_expired(&wd, wall_s())) {
                 char what[96];
                 snprintf(what, sizeof what, "no control frame for %.0f s (wall clock)",
                          o->watchdog_s);
-                ls_report(what, &c, steps, bad);
+                ls_report(flag, what, &c, steps, bad);
                 return 1;
+            }
+            if (strict && !seen_ctl && wall_s() - hello_at >= 1.0) {
+                (void)ls_send_hello(); /* not deciding anything: the simulator skips repeats */
+                hello_at = wall_s();
             }
             continue;
         }
-        last = wall_s();
+        fw_ls_watchdog_progress(&wd, wall_s());
         fw_ls_ctl_t in;
         if (fw_ls_ctl_decode(&in, &f) != 0) {
             bad++;
             continue;
         }
         c = in;
+        seen_ctl = 1;
         a = (fw_ls_ack_t){c.op, 0, 0, c.arg, 0, 0};
         int quit = 0;
         char path[1100];
@@ -514,24 +563,52 @@ static int exp_lockstep(const opts_t *o)
             /* the fixations the simulator published before this step, all of them */
             while ((uint16_t)g_lcm.received != c.fix_count && !g_stop) {
                 if (hal_lcm_pump(&g_lcm, 200) > 0) {
-                    last = wall_s();
-                } else if (wall_s() - last > o->watchdog_s) {
+                    fw_ls_watchdog_progress(&wd, wall_s());
+                } else if (fw_ls_watchdog_expired(&wd, wall_s())) {
                     char what[96];
                     snprintf(what, sizeof what, "the announced fixations did not come for %.0f s",
                              o->watchdog_s);
-                    ls_report(what, &c, steps, bad);
+                    ls_report(flag, what, &c, steps, bad);
                     return 1;
                 }
             }
             hal_clock_sim_set(&g_clk, c.now_us);
             g_tee.flags = 0;
+            if (strict) {
+                if (steps > 0)
+                    sim_us += dr_us_elapsed(c.now_us, prev_now);
+                prev_now = c.now_us;
+                if (g_operator_clear) {
+                    g_operator_clear = 0;
+                    dr_app_operator_clear(&g_app, 0, c.now_us);
+                    fprintf(stderr, PROG ": SIGUSR1: operator clear\n");
+                }
+                uint8_t clear_joints;
+                if (hal_lcm_take_operator_clear(&g_lcm, &clear_joints)) {
+                    dr_app_operator_clear(&g_app, clear_joints, c.now_us);
+                    fprintf(stderr, PROG ": %s: operator clear (joints 0x%02x)\n",
+                            HAL_LCM_CH_OPERATOR_CLEAR, clear_joints);
+                }
+            }
             dr_app_poll(&g_app, c.now_us);
-            if (dr_app_tick_ready(&g_app)) {
+            int ready = dr_app_tick_ready(&g_app);
+            if (strict ? fw_ls_tick_due(ready, c.now_us, last_tick, period) : ready) {
                 dr_app_tick(&g_app, c.now_us);
                 a.flags |= FW_LS_F_TICKED;
+                last_tick = c.now_us;
             }
             a.flags |= g_tee.flags;
+            if (strict && steps == 0)
+                status_at = c.now_us;
             steps++;
+            if (strict && fw_ls_elapsed(c.now_us, status_at, 1000000u)) {
+                if (!o->quiet)
+                    status_line(&g_app, (double)sim_us * 1e-6, g_app.cnt.ticks - ticks_at_status);
+                ticks_at_status = g_app.cnt.ticks;
+                status_at += 1000000u;
+            }
+            if (strict && o->duration > 0.0 && (double)sim_us >= o->duration * 1e6)
+                quit = 1;
         } else if (c.op == FW_LS_MODE) {
             if (c.arg > (uint8_t)DR_MODE_IDLE)
                 a.flags |= FW_LS_F_ERROR;
@@ -567,7 +644,7 @@ static int exp_lockstep(const opts_t *o)
         fw_ls_ack_encode(&f, &a);
         /* after the firmware's frames of this turn, in one batch */
         if (hal_can_send(&g_port.can, &f) != HAL_OK || fw_ls_port_flush(&g_port) != HAL_OK)
-            fprintf(stderr, PROG ": --exp-lockstep: an answer could not be sent\n");
+            fprintf(stderr, PROG ": %s: an answer could not be sent\n", flag);
         if (quit)
             break;
     }
@@ -580,7 +657,7 @@ static int finish(const opts_t *o, hal_t *hal, int rc)
 {
     dr_us_t now = hal_clock_now_us(hal->clock);
     int n = dr_app_shutdown(&g_app, now);
-    if (o->exp_dir)
+    if (o->exp_dir || o->strict)
         (void)fw_ls_port_flush(&g_port);
     fprintf(stderr, PROG ": %s: drivers disarmed (%d frames)\n",
             g_stop == SIGINT ? "SIGINT" : (g_stop == SIGTERM ? "SIGTERM" : "done"), n);
@@ -705,16 +782,17 @@ int main(int argc, char **argv)
         hal_socketcan_close(&g_can);
         return 1;
     }
-    if (o.exp_dir) {
+    const int ls = o.exp_dir || o.strict; /* a lockstep on STEP frames */
+    if (ls) {
         fw_ls_port_init_fd(&g_port, &g_can.can, g_can.fd, FW_LS_ID_CTL);
         g_tee.lower = &g_lcm.tlm;
     }
     hal_t hal = {
-        .can = o.exp_dir ? &g_port.can : &g_can.can,
-        .clock = o.exp_dir ? hal_clock_sim_init(&g_clk, 0) : hal_clock_posix(),
+        .can = ls ? &g_port.can : &g_can.can,
+        .clock = ls ? hal_clock_sim_init(&g_clk, 0) : hal_clock_posix(),
         .storage = NULL,
         .fix = &g_lcm.fix,
-        .tlm = o.exp_dir ? &g_tee.tlm : &g_lcm.tlm,
+        .tlm = ls ? &g_tee.tlm : &g_lcm.tlm,
         .log = hal_log_stderr_init(&g_log, PROG, HAL_LOG_INFO),
     };
     if (o.map) {
@@ -754,6 +832,14 @@ int main(int argc, char **argv)
         fprintf(stderr, PROG ": running on %s in the experiment's lockstep (%s), seed %u\n",
                 o.can, exp_cfg ? "its configuration" : "the built-in configuration",
                 (unsigned)g_ccfg.seed);
+        rc = exp_lockstep(&o);
+        return finish(&o, &hal, rc);
+    }
+    if (o.strict) {
+        fprintf(stderr, PROG ": running on %s at %u Hz (strict lockstep: devreach-sim "
+                        "--lockstep-strict's STEP frames), mode %s, %s, recovery %s\n",
+                o.can, o.rate, mode_name((unsigned)o.mode), g_acfg.profile->name,
+                o.rec_tries ? "on" : "off");
         rc = exp_lockstep(&o);
         return finish(&o, &hal, rc);
     }
