@@ -54,7 +54,10 @@ static void usage(FILE *f)
           "                    after its tick; its gaze requests are acted on at the step its\n"
           "                    answer announces them. Waits for the firmware's HELLO first; at\n"
           "                    the end it sends QUIT. No wall clock decides anything\n"
-          "                    (tools/fw/fw_ls_sync.h)\n"
+          "                    (tools/fw/fw_ls_sync.h). A STEP every K physics steps, K the\n"
+          "                    encoder period over dt (the steps a set of estimates comes on;\n"
+          "                    the torques hold in between, as on a real bus)\n"
+          "  --step-every K    --lockstep-strict: a STEP every K physics steps instead, 1..1000\n"
           "  --progress-watchdog S  --lockstep-strict: no progress at all (no frame, no LCM\n"
           "                    message) for S wall-clock seconds: say what was seen last and\n"
           "                    exit 1 (default 120)\n"
@@ -338,7 +341,7 @@ int main(int argc, char **argv)
     const char *scen = "train:134";
     unsigned long long seed = 1;
     int realtime = 0, strict = 0;
-    double duration = 0, truth_hz = 50, watchdog_s = 120;
+    double duration = 0, truth_hz = 50, watchdog_s = 120, step_every_d = 0;
     static sim_inj_t inj[SIM_INJ_MAX];
     unsigned n_inj = 0;
     char ierr[256];
@@ -358,6 +361,12 @@ int main(int argc, char **argv)
         } else if (sim_opt_is(&op, "--lockstep-strict")) {
             bad = sim_opt_no_value(&op);
             strict = 1;
+        } else if (sim_opt_is(&op, "--step-every")) {
+            bad = sim_opt_double(&op, &step_every_d, 1, 1000);
+            if (!bad && step_every_d != floor(step_every_d)) {
+                fprintf(stderr, "devreach-sim: --step-every: an integer, 1..1000\n");
+                bad = 1;
+            }
         } else if (sim_opt_is(&op, "--progress-watchdog")) {
             bad = sim_opt_double(&op, &watchdog_s, 1, 86400);
         } else if (sim_opt_is(&op, "--can")) {
@@ -479,9 +488,19 @@ int main(int argc, char **argv)
         fprintf(stderr, "devreach-sim: cannot subscribe to DEVREACH_GAZE\n");
         return 1;
     }
-    fprintf(stderr, "devreach-sim: %s on %s, scenario %s, seed %llu, %s\n",
+    /* --lockstep-strict: a STEP on the steps a set of estimates comes on */
+    uint64_t step_every = step_every_d > 0 ? (uint64_t)step_every_d
+                                            : (uint64_t)llround(1.0 / (w.plant.encoder_rate_hz *
+                                                                       w.plant.dt_s));
+    if (step_every < 1)
+        step_every = 1;
+    fprintf(stderr, "devreach-sim: %s on %s, scenario %s, seed %llu, %s",
             plant_path ? plant_path : "default plant", iface, scen, seed,
             strict ? "strict lockstep" : (realtime ? "real time" : "lockstep"));
+    if (strict)
+        fprintf(stderr, ", a STEP every %llu physics steps (%.1f ms)",
+                (unsigned long long)step_every, (double)step_every * w.plant.dt_s * 1e3);
+    fputc('\n', stderr);
 
     const double dt = w.plant.dt_s;
     const uint64_t truth_every = truth_hz > 0 ? (uint64_t)llround(1.0 / (truth_hz * dt)) : 0;
@@ -491,14 +510,18 @@ int main(int argc, char **argv)
     int starved = 0, failed = 0;
     while (!g_stop && !sim_world_done(&w) &&
            (duration <= 0 || sim_world_now_us(&w) * 1e-6 < duration)) {
-        handle_lcm(app.lcm, 0);
         if (strict) {
-            hal_can_poll(&sc.can, sim_world_now_us(&w)); /* bus-off restart, simulated time */
-            if (ls_step(&app) != 0) {
-                failed = !g_stop;
-                break;
+            /* the firmware's turn on a STEP step (LCM is drained there); in between the
+             * world steps on with the torques it has */
+            if (w.steps % step_every == 0) {
+                hal_can_poll(&sc.can, sim_world_now_us(&w)); /* bus-off restart, simulated */
+                if (ls_step(&app) != 0) {
+                    failed = !g_stop;
+                    break;
+                }
             }
         } else if (realtime) {
+            handle_lcm(app.lcm, 0);
             hal_can_poll(&sc.can, (dr_us_t)(uint64_t)(wall_s() * 1e6)); /* bus-off restart */
             double due = t0 + (double)(w.steps + 1) * dt, now = wall_s();
             if (now < due) {
@@ -506,6 +529,7 @@ int main(int argc, char **argv)
                 continue;
             }
         } else {
+            handle_lcm(app.lcm, 0);
             hal_can_poll(&sc.can, (dr_us_t)(uint64_t)(wall_s() * 1e6)); /* bus-off restart */
             /* lockstep: take the commands now on the bus; step once every armed axis has its
              * command. Disarmed, the world runs at wall-clock pace; a firmware that stops

@@ -386,16 +386,19 @@ hil_learn() {
   eplant="$HIL_SRC/tests/hil/plants/hil-eval.ini"
   if [ "${HIL_LEARN_LOCKSTEP:-0}" = 1 ]; then
     # Strict lockstep (a case about logic, issue 14): devreach-sim's STEP frames are the only
-    # clock, devreach-fw ticks on each complete set of estimates, at 500 Hz both (the fault
-    # cases' plant rates): what is learned does not depend on the machine's speed.
-    HIL_RATE=500
+    # clock, devreach-fw ticks on each complete set of estimates: what is learned does not
+    # depend on the machine's speed. At 125 Hz (control and encoder rate, a STEP every 4
+    # physics steps of 2 ms; the real-time cases' rate on a slow VM): each STEP is a round
+    # trip between the two processes, which under TCG on a loaded host costs ~8 ms of wall
+    # clock (measured: 500 Hz ran at 0.07x real time, a run took ~25 min).
+    HIL_RATE=${HIL_LS_RATE:-125}
     for pl in HIL_PLANT eplant; do
       eval "src=\$$pl"
-      sed -e "s/^encoder_rate_hz *=.*/encoder_rate_hz = 500/" \
+      sed -e "s/^encoder_rate_hz *=.*/encoder_rate_hz = $HIL_RATE/" \
           -e "s/^heartbeat_rate_hz *=.*/heartbeat_rate_hz = 100/" "$src" > "$HIL_OUT/$pl-ls.ini"
       eval "$pl=\$HIL_OUT/$pl-ls.ini"
     done
-    hil_note "strict lockstep: devreach-sim --lockstep-strict, devreach-fw --lockstep-strict at 500 Hz"
+    hil_note "strict lockstep: devreach-sim --lockstep-strict, devreach-fw --lockstep-strict at $HIL_RATE Hz"
   else
     # On a slow VM, the bus rates it sustains (hil_slow_rates), the evaluation plant's too.
     hil_slow_rates

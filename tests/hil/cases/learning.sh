@@ -1,10 +1,12 @@
 #!/bin/sh
 # learning: the firmware learns from its reflexes over the bus. devreach-fw and devreach-sim run
 # as two processes on $HIL_CAN (ODrive CANSimple) with LCM udpm between the camera side and the
-# firmware, in lockstep (devreach-sim steps on the firmware's torques, devreach-fw --lockstep:
-# a case about logic, so its verdict does not depend on the machine's speed; netem is the
-# real-time one), in three phases that carry the map in its file (tests/hil/lib.sh:
-# hil_learn): evaluate the reflex-only map, train N trials, evaluate the trained map.
+# firmware, in strict lockstep (devreach-sim --lockstep-strict drives devreach-fw
+# --lockstep-strict with STEP frames, tools/fw/fw_ls_sync.h: the firmware's only clock is the
+# simulated time, fixations and gaze requests are fenced to their steps; a case about logic, so
+# a seed gives the same errors on any machine, at any load; netem is the real-time one), in
+# three phases that carry the map in its file (tests/hil/lib.sh: hil_learn): evaluate the
+# reflex-only map, train N trials, evaluate the trained map.
 # Pass: the mean evaluation error (the simulator's ground truth, its reaches CSV) falls by at
 # least 30 % from the reflex-only map to the trained one, and no phase ran into the firmware's
 # safe state. The evaluation makes R reaches per calibrated target (3 targets).

@@ -1,7 +1,8 @@
 /* test_devreach_fw.c: tools/fw/devreach_fw.c's command line, run as a process (argv[1] is the
  * devreach-fw executable): --help documents every flag and exits 0; bad flags give one line on
  * stderr and exit 2; an interface that does not exist (or a kernel without SocketCAN) gives
- * one line and exit 1. The control loop itself runs on vcan in tests/hil. */
+ * one line and exit 1; --lockstep-strict excludes the other lockstep modes and a wall-clock
+ * fixation age. The control loop itself runs on vcan in tests/hil. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -84,7 +85,8 @@ int main(int argc, char **argv)
     CHECK_EQ(run(exe, (const char *const[]){"--help", NULL}), 0);
     const char *flags[] = {"--can IFACE", "--lcm URL", "--map FILE", "--mode MODE", "--rate HZ",
                            "--lockstep", "--help", "--gear", "--q-offset", "train", "evaluate", "track", "candump",
-                           "lcm-spy", "SIGINT", "--no-lcm-clear", "devreach-operator-clear"};
+                           "lcm-spy", "SIGINT", "--no-lcm-clear", "devreach-operator-clear",
+                           "--lockstep-strict", "--progress-watchdog"};
     for (unsigned i = 0; i < sizeof flags / sizeof flags[0]; i++)
         CHECK(strstr(g_out, flags[i]) != NULL);
 
@@ -104,6 +106,19 @@ int main(int argc, char **argv)
         "--fix-max-age-ms");
     bad(exe, 2, (const char *const[]){"--can", "vcan0", "--fix-max-age-ms", "60001", NULL},
         "--fix-max-age-ms");
+    /* the strict lockstep: one lockstep at a time; its clock is the simulator's */
+    bad(exe, 2, (const char *const[]){"--can", "vcan0", "--lockstep-strict", "--lockstep", NULL},
+        "--lockstep-strict");
+    bad(exe, 2,
+        (const char *const[]){"--can", "vcan0", "--lockstep-strict", "--exp-lockstep", "/tmp",
+                              NULL},
+        "--lockstep-strict");
+    bad(exe, 2,
+        (const char *const[]){"--can", "vcan0", "--lockstep-strict", "--fix-max-age-ms", "200",
+                              NULL},
+        "--fix-max-age-ms");
+    bad(exe, 1, (const char *const[]){"--can", "nosuchcan9", "--lockstep-strict",
+                                      "--progress-watchdog", "5", NULL}, "nosuchcan9");
     /* good values pass the parser: the failure is then the missing interface */
     bad(exe, 1, (const char *const[]){"--can", "nosuchcan9", "--gear", "-9.5,100", "--q-offset",
                                       "0.5,-1", "--fix-max-age-ms", "200", NULL}, "nosuchcan9");
