@@ -9,7 +9,8 @@
 # Arguments: the seeds, in order (a seed given twice runs twice: the determinism check).
 # Environment: LS_WORKERS (1 or 2, default 2), and the case's (HIL_TRAIN_TRIALS, ...).
 # Prints one line per run (seed, worker, errors, fall, time, verdict) as it ends; each run's
-# output in $HIL_OUT/run-K-seed-S/output.log.
+# output in $HIL_OUT/run-K-seed-S/output.log. A file $HIL_OUT/stop makes each worker stop after
+# its current run.
 set -u
 workers=${LS_WORKERS:-2}
 base=$HIL_OUT
@@ -28,6 +29,7 @@ run_worker() {
   fi
   lcm="udpm://239.255.76.67:$((7667 + 10 * w))?ttl=0"
   while read -r k s _; do
+    [ -f "$base/stop" ] && break
     d="$base/run-$k-seed-$s"
     rm -rf "$d"
     mkdir -p "$d"
