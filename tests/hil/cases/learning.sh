@@ -12,6 +12,12 @@
 # safe state. The evaluation makes R reaches per calibrated target (3 targets).
 # Environment: HIL_TRAIN_TRIALS (N, default 30), HIL_EVAL_REACHES (R, default 2), HIL_SEED (the
 # simulator's seed: the training targets; default 1).
+# In strict lockstep the verdict is a function of the seed alone: seed 1 gives 103.37 -> 48.65 mm
+# (52.9 %) in every run (twice in one VM, two pairs at once, under load 20+: byte-identical
+# CSVs and maps). Over seeds (17 Dec, tests/hil/learning_seeds.sh): 1: 52.9 %, 2: 62.6 %,
+# 3: 70.5 %; mean 62 %, sd 9: the 30 % bound is 3.6 sd below the mean, not tuned to a seed. The
+# R reaches of a target are near-identical (the evaluation has no exploration noise): the
+# spread is the training seed's, so more seeds, not more reaches, say more.
 . "$HIL_SRC/tests/hil/lib.sh"
 HIL_LEARN_LOCKSTEP=1
 hil_need "$HIL_FW" "$HIL_SIM"
