@@ -15,7 +15,9 @@
 # In strict lockstep the verdict is a function of the seed alone: seed 1 gives 103.37 -> 48.65 mm
 # (52.9 %) in every run (twice in one VM, two pairs at once, under load 20+: byte-identical
 # CSVs and maps). Over seeds (17 Dec, tests/hil/learning_seeds.sh): 1: 52.9 %, 2: 62.6 %,
-# 3: 70.5 %; mean 62 %, sd 9: the 30 % bound is 3.6 sd below the mean, not tuned to a seed. The
+# 3: 70.5 %, 4: 61.3 %, 5: 58.2 %, 6: 36.7 %; every one above 30 %, mean 57 %, sd 11.5: 30 % is
+# 2.3 sd below the mean (6 seeds do not show "99 in 100" for a random seed; the default seed's
+# verdict is the same in every run). The
 # R reaches of a target are near-identical (the evaluation has no exploration noise): the
 # spread is the training seed's, so more seeds, not more reaches, say more.
 . "$HIL_SRC/tests/hil/lib.sh"
