@@ -100,6 +100,15 @@ static void core_fault(dr_core_t *st, uint16_t bits)
     st->faults = (uint16_t)(st->faults | fresh);
 }
 
+/* the jump check of one arriving estimate (the fault itself: the next tick's plausibility) */
+int dr_core_on_estimate(dr_core_t *st, const dr_core_cfg_t *cfg, unsigned j, dr_rad_q16_t q,
+                        dr_us_t now_us)
+{
+    if (!st || !cfg || j >= DR_N_JOINTS)
+        return DR_ECFG_NULL;
+    return dr_safety_estimate(&st->safety, &cfg->safety, j, q, now_us) ? 1 : 0;
+}
+
 /* tick: watchdog -> faults -> learning loop (Eq. 11 ramp) -> field (Eq. 6) -> safety. */
 void dr_core_step(dr_core_out_t *out, const dr_core_cfg_t *cfg, dr_core_t *st,
                   const dr_core_in_t *in)

@@ -85,6 +85,14 @@ int dr_core_init(dr_core_t *st, const dr_core_cfg_t *cfg);
  * HAND fixation in LOOK_HAND updates the map (Eq. 16, train mode). */
 int dr_core_on_fixation(dr_core_t *st, const dr_core_cfg_t *cfg, const hal_fixation_t *fix);
 
+/* One joint estimate q of joint j as it arrives at now_us (every frame, before the tick that
+ * takes the latest in dr_core_in_t): its jump check against the joint's previous arrival
+ * (dr_safety_estimate, firmware/safety.h: a delayed, bunched burst of valid estimates is not a
+ * jump). A jump found raises DR_FAULT_FEEDBACK_IMPLAUSIBLE at the next dr_core_step. Returns
+ * 1 jump, 0 plausible, DR_ECFG_NULL for a NULL argument or j >= DR_N_JOINTS. */
+int dr_core_on_estimate(dr_core_t *st, const dr_core_cfg_t *cfg, unsigned j, dr_rad_q16_t q,
+                        dr_us_t now_us);
+
 /* One control tick: watchdog, learning-loop timeouts, ramp (Eq. 11), field (Eq. 6), safety.
  * Also advances the map's nearest-index sweep (firmware/map.h) and the learning loop's map job
  * (the local-linear read-out and spreading update over several ticks, learn.h). Pure: the same cfg, state and

@@ -9,7 +9,7 @@ static const dr_rad_q16_t k_q_min[DR_N_JOINTS] = {DR_Q16_RATIO(-160, 100), DR_Q1
 static const dr_rad_q16_t k_q_max[DR_N_JOINTS] = {DR_Q16_RATIO(70, 100), DR_Q16_RATIO(290, 100)};
 
 /* 8 N m, soft limits = actuator span + 0.1 rad, margin 0.2 rad, watchdog 50 ms; 20 rad/s,
- * 0.05 rad, freeze check off (0.05 N m). */
+ * 0.05 rad, estimates >= 1 ms apart, freeze check off (0.05 N m). */
 void dr_safety_cfg_default(dr_safety_cfg_t *cfg)
 {
     for (int j = 0; j < DR_N_JOINTS; j++) {
@@ -21,6 +21,7 @@ void dr_safety_cfg_default(dr_safety_cfg_t *cfg)
     cfg->watchdog_us = 50000u;
     cfg->speed_max = DR_Q16_INT(20);
     cfg->jump_margin = DR_Q16_RATIO(5, 100);
+    cfg->est_period_us = 1000u;
     cfg->freeze_us = 0u;
     cfg->freeze_torque = DR_Q16_RATIO(5, 100);
 }
@@ -54,7 +55,10 @@ void dr_safety_init(dr_safety_t *s)
         s->est_qd[j] = 0;
         s->est_us[j] = 0u;
         s->same_since_us[j] = 0u;
+        s->frm_q[j] = 0;
+        s->frm_us[j] = 0u;
     }
+    s->framed = 0u;
     s->lie_jumps = s->lie_speeds = s->lie_frozen = 0u;
 }
 
@@ -67,6 +71,8 @@ void dr_safety_reset(dr_safety_t *s)
     s->armed = 0u;
     s->have_est = 0u;
     s->same = 0u;
+    s->have_frm = 0u;
+    s->frm_found = 0u;
 }
 
 /* expired = exists j: now - last_fresh_j > watchdog_us. */
@@ -123,7 +129,35 @@ static inline int abs_at_least(int32_t x, int32_t lim)
     return lim <= 0 || a >= (uint32_t)lim;
 }
 
-/* jump: |dq| > v_max dt + m; speed: |qd| > v_max; frozen: (q, qd) = prev for freeze_us under
+/* jump: |q - q_prev| > v_max max(dt, T_est) + m, dt the arrival interval, T_est the least
+ * interval of the driver's estimates: a burst's frames are checked one after the other. */
+uint8_t dr_safety_estimate(dr_safety_t *s, const dr_safety_cfg_t *cfg, unsigned j,
+                           dr_rad_q16_t q, dr_us_t now_us)
+{
+    if (j >= DR_N_JOINTS)
+        return 0u;
+    uint8_t bit = (uint8_t)(1u << j), found = 0u;
+    const int32_t vmax = cfg->speed_max; /* >= 0 (a checked configuration) */
+    s->framed = (uint8_t)(s->framed | bit);
+    if ((s->have_frm & bit) && vmax > 0) {
+        uint32_t dt_us = dr_us_elapsed(now_us, s->frm_us[j]);
+        if (dt_us < cfg->est_period_us)
+            dt_us = cfg->est_period_us;
+        uint32_t dt_cap = dt_us < (1u << 20) ? dt_us : (1u << 20); /* as dr_safety_plausible */
+        if ((int64_t)absdiff32(q, s->frm_q[j]) >
+            safety_allowed_jump((uint32_t)vmax, dt_cap, cfg->jump_margin)) {
+            found = DR_SAFETY_LIE_JUMP;
+            s->lie_jumps++;
+            s->frm_found = (uint8_t)(s->frm_found | found);
+        }
+    }
+    s->frm_q[j] = q;
+    s->frm_us[j] = now_us;
+    s->have_frm = (uint8_t)(s->have_frm | bit);
+    return found;
+}
+
+/* jump: |dq| > v_max dt + m (joints without dr_safety_estimate; theirs: what it found); speed: |qd| > v_max; frozen: (q, qd) = prev for freeze_us under
  * |tau| >= freeze_torque. This runs in every control tick: 32-bit arithmetic where it is exact
  * (the M4 tick budget), the same verdicts as the 64-bit form. */
 uint8_t dr_safety_plausible(dr_safety_t *s, const dr_safety_cfg_t *cfg,
@@ -131,7 +165,8 @@ uint8_t dr_safety_plausible(dr_safety_t *s, const dr_safety_cfg_t *cfg,
                             const dr_nm_q16_t tau_prev[DR_N_JOINTS], uint8_t fresh,
                             dr_us_t now_us)
 {
-    uint8_t found = 0u;
+    uint8_t found = s->frm_found;
+    s->frm_found = 0u;
     const int32_t vmax = cfg->speed_max; /* >= 0 (a checked configuration) */
     uint32_t dt_prev = 0xFFFFFFFFu; /* the last joint's capped dt and its allowed jump: the */
     int64_t allowed = 0;            /* joints' estimates usually come in the same tick */
@@ -140,7 +175,7 @@ uint8_t dr_safety_plausible(dr_safety_t *s, const dr_safety_cfg_t *cfg,
         if (!(fresh & bit))
             continue;
         if (s->have_est & bit) {
-            if (vmax > 0) {
+            if (vmax > 0 && !(s->framed & bit)) {
                 /* dt capped at 2^20 us (1.05 s, where the allowed jump already exceeds any
                  * joint's range) */
                 uint32_t dt_us = dr_us_elapsed(now_us, s->est_us[j]);

@@ -9,8 +9,19 @@
  * Plausibility (dr_safety_plausible, issue 20: drivers or a bus that report estimates that
  * are not the joint's), checked on every fresh estimate of joint j against the previous one,
  * DR_FAULT_FEEDBACK_IMPLAUSIBLE when
- *   jump:   |q - q_prev| > speed_max * (t - t_prev) + jump_margin (the joint cannot have got
- *           there: an encoder that jumps, two drivers answering under one node id);
+ *   jump:   |q - q_prev| > speed_max * dt + jump_margin (the joint cannot have got there: an
+ *           encoder that jumps, two drivers answering under one node id). Checked on every
+ *           estimate as it arrives (dr_safety_estimate, the core's dr_core_on_estimate: each
+ *           frame against the one before it, dt = max(arrival interval, est_period_us), the
+ *           least time between two estimates in the driver's own clock), not only on a tick's
+ *           latest against the previous tick's: a delayed, bunched burst of valid estimates
+ *           (a stalled sender catching up, a qdisc or an adapter releasing frames together)
+ *           spans far more of the driver's time than of the arrival times, and a tick that
+ *           sees the burst's end after one that saw its start would take the joint's motion
+ *           over the whole burst for a jump within one tick (issue 14: netem in the hil VM,
+ *           0.17 rad in 2.9 ms of arrival, 176 ms of the sender's). A joint whose estimates
+ *           do not go through dr_safety_estimate is checked per tick (dr_safety_plausible,
+ *           dt the interval between the ticks that saw them);
  *   speed:  |qd| > speed_max;
  *   frozen: q and qd bit-identical for freeze_us while |tau_j| >= freeze_torque all along (the
  *           driver's heartbeat goes on but its estimate stopped: a free joint under that torque
@@ -21,7 +32,8 @@
  *           estimate that looks like a settled arm is caught before a HAND fixation can
  *           update the map.
  * Tolerated, as documented in README ("A bus that lies"): a burst of estimates after a gap
- * shorter than the watchdog (the latest is used; the gap widens the jump allowance); frames
+ * shorter than the watchdog (each is checked against the one before it; the gap widens the
+ * first one's jump allowance); frames
  * from a node id that is not one of the joints' (the app counts them, can_ignored); a frozen
  * estimate while the torque stays below freeze_torque (the arm is at rest; a reach raises the
  * torque and then trips it). */
@@ -43,6 +55,10 @@ typedef struct {
     dr_radps_q16_t speed_max;            /* plausible |qd| and rate of q (rad/s), >= 0; 0: no
                                             jump or speed check */
     dr_rad_q16_t jump_margin;            /* step of q allowed on top (rad), >= 0 */
+    uint32_t est_period_us;              /* dr_safety_estimate: two estimates of a joint are
+                                            at least this far apart in the driver's clock,
+                                            however close they arrive (us); 0: the arrival
+                                            interval only */
     uint32_t freeze_us;                  /* identical estimates this long: frozen (us); 0: off */
     dr_nm_q16_t freeze_torque;           /* ... while |tau| is at least this (N m), >= 0 */
 } dr_safety_cfg_t;
@@ -69,6 +85,13 @@ typedef struct {
     dr_us_t est_us[DR_N_JOINTS];        /* when it came */
     dr_us_t same_since_us[DR_N_JOINTS]; /* start of the run of identical estimates under torque */
     uint8_t have_est;                   /* bit j: est_* of joint j is set */
+    /* the jump check per arriving estimate (dr_safety_estimate) */
+    dr_rad_q16_t frm_q[DR_N_JOINTS];    /* the estimate of joint j that arrived last */
+    dr_us_t frm_us[DR_N_JOINTS];        /* when */
+    uint8_t have_frm;                   /* bit j: frm_* of joint j is set */
+    uint8_t framed;                     /* bit j: joint j's estimates go through
+                                           dr_safety_estimate (no per-tick jump check) */
+    uint8_t frm_found;                  /* DR_SAFETY_LIE_* found there since the last tick */
     uint8_t same;                       /* bit j: such a run is going on */
     uint32_t lie_jumps, lie_speeds, lie_frozen; /* detections (each a fault) */
 } dr_safety_t;
@@ -82,7 +105,9 @@ typedef struct {
 
 /* Defaults: 8 N m per joint; soft limits shoulder [-1.6, 0.7] rad, elbow [0.9, 2.9] rad (the
  * actuators' span plus 0.1 rad, field.h); margin 0.2 rad; watchdog 50 ms; plausibility: 20
- * rad/s, 0.05 rad; the freeze check off (freeze_us 0), 0.05 N m when it is on. */
+ * rad/s, 0.05 rad, estimates at least 1 ms apart in the driver's clock (an ODrive's fastest
+ * cyclic rate, encoder_msg_rate_ms 1); the freeze check off (freeze_us 0), 0.05 N m when it
+ * is on. */
 void dr_safety_cfg_default(dr_safety_cfg_t *cfg);
 
 /* 0 if usable, else a negative DR_ECFG_* code (core_types.h). */
@@ -92,7 +117,8 @@ int dr_safety_cfg_check(const dr_safety_cfg_t *cfg);
 void dr_safety_init(dr_safety_t *s);
 
 /* Forget all feedback; the watchdog restarts at the next dr_safety_feedback, the plausibility
- * checks at the next estimate of each joint. The lie_* counters are kept. */
+ * checks at the next estimate of each joint (what dr_safety_estimate found since the last tick
+ * is forgotten too). The lie_* counters are kept. */
 void dr_safety_reset(dr_safety_t *s);
 
 /* Record this tick's fresh joints (bit j of fresh) at now_us and run the watchdog.
@@ -100,11 +126,21 @@ void dr_safety_reset(dr_safety_t *s);
  * (measured from the first tick for a joint never seen). */
 int dr_safety_feedback(dr_safety_t *s, const dr_safety_cfg_t *cfg, uint8_t fresh, dr_us_t now_us);
 
+/* One estimate q of joint j (j < DR_N_JOINTS) as it arrives at now_us, every one (a tick may
+ * see several): jump |q - q_prev| > speed_max * max(now - t_prev, est_period_us) / 1e6 +
+ * jump_margin against the joint's previous arrival. Returns DR_SAFETY_LIE_JUMP or 0 (counted
+ * in lie_jumps; the next dr_safety_plausible reports it too). From the first call for joint j,
+ * dr_safety_plausible no longer checks joint j's jumps itself. */
+uint8_t dr_safety_estimate(dr_safety_t *s, const dr_safety_cfg_t *cfg, unsigned j,
+                           dr_rad_q16_t q, dr_us_t now_us);
+
 /* Check this tick's fresh estimates (bit j of fresh: q[j], qd[j] are new) at now_us against
  * each joint's previous one, tau_prev the torques commanded since (the core's last output):
- * jump |q - q_prev| > speed_max * dt / 1e6 + jump_margin, speed |qd| > speed_max, frozen (q, qd)
- * unchanged for freeze_us with |tau_prev| >= freeze_torque throughout. Returns the
- * DR_SAFETY_LIE_* bits found (0: plausible; counted in lie_*); call before dr_safety_feedback. */
+ * jump |q - q_prev| > speed_max * dt / 1e6 + jump_margin (joints not checked by
+ * dr_safety_estimate; for those, what it found since the last tick), speed |qd| > speed_max,
+ * frozen (q, qd) unchanged for freeze_us with |tau_prev| >= freeze_torque throughout. Returns
+ * the DR_SAFETY_LIE_* bits found (0: plausible; counted in lie_*); call before
+ * dr_safety_feedback. */
 uint8_t dr_safety_plausible(dr_safety_t *s, const dr_safety_cfg_t *cfg,
                             const dr_rad_q16_t q[DR_N_JOINTS], const dr_radps_q16_t qd[DR_N_JOINTS],
                             const dr_nm_q16_t tau_prev[DR_N_JOINTS], uint8_t fresh,

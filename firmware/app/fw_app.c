@@ -166,6 +166,7 @@ static void on_estimate(dr_app_t *app, unsigned j, const dr_drv_event_t *ev, dr_
         count_reject(app, DR_CAN_ERANGE);
         return;
     }
+    (void)dr_core_on_estimate(&app->core, app->core_cfg, j, q, now_us); /* every frame's jump */
     app->q[j] = q;
     app->qd[j] = qd;
     app->fresh |= (uint8_t)(1u << j);

@@ -1,7 +1,8 @@
 /* test_core.c: firmware/core.c, the whole core at 1 kHz against a two-joint plant simulated
  * here in double precision (inertia 0.05 kg m^2 and viscous friction 0.5 N m s/rad per joint,
  * no coupling): a training trial end to end with its gaze requests, trial and cell records;
- * the feedback watchdog, the joint-limit fault, app faults, latching and clearing; torque
+ * the feedback watchdog, the joint-limit fault, app faults, latching and clearing; late,
+ * bunched estimates checked as they arrive (no false jump; a real one latches); torque
  * saturation; evaluate and idle; status counters; bit-for-bit determinism; configuration; the
  * local-linear learner's map jobs against the one-call read-out and update. */
 #include <math.h>
@@ -282,6 +283,57 @@ static void test_faults(void)
     CHECK_EQ(g_gaze, 1 + HAL_GAZE_TARGET);
 }
 
+/* Issue 14: estimates that arrive late and bunched (a driver's 4 ms stream, 44 frames held
+ * back 176 ms and delivered in two drains 2.9 ms apart), each handed to dr_core_on_estimate as
+ * the app does, then a tick on the latest: no DR_FAULT_FEEDBACK_IMPLAUSIBLE; the same stream
+ * with a 0.1 turn jump of joint 1 inside the burst latches it. */
+static dr_us_t bunched_arrival(int k)
+{
+    const dr_us_t t0 = 1000000u, late = 5000u, stall_end = t0 + 576000u + late;
+    if (k < 100)
+        return t0 + 4000u * (dr_us_t)k + late;
+    if (k < 106)
+        return stall_end;
+    if (k < 144)
+        return stall_end + 2900u;
+    return t0 + 4000u * (dr_us_t)k + late + 2900u;
+}
+
+static void bunched_ticks(int jump_k)
+{
+    reset();
+    dr_core_in_t in;
+    memset(&in, 0, sizeof in);
+    for (int k = 0; k < 200;) {
+        dr_us_t now = bunched_arrival(k);
+        for (; k < 200 && bunched_arrival(k) == now; k++) { /* one drain */
+            in.q[0] = q16(-0.5 - 0.004 * k);
+            in.q[1] = q16(2.15 + 0.0023 * k + (jump_k >= 0 && k >= jump_k ? 0.6283 : 0.0));
+            for (unsigned j = 0; j < DR_N_JOINTS; j++)
+                CHECK(dr_core_on_estimate(&g_core, &g_cfg, j, in.q[j], now) >= 0);
+        }
+        in.now_us = now;
+        in.joints_fresh = DR_JOINTS_ALL;
+        in.qd[0] = -DR_Q16_INT(1);
+        in.qd[1] = DR_Q16_RATIO(575, 1000);
+        dr_core_step(&g_out, &g_cfg, &g_core, &in);
+    }
+}
+
+static void test_bunched_estimates(void)
+{
+    bunched_ticks(-1);
+    CHECK_EQ(g_core.faults, 0);
+    CHECK_EQ(g_core.safety.lie_jumps, 0u);
+    CHECK(g_core.learn.phase != DR_PHASE_SAFE);
+    bunched_ticks(120);
+    CHECK_EQ(g_core.faults, DR_FAULT_FEEDBACK_IMPLAUSIBLE);
+    CHECK_EQ(g_core.safety.lie_jumps, 1u);
+    CHECK_EQ(g_core.learn.phase, DR_PHASE_SAFE);
+    CHECK_EQ(dr_core_on_estimate(NULL, &g_cfg, 0, 0, 0), DR_ECFG_NULL);
+    CHECK_EQ(dr_core_on_estimate(&g_core, &g_cfg, DR_N_JOINTS, 0, 0), DR_ECFG_NULL);
+}
+
 static void test_modes(void)
 {
     reset();
@@ -519,6 +571,7 @@ int main(void)
     test_sweep_pause();
     test_watchdog();
     test_faults();
+    test_bunched_estimates();
     test_modes();
     test_local_linear();
     test_determinism(0);
