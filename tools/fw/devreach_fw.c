@@ -77,6 +77,8 @@ static void usage(FILE *out)
             "  --duration S     exit after S seconds (default: run until a signal)\n"
             "  --watchdog-ms MS feedback watchdog: safe state when a joint's estimates stop for\n"
             "                   MS ms, 1..5000 (default: the core's, 50)\n"
+            "  --hb-timeout-ms MS  safe state when a driver's heartbeat stops for MS ms,\n"
+            "                   1..5000 (default 500: 5 of an ODrive's 100 ms periods)\n"
             "  --freeze-ms MS   plausibility: safe state when a joint's estimate stays\n"
             "                   bit-identical for MS ms under torque (a frozen encoder), 1..5000;\n"
             "                   100 for an arm (default: off, firmware/safety.h)\n"
@@ -119,6 +121,7 @@ typedef struct {
     int lockstep, can_fix, quiet;
     double duration;
     unsigned watchdog_ms; /* 0: the core's default */
+    unsigned hb_timeout_ms; /* 0: the app's default */
     unsigned freeze_ms;   /* 0: the freeze check off */
     double gear[2], q_offset[2];
     unsigned odrive;      /* DR_ODRV_V05 / DR_ODRV_V06 */
@@ -184,6 +187,7 @@ static int parse(opts_t *o, int argc, char **argv)
         int needs = !strcmp(a, "--can") || !strcmp(a, "--lcm") || !strcmp(a, "--map") ||
                     !strcmp(a, "--mode") || !strcmp(a, "--rate") || !strcmp(a, "--duration") ||
                     !strcmp(a, "--watchdog-ms") || !strcmp(a, "--freeze-ms") ||
+                    !strcmp(a, "--hb-timeout-ms") ||
                     !strcmp(a, "--gear") ||
                     !strcmp(a, "--q-offset") || !strcmp(a, "--odrive") ||
                     !strcmp(a, "--q-min") || !strcmp(a, "--q-max") || !strcmp(a, "--home") ||
@@ -232,6 +236,11 @@ static int parse(opts_t *o, int argc, char **argv)
             if (errno || *end || end == v || v[0] == '-' || w < 1 || w > 5000)
                 return bad_flag("--watchdog-ms '%s': an integer from 1 to 5000 ms", v);
             o->watchdog_ms = (unsigned)w;
+        } else if (!strcmp(a, "--hb-timeout-ms")) {
+            long r = bounded(v, 1, 5000);
+            if (r < 0)
+                return bad_flag("--hb-timeout-ms '%s': an integer from 1 to 5000 ms", v);
+            o->hb_timeout_ms = (unsigned)r;
         } else if (!strcmp(a, "--freeze-ms")) {
             long r = bounded(v, 1, 5000);
             if (r < 0)
@@ -664,6 +673,8 @@ int main(int argc, char **argv)
     }
     dr_app_cfg_default(&g_acfg);
     g_acfg.can_fixations = (uint8_t)o.can_fix;
+    if (o.hb_timeout_ms)
+        g_acfg.axis.hb_timeout_us = (uint32_t)o.hb_timeout_ms * 1000u;
     g_acfg.profile = dr_odrv_profile_of(o.odrive);
     g_acfg.version_check = (uint8_t)o.version_check;
     g_acfg.recovery.enabled = o.rec_tries > 0;

@@ -14,6 +14,9 @@
 #     case's bound). tests/faults bounds the trained error by 1.5 x the fault-free one averaged
 #     over 6 seeds of 134 trials: one seed's ratio measures the seed-to-seed scatter (its own
 #     note), so a single hil run checks convergence instead.
+# The firmware's feedback watchdog and driver-heartbeat timeout are scaled by HIL_SLOW (real
+# time on a VM whose speed varies), and a safe state on a lost heartbeat or estimate stream that
+# the firmware recovers from is reported, not failed (see below); any other fault fails.
 # Environment: HIL_TRAIN_TRIALS (default 40), HIL_EVAL_REACHES (default 2: 6 reaches per
 # evaluation; with 20 trials and 3 reaches one run fell 27 %, a target not yet trained), HIL_SEED (1).
 . "$HIL_SRC/tests/hil/lib.sh"
@@ -71,6 +74,16 @@ fi
 
 # The torque set points (0x00E, 0x02E) on the wire, for netem.check.
 hil_candump "$HIL_OUT/torque.log" 00E:7FF,02E:7FF
+# The firmware's wall-clock timeouts, scaled by the VM's speed (a real-time case, issue 14): its
+# feedback watchdog and driver-heartbeat timeout at twice lib.sh's 450 ms and the drivers' 500 ms,
+# times HIL_SLOW (at most 5 s). A stalled VM (devreach-sim not scheduled for 0.5 s and more,
+# measured on a loaded host) then does not take the arm to its safe state and lose the reaches
+# of its evaluation (2 of 6 in one run); netem's 1 % loss and 5 ms delay cannot trip even the
+# unscaled ones (5 heartbeats, ~110 estimates lost in a row).
+HIL_FW_WATCHDOG_MS=$(hil_scale 900); [ "$HIL_FW_WATCHDOG_MS" -le 5000 ] || HIL_FW_WATCHDOG_MS=5000
+hb_ms=$(hil_scale 1000); [ "$hb_ms" -le 5000 ] || hb_ms=5000
+HIL_FW_PACE="--hb-timeout-ms $hb_ms"
+hil_note "firmware timeouts (HIL_SLOW $HIL_SLOW): feedback watchdog $HIL_FW_WATCHDOG_MS ms, driver heartbeat $hb_ms ms"
 hil_learn "$trials" "$reps" "$seed"
 learned=$?
 hil_stop "$HIL_DUMP_PID"
@@ -90,9 +103,9 @@ awk -v s="$sent" -v d="$dropped" -v p="$loss_pct" 'BEGIN { n = s + d; p /= 100; 
 # making is allowed here either: an implausible estimate (DR_FAULT_FEEDBACK_IMPLAUSIBLE, 0x20:
 # delayed, bunched estimates once tripped its jump check, issue 14), a driver error, a joint
 # limit, a fault that latched. A lost heartbeat or estimate stream (DR_FAULT_DRIVER_HEARTBEAT,
-# _FEEDBACK_WATCHDOG: 500 and 450 ms without a frame) is the VM's scheduling, not netem's: 1 %
-# loss of a 10 Hz heartbeat and a 250 Hz stream cannot make such a gap (5 and ~110 frames lost
-# in a row), a stall of devreach-sim on a loaded host does (up to ~400 ms, measured). Those
+# _FEEDBACK_WATCHDOG: the scaled timeouts above without a frame) is the VM's scheduling, not
+# netem's: 1 % loss of a 10 Hz heartbeat and a 250 Hz stream cannot make such a gap (5 and ~110
+# frames lost in a row), a stall of devreach-sim on a loaded host does (0.5 s and more). Those
 # episodes, each recovered by the firmware's policy, are counted and reported, not failed: the
 # verdict must not depend on the machine's load.
 timing=0; other=""
