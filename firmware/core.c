@@ -28,6 +28,8 @@ void dr_core_cfg_set_rate(dr_core_cfg_t *cfg, uint32_t control_hz)
     cfg->learn.return_ramp_steps = core_rescale(cfg->learn.return_ramp_steps, control_hz,
                                                 cfg->control_hz);
     cfg->control_hz = control_hz;
+    if (control_hz > 0u)
+        cfg->safety.est_period_us = 1000000u / control_hz; /* T_est = 1 / f_control */
 }
 
 /* First failing module check, in the order rate, field, map, learn, safety. */

@@ -79,7 +79,10 @@ typedef struct {
     dr_nm_q16_t torque[DR_N_JOINTS]; /* last commanded torque (N m) */
 } dr_core_t;
 
-/* Change the control rate: scales the ramp step counts (times stay in us). */
+/* Change the control rate: scales the ramp step counts (times stay in us), and sets the
+ * drivers' least estimate interval (safety.est_period_us, firmware/safety.h) to one control
+ * period: their encoder rate is at most the control rate (the hil bus runs both at one rate; an
+ * ODrive's 10 ms under a 1 kHz core is within). */
 void dr_core_cfg_set_rate(dr_core_cfg_t *cfg, uint32_t control_hz);
 
 #endif

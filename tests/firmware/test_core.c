@@ -331,6 +331,13 @@ static void test_bunched_estimates(void)
     CHECK_EQ(g_core.safety.lie_jumps, 1u);
     CHECK_EQ(g_core.learn.phase, DR_PHASE_SAFE);
     CHECK_EQ(dr_core_on_estimate(NULL, &g_cfg, 0, 0, 0), DR_ECFG_NULL);
+    /* a slower control rate: the drivers' estimates are that far apart at least */
+    dr_core_cfg_t c;
+    dr_core_cfg_default(&c);
+    CHECK_EQ(c.safety.est_period_us, 1000u);
+    dr_core_cfg_set_rate(&c, 125u);
+    CHECK_EQ(c.safety.est_period_us, 8000u);
+    CHECK_EQ(dr_core_cfg_check(&c), 0);
     CHECK_EQ(dr_core_on_estimate(&g_core, &g_cfg, DR_N_JOINTS, 0, 0), DR_ECFG_NULL);
 }
 

@@ -200,6 +200,22 @@ static void test_bunched(void)
     /* the tick reports it (once), for a joint that was not fresh too */
     CHECK_EQ(dr_safety_plausible(&s, &cfg, q, qd, tau, 0u, 5000), DR_SAFETY_LIE_JUMP);
     CHECK_EQ(dr_safety_plausible(&s, &cfg, q, qd, tau, 0u, 6000), 0);
+    /* a 125 Hz encoder (8 ms) and a joint at 10 rad/s: 0.08 rad between two estimates that
+     * arrive in one drain; a jump for a 1 ms floor (0.07 rad allowed), none for the encoder's
+     * own period (20 x 0.008 + 0.05 = 0.21 rad; issue 14's second netem failure, a return at
+     * the hil's slow rates) */
+    {
+        dr_safety_t s8;
+        dr_safety_cfg_t c8 = cfg;
+        dr_safety_init(&s8);
+        CHECK_EQ(dr_safety_estimate(&s8, &c8, 1, DR_Q16_INT(2), 9000), 0);
+        CHECK_EQ(dr_safety_estimate(&s8, &c8, 1, DR_Q16_INT(2) + DR_Q16_RATIO(8, 100), 9000),
+                 DR_SAFETY_LIE_JUMP);
+        c8.est_period_us = 8000u;
+        CHECK_EQ(dr_safety_estimate(&s8, &c8, 1, DR_Q16_INT(2) + DR_Q16_RATIO(16, 100), 9000), 0);
+        CHECK_EQ(dr_safety_estimate(&s8, &c8, 1, DR_Q16_INT(2) + DR_Q16_RATIO(40, 100), 9000),
+                 DR_SAFETY_LIE_JUMP);
+    }
     /* est_period_us 0: the arrival interval only (0.06 rad in no time is a jump) */
     cfg.est_period_us = 0u;
     CHECK_EQ(dr_safety_estimate(&s, &cfg, 0, DR_Q16_RATIO(20, 100), 5000), DR_SAFETY_LIE_JUMP);
