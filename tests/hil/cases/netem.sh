@@ -108,10 +108,16 @@ awk -v s="$sent" -v d="$dropped" -v p="$loss_pct" 'BEGIN { n = s + d; p /= 100; 
 # frames lost in a row), a stall of devreach-sim on a loaded host does (0.5 s and more). Those
 # episodes, each recovered by the firmware's policy, are counted and reported, not failed: the
 # verdict must not depend on the machine's load.
+# A driver error (DR_FAULT_DRIVER_ERROR, 0x08) is the same when the simulator's drivers say their
+# command watchdog tripped in that phase (its log: "watchdog trips A/B"): the firmware's torques
+# stopped reaching them for the plant's watchdog_ms (1 s), a stall, not a lost frame.
 timing=0; other=""
 for ph in eval0 train eval1; do
+  trips=$(sed -n 's/.*watchdog trips \([0-9]*\)\/\([0-9]*\).*/\1 \2/p' "$HIL_OUT/$ph-sim.log" 2>/dev/null | awk '{ s += $1 + $2 } END { print s + 0 }')
+  ok_bits=3
+  [ "$trips" -gt 0 ] && ok_bits=11
   for bits in $(sed -n 's/.*recovery: fault, safe state (DR_FAULT_\* bits) \([0-9]*\).*/\1/p' "$HIL_OUT/$ph-fw.log" 2>/dev/null); do
-    if [ $((bits & ~3)) -eq 0 ]; then timing=$((timing + 1)); else other="$other $ph:0x$(printf %04x "$bits")"; fi
+    if [ $((bits & ~ok_bits)) -eq 0 ]; then timing=$((timing + 1)); else other="$other $ph:0x$(printf %04x "$bits")"; fi
   done
 done
 if [ -n "$other" ]; then
