@@ -65,19 +65,21 @@ dr_hil_case(drivers_silent NEEDS devreach-fw devreach-sim hil_lcm TIMEOUT 120)
 dr_hil_case(fw_killed NEEDS devreach-fw devreach-sim TIMEOUT 180)
 dr_hil_case(learning NEEDS devreach-fw devreach-sim TIMEOUT 330)
 dr_hil_case(netem NEEDS devreach-fw devreach-sim TIMEOUT 480)
-# learning learns with devreach-fw and devreach-sim free-running, and on these shared 2-core
-# machines its verdict is not yet reliable (issue 14 stays open): learning fell by 51 % in one
-# run and 23 % in the next with the same seed: devreach-fw's --lockstep still ticks by the wall
-# clock when a set of estimates is late, so the pair is not deterministic under load. Learning
-# over the real bus is checked deterministically by experiment_can (the in-process results, to
-# the bit). netem is back in the default run: its false latched DR_FAULT_FEEDBACK_IMPLAUSIBLE
-# (delayed, bunched estimates taken for a jump over one tick) is fixed in the firmware
-# (firmware/safety.h: every arriving estimate is checked against the one before it), and the
-# safe-state episodes of a stalled VM (a lost heartbeat or estimate stream, recovered) no longer
-# fail it (tests/hil/cases/netem.sh).
+# learning and netem learn with devreach-fw and devreach-sim free-running, and on these shared
+# 2-core machines their verdicts are not yet reliable (issue 14 stays open). learning fell by
+# 51 % in one run and 23 % in the next with the same seed: devreach-fw's --lockstep still ticks
+# by the wall clock when a set of estimates is late, so the pair is not deterministic under
+# load. Learning over the real bus is checked deterministically by experiment_can (the
+# in-process results, to the bit). netem's false latched DR_FAULT_FEEDBACK_IMPLAUSIBLE (delayed,
+# bunched estimates taken for a jump over one tick) is fixed in the firmware (firmware/safety.h:
+# every arriving estimate is checked against the one before it, at least one control period
+# apart), its timeouts scale with HIL_SLOW and a stalled VM's recovered safe states are reported,
+# not failed (tests/hil/cases/netem.sh); but on 17 Dec, with four other VMs on the host, HIL_SLOW
+# ranged 1.6 to 13 within minutes and devreach-sim kept a third to nine tenths of real time: no
+# run finished its 40 training trials in the phase's limit (6 trials in 191 s once).
 # Disabled in the default run (ctest prints "Not Run (Disabled)"); run one with
 #   tests/hil/hil-run --build-dir build/host learning
-foreach(_c learning)
+foreach(_c learning netem)
   if(TEST hil_${_c})
     set_tests_properties(hil_${_c} PROPERTIES DISABLED TRUE)
   endif()
