@@ -75,10 +75,12 @@ dr_hil_case(netem NEEDS devreach-fw devreach-sim TIMEOUT 480)
 # every arriving estimate is checked against the one before it, at least one control period
 # apart), its timeouts scale with HIL_SLOW and a stalled VM's recovered safe states are reported,
 # not failed (tests/hil/cases/netem.sh); but on 17 Dec, with four other VMs on the host, HIL_SLOW
-# ranged 1.6 to 13 within minutes and devreach-sim kept a third to nine tenths of real time: in
-# the one run that got through its phases (no implausible fault in 111,104 frames) the firmware
-# spent its training in 19 recovered safe states and updated its map on 8 of 40 reaches (error
-# 112.0 -> 90.9 mm, 19 %; 4 of 6 evaluation reaches).
+# ranged 1.4 to 13 within minutes and devreach-sim kept a third to nine tenths of real time. Of
+# the last runs with the fixes, one passed (HIL_SLOW 3.48: 104.5 -> 33.3 mm, 68 %, 5 recovered
+# stalls), one got through its phases but learned too little (19 recovered safe states, the map
+# updated on 8 of 40 reaches: 112.0 -> 90.9 mm, 19 %; 4 of 6 evaluation reaches), one latched a
+# driver error with a jump as the firmware got 25 of its 250 ticks in a second (the drivers
+# holding its last torque until their 1 s watchdog), two skipped (HIL_SLOW 5.5, 7.7).
 # Disabled in the default run (ctest prints "Not Run (Disabled)"); run one with
 #   tests/hil/hil-run --build-dir build/host learning
 foreach(_c learning netem)
