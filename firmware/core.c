@@ -28,6 +28,8 @@ void dr_core_cfg_set_rate(dr_core_cfg_t *cfg, uint32_t control_hz)
     cfg->learn.return_ramp_steps = core_rescale(cfg->learn.return_ramp_steps, control_hz,
                                                 cfg->control_hz);
     cfg->control_hz = control_hz;
+    if (control_hz > 0u)
+        cfg->safety.est_period_us = 1000000u / control_hz; /* T_est = 1 / f_control */
 }
 
 /* First failing module check, in the order rate, field, map, learn, safety. */
@@ -98,6 +100,15 @@ static void core_fault(dr_core_t *st, uint16_t bits)
     if (fresh & (uint16_t)~(DR_FAULT_FEEDBACK_WATCHDOG | DR_FAULT_JOINT_LIMIT))
         st->cnt.app_fault_trips++;
     st->faults = (uint16_t)(st->faults | fresh);
+}
+
+/* the jump check of one arriving estimate (the fault itself: the next tick's plausibility) */
+int dr_core_on_estimate(dr_core_t *st, const dr_core_cfg_t *cfg, unsigned j, dr_rad_q16_t q,
+                        dr_us_t now_us)
+{
+    if (!st || !cfg || j >= DR_N_JOINTS)
+        return DR_ECFG_NULL;
+    return dr_safety_estimate(&st->safety, &cfg->safety, j, q, now_us) ? 1 : 0;
 }
 
 /* tick: watchdog -> faults -> learning loop (Eq. 11 ramp) -> field (Eq. 6) -> safety. */

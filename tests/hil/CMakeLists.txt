@@ -65,11 +65,20 @@ dr_hil_case(drivers_silent NEEDS devreach-fw devreach-sim hil_lcm TIMEOUT 120)
 dr_hil_case(fw_killed NEEDS devreach-fw devreach-sim TIMEOUT 180)
 dr_hil_case(learning NEEDS devreach-fw devreach-sim TIMEOUT 600)
 dr_hil_case(netem NEEDS devreach-fw devreach-sim TIMEOUT 480)
-# netem learns with devreach-fw and devreach-sim free-running, and on these shared 2-core
-# machines its verdict is not yet reliable (issue 14 stays open): on 17 Dec it passed 1 of 3
-# runs (once too few reaches, once a false latched DR_FAULT_FEEDBACK_IMPLAUSIBLE from the
-# delayed, bunched estimates). Disabled in the default run (ctest prints "Not Run (Disabled)");
-# run it with
+# netem learns with devreach-fw and devreach-sim free-running (the one real-time learning case),
+# and on these shared 2-core machines its verdict is not yet reliable (issue 14 stays open).
+# netem's false latched DR_FAULT_FEEDBACK_IMPLAUSIBLE (delayed, bunched estimates taken for a
+# jump over one tick) is fixed in the firmware (firmware/safety.h: every arriving estimate is
+# checked against the one before it, at least one control period apart), its timeouts scale
+# with HIL_SLOW and a stalled VM's recovered safe states are reported, not failed
+# (tests/hil/cases/netem.sh); but on 17 Dec, with four other VMs on the host, HIL_SLOW ranged
+# 1.4 to 13 within minutes and devreach-sim kept a third to nine tenths of real time. Of the
+# last runs with the fixes, one passed (HIL_SLOW 3.48: 104.5 -> 33.3 mm, 68 %, 5 recovered
+# stalls), one got through its phases but learned too little (19 recovered safe states, the map
+# updated on 8 of 40 reaches: 112.0 -> 90.9 mm, 19 %; 4 of 6 evaluation reaches), one latched a
+# driver error with a jump as the firmware got 25 of its 250 ticks in a second (the drivers
+# holding its last torque until their 1 s watchdog), two skipped (HIL_SLOW 5.5, 7.7).
+# Disabled in the default run (ctest prints "Not Run (Disabled)"); run it with
 #   tests/hil/hil-run --build-dir build/host netem
 # learning runs in strict lockstep (devreach-sim/devreach-fw --lockstep-strict: the simulated
 # time is the only clock), so a seed gives the same errors in every run; its seeds' figures:
