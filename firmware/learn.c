@@ -57,9 +57,9 @@ void dr_learn_adapt_cfg_on(dr_learn_adapt_cfg_t *a, const dr_field_cfg_t *fcfg)
     a->ratio = DR_Q16_RATIO(5, 4);
     a->thresh = 3 * DR_Q16_ONE;
     a->clip = DR_Q16_RATIO(5, 2);
-    a->boost_lr = DR_Q16_RATIO(9, 10);
-    a->boost_gain = DR_Q16_RATIO(9, 10);
-    a->boost_sigma = 3 * DR_Q16_ONE;
+    a->boost_lr = DR_Q16_RATIO(1, 2);
+    a->boost_gain = DR_Q16_RATIO(1, 2);
+    a->boost_sigma = 4 * DR_Q16_ONE;
     a->boost_radius = DR_MAP_SPREAD_MAX_RADIUS;
     a->slow_shift = 6u;
     a->decay_shift = 5u;

@@ -65,6 +65,16 @@
  *   about the cells around it: a wide kernel corrects the neighbourhood of the evaluation's
  *   targets from hands that land a few cells away, where Eq. 16 alone would wait for a hand
  *   in each cell; as s decays the kernel shrinks back to the map's and the map averages).
+ *   Why a moderate boost (0.5) over a wide kernel (sigma 4, reach 8 cells) and not a high one
+ *   over a narrow kernel (0.9, sigma 3, reach 4, the first version): one hand-fixation sample
+ *   is noisy (friction stops the hand short of C's equilibrium, the fixation has 0.5 deg of
+ *   noise), and a gain of 0.9 copies that noise onto the whole kernel, so the errors at the
+ *   evaluation's targets jumped between 3 and 30 mm from one evaluation to the next; holding
+ *   the boost at 1 while the residual stayed high (tried) made that worse. The cells that
+ *   stayed wrong were those the training hands rarely reach: after the head moved 5 cm the
+ *   third target sits in the map's last pan column, with no hand within 2 cells in 50 trials
+ *   and 4 within 4 cells (seed 1); a reach of 8 cells corrects them from hands further away,
+ *   and a gain of 0.5 averages a few samples per cell (seeds 1-5, tools/bench/README.md).
  * Why one global level and not a rate per cell: a change of the body (a link, a mass, the
  * friction, the head) is global, so every cell the hand visits shows it at once, while one
  * cell is visited about once in a few hundred trials (32 x 32 map): a per-cell detector would
@@ -219,7 +229,8 @@ void dr_learn_service(dr_learn_t *l, dr_ramp_t *ramp, dr_map_t *map, const dr_le
                       const dr_map_cfg_t *mcfg, dr_us_t now_us);
 
 /* Detector settings when turned on (dr_learn_cfg_default leaves ratio 0: off): ratio 1.25,
- * thresh 3, clip 2.5, boost_lr 0.9, boost_gain 0.9, slow 2^-6, decay 2^-5, warmup 134 updates
+ * thresh 3, clip 2.5, boost_lr 0.5, boost_gain 0.5, boost_sigma 4 cells, boost_radius
+ * DR_MAP_SPREAD_MAX_RADIUS (8 cells), slow 2^-6, decay 2^-5, warmup 134 updates
  * (Table 1's training: the map must be learnt before its residual is a baseline; earlier, while
  * the map still improves fast, the residual's swings fire it for nothing), and Eq. 12's weights
  * from the field fcfg (the one in force: call it again after changing the field). Measured on

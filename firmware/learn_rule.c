@@ -184,7 +184,7 @@ int dr_learn_rule_job_step(dr_learn_rule_job_t *job, dr_map_t *map, const dr_map
         if (end > n)
             end = n;
         rule_spread_range(map, cfg, job, job->pos, end);
-        job->pos = (uint8_t)end;
+        job->pos = (uint16_t)end;
         if (end < n)
             return 0;
         job->stage = DR_LEARN_RULE_DONE;

@@ -44,7 +44,7 @@ typedef struct {
     dr_map_job_t read;       /* the read-out f^(q) before the update (with spreading) */
     uint8_t stage;           /* DR_LEARN_RULE_* */
     uint8_t spread;          /* the read-out succeeded: spread its residual */
-    uint8_t pos;             /* next kernel entry (KERN) or window position (SPREAD) */
+    uint16_t pos;            /* next kernel entry (KERN) or window position (SPREAD) */
     dr_map_loc_t loc;        /* the sample's cell and gaze offset */
     int rc;                  /* DONE: the updated cell's index, or DR_EMAP_RANGE */
     int32_t cs[DR_N_PRIMS];  /* the sample C clamped to [0, 1] (Q16) */

@@ -48,7 +48,7 @@
 #define DR_MAP_NONE 0xFFFFu      /* no cell / no visited cell */
 #define DR_MAP_LL_RADIUS 2       /* local-linear window: (2 R + 1)^2 cells */
 #define DR_MAP_C_MAX 65535       /* largest stored activation: 1 - 2^-16 */
-#define DR_MAP_SPREAD_MAX_RADIUS 4 /* largest residual-spreading reach (cells) */
+#define DR_MAP_SPREAD_MAX_RADIUS 8 /* largest residual-spreading reach (cells) */
 
 #define DR_EMAP_RANGE (-30) /* (pan, tilt) outside the map's ranges */
 #define DR_EMAP_EMPTY (-31) /* no visited cell to read from */

@@ -59,7 +59,8 @@ typedef enum {
  * 1/n_v floored at this, 0 = the paper's plain running mean), noise (Eq. 15's uniform noise
  * amplitude, a fraction of the activation range [0, 1]), spread_gain, spread_sigma (residual
  * spreading to visited neighbours, sigma in cells; gain 0 = off), adapt=on|off (the
- * firmware's body-change detector, learn.h), adapt_ratio, adapt_thresh, adapt_clip, adapt_boost, adapt_warmup, adapt_decay. */
+ * firmware's body-change detector, learn.h), adapt_ratio, adapt_thresh, adapt_clip, adapt_boost, adapt_warmup, adapt_decay,
+ * adapt_radius. */
 typedef struct {
     char name[32];        /* "devreach" or "paper" or "custom" */
     int grid_pan;         /* cells along pan */
@@ -77,6 +78,7 @@ typedef struct {
     double adapt_boost;   /* rate floor and spreading gain while fired, [0, 1] */
     int adapt_warmup;     /* training updates before it may fire */
     int adapt_decay;      /* the boost decays by 2^-adapt_decay per update (1..15) */
+    int adapt_radius;     /* spreading reach while fired (cells, 0..DR_MAP_SPREAD_MAX_RADIUS) */
 } exp_learner_t;
 
 /* What a body change changes (issue 18's suite); link = the kind. */

@@ -5,6 +5,7 @@
 #include <string.h>
 #include <sys/stat.h>
 
+#include "firmware/map.h"
 #include "tools/experiment/exp.h"
 
 /* devreach's best learner, chosen from measurements (SCHEMA.md, "Choosing the learner"):
@@ -26,10 +27,11 @@ void exp_learner_default(exp_learner_t *l)
     l->adapt_ratio = 1.25;
     l->adapt_thresh = 3.0;
     l->adapt_clip = 2.5;
-    l->adapt_sigma = 3.0;
-    l->adapt_boost = 0.9;
+    l->adapt_sigma = 4.0;
+    l->adapt_boost = 0.5;
     l->adapt_warmup = 134;
     l->adapt_decay = 5;
+    l->adapt_radius = 8;
 }
 
 /* The paper's learner: 16x16 table, nearest visited cell, Eq. 16, noise +-10 %. */
@@ -52,6 +54,7 @@ void exp_learner_paper(exp_learner_t *l)
     l->adapt_boost = 0.9;
     l->adapt_warmup = 134;
     l->adapt_decay = 5;
+    l->adapt_radius = 4;
 }
 
 const char *exp_readout_name(exp_readout_t r)
@@ -213,6 +216,15 @@ static int learner_kv(exp_learner_t *l, char *key, char *val, char *err, size_t 
             return -1;
         }
         l->adapt_decay = (int)d;
+    } else if (strcmp(key, "adapt_radius") == 0) {
+        double d;
+        if (parse_double(val, 0.0, (double)DR_MAP_SPREAD_MAX_RADIUS, &d) != 0 ||
+            d != (double)(int)d) {
+            snprintf(err, errlen, "map-config: adapt_radius '%s' (want an integer in [0, %d])",
+                     val, DR_MAP_SPREAD_MAX_RADIUS);
+            return -1;
+        }
+        l->adapt_radius = (int)d;
     } else if (strcmp(key, "learner") == 0 || strcmp(key, "preset") == 0) {
         if (strcmp(val, "paper") == 0)
             exp_learner_paper(l);
@@ -227,7 +239,7 @@ static int learner_kv(exp_learner_t *l, char *key, char *val, char *err, size_t 
         snprintf(err, errlen,
                  "map-config: unknown key '%s' (keys: learner, grid, readout, lr_floor, noise, "
                  "spread_gain, spread_sigma, adapt, adapt_ratio, adapt_thresh, adapt_clip, "
-                 "adapt_sigma, adapt_boost, adapt_warmup, adapt_decay)",
+                 "adapt_sigma, adapt_boost, adapt_warmup, adapt_decay, adapt_radius)",
                  key);
         return -1;
     }
@@ -439,12 +451,16 @@ int exp_learner_write(FILE *f, const exp_learner_t *l)
                     "adapt = %s\n"
                     "adapt_ratio = %.17g\n"
                     "adapt_thresh = %.17g\n"
+                    "adapt_clip = %.17g\n"
+                    "adapt_sigma = %.17g\n"
                     "adapt_boost = %.17g\n"
+                    "adapt_radius = %d\n"
                     "adapt_warmup = %d\n"
                     "adapt_decay = %d\n",
                     strcmp(l->name, "paper") == 0 ? "paper" : "devreach", l->grid_pan,
                     l->grid_tilt, exp_readout_name(l->readout), l->lr_floor, l->noise,
                     l->spread_gain, l->spread_sigma, l->adapt ? "on" : "off", l->adapt_ratio,
-                    l->adapt_thresh, l->adapt_boost, l->adapt_warmup, l->adapt_decay);
+                    l->adapt_thresh, l->adapt_clip, l->adapt_sigma, l->adapt_boost,
+                    l->adapt_radius, l->adapt_warmup, l->adapt_decay);
     return n < 0 ? -1 : 0;
 }

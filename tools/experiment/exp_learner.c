@@ -22,4 +22,5 @@ void exp_apply_learner(dr_core_cfg_t *cfg, const exp_learner_t *l)
     cfg->learn.adapt.boost_sigma = dr_q16_of_double(l->adapt_sigma);
     cfg->learn.adapt.warmup = (uint16_t)l->adapt_warmup;
     cfg->learn.adapt.decay_shift = (uint8_t)l->adapt_decay;
+    cfg->learn.adapt.boost_radius = (uint8_t)l->adapt_radius;
 }

@@ -121,6 +121,8 @@ static void json_adapt(exp_json_t *j, const exp_opts_t *o, const exp_result_t *r
     exp_json_num(j, "ratio", res->learner.adapt_ratio);
     exp_json_num(j, "thresh", res->learner.adapt_thresh);
     exp_json_num(j, "boost", res->learner.adapt_boost);
+    exp_json_num(j, "sigma", res->learner.adapt_sigma);
+    exp_json_int(j, "radius", res->learner.adapt_radius);
     exp_json_int(j, "warmup", res->learner.adapt_warmup);
     exp_json_int(j, "decay_shift", res->learner.adapt_decay);
     exp_json_int(j, "fired", (long long)res->adapt_fired);

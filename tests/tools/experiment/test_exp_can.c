@@ -27,7 +27,9 @@ static int same_learner(const exp_learner_t *a, const exp_learner_t *b)
            a->spread_gain == b->spread_gain && a->spread_sigma == b->spread_sigma &&
            a->adapt == b->adapt && a->adapt_ratio == b->adapt_ratio &&
            a->adapt_thresh == b->adapt_thresh && a->adapt_boost == b->adapt_boost &&
-           a->adapt_warmup == b->adapt_warmup && a->adapt_decay == b->adapt_decay;
+           a->adapt_warmup == b->adapt_warmup && a->adapt_decay == b->adapt_decay &&
+           a->adapt_clip == b->adapt_clip && a->adapt_sigma == b->adapt_sigma &&
+           a->adapt_radius == b->adapt_radius;
 }
 
 static void round_trip(const exp_learner_t *l, int from_paper)
