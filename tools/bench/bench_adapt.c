@@ -8,9 +8,11 @@
  * trials run) and how many seeds recovered on their own. Not a test: build with the release
  * preset and run
  *   build/release/tools/bench/bench_adapt [SEEDS] [--trials N] [--every K] [--only CHANGE]
- *       [--learner devreach|paper] [--jobs J] [--csv FILE] [--no-detector]
+ *       [--learner devreach|paper] [--jobs J] [--csv FILE] [--no-detector] [--map-config KV]
  * (default seeds 1-5, 50 trials after the change, an evaluation every 10, 2 runs at a time);
- * --csv writes every curve for tools/bench/plot_adapt.py (the PNG). --no-detector runs
+ * --csv writes every curve for tools/bench/plot_adapt.py (the PNG). --map-config KV appends
+ * key=value pairs to devreach's learner (e.g. adapt_boost=0.9,adapt_sigma=3,adapt_radius=4, the
+ * detector's first settings). --no-detector runs
  * devreach's learner with its body-change detector off (the comparison). The changes (after the
  * 134 trials of Table 1's protocol): each link 10 % shorter and longer, the hand's mass x 2,
  * the joints' friction x 2, the head moved 5 cm forward. Each run is a child process (the
@@ -45,16 +47,19 @@ typedef struct {
 
 static exp_opts_t o;
 static exp_run_t r;
+static const char *g_extra; /* --map-config: appended to devreach's learner */
 
 /* One seed, one learner, one change, in this (child) process. 0 or -1. */
 static int run_one(run_t *out, const char *change, const char *learner, int no_detector,
                    uint32_t seed, int trials, int every, const char *dir)
 {
-    char seedv[16], tv[16], ev[16], cfgv[64], outd[512];
+    char seedv[16], tv[16], ev[16], cfgv[512], outd[512];
     snprintf(seedv, sizeof seedv, "%u", seed);
     snprintf(tv, sizeof tv, "%d", trials);
     snprintf(ev, sizeof ev, "%d", every);
-    snprintf(cfgv, sizeof cfgv, "learner=%s%s", learner, no_detector ? ",adapt=off" : "");
+    int dev = strcmp(learner, "devreach") == 0;
+    snprintf(cfgv, sizeof cfgv, "learner=%s%s%s%s", learner, no_detector ? ",adapt=off" : "",
+             dev && g_extra ? "," : "", dev && g_extra ? g_extra : "");
     snprintf(outd, sizeof outd, "%s/run.%d", dir, (int)getpid());
     char *argv[] = {"bench_adapt", "--seeds", seedv, "--map-config", cfgv, "--change-body",
                     (char *)change, "--adapt-trials", tv, "--adapt-every", ev, "--checkpoints",
@@ -112,12 +117,14 @@ int main(int argc, char **argv)
             csv = argv[++i];
         else if (strcmp(argv[i], "--no-detector") == 0)
             no_detector = 1;
+        else if (strcmp(argv[i], "--map-config") == 0 && i + 1 < argc)
+            g_extra = argv[++i];
         else if (argv[i][0] != '-')
             seeds_arg = argv[i];
         else {
             fprintf(stderr, "usage: bench_adapt [SEEDS] [--trials N] [--every K] [--only CHANGE] "
                             "[--learner devreach|paper] [--jobs J] [--csv FILE] "
-                            "[--no-detector]\n");
+                            "[--no-detector] [--map-config KV]\n");
             return 2;
         }
     }
