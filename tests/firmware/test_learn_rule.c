@@ -316,6 +316,34 @@ static void test_job_rates(dr_map_cfg_t cfg)
     }
 }
 
+/* The detector's kernel (learn.h: gain 0.5, sigma 4 cells, reach DR_MAP_SPREAD_MAX_RADIUS =
+ * 8): a visited cell 8 columns away gets 0.5 exp(-64 / 32) of the residual, one 9 columns
+ * away (outside the window) nothing. */
+static void test_job_wide_reach(dr_map_cfg_t cfg)
+{
+    cfg.readout = DR_READOUT_NEAREST;
+    const dr_act_q16_t base[DR_N_PRIMS] = {q16(0.5), q16(0.5), q16(0.5), q16(0.5)};
+    const dr_act_q16_t c[DR_N_PRIMS] = {q16(0.9), q16(0.1), q16(0.5), q16(0.6)};
+    double p, t;
+    centre(&p, &t, &cfg, 10, 10);
+    dr_map_reset(&g_map, &cfg);
+    for (int v = 0; v < 10; v++)
+        dr_learn_rule_update(&g_map, &cfg, q16(p), q16(t), base);
+    dr_map_set(&g_map, &cfg, (uint16_t)(10 * 32 + 18), base, 1); /* 8 columns away */
+    dr_map_set(&g_map, &cfg, (uint16_t)(10 * 32 + 19), base, 1); /* 9 columns away */
+    dr_learn_rule_job_t job;
+    dr_learn_rule_job_start_rates(&job, &g_map, &cfg, q16(p), q16(t), c, q16(0.5), q16(0.5),
+                                  q16(4.0), DR_MAP_SPREAD_MAX_RADIUS, 1);
+    CHECK(run_job(&job, &g_map, &cfg) > 0);
+    CHECK_EQ(DR_MAP_SPREAD_MAX_RADIUS, 8);
+    double w = 0.5 * exp(-64.0 / 32.0);
+    for (int m = 0; m < DR_N_PRIMS; m++) {
+        CHECK_NEAR(g_map.cell[10 * 32 + 18].c[m] / 65536.0,
+                   d16(base[m]) + w * (d16(c[m]) - d16(base[m])), 3.0 / 65536.0);
+        CHECK_EQ(g_map.cell[10 * 32 + 19].c[m], (uint16_t)base[m]);
+    }
+}
+
 int main(void)
 {
     dr_map_cfg_t cfg;
@@ -326,5 +354,6 @@ int main(void)
     test_job_equals_one_call(cfg);
     test_job_stages(cfg);
     test_job_rates(cfg);
+    test_job_wide_reach(cfg);
     return dr_test_end();
 }
