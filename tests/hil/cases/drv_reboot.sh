@@ -4,8 +4,8 @@
 # trains and a reach is under way. The virtual ODrive does what a board does: silent for its
 # boot time (1 s), then IDLE with no error. The documented outcome (docs/odrive.md): a lost
 # driver heartbeat is a fault the recovery policy clears by itself. Asserts:
-#   1. the elbow's heartbeats stop (a gap of >= 700 ms within 5 s of the Reboot, the first one
-#      after it saying IDLE without error); devreach-fw reports its safe state with
+#   1. the elbow's heartbeats stop (a gap of >= 700 ms starting within 5 s of the Reboot, the
+#      first one after it saying IDLE without error); devreach-fw reports its safe state with
 #      DR_FAULT_DRIVER_HEARTBEAT (DEVREACH_STATUS phase 4);
 #   2. the policy recovers: Clear_Errors to the elbow (0x038) and Set_Axis_State(
 #      CLOSED_LOOP_CONTROL) (0x027 08000000) after the elbow is heard again, its heartbeat says
@@ -63,11 +63,13 @@ hil_stop "$FL_FW"
 hil_stop "$FL_SIM"
 sleep 0.3
 hil_stop "$HIL_DUMP_PID"
-# 1: the largest gap in the elbow's heartbeats within 5 s of the Reboot, and the first one after it
+# 1: the largest gap in the elbow's heartbeats that starts within 5 s of the Reboot (however long
+# it lasts: a loaded VM's simulator may take seconds of wall time to bring the driver back), and
+# the first heartbeat after it
 g=$(tail -c +$((c0 + 1)) "$FL_DUMP" | grep -E '^\([0-9.]+\) [^ ]+ 021#' |
     sed -n 's/^(\([0-9]*\)\.\([0-9]*\)) [^ ]* 021#\(..........\).*/\1\2 \3/p' |
-    awk -v t="$t_rb" '$1 > t - 200000 && $1 < t + 5000000 {
-      if (p && $1 - p > bg) { bg = $1 - p; bd = $2 } ; p = $1 }
+    awk -v t="$t_rb" '{ if (p > t - 200000 && p < t + 5000000 && $1 - p > bg) { bg = $1 - p; bd = $2 }
+      p = $1 }
       END { printf "%d %s\n", bg / 1000, bd }')
 gap=${g%% *}; first=${g#* }
 [ "${gap:-0}" -ge 700 ] && hil_ok "the elbow was silent for its reboot: no heartbeat for $gap ms" \

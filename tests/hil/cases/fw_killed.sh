@@ -58,32 +58,56 @@ gen=$(sed -n 's/.*map saved to .* (generation \([0-9]*\)).*/\1/p' "$HIL_OUT/fw-a
 [ -n "$gen" ] || { hil_tail "$HIL_OUT/fw-a.log"; hil_fail "run A saved no map"; hil_end fw_killed; }
 hil_ok "run A: $(trials_in "$HIL_OUT/fw-a.log") trials, map saved (generation $gen)"
 
-# B
-sleep 0.5
-hil_fw "$HIL_OUT/fw-b.log" --map "$map" --mode train --duration 120
-fw=$HIL_LAST_PID
-hil_wait_grep "$HIL_OUT/fw-b.log" 'map loaded from' 10
-loaded_b=$(grep -m1 'map loaded from' "$HIL_OUT/fw-b.log")
-echo "run B: $loaded_b"
-cells=$(echo "$loaded_b" | sed -n "s/.*(generation $gen, \([0-9]*\) cells visited).*/\1/p")
-[ -n "$cells" ] || hil_fail "run B did not load generation $gen: '${loaded_b:-nothing}'"
-if ! wait_trials "$HIL_OUT/fw-b.log" 1 60; then
-  hil_tail "$HIL_OUT/fw-b.log"
-  hil_fail "run B: no trial in 60 s"
-  hil_end fw_killed
-fi
-# Kill it during a reach (the status line says phase=reach), while the axes are armed.
-hil_wait_grep "$HIL_OUT/fw-b.log" "phase=reach faults=0x0000 trials=$(trials_in "$HIL_OUT/fw-b.log") " 20
-t_kill=$(hil_now_us)
-kill -KILL "$fw"
-wait "$fw" 2>/dev/null
-hil_note "devreach-fw killed (SIGKILL) at $t_kill us, $(trials_in "$HIL_OUT/fw-b.log") trials into run B"
-hb_ms=$(awk -v hz="$HIL_DRV_HB_HZ" 'BEGIN { printf "%d", 1000 / hz + 0.5 }')
-lim_ms=$((HIL_DRV_WATCHDOG_MS + hb_ms + $(hil_scale 150)))
-sleep $(awk -v ms="$lim_ms" 'BEGIN { printf "%.1f", ms / 1000 + 0.7 }')
-hil_dump_until "$dump" $((t_kill + lim_ms * 1000 + 200000))
+# B. On a loaded VM the firmware may go to its safe state (a late heartbeat or estimate: it
+# recovers by itself) just before the kill, and the drivers are then already disarmed: that
+# kill proves nothing, so run B is made again (at most 3 times, each said) when the drivers
+# were not armed at the kill and the firmware's log shows a safe state after its last reach.
+attempt=1
+while :; do
+  logb="$HIL_OUT/fw-b.log"
+  [ $attempt -gt 1 ] && logb="$HIL_OUT/fw-b$attempt.log"
+  sleep 0.5
+  hil_fw "$logb" --map "$map" --mode train --duration 120
+  fw=$HIL_LAST_PID
+  hil_wait_grep "$logb" 'map loaded from' 10
+  loaded_b=$(grep -m1 'map loaded from' "$logb")
+  echo "run B ($attempt): $loaded_b"
+  cells=$(echo "$loaded_b" | sed -n "s/.*(generation $gen, \([0-9]*\) cells visited).*/\1/p")
+  [ -n "$cells" ] || hil_fail "run B did not load generation $gen: '${loaded_b:-nothing}'"
+  if ! wait_trials "$logb" 1 60; then
+    hil_tail "$logb"
+    hil_fail "run B: no trial in 60 s"
+    hil_end fw_killed
+  fi
+  # Kill it during a reach (the status line says phase=reach), while the axes are armed.
+  hil_wait_grep "$logb" "phase=reach faults=0x0000 trials=$(trials_in "$logb") " 20
+  t_kill=$(hil_now_us)
+  kill -KILL "$fw"
+  wait "$fw" 2>/dev/null
+  hil_note "devreach-fw killed (SIGKILL) at $t_kill us, $(trials_in "$logb") trials into run B"
+  hb_ms=$(awk -v hz="$HIL_DRV_HB_HZ" 'BEGIN { printf "%d", 1000 / hz + 0.5 }')
+  lim_ms=$((HIL_DRV_WATCHDOG_MS + hb_ms + $(hil_scale 150)))
+  sleep $(awk -v ms="$lim_ms" 'BEGIN { printf "%.1f", ms / 1000 + 0.7 }')
+  hil_dump_until "$dump" $((t_kill + lim_ms * 1000 + 200000))
+  # Heartbeats (id 0x001 shoulder, 0x021 elbow): byte 0-3 Axis_Error LE, byte 4 Axis_State.
+  armed_all=1
+  for id in 001 021; do
+    st=$(tr -d '()' < "$dump" | awk -v ts="$t_kill" -v id="$id" '
+      $3 ~ "^" id "#" { t = $1 * 1e6; split($3, p, "#"); if (t <= ts) st = substr(p[2], 9, 2) }
+      END { print st }')
+    [ "$st" = 08 ] || armed_all=0
+  done
+  safe_after_reach=$(awk '/phase=reach faults=0x0000/ { s = 0 } /fault, safe state/ { s = 1 }
+    END { print s + 0 }' "$logb")
+  if [ $armed_all -eq 0 ] && [ "$safe_after_reach" = 1 ] && [ $attempt -lt 3 ]; then
+    hil_note "run B ($attempt): the firmware went to its safe state just before the kill (the drivers already disarmed; a stalled VM): run B again"
+    attempt=$((attempt + 1))
+    continue
+  fi
+  break
+done
+[ $attempt -gt 1 ] && hil_note "run B took $attempt attempts"
 
-# Heartbeats (id 0x001 shoulder, 0x021 elbow): byte 0-3 Axis_Error LE, byte 4 Axis_State.
 for node in 001:shoulder 021:elbow; do
   id=${node%%:*}
   nm=${node#*:}
