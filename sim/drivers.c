@@ -44,6 +44,15 @@ static int due(dr_us_t now, dr_us_t t)
     return (int32_t)(now - t) >= 0;
 }
 
+void sim_drv_advance_due(dr_us_t *next_us, uint32_t period_us, dr_us_t now_us)
+{
+    if (!due(now_us, *next_us))
+        return;
+    *next_us += period_us;
+    if (due(now_us, *next_us)) /* fell behind: resynchronise */
+        *next_us = now_us + period_us;
+}
+
 void sim_drv_cfg_from_plant(sim_drv_cfg_t *cfg, const sim_plant_t *p, int j)
 {
     memset(cfg, 0, sizeof *cfg);
@@ -571,19 +580,13 @@ int sim_drv_bank_publish(sim_drv_bank_t *b, dr_us_t now_us, const double q_rad[S
             sim_drv_estimates_frame(d, &f, q_rad[j], qd_radps[j]);
             d->last_turns = q_rad[j] / TWO_PI;
             n += send_estimate(b, d, &f, now_us);
-            if (due(now_us, d->next_enc_us)) {
-                d->next_enc_us += d->cfg.enc_period_us;
-                if (due(now_us, d->next_enc_us)) /* fell behind: resynchronise */
-                    d->next_enc_us = now_us + d->cfg.enc_period_us;
-            }
+            sim_drv_advance_due(&d->next_enc_us, d->cfg.enc_period_us, now_us);
             d->enc_requested = 0;
         }
         if (due(now_us, d->next_hb_us)) {
             sim_drv_heartbeat_frame(d, &f);
             n += send(b, d, &f);
-            d->next_hb_us += d->cfg.hb_period_us;
-            if (due(now_us, d->next_hb_us))
-                d->next_hb_us = now_us + d->cfg.hb_period_us;
+            sim_drv_advance_due(&d->next_hb_us, d->cfg.hb_period_us, now_us);
         }
     }
     return n;

@@ -176,6 +176,10 @@ void sim_drv_heartbeat_frame(const sim_drv_t *d, hal_can_frame_t *f);
 void sim_drv_estimates_frame(const sim_drv_t *d, hal_can_frame_t *f, double q_rad,
                              double qd_radps);
 
+/* next_us += period_us once now_us has reached it; a driver that fell more than a period behind
+ * resynchronises to now_us + period_us (the periodic estimate and heartbeat deadlines). */
+void sim_drv_advance_due(dr_us_t *next_us, uint32_t period_us, dr_us_t now_us);
+
 /* Bank: both drivers from plant p on port can, at now_us. */
 void sim_drv_bank_init(sim_drv_bank_t *b, const sim_plant_t *p, hal_can_t *can, dr_us_t now_us);
 

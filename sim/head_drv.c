@@ -430,19 +430,13 @@ int sim_hdrv_bank_publish(sim_hdrv_bank_t *b, dr_us_t now_us)
             sim_drv_estimates_frame(d, &f, a->pos_turns * TWO_PI, a->vel_turnsps * TWO_PI);
             d->last_turns = a->pos_turns;
             n += send(b, d, &f);
-            if (due(now_us, d->next_enc_us)) {
-                d->next_enc_us += d->cfg.enc_period_us;
-                if (due(now_us, d->next_enc_us))
-                    d->next_enc_us = now_us + d->cfg.enc_period_us;
-            }
+            sim_drv_advance_due(&d->next_enc_us, d->cfg.enc_period_us, now_us);
             d->enc_requested = 0;
         }
         if (due(now_us, d->next_hb_us)) {
             sim_drv_heartbeat_frame(d, &f);
             n += send(b, d, &f);
-            d->next_hb_us += d->cfg.hb_period_us;
-            if (due(now_us, d->next_hb_us))
-                d->next_hb_us = now_us + d->cfg.hb_period_us;
+            sim_drv_advance_due(&d->next_hb_us, d->cfg.hb_period_us, now_us);
         }
     }
     return n;
