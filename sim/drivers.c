@@ -483,10 +483,10 @@ int sim_drv_bank_poll(sim_drv_bank_t *b, dr_us_t now_us)
         fire_due(b, now_us);
     while (b->can && n < 4096 && hal_can_recv(b->can, &f) == 1) {
         n++;
-        uint8_t node = DR_ODRV_NODE_OF(f.id);
+        int node = sim_drv_frame_node(&f);
         int hit = 0;
         for (int j = 0; j < SIM_N_JOINTS; j++) {
-            if (!(f.flags & HAL_CAN_EFF) && f.id <= 0x7FFu && b->drv[j].cfg.node == node) {
+            if (node >= 0 && b->drv[j].cfg.node == node) {
                 sim_drv_handle(&b->drv[j], &f, now_us);
                 hit = 1;
             }
@@ -505,16 +505,28 @@ void sim_drv_bank_torque(const sim_drv_bank_t *b, double tau_nm[SIM_N_JOINTS])
         tau_nm[j] = sim_drv_torque(&b->drv[j]);
 }
 
-static int send(sim_drv_bank_t *b, sim_drv_t *d, const hal_can_frame_t *f)
+int sim_drv_frame_node(const hal_can_frame_t *f)
 {
-    if (!b->can)
+    if ((f->flags & HAL_CAN_EFF) || f->id > 0x7FFu)
+        return -1;
+    return DR_ODRV_NODE_OF(f->id);
+}
+
+int sim_drv_send(hal_can_t *can, sim_drv_t *d, const hal_can_frame_t *f)
+{
+    if (!can)
         return 0;
-    if (hal_can_send(b->can, f) == HAL_OK) {
+    if (hal_can_send(can, f) == HAL_OK) {
         d->stats.tx++;
         return 1;
     }
     d->stats.tx_dropped++;
     return 0;
+}
+
+static int send(sim_drv_bank_t *b, sim_drv_t *d, const hal_can_frame_t *f)
+{
+    return sim_drv_send(b->can, d, f);
 }
 
 /* One estimate frame through the injected lies: frozen payload, another node id, held back

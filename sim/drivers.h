@@ -180,6 +180,14 @@ void sim_drv_estimates_frame(const sim_drv_t *d, hal_can_frame_t *f, double q_ra
  * resynchronises to now_us + period_us (the periodic estimate and heartbeat deadlines). */
 void sim_drv_advance_due(dr_us_t *next_us, uint32_t period_us, dr_us_t now_us);
 
+/* The ODrive node a received frame addresses: id >> 5 of an 11-bit data frame, or -1 for an
+ * extended-id frame or an id above 0x7FF (not ODrive's CANSimple: the bank counts it foreign). */
+int sim_drv_frame_node(const hal_can_frame_t *f);
+
+/* Send f on can (none: 0) for driver d, counted in d's stats: tx when the port took it (1),
+ * tx_dropped when it did not (0). */
+int sim_drv_send(hal_can_t *can, sim_drv_t *d, const hal_can_frame_t *f);
+
 /* Bank: both drivers from plant p on port can, at now_us. */
 void sim_drv_bank_init(sim_drv_bank_t *b, const sim_plant_t *p, hal_can_t *can, dr_us_t now_us);
 

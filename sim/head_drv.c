@@ -375,15 +375,13 @@ int sim_hdrv_bank_poll(sim_hdrv_bank_t *b, dr_us_t now_us)
     hal_can_frame_t f;
     while (b->can && n < 4096 && hal_can_recv(b->can, &f) == 1) {
         n++;
+        int node = sim_drv_frame_node(&f);
         int hit = 0;
-        if (!(f.flags & HAL_CAN_EFF) && f.id <= 0x7FFu) {
-            uint8_t node = DR_ODRV_NODE_OF(f.id);
-            for (int ax = 0; ax < DR_N_HEAD_AXES; ax++)
-                if (b->ax[ax].cfg.node == node) {
-                    sim_hdrv_handle(&b->ax[ax], &f, now_us);
-                    hit = 1;
-                }
-        }
+        for (int ax = 0; ax < DR_N_HEAD_AXES; ax++)
+            if (node >= 0 && b->ax[ax].cfg.node == node) {
+                sim_hdrv_handle(&b->ax[ax], &f, now_us);
+                hit = 1;
+            }
         if (!hit)
             b->foreign++;
     }
@@ -402,19 +400,6 @@ void sim_hdrv_bank_step(sim_hdrv_bank_t *b, double dt_s, double q_rad[DR_N_HEAD_
     }
 }
 
-/* one frame out, counted (sent or dropped) */
-static int send(sim_hdrv_bank_t *b, sim_drv_t *d, const hal_can_frame_t *f)
-{
-    if (!b->can)
-        return 0;
-    if (hal_can_send(b->can, f) == HAL_OK) {
-        d->stats.tx++;
-        return 1;
-    }
-    d->stats.tx_dropped++;
-    return 0;
-}
-
 /* estimates at enc_period (or on RTR), heartbeats at hb_period, as the arm's drivers */
 int sim_hdrv_bank_publish(sim_hdrv_bank_t *b, dr_us_t now_us)
 {
@@ -429,13 +414,13 @@ int sim_hdrv_bank_publish(sim_hdrv_bank_t *b, dr_us_t now_us)
             /* sim_drv_estimates_frame takes radians of "its joint": here the motor's */
             sim_drv_estimates_frame(d, &f, a->pos_turns * TWO_PI, a->vel_turnsps * TWO_PI);
             d->last_turns = a->pos_turns;
-            n += send(b, d, &f);
+            n += sim_drv_send(b->can, d, &f);
             sim_drv_advance_due(&d->next_enc_us, d->cfg.enc_period_us, now_us);
             d->enc_requested = 0;
         }
         if (due(now_us, d->next_hb_us)) {
             sim_drv_heartbeat_frame(d, &f);
-            n += send(b, d, &f);
+            n += sim_drv_send(b->can, d, &f);
             sim_drv_advance_due(&d->next_hb_us, d->cfg.hb_period_us, now_us);
         }
     }

@@ -250,6 +250,17 @@ static void test_axes(void)
 /* The real head's path in a closed loop: the node's equilibrium point goes out as Set_Input_Pos,
  * two virtual ODrive axes in position control (first order, 40 ms, estimates every frame) answer
  * with estimates, the node reads its joints from them, the renderer looks from there. */
+/* The camera node for scene h: its plant and the scene camera's intrinsics (pixels). */
+static void node_init_for_scene(dr_head_node_t *n, const hscene_t *h)
+{
+    dr_head_node_cfg_t nc;
+    dr_head_node_cfg_default(&nc);
+    nc.plant = h->p;
+    nc.fx = h->in.fx, nc.fy = h->in.fy, nc.cx = h->in.cx, nc.cy = h->in.cy;
+    std::string err;
+    CHECK(dr_head_node_init(n, &nc, &err) == 0);
+}
+
 static void test_closed_loop(void)
 {
     fake_bus_t bus;
@@ -262,13 +273,8 @@ static void test_closed_loop(void)
     hs_init_size(&h, 0.02, 31, 320, 240);
     h.target[0] = 260;
     h.target[1] = 210;
-    dr_head_node_cfg_t nc;
-    dr_head_node_cfg_default(&nc);
-    nc.plant = h.p;
-    nc.fx = h.in.fx, nc.fy = h.in.fy, nc.cx = h.in.cx, nc.cy = h.in.cy;
     static dr_head_node_t n;
-    std::string err;
-    CHECK(dr_head_node_init(&n, &nc, &err) == 0);
+    node_init_for_scene(&n, &h);
     double q[2] = {h.p.head_rest_rad[0], h.p.head_rest_rad[1]}, qd[2] = {0, 0};
     double target_turns[2] = {q[0] / (2 * M_PI), q[1] / (2 * M_PI)};
     const double dt = 0.02, tau = 0.04;
@@ -347,13 +353,8 @@ static void test_virtual_odrive(uint32_t input_mode)
         hc[ax].zero_rad = c.zero_rad[ax];
     }
     sim_hdrv_bank_init(&bank, hc, h.p.head_rest_rad, sim_bus_port(&sbus, 1), 0);
-    dr_head_node_cfg_t nc;
-    dr_head_node_cfg_default(&nc);
-    nc.plant = h.p;
-    nc.fx = h.in.fx, nc.fy = h.in.fy, nc.cx = h.in.cx, nc.cy = h.in.cy;
     static dr_head_node_t n;
-    std::string err;
-    CHECK(dr_head_node_init(&n, &nc, &err) == 0);
+    node_init_for_scene(&n, &h);
     CHECK_EQ(dr_head_odrv_arm(&o), 0);
     dr_us_t now = 0;
     const double dt = 0.02; /* 50 Hz camera; the axes step at 1 ms */
