@@ -140,6 +140,34 @@ int main(void)
         CHECK(seen[c] > 1000);
     /* the ODE fallback is the exception (ties of the disc and the square, edges) */
     CHECK(share < 0.05);
+    /* other noise levels: the noise pass's quick bounds (derived per pixel_noise) stay
+     * conservative, the same segmentation and generator state, with more receptors whose
+     * deviates are evaluated the more noise there is */
+    static const double noise[3] = {0.01, 0.12, 0.3};
+    for (int k = 0; k < 3; k++) {
+        w.retina.pixel_noise = ref.pixel_noise = noise[k];
+        unsigned long ex0 = w.retina.exact_pixels;
+        int nf = 0, nsame = 0, nrng = 0;
+        for (int pose = 0; pose < 12; pose++) {
+            double pan = -0.6 + 0.1 * pose, tilt = -0.5 - 0.04 * pose;
+            sim_rng_t r1, r2;
+            sim_rng_seed(&r1, 5000 + (uint64_t)(100 * k + pose));
+            r2 = r1;
+            sim_retina_render(&w.retina, &w.scene, p->head_mm, pan, tilt, &r1);
+            sim_retina_render(&ref, &w.scene, p->head_mm, pan, tilt, &r2);
+            nf++;
+            nsame += same_frame(&w.retina, &ref, &bad);
+            nrng += memcmp(&r1, &r2, sizeof r1) == 0;
+        }
+        printf("pixel_noise %.2f: %d frames, %d the same, %d the same generator state, noise "
+               "evaluated for %lu receptors\n", noise[k], nf, nsame, nrng,
+               w.retina.exact_pixels - ex0);
+        CHECK_EQ(nsame, nf);
+        CHECK_EQ(nrng, nf);
+        if (k == 2)
+            CHECK(w.retina.exact_pixels - ex0 > 100);
+    }
+    w.retina.pixel_noise = ref.pixel_noise = p->pixel_noise;
     /* no noise (rng NULL): both give the noiseless segmentation */
     sim_retina_render(&w.retina, &w.scene, p->head_mm, 0.5, -0.9, NULL);
     sim_retina_render(&ref, &w.scene, p->head_mm, 0.5, -0.9, NULL);
