@@ -58,6 +58,9 @@ static void usage(FILE *f)
           "                    encoder period over dt (the steps a set of estimates comes on;\n"
           "                    the torques hold in between, as on a real bus)\n"
           "  --step-every K    --lockstep-strict: a STEP every K physics steps instead, 1..1000\n"
+          "  --pace            --lockstep-strict: never ahead of the wall clock (a STEP a\n"
+          "                    period after the last at the earliest; no catch-up): a bus delay\n"
+          "                    of D s is D + 2 periods of simulated time at most (netem)\n"
           "  --progress-watchdog S  --lockstep-strict: no progress at all (no frame, no LCM\n"
           "                    message) for S wall-clock seconds: say what was seen last and\n"
           "                    exit 1 (default 120)\n"
@@ -349,7 +352,7 @@ int main(int argc, char **argv)
                *reach_path = NULL;
     const char *scen = "train:134";
     unsigned long long seed = 1;
-    int realtime = 0, strict = 0;
+    int realtime = 0, strict = 0, pace = 0;
     double duration = 0, truth_hz = 50, watchdog_s = 120, step_every_d = 0;
     static sim_inj_t inj[SIM_INJ_MAX];
     unsigned n_inj = 0;
@@ -373,6 +376,9 @@ int main(int argc, char **argv)
         } else if (sim_opt_is(&op, "--lockstep-strict")) {
             bad = sim_opt_no_value(&op);
             strict = 1;
+        } else if (sim_opt_is(&op, "--pace")) {
+            bad = sim_opt_no_value(&op);
+            pace = 1;
         } else if (sim_opt_is(&op, "--step-every")) {
             bad = sim_opt_double(&op, &step_every_d, 1, 1000);
             if (!bad && step_every_d != floor(step_every_d)) {
@@ -443,6 +449,10 @@ int main(int argc, char **argv)
     }
     if (strict && realtime) {
         fprintf(stderr, "devreach-sim: --lockstep-strict and --realtime exclude each other\n");
+        return 2;
+    }
+    if (pace && !strict) {
+        fprintf(stderr, "devreach-sim: --pace needs --lockstep-strict\n");
         return 2;
     }
     char err[512];
@@ -589,14 +599,19 @@ int main(int argc, char **argv)
             plant_path ? plant_path : "default plant", iface, scen, seed,
             strict ? "strict lockstep" : (realtime ? "real time" : "lockstep"));
     if (strict)
-        fprintf(stderr, ", a STEP every %llu physics steps (%.1f ms)",
-                (unsigned long long)step_every, (double)step_every * w.plant.dt_s * 1e3);
+        fprintf(stderr, ", a STEP every %llu physics steps (%.1f ms)%s",
+                (unsigned long long)step_every, (double)step_every * w.plant.dt_s * 1e3,
+                pace ? ", paced: never ahead of the wall clock" : "");
     fprintf(stderr, ", head %s\n",
             head_odrive ? "on ODrive axes (nodes from --head-drive, default 2, 3)" : "servo");
 
     const double dt = w.plant.dt_s;
     const uint64_t truth_every = truth_hz > 0 ? (uint64_t)llround(1.0 / (truth_hz * dt)) : 0;
     double t0 = wall_s(), wait_start = t0;
+    /* --pace: when the next STEP may start, and how long STEPs waited for it (wall clock) */
+    const double step_period_s = (double)step_every * dt;
+    double pace_due = t0, paced_s = 0;
+    unsigned long paced_late = 0;
     unsigned long forced = 0;
     unsigned fired_seen = 0;
     int starved = 0, failed = 0;
@@ -606,6 +621,19 @@ int main(int argc, char **argv)
             /* the firmware's turn on a STEP step (LCM is drained there); in between the
              * world steps on with the torques it has */
             if (w.steps % step_every == 0) {
+                if (pace) {
+                    double now = wall_s();
+                    if (now < pace_due) {
+                        struct timespec ts = {(time_t)(pace_due - now),
+                                              (long)(fmod(pace_due - now, 1.0) * 1e9)};
+                        nanosleep(&ts, NULL);
+                        paced_s += pace_due - now;
+                    }
+                    double start = wall_s();
+                    if (start > pace_due + step_period_s)
+                        paced_late++;
+                    pace_due = fw_ls_pace_next(pace_due, start, step_period_s);
+                }
                 hal_can_poll(&sc.can, sim_world_now_us(&w)); /* bus-off restart, simulated */
                 if (head_odrive)
                     hal_can_poll(&hsc.can, sim_world_now_us(&w));
@@ -687,6 +715,10 @@ int main(int argc, char **argv)
                 sim_world_done(&w) ? "scenario done" : "scenario not done",
                 (unsigned long long)g_ls.steps, g_ls.fix_pub, g_ls.gaze.taken,
                 g_ls.gaze.dropped);
+    if (pace)
+        fprintf(stderr, "devreach-sim: --pace: %.2f s waited for the wall clock, %lu STEPs "
+                        "started more than a period late (slower than real time there)\n",
+                paced_s, paced_late);
     double mean, sd;
     sim_world_error_stats(&w, &mean, &sd);
     fprintf(stderr,

@@ -34,6 +34,13 @@ int fw_ls_elapsed(uint32_t now_us, uint32_t since_us, uint32_t period_us)
     return (uint32_t)(now_us - since_us) >= period_us;
 }
 
+/* max(due + period, start). */
+double fw_ls_pace_next(double due_s, double start_s, double period_s)
+{
+    double next = due_s + period_s;
+    return next > start_s ? next : start_s;
+}
+
 void fw_ls_gaze_init(fw_ls_gaze_t *g, uint16_t taken)
 {
     g->n = 0;

@@ -38,6 +38,16 @@ int fw_ls_tick_due(int ready, uint32_t now_us, uint32_t last_tick_us, uint32_t p
  * simulated time since_us: now_us - since_us >= period_us (wrapping). */
 int fw_ls_elapsed(uint32_t now_us, uint32_t since_us, uint32_t period_us);
 
+/* Real-time pacing of the strict lockstep (devreach-sim --lockstep-strict --pace): the wall-clock
+ * time (s) before which the next STEP must not start, given the time this STEP was due (due_s),
+ * the time it started (start_s >= due_s) and the STEPs' simulated period (period_s > 0):
+ * max(due_s + period_s, start_s). A STEP late by less than a period (a sleep's overshoot) keeps
+ * the schedule; one later than that (a stalled machine) restarts it there, so lost time is never
+ * caught up. Hence in any wall-clock interval of length W at most W / period_s + 2 STEPs start:
+ * the simulated time runs no faster than the wall clock (up to 2 periods), and a frame a bus
+ * delays by D wall-clock seconds arrives at most D + 2 periods of simulated time late. */
+double fw_ls_pace_next(double due_s, double start_s, double period_s);
+
 #define FW_LS_GAZE_Q 16u
 
 /* The simulator's gaze fence: gaze requests come on LCM whenever the network delivers them;

@@ -4,7 +4,9 @@
  * events count simulated time; the gaze fence acts on the request an answer announces, not
  * before it arrives, and only once (repeats and older requests discarded, a full fence keeps the
  * newest); answers are classified (a repeated HELLO skipped, another step's answer wrong); the
- * progress watchdog expires only after its whole limit without progress. */
+ * progress watchdog expires only after its whole limit without progress; the real-time pacing
+ * keeps its schedule through a sleep's overshoot, never catches up after a stall, and lets at
+ * most W / period + 2 STEPs start in any wall-clock window W, at any machine speed. */
 #include "tests/testlib.h"
 #include "tools/fw/fw_lockstep.h"
 #include "tools/fw/fw_ls_sync.h"
@@ -124,6 +126,62 @@ static void watchdog(void)
     CHECK_NEAR(w.limit_s, 120.0, 0.0);
 }
 
+/* A step's wall-clock work (s): mostly below the period, now and then a stall of many periods
+ * (a loaded host), from a fixed LCG so the run is the same every time. */
+static double pace_work(uint32_t *x, double period_s, int slow)
+{
+    *x = *x * 1664525u + 1013904223u;
+    double u = (double)(*x >> 8) / 16777216.0;
+    if (u < 0.02)
+        return period_s * (5.0 + 40.0 * u / 0.02);
+    return period_s * (slow ? 1.5 + u : 0.6 * u);
+}
+
+static void pacing(void)
+{
+    const double p = 0.008; /* a STEP every 8 ms of simulated time */
+    /* on time or late by a sleep's overshoot (less than a period): the schedule holds */
+    CHECK_NEAR(fw_ls_pace_next(10.0, 10.0, p), 10.008, 1e-12);
+    CHECK_NEAR(fw_ls_pace_next(10.0, 10.003, p), 10.008, 1e-12);
+    /* late by more than a period (a stall): restart there, no catch-up burst */
+    CHECK_NEAR(fw_ls_pace_next(10.0, 10.5, p), 10.5, 1e-12);
+    for (int slow = 0; slow <= 1; slow++) {
+        /* a loop that starts each STEP at max(due, when the last one's work ended) */
+        static double start[4000];
+        uint32_t x = 12345u;
+        double due = 0.0, now = 0.0;
+        int n = (int)(sizeof start / sizeof start[0]);
+        for (int k = 0; k < n; k++) {
+            double s = now > due ? now : due;
+            CHECK(s >= due); /* never before its time */
+            start[k] = s;
+            now = s + pace_work(&x, p, slow);
+            due = fw_ls_pace_next(due, s, p);
+        }
+        /* every window from a STEP's start: at most W / p + 2 starts in it */
+        int worst_excess = -1000;
+        for (int i = 0; i < n; i++) {
+            for (int j = i; j < n; j += 7) {
+                double w = start[j] - start[i];
+                int allowed = (int)(w / p + 1e-9) + 2;
+                int excess = (j - i + 1) - allowed;
+                if (excess > worst_excess)
+                    worst_excess = excess;
+            }
+        }
+        CHECK(worst_excess <= 0);
+        /* the simulated time never gets ahead of the wall clock by more than 2 periods */
+        for (int k = 0; k < n; k++)
+            CHECK(k * p <= start[k] - start[0] + 2 * p + 1e-9);
+        /* fast: the simulated time keeps up with the wall clock but for the stalls (no drift
+         * from the overshoots); slow: it falls behind, and stays behind */
+        double behind = start[n - 1] - start[0] - (n - 1) * p;
+        CHECK(behind >= 0.0);
+        if (slow)
+            CHECK(behind > (n - 1) * p * 0.4);
+    }
+}
+
 int main(void)
 {
     DR_RUN(tick_rule);
@@ -131,5 +189,6 @@ int main(void)
     DR_RUN(gaze_fence);
     DR_RUN(answers);
     DR_RUN(watchdog);
+    DR_RUN(pacing);
     return dr_test_end();
 }
