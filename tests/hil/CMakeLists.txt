@@ -64,30 +64,21 @@ dr_hil_case(protocol NEEDS devreach-fw devreach-sim TIMEOUT 120)
 dr_hil_case(drivers_silent NEEDS devreach-fw devreach-sim hil_lcm TIMEOUT 120)
 dr_hil_case(fw_killed NEEDS devreach-fw devreach-sim TIMEOUT 180)
 dr_hil_case(learning NEEDS devreach-fw devreach-sim TIMEOUT 600)
-dr_hil_case(netem NEEDS devreach-fw devreach-sim TIMEOUT 480)
-# netem learns with devreach-fw and devreach-sim free-running (the one real-time learning case),
-# and on these shared 2-core machines its verdict is not yet reliable (issue 14 stays open).
-# netem's false latched DR_FAULT_FEEDBACK_IMPLAUSIBLE (delayed, bunched estimates taken for a
-# jump over one tick) is fixed in the firmware (firmware/safety.h: every arriving estimate is
-# checked against the one before it, at least one control period apart), its timeouts scale
-# with HIL_SLOW and a stalled VM's recovered safe states are reported, not failed
-# (tests/hil/cases/netem.sh); but on 17 Dec, with four other VMs on the host, HIL_SLOW ranged
-# 1.4 to 13 within minutes and devreach-sim kept a third to nine tenths of real time. Of the
-# last runs with the fixes, one passed (HIL_SLOW 3.48: 104.5 -> 33.3 mm, 68 %, 5 recovered
-# stalls), one got through its phases but learned too little (19 recovered safe states, the map
-# updated on 8 of 40 reaches: 112.0 -> 90.9 mm, 19 %; 4 of 6 evaluation reaches), one latched a
-# driver error with a jump as the firmware got 25 of its 250 ticks in a second (the drivers
-# holding its last torque until their 1 s watchdog), two skipped (HIL_SLOW 5.5, 7.7).
-# Disabled in the default run (ctest prints "Not Run (Disabled)"); run it with
-#   tests/hil/hil-run --build-dir build/host netem
+# netem learns on a lossy, late bus: tc's netem (1 % loss, 5 ms delay) on the devreach frames
+# of vcan0, the learning case's three phases in strict lockstep (the simulated time the only
+# clock: every timeout counts it, a stalled VM cannot cause a safe state). A prio root qdisc and
+# a basic filter's canid ematch keep the lockstep's STEP/ACK control frames (0x7F0/0x7F1) out of
+# netem; devreach-sim --pace keeps the simulated time from running ahead of the wall clock, so
+# netem's 5 ms is at most 5 ms + 2 STEP periods of simulated time, at any machine speed
+# (tests/hil/cases/netem.sh). Checks: the loss within 5 sd of 1 % (tc -s of the netem band), the
+# control band lost nothing, a probe's delay >= 5 ms, every torque on the wire within +-8 N m
+# (netem.check), no safe state at all, rej=0, the error falls by >= 30 %. Its verdict no longer
+# depends on the host's load (before, free-running in real time, one of three runs passed on a
+# loaded host). The kernel modules: sch_netem, sch_prio, cls_basic, em_canid (tests/hil/hil-run).
+dr_hil_case(netem NEEDS devreach-fw devreach-sim TIMEOUT 600)
 # learning runs in strict lockstep (devreach-sim/devreach-fw --lockstep-strict: the simulated
 # time is the only clock), so a seed gives the same errors in every run; its seeds' figures:
 # tests/hil/learning_seeds.sh.
-foreach(_c netem)
-  if(TEST hil_${_c})
-    set_tests_properties(hil_${_c} PROPERTIES DISABLED TRUE)
-  endif()
-endforeach()
 # devreach-head's V4L2 path: sim_camera -> vivid's HDMI output -> loop -> vivid's capture ->
 # devreach-head (issue 15; the VM loads vivid.ko).
 dr_hil_case(vivid NEEDS devreach-head sim_camera TIMEOUT 600)

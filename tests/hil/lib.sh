@@ -253,6 +253,7 @@ hil_end() {
 # in real time; in lockstep it is simulated seconds (devreach-sim --duration: a scenario not done
 # by then fails, whatever the machine's speed), and the wall clock only ends a pair whose
 # progress watchdog (HIL_LS_WATCHDOG_S, scaled) found no progress at all.
+# HIL_LS_SIM_ARGS: more devreach-sim flags in lockstep (netem: --pace).
 hil_learn_phase() {
   name=$1; scen=$2; fwmode=$3; lim=$(hil_scale "$4"); plant=$5; seed=$6
   t_phase=$(date +%s)
@@ -267,7 +268,8 @@ hil_learn_phase() {
     # shellcheck disable=SC2086
     hil_bg "$HIL_OUT/$name-sim.log" $pin "$HIL_SIM" --can "$HIL_CAN" --lcm "$HIL_LCM" \
       --plant "$plant" --lockstep-strict --progress-watchdog "$wd" --truth-hz 0 \
-      --scenario "$scen" --seed "$seed" --reaches "$HIL_OUT/$name.csv" --duration "$lim"
+      --scenario "$scen" --seed "$seed" --reaches "$HIL_OUT/$name.csv" --duration "$lim" \
+      ${HIL_LS_SIM_ARGS:-}
     sim=$HIL_LAST_PID
     # shellcheck disable=SC2086
     hil_bg "$HIL_OUT/$name-fw.log" $pin "$HIL_FW" --can "$HIL_CAN" --lcm "$HIL_LCM" \

@@ -1,26 +1,45 @@
 #!/bin/sh
 # netem: learning on a lossy, late bus. The kernel's netem qdisc on $HIL_CAN loses 1 % of the
-# frames and delays every frame by 5 ms, both directions (tests/faults' drop1 and delay5ms at
+# devreach frames and delays each by 5 ms, both directions (tests/faults' drop1 and delay5ms at
 # once, on a real SocketCAN bus: in the VM, vcan has echo=1, so every socket receives a frame
-# only after the qdisc). Then the learning case's three phases (tests/hil/lib.sh: hil_learn).
+# only after the qdisc). Then the learning case's three phases (tests/hil/lib.sh: hil_learn) in
+# strict lockstep, paced:
+#   - devreach-sim --lockstep-strict drives devreach-fw --lockstep-strict with STEP/ACK control
+#     frames (CAN ids 0x7F0/0x7F1, tools/fw/fw_lockstep.h); the simulated time is the firmware's
+#     only clock, so its feedback watchdog, driver-heartbeat timeout, recovery backoff and trial
+#     timeouts count simulated time, and a stalled VM cannot cause a safe state.
+#   - The control frames bypass netem: the root qdisc is a prio with two bands, a basic filter's
+#     canid ematch (sff 0x7F0:0x7FE) sends them to band 1:1 (a plain pfifo); everything else
+#     (torque set points, estimates, heartbeats, the probes below) goes to band 1:2, netem.
+#     So the lockstep itself is never lost or delayed; what its frames bracket is.
+#   - devreach-sim --pace: a STEP starts a STEP period (8 ms at the lockstep's 125 Hz) after the
+#     one before at the earliest, and a late one is not caught up (fw_ls_pace_next), so the
+#     simulated time never runs ahead of the wall clock: netem's 5 ms delay is at most
+#     5 ms + 2 STEP periods (21 ms) of simulated time on a fast machine, less on a slow one
+#     (one STEP: a frame sent in a step's turn arrives for the next one, or the one after).
+#     Without --pace a fast host would turn 5 ms of wall clock into hundreds of simulated ms.
+#     The bounds below then hold at any speed: loss, delay and the firmware's reaction to them
+#     are bounded the same on a fast and a slow, loaded machine.
 # The bounds of tests/faults (test_fault_inject.c) that one run can check:
-#   - the firmware never goes to its safe state (no lost heartbeat, no watchdog);
+#   - the firmware never goes to its safe state (lockstep: no stall can cause one either);
 #   - no commanded torque leaves its limits: every Set_Input_Torque on the wire (candump, after
 #     netem) is finite and within the firmware's torque_max, 8 N m (netem.check, on the host);
-#   - the loss netem made is its probability within 5 standard deviations (tc -s: dropped over
-#     dropped + sent), and the delay is there (a probe's round trip through the qdisc >= 5 ms);
+#   - the loss netem made is its probability within 5 standard deviations (tc -s of the netem
+#     band: dropped over dropped + sent), the control band lost nothing, and the delay is there
+#     (a probe's round trip through the netem band >= 5 ms);
 #   - the firmware rejected no frame (no corruption: rej=0) and counted no CAN error;
 #   - learning still converges: the evaluation error falls by at least 30 % (the learning
 #     case's bound). tests/faults bounds the trained error by 1.5 x the fault-free one averaged
 #     over 6 seeds of 134 trials: one seed's ratio measures the seed-to-seed scatter (its own
 #     note), so a single hil run checks convergence instead.
-# The firmware's feedback watchdog and driver-heartbeat timeout are scaled by HIL_SLOW (real
-# time on a VM whose speed varies), and a safe state on a lost heartbeat or estimate stream that
-# the firmware recovers from is reported, not failed (see below); any other fault fails.
+# netem's loss is random (the kernel's PRNG) and the arrival of a delayed frame relative to the
+# STEPs depends on the machine's speed, so the errors vary a little from run to run (unlike the
+# learning case's): the verdict does not.
 # Environment: HIL_TRAIN_TRIALS (default 40), HIL_EVAL_REACHES (default 2: 6 reaches per
-# evaluation; with 20 trials and 3 reaches one run fell 27 %, a target not yet trained), HIL_SEED (1).
+# evaluation), HIL_SEED (the simulator's seed, default 1).
 . "$HIL_SRC/tests/hil/lib.sh"
-hil_realtime_ok
+HIL_LEARN_LOCKSTEP=1
+HIL_LS_SIM_ARGS=--pace
 hil_need "$HIL_FW" "$HIL_SIM"
 command -v tc >/dev/null || { echo "FAIL: no tc (iproute2) here"; exit 1; }
 
@@ -29,18 +48,25 @@ delay_ms=5
 trials=${HIL_TRAIN_TRIALS:-40}
 reps=${HIL_EVAL_REACHES:-2}
 seed=${HIL_SEED:-1}
+t_case=$(date +%s)
 tc qdisc del dev "$HIL_CAN" root 2>/dev/null
-if ! tc qdisc add dev "$HIL_CAN" root netem loss "$loss_pct%" delay "${delay_ms}ms" limit 100000; then
-  echo "FAIL: tc qdisc add dev $HIL_CAN root netem failed (sch_netem not loaded?)"
+# Both bands fed by the filter or the priomap (every priority to band 1:2, netem); the control
+# band a pfifo with an explicit limit (vcan's txqueuelen is 0: a default pfifo would drop all).
+if ! { tc qdisc add dev "$HIL_CAN" root handle 1: prio bands 2 priomap 1 1 1 1 1 1 1 1 1 1 1 1 1 1 1 1 &&
+       tc qdisc add dev "$HIL_CAN" parent 1:1 handle 10: pfifo limit 100000 &&
+       tc qdisc add dev "$HIL_CAN" parent 1:2 handle 20: netem loss "$loss_pct%" delay "${delay_ms}ms" limit 100000 &&
+       tc filter add dev "$HIL_CAN" parent 1: prio 1 basic match 'canid(sff 0x7F0:0x7FE)' flowid 1:1; }; then
+  echo "FAIL: the prio/netem qdiscs or the canid filter on $HIL_CAN (sch_prio, sch_netem, cls_basic, em_canid loaded?)"
   exit 1
 fi
 trap 'tc qdisc del dev "$HIL_CAN" root 2>/dev/null; hil_stop_all' EXIT
-hil_note "$(tc qdisc show dev "$HIL_CAN")"
+tc qdisc show dev "$HIL_CAN" | sed 's/^/    /'
+tc filter show dev "$HIL_CAN" | sed 's/^/    /'
 
-# The delay: one socket sends probe frames (id 0x7FF, unused by devreach) and receives its own
-# (CAN_RAW_RECV_OWN_MSGS): they come back through the qdisc, so each round trip takes at least
-# the netem delay (lost probes, 1 %, are allowed). On a vcan with echo=0 the CAN core loops them
-# back before the qdisc: no delay, and this check says so.
+# The delay: one socket sends probe frames (id 0x7FF, unused by devreach: the netem band) and
+# receives its own (CAN_RAW_RECV_OWN_MSGS): they come back through the qdisc, so each round trip
+# takes at least the netem delay (lost probes, 1 %, are allowed). On a vcan with echo=0 the CAN
+# core loops them back before the qdisc: no delay, and this check says so.
 delays=$("$HIL_PY" - "$HIL_CAN" <<'PY'
 import socket, struct, sys, time
 s = socket.socket(socket.AF_CAN, socket.SOCK_RAW, socket.CAN_RAW)
@@ -63,7 +89,7 @@ for i in range(20):
 print(" ".join("%.1f" % d for d in out))
 PY
 )
-echo "probe round trips through the qdisc (ms): $delays"
+echo "probe round trips through the netem band (ms): $delays"
 set -- $delays
 mind=$(echo "$delays" | awk '{ m = 1e9; for (i = 1; i <= NF; i++) if ($i < m) m = $i; print (NF ? m : -1) }')
 if [ $# -ge 15 ] && awk -v m="$mind" -v d="$delay_ms" 'BEGIN { exit !(m >= d) }'; then
@@ -74,57 +100,44 @@ fi
 
 # The torque set points (0x00E, 0x02E) on the wire, for netem.check.
 hil_candump "$HIL_OUT/torque.log" 00E:7FF,02E:7FF
-# The firmware's wall-clock timeouts, scaled by the VM's speed (a real-time case, issue 14): its
-# feedback watchdog and driver-heartbeat timeout at twice lib.sh's 450 ms and the drivers' 500 ms,
-# times HIL_SLOW (at most 5 s). A stalled VM (devreach-sim not scheduled for 0.5 s and more,
-# measured on a loaded host) then does not take the arm to its safe state and lose the reaches
-# of its evaluation (2 of 6 in one run); netem's 1 % loss and 5 ms delay cannot trip even the
-# unscaled ones (5 heartbeats, ~110 estimates lost in a row).
-HIL_FW_WATCHDOG_MS=$(hil_scale 900); [ "$HIL_FW_WATCHDOG_MS" -le 5000 ] || HIL_FW_WATCHDOG_MS=5000
-hb_ms=$(hil_scale 1000); [ "$hb_ms" -le 5000 ] || hb_ms=5000
-HIL_FW_PACE="--hb-timeout-ms $hb_ms"
-hil_note "firmware timeouts (HIL_SLOW $HIL_SLOW): feedback watchdog $HIL_FW_WATCHDOG_MS ms, driver heartbeat $hb_ms ms"
+hil_note "strict lockstep, paced (devreach-sim --pace): netem's ${delay_ms} ms is at most ${delay_ms} ms + 2 STEP periods of simulated time"
 hil_learn "$trials" "$reps" "$seed"
 learned=$?
 hil_stop "$HIL_DUMP_PID"
 
-# What netem did: "Sent B bytes S pkt (dropped D, ...)".
+# What the qdiscs did: per qdisc "Sent B bytes S pkt (dropped D, ...)".
 stats=$(tc -s qdisc show dev "$HIL_CAN")
 echo "$stats" | sed 's/^/    /'
-set -- $(echo "$stats" | awk '/Sent/ { for (i = 1; i <= NF; i++) { if ($i == "pkt") s = $(i - 1); if ($i == "(dropped") d = $(i + 1) } } END { sub(",", "", d); print s + 0, d + 0 }')
-sent=$1; dropped=$2
+band() { # <kind>: "sent dropped" of the qdisc of that kind
+  echo "$stats" | awk -v k="$1" '/^qdisc/ { q = $2 } /Sent/ && q == k { for (i = 1; i <= NF; i++) { if ($i == "pkt") s = $(i - 1); if ($i == "(dropped") d = $(i + 1) } }
+    END { sub(",", "", d); print s + 0, d + 0 }'
+}
+set -- $(band netem); sent=$1; dropped=$2
+set -- $(band pfifo); ctl_sent=$1; ctl_dropped=$2
 awk -v s="$sent" -v d="$dropped" -v p="$loss_pct" 'BEGIN { n = s + d; p /= 100; sd = sqrt(n * p * (1 - p))
-  printf "netem: %d frames, %d lost (%.2f %%), expected %.0f +- %.0f (5 sd)\n", n, d, n ? 100 * d / n : 0, n * p, 5 * sd
+  printf "netem band: %d frames, %d lost (%.3f %%), expected %.0f +- %.0f (5 sd)\n", n, d, n ? 100 * d / n : 0, n * p, 5 * sd
   exit !(n > 10000 && d > 0 && (d - n * p) ^ 2 <= (5 * sd + 1) ^ 2) }' \
   && hil_ok "netem lost $dropped of $((sent + dropped)) frames: 1 % within 5 sd" \
   || hil_fail "netem lost $dropped of $((sent + dropped)) frames: not 1 % within 5 sd (or too few frames)"
+# The control band: every STEP and its ACK (2 per step answered), a HELLO and a QUIT per phase.
+steps=$(sed -n 's/.*lockstep-strict: .*, \([0-9]*\) steps answered.*/\1/p' "$HIL_OUT"/eval0-sim.log "$HIL_OUT"/train-sim.log "$HIL_OUT"/eval1-sim.log 2>/dev/null | awk '{ s += $1 } END { print s + 0 }')
+echo "control band: $ctl_sent frames, $ctl_dropped dropped; $steps steps answered in the three phases"
+if [ "$ctl_dropped" -eq 0 ] && [ "$steps" -gt 0 ] && [ "$ctl_sent" -ge $((2 * steps)) ]; then
+  hil_ok "the lockstep's control frames bypassed netem: $ctl_sent in the plain band (>= 2 x $steps steps), none lost"
+else
+  hil_fail "the control band: $ctl_sent frames, $ctl_dropped dropped, for $steps steps (want >= 2 per step, none dropped)"
+fi
 
-# The safe state. tests/faults allows none under 1 % loss and 5 ms delay, and none of netem's
-# making is allowed here either: an implausible estimate (DR_FAULT_FEEDBACK_IMPLAUSIBLE, 0x20:
-# delayed, bunched estimates once tripped its jump check, issue 14), a driver error, a joint
-# limit, a fault that latched. A lost heartbeat or estimate stream (DR_FAULT_DRIVER_HEARTBEAT,
-# _FEEDBACK_WATCHDOG: the scaled timeouts above without a frame) is the VM's scheduling, not
-# netem's: 1 % loss of a 10 Hz heartbeat and a 250 Hz stream cannot make such a gap (5 and ~110
-# frames lost in a row), a stall of devreach-sim on a loaded host does (0.5 s and more). Those
-# episodes, each recovered by the firmware's policy, are counted and reported, not failed: the
-# verdict must not depend on the machine's load.
-# A driver error (DR_FAULT_DRIVER_ERROR, 0x08) is the same when the simulator's drivers say their
-# command watchdog tripped in that phase (its log: "watchdog trips A/B"): the firmware's torques
-# stopped reaching them for the plant's watchdog_ms (1 s), a stall, not a lost frame.
-timing=0; other=""
+# The safe state: none at all. tests/faults allows none under 1 % loss and 5 ms delay, and in
+# lockstep the VM's scheduling cannot make one (every timeout counts simulated time).
+safe=""
 for ph in eval0 train eval1; do
-  trips=$(sed -n 's/.*watchdog trips \([0-9]*\)\/\([0-9]*\).*/\1 \2/p' "$HIL_OUT/$ph-sim.log" 2>/dev/null | awk '{ s += $1 + $2 } END { print s + 0 }')
-  ok_bits=3
-  [ "$trips" -gt 0 ] && ok_bits=11
   for bits in $(sed -n 's/.*recovery: fault, safe state (DR_FAULT_\* bits) \([0-9]*\).*/\1/p' "$HIL_OUT/$ph-fw.log" 2>/dev/null); do
-    if [ $((bits & ~ok_bits)) -eq 0 ]; then timing=$((timing + 1)); else other="$other $ph:0x$(printf %04x "$bits")"; fi
+    safe="$safe $ph:0x$(printf %04x "$bits")"
   done
 done
-if [ -n "$other" ]; then
-  hil_fail "the firmware went to its safe state on faults netem may not cause (phase:DR_FAULT_* bits):$other"
-elif [ "$timing" -gt 0 ]; then
-  hil_note "note: $timing safe-state episode(s) on a lost heartbeat or estimate stream (a stalled VM; ${HIL_SAFE_EPISODES:-0} seen by the status lines), each recovered; no fault of netem's making"
-  hil_ok "no safe state on a fault netem causes ($timing recovered episode(s) of the VM's scheduling)"
+if [ -n "$safe" ] || [ "${HIL_SAFE_EPISODES:-0}" -gt 0 ]; then
+  hil_fail "the firmware went to its safe state (phase:DR_FAULT_* bits):$safe (${HIL_SAFE_EPISODES:-0} episode(s) seen by the status lines)"
 else
   hil_ok "the firmware never went to its safe state"
 fi
@@ -137,9 +150,11 @@ if [ $learned -eq 0 ]; then
     esac
   done
   if awk -v a="$HIL_E0" -v b="$HIL_E1" 'BEGIN { exit !(a > 0 && b <= 0.7 * a) }'; then
-    hil_ok "with 1 % loss and 5 ms delay the error fell by $(awk -v a="$HIL_E0" -v b="$HIL_E1" 'BEGIN { printf "%.0f", 100 * (1 - b / a) }') % (at least 30 % wanted)"
+    hil_ok "with 1 % loss and 5 ms delay the error fell by $(awk -v a="$HIL_E0" -v b="$HIL_E1" 'BEGIN { printf "%.1f", 100 * (1 - b / a) }') % (at least 30 % wanted; seed $seed)"
   else
-    hil_fail "with 1 % loss and 5 ms delay the error fell from $HIL_E0 to $HIL_E1 mm: less than 30 %"
+    hil_fail "with 1 % loss and 5 ms delay the error fell from $HIL_E0 to $HIL_E1 mm: less than 30 % (seed $seed)"
   fi
 fi
+grep -h -- '--pace:' "$HIL_OUT"/eval0-sim.log "$HIL_OUT"/train-sim.log "$HIL_OUT"/eval1-sim.log 2>/dev/null | sed 's/^/    /'
+hil_note "netem: $(( $(date +%s) - t_case )) s in all"
 hil_end netem
