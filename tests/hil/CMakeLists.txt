@@ -76,8 +76,9 @@ dr_hil_case(learning NEEDS devreach-fw devreach-sim TIMEOUT 600)
 # depends on the host's load (before, free-running in real time, one of three runs passed on a
 # loaded host). 17 Dec, host load 7-10, each run alone in the VM: seed 1 103.4 -> 51.4 mm
 # (50.3 %), seed 2 103.4 -> 29.0 (72.0 %), seed 3 103.4 -> 25.5 (75.3 %), seed 1 with a busy
-# loop on the host 103.4 -> 27.1 (73.8 %), seed 1 through ctest 103.5 -> 38.6 (62.7 %); ~1 % of
-# ~105 k frames lost each time, no safe state, 379-503 s a run (HIL_SLOW 2.75-4.79; with pacing
+# loop on the host 103.4 -> 27.1 (73.8 %), seed 1 through ctest 103.5 -> 38.6 (62.7 %), seed 6
+# (the learning case's weakest, 36.7 %) 103.4 -> 37.0 (64.2 %); ~1 % of
+# ~105 k frames lost each time, no safe state, 336-503 s a run (HIL_SLOW 2.75-4.79; with pacing
 # a run takes at least its ~155 s simulated). The loss is random and a delayed frame's step
 # depends on the speed, so a seed's errors vary from run to run (seed 1: 50, 74, 63 %), unlike
 # the learning case's.
