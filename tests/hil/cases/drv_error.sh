@@ -26,6 +26,10 @@ fl_wait_fw_t 3 60
 fl_before
 c0=$(fl_off "$FL_DUMP"); l0=$(fl_off "$FL_LCM")
 rec0=$(fl_stf drv_rec_attempts)
+# drv_recovered before the fault: read after it, the try may already have held (it holds 5 s
+# after the re-arm, and on a slow VM this script's scans of the logs take longer than that:
+# fc8, 17 Dec, a recovery 6.1 s after the error missed)
+ok0=$(fl_stf drv_recovered)
 if ! t_a=$(fl_injected 'error .0, 0x200.' 200); then
   hil_tail "$HIL_OUT/sim.log"
   hil_fail "devreach-sim did not inject the DC-bus under-voltage error"
@@ -39,7 +43,6 @@ hb=$(fl_wait_frame "$c0" 001 0002000001 10)
 t_safe_a=$(fl_wait_st "$l0" 10 'ph == 4 && bit(fl, 8)' "$t_a")
 [ -n "$t_safe_a" ] && hil_ok "A: safe state with DR_FAULT_DRIVER_ERROR $(( (t_safe_a - t_a) / 1000 )) ms after the error" \
   || hil_fail "A: no safe state with DR_FAULT_DRIVER_ERROR"
-ok0=$(fl_stf drv_recovered)
 ce_a=$(fl_wait_frame "$c0" 018 "" 15 "${hb:-$t_a}")
 [ -n "$ce_a" ] && hil_ok "A: Clear_Errors to the shoulder $(( (ce_a - t_a) / 1000 )) ms after the error (backoff 1 s)" \
   || hil_fail "A: the policy sent no Clear_Errors"

@@ -41,7 +41,9 @@ fl_start() {
   rm -f "$FL_MAP".*
   hil_warm
   fl_candump ${FL_CAN_FILTER:-}
-  hil_lcmdump "$FL_LCM" "${FL_LCM_S:-300}"
+  # the dump lasts the whole case (the firmware's --duration 900, and more): it is stopped
+  # with the case (a 300 s dump ended before drv_error's part B on a slow VM, fc8, 17 Dec)
+  hil_lcmdump "$FL_LCM" "${FL_LCM_S:-3600}"
   sleep 0.5
   hil_bg "$HIL_OUT/sim.log" "$HIL_SIM" --can "$HIL_CAN" --lcm "$HIL_LCM" --plant "$FL_PLANT" \
     --truth-hz 0 --scenario train:1000 --seed "${FL_SEED:-2}" "$@"
