@@ -524,11 +524,6 @@ int sim_drv_send(hal_can_t *can, sim_drv_t *d, const hal_can_frame_t *f)
     return 0;
 }
 
-static int send(sim_drv_bank_t *b, sim_drv_t *d, const hal_can_frame_t *f)
-{
-    return sim_drv_send(b->can, d, f);
-}
-
 /* One estimate frame through the injected lies: frozen payload, another node id, held back
  * during a burst's gap (then sent before it). */
 static int send_estimate(sim_drv_bank_t *b, sim_drv_t *d, hal_can_frame_t *f, dr_us_t now_us)
@@ -563,10 +558,10 @@ static int send_estimate(sim_drv_bank_t *b, sim_drv_t *d, hal_can_frame_t *f, dr
         }
         l->holding = 0;
         for (unsigned k = 0; k < l->n_held; k++)
-            n += send(b, d, &l->held[k]);
+            n += sim_drv_send(b->can, d, &l->held[k]);
         l->n_held = 0;
     }
-    return n + send(b, d, f);
+    return n + sim_drv_send(b->can, d, f);
 }
 
 int sim_drv_bank_publish(sim_drv_bank_t *b, dr_us_t now_us, const double q_rad[SIM_N_JOINTS],
@@ -584,7 +579,7 @@ int sim_drv_bank_publish(sim_drv_bank_t *b, dr_us_t now_us, const double q_rad[S
             f.dlc = 8;
             const uint8_t v[8] = {2, 4, 4, 58, 0, 6, 11, 0}; /* protocol 2, ODrive Pro, 0.6.11 */
             memcpy(f.data, v, 8);
-            n += send(b, d, &f);
+            n += sim_drv_send(b->can, d, &f);
             d->stats.version_answers++;
             d->ver_requested = 0;
         }
@@ -597,7 +592,7 @@ int sim_drv_bank_publish(sim_drv_bank_t *b, dr_us_t now_us, const double q_rad[S
         }
         if (due(now_us, d->next_hb_us)) {
             sim_drv_heartbeat_frame(d, &f);
-            n += send(b, d, &f);
+            n += sim_drv_send(b->can, d, &f);
             sim_drv_advance_due(&d->next_hb_us, d->cfg.hb_period_us, now_us);
         }
     }
