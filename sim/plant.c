@@ -49,7 +49,7 @@ static const key_t_ KEYS[] = {
     {"arm.link_z_mm", K_DBL, 1, OFF(link_z_mm), 0, 1000, "40", "height of the links' axis (mm)"},
     {"arm.marker_radius_mm", K_DBL, 1, OFF(marker_radius_mm), 1, 200, "25",
      "radius of the red disc on the hand (mm)"},
-    {"arm.marker_height_mm", K_DBL, 1, OFF(marker_height_mm), 0.1, 500, "2",
+    {"arm.marker_height_mm", K_DBL, 1, OFF(marker_height_mm), 0.1, 500, "3",
      "top of the red disc over the table (mm)"},
     {"body.min_mm", K_DBL, 2, OFF(body_min_mm), -5000, 5000, "-250, -50",
      "torso box corner (x, y) (mm), behind the shoulder"},

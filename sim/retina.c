@@ -249,14 +249,69 @@ void sim_retina_rgb(const sim_retina_t *r, int i, float rgb[3])
         memcpy(rgb, r->rgb[i < 0 || i >= r->n ? 0 : i], 3 * sizeof(float));
         return;
     }
+    int cls = r->cls[i];
     if (!r->noisy) {
-        memcpy(rgb, COLOURS[r->cls[i]], 3 * sizeof(float));
+        memcpy(rgb, COLOURS[cls], 3 * sizeof(float));
         return;
     }
-    sim_rng_t g = r->rng0;
-    for (int k = 0; k < 6 * i; k++)
-        sim_rng_u64(&g);
-    sim_retina_noisy_rgb(rgb, r->cls[i], r->pixel_noise, &g);
+    /* the colour noise given the segmentation: rejection from a stream of this receptor's */
+    sim_rng_t g;
+    sim_rng_seed(&g, r->rng0.s[0] ^ r->rng0.s[2] ^ (0x9E3779B97F4A7C15ull * (uint64_t)(unsigned)(i + 1)));
+    for (long k = 0; k < 1000000; k++) {
+        sim_retina_noisy_rgb(rgb, cls, r->pixel_noise, &g);
+        if (sim_retina_segment(rgb) == r->seg[i])
+            return;
+    }
+    int c = r->seg[i] & (1u << SIM_CLS_GREEN) ? SIM_CLS_GREEN
+            : r->seg[i] & (1u << SIM_CLS_RED) ? SIM_CLS_RED
+                                               : cls;
+    memcpy(rgb, COLOURS[c], 3 * sizeof(float));
+}
+
+/* Phi(z), the standard normal distribution function. */
+static double norm_cdf(double z)
+{
+    return 0.5 * erfc(-z / sqrt(2.0));
+}
+
+/* P(colour cls is segmented as test class t): c_b > 0.45, c_b - c_o1 > 0.3, c_b - c_o2 > 0.3
+ * (is_cls) with c_k = clamp(col_k + sigma N_k): given c_b = x in (0.45, 1], each other channel
+ * passes with Phi((x - 0.3 - col_o) / sigma) (x - 0.3 lies in (0, 1), where the clamp does not
+ * change the comparison); c_b has a density on (0, 1) and a mass at 1. */
+static double p_is_cls(const float col[3], int b, int o1, int o2, double sigma)
+{
+    double lo = (double)0.45f, th = (double)0.3f;
+    double a = fmax(lo, (double)col[b] - 12 * sigma), z = fmin(1.0, (double)col[b] + 12 * sigma);
+    double p = 0;
+    if (a < z) {
+        const int n = 4096;
+        double h = (z - a) / n, sum = 0;
+        for (int k = 0; k <= n; k++) {
+            double x = a + h * k, u = (x - col[b]) / sigma;
+            double f = exp(-0.5 * u * u) / (sigma * 2.5066282746310002) *
+                       norm_cdf((x - th - col[o1]) / sigma) * norm_cdf((x - th - col[o2]) / sigma);
+            sum += f * (k == 0 || k == n ? 1 : (k & 1) ? 4 : 2);
+        }
+        p = sum * h / 3;
+    }
+    p += (1 - norm_cdf((1.0 - col[b]) / sigma)) * norm_cdf((1.0 - th - col[o1]) / sigma) *
+         norm_cdf((1.0 - th - col[o2]) / sigma);
+    return p;
+}
+
+void sim_retina_noise_p(double p[3], int cls, double pixel_noise)
+{
+    const float *col = COLOURS[cls < 0 || cls > 4 ? 0 : cls];
+    if (!(pixel_noise > 0)) {
+        uint8_t s = sim_retina_segment(col);
+        p[0] = s ? 0 : 1;
+        p[1] = s & (1u << SIM_CLS_GREEN) ? 1 : 0;
+        p[2] = s & (1u << SIM_CLS_RED) ? 1 : 0;
+        return;
+    }
+    p[1] = p_is_cls(col, 1, 0, 2, pixel_noise); /* green: channel 1 bright */
+    p[2] = p_is_cls(col, 0, 1, 2, pixel_noise); /* red: channel 0 */
+    p[0] = fmax(0.0, 1.0 - p[1] - p[2]);        /* the two are exclusive */
 }
 
 /* Colour segmentation: a receptor is green (red) when that channel is bright and clearly

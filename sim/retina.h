@@ -85,27 +85,20 @@ typedef struct {
     uint8_t seg[SIM_RETINA_MAX];          /* last frame: bit c set if segmented as colour c */
     double pixel_noise;
     double min_blob;
-    uint64_t quiet_max[5];                /* per class: a receptor whose u draws (u64 >> 11)
-                                             are all <= this on its relevant channels keeps
-                                             the noiseless segmentation (analytic) */
-    uint8_t quiet_mask[5];                /* per class: channels whose noise matters */
-    uint64_t quiet_raw[5][3];             /* per class and channel: the same on the raw draw */
     uint8_t seg0[5];                      /* per class: segmentation of the noiseless colour */
-    double quiet_noise;                   /* the pixel_noise quiet_max was derived for */
-    int n_quiet_cons[5];                  /* per class: constraints sum_k R_k < limit (k in
-                                             the mask) under which the segmentation holds */
-    uint8_t quiet_cons_mask[5][6];
-    double quiet_cons_limit[5][6];
-    double r_hi[54][8];                   /* upper bound of sqrt(-2 ln u) per bin of the draw */
-    double cos_hi[64];                    /* upper bound of |cos(2 pi v)| per 1/64 of v */
-    double ru_hi[2048];                   /* upper bound of sqrt(-2 ln u) per 1/2048 of u */
+    double noise_p[5][3];                 /* analytic, per class: P(segmentation = none, green,
+                                             red) under the colour noise (sim_retina_noise_p) */
+    double noise_flip[5];                 /* per class: P(segmentation != seg0) */
+    double noise_q;                       /* the largest noise_flip (the flips' skip rate) */
+    double noise_sigma;                   /* the pixel_noise these are for (-1: not yet) */
     float ring_ecc[1024];                 /* eccentricity of each ring's receptors (rad) */
     sim_rng_t rng0;                       /* the generator at the last frame's start */
     int noisy;                            /* the last frame drew colour noise from rng0 */
     dGeomID ray;
     unsigned long frames, rays;           /* frames rendered; ODE ray-geom collisions made */
     unsigned long fallback_rays;          /* analytic: rays handed to ODE (edges, ties) */
-    unsigned long exact_pixels;           /* analytic: receptors whose noise was evaluated */
+    unsigned long noise_flips;            /* analytic: receptors whose segmentation the noise
+                                             changed */
 } sim_retina_t;
 
 /* Lay out the receptors from the plant's [camera] section. 0, or -1 if there are too many. */
@@ -133,21 +126,35 @@ void sim_retina_render(sim_retina_t *r, const sim_scene_t *scene, const double h
 void sim_retina_render_ode(sim_retina_t *r, const sim_scene_t *scene, const double head_mm[3],
                            double pan_rad, double tilt_rad, sim_rng_t *rng);
 
-/* The analytic renderer (sim/retina_analytic.c): the same frame as sim_retina_render_ode
- * (classes, meets, segmentation, the generator's state after it) by ray-primitive
- * intersection of the receptor map, with the reference's ray for edge and tie cases. */
+/* The analytic renderer (sim/retina_analytic.c): the same classes and classes met as
+ * sim_retina_render_ode, receptor by receptor, by ray-primitive intersection of the receptor map
+ * (the reference's ray for edge and tie cases); the same distribution of segmentations under the
+ * colour noise, not the same draws: each receptor keeps its class's noiseless segmentation
+ * unless a flip, sampled with the class's probability (noise_flip) from a stream seeded by the
+ * generator's state at the frame's start, changes it; the generator is then advanced by the
+ * reference's 6 draws per receptor at once (a precomputed jump), so it leaves the frame in the
+ * reference's state. */
 void sim_retina_render_analytic(sim_retina_t *r, const sim_scene_t *scene,
                                 const double head_mm[3], double pan_rad, double tilt_rad,
                                 sim_rng_t *rng);
 
-/* Colour of receptor i in the last frame (either renderer; the analytic one recomputes its
- * noise from the generator's state at the frame's start). */
+/* Colour of receptor i in the last frame. The reference's, as drawn; the analytic renderer's,
+ * drawn from the colour noise conditioned on the receptor's segmentation (rejection from a
+ * stream of its own: the same distribution as the reference's colours of that segmentation;
+ * after 10^6 rejections, the noiseless colour of a class segmented that way). */
 void sim_retina_rgb(const sim_retina_t *r, int i, float rgb[3]);
 
 /* Segment the last frame for colour cls (SIM_CLS_GREEN or SIM_CLS_RED) and compute its blob:
  * centroid x = sum(w_i x_i) / sum(w_i) over segmented receptors. Returns 1 if the blob has at
  * least camera.min_blob receptors, 0 if it is not seen. */
 int sim_retina_blob(const sim_retina_t *r, int cls, sim_blob_t *out);
+
+/* P(segmentation = none, green, red) of a receptor of class cls under colour noise
+ * pixel_noise: rgb_k = clamp(colour_k + pixel_noise N(0, 1)), independent per channel, then
+ * sim_retina_segment's tests. One-dimensional integrals over the tested bright channel
+ * (Simpson's rule, 4096 intervals over +-12 sigma, the clamp's mass at 1 added): to ~1e-12,
+ * the float rounding of the tests aside. */
+void sim_retina_noise_p(double p[3], int cls, double pixel_noise);
 
 /* Image coordinates of a world point seen from head_mm at (pan, tilt); -1 if behind. */
 int sim_retina_project(double ixy[2], const double head_mm[3], double pan_rad, double tilt_rad,

@@ -16,10 +16,14 @@
  * table or meeting a geom class not listed is cast entirely the reference's way.
  *
  * Noise: the reference adds N_k = sqrt(-2 ln u_k) cos(2 pi v_k) times pixel_noise to each
- * channel (6 draws per receptor). Here the 6 draws are taken the same way; |N_k| <= B when
- * u_k >= exp(-B^2 / 2), and B per class is the largest bound under which no segmentation test
- * can change its verdict on that class's colour. Only receptors with a larger draw evaluate
- * their normal deviates, with the reference's arithmetic. */
+ * channel (6 draws per receptor) and segments the clamped colour. Here the segmentation has the
+ * same distribution, not the same realisation: a receptor's colour is its class's constant plus
+ * independent noise, so the probability of each segmentation outcome per class is a constant of
+ * the frame (sim_retina_noise_p); each receptor keeps its class's noiseless segmentation, and
+ * the rare flips (at the default pixel_noise 0.05 about 1.4e-4 of the table's receptors, 2.1e-4
+ * of the target's: ~0.3 per frame) are sampled by geometric skips. The generator then jumps
+ * over the reference's 6 draws per receptor, so everything drawn after a frame (targets,
+ * fixation noise) sees the numbers it sees with the reference. */
 #include <math.h>
 #include <string.h>
 
@@ -28,99 +32,138 @@
 #define EPS_M 1e-9 /* edge and tie tolerance (m): far above rounding, far below a receptor */
 #define EPS_IMG 1e-7 /* silhouette edge tolerance (image plane, tan units) */
 
-/* The segmentation tests of sim/retina.c's is_cls as linear conjuncts a . c > theta: colour
- * cls is segmented when c[p] > 0.45, c[p] - c[q] > 0.3 and c[p] - c[s] > 0.3. */
-typedef struct {
-    int cls, p, q, s;
-} seg_test_t;
-
-static const seg_test_t SEG_TESTS[2] = {
-    {SIM_CLS_GREEN, 1, 0, 2},
-    {SIM_CLS_RED, 0, 1, 2},
-};
-
-/* Per class: the largest per-channel noise bound B (units of pixel_noise) under which no test
- * changes its verdict, and the channels it needs: a true verdict needs every conjunct to hold
- * with sum_k |a_k| B sigma below its margin, a false one one failing conjunct to stay failed. */
-static void quiet_setup(sim_retina_t *r)
+/* The colour noise's per-class probabilities (sim_retina_noise_p) for r->pixel_noise. */
+static void noise_setup(sim_retina_t *r)
 {
-    double sigma = r->pixel_noise;
-    r->quiet_noise = sigma;
-    /* r_hi[e][f]: draws with j = 2^53 - (x >> 11) in [(8 + f) 2^(e-3), (9 + f) 2^(e-3)) have
-     * u = j 2^-53 >= (8 + f) 2^(e-3-53), so sqrt(-2 ln u) <= r_hi[e][f] */
-    for (int e = 0; e < 54; e++)
-        for (int f = 0; f < 8; f++) {
-            if (e < 3) {
-                r->r_hi[e][f] = 1e300;
-                continue;
-            }
-            double ulo = ldexp(8.0 + f, e - 3 - 53);
-            r->r_hi[e][f] = ulo >= 1 ? 0 : sqrt(-2.0 * log(ulo)) * (1 + 1e-9) + 1e-12;
-        }
-    /* ru_hi[b]: u = 1 - (x >> 11) 2^-53 with top bits b = x >> 53 lies in
-     * (1 - (b + 1) / 2048, 1 - b / 2048], so sqrt(-2 ln u) < ru_hi[b] */
-    for (int b = 0; b < 2048; b++) {
-        double ulo = 1.0 - (b + 1) / 2048.0;
-        r->ru_hi[b] = ulo > 0 ? sqrt(-2.0 * log(ulo)) * (1 + 1e-9) + 1e-12 : 1e300;
-    }
-    /* cos_hi[b]: w = (x >> 11) 2^-53 with top bits b = x >> 58 lies in [b / 64, (b + 1) / 64),
-     * where |cos(2 pi w)| is monotonic (its extremes are at multiples of 1/4 = 16/64), so
-     * |cos(2 pi w)| <= cos_hi[b] */
-    for (int b = 0; b < 64; b++)
-        r->cos_hi[b] = fmax(fabs(cos(6.28318530717958648 * b / 64.0)),
-                            fabs(cos(6.28318530717958648 * (b + 1) / 64.0))) * (1 + 1e-9) + 1e-12;
+    r->noise_sigma = r->pixel_noise;
+    r->noise_q = 0;
     for (int c = 0; c < 5; c++) {
-        const float *col = sim_retina_colours[c];
-        r->seg0[c] = sim_retina_segment(col);
-        double bound = 1e300;
-        uint8_t mask = 0;
-        int nc = 0;
-        for (int t = 0; t < 2; t++) {
-            const seg_test_t *T = &SEG_TESTS[t];
-            /* conjuncts: margin (value - threshold), L1 norm of a, channels */
-            double m[3] = {col[T->p] - 0.45, col[T->p] - col[T->q] - 0.3,
-                           col[T->p] - col[T->s] - 0.3};
-            double l1[3] = {1, 2, 2};
-            uint8_t ch[3] = {(uint8_t)(1u << T->p), (uint8_t)(1u << T->p | 1u << T->q),
-                             (uint8_t)(1u << T->p | 1u << T->s)};
-            int verdict = (r->seg0[c] >> T->cls) & 1;
-            if (verdict) {
-                for (int j = 0; j < 3; j++) {
-                    bound = fmin(bound, m[j] / l1[j]);
-                    mask |= ch[j];
-                    r->quiet_cons_mask[c][nc] = ch[j];
-                    r->quiet_cons_limit[c][nc++] = sigma > 0 ? 0.99 * m[j] / sigma : 1e300;
-                }
-            } else {
-                int best = -1;
-                for (int j = 0; j < 3; j++)
-                    if (m[j] < 0 && (best < 0 || -m[j] / l1[j] > -m[best] / l1[best]))
-                        best = j;
-                if (best < 0) { /* cannot happen: a false verdict has a failing conjunct */
-                    bound = 0;
-                    mask = 7;
-                    r->quiet_cons_mask[c][nc] = 7;
-                    r->quiet_cons_limit[c][nc++] = -1;
-                    continue;
-                }
-                bound = fmin(bound, -m[best] / l1[best]);
-                mask |= ch[best];
-                r->quiet_cons_mask[c][nc] = ch[best];
-                r->quiet_cons_limit[c][nc++] = sigma > 0 ? 0.99 * -m[best] / sigma : 1e300;
-            }
+        r->seg0[c] = sim_retina_segment(sim_retina_colours[c]);
+        sim_retina_noise_p(r->noise_p[c], c, r->pixel_noise);
+        int k0 = r->seg0[c] & (1u << SIM_CLS_GREEN) ? 1 : r->seg0[c] & (1u << SIM_CLS_RED) ? 2 : 0;
+        r->noise_flip[c] = fmax(0.0, 1.0 - r->noise_p[c][k0]);
+        r->noise_q = fmax(r->noise_q, r->noise_flip[c]);
+    }
+}
+
+/* The generator's jump: xoshiro256** is linear over GF(2)^256, so n of its steps are a 256 x 256
+ * bit matrix T^n; held as 64 nibble tables (nibble j of the state selects the XOR of the images
+ * of its 4 bits), 32 KB, built once per step count (by squaring, a few ms). */
+static struct {
+    long steps;
+    uint64_t tab[64][16][4];
+} g_jump = {-1, {{{0}}}};
+
+/* y = M x for M given by the images col[b] of the unit vectors. */
+static void gf2_apply(uint64_t y[4], uint64_t (*col)[4], const uint64_t x[4])
+{
+    uint64_t t[4] = {0, 0, 0, 0};
+    for (int b = 0; b < 256; b++)
+        if ((x[b >> 6] >> (b & 63)) & 1u)
+            for (int k = 0; k < 4; k++)
+                t[k] ^= col[b][k];
+    memcpy(y, t, sizeof t);
+}
+
+/* out = A B (columns); out may be A or B. */
+static void gf2_mul(uint64_t (*out)[4], uint64_t (*A)[4], uint64_t (*B)[4])
+{
+    static uint64_t t[256][4];
+    for (int b = 0; b < 256; b++)
+        gf2_apply(t[b], A, B[b]);
+    memcpy(out, t, sizeof t);
+}
+
+static void jump_build(long steps)
+{
+    static uint64_t T[256][4], M[256][4];
+    for (int b = 0; b < 256; b++) {
+        uint64_t s[4] = {0, 0, 0, 0};
+        s[b >> 6] = 1ull << (b & 63);
+        (void)sim_rng_step(s);
+        memcpy(T[b], s, sizeof s);
+    }
+    memset(M, 0, sizeof M);
+    for (int b = 0; b < 256; b++)
+        M[b][b >> 6] = 1ull << (b & 63); /* the identity */
+    for (long n = steps; n > 0; n >>= 1) {
+        if (n & 1)
+            gf2_mul(M, T, M);
+        if (n > 1)
+            gf2_mul(T, T, T);
+    }
+    for (int j = 0; j < 64; j++)
+        for (int v = 0; v < 16; v++) {
+            uint64_t x[4] = {0, 0, 0, 0};
+            for (int q = 0; q < 4; q++)
+                if ((v >> q) & 1)
+                    for (int k = 0; k < 4; k++)
+                        x[k] ^= M[4 * j + q][k];
+            memcpy(g_jump.tab[j][v], x, sizeof x);
         }
-        r->n_quiet_cons[c] = nc;
-        r->quiet_mask[c] = mask;
-        /* in units of sigma, 1 % below the limit (float rounding of the colours) */
-        double b = sigma > 0 ? 0.99 * bound / sigma : 1e300;
-        double umin = b > 38 ? 0 : exp(-0.5 * b * b);
-        double mmax = floor((1.0 - umin) * 9007199254740992.0) - 2;
-        if (!(mmax > 0))
-            mmax = 0;
-        r->quiet_max[c] = (uint64_t)mmax;
-        for (int k = 0; k < 3; k++) /* on the raw draw: (x >> 11) <= max */
-            r->quiet_raw[c][k] =
-                ((unsigned)mask >> k) & 1u ? (r->quiet_max[c] << 11) | 0x7ff : UINT64_MAX;
+    g_jump.steps = steps;
+}
+
+/* s <- T^steps s: the same state as that many sim_rng_step calls. */
+static void jump_apply(uint64_t s[4], long steps)
+{
+    if (g_jump.steps != steps)
+        jump_build(steps);
+    uint64_t y[4] = {0, 0, 0, 0};
+    for (int j = 0; j < 64; j++) {
+        const uint64_t *t = g_jump.tab[j][(s[j >> 4] >> ((j & 15) * 4)) & 15u];
+        y[0] ^= t[0];
+        y[1] ^= t[1];
+        y[2] ^= t[2];
+        y[3] ^= t[3];
+    }
+    memcpy(s, y, sizeof y);
+}
+
+/* The flips of one frame: receptor i keeps seg0 of its class unless a flip (probability
+ * noise_flip of its class) gives it another outcome, drawn by that class's noise_p. Flips are
+ * found by geometric skips at the largest rate q = noise_q, each candidate kept with
+ * probability noise_flip / q (thinning), from a stream seeded by the generator's state. */
+static void noise_flips(sim_retina_t *r, const uint64_t s0[4])
+{
+    double q = r->noise_q;
+    if (!(q > 0))
+        return;
+    static const uint8_t OUT[3] = {0, 1u << SIM_CLS_GREEN, 1u << SIM_CLS_RED};
+    sim_rng_t f;
+    sim_rng_seed(&f, s0[0] ^ sim_rng_rotl64(s0[1], 17) ^ sim_rng_rotl64(s0[2], 31) ^
+                         sim_rng_rotl64(s0[3], 47) ^ 0x666c6970ull /* "flip" */);
+    double lq = q < 1 ? log1p(-q) : -INFINITY;
+    long i = -1;
+    for (;;) {
+        /* the gap to the next candidate: floor(ln u / ln(1 - q)), u in (0, 1] */
+        double u = 1.0 - sim_rng_uniform(&f);
+        double gap = q < 1 ? floor(log(u) / lq) : 0;
+        if (!(gap < (double)r->n))
+            break;
+        i += 1 + (long)gap;
+        if (i >= r->n)
+            break;
+        int c = r->cls[i];
+        if (sim_rng_uniform(&f) * q >= r->noise_flip[c])
+            continue;
+        /* an outcome other than seg0, by its probability */
+        double x = sim_rng_uniform(&f) * r->noise_flip[c];
+        int pick = -1, last = -1;
+        for (int k = 0; k < 3; k++) {
+            if (OUT[k] == r->seg0[c] || r->noise_p[c][k] <= 0)
+                continue;
+            last = k;
+            if (pick < 0 && x < r->noise_p[c][k])
+                pick = k;
+            x -= r->noise_p[c][k];
+        }
+        if (pick < 0)
+            pick = last;
+        if (pick < 0)
+            continue;
+        r->seg[i] = OUT[pick];
+        r->noise_flips++;
     }
 }
 
@@ -128,7 +171,7 @@ void sim_retina_analytic_setup(sim_retina_t *r);
 
 void sim_retina_analytic_setup(sim_retina_t *r)
 {
-    quiet_setup(r);
+    noise_setup(r);
 }
 
 /* one object moved into the camera frame */
@@ -506,55 +549,6 @@ static void obj_setup(obj_t *ob, const sim_scene_obj_t *so, const sim_retina_vie
         silhouette(ob, p, R, v);
 }
 
-/* The colour noise and segmentation of receptor i of class cls: the same 6 draws as
- * sim_retina_noisy_rgb; the deviates only when a draw is large enough to matter. */
-/* The rest of shade for a receptor whose u draws are not all quiet: s1 holds the generator's
- * s[1] before each of its 6 steps (a draw is rotl(s1 * 5, 7) * 9). */
-static __attribute__((noinline)) uint8_t shade_slow(sim_retina_t *r, int cls,
-                                                    const uint64_t s1[6])
-{
-    uint8_t mask = r->quiet_mask[cls];
-    /* second chance: each draw's own bound |N_k| <= sqrt(-2 ln u_k) |cos(2 pi v_k)| (the bins
-     * of u_k and v_k) against each test's margin */
-    double R[3] = {0, 0, 0};
-    for (int k = 0; k < 3; k++)
-        if (((unsigned)mask >> k) & 1u) {
-            uint64_t xu = sim_rng_rotl64(s1[2 * k] * 5, 7) * 9;
-            uint64_t xv = sim_rng_rotl64(s1[2 * k + 1] * 5, 7) * 9;
-            unsigned b = (unsigned)(xu >> 53);
-            double ru;
-            if (b < 2040) {
-                ru = r->ru_hi[b];
-            } else { /* u < 1/256: the finer bins of its exponent */
-                uint64_t j = (1ull << 53) - (xu >> 11);
-                int e = 63 - __builtin_clzll(j);
-                ru = e < 3 ? 1e300 : r->r_hi[e][(j >> (e - 3)) & 7];
-            }
-            R[k] = ru * r->cos_hi[xv >> 58];
-        }
-    int held = 1;
-    for (int q = 0; q < r->n_quiet_cons[cls]; q++) {
-        uint8_t cm = r->quiet_cons_mask[cls][q];
-        double sum = (cm & 1 ? R[0] : 0) + (cm & 2 ? R[1] : 0) + (cm & 4 ? R[2] : 0);
-        held &= sum < r->quiet_cons_limit[cls][q];
-    }
-    if (held)
-        return r->seg0[cls];
-    r->exact_pixels++;
-    uint64_t x[6];
-    for (int k = 0; k < 6; k++)
-        x[k] = sim_rng_rotl64(s1[k] * 5, 7) * 9;
-    float c[3];
-    for (int k = 0; k < 3; k++) {
-        double u = 1.0 - sim_rng_uniform_of(x[2 * k]), w = sim_rng_uniform_of(x[2 * k + 1]);
-        double nrm = sqrt(-2.0 * log(u)) * cos(6.28318530717958648 * w);
-        double val = sim_retina_colours[cls][k];
-        val += r->pixel_noise * nrm;
-        c[k] = (float)(val < 0 ? 0 : (val > 1 ? 1 : val));
-    }
-    return sim_retina_segment(c);
-}
-
 /* ODE 0.16's arithmetic for the two surfaces that tie in this scene (the tops of the hand's
  * disc and of the target, both at target.height_mm = marker_height_mm): ODE's dGeomRaySet
  * normalises the ray's direction again (dxSafeNormalize3: scale by the largest component, then
@@ -794,6 +788,49 @@ static __attribute__((noinline)) int slow_ray(frame_t *F, int i, const double dc
     return cls;
 }
 
+/* A ray near a few objects (mask near) and inside box box_g's silhouette (-1: none), every
+ * other object cleanly missed: intersect them (hit_obj, as slow_ray does) and take the first
+ * hit, the table included. Returns 0, deciding nothing, whenever slow_ray would not decide on
+ * these intersections alone: an intersection that asks ODE, a hit near the ray's end, or two
+ * surfaces (the table's among them) within EPS_M of the first hit. */
+static int quick_ray(int *cls_out, uint8_t *meets_out, const frame_t *F, const double dc[3],
+                     double dz, int near, int box_g)
+{
+    const obj_t *ob = F->ob;
+    double best = 1e30, second = 1e30;
+    int cls = SIM_CLS_NONE;
+    uint8_t meets = 0;
+    if (dz < 0) {
+        best = -F->v.o[2] / dz;
+        cls = SIM_CLS_TABLE;
+        meets = 1u << SIM_CLS_TABLE;
+    }
+    for (int m = near | (box_g >= 0 ? 1 << box_g : 0); m; m &= m - 1) {
+        int g = __builtin_ctz((unsigned)m), top;
+        double t;
+        int k = hit_obj(&ob[g], dc, &t, &top);
+        if (k < 0 || (k == 0 && g == box_g))
+            return 0;
+        if (k == 0)
+            continue;
+        if (!(t < SIM_RETINA_RAY_M - EPS_M))
+            return 0;
+        meets |= (uint8_t)(1u << ob[g].cls);
+        if (t < best) {
+            second = best;
+            best = t;
+            cls = ob[g].cls;
+        } else if (t < second) {
+            second = t;
+        }
+    }
+    if (second < best + EPS_M)
+        return 0;
+    *cls_out = cls;
+    *meets_out = meets;
+    return 1;
+}
+
 void sim_retina_render_analytic(sim_retina_t *r, const sim_scene_t *scene,
                                 const double head_mm[3], double pan_rad, double tilt_rad,
                                 sim_rng_t *rng)
@@ -813,8 +850,8 @@ void sim_retina_render_analytic(sim_retina_t *r, const sim_scene_t *scene,
     const double az[3] = {v.rt[2], v.u[2], v.f[2]};
     int noisy = rng && r->pixel_noise > 0;
     if (noisy) {
-        if (r->quiet_noise != r->pixel_noise)
-            quiet_setup(r);
+        if (r->noise_sigma != r->pixel_noise)
+            noise_setup(r);
         r->rng0 = *rng;
     }
     r->noisy = noisy;
@@ -834,9 +871,6 @@ void sim_retina_render_analytic(sim_retina_t *r, const sim_scene_t *scene,
         ecc_hi[g] = ec + al + 1e-6;
     }
     int ring_mask = 0;
-    uint64_t st[4]; /* the generator's state, kept local while the frame draws from it */
-    if (noisy)
-        memcpy(st, rng->s, sizeof st);
     int next_ring_at = 0, ring = -1;
     for (int i = 0; i < r->n; i++) {
         if (i == next_ring_at) {
@@ -853,11 +887,13 @@ void sim_retina_render_analytic(sim_retina_t *r, const sim_scene_t *scene,
         if (ring_mask == 0 && fabs(dz) >= 1e-9) { /* no object near: the table or the sky */
             int c0 = dz < 0 ? SIM_CLS_TABLE : SIM_CLS_NONE;
             r->cls[i] = (uint8_t)c0;
+            r->seg[i] = r->seg0[c0];
             r->meets[i] = dz < 0 ? (uint8_t)(1u << SIM_CLS_TABLE) : 0;
             continue;
         }
-        /* one box at most, seen well inside or outside its silhouette, nothing else near */
-        int simple = fabs(dz) >= 1e-9, n_in = 0, in_g = -1;
+        /* one box at most, seen well inside or outside its silhouette, and the other objects
+         * near (near: intersected below) */
+        int simple = fabs(dz) >= 1e-9, n_in = 0, in_g = -1, near = 0;
         const double x = r->ix[i], y = r->iy[i];
         for (int m = ring_mask; m && simple; m &= m - 1) {
             int g = __builtin_ctz((unsigned)m);
@@ -866,7 +902,7 @@ void sim_retina_render_analytic(sim_retina_t *r, const sim_scene_t *scene,
                 double along = o->wc[0] * dc[0] + o->wc[1] * dc[1] + o->wc[2] * dc[2];
                 if (!(along + o->rad < 0 || o->w2 - along * along > o->rad2) &&
                     !((o->kind == K_CAPSULE || o->kind == K_CYLINDER) && axis_missed(o, dc)))
-                    simple = 0;
+                    near |= 1 << g;
                 continue;
             }
             if (x < o->bx0 - EPS_IMG || x > o->bx1 + EPS_IMG || y < o->by0 - EPS_IMG ||
@@ -884,9 +920,21 @@ void sim_retina_render_analytic(sim_retina_t *r, const sim_scene_t *scene,
                 simple = 0;
             }
         }
+        if (simple && near && n_in <= 1) {
+            int c0;
+            uint8_t mt;
+            if (quick_ray(&c0, &mt, &F, dc, dz, near, n_in ? in_g : -1)) {
+                r->cls[i] = (uint8_t)c0;
+                r->seg[i] = r->seg0[c0];
+                r->meets[i] = mt;
+                continue;
+            }
+            simple = 0;
+        }
         if (simple && n_in <= 1) {
             int c0 = n_in ? ob[in_g].cls : dz < 0 ? SIM_CLS_TABLE : SIM_CLS_NONE;
             r->cls[i] = (uint8_t)c0;
+            r->seg[i] = r->seg0[c0];
             r->meets[i] = (uint8_t)((dz < 0 ? 1u << SIM_CLS_TABLE : 0) |
                                     (n_in ? 1u << ob[in_g].cls : 0));
             continue;
@@ -894,39 +942,13 @@ void sim_retina_render_analytic(sim_retina_t *r, const sim_scene_t *scene,
         uint8_t meets;
         int cls = slow_ray(&F, i, dc, dz, ring_mask, &meets);
         r->cls[i] = (uint8_t)cls;
+        r->seg[i] = r->seg0[cls];
         r->meets[i] = meets;
     }
-    /* the colour noise, in its own pass: the generator's chain alone in the loop */
+    /* the colour noise: flips by their probability, the generator past the reference's draws */
     if (noisy) {
-        /* the 6 draws of each receptor; the generator's state stays in registers */
-        uint64_t q0 = st[0], q1 = st[1], q2 = st[2], q3 = st[3];
-        for (int i = 0; i < r->n; i++) {
-            uint64_t s1[6];
-            for (int k = 0; k < 6; k++) { /* next_u64's step */
-                s1[k] = q1;
-                uint64_t t = q1 << 17;
-                q2 ^= q0;
-                q3 ^= q1;
-                q1 ^= q2;
-                q0 ^= q3;
-                q2 ^= t;
-                q3 = sim_rng_rotl64(q3, 45);
-            }
-            int cls = r->cls[i];
-            const uint64_t *qr = r->quiet_raw[cls];
-            uint64_t x0 = sim_rng_rotl64(s1[0] * 5, 7) * 9, x2 = sim_rng_rotl64(s1[2] * 5, 7) * 9,
-                     x4 = sim_rng_rotl64(s1[4] * 5, 7) * 9;
-            r->seg[i] = ((x0 <= qr[0]) & (x2 <= qr[1]) & (x4 <= qr[2])) ? r->seg0[cls]
-                                                                         : shade_slow(r, cls, s1);
-        }
-        st[0] = q0;
-        st[1] = q1;
-        st[2] = q2;
-        st[3] = q3;
-        memcpy(rng->s, st, sizeof st);
-    } else {
-        for (int i = 0; i < r->n; i++)
-            r->seg[i] = r->seg0[r->cls[i]];
+        noise_flips(r, rng->s);
+        jump_apply(rng->s, 6L * r->n);
     }
     r->frames++;
 }

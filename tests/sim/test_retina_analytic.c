@@ -2,26 +2,51 @@
  * sim/retina.c (one ODE ray per receptor). Over 160 poses of the arm, the target and the head
  * (aimed at the target, at the hand, at both overlapping, and at random), with colour noise,
  * both renderers start from the same generator state and must give
- *   - every receptor the same first-hit class, the same classes met and the same segmentation,
- *   - the same generator state after the frame (the same draws),
- *   - the same blobs: count, area and confidence equal, centres within 1e-12 (image-plane
- *     units, tan of the angle; the stated tolerance: only the summation's rounding is allowed),
- *   - the same colour of every receptor (sim_retina_rgb, bit for bit).
- * It also checks that the fallback to ODE rays (edges, ties) stays a small share of the rays. */
+ *   - every receptor the same first-hit class and the same classes met,
+ *   - the same generator state after the frame (the analytic renderer jumps over the
+ *     reference's draws),
+ *   - the same segmentation wherever neither renderer's noise flipped a receptor, and then the
+ *     same blobs (count, area, confidence equal, centres within 1e-12 image-plane units: the
+ *     stated tolerance, only the summation's rounding), in at least 40 % of the frames at the
+ *     default pixel_noise (0.05: ~0.3 flips per frame and renderer);
+ *   - colours (sim_retina_rgb) that segment as the receptor is segmented.
+ * The noise itself is checked by its statistics: at pixel_noise 0.12 and 0.3, the receptors
+ * of each class segmented otherwise than their noiseless colour, and as what, counted over
+ * many frames, agree with sim_retina_noise_p's probabilities within 5 standard deviations, for
+ * the analytic renderer and for the reference's own draws alike. */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
 
+#include "sim/retina_internal.h"
 #include "sim/world.h"
 #include "tests/testlib.h"
 
 static sim_world_t w;
 static sim_retina_t ref;
 
+static int same_seg(const sim_retina_t *a, const sim_retina_t *b)
+{
+    return memcmp(a->seg, b->seg, (size_t)a->n) == 0;
+}
+
+/* Outcome index of a segmentation: 0 none, 1 green, 2 red. */
+static int outcome(uint8_t seg)
+{
+    return seg & (1u << SIM_CLS_GREEN) ? 1 : seg & (1u << SIM_CLS_RED) ? 2 : 0;
+}
+
+/* |k - n p| within 5 sd of a binomial (and 3 counts for rare outcomes). */
+static int binomial_ok(long k, long n, double p)
+{
+    double mu = (double)n * p, sd = sqrt((double)n * p * (1 - p));
+    return fabs((double)k - mu) <= 5 * sd + 3;
+}
+
 static int same_frame(const sim_retina_t *a, const sim_retina_t *b, int *bad_receptor)
 {
     for (int i = 0; i < a->n; i++)
-        if (a->cls[i] != b->cls[i] || a->meets[i] != b->meets[i] || a->seg[i] != b->seg[i]) {
+        if (a->cls[i] != b->cls[i] || a->meets[i] != b->meets[i]) {
             *bad_receptor = i;
             return 0;
         }
@@ -43,6 +68,7 @@ int main(void)
     sim_rng_t g;
     sim_rng_seed(&g, 17);
     int frames = 0, frames_same = 0, rng_same = 0, blobs = 0, blobs_same = 0, rgb_same = 0;
+    int seg_same = 0, seg_same_blobs_differ = 0;
     int seen[5] = {0};
     int bad = -1;
     unsigned long rays = 0;
@@ -98,11 +124,13 @@ int main(void)
                    "meets %#x seg %#x\n", pose, bad, w.retina.cls[bad], w.retina.meets[bad],
                    w.retina.seg[bad], ref.cls[bad], ref.meets[bad], ref.seg[bad]);
         rng_same += memcmp(&r1, &r2, sizeof r1) == 0;
+        int ss = same_seg(&w.retina, &ref);
+        seg_same += ss;
         int rs = 1;
         for (int i = 0; i < w.retina.n; i += 7) {
             float c[3];
             sim_retina_rgb(&w.retina, i, c);
-            rs &= memcmp(c, ref.rgb[i], sizeof c) == 0;
+            rs &= sim_retina_segment(c) == w.retina.seg[i];
         }
         rgb_same += rs;
         for (int i = 0; i < w.retina.n; i++)
@@ -114,64 +142,85 @@ int main(void)
                 continue;
             blobs++;
             double e = hypot(a.x - b.x, a.y - b.y);
-            if (e > worst_centre)
-                worst_centre = e;
-            blobs_same += sa == sb && a.count == b.count && e <= 1e-12 &&
-                          a.area == b.area && a.confidence == b.confidence;
+            int same_blob = sa == sb && a.count == b.count && e <= 1e-12 && a.area == b.area &&
+                            a.confidence == b.confidence;
+            if (ss) {
+                if (e > worst_centre)
+                    worst_centre = e;
+                blobs_same += same_blob;
+                seg_same_blobs_differ += !same_blob;
+            }
         }
     }
     double share = (double)w.retina.fallback_rays / (double)rays;
-    printf("%d frames: %d the same receptor by receptor, %d the same generator state after, %d "
-           "the same colours; %d blobs, %d the same (worst centre difference %.3g); receptors "
+    printf("%d frames: %d the same classes and classes met receptor by receptor, %d the same "
+           "generator state after, %d the same segmentation (in those, %d blobs the same, %d not, "
+           "worst centre difference %.3g), %d with consistent colours; %d blobs; receptors "
            "seeing none/table/grey/green/red: %d/%d/%d/%d/%d; rays handed to ODE: %lu (%.3f %%), "
-           "noise evaluated for %lu receptors (%.2f %%); ODE ray collisions %lu (reference %lu)\n",
-           frames, frames_same, rng_same, rgb_same, blobs, blobs_same, worst_centre, seen[0],
-           seen[1], seen[2], seen[3], seen[4], w.retina.fallback_rays, 100 * share,
-           w.retina.exact_pixels, 100.0 * (double)w.retina.exact_pixels / (double)rays,
-           w.retina.rays, ref.rays);
+           "segmentation flipped by the noise for %lu receptors; ODE ray collisions %lu "
+           "(reference %lu)\n",
+           frames, frames_same, rng_same, seg_same, blobs_same, seg_same_blobs_differ,
+           worst_centre, rgb_same, blobs, seen[0], seen[1], seen[2], seen[3], seen[4],
+           w.retina.fallback_rays, 100 * share, w.retina.noise_flips, w.retina.rays, ref.rays);
     CHECK_EQ(frames_same, frames);
     CHECK_EQ(rng_same, frames);
     CHECK_EQ(rgb_same, frames);
-    CHECK_EQ(blobs_same, blobs);
+    CHECK_EQ(seg_same_blobs_differ, 0);
+    CHECK(seg_same >= frames * 4 / 10);
     CHECK(worst_centre <= 1e-12);
     /* the poses cover what the camera sees in the experiment */
     CHECK(blobs > 160);
     for (int c = 0; c < 5; c++)
         CHECK(seen[c] > 1000);
-    /* the ODE fallback is the exception (ties of the disc and the square, edges) */
+    /* the ODE fallback is the exception (edges; ties only where two tops are level) */
     CHECK(share < 0.05);
-    /* other noise levels: the noise pass's quick bounds (derived per pixel_noise) stay
-     * conservative, the same segmentation and generator state, with more receptors whose
-     * deviates are evaluated the more noise there is */
-    static const double noise[3] = {0.01, 0.12, 0.3};
-    for (int k = 0; k < 3; k++) {
+    /* the noise's statistics: per true class, how often and as what the segmentation differs
+     * from the noiseless colour's, against sim_retina_noise_p, for both renderers */
+    static const double noise[2] = {0.12, 0.3};
+    for (int k = 0; k < 2; k++) {
         w.retina.pixel_noise = ref.pixel_noise = noise[k];
-        unsigned long ex0 = w.retina.exact_pixels;
-        int nf = 0, nsame = 0, nrng = 0;
-        for (int pose = 0; pose < 12; pose++) {
-            double pan = -0.6 + 0.1 * pose, tilt = -0.5 - 0.04 * pose;
+        long n_cls[5] = {0}, k_out[2][5][3] = {{{0}}};
+        int nrng = 0, nf = 0;
+        for (int pose = 0; pose < 40; pose++) {
+            double pan = -0.6 + 0.03 * pose, tilt = -0.5 - 0.012 * pose;
             sim_rng_t r1, r2;
             sim_rng_seed(&r1, 5000 + (uint64_t)(100 * k + pose));
             r2 = r1;
             sim_retina_render(&w.retina, &w.scene, p->head_mm, pan, tilt, &r1);
             sim_retina_render(&ref, &w.scene, p->head_mm, pan, tilt, &r2);
             nf++;
-            nsame += same_frame(&w.retina, &ref, &bad);
             nrng += memcmp(&r1, &r2, sizeof r1) == 0;
+            CHECK(same_frame(&w.retina, &ref, &bad));
+            for (int i = 0; i < w.retina.n; i++) {
+                int c = w.retina.cls[i];
+                n_cls[c]++;
+                k_out[0][c][outcome(w.retina.seg[i])]++;
+                k_out[1][c][outcome(ref.seg[i])]++;
+            }
         }
-        printf("pixel_noise %.2f: %d frames, %d the same, %d the same generator state, noise "
-               "evaluated for %lu receptors\n", noise[k], nf, nsame, nrng,
-               w.retina.exact_pixels - ex0);
-        CHECK_EQ(nsame, nf);
         CHECK_EQ(nrng, nf);
-        if (k == 2)
-            CHECK(w.retina.exact_pixels - ex0 > 100);
+        int flips_seen = 0;
+        for (int c = 0; c < 5; c++) {
+            double pc[3];
+            sim_retina_noise_p(pc, c, noise[k]);
+            for (int o = 0; o < 3; o++) {
+                printf("pixel_noise %.2f class %d: %ld receptors, outcome %d: expected %.1f, "
+                       "analytic %ld, reference %ld\n", noise[k], c, n_cls[c], o,
+                       (double)n_cls[c] * pc[o], k_out[0][c][o], k_out[1][c][o]);
+                CHECK(binomial_ok(k_out[0][c][o], n_cls[c], pc[o]));
+                CHECK(binomial_ok(k_out[1][c][o], n_cls[c], pc[o]));
+                if (o != outcome(w.retina.seg0[c]))
+                    flips_seen += k_out[0][c][o] > 0;
+            }
+        }
+        CHECK(flips_seen >= 3); /* the statistics were tested on real flips */
     }
     w.retina.pixel_noise = ref.pixel_noise = p->pixel_noise;
     /* no noise (rng NULL): both give the noiseless segmentation */
     sim_retina_render(&w.retina, &w.scene, p->head_mm, 0.5, -0.9, NULL);
     sim_retina_render(&ref, &w.scene, p->head_mm, 0.5, -0.9, NULL);
     CHECK(same_frame(&w.retina, &ref, &bad));
+    CHECK(same_seg(&w.retina, &ref));
     /* the default renderer is process-wide and selectable */
     sim_retina_set_default_renderer(SIM_RETINA_ODE);
     CHECK_EQ(sim_retina_default_renderer(), SIM_RETINA_ODE);

@@ -216,7 +216,7 @@ static double bench_camera(void)
     enum { ROUNDS = 5 };
     int n = g_n_replay;
     double best[2] = {1e30, 1e30};
-    unsigned long fb0 = w.retina.fallback_rays, ex0 = w.retina.exact_pixels;
+    unsigned long fb0 = w.retina.fallback_rays, ex0 = w.retina.noise_flips;
     for (int round = 0; round < ROUNDS; round++)
         for (int which = 0; which < 2; which++) {
             sim_retina_t *r = which == 0 ? &ref : &w.retina;
@@ -237,11 +237,11 @@ static double bench_camera(void)
     printf("camera:     reference (ODE rays) %.3f ms per frame, analytic %.4f ms per frame of %d "
            "receptors (CPU time, best of %d interleaved rounds over the %d frames of the world "
            "run): ratio %.3f (analytic took the reference's own ray for %.2f %% of its rays, edges and "
-           "ties; evaluated the noise of "
-           "%.2f %% of its receptors)\n",
+           "ties; the noise flipped the segmentation of "
+           "%.4f %% of its receptors)\n",
            best[0] * 1e3, best[1] * 1e3, w.retina.n, ROUNDS, n, best[1] / best[0],
            100.0 * (double)(w.retina.fallback_rays - fb0) / (frames * w.retina.n),
-           100.0 * (double)(w.retina.exact_pixels - ex0) / (frames * w.retina.n));
+           100.0 * (double)(w.retina.noise_flips - ex0) / (frames * w.retina.n));
     dGeomDestroy(ref.ray);
     sim_world_free(&w);
     return best[1] / best[0];
