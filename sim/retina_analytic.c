@@ -549,8 +549,9 @@ static void obj_setup(obj_t *ob, const sim_scene_obj_t *so, const sim_retina_vie
         silhouette(ob, p, R, v);
 }
 
-/* ODE 0.16's arithmetic for the two surfaces that tie in this scene (the tops of the hand's
- * disc and of the target, both at target.height_mm = marker_height_mm): ODE's dGeomRaySet
+/* ODE 0.16's arithmetic for the two surfaces that tie when a plant sets them level (the tops
+ * of the hand's disc and of the target, marker_height_mm = target.height_mm; the default plant
+ * has the disc 1 mm higher, so that the camera sees no coplanar surfaces): ODE's dGeomRaySet
  * normalises the ray's direction again (dxSafeNormalize3: scale by the largest component, then
  * by 1 / sqrt(1 + a^2 + b^2)); dCollideRayBox runs the slab test in the box's frame
  * (s = R^T (o - p), v = R^T d, mirrored to v >= 0); dCollideRayCylinder meets the +z cap at

@@ -228,5 +228,38 @@ int main(void)
     CHECK_EQ(sim_retina_default_renderer(), SIM_RETINA_ANALYTIC);
     dGeomDestroy(ref.ray);
     sim_world_free(&w);
+    /* a plant with the disc's top level with the target's (coplanar tops): the rays where they
+     * tie take ODE's arithmetic and agree with the reference receptor by receptor */
+    cfg.plant.marker_height_mm = cfg.plant.target_height_mm;
+    CHECK_EQ(sim_world_init(&w, &cfg, err, sizeof err), 0);
+    ref = w.retina;
+    ref.ray = dCreateRay(0, 10.0);
+    ref.renderer = SIM_RETINA_ODE;
+    int lv_frames = 0, lv_same = 0;
+    unsigned long fb1 = w.retina.fallback_rays;
+    for (int pose = 0; pose < 40; pose++) {
+        double q[2], qd[2] = {0, 0};
+        for (int j = 0; j < 2; j++)
+            q[j] = sim_rng_range(&g, w.plant.q_min_rad[j] + 0.05, w.plant.q_max_rad[j] - 0.05);
+        sim_arm_set_state(&w.arm, q, qd);
+        double hand[2];
+        sim_arm_hand_mm(&w.arm, hand);
+        double at[3] = {hand[0] + sim_rng_range(&g, -30, 30), hand[1] + sim_rng_range(&g, -30, 30),
+                        0};
+        dGeomSetPosition(w.target_geom, at[0] * 0.001, at[1] * 0.001,
+                         0.5 * w.plant.target_height_mm * 0.001);
+        double pan, tilt;
+        sim_head_angles(&pan, &tilt, &w.plant, at);
+        sim_retina_render(&w.retina, &w.scene, w.plant.head_mm, pan, tilt, NULL);
+        sim_retina_render(&ref, &w.scene, w.plant.head_mm, pan, tilt, NULL);
+        lv_frames++;
+        lv_same += same_frame(&w.retina, &ref, &bad) && same_seg(&w.retina, &ref);
+    }
+    printf("level tops: %d frames, %d the same receptor by receptor; %lu rays took the "
+           "reference's arithmetic\n", lv_frames, lv_same, w.retina.fallback_rays - fb1);
+    CHECK_EQ(lv_same, lv_frames);
+    CHECK(w.retina.fallback_rays - fb1 > 100); /* the ties were there */
+    dGeomDestroy(ref.ray);
+    sim_world_free(&w);
     return dr_test_end();
 }
