@@ -6,7 +6,8 @@
  * table behind), adds colour noise, segments by colour and gives each colour blob's centre of
  * gravity in image coordinates.
  *
- * Two renderers give the same frame (sim_retina_renderer_t, r->renderer):
+ * Two renderers give the same geometry and the same distribution of segmentations
+ * (sim_retina_renderer_t, r->renderer):
  *   SIM_RETINA_ODE       the reference: one ODE ray (dGeomRay + dCollide) per receptor, then
  *                        3 normal deviates per receptor for its colour noise;
  *   SIM_RETINA_ANALYTIC  the default (sim/retina_analytic.c): the receptors' rays are
@@ -15,10 +16,11 @@
  *                        with the primitives analytically (ray-box, ray-capsule, ray-cylinder,
  *                        ray-sphere, ray-plane); a ray that grazes an edge or meets two colours
  *                        at the same depth within 1e-9 m is cast with ODE as the reference
- *                        does. The colour noise draws the same random numbers and evaluates a
- *                        receptor's normal deviates only when they could change its colour
- *                        class (|N| <= sqrt(-2 ln u) bounds them), so both renderers segment
- *                        every receptor alike and leave the generator in the same state.
+ *                        does, so every receptor sees the same class. The colour noise is
+ *                        sampled by its distribution: the rare receptors whose segmentation it
+ *                        changes are drawn with their class's probability (sim_retina_noise_p),
+ *                        and the generator jumps over the reference's draws, so it leaves each
+ *                        frame in the reference's state.
  *
  * Image coordinates: the tangent plane at unit distance, x to the right of the optical axis,
  * y up (a point at angle rho from the axis lies at radius tan(rho)). */
