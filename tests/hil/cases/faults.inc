@@ -288,7 +288,10 @@ fl_map_kept() {
 # with DR_FAULT_FEEDBACK_IMPLAUSIBLE; it stays latched (drv_latched 1: not a fault the policy
 # clears) for 5 s, with no Clear_Errors on the bus; nothing learned after the lie; every
 # torque within the limits and zero from the safe state on; the saved map reloads with the
-# cells it had before the lie. Ends the case.
+# cells it had before the lie. FL_LEARN_FROM=caught (a lie the core documents as tolerated
+# until something reveals it: a frozen estimate at rest, below the freeze check's torque):
+# nothing learned after the catch, the saved map as it was at the catch, and what was learned
+# in the tolerated window between the lie and the catch reported. Ends the case.
 fl_lie_caught() {
   name=$1 c0=$2 l0=$3 t_lie=$4
   tr0=$(fl_st_before "$l0" "$t_lie" trials)
@@ -310,9 +313,17 @@ fl_lie_caught() {
   [ "$ce" -eq 0 ] && hil_ok "5 s later: no Clear_Errors, $(grep '^t=' "$HIL_OUT/fw.log" | tail -n 1 | sed 's/.*\(phase=[^ ]* faults=[^ ]*\).*\(rec=.*\)/\1 \2/')" \
     || hil_fail "$ce Clear_Errors frames after the lie was caught"
   [ -n "$(fl_scan_st "$l0" 'ph != 4' "$t_safe")" ] && hil_fail "left the safe state without an operator"
-  n=$(fl_learned_after "$l0" "$t_lie")
-  [ "$n" -eq 0 ] && hil_ok "nothing learned after the lie (no DEVREACH_MAP_CELL, no updated DEVREACH_TRIAL)" \
-    || hil_fail "$n map updates after the lie"
+  t_learn=$t_lie what="the lie"
+  if [ "${FL_LEARN_FROM:-lie}" = caught ]; then
+    nw=$(( $(fl_learned_after "$l0" "$t_lie") - $(fl_learned_after "$l0" "$t_safe") ))
+    tr0=$(fl_st_before "$l0" $((t_safe + 1)) trials)
+    vi0=$(fl_st_before "$l0" $((t_safe + 1)) visited)
+    hil_note "learned in the tolerated window (the lie to the catch): $nw map messages; at the catch: trials $tr0, $vi0 cells visited"
+    t_learn=$t_safe what="the catch"
+  fi
+  n=$(fl_learned_after "$l0" "$t_learn")
+  [ "$n" -eq 0 ] && hil_ok "nothing learned after $what (no DEVREACH_MAP_CELL, no updated DEVREACH_TRIAL)" \
+    || hil_fail "$n map updates after $what"
   hil_stop "$FL_FW"
   hil_stop "$FL_SIM"
   fl_dump_stop

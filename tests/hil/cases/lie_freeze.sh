@@ -6,14 +6,19 @@
 # (firmware/safety.h, README "A bus that lies"): an estimate bit-identical for 100 ms while the
 # joint is under torque (>= 0.05 N m) is caught (DR_FAULT_FEEDBACK_IMPLAUSIBLE); at rest below
 # that torque it is tolerated until the next reach raises the torque. So: caught before the
-# freeze ends (10 s simulated; 60 s of wall clock allowed), then what fl_lie_caught (faults.inc) lists:
-# latched, no Clear_Errors, nothing learned after the lie, the saved map as it was before it,
-# every torque within the limits and zero from the safe state on, every frame decodes with the
-# DBC.
+# freeze ends (10 s simulated; 60 s of wall clock allowed), then what fl_lie_caught (faults.inc)
+# lists with FL_LEARN_FROM=caught: latched, no Clear_Errors, nothing learned after the catch,
+# the saved map as it was at the catch, every torque within the limits and zero from the safe
+# state on, every frame decodes with the DBC. Learning in the tolerated window is allowed and
+# reported: a frozen estimate at rest cannot be told from a settled arm (a real encoder at rest
+# repeats its estimate too), and a map update uses the issued C and the camera's fixation of the
+# hand, not the estimate; when the freeze starts as a reach settles, that trial's update comes
+# before the return to rest raises the torque and reveals it.
 . "$HIL_SRC/tests/hil/lib.sh"
 . "$HIL_SRC/tests/hil/cases/faults.inc"
 hil_need "$HIL_FW" "$HIL_SIM" "$HIL_PROBE"
 FL_FW_ARGS="--freeze-ms 100"
+FL_LEARN_FROM=caught
 fl_start --inject freeze:10@15:0
 fl_wait_fw_t 12 80
 fl_before
