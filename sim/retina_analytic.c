@@ -38,10 +38,8 @@ static void noise_setup(sim_retina_t *r)
     r->noise_sigma = r->pixel_noise;
     r->noise_q = 0;
     for (int c = 0; c < 5; c++) {
-        r->seg0[c] = sim_retina_segment(sim_retina_colours[c]);
         sim_retina_noise_p(r->noise_p[c], c, r->pixel_noise);
-        int k0 = r->seg0[c] & (1u << SIM_CLS_GREEN) ? 1 : r->seg0[c] & (1u << SIM_CLS_RED) ? 2 : 0;
-        r->noise_flip[c] = fmax(0.0, 1.0 - r->noise_p[c][k0]);
+        r->noise_flip[c] = fmax(0.0, 1.0 - r->noise_p[c][sim_retina_outcome(r->seg0[c])]);
         r->noise_q = fmax(r->noise_q, r->noise_flip[c]);
     }
 }
@@ -151,7 +149,7 @@ static void noise_flips(sim_retina_t *r, const uint64_t s0[4])
         double x = sim_rng_uniform(&f) * r->noise_flip[c];
         int pick = -1, last = -1;
         for (int k = 0; k < 3; k++) {
-            if (OUT[k] == r->seg0[c] || r->noise_p[c][k] <= 0)
+            if (k == sim_retina_outcome(r->seg0[c]) || r->noise_p[c][k] <= 0)
                 continue;
             last = k;
             if (pick < 0 && x < r->noise_p[c][k])
@@ -169,9 +167,13 @@ static void noise_flips(sim_retina_t *r, const uint64_t s0[4])
 
 void sim_retina_analytic_setup(sim_retina_t *r);
 
+/* The noiseless segmentation per class; the noise's probabilities (a few ms of integrals) wait
+ * for the first noisy frame (noise_sigma -1). */
 void sim_retina_analytic_setup(sim_retina_t *r)
 {
-    noise_setup(r);
+    for (int c = 0; c < 5; c++)
+        r->seg0[c] = sim_retina_segment(sim_retina_colours[c]);
+    r->noise_sigma = -1;
 }
 
 /* one object moved into the camera frame */

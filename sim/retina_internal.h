@@ -13,6 +13,12 @@ extern const float sim_retina_colours[5][3];
 /* Colour segmentation of one receptor's colour: bit SIM_CLS_GREEN and/or SIM_CLS_RED. */
 uint8_t sim_retina_segment(const float c[3]);
 
+/* Index of a segmentation among sim_retina_noise_p's outcomes: 0 none, 1 green, 2 red. */
+static inline int sim_retina_outcome(uint8_t seg)
+{
+    return seg & (1u << SIM_CLS_GREEN) ? 1 : seg & (1u << SIM_CLS_RED) ? 2 : 0;
+}
+
 /* The camera basis at (pan, tilt) and the head in metres, as the reference renderer uses them. */
 typedef struct {
     double f[3], rt[3], u[3]; /* forward, right, up */

@@ -30,12 +30,6 @@ static int same_seg(const sim_retina_t *a, const sim_retina_t *b)
     return memcmp(a->seg, b->seg, (size_t)a->n) == 0;
 }
 
-/* Outcome index of a segmentation: 0 none, 1 green, 2 red. */
-static int outcome(uint8_t seg)
-{
-    return seg & (1u << SIM_CLS_GREEN) ? 1 : seg & (1u << SIM_CLS_RED) ? 2 : 0;
-}
-
 /* |k - n p| within 5 sd of a binomial (and 3 counts for rare outcomes). */
 static int binomial_ok(long k, long n, double p)
 {
@@ -194,8 +188,8 @@ int main(void)
             for (int i = 0; i < w.retina.n; i++) {
                 int c = w.retina.cls[i];
                 n_cls[c]++;
-                k_out[0][c][outcome(w.retina.seg[i])]++;
-                k_out[1][c][outcome(ref.seg[i])]++;
+                k_out[0][c][sim_retina_outcome(w.retina.seg[i])]++;
+                k_out[1][c][sim_retina_outcome(ref.seg[i])]++;
             }
         }
         CHECK_EQ(nrng, nf);
@@ -209,7 +203,7 @@ int main(void)
                        (double)n_cls[c] * pc[o], k_out[0][c][o], k_out[1][c][o]);
                 CHECK(binomial_ok(k_out[0][c][o], n_cls[c], pc[o]));
                 CHECK(binomial_ok(k_out[1][c][o], n_cls[c], pc[o]));
-                if (o != outcome(w.retina.seg0[c]))
+                if (o != sim_retina_outcome(w.retina.seg0[c]))
                     flips_seen += k_out[0][c][o] > 0;
             }
         }
