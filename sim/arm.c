@@ -93,6 +93,15 @@ static void link_span(const sim_arm_t *a, int j, double *x0, double *x1)
     *x1 = tip - a->com_m[j];
 }
 
+/* Read ODE's hinge angles and rates of the bodies' state into the arm's copy. */
+static void read_joints(sim_arm_t *a)
+{
+    for (int j = 0; j < DR_N_JOINTS; j++) {
+        a->q_rad[j] = dJointGetHingeAngle(a->hinge[j]);
+        a->qd_radps[j] = dJointGetHingeAngleRate(a->hinge[j]);
+    }
+}
+
 int sim_arm_init(sim_arm_t *a, const sim_plant_t *p)
 {
     memset(a, 0, sizeof *a);
@@ -136,6 +145,50 @@ int sim_arm_init(sim_arm_t *a, const sim_plant_t *p)
     dJointAttach(a->hinge[1], a->body[1], a->body[0]);
     dJointSetHingeAnchor(a->hinge[1], l1, 0, z);
     dJointSetHingeAxis(a->hinge[1], 0, 0, (double)p->elbow_dir);
+    /* what ODE keeps inside: the anchors and axes in the bodies' frames as setAnchors and
+     * setAxes computed them from the bodies' pose now (joint.cpp), and I^-1 as dBodySetMass */
+    {
+        const double anchor[DR_N_JOINTS][3] = {{0, 0, z}, {l1, 0, z}};
+        const double axis[DR_N_JOINTS][3] = {{0, 0, 1}, {0, 0, (double)p->elbow_dir}};
+        for (int j = 0; j < DR_N_JOINTS; j++) {
+            dBodyID nb[2] = {a->body[j], j == 0 ? 0 : a->body[0]};
+            dReal ax[4] = {axis[j][0], axis[j][1], axis[j][2], 0};
+            dNormalize3(ax);
+            for (int k = 0; k < 2; k++) {
+                double *an = a->hinge_anchor_m[j][k], *xs = a->hinge_axis[j][k];
+                if (!nb[k]) {
+                    for (int i = 0; i < 3; i++) {
+                        an[i] = anchor[j][i];
+                        xs[i] = axis[j][i];
+                    }
+                } else {
+                    const dReal *pos = dBodyGetPosition(nb[k]), *rot = dBodyGetRotation(nb[k]);
+                    dReal d[4] = {anchor[j][0] - pos[0], anchor[j][1] - pos[1],
+                                  anchor[j][2] - pos[2], 0};
+                    dMultiply1_331(an, rot, d);
+                    dMultiply1_331(xs, rot, ax);
+                }
+                an[3] = xs[3] = 0;
+            }
+        }
+        for (int b = 0; b < 2; b++) {
+            dBodyID bd = a->body[b];
+            a->ode[b].pos = dBodyGetPosition(bd);
+            a->ode[b].rot = dBodyGetRotation(bd);
+            a->ode[b].quat = dBodyGetQuaternion(bd);
+            a->ode[b].lvel = dBodyGetLinearVel(bd);
+            a->ode[b].avel = dBodyGetAngularVel(bd);
+            a->ode[b].force = dBodyGetForce(bd);
+            a->ode[b].torque = dBodyGetTorque(bd);
+            dMass m;
+            dBodyGetMass(a->body[b], &m);
+            if (dInvertPDMatrix(m.I, a->inv_i_body[b], 3) == 0)
+                dRSetIdentity(a->inv_i_body[b]);
+            a->inv_mass_kg[b] = 1.0 / m.mass;
+        }
+        a->erp = dWorldGetERP(a->world);
+        a->cfm = dWorldGetCFM(a->world);
+    }
     for (int j = 0; j < DR_N_JOINTS; j++) {
         dJointSetHingeParam(a->hinge[j], dParamLoStop, p->q_min_rad[j]);
         dJointSetHingeParam(a->hinge[j], dParamHiStop, p->q_max_rad[j]);
@@ -195,6 +248,7 @@ void sim_arm_set_state(sim_arm_t *a,
     dBodySetLinearVel(a->body[1], evx - w2 * a->com_m[1] * sin(a2),
                       evy + w2 * a->com_m[1] * cos(a2), 0);
     dBodySetAngularVel(a->body[1], 0, 0, w2);
+    read_joints(a);
 }
 
 /* Distance in the plane from point (px, py) to the rectangle [x0, x1] x [y0, y1] (m). */
@@ -322,32 +376,255 @@ static void torso_contacts(sim_arm_t *a)
     }
 }
 
+/* One hinge's 5 rows as dxJointHinge::getInfo2 writes them (setBall's 3, then p and q of
+ * dPlaneSpace(axis)), for body k = 0 (node 0) and 1 (node 1, absent for the shoulder): J[row][k]
+ * = (linear 3, angular 3), rhs = c / h and cfm / h as stage 2a leaves them. */
+static void hinge_rows(const sim_arm_t *a, int j, double fps, double erp, double cfm,
+                       double J[5][2][6], double rhs[5], double cfm_h[5])
+{
+    int b1 = j == 0 ? 0 : 1; /* node 1: the upper arm, or none (the shoulder) */
+    const dReal *r0 = a->ode[j].rot, *p0 = a->ode[j].pos;
+    int nk = b1 ? 2 : 1; /* the halves ODE reads: no second body, no second half */
+    for (int r = 0; r < 5; r++)
+        for (int k = 0; k < nk; k++)
+            for (int i = 0; i < 6; i++)
+                J[r][k][i] = 0; /* dSetCrossMatrix* writes the non-zero entries alone */
+    /* setBall */
+    dVector3 a1, a2;
+    J[0][0][0] = 1;
+    J[1][0][1] = 1;
+    J[2][0][2] = 1;
+    dMultiply0_331(a1, r0, a->hinge_anchor_m[j][0]);
+    dSetCrossMatrixMinus(&J[0][0][3], a1, 12);
+    if (b1) {
+        J[0][1][0] = -1;
+        J[1][1][1] = -1;
+        J[2][1][2] = -1;
+        dMultiply0_331(a2, a->ode[0].rot, a->hinge_anchor_m[j][1]);
+        dSetCrossMatrixPlus(&J[0][1][3], a2, 12);
+    }
+    double k = fps * erp;
+    if (b1) {
+        const dReal *p1 = a->ode[0].pos;
+        for (int i = 0; i < 3; i++)
+            rhs[i] = k * (a2[i] + p1[i] - a1[i] - p0[i]);
+    } else {
+        for (int i = 0; i < 3; i++)
+            rhs[i] = k * (a->hinge_anchor_m[j][1][i] - a1[i] - p0[i]);
+    }
+    /* the two hinge rows */
+    dVector3 ax1, pp, qq, bb;
+    dMultiply0_331(ax1, r0, a->hinge_axis[j][0]);
+    dPlaneSpace(ax1, pp, qq);
+    for (int i = 0; i < 3; i++) {
+        J[3][0][3 + i] = pp[i];
+        J[4][0][3 + i] = qq[i];
+        if (b1) {
+            J[3][1][3 + i] = -pp[i];
+            J[4][1][3 + i] = -qq[i];
+        }
+    }
+    if (b1) {
+        dVector3 ax2;
+        dMultiply0_331(ax2, a->ode[0].rot, a->hinge_axis[j][1]);
+        dCalcVectorCross3(bb, ax1, ax2);
+    } else {
+        dCalcVectorCross3(bb, ax1, a->hinge_axis[j][1]);
+    }
+    rhs[3] = k * dCalcVectorDot3(bb, pp);
+    rhs[4] = k * dCalcVectorDot3(bb, qq);
+    for (int i = 0; i < 5; i++) {
+        rhs[i] *= fps;
+        cfm_h[i] = cfm * fps;
+    }
+}
+
+/* A[ra..ra+4][ca..ca+4] += (J M^-1)_rows . J_cols^T, each sum in ODE's order
+ * (MultiplyAddJinvMxJToA: lx, ly, lz, ax, ay, az); on a diagonal block (ra == ca) the lower
+ * triangle alone, the only part dFactorLDLT reads. */
+static void add_jmj(double A[10][12], int ra, int ca, double jm[5][6], double J[5][2][6],
+                    int half, int first)
+{
+    for (int r = 0; r < 5; r++)
+        for (int c = 0; c < (ra == ca ? r + 1 : 5); c++) {
+            double sum = jm[r][0] * J[c][half][0];
+            sum += jm[r][1] * J[c][half][1];
+            sum += jm[r][2] * J[c][half][2];
+            sum += jm[r][3] * J[c][half][3];
+            sum += jm[r][4] * J[c][half][4];
+            sum += jm[r][5] * J[c][half][5];
+            if (first) /* ODE's A is zero here, but for the diagonal's CFM / h */
+                A[ra + r][ca + c] = (ra == ca && r == c ? A[ra + r][ca + c] : 0.0) + sum;
+            else
+                A[ra + r][ca + c] += sum;
+        }
+}
+
+/* rhs -= J . tmp over a hinge's 5 rows (MultiplySubJxRhsTmpFromRHS). */
+static void sub_jt(double rhs[5], double J[5][2][6], int half, const double t[6])
+{
+    for (int r = 0; r < 5; r++) {
+        double sum = J[r][half][0] * t[0];
+        sum += J[r][half][1] * t[1];
+        sum += J[r][half][2] * t[2];
+        sum += J[r][half][3] * t[3];
+        sum += J[r][half][4] * t[4];
+        sum += J[r][half][5] * t[5];
+        rhs[r] -= sum;
+    }
+}
+
+/* cf += J^T lambda over a hinge's 5 rows (MultiplyAddJxLambdaToCForce). */
+static void add_jl(double cf[6], double J[5][2][6], int half, const double *lambda, int first)
+{
+    double s[6] = {0, 0, 0, 0, 0, 0};
+    for (int r = 0; r < 5; r++)
+        for (int i = 0; i < 6; i++)
+            s[i] += J[r][half][i] * lambda[r];
+    for (int i = 0; i < 6; i++)
+        cf[i] = (first ? 0.0 : cf[i]) + s[i]; /* ODE's force starts at zero */
+}
+
+/* ODE 0.16.2's dxStepIsland for the two bodies and the two hinges with no stop row and no
+ * contact, in its order: M^-1 J^T lambda with (J M^-1 J^T + CFM/h) lambda = c/h - J (v/h +
+ * M^-1 f) (step.cpp stages 0-4), then dxStepBody's explicit update, written back through ODE's
+ * setters (dBodySetQuaternion normalises and rebuilds R as dxStepBody does). The island's
+ * order: the shoulder's rows first, then the elbow's (node 0 the forearm, node 1 the upper
+ * arm). */
+static void hinge_step(sim_arm_t *a, double h)
+{
+    const double fps = 1.0 / h, erp = a->erp, cfm = a->cfm;
+    double invI[2][12], tmp[2][6];
+    for (int b = 0; b < 2; b++) {
+        const dReal *r = a->ode[b].rot;
+        dMatrix3 t;
+        dMultiply2_333(t, a->inv_i_body[b], r);
+        dMultiply0_333(invI[b], r, t);
+        const dReal *f = a->ode[b].force, *tq = a->ode[b].torque;
+        const dReal *lv = a->ode[b].lvel, *av = a->ode[b].avel;
+        for (int i = 0; i < 3; i++)
+            tmp[b][i] = f[i] * a->inv_mass_kg[b] + lv[i] * fps;
+        dMultiply0_331(&tmp[b][3], invI[b], tq);
+        for (int i = 0; i < 3; i++)
+            tmp[b][3 + i] += av[i] * fps;
+    }
+    /* rows: 0-4 the shoulder (node 0 the upper arm, body 0), 5-9 the elbow (node 0 the
+     * forearm, body 1; node 1 the upper arm) */
+    static const int body_of[2][2] = {{0, -1}, {1, 0}};
+    double J[2][5][2][6], rhs[10], cfm_h[10], jm[2][2][5][6];
+    double A[10][12]; /* ODE's A (nskip dPAD(10) = 12): its lower triangle, written by the
+                         diagonal's CFM / h and each entry's first sum (add_jmj) */
+    for (int j = 0; j < 2; j++) {
+        hinge_rows(a, j, fps, erp, cfm, J[j], rhs + 5 * j, cfm_h + 5 * j);
+        for (int i = 0; i < 5; i++)
+            A[5 * j + i][5 * j + i] = cfm_h[5 * j + i];
+        for (int k = 0; k < 2; k++) {
+            int b = body_of[j][k];
+            if (b < 0)
+                continue;
+            for (int r = 0; r < 5; r++) {
+                for (int i = 0; i < 3; i++)
+                    jm[j][k][r][i] = J[j][r][k][i] * a->inv_mass_kg[b];
+                dMultiply0_133(&jm[j][k][r][3], &J[j][r][k][3], invI[b]);
+            }
+        }
+    }
+    /* stage 2c: the shoulder's block, then the elbow's (its forearm half, its upper-arm half,
+     * then the upper arm's coupling to the shoulder) */
+    add_jmj(A, 0, 0, jm[0][0], J[0], 0, 1);
+    add_jmj(A, 5, 5, jm[1][0], J[1], 0, 1);
+    add_jmj(A, 5, 5, jm[1][1], J[1], 1, 0);
+    add_jmj(A, 5, 0, jm[1][1], J[0], 0, 1);
+    sub_jt(rhs, J[0], 0, tmp[0]);
+    sub_jt(rhs + 5, J[1], 0, tmp[1]);
+    sub_jt(rhs + 5, J[1], 1, tmp[0]);
+    /* stage 3: every row unbounded, dxSolveLCP_AllUnbounded */
+    double d[10], lambda[10];
+    memcpy(lambda, rhs, sizeof lambda);
+    dFactorLDLT(&A[0][0], d, 10, 12);
+    dSolveLDLT(&A[0][0], d, lambda, 10, 12);
+    /* stage 4: the forearm (the elbow's node 0), the upper arm (the elbow's node 1, then the
+     * shoulder's node 0: ODE's list of the body's joints, last linked first) */
+    double cf[2][6];
+    add_jl(cf[1], J[1], 0, lambda + 5, 1);
+    add_jl(cf[0], J[1], 1, lambda + 5, 1);
+    add_jl(cf[0], J[0], 0, lambda, 0);
+    for (int b = 0; b < 2; b++) {
+        dBodyID bd = a->body[b];
+        const dReal *f = a->ode[b].force, *tq = a->ode[b].torque;
+        const dReal *lv0 = a->ode[b].lvel, *av0 = a->ode[b].avel;
+        const dReal *ps0 = a->ode[b].pos, *q0 = a->ode[b].quat;
+        double k = h * a->inv_mass_kg[b];
+        dVector3 lv, av, acc, ps;
+        dQuaternion q, dq;
+        for (int i = 0; i < 3; i++) {
+            lv[i] = lv0[i] + (cf[b][i] + f[i]) * k;
+            acc[i] = (cf[b][3 + i] + tq[i]) * h;
+            av[i] = av0[i];
+        }
+        dMultiplyAdd0_331(av, invI[b], acc);
+        for (int i = 0; i < 3; i++)
+            ps[i] = ps0[i] + h * lv[i];
+        dDQfromW(dq, av, q0);
+        for (int i = 0; i < 4; i++)
+            q[i] = q0[i] + h * dq[i];
+        dBodySetPosition(bd, ps[0], ps[1], ps[2]);
+        dBodySetQuaternion(bd, q);
+        dBodySetLinearVel(bd, lv[0], lv[1], lv[2]);
+        dBodySetAngularVel(bd, av[0], av[1], av[2]);
+        dBodySetForce(bd, 0, 0, 0);
+        dBodySetTorque(bd, 0, 0, 0);
+    }
+}
+
+/* 1 if ODE's step would add no row to the hinges' 10: no joint at or past a stop (the
+ * hinge's getInfo1: testRotationalLimit of the same angle), no contact joint. */
+static int hinges_only(const sim_arm_t *a, unsigned long contacts_before)
+{
+    if (a->contacts_made != contacts_before)
+        return 0;
+    for (int j = 0; j < DR_N_JOINTS; j++) {
+        double q = a->q_rad[j];
+        if (!(q > a->plant->q_min_rad[j] && q < a->plant->q_max_rad[j]))
+            return 0;
+    }
+    return 1;
+}
+
 void sim_arm_step(sim_arm_t *a, const double tau_nm[DR_N_JOINTS])
 {
     const sim_plant_t *p = a->plant;
     for (int j = 0; j < DR_N_JOINTS; j++) {
-        double qd = dJointGetHingeAngleRate(a->hinge[j]);
+        double qd = a->qd_radps[j];
         double t = tau_nm[j] - p->viscous_nmsprad[j] * qd -
                    p->coulomb_nm[j] * tanh(qd / p->coulomb_vel_radps);
         a->applied_nm[j] = t;
         dJointAddHingeTorque(a->hinge[j], t);
     }
+    unsigned long contacts_before = a->contacts_made;
     torso_contacts(a);
     g_steps_total++;
-    dWorldStep(a->world, p->dt_s);
+    if (!a->ode_step_only && hinges_only(a, contacts_before)) {
+        hinge_step(a, p->dt_s);
+        a->own_steps++;
+    } else {
+        dWorldStep(a->world, p->dt_s);
+        a->ode_steps++;
+    }
     dJointGroupEmpty(a->contacts);
+    read_joints(a);
 }
 
 void sim_arm_q(const sim_arm_t *a, double q_rad[DR_N_JOINTS])
 {
     for (int j = 0; j < DR_N_JOINTS; j++)
-        q_rad[j] = dJointGetHingeAngle(a->hinge[j]);
+        q_rad[j] = a->q_rad[j];
 }
 
 void sim_arm_qd(const sim_arm_t *a, double qd_radps[DR_N_JOINTS])
 {
     for (int j = 0; j < DR_N_JOINTS; j++)
-        qd_radps[j] = dJointGetHingeAngleRate(a->hinge[j]);
+        qd_radps[j] = a->qd_radps[j];
 }
 
 void sim_arm_hand_mm(const sim_arm_t *a, double xy_mm[DR_N_PLANE])

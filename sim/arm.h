@@ -25,6 +25,20 @@ typedef struct {
     double com_m[DR_N_JOINTS];      /* centre of mass of each body along its link (m) */
     double applied_nm[DR_N_JOINTS]; /* torques applied at the last step (commanded + friction) */
     unsigned long contacts_made; /* contact joints created so far */
+    /* the hinges' own step (sim_arm_step): what ODE keeps inside its joints and bodies,
+     * computed as ODE computed it at sim_arm_init (setAnchors, setAxes, dBodySetMass) */
+    double hinge_anchor_m[DR_N_JOINTS][2][4]; /* anchor in each attached body's frame */
+    double hinge_axis[DR_N_JOINTS][2][4];     /* axis in each attached body's frame */
+    double inv_i_body[2][12];                 /* I^-1 in the body frame (dMatrix3) */
+    double inv_mass_kg[2];
+    int ode_step_only;     /* 1: every step through dWorldStep (the reference; tests) */
+    struct {               /* ODE's own arrays of each body (dBodyGet*: fixed for its life) */
+        const dReal *pos, *rot, *quat, *lvel, *avel, *force, *torque;
+    } ode[2];
+    double erp, cfm;       /* the world's (dWorldGetERP, dWorldGetCFM: never changed) */
+    double q_rad[DR_N_JOINTS], qd_radps[DR_N_JOINTS]; /* ODE's hinge angles and rates of the
+                          state as it is: read once after every change of it (init, set, step) */
+    unsigned long own_steps, ode_steps; /* steps taken each way */
     double max_depth_mm;  /* deepest torso penetration seen (mm) */
 } sim_arm_t;
 
@@ -40,7 +54,13 @@ void sim_arm_set_state(sim_arm_t *a,
                        const double q_rad[DR_N_JOINTS], const double qd_radps[DR_N_JOINTS]);
 
 /* One physics step of plant->dt_s with joint torques tau (N m) from the drivers:
- * A(q) qdd + B(q, qd) = tau - b qd - tau_c tanh(qd / v_c) + contact forces (Eq. 13). */
+ * A(q) qdd + B(q, qd) = tau - b qd - tau_c tanh(qd / v_c) + contact forces (Eq. 13).
+ * When no joint is at a stop and no contact holds (every step of the default experiment), the
+ * step is ODE 0.16.2's dWorldStep done here, for this arm: the same arithmetic in the same order
+ * (the two hinges' 10 rows, A = J M^-1 J^T + CFM, one LDLT by ODE's own dFactorLDLT and
+ * dSolveLDLT, the bodies' update), without the island search, the threading and the memory
+ * arena; the state it leaves is ODE's bit for bit (tests/sim/test_arm.c). Otherwise, or with
+ * a->ode_step_only, dWorldStep itself. */
 void sim_arm_step(sim_arm_t *a, const double tau_nm[DR_N_JOINTS]);
 
 /* Physics steps taken by every arm of this process so far (sim_arm_step calls): benchmarks

@@ -1,10 +1,14 @@
 /* test_arm.c: sim/arm.c: passive dynamics of the ODE arm. A spring field tau = -k (q - q*)
  * (Eq. 1 with one actuator per joint) drives it to q*; energy decays with damping and does not
- * grow without it; stops and the torso hold. */
+ * grow without it; stops and the torso hold. The hinges' own step leaves ODE's dWorldStep's
+ * state bit for bit. */
 #include <math.h>
 #include <stdio.h>
 
+#include <string.h>
+
 #include "sim/arm.h"
+#include "sim/rng.h"
 #include "tests/testlib.h"
 
 static double spring_energy(const double q[2], const double qs[2], double k)
@@ -171,6 +175,98 @@ static void hand_on_target(void)
     sim_arm_free(&a);
 }
 
+/* 1 if both arms' bodies hold the same bits: position, quaternion, rotation, velocities. */
+static int same_bits(const sim_arm_t *x, const sim_arm_t *y)
+{
+    for (int b = 0; b < 2; b++) {
+        dBodyID u = x->body[b], v = y->body[b];
+        if (memcmp(dBodyGetPosition(u), dBodyGetPosition(v), 3 * sizeof(dReal)) ||
+            memcmp(dBodyGetQuaternion(u), dBodyGetQuaternion(v), 4 * sizeof(dReal)) ||
+            memcmp(dBodyGetRotation(u), dBodyGetRotation(v), 12 * sizeof(dReal)) ||
+            memcmp(dBodyGetLinearVel(u), dBodyGetLinearVel(v), 3 * sizeof(dReal)) ||
+            memcmp(dBodyGetAngularVel(u), dBodyGetAngularVel(v), 3 * sizeof(dReal)))
+            return 0;
+    }
+    return 1;
+}
+
+static sim_arm_t a_own, a_ode;
+
+/* The hinges' own step against dWorldStep (a->ode_step_only), on plant pl: (1) a trajectory of
+ * PD reaches to random postures, some beyond the stops and into the torso, so that both paths
+ * run, compared after every step; (2) single steps from random states and torques. Every state
+ * must be ODE's bit for bit. */
+static void own_step_on(const sim_plant_t *pl, uint64_t seed)
+{
+    CHECK_EQ(sim_arm_init(&a_own, pl), 0);
+    CHECK_EQ(sim_arm_init(&a_ode, pl), 0);
+    a_ode.ode_step_only = 1;
+    sim_rng_t r;
+    sim_rng_seed(&r, seed);
+    double goal[2] = {0, 0};
+    int first_bad = -1;
+    for (int k = 0; k < 12000 && first_bad < 0; k++) {
+        if (k % 400 == 0)
+            for (int j = 0; j < 2; j++) /* 0.3 rad beyond either stop at most */
+                goal[j] = sim_rng_range(&r, pl->q_min_rad[j] - 0.3, pl->q_max_rad[j] + 0.3);
+        double q[2], qd[2], tau[2];
+        sim_arm_q(&a_own, q);
+        sim_arm_qd(&a_own, qd);
+        for (int j = 0; j < 2; j++)
+            tau[j] = 6.0 * (goal[j] - q[j]) - 0.5 * qd[j];
+        sim_arm_step(&a_own, tau);
+        sim_arm_step(&a_ode, tau);
+        if (!same_bits(&a_own, &a_ode))
+            first_bad = k;
+    }
+    printf("own step, seed %llu: trajectory %lu own steps, %lu through dWorldStep (stops, "
+           "contacts), first difference at step %d (-1: none), contacts %lu\n",
+           (unsigned long long)seed, a_own.own_steps, a_own.ode_steps, first_bad,
+           a_own.contacts_made);
+    CHECK_EQ(first_bad, -1);
+    CHECK(a_own.own_steps > 3000);
+    CHECK(a_own.ode_steps > 100); /* the other path ran too: the switch between them is tested */
+    CHECK_EQ(a_ode.own_steps, 0);
+    int bad = 0;
+    unsigned long own0 = a_own.own_steps;
+    for (int k = 0; k < 2000; k++) {
+        double q[2], qd[2], tau[2];
+        for (int j = 0; j < 2; j++) {
+            q[j] = sim_rng_range(&r, pl->q_min_rad[j], pl->q_max_rad[j]);
+            qd[j] = sim_rng_range(&r, -6, 6);
+            tau[j] = sim_rng_range(&r, -3, 3);
+        }
+        sim_arm_set_state(&a_own, q, qd);
+        sim_arm_set_state(&a_ode, q, qd);
+        sim_arm_step(&a_own, tau);
+        sim_arm_step(&a_ode, tau);
+        bad += !same_bits(&a_own, &a_ode);
+    }
+    printf("own step, seed %llu: %d of 2000 random states differ, %lu took the own step\n",
+           (unsigned long long)seed, bad, a_own.own_steps - own0);
+    CHECK_EQ(bad, 0);
+    CHECK(a_own.own_steps - own0 > 1000);
+    sim_arm_free(&a_own);
+    sim_arm_free(&a_ode);
+}
+
+/* the default plant, the mirrored elbow, and a changed body (longer forearm, heavier hand) */
+static void own_step_is_odes(void)
+{
+    own_step_on(&p, 1);
+    sim_plant_t m = p;
+    m.elbow_dir = -1;
+    double lo = m.q_min_rad[1];
+    m.q_min_rad[1] = -m.q_max_rad[1];
+    m.q_max_rad[1] = -lo;
+    m.q_rest_rad[1] = -m.q_rest_rad[1];
+    own_step_on(&m, 2);
+    sim_plant_t c = p;
+    c.link_mm[1] *= 1.1;
+    c.hand_kg *= 2;
+    own_step_on(&c, 3);
+}
+
 int main(void)
 {
     sim_plant_default(&p);
@@ -180,5 +276,6 @@ int main(void)
     DR_RUN(stops_hold);
     DR_RUN(torso_contacts);
     DR_RUN(hand_on_target);
+    DR_RUN(own_step_is_odes);
     return dr_test_end();
 }

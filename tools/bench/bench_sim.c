@@ -6,16 +6,20 @@
  *   peer:       the same 2-link arm (masses, inertias, friction, stops, dt) stepped bare in
  *               MuJoCo (tools/bench/mujoco_peer.py, PyPI mujoco), beside devreach's cost per
  *               step with its drivers and CAN frames
+ *   ODE floor:  ODE's dWorldStep alone on the arm's world (no drivers, CAN, friction or contact
+ *               test), free and at a stop: the fastest any arm on ODE's step can run
  *   world:      the same plus head, camera (log-polar retina while a gaze is active), scenario
  *               and ground truth, with a scripted stand-in for the firmware (tests/sim/scripted_fw.c)
  *               running the evaluation scenario; with the reference camera (ODE rays) and with
  *               the analytic one
  *   camera:     one retina frame alone, both renderers on the same poses, interleaved
  *
- * Usage: bench_sim [sim_seconds] [--python PATH | --no-peer]
+ * Usage: bench_sim [sim_seconds] [--python PATH | --no-peer] [--camera-only | --arm-only]
  *   sim_seconds  default 60 (the arm alone runs it as 5 runs of a fifth)
  *   --python     the interpreter with mujoco (default: $DEVREACH_MUJOCO_PYTHON, else the
  *                source tree's .venv/bin/python)
+ *   --camera-only  the analytic world run (for its frames), then the camera alone
+ *   --arm-only     the arm alone and the ODE floor, nothing else (for a profiler)
  * Prints the figures and the targets met or not; asserts nothing. */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
@@ -144,6 +148,59 @@ typedef struct {
 } replay_t;
 static replay_t g_replay[MAX_REPLAY];
 static int g_n_replay;
+
+/* The floor ODE itself sets: its dWorldStep on this arm's world and nothing else (no drivers,
+ * no CAN, no friction torques, no contact test), the arm at rest with every hinge row unbounded
+ * (mid-range: ODE's cheapest path, one LDLT) and with the elbow pressed on its upper stop (a
+ * stop row: the pivoting dLCP, as in about half of bench_arm's steps). No arm stepped by
+ * dWorldStep at 1 kHz runs faster than 1 / (this step) x real time. Beside it, sim_arm_step
+ * mid-range (friction, contact test, the step) with the hinges' own step and with dWorldStep
+ * (ode_step_only). Best of 5 interleaved rounds, CPU time; us per step into us[4]: dWorldStep
+ * free, dWorldStep at a stop, sim_arm_step own, sim_arm_step through dWorldStep. */
+static void bench_ode_floor(double sim_s, double us[4])
+{
+    static sim_world_t w;
+    sim_world_cfg_t cfg;
+    sim_world_cfg_default(&cfg);
+    cfg.no_camera = 1;
+    char err[256];
+    if (sim_world_init(&w, &cfg, err, sizeof err) != 0) {
+        fprintf(stderr, "%s\n", err);
+        exit(1);
+    }
+    const sim_plant_t *p = &w.plant;
+    sim_arm_t *a = &w.arm;
+    uint64_t n = (uint64_t)(sim_s / 5 / p->dt_s);
+    for (int c = 0; c < 4; c++)
+        us[c] = 1e30;
+    const double tau0[DR_N_JOINTS] = {0, 0};
+    for (int round = 0; round < 5; round++) {
+        for (int c = 0; c < 4; c++) {
+            double q[DR_N_JOINTS];
+            for (int j = 0; j < DR_N_JOINTS; j++)
+                q[j] = 0.5 * (p->q_min_rad[j] + p->q_max_rad[j]);
+            if (c == 1)
+                q[1] = p->q_max_rad[1];
+            sim_arm_set_state(a, q, NULL);
+            a->ode_step_only = c == 3;
+            double c0 = cpu_s();
+            for (uint64_t k = 0; k < n; k++) {
+                if (c >= 2) {
+                    sim_arm_step(a, tau0);
+                    continue;
+                }
+                if (c == 1)
+                    dJointAddHingeTorque(a->hinge[1], 1.0);
+                dWorldStep(a->world, p->dt_s);
+            }
+            double u = (cpu_s() - c0) / (double)n * 1e6;
+            if (u < us[c])
+                us[c] = u;
+        }
+    }
+    a->ode_step_only = 0;
+    sim_world_free(&w);
+}
 
 static world_fig_t bench_world(double sim_s, int renderer)
 {
@@ -282,7 +339,7 @@ int main(int argc, char **argv)
     snprintf(venv, sizeof venv, "%s/.venv/bin/python", DR_SOURCE_DIR);
     if (!python || !*python)
         python = venv;
-    int peer = 1, camera_only = 0;
+    int peer = 1, camera_only = 0, arm_only = 0;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--python") && i + 1 < argc)
             python = argv[++i];
@@ -290,6 +347,8 @@ int main(int argc, char **argv)
             peer = 0;
         else if (!strcmp(argv[i], "--camera-only"))
             camera_only = 1;
+        else if (!strcmp(argv[i], "--arm-only"))
+            arm_only = 1;
         else if (argv[i][0] != '-')
             sim_s = atof(argv[i]);
         else
@@ -297,7 +356,7 @@ int main(int argc, char **argv)
     }
     if (!(sim_s > 0) || sim_s > 1e6) {
         fprintf(stderr, "usage: bench_sim [sim_seconds > 0] [--python PATH | --no-peer] "
-                "[--camera-only]\n");
+                "[--camera-only | --arm-only]\n");
         return 2;
     }
     if (camera_only) { /* the analytic world run (for its frames), then the camera alone */
@@ -329,6 +388,21 @@ int main(int argc, char **argv)
     }
     printf("arm alone over 5 runs: best %.0f x, median %.0f x, worst %.0f x real time (wall "
            "clock); by CPU time best %.0f x, median %.0f x\n", r[4], r[2], r[0], rc[4], rc[2]);
+    double ode_us[4];
+    bench_ode_floor(sim_s, ode_us);
+    printf("ode floor:  ODE's dWorldStep alone on this arm (no drivers, CAN, friction or contact "
+           "test; CPU time, best of 5): %.2f us/step with every hinge row unbounded, %.2f us/step "
+           "with a joint at its stop, against %.2f us/step for the arm alone: no arm on ODE's "
+           "step runs faster than %.0f x real time (%.0f x at a stop)\n", ode_us[0], ode_us[1],
+           us_best, 1e3 / ode_us[0], 1e3 / ode_us[1]);
+    printf("own step:   sim_arm_step mid-range (friction, contact test, the step) %.2f us/step with "
+           "the hinges' own step, %.2f us/step through dWorldStep: ratio %.2f\n", ode_us[2],
+           ode_us[3], ode_us[2] / ode_us[3]);
+    if (arm_only) {
+        printf("target: arm alone >= 1000 x real time by CPU time (best run): %.0f x, %s\n", rc[4],
+               rc[4] >= 1000 ? "met" : "NOT met");
+        return 0;
+    }
     double peer_us = -1;
     if (peer) {
         peer_us = bench_peer(python, sim_s / 5);

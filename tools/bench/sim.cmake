@@ -1,7 +1,8 @@
 # bench_sim: real-time factor of the simulator in lockstep (arm alone: physics + drivers +
 # their CAN traffic, beside MuJoCo's bare step of the same arm; the whole world and one camera
-# frame with the reference and the analytic camera). Not a test: build with the release preset
-# and run build/release/tools/bench/bench_sim [sim_seconds] [--python PATH | --no-peer]
+# frame with the reference and the analytic camera; ODE's bare step, the floor of the arm's).
+# Not a test: build with the release preset and run
+# build/release/tools/bench/bench_sim [sim_seconds] [--python PATH | --no-peer] [--camera-only | --arm-only]
 # (tools/bench/README.md).
 # tools/ is configured before sim/: dr_sim is linked by name and resolved at generate time.
 add_executable(bench_sim ${CMAKE_CURRENT_LIST_DIR}/bench_sim.c
