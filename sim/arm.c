@@ -4,12 +4,23 @@
 #include <ccd/ccd.h>
 #include <ccd/vec3.h>
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
 
 #define MM 0.001
 
 static int g_ode_ready;
 static unsigned long long g_steps_total;
+/* 1: the hinges' own step matched the ODE linked here when this process first checked it
+ * (probe_own_step); 0: it did not, or the check runs now; -1: not checked yet */
+static int g_own_ok = -1;
+
+static int probe_own_step(const sim_plant_t *p);
+
+int sim_arm_own_step_ok(void)
+{
+    return g_own_ok == 1;
+}
 
 unsigned long long sim_arm_steps_total(void)
 {
@@ -211,7 +222,58 @@ int sim_arm_init(sim_arm_t *a, const sim_plant_t *p)
     dGeomSetOffsetPosition(a->marker_geom, l2 - a->com_m[1], 0,
                            0.5 * p->marker_height_mm * MM - z);
     sim_arm_set_state(a, p->q_rest_rad, NULL);
+    if (g_own_ok < 0) {
+        g_own_ok = 0; /* the probe's own arms step through dWorldStep but where it says */
+        g_own_ok = probe_own_step(p);
+        if (!g_own_ok)
+            fprintf(stderr, "sim/arm: the hinges' own step differs from the dWorldStep of the "
+                            "ODE linked here (not ODE 0.16.2's arithmetic): every step goes "
+                            "through dWorldStep\n");
+    }
+    a->ode_step_only = !g_own_ok;
     return 0;
+}
+
+/* 1 if the hinges' own step leaves the bits dWorldStep leaves, over 3 states x 20 steps of
+ * plant p away from its stops (the ODE this process runs on may be another build than the
+ * 0.16.2 whose arithmetic hinge_step repeats); the probe's steps are not counted. */
+static int probe_own_step(const sim_plant_t *p)
+{
+    static sim_arm_t own, ref;
+    unsigned long long steps0 = g_steps_total;
+    if (sim_arm_init(&own, p) != 0)
+        return 0;
+    if (sim_arm_init(&ref, p) != 0) {
+        sim_arm_free(&own);
+        return 0;
+    }
+    own.ode_step_only = 0;
+    ref.ode_step_only = 1;
+    int same = 1;
+    for (int s = 0; s < 3 && same; s++) {
+        double q[DR_N_JOINTS], qd[DR_N_JOINTS], tau[DR_N_JOINTS];
+        for (int j = 0; j < DR_N_JOINTS; j++) {
+            double lo = p->q_min_rad[j], hi = p->q_max_rad[j];
+            q[j] = lo + (0.3 + 0.2 * s) * (hi - lo);
+            qd[j] = (j ? -0.4 : 0.7) * (s + 1);
+            tau[j] = (j ? 0.2 : -0.3) * (s + 1);
+        }
+        sim_arm_set_state(&own, q, qd);
+        sim_arm_set_state(&ref, q, qd);
+        for (int k = 0; k < 20 && same; k++) {
+            sim_arm_step(&own, tau);
+            sim_arm_step(&ref, tau);
+            for (int b = 0; b < 2 && same; b++)
+                same = !memcmp(own.ode[b].pos, ref.ode[b].pos, 3 * sizeof(dReal)) &&
+                       !memcmp(own.ode[b].quat, ref.ode[b].quat, 4 * sizeof(dReal)) &&
+                       !memcmp(own.ode[b].lvel, ref.ode[b].lvel, 3 * sizeof(dReal)) &&
+                       !memcmp(own.ode[b].avel, ref.ode[b].avel, 3 * sizeof(dReal));
+        }
+    }
+    sim_arm_free(&own);
+    sim_arm_free(&ref);
+    g_steps_total = steps0;
+    return same;
 }
 
 void sim_arm_free(sim_arm_t *a)

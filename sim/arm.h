@@ -3,7 +3,8 @@
  * (no gravity in the model). Joint friction is viscous plus Coulomb, applied as joint torques:
  * tau_f = -b qd - tau_c tanh(qd / v_c). Joint stops are ODE hinge stops. Contacts between the
  * forearm or the hand and the torso are found with libccd (MPR) and resolved by ODE contact
- * joints. Torques reach the joints through dJointAddHingeTorque, one fixed step at a time.
+ * joints. Torques reach the joints through dJointAddHingeTorque, one fixed step at a time; a
+ * step with no stop row and no contact is ODE's own arithmetic done here (sim_arm_step).
  *
  * ODE works in SI units inside; this API speaks millimetres and radians (sim/plant.h frame).
  * The firmware never sees any of this: it only sees the drivers' encoder estimates. */
@@ -31,7 +32,8 @@ typedef struct {
     double hinge_axis[DR_N_JOINTS][2][4];     /* axis in each attached body's frame */
     double inv_i_body[2][12];                 /* I^-1 in the body frame (dMatrix3) */
     double inv_mass_kg[2];
-    int ode_step_only;     /* 1: every step through dWorldStep (the reference; tests) */
+    int ode_step_only;     /* 1: every step through dWorldStep (the reference; tests; set by
+                              sim_arm_init when the own step is not ODE's here) */
     struct {               /* ODE's own arrays of each body (dBodyGet*: fixed for its life) */
         const dReal *pos, *rot, *quat, *lvel, *avel, *force, *torque;
     } ode[2];
@@ -46,6 +48,12 @@ typedef struct {
  * posture. 0 on success, -1 if ODE could not be initialised. */
 int sim_arm_init(sim_arm_t *a, const sim_plant_t *p);
 
+/* 1 if the hinges' own step is in use: the first sim_arm_init of the process checked it
+ * against the dWorldStep of the ODE it runs on (3 states x 20 steps, bit for bit) and found
+ * them the same; 0 if they differed (then every step is dWorldStep's, and sim_arm_init said so
+ * on stderr) or no arm was made yet. */
+int sim_arm_own_step_ok(void);
+
 /* Destroy the ODE objects. */
 void sim_arm_free(sim_arm_t *a);
 
@@ -59,8 +67,8 @@ void sim_arm_set_state(sim_arm_t *a,
  * step is ODE 0.16.2's dWorldStep done here, for this arm: the same arithmetic in the same order
  * (the two hinges' 10 rows, A = J M^-1 J^T + CFM, one LDLT by ODE's own dFactorLDLT and
  * dSolveLDLT, the bodies' update), without the island search, the threading and the memory
- * arena; the state it leaves is ODE's bit for bit (tests/sim/test_arm.c). Otherwise, or with
- * a->ode_step_only, dWorldStep itself. */
+ * arena; the state it leaves is ODE's bit for bit (tests/sim/test_arm.c; sim_arm_own_step_ok).
+ * Otherwise, or with a->ode_step_only, dWorldStep itself. */
 void sim_arm_step(sim_arm_t *a, const double tau_nm[DR_N_JOINTS]);
 
 /* Physics steps taken by every arm of this process so far (sim_arm_step calls): benchmarks

@@ -44,6 +44,10 @@ static sim_arm_t a;
 static void arm_matches_kinematics(void)
 {
     CHECK_EQ(sim_arm_init(&a, &p), 0);
+    /* the first init checked the own step against this ODE's dWorldStep, steps not counted */
+    CHECK(sim_arm_own_step_ok());
+    CHECK_EQ(sim_arm_steps_total(), 0ull);
+    CHECK_EQ(a.ode_step_only, 0);
     double q[2], h[2], hk[2];
     sim_arm_q(&a, q);
     CHECK_NEAR(q[0], p.q_rest_rad[0], 1e-9);
