@@ -547,6 +547,111 @@ static void add_jl(double cf[6], double J[5][2][6], int half, const double *lamb
         cf[i] = (first ? 0.0 : cf[i]) + s[i]; /* ODE's force starts at zero */
 }
 
+/* A = L D L^T for ODE's 10 x 10 A (lower triangle, row stride 12): L in place below the
+ * diagonal, d = 1 / D; ODE 0.16.2's dFactorLDLT for n = 10 (fastldltfactor_impl.h: blocks of
+ * 2 rows, scaleAndFactorizeL1FirstRowStripe_2, then solveL1Stripe_2 and
+ * scaleAndFactorizeL1Stripe_2), every sum in its order. */
+static void ldlt10_factor(double A[10][12], double d[10])
+{
+    {
+        double Y11 = A[0][0], Y21 = A[1][0], Y22 = A[1][1];
+        double dd = 1.0 / Y11;
+        d[0] = dd;
+        double q2 = Y21 * dd;
+        A[1][0] = q2;
+        double sum = Y21 * q2;
+        d[1] = 1.0 / (Y22 - sum);
+    }
+    for (int i = 2; i < 10; i += 2) {
+        double *B1 = A[i], *B2 = A[i + 1];
+        /* L X = B for the two rows' entries left of the diagonal, 2 x 2 blocks */
+        for (int bs = 0; bs < i; bs += 2) {
+            double Z11 = 0, Z12 = 0, Z21 = 0, Z22 = 0;
+            for (int k = 0; k < bs; k++) {
+                double p1 = A[bs][k], q1 = B1[k], q2 = B2[k], p2 = A[bs + 1][k];
+                Z11 += p1 * q1;
+                Z12 += p1 * q2;
+                Z21 += p2 * q1;
+                Z22 += p2 * q2;
+            }
+            double Y11 = B1[bs] - Z11, Y12 = B2[bs] - Z12;
+            double p2 = A[bs + 1][bs];
+            B1[bs] = Y11;
+            B2[bs] = Y12;
+            B1[bs + 1] = B1[bs + 1] - Z21 - p2 * Y11;
+            B2[bs + 1] = B2[bs + 1] - Z22 - p2 * Y12;
+        }
+        /* scale them by D^-1 and factor the 2 x 2 diagonal block */
+        double Z11 = 0, Z21 = 0, Z22 = 0;
+        for (int k = 0; k < i; k++) {
+            double p1 = B1[k], p2 = B2[k], dd = d[k];
+            double q1 = p1 * dd, q2 = p2 * dd;
+            B1[k] = q1;
+            B2[k] = q2;
+            Z11 += p1 * q1;
+            Z21 += p2 * q1;
+            Z22 += p2 * q2;
+        }
+        double Y11 = B1[i] - Z11, Y21 = B2[i] - Z21, Y22 = B2[i + 1] - Z22;
+        double dd = 1.0 / Y11;
+        d[i] = dd;
+        double q2 = Y21 * dd;
+        B2[i] = q2;
+        double sum = Y21 * q2;
+        d[i + 1] = 1.0 / (Y22 - sum);
+    }
+}
+
+/* b = (L D L^T)^-1 b from ldlt10_factor; ODE 0.16.2's dSolveLDLT for n = 10
+ * (fastlsolve_impl.h solveL1Straight: rows 0-3 and 4-7 as 4 x 1 blocks, rows 8 and 9 with
+ * even and odd columns summed apart; the scaling; fastltsolve_impl.h solveL1Transposed: rows 9
+ * and 8, then 7-4 and 3-0, the solved rows summed from the last), every sum in its order. */
+static void ldlt10_solve(double L[10][12], const double d[10], double b[10])
+{
+    for (int bs = 0; bs < 8; bs += 4) {
+        double Z[4] = {0, 0, 0, 0};
+        for (int k = 0; k < bs; k++)
+            for (int r = 0; r < 4; r++)
+                Z[r] += L[bs + r][k] * b[k];
+        double Y11 = b[bs] - Z[0];
+        b[bs] = Y11;
+        double Y21 = b[bs + 1] - Z[1] - L[bs + 1][bs] * Y11;
+        b[bs + 1] = Y21;
+        double Y31 = b[bs + 2] - Z[2] - L[bs + 2][bs] * Y11 - L[bs + 2][bs + 1] * Y21;
+        b[bs + 2] = Y31;
+        b[bs + 3] = b[bs + 3] - Z[3] - L[bs + 3][bs] * Y11 - L[bs + 3][bs + 1] * Y21 -
+                    L[bs + 3][bs + 2] * Y31;
+    }
+    for (int i = 8; i < 10; i++) {
+        double Z11 = 0, Z12 = 0;
+        int k = 0;
+        for (; k + 1 < i; k += 2) {
+            Z11 += L[i][k] * b[k];
+            Z12 += L[i][k + 1] * b[k + 1];
+        }
+        if (k < i)
+            Z11 += L[i][k] * b[k];
+        b[i] = b[i] - (Z11 + Z12);
+    }
+    for (int k = 0; k < 10; k++)
+        b[k] *= d[k];
+    b[8] = b[8] - L[9][8] * b[9];
+    for (int top = 7; top >= 3; top -= 4) {
+        double Z[4] = {0, 0, 0, 0}; /* rows top, top - 1, top - 2, top - 3 */
+        for (int j = 9; j > top; j--)
+            for (int r = 3; r >= 0; r--)
+                Z[r] += L[j][top - r] * b[j];
+        double Y11 = b[top] - Z[0];
+        b[top] = Y11;
+        double Y21 = b[top - 1] - Z[1] - L[top][top - 1] * Y11;
+        b[top - 1] = Y21;
+        double Y31 = b[top - 2] - Z[2] - L[top][top - 2] * Y11 - L[top - 1][top - 2] * Y21;
+        b[top - 2] = Y31;
+        b[top - 3] = b[top - 3] - Z[3] - L[top][top - 3] * Y11 - L[top - 1][top - 3] * Y21 -
+                     L[top - 2][top - 3] * Y31;
+    }
+}
+
 /* ODE 0.16.2's dxStepIsland for the two bodies and the two hinges with no stop row and no
  * contact, in its order: M^-1 J^T lambda with (J M^-1 J^T + CFM/h) lambda = c/h - J (v/h +
  * M^-1 f) (step.cpp stages 0-4), then dxStepBody's explicit update, written back through ODE's
@@ -603,8 +708,8 @@ static void hinge_step(sim_arm_t *a, double h)
     /* stage 3: every row unbounded, dxSolveLCP_AllUnbounded */
     double d[10], lambda[10];
     memcpy(lambda, rhs, sizeof lambda);
-    dFactorLDLT(&A[0][0], d, 10, 12);
-    dSolveLDLT(&A[0][0], d, lambda, 10, 12);
+    ldlt10_factor(A, d);
+    ldlt10_solve(A, d, lambda);
     /* stage 4: the forearm (the elbow's node 0), the upper arm (the elbow's node 1, then the
      * shoulder's node 0: ODE's list of the body's joints, last linked first) */
     double cf[2][6];

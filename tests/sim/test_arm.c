@@ -242,6 +242,29 @@ static void own_step_on(const sim_plant_t *pl, uint64_t seed)
         }
         sim_arm_set_state(&a_own, q, qd);
         sim_arm_set_state(&a_ode, q, qd);
+        if (k % 2) { /* out of the plane a little: the rows that planar motion leaves at zero
+                        (z, and the hinges' p and q) carry forces too */
+            for (int b = 0; b < 2; b++) {
+                const dReal *w = dBodyGetAngularVel(a_own.body[b]);
+                const dReal *v = dBodyGetLinearVel(a_own.body[b]);
+                const dReal *x = dBodyGetPosition(a_own.body[b]);
+                double wx = sim_rng_range(&r, -0.05, 0.05), wy = sim_rng_range(&r, -0.05, 0.05);
+                double vz = sim_rng_range(&r, -0.005, 0.005), dz = sim_rng_range(&r, -1e-4, 1e-4);
+                double wz = w[2], vx = v[0], vy = v[1], px = x[0], py = x[1], pz = x[2] + dz;
+                dBodySetAngularVel(a_own.body[b], wx, wy, wz);
+                dBodySetAngularVel(a_ode.body[b], wx, wy, wz);
+                dBodySetLinearVel(a_own.body[b], vx, vy, vz);
+                dBodySetLinearVel(a_ode.body[b], vx, vy, vz);
+                dBodySetPosition(a_own.body[b], px, py, pz);
+                dBodySetPosition(a_ode.body[b], px, py, pz);
+                dQuaternion tilt, qn; /* and tilted: the rows couple through R */
+                dQFromAxisAndAngle(tilt, sim_rng_range(&r, -1, 1), sim_rng_range(&r, -1, 1), 0,
+                                   sim_rng_range(&r, -0.02, 0.02));
+                dQMultiply0(qn, tilt, dBodyGetQuaternion(a_own.body[b]));
+                dBodySetQuaternion(a_own.body[b], qn);
+                dBodySetQuaternion(a_ode.body[b], qn);
+            }
+        }
         sim_arm_step(&a_own, tau);
         sim_arm_step(&a_ode, tau);
         bad += !same_bits(&a_own, &a_ode);
