@@ -501,25 +501,17 @@ static void hinge_rows(const sim_arm_t *a, int j, double fps, double erp, double
     }
 }
 
-/* A[ra..ra+4][ca..ca+4] += (J M^-1)_rows . J_cols^T, each sum in ODE's order
- * (MultiplyAddJinvMxJToA: lx, ly, lz, ax, ay, az); on a diagonal block (ra == ca) the lower
- * triangle alone, the only part dFactorLDLT reads. */
-static void add_jmj(double A[10][12], int ra, int ca, double jm[5][6], double J[5][2][6],
-                    int half, int first)
+/* One entry of J M^-1 J^T: (J M^-1)_row . J_col in ODE's order (MultiplyAddJinvMxJToA: lx,
+ * ly, lz, ax, ay, az). */
+static inline double jmj(const double jm[6], const double jc[6])
 {
-    for (int r = 0; r < 5; r++)
-        for (int c = 0; c < (ra == ca ? r + 1 : 5); c++) {
-            double sum = jm[r][0] * J[c][half][0];
-            sum += jm[r][1] * J[c][half][1];
-            sum += jm[r][2] * J[c][half][2];
-            sum += jm[r][3] * J[c][half][3];
-            sum += jm[r][4] * J[c][half][4];
-            sum += jm[r][5] * J[c][half][5];
-            if (first) /* ODE's A is zero here, but for the diagonal's CFM / h */
-                A[ra + r][ca + c] = (ra == ca && r == c ? A[ra + r][ca + c] : 0.0) + sum;
-            else
-                A[ra + r][ca + c] += sum;
-        }
+    double sum = jm[0] * jc[0];
+    sum += jm[1] * jc[1];
+    sum += jm[2] * jc[2];
+    sum += jm[3] * jc[3];
+    sum += jm[4] * jc[4];
+    sum += jm[5] * jc[5];
+    return sum;
 }
 
 /* rhs -= J . tmp over a hinge's 5 rows (MultiplySubJxRhsTmpFromRHS). */
@@ -679,8 +671,7 @@ static void hinge_step(sim_arm_t *a, double h)
      * forearm, body 1; node 1 the upper arm) */
     static const int body_of[2][2] = {{0, -1}, {1, 0}};
     double J[2][5][2][6], rhs[10], cfm_h[10], jm[2][2][5][6];
-    double A[10][12]; /* ODE's A (nskip dPAD(10) = 12): its lower triangle, written by the
-                         diagonal's CFM / h and each entry's first sum (add_jmj) */
+    double A[10][12]; /* ODE's A (nskip dPAD(10) = 12): its lower triangle */
     for (int j = 0; j < 2; j++) {
         hinge_rows(a, j, fps, erp, cfm, J[j], rhs + 5 * j, cfm_h + 5 * j);
         for (int i = 0; i < 5; i++)
@@ -697,11 +688,19 @@ static void hinge_step(sim_arm_t *a, double h)
         }
     }
     /* stage 2c: the shoulder's block, then the elbow's (its forearm half, its upper-arm half,
-     * then the upper arm's coupling to the shoulder) */
-    add_jmj(A, 0, 0, jm[0][0], J[0], 0, 1);
-    add_jmj(A, 5, 5, jm[1][0], J[1], 0, 1);
-    add_jmj(A, 5, 5, jm[1][1], J[1], 1, 0);
-    add_jmj(A, 5, 0, jm[1][1], J[0], 0, 1);
+     * then the upper arm's coupling to the shoulder). ODE's A is zero before the sums but for
+     * the diagonal's CFM / h; dFactorLDLT reads its lower triangle alone. */
+    for (int r = 0; r < 5; r++) {
+        for (int c = 0; c < r; c++) {
+            A[r][c] = 0.0 + jmj(jm[0][0][r], J[0][c][0]);
+            A[5 + r][5 + c] = (0.0 + jmj(jm[1][0][r], J[1][c][0])) + jmj(jm[1][1][r], J[1][c][1]);
+        }
+        A[r][r] += jmj(jm[0][0][r], J[0][r][0]);
+        A[5 + r][5 + r] = (A[5 + r][5 + r] + jmj(jm[1][0][r], J[1][r][0])) +
+                          jmj(jm[1][1][r], J[1][r][1]);
+        for (int c = 0; c < 5; c++)
+            A[5 + r][c] = 0.0 + jmj(jm[1][1][r], J[0][c][0]);
+    }
     sub_jt(rhs, J[0], 0, tmp[0]);
     sub_jt(rhs + 5, J[1], 0, tmp[1]);
     sub_jt(rhs + 5, J[1], 1, tmp[0]);
