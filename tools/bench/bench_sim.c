@@ -72,17 +72,23 @@ typedef struct {
     double wall_rtf, cpu_rtf, us_per_step_cpu;
 } arm_fig_t;
 
-static arm_fig_t bench_arm(double sim_s)
+/* The default world without its camera (the arm, its drivers and the bus), or exit. */
+static void arm_world(sim_world_t *w)
 {
-    static sim_world_t w;
     sim_world_cfg_t cfg;
     sim_world_cfg_default(&cfg);
     cfg.no_camera = 1;
     char err[256];
-    if (sim_world_init(&w, &cfg, err, sizeof err) != 0) {
+    if (sim_world_init(w, &cfg, err, sizeof err) != 0) {
         fprintf(stderr, "%s\n", err);
         exit(1);
     }
+}
+
+static arm_fig_t bench_arm(double sim_s)
+{
+    static sim_world_t w;
+    arm_world(&w);
     hal_can_t *c = sim_world_host_can(&w);
     const sim_plant_t *p = &w.plant;
     for (int j = 0; j < 2; j++) {
@@ -160,14 +166,7 @@ static int g_n_replay;
 static void bench_ode_floor(double sim_s, double us[4])
 {
     static sim_world_t w;
-    sim_world_cfg_t cfg;
-    sim_world_cfg_default(&cfg);
-    cfg.no_camera = 1;
-    char err[256];
-    if (sim_world_init(&w, &cfg, err, sizeof err) != 0) {
-        fprintf(stderr, "%s\n", err);
-        exit(1);
-    }
+    arm_world(&w);
     const sim_plant_t *p = &w.plant;
     sim_arm_t *a = &w.arm;
     uint64_t n = (uint64_t)(sim_s / 5 / p->dt_s);
