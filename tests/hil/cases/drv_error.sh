@@ -23,7 +23,6 @@ fl_start --inject error:0x200@6:0 --inject error:0x2000@20:1
 
 # A
 fl_wait_fw_t 3 60
-fl_before
 c0=$(fl_off "$FL_DUMP"); l0=$(fl_off "$FL_LCM")
 rec0=$(fl_stf drv_rec_attempts)
 # drv_recovered before the fault: read after it, the try may already have held (it holds 5 s
@@ -35,6 +34,7 @@ if ! t_a=$(fl_injected 'error .0, 0x200.' 200); then
   hil_fail "devreach-sim did not inject the DC-bus under-voltage error"
   hil_end drv_error
 fi
+fl_before "$t_a"   # judged at the injection: the check may come after it
 hil_note "devreach-sim: shoulder DC_BUS_UNDER_VOLTAGE at $t_a us"
 c0=$(fl_off_at "$FL_DUMP" 0 $((t_a - 1000000))); l0=$(fl_off_at "$FL_LCM" 0 $((t_a - 1000000)))
 hb=$(fl_wait_frame "$c0" 001 0002000001 10)

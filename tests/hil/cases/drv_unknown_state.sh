@@ -17,7 +17,6 @@ hil_need "$HIL_FW" "$HIL_SIM" "$HIL_PROBE"
 FL_CAN_FILTER=009~7DF          # everything but the encoder estimates
 fl_start --inject state:42@10:0
 fl_wait_fw_t 7 60
-fl_before
 c0=$(fl_off "$FL_DUMP"); l0=$(fl_off "$FL_LCM")
 u0=$(fl_stf drv_unknown_states)
 if ! t_i=$(fl_injected state 200); then
@@ -25,6 +24,7 @@ if ! t_i=$(fl_injected state 200); then
   hil_fail "devreach-sim did not inject the state"
   hil_end drv_unknown_state
 fi
+fl_before "$t_i"   # judged at the injection: the check may come after it
 hil_note "devreach-sim: shoulder in axis state 42 at $t_i us"
 # the marks from 1 s before the injection, found in the logs from their start: in lockstep the
 # pair may run faster than real time, and the injection come before the wait above ends

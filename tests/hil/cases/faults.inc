@@ -222,12 +222,22 @@ fl_injected() {
   sed -n "s/.*injected $1 .*(wall \([0-9]*\) us).*/\1/p" "$HIL_OUT/sim.log" | head -1
 }
 
-# fl_before: report the safe states before the fault (recovered by itself: fine, reported;
-# latched: a failure).
+# fl_before [T]: report the safe states before the fault (recovered by itself: fine, reported;
+# latched: a failure). With T (wall us: the injection's, from fl_injected) the latch is judged
+# by the last DEVREACH_STATUS before T, so that the check can come after the fault: an
+# injection is due in simulated time, and a lockstep pair on an idle VM may reach it, and the
+# firmware catch it, before the case's poll of the firmware's clock returns (lie_jump failed
+# so, fc15, 17 Dec, when the simulator's step got cheaper). Without T: the newest status (the
+# case makes its fault itself, after this check).
 fl_before() {
   n=$(grep -c 'recovery: fault, safe state' "$HIL_OUT/fw.log")
-  [ "$n" -gt 0 ] && hil_note "before the fault: $n safe state(s) the recovery policy handled (late heartbeats on the VM)"
-  [ "$(fl_stf drv_latched)" = 1 ] && hil_fail "latched before the fault was made"
+  if [ -n "${1:-}" ]; then
+    [ "$n" -gt 0 ] && hil_note "by the check: $n safe state(s) the recovery policy handled, the fault's own included"
+    [ "$(fl_st_before 0 "$1" drv_latched)" = 1 ] && hil_fail "latched before the fault was made"
+  else
+    [ "$n" -gt 0 ] && hil_note "before the fault: $n safe state(s) the recovery policy handled (late heartbeats on the VM)"
+    [ "$(fl_stf drv_latched)" = 1 ] && hil_fail "latched before the fault was made"
+  fi
   return 0
 }
 

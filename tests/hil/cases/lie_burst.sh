@@ -20,13 +20,13 @@
 hil_need "$HIL_FW" "$HIL_SIM" "$HIL_PROBE"
 fl_start --inject burst:0.02@12
 fl_wait_fw_t 9 80
-fl_before
 c0=$(fl_off "$FL_DUMP"); l0=$(fl_off "$FL_LCM")
 if ! t_i=$(fl_injected burst 200); then
   hil_tail "$HIL_OUT/sim.log"
   hil_fail "devreach-sim did not inject the burst"
   hil_end lie_burst
 fi
+fl_before "$t_i"   # judged at the injection: the check may come after it
 hil_note "devreach-sim: estimates held back for 20 ms (simulated) from $t_i us"
 c0=$(fl_off_at "$FL_DUMP" 0 $((t_i - 1000000))); l0=$(fl_off_at "$FL_LCM" 0 $((t_i - 1000000)))
 sleep 5

@@ -21,13 +21,13 @@ FL_FW_ARGS="--freeze-ms 100"
 FL_LEARN_FROM=caught
 fl_start --inject freeze:10@15:0
 fl_wait_fw_t 12 80
-fl_before
 c0=$(fl_off "$FL_DUMP"); l0=$(fl_off "$FL_LCM")
 if ! t_i=$(fl_injected freeze 200); then
   hil_tail "$HIL_OUT/sim.log"
   hil_fail "devreach-sim did not inject the freeze"
   hil_end lie_freeze
 fi
+fl_before "$t_i"   # judged at the injection: the check may come after it
 hil_note "devreach-sim: the shoulder's estimate frozen for 10 s from $t_i us"
 c0=$(fl_off_at "$FL_DUMP" 0 $((t_i - 1000000))); l0=$(fl_off_at "$FL_LCM" 0 $((t_i - 1000000)))
 fl_lie_caught lie_freeze "$c0" "$l0" "$t_i" 60

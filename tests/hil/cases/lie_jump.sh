@@ -13,13 +13,13 @@
 hil_need "$HIL_FW" "$HIL_SIM" "$HIL_PROBE"
 fl_start --inject jump:0.1@15:1
 fl_wait_fw_t 12 80
-fl_before
 c0=$(fl_off "$FL_DUMP"); l0=$(fl_off "$FL_LCM")
 if ! t_i=$(fl_injected jump 200); then
   hil_tail "$HIL_OUT/sim.log"
   hil_fail "devreach-sim did not inject the jump"
   hil_end lie_jump
 fi
+fl_before "$t_i"   # judged at the injection: the check may come after it
 hil_note "devreach-sim: the elbow's estimates jump by 0.1 turn from $t_i us"
 c0=$(fl_off_at "$FL_DUMP" 0 $((t_i - 1000000))); l0=$(fl_off_at "$FL_LCM" 0 $((t_i - 1000000)))
 fl_lie_caught lie_jump "$c0" "$l0" "$t_i" 2
