@@ -223,7 +223,7 @@ int sim_arm_init(sim_arm_t *a, const sim_plant_t *p)
                            0.5 * p->marker_height_mm * MM - z);
     sim_arm_set_state(a, p->q_rest_rad, NULL);
     if (g_own_ok < 0) {
-        g_own_ok = 0; /* the probe's own arms step through dWorldStep but where it says */
+        g_own_ok = 0; /* while the probe runs: its arms start with dWorldStep, it sets them */
         g_own_ok = probe_own_step(p);
         if (!g_own_ok)
             fprintf(stderr, "sim/arm: the hinges' own step differs from the dWorldStep of the "
@@ -263,17 +263,25 @@ static int probe_own_step(const sim_plant_t *p)
         for (int k = 0; k < 20 && same; k++) {
             sim_arm_step(&own, tau);
             sim_arm_step(&ref, tau);
-            for (int b = 0; b < 2 && same; b++)
-                same = !memcmp(own.ode[b].pos, ref.ode[b].pos, 3 * sizeof(dReal)) &&
-                       !memcmp(own.ode[b].quat, ref.ode[b].quat, 4 * sizeof(dReal)) &&
-                       !memcmp(own.ode[b].lvel, ref.ode[b].lvel, 3 * sizeof(dReal)) &&
-                       !memcmp(own.ode[b].avel, ref.ode[b].avel, 3 * sizeof(dReal));
+            same = sim_arm_same_state(&own, &ref);
         }
     }
     sim_arm_free(&own);
     sim_arm_free(&ref);
     g_steps_total = steps0;
     return same;
+}
+
+int sim_arm_same_state(const sim_arm_t *x, const sim_arm_t *y)
+{
+    for (int b = 0; b < 2; b++)
+        if (memcmp(x->ode[b].pos, y->ode[b].pos, 3 * sizeof(dReal)) ||
+            memcmp(x->ode[b].quat, y->ode[b].quat, 4 * sizeof(dReal)) ||
+            memcmp(x->ode[b].rot, y->ode[b].rot, 12 * sizeof(dReal)) ||
+            memcmp(x->ode[b].lvel, y->ode[b].lvel, 3 * sizeof(dReal)) ||
+            memcmp(x->ode[b].avel, y->ode[b].avel, 3 * sizeof(dReal)))
+            return 0;
+    return 1;
 }
 
 void sim_arm_free(sim_arm_t *a)
@@ -501,31 +509,24 @@ static void hinge_rows(const sim_arm_t *a, int j, double fps, double erp, double
     }
 }
 
-/* One entry of J M^-1 J^T: (J M^-1)_row . J_col in ODE's order (MultiplyAddJinvMxJToA: lx,
- * ly, lz, ax, ay, az). */
-static inline double jmj(const double jm[6], const double jc[6])
+/* x . y over a row of 6 (linear 3, angular 3), summed in the order of ODE's
+ * MultiplyAddJinvMxJToA and MultiplySubJxRhsTmpFromRHS: lx, ly, lz, ax, ay, az. */
+static inline double dot6(const double x[6], const double y[6])
 {
-    double sum = jm[0] * jc[0];
-    sum += jm[1] * jc[1];
-    sum += jm[2] * jc[2];
-    sum += jm[3] * jc[3];
-    sum += jm[4] * jc[4];
-    sum += jm[5] * jc[5];
+    double sum = x[0] * y[0];
+    sum += x[1] * y[1];
+    sum += x[2] * y[2];
+    sum += x[3] * y[3];
+    sum += x[4] * y[4];
+    sum += x[5] * y[5];
     return sum;
 }
 
 /* rhs -= J . tmp over a hinge's 5 rows (MultiplySubJxRhsTmpFromRHS). */
 static void sub_jt(double rhs[5], double J[5][2][6], int half, const double t[6])
 {
-    for (int r = 0; r < 5; r++) {
-        double sum = J[r][half][0] * t[0];
-        sum += J[r][half][1] * t[1];
-        sum += J[r][half][2] * t[2];
-        sum += J[r][half][3] * t[3];
-        sum += J[r][half][4] * t[4];
-        sum += J[r][half][5] * t[5];
-        rhs[r] -= sum;
-    }
+    for (int r = 0; r < 5; r++)
+        rhs[r] -= dot6(J[r][half], t);
 }
 
 /* cf += J^T lambda over a hinge's 5 rows (MultiplyAddJxLambdaToCForce). */
@@ -692,14 +693,14 @@ static void hinge_step(sim_arm_t *a, double h)
      * the diagonal's CFM / h; dFactorLDLT reads its lower triangle alone. */
     for (int r = 0; r < 5; r++) {
         for (int c = 0; c < r; c++) {
-            A[r][c] = 0.0 + jmj(jm[0][0][r], J[0][c][0]);
-            A[5 + r][5 + c] = (0.0 + jmj(jm[1][0][r], J[1][c][0])) + jmj(jm[1][1][r], J[1][c][1]);
+            A[r][c] = 0.0 + dot6(jm[0][0][r], J[0][c][0]);
+            A[5 + r][5 + c] = (0.0 + dot6(jm[1][0][r], J[1][c][0])) + dot6(jm[1][1][r], J[1][c][1]);
         }
-        A[r][r] += jmj(jm[0][0][r], J[0][r][0]);
-        A[5 + r][5 + r] = (A[5 + r][5 + r] + jmj(jm[1][0][r], J[1][r][0])) +
-                          jmj(jm[1][1][r], J[1][r][1]);
+        A[r][r] += dot6(jm[0][0][r], J[0][r][0]);
+        A[5 + r][5 + r] = (A[5 + r][5 + r] + dot6(jm[1][0][r], J[1][r][0])) +
+                          dot6(jm[1][1][r], J[1][r][1]);
         for (int c = 0; c < 5; c++)
-            A[5 + r][c] = 0.0 + jmj(jm[1][1][r], J[0][c][0]);
+            A[5 + r][c] = 0.0 + dot6(jm[1][1][r], J[0][c][0]);
     }
     sub_jt(rhs, J[0], 0, tmp[0]);
     sub_jt(rhs + 5, J[1], 0, tmp[1]);

@@ -54,6 +54,10 @@ int sim_arm_init(sim_arm_t *a, const sim_plant_t *p);
  * on stderr) or no arm was made yet. */
 int sim_arm_own_step_ok(void);
 
+/* 1 if arms x and y hold the same bits in both bodies: position, quaternion, rotation, linear
+ * and angular velocity (what a step of one is compared by against the other's). */
+int sim_arm_same_state(const sim_arm_t *x, const sim_arm_t *y);
+
 /* Destroy the ODE objects. */
 void sim_arm_free(sim_arm_t *a);
 
@@ -65,8 +69,9 @@ void sim_arm_set_state(sim_arm_t *a,
  * A(q) qdd + B(q, qd) = tau - b qd - tau_c tanh(qd / v_c) + contact forces (Eq. 13).
  * When no joint is at a stop and no contact holds (every step of the default experiment), the
  * step is ODE 0.16.2's dWorldStep done here, for this arm: the same arithmetic in the same order
- * (the two hinges' 10 rows, A = J M^-1 J^T + CFM, one LDLT by ODE's own dFactorLDLT and
- * dSolveLDLT, the bodies' update), without the island search, the threading and the memory
+ * (the two hinges' 10 rows, A = J M^-1 J^T + CFM, its LDLT as ODE's dFactorLDLT and
+ * dSolveLDLT compute it for 10 rows, the bodies' update), without the island search, the
+ * threading and the memory
  * arena; the state it leaves is ODE's bit for bit (tests/sim/test_arm.c; sim_arm_own_step_ok).
  * Otherwise, or with a->ode_step_only, dWorldStep itself. */
 void sim_arm_step(sim_arm_t *a, const double tau_nm[DR_N_JOINTS]);

@@ -148,8 +148,9 @@ static void noise_flips(sim_retina_t *r, const uint64_t s0[4])
         /* an outcome other than seg0, by its probability */
         double x = sim_rng_uniform(&f) * r->noise_flip[c];
         int pick = -1, last = -1;
+        int k0 = sim_retina_outcome(r->seg0[c]);
         for (int k = 0; k < 3; k++) {
-            if (k == sim_retina_outcome(r->seg0[c]) || r->noise_p[c][k] <= 0)
+            if (k == k0 || r->noise_p[c][k] <= 0)
                 continue;
             last = k;
             if (pick < 0 && x < r->noise_p[c][k])

@@ -179,21 +179,6 @@ static void hand_on_target(void)
     sim_arm_free(&a);
 }
 
-/* 1 if both arms' bodies hold the same bits: position, quaternion, rotation, velocities. */
-static int same_bits(const sim_arm_t *x, const sim_arm_t *y)
-{
-    for (int b = 0; b < 2; b++) {
-        dBodyID u = x->body[b], v = y->body[b];
-        if (memcmp(dBodyGetPosition(u), dBodyGetPosition(v), 3 * sizeof(dReal)) ||
-            memcmp(dBodyGetQuaternion(u), dBodyGetQuaternion(v), 4 * sizeof(dReal)) ||
-            memcmp(dBodyGetRotation(u), dBodyGetRotation(v), 12 * sizeof(dReal)) ||
-            memcmp(dBodyGetLinearVel(u), dBodyGetLinearVel(v), 3 * sizeof(dReal)) ||
-            memcmp(dBodyGetAngularVel(u), dBodyGetAngularVel(v), 3 * sizeof(dReal)))
-            return 0;
-    }
-    return 1;
-}
-
 static sim_arm_t a_own, a_ode;
 
 /* The hinges' own step against dWorldStep (a->ode_step_only), on plant pl: (1) a trajectory of
@@ -220,7 +205,7 @@ static void own_step_on(const sim_plant_t *pl, uint64_t seed)
             tau[j] = 6.0 * (goal[j] - q[j]) - 0.5 * qd[j];
         sim_arm_step(&a_own, tau);
         sim_arm_step(&a_ode, tau);
-        if (!same_bits(&a_own, &a_ode))
+        if (!sim_arm_same_state(&a_own, &a_ode))
             first_bad = k;
     }
     printf("own step, seed %llu: trajectory %lu own steps, %lu through dWorldStep (stops, "
@@ -267,7 +252,7 @@ static void own_step_on(const sim_plant_t *pl, uint64_t seed)
         }
         sim_arm_step(&a_own, tau);
         sim_arm_step(&a_ode, tau);
-        bad += !same_bits(&a_own, &a_ode);
+        bad += !sim_arm_same_state(&a_own, &a_ode);
     }
     printf("own step, seed %llu: %d of 2000 random states differ, %lu took the own step\n",
            (unsigned long long)seed, bad, a_own.own_steps - own0);

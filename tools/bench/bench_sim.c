@@ -197,7 +197,6 @@ static void bench_ode_floor(double sim_s, double us[4])
                 us[c] = u;
         }
     }
-    a->ode_step_only = 0;
     sim_world_free(&w);
 }
 
@@ -330,6 +329,13 @@ static double bench_peer(const char *python, double sim_s)
     return rc == 0 ? us : -1;
 }
 
+/* The arm's target line: the best run's real-time factor by CPU time against 1000 x. */
+static void print_arm_target(double rtf_cpu)
+{
+    printf("target: arm alone >= 1000 x real time by CPU time (best run): %.0f x, %s\n", rtf_cpu,
+           rtf_cpu >= 1000 ? "met" : "NOT met");
+}
+
 int main(int argc, char **argv)
 {
     double sim_s = 60.0;
@@ -398,8 +404,7 @@ int main(int argc, char **argv)
            "the hinges' own step, %.2f us/step through dWorldStep: ratio %.2f\n", ode_us[2],
            ode_us[3], ode_us[2] / ode_us[3]);
     if (arm_only) {
-        printf("target: arm alone >= 1000 x real time by CPU time (best run): %.0f x, %s\n", rc[4],
-               rc[4] >= 1000 ? "met" : "NOT met");
+        print_arm_target(rc[4]);
         return 0;
     }
     double peer_us = -1;
@@ -420,8 +425,7 @@ int main(int argc, char **argv)
     double cam = bench_camera();
     printf("target: camera frame <= 0.1 x the reference: %.3f, %s\n", cam,
            cam <= 0.1 ? "met" : "NOT met");
-    printf("target: arm alone >= 1000 x real time by CPU time (best run): %.0f x, %s\n", rc[4],
-           rc[4] >= 1000 ? "met" : "NOT met");
+    print_arm_target(rc[4]);
     if (peer_us > 0)
         printf("target: devreach's step within 2 x MuJoCo's: %.2f, %s\n", us_best / peer_us,
                us_best <= 2 * peer_us ? "met" : "NOT met");

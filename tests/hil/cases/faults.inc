@@ -232,12 +232,12 @@ fl_injected() {
 fl_before() {
   n=$(grep -c 'recovery: fault, safe state' "$HIL_OUT/fw.log")
   if [ -n "${1:-}" ]; then
-    [ "$n" -gt 0 ] && hil_note "by the check: $n safe state(s) the recovery policy handled, the fault's own included"
-    [ "$(fl_st_before 0 "$1" drv_latched)" = 1 ] && hil_fail "latched before the fault was made"
+    latched=$(fl_st_before 0 "$1" drv_latched) when="by the check" why="the fault's own included"
   else
-    [ "$n" -gt 0 ] && hil_note "before the fault: $n safe state(s) the recovery policy handled (late heartbeats on the VM)"
-    [ "$(fl_stf drv_latched)" = 1 ] && hil_fail "latched before the fault was made"
+    latched=$(fl_stf drv_latched) when="before the fault" why="late heartbeats on the VM"
   fi
+  [ "$n" -gt 0 ] && hil_note "$when: $n safe state(s) the recovery policy handled ($why)"
+  [ "$latched" = 1 ] && hil_fail "latched before the fault was made"
   return 0
 }
 
