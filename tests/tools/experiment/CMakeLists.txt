@@ -18,8 +18,9 @@
 #   test_exp_headnode    (sim)  --head node: a short run with devreach-head in the loop learns
 #                               (the error falls); memq in-process and udpm child give the same
 #                               reaches (only where OpenCV is: tools/head)
-#   test_exp_lcm         (lcm)  --lcm URL: a short run publishes every devreach channel (udpm on
-#                               loopback, decoded with dr_lcmtypes), the results unchanged
+#   test_exp_lcm         (lcm)  --lcm URL: a short run publishes every devreach channel; to an
+#                               LCM log file, all of it, read back and decoded with dr_lcmtypes;
+#                               on udpm loopback, every channel (UDP may drop); results unchanged
 dr_add_test(NAME test_exp_cfg SOURCES test_exp_cfg.c LABELS unit LIBS dr_experiment_base)
 target_compile_definitions(test_exp_cfg PRIVATE DR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 dr_add_test(NAME test_exp_cli SOURCES test_exp_cli.c LABELS unit LIBS dr_experiment_base)

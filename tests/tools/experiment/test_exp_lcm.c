@@ -1,11 +1,18 @@
 /* test_exp_lcm.c: `devreach-experiment --lcm URL` (tools/experiment/exp_lcm.c) publishes every
  * devreach channel while the in-process experiment runs. A short run (4 training trials,
- * evaluations after 0 and 4 trials, 1 reach per target) is started as a child process on a udpm
- * URL of its own (loopback, ttl=0, a port from the pid) while this process subscribes to the
- * six channels with dr_lcmtypes. Asserts that every channel arrived and decoded with sane
- * values (below), that the counts match what the run says it published (UDP may lose a few:
- * at least 90 %, and every trial), and that the same run without --lcm writes the same reaches
- * byte for byte (publishing changes nothing).
+ * evaluations after 0 and 4 trials, 1 reach per target) is started as a child process twice:
+ *
+ *   - on LCM's log-file provider (file://...?mode=w, the format lcm-logger writes), read back
+ *     with lcm_eventlog and decoded with dr_lcmtypes. Nothing is lost there, so every count
+ *     must equal what the run says it published, and every message must be sane (below);
+ *   - on a udpm URL of its own (loopback, ttl=0, a port from the pid) while this process
+ *     subscribes to the six channels. UDP drops datagrams when the receiver falls behind a
+ *     run that publishes ~3000 messages in a tenth of a second (how many depends on the
+ *     machine's load, so no share is asserted): every channel must arrive, no channel more
+ *     than was published, every message sane, and the run must publish the same counts as
+ *     the logged one.
+ *
+ * A third run without --lcm writes the same reaches byte for byte (publishing changes nothing).
  *
  *   STATUS     mode and phase valid, no fault, joint angles inside +-pi, activations in [0, 1],
  *              the training-trial count reaching 4, CAN frames counted, utime growing
@@ -25,6 +32,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <lcm/eventlog.h>
 #include <lcm/lcm.h>
 
 #include "devreach_arm_status_t.h"
@@ -166,8 +174,8 @@ static void on_truth(const lcm_recv_buf_t *rb, const char *ch, const devreach_si
     g.truth++;
 }
 
-/* Run the experiment into out (with --lcm url when url is not NULL), pumping lcm meanwhile;
- * its stderr goes to errpath. Returns the exit status (-1: could not run). */
+/* Run the experiment into out (with --lcm url when url is not NULL), pumping lcm (when not NULL)
+ * meanwhile; its stderr goes to errpath. Returns the exit status (-1: could not run). */
 static int run_experiment(lcm_t *lcm, const char *url, const char *out, const char *errpath)
 {
     char *argv[32];
@@ -236,14 +244,150 @@ static char *slurp(const char *path, long *len)
     return b;
 }
 
-/* The run's paths and what its stderr says it published (set by the cases in order). */
-static char url[128], out_lcm[1024], out_plain[1024], err_lcm[1100], err_plain[1100];
-static unsigned p_st, p_tr, p_mc, p_gz, p_fx, p_gt, p_fail = 9;
+/* What a run's stderr says it published on each channel. */
+typedef struct {
+    unsigned st, tr, mc, gz, fx, gt, fail;
+} published_t;
 
-/* One short run with --lcm: every channel's messages received on a udpm URL of our own. */
-static void run_with_lcm(void)
+/* The runs' paths and URLs, what they published and what arrived (set by the cases in order). */
+static char url_udpm[128], url_file[1200], log_path[1100];
+static char out_file[1024], out_udpm[1024], out_plain[1024];
+static char err_file[1100], err_udpm[1100], err_plain[1100];
+static published_t pub_file = {.fail = 9}, pub_udpm = {.fail = 9};
+static seen_t seen_file, seen_udpm;
+
+/* Parse the "published on URL: ..." line of a run's stderr into *p; 0 if found. */
+static int read_published(published_t *p, const char *errpath)
 {
-    lcm_t *lcm = lcm_create(url);
+    long len = 0;
+    char *err = slurp(errpath, &len);
+    const char *line = err ? strstr(err, "published on ") : NULL;
+    const char *colon = line ? strstr(line, ": ") : NULL;
+    int n = colon ? sscanf(colon, ": %u status, %u trials, %u map cells, %u gaze requests, %u "
+                                  "fixations, %u ground truth (%u failed)",
+                           &p->st, &p->tr, &p->mc, &p->gz, &p->fx, &p->gt, &p->fail)
+                  : 0;
+    if (err && n != 7)
+        printf("stderr of the run (%s):\n%s\n", errpath, err);
+    free(err);
+    return n == 7 ? 0 : -1;
+}
+
+/* Print what arrived against what was published. */
+static void print_counts(const char *what, const seen_t *s, const published_t *p)
+{
+    printf("test_exp_lcm: %s, received / published: status %d/%u, trial %d/%u, map cell %d/%u, "
+           "gaze %d/%u, fixation %d/%u, sim truth %d/%u (%u failed)\n",
+           what, s->status, p->st, s->trial, p->tr, s->cell, p->mc, s->gaze, p->gz, s->fix,
+           p->fx, s->truth, p->gt, p->fail);
+}
+
+/* Decode one logged event and hand it to the channel's handler, as lcm_handle would; 0 if the
+ * channel is one of ours and the payload decoded. */
+static int dispatch(const lcm_eventlog_event_t *e)
+{
+    lcm_recv_buf_t rb = {.data = e->data, .data_size = (uint32_t)e->datalen,
+                         .recv_utime = e->timestamp, .lcm = NULL};
+    const char *ch = e->channel;
+    int n = -1;
+#define DR_DISPATCH(name, type, handler)                                                        \
+    if (strcmp(ch, name) == 0) {                                                                 \
+        type m;                                                                                  \
+        n = type##_decode(e->data, 0, e->datalen, &m);                                           \
+        if (n == e->datalen)                                                                     \
+            handler(&rb, ch, &m, NULL);                                                          \
+        if (n >= 0)                                                                              \
+            type##_decode_cleanup(&m);                                                           \
+        return n == e->datalen ? 0 : -1;                                                         \
+    }
+    DR_DISPATCH("DEVREACH_STATUS", devreach_arm_status_t, on_status)
+    DR_DISPATCH("DEVREACH_TRIAL", devreach_trial_t, on_trial)
+    DR_DISPATCH("DEVREACH_MAP_CELL", devreach_map_cell_t, on_cell)
+    DR_DISPATCH("DEVREACH_GAZE", devreach_gaze_request_t, on_gaze)
+    DR_DISPATCH("DEVREACH_FIXATION", devreach_fixation_t, on_fix)
+    DR_DISPATCH("DEVREACH_SIM_TRUTH", devreach_sim_truth_t, on_truth)
+#undef DR_DISPATCH
+    return -1;
+}
+
+/* The run on LCM's log-file provider; the log read back event by event. Nothing can be lost. */
+static void logged_run(void)
+{
+    memset(&g, 0, sizeof g);
+    unlink(log_path);
+    CHECK_EQ(run_experiment(NULL, url_file, out_file, err_file), 0);
+    CHECK_EQ(read_published(&pub_file, err_file), 0);
+    lcm_eventlog_t *log = lcm_eventlog_create(log_path, "r");
+    CHECK(log != NULL);
+    int events = 0, foreign = 0;
+    for (lcm_eventlog_event_t *e; log && (e = lcm_eventlog_read_next_event(log)) != NULL;) {
+        events++;
+        foreign += dispatch(e) != 0;
+        lcm_eventlog_free_event(e);
+    }
+    if (log)
+        lcm_eventlog_destroy(log);
+    seen_file = g;
+    print_counts("logged", &seen_file, &pub_file);
+    CHECK(events > 100);
+    CHECK_EQ(foreign, 0); /* every event on one of the six channels, decoded whole */
+}
+
+/* Logged: every message the run published, and only those. */
+static void logged_counts_equal_published(void)
+{
+    const seen_t *s = &seen_file;
+    const published_t *p = &pub_file;
+    CHECK_EQ(p->fail, 0);
+    CHECK_EQ(s->status, (int)p->st);
+    CHECK_EQ(s->trial, (int)p->tr);
+    CHECK_EQ(s->cell, (int)p->mc);
+    CHECK_EQ(s->gaze, (int)p->gz);
+    CHECK_EQ(s->fix, (int)p->fx);
+    CHECK_EQ(s->truth, (int)p->gt);
+    /* the run: 4 training trials and 3 evaluation reaches at each of 2 checkpoints */
+    CHECK_EQ(p->tr, TRIALS + 2 * 3);
+    CHECK_EQ(s->trial_updated, TRIALS);
+    CHECK_EQ(s->trial_eval, 2 * 3);
+    CHECK(p->mc >= TRIALS);
+    CHECK(p->gz >= 2 * p->tr && p->fx >= 2 * p->tr);
+    CHECK(p->gt > 100);
+    /* 50 Hz of simulated time: consecutive messages 20 ms apart, all of them */
+    CHECK_EQ(s->truth_step_20ms, s->truth - 1);
+}
+
+/* Sane values on every channel of *s, whatever was lost. */
+static void check_sane(const seen_t *s)
+{
+    CHECK_EQ(s->status_bad, 0);
+    CHECK_EQ(s->status_faults, 0);
+    CHECK_EQ(s->status_back, 0);
+    CHECK(s->max_trials >= 1 && s->max_trials <= TRIALS);
+    CHECK(s->max_can_rx > 1000);
+    CHECK_EQ(s->trial_bad, 0);
+    CHECK_EQ(s->cell_bad, 0);
+    CHECK_EQ(s->gaze_bad, 0);
+    CHECK_EQ(s->gaze_back, 0);
+    CHECK_EQ(s->fix_bad, 0);
+    CHECK_EQ(s->truth_bad, 0);
+    CHECK_EQ(s->truth_back, 0);
+}
+
+/* Logged: sane values, both kinds of gaze request and fixation, a shown target. */
+static void logged_values_sane(void)
+{
+    check_sane(&seen_file);
+    CHECK_EQ(seen_file.max_trials, TRIALS);
+    CHECK(seen_file.gaze_kind[0] > 0 && seen_file.gaze_kind[1] > 0);
+    CHECK(seen_file.fix_kind[0] > 0 && seen_file.fix_kind[1] > 0);
+    CHECK(seen_file.truth_target > 0);
+}
+
+/* The run on udpm, received by our own subscriptions while it runs. */
+static void udpm_run(void)
+{
+    memset(&g, 0, sizeof g);
+    lcm_t *lcm = lcm_create(url_udpm);
     CHECK(lcm != NULL);
     if (!lcm)
         return;
@@ -268,7 +412,7 @@ static void run_with_lcm(void)
     devreach_fixation_t_subscription_set_queue_capacity(s_fx, QUEUE);
     devreach_sim_truth_t_subscription_set_queue_capacity(s_gt, QUEUE);
 
-    CHECK_EQ(run_experiment(lcm, url, out_lcm, err_lcm), 0);
+    CHECK_EQ(run_experiment(lcm, url_udpm, out_udpm, err_udpm), 0);
     devreach_arm_status_t_unsubscribe(lcm, s_st);
     devreach_trial_t_unsubscribe(lcm, s_tr);
     devreach_map_cell_t_unsubscribe(lcm, s_mc);
@@ -276,101 +420,67 @@ static void run_with_lcm(void)
     devreach_fixation_t_unsubscribe(lcm, s_fx);
     devreach_sim_truth_t_unsubscribe(lcm, s_gt);
     lcm_destroy(lcm);
+    seen_udpm = g;
+    CHECK_EQ(read_published(&pub_udpm, err_udpm), 0);
+    print_counts("udpm", &seen_udpm, &pub_udpm);
 }
 
-/* What the run says it published, against what arrived. */
-static void published_and_received(void)
+/* udpm: the same publications as the logged run; every channel arrived, none more than sent. */
+static void udpm_every_channel_arrived(void)
 {
-    long len = 0;
-    char *err = slurp(err_lcm, &len);
-    CHECK(err != NULL);
-    const char *line = err ? strstr(err, "published on ") : NULL;
-    const char *colon = line ? strstr(line, ": ") : NULL;
-    CHECK(colon != NULL);
-    if (colon)
-        CHECK_EQ(sscanf(colon, ": %u status, %u trials, %u map cells, %u gaze requests, %u "
-                               "fixations, %u ground truth (%u failed)",
-                        &p_st, &p_tr, &p_mc, &p_gz, &p_fx, &p_gt, &p_fail),
-                 7);
-    if (err && !colon)
-        printf("stderr of the run:\n%s\n", err);
-    free(err);
-
-    printf("test_exp_lcm: received / published: status %d/%u, trial %d/%u, map cell %d/%u, "
-           "gaze %d/%u, fixation %d/%u, sim truth %d/%u (%u failed)\n",
-           g.status, p_st, g.trial, p_tr, g.cell, p_mc, g.gaze, p_gz, g.fix, p_fx, g.truth, p_gt,
-           p_fail);
-    CHECK_EQ(p_fail, 0);
-    /* every channel arrived; UDP on loopback may lose a few */
-    CHECK(g.status > 0 && g.status >= (int)(0.9 * p_st) && g.status <= (int)p_st);
-    CHECK(g.truth > 0 && g.truth >= (int)(0.9 * p_gt) && g.truth <= (int)p_gt);
-    CHECK(g.trial > 0 && g.trial <= (int)p_tr);
-    CHECK(g.cell > 0 && g.cell <= (int)p_mc);
-    CHECK(g.gaze > 0 && g.gaze <= (int)p_gz);
-    CHECK(g.fix > 0 && g.fix <= (int)p_fx);
-    /* the run: 4 training trials and 3 evaluation reaches at each of 2 checkpoints */
-    CHECK_EQ(p_tr, TRIALS + 2 * 3);
-    CHECK(p_mc >= TRIALS);
-    CHECK(p_gz >= 2 * p_tr && p_fx >= 2 * p_tr);
-    CHECK(p_gt > 100);
+    const seen_t *s = &seen_udpm;
+    const published_t *p = &pub_udpm;
+    CHECK_EQ(p->fail, 0);
+    CHECK(memcmp(p, &pub_file, sizeof *p) == 0); /* the run is deterministic */
+    CHECK(s->status > 0 && s->status <= (int)p->st);
+    CHECK(s->trial > 0 && s->trial <= (int)p->tr);
+    CHECK(s->cell > 0 && s->cell <= (int)p->mc);
+    CHECK(s->gaze > 0 && s->gaze <= (int)p->gz);
+    CHECK(s->fix > 0 && s->fix <= (int)p->fx);
+    CHECK(s->truth > 0 && s->truth <= (int)p->gt);
+    check_sane(s);
 }
 
-/* Sane values on every channel. */
-static void sane_values(void)
-{
-    CHECK_EQ(g.status_bad, 0);
-    CHECK_EQ(g.status_faults, 0);
-    CHECK_EQ(g.status_back, 0);
-    CHECK_EQ(g.max_trials, TRIALS);
-    CHECK(g.max_can_rx > 1000);
-    CHECK_EQ(g.trial_bad, 0);
-    if (g.trial == (int)p_tr) { /* none lost */
-        CHECK_EQ(g.trial_updated, TRIALS);
-        CHECK_EQ(g.trial_eval, 2 * 3);
-    }
-    CHECK(g.trial_updated >= 1);
-    CHECK_EQ(g.cell_bad, 0);
-    CHECK_EQ(g.gaze_bad, 0);
-    CHECK_EQ(g.gaze_back, 0);
-    CHECK(g.gaze_kind[0] > 0 && g.gaze_kind[1] > 0);
-    CHECK_EQ(g.fix_bad, 0);
-    CHECK(g.fix_kind[0] > 0 && g.fix_kind[1] > 0);
-    CHECK_EQ(g.truth_bad, 0);
-    CHECK_EQ(g.truth_back, 0);
-    CHECK(g.truth_target > 0);
-    /* 50 Hz of simulated time: consecutive messages 20 ms apart (but across a loss) */
-    CHECK(g.truth_step_20ms >= (int)(0.9 * (g.truth - 1)));
-}
-
-/* Publishing changes nothing: the same run without --lcm, the same reaches. */
+/* Publishing changes nothing: the same run without --lcm, the same reaches as both runs. */
 static void publishing_changes_nothing(void)
 {
     CHECK_EQ(run_experiment(NULL, NULL, out_plain, err_plain), 0);
-    char a[1100], b[1100];
-    snprintf(a, sizeof a, "%s/csv/reaches.csv", out_lcm);
-    snprintf(b, sizeof b, "%s/csv/reaches.csv", out_plain);
-    long la = 0, lb = 0;
-    char *da = slurp(a, &la), *db = slurp(b, &lb);
-    CHECK(da != NULL && db != NULL);
-    CHECK(la > 100);
-    CHECK(da && db && la == lb && memcmp(da, db, (size_t)la) == 0);
-    free(da);
-    free(db);
+    const char *outs[3] = {out_plain, out_file, out_udpm};
+    char *d[3];
+    long len[3] = {0, 0, 0};
+    for (int k = 0; k < 3; k++) {
+        char path[1100];
+        snprintf(path, sizeof path, "%s/csv/reaches.csv", outs[k]);
+        d[k] = slurp(path, &len[k]);
+        CHECK(d[k] != NULL);
+    }
+    CHECK(len[0] > 100);
+    for (int k = 1; k < 3; k++)
+        CHECK(d[0] && d[k] && len[0] == len[k] && memcmp(d[0], d[k], (size_t)len[0]) == 0);
+    for (int k = 0; k < 3; k++)
+        free(d[k]);
 }
 
 int main(void)
 {
-    snprintf(url, sizeof url, "udpm://239.255.76.67:%d?ttl=0", 20000 + (int)(getpid() % 40000));
-    snprintf(out_lcm, sizeof out_lcm, "%s/with_lcm", DR_TEST_OUT);
+    snprintf(url_udpm, sizeof url_udpm, "udpm://239.255.76.67:%d?ttl=0",
+             20000 + (int)(getpid() % 40000));
+    snprintf(log_path, sizeof log_path, "%s/run.lcmlog", DR_TEST_OUT);
+    snprintf(url_file, sizeof url_file, "file://%s?mode=w", log_path);
+    snprintf(out_file, sizeof out_file, "%s/logged", DR_TEST_OUT);
+    snprintf(out_udpm, sizeof out_udpm, "%s/udpm", DR_TEST_OUT);
     snprintf(out_plain, sizeof out_plain, "%s/without", DR_TEST_OUT);
-    snprintf(err_lcm, sizeof err_lcm, "%s/with_lcm.stderr", DR_TEST_OUT);
+    snprintf(err_file, sizeof err_file, "%s/logged.stderr", DR_TEST_OUT);
+    snprintf(err_udpm, sizeof err_udpm, "%s/udpm.stderr", DR_TEST_OUT);
     snprintf(err_plain, sizeof err_plain, "%s/without.stderr", DR_TEST_OUT);
     char cmd[1200];
     snprintf(cmd, sizeof cmd, "mkdir -p '%s'", DR_TEST_OUT);
     CHECK_EQ(system(cmd), 0);
-    DR_RUN(run_with_lcm);
-    DR_RUN(published_and_received);
-    DR_RUN(sane_values);
+    DR_RUN(logged_run);
+    DR_RUN(logged_counts_equal_published);
+    DR_RUN(logged_values_sane);
+    DR_RUN(udpm_run);
+    DR_RUN(udpm_every_channel_arrived);
     DR_RUN(publishing_changes_nothing);
     return dr_test_end();
 }
