@@ -8,6 +8,7 @@
 #include <string.h>
 
 #define MM 0.001
+#define ODE_PI 3.14159265358979323846 /* M_PI, as hinge.cpp compares the stops with it */
 
 static int g_ode_ready;
 static unsigned long long g_steps_total;
@@ -113,6 +114,11 @@ static void read_joints(sim_arm_t *a)
     }
 }
 
+void sim_arm_read_joints(sim_arm_t *a)
+{
+    read_joints(a);
+}
+
 int sim_arm_init(sim_arm_t *a, const sim_plant_t *p)
 {
     memset(a, 0, sizeof *a);
@@ -204,6 +210,8 @@ int sim_arm_init(sim_arm_t *a, const sim_plant_t *p)
         dJointSetHingeParam(a->hinge[j], dParamLoStop, p->q_min_rad[j]);
         dJointSetHingeParam(a->hinge[j], dParamHiStop, p->q_max_rad[j]);
         dJointSetHingeParam(a->hinge[j], dParamBounce, 0.0);
+        a->stop_erp[j] = dJointGetHingeParam(a->hinge[j], dParamStopERP);
+        a->stop_cfm[j] = dJointGetHingeParam(a->hinge[j], dParamStopCFM);
     }
     /* geoms (no space: the camera and the contact code test them one by one) */
     dMatrix3 r;
@@ -236,7 +244,7 @@ int sim_arm_init(sim_arm_t *a, const sim_plant_t *p)
 
 /* 1 if the hinges' own step leaves the bits dWorldStep leaves, over 3 states x 20 steps of
  * plant p away from its stops (the ODE this process runs on may be another build than the
- * 0.16.2 whose arithmetic hinge_step repeats); the probe's steps are not counted. */
+ * 0.16.2 whose arithmetic own_step repeats); the probe's steps are not counted. */
 static int probe_own_step(const sim_plant_t *p)
 {
     static sim_arm_t own, ref;
@@ -270,6 +278,22 @@ static int probe_own_step(const sim_plant_t *p)
     sim_arm_free(&ref);
     g_steps_total = steps0;
     return same;
+}
+
+void sim_arm_copy_state(sim_arm_t *dst, const sim_arm_t *src)
+{
+    for (int b = 0; b < 2; b++) {
+        dBodyID bd = dst->body[b];
+        const dReal *ps = src->ode[b].pos, *lv = src->ode[b].lvel, *av = src->ode[b].avel;
+        dBodySetPosition(bd, ps[0], ps[1], ps[2]);
+        dBodySetQuaternion(bd, src->ode[b].quat); /* marks the geoms moved; R rebuilt... */
+        dBodySetLinearVel(bd, lv[0], lv[1], lv[2]);
+        dBodySetAngularVel(bd, av[0], av[1], av[2]);
+        /* ...and the quaternion normalised again: the source's bits, as they are */
+        memcpy((dReal *)dst->ode[b].quat, src->ode[b].quat, 4 * sizeof(dReal));
+        memcpy((dReal *)dst->ode[b].rot, src->ode[b].rot, 12 * sizeof(dReal));
+    }
+    read_joints(dst);
 }
 
 int sim_arm_same_state(const sim_arm_t *x, const sim_arm_t *y)
@@ -365,12 +389,14 @@ static double dist_seg_rect(const double a[2], const double b[2], const double l
     return best;
 }
 
-/* Contacts of forearm capsule and hand marker with the torso box, through libccd's MPR. Both
- * lie within the box's height (the links' axis at link_z_mm, the disc on the table), so a
- * shape more than 1 um away from the box in the plane cannot touch it: MPR is not asked. */
+/* Contacts of forearm capsule and hand marker with the torso box, through libccd's MPR, into
+ * a->contact (the step makes them rows). Both lie within the box's height (the links' axis at
+ * link_z_mm, the disc on the table), so a shape more than 1 um away from the box in the plane
+ * cannot touch it: MPR is not asked. */
 static void torso_contacts(sim_arm_t *a)
 {
     const sim_plant_t *p = a->plant;
+    a->n_contacts = 0;
     shape_t box = {0};
     box.kind = 2;
     box.c[0] = 0.5 * (p->body_min_mm[0] + p->body_max_mm[0]) * MM;
@@ -427,22 +453,40 @@ static void torso_contacts(sim_arm_t *a)
             continue;
         if (depth / MM > a->max_depth_mm)
             a->max_depth_mm = depth / MM;
+        double *cp = a->contact[a->n_contacts].pos_m, *cn = a->contact[a->n_contacts].normal;
+        cp[0] = ccdVec3X(&pos);
+        cp[1] = ccdVec3Y(&pos);
+        cp[2] = p->link_z_mm * MM;
+        cn[0] = n[0] / nn;
+        cn[1] = n[1] / nn;
+        cn[2] = 0;
+        a->contact[a->n_contacts].depth_m = depth;
+        a->n_contacts++;
+        a->contacts_made++;
+    }
+}
+
+/* The torso's surface: soft (ERP 0.2, CFM 1e-5), frictionless (mu = 0: one normal row). */
+#define TORSO_SOFT_ERP 0.2
+#define TORSO_SOFT_CFM 1e-5
+
+/* The step's contacts as ODE contact joints on the forearm (for dWorldStep). */
+static void make_contact_joints(sim_arm_t *a)
+{
+    for (int c = 0; c < a->n_contacts; c++) {
         dContact ct;
         memset(&ct, 0, sizeof ct);
         ct.surface.mode = dContactSoftERP | dContactSoftCFM;
         ct.surface.mu = 0;
-        ct.surface.soft_erp = 0.2;
-        ct.surface.soft_cfm = 1e-5;
-        ct.geom.pos[0] = ccdVec3X(&pos);
-        ct.geom.pos[1] = ccdVec3Y(&pos);
-        ct.geom.pos[2] = p->link_z_mm * MM;
-        ct.geom.normal[0] = n[0] / nn;
-        ct.geom.normal[1] = n[1] / nn;
-        ct.geom.normal[2] = 0;
-        ct.geom.depth = depth;
+        ct.surface.soft_erp = TORSO_SOFT_ERP;
+        ct.surface.soft_cfm = TORSO_SOFT_CFM;
+        for (int i = 0; i < 3; i++) {
+            ct.geom.pos[i] = a->contact[c].pos_m[i];
+            ct.geom.normal[i] = a->contact[c].normal[i];
+        }
+        ct.geom.depth = a->contact[c].depth_m;
         dJointID j = dJointCreateContact(a->world, a->contacts, &ct);
         dJointAttach(j, a->body[1], 0);
-        a->contacts_made++;
     }
 }
 
@@ -645,13 +689,106 @@ static void ldlt10_solve(double L[10][12], const double d[10], double b[10])
     }
 }
 
-/* ODE 0.16.2's dxStepIsland for the two bodies and the two hinges with no stop row and no
- * contact, in its order: M^-1 J^T lambda with (J M^-1 J^T + CFM/h) lambda = c/h - J (v/h +
- * M^-1 f) (step.cpp stages 0-4), then dxStepBody's explicit update, written back through ODE's
- * setters (dBodySetQuaternion normalises and rebuilds R as dxStepBody does). The island's
- * order: the shoulder's rows first, then the elbow's (node 0 the forearm, node 1 the upper
- * arm). */
-static void hinge_step(sim_arm_t *a, double h)
+/* A row beyond the hinges' 10 (a joint at its stop, a torso contact) as getInfo2 writes it:
+ * J per body (0 the upper arm, 1 the forearm; linear 3, angular 3, zero for a body it does not
+ * touch), c (m/s or rad/s) and cfm, and its bound: sign +1 for lo = 0, hi = inf, -1 for
+ * lo = -inf, hi = 0. */
+typedef struct {
+    double J[2][6];
+    double c, cfm;
+    int sign;
+} xrow_t;
+
+#define XROWS_MAX 4 /* two stops, two contacts */
+#define LCP_N (10 + XROWS_MAX)
+
+/* x = A^-1 b for the rows in[0..n) of the symmetric positive definite A (lower triangle
+ * read), by Cholesky: A_ss = L L^T. 0, or -1 if a pivot is not positive. */
+static int chol_solve(int n, const int in[LCP_N], double A[LCP_N][LCP_N], const double b[LCP_N],
+                      double x[LCP_N])
+{
+    double L[LCP_N][LCP_N], y[LCP_N];
+    for (int r = 0; r < n; r++) {
+        for (int c = 0; c <= r; c++) {
+            double s = A[in[r]][in[c]];
+            for (int k = 0; k < c; k++)
+                s -= L[r][k] * L[c][k];
+            if (c == r) {
+                if (!(s > 0))
+                    return -1;
+                L[r][r] = sqrt(s);
+            } else {
+                L[r][c] = s / L[c][c];
+            }
+        }
+        double s = b[in[r]];
+        for (int k = 0; k < r; k++)
+            s -= L[r][k] * y[k];
+        y[r] = s / L[r][r];
+    }
+    for (int r = n - 1; r >= 0; r--) {
+        double s = y[r];
+        for (int k = r + 1; k < n; k++)
+            s -= L[k][r] * x[in[k]];
+        x[in[r]] = s / L[r][r];
+    }
+    return 0;
+}
+
+/* The mixed LCP A x = b + w of ODE's dLCP (lcp.cpp) for rows 0..9 unbounded (w = 0) and rows
+ * 10..n-1 bounded on one side (sign[i] x >= 0, sign[i] w >= 0, x w = 0), A symmetric positive
+ * definite (lower triangle read): Murty's least-index principal pivoting on the bounded rows,
+ * each either free (w = 0) or clamped (x = 0); finite for a positive definite A. 0 (and the
+ * count of rows left clamped in *clamped), or -1 if it did not settle in 4 * 2^(n-10) pivots. */
+static int lcp_solve(int n, double A[LCP_N][LCP_N], const double b[LCP_N], const int sign[LCP_N],
+                     double x[LCP_N], int *clamped)
+{
+    int freed[LCP_N];
+    for (int i = 0; i < n; i++)
+        freed[i] = 1;
+    for (int it = 0; it < 4 << (n - 10); it++) {
+        int in[LCP_N], m = 0;
+        for (int i = 0; i < n; i++) {
+            if (freed[i])
+                in[m++] = i;
+            else
+                x[i] = 0;
+        }
+        if (chol_solve(m, in, A, b, x) != 0)
+            return -1;
+        int flip = -1;
+        for (int i = 10; i < n && flip < 0; i++) {
+            if (freed[i]) {
+                if (sign[i] * x[i] < 0)
+                    flip = i;
+            } else {
+                double w = -b[i];
+                for (int k = 0; k < n; k++)
+                    w += (k <= i ? A[i][k] : A[k][i]) * x[k];
+                if (sign[i] * w < 0)
+                    flip = i;
+            }
+        }
+        if (flip < 0) {
+            *clamped = 0;
+            for (int i = 10; i < n; i++)
+                *clamped += !freed[i];
+            return 0;
+        }
+        freed[flip] = !freed[flip];
+    }
+    return -1;
+}
+
+/* ODE 0.16.2's dxStepIsland for the two bodies and the two hinges, in its order: M^-1 J^T
+ * lambda with (J M^-1 J^T + CFM/h) lambda = c/h - J (v/h + M^-1 f) (step.cpp stages 0-4),
+ * then dxStepBody's explicit update, written back through ODE's setters (dBodySetQuaternion
+ * normalises and rebuilds R as dxStepBody does). The island's order: the shoulder's rows
+ * first, then the elbow's (node 0 the forearm, node 1 the upper arm). With no extra row the
+ * 10 unbounded rows are solved as dxSolveLCP_AllUnbounded does (ODE's bits); with nx rows x
+ * (stops, contacts) the LCP of all 10 + nx by lcp_solve. 0, or -1 (nothing written: the caller
+ * steps with dWorldStep) if the LCP was not solved. */
+static int own_step(sim_arm_t *a, double h, const xrow_t *x, int nx)
 {
     const double fps = 1.0 / h, erp = a->erp, cfm = a->cfm;
     double invI[2][12], tmp[2][6];
@@ -671,7 +808,7 @@ static void hinge_step(sim_arm_t *a, double h)
     /* rows: 0-4 the shoulder (node 0 the upper arm, body 0), 5-9 the elbow (node 0 the
      * forearm, body 1; node 1 the upper arm) */
     static const int body_of[2][2] = {{0, -1}, {1, 0}};
-    double J[2][5][2][6], rhs[10], cfm_h[10], jm[2][2][5][6];
+    double J[2][5][2][6], rhs[LCP_N], cfm_h[10], jm[2][2][5][6];
     double A[10][12]; /* ODE's A (nskip dPAD(10) = 12): its lower triangle */
     for (int j = 0; j < 2; j++) {
         hinge_rows(a, j, fps, erp, cfm, J[j], rhs + 5 * j, cfm_h + 5 * j);
@@ -705,17 +842,61 @@ static void hinge_step(sim_arm_t *a, double h)
     sub_jt(rhs, J[0], 0, tmp[0]);
     sub_jt(rhs + 5, J[1], 0, tmp[1]);
     sub_jt(rhs + 5, J[1], 1, tmp[0]);
-    /* stage 3: every row unbounded, dxSolveLCP_AllUnbounded */
-    double d[10], lambda[10];
-    memcpy(lambda, rhs, sizeof lambda);
-    ldlt10_factor(A, d);
-    ldlt10_solve(A, d, lambda);
+    double lambda[LCP_N];
+    if (nx == 0) {
+        /* stage 3: every row unbounded, dxSolveLCP_AllUnbounded */
+        double d[10];
+        memcpy(lambda, rhs, 10 * sizeof lambda[0]);
+        ldlt10_factor(A, d);
+        ldlt10_solve(A, d, lambda);
+    } else {
+        /* the extra rows: A's rows 10.. against every row, their right-hand sides */
+        double AL[LCP_N][LCP_N];
+        int sign[LCP_N];
+        for (int r = 0; r < 10; r++) {
+            sign[r] = 0;
+            for (int c = 0; c <= r; c++)
+                AL[r][c] = A[r][c];
+        }
+        for (int e = 0; e < nx; e++) {
+            int r = 10 + e;
+            double xm[2][6]; /* J M^-1 of the row, per body */
+            for (int b = 0; b < 2; b++) {
+                for (int i = 0; i < 3; i++)
+                    xm[b][i] = x[e].J[b][i] * a->inv_mass_kg[b];
+                dMultiply0_133(&xm[b][3], &x[e].J[b][3], invI[b]);
+            }
+            for (int j = 0; j < 2; j++)
+                for (int q = 0; q < 5; q++) {
+                    double s = 0;
+                    for (int k = 0; k < 2; k++)
+                        if (body_of[j][k] >= 0)
+                            s += dot6(xm[body_of[j][k]], J[j][q][k]);
+                    AL[r][5 * j + q] = s;
+                }
+            for (int f = 0; f <= e; f++)
+                AL[r][10 + f] = dot6(xm[0], x[f].J[0]) + dot6(xm[1], x[f].J[1]);
+            AL[r][r] += x[e].cfm * fps;
+            rhs[r] = x[e].c * fps - dot6(x[e].J[0], tmp[0]) - dot6(x[e].J[1], tmp[1]);
+            sign[r] = x[e].sign;
+        }
+        int clamped = 0;
+        if (lcp_solve(10 + nx, AL, rhs, sign, lambda, &clamped) != 0)
+            return -1;
+        a->lcp_clamped += clamped > 0;
+        a->lcp_multi += nx > 1;
+    }
     /* stage 4: the forearm (the elbow's node 0), the upper arm (the elbow's node 1, then the
-     * shoulder's node 0: ODE's list of the body's joints, last linked first) */
+     * shoulder's node 0: ODE's list of the body's joints, last linked first); then the extra
+     * rows */
     double cf[2][6];
     add_jl(cf[1], J[1], 0, lambda + 5, 1);
     add_jl(cf[0], J[1], 1, lambda + 5, 1);
     add_jl(cf[0], J[0], 0, lambda, 0);
+    for (int e = 0; e < nx; e++)
+        for (int b = 0; b < 2; b++)
+            for (int i = 0; i < 6; i++)
+                cf[b][i] += x[e].J[b][i] * lambda[10 + e];
     for (int b = 0; b < 2; b++) {
         dBodyID bd = a->body[b];
         const dReal *f = a->ode[b].force, *tq = a->ode[b].torque;
@@ -742,20 +923,60 @@ static void hinge_step(sim_arm_t *a, double h)
         dBodySetForce(bd, 0, 0, 0);
         dBodySetTorque(bd, 0, 0, 0);
     }
+    return 0;
 }
 
-/* 1 if ODE's step would add no row to the hinges' 10: no joint at or past a stop (the
- * hinge's getInfo1: testRotationalLimit of the same angle), no contact joint. */
-static int hinges_only(const sim_arm_t *a, unsigned long contacts_before)
+/* The rows ODE's step adds to the hinges' 10 for the state as it is, into x: a stop row for a
+ * joint at or past a stop (hinge.cpp getInfo1: testRotationalLimit of the same angle; addLimot:
+ * J = +-axis, c = -fps stop_erp (q - stop), cfm stop_cfm; no bounce, no motor), then a normal
+ * row per torso contact on the forearm (contact.cpp getInfo2 without friction: J = (n, r x n),
+ * c = fps soft_erp depth, cfm soft_cfm). The count, or -1 for a case ODE's step alone takes
+ * (both stops at one angle, more than XROWS_MAX rows). */
+static int extra_rows(const sim_arm_t *a, double fps, xrow_t x[XROWS_MAX])
 {
-    if (a->contacts_made != contacts_before)
-        return 0;
+    const sim_plant_t *p = a->plant;
+    int n = 0;
     for (int j = 0; j < DR_N_JOINTS; j++) {
-        double q = a->q_rad[j];
-        if (!(q > a->plant->q_min_rad[j] && q < a->plant->q_max_rad[j]))
-            return 0;
+        double lo = p->q_min_rad[j], hi = p->q_max_rad[j], q = a->q_rad[j];
+        if (!((lo >= -ODE_PI || hi <= ODE_PI) && lo <= hi) || (q > lo && q < hi))
+            continue;
+        if (lo == hi)
+            return -1;
+        memset(&x[n], 0, sizeof x[n]);
+        int b0 = j == 0 ? 0 : 1; /* node 0: the upper arm, or the forearm (the elbow) */
+        dVector3 ax1;
+        dMultiply0_331(ax1, a->ode[b0].rot, a->hinge_axis[j][0]);
+        for (int i = 0; i < 3; i++) {
+            x[n].J[b0][3 + i] = ax1[i];
+            if (j == 1)
+                x[n].J[0][3 + i] = -ax1[i]; /* node 1: the upper arm */
+        }
+        double err = q <= lo ? q - lo : q - hi;
+        x[n].c = -(fps * a->stop_erp[j]) * err;
+        x[n].cfm = a->stop_cfm[j];
+        x[n].sign = q <= lo ? 1 : -1;
+        n++;
     }
-    return 1;
+    if (n + a->n_contacts > XROWS_MAX)
+        return -1;
+    for (int c = 0; c < a->n_contacts; c++) {
+        memset(&x[n], 0, sizeof x[n]);
+        const double *nv = a->contact[c].normal, *bp = a->ode[1].pos;
+        double r[3];
+        for (int i = 0; i < 3; i++) {
+            r[i] = a->contact[c].pos_m[i] - bp[i];
+            x[n].J[1][i] = nv[i];
+        }
+        x[n].J[1][3] = r[1] * nv[2] - r[2] * nv[1];
+        x[n].J[1][4] = r[2] * nv[0] - r[0] * nv[2];
+        x[n].J[1][5] = r[0] * nv[1] - r[1] * nv[0];
+        double depth = a->contact[c].depth_m; /* contactp.min_depth 0, max_vel infinite */
+        x[n].c = fps * TORSO_SOFT_ERP * (depth < 0 ? 0 : depth);
+        x[n].cfm = TORSO_SOFT_CFM;
+        x[n].sign = 1;
+        n++;
+    }
+    return n;
 }
 
 void sim_arm_step(sim_arm_t *a, const double tau_nm[DR_N_JOINTS])
@@ -768,17 +989,26 @@ void sim_arm_step(sim_arm_t *a, const double tau_nm[DR_N_JOINTS])
         a->applied_nm[j] = t;
         dJointAddHingeTorque(a->hinge[j], t);
     }
-    unsigned long contacts_before = a->contacts_made;
     torso_contacts(a);
     g_steps_total++;
-    if (!a->ode_step_only && hinges_only(a, contacts_before)) {
-        hinge_step(a, p->dt_s);
+    int own = 0;
+    if (!a->ode_step_only) {
+        xrow_t x[XROWS_MAX];
+        int nx = extra_rows(a, 1.0 / p->dt_s, x);
+        own = nx >= 0 && own_step(a, p->dt_s, x, nx) == 0;
+        if (own)
+            a->lcp_steps += nx > 0;
+        else
+            a->lcp_fallbacks++;
+    }
+    if (own) {
         a->own_steps++;
     } else {
+        make_contact_joints(a);
         dWorldStep(a->world, p->dt_s);
+        dJointGroupEmpty(a->contacts);
         a->ode_steps++;
     }
-    dJointGroupEmpty(a->contacts);
     read_joints(a);
 }
 

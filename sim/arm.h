@@ -4,7 +4,8 @@
  * tau_f = -b qd - tau_c tanh(qd / v_c). Joint stops are ODE hinge stops. Contacts between the
  * forearm or the hand and the torso are found with libccd (MPR) and resolved by ODE contact
  * joints. Torques reach the joints through dJointAddHingeTorque, one fixed step at a time; a
- * step with no stop row and no contact is ODE's own arithmetic done here (sim_arm_step).
+ * step with no stop row and no contact is ODE's own arithmetic done here, and a step with them
+ * the same rows solved here as ODE's LCP defines them (sim_arm_step).
  *
  * ODE works in SI units inside; this API speaks millimetres and radians (sim/plant.h frame).
  * The firmware never sees any of this: it only sees the drivers' encoder estimates. */
@@ -25,7 +26,11 @@ typedef struct {
     dGeomID marker_geom;  /* red disc on the hand */
     double com_m[DR_N_JOINTS];      /* centre of mass of each body along its link (m) */
     double applied_nm[DR_N_JOINTS]; /* torques applied at the last step (commanded + friction) */
-    unsigned long contacts_made; /* contact joints created so far */
+    unsigned long contacts_made; /* torso contacts found so far (one per shape and step) */
+    int n_contacts;       /* the contacts of this step (torso_contacts), at most 2: */
+    struct {
+        double pos_m[3], normal[3], depth_m; /* ODE's dContactGeom of the forearm's contact */
+    } contact[2];
     /* the hinges' own step (sim_arm_step): what ODE keeps inside its joints and bodies,
      * computed as ODE computed it at sim_arm_init (setAnchors, setAxes, dBodySetMass) */
     double hinge_anchor_m[DR_N_JOINTS][2][4]; /* anchor in each attached body's frame */
@@ -38,9 +43,15 @@ typedef struct {
         const dReal *pos, *rot, *quat, *lvel, *avel, *force, *torque;
     } ode[2];
     double erp, cfm;       /* the world's (dWorldGetERP, dWorldGetCFM: never changed) */
+    double stop_erp[DR_N_JOINTS], stop_cfm[DR_N_JOINTS]; /* each hinge's (dParamStopERP/CFM) */
     double q_rad[DR_N_JOINTS], qd_radps[DR_N_JOINTS]; /* ODE's hinge angles and rates of the
                           state as it is: read once after every change of it (init, set, step) */
-    unsigned long own_steps, ode_steps; /* steps taken each way */
+    unsigned long own_steps, ode_steps; /* steps taken each way (own: with or without LCP) */
+    unsigned long lcp_steps;     /* own steps with a stop or contact row (the LCP solved here) */
+    unsigned long lcp_multi;     /* of them, steps with 2 or more such rows */
+    unsigned long lcp_clamped;   /* of them, steps that left a row clamped (x = 0, w != 0) */
+    unsigned long lcp_fallbacks; /* such steps handed to dWorldStep: more rows than the own
+                                    LCP takes, or its pivoting did not settle */
     double max_depth_mm;  /* deepest torso penetration seen (mm) */
 } sim_arm_t;
 
@@ -71,10 +82,25 @@ void sim_arm_set_state(sim_arm_t *a,
  * step is ODE 0.16.2's dWorldStep done here, for this arm: the same arithmetic in the same order
  * (the two hinges' 10 rows, A = J M^-1 J^T + CFM, its LDLT as ODE's dFactorLDLT and
  * dSolveLDLT compute it for 10 rows, the bodies' update), without the island search, the
- * threading and the memory
- * arena; the state it leaves is ODE's bit for bit (tests/sim/test_arm.c; sim_arm_own_step_ok).
- * Otherwise, or with a->ode_step_only, dWorldStep itself. */
+ * threading and the memory arena; the state it leaves is ODE's bit for bit
+ * (tests/sim/test_arm.c; sim_arm_own_step_ok).
+ * With a joint at a stop or a torso contact, the same 10 rows plus the stop rows (hinge.cpp's
+ * addLimot: lo = 0 or hi = 0) and the contacts' normal rows (contact.cpp, no friction: lo = 0)
+ * make the LCP that ODE's dLCP solves, A x = b + w with x = lo, w >= 0 or x = hi, w <= 0 or
+ * w = 0 between; solved here by principal pivoting on the bounded rows (unique for this
+ * positive definite A). The state agrees with dWorldStep's to rounding (not bit for bit: the
+ * sums are in another order). More than 4 such rows, or a pivoting that does not settle, go to
+ * dWorldStep (a->lcp_fallbacks). With a->ode_step_only, dWorldStep for every step. */
 void sim_arm_step(sim_arm_t *a, const double tau_nm[DR_N_JOINTS]);
+
+/* Read the joint angles and rates again from the bodies, after their state was changed
+ * through ODE directly (dBodySet*: tests that tilt the arm out of its plane); sim_arm_init,
+ * sim_arm_set_state and sim_arm_step keep them current themselves. */
+void sim_arm_read_joints(sim_arm_t *a);
+
+/* dst takes src's state bit for bit: both bodies' position, quaternion, rotation, linear and
+ * angular velocity, and the joint angles read from them (arms of the same plant). */
+void sim_arm_copy_state(sim_arm_t *dst, const sim_arm_t *src);
 
 /* Physics steps taken by every arm of this process so far (sim_arm_step calls): benchmarks
  * turn it into simulated seconds (steps x dt) of a run they cannot see into. */

@@ -1,7 +1,8 @@
 /* test_arm.c: sim/arm.c: passive dynamics of the ODE arm. A spring field tau = -k (q - q*)
  * (Eq. 1 with one actuator per joint) drives it to q*; energy decays with damping and does not
- * grow without it; stops and the torso hold. The hinges' own step leaves ODE's dWorldStep's
- * state bit for bit. */
+ * grow without it; stops and the torso hold. The own step leaves ODE's dWorldStep's state bit
+ * for bit where only the hinges constrain the arm, and agrees with it to rounding at the stops
+ * and the torso. */
 #include <math.h>
 #include <stdio.h>
 
@@ -181,10 +182,51 @@ static void hand_on_target(void)
 
 static sim_arm_t a_own, a_ode;
 
-/* The hinges' own step against dWorldStep (a->ode_step_only), on plant pl: (1) a trajectory of
- * PD reaches to random postures, some beyond the stops and into the torso, so that both paths
- * run, compared after every step; (2) single steps from random states and torques. Every state
- * must be ODE's bit for bit. */
+/* The largest difference between arms x and y over both bodies' position (m), quaternion, and
+ * linear (m/s) and angular (rad/s) velocity. */
+static double state_diff(const sim_arm_t *x, const sim_arm_t *y)
+{
+    double d = 0;
+    for (int b = 0; b < 2; b++)
+        for (int i = 0; i < 4; i++) {
+            if (i < 3) {
+                d = fmax(d, fabs(x->ode[b].pos[i] - y->ode[b].pos[i]));
+                d = fmax(d, fabs(x->ode[b].lvel[i] - y->ode[b].lvel[i]));
+                d = fmax(d, fabs(x->ode[b].avel[i] - y->ode[b].avel[i]));
+            }
+            d = fmax(d, fabs(x->ode[b].quat[i] - y->ode[b].quat[i]));
+        }
+    return d;
+}
+
+/* A step with stop or contact rows (the own LCP) leaves dWorldStep's state to rounding: no
+ * component further than this (velocities of ~1 m/s and rad/s; seen: 9e-13 at worst). A
+ * pivoting that stops early moves them by ~10, a doubled contact CFM by ~0.1, a contact point
+ * 0.1 mm off by 3e-10. */
+#define LCP_TOL 1e-11
+
+/* After both arms stepped: a step of the own arm with no extra row must leave dWorldStep's
+ * bits; one with stop or contact rows must agree to LCP_TOL, and the own arm then takes the
+ * reference's state so that the next steps compare bit for bit again. Counts into *bits_bad,
+ * *lcp_bad and the worst LCP difference into *lcp_worst. */
+static void compare_step(unsigned long lcp0, int *bits_bad, int *lcp_bad, double *lcp_worst)
+{
+    if (a_own.lcp_steps == lcp0) {
+        *bits_bad += !sim_arm_same_state(&a_own, &a_ode);
+        return;
+    }
+    double d = state_diff(&a_own, &a_ode);
+    *lcp_worst = fmax(*lcp_worst, d);
+    *lcp_bad += !(d <= LCP_TOL);
+    sim_arm_copy_state(&a_own, &a_ode);
+    CHECK(sim_arm_same_state(&a_own, &a_ode));
+}
+
+/* The own step against dWorldStep (a->ode_step_only), on plant pl: (1) a trajectory of PD
+ * reaches to random postures, some beyond the stops and into the torso, compared after every
+ * step; (2) single steps from random states and torques, within the stops, at or past them, and
+ * in the torso. Steps with no extra row must leave ODE's state bit for bit; steps with stop or
+ * contact rows must agree with it to LCP_TOL. */
 static void own_step_on(const sim_plant_t *pl, uint64_t seed)
 {
     CHECK_EQ(sim_arm_init(&a_own, pl), 0);
@@ -192,9 +234,9 @@ static void own_step_on(const sim_plant_t *pl, uint64_t seed)
     a_ode.ode_step_only = 1;
     sim_rng_t r;
     sim_rng_seed(&r, seed);
-    double goal[2] = {0, 0};
-    int first_bad = -1;
-    for (int k = 0; k < 12000 && first_bad < 0; k++) {
+    double goal[2] = {0, 0}, worst = 0;
+    int bits_bad = 0, lcp_bad = 0;
+    for (int k = 0; k < 12000; k++) {
         if (k % 400 == 0)
             for (int j = 0; j < 2; j++) /* 0.3 rad beyond either stop at most */
                 goal[j] = sim_rng_range(&r, pl->q_min_rad[j] - 0.3, pl->q_max_rad[j] + 0.3);
@@ -203,27 +245,38 @@ static void own_step_on(const sim_plant_t *pl, uint64_t seed)
         sim_arm_qd(&a_own, qd);
         for (int j = 0; j < 2; j++)
             tau[j] = 6.0 * (goal[j] - q[j]) - 0.5 * qd[j];
+        unsigned long lcp0 = a_own.lcp_steps;
         sim_arm_step(&a_own, tau);
         sim_arm_step(&a_ode, tau);
-        if (!sim_arm_same_state(&a_own, &a_ode))
-            first_bad = k;
+        compare_step(lcp0, &bits_bad, &lcp_bad, &worst);
     }
-    printf("own step, seed %llu: trajectory %lu own steps, %lu through dWorldStep (stops, "
-           "contacts), first difference at step %d (-1: none), contacts %lu\n",
-           (unsigned long long)seed, a_own.own_steps, a_own.ode_steps, first_bad,
-           a_own.contacts_made);
-    CHECK_EQ(first_bad, -1);
-    CHECK(a_own.own_steps > 3000);
-    CHECK(a_own.ode_steps > 100); /* the other path ran too: the switch between them is tested */
+    unsigned long traj_lcp = a_own.lcp_steps, traj_own = a_own.own_steps;
+    printf("own step, seed %llu: trajectory %lu own steps (%lu with stop or contact rows), %lu "
+           "through dWorldStep, contacts %lu; %d steps not ODE's bits, %d LCP steps beyond "
+           "%.0e (worst %.2e)\n",
+           (unsigned long long)seed, traj_own, traj_lcp, a_own.ode_steps, a_own.contacts_made,
+           bits_bad, lcp_bad, LCP_TOL, worst);
+    CHECK_EQ(bits_bad, 0);
+    CHECK_EQ(lcp_bad, 0);
+    CHECK(traj_own - traj_lcp > 3000);
+    CHECK(traj_lcp > 100); /* the LCP ran too, and the switches between the two */
+    CHECK_EQ(a_own.ode_steps, 0);
+    CHECK_EQ(a_own.lcp_fallbacks, 0);
     CHECK_EQ(a_ode.own_steps, 0);
-    int bad = 0;
-    unsigned long own0 = a_own.own_steps;
-    for (int k = 0; k < 2000; k++) {
+    worst = 0;
+    bits_bad = lcp_bad = 0;
+    unsigned long own0 = a_own.own_steps, lcp_start = a_own.lcp_steps;
+    for (int k = 0; k < 3000; k++) {
         double q[2], qd[2], tau[2];
         for (int j = 0; j < 2; j++) {
             q[j] = sim_rng_range(&r, pl->q_min_rad[j], pl->q_max_rad[j]);
             qd[j] = sim_rng_range(&r, -6, 6);
             tau[j] = sim_rng_range(&r, -3, 3);
+        }
+        if (k % 3 == 2) { /* a third of the states: a joint up to 0.05 rad past a stop */
+            int j = (k / 3) % 2;
+            double past = sim_rng_range(&r, 0, 0.05);
+            q[j] = sim_rng_range(&r, -1, 1) < 0 ? pl->q_min_rad[j] - past : pl->q_max_rad[j] + past;
         }
         sim_arm_set_state(&a_own, q, qd);
         sim_arm_set_state(&a_ode, q, qd);
@@ -249,15 +302,26 @@ static void own_step_on(const sim_plant_t *pl, uint64_t seed)
                 dBodySetQuaternion(a_own.body[b], qn);
                 dBodySetQuaternion(a_ode.body[b], qn);
             }
+            sim_arm_read_joints(&a_own);
+            sim_arm_read_joints(&a_ode);
         }
+        unsigned long lcp0 = a_own.lcp_steps;
         sim_arm_step(&a_own, tau);
         sim_arm_step(&a_ode, tau);
-        bad += !sim_arm_same_state(&a_own, &a_ode);
+        compare_step(lcp0, &bits_bad, &lcp_bad, &worst);
     }
-    printf("own step, seed %llu: %d of 2000 random states differ, %lu took the own step\n",
-           (unsigned long long)seed, bad, a_own.own_steps - own0);
-    CHECK_EQ(bad, 0);
-    CHECK(a_own.own_steps - own0 > 1000);
+    unsigned long n_lcp = a_own.lcp_steps - lcp_start, n_own = a_own.own_steps - own0;
+    printf("own step, seed %llu: 3000 random states, %lu own steps (%lu with stop or contact "
+           "rows): %d not ODE's bits, %d LCP steps beyond %.0e (worst %.2e); over both parts "
+           "%lu LCP steps with 2 or more rows, %lu with a row left clamped\n",
+           (unsigned long long)seed, n_own, n_lcp, bits_bad, lcp_bad, LCP_TOL, worst,
+           a_own.lcp_multi, a_own.lcp_clamped);
+    CHECK(a_own.lcp_multi > 10);    /* two stops, a stop and a contact, two contacts */
+    CHECK(a_own.lcp_clamped > 100); /* rows the pivoting had to clamp (moving off a stop) */
+    CHECK_EQ(bits_bad, 0);
+    CHECK_EQ(lcp_bad, 0);
+    CHECK(n_own - n_lcp > 1500);
+    CHECK(n_lcp > 500);
     sim_arm_free(&a_own);
     sim_arm_free(&a_ode);
 }
