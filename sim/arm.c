@@ -1,6 +1,8 @@
 /* arm.c: ODE world of the two-link arm, friction, stops and libccd contacts with the torso. */
 #include "sim/arm.h"
 
+#include "sim/contact.h"
+
 #include <ccd/ccd.h>
 #include <ccd/vec3.h>
 #include <math.h>
@@ -345,54 +347,11 @@ void sim_arm_set_state(sim_arm_t *a,
     read_joints(a);
 }
 
-/* Distance in the plane from point (px, py) to the rectangle [x0, x1] x [y0, y1] (m). */
-static double dist_point_rect(double px, double py, const double lo[2], const double hi[2])
-{
-    double dx = fmax(fmax(lo[0] - px, 0.0), px - hi[0]);
-    double dy = fmax(fmax(lo[1] - py, 0.0), py - hi[1]);
-    return sqrt(dx * dx + dy * dy);
-}
-
-/* Distance in the plane from the segment a-b to the rectangle lo..hi: 0 if they meet
- * (Liang-Barsky clip of the segment), else the least of the end points' distances to the
- * rectangle and the corners' distances to the segment. */
-static double dist_seg_rect(const double a[2], const double b[2], const double lo[2],
-                            const double hi[2])
-{
-    double t0 = 0, t1 = 1, d[2] = {b[0] - a[0], b[1] - a[1]};
-    int meets = 1;
-    for (int i = 0; i < 2 && meets; i++) {
-        if (d[i] == 0) {
-            meets = a[i] >= lo[i] && a[i] <= hi[i];
-            continue;
-        }
-        double u = (lo[i] - a[i]) / d[i], v = (hi[i] - a[i]) / d[i];
-        if (u > v) {
-            double w = u;
-            u = v;
-            v = w;
-        }
-        t0 = fmax(t0, u);
-        t1 = fmin(t1, v);
-        meets = t0 <= t1;
-    }
-    if (meets)
-        return 0;
-    double best = fmin(dist_point_rect(a[0], a[1], lo, hi), dist_point_rect(b[0], b[1], lo, hi));
-    double l2 = d[0] * d[0] + d[1] * d[1];
-    for (int k = 0; k < 4; k++) {
-        double cx = k & 1 ? hi[0] : lo[0], cy = k & 2 ? hi[1] : lo[1];
-        double t = l2 > 0 ? ((cx - a[0]) * d[0] + (cy - a[1]) * d[1]) / l2 : 0;
-        t = fmin(1.0, fmax(0.0, t));
-        best = fmin(best, hypot(cx - (a[0] + t * d[0]), cy - (a[1] + t * d[1])));
-    }
-    return best;
-}
-
-/* Contacts of forearm capsule and hand marker with the torso box, through libccd's MPR, into
- * a->contact (the step makes them rows). Both lie within the box's height (the links' axis at
- * link_z_mm, the disc on the table), so a shape more than 1 um away from the box in the plane
- * cannot touch it: MPR is not asked. */
+/* Contacts of the forearm's capsule and the hand's disc with the torso box, into a->contact
+ * (the step makes them rows). Both lie within the box's height (the links' axis at link_z_mm,
+ * the disc on the table), so a contact is planar: sim/contact.c's exact penetration of the
+ * outlines; libccd's MPR in 3-D for a shape outside the box's height (an arm tilted out of its
+ * plane by a test), its direction projected onto the plane. */
 static void torso_contacts(sim_arm_t *a)
 {
     const sim_plant_t *p = a->plant;
@@ -430,35 +389,47 @@ static void torso_contacts(sim_arm_t *a)
         if (hi[0] < box.c[0] - box.e[0] || lo[0] > box.c[0] + box.e[0] ||
             hi[1] < box.c[1] - box.e[1] || lo[1] > box.c[1] + box.e[1])
             continue;
-        /* then on the plane's distances, when the shape is within the box's height */
+        /* within the box's height (always, for the arm in its plane): the exact planar
+         * penetration (sim/contact.c); else libccd's MPR in 3-D */
         double blo[2] = {box.c[0] - box.e[0], box.c[1] - box.e[1]};
         double bhi[2] = {box.c[0] + box.e[0], box.c[1] + box.e[1]};
         double zlo = k == 0 ? fmin(sh[0].a[2], sh[0].b[2]) - sh[0].r : sh[1].c[2] - sh[1].h;
         double zhi = k == 0 ? fmax(sh[0].a[2], sh[0].b[2]) + sh[0].r : sh[1].c[2] + sh[1].h;
+        double depth, n[2], pos[2];
         if (zlo >= box.c[2] - box.e[2] && zhi <= box.c[2] + box.e[2]) {
-            double dist = k == 0 ? dist_seg_rect(sh[0].a, sh[0].b, blo, bhi)
-                                 : dist_point_rect(sh[1].c[0], sh[1].c[1], blo, bhi);
-            if (dist > sh[k].r + 1e-6)
+            sim_contact_t pc;
+            const double *sa = k == 0 ? sh[0].a : sh[1].c, *sb = k == 0 ? sh[0].b : sh[1].c;
+            if (!sim_contact_capsule_rect(&pc, sa, sb, sh[k].r, blo, bhi))
                 continue;
+            depth = pc.depth_m;
+            for (int i = 0; i < 2; i++) {
+                n[i] = pc.normal[i];
+                pos[i] = pc.pos_m[i];
+            }
+        } else {
+            ccd_t c;
+            ccd_setup(&c);
+            ccd_real_t cdepth;
+            ccd_vec3_t dir, cpos;
+            if (ccdMPRPenetration(&box, &sh[k], &c, &cdepth, &dir, &cpos) != 0)
+                continue;
+            double nn = hypot(ccdVec3X(&dir), ccdVec3Y(&dir));
+            if (nn < 1e-9)
+                continue;
+            depth = cdepth;
+            n[0] = ccdVec3X(&dir) / nn;
+            n[1] = ccdVec3Y(&dir) / nn;
+            pos[0] = ccdVec3X(&cpos);
+            pos[1] = ccdVec3Y(&cpos);
         }
-        ccd_t c;
-        ccd_setup(&c);
-        ccd_real_t depth;
-        ccd_vec3_t dir, pos;
-        if (ccdMPRPenetration(&box, &sh[k], &c, &depth, &dir, &pos) != 0)
-            continue;
-        double n[3] = {ccdVec3X(&dir), ccdVec3Y(&dir), 0};
-        double nn = sqrt(n[0] * n[0] + n[1] * n[1]);
-        if (nn < 1e-9)
-            continue;
         if (depth / MM > a->max_depth_mm)
             a->max_depth_mm = depth / MM;
         double *cp = a->contact[a->n_contacts].pos_m, *cn = a->contact[a->n_contacts].normal;
-        cp[0] = ccdVec3X(&pos);
-        cp[1] = ccdVec3Y(&pos);
+        cp[0] = pos[0];
+        cp[1] = pos[1];
         cp[2] = p->link_z_mm * MM;
-        cn[0] = n[0] / nn;
-        cn[1] = n[1] / nn;
+        cn[0] = n[0];
+        cn[1] = n[1];
         cn[2] = 0;
         a->contact[a->n_contacts].depth_m = depth;
         a->n_contacts++;

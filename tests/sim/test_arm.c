@@ -199,23 +199,39 @@ static double state_diff(const sim_arm_t *x, const sim_arm_t *y)
     return d;
 }
 
-/* A step with stop or contact rows (the own LCP) leaves dWorldStep's state to rounding: no
- * component further than this (velocities of ~1 m/s and rad/s; seen: 9e-13 at worst). A
- * pivoting that stops early moves them by ~10, a doubled contact CFM by ~0.1, a contact point
- * 0.1 mm off by 3e-10. */
-#define LCP_TOL 1e-11
+/* The reference arm's velocities (both bodies: linear m/s, angular rad/s) before a step. */
+static void snap_vel(double v[2][6])
+{
+    for (int b = 0; b < 2; b++)
+        for (int i = 0; i < 3; i++) {
+            v[b][i] = a_ode.ode[b].lvel[i];
+            v[b][3 + i] = a_ode.ode[b].avel[i];
+        }
+}
 
-/* After both arms stepped: a step of the own arm with no extra row must leave dWorldStep's
- * bits; one with stop or contact rows must agree to LCP_TOL, and the own arm then takes the
- * reference's state so that the next steps compare bit for bit again. Counts into *bits_bad,
- * *lcp_bad and the worst LCP difference into *lcp_worst. */
-static void compare_step(unsigned long lcp0, int *bits_bad, int *lcp_bad, double *lcp_worst)
+/* A step with stop or contact rows (the own LCP) leaves dWorldStep's state to rounding: no
+ * component further than this times the step's largest velocity change (+ 1 m/s, rad/s) (seen:
+ * 2e-14 at worst). A pivoting that stops early moves them by ~10 m/s, a doubled contact CFM by
+ * ~0.1, a contact point 0.1 mm off by ~1e-5 of the change. */
+#define LCP_TOL 1e-12
+
+/* After both arms stepped from velocities v0: a step of the own arm with no extra row must
+ * leave dWorldStep's bits; one with stop or contact rows must agree to LCP_TOL, and the own arm
+ * then takes the reference's state so that the next steps compare bit for bit again. Counts
+ * into *bits_bad, *lcp_bad and the worst relative LCP difference into *lcp_worst. */
+static void compare_step(unsigned long lcp0, const double v0[2][6], int *bits_bad, int *lcp_bad,
+                         double *lcp_worst)
 {
     if (a_own.lcp_steps == lcp0) {
         *bits_bad += !sim_arm_same_state(&a_own, &a_ode);
         return;
     }
-    double d = state_diff(&a_own, &a_ode);
+    double v1[2][6], dv = 0;
+    snap_vel(v1);
+    for (int b = 0; b < 2; b++)
+        for (int i = 0; i < 6; i++)
+            dv = fmax(dv, fabs(v1[b][i] - v0[b][i]));
+    double d = state_diff(&a_own, &a_ode) / (1.0 + dv);
     *lcp_worst = fmax(*lcp_worst, d);
     *lcp_bad += !(d <= LCP_TOL);
     sim_arm_copy_state(&a_own, &a_ode);
@@ -246,14 +262,16 @@ static void own_step_on(const sim_plant_t *pl, uint64_t seed)
         for (int j = 0; j < 2; j++)
             tau[j] = 6.0 * (goal[j] - q[j]) - 0.5 * qd[j];
         unsigned long lcp0 = a_own.lcp_steps;
+        double v0[2][6];
+        snap_vel(v0);
         sim_arm_step(&a_own, tau);
         sim_arm_step(&a_ode, tau);
-        compare_step(lcp0, &bits_bad, &lcp_bad, &worst);
+        compare_step(lcp0, (const double(*)[6])v0, &bits_bad, &lcp_bad, &worst);
     }
     unsigned long traj_lcp = a_own.lcp_steps, traj_own = a_own.own_steps;
     printf("own step, seed %llu: trajectory %lu own steps (%lu with stop or contact rows), %lu "
            "through dWorldStep, contacts %lu; %d steps not ODE's bits, %d LCP steps beyond "
-           "%.0e (worst %.2e)\n",
+           "%.0e of the change (worst %.2e)\n",
            (unsigned long long)seed, traj_own, traj_lcp, a_own.ode_steps, a_own.contacts_made,
            bits_bad, lcp_bad, LCP_TOL, worst);
     CHECK_EQ(bits_bad, 0);
@@ -306,13 +324,15 @@ static void own_step_on(const sim_plant_t *pl, uint64_t seed)
             sim_arm_read_joints(&a_ode);
         }
         unsigned long lcp0 = a_own.lcp_steps;
+        double v0[2][6];
+        snap_vel(v0);
         sim_arm_step(&a_own, tau);
         sim_arm_step(&a_ode, tau);
-        compare_step(lcp0, &bits_bad, &lcp_bad, &worst);
+        compare_step(lcp0, (const double(*)[6])v0, &bits_bad, &lcp_bad, &worst);
     }
     unsigned long n_lcp = a_own.lcp_steps - lcp_start, n_own = a_own.own_steps - own0;
     printf("own step, seed %llu: 3000 random states, %lu own steps (%lu with stop or contact "
-           "rows): %d not ODE's bits, %d LCP steps beyond %.0e (worst %.2e); over both parts "
+           "rows): %d not ODE's bits, %d LCP steps beyond %.0e of the change (worst %.2e); over both parts "
            "%lu LCP steps with 2 or more rows, %lu with a row left clamped\n",
            (unsigned long long)seed, n_own, n_lcp, bits_bad, lcp_bad, LCP_TOL, worst,
            a_own.lcp_multi, a_own.lcp_clamped);
