@@ -2,10 +2,11 @@
  * vertical axes, so that the arm moves in the horizontal plane; the table carries its weight
  * (no gravity in the model). Joint friction is viscous plus Coulomb, applied as joint torques:
  * tau_f = -b qd - tau_c tanh(qd / v_c). Joint stops are ODE hinge stops. Contacts between the
- * forearm or the hand and the torso are found with libccd (MPR) and resolved by ODE contact
- * joints. Torques reach the joints through dJointAddHingeTorque, one fixed step at a time; a
- * step with no stop row and no contact is ODE's own arithmetic done here, and a step with them
- * the same rows solved here as ODE's LCP defines them (sim_arm_step).
+ * forearm or the hand and the torso are found in the plane (sim/contact.h) and resolved as ODE
+ * contact joints' rows (frictionless, soft). Torques reach the joints through
+ * dJointAddHingeTorque, one fixed step at a time; a step with no stop row and no contact is
+ * ODE's own arithmetic done here, and a step with them the same rows solved here as ODE's LCP
+ * defines them (sim_arm_step).
  *
  * ODE works in SI units inside; this API speaks millimetres and radians (sim/plant.h frame).
  * The firmware never sees any of this: it only sees the drivers' encoder estimates. */
