@@ -706,18 +706,18 @@ static int chol_solve(int n, const int in[LCP_N], double A[LCP_N][LCP_N], const 
     return 0;
 }
 
-/* The mixed LCP A x = b + w of ODE's dLCP (lcp.cpp) for rows 0..9 unbounded (w = 0) and rows
- * 10..n-1 bounded on one side (sign[i] x >= 0, sign[i] w >= 0, x w = 0), A symmetric positive
+/* The LCP A x = b + w of ODE's dLCP (lcp.cpp) for rows 0..nub-1 unbounded (w = 0) and rows
+ * nub..n-1 bounded on one side (sign[i] x >= 0, sign[i] w >= 0, x w = 0), A symmetric positive
  * definite (lower triangle read): Murty's least-index principal pivoting on the bounded rows,
  * each either free (w = 0) or clamped (x = 0); finite for a positive definite A. 0 (and the
- * count of rows left clamped in *clamped), or -1 if it did not settle in 4 * 2^(n-10) pivots. */
-static int lcp_solve(int n, double A[LCP_N][LCP_N], const double b[LCP_N], const int sign[LCP_N],
-                     double x[LCP_N], int *clamped)
+ * count of rows left clamped in *clamped), or -1 if it did not settle in 4 * 2^(n-nub) pivots. */
+static int lcp_solve(int n, int nub, double A[LCP_N][LCP_N], const double b[LCP_N],
+                     const int sign[LCP_N], double x[LCP_N], int *clamped)
 {
     int freed[LCP_N];
     for (int i = 0; i < n; i++)
         freed[i] = 1;
-    for (int it = 0; it < 4 << (n - 10); it++) {
+    for (int it = 0; it < 4 << (n - nub); it++) {
         int in[LCP_N], m = 0;
         for (int i = 0; i < n; i++) {
             if (freed[i])
@@ -728,7 +728,7 @@ static int lcp_solve(int n, double A[LCP_N][LCP_N], const double b[LCP_N], const
         if (chol_solve(m, in, A, b, x) != 0)
             return -1;
         int flip = -1;
-        for (int i = 10; i < n && flip < 0; i++) {
+        for (int i = nub; i < n && flip < 0; i++) {
             if (freed[i]) {
                 if (sign[i] * x[i] < 0)
                     flip = i;
@@ -742,7 +742,7 @@ static int lcp_solve(int n, double A[LCP_N][LCP_N], const double b[LCP_N], const
         }
         if (flip < 0) {
             *clamped = 0;
-            for (int i = 10; i < n; i++)
+            for (int i = nub; i < n; i++)
                 *clamped += !freed[i];
             return 0;
         }
@@ -757,7 +757,8 @@ static int lcp_solve(int n, double A[LCP_N][LCP_N], const double b[LCP_N], const
  * normalises and rebuilds R as dxStepBody does). The island's order: the shoulder's rows
  * first, then the elbow's (node 0 the forearm, node 1 the upper arm). With no extra row the
  * 10 unbounded rows are solved as dxSolveLCP_AllUnbounded does (ODE's bits); with nx rows x
- * (stops, contacts) the LCP of all 10 + nx by lcp_solve. 0, or -1 (nothing written: the caller
+ * (stops, contacts) the LCP of all 10 + nx, the hinges' rows eliminated through their LDLT and
+ * the nx rows' LCP solved by lcp_solve. 0, or -1 (nothing written: the caller
  * steps with dWorldStep) if the LCP was not solved. */
 static int own_step(sim_arm_t *a, double h, const xrow_t *x, int nx)
 {
@@ -821,16 +822,13 @@ static int own_step(sim_arm_t *a, double h, const xrow_t *x, int nx)
         ldlt10_factor(A, d);
         ldlt10_solve(A, d, lambda);
     } else {
-        /* the extra rows: A's rows 10.. against every row, their right-hand sides */
-        double AL[LCP_N][LCP_N];
+        /* the extra rows against the hinges' (a_e = A_he) and each other (A_ee), their
+         * right-hand sides; the hinges' block eliminated (its LDLT: z_e = A_hh^-1 a_e,
+         * y = A_hh^-1 b_h), the extra rows' LCP on the Schur complement S = A_ee - a_e . z_f,
+         * q = b_e - a_e . y, then x_h = y - sum z_e x_e */
+        double ae[XROWS_MAX][10], z[XROWS_MAX][10], S[LCP_N][LCP_N], q[LCP_N], xe[LCP_N];
         int sign[LCP_N];
-        for (int r = 0; r < 10; r++) {
-            sign[r] = 0;
-            for (int c = 0; c <= r; c++)
-                AL[r][c] = A[r][c];
-        }
         for (int e = 0; e < nx; e++) {
-            int r = 10 + e;
             double xm[2][6]; /* J M^-1 of the row, per body */
             for (int b = 0; b < 2; b++) {
                 for (int i = 0; i < 3; i++)
@@ -838,22 +836,40 @@ static int own_step(sim_arm_t *a, double h, const xrow_t *x, int nx)
                 dMultiply0_133(&xm[b][3], &x[e].J[b][3], invI[b]);
             }
             for (int j = 0; j < 2; j++)
-                for (int q = 0; q < 5; q++) {
-                    double s = 0;
+                for (int r = 0; r < 5; r++) {
+                    double sum = 0;
                     for (int k = 0; k < 2; k++)
                         if (body_of[j][k] >= 0)
-                            s += dot6(xm[body_of[j][k]], J[j][q][k]);
-                    AL[r][5 * j + q] = s;
+                            sum += dot6(xm[body_of[j][k]], J[j][r][k]);
+                    ae[e][5 * j + r] = sum;
                 }
             for (int f = 0; f <= e; f++)
-                AL[r][10 + f] = dot6(xm[0], x[f].J[0]) + dot6(xm[1], x[f].J[1]);
-            AL[r][r] += x[e].cfm * fps;
-            rhs[r] = x[e].c * fps - dot6(x[e].J[0], tmp[0]) - dot6(x[e].J[1], tmp[1]);
-            sign[r] = x[e].sign;
+                S[e][f] = dot6(xm[0], x[f].J[0]) + dot6(xm[1], x[f].J[1]);
+            S[e][e] += x[e].cfm * fps;
+            q[e] = x[e].c * fps - dot6(x[e].J[0], tmp[0]) - dot6(x[e].J[1], tmp[1]);
+            sign[e] = x[e].sign;
+        }
+        double d[10];
+        ldlt10_factor(A, d);
+        memcpy(lambda, rhs, 10 * sizeof lambda[0]);
+        ldlt10_solve(A, d, lambda); /* y */
+        for (int e = 0; e < nx; e++) {
+            memcpy(z[e], ae[e], sizeof z[e]);
+            ldlt10_solve(A, d, z[e]);
+            for (int f = 0; f <= e; f++)
+                for (int i = 0; i < 10; i++)
+                    S[e][f] -= ae[e][i] * z[f][i];
+            for (int i = 0; i < 10; i++)
+                q[e] -= ae[e][i] * lambda[i];
         }
         int clamped = 0;
-        if (lcp_solve(10 + nx, AL, rhs, sign, lambda, &clamped) != 0)
+        if (lcp_solve(nx, 0, S, q, sign, xe, &clamped) != 0)
             return -1;
+        for (int e = 0; e < nx; e++) {
+            lambda[10 + e] = xe[e];
+            for (int i = 0; i < 10; i++)
+                lambda[i] -= z[e][i] * xe[e];
+        }
         a->lcp_clamped += clamped > 0;
         a->lcp_multi += nx > 1;
     }
