@@ -107,12 +107,61 @@ static void link_span(const sim_arm_t *a, int j, double *x0, double *x1)
     *x1 = tip - a->com_m[j];
 }
 
-/* Read ODE's hinge angles and rates of the bodies' state into the arm's copy. */
+/* q (rad) of hinge j as ODE 0.16.2's dJointGetHingeAngle computes it: qrel = q0^-1 q1 qrel0^-1
+ * (getHingeAngle: dQMultiply1 then dQMultiply2; dQMultiply3 for the shoulder, whose second body
+ * is the world), then getHingeAngleFromRelativeQuat: theta = 2 atan2(|v|, +-w) by the sign of
+ * v . axis1, wrapped to (-pi, pi], negated. Node 0: the upper arm (shoulder), the forearm
+ * (elbow); node 1: the upper arm (elbow). Every product and sum in ODE's order. */
+static double hinge_angle(const sim_arm_t *a, int j)
+{
+    const dReal *q0 = a->ode[j == 0 ? 0 : 1].quat, *qi = a->hinge_qrel[j];
+    double qr[4];
+    if (j == 1) {
+        const dReal *q1 = a->ode[0].quat;
+        double qq[4];
+        qq[0] = q0[0] * q1[0] + q0[1] * q1[1] + q0[2] * q1[2] + q0[3] * q1[3];
+        qq[1] = q0[0] * q1[1] - q0[1] * q1[0] - q0[2] * q1[3] + q0[3] * q1[2];
+        qq[2] = q0[0] * q1[2] - q0[2] * q1[0] - q0[3] * q1[1] + q0[1] * q1[3];
+        qq[3] = q0[0] * q1[3] - q0[3] * q1[0] - q0[1] * q1[2] + q0[2] * q1[1];
+        qr[0] = qq[0] * qi[0] + qq[1] * qi[1] + qq[2] * qi[2] + qq[3] * qi[3];
+        qr[1] = -qq[0] * qi[1] + qq[1] * qi[0] - qq[2] * qi[3] + qq[3] * qi[2];
+        qr[2] = -qq[0] * qi[2] + qq[2] * qi[0] - qq[3] * qi[1] + qq[1] * qi[3];
+        qr[3] = -qq[0] * qi[3] + qq[3] * qi[0] - qq[1] * qi[2] + qq[2] * qi[1];
+    } else {
+        qr[0] = q0[0] * qi[0] - q0[1] * qi[1] - q0[2] * qi[2] - q0[3] * qi[3];
+        qr[1] = -q0[0] * qi[1] - q0[1] * qi[0] + q0[2] * qi[3] - q0[3] * qi[2];
+        qr[2] = -q0[0] * qi[2] - q0[2] * qi[0] + q0[3] * qi[1] - q0[1] * qi[3];
+        qr[3] = -q0[0] * qi[3] - q0[3] * qi[0] + q0[1] * qi[2] - q0[2] * qi[1];
+    }
+    const double *ax = a->hinge_axis[j][0];
+    double cost2 = qr[0];
+    double sint2 = sqrt(qr[1] * qr[1] + qr[2] * qr[2] + qr[3] * qr[3]);
+    double theta = qr[1] * ax[0] + qr[2] * ax[1] + qr[3] * ax[2] >= 0 ? 2 * atan2(sint2, cost2)
+                                                                       : 2 * atan2(sint2, -cost2);
+    if (theta > ODE_PI)
+        theta -= (double)(2 * ODE_PI);
+    return -theta;
+}
+
+/* qd (rad/s) of hinge j as dJointGetHingeAngleRate: axis = R0 axis1, axis . w0 - axis . w1. */
+static double hinge_rate(const sim_arm_t *a, int j)
+{
+    int b0 = j == 0 ? 0 : 1;
+    dVector3 axis;
+    dMultiply0_331(axis, a->ode[b0].rot, a->hinge_axis[j][0]);
+    double rate = dCalcVectorDot3(axis, a->ode[b0].avel);
+    if (j == 1)
+        rate -= dCalcVectorDot3(axis, a->ode[0].avel);
+    return rate;
+}
+
+/* Read the hinge angles and rates of the bodies' state into the arm's copy (ODE's
+ * dJointGetHingeAngle and dJointGetHingeAngleRate, bit for bit: tests/sim/test_arm.c). */
 static void read_joints(sim_arm_t *a)
 {
     for (int j = 0; j < DR_N_JOINTS; j++) {
-        a->q_rad[j] = dJointGetHingeAngle(a->hinge[j]);
-        a->qd_radps[j] = dJointGetHingeAngleRate(a->hinge[j]);
+        a->q_rad[j] = hinge_angle(a, j);
+        a->qd_radps[j] = hinge_rate(a, j);
     }
 }
 
@@ -190,6 +239,17 @@ int sim_arm_init(sim_arm_t *a, const sim_plant_t *p)
                 an[3] = xs[3] = 0;
             }
         }
+        /* qrel as computeInitialRelativeRotation left it (the bodies have not turned yet) */
+        const dReal *qu = dBodyGetQuaternion(a->body[0]), *qf = dBodyGetQuaternion(a->body[1]);
+        double *qs = a->hinge_qrel[0], *qe = a->hinge_qrel[1];
+        qs[0] = qu[0];
+        qs[1] = -qu[1];
+        qs[2] = -qu[2];
+        qs[3] = -qu[3];
+        qe[0] = qf[0] * qu[0] + qf[1] * qu[1] + qf[2] * qu[2] + qf[3] * qu[3];
+        qe[1] = qf[0] * qu[1] - qf[1] * qu[0] - qf[2] * qu[3] + qf[3] * qu[2];
+        qe[2] = qf[0] * qu[2] - qf[2] * qu[0] - qf[3] * qu[1] + qf[1] * qu[3];
+        qe[3] = qf[0] * qu[3] - qf[3] * qu[0] - qf[1] * qu[2] + qf[2] * qu[1];
         for (int b = 0; b < 2; b++) {
             dBodyID bd = a->body[b];
             a->ode[b].pos = dBodyGetPosition(bd);
@@ -570,11 +630,14 @@ static void ldlt10_factor(double A[10][12], double d[10])
         double sum = Y21 * q2;
         d[1] = 1.0 / (Y22 - sum);
     }
+#pragma GCC unroll 8
     for (int i = 2; i < 10; i += 2) {
         double *B1 = A[i], *B2 = A[i + 1];
         /* L X = B for the two rows' entries left of the diagonal, 2 x 2 blocks */
+#pragma GCC unroll 8
         for (int bs = 0; bs < i; bs += 2) {
             double Z11 = 0, Z12 = 0, Z21 = 0, Z22 = 0;
+#pragma GCC unroll 8
             for (int k = 0; k < bs; k++) {
                 double p1 = A[bs][k], q1 = B1[k], q2 = B2[k], p2 = A[bs + 1][k];
                 Z11 += p1 * q1;
@@ -591,6 +654,7 @@ static void ldlt10_factor(double A[10][12], double d[10])
         }
         /* scale them by D^-1 and factor the 2 x 2 diagonal block */
         double Z11 = 0, Z21 = 0, Z22 = 0;
+#pragma GCC unroll 10
         for (int k = 0; k < i; k++) {
             double p1 = B1[k], p2 = B2[k], dd = d[k];
             double q1 = p1 * dd, q2 = p2 * dd;
@@ -616,8 +680,10 @@ static void ldlt10_factor(double A[10][12], double d[10])
  * and 8, then 7-4 and 3-0, the solved rows summed from the last), every sum in its order. */
 static void ldlt10_solve(double L[10][12], const double d[10], double b[10])
 {
+    #pragma GCC unroll 8
     for (int bs = 0; bs < 8; bs += 4) {
         double Z[4] = {0, 0, 0, 0};
+        #pragma GCC unroll 8
         for (int k = 0; k < bs; k++)
             for (int r = 0; r < 4; r++)
                 Z[r] += L[bs + r][k] * b[k];
@@ -630,9 +696,11 @@ static void ldlt10_solve(double L[10][12], const double d[10], double b[10])
         b[bs + 3] = b[bs + 3] - Z[3] - L[bs + 3][bs] * Y11 - L[bs + 3][bs + 1] * Y21 -
                     L[bs + 3][bs + 2] * Y31;
     }
+    #pragma GCC unroll 8
     for (int i = 8; i < 10; i++) {
         double Z11 = 0, Z12 = 0;
         int k = 0;
+        #pragma GCC unroll 8
         for (; k + 1 < i; k += 2) {
             Z11 += L[i][k] * b[k];
             Z12 += L[i][k + 1] * b[k + 1];
@@ -644,8 +712,10 @@ static void ldlt10_solve(double L[10][12], const double d[10], double b[10])
     for (int k = 0; k < 10; k++)
         b[k] *= d[k];
     b[8] = b[8] - L[9][8] * b[9];
+    #pragma GCC unroll 8
     for (int top = 7; top >= 3; top -= 4) {
         double Z[4] = {0, 0, 0, 0}; /* rows top, top - 1, top - 2, top - 3 */
+        #pragma GCC unroll 8
         for (int j = 9; j > top; j--)
             for (int r = 3; r >= 0; r--)
                 Z[r] += L[j][top - r] * b[j];

@@ -36,6 +36,8 @@ typedef struct {
      * computed as ODE computed it at sim_arm_init (setAnchors, setAxes, dBodySetMass) */
     double hinge_anchor_m[DR_N_JOINTS][2][4]; /* anchor in each attached body's frame */
     double hinge_axis[DR_N_JOINTS][2][4];     /* axis in each attached body's frame */
+    double hinge_qrel[DR_N_JOINTS][4];        /* the bodies' relative rotation at 0 rad
+                                                 (computeInitialRelativeRotation) */
     double inv_i_body[2][12];                 /* I^-1 in the body frame (dMatrix3) */
     double inv_mass_kg[2];
     int ode_step_only;     /* 1: every step through dWorldStep (the reference; tests; set by

@@ -199,6 +199,19 @@ static double state_diff(const sim_arm_t *x, const sim_arm_t *y)
     return d;
 }
 
+/* 1 if arm x's joint angles and rates (read by sim/arm.c itself) are ODE's dJointGetHingeAngle
+ * and dJointGetHingeAngleRate of its bodies, bit for bit. */
+static int joints_are_odes(const sim_arm_t *x)
+{
+    for (int j = 0; j < 2; j++) {
+        double q = dJointGetHingeAngle(x->hinge[j]), qd = dJointGetHingeAngleRate(x->hinge[j]);
+        if (memcmp(&q, &x->q_rad[j], sizeof q) || memcmp(&qd, &x->qd_radps[j], sizeof qd))
+            return 0;
+    }
+    return 1;
+}
+static int g_joints_bad, g_joints_checked;
+
 /* The reference arm's velocities (both bodies: linear m/s, angular rad/s) before a step. */
 static void snap_vel(double v[2][6])
 {
@@ -222,6 +235,8 @@ static void snap_vel(double v[2][6])
 static void compare_step(unsigned long lcp0, const double v0[2][6], int *bits_bad, int *lcp_bad,
                          double *lcp_worst)
 {
+    g_joints_bad += !joints_are_odes(&a_own) + !joints_are_odes(&a_ode);
+    g_joints_checked += 2;
     if (a_own.lcp_steps == lcp0) {
         *bits_bad += !sim_arm_same_state(&a_own, &a_ode);
         return;
@@ -346,9 +361,42 @@ static void own_step_on(const sim_plant_t *pl, uint64_t seed)
     sim_arm_free(&a_ode);
 }
 
+/* The joint angles and rates sim/arm.c reads itself are dJointGetHingeAngle's and
+ * dJointGetHingeAngleRate's bits for any orientation of the bodies (random unit quaternions and
+ * angular velocities: every term of the quaternion products is non-zero), both elbow senses. */
+static void joints_read_as_ode(void)
+{
+    sim_plant_t m = p;
+    m.elbow_dir = -1;
+    const sim_plant_t *pl[2] = {&p, &m};
+    sim_rng_t r;
+    sim_rng_seed(&r, 11);
+    int bad = 0, n = 0;
+    for (int k = 0; k < 2; k++) {
+        CHECK_EQ(sim_arm_init(&a, pl[k]), 0);
+        for (int i = 0; i < 10000; i++) {
+            for (int b = 0; b < 2; b++) {
+                dQuaternion q;
+                for (int c = 0; c < 4; c++)
+                    q[c] = sim_rng_range(&r, -1, 1);
+                dBodySetQuaternion(a.body[b], q); /* normalised by ODE */
+                dBodySetAngularVel(a.body[b], sim_rng_range(&r, -9, 9), sim_rng_range(&r, -9, 9),
+                                   sim_rng_range(&r, -9, 9));
+            }
+            sim_arm_read_joints(&a);
+            bad += !joints_are_odes(&a);
+            n++;
+        }
+        sim_arm_free(&a);
+    }
+    printf("joints read in %d random orientations: %d not ODE's bits\n", n, bad);
+    CHECK_EQ(bad, 0);
+}
+
 /* the default plant, the mirrored elbow, and a changed body (longer forearm, heavier hand) */
 static void own_step_is_odes(void)
 {
+    g_joints_bad = g_joints_checked = 0;
     own_step_on(&p, 1);
     sim_plant_t m = p;
     m.elbow_dir = -1;
@@ -361,6 +409,10 @@ static void own_step_is_odes(void)
     c.link_mm[1] *= 1.1;
     c.hand_kg *= 2;
     own_step_on(&c, 3);
+    printf("joint angles and rates read after %d steps: %d not dJointGetHingeAngle/Rate's bits\n",
+           g_joints_checked, g_joints_bad);
+    CHECK(g_joints_checked > 80000);
+    CHECK_EQ(g_joints_bad, 0);
 }
 
 int main(void)
@@ -373,5 +425,6 @@ int main(void)
     DR_RUN(torso_contacts);
     DR_RUN(hand_on_target);
     DR_RUN(own_step_is_odes);
+    DR_RUN(joints_read_as_ode);
     return dr_test_end();
 }
