@@ -155,13 +155,19 @@ static double hinge_rate(const sim_arm_t *a, int j)
     return rate;
 }
 
-/* Read the hinge angles and rates of the bodies' state into the arm's copy (ODE's
- * dJointGetHingeAngle and dJointGetHingeAngleRate, bit for bit: tests/sim/test_arm.c). */
+/* Read the hinge angles and rates of the bodies' state into the arm's copy: ODE's
+ * dJointGetHingeAngle and dJointGetHingeAngleRate, bit for bit (tests/sim/test_arm.c), computed
+ * here, or called with a->ode_step_only. */
 static void read_joints(sim_arm_t *a)
 {
     for (int j = 0; j < DR_N_JOINTS; j++) {
-        a->q_rad[j] = hinge_angle(a, j);
-        a->qd_radps[j] = hinge_rate(a, j);
+        if (a->ode_step_only) { /* the reference: ODE's own calls */
+            a->q_rad[j] = dJointGetHingeAngle(a->hinge[j]);
+            a->qd_radps[j] = dJointGetHingeAngleRate(a->hinge[j]);
+        } else {
+            a->q_rad[j] = hinge_angle(a, j);
+            a->qd_radps[j] = hinge_rate(a, j);
+        }
     }
 }
 
@@ -301,12 +307,14 @@ int sim_arm_init(sim_arm_t *a, const sim_plant_t *p)
                             "through dWorldStep\n");
     }
     a->ode_step_only = !g_own_ok;
+    read_joints(a);
     return 0;
 }
 
-/* 1 if the hinges' own step leaves the bits dWorldStep leaves, over 3 states x 20 steps of
- * plant p away from its stops (the ODE this process runs on may be another build than the
- * 0.16.2 whose arithmetic own_step repeats); the probe's steps are not counted. */
+/* 1 if the hinges' own step leaves the bits dWorldStep leaves, and the joints read after it
+ * are dJointGetHingeAngle/Rate's, over 3 states x 20 steps of plant p away from its stops (the
+ * ODE this process runs on may be another build than the 0.16.2 whose arithmetic own_step and
+ * hinge_angle repeat); the probe's steps are not counted. */
 static int probe_own_step(const sim_plant_t *p)
 {
     static sim_arm_t own, ref;
@@ -333,7 +341,9 @@ static int probe_own_step(const sim_plant_t *p)
         for (int k = 0; k < 20 && same; k++) {
             sim_arm_step(&own, tau);
             sim_arm_step(&ref, tau);
-            same = sim_arm_same_state(&own, &ref);
+            same = sim_arm_same_state(&own, &ref) &&
+                   !memcmp(own.q_rad, ref.q_rad, sizeof own.q_rad) &&
+                   !memcmp(own.qd_radps, ref.qd_radps, sizeof own.qd_radps);
         }
     }
     sim_arm_free(&own);

@@ -62,10 +62,11 @@ typedef struct {
  * posture. 0 on success, -1 if ODE could not be initialised. */
 int sim_arm_init(sim_arm_t *a, const sim_plant_t *p);
 
-/* 1 if the hinges' own step is in use: the first sim_arm_init of the process checked it
- * against the dWorldStep of the ODE it runs on (3 states x 20 steps, bit for bit) and found
- * them the same; 0 if they differed (then every step is dWorldStep's, and sim_arm_init said so
- * on stderr) or no arm was made yet. */
+/* 1 if the hinges' own step is in use: the first sim_arm_init of the process checked it, and
+ * the joint angles and rates read after it, against the dWorldStep and dJointGetHingeAngle/Rate
+ * of the ODE it runs on (3 states x 20 steps, bit for bit) and found them the same; 0 if they
+ * differed (then every step is dWorldStep's and every angle ODE's, and sim_arm_init said so on
+ * stderr) or no arm was made yet. */
 int sim_arm_own_step_ok(void);
 
 /* 1 if arms x and y hold the same bits in both bodies: position, quaternion, rotation, linear
