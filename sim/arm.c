@@ -84,14 +84,14 @@ static void ccd_setup(ccd_t *c)
     c->epa_tolerance = 1e-7;
 }
 
-/* World point of a body-frame offset (x along the link, z) */
-static void body_point(double out[3], dBodyID b, double x, double z)
+/* World point of a body-frame offset (x along the link, z) of body b (0 the upper arm, 1 the
+ * forearm): R p + pos, as dBodyGetRelPointPos computes it. */
+static void body_point(double out[3], const sim_arm_t *a, int b, double x, double z)
 {
-    dVector3 w;
-    dBodyGetRelPointPos(b, x, 0, z, w);
-    out[0] = w[0];
-    out[1] = w[1];
-    out[2] = w[2];
+    dVector3 prel = {x, 0, z, 0}, w;
+    dMultiply0_331(w, a->ode[b].rot, prel);
+    for (int i = 0; i < 3; i++)
+        out[i] = w[i] + a->ode[b].pos[i];
 }
 
 /* The link's visible segment in its body frame: from the joint to the tip (minus the marker
@@ -438,12 +438,12 @@ static void torso_contacts(sim_arm_t *a)
     double x0, x1;
     link_span(a, 1, &x0, &x1);
     sh[0].kind = 0;
-    body_point(sh[0].a, a->body[1], x0, 0);
-    body_point(sh[0].b, a->body[1], x1, 0);
+    body_point(sh[0].a, a, 1, x0, 0);
+    body_point(sh[0].b, a, 1, x1, 0);
     sh[0].r = p->link_radius_mm * MM;
     sh[1].kind = 1;
     double l2 = p->link_mm[1] * MM;
-    body_point(sh[1].c, a->body[1], l2 - a->com_m[1], 0);
+    body_point(sh[1].c, a, 1, l2 - a->com_m[1], 0);
     sh[1].c[2] = 0.5 * p->marker_height_mm * MM;
     sh[1].r = p->marker_radius_mm * MM;
     sh[1].h = 0.5 * p->marker_height_mm * MM;
@@ -531,6 +531,39 @@ static void make_contact_joints(sim_arm_t *a)
     }
 }
 
+/* p, q completing the unit n to an orthonormal basis, as ODE 0.16.2's dxPlaneSpace. */
+static void plane_space(const double n[3], double p[3], double q[3])
+{
+    if (fabs(n[2]) > 0.70710678118654752440) { /* M_SQRT1_2: p in the y-z plane */
+        double a = n[1] * n[1] + n[2] * n[2];
+        double k = 1.0 / sqrt(a);
+        p[0] = 0;
+        p[1] = -n[2] * k;
+        p[2] = n[1] * k;
+        q[0] = a * k;
+        q[1] = -n[0] * p[2];
+        q[2] = n[0] * p[1];
+    } else { /* p in the x-y plane */
+        double a = n[0] * n[0] + n[1] * n[1];
+        double k = 1.0 / sqrt(a);
+        p[0] = -n[1] * k;
+        p[1] = n[0] * k;
+        p[2] = 0;
+        q[0] = -n[2] * p[1];
+        q[1] = n[2] * p[0];
+        q[2] = a * k;
+    }
+}
+
+/* dq = 1/2 (0, w) q, as ODE 0.16.2's dDQfromW. */
+static void dq_from_w(double dq[4], const double w[3], const double q[4])
+{
+    dq[0] = 0.5 * (-w[0] * q[1] - w[1] * q[2] - w[2] * q[3]);
+    dq[1] = 0.5 * (w[0] * q[0] + w[1] * q[3] - w[2] * q[2]);
+    dq[2] = 0.5 * (-w[0] * q[3] + w[1] * q[0] + w[2] * q[1]);
+    dq[3] = 0.5 * (w[0] * q[2] - w[1] * q[1] + w[2] * q[0]);
+}
+
 /* One hinge's 5 rows as dxJointHinge::getInfo2 writes them (setBall's 3, then p and q of
  * dPlaneSpace(axis)), for body k = 0 (node 0) and 1 (node 1, absent for the shoulder): J[row][k]
  * = (linear 3, angular 3), rhs = c / h and cfm / h as stage 2a leaves them. */
@@ -570,7 +603,7 @@ static void hinge_rows(const sim_arm_t *a, int j, double fps, double erp, double
     /* the two hinge rows */
     dVector3 ax1, pp, qq, bb;
     dMultiply0_331(ax1, r0, a->hinge_axis[j][0]);
-    dPlaneSpace(ax1, pp, qq);
+    plane_space(ax1, pp, qq);
     for (int i = 0; i < 3; i++) {
         J[3][0][3 + i] = pp[i];
         J[4][0][3 + i] = qq[i];
@@ -980,7 +1013,7 @@ static int own_step(sim_arm_t *a, double h, const xrow_t *x, int nx)
         dMultiplyAdd0_331(av, invI[b], acc);
         for (int i = 0; i < 3; i++)
             ps[i] = ps0[i] + h * lv[i];
-        dDQfromW(dq, av, q0);
+        dq_from_w(dq, av, q0);
         for (int i = 0; i < 4; i++)
             q[i] = q0[i] + h * dq[i];
         dBodySetPosition(bd, ps[0], ps[1], ps[2]);
@@ -1054,7 +1087,16 @@ void sim_arm_step(sim_arm_t *a, const double tau_nm[DR_N_JOINTS])
         double t = tau_nm[j] - p->viscous_nmsprad[j] * qd -
                    p->coulomb_nm[j] * tanh(qd / p->coulomb_vel_radps);
         a->applied_nm[j] = t;
-        dJointAddHingeTorque(a->hinge[j], t);
+        /* dJointAddHingeTorque: R0 axis1 t onto node 0, its negative onto node 1 */
+        int b0 = j == 0 ? 0 : 1;
+        dVector3 ax;
+        dMultiply0_331(ax, a->ode[b0].rot, a->hinge_axis[j][0]);
+        ax[0] *= t;
+        ax[1] *= t;
+        ax[2] *= t;
+        dBodyAddTorque(a->body[b0], ax[0], ax[1], ax[2]);
+        if (j == 1)
+            dBodyAddTorque(a->body[0], -ax[0], -ax[1], -ax[2]);
     }
     torso_contacts(a);
     g_steps_total++;
@@ -1094,7 +1136,7 @@ void sim_arm_qd(const sim_arm_t *a, double qd_radps[DR_N_JOINTS])
 void sim_arm_hand_mm(const sim_arm_t *a, double xy_mm[DR_N_PLANE])
 {
     double h[3];
-    body_point(h, a->body[1], a->plant->link_mm[1] * MM - a->com_m[1], 0);
+    body_point(h, a, 1, a->plant->link_mm[1] * MM - a->com_m[1], 0);
     xy_mm[0] = h[0] / MM;
     xy_mm[1] = h[1] / MM;
 }
