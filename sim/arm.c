@@ -1016,12 +1016,19 @@ static int own_step(sim_arm_t *a, double h, const xrow_t *x, int nx)
         dq_from_w(dq, av, q0);
         for (int i = 0; i < 4; i++)
             q[i] = q0[i] + h * dq[i];
-        dBodySetPosition(bd, ps[0], ps[1], ps[2]);
+        /* what dxStepBody leaves, written into the body's own arrays (those dBodyGet* point
+         * at); dBodySetQuaternion normalises q, rebuilds R and marks the geoms moved */
+        dReal *wp = (dReal *)a->ode[b].pos, *wl = (dReal *)a->ode[b].lvel;
+        dReal *wa = (dReal *)a->ode[b].avel, *wf = (dReal *)a->ode[b].force;
+        dReal *wt = (dReal *)a->ode[b].torque;
+        for (int i = 0; i < 3; i++) {
+            wp[i] = ps[i];
+            wl[i] = lv[i];
+            wa[i] = av[i];
+            wf[i] = 0;
+            wt[i] = 0;
+        }
         dBodySetQuaternion(bd, q);
-        dBodySetLinearVel(bd, lv[0], lv[1], lv[2]);
-        dBodySetAngularVel(bd, av[0], av[1], av[2]);
-        dBodySetForce(bd, 0, 0, 0);
-        dBodySetTorque(bd, 0, 0, 0);
     }
     return 0;
 }
