@@ -297,6 +297,15 @@ int sim_arm_init(sim_arm_t *a, const sim_plant_t *p)
     dGeomSetBody(a->marker_geom, a->body[1]);
     dGeomSetOffsetPosition(a->marker_geom, l2 - a->com_m[1], 0,
                            0.5 * p->marker_height_mm * MM - z);
+    /* the torso box and the forearm's shapes along it (torso_contacts) */
+    a->torso_c_m[0] = 0.5 * (p->body_min_mm[0] + p->body_max_mm[0]) * MM;
+    a->torso_c_m[1] = 0.5 * (p->body_min_mm[1] + p->body_max_mm[1]) * MM;
+    a->torso_c_m[2] = 0.5 * p->body_height_mm * MM;
+    a->torso_e_m[0] = 0.5 * (p->body_max_mm[0] - p->body_min_mm[0]) * MM;
+    a->torso_e_m[1] = 0.5 * (p->body_max_mm[1] - p->body_min_mm[1]) * MM;
+    a->torso_e_m[2] = 0.5 * p->body_height_mm * MM;
+    link_span(a, 1, &a->forearm_x_m[0], &a->forearm_x_m[1]);
+    a->hand_x_m = l2 - a->com_m[1];
     sim_arm_set_state(a, p->q_rest_rad, NULL);
     if (g_own_ok < 0) {
         g_own_ok = 0; /* while the probe runs: its arms start with dWorldStep, it sets them */
@@ -426,24 +435,18 @@ static void torso_contacts(sim_arm_t *a)
 {
     const sim_plant_t *p = a->plant;
     a->n_contacts = 0;
-    shape_t box = {0};
+    shape_t box, sh[2]; /* the fields each kind reads (support, center) */
     box.kind = 2;
-    box.c[0] = 0.5 * (p->body_min_mm[0] + p->body_max_mm[0]) * MM;
-    box.c[1] = 0.5 * (p->body_min_mm[1] + p->body_max_mm[1]) * MM;
-    box.c[2] = 0.5 * p->body_height_mm * MM;
-    box.e[0] = 0.5 * (p->body_max_mm[0] - p->body_min_mm[0]) * MM;
-    box.e[1] = 0.5 * (p->body_max_mm[1] - p->body_min_mm[1]) * MM;
-    box.e[2] = 0.5 * p->body_height_mm * MM;
-    shape_t sh[2] = {{0}, {0}};
-    double x0, x1;
-    link_span(a, 1, &x0, &x1);
+    for (int i = 0; i < 3; i++) {
+        box.c[i] = a->torso_c_m[i];
+        box.e[i] = a->torso_e_m[i];
+    }
     sh[0].kind = 0;
-    body_point(sh[0].a, a, 1, x0, 0);
-    body_point(sh[0].b, a, 1, x1, 0);
+    body_point(sh[0].a, a, 1, a->forearm_x_m[0], 0);
+    body_point(sh[0].b, a, 1, a->forearm_x_m[1], 0);
     sh[0].r = p->link_radius_mm * MM;
     sh[1].kind = 1;
-    double l2 = p->link_mm[1] * MM;
-    body_point(sh[1].c, a, 1, l2 - a->com_m[1], 0);
+    body_point(sh[1].c, a, 1, a->hand_x_m, 0);
     sh[1].c[2] = 0.5 * p->marker_height_mm * MM;
     sh[1].r = p->marker_radius_mm * MM;
     sh[1].h = 0.5 * p->marker_height_mm * MM;

@@ -56,6 +56,10 @@ typedef struct {
     unsigned long lcp_fallbacks; /* such steps handed to dWorldStep: more rows than the own
                                     LCP takes, or its pivoting did not settle */
     double max_depth_mm;  /* deepest torso penetration seen (mm) */
+    double torso_c_m[3], torso_e_m[3]; /* the torso box: centre, half sizes (m) */
+    double forearm_x_m[2]; /* the forearm capsule's ends along the forearm from its centre of
+                              mass (m, link_span), and the hand's disc (hand_x_m) */
+    double hand_x_m;
 } sim_arm_t;
 
 /* Create the ODE world for plant p (kept by pointer: it must outlive the arm) at its rest
