@@ -1,8 +1,10 @@
 /* bench_sim.c: how much faster than real time the simulator runs in lockstep on this machine,
  * each figure beside its reference measured in the same run (issue 17):
  *
- *   arm alone:  physics (ODE, 1 kHz) + both virtual drivers + the CAN frames of a 1 kHz
- *               controller (2 torque commands in, 2 encoder estimates out per step, decoded)
+ *   arm alone:  physics (ODE's rows solved by sim/arm.c, 1 kHz) + both virtual drivers + the
+ *               CAN frames of a 1 kHz controller (2 torque commands in, 2 encoder estimates out
+ *               per step, decoded); its script presses the joints on their stops and the
+ *               forearm on the torso for about half of its steps in runs of 12 s
  *   peer:       the same 2-link arm (masses, inertias, friction, stops, dt) stepped bare in
  *               MuJoCo (tools/bench/mujoco_peer.py, PyPI mujoco), beside devreach's cost per
  *               step with its drivers and CAN frames
@@ -135,10 +137,12 @@ static arm_fig_t bench_arm(double sim_s)
     printf("arm alone:  %.0f s simulated in %.3f s wall (%.3f s CPU): %.0f x real time by the "
            "wall clock, %.0f x by CPU time (%.2f us/step, %llu frames to the controller, "
            "%u watchdog trips; %.1f %% of the steps with a torso contact, %.1f %% with a joint "
-           "within 1 mrad of a stop)\n",
+           "within 1 mrad of a stop; %.1f %% solved with stop or contact rows by the own LCP, "
+           "%lu through dWorldStep)\n",
            sim_s, dt, dc, rtf, sim_s / dc, dt / (double)n * 1e6, (unsigned long long)frames,
            w.drv.drv[0].stats.watchdog_trips + w.drv.drv[1].stats.watchdog_trips,
-           100.0 * (double)contact_steps / (double)n, 100.0 * (double)stop_steps / (double)n);
+           100.0 * (double)contact_steps / (double)n, 100.0 * (double)stop_steps / (double)n,
+           100.0 * (double)w.arm.lcp_steps / (double)n, w.arm.ode_steps);
     sim_world_free(&w);
     return fig;
 }
