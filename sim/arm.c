@@ -720,11 +720,8 @@ static void ldlt10_factor(double A[10][12], double d[10])
     }
 }
 
-/* b = (L D L^T)^-1 b from ldlt10_factor; ODE 0.16.2's dSolveLDLT for n = 10
- * (fastlsolve_impl.h solveL1Straight: rows 0-3 and 4-7 as 4 x 1 blocks, rows 8 and 9 with
- * even and odd columns summed apart; the scaling; fastltsolve_impl.h solveL1Transposed: rows 9
- * and 8, then 7-4 and 3-0, the solved rows summed from the last), every sum in its order. */
-static void ldlt10_solve(double L[10][12], const double d[10], double b[10])
+/* The forward half of ldlt10_solve: b = L^-1 b. */
+static inline void ldlt10_forward(double L[10][12], double b[10])
 {
     #pragma GCC unroll 8
     for (int bs = 0; bs < 8; bs += 4) {
@@ -755,8 +752,11 @@ static void ldlt10_solve(double L[10][12], const double d[10], double b[10])
             Z11 += L[i][k] * b[k];
         b[i] = b[i] - (Z11 + Z12);
     }
-    for (int k = 0; k < 10; k++)
-        b[k] *= d[k];
+}
+
+/* The backward half of ldlt10_solve: b = L^-T b. */
+static inline void ldlt10_backward(double L[10][12], double b[10])
+{
     b[8] = b[8] - L[9][8] * b[9];
     #pragma GCC unroll 8
     for (int top = 7; top >= 3; top -= 4) {
@@ -774,6 +774,18 @@ static void ldlt10_solve(double L[10][12], const double d[10], double b[10])
         b[top - 3] = b[top - 3] - Z[3] - L[top][top - 3] * Y11 - L[top - 1][top - 3] * Y21 -
                      L[top - 2][top - 3] * Y31;
     }
+}
+
+/* b = (L D L^T)^-1 b from ldlt10_factor; ODE 0.16.2's dSolveLDLT for n = 10
+ * (fastlsolve_impl.h solveL1Straight: rows 0-3 and 4-7 as 4 x 1 blocks, rows 8 and 9 with
+ * even and odd columns summed apart; the scaling; fastltsolve_impl.h solveL1Transposed: rows 9
+ * and 8, then 7-4 and 3-0, the solved rows summed from the last), every sum in its order. */
+static void ldlt10_solve(double L[10][12], const double d[10], double b[10])
+{
+    ldlt10_forward(L, b);
+    for (int k = 0; k < 10; k++)
+        b[k] *= d[k];
+    ldlt10_backward(L, b);
 }
 
 /* A row beyond the hinges' 10 (a joint at its stop, a torso contact) as getInfo2 writes it:
@@ -939,9 +951,9 @@ static int own_step(sim_arm_t *a, double h, const xrow_t *x, int nx)
         ldlt10_solve(A, d, lambda);
     } else {
         /* the extra rows against the hinges' (a_e = A_he) and each other (A_ee), their
-         * right-hand sides; the hinges' block eliminated (its LDLT: z_e = A_hh^-1 a_e,
-         * y = A_hh^-1 b_h), the extra rows' LCP on the Schur complement S = A_ee - a_e . z_f,
-         * q = b_e - a_e . y, then x_h = y - sum z_e x_e */
+         * right-hand sides; the hinges' block eliminated through its LDLT (u = L^-1 a_e,
+         * L^-1 b_h), the extra rows' LCP on the Schur complement S = A_ee - u_e D^-1 u_f,
+         * q = b_e - u_e D^-1 L^-1 b_h, then x_h = A_hh^-1 (b_h - sum a_e x_e) */
         double ae[XROWS_MAX][10], z[XROWS_MAX][10], S[LCP_N][LCP_N], q[LCP_N], xe[LCP_N];
         int sign[LCP_N];
         for (int e = 0; e < nx; e++) {
@@ -965,27 +977,30 @@ static int own_step(sim_arm_t *a, double h, const xrow_t *x, int nx)
             q[e] = x[e].c * fps - dot6(x[e].J[0], tmp[0]) - dot6(x[e].J[1], tmp[1]);
             sign[e] = x[e].sign;
         }
-        double d[10];
+        double d[10], ub[10];
         ldlt10_factor(A, d);
-        memcpy(lambda, rhs, 10 * sizeof lambda[0]);
-        ldlt10_solve(A, d, lambda); /* y */
+        memcpy(ub, rhs, sizeof ub);
+        ldlt10_forward(A, ub); /* L^-1 b_h */
         for (int e = 0; e < nx; e++) {
             memcpy(z[e], ae[e], sizeof z[e]);
-            ldlt10_solve(A, d, z[e]);
+            ldlt10_forward(A, z[e]); /* u_e = L^-1 a_e: a_e . A^-1 a_f = u_e D^-1 u_f */
             for (int f = 0; f <= e; f++)
                 for (int i = 0; i < 10; i++)
-                    S[e][f] -= ae[e][i] * z[f][i];
+                    S[e][f] -= z[e][i] * d[i] * z[f][i];
             for (int i = 0; i < 10; i++)
-                q[e] -= ae[e][i] * lambda[i];
+                q[e] -= z[e][i] * d[i] * ub[i];
         }
         int clamped = 0;
         if (lcp_solve(nx, 0, S, q, sign, xe, &clamped) != 0)
             return -1;
+        /* x_h = A_hh^-1 (b_h - sum a_e x_e) */
+        memcpy(lambda, rhs, 10 * sizeof lambda[0]);
         for (int e = 0; e < nx; e++) {
             lambda[10 + e] = xe[e];
             for (int i = 0; i < 10; i++)
-                lambda[i] -= z[e][i] * xe[e];
+                lambda[i] -= ae[e][i] * xe[e];
         }
+        ldlt10_solve(A, d, lambda);
         a->lcp_clamped += clamped > 0;
         a->lcp_multi += nx > 1;
     }
