@@ -2,6 +2,7 @@
 #include "sim/arm.h"
 
 #include "sim/contact.h"
+#include "sim/shape.h"
 
 #include <ccd/ccd.h>
 #include <ccd/vec3.h>
@@ -28,60 +29,6 @@ int sim_arm_own_step_ok(void)
 unsigned long long sim_arm_steps_total(void)
 {
     return g_steps_total;
-}
-
-/* A convex shape for libccd: a capsule (segment a-b, radius r), a vertical cylinder (centre c,
- * radius r, half height h) or an axis-aligned box (centre c, half sizes e). Metres. */
-typedef struct {
-    int kind; /* 0 capsule, 1 cylinder, 2 box */
-    double a[3], b[3], c[3], e[3];
-    double r, h;
-} shape_t;
-
-static void support(const void *obj, const ccd_vec3_t *dir, ccd_vec3_t *out)
-{
-    const shape_t *s = obj;
-    double d[3] = {ccdVec3X(dir), ccdVec3Y(dir), ccdVec3Z(dir)};
-    double p[3];
-    if (s->kind == 0) {
-        double n = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]); /* the capsule's alone */
-        double da = d[0] * s->a[0] + d[1] * s->a[1] + d[2] * s->a[2];
-        double db = d[0] * s->b[0] + d[1] * s->b[1] + d[2] * s->b[2];
-        const double *e = da > db ? s->a : s->b;
-        for (int i = 0; i < 3; i++)
-            p[i] = e[i] + (n > 0 ? s->r * d[i] / n : 0);
-    } else if (s->kind == 1) {
-        double nxy = sqrt(d[0] * d[0] + d[1] * d[1]);
-        p[0] = s->c[0] + (nxy > 0 ? s->r * d[0] / nxy : 0);
-        p[1] = s->c[1] + (nxy > 0 ? s->r * d[1] / nxy : 0);
-        p[2] = s->c[2] + (d[2] >= 0 ? s->h : -s->h);
-    } else {
-        for (int i = 0; i < 3; i++)
-            p[i] = s->c[i] + (d[i] >= 0 ? s->e[i] : -s->e[i]);
-    }
-    ccdVec3Set(out, p[0], p[1], p[2]);
-}
-
-static void center(const void *obj, ccd_vec3_t *out)
-{
-    const shape_t *s = obj;
-    if (s->kind == 0)
-        ccdVec3Set(out, 0.5 * (s->a[0] + s->b[0]), 0.5 * (s->a[1] + s->b[1]),
-                   0.5 * (s->a[2] + s->b[2]));
-    else
-        ccdVec3Set(out, s->c[0], s->c[1], s->c[2]);
-}
-
-static void ccd_setup(ccd_t *c)
-{
-    CCD_INIT(c);
-    c->support1 = support;
-    c->support2 = support;
-    c->center1 = center;
-    c->center2 = center;
-    c->max_iterations = 100;
-    c->mpr_tolerance = 1e-7;
-    c->epa_tolerance = 1e-7;
 }
 
 /* World point of a body-frame offset (x along the link, z) of body b (0 the upper arm, 1 the
@@ -435,17 +382,17 @@ static void torso_contacts(sim_arm_t *a)
 {
     const sim_plant_t *p = a->plant;
     a->n_contacts = 0;
-    shape_t box, sh[2]; /* the fields each kind reads (support, center) */
-    box.kind = 2;
+    sim_shape_t box, sh[2]; /* the fields each kind reads (support, center) */
+    box.kind = SIM_SHAPE_BOX;
     for (int i = 0; i < 3; i++) {
         box.c[i] = a->torso_c_m[i];
         box.e[i] = a->torso_e_m[i];
     }
-    sh[0].kind = 0;
+    sh[0].kind = SIM_SHAPE_CAPSULE;
     body_point(sh[0].a, a, 1, a->forearm_x_m[0], 0);
     body_point(sh[0].b, a, 1, a->forearm_x_m[1], 0);
     sh[0].r = p->link_radius_mm * MM;
-    sh[1].kind = 1;
+    sh[1].kind = SIM_SHAPE_CYLINDER;
     body_point(sh[1].c, a, 1, a->hand_x_m, 0);
     sh[1].c[2] = 0.5 * p->marker_height_mm * MM;
     sh[1].r = p->marker_radius_mm * MM;
@@ -481,7 +428,7 @@ static void torso_contacts(sim_arm_t *a)
             }
         } else {
             ccd_t c;
-            ccd_setup(&c);
+            sim_shape_ccd(&c);
             ccd_real_t cdepth;
             ccd_vec3_t dir, cpos;
             if (ccdMPRPenetration(&box, &sh[k], &c, &cdepth, &dir, &cpos) != 0)
@@ -1183,14 +1130,14 @@ double sim_arm_kinetic_j(const sim_arm_t *a)
 int sim_arm_hand_on_target(const sim_arm_t *a, const double xy_mm[DR_N_PLANE], double size_mm)
 {
     const sim_plant_t *p = a->plant;
-    shape_t box = {0}, disc = {0};
-    box.kind = 2;
+    sim_shape_t box = {0}, disc = {0};
+    box.kind = SIM_SHAPE_BOX;
     box.c[0] = xy_mm[0] * MM;
     box.c[1] = xy_mm[1] * MM;
     box.c[2] = 0.5 * p->target_height_mm * MM;
     box.e[0] = box.e[1] = 0.5 * size_mm * MM;
     box.e[2] = 0.5 * p->target_height_mm * MM;
-    disc.kind = 1;
+    disc.kind = SIM_SHAPE_CYLINDER;
     double h[DR_N_PLANE];
     sim_arm_hand_mm(a, h);
     disc.c[0] = h[0] * MM;
@@ -1199,6 +1146,6 @@ int sim_arm_hand_on_target(const sim_arm_t *a, const double xy_mm[DR_N_PLANE], d
     disc.r = p->marker_radius_mm * MM;
     disc.h = 0.5 * p->marker_height_mm * MM;
     ccd_t c;
-    ccd_setup(&c);
+    sim_shape_ccd(&c);
     return ccdGJKIntersect(&box, &disc, &c) ? 1 : 0;
 }

@@ -12,6 +12,7 @@ dr_add_test(NAME test_sim_conv SOURCES test_conv.c LABELS sim unit LIBS dr_sim d
 dr_add_test(NAME test_sim_opt SOURCES test_opt.c LABELS sim unit LIBS dr_opt TIMEOUT 30)
 dr_add_test(NAME test_sim_arm SOURCES test_arm.c LABELS sim LIBS dr_sim TIMEOUT 60)
 dr_add_test(NAME test_sim_contact SOURCES test_contact.c LABELS sim unit LIBS dr_sim TIMEOUT 60)
+dr_add_test(NAME test_sim_shape SOURCES test_shape.c LABELS sim unit LIBS dr_sim TIMEOUT 30)
 if(TARGET dr_can)
   dr_add_test(NAME test_sim_drivers SOURCES test_drivers.c LABELS sim LIBS dr_sim dr_can
               TIMEOUT 30)

@@ -11,6 +11,7 @@
 #include <stdio.h>
 
 #include "sim/contact.h"
+#include "sim/shape.h"
 #include "sim/rng.h"
 #include "tests/testlib.h"
 
@@ -73,54 +74,15 @@ static int overlaps(const double a[2], const double b[2], double r, double tol)
     return sim_contact_capsule_rect(&c, a, b, r, lo, hi) && c.depth_m > tol;
 }
 
-/* libccd: a capsule (kind 0: a-b, r) or a vertical cylinder (kind 1: centre a, r, half height
- * hz), and the box (kind 2: centre, half sizes e) */
-typedef struct {
-    int kind;
-    double a[3], b[3], e[3], r, hz;
-} solid_t;
-
-static void support(const void *obj, const ccd_vec3_t *dir, ccd_vec3_t *out)
-{
-    const solid_t *s = obj;
-    double d[3] = {ccdVec3X(dir), ccdVec3Y(dir), ccdVec3Z(dir)}, p[3];
-    if (s->kind == 0) {
-        double n = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-        double da = d[0] * s->a[0] + d[1] * s->a[1] + d[2] * s->a[2];
-        double db = d[0] * s->b[0] + d[1] * s->b[1] + d[2] * s->b[2];
-        const double *e = da > db ? s->a : s->b;
-        for (int i = 0; i < 3; i++)
-            p[i] = e[i] + (n > 0 ? s->r * d[i] / n : 0);
-    } else if (s->kind == 1) {
-        double n = hypot(d[0], d[1]);
-        p[0] = s->a[0] + (n > 0 ? s->r * d[0] / n : 0);
-        p[1] = s->a[1] + (n > 0 ? s->r * d[1] / n : 0);
-        p[2] = s->a[2] + (d[2] >= 0 ? s->hz : -s->hz);
-    } else {
-        for (int i = 0; i < 3; i++)
-            p[i] = s->a[i] + (d[i] >= 0 ? s->e[i] : -s->e[i]);
-    }
-    ccdVec3Set(out, p[0], p[1], p[2]);
-}
-
-static void center(const void *obj, ccd_vec3_t *out)
-{
-    const solid_t *s = obj;
-    if (s->kind == 0)
-        ccdVec3Set(out, 0.5 * (s->a[0] + s->b[0]), 0.5 * (s->a[1] + s->b[1]),
-                   0.5 * (s->a[2] + s->b[2]));
-    else
-        ccdVec3Set(out, s->a[0], s->a[1], s->a[2]);
-}
-
 static void random_shapes(void)
 {
     sim_rng_t rng;
     sim_rng_seed(&rng, 7);
     int n = 0, not_sep = 0, not_short = 0, pos_bad = 0, mpr_n = 0, mpr_bad = 0, mpr_opposed = 0;
     double mpr_worst_depth = 0, mpr_worst_angle = 0;
-    solid_t box = {2, {0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), 0.2}, {0, 0, 0},
-                   {0.5 * (hi[0] - lo[0]), 0.5 * (hi[1] - lo[1]), 0.2}, 0, 0};
+    sim_shape_t box = {.kind = SIM_SHAPE_BOX,
+                       .c = {0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), 0.2},
+                       .e = {0.5 * (hi[0] - lo[0]), 0.5 * (hi[1] - lo[1]), 0.2}};
     while (n < 4000) {
         int disc = n % 2;
         double r = sim_rng_range(&rng, 0.01, 0.04);
@@ -155,13 +117,11 @@ static void random_shapes(void)
         /* libccd's MPR on the solids, for shallow contacts (MPR's own approximation grows with
          * depth) */
         if (c.depth_m < 0.005) {
-            solid_t sh = {disc, {a[0], a[1], 0.1}, {b[0], b[1], 0.1}, {0, 0, 0}, r, 0.02};
+            sim_shape_t sh = {.kind = disc ? SIM_SHAPE_CYLINDER : SIM_SHAPE_CAPSULE,
+                              .a = {a[0], a[1], 0.1}, .b = {b[0], b[1], 0.1},
+                              .c = {a[0], a[1], 0.1}, .r = r, .h = 0.02};
             ccd_t cc;
-            CCD_INIT(&cc);
-            cc.support1 = cc.support2 = support;
-            cc.center1 = cc.center2 = center;
-            cc.max_iterations = 100;
-            cc.mpr_tolerance = 1e-7;
+            sim_shape_ccd(&cc);
             ccd_real_t depth;
             ccd_vec3_t dir, pos;
             if (ccdMPRPenetration(&box, &sh, &cc, &depth, &dir, &pos) == 0) {
