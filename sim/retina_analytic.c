@@ -835,6 +835,54 @@ static int quick_ray(int *cls_out, uint8_t *meets_out, const frame_t *F, const d
     return 1;
 }
 
+/* Sector culling: receptor s of a ring at eccentricity e looks (to the float rounding of its
+ * ray, ~1e-7 rad) along polar angle phi_s = dphi (s + (1 + odd) / 2); its angle theta to the
+ * direction (ec, phi_c) of a bounding sphere's centre has
+ *   cos theta = cos e cos ec + sin e sin ec cos(phi_s - phi_c),
+ * so it can be within al + SEC_MARGIN of it only if cos(phi_s - phi_c) >= K = (cos(al +
+ * SEC_MARGIN) - cos e cos ec) / (sin e sin ec), |phi_s - phi_c| <= acos K. The sectors kept are
+ * those within acos K + SEC_DPHI_MARGIN (1e-4 rad: above acos's error near K = +-1, at most
+ * sqrt(2 dK) = 5e-5 rad for the dK ~ 1e-15 / (sin e sin ec) <= 1e-9 of its argument, as
+ * sin e sin ec > 1e-6 here; every sector otherwise); every other ray is more than al +
+ * SEC_MARGIN - 1e-7 from the centre, where the sphere test fails, so dropping the object for
+ * it changes nothing. Objects of ring_mask not in sec
+ * (near the head) are kept in every sector. */
+#define SEC_MARGIN 1e-5
+#define SEC_DPHI_MARGIN 1e-4
+static void sector_masks(uint8_t *mask, int ring_mask, int sec, double e, int odd, int S,
+                         double dphi, const double *cos_ec, const double *sin_ec,
+                         const double *phi_c, const double *cal)
+{
+    uint8_t all = (uint8_t)(ring_mask & ~sec);
+    memset(mask, all, (size_t)S);
+    double ce = cos(e), se = sin(e), off = 0.5 * (1 + odd);
+    for (int m = sec; m; m &= m - 1) {
+        int g = __builtin_ctz((unsigned)m);
+        uint8_t bit = (uint8_t)(1u << g);
+        double den = se * sin_ec[g];
+        double K = den > 1e-6 ? (cal[g] - ce * cos_ec[g]) / den : -2.0;
+        if (K > 1.0)
+            continue; /* no receptor of the ring is near */
+        double hw = K < -1.0 ? 12.566370614359172 : acos(K) + SEC_DPHI_MARGIN;
+        double lo = ceil((phi_c[g] - hw) / dphi - off);
+        double hi = floor((phi_c[g] + hw) / dphi - off);
+        if (hi < lo)
+            continue;
+        if (!(hi - lo + 1.0 < (double)S)) {
+            for (int s = 0; s < S; s++)
+                mask[s] |= bit;
+            continue;
+        }
+        int s0 = (int)lo, s1 = (int)hi;
+        int s = ((s0 % S) + S) % S;
+        for (int k = s0; k <= s1; k++) {
+            mask[s] |= bit;
+            if (++s == S)
+                s = 0;
+        }
+    }
+}
+
 void sim_retina_render_analytic(sim_retina_t *r, const sim_scene_t *scene,
                                 const double head_mm[3], double pan_rad, double tilt_rad,
                                 sim_rng_t *rng)
@@ -862,6 +910,10 @@ void sim_retina_render_analytic(sim_retina_t *r, const sim_scene_t *scene,
     /* ring culling: a ray at eccentricity e is at least |e - e_c| from the direction of a
      * bounding sphere's centre at eccentricity e_c, which it can meet only within asin(rad/|w|) */
     double ecc_lo[SIM_SCENE_MAX], ecc_hi[SIM_SCENE_MAX];
+    double sec_cos_ec[SIM_SCENE_MAX], sec_sin_ec[SIM_SCENE_MAX], sec_phi[SIM_SCENE_MAX];
+    double sec_cal[SIM_SCENE_MAX];
+    static uint8_t sec_mask[SIM_RETINA_MAX]; /* the ring's objects per sector */
+    int sec_ok = 0;
     for (int g = 0; g < n_obj; g++) {
         double wn = sqrt(ob[g].w2);
         if (wn <= ob[g].rad * 1.01) {
@@ -873,22 +925,39 @@ void sim_retina_render_analytic(sim_retina_t *r, const sim_scene_t *scene,
         double al = asin(ob[g].rad / wn);
         ecc_lo[g] = ec - al - 1e-6;
         ecc_hi[g] = ec + al + 1e-6;
+        /* sector culling, for an object well away from the head (|w| > 2 rad: the sphere test
+         * then fails for every ray more than al from its centre's direction) */
+        if (wn > 2.0 * ob[g].rad) {
+            sec_ok |= 1 << g;
+            sec_cos_ec[g] = ob[g].wc[2] / wn;
+            sec_sin_ec[g] = sqrt(fmax(0.0, 1.0 - sec_cos_ec[g] * sec_cos_ec[g]));
+            sec_phi[g] = atan2(ob[g].wc[1], ob[g].wc[0]);
+            sec_cal[g] = cos(al + SEC_MARGIN);
+        }
     }
-    int ring_mask = 0;
-    int next_ring_at = 0, ring = -1;
+    const int S = r->sectors;
+    const double dphi = 6.283185307179586 / S;
+    int ring_mask = 0, ring_sec = 0; /* ring_sec: the ring's objects culled per sector */
+    int next_ring_at = 0, ring = -1, ring_at = 0;
     for (int i = 0; i < r->n; i++) {
         if (i == next_ring_at) {
             ring++;
-            next_ring_at += r->sectors;
+            ring_at = i;
+            next_ring_at += S;
             double e = ring < 1024 ? r->ring_ecc[ring] : 0;
             ring_mask = 0;
             for (int g = 0; g < n_obj; g++)
                 if (ring >= 1024 || (e >= ecc_lo[g] && e <= ecc_hi[g]))
                     ring_mask |= 1 << g;
+            ring_sec = ring < 1024 ? ring_mask & sec_ok : 0;
+            if (ring_sec)
+                sector_masks(sec_mask, ring_mask, ring_sec, e, ring & 1, S, dphi, sec_cos_ec,
+                             sec_sin_ec, sec_phi, sec_cal);
         }
+        const int obj_mask = ring_sec ? sec_mask[i - ring_at] : ring_mask;
         const double dc[3] = {r->cx[i], r->cy[i], r->cz[i]};
         double dz = az[0] * dc[0] + az[1] * dc[1] + az[2] * dc[2];
-        if (ring_mask == 0 && fabs(dz) >= 1e-9) { /* no object near: the table or the sky */
+        if (obj_mask == 0 && fabs(dz) >= 1e-9) { /* no object near: the table or the sky */
             int c0 = dz < 0 ? SIM_CLS_TABLE : SIM_CLS_NONE;
             r->cls[i] = (uint8_t)c0;
             r->seg[i] = r->seg0[c0];
@@ -899,7 +968,7 @@ void sim_retina_render_analytic(sim_retina_t *r, const sim_scene_t *scene,
          * near (near: intersected below) */
         int simple = fabs(dz) >= 1e-9, n_in = 0, in_g = -1, near = 0;
         const double x = r->ix[i], y = r->iy[i];
-        for (int m = ring_mask; m && simple; m &= m - 1) {
+        for (int m = obj_mask; m && simple; m &= m - 1) {
             int g = __builtin_ctz((unsigned)m);
             const obj_t *o = &ob[g];
             if (!o->sil) {
@@ -944,7 +1013,7 @@ void sim_retina_render_analytic(sim_retina_t *r, const sim_scene_t *scene,
             continue;
         }
         uint8_t meets;
-        int cls = slow_ray(&F, i, dc, dz, ring_mask, &meets);
+        int cls = slow_ray(&F, i, dc, dz, obj_mask, &meets);
         r->cls[i] = (uint8_t)cls;
         r->seg[i] = r->seg0[cls];
         r->meets[i] = meets;
