@@ -335,7 +335,18 @@ int sim_retina_blob(const sim_retina_t *r, int cls, sim_blob_t *out)
 {
     double sw = 0, sx = 0, sy = 0;
     int n = 0, meets = 0, seen_true = 0;
+    /* 8 receptors at a time while none of them meets the class or is segmented as it */
+    const uint64_t bits8 = cls >= 0 && cls < 8 ? 0x0101010101010101ull * (1u << cls) : 0u;
     for (int i = 0; i < r->n; i++) {
+        if ((i & 7) == 0 && i + 8 <= r->n) {
+            uint64_t a, b;
+            memcpy(&a, &r->meets[i], 8);
+            memcpy(&b, &r->seg[i], 8);
+            if (!((a | b) & bits8)) {
+                i += 7;
+                continue;
+            }
+        }
         if (r->meets[i] & (1u << cls)) {
             meets++;
             if (r->cls[i] == cls)

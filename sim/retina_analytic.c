@@ -937,86 +937,101 @@ void sim_retina_render_analytic(sim_retina_t *r, const sim_scene_t *scene,
     }
     const int S = r->sectors;
     const double dphi = 6.283185307179586 / S;
-    int ring_mask = 0, ring_sec = 0; /* ring_sec: the ring's objects culled per sector */
-    int next_ring_at = 0, ring = -1, ring_at = 0;
-    for (int i = 0; i < r->n; i++) {
-        if (i == next_ring_at) {
-            ring++;
-            ring_at = i;
-            next_ring_at += S;
-            double e = ring < 1024 ? r->ring_ecc[ring] : 0;
-            ring_mask = 0;
-            for (int g = 0; g < n_obj; g++)
-                if (ring >= 1024 || (e >= ecc_lo[g] && e <= ecc_hi[g]))
-                    ring_mask |= 1 << g;
-            ring_sec = ring < 1024 ? ring_mask & sec_ok : 0;
-            if (ring_sec)
-                sector_masks(sec_mask, ring_mask, ring_sec, e, ring & 1, S, dphi, sec_cos_ec,
-                             sec_sin_ec, sec_phi, sec_cal);
+    /* the horizon per ring: a ray at eccentricity e has d_z = a . dc in az_f cos e +- |az_rt,u|
+     * sin e (to its float rounding, ~1e-7) */
+    const double az_xy = sqrt(az[0] * az[0] + az[1] * az[1]);
+    for (int ring = 0, i = 0; ring < r->rings; ring++) {
+        double ecc = ring < 1024 ? r->ring_ecc[ring] : 0;
+        int ring_mask = 0, ring_sec; /* ring_sec: the ring's objects culled per sector */
+        for (int g = 0; g < n_obj; g++)
+            if (ring >= 1024 || (ecc >= ecc_lo[g] && ecc <= ecc_hi[g]))
+                ring_mask |= 1 << g;
+        ring_sec = ring < 1024 ? ring_mask & sec_ok : 0;
+        if (ring_sec)
+            sector_masks(sec_mask, ring_mask, ring_sec, ecc, ring & 1, S, dphi, sec_cos_ec,
+                         sec_sin_ec, sec_phi, sec_cal);
+        else
+            memset(sec_mask, ring_mask, (size_t)S);
+        /* -1: every ray of the ring meets the table's plane (d_z < -1e-6), 1: none does
+         * (d_z > 1e-6), 0: decide per ray */
+        int ring_dz = 0;
+        if (ring < 1024) {
+            double zc = az[2] * cos(ecc), zr = az_xy * sin(ecc);
+            ring_dz = zc + zr < -1e-6 ? -1 : zc - zr > 1e-6 ? 1 : 0;
         }
-        const int obj_mask = ring_sec ? sec_mask[i - ring_at] : ring_mask;
-        const double dc[3] = {r->cx[i], r->cy[i], r->cz[i]};
-        double dz = az[0] * dc[0] + az[1] * dc[1] + az[2] * dc[2];
-        if (obj_mask == 0 && fabs(dz) >= 1e-9) { /* no object near: the table or the sky */
-            int c0 = dz < 0 ? SIM_CLS_TABLE : SIM_CLS_NONE;
-            r->cls[i] = (uint8_t)c0;
-            r->seg[i] = r->seg0[c0];
-            r->meets[i] = dz < 0 ? (uint8_t)(1u << SIM_CLS_TABLE) : 0;
-            continue;
-        }
-        /* one box at most, seen well inside or outside its silhouette, and the other objects
-         * near (near: intersected below) */
-        int simple = fabs(dz) >= 1e-9, n_in = 0, in_g = -1, near = 0;
-        const double x = r->ix[i], y = r->iy[i];
-        for (int m = obj_mask; m && simple; m &= m - 1) {
-            int g = __builtin_ctz((unsigned)m);
-            const obj_t *o = &ob[g];
-            if (!o->sil) {
-                double along = o->wc[0] * dc[0] + o->wc[1] * dc[1] + o->wc[2] * dc[2];
-                if (!(along + o->rad < 0 || o->w2 - along * along > o->rad2) &&
-                    !((o->kind == K_CAPSULE || o->kind == K_CYLINDER) && axis_missed(o, dc)))
-                    near |= 1 << g;
+        const uint8_t c_empty = (uint8_t)(ring_dz < 0 ? SIM_CLS_TABLE : SIM_CLS_NONE);
+        const uint8_t m_empty = ring_dz < 0 ? (uint8_t)(1u << SIM_CLS_TABLE) : 0;
+        for (int sct = 0; sct < S; sct++, i++) {
+            const int obj_mask = sec_mask[sct];
+            if (obj_mask == 0 && ring_dz != 0) { /* no object near, the table or the sky */
+                r->cls[i] = c_empty;
+                r->seg[i] = r->seg0[c_empty];
+                r->meets[i] = m_empty;
                 continue;
             }
-            if (x < o->bx0 - EPS_IMG || x > o->bx1 + EPS_IMG || y < o->by0 - EPS_IMG ||
-                y > o->by1 + EPS_IMG)
-                continue;
-            double dmin = 1e300;
-            for (int k = 0; k < o->n_edge; k++) {
-                double e = o->ex[k] * x + o->ey[k] * y + o->ec[k];
-                dmin = e < dmin ? e : dmin;
-            }
-            if (dmin > EPS_IMG) {
-                n_in++;
-                in_g = g;
-            } else if (dmin >= -EPS_IMG) {
-                simple = 0;
-            }
-        }
-        if (simple && near && n_in <= 1) {
-            int c0;
-            uint8_t mt;
-            if (quick_ray(&c0, &mt, &F, dc, dz, near, n_in ? in_g : -1)) {
+            const double dc[3] = {r->cx[i], r->cy[i], r->cz[i]};
+            double dz = az[0] * dc[0] + az[1] * dc[1] + az[2] * dc[2];
+            if (obj_mask == 0 && fabs(dz) >= 1e-9) { /* no object near: the table or the sky */
+                int c0 = dz < 0 ? SIM_CLS_TABLE : SIM_CLS_NONE;
                 r->cls[i] = (uint8_t)c0;
                 r->seg[i] = r->seg0[c0];
-                r->meets[i] = mt;
+                r->meets[i] = dz < 0 ? (uint8_t)(1u << SIM_CLS_TABLE) : 0;
                 continue;
             }
-            simple = 0;
+            /* one box at most, seen well inside or outside its silhouette, and the other objects
+             * near (near: intersected below) */
+            int simple = fabs(dz) >= 1e-9, n_in = 0, in_g = -1, near = 0;
+            const double x = r->ix[i], y = r->iy[i];
+            for (int m = obj_mask; m && simple; m &= m - 1) {
+                int g = __builtin_ctz((unsigned)m);
+                const obj_t *o = &ob[g];
+                if (!o->sil) {
+                    double along = o->wc[0] * dc[0] + o->wc[1] * dc[1] + o->wc[2] * dc[2];
+                    if (!(along + o->rad < 0 || o->w2 - along * along > o->rad2) &&
+                        !((o->kind == K_CAPSULE || o->kind == K_CYLINDER) && axis_missed(o, dc)))
+                        near |= 1 << g;
+                    continue;
+                }
+                if (x < o->bx0 - EPS_IMG || x > o->bx1 + EPS_IMG || y < o->by0 - EPS_IMG ||
+                    y > o->by1 + EPS_IMG)
+                    continue;
+                double dmin = 1e300;
+                for (int k = 0; k < o->n_edge; k++) {
+                    double e = o->ex[k] * x + o->ey[k] * y + o->ec[k];
+                    dmin = e < dmin ? e : dmin;
+                }
+                if (dmin > EPS_IMG) {
+                    n_in++;
+                    in_g = g;
+                } else if (dmin >= -EPS_IMG) {
+                    simple = 0;
+                }
+            }
+            if (simple && near && n_in <= 1) {
+                int c0;
+                uint8_t mt;
+                if (quick_ray(&c0, &mt, &F, dc, dz, near, n_in ? in_g : -1)) {
+                    r->cls[i] = (uint8_t)c0;
+                    r->seg[i] = r->seg0[c0];
+                    r->meets[i] = mt;
+                    continue;
+                }
+                simple = 0;
+            }
+            if (simple && n_in <= 1) {
+                int c0 = n_in ? ob[in_g].cls : dz < 0 ? SIM_CLS_TABLE : SIM_CLS_NONE;
+                r->cls[i] = (uint8_t)c0;
+                r->seg[i] = r->seg0[c0];
+                r->meets[i] = (uint8_t)((dz < 0 ? 1u << SIM_CLS_TABLE : 0) |
+                                        (n_in ? 1u << ob[in_g].cls : 0));
+                continue;
+            }
+            uint8_t meets;
+            int cls = slow_ray(&F, i, dc, dz, obj_mask, &meets);
+            r->cls[i] = (uint8_t)cls;
+            r->seg[i] = r->seg0[cls];
+            r->meets[i] = meets;
         }
-        if (simple && n_in <= 1) {
-            int c0 = n_in ? ob[in_g].cls : dz < 0 ? SIM_CLS_TABLE : SIM_CLS_NONE;
-            r->cls[i] = (uint8_t)c0;
-            r->seg[i] = r->seg0[c0];
-            r->meets[i] = (uint8_t)((dz < 0 ? 1u << SIM_CLS_TABLE : 0) |
-                                    (n_in ? 1u << ob[in_g].cls : 0));
-            continue;
-        }
-        uint8_t meets;
-        int cls = slow_ray(&F, i, dc, dz, obj_mask, &meets);
-        r->cls[i] = (uint8_t)cls;
-        r->seg[i] = r->seg0[cls];
-        r->meets[i] = meets;
     }
     /* the colour noise: flips by their probability, the generator past the reference's draws */
     if (noisy) {
