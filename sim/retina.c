@@ -61,8 +61,11 @@ int sim_retina_init(sim_retina_t *r, const sim_plant_t *p)
         double t0 = tan(b0), t1 = tan(b1), tr = tan(rho);
         double dphi = PI2 / S;
         double area = 0.5 * (t1 * t1 - t0 * t0) * dphi;
-        if (ring < 1024)
+        if (ring < 1024) {
             r->ring_ecc[ring] = (float)atan(tr);
+            r->ring_cos[ring] = cos((double)r->ring_ecc[ring]);
+            r->ring_sin[ring] = sin((double)r->ring_ecc[ring]);
+        }
         for (int s = 0; s < S; s++, i++) {
             double phi = dphi * (s + 0.5 * (1 + (ring & 1)));
             r->ix[i] = (float)(tr * cos(phi));

@@ -94,6 +94,8 @@ typedef struct {
     double noise_q;                       /* the largest noise_flip (the flips' skip rate) */
     double noise_sigma;                   /* the pixel_noise these are for (-1: not yet) */
     float ring_ecc[1024];                 /* eccentricity of each ring's receptors (rad) */
+    double ring_cos[1024], ring_sin[1024]; /* cos and sin of ring_ecc (the analytic renderer's
+                                             culling per ring) */
     sim_rng_t rng0;                       /* the generator at the last frame's start */
     int noisy;                            /* the last frame drew colour noise from rng0 */
     dGeomID ray;

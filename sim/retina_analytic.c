@@ -189,6 +189,8 @@ typedef struct {
     double s[3];       /* the head in the object's frame */
     double h[3];       /* box: half sides */
     double r, hl;      /* capsule/cylinder/sphere radius; half length (capsule, cylinder) */
+    double rin2, rout2; /* cylinder: (r -+ 4e-9)^2 (1 -+ 1e-15), squared radii that decide a
+                           cap's rim test without its sqrt (EPS_M = 1e-9) */
     dReal p[3], R[12]; /* the geom's position and rotation (ODE's 3x4), as ODE holds them */
     dReal side[3], lz; /* box: ODE's side lengths; cylinder: ODE's length */
     int sil;           /* box: its silhouette below is valid (all corners in front, < the ray) */
@@ -336,7 +338,13 @@ static int hit_cylinder(const obj_t *o, const double d[3], double *t, int *top)
         for (int sgn = -1; sgn <= 1; sgn += 2) {
             double tc = (sgn * o->hl - o->s[2]) / d[2];
             double x = o->s[0] + tc * d[0], y = o->s[1] + tc * d[1];
-            double e = sqrt(x * x + y * y) - o->r;
+            double q = x * x + y * y, e;
+            if (q < o->rin2)
+                e = -1.0; /* sqrt(q) - r < -3e-9: well inside the rim, as the test below finds */
+            else if (q > o->rout2)
+                e = 1.0; /* well outside */
+            else
+                e = sqrt(q) - o->r;
             if (fabs(e) <= EPS_M)
                 return -1;
             if (e < 0) {
@@ -501,6 +509,8 @@ static void obj_setup(obj_t *ob, const sim_scene_obj_t *so, const sim_retina_vie
         ob->r = cr;
         ob->hl = 0.5 * cl;
         ob->lz = cl;
+        ob->rin2 = ob->r > 4e-9 ? (ob->r - 4e-9) * (ob->r - 4e-9) * (1 - 1e-15) : -1.0;
+        ob->rout2 = (ob->r + 4e-9) * (ob->r + 4e-9) * (1 + 1e-15);
         rad = sqrt(ob->r * ob->r + ob->hl * ob->hl);
         break;
     }
@@ -849,13 +859,13 @@ static int quick_ray(int *cls_out, uint8_t *meets_out, const frame_t *F, const d
  * (near the head) are kept in every sector. */
 #define SEC_MARGIN 1e-5
 #define SEC_DPHI_MARGIN 1e-4
-static void sector_masks(uint8_t *mask, int ring_mask, int sec, double e, int odd, int S,
-                         double dphi, const double *cos_ec, const double *sin_ec,
+static void sector_masks(uint8_t *mask, int ring_mask, int sec, double ce, double se, int odd,
+                         int S, double dphi, const double *cos_ec, const double *sin_ec,
                          const double *phi_c, const double *cal)
 {
     uint8_t all = (uint8_t)(ring_mask & ~sec);
     memset(mask, all, (size_t)S);
-    double ce = cos(e), se = sin(e), off = 0.5 * (1 + odd);
+    double off = 0.5 * (1 + odd);
     for (int m = sec; m; m &= m - 1) {
         int g = __builtin_ctz((unsigned)m);
         uint8_t bit = (uint8_t)(1u << g);
@@ -948,15 +958,15 @@ void sim_retina_render_analytic(sim_retina_t *r, const sim_scene_t *scene,
                 ring_mask |= 1 << g;
         ring_sec = ring < 1024 ? ring_mask & sec_ok : 0;
         if (ring_sec)
-            sector_masks(sec_mask, ring_mask, ring_sec, ecc, ring & 1, S, dphi, sec_cos_ec,
-                         sec_sin_ec, sec_phi, sec_cal);
+            sector_masks(sec_mask, ring_mask, ring_sec, r->ring_cos[ring], r->ring_sin[ring],
+                         ring & 1, S, dphi, sec_cos_ec, sec_sin_ec, sec_phi, sec_cal);
         else
             memset(sec_mask, ring_mask, (size_t)S);
         /* -1: every ray of the ring meets the table's plane (d_z < -1e-6), 1: none does
          * (d_z > 1e-6), 0: decide per ray */
         int ring_dz = 0;
         if (ring < 1024) {
-            double zc = az[2] * cos(ecc), zr = az_xy * sin(ecc);
+            double zc = az[2] * r->ring_cos[ring], zr = az_xy * r->ring_sin[ring];
             ring_dz = zc + zr < -1e-6 ? -1 : zc - zr > 1e-6 ? 1 : 0;
         }
         const uint8_t c_empty = (uint8_t)(ring_dz < 0 ? SIM_CLS_TABLE : SIM_CLS_NONE);
