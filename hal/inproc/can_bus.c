@@ -14,35 +14,6 @@ static uint64_t bus_rand(hal_bus_t *bus)
     return x * 0x2545F4914F6CDD1Dull;
 }
 
-/* dst = src, field by field and the payload as two 4-byte halves, the widths its writers
- * (dr_msg_pack, the simulated drivers) store it in: a frame just built by narrower stores is
- * not read back as one 16-byte word (a store-forwarding stall on x86 that took two thirds of
- * node_send's time). */
-static void frame_copy(hal_can_frame_t *dst, const hal_can_frame_t *src)
-{
-    uint32_t lo, hi;
-    memcpy(&lo, src->data, sizeof lo);
-    memcpy(&hi, src->data + 4, sizeof hi);
-    dst->id = src->id;
-    dst->dlc = src->dlc;
-    dst->flags = src->flags;
-    memcpy(dst->data, &lo, sizeof lo);
-    memcpy(dst->data + 4, &hi, sizeof hi);
-}
-
-/* The payload bytes a DLC keeps (the rest read as zero on the wire), per DLC 0..8. */
-static const uint8_t g_keep[9][8] = {
-    {0},
-    {0xFF},
-    {0xFF, 0xFF},
-    {0xFF, 0xFF, 0xFF},
-    {0xFF, 0xFF, 0xFF, 0xFF},
-    {0xFF, 0xFF, 0xFF, 0xFF, 0xFF},
-    {0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF},
-    {0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF},
-    {0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF},
-};
-
 static int filters_pass(const hal_bus_node_t *n, const hal_can_frame_t *f)
 {
     if (n->n_filters == 0u)
@@ -61,7 +32,7 @@ static void rx_push(hal_bus_node_t *n, const hal_can_frame_t *f)
         n->stats.rx_overrun++;
         return;
     }
-    frame_copy(&n->rxq[(n->rx_head + n->rx_count) % HAL_BUS_RXQ], f);
+    n->rxq[(n->rx_head + n->rx_count) % HAL_BUS_RXQ] = *f;
     n->rx_count++;
     n->stats.rx++;
 }
@@ -85,19 +56,10 @@ static int node_send(void *ctx, const hal_can_frame_t *f)
     }
     n->stats.tx++;
     bus->frames++;
-    hal_can_frame_t fr;
-    uint32_t lo, hi, keep_lo, keep_hi;
-    memcpy(&lo, f->data, sizeof lo);
-    memcpy(&hi, f->data + 4, sizeof hi);
-    memcpy(&keep_lo, g_keep[f->dlc], sizeof keep_lo); /* the bytes past the DLC: zero */
-    memcpy(&keep_hi, g_keep[f->dlc] + 4, sizeof keep_hi);
-    lo &= keep_lo;
-    hi &= keep_hi;
-    fr.id = f->id;
-    fr.dlc = f->dlc;
-    fr.flags = (uint8_t)(f->flags & (HAL_CAN_EFF | HAL_CAN_RTR));
-    memcpy(fr.data, &lo, sizeof lo);
-    memcpy(fr.data + 4, &hi, sizeof hi);
+    hal_can_frame_t fr = *f;
+    fr.flags &= (uint8_t)(HAL_CAN_EFF | HAL_CAN_RTR);
+    for (unsigned b = fr.dlc; b < 8u; b++)
+        fr.data[b] = 0;
     int drop = 0, dup = 0, delay = 0, kept = 0;
     uint32_t delay_us = 0, delay_ticks = 0;
     for (unsigned h = 0; h < bus->n_hooks; h++) {
@@ -155,7 +117,7 @@ static int node_send(void *ctx, const hal_can_frame_t *f)
     for (int c = 0; c < copies; c++) {
         if (delay && bus->n_delayed < HAL_BUS_DELAYQ) {
             hal_bus_delayed_t *d = &bus->delayed[bus->n_delayed++];
-            frame_copy(&d->f, &fr);
+            d->f = fr;
             d->from = n->index;
             d->by_tick = delay_us == 0u;
             d->due_us = bus->now_us + delay_us;
@@ -174,7 +136,7 @@ static int node_recv(void *ctx, hal_can_frame_t *f)
     hal_bus_node_t *n = ctx;
     if (n->rx_count == 0u)
         return 0;
-    frame_copy(f, &n->rxq[n->rx_head]);
+    *f = n->rxq[n->rx_head];
     n->rx_head = (n->rx_head + 1u) % HAL_BUS_RXQ;
     n->rx_count--;
     return 1;
@@ -241,19 +203,10 @@ int hal_bus_inject(hal_bus_t *bus, unsigned from, const hal_can_frame_t *f)
     if (from >= bus->n_nodes || f->dlc > 8u || (!(f->flags & HAL_CAN_EFF) && f->id > 0x7FFu) ||
         f->id > 0x1FFFFFFFu)
         return HAL_EINVAL;
-    hal_can_frame_t fr;
-    uint32_t lo, hi, keep_lo, keep_hi;
-    memcpy(&lo, f->data, sizeof lo);
-    memcpy(&hi, f->data + 4, sizeof hi);
-    memcpy(&keep_lo, g_keep[f->dlc], sizeof keep_lo); /* the bytes past the DLC: zero */
-    memcpy(&keep_hi, g_keep[f->dlc] + 4, sizeof keep_hi);
-    lo &= keep_lo;
-    hi &= keep_hi;
-    fr.id = f->id;
-    fr.dlc = f->dlc;
-    fr.flags = (uint8_t)(f->flags & (HAL_CAN_EFF | HAL_CAN_RTR));
-    memcpy(fr.data, &lo, sizeof lo);
-    memcpy(fr.data + 4, &hi, sizeof hi);
+    hal_can_frame_t fr = *f;
+    fr.flags &= (uint8_t)(HAL_CAN_EFF | HAL_CAN_RTR);
+    for (unsigned b = fr.dlc; b < 8u; b++)
+        fr.data[b] = 0;
     bus->frames++;
     deliver(bus, (uint8_t)from, &fr);
     return HAL_OK;
