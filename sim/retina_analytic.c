@@ -1009,8 +1009,6 @@ void sim_retina_render_analytic(sim_retina_t *r, const sim_scene_t *scene,
                 for (int k = 0; k < o->n_edge; k++) {
                     double e = o->ex[k] * x + o->ey[k] * y + o->ec[k];
                     dmin = e < dmin ? e : dmin;
-                    if (dmin < -EPS_IMG)
-                        break; /* outside: the other edges cannot change that */
                 }
                 if (dmin > EPS_IMG) {
                     n_in++;
