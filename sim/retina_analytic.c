@@ -855,8 +855,8 @@ static int quick_ray(int *cls_out, uint8_t *meets_out, const frame_t *F, const d
  * sqrt(2 dK) = 5e-5 rad for the dK ~ 1e-15 / (sin e sin ec) <= 1e-9 of its argument, as
  * sin e sin ec > 1e-6 here; every sector otherwise); every other ray is more than al +
  * SEC_MARGIN - 1e-7 from the centre, where the sphere test fails, so dropping the object for
- * it changes nothing. Objects of ring_mask not in sec
- * (near the head) are kept in every sector. */
+ * it changes nothing. Objects of ring_mask not in sec (near the head) are kept in every
+ * sector. */
 #define SEC_MARGIN 1e-5
 #define SEC_DPHI_MARGIN 1e-4
 static void sector_masks(uint8_t *mask, int ring_mask, int sec, double ce, double se, int odd,
