@@ -61,8 +61,11 @@ int sim_retina_init(sim_retina_t *r, const sim_plant_t *p)
         double t0 = tan(b0), t1 = tan(b1), tr = tan(rho);
         double dphi = PI2 / S;
         double area = 0.5 * (t1 * t1 - t0 * t0) * dphi;
-        if (ring < 1024)
+        if (ring < 1024) {
             r->ring_ecc[ring] = (float)atan(tr);
+            r->ring_cos[ring] = cos((double)r->ring_ecc[ring]);
+            r->ring_sin[ring] = sin((double)r->ring_ecc[ring]);
+        }
         for (int s = 0; s < S; s++, i++) {
             double phi = dphi * (s + 0.5 * (1 + (ring & 1)));
             r->ix[i] = (float)(tr * cos(phi));
@@ -335,7 +338,18 @@ int sim_retina_blob(const sim_retina_t *r, int cls, sim_blob_t *out)
 {
     double sw = 0, sx = 0, sy = 0;
     int n = 0, meets = 0, seen_true = 0;
+    /* 8 receptors at a time while none of them meets the class or is segmented as it */
+    const uint64_t bits8 = cls >= 0 && cls < 8 ? 0x0101010101010101ull * (1u << cls) : 0u;
     for (int i = 0; i < r->n; i++) {
+        if ((i & 7) == 0 && i + 8 <= r->n) {
+            uint64_t a, b;
+            memcpy(&a, &r->meets[i], 8);
+            memcpy(&b, &r->seg[i], 8);
+            if (!((a | b) & bits8)) {
+                i += 7;
+                continue;
+            }
+        }
         if (r->meets[i] & (1u << cls)) {
             meets++;
             if (r->cls[i] == cls)

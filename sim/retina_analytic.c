@@ -189,6 +189,8 @@ typedef struct {
     double s[3];       /* the head in the object's frame */
     double h[3];       /* box: half sides */
     double r, hl;      /* capsule/cylinder/sphere radius; half length (capsule, cylinder) */
+    double rin2, rout2; /* cylinder: (r -+ 4e-9)^2 (1 -+ 1e-15), squared radii that decide a
+                           cap's rim test without its sqrt (EPS_M = 1e-9) */
     dReal p[3], R[12]; /* the geom's position and rotation (ODE's 3x4), as ODE holds them */
     dReal side[3], lz; /* box: ODE's side lengths; cylinder: ODE's length */
     int sil;           /* box: its silhouette below is valid (all corners in front, < the ray) */
@@ -336,7 +338,13 @@ static int hit_cylinder(const obj_t *o, const double d[3], double *t, int *top)
         for (int sgn = -1; sgn <= 1; sgn += 2) {
             double tc = (sgn * o->hl - o->s[2]) / d[2];
             double x = o->s[0] + tc * d[0], y = o->s[1] + tc * d[1];
-            double e = sqrt(x * x + y * y) - o->r;
+            double q = x * x + y * y, e;
+            if (q < o->rin2)
+                e = -1.0; /* sqrt(q) - r < -3e-9: well inside the rim, as the test below finds */
+            else if (q > o->rout2)
+                e = 1.0; /* well outside */
+            else
+                e = sqrt(q) - o->r;
             if (fabs(e) <= EPS_M)
                 return -1;
             if (e < 0) {
@@ -501,6 +509,8 @@ static void obj_setup(obj_t *ob, const sim_scene_obj_t *so, const sim_retina_vie
         ob->r = cr;
         ob->hl = 0.5 * cl;
         ob->lz = cl;
+        ob->rin2 = ob->r > 4e-9 ? (ob->r - 4e-9) * (ob->r - 4e-9) * (1 - 1e-15) : -1.0;
+        ob->rout2 = (ob->r + 4e-9) * (ob->r + 4e-9) * (1 + 1e-15);
         rad = sqrt(ob->r * ob->r + ob->hl * ob->hl);
         break;
     }
@@ -835,6 +845,54 @@ static int quick_ray(int *cls_out, uint8_t *meets_out, const frame_t *F, const d
     return 1;
 }
 
+/* Sector culling: receptor s of a ring at eccentricity e looks (to the float rounding of its
+ * ray, ~1e-7 rad) along polar angle phi_s = dphi (s + (1 + odd) / 2); its angle theta to the
+ * direction (ec, phi_c) of a bounding sphere's centre has
+ *   cos theta = cos e cos ec + sin e sin ec cos(phi_s - phi_c),
+ * so it can be within al + SEC_MARGIN of it only if cos(phi_s - phi_c) >= K = (cos(al +
+ * SEC_MARGIN) - cos e cos ec) / (sin e sin ec), |phi_s - phi_c| <= acos K. The sectors kept are
+ * those within acos K + SEC_DPHI_MARGIN (1e-4 rad: above acos's error near K = +-1, at most
+ * sqrt(2 dK) = 5e-5 rad for the dK ~ 1e-15 / (sin e sin ec) <= 1e-9 of its argument, as
+ * sin e sin ec > 1e-6 here; every sector otherwise); every other ray is more than al +
+ * SEC_MARGIN - 1e-7 from the centre, where the sphere test fails, so dropping the object for
+ * it changes nothing. Objects of ring_mask not in sec (near the head) are kept in every
+ * sector. */
+#define SEC_MARGIN 1e-5
+#define SEC_DPHI_MARGIN 1e-4
+static void sector_masks(uint8_t *mask, int ring_mask, int sec, double ce, double se, int odd,
+                         int S, double dphi, const double *cos_ec, const double *sin_ec,
+                         const double *phi_c, const double *cal)
+{
+    uint8_t all = (uint8_t)(ring_mask & ~sec);
+    memset(mask, all, (size_t)S);
+    double off = 0.5 * (1 + odd);
+    for (int m = sec; m; m &= m - 1) {
+        int g = __builtin_ctz((unsigned)m);
+        uint8_t bit = (uint8_t)(1u << g);
+        double den = se * sin_ec[g];
+        double K = den > 1e-6 ? (cal[g] - ce * cos_ec[g]) / den : -2.0;
+        if (K > 1.0)
+            continue; /* no receptor of the ring is near */
+        double hw = K < -1.0 ? 12.566370614359172 : acos(K) + SEC_DPHI_MARGIN;
+        double lo = ceil((phi_c[g] - hw) / dphi - off);
+        double hi = floor((phi_c[g] + hw) / dphi - off);
+        if (hi < lo)
+            continue;
+        if (!(hi - lo + 1.0 < (double)S)) {
+            for (int s = 0; s < S; s++)
+                mask[s] |= bit;
+            continue;
+        }
+        int s0 = (int)lo, s1 = (int)hi;
+        int s = ((s0 % S) + S) % S;
+        for (int k = s0; k <= s1; k++) {
+            mask[s] |= bit;
+            if (++s == S)
+                s = 0;
+        }
+    }
+}
+
 void sim_retina_render_analytic(sim_retina_t *r, const sim_scene_t *scene,
                                 const double head_mm[3], double pan_rad, double tilt_rad,
                                 sim_rng_t *rng)
@@ -862,6 +920,10 @@ void sim_retina_render_analytic(sim_retina_t *r, const sim_scene_t *scene,
     /* ring culling: a ray at eccentricity e is at least |e - e_c| from the direction of a
      * bounding sphere's centre at eccentricity e_c, which it can meet only within asin(rad/|w|) */
     double ecc_lo[SIM_SCENE_MAX], ecc_hi[SIM_SCENE_MAX];
+    double sec_cos_ec[SIM_SCENE_MAX], sec_sin_ec[SIM_SCENE_MAX], sec_phi[SIM_SCENE_MAX];
+    double sec_cal[SIM_SCENE_MAX];
+    static uint8_t sec_mask[SIM_RETINA_MAX]; /* the ring's objects per sector */
+    int sec_ok = 0;
     for (int g = 0; g < n_obj; g++) {
         double wn = sqrt(ob[g].w2);
         if (wn <= ob[g].rad * 1.01) {
@@ -873,81 +935,113 @@ void sim_retina_render_analytic(sim_retina_t *r, const sim_scene_t *scene,
         double al = asin(ob[g].rad / wn);
         ecc_lo[g] = ec - al - 1e-6;
         ecc_hi[g] = ec + al + 1e-6;
+        /* sector culling, for an object well away from the head (|w| > 2 rad: the sphere test
+         * then fails for every ray more than al from its centre's direction) */
+        if (wn > 2.0 * ob[g].rad) {
+            sec_ok |= 1 << g;
+            sec_cos_ec[g] = ob[g].wc[2] / wn;
+            sec_sin_ec[g] = sqrt(fmax(0.0, 1.0 - sec_cos_ec[g] * sec_cos_ec[g]));
+            sec_phi[g] = atan2(ob[g].wc[1], ob[g].wc[0]);
+            sec_cal[g] = cos(al + SEC_MARGIN);
+        }
     }
-    int ring_mask = 0;
-    int next_ring_at = 0, ring = -1;
-    for (int i = 0; i < r->n; i++) {
-        if (i == next_ring_at) {
-            ring++;
-            next_ring_at += r->sectors;
-            double e = ring < 1024 ? r->ring_ecc[ring] : 0;
-            ring_mask = 0;
-            for (int g = 0; g < n_obj; g++)
-                if (ring >= 1024 || (e >= ecc_lo[g] && e <= ecc_hi[g]))
-                    ring_mask |= 1 << g;
+    const int S = r->sectors;
+    const double dphi = 6.283185307179586 / S;
+    /* the horizon per ring: a ray at eccentricity e has d_z = a . dc in az_f cos e +- |az_rt,u|
+     * sin e (to its float rounding, ~1e-7) */
+    const double az_xy = sqrt(az[0] * az[0] + az[1] * az[1]);
+    for (int ring = 0, i = 0; ring < r->rings; ring++) {
+        double ecc = ring < 1024 ? r->ring_ecc[ring] : 0;
+        int ring_mask = 0, ring_sec; /* ring_sec: the ring's objects culled per sector */
+        for (int g = 0; g < n_obj; g++)
+            if (ring >= 1024 || (ecc >= ecc_lo[g] && ecc <= ecc_hi[g]))
+                ring_mask |= 1 << g;
+        ring_sec = ring < 1024 ? ring_mask & sec_ok : 0;
+        if (ring_sec)
+            sector_masks(sec_mask, ring_mask, ring_sec, r->ring_cos[ring], r->ring_sin[ring],
+                         ring & 1, S, dphi, sec_cos_ec, sec_sin_ec, sec_phi, sec_cal);
+        else
+            memset(sec_mask, ring_mask, (size_t)S);
+        /* -1: every ray of the ring meets the table's plane (d_z < -1e-6), 1: none does
+         * (d_z > 1e-6), 0: decide per ray */
+        int ring_dz = 0;
+        if (ring < 1024) {
+            double zc = az[2] * r->ring_cos[ring], zr = az_xy * r->ring_sin[ring];
+            ring_dz = zc + zr < -1e-6 ? -1 : zc - zr > 1e-6 ? 1 : 0;
         }
-        const double dc[3] = {r->cx[i], r->cy[i], r->cz[i]};
-        double dz = az[0] * dc[0] + az[1] * dc[1] + az[2] * dc[2];
-        if (ring_mask == 0 && fabs(dz) >= 1e-9) { /* no object near: the table or the sky */
-            int c0 = dz < 0 ? SIM_CLS_TABLE : SIM_CLS_NONE;
-            r->cls[i] = (uint8_t)c0;
-            r->seg[i] = r->seg0[c0];
-            r->meets[i] = dz < 0 ? (uint8_t)(1u << SIM_CLS_TABLE) : 0;
-            continue;
-        }
-        /* one box at most, seen well inside or outside its silhouette, and the other objects
-         * near (near: intersected below) */
-        int simple = fabs(dz) >= 1e-9, n_in = 0, in_g = -1, near = 0;
-        const double x = r->ix[i], y = r->iy[i];
-        for (int m = ring_mask; m && simple; m &= m - 1) {
-            int g = __builtin_ctz((unsigned)m);
-            const obj_t *o = &ob[g];
-            if (!o->sil) {
-                double along = o->wc[0] * dc[0] + o->wc[1] * dc[1] + o->wc[2] * dc[2];
-                if (!(along + o->rad < 0 || o->w2 - along * along > o->rad2) &&
-                    !((o->kind == K_CAPSULE || o->kind == K_CYLINDER) && axis_missed(o, dc)))
-                    near |= 1 << g;
+        const uint8_t c_empty = (uint8_t)(ring_dz < 0 ? SIM_CLS_TABLE : SIM_CLS_NONE);
+        const uint8_t m_empty = ring_dz < 0 ? (uint8_t)(1u << SIM_CLS_TABLE) : 0;
+        for (int sct = 0; sct < S; sct++, i++) {
+            const int obj_mask = sec_mask[sct];
+            if (obj_mask == 0 && ring_dz != 0) { /* no object near, the table or the sky */
+                r->cls[i] = c_empty;
+                r->seg[i] = r->seg0[c_empty];
+                r->meets[i] = m_empty;
                 continue;
             }
-            if (x < o->bx0 - EPS_IMG || x > o->bx1 + EPS_IMG || y < o->by0 - EPS_IMG ||
-                y > o->by1 + EPS_IMG)
-                continue;
-            double dmin = 1e300;
-            for (int k = 0; k < o->n_edge; k++) {
-                double e = o->ex[k] * x + o->ey[k] * y + o->ec[k];
-                dmin = e < dmin ? e : dmin;
-            }
-            if (dmin > EPS_IMG) {
-                n_in++;
-                in_g = g;
-            } else if (dmin >= -EPS_IMG) {
-                simple = 0;
-            }
-        }
-        if (simple && near && n_in <= 1) {
-            int c0;
-            uint8_t mt;
-            if (quick_ray(&c0, &mt, &F, dc, dz, near, n_in ? in_g : -1)) {
+            const double dc[3] = {r->cx[i], r->cy[i], r->cz[i]};
+            double dz = az[0] * dc[0] + az[1] * dc[1] + az[2] * dc[2];
+            if (obj_mask == 0 && fabs(dz) >= 1e-9) { /* no object near: the table or the sky */
+                int c0 = dz < 0 ? SIM_CLS_TABLE : SIM_CLS_NONE;
                 r->cls[i] = (uint8_t)c0;
                 r->seg[i] = r->seg0[c0];
-                r->meets[i] = mt;
+                r->meets[i] = dz < 0 ? (uint8_t)(1u << SIM_CLS_TABLE) : 0;
                 continue;
             }
-            simple = 0;
+            /* one box at most, seen well inside or outside its silhouette, and the other objects
+             * near (near: intersected below) */
+            int simple = fabs(dz) >= 1e-9, n_in = 0, in_g = -1, near = 0;
+            const double x = r->ix[i], y = r->iy[i];
+            for (int m = obj_mask; m && simple; m &= m - 1) {
+                int g = __builtin_ctz((unsigned)m);
+                const obj_t *o = &ob[g];
+                if (!o->sil) {
+                    double along = o->wc[0] * dc[0] + o->wc[1] * dc[1] + o->wc[2] * dc[2];
+                    if (!(along + o->rad < 0 || o->w2 - along * along > o->rad2) &&
+                        !((o->kind == K_CAPSULE || o->kind == K_CYLINDER) && axis_missed(o, dc)))
+                        near |= 1 << g;
+                    continue;
+                }
+                if (x < o->bx0 - EPS_IMG || x > o->bx1 + EPS_IMG || y < o->by0 - EPS_IMG ||
+                    y > o->by1 + EPS_IMG)
+                    continue;
+                double dmin = 1e300;
+                for (int k = 0; k < o->n_edge; k++) {
+                    double e = o->ex[k] * x + o->ey[k] * y + o->ec[k];
+                    dmin = e < dmin ? e : dmin;
+                }
+                if (dmin > EPS_IMG) {
+                    n_in++;
+                    in_g = g;
+                } else if (dmin >= -EPS_IMG) {
+                    simple = 0;
+                }
+            }
+            if (simple && near && n_in <= 1) {
+                int c0;
+                uint8_t mt;
+                if (quick_ray(&c0, &mt, &F, dc, dz, near, n_in ? in_g : -1)) {
+                    r->cls[i] = (uint8_t)c0;
+                    r->seg[i] = r->seg0[c0];
+                    r->meets[i] = mt;
+                    continue;
+                }
+                simple = 0;
+            }
+            if (simple && n_in <= 1) {
+                int c0 = n_in ? ob[in_g].cls : dz < 0 ? SIM_CLS_TABLE : SIM_CLS_NONE;
+                r->cls[i] = (uint8_t)c0;
+                r->seg[i] = r->seg0[c0];
+                r->meets[i] = (uint8_t)((dz < 0 ? 1u << SIM_CLS_TABLE : 0) |
+                                        (n_in ? 1u << ob[in_g].cls : 0));
+                continue;
+            }
+            uint8_t meets;
+            int cls = slow_ray(&F, i, dc, dz, obj_mask, &meets);
+            r->cls[i] = (uint8_t)cls;
+            r->seg[i] = r->seg0[cls];
+            r->meets[i] = meets;
         }
-        if (simple && n_in <= 1) {
-            int c0 = n_in ? ob[in_g].cls : dz < 0 ? SIM_CLS_TABLE : SIM_CLS_NONE;
-            r->cls[i] = (uint8_t)c0;
-            r->seg[i] = r->seg0[c0];
-            r->meets[i] = (uint8_t)((dz < 0 ? 1u << SIM_CLS_TABLE : 0) |
-                                    (n_in ? 1u << ob[in_g].cls : 0));
-            continue;
-        }
-        uint8_t meets;
-        int cls = slow_ray(&F, i, dc, dz, ring_mask, &meets);
-        r->cls[i] = (uint8_t)cls;
-        r->seg[i] = r->seg0[cls];
-        r->meets[i] = meets;
     }
     /* the colour noise: flips by their probability, the generator past the reference's draws */
     if (noisy) {
