@@ -12,6 +12,9 @@
 
 #define MM 0.001
 #define ODE_PI 3.14159265358979323846 /* M_PI, as hinge.cpp compares the stops with it */
+/* The torso's surface: soft (ERP 0.2, CFM 1e-5), frictionless (mu = 0: one normal row). */
+#define TORSO_SOFT_ERP 0.2
+#define TORSO_SOFT_CFM 1e-5
 
 static int g_ode_ready;
 static unsigned long long g_steps_total;
@@ -54,6 +57,15 @@ static void link_span(const sim_arm_t *a, int j, double *x0, double *x1)
     *x1 = tip - a->com_m[j];
 }
 
+/* qa = qb^-1 qc, as ODE 0.16.2's dQMultiply1 (its order of products and sums). */
+static void q_mul1(double qa[4], const double qb[4], const double qc[4])
+{
+    qa[0] = qb[0] * qc[0] + qb[1] * qc[1] + qb[2] * qc[2] + qb[3] * qc[3];
+    qa[1] = qb[0] * qc[1] - qb[1] * qc[0] - qb[2] * qc[3] + qb[3] * qc[2];
+    qa[2] = qb[0] * qc[2] - qb[2] * qc[0] - qb[3] * qc[1] + qb[1] * qc[3];
+    qa[3] = qb[0] * qc[3] - qb[3] * qc[0] - qb[1] * qc[2] + qb[2] * qc[1];
+}
+
 /* q (rad) of hinge j as ODE 0.16.2's dJointGetHingeAngle computes it: qrel = q0^-1 q1 qrel0^-1
  * (getHingeAngle: dQMultiply1 then dQMultiply2; dQMultiply3 for the shoulder, whose second body
  * is the world), then getHingeAngleFromRelativeQuat: theta = 2 atan2(|v|, +-w) by the sign of
@@ -66,10 +78,7 @@ static double hinge_angle(const sim_arm_t *a, int j)
     if (j == 1) {
         const dReal *q1 = a->ode[0].quat;
         double qq[4];
-        qq[0] = q0[0] * q1[0] + q0[1] * q1[1] + q0[2] * q1[2] + q0[3] * q1[3];
-        qq[1] = q0[0] * q1[1] - q0[1] * q1[0] - q0[2] * q1[3] + q0[3] * q1[2];
-        qq[2] = q0[0] * q1[2] - q0[2] * q1[0] - q0[3] * q1[1] + q0[1] * q1[3];
-        qq[3] = q0[0] * q1[3] - q0[3] * q1[0] - q0[1] * q1[2] + q0[2] * q1[1];
+        q_mul1(qq, q0, q1);
         qr[0] = qq[0] * qi[0] + qq[1] * qi[1] + qq[2] * qi[2] + qq[3] * qi[3];
         qr[1] = -qq[0] * qi[1] + qq[1] * qi[0] - qq[2] * qi[3] + qq[3] * qi[2];
         qr[2] = -qq[0] * qi[2] + qq[2] * qi[0] - qq[3] * qi[1] + qq[1] * qi[3];
@@ -90,24 +99,26 @@ static double hinge_angle(const sim_arm_t *a, int j)
     return -theta;
 }
 
-/* qd (rad/s) of hinge j as dJointGetHingeAngleRate: axis = R0 axis1, axis . w0 - axis . w1. */
+/* qd (rad/s) of hinge j as dJointGetHingeAngleRate: axis . w0 - axis . w1, for the joint's
+ * world axis (a->axis_w). */
 static double hinge_rate(const sim_arm_t *a, int j)
 {
-    int b0 = j == 0 ? 0 : 1;
-    dVector3 axis;
-    dMultiply0_331(axis, a->ode[b0].rot, a->hinge_axis[j][0]);
-    double rate = dCalcVectorDot3(axis, a->ode[b0].avel);
+    const double *axis = a->axis_w[j];
+    double rate = dCalcVectorDot3(axis, a->ode[j == 0 ? 0 : 1].avel);
     if (j == 1)
         rate -= dCalcVectorDot3(axis, a->ode[0].avel);
     return rate;
 }
 
-/* Read the hinge angles and rates of the bodies' state into the arm's copy: ODE's
- * dJointGetHingeAngle and dJointGetHingeAngleRate, bit for bit (tests/sim/test_arm.c), computed
- * here, or called with a->ode_step_only. */
+/* Read the hinge axes, angles and rates of the bodies' state into the arm's copy: ODE's
+ * getAxis, dJointGetHingeAngle and dJointGetHingeAngleRate, bit for bit (tests/sim/test_arm.c),
+ * computed here, or the latter two called with a->ode_step_only. */
 static void read_joints(sim_arm_t *a)
 {
     for (int j = 0; j < DR_N_JOINTS; j++) {
+        /* the world axis R0 axis1 of the state (getAxis): the joint torque, the hinge rows and
+         * a stop row of the next step use it too */
+        dMultiply0_331(a->axis_w[j], a->ode[j == 0 ? 0 : 1].rot, a->hinge_axis[j][0]);
         if (a->ode_step_only) { /* the reference: ODE's own calls */
             a->q_rad[j] = dJointGetHingeAngle(a->hinge[j]);
             a->qd_radps[j] = dJointGetHingeAngleRate(a->hinge[j]);
@@ -199,10 +210,7 @@ int sim_arm_init(sim_arm_t *a, const sim_plant_t *p)
         qs[1] = -qu[1];
         qs[2] = -qu[2];
         qs[3] = -qu[3];
-        qe[0] = qf[0] * qu[0] + qf[1] * qu[1] + qf[2] * qu[2] + qf[3] * qu[3];
-        qe[1] = qf[0] * qu[1] - qf[1] * qu[0] - qf[2] * qu[3] + qf[3] * qu[2];
-        qe[2] = qf[0] * qu[2] - qf[2] * qu[0] - qf[3] * qu[1] + qf[1] * qu[3];
-        qe[3] = qf[0] * qu[3] - qf[3] * qu[0] - qf[1] * qu[2] + qf[2] * qu[1];
+        q_mul1(qe, qf, qu);
         for (int b = 0; b < 2; b++) {
             dBodyID bd = a->body[b];
             a->ode[b].pos = dBodyGetPosition(bd);
@@ -457,10 +465,6 @@ static void torso_contacts(sim_arm_t *a)
     }
 }
 
-/* The torso's surface: soft (ERP 0.2, CFM 1e-5), frictionless (mu = 0: one normal row). */
-#define TORSO_SOFT_ERP 0.2
-#define TORSO_SOFT_CFM 1e-5
-
 /* The step's contacts as ODE contact joints on the forearm (for dWorldStep). */
 static void make_contact_joints(sim_arm_t *a)
 {
@@ -551,8 +555,8 @@ static void hinge_rows(const sim_arm_t *a, int j, double fps, double erp, double
             rhs[i] = k * (a->hinge_anchor_m[j][1][i] - a1[i] - p0[i]);
     }
     /* the two hinge rows */
-    dVector3 ax1, pp, qq, bb;
-    dMultiply0_331(ax1, r0, a->hinge_axis[j][0]);
+    const double *ax1 = a->axis_w[j];
+    dVector3 pp, qq, bb;
     plane_space(ax1, pp, qq);
     for (int i = 0; i < 3; i++) {
         J[3][0][3 + i] = pp[i];
@@ -623,14 +627,14 @@ static void ldlt10_factor(double A[10][12], double d[10])
         double sum = Y21 * q2;
         d[1] = 1.0 / (Y22 - sum);
     }
-#pragma GCC unroll 8
+    #pragma GCC unroll 8
     for (int i = 2; i < 10; i += 2) {
         double *B1 = A[i], *B2 = A[i + 1];
         /* L X = B for the two rows' entries left of the diagonal, 2 x 2 blocks */
-#pragma GCC unroll 8
+        #pragma GCC unroll 8
         for (int bs = 0; bs < i; bs += 2) {
             double Z11 = 0, Z12 = 0, Z21 = 0, Z22 = 0;
-#pragma GCC unroll 8
+            #pragma GCC unroll 8
             for (int k = 0; k < bs; k++) {
                 double p1 = A[bs][k], q1 = B1[k], q2 = B2[k], p2 = A[bs + 1][k];
                 Z11 += p1 * q1;
@@ -647,7 +651,7 @@ static void ldlt10_factor(double A[10][12], double d[10])
         }
         /* scale them by D^-1 and factor the 2 x 2 diagonal block */
         double Z11 = 0, Z21 = 0, Z22 = 0;
-#pragma GCC unroll 10
+        #pragma GCC unroll 10
         for (int k = 0; k < i; k++) {
             double p1 = B1[k], p2 = B2[k], dd = d[k];
             double q1 = p1 * dd, q2 = p2 * dd;
@@ -746,14 +750,13 @@ typedef struct {
 } xrow_t;
 
 #define XROWS_MAX 4 /* two stops, two contacts */
-#define LCP_N (10 + XROWS_MAX)
 
 /* x = A^-1 b for the rows in[0..n) of the symmetric positive definite A (lower triangle
  * read), by Cholesky: A_ss = L L^T. 0, or -1 if a pivot is not positive. */
-static int chol_solve(int n, const int in[LCP_N], double A[LCP_N][LCP_N], const double b[LCP_N],
-                      double x[LCP_N])
+static int chol_solve(int n, const int in[XROWS_MAX], double A[XROWS_MAX][XROWS_MAX],
+                      const double b[XROWS_MAX], double x[XROWS_MAX])
 {
-    double L[LCP_N][LCP_N], y[LCP_N];
+    double L[XROWS_MAX][XROWS_MAX], y[XROWS_MAX];
     for (int r = 0; r < n; r++) {
         for (int c = 0; c <= r; c++) {
             double s = A[in[r]][in[c]];
@@ -781,19 +784,19 @@ static int chol_solve(int n, const int in[LCP_N], double A[LCP_N][LCP_N], const 
     return 0;
 }
 
-/* The LCP A x = b + w of ODE's dLCP (lcp.cpp) for rows 0..nub-1 unbounded (w = 0) and rows
- * nub..n-1 bounded on one side (sign[i] x >= 0, sign[i] w >= 0, x w = 0), A symmetric positive
- * definite (lower triangle read): Murty's least-index principal pivoting on the bounded rows,
- * each either free (w = 0) or clamped (x = 0); finite for a positive definite A. 0 (and the
- * count of rows left clamped in *clamped), or -1 if it did not settle in 4 * 2^(n-nub) pivots. */
-static int lcp_solve(int n, int nub, double A[LCP_N][LCP_N], const double b[LCP_N],
-                     const int sign[LCP_N], double x[LCP_N], int *clamped)
+/* The LCP A x = b + w of ODE's dLCP (lcp.cpp) for n <= XROWS_MAX rows bounded on one side
+ * (sign[i] x >= 0, sign[i] w >= 0, x w = 0), A symmetric positive definite (lower triangle
+ * read): Murty's least-index principal pivoting, each row either free (w = 0) or clamped
+ * (x = 0); finite for a positive definite A. 0 (and the count of rows left clamped in
+ * *clamped), or -1 if it did not settle in 4 * 2^n pivots. */
+static int lcp_solve(int n, double A[XROWS_MAX][XROWS_MAX], const double b[XROWS_MAX],
+                     const int sign[XROWS_MAX], double x[XROWS_MAX], int *clamped)
 {
-    int freed[LCP_N];
+    int freed[XROWS_MAX];
     for (int i = 0; i < n; i++)
         freed[i] = 1;
-    for (int it = 0; it < 4 << (n - nub); it++) {
-        int in[LCP_N], m = 0;
+    for (int it = 0; it < 4 << n; it++) {
+        int in[XROWS_MAX] = {0}, m = 0;
         for (int i = 0; i < n; i++) {
             if (freed[i])
                 in[m++] = i;
@@ -803,7 +806,7 @@ static int lcp_solve(int n, int nub, double A[LCP_N][LCP_N], const double b[LCP_
         if (chol_solve(m, in, A, b, x) != 0)
             return -1;
         int flip = -1;
-        for (int i = nub; i < n && flip < 0; i++) {
+        for (int i = 0; i < n && flip < 0; i++) {
             if (freed[i]) {
                 if (sign[i] * x[i] < 0)
                     flip = i;
@@ -817,7 +820,7 @@ static int lcp_solve(int n, int nub, double A[LCP_N][LCP_N], const double b[LCP_
         }
         if (flip < 0) {
             *clamped = 0;
-            for (int i = nub; i < n; i++)
+            for (int i = 0; i < n; i++)
                 *clamped += !freed[i];
             return 0;
         }
@@ -855,7 +858,7 @@ static int own_step(sim_arm_t *a, double h, const xrow_t *x, int nx)
     /* rows: 0-4 the shoulder (node 0 the upper arm, body 0), 5-9 the elbow (node 0 the
      * forearm, body 1; node 1 the upper arm) */
     static const int body_of[2][2] = {{0, -1}, {1, 0}};
-    double J[2][5][2][6], rhs[LCP_N], cfm_h[10], jm[2][2][5][6];
+    double J[2][5][2][6], rhs[10], cfm_h[10], jm[2][2][5][6];
     double A[10][12]; /* ODE's A (nskip dPAD(10) = 12): its lower triangle */
     for (int j = 0; j < 2; j++) {
         hinge_rows(a, j, fps, erp, cfm, J[j], rhs + 5 * j, cfm_h + 5 * j);
@@ -889,7 +892,7 @@ static int own_step(sim_arm_t *a, double h, const xrow_t *x, int nx)
     sub_jt(rhs, J[0], 0, tmp[0]);
     sub_jt(rhs + 5, J[1], 0, tmp[1]);
     sub_jt(rhs + 5, J[1], 1, tmp[0]);
-    double lambda[LCP_N];
+    double lambda[10 + XROWS_MAX];
     if (nx == 0) {
         /* stage 3: every row unbounded, dxSolveLCP_AllUnbounded */
         double d[10];
@@ -901,8 +904,9 @@ static int own_step(sim_arm_t *a, double h, const xrow_t *x, int nx)
          * right-hand sides; the hinges' block eliminated through its LDLT (u = L^-1 a_e,
          * L^-1 b_h), the extra rows' LCP on the Schur complement S = A_ee - u_e D^-1 u_f,
          * q = b_e - u_e D^-1 L^-1 b_h, then x_h = A_hh^-1 (b_h - sum a_e x_e) */
-        double ae[XROWS_MAX][10], z[XROWS_MAX][10], S[LCP_N][LCP_N], q[LCP_N], xe[LCP_N];
-        int sign[LCP_N];
+        double ae[XROWS_MAX][10], z[XROWS_MAX][10], S[XROWS_MAX][XROWS_MAX], q[XROWS_MAX];
+        double xe[XROWS_MAX];
+        int sign[XROWS_MAX];
         for (int e = 0; e < nx; e++) {
             double xm[2][6]; /* J M^-1 of the row, per body */
             for (int b = 0; b < 2; b++) {
@@ -938,7 +942,7 @@ static int own_step(sim_arm_t *a, double h, const xrow_t *x, int nx)
                 q[e] -= z[e][i] * d[i] * ub[i];
         }
         int clamped = 0;
-        if (lcp_solve(nx, 0, S, q, sign, xe, &clamped) != 0)
+        if (lcp_solve(nx, S, q, sign, xe, &clamped) != 0)
             return -1;
         /* x_h = A_hh^-1 (b_h - sum a_e x_e) */
         memcpy(lambda, rhs, 10 * sizeof lambda[0]);
@@ -1016,8 +1020,7 @@ static int extra_rows(const sim_arm_t *a, double fps, xrow_t x[XROWS_MAX])
             return -1;
         memset(&x[n], 0, sizeof x[n]);
         int b0 = j == 0 ? 0 : 1; /* node 0: the upper arm, or the forearm (the elbow) */
-        dVector3 ax1;
-        dMultiply0_331(ax1, a->ode[b0].rot, a->hinge_axis[j][0]);
+        const double *ax1 = a->axis_w[j];
         for (int i = 0; i < 3; i++) {
             x[n].J[b0][3 + i] = ax1[i];
             if (j == 1)
@@ -1061,11 +1064,7 @@ void sim_arm_step(sim_arm_t *a, const double tau_nm[DR_N_JOINTS])
         a->applied_nm[j] = t;
         /* dJointAddHingeTorque: R0 axis1 t onto node 0, its negative onto node 1 */
         int b0 = j == 0 ? 0 : 1;
-        dVector3 ax;
-        dMultiply0_331(ax, a->ode[b0].rot, a->hinge_axis[j][0]);
-        ax[0] *= t;
-        ax[1] *= t;
-        ax[2] *= t;
+        double ax[3] = {a->axis_w[j][0] * t, a->axis_w[j][1] * t, a->axis_w[j][2] * t};
         dBodyAddTorque(a->body[b0], ax[0], ax[1], ax[2]);
         if (j == 1)
             dBodyAddTorque(a->body[0], -ax[0], -ax[1], -ax[2]);

@@ -49,6 +49,7 @@ typedef struct {
     double stop_erp[DR_N_JOINTS], stop_cfm[DR_N_JOINTS]; /* each hinge's (dParamStopERP/CFM) */
     double q_rad[DR_N_JOINTS], qd_radps[DR_N_JOINTS]; /* ODE's hinge angles and rates of the
                           state as it is: read once after every change of it (init, set, step) */
+    double axis_w[DR_N_JOINTS][3]; /* each hinge's axis in the world (R0 axis1), read with them */
     unsigned long own_steps, ode_steps; /* steps taken each way (own: with or without LCP) */
     unsigned long lcp_steps;     /* own steps with a stop or contact row (the LCP solved here) */
     unsigned long lcp_multi;     /* of them, steps with 2 or more such rows */
