@@ -845,6 +845,15 @@ static int quick_ray(int *cls_out, uint8_t *meets_out, const frame_t *F, const d
     return 1;
 }
 
+/* Receptor i's outcome: its class cls (SIM_CLS_*), the segmentation the noiseless pixel of
+ * that class gives, and the classes its ray meets (bits). */
+static inline void put_ray(sim_retina_t *r, int i, int cls, uint8_t meets)
+{
+    r->cls[i] = (uint8_t)cls;
+    r->seg[i] = r->seg0[cls];
+    r->meets[i] = meets;
+}
+
 /* Sector culling: receptor s of a ring at eccentricity e looks (to the float rounding of its
  * ray, ~1e-7 rad) along polar angle phi_s = dphi (s + (1 + odd) / 2); its angle theta to the
  * direction (ec, phi_c) of a bounding sphere's centre has
@@ -974,18 +983,14 @@ void sim_retina_render_analytic(sim_retina_t *r, const sim_scene_t *scene,
         for (int sct = 0; sct < S; sct++, i++) {
             const int obj_mask = sec_mask[sct];
             if (obj_mask == 0 && ring_dz != 0) { /* no object near, the table or the sky */
-                r->cls[i] = c_empty;
-                r->seg[i] = r->seg0[c_empty];
-                r->meets[i] = m_empty;
+                put_ray(r, i, c_empty, m_empty);
                 continue;
             }
             const double dc[3] = {r->cx[i], r->cy[i], r->cz[i]};
             double dz = az[0] * dc[0] + az[1] * dc[1] + az[2] * dc[2];
             if (obj_mask == 0 && fabs(dz) >= 1e-9) { /* no object near: the table or the sky */
-                int c0 = dz < 0 ? SIM_CLS_TABLE : SIM_CLS_NONE;
-                r->cls[i] = (uint8_t)c0;
-                r->seg[i] = r->seg0[c0];
-                r->meets[i] = dz < 0 ? (uint8_t)(1u << SIM_CLS_TABLE) : 0;
+                put_ray(r, i, dz < 0 ? SIM_CLS_TABLE : SIM_CLS_NONE,
+                        dz < 0 ? (uint8_t)(1u << SIM_CLS_TABLE) : 0);
                 continue;
             }
             /* one box at most, seen well inside or outside its silhouette, and the other objects
@@ -1021,26 +1026,20 @@ void sim_retina_render_analytic(sim_retina_t *r, const sim_scene_t *scene,
                 int c0;
                 uint8_t mt;
                 if (quick_ray(&c0, &mt, &F, dc, dz, near, n_in ? in_g : -1)) {
-                    r->cls[i] = (uint8_t)c0;
-                    r->seg[i] = r->seg0[c0];
-                    r->meets[i] = mt;
+                    put_ray(r, i, c0, mt);
                     continue;
                 }
                 simple = 0;
             }
             if (simple && n_in <= 1) {
                 int c0 = n_in ? ob[in_g].cls : dz < 0 ? SIM_CLS_TABLE : SIM_CLS_NONE;
-                r->cls[i] = (uint8_t)c0;
-                r->seg[i] = r->seg0[c0];
-                r->meets[i] = (uint8_t)((dz < 0 ? 1u << SIM_CLS_TABLE : 0) |
-                                        (n_in ? 1u << ob[in_g].cls : 0));
+                unsigned mt = (dz < 0 ? 1u << SIM_CLS_TABLE : 0) | (n_in ? 1u << ob[in_g].cls : 0);
+                put_ray(r, i, c0, (uint8_t)mt);
                 continue;
             }
             uint8_t meets;
             int cls = slow_ray(&F, i, dc, dz, obj_mask, &meets);
-            r->cls[i] = (uint8_t)cls;
-            r->seg[i] = r->seg0[cls];
-            r->meets[i] = meets;
+            put_ray(r, i, cls, meets);
         }
     }
     /* the colour noise: flips by their probability, the generator past the reference's draws */
