@@ -425,3 +425,12 @@ hil_learn() {
   echo "evaluation error: reflex-only $HIL_E0 mm ($n0 reaches), after $trials trials $HIL_E1 mm ($n1 reaches)"
   return 0
 }
+
+# 0 if the unprivileged user (nobody, 65534) can read and search/run each path: not so for a
+# checkout under a private directory (mktemp -d makes it 0700). runner_no_path needs it.
+hil_nobody_reaches() { # <path>...
+  for _p in "$@"; do
+    setpriv --reuid=65534 --regid=65534 --clear-groups test -r "$_p" -a -x "$_p" || return 1
+  done
+  return 0
+}

@@ -3,7 +3,14 @@
 # reports their results. In the VM this is the path a host with SocketCAN takes; the interface it
 # makes for the run is removed again afterwards.
 set -u
+. "$HIL_SRC/tests/hil/lib.sh"
 ip link del dev vcan0 2>/dev/null || true
+# runner_no_path skips (77) where the unprivileged user cannot reach the checkout
+if hil_nobody_reaches "$HIL_SRC/tests/hil/hil-run" "$HIL_BUILD"; then
+  want_np=0 summary='2 passed, 0 failed, 0 skipped'
+else
+  want_np=77 summary='1 passed, 0 failed, 1 skipped'
+fi
 inner="$HIL_OUT/inner"
 rc=0
 "$HIL_SRC/tests/hil/hil-run" --build-dir "$HIL_BUILD" --out "$inner" --mode host smoke runner_no_path \
@@ -12,10 +19,10 @@ cat "$HIL_OUT/inner.log"
 fail=0
 [ $rc -eq 0 ] || { echo "runner_host_path: hil-run --mode host exited $rc"; fail=1; }
 grep -Eq '^=== hil case smoke \(host[;)]' "$HIL_OUT/inner.log" || { echo "runner_host_path: smoke did not run on the host path"; fail=1; }
-grep -q '^2 passed, 0 failed, 0 skipped$' "$HIL_OUT/inner.log" || { echo "runner_host_path: no '2 passed' summary"; fail=1; }
-for c in smoke runner_no_path; do
-  [ "$(cat "$inner/$c/rc" 2>/dev/null)" = 0 ] || { echo "runner_host_path: $c left no rc 0"; fail=1; }
-done
+grep -q "^$summary\$" "$HIL_OUT/inner.log" || { echo "runner_host_path: no '$summary' summary"; fail=1; }
+[ "$(cat "$inner/smoke/rc" 2>/dev/null)" = 0 ] || { echo "runner_host_path: smoke left no rc 0"; fail=1; }
+[ "$(cat "$inner/runner_no_path/rc" 2>/dev/null)" = $want_np ] \
+  || { echo "runner_host_path: runner_no_path left no rc $want_np"; fail=1; }
 if ip link show dev vcan0 >/dev/null 2>&1; then
   echo "runner_host_path: hil-run left the vcan0 it created"; fail=1
 fi

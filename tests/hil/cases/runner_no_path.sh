@@ -5,6 +5,10 @@
 set -u
 [ "$(id -u)" -eq 0 ] || { echo "runner_no_path: needs root (to run hil-run as another user): skipped"; exit 77; }
 nobody=65534
+. "$HIL_SRC/tests/hil/lib.sh"
+hil_nobody_reaches "$HIL_SRC/tests/hil/hil-run" "$HIL_BUILD" || {
+  echo "runner_no_path: the checkout or the build is not readable by an unprivileged user" \
+    "(a private directory above it): skipped"; exit 77; }
 work=$(mktemp -d /tmp/nopath.XXXXXX)
 chmod 777 "$work"
 run() { # CI value -> exit code of hil-run as nobody
