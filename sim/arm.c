@@ -7,6 +7,7 @@
 #include <ccd/ccd.h>
 #include <ccd/vec3.h>
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -228,6 +229,21 @@ int sim_arm_init(sim_arm_t *a, const sim_plant_t *p)
         }
         a->erp = dWorldGetERP(a->world);
         a->cfm = dWorldGetCFM(a->world);
+        /* planar_step's conditions on the plant: the axes along z, the anchors in the plane of
+         * the centres of mass, I^-1's z row and column uncoupled */
+        a->plane_z_m = z;
+        int planar = 1;
+        for (int j = 0; j < DR_N_JOINTS; j++)
+            for (int k = 0; k < 2; k++) {
+                const double *an = a->hinge_anchor_m[j][k], *xs = a->hinge_axis[j][k];
+                planar &= xs[0] == 0 && xs[1] == 0 && fabs(xs[2]) == 1;
+                planar &= an[2] == (j == 0 && k == 1 ? z : 0); /* the shoulder's: the world's */
+            }
+        for (int b = 0; b < 2; b++) {
+            const double *ii = a->inv_i_body[b];
+            planar &= ii[2] == 0 && ii[6] == 0 && ii[8] == 0 && ii[9] == 0;
+        }
+        a->planar_plant = planar;
     }
     for (int j = 0; j < DR_N_JOINTS; j++) {
         dJointSetHingeParam(a->hinge[j], dParamLoStop, p->q_min_rad[j]);
@@ -1054,6 +1070,272 @@ static int extra_rows(const sim_arm_t *a, double fps, xrow_t x[XROWS_MAX])
     return n;
 }
 
+/* 1 if v is +0 (not -0, not anything else). */
+static inline int plus_zero(double v)
+{
+    uint64_t u;
+    memcpy(&u, &v, sizeof u);
+    return u == 0;
+}
+
+/* 1 if the state lies in the links' plane as planar_step needs it: both bodies at plane_z_m,
+ * turned about z alone (quaternion x, y and R's z row and column zero), moving in the
+ * plane (z velocity, x and y angular velocity +0) and pushed in it (force z, torque x, y 0). */
+static int in_plane(const sim_arm_t *a)
+{
+    if (!a->planar_plant)
+        return 0;
+    for (int b = 0; b < 2; b++) {
+        const dReal *q = a->ode[b].quat, *r = a->ode[b].rot, *x = a->ode[b].pos;
+        const dReal *v = a->ode[b].lvel, *w = a->ode[b].avel;
+        const dReal *f = a->ode[b].force, *t = a->ode[b].torque;
+        if (!(q[1] == 0 && q[2] == 0 && x[2] == a->plane_z_m && r[2] == 0 && r[6] == 0 &&
+              r[8] == 0 && r[9] == 0 && plus_zero(v[2]) && plus_zero(w[0]) &&
+              plus_zero(w[1]) && f[2] == 0 && t[0] == 0 && t[1] == 0))
+            return 0;
+    }
+    return 1;
+}
+
+/* x . y over the plane's components (lx, ly, az) of a row of 6, in dot6's order: the
+ * out-of-plane products dot6 adds between ly and az are zeros in the plane. */
+static inline double dot3p(const double x[3], const double y[3])
+{
+    double sum = x[0] * y[0];
+    sum += x[1] * y[1];
+    sum += x[2] * y[2];
+    return sum;
+}
+
+/* The LDLT factor of A's plane block (ODE's rows 0, 1, 5, 6 as ldlt10_factor leaves them:
+ * L's entries below the diagonal, d = 1 / D). */
+typedef struct {
+    double L10, L50, L51, L60, L61, L65;
+    double d[4];
+} plane_ldlt_t;
+
+/* v = L^-1 v for the plane's rows (v[0..3]: ODE's rows 0, 1, 5, 6), ldlt10_forward's sums. */
+static inline void plane_forward(const plane_ldlt_t *f, double v[4])
+{
+    v[1] = v[1] - f->L10 * v[0];
+    v[2] = v[2] - ((0.0 + f->L50 * v[0]) + f->L51 * v[1]);
+    v[3] = (v[3] - ((0.0 + f->L60 * v[0]) + f->L61 * v[1])) - f->L65 * v[2];
+}
+
+/* v = (L D L^T)^-1 v for the plane's rows, ldlt10_solve's sums: forward, D^-1, backward. */
+static inline void plane_solve(const plane_ldlt_t *f, double v[4])
+{
+    plane_forward(f, v);
+    for (int i = 0; i < 4; i++)
+        v[i] *= f->d[i];
+    v[2] = v[2] - f->L65 * v[3];
+    v[1] = v[1] - ((0.0 + f->L61 * v[3]) + f->L51 * v[2]);
+    v[0] = (v[0] - ((0.0 + f->L60 * v[3]) + f->L50 * v[2])) - f->L10 * v[1];
+}
+
+/* 1 if extra row x has no component out of the plane (linear z, angular x and y). */
+static int xrow_in_plane(const xrow_t *x)
+{
+    for (int b = 0; b < 2; b++)
+        if (!(x->J[b][2] == 0 && x->J[b][3] == 0 && x->J[b][4] == 0))
+            return 0;
+    return 1;
+}
+
+/* own_step for a state in the plane (in_plane), on the rows and components the plane leaves
+ * non-zero. In the plane the ball joints' z rows and the hinges' p and q rows (rows 2-4 and
+ * 7-9), and each body's z velocity and x, y angular velocity, are uncoupled from the rest:
+ * their entries of J M^-1, A, its LDLT factor, the right-hand side and lambda are all zeros
+ * (+0 or -0). own_step adds them into sums whose other terms are the plane's; x + 0 = x, so
+ * with no extra row dropping them leaves every non-zero sum's bits, and each sum that can come
+ * out zero starts from 0.0 + or ends in a non-zero term as own_step's do: ODE's bits
+ * (tests/sim/test_arm.c compares the states bit for bit). Rows kept: the shoulder's x, y (ODE's
+ * rows 0, 1) and the elbow's x, y (rows 5, 6); components: lx, ly, az. With nx extra rows x in
+ * the plane (stops; torso contacts, whose normals and points lie in it) their LCP is solved as
+ * own_step solves it, on the Schur complement of these 4 rows: to rounding, as there. The
+ * bodies' out-of-plane state stays +0 (z velocity, x, y angular velocity: +0 plus zeros) and at
+ * plane_z_m, as dxStepBody leaves it. 0, or -1 (nothing written) if the LCP was not solved. */
+static int planar_step(sim_arm_t *a, double h, const xrow_t *x, int nx)
+{
+    const double fps = 1.0 / h, erp = a->erp, cfm_h = a->cfm * fps;
+    double c[2], tmp[2][3];
+    for (int b = 0; b < 2; b++) {
+        /* (R I^-1 R^T)_zz for R's z row and column zero (dMultiply2_333, dMultiply0_333):
+         * R22 (I^-1_zz R22); R22 is 1 after a step, 1 +- 1 ulp after dBodySetRotation */
+        const double r22 = a->ode[b].rot[10];
+        c[b] = r22 * (a->inv_i_body[b][10] * r22);
+        const dReal *f = a->ode[b].force, *tq = a->ode[b].torque;
+        const dReal *lv = a->ode[b].lvel, *av = a->ode[b].avel;
+        tmp[b][0] = f[0] * a->inv_mass_kg[b] + lv[0] * fps;
+        tmp[b][1] = f[1] * a->inv_mass_kg[b] + lv[1] * fps;
+        tmp[b][2] = c[b] * tq[2];
+        tmp[b][2] += av[2] * fps;
+    }
+    /* J[j][r][k] for hinge j's ball rows r = x, y and its nodes k (lx, ly, az): setBall's
+     * rows with the anchors a1 = R0 anchor0 (node 0), a2 = R1 anchor1 (node 1) */
+    double J[2][2][2][3], jm[2][2][2][3], rhs[2][2];
+    const double k_erp = fps * erp;
+    for (int j = 0; j < 2; j++) {
+        const dReal *r0 = a->ode[j].rot, *p0 = a->ode[j].pos;
+        const double *an0 = a->hinge_anchor_m[j][0];
+        double a1x = r0[0] * an0[0] + r0[1] * an0[1], a1y = r0[4] * an0[0] + r0[5] * an0[1];
+        J[j][0][0][0] = 1;
+        J[j][0][0][1] = 0;
+        J[j][0][0][2] = -a1y;
+        J[j][1][0][0] = 0;
+        J[j][1][0][1] = 1;
+        J[j][1][0][2] = a1x;
+        if (j == 1) {
+            const dReal *r1 = a->ode[0].rot, *p1 = a->ode[0].pos;
+            const double *an1 = a->hinge_anchor_m[1][1];
+            double a2x = r1[0] * an1[0] + r1[1] * an1[1], a2y = r1[4] * an1[0] + r1[5] * an1[1];
+            J[1][0][1][0] = -1;
+            J[1][0][1][1] = 0;
+            J[1][0][1][2] = a2y;
+            J[1][1][1][0] = 0;
+            J[1][1][1][1] = -1;
+            J[1][1][1][2] = -a2x;
+            rhs[1][0] = k_erp * (a2x + p1[0] - a1x - p0[0]);
+            rhs[1][1] = k_erp * (a2y + p1[1] - a1y - p0[1]);
+        } else {
+            const double *aw = a->hinge_anchor_m[0][1];
+            rhs[0][0] = k_erp * (aw[0] - a1x - p0[0]);
+            rhs[0][1] = k_erp * (aw[1] - a1y - p0[1]);
+        }
+        for (int r = 0; r < 2; r++) {
+            rhs[j][r] *= fps;
+            for (int k = 0; k <= j; k++) {
+                int b = j == 0 ? 0 : (k == 0 ? 1 : 0);
+                jm[j][r][k][0] = J[j][r][k][0] * a->inv_mass_kg[b];
+                jm[j][r][k][1] = J[j][r][k][1] * a->inv_mass_kg[b];
+                jm[j][r][k][2] = J[j][r][k][2] * c[b];
+            }
+        }
+    }
+    /* A's plane block, own_step's sums (rows 0, 1, 5, 6) */
+    double A00 = cfm_h + dot3p(jm[0][0][0], J[0][0][0]);
+    double A10 = 0.0 + dot3p(jm[0][1][0], J[0][0][0]);
+    double A11 = cfm_h + dot3p(jm[0][1][0], J[0][1][0]);
+    double A50 = 0.0 + dot3p(jm[1][0][1], J[0][0][0]);
+    double A51 = 0.0 + dot3p(jm[1][0][1], J[0][1][0]);
+    double A60 = 0.0 + dot3p(jm[1][1][1], J[0][0][0]);
+    double A61 = 0.0 + dot3p(jm[1][1][1], J[0][1][0]);
+    double A55 = (cfm_h + dot3p(jm[1][0][0], J[1][0][0])) + dot3p(jm[1][0][1], J[1][0][1]);
+    double A65 = (0.0 + dot3p(jm[1][1][0], J[1][0][0])) + dot3p(jm[1][1][1], J[1][0][1]);
+    double A66 = (cfm_h + dot3p(jm[1][1][0], J[1][1][0])) + dot3p(jm[1][1][1], J[1][1][1]);
+    double bh[4]; /* the right-hand side of rows 0, 1, 5, 6 */
+    bh[0] = rhs[0][0] - dot3p(J[0][0][0], tmp[0]);
+    bh[1] = rhs[0][1] - dot3p(J[0][1][0], tmp[0]);
+    bh[2] = rhs[1][0] - dot3p(J[1][0][0], tmp[1]);
+    bh[3] = rhs[1][1] - dot3p(J[1][1][0], tmp[1]);
+    bh[2] -= dot3p(J[1][0][1], tmp[0]);
+    bh[3] -= dot3p(J[1][1][1], tmp[0]);
+    /* ldlt10_factor on those rows: the first block; row 5 in the block of rows 4, 5; row 6 in
+     * that of rows 6, 7 (the other rows' entries are zeros) */
+    plane_ldlt_t f;
+    f.d[0] = 1.0 / A00;
+    f.L10 = A10 * f.d[0];
+    f.d[1] = 1.0 / (A11 - A10 * f.L10);
+    double L51u = A51 - f.L10 * A50; /* unscaled, before the block's D^-1 */
+    f.L50 = A50 * f.d[0];
+    f.L51 = L51u * f.d[1];
+    f.d[2] = 1.0 / (A55 - ((0.0 + A50 * f.L50) + L51u * f.L51));
+    double L61u = A61 - f.L10 * A60;
+    double L65u = A65 - ((0.0 + f.L50 * A60) + f.L51 * L61u);
+    f.L60 = A60 * f.d[0];
+    f.L61 = L61u * f.d[1];
+    f.L65 = L65u * f.d[2];
+    f.d[3] = 1.0 / (A66 - (((0.0 + A60 * f.L60) + L61u * f.L61) + L65u * f.L65));
+    double lam[4], xe[XROWS_MAX];
+    memcpy(lam, bh, sizeof lam);
+    if (nx > 0) {
+        /* own_step's Schur complement on the plane's rows: a_e = A_he, u = L^-1 a_e,
+         * S = A_ee - u_e D^-1 u_f, q = b_e - u_e D^-1 L^-1 b_h; x_h = A_hh^-1 (b_h - a_e x_e) */
+        static const int row_j[4] = {0, 0, 1, 1}, row_r[4] = {0, 1, 0, 1};
+        double ae[XROWS_MAX][4], z[XROWS_MAX][4], S[XROWS_MAX][XROWS_MAX], q[XROWS_MAX];
+        double xm[XROWS_MAX][2][3], ub[4];
+        int sign[XROWS_MAX];
+        memcpy(ub, bh, sizeof ub);
+        plane_forward(&f, ub);
+        for (int e = 0; e < nx; e++) {
+            for (int b = 0; b < 2; b++) {
+                xm[e][b][0] = x[e].J[b][0] * a->inv_mass_kg[b];
+                xm[e][b][1] = x[e].J[b][1] * a->inv_mass_kg[b];
+                xm[e][b][2] = x[e].J[b][5] * c[b];
+            }
+            for (int i = 0; i < 4; i++) {
+                int j = row_j[i], r = row_r[i];
+                double sum = dot3p(xm[e][j], J[j][r][0]); /* node 0: body j */
+                if (j == 1)
+                    sum += dot3p(xm[e][0], J[1][r][1]);
+                ae[e][i] = sum;
+            }
+            double je[2][3] = {{x[e].J[0][0], x[e].J[0][1], x[e].J[0][5]},
+                               {x[e].J[1][0], x[e].J[1][1], x[e].J[1][5]}};
+            for (int g = 0; g <= e; g++) {
+                double jg[2][3] = {{x[g].J[0][0], x[g].J[0][1], x[g].J[0][5]},
+                                   {x[g].J[1][0], x[g].J[1][1], x[g].J[1][5]}};
+                S[e][g] = dot3p(xm[e][0], jg[0]) + dot3p(xm[e][1], jg[1]);
+            }
+            S[e][e] += x[e].cfm * fps;
+            q[e] = x[e].c * fps - dot3p(je[0], tmp[0]) - dot3p(je[1], tmp[1]);
+            sign[e] = x[e].sign;
+            memcpy(z[e], ae[e], sizeof z[e]);
+            plane_forward(&f, z[e]);
+            for (int g = 0; g <= e; g++)
+                for (int i = 0; i < 4; i++)
+                    S[e][g] -= z[e][i] * f.d[i] * z[g][i];
+            for (int i = 0; i < 4; i++)
+                q[e] -= z[e][i] * f.d[i] * ub[i];
+        }
+        int clamped = 0;
+        if (lcp_solve(nx, S, q, sign, xe, &clamped) != 0)
+            return -1;
+        for (int e = 0; e < nx; e++)
+            for (int i = 0; i < 4; i++)
+                lam[i] -= ae[e][i] * xe[e];
+        a->lcp_clamped += clamped > 0;
+        a->lcp_multi += nx > 1;
+    }
+    plane_solve(&f, lam);
+    /* stage 4: J^T lambda (add_jl's order), the extra rows', then dxStepBody */
+    double cf[2][3];
+    for (int i = 0; i < 3; i++) {
+        cf[1][i] = 0.0 + ((0.0 + J[1][0][0][i] * lam[2]) + J[1][1][0][i] * lam[3]);
+        cf[0][i] = 0.0 + ((0.0 + J[1][0][1][i] * lam[2]) + J[1][1][1][i] * lam[3]);
+        cf[0][i] = cf[0][i] + ((0.0 + J[0][0][0][i] * lam[0]) + J[0][1][0][i] * lam[1]);
+    }
+    for (int e = 0; e < nx; e++)
+        for (int b = 0; b < 2; b++) {
+            cf[b][0] += x[e].J[b][0] * xe[e];
+            cf[b][1] += x[e].J[b][1] * xe[e];
+            cf[b][2] += x[e].J[b][5] * xe[e];
+        }
+    for (int b = 0; b < 2; b++) {
+        const dReal *fo = a->ode[b].force, *tq = a->ode[b].torque;
+        const dReal *q0 = a->ode[b].quat;
+        dReal *wp = (dReal *)a->ode[b].pos, *wl = (dReal *)a->ode[b].lvel;
+        dReal *wa = (dReal *)a->ode[b].avel, *wf = (dReal *)a->ode[b].force;
+        dReal *wt = (dReal *)a->ode[b].torque;
+        double k = h * a->inv_mass_kg[b];
+        double lx = wl[0] + (cf[b][0] + fo[0]) * k, ly = wl[1] + (cf[b][1] + fo[1]) * k;
+        double w[3] = {0.0, 0.0, wa[2] + c[b] * ((cf[b][2] + tq[2]) * h)};
+        wp[0] = wp[0] + h * lx;
+        wp[1] = wp[1] + h * ly;
+        wl[0] = lx;
+        wl[1] = ly;
+        wa[2] = w[2];
+        for (int i = 0; i < 3; i++)
+            wf[i] = wt[i] = 0;
+        dQuaternion qn, dq;
+        dq_from_w(dq, w, q0);
+        for (int i = 0; i < 4; i++)
+            qn[i] = q0[i] + h * dq[i];
+        dBodySetQuaternion(a->body[b], qn);
+    }
+    return 0;
+}
+
 void sim_arm_step(sim_arm_t *a, const double tau_nm[DR_N_JOINTS])
 {
     const sim_plant_t *p = a->plant;
@@ -1075,7 +1357,14 @@ void sim_arm_step(sim_arm_t *a, const double tau_nm[DR_N_JOINTS])
     if (!a->ode_step_only) {
         xrow_t x[XROWS_MAX];
         int nx = extra_rows(a, 1.0 / p->dt_s, x);
-        own = nx >= 0 && own_step(a, p->dt_s, x, nx) == 0;
+        int plane = nx >= 0 && in_plane(a);
+        for (int e = 0; e < nx && plane; e++)
+            plane = xrow_in_plane(&x[e]);
+        if (plane)
+            own = planar_step(a, p->dt_s, x, nx) == 0;
+        else
+            own = nx >= 0 && own_step(a, p->dt_s, x, nx) == 0;
+        a->planar_steps += plane && own;
         if (own)
             a->lcp_steps += nx > 0;
         else

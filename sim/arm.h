@@ -51,6 +51,11 @@ typedef struct {
                           state as it is: read once after every change of it (init, set, step) */
     double axis_w[DR_N_JOINTS][3]; /* each hinge's axis in the world (R0 axis1), read with them */
     unsigned long own_steps, ode_steps; /* steps taken each way (own: with or without LCP) */
+    unsigned long planar_steps; /* own steps with no extra row taken in the plane (planar_step) */
+    int planar_plant;     /* 1: the hinges' axes are z and the anchors, centres of mass and I^-1
+                             leave the plane's rows uncoupled (sim_arm_init), so a state in the
+                             plane steps by planar_step */
+    double plane_z_m;     /* the links' plane (m): both bodies' and both anchors' z */
     unsigned long lcp_steps;     /* own steps with a stop or contact row (the LCP solved here) */
     unsigned long lcp_multi;     /* of them, steps with 2 or more such rows */
     unsigned long lcp_clamped;   /* of them, steps that left a row clamped (x = 0, w != 0) */

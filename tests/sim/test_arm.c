@@ -284,11 +284,16 @@ static void own_step_on(const sim_plant_t *pl, uint64_t seed)
         compare_step(lcp0, (const double(*)[6])v0, &bits_bad, &lcp_bad, &worst);
     }
     unsigned long traj_lcp = a_own.lcp_steps, traj_own = a_own.own_steps;
-    printf("own step, seed %llu: trajectory %lu own steps (%lu with stop or contact rows), %lu "
-           "through dWorldStep, contacts %lu; %d steps not ODE's bits, %d LCP steps beyond "
-           "%.0e of the change (worst %.2e)\n",
-           (unsigned long long)seed, traj_own, traj_lcp, a_own.ode_steps, a_own.contacts_made,
-           bits_bad, lcp_bad, LCP_TOL, worst);
+    unsigned long traj_planar = a_own.planar_steps;
+    printf("own step, seed %llu: trajectory %lu own steps (%lu with stop or contact rows, %lu in "
+           "the plane), %lu through dWorldStep, contacts %lu; %d steps not ODE's bits, %d LCP "
+           "steps beyond %.0e of the change (worst %.2e)\n",
+           (unsigned long long)seed, traj_own, traj_lcp, traj_planar, a_own.ode_steps,
+           a_own.contacts_made, bits_bad, lcp_bad, LCP_TOL, worst);
+    /* the trajectory stays in the plane: every step takes planar_step, with or without
+     * stop and contact rows */
+    CHECK_EQ(traj_planar, traj_own);
+    CHECK_EQ(a_ode.planar_steps, 0);
     CHECK_EQ(bits_bad, 0);
     CHECK_EQ(lcp_bad, 0);
     CHECK(traj_own - traj_lcp > 3000);
@@ -298,6 +303,7 @@ static void own_step_on(const sim_plant_t *pl, uint64_t seed)
     CHECK_EQ(a_ode.own_steps, 0);
     worst = 0;
     bits_bad = lcp_bad = 0;
+    int tilted_planar = 0, flat_not_planar = 0, planar_lcp = 0;
     unsigned long own0 = a_own.own_steps, lcp_start = a_own.lcp_steps;
     for (int k = 0; k < 3000; k++) {
         double q[2], qd[2], tau[2];
@@ -338,13 +344,27 @@ static void own_step_on(const sim_plant_t *pl, uint64_t seed)
             sim_arm_read_joints(&a_own);
             sim_arm_read_joints(&a_ode);
         }
-        unsigned long lcp0 = a_own.lcp_steps;
+        unsigned long lcp0 = a_own.lcp_steps, planar0 = a_own.planar_steps;
         double v0[2][6];
         snap_vel(v0);
         sim_arm_step(&a_own, tau);
         sim_arm_step(&a_ode, tau);
+        if (a_own.planar_steps != planar0) { /* taken in the plane: never by a tilted state */
+            tilted_planar += k % 2;
+            planar_lcp += a_own.lcp_steps != lcp0;
+        } else if (k % 2 == 0) {
+            flat_not_planar++; /* a state in the plane not taken there */
+        }
         compare_step(lcp0, (const double(*)[6])v0, &bits_bad, &lcp_bad, &worst);
     }
+    printf("own step, seed %llu: random states: %lu steps in the plane (%d with stop or contact "
+           "rows), %d tilted ones taken there, %d in the plane not taken there\n",
+           (unsigned long long)seed, a_own.planar_steps - traj_planar, planar_lcp, tilted_planar,
+           flat_not_planar);
+    CHECK_EQ(tilted_planar, 0);
+    CHECK_EQ(flat_not_planar, 0);
+    CHECK(a_own.planar_steps - traj_planar > 1000);
+    CHECK(planar_lcp > 300);
     unsigned long n_lcp = a_own.lcp_steps - lcp_start, n_own = a_own.own_steps - own0;
     printf("own step, seed %llu: 3000 random states, %lu own steps (%lu with stop or contact "
            "rows): %d not ODE's bits, %d LCP steps beyond %.0e of the change (worst %.2e); over both parts "
