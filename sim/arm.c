@@ -534,6 +534,38 @@ static void dq_from_w(double dq[4], const double w[3], const double q[4])
     dq[3] = 0.5 * (w[0] * q[2] - w[1] * q[1] + w[2] * q[0]);
 }
 
+/* Body b's new position ps (m) and quaternion q, as dxStepBody leaves them through
+ * dBodySetQuaternion (ODE 0.16.2's dxNormalize4: q / sqrt(((q0^2 + q1^2) + q2^2) + q3^2), then
+ * dQtoR for R), written into the body's own arrays (those dBodyGet* point at), and the geoms
+ * marked moved by dBodySetPosition. */
+static void set_pose(sim_arm_t *a, int b, const double ps[3], const double q[4])
+{
+    dReal *wq = (dReal *)a->ode[b].quat, *R = (dReal *)a->ode[b].rot;
+    double l = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
+    if (!(l > 0)) { /* what dxNormalize4 does with a zero quaternion */
+        dBodySetPosition(a->body[b], ps[0], ps[1], ps[2]);
+        dBodySetQuaternion(a->body[b], q);
+        return;
+    }
+    l = 1.0 / sqrt(l);
+    for (int i = 0; i < 4; i++)
+        wq[i] = q[i] * l;
+    double qq1 = 2 * wq[1] * wq[1], qq2 = 2 * wq[2] * wq[2], qq3 = 2 * wq[3] * wq[3];
+    R[0] = 1 - qq2 - qq3;
+    R[1] = 2 * (wq[1] * wq[2] - wq[0] * wq[3]);
+    R[2] = 2 * (wq[1] * wq[3] + wq[0] * wq[2]);
+    R[3] = 0;
+    R[4] = 2 * (wq[1] * wq[2] + wq[0] * wq[3]);
+    R[5] = 1 - qq1 - qq3;
+    R[6] = 2 * (wq[2] * wq[3] - wq[0] * wq[1]);
+    R[7] = 0;
+    R[8] = 2 * (wq[1] * wq[3] - wq[0] * wq[2]);
+    R[9] = 2 * (wq[2] * wq[3] + wq[0] * wq[1]);
+    R[10] = 1 - qq1 - qq2;
+    R[11] = 0;
+    dBodySetPosition(a->body[b], ps[0], ps[1], ps[2]);
+}
+
 /* One hinge's 5 rows as dxJointHinge::getInfo2 writes them (setBall's 3, then p and q of
  * dPlaneSpace(axis)), for body k = 0 (node 0) and 1 (node 1, absent for the shoulder): J[row][k]
  * = (linear 3, angular 3), rhs = c / h and cfm / h as stage 2a leaves them. */
@@ -983,7 +1015,6 @@ static int own_step(sim_arm_t *a, double h, const xrow_t *x, int nx)
             for (int i = 0; i < 6; i++)
                 cf[b][i] += x[e].J[b][i] * lambda[10 + e];
     for (int b = 0; b < 2; b++) {
-        dBodyID bd = a->body[b];
         const dReal *f = a->ode[b].force, *tq = a->ode[b].torque;
         const dReal *lv0 = a->ode[b].lvel, *av0 = a->ode[b].avel;
         const dReal *ps0 = a->ode[b].pos, *q0 = a->ode[b].quat;
@@ -1002,18 +1033,17 @@ static int own_step(sim_arm_t *a, double h, const xrow_t *x, int nx)
         for (int i = 0; i < 4; i++)
             q[i] = q0[i] + h * dq[i];
         /* what dxStepBody leaves, written into the body's own arrays (those dBodyGet* point
-         * at); dBodySetQuaternion normalises q, rebuilds R and marks the geoms moved */
-        dReal *wp = (dReal *)a->ode[b].pos, *wl = (dReal *)a->ode[b].lvel;
+         * at); set_pose normalises q, builds R and marks the geoms moved */
+        dReal *wl = (dReal *)a->ode[b].lvel;
         dReal *wa = (dReal *)a->ode[b].avel, *wf = (dReal *)a->ode[b].force;
         dReal *wt = (dReal *)a->ode[b].torque;
         for (int i = 0; i < 3; i++) {
-            wp[i] = ps[i];
             wl[i] = lv[i];
             wa[i] = av[i];
             wf[i] = 0;
             wt[i] = 0;
         }
-        dBodySetQuaternion(bd, q);
+        set_pose(a, b, ps, q);
     }
     return 0;
 }
@@ -1320,8 +1350,7 @@ static int planar_step(sim_arm_t *a, double h, const xrow_t *x, int nx)
         double k = h * a->inv_mass_kg[b];
         double lx = wl[0] + (cf[b][0] + fo[0]) * k, ly = wl[1] + (cf[b][1] + fo[1]) * k;
         double w[3] = {0.0, 0.0, wa[2] + c[b] * ((cf[b][2] + tq[2]) * h)};
-        wp[0] = wp[0] + h * lx;
-        wp[1] = wp[1] + h * ly;
+        double ps[3] = {wp[0] + h * lx, wp[1] + h * ly, wp[2]};
         wl[0] = lx;
         wl[1] = ly;
         wa[2] = w[2];
@@ -1331,7 +1360,7 @@ static int planar_step(sim_arm_t *a, double h, const xrow_t *x, int nx)
         dq_from_w(dq, w, q0);
         for (int i = 0; i < 4; i++)
             qn[i] = q0[i] + h * dq[i];
-        dBodySetQuaternion(a->body[b], qn);
+        set_pose(a, b, ps, qn);
     }
     return 0;
 }
