@@ -534,36 +534,47 @@ static void dq_from_w(double dq[4], const double w[3], const double q[4])
     dq[3] = 0.5 * (w[0] * q[2] - w[1] * q[1] + w[2] * q[0]);
 }
 
-/* Body b's new position ps (m) and quaternion q, as dxStepBody leaves them through
+/* Both bodies' new positions ps (m) and quaternions q, as dxStepBody leaves them through
  * dBodySetQuaternion (ODE 0.16.2's dxNormalize4: q / sqrt(((q0^2 + q1^2) + q2^2) + q3^2), then
- * dQtoR for R), written into the body's own arrays (those dBodyGet* point at), and the geoms
- * marked moved by dBodySetPosition. */
-static void set_pose(sim_arm_t *a, int b, const double ps[3], const double q[4])
+ * dQtoR for R), written into the bodies' own arrays (those dBodyGet* point at), and their geoms
+ * marked moved by dBodySetPosition. The two bodies side by side: their square roots and
+ * divisions overlap. */
+static void set_poses(sim_arm_t *a, const double ps[2][3], const double q[2][4])
 {
-    dReal *wq = (dReal *)a->ode[b].quat, *R = (dReal *)a->ode[b].rot;
-    double l = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
-    if (!(l > 0)) { /* what dxNormalize4 does with a zero quaternion */
-        dBodySetPosition(a->body[b], ps[0], ps[1], ps[2]);
-        dBodySetQuaternion(a->body[b], q);
+    double l[2], n[2][4];
+    for (int b = 0; b < 2; b++)
+        l[b] = q[b][0] * q[b][0] + q[b][1] * q[b][1] + q[b][2] * q[b][2] + q[b][3] * q[b][3];
+    if (!(l[0] > 0 && l[1] > 0)) { /* what dxNormalize4 does with a zero quaternion */
+        for (int b = 0; b < 2; b++) {
+            dBodySetPosition(a->body[b], ps[b][0], ps[b][1], ps[b][2]);
+            dBodySetQuaternion(a->body[b], q[b]);
+        }
         return;
     }
-    l = 1.0 / sqrt(l);
-    for (int i = 0; i < 4; i++)
-        wq[i] = q[i] * l;
-    double qq1 = 2 * wq[1] * wq[1], qq2 = 2 * wq[2] * wq[2], qq3 = 2 * wq[3] * wq[3];
-    R[0] = 1 - qq2 - qq3;
-    R[1] = 2 * (wq[1] * wq[2] - wq[0] * wq[3]);
-    R[2] = 2 * (wq[1] * wq[3] + wq[0] * wq[2]);
-    R[3] = 0;
-    R[4] = 2 * (wq[1] * wq[2] + wq[0] * wq[3]);
-    R[5] = 1 - qq1 - qq3;
-    R[6] = 2 * (wq[2] * wq[3] - wq[0] * wq[1]);
-    R[7] = 0;
-    R[8] = 2 * (wq[1] * wq[3] - wq[0] * wq[2]);
-    R[9] = 2 * (wq[2] * wq[3] + wq[0] * wq[1]);
-    R[10] = 1 - qq1 - qq2;
-    R[11] = 0;
-    dBodySetPosition(a->body[b], ps[0], ps[1], ps[2]);
+    for (int b = 0; b < 2; b++)
+        l[b] = 1.0 / sqrt(l[b]);
+    for (int b = 0; b < 2; b++) {
+        for (int i = 0; i < 4; i++)
+            n[b][i] = q[b][i] * l[b];
+        const double *w = n[b];
+        double qq1 = 2 * w[1] * w[1], qq2 = 2 * w[2] * w[2], qq3 = 2 * w[3] * w[3];
+        double R[12] = {1 - qq2 - qq3,
+                        2 * (w[1] * w[2] - w[0] * w[3]),
+                        2 * (w[1] * w[3] + w[0] * w[2]),
+                        0,
+                        2 * (w[1] * w[2] + w[0] * w[3]),
+                        1 - qq1 - qq3,
+                        2 * (w[2] * w[3] - w[0] * w[1]),
+                        0,
+                        2 * (w[1] * w[3] - w[0] * w[2]),
+                        2 * (w[2] * w[3] + w[0] * w[1]),
+                        1 - qq1 - qq2,
+                        0};
+        memcpy((dReal *)a->ode[b].quat, w, 4 * sizeof(dReal));
+        memcpy((dReal *)a->ode[b].rot, R, sizeof R);
+    }
+    for (int b = 0; b < 2; b++)
+        dBodySetPosition(a->body[b], ps[b][0], ps[b][1], ps[b][2]);
 }
 
 /* One hinge's 5 rows as dxJointHinge::getInfo2 writes them (setBall's 3, then p and q of
@@ -1014,6 +1025,7 @@ static int own_step(sim_arm_t *a, double h, const xrow_t *x, int nx)
         for (int b = 0; b < 2; b++)
             for (int i = 0; i < 6; i++)
                 cf[b][i] += x[e].J[b][i] * lambda[10 + e];
+    double pose_p[2][3], pose_q[2][4];
     for (int b = 0; b < 2; b++) {
         const dReal *f = a->ode[b].force, *tq = a->ode[b].torque;
         const dReal *lv0 = a->ode[b].lvel, *av0 = a->ode[b].avel;
@@ -1033,7 +1045,7 @@ static int own_step(sim_arm_t *a, double h, const xrow_t *x, int nx)
         for (int i = 0; i < 4; i++)
             q[i] = q0[i] + h * dq[i];
         /* what dxStepBody leaves, written into the body's own arrays (those dBodyGet* point
-         * at); set_pose normalises q, builds R and marks the geoms moved */
+         * at); set_poses normalises q, builds R and marks the geoms moved */
         dReal *wl = (dReal *)a->ode[b].lvel;
         dReal *wa = (dReal *)a->ode[b].avel, *wf = (dReal *)a->ode[b].force;
         dReal *wt = (dReal *)a->ode[b].torque;
@@ -1042,9 +1054,11 @@ static int own_step(sim_arm_t *a, double h, const xrow_t *x, int nx)
             wa[i] = av[i];
             wf[i] = 0;
             wt[i] = 0;
+            pose_p[b][i] = ps[i];
         }
-        set_pose(a, b, ps, q);
+        memcpy(pose_q[b], q, sizeof pose_q[b]);
     }
+    set_poses(a, (const double(*)[3])pose_p, (const double(*)[4])pose_q);
     return 0;
 }
 
@@ -1341,6 +1355,7 @@ static int planar_step(sim_arm_t *a, double h, const xrow_t *x, int nx)
             cf[b][1] += x[e].J[b][1] * xe[e];
             cf[b][2] += x[e].J[b][5] * xe[e];
         }
+    double pose_p[2][3], pose_q[2][4];
     for (int b = 0; b < 2; b++) {
         const dReal *fo = a->ode[b].force, *tq = a->ode[b].torque;
         const dReal *q0 = a->ode[b].quat;
@@ -1350,18 +1365,20 @@ static int planar_step(sim_arm_t *a, double h, const xrow_t *x, int nx)
         double k = h * a->inv_mass_kg[b];
         double lx = wl[0] + (cf[b][0] + fo[0]) * k, ly = wl[1] + (cf[b][1] + fo[1]) * k;
         double w[3] = {0.0, 0.0, wa[2] + c[b] * ((cf[b][2] + tq[2]) * h)};
-        double ps[3] = {wp[0] + h * lx, wp[1] + h * ly, wp[2]};
+        pose_p[b][0] = wp[0] + h * lx;
+        pose_p[b][1] = wp[1] + h * ly;
+        pose_p[b][2] = wp[2];
         wl[0] = lx;
         wl[1] = ly;
         wa[2] = w[2];
         for (int i = 0; i < 3; i++)
             wf[i] = wt[i] = 0;
-        dQuaternion qn, dq;
+        dQuaternion dq;
         dq_from_w(dq, w, q0);
         for (int i = 0; i < 4; i++)
-            qn[i] = q0[i] + h * dq[i];
-        set_pose(a, b, ps, qn);
+            pose_q[b][i] = q0[i] + h * dq[i];
     }
+    set_poses(a, (const double(*)[3])pose_p, (const double(*)[4])pose_q);
     return 0;
 }
 

@@ -104,7 +104,11 @@ void sim_arm_set_state(sim_arm_t *a,
  * w = 0 between; solved here by principal pivoting on the bounded rows (unique for this
  * positive definite A). The state agrees with dWorldStep's to rounding (not bit for bit: the
  * sums are in another order). More than 4 such rows, or a pivoting that does not settle, go to
- * dWorldStep (a->lcp_fallbacks). With a->ode_step_only, dWorldStep for every step. */
+ * dWorldStep (a->lcp_fallbacks). With a->ode_step_only, dWorldStep for every step.
+ * A state in the links' plane (the arm as the simulator moves it; not one tilted out of it)
+ * takes the same step on the 4 rows and 3 components per body the plane leaves non-zero
+ * (a->planar_steps): the out-of-plane rows' entries are exact zeros, dropped from the same sums,
+ * so it leaves the same bits. */
 void sim_arm_step(sim_arm_t *a, const double tau_nm[DR_N_JOINTS]);
 
 /* Read the joint angles and rates again from the bodies, after their state was changed
