@@ -64,6 +64,9 @@ void dr_learn_adapt_cfg_on(dr_learn_adapt_cfg_t *a, const dr_field_cfg_t *fcfg)
     a->slow_shift = 6u;
     a->decay_shift = 5u;
     a->warmup = 134u;
+    a->sub_max = 0u; /* submovements off */
+    a->sub_dist = DR_Q16_RATIO(2, 100);
+    a->sub_min = DR_Q16_ONE / 4;
     for (int j = 0; j < DR_N_JOINTS; j++)
         for (int m = 0; m < DR_N_PRIMS; m++) {
             int64_t w = 0, wq = 0;
@@ -215,7 +218,10 @@ int dr_learn_cfg_check(const dr_learn_cfg_t *cfg, const dr_map_cfg_t *mcfg)
           cfg->adapt.boost_radius > DR_MAP_SPREAD_MAX_RADIUS ||
           cfg->adapt.slow_shift < 1u || cfg->adapt.slow_shift > 15u ||
           cfg->adapt.decay_shift < 1u ||
-          cfg->adapt.decay_shift > 15u)))
+          cfg->adapt.decay_shift > 15u || cfg->adapt.sub_max > DR_LEARN_SUB_MAX ||
+          (cfg->adapt.sub_max > 0u &&
+           (cfg->adapt.sub_dist <= 0 || cfg->adapt.sub_dist > DR_Q16_ONE ||
+            cfg->adapt.sub_min <= 0 || cfg->adapt.sub_min > DR_Q16_ONE)))))
         return DR_ECFG_LEARN_ADAPT;
     for (int k = 0; k < cfg->n_reflex; k++) {
         if (!learn_act_ok(cfg->reflex_c[k]))
@@ -246,6 +252,7 @@ void dr_learn_init(dr_learn_t *l, const dr_learn_cfg_t *cfg, dr_map_t *map,
     l->have_seq = 0;
     l->trial_pending = 0;
     l->cell_pending = 0;
+    l->sub_count = 0;
     l->now_us = 0;
     l->t_phase_us = 0;
     l->t_calm_us = 0;
@@ -268,6 +275,7 @@ void dr_learn_init(dr_learn_t *l, const dr_learn_cfg_t *cfg, dr_map_t *map,
     l->adapt.cusum = l->adapt.slow = 0;
     l->adapt.boost = 0;
     l->adapt.fired = 0;
+    l->adapt.subs = 0;
 }
 
 /* Enter a phase at the last tick's time. */
@@ -298,12 +306,11 @@ static inline void learn_issue_c(dr_learn_t *l, dr_ramp_t *ramp, const dr_learn_
     learn_enter(l, DR_PHASE_REACH);
 }
 
-/* Trial record of the reach that just ended (section 3.3 steps 2-5). */
-static void learn_trial(dr_learn_t *l, const hal_fixation_t *hand, int cell, uint16_t visits)
+/* Trial record's contents of the movement that just ended (section 3.3 steps 2-5), not emitted. */
+static void learn_trial_fill(dr_learn_t *l, const hal_fixation_t *hand, int cell,
+                             uint16_t visits)
 {
     hal_trial_t *t = &l->trial;
-    t->t_us = l->now_us;
-    t->trial = ++l->trials;
     t->mode = l->mode;
     t->settled = l->settled;
     t->updated = (uint8_t)(cell >= 0);
@@ -316,15 +323,52 @@ static void learn_trial(dr_learn_t *l, const hal_fixation_t *hand, int cell, uin
     t->cell = cell >= 0 ? (uint16_t)cell : (uint16_t)0xFFFFu;
     t->cell_visits = cell >= 0 ? visits : 0;
     t->duration_us = l->duration_us;
+}
+
+/* Emit the trial record filled (learn_trial_fill) at the next tick, numbered, at now. */
+static void learn_trial_emit(dr_learn_t *l)
+{
+    l->trial.t_us = l->now_us;
+    l->trial.trial = ++l->trials;
     l->trial_pending = 1;
+}
+
+/* Trial record of the reach that just ended (section 3.3 steps 2-5). A trial with corrective
+ * submovements whose last movement did not update the map (cell < 0) reports the last one that
+ * did (its record filled then, learn.h). */
+static void learn_trial(dr_learn_t *l, const hal_fixation_t *hand, int cell, uint16_t visits)
+{
+    if (cell >= 0 || l->sub_count == 0)
+        learn_trial_fill(l, hand, cell, visits);
+    learn_trial_emit(l);
 }
 
 /* Section 3.3 step 6: ramp to c_rest (Eq. 11), phase RETURN. */
 static void learn_start_return(dr_learn_t *l, dr_ramp_t *ramp, const dr_learn_cfg_t *cfg)
 {
     l->job_kind = DR_LEARN_JOB_NONE;
+    l->sub_count = 0;
     dr_ramp_start(ramp, cfg->c_rest, cfg->return_ramp_steps);
     learn_enter(l, DR_PHASE_RETURN);
+}
+
+/* A movement's map update at cell (< 0: none): its cell record; the trial's first update counts
+ * in train_trials, a corrective submovement's in adapt.subs. Returns the cell's visits. */
+static uint16_t learn_cell_done(dr_learn_t *l, const dr_map_t *map, int cell)
+{
+    if (cell < 0)
+        return 0;
+    const dr_map_cell_t *mc = &map->cell[cell];
+    uint16_t visits = mc->visits;
+    l->cell.index = (uint16_t)cell;
+    l->cell.visits = visits;
+    dr_map_cell_c(l->cell.c, mc);
+    l->cell_pending = 1;
+    if (l->sub_count == 0)
+        l->train_trials++;
+    else if (l->adapt.subs < 0xFFFFFFFFu)
+        l->adapt.subs++;
+    return visits;
 }
 
 /* The HAND fixation handled, the map updated at cell (< 0: no update): cell record, trial
@@ -332,18 +376,37 @@ static void learn_start_return(dr_learn_t *l, dr_ramp_t *ramp, const dr_learn_cf
 static void learn_hand_done(dr_learn_t *l, dr_ramp_t *ramp, const dr_learn_cfg_t *cfg,
                             const dr_map_t *map, const hal_fixation_t *fix, int cell)
 {
-    uint16_t visits = 0;
-    if (cell >= 0) {
-        const dr_map_cell_t *mc = &map->cell[cell];
-        visits = mc->visits;
-        l->cell.index = (uint16_t)cell;
-        l->cell.visits = visits;
-        dr_map_cell_c(l->cell.c, mc);
-        l->cell_pending = 1;
-        l->train_trials++;
-    }
+    uint16_t visits = learn_cell_done(l, map, cell);
     learn_trial(l, fix, cell, visits);
     learn_start_return(l, ramp, cfg);
+}
+
+/* A corrective submovement after this update (learn.h): submovements on, training, the map
+ * updated at cell, fewer than sub_max made in this trial, the detector's level s >= sub_min and
+ * the hand's gaze farther than sub_dist from the target's: |hand - target|^2 > sub_dist^2. */
+static int learn_sub_wanted(const dr_learn_t *l, const dr_learn_cfg_t *cfg,
+                            const hal_fixation_t *hand, int cell)
+{
+    const dr_learn_adapt_cfg_t *a = &cfg->adapt;
+    if (a->sub_max == 0u || a->ratio <= 0 || cell < 0 || l->mode != DR_MODE_TRAIN ||
+        l->sub_count >= a->sub_max || l->adapt.boost < a->sub_min)
+        return 0;
+    int64_t dp = (int64_t)hand->pan - l->target_pan, dt = (int64_t)hand->tilt - l->target_tilt;
+    return dp * dp + dt * dt > (int64_t)a->sub_dist * a->sub_dist;
+}
+
+/* Start a corrective submovement: the read-out job at the target's gaze (its first step in the
+ * next tick's dr_learn_service: in_fix, the update finished in this tick's fixation, skips this
+ * tick's), a new Eq. 15 draw, phase REACH (C issued when the read-out is done). */
+static void learn_sub_start(dr_learn_t *l, dr_prng_t *prng, const dr_learn_cfg_t *cfg,
+                            const dr_map_cfg_t *mcfg, int in_fix)
+{
+    l->sub_count++;
+    dr_prng_noise(l->job_noise, prng, cfg->noise_amp);
+    dr_map_job_start(&l->job.read, mcfg, l->target_pan, l->target_tilt, mcfg->readout);
+    l->job_kind = DR_LEARN_JOB_ISSUE;
+    l->job_fresh = (uint8_t)in_fix;
+    learn_enter(l, DR_PHASE_REACH);
 }
 
 /* The TARGET's read-out job is done: C = f^(q) + n issued (f = c_rest if the read-out failed). */
@@ -356,20 +419,30 @@ static void learn_issue_done(dr_learn_t *l, dr_ramp_t *ramp, const dr_learn_cfg_
     learn_issue_c(l, ramp, cfg, l->job.read.c, l->job_noise);
 }
 
-/* The HAND's update job is done: the end of the HAND fixation hand. */
-static void learn_update_done(dr_learn_t *l, dr_ramp_t *ramp, const dr_learn_cfg_t *cfg,
-                              const dr_map_t *map, const hal_fixation_t *hand)
+/* The HAND's update job is done: the end of the HAND fixation hand (the trial's first reach
+ * feeds the detector); then a corrective submovement or the trial's end. in_fix: the job
+ * finished in this tick's fixation. */
+static void learn_update_done(dr_learn_t *l, dr_ramp_t *ramp, dr_prng_t *prng,
+                              const dr_learn_cfg_t *cfg, const dr_map_cfg_t *mcfg,
+                              const dr_map_t *map, const hal_fixation_t *hand, int in_fix)
 {
     l->job_kind = DR_LEARN_JOB_NONE;
-    if (cfg->adapt.ratio > 0 && l->job.update.spread)
+    int cell = l->job.update.rc;
+    if (cfg->adapt.ratio > 0 && l->job.update.spread && l->sub_count == 0)
         dr_learn_adapt_feed(&l->adapt, &cfg->adapt,
                             learn_adapt_residual(&cfg->adapt, &l->job.update));
-    learn_hand_done(l, ramp, cfg, map, hand, l->job.update.rc);
+    if (learn_sub_wanted(l, cfg, hand, cell)) {
+        uint16_t visits = learn_cell_done(l, map, cell);
+        learn_trial_fill(l, hand, cell, visits);
+        learn_sub_start(l, prng, cfg, mcfg, in_fix);
+        return;
+    }
+    learn_hand_done(l, ramp, cfg, map, hand, cell);
 }
 
 /* A job's later steps, one per tick (its first ran in the fixation's tick). */
-void dr_learn_service(dr_learn_t *l, dr_ramp_t *ramp, dr_map_t *map, const dr_learn_cfg_t *cfg,
-                      const dr_map_cfg_t *mcfg, dr_us_t now_us)
+void dr_learn_service(dr_learn_t *l, dr_ramp_t *ramp, dr_map_t *map, dr_prng_t *prng,
+                      const dr_learn_cfg_t *cfg, const dr_map_cfg_t *mcfg, dr_us_t now_us)
 {
     if (l->job_kind == DR_LEARN_JOB_NONE)
         return;
@@ -382,7 +455,7 @@ void dr_learn_service(dr_learn_t *l, dr_ramp_t *ramp, dr_map_t *map, const dr_le
         if (dr_map_job_step(&l->job.read, map, mcfg))
             learn_issue_done(l, ramp, cfg);
     } else if (dr_learn_rule_job_step(&l->job.update, map, mcfg)) {
-        learn_update_done(l, ramp, cfg, map, &l->hand);
+        learn_update_done(l, ramp, prng, cfg, mcfg, map, &l->hand, 0);
     }
 }
 
@@ -479,7 +552,7 @@ int dr_learn_on_fixation(dr_learn_t *l, dr_ramp_t *ramp, dr_map_t *map, dr_prng_
                 dr_learn_rule_job_start(&l->job.update, map, mcfg, fix->pan, fix->tilt,
                                         l->c_issued);
             if (dr_learn_rule_job_step(&l->job.update, map, mcfg)) {
-                learn_update_done(l, ramp, cfg, map, fix);
+                learn_update_done(l, ramp, prng, cfg, mcfg, map, fix, 1);
             } else {
                 l->job_kind = DR_LEARN_JOB_UPDATE;
                 l->job_fresh = 1;

@@ -86,6 +86,32 @@
  * default; then the learner is exactly learn_rule.h's). */
 #define DR_LEARN_ADAPT_CLIP_AFTER 16u
 
+/* Corrective submovements after a detected change (sub_max > 0; off by default).
+ *
+ * Section 3.3 learns one sample per trial: a noisy reach to the target (Eq. 15), the eyes fixate
+ * the hand, one running-average update at the hand's gaze (Eq. 16). An infant's reach is made of
+ * several movement units, a first reach and corrective submovements. While the detector's level
+ * s is at least sub_min (a body change was detected and its boost has not decayed yet), a
+ * training trial whose hand is fixated farther than sub_dist from the target's gaze (Euclidean in
+ * (pan, tilt)) is followed, in the same trial, by up to sub_max corrective submovements:
+ *   read the just-updated map at the target's gaze again (a read-out job, map.h), issue
+ *   C = f^(q_target) + n with a new Eq. 15 draw, ramped from the C in force (Eq. 11), settle,
+ *   fixate the hand (a HAND gaze request), update the map at the hand's gaze (Eq. 16 at this
+ *   update's boosted rates, as the first reach's), and again while the hand is still farther
+ *   than sub_dist and fewer than sub_max submovements were made.
+ * Each submovement is one more sample near the target, within the trial: after a body change the
+ * learner is data-starved (the training hands give ~0.25 samples per visited cell in 50 trials,
+ * tools/bench/README.md), and a reach that missed is where the map is wrong. Only the trial's
+ * first reach feeds the detector (its baseline and CUSUM are of one reach per trial to a random
+ * target; a submovement's residual, read where the first reach's update just corrected the map,
+ * is of another distribution), so the boost decays per trial as without submovements. The
+ * submovement's read-out starts in the tick after the update finished (its first step then), so
+ * no tick does both; the decision is O(1) (two products). A trial emits one trial record, at its
+ * end: the last movement that updated the map (its hand, C, cell), updated = 1 if any did; every
+ * update emits its cell record; train_trials counts trials, adapt.subs the submovements' updates.
+ * State: a count in dr_learn_t (1 byte, in padding) and adapt.subs (4 bytes). */
+#define DR_LEARN_SUB_MAX 15u
+
 typedef struct {
     dr_q16_t ratio;        /* CUSUM reference, in baselines (Q16, in (1, 16]; 0 = off) */
     dr_q16_t thresh;       /* CUSUM threshold, in baselines (Q16, in (0, 1024]) */
@@ -98,6 +124,11 @@ typedef struct {
     uint8_t slow_shift;    /* baseline's EMA 2^-slow_shift (1..15) */
     uint8_t decay_shift;   /* boost decay 2^-decay_shift per update (1..15) */
     uint16_t warmup;       /* updates before the detector may fire (the map's first learning) */
+    uint8_t sub_max;       /* corrective submovements per training trial at most (0 = off,
+                              the default; 0..DR_LEARN_SUB_MAX) */
+    dr_rad_q16_t sub_dist; /* a submovement follows a hand fixated farther than this from the
+                              target's gaze (rad, Q16, Euclidean in (pan, tilt), (0, 1]) */
+    dr_q16_t sub_min;      /* ... while the detector's level s is at least this (Q16, (0, 1]) */
     /* Eq. 12 folded per primitive (dr_learn_adapt_cfg_on): q*_j = sum_m eq_wq[j][m] C_m /
      * sum_m eq_w[j][m] C_m, eq_w = sum_{i on j} I_mi kappa_i (N m/rad), eq_wq = sum_{i on j}
      * I_mi kappa_i q0_i (N m), Q16 */
@@ -111,6 +142,7 @@ typedef struct {
     int32_t cusum, slow;   /* S and b (Q16) */
     dr_q16_t boost;        /* s (Q16) */
     uint32_t fired;        /* times it fired */
+    uint32_t subs;         /* corrective submovements' map updates (saturating) */
 } dr_learn_adapt_t;
 
 /* Learning configuration (const after start-up). Times in us, steps in control ticks. */
@@ -153,6 +185,7 @@ typedef struct {
     uint8_t have_seq;          /* a fixation was accepted before */
     uint8_t trial_pending;     /* .trial to emit at the next tick */
     uint8_t cell_pending;      /* .cell to emit at the next tick */
+    uint8_t sub_count;         /* corrective submovements started in this trial */
     dr_us_t now_us;            /* time of the last tick */
     dr_us_t t_phase_us;        /* when this phase began (command time in REACH) */
     dr_us_t t_calm_us;         /* when the arm became calm */
@@ -223,12 +256,14 @@ void dr_learn_step(dr_learn_t *l, dr_ramp_t *ramp, const dr_learn_cfg_t *cfg, dr
 
 /* Advance the map job (if any: a read-out job or an update job) by one step at now_us (none in
  * the tick whose fixation ran the job's first step), and when it is done issue the reach's C
- * (ramp, REACH) or finish the HAND fixation (trial record, cell record, RETURN). Called once per
+ * (ramp, REACH) or finish the HAND fixation (cell record; then a corrective submovement's
+ * read-out, prng drawing its Eq. 15 noise, or the trial record and RETURN). Called once per
  * control tick before dr_learn_step; not in SAFE. */
-void dr_learn_service(dr_learn_t *l, dr_ramp_t *ramp, dr_map_t *map, const dr_learn_cfg_t *cfg,
-                      const dr_map_cfg_t *mcfg, dr_us_t now_us);
+void dr_learn_service(dr_learn_t *l, dr_ramp_t *ramp, dr_map_t *map, dr_prng_t *prng,
+                      const dr_learn_cfg_t *cfg, const dr_map_cfg_t *mcfg, dr_us_t now_us);
 
-/* Detector settings when turned on (dr_learn_cfg_default leaves ratio 0: off): ratio 1.25,
+/* Detector settings when turned on (dr_learn_cfg_default leaves ratio 0: off; submovements
+ * off: sub_max 0, sub_dist 0.02 rad (~10 mm at the workspace's ~0.5 m), sub_min 1/4): ratio 1.25,
  * thresh 3, clip 2.5, boost_lr 0.5, boost_gain 0.5, boost_sigma 4 cells, boost_radius
  * DR_MAP_SPREAD_MAX_RADIUS (8 cells), slow 2^-6, decay 2^-5, warmup 134 updates
  * (Table 1's training: the map must be learnt before its residual is a baseline; earlier, while

@@ -328,9 +328,11 @@ int sim_world_gaze_request(sim_world_t *w, int kind, dr_us_t now_us)
         return 1;
     }
     if (kind == 1) {
-        if (w->scen.done)
+        /* after the scenario's last reach only a corrective submovement of its trial asks for
+         * the hand again (firmware/learn.h): looked at, not recorded */
+        if (w->scen.done && track)
             return 0;
-        int trial = sim_scen_on_hand_request(&w->scen);
+        int trial = w->scen.done ? 0 : sim_scen_on_hand_request(&w->scen);
         if (trial > 0)
             record_reach(w, trial);
         if (!track && ideal(w))

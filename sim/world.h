@@ -129,8 +129,10 @@ hal_can_t *sim_world_head_host_can(sim_world_t *w);
 
 /* A gaze request from the firmware (0 TARGET, 1 HAND, hal_gaze_kind_t) at now_us. TARGET: the
  * scenario presents its next target and the head looks for it. HAND: the reach is recorded
- * (ground truth), then the head looks for the red marker. Returns 1 if acted upon, 0 if the
- * scenario is done or kind is unknown. */
+ * (ground truth; a second HAND request for the same target, a corrective submovement, is not),
+ * then the head looks for the red marker, also after the scenario's last reach (not when
+ * tracking). Returns 1 if acted upon, 0 if the scenario is done (TARGET; HAND when tracking)
+ * or kind is unknown. */
 int sim_world_gaze_request(sim_world_t *w, int kind, dr_us_t now_us);
 
 /* Exactly one physics step: the drivers take the commands waiting on their port (at now_us),

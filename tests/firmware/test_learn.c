@@ -28,7 +28,7 @@ static const dr_radps_q16_t k_still[DR_N_JOINTS] = {0, 0};
 static void tick(const dr_radps_q16_t qd[DR_N_JOINTS])
 {
     g_now += 1000u;
-    dr_learn_service(&g_l, &g_ramp, &g_map, &g_cfg.learn, &g_cfg.map, g_now); /* as core.c */
+    dr_learn_service(&g_l, &g_ramp, &g_map, &g_prng, &g_cfg.learn, &g_cfg.map, g_now); /* as core.c */
     dr_learn_step(&g_l, &g_ramp, &g_cfg.learn, g_now, qd);
     if (g_l.gaze_request) {
         g_gaze = g_l.gaze_request;
@@ -650,6 +650,165 @@ static void test_adapt(void)
     CHECK_EQ(dr_learn_cfg_check(&cfg.learn, &cfg.map), DR_ECFG_LEARN_ADAPT);
 }
 
+/* One training movement to the HAND request: from REACH (its read-out job run), settle. */
+static void sub_settle(void)
+{
+    g_gaze = 0;
+    CHECK(run_until(DR_PHASE_LOOK_HAND, 5000, k_still) > 0);
+    CHECK_EQ(g_gaze, 1 + HAL_GAZE_HAND);
+}
+
+/* Corrective submovements after a detected change (learn.h, sub_max > 0): with the detector's
+ * level s below sub_min (no detected change) a missed reach ends its trial as before (one update,
+ * RETURN); with s >= sub_min a hand fixated farther than sub_dist from the target is followed,
+ * in the same trial, by up to sub_max submovements: the map read again at the target's gaze
+ * (after the update: the read-out's first step in the next tick), C = f^ + n (a new Eq. 15
+ * draw) ramped from the C in force, a HAND request, an update each (cell records; adapt.subs
+ * counts them, train_trials the trial once), one trial record at the end; a hand within sub_dist
+ * stops them; a HAND timeout in a submovement ends the trial with the last update's record.
+ * For an O(1) learner without spreading (the update done in the fixation) and the local-linear
+ * one with spreading (the update and the read-out as jobs over ticks). */
+static void test_submoves(void)
+{
+    for (int ll = 0; ll <= 1; ll++) {
+        if (ll)
+            reset_ll();
+        else
+            reset();
+        dr_learn_adapt_cfg_on(&g_cfg.learn.adapt, &g_cfg.field);
+        g_cfg.learn.adapt.sub_max = 2u;
+        g_cfg.learn.adapt.sub_dist = DR_Q16_RATIO(2, 100);
+        g_cfg.learn.adapt.sub_min = DR_Q16_ONE / 4;
+        CHECK_EQ(dr_learn_cfg_check(&g_cfg.learn, &g_cfg.map), 0);
+        const dr_rad_q16_t tp = ll ? DR_Q16_RATIO(55, 100) : g_cfg.learn.reflex_pan[1];
+        const dr_rad_q16_t tt = ll ? -DR_Q16_RATIO(82, 100) : g_cfg.learn.reflex_tilt[1];
+        const dr_rad_q16_t far_p = tp + DR_Q16_RATIO(5, 100), far_t = tt - DR_Q16_RATIO(1, 100);
+        const dr_rad_q16_t near_p = tp + DR_Q16_RATIO(1, 100), near_t = tt;
+
+        /* no detected change (s = 0): a miss of 0.05 rad ends the trial, one update */
+        CHECK_EQ(g_l.adapt.boost, 0);
+        CHECK_EQ(fix(HAL_FIX_TARGET, tp, tt), 1);
+        sub_settle();
+        CHECK_EQ(fix(HAL_FIX_HAND, far_p, far_t), 1);
+        while (g_l.job_kind == DR_LEARN_JOB_UPDATE)
+            tick(k_still);
+        CHECK_EQ(g_l.phase, DR_PHASE_RETURN);
+        CHECK(g_l.trial_pending);
+        CHECK_EQ(g_l.trial.trial, 1u);
+        CHECK_EQ(g_l.train_trials, 1u);
+        CHECK_EQ(g_l.adapt.subs, 0u);
+        g_l.trial_pending = 0;
+        CHECK(run_until(DR_PHASE_REST, 5000, k_still) > 0);
+
+        /* a detected change (s = 1, as if the detector had just fired) */
+        g_l.adapt.boost = DR_Q16_ONE;
+        CHECK_EQ(fix(HAL_FIX_TARGET, tp, tt), 1);
+        sub_settle();
+        int fidx = dr_map_index(&g_cfg.map, far_p, far_t);
+        uint16_t v0 = g_map.cell[fidx].visits;
+        dr_act_q16_t c_prev[DR_N_PRIMS];
+        memcpy(c_prev, g_l.c_issued, sizeof c_prev);
+        dr_prng_t pr = g_prng; /* the submovement's noise is drawn when it starts */
+        CHECK_EQ(fix(HAL_FIX_HAND, far_p, far_t), 1);
+        if (g_l.job_kind == DR_LEARN_JOB_UPDATE) /* spreading: the update over the next ticks */
+            while (g_l.job_kind == DR_LEARN_JOB_UPDATE)
+                tick(k_still);
+        /* the update is done and a submovement's read-out started, its first step not yet */
+        CHECK_EQ(g_map.cell[fidx].visits, v0 + 1);
+        CHECK_EQ(g_l.job_kind, DR_LEARN_JOB_ISSUE);
+        CHECK(memcmp(g_l.c_issued, c_prev, sizeof c_prev) == 0); /* C not issued yet */
+        CHECK_EQ(g_l.phase, DR_PHASE_REACH);
+        CHECK_EQ(g_l.sub_count, 1);
+        CHECK(!g_l.trial_pending);
+        CHECK(g_l.cell_pending);
+        CHECK_EQ(g_l.train_trials, 2u);
+        g_l.cell_pending = 0;
+        /* its C: the map just updated, read at the target, plus a new Eq. 15 draw, ramped */
+        dr_act_q16_t f[DR_N_PRIMS], n[DR_N_PRIMS], c_before[DR_N_PRIMS];
+        CHECK(dr_map_read(f, &g_map, &g_cfg.map, tp, tt) >= 0);
+        dr_prng_noise(n, &pr, g_cfg.learn.noise_amp);
+        memcpy(c_before, g_ramp.c, sizeof c_before);
+        while (g_l.job_kind == DR_LEARN_JOB_ISSUE)
+            tick(k_still);
+        for (int m = 0; m < DR_N_PRIMS; m++)
+            CHECK_EQ(g_l.c_issued[m], dr_clamp32(f[m] + n[m], 0, DR_ACT_Q16_ONE));
+        CHECK(memcmp(g_ramp.c_final, g_l.c_issued, sizeof f) == 0);
+        CHECK(memcmp(g_ramp.c, c_before, sizeof f) != 0 ||
+              memcmp(c_before, g_l.c_issued, sizeof f) == 0); /* ramping from the C in force */
+        sub_settle();
+        CHECK_EQ(fix(HAL_FIX_HAND, far_p, far_t), 1); /* still far: the second submovement */
+        while (g_l.job_kind == DR_LEARN_JOB_UPDATE)
+            tick(k_still);
+        CHECK_EQ(g_map.cell[fidx].visits, v0 + 2);
+        CHECK_EQ(g_l.sub_count, 2);
+        CHECK_EQ(g_l.adapt.subs, 1u);
+        CHECK(!g_l.trial_pending);
+        sub_settle();
+        CHECK_EQ(fix(HAL_FIX_HAND, far_p, far_t), 1); /* sub_max reached: the trial ends */
+        while (g_l.job_kind == DR_LEARN_JOB_UPDATE)
+            tick(k_still);
+        CHECK_EQ(g_map.cell[fidx].visits, v0 + 3);
+        CHECK_EQ(g_l.adapt.subs, 2u);
+        CHECK_EQ(g_l.train_trials, 2u); /* trials, not updates */
+        CHECK_EQ(g_l.phase, DR_PHASE_RETURN);
+        CHECK(g_l.trial_pending && g_l.trial.updated);
+        CHECK_EQ(g_l.trial.trial, 2u);
+        CHECK_EQ(g_l.trial.cell, fidx);
+        CHECK_EQ(g_l.sub_count, 0);
+        g_l.trial_pending = 0;
+        CHECK(run_until(DR_PHASE_REST, 5000, k_still) > 0);
+
+        /* a hand within sub_dist of the target: no submovement */
+        g_l.adapt.boost = DR_Q16_ONE;
+        CHECK_EQ(fix(HAL_FIX_TARGET, tp, tt), 1);
+        sub_settle();
+        CHECK_EQ(fix(HAL_FIX_HAND, near_p, near_t), 1);
+        while (g_l.job_kind == DR_LEARN_JOB_UPDATE)
+            tick(k_still);
+        CHECK_EQ(g_l.phase, DR_PHASE_RETURN);
+        CHECK_EQ(g_l.adapt.subs, 2u);
+        CHECK(g_l.trial_pending);
+        g_l.trial_pending = 0;
+        CHECK(run_until(DR_PHASE_REST, 5000, k_still) > 0);
+
+        /* a submovement whose hand is not seen: the trial ends at the HAND timeout with the
+         * record of its last update (updated) */
+        g_l.adapt.boost = DR_Q16_ONE;
+        CHECK_EQ(fix(HAL_FIX_TARGET, tp, tt), 1);
+        sub_settle();
+        CHECK_EQ(fix(HAL_FIX_HAND, far_p, far_t), 1);
+        while (g_l.job_kind == DR_LEARN_JOB_UPDATE)
+            tick(k_still);
+        CHECK_EQ(g_l.sub_count, 1);
+        sub_settle();
+        CHECK(run_until(DR_PHASE_RETURN, 5000, k_still) > 0);
+        CHECK(g_l.trial_pending);
+        CHECK_EQ(g_l.trial.updated, 1);
+        CHECK_EQ(g_l.trial.cell, fidx);
+        CHECK_EQ(g_l.trial.hand_pan, far_p);
+        CHECK_EQ(g_l.trial.trial, 4u);
+        CHECK_EQ(g_l.train_trials, 4u);
+        CHECK_EQ(g_l.adapt.subs, 2u);
+        g_l.trial_pending = 0;
+        CHECK(run_until(DR_PHASE_REST, 5000, k_still) > 0);
+
+        /* the configuration: sub_dist and sub_min must be in (0, 1] when on, sub_max bounded */
+        g_cfg.learn.adapt.sub_min = 0;
+        CHECK_EQ(dr_learn_cfg_check(&g_cfg.learn, &g_cfg.map), DR_ECFG_LEARN_ADAPT);
+        g_cfg.learn.adapt.sub_min = DR_Q16_ONE / 4;
+        g_cfg.learn.adapt.sub_dist = 0;
+        CHECK_EQ(dr_learn_cfg_check(&g_cfg.learn, &g_cfg.map), DR_ECFG_LEARN_ADAPT);
+        g_cfg.learn.adapt.sub_dist = DR_Q16_RATIO(2, 100);
+        g_cfg.learn.adapt.sub_max = DR_LEARN_SUB_MAX + 1;
+        CHECK_EQ(dr_learn_cfg_check(&g_cfg.learn, &g_cfg.map), DR_ECFG_LEARN_ADAPT);
+    }
+    /* off by default */
+    dr_core_cfg_t cfg;
+    dr_core_cfg_default(&cfg);
+    dr_learn_adapt_cfg_on(&cfg.learn.adapt, &cfg.field);
+    CHECK_EQ(cfg.learn.adapt.sub_max, 0);
+}
+
 int main(void)
 {
     test_start();
@@ -665,5 +824,6 @@ int main(void)
     test_cfg();
     test_adapt_residual();
     test_adapt();
+    test_submoves();
     return dr_test_end();
 }

@@ -42,6 +42,9 @@ typedef struct {
     double pre, floor_mm;
     int n_points;
     unsigned long fired;
+    int train_trials;      /* training trials after the change */
+    unsigned long updates; /* map updates in them (corrective submovements' included) */
+    double train_s;        /* their simulated time (s) */
     double curve[MAX_POINTS];
 } run_t;
 
@@ -82,6 +85,9 @@ static int run_one(run_t *out, const char *change, const char *learner, int no_d
     out->pre = res->adapt_pre_mm;
     out->floor_mm = res->adapt_floor_mm;
     out->fired = res->adapt_fired;
+    out->train_trials = res->adapt_train_trials;
+    out->updates = res->adapt_updates;
+    out->train_s = res->adapt_train_s;
     out->n_points = res->n_adapt < MAX_POINTS ? res->n_adapt : MAX_POINTS;
     for (int k = 0; k < out->n_points; k++)
         out->curve[k] = res->adapt_mean_mm[k];
@@ -215,7 +221,8 @@ int main(int argc, char **argv)
         if (only_learner && strcmp(only_learner, k_learners[li]) != 0)
             continue;
         printf("\n%s's learner%s: error (mm) before the change, 0 / %d / ... trials after it, "
-               "threshold max(1.5 x pre, changed oracle floor), detector fires, trials to "
+               "threshold max(1.5 x pre, changed oracle floor), detector fires, map updates per "
+               "training trial and simulated s per training trial after the change, trials to "
                "recovery\n",
                k_learners[li], li == 0 && no_detector ? " (detector off)" : "", every);
         for (int ci = 0; ci < N_CHANGES; ci++) {
@@ -223,6 +230,7 @@ int main(int argc, char **argv)
                 continue;
             int n_rec = 0, n_ok = 0, np = 0;
             double mean_curve[MAX_POINTS] = {0}, mean_pre = 0, mean_thr = 0, rec_sum = 0;
+            double mean_upt = 0, mean_spt = 0;
             for (int si = 0; si < n_seeds; si++) {
                 const run_t *u = &runs[(li * N_CHANGES + ci) * n_seeds + si];
                 if (!u->ok) {
@@ -233,8 +241,13 @@ int main(int argc, char **argv)
                 np = u->n_points;
                 double thr = 1.5 * u->pre > u->floor_mm ? 1.5 * u->pre : u->floor_mm;
                 int rec = recovery(u->curve, np, thr, every);
-                printf("  %-17s seed %3d  pre %5.1f  thr %5.1f  fired %3lu |", k_changes[ci],
-                       seeds[si], u->pre, thr, u->fired);
+                double upt = u->train_trials > 0 ? (double)u->updates / u->train_trials : 0;
+                double spt = u->train_trials > 0 ? u->train_s / u->train_trials : 0;
+                mean_upt += upt;
+                mean_spt += spt;
+                printf("  %-17s seed %3d  pre %5.1f  thr %5.1f  fired %3lu  upd/tr %4.2f  "
+                       "s/tr %4.2f |",
+                       k_changes[ci], seeds[si], u->pre, thr, u->fired, upt, spt);
                 for (int k = 0; k < np; k++) {
                     printf(" %5.1f", u->curve[k]);
                     if (cf)
@@ -261,8 +274,10 @@ int main(int argc, char **argv)
             for (int k = 0; k < np; k++)
                 mean_curve[k] /= n_ok;
             int mrec = recovery(mean_curve, np, mean_thr, every);
-            printf("  %-17s mean      pre %5.1f  thr %5.1f            |", k_changes[ci], mean_pre,
-                   mean_thr);
+            mean_upt /= n_ok;
+            mean_spt /= n_ok;
+            printf("  %-17s mean      pre %5.1f  thr %5.1f             upd/tr %4.2f  s/tr %4.2f |",
+                   k_changes[ci], mean_pre, mean_thr, mean_upt, mean_spt);
             for (int k = 0; k < np; k++)
                 printf(" %5.1f", mean_curve[k]);
             printf(mrec >= 0 ? " | %d\n" : " | -\n", mrec);

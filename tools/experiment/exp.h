@@ -60,7 +60,8 @@ typedef enum {
  * amplitude, a fraction of the activation range [0, 1]), spread_gain, spread_sigma (residual
  * spreading to visited neighbours, sigma in cells; gain 0 = off), adapt=on|off (the
  * firmware's body-change detector, learn.h), adapt_ratio, adapt_thresh, adapt_clip, adapt_boost, adapt_warmup, adapt_decay,
- * adapt_radius. */
+ * adapt_radius, adapt_sub, adapt_sub_dist, adapt_sub_min (corrective submovements after a
+ * detected change, learn.h; adapt_sub=0, off, by default). */
 typedef struct {
     char name[32];        /* "devreach" or "paper" or "custom" */
     int grid_pan;         /* cells along pan */
@@ -79,6 +80,9 @@ typedef struct {
     int adapt_warmup;     /* training updates before it may fire */
     int adapt_decay;      /* the boost decays by 2^-adapt_decay per update (1..15) */
     int adapt_radius;     /* spreading reach while fired (cells, 0..DR_MAP_SPREAD_MAX_RADIUS) */
+    int adapt_sub;        /* corrective submovements per trial while fired (0 = off, 0..15) */
+    double adapt_sub_dist; /* ... after a hand farther than this from the target (rad, gaze) */
+    double adapt_sub_min; /* ... while the detector's level is at least this, (0, 1] */
 } exp_learner_t;
 
 /* What a body change changes (issue 18's suite); link = the kind. */
@@ -226,6 +230,10 @@ typedef struct {
     double adapt_sd_mm[EXP_MAX_ADAPT_POINTS];
     int adapt_recovered_after;                /* trials after the change, -1 never */
     unsigned long adapt_fired;                /* updates the firmware's detector fired */
+    unsigned long adapt_subs;                 /* corrective submovements' updates (learn.h) */
+    int adapt_train_trials;                   /* training trials after the change */
+    unsigned long adapt_updates;              /* map updates in them (with submovements') */
+    double adapt_train_s;                     /* simulated s of that training */
     double adapt_floor_mm;                    /* oracle floor of the changed body (0: none) */
     double wall_s;
 } exp_result_t;

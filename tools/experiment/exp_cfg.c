@@ -5,6 +5,7 @@
 #include <string.h>
 #include <sys/stat.h>
 
+#include "firmware/learn.h"
 #include "firmware/map.h"
 #include "tools/experiment/exp.h"
 
@@ -32,6 +33,9 @@ void exp_learner_default(exp_learner_t *l)
     l->adapt_warmup = 134;
     l->adapt_decay = 5;
     l->adapt_radius = 8;
+    l->adapt_sub = 0;
+    l->adapt_sub_dist = 0.02;
+    l->adapt_sub_min = 0.25;
 }
 
 /* The paper's learner: 16x16 table, nearest visited cell, Eq. 16, noise +-10 %. */
@@ -55,6 +59,9 @@ void exp_learner_paper(exp_learner_t *l)
     l->adapt_warmup = 134;
     l->adapt_decay = 5;
     l->adapt_radius = 4;
+    l->adapt_sub = 0;
+    l->adapt_sub_dist = 0.02;
+    l->adapt_sub_min = 0.25;
 }
 
 const char *exp_readout_name(exp_readout_t r)
@@ -225,6 +232,26 @@ static int learner_kv(exp_learner_t *l, char *key, char *val, char *err, size_t 
             return -1;
         }
         l->adapt_radius = (int)d;
+    } else if (strcmp(key, "adapt_sub") == 0) {
+        double d;
+        if (parse_double(val, 0.0, (double)DR_LEARN_SUB_MAX, &d) != 0 || d != (double)(int)d) {
+            snprintf(err, errlen, "map-config: adapt_sub '%s' (want an integer in [0, %u])", val,
+                     DR_LEARN_SUB_MAX);
+            return -1;
+        }
+        l->adapt_sub = (int)d;
+    } else if (strcmp(key, "adapt_sub_dist") == 0) {
+        if (parse_double(val, 0.0001, 1.0, &l->adapt_sub_dist) != 0) {
+            snprintf(err, errlen, "map-config: adapt_sub_dist '%s' (want rad in [0.0001, 1])",
+                     val);
+            return -1;
+        }
+    } else if (strcmp(key, "adapt_sub_min") == 0) {
+        if (parse_double(val, 0.0001, 1.0, &l->adapt_sub_min) != 0) {
+            snprintf(err, errlen, "map-config: adapt_sub_min '%s' (want a number in [0.0001, 1])",
+                     val);
+            return -1;
+        }
     } else if (strcmp(key, "learner") == 0 || strcmp(key, "preset") == 0) {
         if (strcmp(val, "paper") == 0)
             exp_learner_paper(l);
@@ -238,8 +265,8 @@ static int learner_kv(exp_learner_t *l, char *key, char *val, char *err, size_t 
     } else {
         snprintf(err, errlen,
                  "map-config: unknown key '%s' (keys: learner, grid, readout, lr_floor, noise, "
-                 "spread_gain, spread_sigma, adapt, adapt_ratio, adapt_thresh, adapt_clip, "
-                 "adapt_sigma, adapt_boost, adapt_warmup, adapt_decay, adapt_radius)",
+                 "spread_gain, spread_sigma, adapt, adapt_ + ratio, thresh, clip, sigma, boost, "
+                 "warmup, decay, radius, sub, sub_dist, sub_min)",
                  key);
         return -1;
     }
@@ -456,11 +483,15 @@ int exp_learner_write(FILE *f, const exp_learner_t *l)
                     "adapt_boost = %.17g\n"
                     "adapt_radius = %d\n"
                     "adapt_warmup = %d\n"
-                    "adapt_decay = %d\n",
+                    "adapt_decay = %d\n"
+                    "adapt_sub = %d\n"
+                    "adapt_sub_dist = %.17g\n"
+                    "adapt_sub_min = %.17g\n",
                     strcmp(l->name, "paper") == 0 ? "paper" : "devreach", l->grid_pan,
                     l->grid_tilt, exp_readout_name(l->readout), l->lr_floor, l->noise,
                     l->spread_gain, l->spread_sigma, l->adapt ? "on" : "off", l->adapt_ratio,
                     l->adapt_thresh, l->adapt_clip, l->adapt_sigma, l->adapt_boost,
-                    l->adapt_radius, l->adapt_warmup, l->adapt_decay);
+                    l->adapt_radius, l->adapt_warmup, l->adapt_decay, l->adapt_sub,
+                    l->adapt_sub_dist, l->adapt_sub_min);
     return n < 0 ? -1 : 0;
 }

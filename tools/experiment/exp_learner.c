@@ -23,4 +23,7 @@ void exp_apply_learner(dr_core_cfg_t *cfg, const exp_learner_t *l)
     cfg->learn.adapt.warmup = (uint16_t)l->adapt_warmup;
     cfg->learn.adapt.decay_shift = (uint8_t)l->adapt_decay;
     cfg->learn.adapt.boost_radius = (uint8_t)l->adapt_radius;
+    cfg->learn.adapt.sub_max = (uint8_t)l->adapt_sub;
+    cfg->learn.adapt.sub_dist = dr_q16_of_double(l->adapt_sub_dist);
+    cfg->learn.adapt.sub_min = dr_q16_of_double(l->adapt_sub_min);
 }

@@ -126,7 +126,14 @@ static void json_adapt(exp_json_t *j, const exp_opts_t *o, const exp_result_t *r
     exp_json_int(j, "warmup", res->learner.adapt_warmup);
     exp_json_int(j, "decay_shift", res->learner.adapt_decay);
     exp_json_int(j, "fired", (long long)res->adapt_fired);
+    exp_json_int(j, "submovements", res->learner.adapt_sub);
+    exp_json_num(j, "sub_dist_rad", res->learner.adapt_sub_dist);
+    exp_json_num(j, "sub_min", res->learner.adapt_sub_min);
+    exp_json_int(j, "sub_updates", (long long)res->adapt_subs);
     exp_json_end(j, '}');
+    exp_json_int(j, "train_trials_after_change", res->adapt_train_trials);
+    exp_json_int(j, "updates_after_change", (long long)res->adapt_updates);
+    exp_json_num(j, "train_sim_s_after_change", res->adapt_train_s);
     if (res->adapt_floor_mm > 0)
         exp_json_num(j, "changed_oracle_mm", res->adapt_floor_mm);
     else

@@ -358,9 +358,13 @@ static int run_seed(ctx_t *c, exp_result_t *res, const exp_learner_t *l, int si)
         res->adapt_pre_mm = pre;
         res->adapt_recovered_after = -1;
         int base = c->trials_done;
+        uint32_t updates0 = be.core(be.ctx)->cnt.map_updates;
+        res->adapt_train_s = 0;
         for (int after = 0; rc == 0 && after <= o->change.extra_trials;
              after += o->change.every) {
+            double t0 = be.sim_time(be.ctx);
             rc = train(c, &be, res, base + after - c->trials_done);
+            res->adapt_train_s += be.sim_time(be.ctx) - t0;
             if (rc != 0)
                 break;
             eval_init(&ev, c->trials_done);
@@ -378,6 +382,9 @@ static int run_seed(ctx_t *c, exp_result_t *res, const exp_learner_t *l, int si)
                 res->adapt_recovered_after = after;
         }
         res->adapt_fired = be.core(be.ctx)->learn.adapt.fired;
+        res->adapt_subs = be.core(be.ctx)->learn.adapt.subs;
+        res->adapt_train_trials = c->trials_done - base;
+        res->adapt_updates = be.core(be.ctx)->cnt.map_updates - updates0;
         /* the oracle floor of the changed body (the learned map set aside and put back) */
         if (rc == 0 && o->oracle) {
             static dr_map_t saved;
