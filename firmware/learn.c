@@ -395,16 +395,15 @@ static int learn_sub_wanted(const dr_learn_t *l, const dr_learn_cfg_t *cfg,
     return dp * dp + dt * dt > (int64_t)a->sub_dist * a->sub_dist;
 }
 
-/* Start a corrective submovement: the read-out job at the target's gaze (its first step in the
- * next tick's dr_learn_service: in_fix, the update finished in this tick's fixation, skips this
- * tick's), a new Eq. 15 draw, phase REACH (C issued when the read-out is done). */
-static void learn_sub_start(dr_learn_t *l, dr_prng_t *prng, const dr_learn_cfg_t *cfg,
-                            const dr_map_cfg_t *mcfg, int in_fix)
+/* Start a corrective submovement: phase REACH, a DR_LEARN_JOB_SUB job whose first step (the
+ * next tick's dr_learn_service; in_fix: the update finished in this tick's fixation, whose
+ * service is skipped) draws the Eq. 15 noise and starts the read-out job at the target's gaze,
+ * stepped from the tick after (C issued when it is done). The update's own tick pays only for
+ * the decision. */
+static void learn_sub_start(dr_learn_t *l, int in_fix)
 {
     l->sub_count++;
-    dr_prng_noise(l->job_noise, prng, cfg->noise_amp);
-    dr_map_job_start(&l->job.read, mcfg, l->target_pan, l->target_tilt, mcfg->readout);
-    l->job_kind = DR_LEARN_JOB_ISSUE;
+    l->job_kind = DR_LEARN_JOB_SUB;
     l->job_fresh = (uint8_t)in_fix;
     learn_enter(l, DR_PHASE_REACH);
 }
@@ -422,8 +421,7 @@ static void learn_issue_done(dr_learn_t *l, dr_ramp_t *ramp, const dr_learn_cfg_
 /* The HAND's update job is done: the end of the HAND fixation hand (the trial's first reach
  * feeds the detector); then a corrective submovement or the trial's end. in_fix: the job
  * finished in this tick's fixation. */
-static void learn_update_done(dr_learn_t *l, dr_ramp_t *ramp, dr_prng_t *prng,
-                              const dr_learn_cfg_t *cfg, const dr_map_cfg_t *mcfg,
+static void learn_update_done(dr_learn_t *l, dr_ramp_t *ramp, const dr_learn_cfg_t *cfg,
                               const dr_map_t *map, const hal_fixation_t *hand, int in_fix)
 {
     l->job_kind = DR_LEARN_JOB_NONE;
@@ -434,7 +432,7 @@ static void learn_update_done(dr_learn_t *l, dr_ramp_t *ramp, dr_prng_t *prng,
     if (learn_sub_wanted(l, cfg, hand, cell)) {
         uint16_t visits = learn_cell_done(l, map, cell);
         learn_trial_fill(l, hand, cell, visits);
-        learn_sub_start(l, prng, cfg, mcfg, in_fix);
+        learn_sub_start(l, in_fix);
         return;
     }
     learn_hand_done(l, ramp, cfg, map, hand, cell);
@@ -451,11 +449,15 @@ void dr_learn_service(dr_learn_t *l, dr_ramp_t *ramp, dr_map_t *map, dr_prng_t *
         l->job_fresh = 0;
         return;
     }
-    if (l->job_kind == DR_LEARN_JOB_ISSUE) {
+    if (l->job_kind == DR_LEARN_JOB_SUB) { /* a submovement: its noise, its read-out job */
+        dr_prng_noise(l->job_noise, prng, cfg->noise_amp);
+        dr_map_job_start(&l->job.read, mcfg, l->target_pan, l->target_tilt, mcfg->readout);
+        l->job_kind = DR_LEARN_JOB_ISSUE;
+    } else if (l->job_kind == DR_LEARN_JOB_ISSUE) {
         if (dr_map_job_step(&l->job.read, map, mcfg))
             learn_issue_done(l, ramp, cfg);
     } else if (dr_learn_rule_job_step(&l->job.update, map, mcfg)) {
-        learn_update_done(l, ramp, prng, cfg, mcfg, map, &l->hand, 0);
+        learn_update_done(l, ramp, cfg, map, &l->hand, 0);
     }
 }
 
@@ -552,7 +554,7 @@ int dr_learn_on_fixation(dr_learn_t *l, dr_ramp_t *ramp, dr_map_t *map, dr_prng_
                 dr_learn_rule_job_start(&l->job.update, map, mcfg, fix->pan, fix->tilt,
                                         l->c_issued);
             if (dr_learn_rule_job_step(&l->job.update, map, mcfg)) {
-                learn_update_done(l, ramp, prng, cfg, mcfg, map, fix, 1);
+                learn_update_done(l, ramp, cfg, map, fix, 1);
             } else {
                 l->job_kind = DR_LEARN_JOB_UPDATE;
                 l->job_fresh = 1;

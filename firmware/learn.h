@@ -105,8 +105,9 @@
  * first reach feeds the detector (its baseline and CUSUM are of one reach per trial to a random
  * target; a submovement's residual, read where the first reach's update just corrected the map,
  * is of another distribution), so the boost decays per trial as without submovements. The
- * submovement's read-out starts in the tick after the update finished (its first step then), so
- * no tick does both; the decision is O(1) (two products). A trial emits one trial record, at its
+ * update's tick pays only for the decision (O(1), two products); the next tick draws the noise
+ * and starts the read-out job (DR_LEARN_JOB_SUB), whose steps run from the tick after, so no
+ * tick does more than a TARGET fixation's. A trial emits one trial record, at its
  * end: the last movement that updated the map (its hand, C, cell), updated = 1 if any did; every
  * update emits its cell record; train_trials counts trials, adapt.subs the submovements' updates.
  * State: a count in dr_learn_t (1 byte, in padding) and adapt.subs (4 bytes). */
@@ -226,6 +227,7 @@ typedef struct {
 #define DR_LEARN_JOB_NONE 0u
 #define DR_LEARN_JOB_ISSUE 1u  /* the TARGET's read-out */
 #define DR_LEARN_JOB_UPDATE 2u /* the HAND's Eq. 16 update */
+#define DR_LEARN_JOB_SUB 3u    /* a corrective submovement's start: its noise, its read-out job */
 
 /* Defaults (see the fields). c_rest and the reflexes come from dr_field_direction of postures
  * in field.h's geometry: rest q = (-1.231, 2.462) rad; reflexes at head (pan, tilt) =

@@ -666,8 +666,8 @@ static void sub_settle(void)
  * draw) ramped from the C in force, a HAND request, an update each (cell records; adapt.subs
  * counts them, train_trials the trial once), one trial record at the end; a hand within sub_dist
  * stops them; a HAND timeout in a submovement ends the trial with the last update's record.
- * For an O(1) learner without spreading (the update done in the fixation) and the local-linear
- * one with spreading (the update and the read-out as jobs over ticks). */
+ * For the nearest read-out (an O(1) read-out job) and the local-linear one with spreading (the
+ * read-out over ticks); with the detector on, the update is a job over ticks in both. */
 static void test_submoves(void)
 {
     for (int ll = 0; ll <= 1; ll++) {
@@ -710,12 +710,13 @@ static void test_submoves(void)
         memcpy(c_prev, g_l.c_issued, sizeof c_prev);
         dr_prng_t pr = g_prng; /* the submovement's noise is drawn when it starts */
         CHECK_EQ(fix(HAL_FIX_HAND, far_p, far_t), 1);
-        if (g_l.job_kind == DR_LEARN_JOB_UPDATE) /* spreading: the update over the next ticks */
-            while (g_l.job_kind == DR_LEARN_JOB_UPDATE)
-                tick(k_still);
-        /* the update is done and a submovement's read-out started, its first step not yet */
+        /* with the detector on, the update reads f^ for its residual: a job over ticks */
+        CHECK_EQ(g_l.job_kind, DR_LEARN_JOB_UPDATE);
+        while (g_l.job_kind == DR_LEARN_JOB_UPDATE)
+            tick(k_still);
+        /* the update is done and a submovement started: its noise and read-out next tick */
         CHECK_EQ(g_map.cell[fidx].visits, v0 + 1);
-        CHECK_EQ(g_l.job_kind, DR_LEARN_JOB_ISSUE);
+        CHECK_EQ(g_l.job_kind, DR_LEARN_JOB_SUB);
         CHECK(memcmp(g_l.c_issued, c_prev, sizeof c_prev) == 0); /* C not issued yet */
         CHECK_EQ(g_l.phase, DR_PHASE_REACH);
         CHECK_EQ(g_l.sub_count, 1);
@@ -728,6 +729,9 @@ static void test_submoves(void)
         CHECK(dr_map_read(f, &g_map, &g_cfg.map, tp, tt) >= 0);
         dr_prng_noise(n, &pr, g_cfg.learn.noise_amp);
         memcpy(c_before, g_ramp.c, sizeof c_before);
+        tick(k_still);
+        CHECK_EQ(g_l.job_kind, DR_LEARN_JOB_ISSUE); /* the read-out job started, not stepped */
+        CHECK(memcmp(g_l.c_issued, c_prev, sizeof c_prev) == 0);
         while (g_l.job_kind == DR_LEARN_JOB_ISSUE)
             tick(k_still);
         for (int m = 0; m < DR_N_PRIMS; m++)
