@@ -65,6 +65,7 @@ void dr_learn_adapt_cfg_on(dr_learn_adapt_cfg_t *a, const dr_field_cfg_t *fcfg)
     a->decay_shift = 5u;
     a->warmup = 134u;
     a->sub_max = 0u; /* submovements off */
+    a->sub_decay = 0u;
     a->sub_dist = DR_Q16_RATIO(2, 100);
     a->sub_min = DR_Q16_ONE / 4;
     for (int j = 0; j < DR_N_JOINTS; j++)
@@ -147,8 +148,14 @@ void dr_learn_adapt_feed(dr_learn_adapt_t *st, const dr_learn_adapt_cfg_t *a, in
         st->cusum = 0;
         st->fired++;
     } else {
-        st->boost -= (st->boost + (1 << a->decay_shift) - 1) >> a->decay_shift;
+        dr_learn_adapt_decay(st, a);
     }
+}
+
+/* s -= ceil(s / 2^decay). */
+void dr_learn_adapt_decay(dr_learn_adapt_t *st, const dr_learn_adapt_cfg_t *a)
+{
+    st->boost -= (st->boost + (1 << a->decay_shift) - 1) >> a->decay_shift;
 }
 
 /* The detector's residual of a finished update (learn.h): the issued C (clamped) against
@@ -219,6 +226,7 @@ int dr_learn_cfg_check(const dr_learn_cfg_t *cfg, const dr_map_cfg_t *mcfg)
           cfg->adapt.slow_shift < 1u || cfg->adapt.slow_shift > 15u ||
           cfg->adapt.decay_shift < 1u ||
           cfg->adapt.decay_shift > 15u || cfg->adapt.sub_max > DR_LEARN_SUB_MAX ||
+          cfg->adapt.sub_decay > 1u ||
           (cfg->adapt.sub_max > 0u &&
            (cfg->adapt.sub_dist <= 0 || cfg->adapt.sub_dist > DR_Q16_ONE ||
             cfg->adapt.sub_min <= 0 || cfg->adapt.sub_min > DR_Q16_ONE)))))
@@ -426,9 +434,13 @@ static void learn_update_done(dr_learn_t *l, dr_ramp_t *ramp, const dr_learn_cfg
 {
     l->job_kind = DR_LEARN_JOB_NONE;
     int cell = l->job.update.rc;
-    if (cfg->adapt.ratio > 0 && l->job.update.spread && l->sub_count == 0)
-        dr_learn_adapt_feed(&l->adapt, &cfg->adapt,
-                            learn_adapt_residual(&cfg->adapt, &l->job.update));
+    if (cfg->adapt.ratio > 0 && l->job.update.spread) {
+        if (l->sub_count == 0)
+            dr_learn_adapt_feed(&l->adapt, &cfg->adapt,
+                                learn_adapt_residual(&cfg->adapt, &l->job.update));
+        else if (cfg->adapt.sub_decay)
+            dr_learn_adapt_decay(&l->adapt, &cfg->adapt);
+    }
     if (learn_sub_wanted(l, cfg, hand, cell)) {
         uint16_t visits = learn_cell_done(l, map, cell);
         learn_trial_fill(l, hand, cell, visits);

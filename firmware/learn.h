@@ -104,7 +104,9 @@
  * tools/bench/README.md), and a reach that missed is where the map is wrong. Only the trial's
  * first reach feeds the detector (its baseline and CUSUM are of one reach per trial to a random
  * target; a submovement's residual, read where the first reach's update just corrected the map,
- * is of another distribution), so the boost decays per trial as without submovements. The
+ * is of another distribution); with sub_decay 0 the boost decays per trial as without
+ * submovements, with sub_decay 1 a submovement's update decays it too (s -= s / 2^decay_shift),
+ * so the boosted rates fall with the samples taken, as Eq. 16's 1/n_v does. The
  * update's tick pays only for the decision (O(1), two products); the next tick draws the noise
  * and starts the read-out job (DR_LEARN_JOB_SUB), whose steps run from the tick after, so no
  * tick does more than a TARGET fixation's. A trial emits one trial record, at its
@@ -127,6 +129,9 @@ typedef struct {
     uint16_t warmup;       /* updates before the detector may fire (the map's first learning) */
     uint8_t sub_max;       /* corrective submovements per training trial at most (0 = off,
                               the default; 0..DR_LEARN_SUB_MAX) */
+    uint8_t sub_decay;     /* 1: a submovement's update decays the boost s as a first reach's
+                              does (s counts samples); 0: only first reaches do (s counts
+                              trials) */
     dr_rad_q16_t sub_dist; /* a submovement follows a hand fixated farther than this from the
                               target's gaze (rad, Q16, Euclidean in (pan, tilt), (0, 1]) */
     dr_q16_t sub_min;      /* ... while the detector's level s is at least this (Q16, (0, 1]) */
@@ -284,6 +289,10 @@ int32_t dr_learn_adapt_residual(const dr_learn_adapt_cfg_t *a, const int32_t c[D
 
 /* The residual e (rad, Q16) of a finished update fed to the detector (x, b, S, s as above). */
 void dr_learn_adapt_feed(dr_learn_adapt_t *st, const dr_learn_adapt_cfg_t *a, int32_t e);
+
+/* One decay step of the boost without a residual: s -= ceil(s / 2^decay_shift) (a corrective
+ * submovement's update with sub_decay 1). */
+void dr_learn_adapt_decay(dr_learn_adapt_t *st, const dr_learn_adapt_cfg_t *a);
 
 /* Request a mode change (dr_mode_t; unknown values are ignored). It is applied at the next
  * REST; in track mode the next dr_learn_step starts the return to rest. */

@@ -60,7 +60,7 @@ typedef enum {
  * amplitude, a fraction of the activation range [0, 1]), spread_gain, spread_sigma (residual
  * spreading to visited neighbours, sigma in cells; gain 0 = off), adapt=on|off (the
  * firmware's body-change detector, learn.h), adapt_ratio, adapt_thresh, adapt_clip, adapt_boost, adapt_warmup, adapt_decay,
- * adapt_radius, adapt_sub, adapt_sub_dist, adapt_sub_min (corrective submovements after a
+ * adapt_radius, adapt_sub, adapt_sub_dist, adapt_sub_min, adapt_sub_decay (corrective submovements after a
  * detected change, learn.h; adapt_sub=0, off, by default). */
 typedef struct {
     char name[32];        /* "devreach" or "paper" or "custom" */
@@ -83,6 +83,7 @@ typedef struct {
     int adapt_sub;        /* corrective submovements per trial while fired (0 = off, 0..15) */
     double adapt_sub_dist; /* ... after a hand farther than this from the target (rad, gaze) */
     double adapt_sub_min; /* ... while the detector's level is at least this, (0, 1] */
+    int adapt_sub_decay;  /* 1: a submovement's update decays the detector's boost too */
 } exp_learner_t;
 
 /* What a body change changes (issue 18's suite); link = the kind. */

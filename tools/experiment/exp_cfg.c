@@ -36,6 +36,7 @@ void exp_learner_default(exp_learner_t *l)
     l->adapt_sub = 0;
     l->adapt_sub_dist = 0.02;
     l->adapt_sub_min = 0.25;
+    l->adapt_sub_decay = 0;
 }
 
 /* The paper's learner: 16x16 table, nearest visited cell, Eq. 16, noise +-10 %. */
@@ -62,6 +63,7 @@ void exp_learner_paper(exp_learner_t *l)
     l->adapt_sub = 0;
     l->adapt_sub_dist = 0.02;
     l->adapt_sub_min = 0.25;
+    l->adapt_sub_decay = 0;
 }
 
 const char *exp_readout_name(exp_readout_t r)
@@ -246,6 +248,12 @@ static int learner_kv(exp_learner_t *l, char *key, char *val, char *err, size_t 
                      val);
             return -1;
         }
+    } else if (strcmp(key, "adapt_sub_decay") == 0) {
+        if (strcmp(val, "0") != 0 && strcmp(val, "1") != 0) {
+            snprintf(err, errlen, "map-config: adapt_sub_decay '%s' (want 0 or 1)", val);
+            return -1;
+        }
+        l->adapt_sub_decay = val[0] - '0';
     } else if (strcmp(key, "adapt_sub_min") == 0) {
         if (parse_double(val, 0.0001, 1.0, &l->adapt_sub_min) != 0) {
             snprintf(err, errlen, "map-config: adapt_sub_min '%s' (want a number in [0.0001, 1])",
@@ -266,7 +274,7 @@ static int learner_kv(exp_learner_t *l, char *key, char *val, char *err, size_t 
         snprintf(err, errlen,
                  "map-config: unknown key '%s' (keys: learner, grid, readout, lr_floor, noise, "
                  "spread_gain, spread_sigma, adapt, adapt_ + ratio, thresh, clip, sigma, boost, "
-                 "warmup, decay, radius, sub, sub_dist, sub_min)",
+                 "warmup, decay, radius, sub, sub_dist, sub_min, sub_decay)",
                  key);
         return -1;
     }
@@ -486,12 +494,13 @@ int exp_learner_write(FILE *f, const exp_learner_t *l)
                     "adapt_decay = %d\n"
                     "adapt_sub = %d\n"
                     "adapt_sub_dist = %.17g\n"
-                    "adapt_sub_min = %.17g\n",
+                    "adapt_sub_min = %.17g\n"
+                    "adapt_sub_decay = %d\n",
                     strcmp(l->name, "paper") == 0 ? "paper" : "devreach", l->grid_pan,
                     l->grid_tilt, exp_readout_name(l->readout), l->lr_floor, l->noise,
                     l->spread_gain, l->spread_sigma, l->adapt ? "on" : "off", l->adapt_ratio,
                     l->adapt_thresh, l->adapt_clip, l->adapt_sigma, l->adapt_boost,
                     l->adapt_radius, l->adapt_warmup, l->adapt_decay, l->adapt_sub,
-                    l->adapt_sub_dist, l->adapt_sub_min);
+                    l->adapt_sub_dist, l->adapt_sub_min, l->adapt_sub_decay);
     return n < 0 ? -1 : 0;
 }

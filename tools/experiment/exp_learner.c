@@ -26,4 +26,5 @@ void exp_apply_learner(dr_core_cfg_t *cfg, const exp_learner_t *l)
     cfg->learn.adapt.sub_max = (uint8_t)l->adapt_sub;
     cfg->learn.adapt.sub_dist = dr_q16_of_double(l->adapt_sub_dist);
     cfg->learn.adapt.sub_min = dr_q16_of_double(l->adapt_sub_min);
+    cfg->learn.adapt.sub_decay = (uint8_t)l->adapt_sub_decay;
 }

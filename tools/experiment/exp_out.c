@@ -129,6 +129,7 @@ static void json_adapt(exp_json_t *j, const exp_opts_t *o, const exp_result_t *r
     exp_json_int(j, "submovements", res->learner.adapt_sub);
     exp_json_num(j, "sub_dist_rad", res->learner.adapt_sub_dist);
     exp_json_num(j, "sub_min", res->learner.adapt_sub_min);
+    exp_json_int(j, "sub_decay", res->learner.adapt_sub_decay);
     exp_json_int(j, "sub_updates", (long long)res->adapt_subs);
     exp_json_end(j, '}');
     exp_json_int(j, "train_trials_after_change", res->adapt_train_trials);

@@ -30,7 +30,8 @@ static int same_learner(const exp_learner_t *a, const exp_learner_t *b)
            a->adapt_warmup == b->adapt_warmup && a->adapt_decay == b->adapt_decay &&
            a->adapt_clip == b->adapt_clip && a->adapt_sigma == b->adapt_sigma &&
            a->adapt_radius == b->adapt_radius && a->adapt_sub == b->adapt_sub &&
-           a->adapt_sub_dist == b->adapt_sub_dist && a->adapt_sub_min == b->adapt_sub_min;
+           a->adapt_sub_dist == b->adapt_sub_dist && a->adapt_sub_min == b->adapt_sub_min &&
+           a->adapt_sub_decay == b->adapt_sub_decay;
 }
 
 static void round_trip(const exp_learner_t *l, int from_paper)
