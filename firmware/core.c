@@ -78,10 +78,8 @@ int dr_core_on_fixation(dr_core_t *st, const dr_core_cfg_t *cfg, const hal_fixat
 {
     if (!st || !cfg || !fix)
         return DR_ECFG_NULL;
-    uint32_t before = st->learn.train_trials + st->learn.adapt.subs;
     int rc = dr_learn_on_fixation(&st->learn, &st->ramp, &st->map, &st->prng, &cfg->learn,
                                   &cfg->map, fix);
-    st->cnt.map_updates += st->learn.train_trials + st->learn.adapt.subs - before;
     if (rc == 1)
         st->fix_acted = 1;
     return rc;
@@ -156,10 +154,8 @@ void dr_core_step(dr_core_out_t *out, const dr_core_cfg_t *cfg, dr_core_t *st,
     int all_q = st->safety.have_q == DR_JOINTS_ALL;
     if (!st->faults) {
         if (st->learn.job_kind != DR_LEARN_JOB_NONE) { /* a map job: one step per tick */
-            uint32_t before = st->learn.train_trials + st->learn.adapt.subs;
             dr_learn_service(&st->learn, &st->ramp, &st->map, &st->prng, &cfg->learn, &cfg->map,
                              in->now_us);
-            st->cnt.map_updates += st->learn.train_trials + st->learn.adapt.subs - before;
         }
         dr_learn_step(&st->learn, &st->ramp, &cfg->learn, in->now_us, st->qd);
         if (all_q && !(st->learn.mode == DR_MODE_IDLE && st->learn.phase == DR_PHASE_REST)) {
@@ -195,7 +191,8 @@ void dr_core_step(dr_core_out_t *out, const dr_core_cfg_t *cfg, dr_core_t *st,
         out->trial = st->learn.trial;
         st->learn.trial_pending = 0;
     }
-    if (st->learn.cell_pending) {
+    if (st->learn.cell_pending) { /* one per map update (a corrective submovement's too) */
+        st->cnt.map_updates++;
         out->cell_updated = 1;
         out->cell = st->learn.cell;
         st->learn.cell_pending = 0;

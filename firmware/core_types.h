@@ -59,7 +59,7 @@ typedef struct {
     uint32_t torque_clamps;     /* ticks where some torque hit its limit */
     uint32_t guard_ticks;       /* ticks where the limit guard zeroed some torque */
     uint32_t safe_entries;      /* entries into SAFE */
-    uint32_t map_updates;       /* Eq. 16 updates */
+    uint32_t map_updates;       /* Eq. 16 updates (counted as their cell records go out) */
 } dr_core_counters_t;
 
 /* The whole mutable state of the core (all of it: no global state elsewhere). */

@@ -112,7 +112,16 @@
  * tick does more than a TARGET fixation's. A trial emits one trial record, at its
  * end: the last movement that updated the map (its hand, C, cell), updated = 1 if any did; every
  * update emits its cell record; train_trials counts trials, adapt.subs the submovements' updates.
- * State: a count in dr_learn_t (1 byte, in padding) and adapt.subs (4 bytes). */
+ * State: a count in dr_learn_t (1 byte, in padding) and adapt.subs (4 bytes).
+ * Measured (bench_adapt, seeds 1-10, tools/bench/README.md): with the detector's kernel as it is
+ * (boost 0.5, sigma 4, reach 8) two submovements per trial (sub_dist 0.01 rad) halve the error
+ * 10 trials after a change but leave the plateau at 50 trials about where it was (5-7 mm): one
+ * noisy sample spread at gain 0.5 over 8 cells is copied onto the whole neighbourhood, and more
+ * such samples copy more noise. With submovements the samples come where the reaches go, so the
+ * kernel need not be wide: with boost 0.3, sigma 2, reach 4 every change of the suite recovers
+ * within 50 trials (seeds 1-5 and 1-10), while that kernel without submovements is much worse
+ * (10-12 mm at 50 trials). The cost: ~2.7 updates and ~1.7 x the simulated time per trial while
+ * the submovements run (the experiment's settings: 5.6-6.0 s a trial against 3.3-3.6). */
 #define DR_LEARN_SUB_MAX 15u
 
 typedef struct {
