@@ -89,8 +89,11 @@
 /* Corrective submovements after a detected change (sub_max > 0; off by default).
  *
  * Section 3.3 learns one sample per trial: a noisy reach to the target (Eq. 15), the eyes fixate
- * the hand, one running-average update at the hand's gaze (Eq. 16). An infant's reach is made of
- * several movement units, a first reach and corrective submovements. While the detector's level
+ * the hand, one running-average update at the hand's gaze (Eq. 16); "instead of correcting the
+ * error by moving the arm, the direction of gaze is redirected to the end-effector" (section
+ * 3.3), and the corrective gaze shift becomes unnecessary "unless kinematic changes occur". An
+ * infant's reach is made of several movement units, a first reach and corrective submovements;
+ * this departs from section 3.3 only after a detected change. While the detector's level
  * s is at least sub_min (a body change was detected and its boost has not decayed yet), a
  * training trial whose hand is fixated farther than sub_dist from the target's gaze (Euclidean in
  * (pan, tilt)) is followed, in the same trial, by up to sub_max corrective submovements:
@@ -120,8 +123,10 @@
  * such samples copy more noise. With submovements the samples come where the reaches go, so the
  * kernel need not be wide: with boost 0.3, sigma 2, reach 4 every change of the suite recovers
  * within 50 trials (seeds 1-5 and 1-10), while that kernel without submovements is much worse
- * (10-12 mm at 50 trials). The cost: ~2.7 updates and ~1.7 x the simulated time per trial while
- * the submovements run (the experiment's settings: 5.6-6.0 s a trial against 3.3-3.6). */
+ * (5.2-12.5 mm at 50 trials against 4.1-5.6 with them). The cost: ~2.7 updates and ~1.7 x the
+ * simulated time per trial while the submovements run (the experiment's settings: 5.5-6.0 s a
+ * trial against 3.4-3.6); per simulated second they are not better than more plain trials. The
+ * setting is not the default: sub_max 0 keeps the learner exactly as without them. */
 #define DR_LEARN_SUB_MAX 15u
 
 typedef struct {
