@@ -1,6 +1,7 @@
 /* tlmq.c: telemetry recorded into FIFOs, with callbacks (see tlmq.h). */
 #include "hal/inproc/tlmq.h"
 
+#include <stddef.h>
 #include <string.h>
 
 /* Index of the slot to write in a FIFO of len: the tail, or the oldest when full. */
@@ -40,6 +41,12 @@ static int q_status(void *ctx, const hal_arm_status_t *st)
 {
     hal_tlmq_t *q = ctx;
     q->last_status = *st;
+    /* the record's one padding run (after drv_latched) holds whatever the caller's stack held
+     * (dr_app builds the record there): cleared, so that a queue is byte for byte the queue
+     * the same run makes (tests/fuzz/fuzz_app.c compares a restored rig with a fresh one) */
+    memset((char *)&q->last_status + offsetof(hal_arm_status_t, drv_latched) + 1, 0,
+           offsetof(hal_arm_status_t, drv_unknown_states) -
+               offsetof(hal_arm_status_t, drv_latched) - 1);
     q->n_status++;
     if (q->cb.on_status)
         q->cb.on_status(q->cb.user, st);
