@@ -65,6 +65,9 @@
  *   about the cells around it: a wide kernel corrects the neighbourhood of the evaluation's
  *   targets from hands that land a few cells away, where Eq. 16 alone would wait for a hand
  *   in each cell; as s decays the kernel shrinks back to the map's and the map averages).
+ *   (With the corrective submovements below, on in dr_learn_adapt_cfg_on, the samples come
+ *   where the reaches go and the kernel is narrower again: boost 0.3, sigma 2, reach 4. What
+ *   follows is why the wide kernel was chosen without them.)
  *   Why a moderate boost (0.5) over a wide kernel (sigma 4, reach 8 cells) and not a high one
  *   over a narrow kernel (0.9, sigma 3, reach 4, the first version): one hand-fixation sample
  *   is noisy (friction stops the hand short of C's equilibrium, the fixation has 0.5 deg of
@@ -125,8 +128,11 @@
  * within 50 trials (seeds 1-5 and 1-10), while that kernel without submovements is much worse
  * (5.2-12.5 mm at 50 trials against 4.1-5.6 with them). The cost: ~2.7 updates and ~1.7 x the
  * simulated time per trial while the submovements run (the experiment's settings: 5.5-6.0 s a
- * trial against 3.4-3.6); per simulated second they are not better than more plain trials. The
- * setting is not the default: sub_max 0 keeps the learner exactly as without them. */
+ * trial against 3.4-3.6); per simulated second they are not better than more plain trials.
+ * dr_learn_adapt_cfg_on (and devreach's learner in the experiment) sets them: 2 submovements at
+ * sub_dist 0.01 rad with boost 0.3, sigma 2, reach 4; sub_max 0 keeps the learner exactly as
+ * without them. They start only after the detector fires, so Table 1's 134 trials are the same
+ * with or without them. */
 #define DR_LEARN_SUB_MAX 15u
 
 typedef struct {
@@ -283,10 +289,11 @@ void dr_learn_step(dr_learn_t *l, dr_ramp_t *ramp, const dr_learn_cfg_t *cfg, dr
 void dr_learn_service(dr_learn_t *l, dr_ramp_t *ramp, dr_map_t *map, dr_prng_t *prng,
                       const dr_learn_cfg_t *cfg, const dr_map_cfg_t *mcfg, dr_us_t now_us);
 
-/* Detector settings when turned on (dr_learn_cfg_default leaves ratio 0: off; submovements
- * off: sub_max 0, sub_dist 0.02 rad (~10 mm at the workspace's ~0.5 m), sub_min 1/4): ratio 1.25,
- * thresh 3, clip 2.5, boost_lr 0.5, boost_gain 0.5, boost_sigma 4 cells, boost_radius
- * DR_MAP_SPREAD_MAX_RADIUS (8 cells), slow 2^-6, decay 2^-5, warmup 134 updates
+/* Detector settings when turned on (dr_learn_cfg_default leaves ratio 0: off): corrective
+ * submovements sub_max 2, sub_dist 0.01 rad (~5 mm at the workspace's ~0.5 m), sub_min 1/4,
+ * sub_decay 0; ratio 1.25, thresh 3, clip 2.5, boost_lr 0.3, boost_gain 0.3, boost_sigma 2
+ * cells, boost_radius 4 cells (issue 18's suite over seeds 1-10, tools/bench/README.md),
+ * slow 2^-6, decay 2^-5, warmup 134 updates
  * (Table 1's training: the map must be learnt before its residual is a baseline; earlier, while
  * the map still improves fast, the residual's swings fire it for nothing), and Eq. 12's weights
  * from the field fcfg (the one in force: call it again after changing the field). Measured on

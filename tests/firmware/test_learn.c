@@ -806,11 +806,15 @@ static void test_submoves(void)
         g_cfg.learn.adapt.sub_max = DR_LEARN_SUB_MAX + 1;
         CHECK_EQ(dr_learn_cfg_check(&g_cfg.learn, &g_cfg.map), DR_ECFG_LEARN_ADAPT);
     }
-    /* off by default */
+    /* the detector's settings when on (dr_learn_adapt_cfg_on) include 2 submovements at
+     * 0.01 rad; the firmware's own default (detector off) makes none */
     dr_core_cfg_t cfg;
     dr_core_cfg_default(&cfg);
+    CHECK_EQ(cfg.learn.adapt.ratio, 0);
     dr_learn_adapt_cfg_on(&cfg.learn.adapt, &cfg.field);
-    CHECK_EQ(cfg.learn.adapt.sub_max, 0);
+    CHECK_EQ(cfg.learn.adapt.sub_max, 2);
+    CHECK_EQ(cfg.learn.adapt.sub_dist, DR_Q16_RATIO(1, 100));
+    CHECK_EQ(dr_learn_cfg_check(&cfg.learn, &cfg.map), 0);
 }
 
 int main(void)

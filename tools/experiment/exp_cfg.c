@@ -28,13 +28,13 @@ void exp_learner_default(exp_learner_t *l)
     l->adapt_ratio = 1.25;
     l->adapt_thresh = 3.0;
     l->adapt_clip = 2.5;
-    l->adapt_sigma = 4.0;
-    l->adapt_boost = 0.5;
+    l->adapt_sigma = 2.0;
+    l->adapt_boost = 0.3;
     l->adapt_warmup = 134;
     l->adapt_decay = 5;
-    l->adapt_radius = 8;
-    l->adapt_sub = 0;
-    l->adapt_sub_dist = 0.02;
+    l->adapt_radius = 4;
+    l->adapt_sub = 2;
+    l->adapt_sub_dist = 0.01;
     l->adapt_sub_min = 0.25;
     l->adapt_sub_decay = 0;
 }
