@@ -134,11 +134,17 @@ __attribute__((noinline)) static void bench_tick(dr_core_out_t *out, const hal_f
     dr_core_step(out, &cfg, &st, in);
 }
 
+/* 1: the session starts as just after a detected body change (the detector on, its level
+ * s = 1): the boosted updates, their kernel and the corrective submovements run (learn.h) */
+static int g_fired;
+
 /* One session; pass 2 (exact != 0) re-times the candidate ticks exactly. */
 static void session(result_t *r, int exact)
 {
     (void)dr_core_init(&st, &cfg);
     fill_map();
+    if (g_fired)
+        st.learn.adapt.boost = DR_Q16_ONE;
     plant_t p = { { -Q(1231, 1000), Q(2462, 1000) }, { 0, 0 } };
     dr_q16_t dt = DR_Q16_RATIO(1, (int32_t)cfg.control_hz);
     uint32_t seq = 0, n_target = 0;
@@ -258,6 +264,9 @@ static void session(result_t *r, int exact)
 
 #define AS_DEFAULT 0xFFu
 
+/* spread: 1 the map's spreading and rate floor; 2 those, and the body-change detector on
+ * (dr_learn_adapt_cfg_on: boosted rates, kernel sigma 2 reach 4, 2 corrective submovements)
+ * with its level at 1 from the start (g_fired), as just after a change */
 static void bench_readout(const char *name, uint8_t readout, int spread)
 {
     static result_t r;
@@ -269,6 +278,10 @@ static void bench_readout(const char *name, uint8_t readout, int spread)
         cfg.map.spread_sigma = Q(3, 2);
         cfg.map.spread_radius = 3;
         cfg.map.lr_floor = Q(1, 20);
+    }
+    g_fired = spread == 2;
+    if (g_fired) {
+        dr_learn_adapt_cfg_on(&cfg.learn.adapt, &cfg.field);
     }
     session(&r, 0);
     session(&r, 1);
@@ -288,6 +301,7 @@ static void bench_readout(const char *name, uint8_t readout, int spread)
     put_kv("worst_without_fixation_insns_coarse", r.worst_plain_coarse * 40u);
     put_kv("worst_after_first_tick_insns", r.worst_exact_later);
     put_kv("worst_after_first_tick", r.worst_later_tick);
+    put_kv("submovement_updates", st.learn.adapt.subs);
     hal_sh_puts("\n");
 }
 
@@ -451,6 +465,7 @@ int main(void)
     bench_readout("bilinear", DR_READOUT_BILINEAR, 0);
     bench_readout("local_linear", DR_READOUT_LOCAL_LINEAR, 0);
     bench_readout("local_linear+spread", DR_READOUT_LOCAL_LINEAR, 1);
+    bench_readout("local_linear+spread+fired", DR_READOUT_LOCAL_LINEAR, 2);
     hal_sh_puts("stack");
     put_kv("used_bytes", dr_qh_stack_used());
     hal_sh_puts("\n");
