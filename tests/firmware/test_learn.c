@@ -658,6 +658,18 @@ static void sub_settle(void)
     CHECK_EQ(g_gaze, 1 + HAL_GAZE_HAND);
 }
 
+/* A trial just after a detected change (s = 1): the TARGET fixation at (tp, tt), the reach, the
+ * HAND fixation at (hp, ht) and its update job run to its end. */
+static void sub_trial(dr_rad_q16_t tp, dr_rad_q16_t tt, dr_rad_q16_t hp, dr_rad_q16_t ht)
+{
+    g_l.adapt.boost = DR_Q16_ONE;
+    CHECK_EQ(fix(HAL_FIX_TARGET, tp, tt), 1);
+    sub_settle();
+    CHECK_EQ(fix(HAL_FIX_HAND, hp, ht), 1);
+    while (g_l.job_kind == DR_LEARN_JOB_UPDATE)
+        tick(k_still);
+}
+
 /* Corrective submovements after a detected change (learn.h, sub_max > 0): with the detector's
  * level s below sub_min (no detected change) a missed reach ends its trial as before (one update,
  * RETURN); with s >= sub_min a hand fixated farther than sub_dist from the target is followed,
@@ -763,12 +775,7 @@ static void test_submoves(void)
         CHECK(run_until(DR_PHASE_REST, 5000, k_still) > 0);
 
         /* a hand within sub_dist of the target: no submovement */
-        g_l.adapt.boost = DR_Q16_ONE;
-        CHECK_EQ(fix(HAL_FIX_TARGET, tp, tt), 1);
-        sub_settle();
-        CHECK_EQ(fix(HAL_FIX_HAND, near_p, near_t), 1);
-        while (g_l.job_kind == DR_LEARN_JOB_UPDATE)
-            tick(k_still);
+        sub_trial(tp, tt, near_p, near_t);
         CHECK_EQ(g_l.phase, DR_PHASE_RETURN);
         CHECK_EQ(g_l.adapt.subs, 2u);
         CHECK(g_l.trial_pending);
@@ -777,12 +784,7 @@ static void test_submoves(void)
 
         /* a submovement whose hand is not seen: the trial ends at the HAND timeout with the
          * record of its last update (updated) */
-        g_l.adapt.boost = DR_Q16_ONE;
-        CHECK_EQ(fix(HAL_FIX_TARGET, tp, tt), 1);
-        sub_settle();
-        CHECK_EQ(fix(HAL_FIX_HAND, far_p, far_t), 1);
-        while (g_l.job_kind == DR_LEARN_JOB_UPDATE)
-            tick(k_still);
+        sub_trial(tp, tt, far_p, far_t);
         CHECK_EQ(g_l.sub_count, 1);
         sub_settle();
         CHECK(run_until(DR_PHASE_RETURN, 5000, k_still) > 0);
