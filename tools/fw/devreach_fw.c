@@ -734,6 +734,12 @@ int main(int argc, char **argv)
         dr_core_cfg_set_rate(&g_ccfg, o.rate);
         if (o.have_seed)
             g_ccfg.seed = o.seed;
+        /* a TARGET gaze request unanswered for 10 s at rest is repeated: the request is one LCM
+         * datagram (UDP), lost when devreach-sim subscribes after the firmware's first tick,
+         * and nothing else would ever start a trial (hil lie_freeze: 0 gaze requests reached
+         * devreach-sim in 532 s); 10 s is well above a head's seek (4 s by default), and the
+         * experiment's configuration above repeats it after 2 s (exp_can_core_cfg) */
+        g_ccfg.learn.target_rerequest_us = 10000000u;
     }
     if (o.watchdog_ms)
         g_ccfg.safety.watchdog_us = (uint32_t)o.watchdog_ms * 1000u;
