@@ -43,6 +43,7 @@ int sim_retina_init(sim_retina_t *r, const sim_plant_t *p)
     r->n = R * S;
     r->rings = R;
     r->sectors = S;
+    r->classes = SIM_RETINA_ALL;
     r->pixel_noise = p->pixel_noise;
     r->min_blob = p->min_blob;
     double rf = 0.5 * p->fovea_deg * DEG, rmax = 0.5 * p->fov_deg * DEG;
@@ -211,12 +212,12 @@ void sim_retina_noisy_rgb(float out[3], int cls, double pixel_noise, sim_rng_t *
 }
 
 void sim_retina_render(sim_retina_t *r, const sim_scene_t *scene, const double head_mm[3],
-                       double pan_rad, double tilt_rad, sim_rng_t *rng)
+                       double pan_rad, double tilt_rad, sim_rng_t *rng, unsigned classes)
 {
     if (r->renderer == SIM_RETINA_ODE)
         sim_retina_render_ode(r, scene, head_mm, pan_rad, tilt_rad, rng);
     else
-        sim_retina_render_analytic(r, scene, head_mm, pan_rad, tilt_rad, rng);
+        sim_retina_render_analytic(r, scene, head_mm, pan_rad, tilt_rad, rng, classes);
 }
 
 void sim_retina_render_ode(sim_retina_t *r, const sim_scene_t *scene, const double head_mm[3],
@@ -243,6 +244,7 @@ void sim_retina_render_ode(sim_retina_t *r, const sim_scene_t *scene, const doub
             memcpy(r->rgb[i], COLOURS[cls], sizeof r->rgb[i]);
         r->seg[i] = sim_retina_segment(r->rgb[i]);
     }
+    r->classes = SIM_RETINA_ALL;
     r->frames++;
 }
 
@@ -336,6 +338,10 @@ uint8_t sim_retina_segment(const float c[3])
 
 int sim_retina_blob(const sim_retina_t *r, int cls, sim_blob_t *out)
 {
+    if (cls < 0 || cls > 4 || !((r->classes >> cls) & 1u)) {
+        memset(out, 0, sizeof *out);
+        return -1;
+    }
     double sw = 0, sx = 0, sy = 0;
     int n = 0, meets = 0, seen_true = 0;
     /* 8 receptors at a time while none of them meets the class or is segmented as it */

@@ -20,7 +20,9 @@
  *                        sampled by its distribution: the rare receptors whose segmentation it
  *                        changes are drawn with their class's probability (sim_retina_noise_p),
  *                        and the generator jumps over the reference's draws, so it leaves each
- *                        frame in the reference's state.
+ *                        frame in the reference's state. A frame asked for some colours only
+ *                        (sim_retina_render's classes) renders only the receptors near objects
+ *                        of those colours, with the same blobs of them.
  *
  * Image coordinates: the tangent plane at unit distance, x to the right of the optical axis,
  * y up (a point at angle rho from the axis lies at radius tan(rho)). */
@@ -55,6 +57,9 @@ typedef struct {
     sim_scene_obj_t obj[SIM_SCENE_MAX];
     int n;
 } sim_scene_t;
+
+/* Every class (sim_retina_render's classes: the whole frame). */
+#define SIM_RETINA_ALL 0x1Fu
 
 /* Which renderer sim_retina_render uses. */
 typedef enum {
@@ -103,6 +108,13 @@ typedef struct {
     unsigned long fallback_rays;          /* analytic: rays handed to ODE (edges, ties) */
     unsigned long noise_flips;            /* analytic: receptors whose segmentation the noise
                                              changed */
+    unsigned classes;                     /* last frame: the classes (bit c: class c) whose
+                                             blobs it holds (SIM_RETINA_ALL: every receptor
+                                             rendered) */
+    unsigned long skipped_rays;           /* analytic: receptors frames limited to some
+                                             classes did not render */
+    unsigned long late_rays;              /* analytic: skipped receptors rendered after all
+                                             (flip candidates) */
 } sim_retina_t;
 
 /* Lay out the receptors from the plant's [camera] section. 0, or -1 if there are too many. */
@@ -121,9 +133,14 @@ void sim_retina_set_default_renderer(int renderer);
 int sim_retina_default_renderer(void);
 
 /* Render one frame from head_mm at (pan, tilt) with r->renderer: one ray per receptor, first
- * hit wins; colour noise from rng (may be NULL: none). */
+ * hit wins; colour noise from rng (may be NULL: none). classes (bit c: class c; SIM_RETINA_ALL:
+ * the whole frame) are the colours whose blobs will be asked of this frame (sim_retina_blob):
+ * the analytic renderer then renders only the receptors whose rays may meet an object of those
+ * classes, and the flip candidates of the colour noise, so that these blobs, and the generator's
+ * state after the frame, are those of the whole frame; the other receptors read as sky. The
+ * reference renders every receptor whatever classes says. */
 void sim_retina_render(sim_retina_t *r, const sim_scene_t *scene, const double head_mm[3],
-                       double pan_rad, double tilt_rad, sim_rng_t *rng);
+                       double pan_rad, double tilt_rad, sim_rng_t *rng, unsigned classes);
 
 /* The reference renderer: one ODE ray per receptor (dGeomRay + dCollide), then the colour
  * noise of every receptor: rgb_k = clamp(colour_k + pixel_noise N(0, 1)). */
@@ -137,10 +154,12 @@ void sim_retina_render_ode(sim_retina_t *r, const sim_scene_t *scene, const doub
  * unless a flip, sampled with the class's probability (noise_flip) from a stream seeded by the
  * generator's state at the frame's start, changes it; the generator is then advanced by the
  * reference's 6 draws per receptor at once (a precomputed jump), so it leaves the frame in the
- * reference's state. */
+ * reference's state. classes: as sim_retina_render's (a receptor is skipped when the culling
+ * finds no object of those classes near its ray: every other receptor and every blob of those
+ * classes is the whole frame's, bit for bit). */
 void sim_retina_render_analytic(sim_retina_t *r, const sim_scene_t *scene,
                                 const double head_mm[3], double pan_rad, double tilt_rad,
-                                sim_rng_t *rng);
+                                sim_rng_t *rng, unsigned classes);
 
 /* Colour of receptor i in the last frame. The reference's, as drawn; the analytic renderer's,
  * drawn from the colour noise conditioned on the receptor's segmentation (rejection from a
@@ -150,7 +169,8 @@ void sim_retina_rgb(const sim_retina_t *r, int i, float rgb[3]);
 
 /* Segment the last frame for colour cls (SIM_CLS_GREEN or SIM_CLS_RED) and compute its blob:
  * centroid x = sum(w_i x_i) / sum(w_i) over segmented receptors. Returns 1 if the blob has at
- * least camera.min_blob receptors, 0 if it is not seen. */
+ * least camera.min_blob receptors, 0 if it is not seen, -1 (and *out zeroed) if the frame was
+ * rendered without class cls (sim_retina_render's classes). */
 int sim_retina_blob(const sim_retina_t *r, int cls, sim_blob_t *out);
 
 /* P(segmentation = none, green, red) of a receptor of class cls under colour noise

@@ -23,7 +23,13 @@
  * the rare flips (at the default pixel_noise 0.05 about 1.4e-4 of the table's receptors, 2.1e-4
  * of the target's: ~0.3 per frame) are sampled by geometric skips. The generator then jumps
  * over the reference's 6 draws per receptor, so everything drawn after a frame (targets,
- * fixation noise) sees the numbers it sees with the reference. */
+ * fixation noise) sees the numbers it sees with the reference.
+ *
+ * A frame limited to some classes (the world asks its head's camera for one colour's blob)
+ * renders only the receptors whose culling masks hold an object of those classes, and the
+ * skipped receptors that the flips pick as candidates (late_ray: the class decides a flip's
+ * probability); the others read as sky. Those classes' blobs and the generator's state are then
+ * the whole frame's, bit for bit. */
 #include <math.h>
 #include <string.h>
 
@@ -116,54 +122,6 @@ static void jump_apply(uint64_t s[4], long steps)
         y[3] ^= t[3];
     }
     memcpy(s, y, sizeof y);
-}
-
-/* The flips of one frame: receptor i keeps seg0 of its class unless a flip (probability
- * noise_flip of its class) gives it another outcome, drawn by that class's noise_p. Flips are
- * found by geometric skips at the largest rate q = noise_q, each candidate kept with
- * probability noise_flip / q (thinning), from a stream seeded by the generator's state. */
-static void noise_flips(sim_retina_t *r, const uint64_t s0[4])
-{
-    double q = r->noise_q;
-    if (!(q > 0))
-        return;
-    static const uint8_t OUT[3] = {0, 1u << SIM_CLS_GREEN, 1u << SIM_CLS_RED};
-    sim_rng_t f;
-    sim_rng_seed(&f, s0[0] ^ sim_rng_rotl64(s0[1], 17) ^ sim_rng_rotl64(s0[2], 31) ^
-                         sim_rng_rotl64(s0[3], 47) ^ 0x666c6970ull /* "flip" */);
-    double lq = q < 1 ? log1p(-q) : -INFINITY;
-    long i = -1;
-    for (;;) {
-        /* the gap to the next candidate: floor(ln u / ln(1 - q)), u in (0, 1] */
-        double u = 1.0 - sim_rng_uniform(&f);
-        double gap = q < 1 ? floor(log(u) / lq) : 0;
-        if (!(gap < (double)r->n))
-            break;
-        i += 1 + (long)gap;
-        if (i >= r->n)
-            break;
-        int c = r->cls[i];
-        if (sim_rng_uniform(&f) * q >= r->noise_flip[c])
-            continue;
-        /* an outcome other than seg0, by its probability */
-        double x = sim_rng_uniform(&f) * r->noise_flip[c];
-        int pick = -1, last = -1;
-        int k0 = sim_retina_outcome(r->seg0[c]);
-        for (int k = 0; k < 3; k++) {
-            if (k == k0 || r->noise_p[c][k] <= 0)
-                continue;
-            last = k;
-            if (pick < 0 && x < r->noise_p[c][k])
-                pick = k;
-            x -= r->noise_p[c][k];
-        }
-        if (pick < 0)
-            pick = last;
-        if (pick < 0)
-            continue;
-        r->seg[i] = OUT[pick];
-        r->noise_flips++;
-    }
 }
 
 void sim_retina_analytic_setup(sim_retina_t *r);
@@ -659,6 +617,16 @@ typedef struct {
     obj_t ob[SIM_SCENE_MAX];
     double sc[SIM_SCENE_MAX][3], sr[SIM_SCENE_MAX]; /* the reference's cull spheres */
     int spheres;                                     /* ... filled on first need */
+    /* culling per ring (eccentricity) and per sector (polar angle), see ring_masks */
+    double ecc_lo[SIM_SCENE_MAX], ecc_hi[SIM_SCENE_MAX];
+    double sec_cos_ec[SIM_SCENE_MAX], sec_sin_ec[SIM_SCENE_MAX], sec_phi[SIM_SCENE_MAX];
+    double sec_cal[SIM_SCENE_MAX];
+    int sec_ok;        /* objects culled per sector */
+    double az[3];      /* the table z = 0 along a camera-frame ray: world d_z = az . dc */
+    double az_xy;      /* |az_rt, az_u| */
+    int want;          /* objects of the frame's classes (every object: the whole frame) */
+    int roi;           /* the frame is limited to some classes */
+    uint64_t skipped[SIM_RETINA_MAX / 64]; /* roi: receptors not rendered (bit i) */
 } frame_t;
 
 /* A ray that may meet an object (in obj_mask): its class and classes met. */
@@ -902,9 +870,199 @@ static void sector_masks(uint8_t *mask, int ring_mask, int sec, double ce, doubl
     }
 }
 
+/* Ring ring's culling: returns the objects its rays may meet (a ray at eccentricity e is at
+ * least |e - e_c| from the direction of a bounding sphere's centre at eccentricity e_c, which it
+ * can meet only within asin(rad / |w|)); sec_mask[s] the objects sector s's ray may meet
+ * (sector_masks); *ring_dz -1 if every ray of the ring meets the table's plane (d_z < -1e-6),
+ * 1 if none does (d_z > 1e-6), 0 to decide per ray (d_z = a . dc in az_f cos e +- |az_rt,u|
+ * sin e, to the float rounding of the rays, ~1e-7). */
+static int ring_masks(const frame_t *F, int ring, uint8_t *sec_mask, int *ring_dz)
+{
+    const sim_retina_t *r = F->r;
+    const int S = r->sectors;
+    double ecc = ring < 1024 ? r->ring_ecc[ring] : 0;
+    int ring_mask = 0;
+    for (int g = 0; g < F->n_obj; g++)
+        if (ring >= 1024 || (ecc >= F->ecc_lo[g] && ecc <= F->ecc_hi[g]))
+            ring_mask |= 1 << g;
+    int ring_sec = ring < 1024 ? ring_mask & F->sec_ok : 0; /* the ring's objects culled per sector */
+    if (ring_sec)
+        sector_masks(sec_mask, ring_mask, ring_sec, r->ring_cos[ring], r->ring_sin[ring],
+                     ring & 1, S, 6.283185307179586 / S, F->sec_cos_ec, F->sec_sin_ec,
+                     F->sec_phi, F->sec_cal);
+    else
+        memset(sec_mask, ring_mask, (size_t)S);
+    *ring_dz = 0;
+    if (ring < 1024) {
+        double zc = F->az[2] * r->ring_cos[ring], zr = F->az_xy * r->ring_sin[ring];
+        *ring_dz = zc + zr < -1e-6 ? -1 : zc - zr > 1e-6 ? 1 : 0;
+    }
+    return ring_mask;
+}
+
+/* Receptor i's ray, which may meet the objects obj_mask (ring_masks) of its ring (ring_dz):
+ * its class, segmentation and classes met (put_ray). */
+static inline void receptor(frame_t *F, int i, int obj_mask, int ring_dz)
+{
+    sim_retina_t *r = F->r;
+    const obj_t *ob = F->ob;
+    if (obj_mask == 0 && ring_dz != 0) { /* no object near, the table or the sky */
+        put_ray(r, i, ring_dz < 0 ? SIM_CLS_TABLE : SIM_CLS_NONE,
+                ring_dz < 0 ? (uint8_t)(1u << SIM_CLS_TABLE) : 0);
+        return;
+    }
+    const double dc[3] = {r->cx[i], r->cy[i], r->cz[i]};
+    double dz = F->az[0] * dc[0] + F->az[1] * dc[1] + F->az[2] * dc[2];
+    if (obj_mask == 0 && fabs(dz) >= 1e-9) { /* no object near: the table or the sky */
+        put_ray(r, i, dz < 0 ? SIM_CLS_TABLE : SIM_CLS_NONE,
+                dz < 0 ? (uint8_t)(1u << SIM_CLS_TABLE) : 0);
+        return;
+    }
+    /* one box at most, seen well inside or outside its silhouette, and the other objects
+     * near (near: intersected below) */
+    int simple = fabs(dz) >= 1e-9, n_in = 0, in_g = -1, near = 0;
+    const double x = r->ix[i], y = r->iy[i];
+    for (int m = obj_mask; m && simple; m &= m - 1) {
+        int g = __builtin_ctz((unsigned)m);
+        const obj_t *o = &ob[g];
+        if (!o->sil) {
+            double along = o->wc[0] * dc[0] + o->wc[1] * dc[1] + o->wc[2] * dc[2];
+            if (!(along + o->rad < 0 || o->w2 - along * along > o->rad2) &&
+                !((o->kind == K_CAPSULE || o->kind == K_CYLINDER) && axis_missed(o, dc)))
+                near |= 1 << g;
+            continue;
+        }
+        if (x < o->bx0 - EPS_IMG || x > o->bx1 + EPS_IMG || y < o->by0 - EPS_IMG ||
+            y > o->by1 + EPS_IMG)
+            continue;
+        double dmin = 1e300;
+        for (int k = 0; k < o->n_edge; k++) {
+            double e = o->ex[k] * x + o->ey[k] * y + o->ec[k];
+            dmin = e < dmin ? e : dmin;
+        }
+        if (dmin > EPS_IMG) {
+            n_in++;
+            in_g = g;
+        } else if (dmin >= -EPS_IMG) {
+            simple = 0;
+        }
+    }
+    if (simple && near && n_in <= 1) {
+        int c0;
+        uint8_t mt;
+        if (quick_ray(&c0, &mt, F, dc, dz, near, n_in ? in_g : -1)) {
+            put_ray(r, i, c0, mt);
+            return;
+        }
+        simple = 0;
+    }
+    if (simple && n_in <= 1) {
+        int c0 = n_in ? ob[in_g].cls : dz < 0 ? SIM_CLS_TABLE : SIM_CLS_NONE;
+        unsigned mt = (dz < 0 ? 1u << SIM_CLS_TABLE : 0) | (n_in ? 1u << ob[in_g].cls : 0);
+        put_ray(r, i, c0, (uint8_t)mt);
+        return;
+    }
+    uint8_t meets;
+    int cls = slow_ray(F, i, dc, dz, obj_mask, &meets);
+    put_ray(r, i, cls, meets);
+}
+
+/* Receptors i0 .. i0 + n - 1 not rendered (a frame limited to some classes, none of whose
+ * objects their rays may meet): they read as sky, with no class met. */
+static void skip_rays(frame_t *F, int i0, int n)
+{
+    sim_retina_t *r = F->r;
+    memset(&r->cls[i0], SIM_CLS_NONE, (size_t)n);
+    memset(&r->seg[i0], r->seg0[SIM_CLS_NONE], (size_t)n);
+    memset(&r->meets[i0], 0, (size_t)n);
+    for (int i = i0, end = i0 + n; i < end;) { /* the bits, a word at a time */
+        int b = i & 63, k = end - i < 64 - b ? end - i : 64 - b;
+        F->skipped[i >> 6] |= (k == 64 ? ~0ull : (1ull << k) - 1u) << b;
+        i += k;
+    }
+    r->skipped_rays += (unsigned long)n;
+}
+
+/* skip_rays(F, i, 1) */
+static inline void skip_ray(frame_t *F, int i)
+{
+    sim_retina_t *r = F->r;
+    r->cls[i] = SIM_CLS_NONE;
+    r->seg[i] = r->seg0[SIM_CLS_NONE];
+    r->meets[i] = 0;
+    F->skipped[i >> 6] |= 1ull << (i & 63);
+    r->skipped_rays++;
+}
+
+/* Receptor i rendered after all (a flip candidate among the skipped ones), as the loop of
+ * sim_retina_render_analytic renders it. */
+static void late_ray(frame_t *F, int i)
+{
+    static uint8_t mask[SIM_RETINA_MAX];
+    const int S = F->r->sectors;
+    int ring_dz;
+    (void)ring_masks(F, i / S, mask, &ring_dz);
+    receptor(F, i, mask[i % S], ring_dz);
+    F->skipped[i >> 6] &= ~(1ull << (i & 63));
+    F->r->skipped_rays--;
+    F->r->late_rays++;
+}
+
+/* The flips of one frame: receptor i keeps seg0 of its class unless a flip (probability
+ * noise_flip of its class) gives it another outcome, drawn by that class's noise_p. Flips are
+ * found by geometric skips at the largest rate q = noise_q, each candidate kept with
+ * probability noise_flip / q (thinning), from a stream seeded by the generator's state. A
+ * candidate the frame skipped (skip_rays) is rendered first (late_ray). */
+static void noise_flips(frame_t *F, const uint64_t s0[4])
+{
+    sim_retina_t *r = F->r;
+    double q = r->noise_q;
+    if (!(q > 0))
+        return;
+    static const uint8_t OUT[3] = {0, 1u << SIM_CLS_GREEN, 1u << SIM_CLS_RED};
+    sim_rng_t f;
+    sim_rng_seed(&f, s0[0] ^ sim_rng_rotl64(s0[1], 17) ^ sim_rng_rotl64(s0[2], 31) ^
+                         sim_rng_rotl64(s0[3], 47) ^ 0x666c6970ull /* "flip" */);
+    double lq = q < 1 ? log1p(-q) : -INFINITY;
+    long i = -1;
+    for (;;) {
+        /* the gap to the next candidate: floor(ln u / ln(1 - q)), u in (0, 1] */
+        double u = 1.0 - sim_rng_uniform(&f);
+        double gap = q < 1 ? floor(log(u) / lq) : 0;
+        if (!(gap < (double)r->n))
+            break;
+        i += 1 + (long)gap;
+        if (i >= r->n)
+            break;
+        if (F->roi && ((F->skipped[i >> 6] >> (i & 63)) & 1u))
+            late_ray(F, (int)i);
+        int c = r->cls[i];
+        if (sim_rng_uniform(&f) * q >= r->noise_flip[c])
+            continue;
+        /* an outcome other than seg0, by its probability */
+        double x = sim_rng_uniform(&f) * r->noise_flip[c];
+        int pick = -1, last = -1;
+        int k0 = sim_retina_outcome(r->seg0[c]);
+        for (int k = 0; k < 3; k++) {
+            if (k == k0 || r->noise_p[c][k] <= 0)
+                continue;
+            last = k;
+            if (pick < 0 && x < r->noise_p[c][k])
+                pick = k;
+            x -= r->noise_p[c][k];
+        }
+        if (pick < 0)
+            pick = last;
+        if (pick < 0)
+            continue;
+        r->seg[i] = OUT[pick];
+        r->noise_flips++;
+    }
+}
+
 void sim_retina_render_analytic(sim_retina_t *r, const sim_scene_t *scene,
                                 const double head_mm[3], double pan_rad, double tilt_rad,
-                                sim_rng_t *rng)
+                                sim_rng_t *rng, unsigned classes)
 {
     static frame_t F; /* one frame at a time (the simulator is single-threaded) */
     F.r = r;
@@ -915,10 +1073,20 @@ void sim_retina_render_analytic(sim_retina_t *r, const sim_scene_t *scene,
     int n_obj = scene->n < SIM_SCENE_MAX ? scene->n : SIM_SCENE_MAX;
     F.n_obj = n_obj;
     obj_t *ob = F.ob;
-    for (int g = 0; g < n_obj; g++)
+    F.want = 0;
+    for (int g = 0; g < n_obj; g++) {
         obj_setup(&ob[g], &scene->obj[g], &v);
-    /* the table z = 0 along a camera-frame ray: world d_z = a . dc */
-    const double az[3] = {v.rt[2], v.u[2], v.f[2]};
+        if ((classes >> (unsigned)ob[g].cls) & 1u)
+            F.want |= 1 << g;
+    }
+    F.roi = (classes & SIM_RETINA_ALL) != SIM_RETINA_ALL;
+    r->classes = F.roi ? classes & SIM_RETINA_ALL : SIM_RETINA_ALL;
+    if (F.roi)
+        memset(F.skipped, 0, sizeof F.skipped);
+    F.az[0] = v.rt[2];
+    F.az[1] = v.u[2];
+    F.az[2] = v.f[2];
+    F.az_xy = sqrt(F.az[0] * F.az[0] + F.az[1] * F.az[1]);
     int noisy = rng && r->pixel_noise > 0;
     if (noisy) {
         if (r->noise_sigma != r->pixel_noise)
@@ -926,125 +1094,58 @@ void sim_retina_render_analytic(sim_retina_t *r, const sim_scene_t *scene,
         r->rng0 = *rng;
     }
     r->noisy = noisy;
-    /* ring culling: a ray at eccentricity e is at least |e - e_c| from the direction of a
-     * bounding sphere's centre at eccentricity e_c, which it can meet only within asin(rad/|w|) */
-    double ecc_lo[SIM_SCENE_MAX], ecc_hi[SIM_SCENE_MAX];
-    double sec_cos_ec[SIM_SCENE_MAX], sec_sin_ec[SIM_SCENE_MAX], sec_phi[SIM_SCENE_MAX];
-    double sec_cal[SIM_SCENE_MAX];
-    static uint8_t sec_mask[SIM_RETINA_MAX]; /* the ring's objects per sector */
-    int sec_ok = 0;
+    /* the culling's per-object figures (ring_masks, sector_masks) */
+    F.sec_ok = 0;
     for (int g = 0; g < n_obj; g++) {
         double wn = sqrt(ob[g].w2);
         if (wn <= ob[g].rad * 1.01) {
-            ecc_lo[g] = -1;
-            ecc_hi[g] = 10;
+            F.ecc_lo[g] = -1;
+            F.ecc_hi[g] = 10;
             continue;
         }
         double ec = acos(fmax(-1.0, fmin(1.0, ob[g].wc[2] / wn)));
         double al = asin(ob[g].rad / wn);
-        ecc_lo[g] = ec - al - 1e-6;
-        ecc_hi[g] = ec + al + 1e-6;
+        F.ecc_lo[g] = ec - al - 1e-6;
+        F.ecc_hi[g] = ec + al + 1e-6;
         /* sector culling, for an object well away from the head (|w| > 2 rad: the sphere test
          * then fails for every ray more than al from its centre's direction) */
         if (wn > 2.0 * ob[g].rad) {
-            sec_ok |= 1 << g;
-            sec_cos_ec[g] = ob[g].wc[2] / wn;
-            sec_sin_ec[g] = sqrt(fmax(0.0, 1.0 - sec_cos_ec[g] * sec_cos_ec[g]));
-            sec_phi[g] = atan2(ob[g].wc[1], ob[g].wc[0]);
-            sec_cal[g] = cos(al + SEC_MARGIN);
+            F.sec_ok |= 1 << g;
+            F.sec_cos_ec[g] = ob[g].wc[2] / wn;
+            F.sec_sin_ec[g] = sqrt(fmax(0.0, 1.0 - F.sec_cos_ec[g] * F.sec_cos_ec[g]));
+            F.sec_phi[g] = atan2(ob[g].wc[1], ob[g].wc[0]);
+            F.sec_cal[g] = cos(al + SEC_MARGIN);
         }
     }
     const int S = r->sectors;
-    const double dphi = 6.283185307179586 / S;
-    /* the horizon per ring: a ray at eccentricity e has d_z = a . dc in az_f cos e +- |az_rt,u|
-     * sin e (to its float rounding, ~1e-7) */
-    const double az_xy = sqrt(az[0] * az[0] + az[1] * az[1]);
-    for (int ring = 0, i = 0; ring < r->rings; ring++) {
-        double ecc = ring < 1024 ? r->ring_ecc[ring] : 0;
-        int ring_mask = 0, ring_sec; /* ring_sec: the ring's objects culled per sector */
-        for (int g = 0; g < n_obj; g++)
-            if (ring >= 1024 || (ecc >= ecc_lo[g] && ecc <= ecc_hi[g]))
-                ring_mask |= 1 << g;
-        ring_sec = ring < 1024 ? ring_mask & sec_ok : 0;
-        if (ring_sec)
-            sector_masks(sec_mask, ring_mask, ring_sec, r->ring_cos[ring], r->ring_sin[ring],
-                         ring & 1, S, dphi, sec_cos_ec, sec_sin_ec, sec_phi, sec_cal);
-        else
-            memset(sec_mask, ring_mask, (size_t)S);
-        /* -1: every ray of the ring meets the table's plane (d_z < -1e-6), 1: none does
-         * (d_z > 1e-6), 0: decide per ray */
-        int ring_dz = 0;
-        if (ring < 1024) {
-            double zc = az[2] * r->ring_cos[ring], zr = az_xy * r->ring_sin[ring];
-            ring_dz = zc + zr < -1e-6 ? -1 : zc - zr > 1e-6 ? 1 : 0;
-        }
-        const uint8_t c_empty = (uint8_t)(ring_dz < 0 ? SIM_CLS_TABLE : SIM_CLS_NONE);
-        const uint8_t m_empty = ring_dz < 0 ? (uint8_t)(1u << SIM_CLS_TABLE) : 0;
-        for (int sct = 0; sct < S; sct++, i++) {
-            const int obj_mask = sec_mask[sct];
-            if (obj_mask == 0 && ring_dz != 0) { /* no object near, the table or the sky */
-                put_ray(r, i, c_empty, m_empty);
-                continue;
-            }
-            const double dc[3] = {r->cx[i], r->cy[i], r->cz[i]};
-            double dz = az[0] * dc[0] + az[1] * dc[1] + az[2] * dc[2];
-            if (obj_mask == 0 && fabs(dz) >= 1e-9) { /* no object near: the table or the sky */
-                put_ray(r, i, dz < 0 ? SIM_CLS_TABLE : SIM_CLS_NONE,
-                        dz < 0 ? (uint8_t)(1u << SIM_CLS_TABLE) : 0);
-                continue;
-            }
-            /* one box at most, seen well inside or outside its silhouette, and the other objects
-             * near (near: intersected below) */
-            int simple = fabs(dz) >= 1e-9, n_in = 0, in_g = -1, near = 0;
-            const double x = r->ix[i], y = r->iy[i];
-            for (int m = obj_mask; m && simple; m &= m - 1) {
+    static uint8_t sec_mask[SIM_RETINA_MAX]; /* the ring's objects per sector */
+    for (int ring = 0, i = 0; ring < r->rings; ring++, i += S) {
+        if (F.roi) {
+            /* no object of the frame's classes near the ring's rays: skipped as a whole */
+            double ecc = ring < 1024 ? r->ring_ecc[ring] : 0;
+            int near = 0;
+            for (int m = F.want; m; m &= m - 1) {
                 int g = __builtin_ctz((unsigned)m);
-                const obj_t *o = &ob[g];
-                if (!o->sil) {
-                    double along = o->wc[0] * dc[0] + o->wc[1] * dc[1] + o->wc[2] * dc[2];
-                    if (!(along + o->rad < 0 || o->w2 - along * along > o->rad2) &&
-                        !((o->kind == K_CAPSULE || o->kind == K_CYLINDER) && axis_missed(o, dc)))
-                        near |= 1 << g;
-                    continue;
-                }
-                if (x < o->bx0 - EPS_IMG || x > o->bx1 + EPS_IMG || y < o->by0 - EPS_IMG ||
-                    y > o->by1 + EPS_IMG)
-                    continue;
-                double dmin = 1e300;
-                for (int k = 0; k < o->n_edge; k++) {
-                    double e = o->ex[k] * x + o->ey[k] * y + o->ec[k];
-                    dmin = e < dmin ? e : dmin;
-                }
-                if (dmin > EPS_IMG) {
-                    n_in++;
-                    in_g = g;
-                } else if (dmin >= -EPS_IMG) {
-                    simple = 0;
-                }
+                near |= ring >= 1024 || (ecc >= F.ecc_lo[g] && ecc <= F.ecc_hi[g]);
             }
-            if (simple && near && n_in <= 1) {
-                int c0;
-                uint8_t mt;
-                if (quick_ray(&c0, &mt, &F, dc, dz, near, n_in ? in_g : -1)) {
-                    put_ray(r, i, c0, mt);
-                    continue;
-                }
-                simple = 0;
-            }
-            if (simple && n_in <= 1) {
-                int c0 = n_in ? ob[in_g].cls : dz < 0 ? SIM_CLS_TABLE : SIM_CLS_NONE;
-                unsigned mt = (dz < 0 ? 1u << SIM_CLS_TABLE : 0) | (n_in ? 1u << ob[in_g].cls : 0);
-                put_ray(r, i, c0, (uint8_t)mt);
+            if (!near) {
+                skip_rays(&F, i, S);
                 continue;
             }
-            uint8_t meets;
-            int cls = slow_ray(&F, i, dc, dz, obj_mask, &meets);
-            put_ray(r, i, cls, meets);
+        }
+        int ring_dz;
+        (void)ring_masks(&F, ring, sec_mask, &ring_dz);
+        for (int sct = 0; sct < S; sct++) {
+            const int obj_mask = sec_mask[sct];
+            if (F.roi && !(obj_mask & F.want))
+                skip_ray(&F, i + sct); /* none of the frame's classes near the ray */
+            else
+                receptor(&F, i + sct, obj_mask, ring_dz);
         }
     }
     /* the colour noise: flips by their probability, the generator past the reference's draws */
     if (noisy) {
-        noise_flips(r, rng->s);
+        noise_flips(&F, rng->s);
         jump_apply(rng->s, 6L * r->n);
     }
     r->frames++;

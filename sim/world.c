@@ -347,10 +347,12 @@ int sim_world_gaze_request(sim_world_t *w, int kind, dr_us_t now_us)
 static void camera_frame(sim_world_t *w)
 {
     sim_head_t *h = &w->head;
-    sim_retina_render(&w->retina, &w->scene, w->plant.head_mm, h->q[0], h->q[1], &w->rng);
+    /* the head asks for one colour's blob: the renderer may skip the receptors far from it */
+    sim_retina_render(&w->retina, &w->scene, w->plant.head_mm, h->q[0], h->q[1], &w->rng,
+                      h->cls >= 0 && h->cls <= 4 ? 1u << h->cls : SIM_RETINA_ALL);
     w->frames++;
     sim_blob_t b;
-    int seen = sim_retina_blob(&w->retina, h->cls, &b);
+    int seen = sim_retina_blob(&w->retina, h->cls, &b) > 0;
     int kind = h->kind;
     if (sim_head_frame(h, seen ? &b : NULL, t_s(w))) {
         sim_fixation_t f;

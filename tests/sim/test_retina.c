@@ -20,7 +20,7 @@ static void put_target(double x, double y)
 static int look(double pan, double tilt, int cls, const double xyz[3], sim_blob_t *b,
                 double truth[2])
 {
-    sim_retina_render(&w.retina, &w.scene, w.plant.head_mm, pan, tilt, &w.rng);
+    sim_retina_render(&w.retina, &w.scene, w.plant.head_mm, pan, tilt, &w.rng, SIM_RETINA_ALL);
     CHECK_EQ(sim_retina_project(truth, w.plant.head_mm, pan, tilt, xyz), 0);
     return sim_retina_blob(&w.retina, cls, b);
 }

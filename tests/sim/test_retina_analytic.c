@@ -9,7 +9,11 @@
  *     same blobs (count, area, confidence equal, centres within 1e-12 image-plane units: the
  *     stated tolerance, only the summation's rounding), in at least 40 % of the frames at the
  *     default pixel_noise (0.05: ~0.3 flips per frame and renderer);
- *   - colours (sim_retina_rgb) that segment as the receptor is segmented.
+ *   - colours (sim_retina_rgb) that segment as the receptor is segmented;
+ *   - for frames limited to one colour (sim_retina_render's classes, as the world renders for
+ *     its head), that colour's blob bit for bit and the generator state of the whole frame,
+ *     every receptor the whole frame's or skipped where the whole frame has nothing of that
+ *     colour, most receptors skipped, and skipped noise-flip candidates rendered late.
  * The noise itself is checked by its statistics: at pixel_noise 0.12 and 0.3, the receptors
  * of each class segmented otherwise than their noiseless colour, and as what, counted over
  * many frames, agree with sim_retina_noise_p's probabilities within 5 standard deviations, for
@@ -35,6 +39,41 @@ static int binomial_ok(long k, long n, double p)
 {
     double mu = (double)n * p, sd = sqrt((double)n * p * (1 - p));
     return fabs((double)k - mu) <= 5 * sd + 3;
+}
+
+/* The frame limited to class cls (sim_retina_render's classes) against the whole frame full,
+ * both from the generator state g0: the same blob of cls (bit for bit, and its return value),
+ * the same generator state after, every receptor either the whole frame's or skipped (sky, no
+ * class met) where the whole frame neither sees, meets nor segments cls; the blob of the other
+ * colour is refused. Adds the receptors skipped to *skipped. */
+static sim_retina_t roi_full;
+static int roi_check(const sim_scene_t *scene, const double head_mm[3], double pan, double tilt,
+                     const sim_rng_t *g0, int cls, unsigned long *skipped)
+{
+    sim_rng_t a = *g0, b = *g0;
+    sim_retina_render(&roi_full, scene, head_mm, pan, tilt, &a, SIM_RETINA_ALL);
+    unsigned long sk0 = w.retina.skipped_rays;
+    sim_retina_render(&w.retina, scene, head_mm, pan, tilt, &b, 1u << cls);
+    unsigned long sk = w.retina.skipped_rays - sk0;
+    *skipped += sk;
+    int ok = memcmp(&a, &b, sizeof a) == 0;
+    sim_blob_t bf, br;
+    int sf = sim_retina_blob(&roi_full, cls, &bf), sr = sim_retina_blob(&w.retina, cls, &br);
+    ok &= sf == sr && memcmp(&bf, &br, sizeof bf) == 0;
+    ok &= sim_retina_blob(&w.retina, cls == SIM_CLS_GREEN ? SIM_CLS_RED : SIM_CLS_GREEN, &br) == -1;
+    ok &= br.count == 0 && sim_retina_blob(&roi_full, SIM_CLS_RED, &br) >= 0;
+    unsigned long differ = 0;
+    const unsigned bit = 1u << cls;
+    for (int i = 0; i < roi_full.n; i++) {
+        if (roi_full.cls[i] == w.retina.cls[i] && roi_full.meets[i] == w.retina.meets[i] &&
+            roi_full.seg[i] == w.retina.seg[i])
+            continue;
+        differ++;
+        ok &= w.retina.cls[i] == SIM_CLS_NONE && w.retina.meets[i] == 0 && w.retina.seg[i] == 0;
+        ok &= roi_full.cls[i] != cls && !(roi_full.meets[i] & bit) && !(roi_full.seg[i] & bit);
+    }
+    ok &= differ <= sk;
+    return ok;
 }
 
 static int same_frame(const sim_retina_t *a, const sim_retina_t *b, int *bad_receptor)
@@ -65,7 +104,9 @@ int main(void)
     int seg_same = 0, seg_same_blobs_differ = 0;
     int seen[5] = {0};
     int bad = -1;
-    unsigned long rays = 0;
+    unsigned long rays = 0, roi_skipped = 0;
+    int roi_frames = 0, roi_same = 0;
+    roi_full = w.retina;
     double worst_centre = 0;
     for (int pose = 0; pose < 160; pose++) {
         /* arm posture inside its stops, target somewhere on the table in front */
@@ -106,8 +147,8 @@ int main(void)
         sim_rng_seed(&r1, 1000 + (uint64_t)pose);
         r2 = r1;
         unsigned long fb0 = w.retina.fallback_rays;
-        sim_retina_render(&w.retina, &w.scene, p->head_mm, pan, tilt, &r1);
-        sim_retina_render(&ref, &w.scene, p->head_mm, pan, tilt, &r2);
+        sim_retina_render(&w.retina, &w.scene, p->head_mm, pan, tilt, &r1, SIM_RETINA_ALL);
+        sim_retina_render(&ref, &w.scene, p->head_mm, pan, tilt, &r2, SIM_RETINA_ALL);
         rays += (unsigned long)w.retina.n;
         (void)fb0;
         frames++;
@@ -132,6 +173,19 @@ int main(void)
         for (int cls = SIM_CLS_GREEN; cls <= SIM_CLS_RED; cls++) {
             sim_blob_t a, b;
             int sa = sim_retina_blob(&w.retina, cls, &a), sb = sim_retina_blob(&ref, cls, &b);
+            sim_rng_t g0;
+            sim_rng_seed(&g0, 1000 + (uint64_t)pose);
+            static sim_retina_t keep; /* the whole frame, while roi_check renders */
+            keep = w.retina;
+            roi_same += roi_check(&w.scene, p->head_mm, pan, tilt, &g0, cls, &roi_skipped);
+            roi_frames++;
+            keep.skipped_rays = w.retina.skipped_rays;
+            keep.late_rays = w.retina.late_rays;
+            keep.noise_flips = w.retina.noise_flips;
+            keep.fallback_rays = w.retina.fallback_rays;
+            keep.rays = w.retina.rays;
+            keep.frames = w.retina.frames;
+            w.retina = keep;
             if (!sa && !sb)
                 continue;
             blobs++;
@@ -156,6 +210,15 @@ int main(void)
            frames, frames_same, rng_same, seg_same, blobs_same, seg_same_blobs_differ,
            worst_centre, rgb_same, blobs, seen[0], seen[1], seen[2], seen[3], seen[4],
            w.retina.fallback_rays, 100 * share, w.retina.noise_flips, w.retina.rays, ref.rays);
+    /* frames limited to one colour: that colour's blob and the generator as the whole frame's,
+     * most receptors skipped, and skipped flip candidates rendered late */
+    printf("frames limited to one colour: %d, %d with the whole frame's blob, generator and "
+           "receptors; %lu receptors skipped (%.1f %%), %lu of them rendered late (noise flip "
+           "candidates)\n", roi_frames, roi_same, roi_skipped,
+           100.0 * (double)roi_skipped / ((double)roi_frames * w.retina.n), w.retina.late_rays);
+    CHECK_EQ(roi_same, roi_frames);
+    CHECK(roi_skipped > (unsigned long)roi_frames * (unsigned long)w.retina.n / 2);
+    CHECK(w.retina.late_rays > 0);
     CHECK_EQ(frames_same, frames);
     CHECK_EQ(rng_same, frames);
     CHECK_EQ(rgb_same, frames);
@@ -180,8 +243,8 @@ int main(void)
             sim_rng_t r1, r2;
             sim_rng_seed(&r1, 5000 + (uint64_t)(100 * k + pose));
             r2 = r1;
-            sim_retina_render(&w.retina, &w.scene, p->head_mm, pan, tilt, &r1);
-            sim_retina_render(&ref, &w.scene, p->head_mm, pan, tilt, &r2);
+            sim_retina_render(&w.retina, &w.scene, p->head_mm, pan, tilt, &r1, SIM_RETINA_ALL);
+            sim_retina_render(&ref, &w.scene, p->head_mm, pan, tilt, &r2, SIM_RETINA_ALL);
             nf++;
             nrng += memcmp(&r1, &r2, sizeof r1) == 0;
             CHECK(same_frame(&w.retina, &ref, &bad));
@@ -211,8 +274,8 @@ int main(void)
     }
     w.retina.pixel_noise = ref.pixel_noise = p->pixel_noise;
     /* no noise (rng NULL): both give the noiseless segmentation */
-    sim_retina_render(&w.retina, &w.scene, p->head_mm, 0.5, -0.9, NULL);
-    sim_retina_render(&ref, &w.scene, p->head_mm, 0.5, -0.9, NULL);
+    sim_retina_render(&w.retina, &w.scene, p->head_mm, 0.5, -0.9, NULL, SIM_RETINA_ALL);
+    sim_retina_render(&ref, &w.scene, p->head_mm, 0.5, -0.9, NULL, SIM_RETINA_ALL);
     CHECK(same_frame(&w.retina, &ref, &bad));
     CHECK(same_seg(&w.retina, &ref));
     /* the default renderer is process-wide and selectable */
@@ -244,8 +307,8 @@ int main(void)
                          0.5 * w.plant.target_height_mm * 0.001);
         double pan, tilt;
         sim_head_angles(&pan, &tilt, &w.plant, at);
-        sim_retina_render(&w.retina, &w.scene, w.plant.head_mm, pan, tilt, NULL);
-        sim_retina_render(&ref, &w.scene, w.plant.head_mm, pan, tilt, NULL);
+        sim_retina_render(&w.retina, &w.scene, w.plant.head_mm, pan, tilt, NULL, SIM_RETINA_ALL);
+        sim_retina_render(&ref, &w.scene, w.plant.head_mm, pan, tilt, NULL, SIM_RETINA_ALL);
         lv_frames++;
         lv_same += same_frame(&w.retina, &ref, &bad) && same_seg(&w.retina, &ref);
     }

@@ -184,7 +184,7 @@ static void body_change(void)
     /* the head finds the marker where it now is */
     double pan, tilt, xyz[3] = {h1[0], h1[1], w.plant.marker_height_mm}, ixy[2];
     sim_head_angles(&pan, &tilt, &w.plant, xyz);
-    sim_retina_render(&w.retina, &w.scene, w.plant.head_mm, pan, tilt, NULL);
+    sim_retina_render(&w.retina, &w.scene, w.plant.head_mm, pan, tilt, NULL, SIM_RETINA_ALL);
     sim_blob_t bl;
     CHECK_EQ(sim_retina_blob(&w.retina, SIM_CLS_RED, &bl), 1);
     sim_retina_project(ixy, w.plant.head_mm, pan, tilt, xyz);

@@ -285,7 +285,7 @@ static double bench_camera(void)
                 sim_arm_set_state(&w.arm, rp->q, NULL);
                 dGeomSetPosition(w.target_geom, rp->target[0], rp->target[1], rp->target[2]);
                 double c0 = cpu_s();
-                sim_retina_render(r, &w.scene, p->head_mm, rp->pan, rp->tilt, &w.rng);
+                sim_retina_render(r, &w.scene, p->head_mm, rp->pan, rp->tilt, &w.rng, SIM_RETINA_ALL);
                 spent += cpu_s() - c0;
             }
             double per = spent / (n > 0 ? n : 1);
