@@ -901,8 +901,9 @@ static int ring_masks(const frame_t *F, int ring, uint8_t *sec_mask, int *ring_d
 }
 
 /* Receptor i's ray, which may meet the objects obj_mask (ring_masks) of its ring (ring_dz):
- * its class, segmentation and classes met (put_ray). */
-static inline void receptor(frame_t *F, int i, int obj_mask, int ring_dz)
+ * its class, segmentation and classes met (put_ray); az: F->az. */
+static inline __attribute__((always_inline)) void receptor(frame_t *F, int i, int obj_mask,
+                                                           int ring_dz, const double az[3])
 {
     sim_retina_t *r = F->r;
     const obj_t *ob = F->ob;
@@ -912,7 +913,7 @@ static inline void receptor(frame_t *F, int i, int obj_mask, int ring_dz)
         return;
     }
     const double dc[3] = {r->cx[i], r->cy[i], r->cz[i]};
-    double dz = F->az[0] * dc[0] + F->az[1] * dc[1] + F->az[2] * dc[2];
+    double dz = az[0] * dc[0] + az[1] * dc[1] + az[2] * dc[2];
     if (obj_mask == 0 && fabs(dz) >= 1e-9) { /* no object near: the table or the sky */
         put_ray(r, i, dz < 0 ? SIM_CLS_TABLE : SIM_CLS_NONE,
                 dz < 0 ? (uint8_t)(1u << SIM_CLS_TABLE) : 0);
@@ -1002,7 +1003,7 @@ static void late_ray(frame_t *F, int i)
     const int S = F->r->sectors;
     int ring_dz;
     (void)ring_masks(F, i / S, mask, &ring_dz);
-    receptor(F, i, mask[i % S], ring_dz);
+    receptor(F, i, mask[i % S], ring_dz, F->az);
     F->skipped[i >> 6] &= ~(1ull << (i & 63));
     F->r->skipped_rays--;
     F->r->late_rays++;
@@ -1117,7 +1118,8 @@ void sim_retina_render_analytic(sim_retina_t *r, const sim_scene_t *scene,
             F.sec_cal[g] = cos(al + SEC_MARGIN);
         }
     }
-    const int S = r->sectors;
+    const int S = r->sectors, roi = F.roi, want = F.want;
+    const double az[3] = {F.az[0], F.az[1], F.az[2]};
     static uint8_t sec_mask[SIM_RETINA_MAX]; /* the ring's objects per sector */
     for (int ring = 0, i = 0; ring < r->rings; ring++, i += S) {
         if (F.roi) {
@@ -1135,12 +1137,17 @@ void sim_retina_render_analytic(sim_retina_t *r, const sim_scene_t *scene,
         }
         int ring_dz;
         (void)ring_masks(&F, ring, sec_mask, &ring_dz);
-        for (int sct = 0; sct < S; sct++) {
-            const int obj_mask = sec_mask[sct];
-            if (F.roi && !(obj_mask & F.want))
-                skip_ray(&F, i + sct); /* none of the frame's classes near the ray */
-            else
-                receptor(&F, i + sct, obj_mask, ring_dz);
+        if (roi) {
+            for (int sct = 0; sct < S; sct++) {
+                const int obj_mask = sec_mask[sct];
+                if (!(obj_mask & want))
+                    skip_ray(&F, i + sct); /* none of the frame's classes near the ray */
+                else
+                    receptor(&F, i + sct, obj_mask, ring_dz, az);
+            }
+        } else {
+            for (int sct = 0; sct < S; sct++)
+                receptor(&F, i + sct, sec_mask[sct], ring_dz, az);
         }
     }
     /* the colour noise: flips by their probability, the generator past the reference's draws */

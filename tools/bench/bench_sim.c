@@ -155,6 +155,7 @@ typedef struct {
 #define MAX_REPLAY 4096
 typedef struct {
     double pan, tilt, target[3], q[2];
+    int cls; /* the colour the head looked for (the world renders its frames for it) */
 } replay_t;
 static replay_t g_replay[MAX_REPLAY];
 static int g_n_replay;
@@ -233,6 +234,7 @@ static world_fig_t bench_world(double sim_s, int renderer)
             replay_t *rp = &g_replay[g_n_replay++];
             rp->pan = w.head.q[0];
             rp->tilt = w.head.q[1];
+            rp->cls = w.head.cls;
             const dReal *tp = dGeomGetPosition(w.target_geom);
             for (int i = 0; i < 3; i++)
                 rp->target[i] = tp[i];
@@ -274,19 +276,28 @@ static double bench_camera(void)
     ref.renderer = SIM_RETINA_ODE;
     enum { ROUNDS = 5 };
     int n = g_n_replay;
-    double best[2] = {1e30, 1e30};
-    unsigned long fb0 = w.retina.fallback_rays, ex0 = w.retina.noise_flips;
+    double best[3] = {1e30, 1e30, 1e30};
+    unsigned long fb = 0, ex = 0, sk = 0; /* the whole analytic frames' fallbacks and flips, the
+                                             limited frames' skipped receptors */
     for (int round = 0; round < ROUNDS; round++)
-        for (int which = 0; which < 2; which++) {
+        for (int which = 0; which < 3; which++) { /* reference, analytic, limited to a colour */
             sim_retina_t *r = which == 0 ? &ref : &w.retina;
+            unsigned long fb0 = r->fallback_rays, ex0 = r->noise_flips, sk0 = r->skipped_rays;
             double spent = 0;
             for (int k = 0; k < n; k++) {
                 const replay_t *rp = &g_replay[k];
                 sim_arm_set_state(&w.arm, rp->q, NULL);
                 dGeomSetPosition(w.target_geom, rp->target[0], rp->target[1], rp->target[2]);
+                unsigned classes = which == 2 ? 1u << rp->cls : SIM_RETINA_ALL;
                 double c0 = cpu_s();
-                sim_retina_render(r, &w.scene, p->head_mm, rp->pan, rp->tilt, &w.rng, SIM_RETINA_ALL);
+                sim_retina_render(r, &w.scene, p->head_mm, rp->pan, rp->tilt, &w.rng, classes);
                 spent += cpu_s() - c0;
+            }
+            if (which == 1) {
+                fb += r->fallback_rays - fb0;
+                ex += r->noise_flips - ex0;
+            } else if (which == 2) {
+                sk += r->skipped_rays - sk0;
             }
             double per = spent / (n > 0 ? n : 1);
             if (per < best[which])
@@ -299,8 +310,12 @@ static double bench_camera(void)
            "ties; the noise flipped the segmentation of "
            "%.4f %% of its receptors)\n",
            best[0] * 1e3, best[1] * 1e3, w.retina.n, ROUNDS, n, best[1] / best[0],
-           100.0 * (double)(w.retina.fallback_rays - fb0) / (frames * w.retina.n),
-           100.0 * (double)(w.retina.noise_flips - ex0) / (frames * w.retina.n));
+           100.0 * (double)fb / (frames * w.retina.n), 100.0 * (double)ex / (frames * w.retina.n));
+    printf("camera:     analytic, each frame limited to the colour the head looked for (as the "
+           "world renders): %.4f ms per frame, ratio to the reference %.3f (%.1f %% of the "
+           "receptors skipped)\n",
+           best[2] * 1e3, best[2] / best[0],
+           100.0 * (double)sk / (frames * w.retina.n));
     dGeomDestroy(ref.ray);
     sim_world_free(&w);
     return best[1] / best[0];
