@@ -14,6 +14,39 @@ static uint64_t bus_rand(hal_bus_t *bus)
     return x * 0x2545F4914F6CDD1Dull;
 }
 
+/* The bytes kept of a payload of DLC d (d = 0..8), in memory order. */
+static const uint8_t g_keep[9][8] = {
+    {0}, {0xFF}, {0xFF, 0xFF}, {0xFF, 0xFF, 0xFF}, {0xFF, 0xFF, 0xFF, 0xFF},
+    {0xFF, 0xFF, 0xFF, 0xFF, 0xFF}, {0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF},
+    {0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF}, {0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF}};
+
+/* *dst = *src field by field, the payload in two 4-byte halves (zeroed past the DLC when norm:
+ * the frame as it is on the wire, flags EFF and RTR only): a frame its sender has just written
+ * byte by byte is read in pieces no wider than those writes, where one 16-byte copy would wait
+ * for them to reach the cache (a store-forwarding stall: most of this bus' time in the
+ * experiment). */
+static void frame_copy(hal_can_frame_t *dst, const hal_can_frame_t *src, int norm)
+{
+    uint32_t lo, hi;
+    memcpy(&lo, src->data, 4);
+    memcpy(&hi, src->data + 4, 4);
+    uint8_t dlc = src->dlc, flags = src->flags;
+    if (norm) {
+        uint32_t klo, khi;
+        memcpy(&klo, g_keep[dlc < 8u ? dlc : 8u], 4);
+        memcpy(&khi, g_keep[dlc < 8u ? dlc : 8u] + 4, 4);
+        lo &= klo;
+        hi &= khi;
+        flags &= (uint8_t)(HAL_CAN_EFF | HAL_CAN_RTR);
+    }
+    memset(dst, 0, sizeof *dst); /* the padding too */
+    dst->id = src->id;
+    dst->dlc = dlc;
+    dst->flags = flags;
+    memcpy(dst->data, &lo, 4);
+    memcpy(dst->data + 4, &hi, 4);
+}
+
 static int filters_pass(const hal_bus_node_t *n, const hal_can_frame_t *f)
 {
     if (n->n_filters == 0u)
@@ -32,7 +65,7 @@ static void rx_push(hal_bus_node_t *n, const hal_can_frame_t *f)
         n->stats.rx_overrun++;
         return;
     }
-    n->rxq[(n->rx_head + n->rx_count) % HAL_BUS_RXQ] = *f;
+    frame_copy(&n->rxq[(n->rx_head + n->rx_count) % HAL_BUS_RXQ], f, 0);
     n->rx_count++;
     n->stats.rx++;
 }
@@ -56,10 +89,8 @@ static int node_send(void *ctx, const hal_can_frame_t *f)
     }
     n->stats.tx++;
     bus->frames++;
-    hal_can_frame_t fr = *f;
-    fr.flags &= (uint8_t)(HAL_CAN_EFF | HAL_CAN_RTR);
-    for (unsigned b = fr.dlc; b < 8u; b++)
-        fr.data[b] = 0;
+    hal_can_frame_t fr;
+    frame_copy(&fr, f, 1);
     int drop = 0, dup = 0, delay = 0, kept = 0;
     uint32_t delay_us = 0, delay_ticks = 0;
     for (unsigned h = 0; h < bus->n_hooks; h++) {
@@ -136,7 +167,7 @@ static int node_recv(void *ctx, hal_can_frame_t *f)
     hal_bus_node_t *n = ctx;
     if (n->rx_count == 0u)
         return 0;
-    *f = n->rxq[n->rx_head];
+    frame_copy(f, &n->rxq[n->rx_head], 0);
     n->rx_head = (n->rx_head + 1u) % HAL_BUS_RXQ;
     n->rx_count--;
     return 1;
@@ -203,10 +234,8 @@ int hal_bus_inject(hal_bus_t *bus, unsigned from, const hal_can_frame_t *f)
     if (from >= bus->n_nodes || f->dlc > 8u || (!(f->flags & HAL_CAN_EFF) && f->id > 0x7FFu) ||
         f->id > 0x1FFFFFFFu)
         return HAL_EINVAL;
-    hal_can_frame_t fr = *f;
-    fr.flags &= (uint8_t)(HAL_CAN_EFF | HAL_CAN_RTR);
-    for (unsigned b = fr.dlc; b < 8u; b++)
-        fr.data[b] = 0;
+    hal_can_frame_t fr;
+    frame_copy(&fr, f, 1);
     bus->frames++;
     deliver(bus, (uint8_t)from, &fr);
     return HAL_OK;
