@@ -3,6 +3,14 @@
 
 #include "firmware/core.h"
 
+/* Out of line: the detector's residual parts, inlined into the learning loop's functions
+ * (dr_learn_step runs every tick), cost those functions registers on every call. */
+#if defined(__GNUC__)
+#define LEARN_NOINLINE __attribute__((noinline))
+#else
+#define LEARN_NOINLINE
+#endif
+
 /* Head postures (rad) and arm postures (rad) of the default ATNR reflexes, and the rest
  * posture: see learn.h. */
 #define LEARN_N_REFLEX_DEFAULT 3
@@ -99,21 +107,41 @@ static int32_t learn_adapt_eq(const int32_t w[DR_N_PRIMS], const int32_t wq[DR_N
     return den > 0 ? dr_sat32(num * 65536 / den) : 0;
 }
 
-/* e = sum_j |q*_j(c) - q*_j(f)| (Eq. 12's postures, learn.h). */
+/* q_j = q*_j(c) per joint (learn_adapt_eq); bit j set when joint j has an equilibrium. */
+unsigned dr_learn_adapt_posture(const dr_learn_adapt_cfg_t *a, const int32_t c[DR_N_PRIMS],
+                                dr_rad_q16_t q_q16[DR_N_JOINTS])
+{
+    unsigned ok = 0;
+    for (int j = 0; j < DR_N_JOINTS; j++) {
+        int okj;
+        q_q16[j] = learn_adapt_eq(a->eq_w[j], a->eq_wq[j], c, &okj);
+        ok |= (unsigned)(okj != 0) << j;
+    }
+    return ok;
+}
+
+/* e = sum_{j in ok_c and ok_f} |qc_j - qf_j|. */
+int32_t dr_learn_adapt_residual_of(const dr_rad_q16_t qc_q16[DR_N_JOINTS], unsigned ok_c,
+                                   const dr_rad_q16_t qf_q16[DR_N_JOINTS], unsigned ok_f)
+{
+    int64_t e = 0;
+    unsigned ok = ok_c & ok_f;
+    for (int j = 0; j < DR_N_JOINTS; j++)
+        if (ok & (1u << j)) {
+            int64_t d = (int64_t)qc_q16[j] - qf_q16[j];
+            e += d >= 0 ? d : -d;
+        }
+    return dr_sat32(e);
+}
+
+/* e = sum_j |q*_j(c) - q*_j(f)| (Eq. 12's postures, learn.h): its two halves. */
 int32_t dr_learn_adapt_residual(const dr_learn_adapt_cfg_t *a, const int32_t c[DR_N_PRIMS],
                                 const int32_t f[DR_N_PRIMS])
 {
-    int64_t e = 0;
-    for (int j = 0; j < DR_N_JOINTS; j++) {
-        int okc, okf;
-        int32_t qc = learn_adapt_eq(a->eq_w[j], a->eq_wq[j], c, &okc);
-        int32_t qf = learn_adapt_eq(a->eq_w[j], a->eq_wq[j], f, &okf);
-        if (okc && okf) {
-            int64_t d = (int64_t)qc - qf;
-            e += d >= 0 ? d : -d;
-        }
-    }
-    return dr_sat32(e);
+    dr_rad_q16_t qc[DR_N_JOINTS], qf[DR_N_JOINTS];
+    unsigned okc = dr_learn_adapt_posture(a, c, qc);
+    unsigned okf = dr_learn_adapt_posture(a, f, qf);
+    return dr_learn_adapt_residual_of(qc, okc, qf, okf);
 }
 
 /* x = min(e, clip b) once b has DR_LEARN_ADAPT_CLIP_AFTER residuals; b += (x - b) / min(n, 2^slow) (a running mean first);
@@ -158,15 +186,53 @@ void dr_learn_adapt_decay(dr_learn_adapt_t *st, const dr_learn_adapt_cfg_t *a)
     st->boost -= (st->boost + (1 << a->decay_shift) - 1) >> a->decay_shift;
 }
 
-/* The detector's residual of a finished update (learn.h): the issued C (clamped) against
- * f = C - res, the read-out at the hand's gaze before the update. */
-static int32_t learn_adapt_residual(const dr_learn_adapt_cfg_t *a,
-                                    const dr_learn_rule_job_t *job)
+/* The issued C's half of the pending update's residual (learn.h, DR_LEARN_ADAPT_PART_QC):
+ * q*(cs), cs = C clamped to [0, DR_MAP_C_MAX] as the update job clamps its sample. */
+LEARN_NOINLINE static void learn_adapt_qc(dr_learn_t *l, const dr_learn_adapt_cfg_t *a,
+                                          const int32_t c[DR_N_PRIMS])
 {
+    int32_t cs[DR_N_PRIMS];
+    for (int m = 0; m < DR_N_PRIMS; m++)
+        cs[m] = dr_clamp32(c[m], 0, DR_MAP_C_MAX);
+    l->adapt_qc_ok = (uint8_t)dr_learn_adapt_posture(a, cs, l->adapt_qc_q16);
+    l->adapt_part = DR_LEARN_ADAPT_PART_QC;
+}
+
+/* The read-out's half and e (DR_LEARN_ADAPT_PART_E): f = clamp(cs - res) = the read-out at
+ * the hand's gaze before the update, e against q*(cs) (computed first if it is not yet). */
+static void learn_adapt_e(dr_learn_t *l, const dr_learn_adapt_cfg_t *a)
+{
+    const dr_learn_rule_job_t *job = &l->job.update;
+    if (l->adapt_part != DR_LEARN_ADAPT_PART_QC)
+        learn_adapt_qc(l, a, job->cs);
     int32_t f[DR_N_PRIMS];
+    dr_rad_q16_t qf[DR_N_JOINTS];
     for (int m = 0; m < DR_N_PRIMS; m++)
         f[m] = dr_clamp32(job->cs[m] - job->res[m], 0, DR_MAP_C_MAX);
-    return dr_learn_adapt_residual(a, job->cs, f);
+    unsigned okf = dr_learn_adapt_posture(a, f, qf);
+    l->adapt_e_q16 = dr_learn_adapt_residual_of(l->adapt_qc_q16, l->adapt_qc_ok, qf, okf);
+    l->adapt_part = DR_LEARN_ADAPT_PART_E;
+}
+
+/* The detector's residual of a finished update (learn.h): the issued C (clamped) against
+ * f = C - res, the read-out at the hand's gaze before the update = dr_learn_adapt_residual(cs,
+ * f); the parts the earlier ticks computed are used. */
+static int32_t learn_adapt_residual(dr_learn_t *l, const dr_learn_adapt_cfg_t *a)
+{
+    if (l->adapt_part != DR_LEARN_ADAPT_PART_E)
+        learn_adapt_e(l, a);
+    l->adapt_part = DR_LEARN_ADAPT_PART_NONE;
+    return l->adapt_e_q16;
+}
+
+/* The detector after a finished update with a residual (learn.h): the trial's first reach
+ * feeds it, a submovement's update decays its level with sub_decay. */
+LEARN_NOINLINE static void learn_adapt_update(dr_learn_t *l, const dr_learn_adapt_cfg_t *a)
+{
+    if (l->sub_count == 0)
+        dr_learn_adapt_feed(&l->adapt, a, learn_adapt_residual(l, a));
+    else if (a->sub_decay)
+        dr_learn_adapt_decay(&l->adapt, a);
 }
 
 /* This update's rate: base + s (boosted - base), Q16. */
@@ -261,6 +327,11 @@ void dr_learn_init(dr_learn_t *l, const dr_learn_cfg_t *cfg, dr_map_t *map,
     l->trial_pending = 0;
     l->cell_pending = 0;
     l->sub_count = 0;
+    l->adapt_part = DR_LEARN_ADAPT_PART_NONE;
+    l->adapt_qc_ok = 0;
+    for (int j = 0; j < DR_N_JOINTS; j++)
+        l->adapt_qc_q16[j] = 0;
+    l->adapt_e_q16 = 0;
     l->now_us = 0;
     l->t_phase_us = 0;
     l->t_calm_us = 0;
@@ -396,7 +467,7 @@ static int learn_sub_wanted(const dr_learn_t *l, const dr_learn_cfg_t *cfg,
                             const hal_fixation_t *hand, int cell)
 {
     const dr_learn_adapt_cfg_t *a = &cfg->adapt;
-    if (a->sub_max == 0u || a->ratio <= 0 || cell < 0 || l->mode != DR_MODE_TRAIN ||
+    if (a->ratio <= 0 || a->sub_max == 0u || cell < 0 || l->mode != DR_MODE_TRAIN ||
         l->sub_count >= a->sub_max || l->adapt.boost < a->sub_min)
         return 0;
     int64_t dp = (int64_t)hand->pan - l->target_pan, dt = (int64_t)hand->tilt - l->target_tilt;
@@ -434,13 +505,8 @@ static void learn_update_done(dr_learn_t *l, dr_ramp_t *ramp, const dr_learn_cfg
 {
     l->job_kind = DR_LEARN_JOB_NONE;
     int cell = l->job.update.rc;
-    if (cfg->adapt.ratio > 0 && l->job.update.spread) {
-        if (l->sub_count == 0)
-            dr_learn_adapt_feed(&l->adapt, &cfg->adapt,
-                                learn_adapt_residual(&cfg->adapt, &l->job.update));
-        else if (cfg->adapt.sub_decay)
-            dr_learn_adapt_decay(&l->adapt, &cfg->adapt);
-    }
+    if (cfg->adapt.ratio > 0 && l->job.update.spread)
+        learn_adapt_update(l, &cfg->adapt);
     if (learn_sub_wanted(l, cfg, hand, cell)) {
         uint16_t visits = learn_cell_done(l, map, cell);
         learn_trial_fill(l, hand, cell, visits);
@@ -470,6 +536,8 @@ void dr_learn_service(dr_learn_t *l, dr_ramp_t *ramp, dr_map_t *map, dr_prng_t *
             learn_issue_done(l, ramp, cfg);
     } else if (dr_learn_rule_job_step(&l->job.update, map, mcfg)) {
         learn_update_done(l, ramp, cfg, map, &l->hand, 0);
+    } else if (l->adapt_part == DR_LEARN_ADAPT_PART_QC && l->job.update.spread) {
+        learn_adapt_e(l, &cfg->adapt); /* the residual's read-out half, off the last tick */
     }
 }
 
@@ -608,6 +676,21 @@ static int learn_settled(dr_learn_t *l, const dr_ramp_t *ramp, const dr_learn_cf
     return dr_us_elapsed(l->now_us, l->t_calm_us) >= cfg->settle_time_us;
 }
 
+/* The reach settled (or timed out) in_phase us after its command: LOOK_HAND, the HAND gaze
+ * requested, and the issued C's half of the coming update's detector residual (learn.h). */
+LEARN_NOINLINE static void learn_look_hand(dr_learn_t *l, const dr_learn_cfg_t *cfg,
+                                           uint32_t in_phase)
+{
+    l->settled = (uint8_t)(in_phase < cfg->settle_timeout_us);
+    l->duration_us = in_phase;
+    learn_enter(l, DR_PHASE_LOOK_HAND);
+    learn_request(l, HAL_GAZE_HAND);
+    if (cfg->adapt.ratio > 0 && l->mode == DR_MODE_TRAIN && l->sub_count == 0)
+        learn_adapt_qc(l, &cfg->adapt, l->c_issued);
+    else
+        l->adapt_part = DR_LEARN_ADAPT_PART_NONE;
+}
+
 /* Ramp (Eq. 11), settling, timeouts and phase changes of section 3.3. */
 void dr_learn_step(dr_learn_t *l, dr_ramp_t *ramp, const dr_learn_cfg_t *cfg, dr_us_t now_us,
                    const dr_radps_q16_t qd[DR_N_JOINTS])
@@ -630,12 +713,8 @@ void dr_learn_step(dr_learn_t *l, dr_ramp_t *ramp, const dr_learn_cfg_t *cfg, dr
         }
         if (l->job_kind != DR_LEARN_JOB_NONE)
             break; /* C not issued yet */
-        if (learn_settled(l, ramp, cfg, qd) || in_phase >= cfg->settle_timeout_us) {
-            l->settled = (uint8_t)(in_phase < cfg->settle_timeout_us);
-            l->duration_us = in_phase;
-            learn_enter(l, DR_PHASE_LOOK_HAND);
-            learn_request(l, HAL_GAZE_HAND);
-        }
+        if (learn_settled(l, ramp, cfg, qd) || in_phase >= cfg->settle_timeout_us)
+            learn_look_hand(l, cfg, in_phase);
         break;
     case DR_PHASE_LOOK_HAND:
         if (l->job_kind == DR_LEARN_JOB_NONE && in_phase >= cfg->hand_timeout_us) {
@@ -670,6 +749,7 @@ void dr_learn_enter_safe(dr_learn_t *l, dr_ramp_t *ramp)
     const dr_act_q16_t zero[DR_N_PRIMS] = {0};
     dr_ramp_reset(ramp, zero);
     l->job_kind = DR_LEARN_JOB_NONE;
+    l->adapt_part = DR_LEARN_ADAPT_PART_NONE;
     learn_enter(l, DR_PHASE_SAFE);
     l->gaze_request = 0;
 }

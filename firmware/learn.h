@@ -83,11 +83,37 @@
  * cell is visited about once in a few hundred trials (32 x 32 map): a per-cell detector would
  * need many samples per cell to fire, and a per-cell rate would add a byte to the 14 persisted
  * bytes of each cell (and change the map file format). The global level costs 20 bytes of
- * state, O(1) work per update (a few multiplies and 6 divisions, in the tick that finishes the
- * update job, no new job step) and raises the rate only of the cells the updates touch, so
- * cells away from the hand's path keep their averages. ratio = 0: off (the firmware's
- * default; then the learner is exactly learn_rule.h's). */
+ * state (and 12 for the residual's parts, below), O(1) work per update (a few multiplies and 6
+ * divisions, spread over three ticks: DR_LEARN_ADAPT_PART_*; no new job step) and raises the
+ * rate only of the cells the updates touch, so cells away from the hand's path keep their
+ * averages. ratio = 0: off (the firmware's default; then the learner is exactly
+ * learn_rule.h's). */
 #define DR_LEARN_ADAPT_CLIP_AFTER 16u
+
+/* Where the residual's work goes (the control tick's budget, issue 18). e needs Eq. 12's
+ * posture of the issued C and of the read-out f^ = C - res (dr_learn_adapt_posture: two 64-bit
+ * quotients each, ~600 Cortex-M4 instructions for both), which in the tick finishing the update
+ * job, on top of its last spreading step, took that tick to 1836 instructions (budget 1500).
+ * Each half is computed as soon as its input exists, in a tick with room for it:
+ *   q*(C): when the reach has settled (REACH -> LOOK_HAND, the HAND gaze requested; a training
+ *   trial's first reach with the detector on), from the issued C clamped to [0, DR_MAP_C_MAX],
+ *   which is the sample C the update job starts from (.cs): DR_LEARN_ADAPT_PART_QC;
+ *   q*(f^) and e: in the first step of the update job that has .res (its Eq. 16 step, the step
+ *   after its read-out finished) if that step does not finish the job: DR_LEARN_ADAPT_PART_E;
+ *   the tick finishing the job only feeds e (dr_learn_adapt_feed). A part not computed yet
+ *   there (an update without spreading, whose Eq. 16 step is its last) is computed then.
+ * The values are those of dr_learn_adapt_residual(cs, clamp(cs - res)) bit for bit, and no tick
+ * changes: only which tick does the arithmetic. To make room in the Eq. 16 step, the spreading
+ * kernel's set-up (clearing its table, 1 / (2 sigma^2)) is the KERN stage's first step
+ * (learn_rule.h). Measured (bench_target, local-linear with spreading, the detector fired): the
+ * settle tick ~1,250 instructions, the Eq. 16 step ~1,360, the first kernel step ~1,440, the
+ * last ~1,220; the session's worst tick (1,494) is a spreading step, as without the detector.
+ * Not within the budget: the detector on with no spreading at all (map spread_gain 0 and s = 0,
+ * or boost_gain 0), whose update ends in its Eq. 16 step with q*(f^), the feed and the return
+ * to rest in one tick: ~1,740 instructions (~1,990 before the split). */
+#define DR_LEARN_ADAPT_PART_NONE 0u /* nothing of the pending update's residual computed */
+#define DR_LEARN_ADAPT_PART_QC 1u   /* q*(C) in adapt_qc_q16 / adapt_qc_ok */
+#define DR_LEARN_ADAPT_PART_E 2u    /* e in adapt_e_q16 */
 
 /* Corrective submovements after a detected change (sub_max > 0; off by default).
  *
@@ -212,6 +238,9 @@ typedef struct {
     uint8_t trial_pending;     /* .trial to emit at the next tick */
     uint8_t cell_pending;      /* .cell to emit at the next tick */
     uint8_t sub_count;         /* corrective submovements started in this trial */
+    uint8_t adapt_part;        /* the pending update's detector residual so far (learn.h):
+                                  DR_LEARN_ADAPT_PART_* */
+    uint8_t adapt_qc_ok;       /* bit j: q*_j(C) of adapt_qc_q16 exists */
     dr_us_t now_us;            /* time of the last tick */
     dr_us_t t_phase_us;        /* when this phase began (command time in REACH) */
     dr_us_t t_calm_us;         /* when the arm became calm */
@@ -231,6 +260,8 @@ typedef struct {
     dr_act_q16_t job_noise[DR_N_PRIMS]; /* Eq. 15 noise of the pending issue */
     hal_fixation_t hand;       /* the HAND fixation of a pending update */
     dr_learn_adapt_t adapt;    /* the body-change detector */
+    dr_rad_q16_t adapt_qc_q16[DR_N_JOINTS]; /* Eq. 12's q*_j(C) of the issued C (clamped) */
+    int32_t adapt_e_q16;       /* the residual e of the pending update (rad, Q16) */
     union {
         dr_map_job_t read;            /* DR_LEARN_JOB_ISSUE: the TARGET's read-out */
         dr_learn_rule_job_t update;   /* DR_LEARN_JOB_UPDATE: the HAND's Eq. 16 update */
@@ -277,15 +308,17 @@ int dr_learn_on_fixation(dr_learn_t *l, dr_ramp_t *ramp, dr_map_t *map, dr_prng_
                          const hal_fixation_t *fix);
 
 /* One control tick at now_us with joint speeds qd (rad/s): advances the ramp (Eq. 11), detects
- * settling and timeouts, moves between phases. Not called in SAFE. */
+ * settling and timeouts, moves between phases (a settled training reach with the detector on:
+ * its C's half of the coming update's residual, DR_LEARN_ADAPT_PART_QC). Not called in SAFE. */
 void dr_learn_step(dr_learn_t *l, dr_ramp_t *ramp, const dr_learn_cfg_t *cfg, dr_us_t now_us,
                    const dr_radps_q16_t qd[DR_N_JOINTS]);
 
 /* Advance the map job (if any: a read-out job or an update job) by one step at now_us (none in
  * the tick whose fixation ran the job's first step), and when it is done issue the reach's C
  * (ramp, REACH) or finish the HAND fixation (cell record; then a corrective submovement's
- * read-out, prng drawing its Eq. 15 noise, or the trial record and RETURN). Called once per
- * control tick before dr_learn_step; not in SAFE. */
+ * read-out, prng drawing its Eq. 15 noise, or the trial record and RETURN; an update's step
+ * that produced its residual C - f^ and did not finish it computes the detector's read-out half,
+ * DR_LEARN_ADAPT_PART_E). Called once per control tick before dr_learn_step; not in SAFE. */
 void dr_learn_service(dr_learn_t *l, dr_ramp_t *ramp, dr_map_t *map, dr_prng_t *prng,
                       const dr_learn_cfg_t *cfg, const dr_map_cfg_t *mcfg, dr_us_t now_us);
 
@@ -304,9 +337,26 @@ void dr_learn_adapt_cfg_on(dr_learn_adapt_cfg_t *a, const dr_field_cfg_t *fcfg);
 
 /* The detector's residual e = sum_j |q*_j(c) - q*_j(f)| (rad, Q16) of an issued C c against a
  * read-out f (activations, Q16; negatives count as 0), with Eq. 12's weights of a; a joint that
- * either C leaves without activation adds nothing. */
+ * either C leaves without activation adds nothing. The same as
+ * dr_learn_adapt_residual_of(qc, dr_learn_adapt_posture(a, c, qc), qf,
+ * dr_learn_adapt_posture(a, f, qf)), bit for bit. */
 int32_t dr_learn_adapt_residual(const dr_learn_adapt_cfg_t *a, const int32_t c[DR_N_PRIMS],
                                 const int32_t f[DR_N_PRIMS]);
+
+/* One half of the residual: Eq. 12's equilibrium posture of the activations c (Q16; negatives
+ * count as 0) with a's weights, q_q16[j] = q*_j(c) = sum_m eq_wq[j][m] c_m / sum_m eq_w[j][m]
+ * c_m (rad, Q16, saturated; the 64-bit quotient truncated towards 0, both sums divided by 2^16
+ * first when the denominator reaches 2^32); returns the joints that have an equilibrium, bit j
+ * set when sum_m eq_w[j][m] c_m > 0 (q_q16[j] = 0 otherwise). 2 x (8 products, a 64-bit
+ * division): most of the residual's cost, so the learning loop computes the issued C's half
+ * while the reach settles and the read-out's half in a step of the update job (learn.h). */
+unsigned dr_learn_adapt_posture(const dr_learn_adapt_cfg_t *a, const int32_t c[DR_N_PRIMS],
+                                dr_rad_q16_t q_q16[DR_N_JOINTS]);
+
+/* The residual from its halves (dr_learn_adapt_posture of c and of f): e = sum over the joints j
+ * set in both ok_c and ok_f of |qc_q16[j] - qf_q16[j]| (rad, Q16, saturated to 32 bits). */
+int32_t dr_learn_adapt_residual_of(const dr_rad_q16_t qc_q16[DR_N_JOINTS], unsigned ok_c,
+                                   const dr_rad_q16_t qf_q16[DR_N_JOINTS], unsigned ok_f);
 
 /* The residual e (rad, Q16) of a finished update fed to the detector (x, b, S, s as above). */
 void dr_learn_adapt_feed(dr_learn_adapt_t *st, const dr_learn_adapt_cfg_t *a, int32_t e);

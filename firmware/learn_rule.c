@@ -14,6 +14,14 @@
 #define RULE_UNROLL
 #endif
 
+/* Out of line: inlined into dr_learn_rule_job_step (GCC does once the kernel's set-up moved out
+ * of it) it costs that step's callers registers and the HAND fixation's tick 7 instructions. */
+#if defined(__GNUC__)
+#define RULE_NOINLINE __attribute__((noinline))
+#else
+#define RULE_NOINLINE
+#endif
+
 /* x + r (target - x) in Q16 rate r, rounded. */
 static int32_t rule_blend(int32_t x, int32_t target, int32_t r)
 {
@@ -126,14 +134,11 @@ void dr_learn_rule_job_start_rates(dr_learn_rule_job_t *job, const dr_map_t *map
 }
 
 /* The UPDATE stage: Eq. 16, then the kernel and the spreading if the read-out succeeded. */
-static int rule_job_update(dr_learn_rule_job_t *job, dr_map_t *map, const dr_map_cfg_t *cfg)
+RULE_NOINLINE static int rule_job_update(dr_learn_rule_job_t *job, dr_map_t *map, const dr_map_cfg_t *cfg)
 {
     job->rc = rule_update_cell(map, cfg, &job->loc, job->cs, job->lr_floor);
     if (job->spread && job->spread_gain > 0) {
-        for (int d2 = 0; d2 < DR_LEARN_RULE_KERN_LEN; d2++)
-            job->kern[d2] = -1;
-        job->per_d2 = rule_spread_per_d2(job->spread_sigma);
-        job->pos = 0;
+        job->pos = 0; /* the kernel's table is set up by the KERN stage's first step */
         job->stage = DR_LEARN_RULE_KERN;
         return 0;
     }
@@ -163,6 +168,16 @@ int dr_learn_rule_job_step(dr_learn_rule_job_t *job, dr_map_t *map, const dr_map
     case DR_LEARN_RULE_KERN: {
         /* g exp(-d^2 / (2 sigma^2)) for every d^2 = a^2 + b^2 > 0 of the window, 2 per step */
         int r1 = job->radius + 1, done = 0;
+        if (job->pos == 0) {
+            /* the first step: the table cleared for the squared distances of this job's
+             * window, 0..2 radius^2 (not all DR_LEARN_RULE_KERN_LEN: 129 entries cost ~260
+             * instructions), and the exponent per cell^2. Here and not in the Eq. 16 step,
+             * which carries the detector's residual (learn.h) */
+            int n2 = 2 * job->radius * job->radius + 1;
+            for (int d2 = 0; d2 < n2; d2++)
+                job->kern[d2] = -1;
+            job->per_d2 = rule_spread_per_d2(job->spread_sigma);
+        }
         while (job->pos < r1 * r1 && done < 2) {
             int ia = job->pos / r1, ib = job->pos % r1, d2 = ia * ia + ib * ib;
             job->pos++;

@@ -33,7 +33,8 @@
 #define DR_LEARN_RULE_IDLE 0u   /* no job */
 #define DR_LEARN_RULE_READ 1u   /* the read-out job for the residual, one of its steps per step */
 #define DR_LEARN_RULE_UPDATE 2u /* Eq. 16 at the sample's cell */
-#define DR_LEARN_RULE_KERN 3u   /* spreading kernel, 2 squared distances per step */
+#define DR_LEARN_RULE_KERN 3u   /* spreading kernel: its table set up in the first step, then
+                                   2 squared distances per step */
 #define DR_LEARN_RULE_SPREAD 4u /* residual spreading, DR_LEARN_RULE_SPREAD_PER_STEP per step */
 #define DR_LEARN_RULE_DONE 5u   /* finished: .rc */
 #define DR_LEARN_RULE_STAGES 6u
@@ -49,7 +50,8 @@ typedef struct {
     int rc;                  /* DONE: the updated cell's index, or DR_EMAP_RANGE */
     int32_t cs[DR_N_PRIMS];  /* the sample C clamped to [0, 1] (Q16) */
     int32_t res[DR_N_PRIMS]; /* residual C - f^(q) (Q16) */
-    int32_t kern[DR_LEARN_RULE_KERN_LEN]; /* spreading gain per squared distance, -1 = none */
+    int32_t kern[DR_LEARN_RULE_KERN_LEN]; /* spreading gain per squared distance, -1 = none;
+                                             entries 0..2 radius^2 set (the window's) */
     int32_t per_d2;          /* spreading exponent per cell^2: 1 / (2 sigma^2) (Q16, saturated) */
     dr_q16_t lr_floor;       /* this update's Eq. 16 rate floor (cfg's, or raised: learn.h) */
     dr_q16_t spread_gain;    /* this update's spreading gain (likewise) */

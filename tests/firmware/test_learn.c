@@ -576,6 +576,108 @@ static void test_adapt_residual(void)
     CHECK_EQ(dr_learn_adapt_residual(&a, c, zero), 0); /* no equilibrium: nothing counted */
 }
 
+/* The residual as firmware/learn.c computed it in one piece before it was split into halves
+ * (23225c6): the reference the halves must equal bit for bit. */
+static int32_t ref_adapt_eq(const int32_t w[DR_N_PRIMS], const int32_t wq[DR_N_PRIMS],
+                            const int32_t c[DR_N_PRIMS], int *ok)
+{
+    int64_t num = 0, den = 0;
+    for (int m = 0; m < DR_N_PRIMS; m++) {
+        int32_t cm = c[m] > 0 ? c[m] : 0;
+        num += (int64_t)wq[m] * cm;
+        den += (int64_t)w[m] * cm;
+    }
+    *ok = den > 0;
+    if (den >= ((int64_t)1 << 32)) {
+        num /= 65536;
+        den /= 65536;
+    }
+    return den > 0 ? dr_sat32(num * 65536 / den) : 0;
+}
+
+static int32_t ref_adapt_residual(const dr_learn_adapt_cfg_t *a, const int32_t c[DR_N_PRIMS],
+                                  const int32_t f[DR_N_PRIMS])
+{
+    int64_t e = 0;
+    for (int j = 0; j < DR_N_JOINTS; j++) {
+        int okc, okf;
+        int32_t qc = ref_adapt_eq(a->eq_w[j], a->eq_wq[j], c, &okc);
+        int32_t qf = ref_adapt_eq(a->eq_w[j], a->eq_wq[j], f, &okf);
+        if (okc && okf) {
+            int64_t d = (int64_t)qc - qf;
+            e += d >= 0 ? d : -d;
+        }
+    }
+    return dr_sat32(e);
+}
+
+/* The residual's halves (dr_learn_adapt_posture, dr_learn_adapt_residual_of): their sum is
+ * dr_learn_adapt_residual and the one-piece reference above bit for bit, over 4,000 pseudo-random
+ * pairs of activations in [-0.25, 1.25] (negatives, zeros, the > 2^32 denominators that are
+ * scaled first and the smaller ones), with the default field's weights and with stiffnesses
+ * 1/64 and 64 x theirs; the posture is Eq. 12's (dr_field_equilibrium, 1e-3 rad) and a joint
+ * without activation has no bit. */
+static void test_adapt_posture(void)
+{
+    dr_field_cfg_t fc;
+    dr_field_cfg_default(&fc);
+    dr_learn_adapt_cfg_t a0, a;
+    dr_learn_adapt_cfg_on(&a0, &fc);
+    uint32_t x = 12345u;
+    int bad = 0, n_ok = 0;
+    for (int scale = 0; scale < 3; scale++) {
+        a = a0;
+        for (int j = 0; j < DR_N_JOINTS; j++)
+            for (int m = 0; m < DR_N_PRIMS; m++) {
+                if (scale == 1) {
+                    a.eq_w[j][m] /= 64;
+                    a.eq_wq[j][m] /= 64;
+                } else if (scale == 2) {
+                    a.eq_w[j][m] = dr_sat32((int64_t)a.eq_w[j][m] * 64);
+                    a.eq_wq[j][m] = dr_sat32((int64_t)a.eq_wq[j][m] * 64);
+                }
+            }
+        for (int k = 0; k < 4000; k++) {
+            int32_t c[DR_N_PRIMS], f[DR_N_PRIMS];
+            for (int m = 0; m < DR_N_PRIMS; m++) {
+                x = x * 1664525u + 1013904223u;
+                c[m] = (int32_t)(x >> 15) % (3 * DR_Q16_ONE / 2) - DR_Q16_ONE / 4;
+                x = x * 1664525u + 1013904223u;
+                f[m] = (int32_t)(x >> 15) % (3 * DR_Q16_ONE / 2) - DR_Q16_ONE / 4;
+                if (k % 17 == 0)
+                    f[m] = 0; /* no activation at all */
+                if (k % 13 == 0 && m < 2)
+                    c[m] = 0;
+            }
+            dr_rad_q16_t qc[DR_N_JOINTS], qf[DR_N_JOINTS];
+            unsigned okc = dr_learn_adapt_posture(&a, c, qc);
+            unsigned okf = dr_learn_adapt_posture(&a, f, qf);
+            int32_t e = dr_learn_adapt_residual_of(qc, okc, qf, okf);
+            int32_t ref = ref_adapt_residual(&a, c, f);
+            bad += e != ref || dr_learn_adapt_residual(&a, c, f) != ref;
+            n_ok += okc == 3u && okf == 3u;
+            for (int j = 0; j < DR_N_JOINTS; j++) {
+                int okj;
+                bad += qc[j] != ref_adapt_eq(a.eq_w[j], a.eq_wq[j], c, &okj);
+                bad += ((okc >> j) & 1u) != (unsigned)okj;
+            }
+        }
+    }
+    CHECK_EQ(bad, 0);
+    CHECK(n_ok > 6000); /* most pairs have both postures */
+    const int32_t c[DR_N_PRIMS] = {DR_Q16_RATIO(3, 10), DR_Q16_RATIO(2, 10),
+                                   DR_Q16_RATIO(25, 100), DR_Q16_RATIO(25, 100)};
+    dr_rad_q16_t q[DR_N_JOINTS], qe[DR_N_JOINTS];
+    CHECK_EQ(dr_learn_adapt_posture(&a0, c, q), 3u);
+    CHECK_EQ(dr_field_equilibrium(qe, &fc, c), 0);
+    for (int j = 0; j < DR_N_JOINTS; j++)
+        CHECK_NEAR(q[j] / 65536.0, qe[j] / 65536.0, 1e-3);
+    const int32_t zero[DR_N_PRIMS] = {0, 0, 0, 0};
+    CHECK_EQ(dr_learn_adapt_posture(&a0, zero, q), 0u);
+    CHECK_EQ(q[0], 0);
+    CHECK_EQ(q[1], 0);
+}
+
 /* The body-change detector (dr_learn_adapt_feed): off it does nothing; on, a stationary
  * residual (alternating 0.5 b .. 1.5 b about a mean b) never fires it, nor does one outlier of
  * 50 b (clipped); a 50 % rise of the mean fires it within a few updates (s = 1), and with the
@@ -819,6 +921,109 @@ static void test_submoves(void)
     CHECK_EQ(dr_learn_cfg_check(&cfg.learn, &cfg.map), 0);
 }
 
+/* The detector's residual in parts through the learning loop (learn.h, DR_LEARN_ADAPT_PART_*):
+ * q*(C) when the reach settles (from the issued C clamped, = the update job's sample .cs);
+ * e in the update job's first step with .res (its Eq. 16 step) when that step does not finish
+ * the job, so the tick finishing it only feeds e; with an update without spreading (its Eq. 16
+ * step the last) q*(f^) and e in that last tick; with q*(C) not there at the HAND fixation
+ * (cleared by the test) everything in the last tick. In every case the detector's state after
+ * the update is dr_learn_adapt_feed of dr_learn_adapt_residual(cs, clamp(cs - res)) (the values
+ * of before the split), the map is the one the update job alone leaves, and the update takes as
+ * many ticks as the job has steps (the loop adds none: the return to rest starts when it did).
+ * Nearest, bilinear and local-linear read-outs, spreading on and off, s = 0 and s = 1. */
+static void test_adapt_parts(void)
+{
+    static dr_map_t ref_map;
+    static dr_learn_rule_job_t ref_job;
+    for (int v = 0; v < 24; v++) {
+        int ro = v % 3, spread = (v / 3) % 2, fallback = (v / 6) % 2, fired = v / 12;
+        if (ro == DR_READOUT_LOCAL_LINEAR)
+            reset_ll();
+        else
+            reset();
+        g_cfg.map.readout = (uint8_t)ro;
+        g_cfg.map.spread_gain = spread ? DR_Q16_RATIO(2, 10) : 0;
+        dr_learn_adapt_cfg_on(&g_cfg.learn.adapt, &g_cfg.field);
+        if (!spread)
+            g_cfg.learn.adapt.boost_gain = 0; /* no spreading at s = 1 either */
+        g_cfg.learn.adapt.sub_max = 0;
+        CHECK_EQ(dr_learn_cfg_check(&g_cfg.learn, &g_cfg.map), 0);
+        const dr_learn_adapt_cfg_t *a = &g_cfg.learn.adapt;
+        const dr_rad_q16_t tp = ro == DR_READOUT_LOCAL_LINEAR ? DR_Q16_RATIO(55, 100)
+                                                              : g_cfg.learn.reflex_pan[1];
+        const dr_rad_q16_t tt = ro == DR_READOUT_LOCAL_LINEAR ? -DR_Q16_RATIO(82, 100)
+                                                              : g_cfg.learn.reflex_tilt[1];
+        for (int trial = 0; trial < 3; trial++) {
+            g_l.adapt.boost = fired ? DR_Q16_ONE : 0;
+            CHECK_EQ(fix(HAL_FIX_TARGET, tp, tt), 1);
+            sub_settle();
+            /* q*(C) at the settle, from the issued C as the update job will clamp it */
+            int32_t cs[DR_N_PRIMS], f[DR_N_PRIMS] = {0, 0, 0, 0};
+            for (int m = 0; m < DR_N_PRIMS; m++)
+                cs[m] = dr_clamp32(g_l.c_issued[m], 0, DR_MAP_C_MAX);
+            dr_rad_q16_t qc[DR_N_JOINTS];
+            unsigned okc = dr_learn_adapt_posture(a, cs, qc);
+            CHECK_EQ(g_l.adapt_part, DR_LEARN_ADAPT_PART_QC);
+            CHECK_EQ(g_l.adapt_qc_ok, okc);
+            CHECK_EQ(g_l.adapt_qc_q16[0], qc[0]);
+            CHECK_EQ(g_l.adapt_qc_q16[1], qc[1]);
+            if (fallback)
+                g_l.adapt_part = DR_LEARN_ADAPT_PART_NONE;
+            dr_learn_adapt_t st0 = g_l.adapt;
+            const dr_rad_q16_t hp = tp + DR_Q16_RATIO(3 + trial, 100);
+            const dr_rad_q16_t ht = tt - DR_Q16_RATIO(2, 100);
+            CHECK_EQ(fix(HAL_FIX_HAND, hp, ht), 1);
+            CHECK_EQ(g_l.job_kind, DR_LEARN_JOB_UPDATE); /* the residual's read-out: a job */
+            for (int m = 0; m < DR_N_PRIMS; m++)
+                CHECK_EQ(g_l.job.update.cs[m], cs[m]);
+            ref_job = g_l.job.update; /* the job alone, from its second step */
+            ref_map = g_map;
+            int steps = 1;
+            while (!dr_learn_rule_job_step(&ref_job, &ref_map, &g_cfg.map))
+                steps++;
+            int ticks = 0, e_before_end = 0, e_ok = 1;
+            while (g_l.job_kind == DR_LEARN_JOB_UPDATE && ticks < 200) {
+                if (g_l.job.update.spread)
+                    for (int m = 0; m < DR_N_PRIMS; m++)
+                        f[m] = dr_clamp32(g_l.job.update.cs[m] - g_l.job.update.res[m], 0,
+                                          DR_MAP_C_MAX);
+                if (g_l.adapt_part == DR_LEARN_ADAPT_PART_E) {
+                    e_before_end = 1;
+                    e_ok &= g_l.adapt_e_q16 == ref_adapt_residual(a, cs, f);
+                }
+                tick(k_still);
+                ticks++;
+            }
+            CHECK_EQ(ticks, 1 + steps); /* the fixation's own tick (its step), then one each */
+            for (int m = 0; m < DR_N_PRIMS; m++) /* the finished job (no submovement after it) */
+                f[m] = dr_clamp32(g_l.job.update.cs[m] - g_l.job.update.res[m], 0, DR_MAP_C_MAX);
+            CHECK(memcmp(&g_map, &ref_map, sizeof g_map) == 0);
+            CHECK(ref_job.spread);
+            CHECK(e_ok);
+            CHECK_EQ(e_before_end, spread && !fallback);
+            CHECK_EQ(g_l.adapt_part, DR_LEARN_ADAPT_PART_NONE);
+            dr_learn_adapt_t want = st0;
+            int32_t e = ref_adapt_residual(a, cs, f);
+            CHECK(e > 0);
+            dr_learn_adapt_feed(&want, a, e);
+            CHECK_EQ(g_l.adapt.n, want.n);
+            CHECK_EQ(g_l.adapt.n, (uint32_t)trial + 1u);
+            CHECK_EQ(g_l.adapt.slow, want.slow);
+            CHECK_EQ(g_l.adapt.cusum, want.cusum);
+            CHECK_EQ(g_l.adapt.boost, want.boost);
+            CHECK_EQ(g_l.adapt.fired, want.fired);
+            CHECK_EQ(g_l.phase, DR_PHASE_RETURN);
+            g_l.trial_pending = g_l.cell_pending = 0;
+            CHECK(run_until(DR_PHASE_REST, 5000, k_still) > 0);
+        }
+    }
+    /* the detector off: nothing of the residual is computed */
+    reset();
+    CHECK_EQ(fix(HAL_FIX_TARGET, g_cfg.learn.reflex_pan[0], g_cfg.learn.reflex_tilt[0]), 1);
+    sub_settle();
+    CHECK_EQ(g_l.adapt_part, DR_LEARN_ADAPT_PART_NONE);
+}
+
 int main(void)
 {
     test_start();
@@ -833,7 +1038,9 @@ int main(void)
     test_rejections();
     test_cfg();
     test_adapt_residual();
+    test_adapt_posture();
     test_adapt();
     test_submoves();
+    test_adapt_parts();
     return dr_test_end();
 }
