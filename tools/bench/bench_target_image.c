@@ -452,6 +452,10 @@ int main(void)
         cfg.map.spread_radius = 3;
         cfg.map.lr_floor = Q(1, 20);
 #endif
+#ifdef DR_BENCH_PROFILE_FIRED
+        dr_learn_adapt_cfg_on(&cfg.learn.adapt, &cfg.field);
+        g_fired = 1;
+#endif
         session(&r, 0);
         hal_sh_puts("done\n");
         hal_sh_exit(0);

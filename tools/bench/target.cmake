@@ -16,8 +16,9 @@ if(DR_TARGET_CORTEXM)
       RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tools/bench)
     dr_cm_image(dr-qemu-bench mps2_an386)
     # profile images (not run by bench_target): one session of one read-out, 1,600 ticks (the
-    # first TARGET and HAND fixations), for tools/bench/m4_profile.py --root bench_tick
-    foreach(_ro nearest:0 bilinear:1 local_linear:2 spread:2)
+    # first TARGET and HAND fixations), for tools/bench/m4_profile.py --root bench_tick; fired:
+    # spread's with the body-change detector on at s = 1 (session local_linear+spread+fired)
+    foreach(_ro nearest:0 bilinear:1 local_linear:2 spread:2 fired:2)
       string(REPLACE ":" ";" _ro ${_ro})
       list(GET _ro 0 _name)
       list(GET _ro 1 _id)
@@ -26,8 +27,11 @@ if(DR_TARGET_CORTEXM)
       target_link_libraries(dr-qemu-bench-prof-${_name} PRIVATE dr_core)
       target_compile_definitions(dr-qemu-bench-prof-${_name} PRIVATE N_TICKS=1600u
                                  DR_BENCH_PROFILE_READOUT=${_id})
-      if(_name STREQUAL "spread")
+      if(_name STREQUAL "spread" OR _name STREQUAL "fired")
         target_compile_definitions(dr-qemu-bench-prof-${_name} PRIVATE DR_BENCH_PROFILE_SPREAD)
+      endif()
+      if(_name STREQUAL "fired") # the detector on at s = 1 (bench_readout's spread 2)
+        target_compile_definitions(dr-qemu-bench-prof-${_name} PRIVATE DR_BENCH_PROFILE_FIRED)
       endif()
       set_target_properties(dr-qemu-bench-prof-${_name} PROPERTIES
         RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tools/bench)
