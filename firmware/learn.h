@@ -106,7 +106,7 @@
  * changes: only which tick does the arithmetic. To make room in the Eq. 16 step, the spreading
  * kernel's set-up (clearing its table, 1 / (2 sigma^2)) is the KERN stage's first step
  * (learn_rule.h). Measured (bench_target, local-linear with spreading, the detector fired): the
- * settle tick ~1,250 instructions, the Eq. 16 step ~1,360, the first kernel step ~1,440, the
+ * settle tick ~1,200 instructions, the Eq. 16 step ~1,360, the first kernel step ~1,440, the
  * last ~1,220; the session's worst tick (1,494) is a spreading step, as without the detector.
  * Not within the budget: the detector on with no spreading at all (map spread_gain 0 and s = 0,
  * or boost_gain 0), whose update ends in its Eq. 16 step with q*(f^), the feed and the return
