@@ -516,6 +516,25 @@ static void learn_update_done(dr_learn_t *l, dr_ramp_t *ramp, const dr_learn_cfg
     learn_hand_done(l, ramp, cfg, map, hand, cell);
 }
 
+/* The HAND's update job has just finished in a tick after its fixation (the fixation l->hand).
+ * If the detector is to be fed a residual not computed yet (an update whose Eq. 16 step was its
+ * last: no spreading), its read-out half and e are computed now and the feed and the end of the
+ * fixation wait for the next tick (DR_LEARN_JOB_FEED, learn.h): that work in one tick with the
+ * Eq. 16 step would exceed the control tick's budget. Otherwise learn_update_done now. (With
+ * the detector on, the update's read-out takes at least two steps, so a job that feeds it never
+ * finishes in its fixation's tick.) */
+static void learn_update_finished(dr_learn_t *l, dr_ramp_t *ramp, const dr_learn_cfg_t *cfg,
+                                  const dr_map_t *map)
+{
+    if (cfg->adapt.ratio > 0 && l->job.update.spread && l->sub_count == 0 &&
+        l->adapt_part != DR_LEARN_ADAPT_PART_E) {
+        learn_adapt_e(l, &cfg->adapt);
+        l->job_kind = DR_LEARN_JOB_FEED;
+        return;
+    }
+    learn_update_done(l, ramp, cfg, map, &l->hand, 0);
+}
+
 /* A job's later steps, one per tick (its first ran in the fixation's tick). */
 void dr_learn_service(dr_learn_t *l, dr_ramp_t *ramp, dr_map_t *map, dr_prng_t *prng,
                       const dr_learn_cfg_t *cfg, const dr_map_cfg_t *mcfg, dr_us_t now_us)
@@ -534,8 +553,10 @@ void dr_learn_service(dr_learn_t *l, dr_ramp_t *ramp, dr_map_t *map, dr_prng_t *
     } else if (l->job_kind == DR_LEARN_JOB_ISSUE) {
         if (dr_map_job_step(&l->job.read, map, mcfg))
             learn_issue_done(l, ramp, cfg);
-    } else if (dr_learn_rule_job_step(&l->job.update, map, mcfg)) {
+    } else if (l->job_kind == DR_LEARN_JOB_FEED) {
         learn_update_done(l, ramp, cfg, map, &l->hand, 0);
+    } else if (dr_learn_rule_job_step(&l->job.update, map, mcfg)) {
+        learn_update_finished(l, ramp, cfg, map);
     } else if (l->adapt_part == DR_LEARN_ADAPT_PART_QC && l->job.update.spread) {
         learn_adapt_e(l, &cfg->adapt); /* the residual's read-out half, off the last tick */
     }
@@ -634,6 +655,7 @@ int dr_learn_on_fixation(dr_learn_t *l, dr_ramp_t *ramp, dr_map_t *map, dr_prng_
                 dr_learn_rule_job_start(&l->job.update, map, mcfg, fix->pan, fix->tilt,
                                         l->c_issued);
             if (dr_learn_rule_job_step(&l->job.update, map, mcfg)) {
+                /* (with the detector on its read-out takes a step more: not done here) */
                 learn_update_done(l, ramp, cfg, map, fix, 1);
             } else {
                 l->job_kind = DR_LEARN_JOB_UPDATE;

@@ -84,7 +84,8 @@
  * need many samples per cell to fire, and a per-cell rate would add a byte to the 14 persisted
  * bytes of each cell (and change the map file format). The global level costs 20 bytes of
  * state (and 12 for the residual's parts, below), O(1) work per update (a few multiplies and 6
- * divisions, spread over three ticks: DR_LEARN_ADAPT_PART_*; no new job step) and raises the
+ * divisions, spread over three ticks: DR_LEARN_ADAPT_PART_*; no new job step with spreading,
+ * one more tick without) and raises the
  * rate only of the cells the updates touch, so cells away from the hand's path keep their
  * averages. ratio = 0: off (the firmware's default; then the learner is exactly
  * learn_rule.h's). */
@@ -108,9 +109,11 @@
  * (learn_rule.h). Measured (bench_target, local-linear with spreading, the detector fired): the
  * settle tick ~1,200 instructions, the Eq. 16 step ~1,360, the first kernel step ~1,440, the
  * last ~1,220; the session's worst tick (1,494) is a spreading step, as without the detector.
- * Not within the budget: the detector on with no spreading at all (map spread_gain 0 and s = 0,
- * or boost_gain 0), whose update ends in its Eq. 16 step with q*(f^), the feed and the return
- * to rest in one tick: ~1,740 instructions (~1,990 before the split). */
+ * An update with no spreading at all (map spread_gain 0 and s = 0, or boost_gain 0) ends in its
+ * Eq. 16 step: that tick computes q*(f^) and e, and the feed and the end of the fixation (the
+ * return to rest or a submovement) come one tick later (DR_LEARN_JOB_FEED); in one tick they
+ * took ~1,740 instructions (~1,990 before the split). Only such updates take the extra tick;
+ * with spreading no tick moves. */
 #define DR_LEARN_ADAPT_PART_NONE 0u /* nothing of the pending update's residual computed */
 #define DR_LEARN_ADAPT_PART_QC 1u   /* q*(C) in adapt_qc_q16 / adapt_qc_ok */
 #define DR_LEARN_ADAPT_PART_E 2u    /* e in adapt_e_q16 */
@@ -284,6 +287,9 @@ typedef struct {
 #define DR_LEARN_JOB_ISSUE 1u  /* the TARGET's read-out */
 #define DR_LEARN_JOB_UPDATE 2u /* the HAND's Eq. 16 update */
 #define DR_LEARN_JOB_SUB 3u    /* a corrective submovement's start: its noise, its read-out job */
+#define DR_LEARN_JOB_FEED 4u   /* the update done, its residual e computed: the detector's feed
+                                  and the fixation's end next tick (an update without spreading
+                                  with the detector on, learn.h) */
 
 /* Defaults (see the fields). c_rest and the reflexes come from dr_field_direction of postures
  * in field.h's geometry: rest q = (-1.231, 2.462) rad; reflexes at head (pan, tilt) =
@@ -318,7 +324,9 @@ void dr_learn_step(dr_learn_t *l, dr_ramp_t *ramp, const dr_learn_cfg_t *cfg, dr
  * (ramp, REACH) or finish the HAND fixation (cell record; then a corrective submovement's
  * read-out, prng drawing its Eq. 15 noise, or the trial record and RETURN; an update's step
  * that produced its residual C - f^ and did not finish it computes the detector's read-out half,
- * DR_LEARN_ADAPT_PART_E). Called once per control tick before dr_learn_step; not in SAFE. */
+ * DR_LEARN_ADAPT_PART_E; one that finished it without that half computes it and leaves the feed
+ * and the fixation's end to the next call, DR_LEARN_JOB_FEED). Called once per control tick
+ * before dr_learn_step; not in SAFE. */
 void dr_learn_service(dr_learn_t *l, dr_ramp_t *ramp, dr_map_t *map, dr_prng_t *prng,
                       const dr_learn_cfg_t *cfg, const dr_map_cfg_t *mcfg, dr_us_t now_us);
 

@@ -760,6 +760,14 @@ static void sub_settle(void)
     CHECK_EQ(g_gaze, 1 + HAL_GAZE_HAND);
 }
 
+/* Ticks until the HAND's update has ended: its job's steps, and the detector's feed a tick later
+ * when its residual could not be computed before the job's last step (DR_LEARN_JOB_FEED). */
+static void update_ticks(void)
+{
+    while (g_l.job_kind == DR_LEARN_JOB_UPDATE || g_l.job_kind == DR_LEARN_JOB_FEED)
+        tick(k_still);
+}
+
 /* A trial just after a detected change (s = 1): the TARGET fixation at (tp, tt), the reach, the
  * HAND fixation at (hp, ht) and its update job run to its end. */
 static void sub_trial(dr_rad_q16_t tp, dr_rad_q16_t tt, dr_rad_q16_t hp, dr_rad_q16_t ht)
@@ -768,8 +776,7 @@ static void sub_trial(dr_rad_q16_t tp, dr_rad_q16_t tt, dr_rad_q16_t hp, dr_rad_
     CHECK_EQ(fix(HAL_FIX_TARGET, tp, tt), 1);
     sub_settle();
     CHECK_EQ(fix(HAL_FIX_HAND, hp, ht), 1);
-    while (g_l.job_kind == DR_LEARN_JOB_UPDATE)
-        tick(k_still);
+    update_ticks();
 }
 
 /* Corrective submovements after a detected change (learn.h, sub_max > 0): with the detector's
@@ -804,8 +811,7 @@ static void test_submoves(void)
         CHECK_EQ(fix(HAL_FIX_TARGET, tp, tt), 1);
         sub_settle();
         CHECK_EQ(fix(HAL_FIX_HAND, far_p, far_t), 1);
-        while (g_l.job_kind == DR_LEARN_JOB_UPDATE)
-            tick(k_still);
+        update_ticks();
         CHECK_EQ(g_l.phase, DR_PHASE_RETURN);
         CHECK(g_l.trial_pending);
         CHECK_EQ(g_l.trial.trial, 1u);
@@ -826,8 +832,7 @@ static void test_submoves(void)
         CHECK_EQ(fix(HAL_FIX_HAND, far_p, far_t), 1);
         /* with the detector on, the update reads f^ for its residual: a job over ticks */
         CHECK_EQ(g_l.job_kind, DR_LEARN_JOB_UPDATE);
-        while (g_l.job_kind == DR_LEARN_JOB_UPDATE)
-            tick(k_still);
+        update_ticks();
         /* the update is done and a submovement started: its noise and read-out next tick */
         CHECK_EQ(g_map.cell[fidx].visits, v0 + 1);
         CHECK_EQ(g_l.job_kind, DR_LEARN_JOB_SUB);
@@ -855,16 +860,14 @@ static void test_submoves(void)
               memcmp(c_before, g_l.c_issued, sizeof f) == 0); /* ramping from the C in force */
         sub_settle();
         CHECK_EQ(fix(HAL_FIX_HAND, far_p, far_t), 1); /* still far: the second submovement */
-        while (g_l.job_kind == DR_LEARN_JOB_UPDATE)
-            tick(k_still);
+        update_ticks();
         CHECK_EQ(g_map.cell[fidx].visits, v0 + 2);
         CHECK_EQ(g_l.sub_count, 2);
         CHECK_EQ(g_l.adapt.subs, 1u);
         CHECK(!g_l.trial_pending);
         sub_settle();
         CHECK_EQ(fix(HAL_FIX_HAND, far_p, far_t), 1); /* sub_max reached: the trial ends */
-        while (g_l.job_kind == DR_LEARN_JOB_UPDATE)
-            tick(k_still);
+        update_ticks();
         CHECK_EQ(g_map.cell[fidx].visits, v0 + 3);
         CHECK_EQ(g_l.adapt.subs, 2u);
         CHECK_EQ(g_l.train_trials, 2u); /* trials, not updates */
@@ -929,7 +932,9 @@ static void test_submoves(void)
  * (cleared by the test) everything in the last tick. In every case the detector's state after
  * the update is dr_learn_adapt_feed of dr_learn_adapt_residual(cs, clamp(cs - res)) (the values
  * of before the split), the map is the one the update job alone leaves, and the update takes as
- * many ticks as the job has steps (the loop adds none: the return to rest starts when it did).
+ * many ticks as the job has steps (the loop adds none: the return to rest starts when it did)
+ * when e was computed before the job's last step; otherwise (no spreading, or q*(C) missing)
+ * the last step's tick computes e and the feed comes one tick later (DR_LEARN_JOB_FEED).
  * Nearest, bilinear and local-linear read-outs, spreading on and off, s = 0 and s = 1. */
 static void test_adapt_parts(void)
 {
@@ -981,20 +986,29 @@ static void test_adapt_parts(void)
             int steps = 1;
             while (!dr_learn_rule_job_step(&ref_job, &ref_map, &g_cfg.map))
                 steps++;
-            int ticks = 0, e_before_end = 0, e_ok = 1;
-            while (g_l.job_kind == DR_LEARN_JOB_UPDATE && ticks < 200) {
+            int ticks = 0, e_before_end = 0, e_ok = 1, feed_ticks = 0;
+            while ((g_l.job_kind == DR_LEARN_JOB_UPDATE || g_l.job_kind == DR_LEARN_JOB_FEED) &&
+                   ticks < 200) {
+                if (g_l.job_kind == DR_LEARN_JOB_FEED) { /* e computed, the feed next tick */
+                    feed_ticks++;
+                    CHECK_EQ(g_l.adapt_part, DR_LEARN_ADAPT_PART_E);
+                    CHECK_EQ(g_l.adapt.n, st0.n);
+                }
                 if (g_l.job.update.spread)
                     for (int m = 0; m < DR_N_PRIMS; m++)
                         f[m] = dr_clamp32(g_l.job.update.cs[m] - g_l.job.update.res[m], 0,
                                           DR_MAP_C_MAX);
                 if (g_l.adapt_part == DR_LEARN_ADAPT_PART_E) {
-                    e_before_end = 1;
+                    e_before_end |= g_l.job_kind == DR_LEARN_JOB_UPDATE;
                     e_ok &= g_l.adapt_e_q16 == ref_adapt_residual(a, cs, f);
                 }
                 tick(k_still);
                 ticks++;
             }
-            CHECK_EQ(ticks, 1 + steps); /* the fixation's own tick (its step), then one each */
+            /* the fixation's own tick (its step), then one each; one more to feed e when it
+             * could not be computed before the last step */
+            CHECK_EQ(feed_ticks, !(spread && !fallback));
+            CHECK_EQ(ticks, 1 + steps + feed_ticks);
             for (int m = 0; m < DR_N_PRIMS; m++) /* the finished job (no submovement after it) */
                 f[m] = dr_clamp32(g_l.job.update.cs[m] - g_l.job.update.res[m], 0, DR_MAP_C_MAX);
             CHECK(memcmp(&g_map, &ref_map, sizeof g_map) == 0);

@@ -266,7 +266,9 @@ static void session(result_t *r, int exact)
 
 /* spread: 1 the map's spreading and rate floor; 2 those, and the body-change detector on
  * (dr_learn_adapt_cfg_on: boosted rates, kernel sigma 2 reach 4, 2 corrective submovements)
- * with its level at 1 from the start (g_fired), as just after a change */
+ * with its level at 1 from the start (g_fired), as just after a change; 3 the detector on
+ * with no spreading at all (the map's none, no boosted gain): each update ends in its Eq. 16
+ * step and feeds the detector a tick later (learn.h, DR_LEARN_JOB_FEED) */
 static void bench_readout(const char *name, uint8_t readout, int spread)
 {
     static result_t r;
@@ -279,10 +281,15 @@ static void bench_readout(const char *name, uint8_t readout, int spread)
         cfg.map.spread_radius = 3;
         cfg.map.lr_floor = Q(1, 20);
     }
-    g_fired = spread == 2;
-    if (g_fired) {
-        dr_learn_adapt_cfg_on(&cfg.learn.adapt, &cfg.field);
+    if (spread == 3) {
+        cfg.map.spread_gain = 0;
+        cfg.map.lr_floor = Q(1, 20);
     }
+    g_fired = spread == 2;
+    if (spread >= 2)
+        dr_learn_adapt_cfg_on(&cfg.learn.adapt, &cfg.field);
+    if (spread == 3)
+        cfg.learn.adapt.boost_gain = 0;
     session(&r, 0);
     session(&r, 1);
     hal_sh_puts("tick");
@@ -470,6 +477,9 @@ int main(void)
     bench_readout("local_linear", DR_READOUT_LOCAL_LINEAR, 0);
     bench_readout("local_linear+spread", DR_READOUT_LOCAL_LINEAR, 1);
     bench_readout("local_linear+spread+fired", DR_READOUT_LOCAL_LINEAR, 2);
+    bench_readout("nearest+detector", DR_READOUT_NEAREST, 3);
+    bench_readout("bilinear+detector", DR_READOUT_BILINEAR, 3);
+    bench_readout("local_linear+detector", DR_READOUT_LOCAL_LINEAR, 3);
     hal_sh_puts("stack");
     put_kv("used_bytes", dr_qh_stack_used());
     hal_sh_puts("\n");
