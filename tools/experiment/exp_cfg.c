@@ -1,6 +1,7 @@
 /* exp_cfg.c: the learner's --map-config parser, --change-body and integer lists. */
 #include <ctype.h>
 #include <errno.h>
+#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
@@ -110,11 +111,69 @@ static int parse_int(const char *s, int lo, int hi, int *out)
     return 0;
 }
 
+/* The numeric keys: a double field, or an int field (an integer-valued number), in
+ * [lo, hi]; `want` names the value in the error ("a number", "cells", ...). */
+typedef struct {
+    const char *key;
+    size_t off;
+    int is_int;
+    double lo, hi;
+    const char *want;
+} num_key_t;
+
+#define NUM_D(k, lo, hi, want) {#k, offsetof(exp_learner_t, k), 0, lo, hi, want}
+#define NUM_I(k, lo, hi) {#k, offsetof(exp_learner_t, k), 1, lo, hi, "an integer"}
+static const num_key_t k_num_keys[] = {
+    NUM_D(lr_floor, 0.0, 1.0, "a number"),
+    NUM_D(noise, 0.0, 1.0, "a number"),
+    NUM_D(spread_gain, 0.0, 0.99, "a number"),
+    NUM_D(spread_sigma, 0.1, 10.0, "cells"),
+    NUM_D(adapt_ratio, 1.01, 16.0, "a number"),
+    NUM_D(adapt_thresh, 0.01, 1000.0, "a number"),
+    NUM_D(adapt_sigma, 0.1, 16.0, "a number"),
+    NUM_D(adapt_boost, 0.0, 1.0, "a number"),
+    NUM_I(adapt_warmup, 0.0, 65535.0),
+    NUM_I(adapt_decay, 1.0, 15.0),
+    NUM_I(adapt_radius, 0.0, (double)DR_MAP_SPREAD_MAX_RADIUS),
+    NUM_I(adapt_sub, 0.0, (double)DR_LEARN_SUB_MAX),
+    NUM_D(adapt_sub_dist, 0.0001, 1.0, "rad"),
+    NUM_D(adapt_sub_min, 0.0001, 1.0, "a number"),
+};
+#undef NUM_D
+#undef NUM_I
+
+/* A numeric key (k_num_keys) into l: 1 done, 0 not one of them, -1 a bad value (err). */
+static int learner_num(exp_learner_t *l, const char *key, const char *val, char *err,
+                       size_t errlen)
+{
+    for (size_t i = 0; i < sizeof k_num_keys / sizeof k_num_keys[0]; i++) {
+        const num_key_t *k = &k_num_keys[i];
+        if (strcmp(key, k->key) != 0)
+            continue;
+        double v;
+        if (parse_double(val, k->lo, k->hi, &v) != 0 || (k->is_int && v != (double)(int)v)) {
+            snprintf(err, errlen, "map-config: %s '%s' (want %s in [%g, %g])", key, val,
+                     k->want, k->lo, k->hi);
+            return -1;
+        }
+        char *field = (char *)l + k->off;
+        if (k->is_int)
+            *(int *)(void *)field = (int)v;
+        else
+            *(double *)(void *)field = v;
+        return 1;
+    }
+    return 0;
+}
+
 /* One key=value pair. */
 static int learner_kv(exp_learner_t *l, char *key, char *val, char *err, size_t errlen)
 {
     key = trim(key);
     val = trim(val);
+    int num = learner_num(l, key, val, err, errlen);
+    if (num != 0)
+        return num < 0 ? -1 : 0;
     if (strcmp(key, "grid") == 0) {
         char *x = strchr(val, 'x');
         if (!x)
@@ -147,28 +206,6 @@ static int learner_kv(exp_learner_t *l, char *key, char *val, char *err, size_t 
                      "map-config: readout '%s' (want nearest, bilinear or local-linear)", val);
             return -1;
         }
-    } else if (strcmp(key, "lr_floor") == 0) {
-        if (parse_double(val, 0.0, 1.0, &l->lr_floor) != 0) {
-            snprintf(err, errlen, "map-config: lr_floor '%s' (want a number in [0, 1])", val);
-            return -1;
-        }
-    } else if (strcmp(key, "noise") == 0) {
-        if (parse_double(val, 0.0, 1.0, &l->noise) != 0) {
-            snprintf(err, errlen, "map-config: noise '%s' (want a number in [0, 1])", val);
-            return -1;
-        }
-    } else if (strcmp(key, "spread_gain") == 0) {
-        if (parse_double(val, 0.0, 0.99, &l->spread_gain) != 0) {
-            snprintf(err, errlen, "map-config: spread_gain '%s' (want a number in [0, 0.99])",
-                     val);
-            return -1;
-        }
-    } else if (strcmp(key, "spread_sigma") == 0) {
-        if (parse_double(val, 0.1, 10.0, &l->spread_sigma) != 0) {
-            snprintf(err, errlen, "map-config: spread_sigma '%s' (want cells in [0.1, 10])",
-                     val);
-            return -1;
-        }
     } else if (strcmp(key, "adapt") == 0) {
         if (strcmp(val, "on") == 0 || strcmp(val, "1") == 0)
             l->adapt = 1;
@@ -178,73 +215,11 @@ static int learner_kv(exp_learner_t *l, char *key, char *val, char *err, size_t 
             snprintf(err, errlen, "map-config: adapt '%s' (want on or off)", val);
             return -1;
         }
-    } else if (strcmp(key, "adapt_ratio") == 0) {
-        if (parse_double(val, 1.01, 16.0, &l->adapt_ratio) != 0) {
-            snprintf(err, errlen, "map-config: adapt_ratio '%s' (want a number in [1.01, 16])",
-                     val);
-            return -1;
-        }
-    } else if (strcmp(key, "adapt_thresh") == 0) {
-        if (parse_double(val, 0.01, 1000.0, &l->adapt_thresh) != 0) {
-            snprintf(err, errlen, "map-config: adapt_thresh '%s' (want a number in [0.01, 1000])",
-                     val);
-            return -1;
-        }
-    } else if (strcmp(key, "adapt_clip") == 0) {
+    } else if (strcmp(key, "adapt_clip") == 0) { /* 0, or at least adapt_ratio */
         if (parse_double(val, 0.0, 1000.0, &l->adapt_clip) != 0 ||
             (l->adapt_clip > 0 && l->adapt_clip < l->adapt_ratio)) {
             snprintf(err, errlen,
                      "map-config: adapt_clip '%s' (want 0 or a number in [adapt_ratio, 1000])",
-                     val);
-            return -1;
-        }
-    } else if (strcmp(key, "adapt_sigma") == 0) {
-        if (parse_double(val, 0.1, 16.0, &l->adapt_sigma) != 0) {
-            snprintf(err, errlen, "map-config: adapt_sigma '%s' (want a number in [0.1, 16])",
-                     val);
-            return -1;
-        }
-    } else if (strcmp(key, "adapt_boost") == 0) {
-        if (parse_double(val, 0.0, 1.0, &l->adapt_boost) != 0) {
-            snprintf(err, errlen, "map-config: adapt_boost '%s' (want a number in [0, 1])", val);
-            return -1;
-        }
-    } else if (strcmp(key, "adapt_warmup") == 0) {
-        double w;
-        if (parse_double(val, 0.0, 65535.0, &w) != 0 || w != (double)(int)w) {
-            snprintf(err, errlen, "map-config: adapt_warmup '%s' (want an integer in [0, 65535])",
-                     val);
-            return -1;
-        }
-        l->adapt_warmup = (int)w;
-    } else if (strcmp(key, "adapt_decay") == 0) {
-        double d;
-        if (parse_double(val, 1.0, 15.0, &d) != 0 || d != (double)(int)d) {
-            snprintf(err, errlen, "map-config: adapt_decay '%s' (want an integer in [1, 15])",
-                     val);
-            return -1;
-        }
-        l->adapt_decay = (int)d;
-    } else if (strcmp(key, "adapt_radius") == 0) {
-        double d;
-        if (parse_double(val, 0.0, (double)DR_MAP_SPREAD_MAX_RADIUS, &d) != 0 ||
-            d != (double)(int)d) {
-            snprintf(err, errlen, "map-config: adapt_radius '%s' (want an integer in [0, %d])",
-                     val, DR_MAP_SPREAD_MAX_RADIUS);
-            return -1;
-        }
-        l->adapt_radius = (int)d;
-    } else if (strcmp(key, "adapt_sub") == 0) {
-        double d;
-        if (parse_double(val, 0.0, (double)DR_LEARN_SUB_MAX, &d) != 0 || d != (double)(int)d) {
-            snprintf(err, errlen, "map-config: adapt_sub '%s' (want an integer in [0, %u])", val,
-                     DR_LEARN_SUB_MAX);
-            return -1;
-        }
-        l->adapt_sub = (int)d;
-    } else if (strcmp(key, "adapt_sub_dist") == 0) {
-        if (parse_double(val, 0.0001, 1.0, &l->adapt_sub_dist) != 0) {
-            snprintf(err, errlen, "map-config: adapt_sub_dist '%s' (want rad in [0.0001, 1])",
                      val);
             return -1;
         }
@@ -254,12 +229,6 @@ static int learner_kv(exp_learner_t *l, char *key, char *val, char *err, size_t 
             return -1;
         }
         l->adapt_sub_decay = val[0] - '0';
-    } else if (strcmp(key, "adapt_sub_min") == 0) {
-        if (parse_double(val, 0.0001, 1.0, &l->adapt_sub_min) != 0) {
-            snprintf(err, errlen, "map-config: adapt_sub_min '%s' (want a number in [0.0001, 1])",
-                     val);
-            return -1;
-        }
     } else if (strcmp(key, "learner") == 0 || strcmp(key, "preset") == 0) {
         if (strcmp(val, "paper") == 0)
             exp_learner_paper(l);
